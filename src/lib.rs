@@ -1,0 +1,19 @@
+//! rayshade: a toolchain for the scene language of Craig Kolb's rayshade 4.0.
+//!
+//! The flow is `source → preprocessor → tokens → syntax tree → scene model →
+//! consumers` (see `docs/architecture.md`):
+//!
+//! * [`syntax::preprocess`] runs the built-in C preprocessor and builds the
+//!   unit's [`span::SourceMap`];
+//! * [`syntax::lexer`] and [`syntax::parser`] read the unit text into syntax
+//!   tree items, recovering after errors;
+//! * [`lower`] turns the items into the [`scene`] model with the reference's
+//!   semantics and defaults;
+//! * the linter, converters and renderer read the model.
+
+pub mod diagnostic;
+pub mod lower;
+pub mod scene;
+pub mod span;
+pub mod syntax;
+pub mod load;

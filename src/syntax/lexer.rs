@@ -1,0 +1,431 @@
+//! The rayshade lexer (LANGUAGE.md §2), over a unit's preprocessed text.
+//!
+//! It reproduces the reference's rules: unsigned numbers in C `atof` form,
+//! one word pattern (`letter {letter | digit | . | _ | -}`), so `x-1` and
+//! `planet.map` are single words, path words tried when they give a longer
+//! match, and every other character returned as itself. `/* */` comments are
+//! skipped and recorded; `//` comments only with the preprocessor on (as the
+//! reference only "supports" them through cpp). Line markers and directives
+//! never reach the lexer: the preprocessor consumes them.
+
+use crate::diagnostic::{codes, Diagnostic, Diagnostics, Locator, Severity};
+use crate::span::{SourceMap, Span};
+use crate::syntax::token::{Keyword, Token, TokenKind};
+
+/// Lexer settings that depend on how the unit was read.
+#[derive(Clone, Copy, Debug)]
+pub struct LexOptions {
+    /// The C preprocessor ran (the default): `//` starts a comment and a
+    /// carriage return counts as white space, as GNU cpp treats them.
+    pub cpp: bool,
+}
+
+impl Default for LexOptions {
+    fn default() -> Self {
+        LexOptions { cpp: true }
+    }
+}
+
+pub struct Lexer<'a> {
+    text: &'a [u8],
+    pos: usize,
+    options: LexOptions,
+    /// Comment spans, in order.
+    pub comments: Vec<Span>,
+    /// Problems found while lexing, reported by [`Lexer::flush_diagnostics`].
+    pending: Vec<Pending>,
+    reported_cr: bool,
+}
+
+enum Pending {
+    CarriageReturn(Span),
+    CppComment(Span),
+    Unterminated(Span),
+    SplitNumber(Span, Span),
+    OutOfRange(Span),
+}
+
+#[inline]
+fn is_letter(b: u8) -> bool {
+    b.is_ascii_alphabetic()
+}
+
+#[inline]
+fn is_word_char(b: u8) -> bool {
+    b.is_ascii_alphanumeric() || b == b'.' || b == b'_' || b == b'-'
+}
+
+impl<'a> Lexer<'a> {
+    pub fn new(text: &'a str, options: LexOptions) -> Lexer<'a> {
+        Lexer {
+            text: text.as_bytes(),
+            pos: 0,
+            options,
+            comments: Vec::new(),
+            pending: Vec::new(),
+            reported_cr: false,
+        }
+    }
+
+    #[inline]
+    fn peek_byte(&self, at: usize) -> u8 {
+        self.text.get(at).copied().unwrap_or(0)
+    }
+
+    /// Skips white space and comments.
+    fn skip_trivia(&mut self) {
+        loop {
+            let Some(&b) = self.text.get(self.pos) else {
+                return;
+            };
+            match b {
+                b' ' | b'\t' | b'\n' => self.pos += 1,
+                b'\r' => {
+                    if !self.reported_cr {
+                        self.reported_cr = true;
+                        self.pending.push(Pending::CarriageReturn(Span::new(
+                            self.pos as u32,
+                            self.pos as u32 + 1,
+                        )));
+                    }
+                    self.pos += 1;
+                }
+                b'/' if self.peek_byte(self.pos + 1) == b'*' => {
+                    let start = self.pos;
+                    match find(&self.text[start + 2..], b"*/") {
+                        Some(i) => {
+                            self.pos = start + 2 + i + 2;
+                            self.comments.push(Span::new(start as u32, self.pos as u32));
+                        }
+                        None => {
+                            self.pos = self.text.len();
+                            self.pending.push(Pending::Unterminated(Span::new(
+                                start as u32,
+                                start as u32 + 2,
+                            )));
+                        }
+                    }
+                }
+                b'/' if self.peek_byte(self.pos + 1) == b'/' => {
+                    let start = self.pos;
+                    let end = memchr_newline(self.text, start);
+                    self.pos = end;
+                    let span = Span::new(start as u32, end as u32);
+                    self.comments.push(span);
+                    if !self.options.cpp {
+                        self.pending.push(Pending::CppComment(span));
+                    }
+                }
+                _ => return,
+            }
+        }
+    }
+
+    /// The next token; [`TokenKind::Eof`] at the end (and forever after).
+    pub fn next_token(&mut self) -> Token {
+        self.skip_trivia();
+        let start = self.pos;
+        let Some(&b) = self.text.get(start) else {
+            return Token {
+                kind: TokenKind::Eof,
+                span: Span::point(start as u32),
+                value: 0.0,
+            };
+        };
+        if b.is_ascii_digit() || (b == b'.' && self.peek_byte(start + 1).is_ascii_digit()) {
+            return self.number(start);
+        }
+        if is_letter(b) || b == b'/' || b == b'.' {
+            let word_end = if is_letter(b) { self.word_end(start) } else { start };
+            let path_end = self.path_end(start);
+            if let Some(path_end) = path_end.filter(|&e| e > word_end) {
+                self.pos = path_end;
+                return self.token(TokenKind::Path, start);
+            }
+            if word_end > start {
+                self.pos = word_end;
+                let kind = match Keyword::from_word(&self.text[start..word_end]) {
+                    Some(k) => TokenKind::Keyword(k),
+                    None => TokenKind::Ident,
+                };
+                return self.token(kind, start);
+            }
+        }
+        // A single character. Decode a whole UTF-8 character for invalid ones.
+        match b {
+            b'(' | b')' | b',' | b'+' | b'-' | b'*' | b'/' | b'%' | b'^' => {
+                self.pos += 1;
+                self.token(TokenKind::Punct(b), start)
+            }
+            _ => {
+                let rest = std::str::from_utf8(&self.text[start..(start + 4).min(self.text.len())])
+                    .or_else(|e| std::str::from_utf8(&self.text[start..start + e.valid_up_to()]))
+                    .unwrap_or("");
+                let c = rest.chars().next().unwrap_or(char::REPLACEMENT_CHARACTER);
+                self.pos += c.len_utf8().max(1);
+                self.token(TokenKind::Invalid(c), start)
+            }
+        }
+    }
+
+    fn token(&self, kind: TokenKind, start: usize) -> Token {
+        Token {
+            kind,
+            span: Span::new(start as u32, self.pos as u32),
+            value: 0.0,
+        }
+    }
+
+    fn word_end(&self, start: usize) -> usize {
+        let mut i = start + 1;
+        while i < self.text.len() && is_word_char(self.text[i]) {
+            i += 1;
+        }
+        i
+    }
+
+    /// End of the longest path-word match at `start`, if any:
+    /// `[/][/] { ("." | ".." | word) "/" } word`.
+    fn path_end(&self, start: usize) -> Option<usize> {
+        let t = self.text;
+        let mut p = start;
+        for _ in 0..2 {
+            if t.get(p) == Some(&b'/') {
+                p += 1;
+            }
+        }
+        let mut best = None;
+        loop {
+            match t.get(p) {
+                Some(&c) if is_letter(c) => {
+                    let e = self.word_end(p);
+                    best = Some(e);
+                    if t.get(e) == Some(&b'/') {
+                        p = e + 1;
+                    } else {
+                        break;
+                    }
+                }
+                Some(b'.') if t.get(p + 1) == Some(&b'.') && t.get(p + 2) == Some(&b'/') => p += 3,
+                Some(b'.') if t.get(p + 1) == Some(&b'/') => p += 2,
+                _ => break,
+            }
+        }
+        best
+    }
+
+    /// A number: `d+`, `d+.d*[E]`, `d*.d+[E]`, `d+E`, E = `[eE][+-]?d+`.
+    fn number(&mut self, start: usize) -> Token {
+        let t = self.text;
+        let mut i = start;
+        while i < t.len() && t[i].is_ascii_digit() {
+            i += 1;
+        }
+        if i < t.len() && t[i] == b'.' {
+            i += 1;
+            while i < t.len() && t[i].is_ascii_digit() {
+                i += 1;
+            }
+        }
+        if i < t.len() && (t[i] == b'e' || t[i] == b'E') {
+            let mut j = i + 1;
+            if j < t.len() && (t[j] == b'+' || t[j] == b'-') {
+                j += 1;
+            }
+            if j < t.len() && t[j].is_ascii_digit() {
+                while j < t.len() && t[j].is_ascii_digit() {
+                    j += 1;
+                }
+                i = j;
+            }
+        }
+        self.pos = i;
+        let span = Span::new(start as u32, i as u32);
+        // The slice is ASCII digits, '.', 'e', signs: valid UTF-8 and valid
+        // for Rust's parser, which rounds correctly like glibc's strtod.
+        let digits = std::str::from_utf8(&t[start..i]).unwrap_or("0");
+        let value = parse_number(digits);
+        if value.is_infinite() {
+            self.pending.push(Pending::OutOfRange(span));
+        }
+        // `1.5.3` is `1.5` then `.3` to the reference: almost always a typo.
+        if t.get(i) == Some(&b'.') && t.get(i + 1).is_some_and(u8::is_ascii_digit) {
+            let mut j = i + 1;
+            while j < t.len() && (t[j].is_ascii_digit() || t[j] == b'.') {
+                j += 1;
+            }
+            self.pending.push(Pending::SplitNumber(span, Span::new(start as u32, j as u32)));
+        }
+        Token {
+            kind: TokenKind::Number,
+            span,
+            value,
+        }
+    }
+
+    /// True if nothing (no white space or comment) separates `span` from the
+    /// next character, which is a letter.
+    pub fn letter_follows(&self, span: Span) -> bool {
+        self.text
+            .get(span.end as usize)
+            .is_some_and(|b| b.is_ascii_alphabetic() || *b == b'_')
+    }
+
+    /// Reports the lexical problems found so far.
+    pub fn flush_diagnostics(&mut self, map: &SourceMap, diags: &mut Diagnostics) {
+        let locate = Locator::new(map);
+        for p in self.pending.drain(..) {
+            let d = match p {
+                Pending::CarriageReturn(span) => {
+                    let (severity, help) = if self.options.cpp {
+                        (Severity::Info, "the C preprocessor turns CR LF into LF, so this works; without cpp (`-u`) the original rayshade stops with a syntax error. Convert the file to LF line ends (e.g. `dos2unix`).")
+                    } else {
+                        (Severity::Warning, "without cpp the original rayshade treats a carriage return as a syntax error; convert the file to LF line ends (e.g. `dos2unix`).")
+                    };
+                    let d = Diagnostic::new(codes::CR_LINE_ENDS, "the file has carriage returns (CR LF line ends)")
+                        .with_severity(severity)
+                        .with_help(help);
+                    locate.label(d, span, Some("first carriage return".into()))
+                }
+                Pending::CppComment(span) => locate.label(
+                    Diagnostic::new(codes::CPP_ONLY_COMMENT, "`//` comments need the C preprocessor")
+                        .with_help("rayshade itself only knows `/* … */` comments; with preprocessing off (`-u`) this line is a syntax error. Write `/* … */` instead."),
+                    span,
+                    Some("`//` comment".into()),
+                ),
+                Pending::Unterminated(span) => locate.label(
+                    Diagnostic::new(codes::UNTERMINATED_COMMENT, "unterminated comment")
+                        .with_help("close the comment with `*/`; the original rayshade hangs at the end of the file instead of reporting this"),
+                    span,
+                    Some("this comment is never closed".into()),
+                ),
+                Pending::SplitNumber(first, whole) => {
+                    let d = Diagnostic::new(
+                        codes::MALFORMED_NUMBER,
+                        "this is read as several numbers",
+                    )
+                    .with_help("a number has at most one decimal point: `1.5.3` is read as `1.5` followed by `.3`; put spaces between numbers");
+                    let d = locate.label(d, whole, Some("several numbers run together".into()));
+                    locate.label(d, first, Some("the first number ends here".into()))
+                }
+                Pending::OutOfRange(span) => locate.label(
+                    Diagnostic::new(codes::NUMBER_OUT_OF_RANGE, "number too large")
+                        .with_help("the value does not fit a double and would become infinity"),
+                    span,
+                    None,
+                ),
+            };
+            diags.push(d);
+        }
+    }
+}
+
+/// Parses an unsigned decimal number. Exact (correctly rounded) like C's
+/// `strtod`; short numbers take a fast path.
+pub fn parse_number(s: &str) -> f64 {
+    // Fast path: up to 15 significant digits, no exponent: the integer and
+    // the power of ten are exact doubles, so one division is correctly
+    // rounded (Clinger's fast path).
+    let bytes = s.as_bytes();
+    if bytes.len() <= 16 {
+        let mut mantissa: u64 = 0;
+        let mut digits = 0u32;
+        let mut frac_digits = 0u32;
+        let mut seen_dot = false;
+        let mut ok = true;
+        for &b in bytes {
+            match b {
+                b'0'..=b'9' => {
+                    mantissa = mantissa * 10 + (b - b'0') as u64;
+                    digits += 1;
+                    if seen_dot {
+                        frac_digits += 1;
+                    }
+                }
+                b'.' if !seen_dot => seen_dot = true,
+                _ => {
+                    ok = false;
+                    break;
+                }
+            }
+        }
+        if ok && digits > 0 && digits <= 15 {
+            const POW10: [f64; 16] = [
+                1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14,
+                1e15,
+            ];
+            return mantissa as f64 / POW10[frac_digits as usize];
+        }
+    }
+    s.parse::<f64>().unwrap_or(f64::NAN)
+}
+
+fn find(haystack: &[u8], needle: &[u8]) -> Option<usize> {
+    haystack.windows(needle.len()).position(|w| w == needle)
+}
+
+fn memchr_newline(text: &[u8], from: usize) -> usize {
+    text[from..]
+        .iter()
+        .position(|&b| b == b'\n')
+        .map_or(text.len(), |i| from + i)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn kinds(text: &str) -> Vec<(TokenKind, String)> {
+        let mut lx = Lexer::new(text, LexOptions::default());
+        let mut out = Vec::new();
+        loop {
+            let t = lx.next_token();
+            if t.kind == TokenKind::Eof {
+                break;
+            }
+            out.push((t.kind, text[t.span.range()].to_string()));
+        }
+        out
+    }
+
+    #[test]
+    fn words_numbers_and_paths() {
+        use TokenKind::*;
+        let k = kinds("x-1 3-2 planet.map ./planet.map /usr/img/a.rle (a/b) (a/2) 1e 1.5.3 .5e1 42.");
+        let spelled: Vec<_> = k.iter().map(|(_, s)| s.as_str()).collect();
+        assert_eq!(
+            spelled,
+            vec![
+                "x-1", "3", "-", "2", "planet.map", "./planet.map", "/usr/img/a.rle", "(", "a/b", ")",
+                "(", "a", "/", "2", ")", "1", "e", "1.5", ".3", ".5e1", "42."
+            ]
+        );
+        assert_eq!(k[0].0, Ident);
+        assert_eq!(k[5].0, Path);
+        assert_eq!(k[8].0, Path);
+        assert_eq!(k[11].0, Ident);
+    }
+
+    #[test]
+    fn keywords_and_invalid() {
+        let k = kinds("sphere spheres { ;");
+        assert_eq!(k[0].0, TokenKind::Keyword(Keyword::Sphere));
+        assert_eq!(k[1].0, TokenKind::Ident);
+        assert_eq!(k[2].0, TokenKind::Invalid('{'));
+        assert_eq!(k[3].0, TokenKind::Invalid(';'));
+    }
+
+    #[test]
+    fn numbers_match_strtod() {
+        for s in ["0.1", "2.44929e-16", "1e5", "3E+2", ".5", "42.", "0.017453", "123456789012345", "1234567890123456789", "1.e5"] {
+            assert_eq!(parse_number(s), s.parse::<f64>().unwrap(), "{s}");
+        }
+    }
+
+    #[test]
+    fn comments_are_recorded() {
+        let mut lx = Lexer::new("a /* x */ b // y\nc", LexOptions::default());
+        while lx.next_token().kind != TokenKind::Eof {}
+        assert_eq!(lx.comments.len(), 2);
+    }
+}

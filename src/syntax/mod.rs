@@ -1,0 +1,7 @@
+//! Reading `.ray` text: preprocessor, lexer, syntax tree, parser.
+
+pub mod ast;
+pub mod lexer;
+pub mod parser;
+pub mod preprocess;
+pub mod token;
