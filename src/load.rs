@@ -14,6 +14,8 @@ use crate::syntax::preprocess::{preprocess, FileLoader, FsLoader, PreprocessOpti
 pub struct LoadOptions {
     pub preprocess: PreprocessOptions,
     pub lower: LowerOptions,
+    /// Errors kept per unit (`--max-errors`); `None`: [`Diagnostics::DEFAULT_CAP`].
+    pub max_errors: Option<usize>,
 }
 
 /// The outcome of reading one scene file.
@@ -34,8 +36,14 @@ pub fn load_scene_with(
     loader: &dyn FileLoader,
     options: &LoadOptions,
 ) -> Result<Loaded, ReadError> {
-    let mut diagnostics = Diagnostics::new();
-    let unit = Arc::new(preprocess(path, loader, &options.preprocess, &mut diagnostics)?);
+    let mut diagnostics =
+        Diagnostics::with_cap(options.max_errors.unwrap_or(Diagnostics::DEFAULT_CAP));
+    let unit = Arc::new(preprocess(
+        path,
+        loader,
+        &options.preprocess,
+        &mut diagnostics,
+    )?);
     let lex = LexOptions {
         cpp: options.preprocess.enabled,
     };

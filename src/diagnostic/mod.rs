@@ -9,6 +9,7 @@
 //! [`render`].
 
 pub mod codes;
+pub mod docs;
 pub mod render;
 
 use crate::span::{FileSpan, ResolvedSpan, SourceMap, Span};
@@ -296,6 +297,11 @@ impl Diagnostics {
 
     pub fn has_errors(&self) -> bool {
         self.errors > 0
+    }
+
+    /// The number of errors kept (see [`Diagnostics::with_cap`]).
+    pub fn cap(&self) -> usize {
+        self.cap
     }
 
     /// Number of diagnostics counted but not kept because of the cap.

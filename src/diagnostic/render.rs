@@ -1,1 +1,607 @@
-//! Rendering diagnostics (STUB).
+//! Rendering diagnostics: miette's graphical report for people, JSON for
+//! tools.
+//!
+//! Both need the unit's [`SourceMap`]: labels hold [`FileSpan`]s (byte
+//! ranges of original files) and only the map knows the files' text, names
+//! and `#line` markers. Positions are always *logical*: the file name and
+//! 1-based line that the markers say, columns counted in characters.
+//!
+//! * [`render_human`] renders every diagnostic of a unit with miette's
+//!   [`GraphicalReportHandler`], collapsing floods of one code and saying how
+//!   many diagnostics the cap dropped.
+//! * [`json_diagnostics`] turns them into [`JsonDiagnostic`]s, the stable
+//!   objects of `--format json`.
+
+use std::fmt;
+
+use miette::{
+    GraphicalReportHandler, GraphicalTheme, LabeledSpan, MietteError, MietteSpanContents,
+    SourceCode, SourceSpan, SpanContents,
+};
+use serde::Serialize;
+
+use super::{codes, Applicability, Diagnostic, Diagnostics, Severity};
+use crate::span::{FileId, FileSpan, SourceFile, SourceMap};
+
+/// How [`render_human`] draws diagnostics.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct HumanOptions {
+    /// ANSI colours (the CLI decides: a terminal, and `NO_COLOR` unset).
+    pub color: bool,
+    /// Width text is wrapped at.
+    pub width: usize,
+    /// Diagnostics of one code shown per unit before the rest are collapsed
+    /// into one "… and N more" line.
+    pub flood_limit: usize,
+    /// Diagnostics less severe than this are not shown (`-q`: warnings).
+    pub min_severity: Severity,
+    /// Lines of context shown around each label.
+    pub context_lines: usize,
+}
+
+impl HumanOptions {
+    /// The deterministic style used by tests and snapshots: no colour,
+    /// unicode box drawing, width 80.
+    pub fn plain() -> HumanOptions {
+        HumanOptions {
+            color: false,
+            width: 80,
+            flood_limit: 20,
+            min_severity: Severity::Hint,
+            context_lines: 1,
+        }
+    }
+}
+
+impl Default for HumanOptions {
+    fn default() -> Self {
+        HumanOptions::plain()
+    }
+}
+
+// ---------------------------------------------------------------------------
+// Source code with logical line numbers
+
+/// One original file as miette reads it: offsets are byte offsets of the
+/// file's text, and the line numbers and name reported are the logical ones
+/// (`#line` and `# N "file"` markers applied via
+/// [`SourceFile::logical_line`]).
+#[derive(Clone, Copy, Debug)]
+pub struct LogicalSource<'a> {
+    file: &'a SourceFile,
+}
+
+impl<'a> LogicalSource<'a> {
+    pub fn new(file: &'a SourceFile) -> LogicalSource<'a> {
+        LogicalSource { file }
+    }
+}
+
+impl SourceCode for LogicalSource<'_> {
+    fn read_span<'b>(
+        &'b self,
+        span: &SourceSpan,
+        context_lines_before: usize,
+        context_lines_after: usize,
+    ) -> Result<Box<dyn SpanContents<'b> + 'b>, MietteError> {
+        let text: &str = &self.file.text;
+        let start = span.offset();
+        let end = start
+            .checked_add(span.len())
+            .ok_or(MietteError::OutOfBounds)?;
+        if end > text.len() {
+            return Err(MietteError::OutOfBounds);
+        }
+        let starts = self.file.line_starts();
+        let line_count = starts.len() as u32;
+        let first_span_line = self.file.physical_line(start as u32);
+        let last_span_line = if end > start {
+            self.file.physical_line(end as u32 - 1)
+        } else {
+            first_span_line
+        };
+        let mut first = first_span_line.saturating_sub(clamp_u32(context_lines_before));
+        let mut last = last_span_line
+            .saturating_add(clamp_u32(context_lines_after))
+            .min(line_count.saturating_sub(1));
+        // miette numbers the lines of a snippet consecutively from the first
+        // one, so context must not cross a line marker: the lines after it
+        // are numbered differently.
+        for d in &self.file.line_directives {
+            let n = d.next_line;
+            if n > first && n <= first_span_line {
+                first = n;
+            }
+            if n > last_span_line && n <= last {
+                last = n - 1;
+            }
+        }
+        let line_start = |l: u32| starts.get(l as usize).map_or(text.len(), |&s| s as usize);
+        let (data_start, column) = if context_lines_before == 0 {
+            // Like miette's own sources: the snippet starts at the span, and
+            // the column says where that is on its line.
+            let column = self.file.position(start as u32).column.saturating_sub(1);
+            (start, column as usize)
+        } else {
+            (line_start(first), 0)
+        };
+        let data_end = line_start(last + 1).max(end).min(text.len());
+        let data_start = data_start.min(data_end);
+        let data = text
+            .get(data_start..data_end)
+            .ok_or(MietteError::OutOfBounds)?;
+        let (_, logical_first) = self.file.logical_line(first);
+        let (name, _) = self.file.logical_line(first_span_line);
+        Ok(Box::new(MietteSpanContents::new_named(
+            name.to_string(),
+            data.as_bytes(),
+            SourceSpan::from((data_start, data_end - data_start)),
+            logical_first.saturating_sub(1) as usize,
+            column,
+            (last - first + 1) as usize,
+        )))
+    }
+}
+
+fn clamp_u32(n: usize) -> u32 {
+    u32::try_from(n).unwrap_or(u32::MAX)
+}
+
+// ---------------------------------------------------------------------------
+// miette adapter
+
+/// A file of the map, if the id is valid (diagnostics are data: a bad id
+/// must not panic the renderer).
+fn file_of(map: &SourceMap, id: FileId) -> Option<&SourceFile> {
+    map.files.get(id.0 as usize)
+}
+
+/// A file span as a miette span, clamped to the file's text.
+fn miette_span(file: &SourceFile, span: FileSpan) -> SourceSpan {
+    let len = file.text.len();
+    let start = (span.start as usize).min(len);
+    let end = (span.end as usize).clamp(start, len);
+    SourceSpan::from((start, end - start))
+}
+
+fn miette_severity(severity: Severity) -> miette::Severity {
+    match severity {
+        Severity::Error => miette::Severity::Error,
+        Severity::Warning => miette::Severity::Warning,
+        Severity::Info | Severity::Hint => miette::Severity::Advice,
+    }
+}
+
+/// Our [`Diagnostic`] as a [`miette::Diagnostic`]: labels in the primary
+/// label's file are shown in its snippet; labels in other files and notes
+/// become related diagnostics, each with its own file.
+struct Report<'a> {
+    message: &'a str,
+    code: String,
+    severity: miette::Severity,
+    help: Option<&'a str>,
+    source: Option<LogicalSource<'a>>,
+    labels: Vec<LabeledSpan>,
+    related: Vec<Related<'a>>,
+}
+
+/// A note or a label in another file, shown under its diagnostic.
+struct Related<'a> {
+    message: String,
+    source: Option<LogicalSource<'a>>,
+    label: Option<LabeledSpan>,
+}
+
+impl<'a> Report<'a> {
+    fn new(map: &'a SourceMap, diag: &'a Diagnostic) -> Report<'a> {
+        let primary_file = diag
+            .primary()
+            .and_then(|s| file_of(map, s.file).map(|f| (s.file, f)));
+        let mut labels = Vec::new();
+        let mut related = Vec::new();
+        for (i, label) in diag.labels.iter().enumerate() {
+            let Some(file) = file_of(map, label.span.file) else {
+                continue;
+            };
+            let span = miette_span(file, label.span);
+            match primary_file {
+                Some((id, _)) if id == label.span.file => {
+                    let l = if i == 0 {
+                        LabeledSpan::new_primary_with_span(label.message.clone(), span)
+                    } else {
+                        LabeledSpan::new_with_span(label.message.clone(), span)
+                    };
+                    labels.push(l);
+                }
+                _ => related.push(Related {
+                    message: label
+                        .message
+                        .clone()
+                        .unwrap_or_else(|| "related location".to_string()),
+                    source: Some(LogicalSource::new(file)),
+                    label: Some(LabeledSpan::new_primary_with_span(None, span)),
+                }),
+            }
+        }
+        for note in &diag.notes {
+            let located = note
+                .span
+                .and_then(|s| file_of(map, s.file).map(|f| (f, miette_span(f, s))));
+            related.push(match located {
+                Some((file, span)) => Related {
+                    message: note.message.clone(),
+                    source: Some(LogicalSource::new(file)),
+                    label: Some(LabeledSpan::new_primary_with_span(None, span)),
+                },
+                None => Related {
+                    message: note.message.clone(),
+                    source: None,
+                    label: None,
+                },
+            });
+        }
+        Report {
+            message: &diag.message,
+            code: format!("{}({})", diag.code.code, diag.code.name),
+            severity: miette_severity(diag.severity),
+            help: diag.help.as_deref(),
+            source: primary_file.map(|(_, f)| LogicalSource::new(f)),
+            labels,
+            related,
+        }
+    }
+}
+
+impl fmt::Debug for Report<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Report")
+            .field("code", &self.code)
+            .field("message", &self.message)
+            .finish()
+    }
+}
+
+impl fmt::Display for Report<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.message)
+    }
+}
+
+impl std::error::Error for Report<'_> {}
+
+impl miette::Diagnostic for Report<'_> {
+    fn code<'b>(&'b self) -> Option<Box<dyn fmt::Display + 'b>> {
+        Some(Box::new(&self.code))
+    }
+
+    fn severity(&self) -> Option<miette::Severity> {
+        Some(self.severity)
+    }
+
+    fn help<'b>(&'b self) -> Option<Box<dyn fmt::Display + 'b>> {
+        self.help.map(|h| Box::new(h) as Box<dyn fmt::Display + 'b>)
+    }
+
+    fn source_code(&self) -> Option<&dyn SourceCode> {
+        self.source.as_ref().map(|s| s as &dyn SourceCode)
+    }
+
+    fn labels(&self) -> Option<Box<dyn Iterator<Item = LabeledSpan> + '_>> {
+        if self.labels.is_empty() || self.source.is_none() {
+            return None;
+        }
+        Some(Box::new(self.labels.iter().cloned()))
+    }
+
+    fn related<'b>(&'b self) -> Option<Box<dyn Iterator<Item = &'b dyn miette::Diagnostic> + 'b>> {
+        if self.related.is_empty() {
+            return None;
+        }
+        Some(Box::new(
+            self.related.iter().map(|r| r as &dyn miette::Diagnostic),
+        ))
+    }
+}
+
+impl fmt::Debug for Related<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Related")
+            .field("message", &self.message)
+            .finish()
+    }
+}
+
+impl fmt::Display for Related<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+impl std::error::Error for Related<'_> {}
+
+impl miette::Diagnostic for Related<'_> {
+    fn severity(&self) -> Option<miette::Severity> {
+        Some(miette::Severity::Advice)
+    }
+
+    fn source_code(&self) -> Option<&dyn SourceCode> {
+        self.source.as_ref().map(|s| s as &dyn SourceCode)
+    }
+
+    fn labels(&self) -> Option<Box<dyn Iterator<Item = LabeledSpan> + '_>> {
+        // Without its own source, miette would read the label from the
+        // parent's file: never show a span against the wrong text.
+        let label = self.label.as_ref().filter(|_| self.source.is_some())?;
+        Some(Box::new(std::iter::once(label.clone())))
+    }
+}
+
+fn handler(options: &HumanOptions) -> GraphicalReportHandler {
+    let theme = if options.color {
+        GraphicalTheme::unicode()
+    } else {
+        GraphicalTheme::unicode_nocolor()
+    };
+    GraphicalReportHandler::new_themed(theme)
+        .with_width(options.width)
+        .with_links(false)
+        .with_context_lines(options.context_lines)
+        .without_syntax_highlighting()
+        .with_show_related_as_nested(true)
+        // Never split a word: a broken `--max-errors` reads as two options.
+        .with_break_words(false)
+}
+
+// ---------------------------------------------------------------------------
+// Human output
+
+/// Renders one diagnostic as miette draws it (ends with a newline).
+pub fn render_diagnostic(map: &SourceMap, diag: &Diagnostic, options: &HumanOptions) -> String {
+    let report = Report::new(map, diag);
+    let mut out = String::new();
+    if handler(options).render_report(&mut out, &report).is_err() {
+        // miette gives up only on unreadable spans; still say what happened.
+        out = format!(
+            "{}: {} [{}]\n",
+            diag.severity.as_str(),
+            diag.message,
+            report.code
+        );
+    }
+    if !out.ends_with('\n') {
+        out.push('\n');
+    }
+    out
+}
+
+/// Renders the diagnostics of one unit, in order, separated by blank lines.
+///
+/// After `flood_limit` diagnostics of one code the rest of that code are
+/// collapsed into one "… and N more" line at the end, and if the cap dropped
+/// diagnostics an RS019 (too-many-errors) diagnostic says how many.
+pub fn render_human(map: &SourceMap, diags: &Diagnostics, options: &HumanOptions) -> String {
+    let mut out = String::new();
+    let mut shown: Vec<(codes::Code, usize)> = Vec::new();
+    for diag in diags.iter().filter(|d| d.severity >= options.min_severity) {
+        let seen = match shown.iter_mut().find(|(c, _)| *c == diag.code) {
+            Some(entry) => entry,
+            None => {
+                shown.push((diag.code, 0));
+                let last = shown.len() - 1;
+                &mut shown[last]
+            }
+        };
+        seen.1 += 1;
+        if seen.1 > options.flood_limit {
+            continue;
+        }
+        out.push_str(&render_diagnostic(map, diag, options));
+        out.push('\n');
+    }
+    let unit_name = unit_name(map);
+    let mut collapsed = false;
+    for (code, count) in shown {
+        if count > options.flood_limit {
+            collapsed = true;
+            out.push_str(&format!(
+                "… and {} more {} ({}) in {}\n",
+                count - options.flood_limit,
+                code.code,
+                code.name,
+                unit_name.unwrap_or("this file"),
+            ));
+        }
+    }
+    if collapsed {
+        out.push('\n');
+    }
+    if let Some(dropped) = dropped_diagnostic(diags) {
+        out.push_str(&render_diagnostic(map, &dropped, options));
+        out.push('\n');
+    }
+    out
+}
+
+/// The name of a unit's main file.
+fn unit_name(map: &SourceMap) -> Option<&str> {
+    map.files.first().map(|f| &*f.name)
+}
+
+/// An RS019 diagnostic saying how many diagnostics the cap dropped, unless
+/// none were or a stage already reported it.
+pub fn dropped_diagnostic(diags: &Diagnostics) -> Option<Diagnostic> {
+    let dropped = diags.dropped();
+    if dropped == 0 || diags.iter().any(|d| d.code == codes::TOO_MANY_ERRORS) {
+        return None;
+    }
+    let plural = if dropped == 1 { "" } else { "s" };
+    Some(
+        Diagnostic::new(
+            codes::TOO_MANY_ERRORS,
+            format!("{dropped} more diagnostic{plural} not shown"),
+        )
+        .with_help(format!(
+            "at most {} errors are kept per file; raise the limit with `--max-errors`",
+            diags.cap()
+        )),
+    )
+}
+
+// ---------------------------------------------------------------------------
+// JSON output
+
+/// A place in a file, 1-based, logical lines, columns in characters; the end
+/// is exclusive (the column just past the last character). All `null` when
+/// the diagnostic has no place.
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct JsonLocation {
+    pub file: Option<String>,
+    pub line: Option<u32>,
+    pub column: Option<u32>,
+    pub end_line: Option<u32>,
+    pub end_column: Option<u32>,
+}
+
+impl JsonLocation {
+    /// The location of a file span, or all `null` if its file is unknown.
+    pub fn of(map: &SourceMap, span: FileSpan) -> JsonLocation {
+        let Some(file) = file_of(map, span.file) else {
+            return JsonLocation::default();
+        };
+        let start = file.position(span.start);
+        let end = file.position(span.end.max(span.start));
+        JsonLocation {
+            file: Some(start.name.to_string()),
+            line: Some(start.line),
+            column: Some(start.column),
+            end_line: Some(end.line),
+            end_column: Some(end.column),
+        }
+    }
+}
+
+/// A label of a [`JsonDiagnostic`].
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+pub struct JsonLabel {
+    #[serde(flatten)]
+    pub location: JsonLocation,
+    pub message: Option<String>,
+    pub primary: bool,
+}
+
+/// A note of a [`JsonDiagnostic`] ("first defined here", "included from …").
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+pub struct JsonNote {
+    pub message: String,
+    #[serde(flatten)]
+    pub location: JsonLocation,
+}
+
+/// One edit of a [`JsonFix`].
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+pub struct JsonEdit {
+    #[serde(flatten)]
+    pub location: JsonLocation,
+    pub replacement: String,
+}
+
+/// A proposed fix.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+pub struct JsonFix {
+    pub title: String,
+    /// `safe`, `unsafe` or `display-only`.
+    pub applicability: &'static str,
+    pub edits: Vec<JsonEdit>,
+}
+
+/// A diagnostic as `--format json` writes it. Field order is stable.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+pub struct JsonDiagnostic {
+    pub code: &'static str,
+    pub name: &'static str,
+    pub severity: &'static str,
+    pub message: String,
+    /// Where the primary label is; `file` falls back to the unit's file when
+    /// the diagnostic has no place.
+    #[serde(flatten)]
+    pub location: JsonLocation,
+    pub help: Option<String>,
+    pub labels: Vec<JsonLabel>,
+    pub notes: Vec<JsonNote>,
+    pub fix: Option<JsonFix>,
+}
+
+impl JsonDiagnostic {
+    /// Converts one diagnostic; `fallback_file` names the file when the
+    /// diagnostic has no place (e.g. the path that could not be read).
+    pub fn new(map: &SourceMap, diag: &Diagnostic, fallback_file: Option<&str>) -> JsonDiagnostic {
+        let mut location = diag
+            .primary()
+            .map(|s| JsonLocation::of(map, s))
+            .unwrap_or_default();
+        if location.file.is_none() {
+            location.file = fallback_file.map(str::to_string);
+        }
+        JsonDiagnostic {
+            code: diag.code.code,
+            name: diag.code.name,
+            severity: diag.severity.as_str(),
+            message: diag.message.clone(),
+            location,
+            help: diag.help.clone(),
+            labels: diag
+                .labels
+                .iter()
+                .map(|l| JsonLabel {
+                    location: JsonLocation::of(map, l.span),
+                    message: l.message.clone(),
+                    primary: l.primary,
+                })
+                .collect(),
+            notes: diag
+                .notes
+                .iter()
+                .map(|n| JsonNote {
+                    message: n.message.clone(),
+                    location: n.span.map(|s| JsonLocation::of(map, s)).unwrap_or_default(),
+                })
+                .collect(),
+            fix: diag.fix.as_ref().map(|f| JsonFix {
+                title: f.title.clone(),
+                applicability: match f.applicability {
+                    Applicability::Safe => "safe",
+                    Applicability::Unsafe => "unsafe",
+                    Applicability::DisplayOnly => "display-only",
+                },
+                edits: f
+                    .edits
+                    .iter()
+                    .map(|e| JsonEdit {
+                        location: JsonLocation::of(map, e.span),
+                        replacement: e.replacement.clone(),
+                    })
+                    .collect(),
+            }),
+        }
+    }
+}
+
+/// The diagnostics of one unit as JSON objects, in order, with an RS019
+/// object at the end if the cap dropped some. Diagnostics less severe than
+/// `min_severity` are left out.
+pub fn json_diagnostics(
+    map: &SourceMap,
+    diags: &Diagnostics,
+    min_severity: Severity,
+) -> Vec<JsonDiagnostic> {
+    let unit = unit_name(map);
+    let mut list: Vec<JsonDiagnostic> = diags
+        .iter()
+        .filter(|d| d.severity >= min_severity)
+        .map(|d| JsonDiagnostic::new(map, d, unit))
+        .collect();
+    if let Some(dropped) = dropped_diagnostic(diags) {
+        list.push(JsonDiagnostic::new(map, &dropped, unit));
+    }
+    list
+}
