@@ -1,0 +1,385 @@
+//! `rayshade check`: read scenes, report every problem.
+
+use std::io::{self, Write};
+use std::path::{Path, PathBuf};
+
+use clap::{ArgMatches, Args, ValueEnum};
+use rayshade::diagnostic::render::{json_diagnostics, render_human, HumanOptions, JsonDiagnostic};
+use rayshade::diagnostic::{codes, Diagnostic, Diagnostics, Severity};
+use rayshade::load::{load_scene, LoadOptions};
+use rayshade::scene::dump::write_dump;
+use rayshade::span::SourceMap;
+
+use super::input::InputArgs;
+use super::{ColorChoice, EXIT_ERRORS, EXIT_FAILURE, EXIT_OK};
+
+/// Output format of the diagnostics.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Format {
+    /// Rendered reports on standard error, with a summary line.
+    Human,
+    /// One JSON array of diagnostic objects on standard output.
+    Json,
+}
+
+/// Read scenes and report every problem.
+///
+/// Each FILE is read as its own unit (with everything it includes); each DIR
+/// is searched recursively for `*.ray` files, in sorted order. Exit status:
+/// 0 when no scene has an error, 1 when one has, 2 for bad usage or a file
+/// that cannot be read.
+#[derive(Args, Debug)]
+pub struct CheckArgs {
+    /// Scene files, or folders to search for `*.ray` files.
+    #[arg(required = true, value_name = "FILE_OR_DIR")]
+    pub paths: Vec<PathBuf>,
+
+    /// How to write diagnostics: `human` to standard error, `json` (an array
+    /// of objects, see docs/diagnostics.md) to standard output.
+    #[arg(long, value_enum, default_value_t = Format::Human)]
+    pub format: Format,
+
+    /// Print the scene model as JSON (docs/dump-format.md) to standard output
+    /// instead of the diagnostics, which still go to standard error. With
+    /// several paths or a folder: a JSON array with one dump per file.
+    #[arg(long, conflicts_with = "format")]
+    pub dump: bool,
+
+    /// When to colour human output.
+    #[arg(long, value_enum, value_name = "WHEN", default_value_t = ColorChoice::Auto)]
+    pub color: ColorChoice,
+
+    /// Keep at most N errors per file; later ones are counted, not shown.
+    #[arg(
+        long,
+        value_name = "N",
+        default_value_t = Diagnostics::DEFAULT_CAP as u32,
+        value_parser = clap::value_parser!(u32).range(1..)
+    )]
+    pub max_errors: u32,
+
+    /// Show only errors and warnings, and no summary line.
+    #[arg(short, long)]
+    pub quiet: bool,
+
+    #[command(flatten)]
+    pub input: InputArgs,
+}
+
+/// One path to check, or why a command-line path gave none.
+enum Input {
+    File(PathBuf),
+    Failed(Diagnostic),
+}
+
+/// Writes diagnostics and dumps as the options ask, and counts.
+struct Reporter {
+    format: Format,
+    dump: bool,
+    /// Dumps go in a JSON array (several paths or a folder were given).
+    dump_array: bool,
+    human: HumanOptions,
+    min_severity: Severity,
+    stdout: io::BufWriter<io::Stdout>,
+    /// Items already written into the JSON array on standard output.
+    written: usize,
+    files: usize,
+    errors: usize,
+    warnings: usize,
+    /// Usage or I/O failure: exit 2.
+    failed: bool,
+    /// Standard output was closed (e.g. piped into `head`): stop quietly.
+    stdout_closed: bool,
+}
+
+impl Reporter {
+    fn json_array(&self) -> bool {
+        self.format == Format::Json && !self.dump
+    }
+
+    /// Writes to standard output, noting a closed pipe or another failure.
+    fn out(&mut self, write: impl FnOnce(&mut dyn Write) -> io::Result<()>) {
+        if self.stdout_closed {
+            return;
+        }
+        if let Err(e) = write(&mut self.stdout) {
+            self.stdout_closed = true;
+            if e.kind() != io::ErrorKind::BrokenPipe {
+                self.failed = true;
+                eprintln_safe(&format!(
+                    "error[RS090]: cannot write to standard output: {e}"
+                ));
+            }
+        }
+    }
+
+    fn begin(&mut self) {
+        if self.json_array() || (self.dump && self.dump_array) {
+            self.out(|w| w.write_all(b"["));
+        }
+    }
+
+    fn finish(&mut self) {
+        if self.json_array() || (self.dump && self.dump_array) {
+            let close: &[u8] = if self.written == 0 { b"]\n" } else { b"\n]\n" };
+            self.out(|w| w.write_all(close));
+        }
+        self.out(|w| w.flush());
+    }
+
+    /// Counts and reports one unit's diagnostics (`map` may be empty for
+    /// diagnostics about the command line or an unreadable path).
+    fn report(&mut self, map: &SourceMap, diags: &Diagnostics, fallback_file: Option<&str>) {
+        self.errors += diags.error_count();
+        self.warnings += diags.warning_count();
+        match self.format {
+            Format::Json if !self.dump => {
+                let mut list = json_diagnostics(map, diags, self.min_severity);
+                if let Some(file) = fallback_file {
+                    for d in list.iter_mut().filter(|d| d.location.file.is_none()) {
+                        d.location.file = Some(file.to_string());
+                    }
+                }
+                for d in list {
+                    self.json_item(&d);
+                }
+            }
+            _ => {
+                let text = render_human(map, diags, &self.human);
+                eprint_safe(&text);
+            }
+        }
+    }
+
+    fn json_item(&mut self, d: &JsonDiagnostic) {
+        let sep: &[u8] = if self.written == 0 { b"\n" } else { b",\n" };
+        self.written += 1;
+        self.out(|w| {
+            w.write_all(sep)?;
+            serde_json::to_writer_pretty(&mut *w, d).map_err(io::Error::other)
+        });
+    }
+
+    /// A diagnostic that belongs to no unit (command line, unreadable path).
+    fn report_one(&mut self, diag: Diagnostic, file: Option<&str>) {
+        if diag.severity == Severity::Error {
+            self.failed = true;
+        }
+        let mut diags = Diagnostics::new();
+        diags.push(diag);
+        self.report(&SourceMap::new(), &diags, file);
+    }
+
+    fn summary(&self) {
+        let plural = |n: usize, word: &str| {
+            if n == 1 {
+                format!("{n} {word}")
+            } else {
+                format!("{n} {word}s")
+            }
+        };
+        eprint_safe(&format!(
+            "checked {}: {}, {}\n",
+            plural(self.files, "file"),
+            plural(self.errors, "error"),
+            plural(self.warnings, "warning"),
+        ));
+    }
+}
+
+/// Writes to standard error, ignoring failure (nowhere left to report it).
+fn eprint_safe(text: &str) {
+    let _ = io::stderr().lock().write_all(text.as_bytes());
+}
+
+fn eprintln_safe(text: &str) {
+    eprint_safe(&format!("{text}\n"));
+}
+
+/// Runs `rayshade check`; returns the exit status.
+pub fn run(args: &CheckArgs, matches: &ArgMatches) -> u8 {
+    let input = args.input.to_options(matches);
+    let min_severity = if args.quiet {
+        Severity::Warning
+    } else {
+        Severity::Hint
+    };
+    let color = args.format == Format::Human && args.color.for_stderr();
+    let human = HumanOptions {
+        color,
+        width: super::stderr_width(),
+        min_severity,
+        ..HumanOptions::plain()
+    };
+    let mut reporter = Reporter {
+        format: args.format,
+        dump: args.dump,
+        dump_array: args.paths.len() > 1 || args.paths.iter().any(|p| p.is_dir()),
+        human,
+        min_severity,
+        stdout: io::BufWriter::new(io::stdout()),
+        written: 0,
+        files: 0,
+        errors: 0,
+        warnings: 0,
+        failed: false,
+        stdout_closed: false,
+    };
+    reporter.begin();
+
+    let usage_error = input.has_errors();
+    for diag in input.diagnostics {
+        reporter.report_one(diag, None);
+    }
+    if usage_error {
+        // Reading with a half-applied set of macros would only add noise.
+        reporter.finish();
+        return EXIT_FAILURE;
+    }
+
+    let options = LoadOptions {
+        preprocess: input.preprocess,
+        max_errors: Some(args.max_errors as usize),
+        ..LoadOptions::default()
+    };
+    for input in expand_paths(&args.paths) {
+        let path = match input {
+            Input::File(path) => path,
+            Input::Failed(diag) => {
+                reporter.report_one(diag, None);
+                continue;
+            }
+        };
+        reporter.files += 1;
+        let name = path.display().to_string();
+        match load_scene(&path, &options) {
+            Ok(mut loaded) => {
+                loaded.diagnostics.sort();
+                if args.dump {
+                    let sep: &[u8] = match (reporter.dump_array, reporter.written) {
+                        (false, _) => b"",
+                        (true, 0) => b"\n",
+                        (true, _) => b",\n",
+                    };
+                    reporter.written += 1;
+                    reporter.out(|w| {
+                        w.write_all(sep)?;
+                        write_dump(&loaded.scene, w)
+                    });
+                }
+                reporter.report(&loaded.unit.map, &loaded.diagnostics, Some(&name));
+            }
+            Err(e) => {
+                let diag = Diagnostic::new(
+                    codes::IO_ERROR,
+                    format!("cannot read `{}`: {}", e.path.display(), e.error),
+                )
+                .with_help(io_help(&e.error));
+                reporter.report_one(diag, Some(&name));
+            }
+        }
+        if reporter.stdout_closed {
+            break;
+        }
+    }
+    reporter.finish();
+    if args.format == Format::Human && !args.quiet {
+        reporter.summary();
+    }
+    if reporter.failed {
+        EXIT_FAILURE
+    } else if reporter.errors > 0 {
+        EXIT_ERRORS
+    } else {
+        EXIT_OK
+    }
+}
+
+/// What to do about an I/O error.
+fn io_help(e: &io::Error) -> &'static str {
+    match e.kind() {
+        io::ErrorKind::NotFound => "check the path; it is relative to the current directory",
+        io::ErrorKind::PermissionDenied => "check the file's permissions",
+        _ => "check that the path names a readable file",
+    }
+}
+
+/// The files to check, in command-line order; folders expand to their
+/// `*.ray` files, recursively, sorted by path.
+fn expand_paths(paths: &[PathBuf]) -> Vec<Input> {
+    let mut inputs = Vec::new();
+    for path in paths {
+        match std::fs::metadata(path) {
+            Ok(m) if m.is_dir() => {
+                let mut found = Vec::new();
+                let mut failures = Vec::new();
+                collect_ray_files(path, &mut found, &mut failures, 0);
+                found.sort();
+                if found.is_empty() && failures.is_empty() {
+                    inputs.push(Input::Failed(
+                        Diagnostic::new(
+                            codes::IO_ERROR,
+                            format!("no `.ray` files in folder `{}`", path.display()),
+                        )
+                        .with_severity(Severity::Warning)
+                        .with_help("name the scene files, or a folder that holds some"),
+                    ));
+                }
+                inputs.extend(found.into_iter().map(Input::File));
+                inputs.extend(failures.into_iter().map(Input::Failed));
+            }
+            // A file, or a path that cannot be read: `load_scene` says why
+            // (RS090), and it counts as a file checked.
+            _ => inputs.push(Input::File(path.clone())),
+        }
+    }
+    inputs
+}
+
+/// Collects `*.ray` files under `dir`. Symbolic links to folders are not
+/// followed (no cycles); links to files are.
+fn collect_ray_files(
+    dir: &Path,
+    found: &mut Vec<PathBuf>,
+    failures: &mut Vec<Diagnostic>,
+    depth: usize,
+) {
+    let entries = match std::fs::read_dir(dir) {
+        Ok(e) => e,
+        Err(e) => {
+            failures.push(
+                Diagnostic::new(
+                    codes::IO_ERROR,
+                    format!("cannot read folder `{}`: {e}", dir.display()),
+                )
+                .with_help(io_help(&e)),
+            );
+            return;
+        }
+    };
+    for entry in entries {
+        let entry = match entry {
+            Ok(e) => e,
+            Err(e) => {
+                failures.push(Diagnostic::new(
+                    codes::IO_ERROR,
+                    format!("cannot read folder `{}`: {e}", dir.display()),
+                ));
+                continue;
+            }
+        };
+        let path = entry.path();
+        let Ok(kind) = entry.file_type() else {
+            continue;
+        };
+        if kind.is_dir() {
+            // Deep enough for any real tree, and a guard against odd mounts.
+            if depth < 64 {
+                collect_ray_files(&path, found, failures, depth + 1);
+            }
+        } else if path.extension().is_some_and(|e| e == "ray") && (kind.is_file() || path.is_file())
+        {
+            found.push(path);
+        }
+    }
+}
