@@ -1,1 +1,6 @@
+//! The one test binary (`autotests = false`): every suite is a module.
 
+mod cli;
+mod common;
+mod docs;
+mod render;

@@ -1,0 +1,315 @@
+//! The `rayshade` binary: exit codes, options, output formats.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+use crate::common::{assert_snapshot, corpus, root};
+
+/// Runs `rayshade ARGS` in the crate root (so paths in messages are the
+/// relative ones given), with colour-related variables cleared.
+fn rayshade(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_rayshade"))
+        .args(args)
+        .current_dir(root())
+        .env_remove("NO_COLOR")
+        .env_remove("CLICOLOR_FORCE")
+        .output()
+        .expect("run rayshade")
+}
+
+fn code(o: &Output) -> i32 {
+    o.status.code().expect("exit status")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+const CLEAN: &str = "tests/in/check/clean.ray";
+const ERRORS: &str = "tests/in/check/errors.ray";
+const CPP: &str = "tests/in/check/cpp.ray";
+
+#[test]
+fn usage_errors_exit_2() {
+    for args in [
+        &[][..],
+        &["check"],
+        &["check", "--bogus", CLEAN],
+        &["check", "--format", "xml", CLEAN],
+        &["check", "--max-errors", "0", CLEAN],
+        &["check", "--max-errors", "many", CLEAN],
+        &["check", "--dump", "--format", "json", CLEAN],
+        &["check", "--color", "sometimes", CLEAN],
+        &["frobnicate", CLEAN],
+    ] {
+        let o = rayshade(args);
+        assert_eq!(code(&o), 2, "{args:?}: {}", stderr(&o));
+        assert!(!stderr(&o).is_empty(), "{args:?} says why");
+    }
+}
+
+#[test]
+fn help_and_version_exit_0() {
+    let o = rayshade(&["check", "--help"]);
+    assert_eq!(code(&o), 0);
+    let help = stdout(&o);
+    for option in [
+        "--define",
+        "--undefine",
+        "--include-dir",
+        "--cpp-args",
+        "--no-cpp",
+    ] {
+        assert!(help.contains(option), "{option} in help:\n{help}");
+    }
+    assert!(!help.contains("-D,"), "-D is rayshade's ray depth:\n{help}");
+    assert_eq!(code(&rayshade(&["--version"])), 0);
+}
+
+#[test]
+fn missing_file_is_rs090_exit_2() {
+    let o = rayshade(&["check", "tests/in/check/no-such-file.ray"]);
+    assert_eq!(code(&o), 2);
+    let err = stderr(&o);
+    assert!(err.contains("RS090"), "{err}");
+    assert!(err.contains("tests/in/check/no-such-file.ray"), "{err}");
+    assert!(err.contains("help:"), "{err}");
+    // Still checks the other files.
+    let o = rayshade(&["check", "nope.ray", CLEAN]);
+    assert_eq!(code(&o), 2);
+    assert!(
+        stderr(&o).contains("checked 2 files: 1 error, 0 warnings"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn missing_file_in_json() {
+    let o = rayshade(&["check", "--format", "json", "nope.ray"]);
+    assert_eq!(code(&o), 2);
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("JSON on stdout");
+    let d = &v[0];
+    assert_eq!(d["code"], "RS090");
+    assert_eq!(d["name"], "io-error");
+    assert_eq!(d["severity"], "error");
+    assert_eq!(d["file"], "nope.ray");
+    assert!(d["line"].is_null() && d["column"].is_null());
+    assert!(
+        stderr(&o).is_empty(),
+        "no summary in JSON mode: {}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn clean_file_exits_0() {
+    let o = rayshade(&["check", "--color", "never", CLEAN]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    assert_eq!(stderr(&o), "checked 1 file: 0 errors, 0 warnings\n");
+    assert!(stdout(&o).is_empty());
+    let o = rayshade(&["check", "-q", CLEAN]);
+    assert_eq!(code(&o), 0);
+    assert!(stderr(&o).is_empty(), "quiet: {}", stderr(&o));
+}
+
+#[test]
+fn file_with_errors_exits_1() {
+    let o = rayshade(&["check", "--color", "never", ERRORS]);
+    assert_eq!(code(&o), 1, "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(err.contains("[tests/in/check/errors.ray:"), "{err}");
+    assert!(
+        err.lines()
+            .last()
+            .is_some_and(|l| l.starts_with("checked 1 file: ")),
+        "{err}"
+    );
+}
+
+#[test]
+fn human_snapshot() {
+    let o = rayshade(&["check", "--color", "never", ERRORS]);
+    assert_snapshot("tests/out/check/errors.txt", &stderr(&o));
+}
+
+#[test]
+fn json_format_has_the_fields() {
+    let o = rayshade(&["check", "--format", "json", ERRORS, CLEAN]);
+    assert_eq!(code(&o), 1, "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("JSON on stdout");
+    let list = v.as_array().expect("an array");
+    assert!(!list.is_empty());
+    for d in list {
+        for field in [
+            "code",
+            "name",
+            "severity",
+            "message",
+            "file",
+            "line",
+            "column",
+            "end_line",
+            "end_column",
+            "help",
+            "labels",
+            "notes",
+        ] {
+            assert!(d.get(field).is_some(), "{field} missing in {d}");
+        }
+        assert!(
+            d["code"].as_str().is_some_and(|c| c.starts_with("RS")),
+            "{d}"
+        );
+        assert_eq!(d["file"], ERRORS, "{d}");
+        assert!(
+            d["line"].as_u64().is_some_and(|l| (1..=5).contains(&l)),
+            "{d}"
+        );
+        assert!(d["column"].as_u64().is_some_and(|c| c >= 1), "{d}");
+    }
+    assert!(list.iter().any(|d| d["severity"] == "error"));
+}
+
+#[test]
+fn json_with_no_diagnostics_is_an_empty_array() {
+    let o = rayshade(&["check", "--format", "json", CLEAN]);
+    assert_eq!(code(&o), 0);
+    assert_eq!(stdout(&o), "[]\n");
+}
+
+#[test]
+fn cpp_args_accept_values_starting_with_a_dash() {
+    for args in [
+        &["check", CPP, "-P", "-DRADIUS=2"][..],
+        &["check", "-P", "-DRADIUS=2", CPP],
+        &["check", "-P-DRADIUS=2", CPP],
+        &["check", "--cpp-args", "-DRADIUS=2 -UOTHER -Iinc", CPP],
+        &[
+            "check",
+            CPP,
+            "--define",
+            "RADIUS=2",
+            "--undefine",
+            "RADIUS",
+            "-I",
+            "tests",
+        ],
+    ] {
+        let o = rayshade(args);
+        assert_eq!(code(&o), 0, "{args:?}: {}", stderr(&o));
+        assert!(!stderr(&o).contains("RS082"), "{args:?}: {}", stderr(&o));
+    }
+}
+
+#[test]
+fn unknown_cpp_args_warn() {
+    let o = rayshade(&["check", "--color", "never", CLEAN, "-P", "-C -traditional"]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let err = stderr(&o);
+    assert_eq!(err.matches("RS082").count(), 2, "{err}");
+    assert!(err.contains("`-traditional`"), "{err}");
+    assert!(
+        err.ends_with("checked 1 file: 0 errors, 2 warnings\n"),
+        "{err}"
+    );
+}
+
+#[test]
+fn bad_macro_names_are_usage_errors() {
+    for args in [
+        &["check", CLEAN, "--define", "1X=2"][..],
+        &["check", CLEAN, "--define", "=2"],
+        &["check", CLEAN, "--undefine", "A-B"],
+    ] {
+        let o = rayshade(args);
+        assert_eq!(code(&o), 2, "{args:?}");
+        assert!(stderr(&o).contains("RS082"), "{args:?}: {}", stderr(&o));
+    }
+}
+
+#[test]
+fn no_cpp_is_accepted() {
+    let o = rayshade(&["check", "-u", CLEAN]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let o = rayshade(&["check", "--no-cpp", CLEAN]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+}
+
+#[test]
+fn color_never_is_deterministic_and_plain() {
+    let args = ["check", "--color", "never", ERRORS, "nope.ray", CLEAN];
+    let a = rayshade(&args);
+    let b = rayshade(&args);
+    assert_eq!(stderr(&a), stderr(&b));
+    assert!(!stderr(&a).contains('\u{1b}'), "{}", stderr(&a));
+    // Not a terminal: `auto` means no colour, and lines fit 80 columns.
+    let auto = rayshade(&["check", ERRORS]);
+    assert!(!stderr(&auto).contains('\u{1b}'));
+    for line in stderr(&auto).lines() {
+        assert!(line.chars().count() <= 80, "{line:?}");
+    }
+    let always = rayshade(&["check", "--color", "always", "nope.ray"]);
+    assert!(stderr(&always).contains('\u{1b}'), "{}", stderr(&always));
+}
+
+#[test]
+fn folders_are_searched_recursively_in_order() {
+    let o = rayshade(&["check", "--format", "json", "tests/in/check/nested"]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let o = rayshade(&["check", "--dump", "tests/in/check/nested"]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("JSON array of dumps");
+    let files: Vec<&str> = v
+        .as_array()
+        .expect("array")
+        .iter()
+        .filter_map(|d| d["file"].as_str())
+        .collect();
+    assert_eq!(
+        files,
+        [
+            "tests/in/check/nested/a.ray",
+            "tests/in/check/nested/deeper/b.ray"
+        ]
+    );
+    assert!(stderr(&o).contains("checked 2 files"), "{}", stderr(&o));
+}
+
+#[test]
+fn empty_folder_warns() {
+    let dir = root().join("tests/tmp/empty-folder");
+    std::fs::create_dir_all(&dir).expect("temp folder");
+    let o = rayshade(&["check", "tests/tmp/empty-folder"]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    assert!(stderr(&o).contains("no `.ray` files"), "{}", stderr(&o));
+}
+
+#[test]
+fn dump_of_one_file_is_an_object() {
+    let o = rayshade(&["check", "--dump", CLEAN]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("JSON dump");
+    assert_eq!(v["format"], "rayshade-scene");
+    assert!(v["version"].as_u64().is_some());
+    assert_eq!(v["file"], CLEAN);
+    assert!(v["counts"].is_object() && v["scene"].is_object());
+    let o = rayshade(&["check", "--dump", CLEAN, CPP]);
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("JSON array");
+    assert_eq!(v.as_array().map(Vec::len), Some(2));
+}
+
+#[test]
+fn corpus_example_checks() {
+    let scene = corpus().join("rayshade4-examples/csg.ray");
+    assert!(
+        Path::new(&scene).exists(),
+        "../shared/corpus is beside the repo"
+    );
+    let o = rayshade(&["check", "-q", &scene.to_string_lossy()]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+}
