@@ -12,8 +12,17 @@
 //! * the linter, converters and renderer read the model.
 
 pub mod diagnostic;
+pub mod load;
 pub mod lower;
 pub mod scene;
 pub mod span;
 pub mod syntax;
-pub mod load;
+
+// `converters/` and `lint/` are top-level folders of the crate (the layout
+// is fixed: Cargo.toml, src, converters, lint, tests, docs) mounted as
+// modules of this one package, so they share the crate's internals without
+// a dependency cycle (STYLE.md, option A).
+#[path = "../converters/mod.rs"]
+pub mod converters;
+#[path = "../lint/mod.rs"]
+pub mod lint;
