@@ -160,6 +160,36 @@ impl Reporter {
         });
     }
 
+    /// Writes the dump of one scene. It is serialized into memory first so
+    /// that a model that cannot be serialized leaves no half-written JSON.
+    fn dump(&mut self, scene: &rayshade::scene::Scene, name: &str) {
+        let mut buffer = Vec::new();
+        if let Err(e) = write_dump(scene, &mut buffer) {
+            self.report_one(
+                Diagnostic::new(
+                    codes::IO_ERROR,
+                    format!("cannot write the scene model of `{name}` as JSON: {e}"),
+                )
+                .with_help("this is a bug in rayshade; please report it with the scene"),
+                Some(name),
+            );
+            return;
+        }
+        if self.dump_array && buffer.last() == Some(&b'\n') {
+            buffer.pop();
+        }
+        let sep: &[u8] = match (self.dump_array, self.written) {
+            (false, _) => b"",
+            (true, 0) => b"\n",
+            (true, _) => b",\n",
+        };
+        self.written += 1;
+        self.out(|w| {
+            w.write_all(sep)?;
+            w.write_all(&buffer)
+        });
+    }
+
     /// A diagnostic that belongs to no unit (command line, unreadable path).
     fn report_one(&mut self, diag: Diagnostic, file: Option<&str>) {
         if diag.severity == Severity::Error {
@@ -256,16 +286,7 @@ pub fn run(args: &CheckArgs, matches: &ArgMatches) -> u8 {
             Ok(mut loaded) => {
                 loaded.diagnostics.sort();
                 if args.dump {
-                    let sep: &[u8] = match (reporter.dump_array, reporter.written) {
-                        (false, _) => b"",
-                        (true, 0) => b"\n",
-                        (true, _) => b",\n",
-                    };
-                    reporter.written += 1;
-                    reporter.out(|w| {
-                        w.write_all(sep)?;
-                        write_dump(&loaded.scene, w)
-                    });
+                    reporter.dump(&loaded.scene, &name);
                 }
                 reporter.report(&loaded.unit.map, &loaded.diagnostics, Some(&name));
             }
