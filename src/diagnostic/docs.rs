@@ -26,6 +26,7 @@ pub fn diagnostics_markdown() -> String {
         "`RS0xx` codes belong to the front end (input, preprocessor, parser, scene \
          model); the linter's rules will use `RS1xx` and up.\n",
     );
+    out.push_str(JSON_FORMAT);
     let mut group: Option<&str> = None;
     for code in codes::ALL {
         let g = group_of(code.code);
@@ -63,3 +64,33 @@ fn group_of(code: &str) -> &'static str {
         _ => "Other",
     }
 }
+
+/// The description of `--format json`, part of the generated page.
+const JSON_FORMAT: &str = r#"
+## Output
+
+Human output (the default) goes to standard error: miette's report with the
+code and name, the file, logical line and column (`#line` markers applied),
+the labelled source lines, related notes ("first defined here", "in
+expansion of macro `X`, defined here", "included from …") with their own
+files, and help. After 20 diagnostics of one code in a file the rest are
+collapsed into one line; diagnostics beyond the error cap (`--max-errors`)
+are counted and reported as one RS019.
+
+`--format json` writes one JSON array to standard output, one object per
+diagnostic, fields in this order:
+
+| field | value |
+|---|---|
+| `code` | `"RS012"` |
+| `name` | `"missing-arguments"` |
+| `severity` | `"error"`, `"warning"`, `"info"` or `"hint"` |
+| `message` | the message |
+| `file` | logical file name of the primary place (for a diagnostic without a place: the file being checked, or `null` for command-line problems) |
+| `line`, `column` | start, 1-based; logical lines; columns in characters; `null` without a place |
+| `end_line`, `end_column` | end, exclusive (the column just past the last character); `null` without a place |
+| `help` | what to do, or `null` |
+| `labels` | array of `{file, line, column, end_line, end_column, message, primary}`; the first is the primary one |
+| `notes` | array of `{message, file, line, column, end_line, end_column}`; positions `null` when the note has no place |
+| `fix` | `null`, or `{title, applicability, edits}` with `applicability` one of `"safe"`, `"unsafe"`, `"display-only"` and each edit `{file, line, column, end_line, end_column, replacement}` |
+"#;
