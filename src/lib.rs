@@ -12,8 +12,8 @@
 //! * the linter, converters and renderer read the model.
 
 pub mod diagnostic;
+pub mod load;
 pub mod lower;
 pub mod scene;
 pub mod span;
 pub mod syntax;
-pub mod load;

@@ -35,7 +35,12 @@ pub fn load_scene_with(
     options: &LoadOptions,
 ) -> Result<Loaded, ReadError> {
     let mut diagnostics = Diagnostics::new();
-    let unit = Arc::new(preprocess(path, loader, &options.preprocess, &mut diagnostics)?);
+    let unit = Arc::new(preprocess(
+        path,
+        loader,
+        &options.preprocess,
+        &mut diagnostics,
+    )?);
     let lex = LexOptions {
         cpp: options.preprocess.enabled,
     };

@@ -370,11 +370,13 @@ impl SourceMap {
         if self.segments.is_empty() {
             return None;
         }
-        Some(match self.segments.binary_search_by(|s| s.out_start.cmp(&offset)) {
-            Ok(i) => i,
-            Err(0) => 0,
-            Err(i) => i - 1,
-        })
+        Some(
+            match self.segments.binary_search_by(|s| s.out_start.cmp(&offset)) {
+                Ok(i) => i,
+                Err(0) => 0,
+                Err(i) => i - 1,
+            },
+        )
     }
 
     /// Where the output byte at `offset` comes from. An offset at or past the
@@ -383,11 +385,7 @@ impl SourceMap {
         let i = self.segment_index(offset)?;
         let s = &self.segments[i];
         let delta = offset.saturating_sub(s.out_start);
-        let within = if s.exact {
-            delta.min(s.file_len)
-        } else {
-            0
-        };
+        let within = if s.exact { delta.min(s.file_len) } else { 0 };
         Some(Location {
             file: s.file,
             offset: s.file_start + within,
@@ -445,7 +443,11 @@ impl SourceMap {
         let spelling = if start.expansion.is_some() {
             let i = self.segment_index(span.start)?;
             let s = &self.segments[i];
-            Some(FileSpan::new(s.file, s.file_start, s.file_start + s.file_len))
+            Some(FileSpan::new(
+                s.file,
+                s.file_start,
+                s.file_start + s.file_len,
+            ))
         } else {
             None
         };

@@ -189,7 +189,12 @@ mod tests {
     #[test]
     fn codes_are_unique_and_ordered() {
         for pair in ALL.windows(2) {
-            assert!(pair[0].code < pair[1].code, "{} before {}", pair[0].code, pair[1].code);
+            assert!(
+                pair[0].code < pair[1].code,
+                "{} before {}",
+                pair[0].code,
+                pair[1].code
+            );
         }
         let mut names: Vec<_> = ALL.iter().map(|c| c.name).collect();
         names.sort();

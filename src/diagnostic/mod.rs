@@ -286,6 +286,22 @@ impl Diagnostics {
         }
     }
 
+    /// Counts a diagnostic that was not even built because the cap is
+    /// reached (cheap path for floods of errors).
+    pub fn count_dropped(&mut self, severity: Severity) {
+        match severity {
+            Severity::Error => self.errors += 1,
+            Severity::Warning => self.warnings += 1,
+            _ => {}
+        }
+        self.dropped += 1;
+    }
+
+    /// The last diagnostic kept, to refine it (e.g. a better help text).
+    pub fn last_mut(&mut self) -> Option<&mut Diagnostic> {
+        self.list.last_mut()
+    }
+
     pub fn error_count(&self) -> usize {
         self.errors
     }

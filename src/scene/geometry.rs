@@ -209,7 +209,10 @@ impl NodeKind {
     pub fn is_closed_primitive(&self) -> bool {
         matches!(
             self,
-            NodeKind::Sphere { .. } | NodeKind::Box { .. } | NodeKind::Torus { .. } | NodeKind::Blob(_)
+            NodeKind::Sphere { .. }
+                | NodeKind::Box { .. }
+                | NodeKind::Torus { .. }
+                | NodeKind::Blob(_)
         )
     }
 
@@ -228,7 +231,15 @@ mod tests {
     #[test]
     fn node_stays_small() {
         // One node per primitive: a million spheres must fit the memory budget.
-        assert!(std::mem::size_of::<NodeKind>() <= 72, "{}", std::mem::size_of::<NodeKind>());
-        assert!(std::mem::size_of::<Node>() <= 128, "{}", std::mem::size_of::<Node>());
+        assert!(
+            std::mem::size_of::<NodeKind>() <= 72,
+            "{}",
+            std::mem::size_of::<NodeKind>()
+        );
+        assert!(
+            std::mem::size_of::<Node>() <= 128,
+            "{}",
+            std::mem::size_of::<Node>()
+        );
     }
 }

@@ -177,8 +177,7 @@ impl Scene {
     /// gets the node and its depth (world members are at depth 0). Iterative:
     /// deep nesting cannot overflow the stack.
     pub fn walk(&self, mut visit: impl FnMut(NodeId, &Node, usize)) {
-        let mut stack: Vec<(NodeId, usize)> =
-            self.world.iter().rev().map(|&id| (id, 0)).collect();
+        let mut stack: Vec<(NodeId, usize)> = self.world.iter().rev().map(|&id| (id, 0)).collect();
         while let Some((id, depth)) = stack.pop() {
             let node = self.node(id);
             visit(id, node, depth);

@@ -246,7 +246,12 @@ impl Xform {
     }
 
     /// Builds one elementary step at a time and frame.
-    pub fn from_op(op: &TransformOp, exprs: &ExprArena, time: f64, frame: f64) -> Result<Xform, XformError> {
+    pub fn from_op(
+        op: &TransformOp,
+        exprs: &ExprArena,
+        time: f64,
+        frame: f64,
+    ) -> Result<Xform, XformError> {
         match op {
             TransformOp::Translate { by } => Ok(Xform::translate(exprs.vec3(*by, time, frame))),
             TransformOp::Scale { by } => Xform::scale(exprs.vec3(*by, time, frame)),
@@ -311,12 +316,19 @@ mod tests {
     #[test]
     fn matrix_rows_are_axis_images() {
         let x = Xform::matrix(
-            [DVec3::new(0.0, 1.0, 0.0), DVec3::new(-1.0, 0.0, 0.0), DVec3::Z],
+            [
+                DVec3::new(0.0, 1.0, 0.0),
+                DVec3::new(-1.0, 0.0, 0.0),
+                DVec3::Z,
+            ],
             DVec3::new(1.0, 2.0, 3.0),
         )
         .unwrap();
         assert!(close(x.fwd.point(DVec3::X), DVec3::new(1.0, 3.0, 3.0)));
-        assert!(close(x.inv.point(x.fwd.point(DVec3::new(0.3, 0.7, 1.1))), DVec3::new(0.3, 0.7, 1.1)));
+        assert!(close(
+            x.inv.point(x.fwd.point(DVec3::new(0.3, 0.7, 1.1))),
+            DVec3::new(0.3, 0.7, 1.1)
+        ));
     }
 
     #[test]
@@ -330,7 +342,10 @@ mod tests {
 
     #[test]
     fn singular_and_zero_scale_are_rejected() {
-        assert_eq!(Xform::scale(DVec3::new(1.0, 0.0, 1.0)), Err(XformError::ZeroScale));
+        assert_eq!(
+            Xform::scale(DVec3::new(1.0, 0.0, 1.0)),
+            Err(XformError::ZeroScale)
+        );
         assert_eq!(
             Xform::matrix([DVec3::X, DVec3::X, DVec3::Z], DVec3::ZERO),
             Err(XformError::Singular)

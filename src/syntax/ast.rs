@@ -78,9 +78,19 @@ pub enum ExprKind {
     /// An identifier inside parentheses: a variable or predefined constant.
     Var(Name),
     /// `name(arg, …)`.
-    Call { name: Name, args: Vec<Expr> },
-    Unary { op: UnaryOp, operand: Box<Expr> },
-    Binary { op: BinaryOp, lhs: Box<Expr>, rhs: Box<Expr> },
+    Call {
+        name: Name,
+        args: Vec<Expr>,
+    },
+    Unary {
+        op: UnaryOp,
+        operand: Box<Expr>,
+    },
+    Binary {
+        op: BinaryOp,
+        lhs: Box<Expr>,
+        rhs: Box<Expr>,
+    },
     /// `( expr )`; the span includes the parentheses.
     Paren(Box<Expr>),
     /// Placeholder for an expression with a syntax error (already reported).
@@ -353,6 +363,9 @@ pub struct Instance {
     pub textures: Vec<Texture>,
 }
 
+// Items are transient (lowering consumes each as it is parsed), so the size
+// difference costs a memcpy; boxing would cost an allocation per primitive.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug, PartialEq)]
 pub enum Object {
     Primitive(Primitive),
@@ -640,4 +653,21 @@ pub struct File {
     pub items: Vec<Item>,
     /// Spans of `/* */` (and, with cpp, `//`) comments, in order.
     pub comments: Vec<Span>,
+}
+
+impl Drop for Aggregate {
+    /// Drops nested aggregates iteratively: a tree of 20,000 nested `list`s
+    /// would overflow the stack with the derived recursive drop.
+    fn drop(&mut self) {
+        let mut pending = std::mem::take(&mut self.items);
+        while let Some(item) = pending.pop() {
+            if let ItemKind::Instance(Instance {
+                object: Object::Aggregate(mut inner),
+                ..
+            }) = item.kind
+            {
+                pending.append(&mut inner.items);
+            }
+        }
+    }
 }

@@ -136,7 +136,11 @@ impl<'a> Lexer<'a> {
             return self.number(start);
         }
         if is_letter(b) || b == b'/' || b == b'.' {
-            let word_end = if is_letter(b) { self.word_end(start) } else { start };
+            let word_end = if is_letter(b) {
+                self.word_end(start)
+            } else {
+                start
+            };
             let path_end = self.path_end(start);
             if let Some(path_end) = path_end.filter(|&e| e > word_end) {
                 self.pos = path_end;
@@ -254,7 +258,10 @@ impl<'a> Lexer<'a> {
             while j < t.len() && (t[j].is_ascii_digit() || t[j] == b'.') {
                 j += 1;
             }
-            self.pending.push(Pending::SplitNumber(span, Span::new(start as u32, j as u32)));
+            self.pending.push(Pending::SplitNumber(
+                span,
+                Span::new(start as u32, j as u32),
+            ));
         }
         Token {
             kind: TokenKind::Number,
@@ -391,13 +398,33 @@ mod tests {
     #[test]
     fn words_numbers_and_paths() {
         use TokenKind::*;
-        let k = kinds("x-1 3-2 planet.map ./planet.map /usr/img/a.rle (a/b) (a/2) 1e 1.5.3 .5e1 42.");
+        let k =
+            kinds("x-1 3-2 planet.map ./planet.map /usr/img/a.rle (a/b) (a/2) 1e 1.5.3 .5e1 42.");
         let spelled: Vec<_> = k.iter().map(|(_, s)| s.as_str()).collect();
         assert_eq!(
             spelled,
             vec![
-                "x-1", "3", "-", "2", "planet.map", "./planet.map", "/usr/img/a.rle", "(", "a/b", ")",
-                "(", "a", "/", "2", ")", "1", "e", "1.5", ".3", ".5e1", "42."
+                "x-1",
+                "3",
+                "-",
+                "2",
+                "planet.map",
+                "./planet.map",
+                "/usr/img/a.rle",
+                "(",
+                "a/b",
+                ")",
+                "(",
+                "a",
+                "/",
+                "2",
+                ")",
+                "1",
+                "e",
+                "1.5",
+                ".3",
+                ".5e1",
+                "42."
             ]
         );
         assert_eq!(k[0].0, Ident);
@@ -417,7 +444,18 @@ mod tests {
 
     #[test]
     fn numbers_match_strtod() {
-        for s in ["0.1", "2.44929e-16", "1e5", "3E+2", ".5", "42.", "0.017453", "123456789012345", "1234567890123456789", "1.e5"] {
+        for s in [
+            "0.1",
+            "2.44929e-16",
+            "1e5",
+            "3E+2",
+            ".5",
+            "42.",
+            "0.017453",
+            "123456789012345",
+            "1234567890123456789",
+            "1.e5",
+        ] {
             assert_eq!(parse_number(s), s.parse::<f64>().unwrap(), "{s}");
         }
     }

@@ -514,7 +514,10 @@ impl Token {
     pub fn starts_number(&self) -> bool {
         matches!(
             self.kind,
-            TokenKind::Number | TokenKind::Punct(b'+') | TokenKind::Punct(b'-') | TokenKind::Punct(b'(')
+            TokenKind::Number
+                | TokenKind::Punct(b'+')
+                | TokenKind::Punct(b'-')
+                | TokenKind::Punct(b'(')
         )
     }
 
