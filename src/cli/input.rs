@@ -375,6 +375,74 @@ mod tests {
         assert_eq!(parse_define("=1"), None);
     }
 
+    /// A command with only the input options, as every subcommand has them.
+    #[derive(clap::Parser, Debug)]
+    struct Probe {
+        #[command(flatten)]
+        input: InputArgs,
+    }
+
+    fn options(args: &[&str]) -> InputOptions {
+        use clap::{CommandFactory, FromArgMatches};
+        let matches = Probe::command()
+            .try_get_matches_from(std::iter::once("probe").chain(args.iter().copied()))
+            .expect("valid arguments");
+        let probe = Probe::from_arg_matches(&matches).expect("matches");
+        probe.input.to_options(&matches)
+    }
+
+    #[test]
+    fn command_line_order_is_kept_across_options() {
+        let o = options(&[
+            "--define",
+            "A=1",
+            "-P",
+            "-UA -DB",
+            "--undefine",
+            "B",
+            "-I",
+            "x",
+            "-P",
+            "-Iy -DC",
+            "--define",
+            "D",
+            "--include-dir",
+            "z",
+        ]);
+        assert!(o.diagnostics.is_empty(), "{:?}", o.diagnostics);
+        assert_eq!(
+            o.preprocess.macros,
+            vec![
+                define("A", Some("1")),
+                MacroOption::Undefine("A".into()),
+                define("B", None),
+                MacroOption::Undefine("B".into()),
+                define("C", None),
+                define("D", None),
+            ]
+        );
+        let dirs: Vec<_> = o
+            .preprocess
+            .include_dirs
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect();
+        assert_eq!(dirs, ["x", "y", "z"]);
+        assert!(o.preprocess.enabled);
+        assert!(!options(&["-u"]).preprocess.enabled);
+    }
+
+    #[test]
+    fn ignored_cpp_args_are_warnings_bad_names_errors() {
+        let o = options(&["-P", "-C -DX"]);
+        assert_eq!(o.diagnostics.len(), 1);
+        assert_eq!(o.diagnostics[0].severity, Severity::Warning);
+        assert!(!o.has_errors());
+        let o = options(&["--define", "9=1"]);
+        assert!(o.has_errors());
+        assert_eq!(o.diagnostics[0].code, codes::INVALID_MACRO_OPTION);
+    }
+
     #[test]
     fn shell_words() {
         assert_eq!(
