@@ -286,3 +286,26 @@ fn json_fields_and_positions() {
     assert_eq!(value[5]["file"], "scene.ray");
     assert!(value[5]["line"].is_null() && value[5]["end_column"].is_null());
 }
+
+#[test]
+fn long_lines_are_cut_around_the_span() {
+    // A 3 MB scene on one line, with a problem in the middle.
+    let mut text = "sphere 1 0 0 0 ".repeat(100_000);
+    let at = text.len();
+    text.push_str("bogus 1 2 3 ");
+    text.push_str(&"sphere 1 0 0 0 ".repeat(100_000));
+    text.push('\n');
+    let unit = SourceUnit::from_text("long.ray", &text);
+    let mut diags = Diagnostics::new();
+    diags.push(
+        Diagnostic::new(codes::UNKNOWN_KEYWORD, "unknown keyword `bogus`").with_file_label(
+            FileSpan::new(FileId(0), at as u32, at as u32 + 5),
+            Some("here".into()),
+        ),
+    );
+    let out = render_human(&unit.map, &diags, &HumanOptions::plain());
+    assert!(out.len() < 2_000, "{} bytes", out.len());
+    assert!(out.contains("bogus 1 2 3"), "{out}");
+    assert!(out.contains(&format!("[long.ray:1:{}]", at + 1)), "{out}");
+    assert!(out.contains("╰── here"), "{out}");
+}

@@ -117,7 +117,7 @@ impl SourceCode for LogicalSource<'_> {
             }
         }
         let line_start = |l: u32| starts.get(l as usize).map_or(text.len(), |&s| s as usize);
-        let (data_start, column) = if context_lines_before == 0 {
+        let (mut data_start, column) = if context_lines_before == 0 {
             // Like miette's own sources: the snippet starts at the span, and
             // the column says where that is on its line.
             let column = self.file.position(start as u32).column.saturating_sub(1);
@@ -125,7 +125,20 @@ impl SourceCode for LogicalSource<'_> {
         } else {
             (line_start(first), 0)
         };
-        let data_end = line_start(last + 1).max(end).min(text.len());
+        let mut data_end = line_start(last + 1).max(end).min(text.len());
+        // A very long line (a generated scene on one line) is cut to a
+        // window around the span: miette prints whole lines, and one
+        // diagnostic must not print megabytes. The window is treated as a
+        // line of its own; offsets stay those of the file.
+        if start - line_start(first_span_line) > LONG_LINE {
+            first = first_span_line;
+            data_start = data_start.max(floor_char_boundary(text, start - CLIPPED_CONTEXT));
+        }
+        let span_line_end = line_start(last_span_line + 1).min(text.len());
+        if span_line_end.saturating_sub(end) > LONG_LINE {
+            last = last_span_line;
+            data_end = ceil_char_boundary(text, end + CLIPPED_CONTEXT);
+        }
         let data_start = data_start.min(data_end);
         let data = text
             .get(data_start..data_end)
@@ -141,6 +154,26 @@ impl SourceCode for LogicalSource<'_> {
             (last - first + 1) as usize,
         )))
     }
+}
+
+/// Bytes of a line beside a span beyond which the line is cut.
+const LONG_LINE: usize = 240;
+/// Bytes kept on each side of a span when a long line is cut.
+const CLIPPED_CONTEXT: usize = 32;
+
+fn floor_char_boundary(text: &str, mut i: usize) -> usize {
+    while i > 0 && !text.is_char_boundary(i) {
+        i -= 1;
+    }
+    i
+}
+
+fn ceil_char_boundary(text: &str, mut i: usize) -> usize {
+    i = i.min(text.len());
+    while i < text.len() && !text.is_char_boundary(i) {
+        i += 1;
+    }
+    i
 }
 
 fn clamp_u32(n: usize) -> u32 {
