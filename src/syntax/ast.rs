@@ -71,31 +71,41 @@ impl BinaryOp {
     }
 }
 
+/// `name(arg, …)`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Call {
+    pub name: Name,
+    pub args: Vec<Expr>,
+}
+
+/// Kept to 16 bytes (an [`Expr`] is 24): a million spheres are four million
+/// expressions moving through the parser.
 #[derive(Clone, Debug, PartialEq)]
 pub enum ExprKind {
-    /// An unsigned number token.
+    /// A number token. Outside parentheses a sign written before it is
+    /// folded in (`- 3` is `Number(-3.0)` with the span covering both);
+    /// inside parentheses signs are [`ExprKind::Unary`] operators.
     Number(f64),
     /// An identifier inside parentheses: a variable or predefined constant.
     Var(Name),
     /// `name(arg, …)`.
-    Call {
-        name: Name,
-        args: Vec<Expr>,
-    },
+    Call(Box<Call>),
     Unary {
         op: UnaryOp,
         operand: Box<Expr>,
     },
+    /// `operands[0] op operands[1]`.
     Binary {
         op: BinaryOp,
-        lhs: Box<Expr>,
-        rhs: Box<Expr>,
+        operands: Box<[Expr; 2]>,
     },
     /// `( expr )`; the span includes the parentheses.
     Paren(Box<Expr>),
     /// Placeholder for an expression with a syntax error (already reported).
     Error,
 }
+
+const _: () = assert!(std::mem::size_of::<Expr>() == 24);
 
 impl Expr {
     pub fn error(span: Span) -> Expr {
@@ -110,9 +120,9 @@ impl Expr {
         match &self.kind {
             ExprKind::Error => true,
             ExprKind::Number(_) | ExprKind::Var(_) => false,
-            ExprKind::Call { args, .. } => args.iter().any(Expr::has_error),
+            ExprKind::Call(call) => call.args.iter().any(Expr::has_error),
             ExprKind::Unary { operand, .. } => operand.has_error(),
-            ExprKind::Binary { lhs, rhs, .. } => lhs.has_error() || rhs.has_error(),
+            ExprKind::Binary { operands, .. } => operands.iter().any(Expr::has_error),
             ExprKind::Paren(e) => e.has_error(),
         }
     }

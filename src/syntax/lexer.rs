@@ -45,14 +45,33 @@ enum Pending {
     OutOfRange(Span),
 }
 
+const LETTER: u8 = 1;
+const WORD: u8 = 2;
+
+/// Character classes of the reference's patterns, one table lookup each.
+static CLASS: [u8; 256] = {
+    let mut t = [0u8; 256];
+    let mut i = 0;
+    while i < 256 {
+        let b = i as u8;
+        if b.is_ascii_alphabetic() {
+            t[i] = LETTER | WORD;
+        } else if b.is_ascii_digit() || b == b'.' || b == b'_' || b == b'-' {
+            t[i] = WORD;
+        }
+        i += 1;
+    }
+    t
+};
+
 #[inline]
 fn is_letter(b: u8) -> bool {
-    b.is_ascii_alphabetic()
+    CLASS[b as usize] & LETTER != 0
 }
 
 #[inline]
 fn is_word_char(b: u8) -> bool {
-    b.is_ascii_alphanumeric() || b == b'.' || b == b'_' || b == b'-'
+    CLASS[b as usize] & WORD != 0
 }
 
 impl<'a> Lexer<'a> {
@@ -79,7 +98,12 @@ impl<'a> Lexer<'a> {
                 return;
             };
             match b {
-                b' ' | b'\t' | b'\n' => self.pos += 1,
+                b' ' | b'\t' | b'\n' => {
+                    self.pos += 1;
+                    while let Some(b' ' | b'\t' | b'\n') = self.text.get(self.pos) {
+                        self.pos += 1;
+                    }
+                }
                 b'\r' => {
                     if !self.reported_cr {
                         self.reported_cr = true;
@@ -181,11 +205,13 @@ impl<'a> Lexer<'a> {
     }
 
     fn word_end(&self, start: usize) -> usize {
-        let mut i = start + 1;
-        while i < self.text.len() && is_word_char(self.text[i]) {
-            i += 1;
-        }
-        i
+        let rest = self.text.get(start + 1..).unwrap_or(&[]);
+        start
+            + 1
+            + rest
+                .iter()
+                .position(|&b| !is_word_char(b))
+                .unwrap_or(rest.len())
     }
 
     /// End of the longest path-word match at `start`, if any:
@@ -221,41 +247,56 @@ impl<'a> Lexer<'a> {
     /// A number: `d+`, `d+.d*[E]`, `d*.d+[E]`, `d+E`, E = `[eE][+-]?d+`.
     fn number(&mut self, start: usize) -> Token {
         let t = self.text;
+        let len = t.len();
+        // One pass: find the end and, for plain decimals, the value.
         let mut i = start;
-        while i < t.len() && t[i].is_ascii_digit() {
+        let mut mantissa: u64 = 0;
+        let mut digits = 0u32;
+        while i < len && t[i].is_ascii_digit() {
+            mantissa = mantissa.wrapping_mul(10).wrapping_add((t[i] - b'0') as u64);
+            digits += 1;
             i += 1;
         }
-        if i < t.len() && t[i] == b'.' {
+        let mut frac_digits = 0u32;
+        if i < len && t[i] == b'.' {
             i += 1;
-            while i < t.len() && t[i].is_ascii_digit() {
+            while i < len && t[i].is_ascii_digit() {
+                mantissa = mantissa.wrapping_mul(10).wrapping_add((t[i] - b'0') as u64);
+                digits += 1;
+                frac_digits += 1;
                 i += 1;
             }
         }
-        if i < t.len() && (t[i] == b'e' || t[i] == b'E') {
+        let mut exponent = false;
+        if i < len && (t[i] | 0x20) == b'e' {
             let mut j = i + 1;
-            if j < t.len() && (t[j] == b'+' || t[j] == b'-') {
+            if j < len && (t[j] == b'+' || t[j] == b'-') {
                 j += 1;
             }
-            if j < t.len() && t[j].is_ascii_digit() {
-                while j < t.len() && t[j].is_ascii_digit() {
+            if j < len && t[j].is_ascii_digit() {
+                while j < len && t[j].is_ascii_digit() {
                     j += 1;
                 }
                 i = j;
+                exponent = true;
             }
         }
         self.pos = i;
         let span = Span::new(start as u32, i as u32);
-        // The slice is ASCII digits, '.', 'e', signs: valid UTF-8 and valid
-        // for Rust's parser, which rounds correctly like glibc's strtod.
-        let digits = std::str::from_utf8(&t[start..i]).unwrap_or("0");
-        let value = parse_number(digits);
+        let value = if !exponent && digits <= 15 {
+            // Clinger's fast path: both operands are exact doubles, so the
+            // one division is correctly rounded, as strtod's result is.
+            mantissa as f64 / POW10[frac_digits as usize]
+        } else {
+            parse_number_bytes(&t[start..i])
+        };
         if value.is_infinite() {
             self.pending.push(Pending::OutOfRange(span));
         }
         // `1.5.3` is `1.5` then `.3` to the reference: almost always a typo.
-        if t.get(i) == Some(&b'.') && t.get(i + 1).is_some_and(u8::is_ascii_digit) {
+        if i + 1 < len && t[i] == b'.' && t[i + 1].is_ascii_digit() {
             let mut j = i + 1;
-            while j < t.len() && (t[j].is_ascii_digit() || t[j] == b'.') {
+            while j < len && (t[j].is_ascii_digit() || t[j] == b'.') {
                 j += 1;
             }
             self.pending.push(Pending::SplitNumber(
@@ -268,6 +309,64 @@ impl<'a> Lexer<'a> {
             span,
             value,
         }
+    }
+
+    /// A fast path for the common case of a list of plain numbers: if the
+    /// next token is a number (optionally preceded by a sign touching it)
+    /// written as plain decimal digits with at most 15 significant digits,
+    /// and white space or the end follows it, consumes it and returns its
+    /// value (sign applied) and span. Otherwise returns `None` without
+    /// moving, and the caller uses [`Lexer::next_token`]. The value is the
+    /// one `next_token` would give (same fast path, correctly rounded).
+    #[inline]
+    pub fn fast_number(&mut self) -> Option<(f64, Span)> {
+        let t = self.text;
+        let len = t.len();
+        let mut i = self.pos;
+        while i < len && matches!(t[i], b' ' | b'\t' | b'\n') {
+            i += 1;
+        }
+        let start = i;
+        let negative = match t.get(i) {
+            Some(b'-') => {
+                i += 1;
+                true
+            }
+            Some(b'+') => {
+                i += 1;
+                false
+            }
+            _ => false,
+        };
+        let mut mantissa: u64 = 0;
+        let mut digits = 0u32;
+        while i < len && t[i].is_ascii_digit() {
+            mantissa = mantissa.wrapping_mul(10).wrapping_add((t[i] - b'0') as u64);
+            digits += 1;
+            i += 1;
+        }
+        let mut frac_digits = 0u32;
+        if i < len && t[i] == b'.' {
+            i += 1;
+            while i < len && t[i].is_ascii_digit() {
+                mantissa = mantissa.wrapping_mul(10).wrapping_add((t[i] - b'0') as u64);
+                digits += 1;
+                frac_digits += 1;
+                i += 1;
+            }
+        }
+        if digits == 0 || digits > 15 {
+            return None;
+        }
+        if i < len && !matches!(t[i], b' ' | b'\t' | b'\n') {
+            return None;
+        }
+        self.pos = i;
+        let value = mantissa as f64 / POW10[frac_digits as usize];
+        Some((
+            if negative { -value } else { value },
+            Span::new(start as u32, i as u32),
+        ))
     }
 
     /// True if nothing (no white space or comment) separates `span` from the
@@ -327,13 +426,22 @@ impl<'a> Lexer<'a> {
     }
 }
 
+/// Powers of ten that are exact doubles.
+const POW10: [f64; 16] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+];
+
 /// Parses an unsigned decimal number. Exact (correctly rounded) like C's
 /// `strtod`; short numbers take a fast path.
 pub fn parse_number(s: &str) -> f64 {
+    parse_number_bytes(s.as_bytes())
+}
+
+/// [`parse_number`] on the bytes of a number token.
+pub fn parse_number_bytes(bytes: &[u8]) -> f64 {
     // Fast path: up to 15 significant digits, no exponent: the integer and
     // the power of ten are exact doubles, so one division is correctly
     // rounded (Clinger's fast path).
-    let bytes = s.as_bytes();
     if bytes.len() <= 16 {
         let mut mantissa: u64 = 0;
         let mut digits = 0u32;
@@ -357,14 +465,15 @@ pub fn parse_number(s: &str) -> f64 {
             }
         }
         if ok && digits > 0 && digits <= 15 {
-            const POW10: [f64; 16] = [
-                1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14,
-                1e15,
-            ];
             return mantissa as f64 / POW10[frac_digits as usize];
         }
     }
-    s.parse::<f64>().unwrap_or(f64::NAN)
+    // Number tokens are ASCII digits, '.', 'e', signs: valid UTF-8 and
+    // valid for Rust's parser, which rounds correctly like glibc's strtod.
+    std::str::from_utf8(bytes)
+        .ok()
+        .and_then(|s| s.parse::<f64>().ok())
+        .unwrap_or(f64::NAN)
 }
 
 fn find(haystack: &[u8], needle: &[u8]) -> Option<usize> {

@@ -359,9 +359,13 @@ struct Parser<'a> {
     map: &'a SourceMap,
     lexer: Lexer<'a>,
     diags: &'a mut Diagnostics,
-    /// Lookahead buffer (at most 3 tokens).
-    buf: [Token; 3],
-    buf_len: usize,
+    /// The next token (always fetched).
+    tok: Token,
+    /// Tokens after `tok` fetched for 2- and 3-token lookahead.
+    ahead: [Token; 2],
+    ahead_len: usize,
+    /// Reused buffer for lists of numbers.
+    scratch: Vec<Expr>,
     /// End of the last token consumed.
     prev_end: u32,
     prev: Option<Token>,
@@ -383,19 +387,23 @@ impl<'a> Parser<'a> {
             span: Span::default(),
             value: 0.0,
         };
-        Parser {
+        let mut parser = Parser {
             text,
             map,
             lexer: Lexer::new(text, options),
             diags,
-            buf: [eof; 3],
-            buf_len: 0,
+            tok: eof,
+            ahead: [eof; 2],
+            ahead_len: 0,
+            scratch: Vec::new(),
             prev_end: 0,
             prev: None,
             item_keyword: None,
             open: Vec::new(),
             expr_depth: 0,
-        }
+        };
+        parser.tok = parser.pull();
+        parser
     }
 
     fn finish(mut self) -> Vec<Span> {
@@ -418,23 +426,34 @@ impl<'a> Parser<'a> {
         }
     }
 
+    /// The token `n` places ahead (0 = the next one; at most 2).
     fn peek_n(&mut self, n: usize) -> Token {
-        while self.buf_len <= n {
-            let t = self.pull();
-            self.buf[self.buf_len] = t;
-            self.buf_len += 1;
+        if n == 0 {
+            return self.tok;
         }
-        self.buf[n]
+        let n = n.min(2);
+        while self.ahead_len < n {
+            let t = self.pull();
+            self.ahead[self.ahead_len] = t;
+            self.ahead_len += 1;
+        }
+        self.ahead[n - 1]
     }
 
+    #[inline]
     fn peek(&mut self) -> Token {
-        self.peek_n(0)
+        self.tok
     }
 
     fn bump(&mut self) -> Token {
-        let t = self.peek();
-        self.buf.copy_within(1..self.buf_len, 0);
-        self.buf_len -= 1;
+        let t = self.tok;
+        if self.ahead_len > 0 {
+            self.tok = self.ahead[0];
+            self.ahead[0] = self.ahead[1];
+            self.ahead_len -= 1;
+        } else if t.kind != TokenKind::Eof {
+            self.tok = self.pull();
+        }
         if t.kind != TokenKind::Eof {
             self.prev_end = t.span.end;
         }
@@ -1386,20 +1405,74 @@ impl<'a> Parser<'a> {
         out
     }
 
-    /// Exactly `N` numbers after a keyword.
+    /// Exactly `N` numbers after a keyword (read greedily, then checked).
     fn numbers_exact<const N: usize>(&mut self, kw: Token, what: &str) -> PResult<[Expr; N]> {
-        let numbers = self.numbers_greedy();
-        if numbers
-            .iter()
-            .any(|e| matches!(e.kind, ExprKind::Error) && e.span.is_empty())
-        {
-            return Err(Abort);
+        let mut numbers = std::mem::take(&mut self.scratch);
+        numbers.clear();
+        loop {
+            // Hot path: a plain number token, then as many plain numbers as
+            // follow, read straight from the text by the lexer's fast path.
+            let t = self.tok;
+            if t.kind == TokenKind::Number {
+                numbers.push(Expr {
+                    kind: ExprKind::Number(t.value),
+                    span: t.span,
+                });
+                if self.ahead_len > 0 {
+                    self.bump();
+                    continue;
+                }
+                let mut last = t;
+                while let Some((value, span)) = self.lexer.fast_number() {
+                    numbers.push(Expr {
+                        kind: ExprKind::Number(value),
+                        span,
+                    });
+                    last = Token {
+                        kind: TokenKind::Number,
+                        span,
+                        value,
+                    };
+                }
+                self.prev_end = last.span.end;
+                self.prev = Some(last);
+                self.tok = self.pull();
+                continue;
+            }
+            if let TokenKind::Punct(c @ (b'-' | b'+')) = t.kind {
+                let n = self.peek_n(1);
+                if n.kind == TokenKind::Number {
+                    self.bump();
+                    self.bump();
+                    let value = if c == b'-' { -n.value } else { n.value };
+                    numbers.push(Expr {
+                        kind: ExprKind::Number(value),
+                        span: t.span.to(n.span),
+                    });
+                    continue;
+                }
+            }
+            if !t.starts_number() {
+                break;
+            }
+            match self.number("a number") {
+                Ok(e) => numbers.push(e),
+                Err(Abort) => {
+                    self.scratch = numbers;
+                    return Err(Abort);
+                }
+            }
         }
         if numbers.len() != N {
             self.arity_error(kw, &numbers, &format!("{N} numbers ({what})"));
+            self.scratch = numbers;
             return Err(Abort);
         }
-        numbers.try_into().map_err(|_| Abort)
+        let mut it = numbers.drain(..);
+        let out = std::array::from_fn(|_| it.next().unwrap_or_else(|| Expr::error(kw.span)));
+        drop(it);
+        self.scratch = numbers;
+        Ok(out)
     }
 
     /// Between `min` and `max` numbers.
@@ -1526,20 +1599,13 @@ impl<'a> Parser<'a> {
                 let n = self.peek();
                 match n.kind {
                     TokenKind::Number => {
+                        // The sign is folded into the number: outside
+                        // parentheses there is no operator that could bind
+                        // tighter (LANGUAGE.md §2.4).
                         self.bump();
-                        let op = if c == b'-' {
-                            UnaryOp::Neg
-                        } else {
-                            UnaryOp::Plus
-                        };
+                        let value = if c == b'-' { -n.value } else { n.value };
                         Ok(Expr {
-                            kind: ExprKind::Unary {
-                                op,
-                                operand: Box::new(Expr {
-                                    kind: ExprKind::Number(n.value),
-                                    span: n.span,
-                                }),
-                            },
+                            kind: ExprKind::Number(value),
                             span: t.span.to(n.span),
                         })
                     }
@@ -1677,8 +1743,7 @@ impl<'a> Parser<'a> {
             lhs = Expr {
                 kind: ExprKind::Binary {
                     op,
-                    lhs: Box::new(lhs),
-                    rhs: Box::new(rhs),
+                    operands: Box::new([lhs, rhs]),
                 },
                 span,
             };
@@ -1700,8 +1765,7 @@ impl<'a> Parser<'a> {
             lhs = Expr {
                 kind: ExprKind::Binary {
                     op,
-                    lhs: Box::new(lhs),
-                    rhs: Box::new(rhs),
+                    operands: Box::new([lhs, rhs]),
                 },
                 span,
             };
@@ -1765,8 +1829,7 @@ impl<'a> Parser<'a> {
         Ok(Expr {
             kind: ExprKind::Binary {
                 op: BinaryOp::Pow,
-                lhs: Box::new(base),
-                rhs: Box::new(exponent),
+                operands: Box::new([base, exponent]),
             },
             span,
         })
@@ -1803,7 +1866,7 @@ impl<'a> Parser<'a> {
                         TokenKind::Punct(b')') => {
                             let close = self.bump();
                             return Ok(Expr {
-                                kind: ExprKind::Call { name, args },
+                                kind: ExprKind::Call(Box::new(Call { name, args })),
                                 span: t.span.to(close.span),
                             });
                         }
