@@ -173,8 +173,28 @@ fn floods_collapse_and_cap_is_reported() {
         "{text}"
     );
     assert!(text.contains("RS019(too-many-errors)"), "{text}");
-    assert!(text.contains("2 more diagnostics not shown"), "{text}");
+    assert!(text.contains("× 2 more errors not shown"), "{text}");
     assert_snapshot("tests/out/render/flood.txt", &text);
+}
+
+#[test]
+fn dropped_warnings_are_an_info_not_an_error() {
+    let (unit, main, _) = unit();
+    // A cap of 1 error keeps 20 diagnostics in all.
+    let mut diags = Diagnostics::with_cap(1);
+    for _ in 0..25 {
+        diags.push(
+            Diagnostic::new(codes::SURFACE_REDEFINED, "surface `red` is defined again")
+                .with_file_label(span_of(MAIN, main, "red"), None),
+        );
+    }
+    let text = render_human(&unit.map, &diags, &HumanOptions::plain());
+    assert!(text.contains("☞ 5 more warnings and notes not shown"), "{text}");
+    let json = json_diagnostics(&unit.map, &diags, Severity::Hint);
+    let last = json.last().expect("an RS019 object");
+    assert_eq!((last.code, last.severity), ("RS019", "info"));
+    assert_eq!(last.location.file.as_deref(), Some("scene.ray"));
+    assert_eq!(last.location.line, None);
 }
 
 #[test]

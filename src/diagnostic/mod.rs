@@ -278,7 +278,7 @@ impl Diagnostics {
         // notes once the list is very long.
         let over = match diag.severity {
             Severity::Error => self.errors > self.cap,
-            _ => self.list.len() >= self.cap * 20,
+            _ => self.list.len() >= self.list_cap(),
         };
         if over {
             self.dropped += 1;
@@ -318,6 +318,12 @@ impl Diagnostics {
     /// The number of errors kept (see [`Diagnostics::with_cap`]).
     pub fn cap(&self) -> usize {
         self.cap
+    }
+
+    /// The number of diagnostics of any severity kept: warnings and notes
+    /// beyond it are counted, not kept.
+    pub fn list_cap(&self) -> usize {
+        self.cap.saturating_mul(20)
     }
 
     /// Number of diagnostics counted but not kept because of the cap.

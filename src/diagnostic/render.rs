@@ -381,8 +381,10 @@ fn handler(options: &HumanOptions) -> GraphicalReportHandler {
         .with_context_lines(options.context_lines)
         .without_syntax_highlighting()
         .with_show_related_as_nested(true)
-        // Never split a word: a broken `--max-errors` reads as two options.
+        // Never split a word, not even at a hyphen: a broken `--max-errors`
+        // reads as two options.
         .with_break_words(false)
+        .with_word_splitter(textwrap::WordSplitter::NoHyphenation)
 }
 
 // ---------------------------------------------------------------------------
@@ -461,22 +463,51 @@ fn unit_name(map: &SourceMap) -> Option<&str> {
 }
 
 /// An RS019 diagnostic saying how many diagnostics the cap dropped, unless
-/// none were or a stage already reported it.
+/// none were or a stage already reported it. It is an error only when
+/// errors were dropped; dropped warnings and notes make it an info.
 pub fn dropped_diagnostic(diags: &Diagnostics) -> Option<Diagnostic> {
     let dropped = diags.dropped();
     if dropped == 0 || diags.iter().any(|d| d.code == codes::TOO_MANY_ERRORS) {
         return None;
     }
-    let plural = if dropped == 1 { "" } else { "s" };
+    let kept_errors = diags
+        .iter()
+        .filter(|d| d.severity == Severity::Error)
+        .count();
+    let errors = diags.error_count().saturating_sub(kept_errors).min(dropped);
+    let others = dropped - errors;
+    let count =
+        |n: usize, one: &str, many: &str| format!("{n} {}", if n == 1 { one } else { many });
+    let (message, severity) = match (errors, others) {
+        (0, n) => (
+            format!(
+                "{} not shown",
+                count(n, "more warning or note", "more warnings and notes")
+            ),
+            Severity::Info,
+        ),
+        (e, 0) => (
+            format!("{} not shown", count(e, "more error", "more errors")),
+            Severity::Error,
+        ),
+        (e, n) => (
+            format!(
+                "{} and {} not shown",
+                count(e, "more error", "more errors"),
+                count(n, "warning or note", "warnings and notes")
+            ),
+            Severity::Error,
+        ),
+    };
     Some(
-        Diagnostic::new(
-            codes::TOO_MANY_ERRORS,
-            format!("{dropped} more diagnostic{plural} not shown"),
-        )
-        .with_help(format!(
-            "at most {} errors are kept per file; raise the limit with `--max-errors`",
-            diags.cap()
-        )),
+        Diagnostic::new(codes::TOO_MANY_ERRORS, message)
+            .with_severity(severity)
+            .with_help(format!(
+                "at most {} errors (and {} diagnostics in all) are kept per file; raise the \
+                 limit with `--max-errors`",
+                diags.cap(),
+                diags.list_cap()
+            )),
     )
 }
 
