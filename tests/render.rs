@@ -189,7 +189,10 @@ fn dropped_warnings_are_an_info_not_an_error() {
         );
     }
     let text = render_human(&unit.map, &diags, &HumanOptions::plain());
-    assert!(text.contains("☞ 5 more warnings and notes not shown"), "{text}");
+    assert!(
+        text.contains("☞ 5 more warnings and notes not shown"),
+        "{text}"
+    );
     let json = json_diagnostics(&unit.map, &diags, Severity::Hint);
     let last = json.last().expect("an RS019 object");
     assert_eq!((last.code, last.severity), ("RS019", "info"));
