@@ -313,3 +313,18 @@ fn corpus_example_checks() {
     let o = rayshade(&["check", "-q", &scene.to_string_lossy()]);
     assert_eq!(code(&o), 0, "{}", stderr(&o));
 }
+
+#[test]
+fn unwritable_stdout_is_rs090_exit_2() {
+    let Ok(full) = std::fs::OpenOptions::new().write(true).open("/dev/full") else {
+        return; // not on this system
+    };
+    let o = Command::new(env!("CARGO_BIN_EXE_rayshade"))
+        .args(["check", "--format", "json", CLEAN])
+        .current_dir(root())
+        .stdout(full)
+        .output()
+        .expect("run rayshade");
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+    assert!(stderr(&o).contains("RS090"), "{}", stderr(&o));
+}

@@ -4,7 +4,9 @@ use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 
 use clap::{ArgMatches, Args, ValueEnum};
-use rayshade::diagnostic::render::{json_diagnostics, render_human, HumanOptions, JsonDiagnostic};
+use rayshade::diagnostic::render::{
+    json_diagnostics, render_diagnostic, render_human, HumanOptions, JsonDiagnostic,
+};
 use rayshade::diagnostic::{codes, Diagnostic, Diagnostics, Severity};
 use rayshade::load::{load_scene, LoadOptions};
 use rayshade::scene::dump::write_dump;
@@ -106,9 +108,12 @@ impl Reporter {
             self.stdout_closed = true;
             if e.kind() != io::ErrorKind::BrokenPipe {
                 self.failed = true;
-                eprintln_safe(&format!(
-                    "error[RS090]: cannot write to standard output: {e}"
-                ));
+                let diag = Diagnostic::new(
+                    codes::IO_ERROR,
+                    format!("cannot write to standard output: {e}"),
+                )
+                .with_help("check the disk space or the program reading the output");
+                eprint_safe(&render_diagnostic(&SourceMap::new(), &diag, &self.human));
             }
         }
     }
@@ -220,10 +225,6 @@ impl Reporter {
 /// Writes to standard error, ignoring failure (nowhere left to report it).
 fn eprint_safe(text: &str) {
     let _ = io::stderr().lock().write_all(text.as_bytes());
-}
-
-fn eprintln_safe(text: &str) {
-    eprint_safe(&format!("{text}\n"));
 }
 
 /// Runs `rayshade check`; returns the exit status.
