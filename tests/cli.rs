@@ -316,9 +316,10 @@ fn corpus_example_checks() {
 
 #[test]
 fn unwritable_stdout_is_rs090_exit_2() {
-    let Ok(full) = std::fs::OpenOptions::new().write(true).open("/dev/full") else {
-        return; // not on this system
-    };
+    let full = std::fs::OpenOptions::new()
+        .write(true)
+        .open("/dev/full")
+        .expect("/dev/full (Linux)");
     let o = Command::new(env!("CARGO_BIN_EXE_rayshade"))
         .args(["check", "--format", "json", CLEAN])
         .current_dir(root())
