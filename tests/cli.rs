@@ -329,3 +329,40 @@ fn unwritable_stdout_is_rs090_exit_2() {
     assert_eq!(code(&o), 2, "{}", stderr(&o));
     assert!(stderr(&o).contains("RS090"), "{}", stderr(&o));
 }
+
+const MANY: &str = "tests/in/check/many-errors.ray";
+
+#[test]
+fn floods_are_collapsed() {
+    let o = rayshade(&["check", "--color", "never", MANY]);
+    assert_eq!(code(&o), 1, "{}", stderr(&o));
+    let err = stderr(&o);
+    assert_eq!(err.matches("RS021(undefined-object)").count(), 20, "{err}");
+    assert!(
+        err.contains("… and 5 more RS021 (undefined-object) in tests/in/check/many-errors.ray"),
+        "{err}"
+    );
+    assert!(
+        err.ends_with("checked 1 file: 25 errors, 0 warnings\n"),
+        "{err}"
+    );
+}
+
+#[test]
+fn max_errors_caps_each_file() {
+    let o = rayshade(&["check", "--color", "never", "--max-errors", "3", MANY, MANY]);
+    assert_eq!(code(&o), 1, "{}", stderr(&o));
+    let err = stderr(&o);
+    assert_eq!(err.matches("RS021(undefined-object)").count(), 6, "{err}");
+    assert_eq!(err.matches("22 more errors not shown").count(), 2, "{err}");
+    assert!(
+        err.ends_with("checked 2 files: 50 errors, 0 warnings\n"),
+        "{err}"
+    );
+    let o = rayshade(&["check", "--format", "json", "--max-errors", "3", MANY]);
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("JSON");
+    let list = v.as_array().expect("array");
+    assert_eq!(list.len(), 4);
+    assert_eq!(list[3]["code"], "RS019");
+    assert_eq!(list[3]["file"], MANY);
+}
