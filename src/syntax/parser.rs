@@ -2013,7 +2013,7 @@ impl<'a> Parser<'a> {
             K::Index => ComponentKind::Index(self.one_of(kw, "index of refraction")?),
             K::Translu => {
                 let [strength, r, g, b, exponent] =
-                    self.numbers_exact::<5>(kw, "strength, colour and exponent")?;
+                    self.numbers_take::<5>(kw, "strength, colour and exponent")?;
                 ComponentKind::Translu {
                     strength,
                     color: [r, g, b],
@@ -2032,12 +2032,39 @@ impl<'a> Parser<'a> {
     }
 
     fn color_of(&mut self, kw: Token, what: &str) -> PResult<Vec3> {
-        self.numbers_exact::<3>(kw, what)
+        self.numbers_take::<3>(kw, what)
     }
 
     fn one_of(&mut self, kw: Token, what: &str) -> PResult<Expr> {
-        let [e] = self.numbers_exact::<1>(kw, what)?;
+        let [e] = self.numbers_take::<1>(kw, what)?;
         Ok(e)
+    }
+
+    /// Exactly `N` numbers, not greedy: surface components are followed by
+    /// the primitive's own numbers (`sphere diffuse 1 0 0  1 0 0 0`), so
+    /// they take what they need and leave the rest, as the reference does.
+    fn numbers_take<const N: usize>(&mut self, kw: Token, what: &str) -> PResult<[Expr; N]> {
+        let mut numbers = std::mem::take(&mut self.scratch);
+        numbers.clear();
+        while numbers.len() < N && self.peek().starts_number() {
+            match self.number("a number") {
+                Ok(e) => numbers.push(e),
+                Err(Abort) => {
+                    self.scratch = numbers;
+                    return Err(Abort);
+                }
+            }
+        }
+        if numbers.len() != N {
+            self.arity_error(kw, &numbers, &format!("{N} numbers ({what})"));
+            self.scratch = numbers;
+            return Err(Abort);
+        }
+        let mut it = numbers.drain(..);
+        let out = std::array::from_fn(|_| it.next().unwrap_or_else(|| Expr::error(kw.span)));
+        drop(it);
+        self.scratch = numbers;
+        Ok(out)
     }
 
     // ------------------------------------------------------------ lights
@@ -2742,6 +2769,15 @@ mod tests {
             _ => panic!(),
         };
         assert!(surf(0) && !surf(1) && surf(2) && !surf(3));
+    }
+
+    #[test]
+    fn inline_components_take_only_their_numbers() {
+        let (file, d) = parse_str(
+            "sphere diffuse 0 1 0  1 0 0 0\nplane ambient .1 .1 .1 diffuse .7 .7 .7 0 0 0  0 0 1\nsphere translu 1 1 1 1 5 2 0 0 0",
+        );
+        assert!(d.as_slice().is_empty(), "{:?}", codes_of(&d));
+        assert_eq!(file.items.len(), 3);
     }
 
     #[test]
