@@ -1,0 +1,256 @@
+//! Lowering: syntax tree items → scene model.
+//!
+//! The parser sends items to a [`Lowerer`] (a [`Sink`]) in file order, and
+//! the lowerer executes each one as the reference's parser actions do when
+//! their rule is reduced (LANGUAGE.md §1): numbers are evaluated at once,
+//! names are resolved against what was defined *before* the item, surfaces
+//! are bound by the rules of §13, degenerate primitives are dropped with the
+//! reference's warnings, aggregates are closed at `end`. After the last item,
+//! [`Lowerer::finish`] runs the checks the reference makes after parsing
+//! (camera, window, report frequency, "nothing to render").
+//!
+//! Error policy: every problem is reported once, where it is, and the
+//! lowering carries on. A value that could not be computed (a syntax error
+//! placeholder, an undefined name, NaN) is *poisoned*: the item that needs it
+//! is left out silently, names it would have defined are registered as
+//! poisoned so later uses stay quiet, and an aggregate that lost a member to
+//! an error does not also report itself as empty.
+//!
+//! The submodules split the work by topic: [`expr`] (numbers and
+//! variables), `surface` (surfaces and `applysurf`), `objects` (primitives,
+//! aggregates, instances, transforms, textures), `options` (camera, image
+//! options, animation, lights, atmosphere, the post-parse checks), `files`
+//! (data files named by the scene) and `names` (symbol tables and
+//! did-you-mean suggestions).
+
+pub mod expr;
+mod files;
+mod names;
+mod objects;
+mod options;
+mod surface;
+#[cfg(test)]
+mod tests;
+
+use std::collections::HashMap;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use crate::diagnostic::{Code, Diagnostic, Diagnostics, Locator, Severity};
+use crate::scene::{ExprId, Scene, SurfaceId};
+use crate::span::{SourceUnit, Span};
+use crate::syntax::ast::{AggregateHead, AggregateTail, Item, ItemKind, Namespace};
+use crate::syntax::lexer::LexOptions;
+use crate::syntax::parser::Sink;
+
+use names::{ObjEntry, SurfEntry, VarEntry};
+use objects::Frame;
+
+#[derive(Clone, Debug)]
+pub struct LowerOptions {
+    /// Severity for a data file (image, height field, colormap) that cannot
+    /// be read: a warning for `check` and `lint`, an error for `render` and
+    /// `convert`.
+    pub data_file_severity: Severity,
+    /// Directory of the scene file: data files not found in the working
+    /// directory (where the reference looks) are looked for here.
+    pub scene_dir: Option<PathBuf>,
+}
+
+impl Default for LowerOptions {
+    fn default() -> Self {
+        LowerOptions {
+            data_file_severity: Severity::Warning,
+            scene_dir: None,
+        }
+    }
+}
+
+/// Parses and lowers a preprocessed unit.
+pub fn lower_unit(
+    unit: Arc<SourceUnit>,
+    lex: LexOptions,
+    options: &LowerOptions,
+    diags: &mut Diagnostics,
+) -> Scene {
+    let mut lowerer = Lowerer::new(unit.clone(), options);
+    let comments = crate::syntax::parser::parse(&unit, lex, &mut lowerer, diags);
+    let (mut scene, lowered) = lowerer.finish();
+    scene.comments = comments;
+    // The parser holds `diags` while it feeds the lowerer, so the lowerer
+    // collects its own findings and they are appended here.
+    diags.extend(lowered);
+    scene
+}
+
+/// Turns parser items into a [`Scene`]; see the module documentation.
+pub struct Lowerer {
+    unit: Arc<SourceUnit>,
+    options: LowerOptions,
+    scene: Scene,
+    diags: Diagnostics,
+    /// Variables (`define`), the predefined names excluded.
+    vars: HashMap<Box<str>, VarEntry>,
+    /// Named surfaces.
+    surfaces: HashMap<Box<str>, SurfEntry>,
+    /// Named objects.
+    objects: HashMap<Box<str>, ObjEntry>,
+    /// Open scopes: `frames[0]` is the top level (the World list), then one
+    /// per open aggregate.
+    frames: Vec<Frame>,
+    /// Shared `time` and `frame` leaves of the expression arena.
+    time_node: Option<ExprId>,
+    frame_node: Option<ExprId>,
+    /// Where the frequency of the `report` in effect was written.
+    report_frequency_span: Option<Span>,
+}
+
+impl Lowerer {
+    pub fn new(unit: Arc<SourceUnit>, options: &LowerOptions) -> Lowerer {
+        Lowerer {
+            scene: Scene::new(unit.clone()),
+            unit,
+            options: options.clone(),
+            diags: Diagnostics::new(),
+            vars: HashMap::new(),
+            surfaces: HashMap::new(),
+            objects: HashMap::new(),
+            frames: vec![Frame::top()],
+            time_node: None,
+            frame_node: None,
+            report_frequency_span: None,
+        }
+    }
+
+    /// Runs the post-parse checks and returns the scene and the lowering's
+    /// diagnostics.
+    pub fn finish(mut self) -> (Scene, Diagnostics) {
+        // The parser closes every aggregate it opens (with `end_span: None`
+        // when the file ends first); frames still open here can only come
+        // from a misbehaving sink user and are discarded quietly.
+        while self.frames.len() > 1 {
+            self.frames.pop();
+            if let Some(top) = self.frames.last_mut() {
+                top.tainted = true;
+            }
+        }
+        if let Some(top) = self.frames.pop() {
+            self.scene.world = top.children;
+            self.finish_checks(top.tainted);
+        }
+        (self.scene, self.diags)
+    }
+
+    // ------------------------------------------------------------ diagnostics
+
+    /// The text of a unit span.
+    fn text(&self, span: Span) -> &str {
+        self.unit.text_of(span)
+    }
+
+    /// True when a diagnostic of this severity would only be counted, not
+    /// kept (see [`Diagnostics::push`]): then it is not worth building.
+    fn muted(&self, severity: Severity) -> bool {
+        match severity {
+            Severity::Error => self.diags.is_full(),
+            _ => self.diags.as_slice().len() >= Diagnostics::DEFAULT_CAP * 20,
+        }
+    }
+
+    /// Starts a diagnostic with a primary label.
+    fn diag(&self, code: Code, message: impl Into<String>, span: Span, label: impl Into<String>) -> Diagnostic {
+        Locator::new(&self.unit.map).label(Diagnostic::new(code, message), span, Some(label.into()))
+    }
+
+    /// Adds a secondary label.
+    fn label(&self, d: Diagnostic, span: Span, label: impl Into<String>) -> Diagnostic {
+        Locator::new(&self.unit.map).label(d, span, Some(label.into()))
+    }
+
+    /// Adds a note pointing at a unit span.
+    fn note(&self, d: Diagnostic, message: impl Into<String>, span: Span) -> Diagnostic {
+        let at = self.unit.map.resolve(span).map(|r| r.span);
+        d.with_note(message, at)
+    }
+
+    fn emit(&mut self, d: Diagnostic) {
+        self.diags.push(d);
+    }
+
+    /// Counts a diagnostic that would be dropped anyway without building it.
+    /// Returns true if it was muted (the caller then builds nothing).
+    fn mute(&mut self, code: Code, severity: Severity) -> bool {
+        if self.muted(severity) {
+            self.diags.push(Diagnostic::new(code, code.summary).with_severity(severity));
+            true
+        } else {
+            false
+        }
+    }
+
+    // ------------------------------------------------------------ scopes
+
+    fn frame(&mut self) -> &mut Frame {
+        // `frames` is never empty before `finish`.
+        if self.frames.is_empty() {
+            self.frames.push(Frame::top());
+        }
+        let last = self.frames.len() - 1;
+        &mut self.frames[last]
+    }
+
+    /// The current `applysurf` surface of the innermost scope.
+    fn applied(&self) -> Option<SurfaceId> {
+        self.frames.last().and_then(|f| f.applied)
+    }
+
+    /// Marks the current scope as having lost something to an error.
+    fn taint(&mut self) {
+        self.frame().tainted = true;
+    }
+
+    /// Registers the name an erroneous item was defining, so that later uses
+    /// are not reported as undefined.
+    fn poison_name(&mut self, namespace: Namespace, span: Span) {
+        let name: Box<str> = self.text(span).into();
+        match namespace {
+            Namespace::Variable => {
+                self.vars.entry(name).or_insert(VarEntry::Poisoned);
+            }
+            Namespace::Surface => {
+                self.surfaces.entry(name).or_insert(SurfEntry::Poisoned);
+            }
+            Namespace::Object => {
+                self.objects.insert(name, ObjEntry::Poisoned);
+            }
+        }
+    }
+}
+
+impl Sink for Lowerer {
+    fn item(&mut self, item: Item) {
+        let span = item.span;
+        match item.kind {
+            ItemKind::Instance(inst) => self.instance_item(inst, span),
+            ItemKind::SurfaceDef { name, surface } => self.surface_def(name, surface.as_ref(), span),
+            ItemKind::ApplySurf(spec) => self.applysurf(&spec),
+            ItemKind::Define { name, value } => self.define(name, &value, span),
+            ItemKind::Print(e) => self.print(&e, span),
+            ItemKind::Error { defines } => {
+                self.taint();
+                if let Some((namespace, name)) = defines {
+                    self.poison_name(namespace, name.span);
+                }
+            }
+            kind => self.option_item(kind, span),
+        }
+    }
+
+    fn begin_aggregate(&mut self, head: AggregateHead) {
+        self.begin(head);
+    }
+
+    fn end_aggregate(&mut self, tail: AggregateTail) {
+        self.end(tail);
+    }
+}

@@ -1,0 +1,1251 @@
+//! Objects (LANGUAGE.md §12): primitives, aggregates, named objects and
+//! instances, with their transforms (§14), textures (§15) and surface
+//! bindings (§13).
+
+use glam::{DVec2, DVec3};
+
+use super::expr::show;
+use super::files::DataKind;
+use super::names::{suggest, ObjEntry};
+use super::Lowerer;
+use crate::diagnostic::{codes, Code, Severity};
+use crate::scene::geometry::{Blob, Heightfield, Metaball, Triangle};
+use crate::scene::texture::{ImageComponent, ImageTexture, MapKind, Mapping};
+use crate::scene::transform::{normalize_like_reference, Xform, XformError, EPSILON};
+use crate::scene::{
+    Aggregate, AggregateKind, Binding, Dropped, NamedObject, Node, NodeId, NodeKind, ObjectId, SurfaceId, Texture,
+    TextureKind, Transform, TransformOp,
+};
+use crate::span::Span;
+use crate::syntax::ast::{self, AggregateHead, AggregateTail, NameDef, Object, Shape};
+use crate::syntax::token::Keyword;
+
+/// The reference's hit path holds 32 nodes: World, every aggregate and
+/// `object` instance on the way, and the primitive (LANGUAGE.md §12.4). A
+/// member of the World may therefore be at most 31 nodes high.
+pub(super) const MAX_HEIGHT: u32 = 31;
+
+/// An open scope: the top level or an aggregate being read.
+pub(super) struct Frame {
+    /// `None` for the top level.
+    head: Option<AggregateHead>,
+    kind: AggregateKind,
+    /// Instances in the order written.
+    pub(super) children: Vec<NodeId>,
+    /// The current `applysurf` surface; entering an aggregate starts with
+    /// none (§13).
+    pub(super) applied: Option<SurfaceId>,
+    /// Something in the scope was lost to an error that is already
+    /// reported: "empty aggregate" and operand counts are not reported then.
+    pub(super) tainted: bool,
+    /// Members dropped as degenerate.
+    dropped: u32,
+    /// Height of the highest child (nodes from it down to a primitive).
+    max_height: u32,
+    /// Arena sizes when the scope opened, to discard its nodes if it fails.
+    nodes_at_start: usize,
+    objects_at_start: usize,
+}
+
+impl Frame {
+    pub(super) fn top() -> Frame {
+        Frame {
+            head: None,
+            kind: AggregateKind::List,
+            children: Vec::new(),
+            applied: None,
+            tainted: false,
+            dropped: 0,
+            max_height: 0,
+            nodes_at_start: 0,
+            objects_at_start: 0,
+        }
+    }
+}
+
+/// The outcome of building an object.
+enum Built {
+    /// A node and its height.
+    Node(NodeId, u32),
+    /// Dropped as degenerate (reported as the reference does).
+    Dropped,
+    /// Could not be built because of an error that is already reported.
+    Poisoned,
+}
+
+/// Why a primitive was not built.
+enum Fail {
+    Poisoned,
+    Degenerate { code: Code, reason: String },
+}
+
+fn degenerate(reason: impl Into<String>) -> Fail {
+    Fail::Degenerate {
+        code: codes::DEGENERATE_PRIMITIVE,
+        reason: reason.into(),
+    }
+}
+
+/// `cross` exactly as EXACT.md §0.4 writes it.
+pub(super) fn cross(a: DVec3, b: DVec3) -> DVec3 {
+    DVec3::new(a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x)
+}
+
+fn dot(a: DVec3, b: DVec3) -> f64 {
+    a.x * b.x + a.y * b.y + a.z * b.z
+}
+
+/// The reference's `normalize` returns 0 for vectors shorter than ε.
+fn is_zero(v: DVec3) -> bool {
+    normalize_like_reference(v).1 == 0.0
+}
+
+impl Lowerer {
+    // ------------------------------------------------------------ instances
+
+    /// An instance item: a primitive or `object` reference with its
+    /// transforms and textures, possibly named.
+    pub(super) fn instance_item(&mut self, inst: ast::Instance, span: Span) {
+        match inst.object {
+            Object::Primitive(p) => {
+                let node_span = Span::new(p.keyword_span.start, span.end);
+                let built = self.primitive(&p, node_span, &inst.transforms, &inst.textures);
+                self.place(inst.name, built, span);
+            }
+            Object::Reference {
+                keyword_span,
+                surface,
+                name,
+            } => {
+                let node_span = Span::new(keyword_span.start, span.end);
+                let built = self.reference(keyword_span, surface.as_ref(), name, node_span, &inst.transforms, &inst.textures);
+                self.place(inst.name, built, span);
+            }
+            Object::Aggregate(agg) => self.replay(*agg, inst.name, inst.transforms, inst.textures, span),
+        }
+    }
+
+    /// Lowers an aggregate assembled by `TreeBuilder` by replaying it as
+    /// parser events, with an explicit stack (no recursion per level).
+    fn replay(
+        &mut self,
+        agg: ast::Aggregate,
+        name: Option<NameDef>,
+        transforms: Vec<ast::Transform>,
+        textures: Vec<ast::Texture>,
+        span: Span,
+    ) {
+        let open = |mut agg: ast::Aggregate,
+                    name: Option<NameDef>,
+                    transforms: Vec<ast::Transform>,
+                    textures: Vec<ast::Texture>,
+                    span: Span| {
+            if agg.head.name.is_none() {
+                agg.head.name = name;
+            }
+            let tail = AggregateTail {
+                end_span: agg.end_span,
+                transforms,
+                textures,
+                span,
+            };
+            (agg.head, agg.items.into_iter(), tail)
+        };
+        let (head, items, tail) = open(agg, name, transforms, textures, span);
+        self.begin(head);
+        let mut stack = vec![(items, tail)];
+        while let Some((items, _)) = stack.last_mut() {
+            match items.next() {
+                Some(ast::Item {
+                    kind: ast::ItemKind::Instance(inst),
+                    span,
+                }) if matches!(inst.object, Object::Aggregate(_)) => {
+                    if let Object::Aggregate(agg) = inst.object {
+                        let (head, items, tail) = open(*agg, inst.name, inst.transforms, inst.textures, span);
+                        self.begin(head);
+                        stack.push((items, tail));
+                    }
+                }
+                Some(item) => crate::syntax::parser::Sink::item(self, item),
+                None => {
+                    if let Some((_, tail)) = stack.pop() {
+                        self.end(tail);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Adds a built object to the current scope, or stores it under its name.
+    fn place(&mut self, name: Option<NameDef>, built: Built, span: Span) {
+        match name {
+            Some(def) => {
+                let text: Box<str> = self.text(def.name.span).into();
+                let entry = match built {
+                    Built::Node(root, height) => {
+                        let id = ObjectId(self.scene.objects.len() as u32);
+                        self.scene.objects.push(NamedObject {
+                            name: text.clone(),
+                            root,
+                            span,
+                            name_span: def.name.span,
+                        });
+                        ObjEntry::Defined { id, height }
+                    }
+                    Built::Dropped => ObjEntry::Dropped(span),
+                    Built::Poisoned => ObjEntry::Poisoned,
+                };
+                // Redefinition is silent; later `object`s get the new one.
+                self.objects.insert(text, entry);
+            }
+            None => match built {
+                Built::Node(id, height) => {
+                    let f = self.frame();
+                    f.children.push(id);
+                    f.max_height = f.max_height.max(height);
+                }
+                Built::Dropped => self.frame().dropped += 1,
+                Built::Poisoned => self.taint(),
+            },
+        }
+    }
+
+    fn push_node(&mut self, node: Node) -> NodeId {
+        self.scene.nodes.push(node);
+        NodeId(self.scene.nodes.len() as u32 - 1)
+    }
+
+    /// The binding of a primitive or `object`: the explicit surface, else
+    /// the current `applysurf` surface (heightfields: explicit only).
+    fn binding(&mut self, spec: Option<&ast::SurfaceSpec>, explicit_only: bool) -> Binding {
+        match spec {
+            Some(spec) => match self.surface_id(spec) {
+                Some(id) => Binding::Explicit(id),
+                None => Binding::None,
+            },
+            None if explicit_only => Binding::None,
+            None => match self.applied() {
+                Some(id) => Binding::Applied(id),
+                None => Binding::None,
+            },
+        }
+    }
+
+    fn drop_object(&mut self, kind: &'static str, code: Code, reason: String, span: Span) {
+        if !self.mute(code, code.severity) {
+            let what = if code == codes::DEGENERATE_TRIANGLE {
+                "degenerate triangle dropped".to_string()
+            } else {
+                format!("degenerate {kind} dropped")
+            };
+            let d = self
+                .diag(code, what, span, reason.clone())
+                .with_help("the reference leaves it out of the scene");
+            self.emit(d);
+        }
+        self.scene.dropped.push(Dropped { kind, reason, span });
+    }
+
+    // ------------------------------------------------------------ primitives
+
+    fn primitive(
+        &mut self,
+        p: &ast::Primitive,
+        node_span: Span,
+        transforms: &[ast::Transform],
+        textures: &[ast::Texture],
+    ) -> Built {
+        let heightfield = matches!(p.shape, Shape::Heightfield { .. });
+        // A heightfield does not pick up the applysurf surface (§12.3).
+        let surface = self.binding(p.surface.as_ref(), heightfield);
+        let kind = self.shape(&p.shape);
+        // Transforms and textures are read (and checked) even when the
+        // primitive itself is dropped, as in the reference.
+        let transforms = self.transforms(transforms);
+        let textures = self.textures(textures);
+        let name = keyword_name(p.keyword);
+        match kind {
+            Ok(kind) => {
+                let id = self.push_node(Node {
+                    kind,
+                    surface,
+                    transforms,
+                    textures,
+                    span: node_span,
+                });
+                Built::Node(id, 1)
+            }
+            Err(Fail::Poisoned) => Built::Poisoned,
+            Err(Fail::Degenerate { code, reason }) => {
+                self.drop_object(name, code, reason, node_span);
+                Built::Dropped
+            }
+        }
+    }
+
+    /// Evaluates a primitive's parameters and applies the reference's
+    /// degeneracy tests (EXACT.md §7, LANGUAGE.md §12.2).
+    fn shape(&mut self, shape: &Shape) -> Result<NodeKind, Fail> {
+        Ok(match shape {
+            Shape::Sphere { radius, center } => {
+                let r = self.num(radius);
+                let c = self.vec3(center);
+                let (r, c) = (r.ok_or(Fail::Poisoned)?, c.ok_or(Fail::Poisoned)?);
+                if r < EPSILON {
+                    return Err(degenerate(format!("radius {} is below 1e-5", show(r))));
+                }
+                NodeKind::Sphere { radius: r, center: c }
+            }
+            Shape::Box { corner1, corner2 } => {
+                let a = self.vec3(corner1);
+                let b = self.vec3(corner2);
+                let (a, b) = (a.ok_or(Fail::Poisoned)?, b.ok_or(Fail::Poisoned)?);
+                for (axis, d) in [("x", a.x - b.x), ("y", a.y - b.y), ("z", a.z - b.z)] {
+                    if d.abs() < EPSILON {
+                        return Err(degenerate(format!("the corners have the same {axis}: the box is flat")));
+                    }
+                }
+                NodeKind::Box { corner1: a, corner2: b }
+            }
+            Shape::Torus {
+                major,
+                minor,
+                center,
+                axis,
+            } => {
+                let a = self.num(major);
+                let b = self.num(minor);
+                let c = self.vec3(center);
+                let n = self.vec3(axis);
+                let (a, b, c, n) = (a.ok_or(Fail::Poisoned)?, b.ok_or(Fail::Poisoned)?, c.ok_or(Fail::Poisoned)?, n.ok_or(Fail::Poisoned)?);
+                if a < EPSILON {
+                    return Err(degenerate(format!("swept radius {} is below 1e-5", show(a))));
+                }
+                if b < EPSILON {
+                    return Err(degenerate(format!("tube radius {} is below 1e-5", show(b))));
+                }
+                if is_zero(n) {
+                    return Err(degenerate("the axis is a zero vector"));
+                }
+                NodeKind::Torus {
+                    major: a,
+                    minor: b,
+                    center: c,
+                    axis: n,
+                }
+            }
+            Shape::Blob { threshold, balls } => {
+                let t = self.num(threshold);
+                let mut out = Vec::with_capacity(balls.len());
+                let mut poisoned = t.is_none();
+                for ball in balls {
+                    let s = self.num(&ball.strength);
+                    let r = self.num(&ball.radius);
+                    let c = self.vec3(&ball.center);
+                    match (s, r, c) {
+                        (Some(strength), Some(radius), Some(center)) => out.push(Metaball {
+                            strength,
+                            radius,
+                            center,
+                        }),
+                        _ => poisoned = true,
+                    }
+                }
+                if poisoned {
+                    return Err(Fail::Poisoned);
+                }
+                if out.is_empty() {
+                    return Err(degenerate("a blob needs at least one metaball"));
+                }
+                // One bad metaball drops the whole blob (EXACT.md §7.10).
+                for (i, m) in out.iter().enumerate() {
+                    if m.strength < EPSILON {
+                        return Err(degenerate(format!("metaball {} has strength {} (below 1e-5)", i + 1, show(m.strength))));
+                    }
+                    if m.radius < EPSILON {
+                        return Err(degenerate(format!("metaball {} has radius {} (below 1e-5)", i + 1, show(m.radius))));
+                    }
+                }
+                NodeKind::Blob(Box::new(Blob {
+                    threshold: t.unwrap_or(0.0),
+                    balls: out,
+                }))
+            }
+            Shape::Cylinder { radius, base, top } => {
+                let r = self.num(radius);
+                let b = self.vec3(base);
+                let t = self.vec3(top);
+                let (r, b, t) = (r.ok_or(Fail::Poisoned)?, b.ok_or(Fail::Poisoned)?, t.ok_or(Fail::Poisoned)?);
+                cylinder(r, b, t, "")?
+            }
+            Shape::Cone {
+                base_radius,
+                base,
+                top_radius,
+                top,
+            } => {
+                let rb = self.num(base_radius);
+                let b = self.vec3(base);
+                let rt = self.num(top_radius);
+                let t = self.vec3(top);
+                let (rb, b, rt, t) = (rb.ok_or(Fail::Poisoned)?, b.ok_or(Fail::Poisoned)?, rt.ok_or(Fail::Poisoned)?, t.ok_or(Fail::Poisoned)?);
+                // Equal radii: the parser builds a cylinder (EXACT.md §7.6).
+                if (rb - rt).abs() < EPSILON {
+                    cylinder(rb, b, t, " (a cone with equal radii is a cylinder)")?
+                } else {
+                    if is_zero(t - b) {
+                        return Err(degenerate("the two ends are the same point"));
+                    }
+                    NodeKind::Cone {
+                        base_radius: rb,
+                        base: b,
+                        top_radius: rt,
+                        top: t,
+                    }
+                }
+            }
+            Shape::Disc { radius, center, normal } => {
+                let r = self.num(radius);
+                let c = self.vec3(center);
+                let n = self.vec3(normal);
+                let (r, c, n) = (r.ok_or(Fail::Poisoned)?, c.ok_or(Fail::Poisoned)?, n.ok_or(Fail::Poisoned)?);
+                if r < EPSILON {
+                    return Err(degenerate(format!("radius {} is below 1e-5", show(r))));
+                }
+                if is_zero(n) {
+                    return Err(degenerate("the normal is a zero vector"));
+                }
+                NodeKind::Disc {
+                    radius: r,
+                    center: c,
+                    normal: n,
+                }
+            }
+            Shape::Plane { point, normal } => {
+                let q = self.vec3(point);
+                let n = self.vec3(normal);
+                let (q, n) = (q.ok_or(Fail::Poisoned)?, n.ok_or(Fail::Poisoned)?);
+                if is_zero(n) {
+                    return Err(degenerate("the normal is a zero vector"));
+                }
+                NodeKind::Plane { point: q, normal: n }
+            }
+            Shape::Triangle(vertices) => self.triangle(vertices)?,
+            Shape::Poly { vertices } => {
+                let mut points = Vec::with_capacity(vertices.len());
+                let mut poisoned = false;
+                for v in vertices {
+                    match self.vec3(v) {
+                        Some(v) => points.push(v),
+                        None => poisoned = true,
+                    }
+                }
+                if poisoned {
+                    return Err(Fail::Poisoned);
+                }
+                if points.len() < 3 {
+                    return Err(degenerate(format!("a polygon needs at least 3 vertices, not {}", points.len())));
+                }
+                if is_zero(newell(&points)) {
+                    return Err(degenerate("the vertices do not span a plane (zero Newell normal)"));
+                }
+                NodeKind::Poly(points.into_boxed_slice())
+            }
+            Shape::Heightfield { file } => {
+                let file = self.data_file(file, DataKind::Heightfield);
+                NodeKind::Heightfield(Box::new(Heightfield { file }))
+            }
+        })
+    }
+
+    /// The three triangle forms (EXACT.md §7.11).
+    fn triangle(&mut self, vertices: &[ast::Vertex; 3]) -> Result<NodeKind, Fail> {
+        let mut points = [DVec3::ZERO; 3];
+        let mut normals = [DVec3::ZERO; 3];
+        let mut uvs = [DVec2::ZERO; 3];
+        let mut poisoned = false;
+        let phong = vertices.iter().all(|v| v.normal.is_some());
+        let with_uv = vertices.iter().all(|v| v.uv.is_some());
+        for (i, v) in vertices.iter().enumerate() {
+            match self.vec3(&v.point) {
+                Some(p) => points[i] = p,
+                None => poisoned = true,
+            }
+            if let Some(n) = v.normal.as_ref().filter(|_| phong) {
+                match self.vec3(n) {
+                    Some(n) => normals[i] = n,
+                    None => poisoned = true,
+                }
+            }
+            if let Some([u, w]) = v.uv.as_ref().filter(|_| with_uv) {
+                let u = self.num(u);
+                let w = self.num(w);
+                match (u, w) {
+                    (Some(u), Some(w)) => uvs[i] = DVec2::new(u, w),
+                    _ => poisoned = true,
+                }
+            }
+        }
+        if poisoned {
+            return Err(Fail::Poisoned);
+        }
+        let g = cross(points[1] - points[0], points[2] - points[1]);
+        let (nrm, len) = normalize_like_reference(g);
+        if len == 0.0 {
+            // The reference only prints an advisory for this one.
+            return Err(Fail::Degenerate {
+                code: codes::DEGENERATE_TRIANGLE,
+                reason: "the three points are collinear".into(),
+            });
+        }
+        if phong {
+            for (i, n) in normals.iter().enumerate() {
+                if is_zero(*n) {
+                    return Err(degenerate(format!("vertex normal {} is a zero vector", i + 1)));
+                }
+            }
+            let n0 = normalize_like_reference(normals[0]).0;
+            if dot(n0, nrm) < 0.0 && !self.mute(codes::REVERSED_PHONG_NORMAL, Severity::Info) {
+                let span = vertices[0].normal.as_ref().map(|n| n[0].span.to(n[2].span));
+                if let Some(span) = span {
+                    let d = self
+                        .diag(
+                            codes::REVERSED_PHONG_NORMAL,
+                            "the vertex normals point against the triangle's winding",
+                            span,
+                            "this normal faces away from (p2 − p1) × (p3 − p2)",
+                        )
+                        .with_help(
+                            "the reference reverses the triangle's geometric normal to match; list the vertices \
+                             counter-clockwise as seen from the side the normals point to",
+                        );
+                    self.emit(d);
+                }
+            }
+        }
+        Ok(NodeKind::Triangle(Box::new(Triangle {
+            points,
+            normals: phong.then_some(normals),
+            uvs: (phong && with_uv).then_some(uvs),
+        })))
+    }
+
+    // ------------------------------------------------------------ object refs
+
+    /// `object [Surface] NAME`.
+    fn reference(
+        &mut self,
+        keyword_span: Span,
+        surface: Option<&ast::SurfaceSpec>,
+        name: ast::Name,
+        node_span: Span,
+        transforms: &[ast::Transform],
+        textures: &[ast::Texture],
+    ) -> Built {
+        let binding = self.binding(surface, false);
+        let text = self.text(name.span);
+        let target = match self.objects.get(text) {
+            Some(ObjEntry::Defined { id, height }) => Ok((*id, *height)),
+            Some(ObjEntry::Dropped(at)) => Err(Some(*at)),
+            Some(ObjEntry::Poisoned) => Err(None),
+            None => {
+                let text = text.to_string();
+                self.undefined_object(&text, name.span);
+                Err(None)
+            }
+        };
+        let transforms = self.transforms(transforms);
+        let textures = self.textures(textures);
+        match target {
+            Ok((object, height)) => {
+                let height = height.saturating_add(1);
+                let id = self.push_node(Node {
+                    kind: NodeKind::Instance { object },
+                    surface: binding,
+                    transforms,
+                    textures,
+                    span: node_span,
+                });
+                self.check_height(height, height - 1, keyword_span);
+                Built::Node(id, height)
+            }
+            Err(Some(defined_at)) => {
+                let text = self.text(name.span).to_string();
+                let reason = format!("`{text}` names an object that was dropped as degenerate");
+                if !self.mute(codes::DEGENERATE_PRIMITIVE, Severity::Warning) {
+                    let d = self.diag(codes::DEGENERATE_PRIMITIVE, format!("instance of the dropped object `{text}`"), name.span, reason.clone());
+                    let d = self.note(d, "the named object was dropped here", defined_at);
+                    self.emit(d);
+                }
+                self.scene.dropped.push(Dropped {
+                    kind: "object",
+                    reason,
+                    span: node_span,
+                });
+                Built::Dropped
+            }
+            Err(None) => Built::Poisoned,
+        }
+    }
+
+    fn undefined_object(&mut self, text: &str, span: Span) {
+        if self.mute(codes::UNDEFINED_OBJECT, Severity::Error) {
+            return;
+        }
+        let mut d = self.diag(
+            codes::UNDEFINED_OBJECT,
+            format!("undefined object `{text}`"),
+            span,
+            "no object of this name is defined before this point",
+        );
+        if let Some(s) = suggest(text, self.objects.keys().map(|k| &**k)) {
+            d = d.with_help(format!("did you mean `{s}`?"));
+        } else {
+            d = d.with_help(format!("name an object first: `name {text} sphere …` (the reference stops with \"there is no object named\")"));
+        }
+        self.emit(d);
+    }
+
+    /// Reports RS031 once per chain: at the innermost node whose height
+    /// crosses the limit.
+    fn check_height(&mut self, height: u32, child_height: u32, at: Span) {
+        if height > MAX_HEIGHT && child_height <= MAX_HEIGHT && !self.mute(codes::NESTING_TOO_DEEP, Severity::Error) {
+            let d = self
+                .diag(
+                    codes::NESTING_TOO_DEEP,
+                    "objects nested deeper than 32 levels",
+                    at,
+                    "the 32nd level below the World starts here",
+                )
+                .with_help(
+                    "the reference's hit path holds 32 nodes (the World, every list, grid, CSG and `object` \
+                     instance on the way, and the primitive); deeper nesting overruns it. Flatten the nesting.",
+                );
+            self.emit(d);
+        }
+    }
+
+    // ------------------------------------------------------------ aggregates
+
+    pub(super) fn begin(&mut self, head: AggregateHead) {
+        let kind = match &head.kind {
+            ast::AggregateKind::List => AggregateKind::List,
+            ast::AggregateKind::Union => AggregateKind::Union,
+            ast::AggregateKind::Intersect => AggregateKind::Intersect,
+            ast::AggregateKind::Difference => AggregateKind::Difference,
+            ast::AggregateKind::Grid(sizes) => {
+                let mut n = [1i32; 3];
+                for (slot, e) in n.iter_mut().zip(sizes.iter()) {
+                    if let Some(v) = self.int(e) {
+                        if v < 1 {
+                            if !self.mute(codes::INVALID_OPTION, Severity::Error) {
+                                let d = self
+                                    .diag(codes::INVALID_OPTION, format!("grid size {v} is less than 1"), e.span, "must be at least 1")
+                                    .with_help("the reference crashes on grid sizes below 1; a size of 1 on an axis means no subdivision");
+                                self.emit(d);
+                            }
+                        } else {
+                            *slot = v;
+                        }
+                    }
+                }
+                AggregateKind::Grid {
+                    nx: n[0],
+                    ny: n[1],
+                    nz: n[2],
+                }
+            }
+        };
+        self.frames.push(Frame {
+            head: Some(head),
+            kind,
+            children: Vec::new(),
+            applied: None,
+            tainted: false,
+            dropped: 0,
+            max_height: 0,
+            nodes_at_start: self.scene.nodes.len(),
+            objects_at_start: self.scene.objects.len(),
+        });
+    }
+
+    pub(super) fn end(&mut self, tail: AggregateTail) {
+        if self.frames.len() < 2 {
+            // An `end` without an open aggregate is the parser's to report.
+            return;
+        }
+        let Some(frame) = self.frames.pop() else { return };
+        let Some(head) = frame.head else { return };
+        let transforms = self.transforms(&tail.transforms);
+        let textures = self.textures(&tail.textures);
+        let keyword = head.keyword_span;
+        let node_span = Span::new(keyword.start, tail.span.end);
+        let item_span = Span::new(head.span.start.min(keyword.start), tail.span.end);
+        // An aggregate the file ended inside was reported by the parser.
+        let excused = frame.tainted || tail.end_span.is_none();
+        let end_span = tail.end_span.unwrap_or(Span::point(tail.span.end));
+        let n = frame.children.len();
+        let mut failed = false;
+        if n == 0 {
+            failed = true;
+            if !excused {
+                self.empty_aggregate(frame.kind, keyword, frame.dropped);
+            }
+        } else if frame.kind.is_csg() && n != 2 {
+            failed = true;
+            if !(excused && n < 2) {
+                self.csg_count(frame.kind, keyword, end_span, &frame.children, frame.dropped);
+            }
+        } else if frame.kind.is_csg() {
+            self.check_open_operands(frame.kind, keyword, &frame.children);
+        }
+        let built = if failed {
+            // Keep the graph free of unreachable nodes: the members of a
+            // failed aggregate are discarded, unless named objects defined
+            // inside it hold on to some of them.
+            if self.scene.objects.len() == frame.objects_at_start {
+                self.scene.nodes.truncate(frame.nodes_at_start);
+            }
+            Built::Poisoned
+        } else {
+            let surface = match self.applied() {
+                Some(id) => Binding::Applied(id),
+                None => Binding::None,
+            };
+            let mut children = frame.children;
+            children.shrink_to_fit();
+            let id = self.push_node(Node {
+                kind: NodeKind::Aggregate(Box::new(Aggregate {
+                    kind: frame.kind,
+                    children,
+                    end_span,
+                })),
+                surface,
+                transforms,
+                textures,
+                span: node_span,
+            });
+            let height = frame.max_height.saturating_add(1);
+            self.check_height(height, frame.max_height, keyword);
+            Built::Node(id, height)
+        };
+        self.place(head.name, built, item_span);
+    }
+
+    fn empty_aggregate(&mut self, kind: AggregateKind, keyword: Span, dropped: u32) {
+        if self.mute(codes::EMPTY_AGGREGATE, Severity::Error) {
+            return;
+        }
+        let label = if dropped > 0 {
+            format!(
+                "this {} has no objects left: {dropped} member{} dropped as degenerate",
+                kind.keyword(),
+                if dropped == 1 { " was" } else { "s were" }
+            )
+        } else {
+            format!("this {} has no objects", kind.keyword())
+        };
+        let d = self
+            .diag(codes::EMPTY_AGGREGATE, format!("empty {}", kind.keyword()), keyword, label)
+            .with_help("the reference reports \"null object\" and then crashes; remove it or put objects in it");
+        self.emit(d);
+    }
+
+    fn csg_count(&mut self, kind: AggregateKind, keyword: Span, end_span: Span, children: &[NodeId], dropped: u32) {
+        if self.mute(codes::CSG_OPERAND_COUNT, Severity::Error) {
+            return;
+        }
+        let n = children.len();
+        let mut d = self
+            .diag(
+                codes::CSG_OPERAND_COUNT,
+                format!("`{}` needs exactly two operands, found {n}", kind.keyword()),
+                keyword,
+                format!("{} of {n} object{}", kind.keyword(), if n == 1 { "" } else { "s" }),
+            )
+            .with_help(match kind {
+                AggregateKind::Difference => {
+                    "the reference warns and then crashes; to subtract several objects, group them: \
+                     `difference A union B C end end` (or a `list`)"
+                }
+                _ => "the reference warns and then crashes; combine more objects by nesting: `union A union B C end end`",
+            });
+        if n < 2 {
+            d = self.label(d, end_span, "the second operand is missing");
+        } else {
+            for (i, &c) in children.iter().enumerate().skip(2) {
+                let span = self.scene.node(c).span;
+                d = self.label(d, span, format!("operand {}", i + 1));
+            }
+        }
+        if dropped > 0 {
+            d = d.with_note(
+                format!("{dropped} operand{} dropped as degenerate", if dropped == 1 { " was" } else { "s were" }),
+                None,
+            );
+        }
+        self.emit(d);
+    }
+
+    /// The reference's advisory for CSG operands that do not enclose a
+    /// volume (LANGUAGE.md §12.5); aggregates count as closed.
+    fn check_open_operands(&mut self, kind: AggregateKind, keyword: Span, children: &[NodeId]) {
+        let open: Vec<(Span, &'static str)> = children
+            .iter()
+            .filter_map(|&c| {
+                let root = self.follow_instances(c);
+                let k = &self.scene.node(root).kind;
+                (k.is_primitive() && !k.is_closed_primitive()).then(|| (self.scene.node(c).span, k.name()))
+            })
+            .collect();
+        if open.is_empty() || self.mute(codes::OPEN_CSG_OPERAND, Severity::Info) {
+            return;
+        }
+        let mut d = self
+            .diag(
+                codes::OPEN_CSG_OPERAND,
+                format!("an operand of `{}` does not enclose a volume", kind.keyword()),
+                open[0].0,
+                format!("a {} is an open surface", open[0].1),
+            )
+            .with_help("CSG needs closed objects; open surfaces give meaningful results only if together they bound a volume with outward normals");
+        for &(span, name) in &open[1..] {
+            d = self.label(d, span, format!("a {name} is an open surface"));
+        }
+        d = self.label(d, keyword, "in this CSG object");
+        self.emit(d);
+    }
+
+    /// The node an instance (chain) finally refers to.
+    fn follow_instances(&self, mut id: NodeId) -> NodeId {
+        for _ in 0..=self.scene.objects.len() {
+            match self.scene.node(id).kind {
+                NodeKind::Instance { object } => id = self.scene.object(object).root,
+                _ => break,
+            }
+        }
+        id
+    }
+
+    // ------------------------------------------------------------ transforms
+
+    /// Lowers a transform list. Constant steps are checked as the reference
+    /// builds them; a step whose numbers could not be computed is left out.
+    pub(super) fn transforms(&mut self, list: &[ast::Transform]) -> Box<[Transform]> {
+        if list.is_empty() {
+            return Box::default();
+        }
+        let mut out = Vec::with_capacity(list.len());
+        for t in list {
+            if let Some(op) = self.transform_op(t) {
+                out.push(Transform { op, span: t.span });
+            }
+        }
+        out.into_boxed_slice()
+    }
+
+    fn transform_op(&mut self, t: &ast::Transform) -> Option<TransformOp> {
+        match &t.kind {
+            ast::TransformKind::Translate(v) => Some(TransformOp::Translate { by: self.avec3(v)? }),
+            ast::TransformKind::Scale(v) => {
+                let by = self.avec3(v)?;
+                // Every constant component must be non-zero, at any time.
+                for (i, n) in by.0.iter().enumerate() {
+                    if let Some(s) = n.constant() {
+                        if s.abs() < EPSILON && !self.mute(codes::ZERO_SCALE, Severity::Error) {
+                            let d = self
+                                .diag(codes::ZERO_SCALE, "scale by zero", v[i].span, format!("scale component {}", show(s)))
+                                .with_help("every scale component must be non-zero (|s| ≥ 1e-5); the reference stops here. To flatten an object use a small value such as 0.001");
+                            self.emit(d);
+                        }
+                    }
+                }
+                Some(TransformOp::Scale { by })
+            }
+            ast::TransformKind::Rotate { axis, degrees } => {
+                let a = self.avec3(axis);
+                let deg = self.anum(degrees);
+                let (a, deg) = (a?, deg?);
+                if let Some(av) = a.constant() {
+                    if is_zero(av) && !self.mute(codes::ZERO_ROTATION_AXIS, Severity::Warning) {
+                        let d = self
+                            .diag(codes::ZERO_ROTATION_AXIS, "rotation about a zero axis", axis[0].span.to(axis[2].span), "zero vector")
+                            .with_help("the reference only warns and uses the axis as it is, which is not a rotation");
+                        self.emit(d);
+                    }
+                    if let Some(dg) = deg.constant() {
+                        if Xform::rotate(av, dg) == Err(XformError::Singular) {
+                            self.singular(t.span);
+                        }
+                    }
+                }
+                Some(TransformOp::Rotate { axis: a, degrees: deg })
+            }
+            ast::TransformKind::Matrix { rows, translate } => {
+                let r0 = self.avec3(&rows[0]);
+                let r1 = self.avec3(&rows[1]);
+                let r2 = self.avec3(&rows[2]);
+                let tr = match translate {
+                    Some(v) => self.avec3(v),
+                    None => Some(crate::scene::AVec3([crate::scene::ANum::Const(0.0); 3])),
+                };
+                let (r0, r1, r2, tr) = (r0?, r1?, r2?, tr?);
+                if let (Some(a), Some(b), Some(c), Some(d)) = (r0.constant(), r1.constant(), r2.constant(), tr.constant()) {
+                    if Xform::matrix([a, b, c], d) == Err(XformError::Singular) {
+                        self.singular(t.span);
+                    }
+                }
+                Some(TransformOp::Matrix {
+                    rows: Box::new([r0, r1, r2]),
+                    translate: tr,
+                })
+            }
+        }
+    }
+
+    fn singular(&mut self, span: Span) {
+        if self.mute(codes::SINGULAR_TRANSFORM, Severity::Error) {
+            return;
+        }
+        let d = self
+            .diag(codes::SINGULAR_TRANSFORM, "singular transform", span, "this matrix cannot be inverted")
+            .with_help("the three axis images must be independent (|determinant| ≥ 1e-10); the reference stops here");
+        self.emit(d);
+    }
+
+    // ------------------------------------------------------------ textures
+
+    pub(super) fn textures(&mut self, list: &[ast::Texture]) -> Box<[Texture]> {
+        if list.is_empty() {
+            return Box::default();
+        }
+        let mut out = Vec::with_capacity(list.len());
+        for t in list {
+            let kind = self.texture_kind(&t.kind);
+            let transforms = self.transforms(&t.transforms);
+            if let Some(kind) = kind {
+                out.push(Texture {
+                    kind,
+                    transforms,
+                    span: t.span,
+                });
+            }
+        }
+        out.into_boxed_slice()
+    }
+
+    fn texture_kind(&mut self, kind: &ast::TextureKind) -> Option<TextureKind> {
+        use ast::TextureKind as T;
+        Some(match kind {
+            T::Checker(spec) => TextureKind::Checker {
+                surface: self.surface_id(spec)?,
+            },
+            T::Blotch { mix, surface } => {
+                let mix = self.num(mix);
+                let surface = self.surface_id(surface);
+                TextureKind::Blotch {
+                    mix: mix?,
+                    surface: surface?,
+                }
+            }
+            T::Bump(e) => TextureKind::Bump { scale: self.num(e)? },
+            T::Marble(file) => TextureKind::Marble {
+                colormap: file.as_ref().map(|f| self.data_file(f, DataKind::Colormap)),
+            },
+            T::Fbm {
+                offset,
+                scale,
+                h,
+                lambda,
+                octaves,
+                threshold,
+                colormap,
+            } => {
+                let v = [self.num(offset), self.num(scale), self.num(h), self.num(lambda)];
+                let oct = self.int(octaves);
+                let th = self.num(threshold);
+                let colormap = colormap.as_ref().map(|f| self.data_file(f, DataKind::Colormap));
+                TextureKind::Fbm {
+                    offset: v[0]?,
+                    scale: v[1]?,
+                    h: v[2]?,
+                    lambda: v[3]?,
+                    octaves: oct?,
+                    threshold: th?,
+                    colormap,
+                }
+            }
+            T::Fbmbump {
+                offset,
+                scale,
+                h,
+                lambda,
+                octaves,
+            } => {
+                let v = [self.num(offset), self.num(scale), self.num(h), self.num(lambda)];
+                let oct = self.int(octaves);
+                TextureKind::Fbmbump {
+                    offset: v[0]?,
+                    scale: v[1]?,
+                    h: v[2]?,
+                    lambda: v[3]?,
+                    octaves: oct?,
+                }
+            }
+            T::Wood => TextureKind::Wood,
+            T::Gloss(e) => TextureKind::Gloss { glossiness: self.num(e)? },
+            T::Cloud {
+                scale,
+                h,
+                lambda,
+                octaves,
+                cthresh,
+                lthresh,
+                transcale,
+            } => {
+                let v = [self.num(scale), self.num(h), self.num(lambda)];
+                let oct = self.int(octaves);
+                let w = [self.num(cthresh), self.num(lthresh), self.num(transcale)];
+                TextureKind::Cloud {
+                    scale: v[0]?,
+                    h: v[1]?,
+                    lambda: v[2]?,
+                    octaves: oct?,
+                    cthresh: w[0]?,
+                    lthresh: w[1]?,
+                    transcale: w[2]?,
+                }
+            }
+            T::Sky {
+                scale,
+                h,
+                lambda,
+                octaves,
+                cthresh,
+                lthresh,
+            } => {
+                let v = [self.num(scale), self.num(h), self.num(lambda)];
+                let oct = self.int(octaves);
+                let w = [self.num(cthresh), self.num(lthresh)];
+                TextureKind::Sky {
+                    scale: v[0]?,
+                    h: v[1]?,
+                    lambda: v[2]?,
+                    octaves: oct?,
+                    cthresh: w[0]?,
+                    lthresh: w[1]?,
+                }
+            }
+            T::Stripe {
+                surface,
+                width,
+                bump,
+                mapping,
+            } => {
+                let surface = self.surface_id(surface);
+                let width = self.num(width);
+                let bump = self.num(bump);
+                let mapping = match mapping {
+                    Some(m) => self.mapping(m),
+                    None => Some(Mapping::uv()),
+                };
+                TextureKind::Stripe {
+                    surface: surface?,
+                    width: width?,
+                    bump: bump?,
+                    mapping: mapping?,
+                }
+            }
+            T::Windy {
+                scale,
+                windscale,
+                chaoscale,
+                bumpscale,
+                octaves,
+                tscale,
+                hscale,
+                offset,
+            } => {
+                let v = [self.num(scale), self.num(windscale), self.num(chaoscale), self.num(bumpscale)];
+                let oct = self.int(octaves);
+                let w = [self.num(tscale), self.num(hscale), self.num(offset)];
+                TextureKind::Windy {
+                    scale: v[0]?,
+                    windscale: v[1]?,
+                    chaoscale: v[2]?,
+                    bumpscale: v[3]?,
+                    octaves: oct?,
+                    tscale: w[0]?,
+                    hscale: w[1]?,
+                    offset: w[2]?,
+                }
+            }
+            T::Mount {
+                colormap,
+                turbulence,
+                slope,
+            } => {
+                let colormap = self.data_file(colormap, DataKind::Colormap);
+                let turbulence = self.num(turbulence);
+                let slope = self.num(slope);
+                TextureKind::Mount {
+                    colormap,
+                    turbulence: turbulence?,
+                    slope: slope?,
+                }
+            }
+            T::Image { file, options } => return self.image_texture(file, options),
+        })
+    }
+
+    fn image_texture(&mut self, file: &ast::FileName, options: &[ast::ImageOption]) -> Option<TextureKind> {
+        let (file_ref, channels) = self.image_file(file);
+        let mut tex = ImageTexture {
+            file: file_ref,
+            component: ImageComponent::Color,
+            range_hi: 1.0,
+            range_lo: 0.0,
+            smooth: false,
+            textsurf: None,
+            tile: [0.0, 0.0],
+            mapping: Mapping::uv(),
+        };
+        let mut ok = true;
+        let mut component_span = None;
+        for opt in options {
+            match opt {
+                ast::ImageOption::Component(k, span) => {
+                    component_span = Some(*span);
+                    tex.component = match k.canonical() {
+                        Keyword::Ambient => ImageComponent::Ambient,
+                        Keyword::Diffuse => ImageComponent::Diffuse,
+                        Keyword::Specular => ImageComponent::Specular,
+                        Keyword::Body => ImageComponent::Body,
+                        Keyword::Reflect => ImageComponent::Reflect,
+                        Keyword::Transp => ImageComponent::Transp,
+                        Keyword::Specpow => ImageComponent::Specpow,
+                        Keyword::Index => ImageComponent::Index,
+                        Keyword::Bump => ImageComponent::Bump,
+                        _ => ImageComponent::Color,
+                    };
+                }
+                ast::ImageOption::Tile(u, v) => {
+                    let u = self.num(u);
+                    let v = self.num(v);
+                    match (u, v) {
+                        (Some(u), Some(v)) => tex.tile = [u, v],
+                        _ => ok = false,
+                    }
+                }
+                ast::ImageOption::Textsurf(spec) => match self.surface_id(spec) {
+                    Some(id) => tex.textsurf = Some(id),
+                    None => ok = false,
+                },
+                ast::ImageOption::Range(hi, lo) => {
+                    let hi = self.num(hi);
+                    let lo = self.num(lo);
+                    match (hi, lo) {
+                        (Some(hi), Some(lo)) => {
+                            tex.range_hi = hi;
+                            tex.range_lo = lo;
+                        }
+                        _ => ok = false,
+                    }
+                }
+                ast::ImageOption::Smooth(_) => tex.smooth = true,
+                ast::ImageOption::Map(m) => match self.mapping(m) {
+                    Some(m) => tex.mapping = m,
+                    None => ok = false,
+                },
+            }
+        }
+        let single = matches!(
+            tex.component,
+            ImageComponent::Reflect | ImageComponent::Transp | ImageComponent::Specpow | ImageComponent::Index | ImageComponent::Bump
+        );
+        if let (true, Some(3), Some(span)) = (single, channels, component_span) {
+            self.image_channels(&tex.file, span);
+        }
+        ok.then(|| TextureKind::Image(Box::new(tex)))
+    }
+
+    /// `map uv|planar|cylindrical|spherical [origin axis axis]`, with the
+    /// reference's "degenerate mapping vectors" test (EXACT.md §6.8).
+    fn mapping(&mut self, m: &ast::Mapping) -> Option<Mapping> {
+        let kind = match m.kind {
+            ast::MapKind::Uv => MapKind::Uv,
+            ast::MapKind::Planar => MapKind::Planar,
+            ast::MapKind::Cylindrical => MapKind::Cylindrical,
+            ast::MapKind::Spherical => MapKind::Spherical,
+        };
+        let vectors = match &m.vectors {
+            None => None,
+            Some(v) => {
+                let a = self.vec3(&v[0]);
+                let b = self.vec3(&v[1]);
+                let c = self.vec3(&v[2]);
+                Some([a?, b?, c?])
+            }
+        };
+        if let Some([origin, a, b]) = vectors {
+            let degenerate = match kind {
+                // Rows u axis, v axis, u × v must be invertible (v axis first
+                // in the text).
+                MapKind::Planar => {
+                    let (vaxis, uaxis) = (a, b);
+                    Xform::matrix([uaxis, vaxis, cross(uaxis, vaxis)], origin).is_err()
+                }
+                MapKind::Cylindrical | MapKind::Spherical => {
+                    let (axis, uaxis) = (a, b);
+                    let v = cross(axis, uaxis);
+                    is_zero(axis) || is_zero(v) || is_zero(cross(normalize_like_reference(v).0, axis))
+                }
+                MapKind::Uv => false,
+            };
+            if degenerate && !self.mute(codes::INVALID_TEXTURE, Severity::Error) {
+                let d = self
+                    .diag(codes::INVALID_TEXTURE, "degenerate mapping vectors", m.span, "these axes do not span a frame")
+                    .with_help(match kind {
+                        MapKind::Planar => "`map planar origin vaxis uaxis`: the two axes must be non-zero and not parallel",
+                        _ => "`map cylindrical|spherical origin axis uaxis`: the axes must be non-zero and not parallel",
+                    });
+                self.emit(d);
+            }
+        }
+        Some(Mapping {
+            kind,
+            vectors,
+            span: Some(m.span),
+        })
+    }
+}
+
+/// The cylinder tests (EXACT.md §7.6): radius > 0, length ≥ ε.
+fn cylinder(r: f64, base: DVec3, top: DVec3, note: &str) -> Result<NodeKind, Fail> {
+    if r <= 0.0 {
+        return Err(degenerate(format!("radius {} is not positive{note}", show(r))));
+    }
+    if is_zero(top - base) {
+        return Err(degenerate(format!("the two ends are the same point{note}")));
+    }
+    Ok(NodeKind::Cylinder { radius: r, base, top })
+}
+
+/// The Newell normal of a vertex loop (EXACT.md §7.13).
+fn newell(points: &[DVec3]) -> DVec3 {
+    let mut n = DVec3::ZERO;
+    let Some(&last) = points.last() else { return n };
+    let mut prev = last;
+    for &cur in points {
+        n.x += (prev.y - cur.y) * (prev.z + cur.z);
+        n.y += (prev.z - cur.z) * (prev.x + cur.x);
+        n.z += (prev.x - cur.x) * (prev.y + cur.y);
+        prev = cur;
+    }
+    n
+}
+
+/// The primitive keyword's name (aliases folded).
+fn keyword_name(k: Keyword) -> &'static str {
+    k.canonical().as_str()
+}
