@@ -149,7 +149,9 @@ impl Lowerer {
                 textures,
                 span,
             };
-            (agg.head, agg.items.into_iter(), tail)
+            // `Aggregate` has a custom `Drop`, so its parts are taken out.
+            let items = std::mem::take(&mut agg.items);
+            (agg.head.clone(), items.into_iter(), tail)
         };
         let (head, items, tail) = open(agg, name, transforms, textures, span);
         self.begin(head);
