@@ -118,3 +118,153 @@ fn sweep_corpus() {
         }
     }
 }
+
+// ---------------------------------------------------------------- expressions
+
+fn printed(text: &str) -> Vec<f64> {
+    let o = lower(&format!("{text}\n{SPHERE}"));
+    assert!(o.errors().is_empty(), "{:?}", o.errors());
+    o.scene.prints.iter().map(|p| p.value).collect()
+}
+
+#[test]
+fn arithmetic_follows_the_reference() {
+    assert_eq!(
+        printed("print (-2^2) print (2^3^2) print (-2*3^2) print (2^-1) print (8/2/2) print (7.5 % 2) print (-7 % 3) print (1 - 2 - 3) print (+3)"),
+        vec![-4.0, 512.0, -18.0, 0.5, 2.0, 1.0, -1.0, -4.0, 3.0]
+    );
+    assert_eq!(printed("print (pi) print (dtor) print (rtod)"), vec![3.141592, 0.017453, 57.29578]);
+    assert_eq!(printed("print (hypot(3, 4)) print (sqrt(16)) print (cos(0))"), vec![5.0, 4.0, 1.0]);
+    assert_eq!(printed("print 3 print -3 print - 3"), vec![3.0, -3.0, -3.0]);
+}
+
+#[test]
+fn print_reports_like_c() {
+    let o = lower(&format!("print (1/3)\n{SPHERE}"));
+    assert_eq!(o.found(), vec!["RS033@1:7"]);
+    assert_eq!(o.diags[0].message, "print: 0.333333");
+    assert_eq!(o.diags[0].severity, Severity::Info);
+}
+
+#[test]
+fn invalid_values() {
+    let o = lower(&format!("print (1/0)\nprint (5 % 0)\nprint (sqrt(-1))\nprint ((0-1)^0.5)\n{SPHERE}"));
+    assert_eq!(o.found(), vec!["RS032@1:8", "RS032@2:8", "RS032@3:8", "RS032@4:8"]);
+    assert!(o.diags[1].message.contains("remainder by zero"));
+    assert!(o.scene.prints.is_empty());
+}
+
+#[test]
+fn undefined_names_suggest() {
+    let o = lower(&format!("define radius 2\nprint (radiu)\nprint (rotd)\nprint (zzz)\nprint (sine(1))\n{SPHERE}"));
+    assert_eq!(o.found(), vec!["RS022@2:8", "RS022@3:8", "RS022@4:8", "RS022@5:8"]);
+    assert_eq!(o.diags[0].help.as_deref(), Some("did you mean `radius`?"));
+    assert_eq!(o.diags[1].help.as_deref(), Some("did you mean `rtod`?"));
+    assert_eq!(o.diags[3].help.as_deref(), Some("did you mean `sin`?"));
+}
+
+#[test]
+fn redefinition_is_an_error() {
+    let o = lower(&format!("define x 1\ndefine x 2\ndefine pi 3\nprint (x)\n{SPHERE}"));
+    assert_eq!(o.codes(), vec!["RS023", "RS023", "RS033"]);
+    assert_eq!(o.found()[0], "RS023@2:8");
+    let note = &o.first("RS023").notes[0];
+    assert_eq!(note.message, "first defined here");
+    let at = note.span.map(|s| o.unit.map.position(s));
+    assert_eq!(at.map(|p| (p.line, p.column)), Some((1, 8)));
+    assert_eq!(o.scene.prints[0].value, 1.0, "the first definition stays");
+}
+
+#[test]
+fn time_only_in_transforms_and_defines() {
+    let o = lower("define t (time * 2)\nsphere (t) 0 0 0\nsphere 1 0 0 0 translate (t) 0 (frame)\nprint (frame)\n");
+    assert_eq!(o.found(), vec!["RS025@2:8", "RS025@4:7"]);
+    // The second label points at where the time dependence comes from.
+    // The second label points at where the time dependence comes from.
+    assert_eq!(o.first("RS025").labels[1].message.as_deref(), Some("`t` varies with time"));
+    let node = o.scene.node(o.scene.world[0]);
+    assert!(node.transforms[0].is_animated());
+    let crate::scene::TransformOp::Translate { by } = node.transforms[0].op else { panic!() };
+    assert_eq!(o.scene.exprs.vec3(by, 1.5, 7.0), glam::DVec3::new(3.0, 0.0, 7.0));
+    let o = lower("sphere (linear(0, 1, 1, 2) + 1) 0 0 0\n");
+    assert_eq!(o.found(), vec!["RS025@1:8"]);
+    assert_eq!(o.first("RS025").labels.len(), 2);
+}
+
+#[test]
+fn constant_defines_fold() {
+    let o = lower(&format!("define a (2 * 3)\ndefine b (a + 1)\ndefine c (time + a * 2)\n{SPHERE}"));
+    assert!(o.diags.is_empty(), "{:?}", o.found());
+    let v: Vec<_> = o.scene.variables.iter().map(|v| (v.name.to_string(), v.value.constant())).collect();
+    assert_eq!(v[0], ("a".into(), Some(6.0)));
+    assert_eq!(v[1], ("b".into(), Some(7.0)));
+    assert_eq!(v[2].1, None);
+    let crate::scene::ANum::Anim(id) = o.scene.variables[2].value else { panic!() };
+    assert_eq!(o.scene.exprs.eval(id, 1.0, 0.0), 13.0);
+    // time + Const(12): the product was folded.
+    assert_eq!(o.scene.exprs.nodes.len(), 3);
+}
+
+#[test]
+fn wrong_kinds_and_arity() {
+    let o = lower(&format!("define r 1\nprint (sin)\nprint (r(2))\nprint (pi(1))\nprint (hypot(1))\nprint (sin(0, 5))\n{SPHERE}"));
+    assert_eq!(o.found(), vec!["RS026@2:8", "RS026@3:8", "RS026@4:8", "RS027@5:8", "RS027@6:15", "RS033@6:7"]);
+    let w = &o.diags[4];
+    assert_eq!(w.severity, Severity::Warning);
+    assert_eq!(o.scene.prints[0].value, 0.0);
+}
+
+#[test]
+fn integers_truncate() {
+    let o = lower(&format!("sample 2.5\nsample -0\nscreen 320.9 200\n{SPHERE}"));
+    assert_eq!(o.found(), vec!["RS034@1:8", "RS047@2:8", "RS034@3:8"]);
+    assert_eq!(o.scene.options.samples.value, 2);
+    assert_eq!(o.scene.options.screen.value.x, 320);
+    let o = lower(&format!("atmosphere 1.33\n{SPHERE}"));
+    assert_eq!(o.found(), vec!["RS034@1:12"]);
+    assert!(o.diags[0].help.as_deref().unwrap_or("").contains("integer"));
+    assert!(o.diags[0].labels[0].message.as_deref().unwrap_or("").contains("reads 1"));
+    assert_eq!(o.scene.atmosphere.value.index, 1.0);
+    assert_eq!(o.scene.atmosphere.value.written_index, Some(1.33));
+}
+
+#[test]
+fn syntax_errors_do_not_cascade() {
+    // The broken items are reported by the parser only.
+    let o = lower("define r (1 + )\nsphere (r) 0 0 0\nsurface s diffuse 1 1\nsphere s 1 0 0 0\nname o sphere 1 0 0\nobject o\n");
+    assert!(o.codes().iter().all(|c| !matches!(*c, "RS020" | "RS021" | "RS022" | "RS030")), "{:?}", o.found());
+    assert!(!o.diags.is_empty());
+}
+
+#[test]
+fn coin_is_animated() {
+    let text = std::fs::read_to_string("../shared/corpus/rayshade4-examples/coin.ray").unwrap();
+    let o = lower(&text);
+    assert!(o.diags.is_empty(), "{:?}", o.found());
+    let inst = o.scene.node(o.scene.world[1]);
+    assert!(matches!(inst.kind, NodeKind::Instance { .. }));
+    assert_eq!(inst.transforms.len(), 2);
+    assert!(inst.transforms.iter().all(|t| t.is_animated()));
+    let crate::scene::TransformOp::Rotate { axis, degrees } = inst.transforms[0].op else { panic!() };
+    assert_eq!(axis.constant(), Some(glam::DVec3::new(1.0, -1.0, 0.0)));
+    // spin = linear(0, 0, 30, 1440)
+    assert_eq!(o.scene.exprs.value(degrees, 15.0, 0.0), 720.0);
+    let crate::scene::TransformOp::Translate { by } = inst.transforms[1].op else { panic!() };
+    // ground = linear(0, 2, 30, -2); height = 7 (1 - shift²/225) with shift = t - 15
+    let at15 = o.scene.exprs.vec3(by, 15.0, 0.0);
+    assert_eq!(at15, glam::DVec3::new(0.0, 0.0, 7.0));
+    assert_eq!(o.scene.animation.frames.value, 32);
+    assert_eq!(o.scene.animation.starttime.value, -1.0);
+    assert_eq!(o.scene.camera.look.value, glam::DVec3::new(0.0, 0.0, 3.5));
+}
+
+#[test]
+fn mtv_power_and_unary_minus() {
+    let text = std::fs::read_to_string("../shared/corpus/rayshade4-examples/mtv.ray").unwrap();
+    let o = lower(&text);
+    assert!(o.errors().is_empty(), "{:?}", o.errors());
+    let want = -(4.5f64.powf(0.5));
+    assert!((want + 2.1213203435596424).abs() < 1e-15);
+    let found = o.scene.nodes.iter().any(|n| matches!(n.kind, NodeKind::Box { corner1, .. } if corner1.x == want && corner1.z == want));
+    assert!(found);
+}
