@@ -268,3 +268,138 @@ fn mtv_power_and_unary_minus() {
     let found = o.scene.nodes.iter().any(|n| matches!(n.kind, NodeKind::Box { corner1, .. } if corner1.x == want && corner1.z == want));
     assert!(found);
 }
+
+// ---------------------------------------------------------------- surfaces
+
+use crate::scene::{Binding, SurfaceId, SurfaceOrigin};
+
+#[test]
+fn surface_specs() {
+    let o = lower(
+        "surface red diffuse 1 0 0\n\
+         sphere red 1 0 0 0\n\
+         sphere red specular 1 1 1 noshadow 1 0 0 0\n\
+         sphere diffuse 0 1 0 noshadow 1 0 0 0\n\
+         sphere cursurf 1 0 0 0\n\
+         surface black\n\
+         surface copy red\n",
+    );
+    assert!(o.diags.is_empty(), "{:?}", o.found());
+    let s = &o.scene;
+    let red = SurfaceId(1);
+    assert_eq!(s.surface(red).name.as_deref(), Some("red"));
+    assert_eq!(s.node(s.world[0]).surface, Binding::Explicit(red));
+    let Binding::Explicit(modified) = s.node(s.world[1]).surface else { panic!() };
+    assert_eq!(s.surface(modified).origin, SurfaceOrigin::CopyOf(red));
+    assert_eq!(s.surface(modified).diffuse.r, 1.0);
+    assert_eq!(s.surface(modified).specular.g, 1.0);
+    assert_eq!(s.surface(modified).name, None);
+    let Binding::Explicit(new) = s.node(s.world[2]).surface else { panic!() };
+    let new = s.surface(new);
+    assert_eq!((new.origin, new.specpow, new.translu_exponent, new.ambient.r, new.body.r), (SurfaceOrigin::New, 15.0, 15.0, 0.0, 1.0));
+    assert_eq!(s.node(s.world[3]).surface, Binding::Explicit(SurfaceId::DEFAULT));
+    let black = s.surfaces.iter().find(|x| x.name.as_deref() == Some("black")).unwrap();
+    assert_eq!((black.origin, black.diffuse.r, black.specpow), (SurfaceOrigin::New, 0.0, 15.0));
+    let copy = s.surfaces.iter().find(|x| x.name.as_deref() == Some("copy")).unwrap();
+    assert_eq!((copy.origin, copy.diffuse.r), (SurfaceOrigin::CopyOf(red), 1.0));
+    // Shared use adds no surface: default, red, modified copy, new, black, copy.
+    assert_eq!(s.surfaces.len(), 6);
+}
+
+#[test]
+fn default_surface_is_the_references() {
+    let d = &lower(SPHERE).scene.surfaces[0];
+    assert_eq!((d.ambient.r, d.diffuse.r, d.specular.r, d.specpow, d.translu_exponent), (0.1, 0.6, 0.5, 12.0, 12.0));
+    assert_eq!((d.body.r, d.extinct, d.index, d.reflect, d.transp), (1.0, 1.0, 1.0, 0.0, 0.0));
+}
+
+#[test]
+fn surface_components() {
+    let o = lower("sphere ambient .1 .2 .3 specpow 7 reflective .5 transparent .25 body 1 0 1 index 1.3 extinct .9 translucency .4 1 1 0 3 noshadow 1 0 0 0\n");
+    assert!(o.diags.is_empty(), "{:?}", o.found());
+    let Binding::Explicit(id) = o.scene.node(o.scene.world[0]).surface else { panic!() };
+    let s = o.scene.surface(id);
+    assert_eq!((s.ambient.b, s.specpow, s.reflect, s.transp, s.body.g, s.index, s.extinct), (0.3, 7.0, 0.5, 0.25, 0.0, 1.3, 0.9));
+    assert_eq!((s.translucency, s.translu_color.b, s.translu_exponent, s.noshadow), (0.4, 0.0, 3.0, true));
+}
+
+#[test]
+fn surface_redefinition_warns() {
+    let o = lower(&format!("surface a diffuse 1 0 0\nsurface a diffuse 0 1 0\nsurface a\nsphere a 1 0 0 0\n"));
+    assert_eq!(o.found(), vec!["RS024@2:9", "RS024@3:9"]);
+    let note = &o.diags[1].notes[0];
+    assert_eq!(note.message, "first defined here");
+    assert_eq!(note.span.map(|s| o.unit.map.position(s).line), Some(1));
+    // The newest definition wins.
+    let Binding::Explicit(id) = o.scene.node(o.scene.world[0]).surface else { panic!() };
+    assert_eq!(o.scene.surface(id).span, Span::new(48, 57));
+}
+
+#[test]
+fn transparent_surface_needs_an_index() {
+    let o = lower(&format!("surface g transp 0.5 index 0\nsurface h transp 0 index 0\n{SPHERE}"));
+    assert_eq!(o.found(), vec!["RS049@1:22"]);
+}
+
+#[test]
+fn undefined_surfaces() {
+    let o = lower("surface white diffuse 1 1 1\ndefine r 2\nsphere whit 1 0 0 0\nsphere r 1 0 0 0\nsphere nothing 1 0 0 0\n");
+    assert_eq!(o.found(), vec!["RS020@3:8", "RS020@4:8", "RS020@5:8"]);
+    assert_eq!(o.diags[0].help.as_deref(), Some("did you mean `white`?"));
+    assert!(o.diags[1].help.as_deref().unwrap_or("").contains("variables must be written in parentheses: `(r)`"));
+    // The objects are still built, without a surface.
+    assert_eq!(o.world_kinds().len(), 3);
+    assert_eq!(o.scene.node(o.scene.world[0]).surface, Binding::None);
+}
+
+#[test]
+fn surfaces_defined_in_aggregates_are_global() {
+    let o = lower("list surface inner diffuse 1 0 0 sphere 1 0 0 0 end\nsphere inner 1 0 0 0\n");
+    assert!(o.diags.is_empty(), "{:?}", o.found());
+}
+
+// ---------------------------------------------------------------- binding
+
+#[test]
+fn applysurf_binding() {
+    let o = lower(
+        "surface red diffuse 1 0 0\n\
+         surface blue diffuse 0 0 1\n\
+         applysurf red\n\
+         sphere 1 0 0 0\n\
+         heightfield hf.dat\n\
+         list sphere 1 0 0 0 applysurf blue sphere 1 0 0 0 end\n\
+         sphere cursurf 1 0 0 0\n\
+         name foo sphere 1 0 0 0\n\
+         object blue foo\n\
+         object foo\n",
+    );
+    let s = &o.scene;
+    let (red, blue) = (SurfaceId(1), SurfaceId(2));
+    let b: Vec<Binding> = s.world.iter().map(|&id| s.node(id).surface).collect();
+    assert_eq!(
+        b,
+        vec![
+            Binding::Applied(red),
+            Binding::None,
+            Binding::Applied(red),
+            Binding::Explicit(red),
+            Binding::Explicit(blue),
+            Binding::Applied(red),
+        ]
+    );
+    let list = s.node(s.world[2]).kind.as_aggregate().unwrap();
+    assert_eq!(s.node(list.children[0]).surface, Binding::None, "entering an aggregate starts with none");
+    assert_eq!(s.node(list.children[1]).surface, Binding::Applied(blue));
+    // The named sphere holds red itself.
+    assert_eq!(s.node(s.objects[0].root).surface, Binding::Applied(red));
+    assert_eq!(o.codes(), vec!["RS060"]);
+}
+
+#[test]
+fn aggregate_binding_is_taken_at_end() {
+    let o = lower("surface red diffuse 1 0 0\nlist sphere 1 0 0 0 end\napplysurf red\nlist sphere 1 0 0 0 end\n");
+    let s = &o.scene;
+    assert_eq!(s.node(s.world[0]).surface, Binding::None);
+    assert_eq!(s.node(s.world[1]).surface, Binding::Applied(SurfaceId(1)));
+}
