@@ -403,3 +403,158 @@ fn aggregate_binding_is_taken_at_end() {
     assert_eq!(s.node(s.world[0]).surface, Binding::None);
     assert_eq!(s.node(s.world[1]).surface, Binding::Applied(SurfaceId(1)));
 }
+
+// ---------------------------------------------------------------- objects
+
+#[test]
+fn cone_with_equal_radii_is_a_cylinder() {
+    let o = lower("cone 1 0 0 0 1.000001 0 0 1\ncone 1 0 0 0 0.5 0 0 1\n");
+    assert!(o.diags.is_empty(), "{:?}", o.found());
+    assert_eq!(o.world_kinds(), vec!["cylinder", "cone"]);
+    let NodeKind::Cylinder { radius, .. } = o.scene.node(o.scene.world[0]).kind else { panic!() };
+    assert_eq!(radius, 1.0);
+}
+
+#[test]
+fn degenerate_primitives_are_dropped() {
+    let o = lower(
+        "sphere 0.000001 0 0 0\n\
+         sphere -1 0 0 0\n\
+         box 0 0 0 1 0.000001 1\n\
+         torus 1 0 0 0 0 0 0 1\n\
+         torus 1 .5 0 0 0 0 0 0\n\
+         blob 1 1 1 0 0 0 0 1 1 1 1\n\
+         cylinder 0 0 0 0 0 0 1\n\
+         cylinder 1 0 0 0 0 0 0\n\
+         cone 1 0 0 0 2 0 0 0\n\
+         cone 0 0 0 0 0 0 0 1\n\
+         disc 0 0 0 0 0 0 1\n\
+         disc 1 0 0 0 0 0 0\n\
+         plane 0 0 0 0 0 0\n\
+         poly 0 0 0 1 1 1 2 2 2\n\
+         triangle 0 0 0 0 0 1 1 0 0 0 0 1 1 1 0 0 0 0\n\
+         sphere 1 0 0 0\n",
+    );
+    let want: Vec<String> = (1..=15).map(|l| format!("RS040@{l}:1")).collect();
+    assert_eq!(o.found(), want);
+    assert_eq!(o.scene.dropped.len(), 15);
+    assert_eq!(o.world_kinds(), vec!["sphere"]);
+    assert_eq!(o.scene.dropped[5].kind, "blob");
+    assert!(o.scene.dropped[9].reason.contains("cylinder"), "{}", o.scene.dropped[9].reason);
+    assert!(o.scene.nodes.len() == 1);
+}
+
+#[test]
+fn triangle_advisories() {
+    let o = lower(
+        "triangle 0 0 0 1 1 1 2 2 2\n\
+         triangle 0 0 0 0 0 -1 1 0 0 0 0 -1 0 1 0 0 0 -1\n\
+         triangleuv 0 0 0 0 0 1 0 0 1 0 0 0 0 1 1 0 0 1 0 0 0 1 0 1\n\
+         triangle 0 0 0 1 0 0 0 1 0\n",
+    );
+    assert_eq!(o.found(), vec!["RS041@1:1", "RS042@2:16"]);
+    assert_eq!(o.diags[0].severity, Severity::Info);
+    assert_eq!(o.world_kinds(), vec!["triangle", "triangleuv", "triangle"]);
+    let NodeKind::Triangle(t) = &o.scene.node(o.scene.world[1]).kind else { panic!() };
+    assert!(t.normals.is_some() && t.uvs.is_some());
+    assert_eq!(o.scene.dropped.len(), 1);
+}
+
+#[test]
+fn aggregates_and_csg() {
+    let o = lower(
+        "list end\n\
+         list sphere 0 0 0 0 end\n\
+         union sphere 1 0 0 0 sphere 1 1 0 0 sphere 1 2 0 0 end\n\
+         difference sphere 1 0 0 0 end\n\
+         intersect sphere 1 0 0 0 disc 1 0 0 0 0 0 1 end\n\
+         grid 0 2 2 sphere 1 0 0 0 end\n\
+         grid 2 2 2 sphere 1 0 0 0 end\n",
+    );
+    assert_eq!(
+        o.found(),
+        vec!["RS029@1:1", "RS040@2:6", "RS029@2:1", "RS028@3:1", "RS028@4:1", "RS043@5:26", "RS047@6:6"]
+    );
+    let csg3 = o.first("RS028");
+    assert_eq!(csg3.labels.len(), 2, "the third operand is labelled");
+    assert!(o.diags[2].labels[0].message.as_deref().unwrap_or("").contains("dropped"));
+    // Failed aggregates are not in the graph, and their nodes are discarded.
+    assert_eq!(o.world_kinds(), vec!["intersect", "grid", "grid"]);
+    let s = &o.scene;
+    let mut reachable = 0;
+    s.walk(|_, _, _| reachable += 1);
+    assert_eq!(reachable, s.nodes.len());
+    let grid = s.node(s.world[1]).kind.as_aggregate().unwrap();
+    assert_eq!(grid.kind, crate::scene::AggregateKind::Grid { nx: 1, ny: 2, nz: 2 });
+}
+
+#[test]
+fn csg_with_instances_of_open_objects() {
+    let o = lower("name c cylinder 1 0 0 0 0 0 1\nname l list disc 1 0 0 0 0 0 1 end\nunion object c object l end\n");
+    assert_eq!(o.found(), vec!["RS043@3:7"]);
+}
+
+#[test]
+fn named_objects() {
+    let o = lower(
+        "name a sphere 1 0 0 0\n\
+         name a box 0 0 0 1 1 1\n\
+         object a translate 1 0 0\n\
+         object b\n\
+         object aa\n\
+         name d sphere 0 0 0 0\n\
+         object d\n\
+         name g list sphere 1 0 0 0 end scale 2 2 2\n\
+         object g\n",
+    );
+    assert_eq!(o.found(), vec!["RS021@4:8", "RS021@5:8", "RS040@6:8", "RS040@7:8"]);
+    assert_eq!(o.diags[1].help.as_deref(), Some("did you mean `a`?"));
+    let s = &o.scene;
+    assert_eq!(s.objects.len(), 3);
+    let NodeKind::Instance { object } = s.node(s.world[0]).kind else { panic!() };
+    assert_eq!(s.node(s.object(object).root).kind.name(), "box", "later refs get the new definition");
+    assert_eq!(s.node(s.world[0]).transforms.len(), 1);
+    let g = s.object(crate::scene::ObjectId(2));
+    assert_eq!(&*g.name, "g");
+    assert_eq!(s.node(g.root).transforms.len(), 1);
+    assert_eq!(o.world_kinds(), vec!["object", "object"]);
+    assert_eq!(s.dropped.len(), 2);
+}
+
+#[test]
+fn nothing_to_render() {
+    let o = lower("");
+    assert_eq!(o.codes(), vec!["RS030"]);
+    let o = lower("name cup sphere 1 0 0 0\n");
+    assert_eq!(o.found(), vec!["RS030@1:6"]);
+    assert!(o.diags[0].help.as_deref().unwrap_or("").contains(".def.ray"));
+    let o = lower("sphere 0 0 0 0\n");
+    assert_eq!(o.codes(), vec!["RS040", "RS030"]);
+}
+
+fn nested(depth: usize) -> String {
+    format!("{}sphere 1 0 0 0\n{}", "list ".repeat(depth), "end ".repeat(depth))
+}
+
+#[test]
+fn nesting_limit() {
+    // World + 30 lists + the sphere = 32 nodes on the path: fine.
+    assert!(lower(&nested(30)).diags.is_empty());
+    let o = lower(&nested(31));
+    assert_eq!(o.found(), vec!["RS031@1:1"]);
+    let o = lower(&nested(40));
+    assert_eq!(o.found(), vec!["RS031@1:46"], "one report per chain, at the innermost crossing (the 10th list)");
+    // Instances count too.
+    let o = lower(&format!("name deep {}\nlist object deep end\n", nested(30).trim_end()));
+    assert_eq!(o.found(), vec!["RS031@3:6"]);
+}
+
+#[test]
+fn deep_nesting_does_not_recurse() {
+    let o = lower(&nested(20_000));
+    assert_eq!(o.codes(), vec!["RS031"]);
+    assert_eq!(o.scene.nodes.len(), 20_001);
+    let mut deepest = 0;
+    o.scene.walk(|_, _, d| deepest = deepest.max(d));
+    assert_eq!(deepest, 20_000);
+}
