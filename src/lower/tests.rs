@@ -558,3 +558,184 @@ fn deep_nesting_does_not_recurse() {
     o.scene.walk(|_, _, d| deepest = deepest.max(d));
     assert_eq!(deepest, 20_000);
 }
+
+// ---------------------------------------------------------------- transforms
+
+#[test]
+fn transform_checks() {
+    let o = lower(
+        "sphere 1 0 0 0 scale 1 0 1\n\
+         sphere 1 0 0 0 transform 1 0 0 1 0 0 0 0 1\n\
+         sphere 1 0 0 0 rotate 0 0 0 45\n\
+         sphere 1 0 0 0 scale (time) 0.000001 1\n\
+         sphere 1 0 0 0 rotate 0 0 1 90 translate 1 2 3 transform 0 1 0 -1 0 0 0 0 1 1 1 1\n\
+         eyep 0 -10 0 rotate 0 0 1 30 translate 1 1 1\n",
+    );
+    assert_eq!(o.found(), vec!["RS044@1:24", "RS045@2:16", "RS046@3:23", "RS044@4:29", "RS052@6:14"]);
+    let s = &o.scene;
+    let t = &s.node(s.world[4]).transforms;
+    assert_eq!(t.len(), 3);
+    let x = crate::scene::transform::Xform::compose(t, &s.exprs, 0.0, 0.0).unwrap();
+    // rotate +x to +y, translate, then the matrix maps y to -x.
+    let p = x.fwd.point(glam::DVec3::X);
+    assert!((p - glam::DVec3::new(-2.0, 2.0, 4.0)).length() < 1e-12, "{p}");
+    assert_eq!(s.camera.eyep_transforms.len(), 2);
+    assert_eq!(s.camera.eye.value, glam::DVec3::new(0.0, -10.0, 0.0));
+}
+
+#[test]
+fn texture_lowering() {
+    let o = lower(
+        "surface red diffuse 1 0 0\n\
+         sphere 1 0 0 0 scale 2 2 2 texture checker red translate 1 0 0 texture bump 0.5 texture fbm 0 1 .5 2 6.5 0 texture wood\n\
+         plane 0 0 0 0 0 1 texture stripe red 0.1 0.5 map cylindrical 0 0 0 0 0 1 0 0 1\n",
+    );
+    assert_eq!(o.found(), vec!["RS034@2:102", "RS054@3:46"]);
+    let n = o.scene.node(o.scene.world[0]);
+    assert_eq!(n.transforms.len(), 1);
+    let names: Vec<_> = n.textures.iter().map(|t| t.kind.name()).collect();
+    assert_eq!(names, vec!["checker", "bump", "fbm", "wood"]);
+    assert_eq!(n.textures[0].transforms.len(), 1);
+    let crate::scene::TextureKind::Fbm { octaves, .. } = n.textures[2].kind else { panic!() };
+    assert_eq!(octaves, 6);
+}
+
+// ---------------------------------------------------------------- options
+
+#[test]
+fn viewing_defaults_and_settings() {
+    let o = lower(SPHERE);
+    let c = &o.scene.camera;
+    assert_eq!(c.eye.value, glam::DVec3::new(0.0, -10.0, 0.0));
+    assert_eq!((c.fov.value.horizontal, c.fov.value.vertical), (45.0, None));
+    let op = &o.scene.options;
+    assert_eq!((op.samples.value, op.jitter.value, op.maxdepth.value), (3, true, 5));
+    assert_eq!(op.contrast.value, crate::scene::Color::new(0.2, 0.15, 0.3));
+    assert_eq!(op.cutoff.value, crate::scene::Color::gray(0.002));
+    assert_eq!((op.report.value.frequency, op.screen.value.x), (10, 512));
+    let o = lower(&format!(
+        "fov 30\nfov 40 -1\nfocaldist -1\nfocaldist 3\naperture .1\neyesep .2\nsample 4\nsample 2 nojitter\n\
+         filter gauss\nmaxdepth -3\nshadowtransp\nshadowtransp\ncutoff 0.1\ncontrast 1 2 3\nbackground 0 0 1\n\
+         crop 0 .5 0 .5\nframes 10\nstarttime 2\nshutter .5\nframelength 2\n{SPHERE}"
+    ));
+    assert!(o.diags.is_empty(), "{:?}", o.found());
+    let c = &o.scene.camera;
+    assert_eq!((c.fov.value.horizontal, c.fov.value.vertical), (40.0, None));
+    assert_eq!(c.fov.overridden.len(), 1);
+    assert_eq!((c.focaldist.value, c.aperture.value, c.eyesep.value), (Some(3.0), 0.1, Some(0.2)));
+    let op = &o.scene.options;
+    assert_eq!((op.samples.value, op.jitter.value), (2, false));
+    assert_eq!(op.filter.value.effective_width(), 1.8);
+    assert_eq!(op.maxdepth.value, 0);
+    assert!(op.shadow_transparency(), "two toggles");
+    assert_eq!(op.cutoff.value, crate::scene::Color::gray(0.1));
+    let a = &o.scene.animation;
+    assert_eq!((a.frames.value, a.starttime.value, a.shutter.value, a.framelength.value), (10, 2.0, 0.5, 2.0));
+    let o = lower(&format!("sample 3\n{SPHERE}"));
+    assert!(!o.scene.options.jitter.is_set(), "jitter only when written");
+}
+
+#[test]
+fn first_wins_options() {
+    let o = lower(&format!(
+        "window 0 9 0 9\nwindow 1 2 1 2\noutfile a.png\noutfile b.png\nreport verbose 5 log1\nreport quiet log2\nscreen 10 10\n{SPHERE}"
+    ));
+    assert_eq!(o.found(), vec!["RS056@2:1", "RS053@4:1", "RS056@6:14"]);
+    let op = &o.scene.options;
+    assert_eq!(op.window.value, Some([0, 9, 0, 9]));
+    assert_eq!(op.outfile.value.as_ref().map(|f| &*f.written), Some("a.png"));
+    let r = &op.report.value;
+    assert_eq!((r.verbose, r.quiet, r.frequency), (true, true, 5));
+    assert_eq!(r.file.as_ref().map(|f| &*f.written), Some("log1"));
+}
+
+#[test]
+fn option_values_the_reference_rejects() {
+    let o = lower(&format!("sample 9\nsample 0\nwindow 0 600 0 10\nreport 0\n{SPHERE}"));
+    assert_eq!(o.found(), vec!["RS047@1:8", "RS047@2:8", "RS047@3:1", "RS047@4:8"]);
+    assert!(o.diags[0].help.as_deref().unwrap_or("").contains("1 to 8"));
+}
+
+#[test]
+fn camera_checks() {
+    let o = lower(&format!("eyep 1 2 3\nlookp 1 2 3\n{SPHERE}"));
+    assert_eq!(o.found(), vec!["RS051@2:1"]);
+    let o = lower(&format!("eyep 0 0 10\n{SPHERE}"));
+    assert_eq!(o.found(), vec!["RS050@1:1"]);
+    let o = lower(&format!("eyep 0 0 10\nup 0 0 -2\n{SPHERE}"));
+    assert_eq!(o.found(), vec!["RS050@2:1"]);
+    let o = lower(&format!("eyep 0 0 10\nup 0 1 0\n{SPHERE}"));
+    assert!(o.diags.is_empty());
+}
+
+#[test]
+fn lights() {
+    let o = lower(&format!(
+        "light 0.5 ambient\nlight .2 .3 .4 ambient\nlight 1 point 0 0 5\nlight 1 0 0 directional 1 1 1 noshadow\n\
+         light 1 directional 0 0 0\nlight 1 spot 0 0 5 0 0 0 2 10 5\nlight 1 spot 0 0 5 0 0 0 2\n\
+         light 1 area 0 0 0 1 0 0 0 0 1 0 2\nlight 1 extended 0.5 0 0 10\nlight 1 spot 1 1 1 1 1 1 1\n{SPHERE}"
+    ));
+    assert_eq!(o.found(), vec!["RS048@5:21", "RS048@6:28", "RS048@8:26", "RS048@10:20"]);
+    let s = &o.scene;
+    assert_eq!(s.ambient.value, crate::scene::Color::new(0.2, 0.3, 0.4));
+    let kinds: Vec<_> = s.lights.iter().map(|l| l.kind.name()).collect();
+    assert_eq!(kinds, vec!["point", "directional", "spot", "extended"]);
+    assert!(s.lights[1].noshadow);
+    assert_eq!(s.lights[1].color, crate::scene::Color::new(1.0, 0.0, 0.0));
+    let crate::scene::LightKind::Spot { angles, .. } = s.lights[2].kind else { panic!() };
+    assert_eq!(angles, None);
+}
+
+#[test]
+fn atmosphere() {
+    let o = lower(&format!("atmosphere fog 1 1 1 2 2 2\natmosphere 2 mist 1 1 1 1 1 1 0 1 fog 0 0 0 1 1 1\natmosphere fogdeck 1 2 1 1 1 3 4.5 1 1 1 1 1 1\natmosphere 0\n{SPHERE}"));
+    assert_eq!(o.found(), vec!["RS034@3:32", "RS055@4:12"]);
+    let a = &o.scene.atmosphere.value;
+    assert_eq!(a.index, 2.0, "kept when no index is written");
+    assert_eq!(a.effects.len(), 1, "effects replace earlier ones");
+    let crate::scene::EffectKind::Fogdeck { octaves, .. } = a.effects[0].kind else { panic!() };
+    assert_eq!(octaves, 4);
+}
+
+// ---------------------------------------------------------------- data files
+
+fn temp_dir(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("rayshade-lower-{}-{name}", std::process::id()));
+    let _ = std::fs::create_dir_all(&dir);
+    dir
+}
+
+#[test]
+fn data_files() {
+    let dir = temp_dir("data");
+    let mut hf = 2i32.to_le_bytes().to_vec();
+    hf.extend_from_slice(&[0; 16]);
+    std::fs::write(dir.join("good.hf"), &hf).unwrap();
+    std::fs::write(dir.join("bad.hf"), &hf[..10]).unwrap();
+    std::fs::write(dir.join("good.map"), "0 0 0\n255 128 0\n").unwrap();
+    std::fs::write(dir.join("bad.map"), "0 0 0\n1 2\n").unwrap();
+    std::fs::write(dir.join("pic.mtv"), b"1 1\nabc").unwrap();
+    let options = LowerOptions {
+        scene_dir: Some(dir.clone()),
+        ..Default::default()
+    };
+    let o = lower_with(
+        "heightfield good.hf\nheightfield bad.hf\nheightfield missing.hf\n\
+         sphere 1 0 0 0 texture marble good.map texture fbm 0 1 .5 2 6 0 bad.map texture mount missing.map 1 1\n\
+         sphere 1 0 0 0 texture image pic.mtv component reflect\n",
+        &options,
+    );
+    assert_eq!(o.found(), vec!["RS061@2:13", "RS060@3:13", "RS061@4:65", "RS060@4:87", "RS061@5:48"]);
+    assert!(o.diags.iter().all(|d| d.severity == Severity::Warning));
+    let NodeKind::Heightfield(h) = &o.scene.node(o.scene.world[0]).kind else { panic!() };
+    assert_eq!(h.file.resolved.as_deref(), Some(dir.join("good.hf").as_path()));
+    let NodeKind::Heightfield(h) = &o.scene.node(o.scene.world[2]).kind else { panic!() };
+    assert_eq!(h.file.resolved, None);
+    let options = LowerOptions {
+        data_file_severity: Severity::Error,
+        ..options
+    };
+    let o = lower_with("heightfield missing.hf\n", &options);
+    assert_eq!(o.errors().len(), 1);
+    let _ = std::fs::remove_dir_all(&dir);
+}
