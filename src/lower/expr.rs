@@ -78,14 +78,14 @@ impl Lowerer {
                         tasks.push(Task::Apply(e));
                         tasks.push(Task::Eval(operand));
                     }
-                    ExprKind::Binary { lhs, rhs, .. } => {
+                    ExprKind::Binary { operands, .. } => {
                         tasks.push(Task::Apply(e));
-                        tasks.push(Task::Eval(rhs));
-                        tasks.push(Task::Eval(lhs));
+                        tasks.push(Task::Eval(&operands[1]));
+                        tasks.push(Task::Eval(&operands[0]));
                     }
-                    ExprKind::Call { args, .. } => {
+                    ExprKind::Call(call) => {
                         tasks.push(Task::Apply(e));
-                        for a in args.iter().rev() {
+                        for a in call.args.iter().rev() {
                             tasks.push(Task::Eval(a));
                         }
                     }
@@ -101,10 +101,10 @@ impl Lowerer {
                             let a = values.pop().unwrap_or(Val::Poison);
                             self.binary(*op, a, b, e.span)
                         }
-                        ExprKind::Call { name, args, .. } => {
-                            let at = values.len().saturating_sub(args.len());
+                        ExprKind::Call(call) => {
+                            let at = values.len().saturating_sub(call.args.len());
                             let argv: Vec<Val> = values.split_off(at);
-                            self.call(*name, args, &argv, e.span)
+                            self.call(call.name, &call.args, &argv, e.span)
                         }
                         _ => Val::Poison,
                     };
