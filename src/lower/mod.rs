@@ -32,7 +32,6 @@ mod surface;
 #[cfg(test)]
 mod tests;
 
-use std::collections::HashMap;
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -43,7 +42,7 @@ use crate::syntax::ast::{AggregateHead, AggregateTail, Item, ItemKind, Namespace
 use crate::syntax::lexer::LexOptions;
 use crate::syntax::parser::Sink;
 
-use names::{ObjEntry, SurfEntry, VarEntry};
+use names::{NameMap, ObjEntry, SurfEntry, VarEntry};
 use objects::Frame;
 
 #[derive(Clone, Debug)]
@@ -90,11 +89,11 @@ pub struct Lowerer {
     scene: Scene,
     diags: Diagnostics,
     /// Variables (`define`), the predefined names excluded.
-    vars: HashMap<Box<str>, VarEntry>,
+    vars: NameMap<VarEntry>,
     /// Named surfaces.
-    surfaces: HashMap<Box<str>, SurfEntry>,
+    surfaces: NameMap<SurfEntry>,
     /// Named objects.
-    objects: HashMap<Box<str>, ObjEntry>,
+    objects: NameMap<ObjEntry>,
     /// Open scopes: `frames[0]` is the top level (the World list), then one
     /// per open aggregate.
     frames: Vec<Frame>,
@@ -112,9 +111,9 @@ impl Lowerer {
             unit,
             options: options.clone(),
             diags: Diagnostics::new(),
-            vars: HashMap::new(),
-            surfaces: HashMap::new(),
-            objects: HashMap::new(),
+            vars: NameMap::default(),
+            surfaces: NameMap::default(),
+            objects: NameMap::default(),
             frames: vec![Frame::top()],
             time_node: None,
             frame_node: None,
@@ -230,6 +229,13 @@ impl Lowerer {
 impl Sink for Lowerer {
     fn item(&mut self, item: Item) {
         let span = item.span;
+        // The common case by reference: no copies of the large item.
+        if let ItemKind::Instance(inst) = &item.kind {
+            if !matches!(inst.object, crate::syntax::ast::Object::Aggregate(_)) {
+                self.instance_ref(inst, span);
+                return;
+            }
+        }
         match item.kind {
             ItemKind::Instance(inst) => self.instance_item(inst, span),
             ItemKind::SurfaceDef { name, surface } => self.surface_def(name, surface.as_ref(), span),

@@ -4,6 +4,33 @@
 use crate::scene::{ExprId, ObjectId, SurfaceId};
 use crate::span::Span;
 
+/// A small, fast hasher for the name tables (FNV-1a over the bytes). Names
+/// come from the scene file, so hash flooding is not a concern, and a
+/// million lookups of short names must be cheap.
+#[derive(Clone, Copy)]
+pub(super) struct NameHasher(u64);
+
+impl Default for NameHasher {
+    fn default() -> Self {
+        NameHasher(0xcbf2_9ce4_8422_2325)
+    }
+}
+
+impl std::hash::Hasher for NameHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 = (self.0 ^ b as u64).wrapping_mul(0x0100_0000_01b3);
+        }
+    }
+}
+
+/// A table keyed by name, looked up by `&str`.
+pub(super) type NameMap<V> = std::collections::HashMap<Box<str>, V, std::hash::BuildHasherDefault<NameHasher>>;
+
 /// A `define`d variable.
 #[derive(Clone, Copy, Debug)]
 pub(super) enum VarEntry {

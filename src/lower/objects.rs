@@ -105,12 +105,28 @@ impl Lowerer {
 
     /// An instance item: a primitive or `object` reference with its
     /// transforms and textures, possibly named.
-    pub(super) fn instance_item(&mut self, inst: ast::Instance, span: Span) {
-        match inst.object {
+    pub(super) fn instance_item(&mut self, mut inst: ast::Instance, span: Span) {
+        if let Object::Aggregate(agg) = &mut inst.object {
+            // `Aggregate` has a custom `Drop`, so its parts are taken out.
+            let agg = ast::Aggregate {
+                head: agg.head.clone(),
+                items: std::mem::take(&mut agg.items),
+                end_span: agg.end_span,
+            };
+            let (transforms, textures) = (std::mem::take(&mut inst.transforms), std::mem::take(&mut inst.textures));
+            self.replay(agg, inst.name, transforms, textures, span);
+        } else {
+            self.instance_ref(&inst, span);
+        }
+    }
+
+    /// A primitive or `object` instance, by reference: items are large and
+    /// a million of them go through here.
+    pub(super) fn instance_ref(&mut self, inst: &ast::Instance, span: Span) {
+        let built = match &inst.object {
             Object::Primitive(p) => {
                 let node_span = Span::new(p.keyword_span.start, span.end);
-                let built = self.primitive(&p, node_span, &inst.transforms, &inst.textures);
-                self.place(inst.name, built, span);
+                self.primitive(p, node_span, &inst.transforms, &inst.textures)
             }
             Object::Reference {
                 keyword_span,
@@ -118,11 +134,11 @@ impl Lowerer {
                 name,
             } => {
                 let node_span = Span::new(keyword_span.start, span.end);
-                let built = self.reference(keyword_span, surface.as_ref(), name, node_span, &inst.transforms, &inst.textures);
-                self.place(inst.name, built, span);
+                self.reference(*keyword_span, surface.as_ref(), *name, node_span, &inst.transforms, &inst.textures)
             }
-            Object::Aggregate(agg) => self.replay(*agg, inst.name, inst.transforms, inst.textures, span),
-        }
+            Object::Aggregate(_) => return,
+        };
+        self.place(inst.name, built, span);
     }
 
     /// Lowers an aggregate assembled by `TreeBuilder` by replaying it as
@@ -135,13 +151,15 @@ impl Lowerer {
         textures: Vec<ast::Texture>,
         span: Span,
     ) {
-        let open = |mut agg: ast::Aggregate,
+        let open = |agg: ast::Aggregate,
                     name: Option<NameDef>,
                     transforms: Vec<ast::Transform>,
                     textures: Vec<ast::Texture>,
                     span: Span| {
-            if agg.head.name.is_none() {
-                agg.head.name = name;
+            let mut agg = agg;
+            let mut head = agg.head.clone();
+            if head.name.is_none() {
+                head.name = name;
             }
             let tail = AggregateTail {
                 end_span: agg.end_span,
@@ -151,7 +169,7 @@ impl Lowerer {
             };
             // `Aggregate` has a custom `Drop`, so its parts are taken out.
             let items = std::mem::take(&mut agg.items);
-            (agg.head.clone(), items.into_iter(), tail)
+            (head, items.into_iter(), tail)
         };
         let (head, items, tail) = open(agg, name, transforms, textures, span);
         self.begin(head);

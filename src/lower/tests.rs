@@ -739,3 +739,146 @@ fn data_files() {
     assert_eq!(o.errors().len(), 1);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+// ---------------------------------------------------------------- corpus
+
+const EXAMPLES: &str = "../shared/corpus/rayshade4-examples";
+const SPD: &str = "../shared/corpus/spd";
+
+/// Scenes with `#include`/`#define`: they need the built-in preprocessor.
+const NEEDS_CPP: [&str; 4] = ["ashtray.ray", "glass.ray", "planet.ray", "stripe.ray"];
+
+fn corpus_files(dir: &str) -> Vec<std::path::PathBuf> {
+    let mut files: Vec<_> = std::fs::read_dir(dir)
+        .map(|d| d.flatten().map(|e| e.path()).collect())
+        .unwrap_or_default();
+    files.retain(|p| p.extension().and_then(|e| e.to_str()) == Some("ray"));
+    files.sort();
+    files
+}
+
+fn load(path: &std::path::Path) -> crate::load::Loaded {
+    crate::load::load_scene(path, &Default::default()).unwrap_or_else(|e| panic!("{}: {:?}", path.display(), e.error))
+}
+
+/// True once the built-in preprocessor handles `#include` (it is being
+/// written on another branch; until then the four cpp scenes are skipped).
+fn preprocessor_ready() -> bool {
+    let o = load(&std::path::Path::new(EXAMPLES).join("glass.ray"));
+    let ready = !o.diagnostics.iter().any(|d| d.message.contains('#'));
+    ready
+}
+
+#[test]
+fn corpus_lowers_without_errors() {
+    let cpp = preprocessor_ready();
+    let mut checked = 0;
+    for path in corpus_files(EXAMPLES).into_iter().chain(corpus_files(SPD)) {
+        let file = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
+        if !cpp && NEEDS_CPP.contains(&file) {
+            continue;
+        }
+        let loaded = load(&path);
+        let errors: Vec<_> = loaded
+            .diagnostics
+            .iter()
+            .filter(|d| d.severity == Severity::Error)
+            .map(|d| format!("{}: {}", d.code.code, d.message))
+            .collect();
+        assert!(errors.is_empty(), "{}: {errors:?}", path.display());
+        checked += 1;
+    }
+    assert!(checked >= 21, "{checked} scenes checked");
+}
+
+fn prims(scene: &Scene) -> Vec<(&'static str, usize)> {
+    scene.primitive_counts()
+}
+
+#[test]
+fn spd_counts() {
+    let spd = std::path::Path::new(SPD);
+    let l = load(&spd.join("balls.ray"));
+    assert_eq!(prims(&l.scene), vec![("poly", 1), ("sphere", 7381)]);
+    assert_eq!(l.scene.lights.len(), 3);
+    assert_eq!(l.scene.world.len(), 7382);
+    assert_eq!(l.scene.surfaces.iter().filter(|s| s.name.is_some()).count(), 2);
+    assert_eq!((l.scene.options.samples.value, l.scene.options.jitter.value), (1, false));
+
+    let l = load(&spd.join("lattice.ray"));
+    assert_eq!(prims(&l.scene), vec![("cylinder", 6084), ("sphere", 2197)]);
+    assert_eq!(l.diagnostics.warning_count(), 7282);
+    assert!(l.diagnostics.iter().all(|d| d.code.code == "RS024"));
+    assert_eq!(l.scene.surfaces.iter().filter(|s| s.name.is_some()).count(), 8281);
+    assert_eq!(l.scene.lights.len(), 6);
+
+    let l = load(&spd.join("rings.ray"));
+    assert_eq!(prims(&l.scene), vec![("cylinder", 4200), ("poly", 1), ("sphere", 4200)]);
+    assert_eq!(l.scene.lights.len(), 3);
+
+    let l = load(&spd.join("tree.ray"));
+    assert_eq!(prims(&l.scene), vec![("cone", 4095), ("poly", 1), ("sphere", 4095)]);
+    assert_eq!(l.scene.lights.len(), 7);
+
+    let l = load(&spd.join("teapot.ray"));
+    assert_eq!(prims(&l.scene), vec![("poly", 36), ("triangle", 2256)]);
+    let l = load(&spd.join("nurbtst.ray"));
+    assert_eq!(prims(&l.scene), vec![("triangle", 1500)]);
+    // SPD's NURBS patch lists its vertices against its normals; the
+    // reference says so (advisory) for each triangle.
+    assert_eq!(l.diagnostics.iter().filter(|d| d.code.code == "RS042").count(), 1500);
+
+    let l = load(&spd.join("sample.ray"));
+    assert_eq!(prims(&l.scene), vec![("cone", 1), ("poly", 16), ("torus", 3)]);
+    let l = load(&spd.join("jacks.ray"));
+    assert_eq!(prims(&l.scene), vec![("cylinder", 3), ("sphere", 6)]);
+    let transforms: usize = l.scene.nodes.iter().map(|n| n.transforms.len()).sum();
+    assert_eq!(transforms, 36);
+
+    // The height field is found beside the scene, not in the working directory.
+    let l = load(&spd.join("sombrero.ray"));
+    assert!(l.diagnostics.iter().next().is_none(), "{:?}", l.diagnostics.iter().map(|d| &d.message).collect::<Vec<_>>());
+    let NodeKind::Heightfield(h) = &l.scene.node(l.scene.world[0]).kind else { panic!() };
+    assert_eq!(&*h.file.written, "hf000.tga");
+    assert!(h.file.resolved.is_some());
+    assert_eq!(l.scene.node(l.scene.world[0]).transforms.len(), 3);
+
+    for (file, polys, spheres, lights) in [("gears.ray", 9345, 0, 5), ("mount.ray", 8192, 4, 1), ("tetra.ray", 4096, 0, 1), ("shells.ray", 0, 5761, 1)] {
+        let l = load(&spd.join(file));
+        let s = &l.scene;
+        let count = |k: &str| s.primitive_counts().into_iter().find(|(n, _)| *n == k).map_or(0, |(_, c)| c);
+        assert_eq!((count("poly"), count("sphere"), s.lights.len()), (polys, spheres, lights), "{file}");
+    }
+}
+
+#[test]
+fn example_scenes() {
+    let ex = std::path::Path::new(EXAMPLES);
+    let l = load(&ex.join("csg.ray"));
+    let s = &l.scene;
+    // Every CSG node has exactly two children and the graph is consistent.
+    let mut csg = 0;
+    s.walk(|_, n, _| {
+        if let Some(a) = n.kind.as_aggregate() {
+            if a.kind.is_csg() {
+                csg += 1;
+                assert_eq!(a.children.len(), 2);
+            }
+        }
+    });
+    assert!(csg > 0);
+    assert_eq!(s.lights.len(), 3);
+    let l = load(&ex.join("boxball.ray"));
+    let s = &l.scene;
+    assert_eq!(prims(s), vec![("box", 27), ("plane", 1), ("sphere", 1)]);
+    assert_eq!((s.options.screen.value.x, s.options.screen.value.y, s.options.samples.value), (320, 256, 1));
+    assert!(s.options.report.value.verbose);
+    let l = load(&ex.join("ashtray.def.ray"));
+    assert_eq!(l.diagnostics.iter().map(|d| d.code.code).collect::<Vec<_>>(), vec!["RS030"]);
+    assert!(l.diagnostics.iter().next().and_then(|d| d.help.as_deref()).unwrap_or("").contains(".def.ray"));
+    let l = load(&ex.join("pool.ray"));
+    assert_eq!(l.scene.surfaces.iter().filter(|s| s.name.is_some()).count(), 19);
+    assert_eq!(l.scene.options.maxdepth.value, 2);
+    let floor = l.scene.nodes.iter().find(|n| n.textures.len() == 2).map(|n| n.textures[0].kind.name());
+    assert_eq!(floor, Some("marble"));
+}
