@@ -11,7 +11,9 @@
 
 use glam::DVec3;
 
-use super::names::{suggest, Predefined, VarEntry, VarValue, PREDEFINED_FUNCTIONS, PREDEFINED_VALUES};
+use super::names::{
+    suggest, Predefined, VarEntry, VarValue, PREDEFINED_FUNCTIONS, PREDEFINED_VALUES,
+};
 use super::Lowerer;
 use crate::diagnostic::{codes, Severity};
 use crate::scene::expr::{AnimExpr, Op2};
@@ -132,7 +134,9 @@ impl Lowerer {
         match (op, a) {
             (UnaryOp::Plus, a) => a,
             (UnaryOp::Neg, Val::Const(v)) => Val::Const(-v),
-            (UnaryOp::Neg, Val::Anim(id, from)) => Val::Anim(self.push_expr(AnimExpr::Neg(id)), from),
+            (UnaryOp::Neg, Val::Anim(id, from)) => {
+                Val::Anim(self.push_expr(AnimExpr::Neg(id)), from)
+            }
             (UnaryOp::Neg, Val::Poison) => Val::Poison,
         }
     }
@@ -156,15 +160,25 @@ impl Lowerer {
                 let (message, label) = match op {
                     BinaryOp::Rem if y.trunc() == 0.0 => (
                         "remainder by zero".to_string(),
-                        format!("`%` truncates both sides to integers, and `{}` becomes 0", show(y)),
+                        format!(
+                            "`%` truncates both sides to integers, and `{}` becomes 0",
+                            show(y)
+                        ),
                     ),
                     BinaryOp::Rem => (
                         "remainder of numbers too large for an integer".to_string(),
                         "`%` truncates both sides to C `int`s".to_string(),
                     ),
-                    BinaryOp::Div if y == 0.0 => ("division by zero".to_string(), format!("gives {}", show(r))),
+                    BinaryOp::Div if y == 0.0 => {
+                        ("division by zero".to_string(), format!("gives {}", show(r)))
+                    }
                     _ => (
-                        format!("`{} {} {}` is not a finite number", show(x), op.as_str(), show(y)),
+                        format!(
+                            "`{} {} {}` is not a finite number",
+                            show(x),
+                            op.as_str(),
+                            show(y)
+                        ),
                         format!("gives {}", show(r)),
                     ),
                 };
@@ -177,7 +191,9 @@ impl Lowerer {
                     _ => span,
                 };
                 match (self.node_of(a), self.node_of(b)) {
-                    (Some(x), Some(y)) => Val::Anim(self.push_expr(AnimExpr::Binary(op2, x, y)), from),
+                    (Some(x), Some(y)) => {
+                        Val::Anim(self.push_expr(AnimExpr::Binary(op2, x, y)), from)
+                    }
                     _ => Val::Poison,
                 }
             }
@@ -232,7 +248,10 @@ impl Lowerer {
                                 name.span,
                                 "a function used as a value",
                             )
-                            .with_help(format!("call it with its argument{}: `{text}(…)`", if p.arity() > 1 { "s" } else { "" }));
+                            .with_help(format!(
+                                "call it with its argument{}: `{text}(…)`",
+                                if p.arity() > 1 { "s" } else { "" }
+                            ));
                         self.emit(d);
                     }
                     Val::Poison
@@ -240,8 +259,14 @@ impl Lowerer {
             };
         }
         match self.vars.get(text) {
-            Some(VarEntry::Defined { value: VarValue::Const(v), .. }) => Val::Const(*v),
-            Some(VarEntry::Defined { value: VarValue::Anim(id), .. }) => Val::Anim(*id, name.span),
+            Some(VarEntry::Defined {
+                value: VarValue::Const(v),
+                ..
+            }) => Val::Const(*v),
+            Some(VarEntry::Defined {
+                value: VarValue::Anim(id),
+                ..
+            }) => Val::Anim(*id, name.span),
             Some(VarEntry::Poisoned) => Val::Poison,
             None => {
                 self.undefined_variable(name, false);
@@ -260,18 +285,33 @@ impl Lowerer {
         } else {
             ("variable", "not defined before this point")
         };
-        let mut d = self.diag(codes::UNDEFINED_VARIABLE, format!("undefined {what} `{text}`"), name.span, label);
+        let mut d = self.diag(
+            codes::UNDEFINED_VARIABLE,
+            format!("undefined {what} `{text}`"),
+            name.span,
+            label,
+        );
         let suggestion = if called {
             suggest(&text, PREDEFINED_FUNCTIONS)
         } else {
-            suggest(&text, self.vars.keys().map(|k| &**k).chain(PREDEFINED_VALUES))
+            suggest(
+                &text,
+                self.vars.keys().map(|k| &**k).chain(PREDEFINED_VALUES),
+            )
         };
         if let Some(s) = suggestion {
             d = d.with_help(format!("did you mean `{s}`?"));
         } else if called {
-            d = d.with_help(format!("the functions are {}", PREDEFINED_FUNCTIONS.join(", ")));
-        } else if self.surfaces.contains_key(text.as_str()) || self.objects.contains_key(text.as_str()) {
-            d = d.with_help(format!("`{text}` is a surface or object name; variables are made with `define {text} …`"));
+            d = d.with_help(format!(
+                "the functions are {}",
+                PREDEFINED_FUNCTIONS.join(", ")
+            ));
+        } else if self.surfaces.contains_key(text.as_str())
+            || self.objects.contains_key(text.as_str())
+        {
+            d = d.with_help(format!(
+                "`{text}` is a surface or object name; variables are made with `define {text} …`"
+            ));
         } else {
             d = d.with_help(format!("define it first: `define {text} …`"));
         }
@@ -282,7 +322,8 @@ impl Lowerer {
     fn call(&mut self, name: Name, args: &[Expr], argv: &[Val], span: Span) -> Val {
         let text = self.text(name.span).to_string();
         let Some(p) = Predefined::lookup(&text).filter(|p| p.is_function()) else {
-            let known_var = Predefined::lookup(&text).is_some() || self.vars.contains_key(text.as_str());
+            let known_var =
+                Predefined::lookup(&text).is_some() || self.vars.contains_key(text.as_str());
             if matches!(self.vars.get(text.as_str()), Some(VarEntry::Poisoned)) {
                 return Val::Poison;
             }
@@ -386,7 +427,11 @@ impl Lowerer {
                 if r.is_finite() {
                     Val::Const(r)
                 } else {
-                    self.invalid_value("`hypot` overflows".into(), span, format!("gives {}", show(r)));
+                    self.invalid_value(
+                        "`hypot` overflows".into(),
+                        span,
+                        format!("gives {}", show(r)),
+                    );
                     Val::Poison
                 }
             }
@@ -396,7 +441,9 @@ impl Lowerer {
                     _ => span,
                 };
                 match (self.node_of(a), self.node_of(b)) {
-                    (Some(x), Some(y)) => Val::Anim(self.push_expr(AnimExpr::Binary(Op2::Hypot, x, y)), from),
+                    (Some(x), Some(y)) => {
+                        Val::Anim(self.push_expr(AnimExpr::Binary(Op2::Hypot, x, y)), from)
+                    }
                     _ => Val::Poison,
                 }
             }
@@ -556,14 +603,20 @@ impl Lowerer {
         };
         self.vars.insert(text.clone(), entry);
         if let Some(value) = value {
-            self.scene.variables.push(Variable { name: text, value, span });
+            self.scene.variables.push(Variable {
+                name: text,
+                value,
+                span,
+            });
         }
     }
 
     /// `print Number`.
     pub(super) fn print(&mut self, e: &Expr, span: Span) {
         let Some(v) = self.num(e) else { return };
-        self.scene.prints.push(crate::scene::Printed { value: v, span });
+        self.scene
+            .prints
+            .push(crate::scene::Printed { value: v, span });
         if !self.mute(codes::PRINT, Severity::Info) {
             let d = self.diag(codes::PRINT, format!("print: {}", c_f(v)), e.span, c_f(v));
             self.emit(d);
@@ -584,7 +637,10 @@ fn literal(v: f64) -> Val {
 fn signature(p: Predefined) -> String {
     match p {
         Predefined::Hypot => "usage: `hypot(x, y)`".into(),
-        Predefined::Linear => "usage: `linear(t0, v0, t1, v1)`: v0 before time t0, v1 after t1, linear in between".into(),
+        Predefined::Linear => {
+            "usage: `linear(t0, v0, t1, v1)`: v0 before time t0, v1 after t1, linear in between"
+                .into()
+        }
         _ => "usage: `f(x)` (one argument, in radians for the trigonometric functions)".into(),
     }
 }

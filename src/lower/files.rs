@@ -160,7 +160,9 @@ impl Lowerer {
 /// Reads at most `limit` bytes of the start of a file.
 fn head(path: &Path, limit: u64) -> std::io::Result<Vec<u8>> {
     let mut buf = Vec::new();
-    std::fs::File::open(path)?.take(limit).read_to_end(&mut buf)?;
+    std::fs::File::open(path)?
+        .take(limit)
+        .read_to_end(&mut buf)?;
     Ok(buf)
 }
 
@@ -202,14 +204,18 @@ fn check_heightfield(h: &[u8], size: u64) -> Result<(), String> {
             4 + 4 * (le as u64) * (le as u64)
         ))
     } else {
-        Err(format!("the size field does not match the file's {size} bytes"))
+        Err(format!(
+            "the size field does not match the file's {size} bytes"
+        ))
     }
 }
 
 /// Reads an optionally signed integer after optional blanks, like `%d`.
 fn scan_int(s: &[u8]) -> Option<(i64, &[u8])> {
     let mut i = 0;
-    while i < s.len() && (s[i] == b' ' || s[i] == b'\t' || s[i] == b'\r' || s[i] == 0x0b || s[i] == 0x0c) {
+    while i < s.len()
+        && (s[i] == b' ' || s[i] == b'\t' || s[i] == b'\r' || s[i] == 0x0b || s[i] == 0x0c)
+    {
         i += 1;
     }
     let start = i;
@@ -223,7 +229,10 @@ fn scan_int(s: &[u8]) -> Option<(i64, &[u8])> {
     if i == digits {
         return None;
     }
-    let v = std::str::from_utf8(&s[start..i]).ok()?.parse::<i64>().ok()?;
+    let v = std::str::from_utf8(&s[start..i])
+        .ok()?
+        .parse::<i64>()
+        .ok()?;
     Some((v, &s[i..]))
 }
 
@@ -239,7 +248,12 @@ fn check_colormap(text: &[u8]) -> Result<(), String> {
         for _ in 0..3 {
             match scan_int(rest) {
                 Some((v, r)) if (0..=255).contains(&v) => rest = r,
-                _ => return Err(format!("line {} does not start with three integers 0–255", i + 1)),
+                _ => {
+                    return Err(format!(
+                        "line {} does not start with three integers 0–255",
+                        i + 1
+                    ))
+                }
             }
         }
     }
@@ -256,7 +270,8 @@ fn check_image(h: &[u8], size: u64) -> Result<u8, String> {
             _ => 3,
         });
     }
-    let bad = || "neither an mtv image (a line `width height`, then RGB bytes) nor a PNG".to_string();
+    let bad =
+        || "neither an mtv image (a line `width height`, then RGB bytes) nor a PNG".to_string();
     let (w, rest) = scan_int(h).ok_or_else(bad)?;
     let (hh, rest) = scan_int(rest).ok_or_else(bad)?;
     if rest.first() != Some(&b'\n') || w < 1 || hh < 1 {

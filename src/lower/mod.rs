@@ -157,7 +157,13 @@ impl Lowerer {
     }
 
     /// Starts a diagnostic with a primary label.
-    fn diag(&self, code: Code, message: impl Into<String>, span: Span, label: impl Into<String>) -> Diagnostic {
+    fn diag(
+        &self,
+        code: Code,
+        message: impl Into<String>,
+        span: Span,
+        label: impl Into<String>,
+    ) -> Diagnostic {
         Locator::new(&self.unit.map).label(Diagnostic::new(code, message), span, Some(label.into()))
     }
 
@@ -180,7 +186,8 @@ impl Lowerer {
     /// Returns true if it was muted (the caller then builds nothing).
     fn mute(&mut self, code: Code, severity: Severity) -> bool {
         if self.muted(severity) {
-            self.diags.push(Diagnostic::new(code, code.summary).with_severity(severity));
+            self.diags
+                .push(Diagnostic::new(code, code.summary).with_severity(severity));
             true
         } else {
             false
@@ -238,7 +245,9 @@ impl Sink for Lowerer {
         }
         match item.kind {
             ItemKind::Instance(inst) => self.instance_item(inst, span),
-            ItemKind::SurfaceDef { name, surface } => self.surface_def(name, surface.as_ref(), span),
+            ItemKind::SurfaceDef { name, surface } => {
+                self.surface_def(name, surface.as_ref(), span)
+            }
             ItemKind::ApplySurf(spec) => self.applysurf(&spec),
             ItemKind::Define { name, value } => self.define(name, &value, span),
             ItemKind::Print(e) => self.print(&e, span),

@@ -29,7 +29,8 @@ impl std::hash::Hasher for NameHasher {
 }
 
 /// A table keyed by name, looked up by `&str`.
-pub(super) type NameMap<V> = std::collections::HashMap<Box<str>, V, std::hash::BuildHasherDefault<NameHasher>>;
+pub(super) type NameMap<V> =
+    std::collections::HashMap<Box<str>, V, std::hash::BuildHasherDefault<NameHasher>>;
 
 /// A `define`d variable.
 #[derive(Clone, Copy, Debug)]
@@ -111,7 +112,10 @@ impl Predefined {
     }
 
     pub(super) fn is_function(self) -> bool {
-        matches!(self, Predefined::Func1(_) | Predefined::Hypot | Predefined::Linear)
+        matches!(
+            self,
+            Predefined::Func1(_) | Predefined::Hypot | Predefined::Linear
+        )
     }
 
     /// Number of arguments of a function.
@@ -126,8 +130,9 @@ impl Predefined {
 }
 
 pub(super) const PREDEFINED_VALUES: [&str; 5] = ["pi", "dtor", "rtod", "time", "frame"];
-pub(super) const PREDEFINED_FUNCTIONS: [&str; 9] =
-    ["sin", "cos", "tan", "asin", "acos", "atan", "sqrt", "hypot", "linear"];
+pub(super) const PREDEFINED_FUNCTIONS: [&str; 9] = [
+    "sin", "cos", "tan", "asin", "acos", "atan", "sqrt", "hypot", "linear",
+];
 
 /// Edit distance with adjacent transpositions (optimal string alignment),
 /// bounded: returns `None` when it exceeds `max`.
@@ -166,7 +171,10 @@ fn distance(a: &str, b: &str, max: usize) -> Option<usize> {
 
 /// The candidate closest to `name` (a third of its length, at least one
 /// edit), ties broken by the first candidate seen.
-pub(super) fn suggest<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
+pub(super) fn suggest<'a>(
+    name: &str,
+    candidates: impl IntoIterator<Item = &'a str>,
+) -> Option<&'a str> {
     let max = (name.chars().count() / 3).max(1);
     let mut best: Option<(usize, &str)> = None;
     for c in candidates {

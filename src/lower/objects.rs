@@ -13,8 +13,8 @@ use crate::scene::geometry::{Blob, Heightfield, Metaball, Triangle};
 use crate::scene::texture::{ImageComponent, ImageTexture, MapKind, Mapping};
 use crate::scene::transform::{normalize_like_reference, Xform, XformError, EPSILON};
 use crate::scene::{
-    Aggregate, AggregateKind, Binding, Dropped, NamedObject, Node, NodeId, NodeKind, ObjectId, SurfaceId, Texture,
-    TextureKind, Transform, TransformOp,
+    Aggregate, AggregateKind, Binding, Dropped, NamedObject, Node, NodeId, NodeKind, ObjectId,
+    SurfaceId, Texture, TextureKind, Transform, TransformOp,
 };
 use crate::span::Span;
 use crate::syntax::ast::{self, AggregateHead, AggregateTail, NameDef, Object, Shape};
@@ -88,7 +88,11 @@ fn degenerate(reason: impl Into<String>) -> Fail {
 
 /// `cross` exactly as EXACT.md §0.4 writes it.
 pub(super) fn cross(a: DVec3, b: DVec3) -> DVec3 {
-    DVec3::new(a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x)
+    DVec3::new(
+        a.y * b.z - a.z * b.y,
+        a.z * b.x - a.x * b.z,
+        a.x * b.y - a.y * b.x,
+    )
 }
 
 fn dot(a: DVec3, b: DVec3) -> f64 {
@@ -113,7 +117,10 @@ impl Lowerer {
                 items: std::mem::take(&mut agg.items),
                 end_span: agg.end_span,
             };
-            let (transforms, textures) = (std::mem::take(&mut inst.transforms), std::mem::take(&mut inst.textures));
+            let (transforms, textures) = (
+                std::mem::take(&mut inst.transforms),
+                std::mem::take(&mut inst.textures),
+            );
             self.replay(agg, inst.name, transforms, textures, span);
         } else {
             self.instance_ref(&inst, span);
@@ -134,7 +141,14 @@ impl Lowerer {
                 name,
             } => {
                 let node_span = Span::new(keyword_span.start, span.end);
-                self.reference(*keyword_span, surface.as_ref(), *name, node_span, &inst.transforms, &inst.textures)
+                self.reference(
+                    *keyword_span,
+                    surface.as_ref(),
+                    *name,
+                    node_span,
+                    &inst.transforms,
+                    &inst.textures,
+                )
             }
             Object::Aggregate(_) => return,
         };
@@ -181,7 +195,8 @@ impl Lowerer {
                     span,
                 }) if matches!(inst.object, Object::Aggregate(_)) => {
                     if let Object::Aggregate(agg) = inst.object {
-                        let (head, items, tail) = open(*agg, inst.name, inst.transforms, inst.textures, span);
+                        let (head, items, tail) =
+                            open(*agg, inst.name, inst.transforms, inst.textures, span);
                         self.begin(head);
                         stack.push((items, tail));
                     }
@@ -314,7 +329,10 @@ impl Lowerer {
                 if r < EPSILON {
                     return Err(degenerate(format!("radius {} is below 1e-5", show(r))));
                 }
-                NodeKind::Sphere { radius: r, center: c }
+                NodeKind::Sphere {
+                    radius: r,
+                    center: c,
+                }
             }
             Shape::Box { corner1, corner2 } => {
                 let a = self.vec3(corner1);
@@ -322,10 +340,15 @@ impl Lowerer {
                 let (a, b) = (a.ok_or(Fail::Poisoned)?, b.ok_or(Fail::Poisoned)?);
                 for (axis, d) in [("x", a.x - b.x), ("y", a.y - b.y), ("z", a.z - b.z)] {
                     if d.abs() < EPSILON {
-                        return Err(degenerate(format!("the corners have the same {axis}: the box is flat")));
+                        return Err(degenerate(format!(
+                            "the corners have the same {axis}: the box is flat"
+                        )));
                     }
                 }
-                NodeKind::Box { corner1: a, corner2: b }
+                NodeKind::Box {
+                    corner1: a,
+                    corner2: b,
+                }
             }
             Shape::Torus {
                 major,
@@ -337,9 +360,17 @@ impl Lowerer {
                 let b = self.num(minor);
                 let c = self.vec3(center);
                 let n = self.vec3(axis);
-                let (a, b, c, n) = (a.ok_or(Fail::Poisoned)?, b.ok_or(Fail::Poisoned)?, c.ok_or(Fail::Poisoned)?, n.ok_or(Fail::Poisoned)?);
+                let (a, b, c, n) = (
+                    a.ok_or(Fail::Poisoned)?,
+                    b.ok_or(Fail::Poisoned)?,
+                    c.ok_or(Fail::Poisoned)?,
+                    n.ok_or(Fail::Poisoned)?,
+                );
                 if a < EPSILON {
-                    return Err(degenerate(format!("swept radius {} is below 1e-5", show(a))));
+                    return Err(degenerate(format!(
+                        "swept radius {} is below 1e-5",
+                        show(a)
+                    )));
                 }
                 if b < EPSILON {
                     return Err(degenerate(format!("tube radius {} is below 1e-5", show(b))));
@@ -380,10 +411,18 @@ impl Lowerer {
                 // One bad metaball drops the whole blob (EXACT.md §7.10).
                 for (i, m) in out.iter().enumerate() {
                     if m.strength < EPSILON {
-                        return Err(degenerate(format!("metaball {} has strength {} (below 1e-5)", i + 1, show(m.strength))));
+                        return Err(degenerate(format!(
+                            "metaball {} has strength {} (below 1e-5)",
+                            i + 1,
+                            show(m.strength)
+                        )));
                     }
                     if m.radius < EPSILON {
-                        return Err(degenerate(format!("metaball {} has radius {} (below 1e-5)", i + 1, show(m.radius))));
+                        return Err(degenerate(format!(
+                            "metaball {} has radius {} (below 1e-5)",
+                            i + 1,
+                            show(m.radius)
+                        )));
                     }
                 }
                 NodeKind::Blob(Box::new(Blob {
@@ -395,7 +434,11 @@ impl Lowerer {
                 let r = self.num(radius);
                 let b = self.vec3(base);
                 let t = self.vec3(top);
-                let (r, b, t) = (r.ok_or(Fail::Poisoned)?, b.ok_or(Fail::Poisoned)?, t.ok_or(Fail::Poisoned)?);
+                let (r, b, t) = (
+                    r.ok_or(Fail::Poisoned)?,
+                    b.ok_or(Fail::Poisoned)?,
+                    t.ok_or(Fail::Poisoned)?,
+                );
                 cylinder(r, b, t, "")?
             }
             Shape::Cone {
@@ -408,7 +451,12 @@ impl Lowerer {
                 let b = self.vec3(base);
                 let rt = self.num(top_radius);
                 let t = self.vec3(top);
-                let (rb, b, rt, t) = (rb.ok_or(Fail::Poisoned)?, b.ok_or(Fail::Poisoned)?, rt.ok_or(Fail::Poisoned)?, t.ok_or(Fail::Poisoned)?);
+                let (rb, b, rt, t) = (
+                    rb.ok_or(Fail::Poisoned)?,
+                    b.ok_or(Fail::Poisoned)?,
+                    rt.ok_or(Fail::Poisoned)?,
+                    t.ok_or(Fail::Poisoned)?,
+                );
                 // Equal radii: the parser builds a cylinder (EXACT.md §7.6).
                 if (rb - rt).abs() < EPSILON {
                     cylinder(rb, b, t, " (a cone with equal radii is a cylinder)")?
@@ -424,11 +472,19 @@ impl Lowerer {
                     }
                 }
             }
-            Shape::Disc { radius, center, normal } => {
+            Shape::Disc {
+                radius,
+                center,
+                normal,
+            } => {
                 let r = self.num(radius);
                 let c = self.vec3(center);
                 let n = self.vec3(normal);
-                let (r, c, n) = (r.ok_or(Fail::Poisoned)?, c.ok_or(Fail::Poisoned)?, n.ok_or(Fail::Poisoned)?);
+                let (r, c, n) = (
+                    r.ok_or(Fail::Poisoned)?,
+                    c.ok_or(Fail::Poisoned)?,
+                    n.ok_or(Fail::Poisoned)?,
+                );
                 if r < EPSILON {
                     return Err(degenerate(format!("radius {} is below 1e-5", show(r))));
                 }
@@ -448,7 +504,10 @@ impl Lowerer {
                 if is_zero(n) {
                     return Err(degenerate("the normal is a zero vector"));
                 }
-                NodeKind::Plane { point: q, normal: n }
+                NodeKind::Plane {
+                    point: q,
+                    normal: n,
+                }
             }
             Shape::Triangle(vertices) => self.triangle(vertices)?,
             Shape::Poly { vertices } => {
@@ -464,10 +523,15 @@ impl Lowerer {
                     return Err(Fail::Poisoned);
                 }
                 if points.len() < 3 {
-                    return Err(degenerate(format!("a polygon needs at least 3 vertices, not {}", points.len())));
+                    return Err(degenerate(format!(
+                        "a polygon needs at least 3 vertices, not {}",
+                        points.len()
+                    )));
                 }
                 if is_zero(newell(&points)) {
-                    return Err(degenerate("the vertices do not span a plane (zero Newell normal)"));
+                    return Err(degenerate(
+                        "the vertices do not span a plane (zero Newell normal)",
+                    ));
                 }
                 NodeKind::Poly(points.into_boxed_slice())
             }
@@ -521,7 +585,10 @@ impl Lowerer {
         if phong {
             for (i, n) in normals.iter().enumerate() {
                 if is_zero(*n) {
-                    return Err(degenerate(format!("vertex normal {} is a zero vector", i + 1)));
+                    return Err(degenerate(format!(
+                        "vertex normal {} is a zero vector",
+                        i + 1
+                    )));
                 }
             }
             let n0 = normalize_like_reference(normals[0]).0;
@@ -593,7 +660,12 @@ impl Lowerer {
                 let text = self.text(name.span).to_string();
                 let reason = format!("`{text}` names an object that was dropped as degenerate");
                 if !self.mute(codes::DEGENERATE_PRIMITIVE, Severity::Warning) {
-                    let d = self.diag(codes::DEGENERATE_PRIMITIVE, format!("instance of the dropped object `{text}`"), name.span, reason.clone());
+                    let d = self.diag(
+                        codes::DEGENERATE_PRIMITIVE,
+                        format!("instance of the dropped object `{text}`"),
+                        name.span,
+                        reason.clone(),
+                    );
                     let d = self.note(d, "the named object was dropped here", defined_at);
                     self.emit(d);
                 }
@@ -629,7 +701,10 @@ impl Lowerer {
     /// Reports RS031 once per chain: at the innermost node whose height
     /// crosses the limit.
     fn check_height(&mut self, height: u32, child_height: u32, at: Span) {
-        if height > MAX_HEIGHT && child_height <= MAX_HEIGHT && !self.mute(codes::NESTING_TOO_DEEP, Severity::Error) {
+        if height > MAX_HEIGHT
+            && child_height <= MAX_HEIGHT
+            && !self.mute(codes::NESTING_TOO_DEEP, Severity::Error)
+        {
             let d = self
                 .diag(
                     codes::NESTING_TOO_DEEP,
@@ -694,7 +769,9 @@ impl Lowerer {
             // An `end` without an open aggregate is the parser's to report.
             return;
         }
-        let Some(frame) = self.frames.pop() else { return };
+        let Some(frame) = self.frames.pop() else {
+            return;
+        };
         let Some(head) = frame.head else { return };
         let transforms = self.transforms(&tail.transforms);
         let textures = self.textures(&tail.textures);
@@ -714,7 +791,13 @@ impl Lowerer {
         } else if frame.kind.is_csg() && n != 2 {
             failed = true;
             if !(excused && n < 2) {
-                self.csg_count(frame.kind, keyword, end_span, &frame.children, frame.dropped);
+                self.csg_count(
+                    frame.kind,
+                    keyword,
+                    end_span,
+                    &frame.children,
+                    frame.dropped,
+                );
             }
         } else if frame.kind.is_csg() {
             self.check_open_operands(frame.kind, keyword, &frame.children);
@@ -771,7 +854,14 @@ impl Lowerer {
         self.emit(d);
     }
 
-    fn csg_count(&mut self, kind: AggregateKind, keyword: Span, end_span: Span, children: &[NodeId], dropped: u32) {
+    fn csg_count(
+        &mut self,
+        kind: AggregateKind,
+        keyword: Span,
+        end_span: Span,
+        children: &[NodeId],
+        dropped: u32,
+    ) {
         if self.mute(codes::CSG_OPERAND_COUNT, Severity::Error) {
             return;
         }
@@ -800,7 +890,10 @@ impl Lowerer {
         }
         if dropped > 0 {
             d = d.with_note(
-                format!("{dropped} operand{} dropped as degenerate", if dropped == 1 { " was" } else { "s were" }),
+                format!(
+                    "{dropped} operand{} dropped as degenerate",
+                    if dropped == 1 { " was" } else { "s were" }
+                ),
                 None,
             );
         }
@@ -815,7 +908,8 @@ impl Lowerer {
             .filter_map(|&c| {
                 let root = self.follow_instances(c);
                 let k = &self.scene.node(root).kind;
-                (k.is_primitive() && !k.is_closed_primitive()).then(|| (self.scene.node(c).span, k.name()))
+                (k.is_primitive() && !k.is_closed_primitive())
+                    .then(|| (self.scene.node(c).span, k.name()))
             })
             .collect();
         if open.is_empty() || self.mute(codes::OPEN_CSG_OPERAND, Severity::Info) {
@@ -899,7 +993,10 @@ impl Lowerer {
                         }
                     }
                 }
-                Some(TransformOp::Rotate { axis: a, degrees: deg })
+                Some(TransformOp::Rotate {
+                    axis: a,
+                    degrees: deg,
+                })
             }
             ast::TransformKind::Matrix { rows, translate } => {
                 let r0 = self.avec3(&rows[0]);
@@ -910,7 +1007,9 @@ impl Lowerer {
                     None => Some(crate::scene::AVec3([crate::scene::ANum::Const(0.0); 3])),
                 };
                 let (r0, r1, r2, tr) = (r0?, r1?, r2?, tr?);
-                if let (Some(a), Some(b), Some(c), Some(d)) = (r0.constant(), r1.constant(), r2.constant(), tr.constant()) {
+                if let (Some(a), Some(b), Some(c), Some(d)) =
+                    (r0.constant(), r1.constant(), r2.constant(), tr.constant())
+                {
                     if Xform::matrix([a, b, c], d) == Err(XformError::Singular) {
                         self.singular(t.span);
                     }
@@ -968,7 +1067,9 @@ impl Lowerer {
                     surface: surface?,
                 }
             }
-            T::Bump(e) => TextureKind::Bump { scale: self.num(e)? },
+            T::Bump(e) => TextureKind::Bump {
+                scale: self.num(e)?,
+            },
             T::Marble(file) => TextureKind::Marble {
                 colormap: file.as_ref().map(|f| self.data_file(f, DataKind::Colormap)),
             },
@@ -981,10 +1082,17 @@ impl Lowerer {
                 threshold,
                 colormap,
             } => {
-                let v = [self.num(offset), self.num(scale), self.num(h), self.num(lambda)];
+                let v = [
+                    self.num(offset),
+                    self.num(scale),
+                    self.num(h),
+                    self.num(lambda),
+                ];
                 let oct = self.int(octaves);
                 let th = self.num(threshold);
-                let colormap = colormap.as_ref().map(|f| self.data_file(f, DataKind::Colormap));
+                let colormap = colormap
+                    .as_ref()
+                    .map(|f| self.data_file(f, DataKind::Colormap));
                 TextureKind::Fbm {
                     offset: v[0]?,
                     scale: v[1]?,
@@ -1002,7 +1110,12 @@ impl Lowerer {
                 lambda,
                 octaves,
             } => {
-                let v = [self.num(offset), self.num(scale), self.num(h), self.num(lambda)];
+                let v = [
+                    self.num(offset),
+                    self.num(scale),
+                    self.num(h),
+                    self.num(lambda),
+                ];
                 let oct = self.int(octaves);
                 TextureKind::Fbmbump {
                     offset: v[0]?,
@@ -1013,7 +1126,9 @@ impl Lowerer {
                 }
             }
             T::Wood => TextureKind::Wood,
-            T::Gloss(e) => TextureKind::Gloss { glossiness: self.num(e)? },
+            T::Gloss(e) => TextureKind::Gloss {
+                glossiness: self.num(e)?,
+            },
             T::Cloud {
                 scale,
                 h,
@@ -1086,7 +1201,12 @@ impl Lowerer {
                 hscale,
                 offset,
             } => {
-                let v = [self.num(scale), self.num(windscale), self.num(chaoscale), self.num(bumpscale)];
+                let v = [
+                    self.num(scale),
+                    self.num(windscale),
+                    self.num(chaoscale),
+                    self.num(bumpscale),
+                ];
                 let oct = self.int(octaves);
                 let w = [self.num(tscale), self.num(hscale), self.num(offset)];
                 TextureKind::Windy {
@@ -1118,7 +1238,11 @@ impl Lowerer {
         })
     }
 
-    fn image_texture(&mut self, file: &ast::FileName, options: &[ast::ImageOption]) -> Option<TextureKind> {
+    fn image_texture(
+        &mut self,
+        file: &ast::FileName,
+        options: &[ast::ImageOption],
+    ) -> Option<TextureKind> {
         let (file_ref, channels) = self.image_file(file);
         let mut tex = ImageTexture {
             file: file_ref,
@@ -1181,7 +1305,11 @@ impl Lowerer {
         }
         let single = matches!(
             tex.component,
-            ImageComponent::Reflect | ImageComponent::Transp | ImageComponent::Specpow | ImageComponent::Index | ImageComponent::Bump
+            ImageComponent::Reflect
+                | ImageComponent::Transp
+                | ImageComponent::Specpow
+                | ImageComponent::Index
+                | ImageComponent::Bump
         );
         if let (true, Some(3), Some(span)) = (single, channels, component_span) {
             self.image_channels(&tex.file, span);
@@ -1218,7 +1346,9 @@ impl Lowerer {
                 MapKind::Cylindrical | MapKind::Spherical => {
                     let (axis, uaxis) = (a, b);
                     let v = cross(axis, uaxis);
-                    is_zero(axis) || is_zero(v) || is_zero(cross(normalize_like_reference(v).0, axis))
+                    is_zero(axis)
+                        || is_zero(v)
+                        || is_zero(cross(normalize_like_reference(v).0, axis))
                 }
                 MapKind::Uv => false,
             };
@@ -1243,12 +1373,19 @@ impl Lowerer {
 /// The cylinder tests (EXACT.md §7.6): radius > 0, length ≥ ε.
 fn cylinder(r: f64, base: DVec3, top: DVec3, note: &str) -> Result<NodeKind, Fail> {
     if r <= 0.0 {
-        return Err(degenerate(format!("radius {} is not positive{note}", show(r))));
+        return Err(degenerate(format!(
+            "radius {} is not positive{note}",
+            show(r)
+        )));
     }
     if is_zero(top - base) {
         return Err(degenerate(format!("the two ends are the same point{note}")));
     }
-    Ok(NodeKind::Cylinder { radius: r, base, top })
+    Ok(NodeKind::Cylinder {
+        radius: r,
+        base,
+        top,
+    })
 }
 
 /// The Newell normal of a vertex loop (EXACT.md §7.13).

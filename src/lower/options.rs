@@ -22,13 +22,26 @@ impl Lowerer {
 
     /// An option that may appear once: later ones are ignored (RS053 for
     /// `outfile`, RS056 otherwise).
-    fn first_wins(&mut self, code: crate::diagnostic::Code, what: &str, at: Span, first: Option<Span>) {
+    fn first_wins(
+        &mut self,
+        code: crate::diagnostic::Code,
+        what: &str,
+        at: Span,
+        first: Option<Span>,
+    ) {
         if self.mute(code, Severity::Warning) {
             return;
         }
         let mut d = self
-            .diag(code, format!("{what} given again; only the first one counts"), at, "ignored")
-            .with_help(format!("the reference keeps the first {what}; remove this one"));
+            .diag(
+                code,
+                format!("{what} given again; only the first one counts"),
+                at,
+                "ignored",
+            )
+            .with_help(format!(
+                "the reference keeps the first {what}; remove this one"
+            ));
         if let Some(first) = first {
             d = self.note(d, "the one in effect is here", first);
         }
@@ -46,7 +59,10 @@ impl Lowerer {
                     self.scene.camera.eye.set(p, span);
                 }
                 if let (Some(first), Some(last)) = (transforms.first(), transforms.last()) {
-                    self.scene.camera.eyep_transforms.extend(transforms.iter().map(|t| t.span));
+                    self.scene
+                        .camera
+                        .eyep_transforms
+                        .extend(transforms.iter().map(|t| t.span));
                     if !self.mute(codes::EYEP_TRANSFORMS_IGNORED, Severity::Warning) {
                         let d = self
                             .diag(
@@ -55,7 +71,9 @@ impl Lowerer {
                                 first.span.to(last.span),
                                 "the reference parses these and does nothing with them",
                             )
-                            .with_help("compute the eye position yourself and write it after `eyep`");
+                            .with_help(
+                                "compute the eye position yourself and write it after `eyep`",
+                            );
                         self.emit(d);
                     }
                 }
@@ -70,7 +88,10 @@ impl Lowerer {
                     self.scene.camera.up.set(v, span);
                 }
             }
-            ItemKind::Fov { horizontal, vertical } => {
+            ItemKind::Fov {
+                horizontal,
+                vertical,
+            } => {
                 let h = self.num(&horizontal);
                 let v = vertical.as_ref().map(|e| self.num(e));
                 if let Some(h) = h {
@@ -80,7 +101,13 @@ impl Lowerer {
                         Some(None) => return,
                         _ => None,
                     };
-                    self.scene.camera.fov.set(Fov { horizontal: h, vertical }, span);
+                    self.scene.camera.fov.set(
+                        Fov {
+                            horizontal: h,
+                            vertical,
+                        },
+                        span,
+                    );
                 }
             }
             ItemKind::Aperture(e) => {
@@ -90,7 +117,10 @@ impl Lowerer {
             }
             ItemKind::Focaldist(e) => {
                 if let Some(v) = self.num(&e) {
-                    self.scene.camera.focaldist.set((v != -1.0).then_some(v), span);
+                    self.scene
+                        .camera
+                        .focaldist
+                        .set((v != -1.0).then_some(v), span);
                 }
             }
             ItemKind::Eyesep(e) => {
@@ -104,26 +134,49 @@ impl Lowerer {
                 if let (Some(xr), Some(yr)) = (xr, yr) {
                     for (v, e) in [(xr, &x), (yr, &y)] {
                         if v < 1 && !self.mute(codes::INVALID_OPTION, Severity::Error) {
-                            let d = self.diag(codes::INVALID_OPTION, format!("image size {v} is less than 1"), e.span, "must be at least 1 pixel");
+                            let d = self.diag(
+                                codes::INVALID_OPTION,
+                                format!("image size {v} is less than 1"),
+                                e.span,
+                                "must be at least 1 pixel",
+                            );
                             self.emit(d);
                         }
                     }
                     if xr >= 1 && yr >= 1 {
-                        self.scene.options.screen.set(Resolution { x: xr, y: yr }, span);
+                        self.scene
+                            .options
+                            .screen
+                            .set(Resolution { x: xr, y: yr }, span);
                     }
                 }
             }
             ItemKind::Window(v) => {
-                let w = [self.int(&v[0]), self.int(&v[1]), self.int(&v[2]), self.int(&v[3])];
+                let w = [
+                    self.int(&v[0]),
+                    self.int(&v[1]),
+                    self.int(&v[2]),
+                    self.int(&v[3]),
+                ];
                 if let [Some(a), Some(b), Some(c), Some(d)] = w {
                     let first = self.scene.options.window.span;
-                    if !self.scene.options.window.set_first(Some([a, b, c, d]), span) {
+                    if !self
+                        .scene
+                        .options
+                        .window
+                        .set_first(Some([a, b, c, d]), span)
+                    {
                         self.first_wins(codes::FIRST_WINS, "`window`", span, first);
                     }
                 }
             }
             ItemKind::Crop(v) => {
-                let c = [self.num(&v[0]), self.num(&v[1]), self.num(&v[2]), self.num(&v[3])];
+                let c = [
+                    self.num(&v[0]),
+                    self.num(&v[1]),
+                    self.num(&v[2]),
+                    self.num(&v[3]),
+                ];
                 if let [Some(a), Some(b), Some(c), Some(d)] = c {
                     self.scene.options.crop.set([a, b, c, d], span);
                 }
@@ -151,7 +204,11 @@ impl Lowerer {
                     },
                     None => None,
                 };
-                let kind = if gauss { FilterKind::Gauss } else { FilterKind::Box };
+                let kind = if gauss {
+                    FilterKind::Gauss
+                } else {
+                    FilterKind::Box
+                };
                 self.scene.options.filter.set(Filter { kind, width }, span);
             }
             ItemKind::Contrast(v) => {
@@ -210,7 +267,9 @@ impl Lowerer {
                 }
             }
             ItemKind::Light(l) => self.light(&l, span),
-            ItemKind::Atmosphere { index, effects } => self.atmosphere(index.as_ref(), &effects, span),
+            ItemKind::Atmosphere { index, effects } => {
+                self.atmosphere(index.as_ref(), &effects, span)
+            }
             // Handled by the caller.
             ItemKind::SurfaceDef { .. }
             | ItemKind::ApplySurf(_)
@@ -250,7 +309,12 @@ impl Lowerer {
                 // Only the first file name counts (§7).
                 Some(first) => {
                     let first = first.span;
-                    self.first_wins(codes::FIRST_WINS, "the `report` file name", f.span, Some(first));
+                    self.first_wins(
+                        codes::FIRST_WINS,
+                        "the `report` file name",
+                        f.span,
+                        Some(first),
+                    );
                 }
                 None => r.file = Some(self.output_file(f)),
             }
@@ -264,7 +328,9 @@ impl Lowerer {
         if self.mute(codes::INVALID_LIGHT, Severity::Error) {
             return;
         }
-        let d = self.diag(codes::INVALID_LIGHT, message, at, label).with_help(help.to_string());
+        let d = self
+            .diag(codes::INVALID_LIGHT, message, at, label)
+            .with_help(help.to_string());
         self.emit(d);
     }
 
@@ -295,7 +361,9 @@ impl Lowerer {
                 let r = self.num(radius);
                 let p = self.vec3(position);
                 match (r, p) {
-                    (Some(radius), Some(position)) => Some(LightKind::Extended { radius, position }),
+                    (Some(radius), Some(position)) => {
+                        Some(LightKind::Extended { radius, position })
+                    }
                     _ => None,
                 }
             }
@@ -308,7 +376,9 @@ impl Lowerer {
                 let p = self.vec3(position);
                 let a = self.vec3(at);
                 let c = self.num(coef);
-                let ang = angles.as_ref().map(|(i, o)| (self.num(i), self.num(o), i.span.to(o.span)));
+                let ang = angles
+                    .as_ref()
+                    .map(|(i, o)| (self.num(i), self.num(o), i.span.to(o.span)));
                 match (p, a, c, ang) {
                     (Some(_), Some(_), Some(_), Some((None, _, _) | (_, None, _))) => None,
                     (Some(position), Some(at_point), Some(coef), ang) => {
@@ -403,7 +473,11 @@ impl Lowerer {
             match self.num(e) {
                 Some(v) => {
                     // Parsed as an integer (§11, a reference bug).
-                    match self.truncate(v, e.span, Some("the reference parses the index of the atmosphere as an integer")) {
+                    match self.truncate(
+                        v,
+                        e.span,
+                        Some("the reference parses the index of the atmosphere as an integer"),
+                    ) {
                         Some(n) if n <= 0 => {
                             ok = false;
                             if !self.mute(codes::INVALID_ATMOSPHERE, Severity::Error) {
@@ -514,8 +588,14 @@ impl Lowerer {
                 }
             }
         }
-        if self.scene.world.is_empty() && !world_tainted && !self.mute(codes::NOTHING_TO_RENDER, Severity::Warning) {
-            let mut d = crate::diagnostic::Diagnostic::new(codes::NOTHING_TO_RENDER, "nothing to render: the scene has no objects");
+        if self.scene.world.is_empty()
+            && !world_tainted
+            && !self.mute(codes::NOTHING_TO_RENDER, Severity::Warning)
+        {
+            let mut d = crate::diagnostic::Diagnostic::new(
+                codes::NOTHING_TO_RENDER,
+                "nothing to render: the scene has no objects",
+            );
             let help = if let Some(first) = self.scene.objects.first() {
                 let at = first.name_span;
                 d = self.label(d, at, "only named objects are defined");
@@ -543,8 +623,11 @@ impl Lowerer {
             if self.mute(codes::EYE_AT_LOOK, Severity::Error) {
                 return;
             }
-            let mut d = crate::diagnostic::Diagnostic::new(codes::EYE_AT_LOOK, "the eye and the look point are the same point")
-                .with_help("the view direction is from `eyep` to `lookp`; move one of them");
+            let mut d = crate::diagnostic::Diagnostic::new(
+                codes::EYE_AT_LOOK,
+                "the eye and the look point are the same point",
+            )
+            .with_help("the view direction is from `eyep` to `lookp`; move one of them");
             if let Some(s) = look_span {
                 d = self.label(d, s, "the look point");
             }
@@ -555,7 +638,9 @@ impl Lowerer {
             return;
         }
         let right = super::objects::cross(dir, up);
-        if normalize_like_reference(right).1 == 0.0 && !self.mute(codes::VIEW_UP_PARALLEL, Severity::Error) {
+        if normalize_like_reference(right).1 == 0.0
+            && !self.mute(codes::VIEW_UP_PARALLEL, Severity::Error)
+        {
             let mut d = crate::diagnostic::Diagnostic::new(codes::VIEW_UP_PARALLEL, "the up vector is parallel to the view direction")
                 .with_help("`up` must not point along the line from `eyep` to `lookp` (the default up is 0 0 1); the reference stops here");
             match up_span {

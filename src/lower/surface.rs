@@ -81,9 +81,13 @@ impl Lowerer {
             name.span,
             "no surface of this name is defined before this point",
         );
-        if self.vars.contains_key(text.as_str()) || super::names::Predefined::lookup(&text).is_some() {
+        if self.vars.contains_key(text.as_str())
+            || super::names::Predefined::lookup(&text).is_some()
+        {
             // `sphere r 0 0 0` reads `r` as a surface name (LANGUAGE.md §4.1).
-            d = d.with_help(format!("`{text}` is a variable: variables must be written in parentheses: `({text})`"));
+            d = d.with_help(format!(
+                "`{text}` is a variable: variables must be written in parentheses: `({text})`"
+            ));
         } else if let Some(s) = suggest(&text, self.surfaces.keys().map(|k| &**k)) {
             d = d.with_help(format!("did you mean `{s}`?"));
         } else {
@@ -218,17 +222,27 @@ impl Lowerer {
     /// A surface definition with transp > 0 and index ≤ 0 is fatal in the
     /// reference (LANGUAGE.md §10.3).
     fn check_index(&mut self, s: &Surface, spec: &SurfaceSpec) {
-        if !(s.transp > 0.0 && s.index <= 0.0) || self.mute(codes::INVALID_SURFACE, Severity::Error) {
+        if !(s.transp > 0.0 && s.index <= 0.0) || self.mute(codes::INVALID_SURFACE, Severity::Error)
+        {
             return;
         }
-        let find = |want: fn(&ComponentKind) -> bool| spec.components.iter().rev().find(|c| want(&c.kind)).map(|c| c.span);
+        let find = |want: fn(&ComponentKind) -> bool| {
+            spec.components
+                .iter()
+                .rev()
+                .find(|c| want(&c.kind))
+                .map(|c| c.span)
+        };
         let index = find(|k| matches!(k, ComponentKind::Index(_)));
         let transp = find(|k| matches!(k, ComponentKind::Transp(_)));
         let at = index.or(transp).unwrap_or(spec.span);
         let mut d = self
             .diag(
                 codes::INVALID_SURFACE,
-                format!("a transparent surface needs a positive index of refraction, not {}", super::expr::show(s.index)),
+                format!(
+                    "a transparent surface needs a positive index of refraction, not {}",
+                    super::expr::show(s.index)
+                ),
                 at,
                 "index of refraction ≤ 0",
             )

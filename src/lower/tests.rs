@@ -69,14 +69,6 @@ impl Out {
             .map(|&id| self.scene.node(id).kind.name())
             .collect()
     }
-
-    fn count(&self, kind: &str) -> usize {
-        self.scene
-            .primitive_counts()
-            .into_iter()
-            .find(|(k, _)| *k == kind)
-            .map_or(0, |(_, n)| n)
-    }
 }
 
 const SPHERE: &str = "sphere 1 0 0 0\n";
@@ -99,8 +91,15 @@ fn smoke() {
 #[test]
 #[ignore]
 fn sweep_corpus() {
-    for dir in ["../shared/corpus/rayshade4-examples", "../shared/corpus/spd"] {
-        let mut entries: Vec<_> = std::fs::read_dir(dir).unwrap().flatten().map(|e| e.path()).collect();
+    for dir in [
+        "../shared/corpus/rayshade4-examples",
+        "../shared/corpus/spd",
+    ] {
+        let mut entries: Vec<_> = std::fs::read_dir(dir)
+            .unwrap()
+            .flatten()
+            .map(|e| e.path())
+            .collect();
         entries.sort();
         for path in entries {
             if path.extension().and_then(|e| e.to_str()) != Some("ray") {
@@ -109,9 +108,17 @@ fn sweep_corpus() {
             let loaded = crate::load::load_scene(&path, &Default::default()).unwrap();
             let mut counts = std::collections::BTreeMap::new();
             for d in loaded.diagnostics.iter() {
-                *counts.entry((d.code.code, d.severity.as_str(), d.message.clone())).or_insert(0) += 1;
+                *counts
+                    .entry((d.code.code, d.severity.as_str(), d.message.clone()))
+                    .or_insert(0) += 1;
             }
-            println!("== {} prims={:?} lights={} world={}", path.display(), loaded.scene.primitive_counts(), loaded.scene.lights.len(), loaded.scene.world.len());
+            println!(
+                "== {} prims={:?} lights={} world={}",
+                path.display(),
+                loaded.scene.primitive_counts(),
+                loaded.scene.lights.len(),
+                loaded.scene.world.len()
+            );
             for ((c, s, m), n) in counts.iter().take(12) {
                 println!("   {n:5} {c} {s} {m}");
             }
@@ -128,13 +135,20 @@ fn printed(text: &str) -> Vec<f64> {
 }
 
 #[test]
+#[allow(clippy::approx_constant)] // the reference's truncated constants
 fn arithmetic_follows_the_reference() {
     assert_eq!(
         printed("print (-2^2) print (2^3^2) print (-2*3^2) print (2^-1) print (8/2/2) print (7.5 % 2) print (-7 % 3) print (1 - 2 - 3) print (+3)"),
         vec![-4.0, 512.0, -18.0, 0.5, 2.0, 1.0, -1.0, -4.0, 3.0]
     );
-    assert_eq!(printed("print (pi) print (dtor) print (rtod)"), vec![3.141592, 0.017453, 57.29578]);
-    assert_eq!(printed("print (hypot(3, 4)) print (sqrt(16)) print (cos(0))"), vec![5.0, 4.0, 1.0]);
+    assert_eq!(
+        printed("print (pi) print (dtor) print (rtod)"),
+        vec![3.141592, 0.017453, 57.29578]
+    );
+    assert_eq!(
+        printed("print (hypot(3, 4)) print (sqrt(16)) print (cos(0))"),
+        vec![5.0, 4.0, 1.0]
+    );
     assert_eq!(printed("print 3 print -3 print - 3"), vec![3.0, -3.0, -3.0]);
 }
 
@@ -148,16 +162,26 @@ fn print_reports_like_c() {
 
 #[test]
 fn invalid_values() {
-    let o = lower(&format!("print (1/0)\nprint (5 % 0)\nprint (sqrt(-1))\nprint ((0-1)^0.5)\n{SPHERE}"));
-    assert_eq!(o.found(), vec!["RS032@1:8", "RS032@2:8", "RS032@3:8", "RS032@4:8"]);
+    let o = lower(&format!(
+        "print (1/0)\nprint (5 % 0)\nprint (sqrt(-1))\nprint ((0-1)^0.5)\n{SPHERE}"
+    ));
+    assert_eq!(
+        o.found(),
+        vec!["RS032@1:8", "RS032@2:8", "RS032@3:8", "RS032@4:8"]
+    );
     assert!(o.diags[1].message.contains("remainder by zero"));
     assert!(o.scene.prints.is_empty());
 }
 
 #[test]
 fn undefined_names_suggest() {
-    let o = lower(&format!("define radius 2\nprint (radiu)\nprint (rotd)\nprint (zzz)\nprint (sine(1))\n{SPHERE}"));
-    assert_eq!(o.found(), vec!["RS022@2:8", "RS022@3:8", "RS022@4:8", "RS022@5:8"]);
+    let o = lower(&format!(
+        "define radius 2\nprint (radiu)\nprint (rotd)\nprint (zzz)\nprint (sine(1))\n{SPHERE}"
+    ));
+    assert_eq!(
+        o.found(),
+        vec!["RS022@2:8", "RS022@3:8", "RS022@4:8", "RS022@5:8"]
+    );
     assert_eq!(o.diags[0].help.as_deref(), Some("did you mean `radius`?"));
     assert_eq!(o.diags[1].help.as_deref(), Some("did you mean `rtod`?"));
     assert_eq!(o.diags[3].help.as_deref(), Some("did you mean `sin`?"));
@@ -165,7 +189,9 @@ fn undefined_names_suggest() {
 
 #[test]
 fn redefinition_is_an_error() {
-    let o = lower(&format!("define x 1\ndefine x 2\ndefine pi 3\nprint (x)\n{SPHERE}"));
+    let o = lower(&format!(
+        "define x 1\ndefine x 2\ndefine pi 3\nprint (x)\n{SPHERE}"
+    ));
     assert_eq!(o.codes(), vec!["RS023", "RS023", "RS033"]);
     assert_eq!(o.found()[0], "RS023@2:8");
     let note = &o.first("RS023").notes[0];
@@ -181,11 +207,19 @@ fn time_only_in_transforms_and_defines() {
     assert_eq!(o.found(), vec!["RS025@2:8", "RS025@4:7"]);
     // The second label points at where the time dependence comes from.
     // The second label points at where the time dependence comes from.
-    assert_eq!(o.first("RS025").labels[1].message.as_deref(), Some("`t` varies with time"));
+    assert_eq!(
+        o.first("RS025").labels[1].message.as_deref(),
+        Some("`t` varies with time")
+    );
     let node = o.scene.node(o.scene.world[0]);
     assert!(node.transforms[0].is_animated());
-    let crate::scene::TransformOp::Translate { by } = node.transforms[0].op else { panic!() };
-    assert_eq!(o.scene.exprs.vec3(by, 1.5, 7.0), glam::DVec3::new(3.0, 0.0, 7.0));
+    let crate::scene::TransformOp::Translate { by } = node.transforms[0].op else {
+        panic!()
+    };
+    assert_eq!(
+        o.scene.exprs.vec3(by, 1.5, 7.0),
+        glam::DVec3::new(3.0, 0.0, 7.0)
+    );
     let o = lower("sphere (linear(0, 1, 1, 2) + 1) 0 0 0\n");
     assert_eq!(o.found(), vec!["RS025@1:8"]);
     assert_eq!(o.first("RS025").labels.len(), 2);
@@ -193,13 +227,22 @@ fn time_only_in_transforms_and_defines() {
 
 #[test]
 fn constant_defines_fold() {
-    let o = lower(&format!("define a (2 * 3)\ndefine b (a + 1)\ndefine c (time + a * 2)\n{SPHERE}"));
+    let o = lower(&format!(
+        "define a (2 * 3)\ndefine b (a + 1)\ndefine c (time + a * 2)\n{SPHERE}"
+    ));
     assert!(o.diags.is_empty(), "{:?}", o.found());
-    let v: Vec<_> = o.scene.variables.iter().map(|v| (v.name.to_string(), v.value.constant())).collect();
+    let v: Vec<_> = o
+        .scene
+        .variables
+        .iter()
+        .map(|v| (v.name.to_string(), v.value.constant()))
+        .collect();
     assert_eq!(v[0], ("a".into(), Some(6.0)));
     assert_eq!(v[1], ("b".into(), Some(7.0)));
     assert_eq!(v[2].1, None);
-    let crate::scene::ANum::Anim(id) = o.scene.variables[2].value else { panic!() };
+    let crate::scene::ANum::Anim(id) = o.scene.variables[2].value else {
+        panic!()
+    };
     assert_eq!(o.scene.exprs.eval(id, 1.0, 0.0), 13.0);
     // time + Const(12): the product was folded.
     assert_eq!(o.scene.exprs.nodes.len(), 3);
@@ -208,7 +251,17 @@ fn constant_defines_fold() {
 #[test]
 fn wrong_kinds_and_arity() {
     let o = lower(&format!("define r 1\nprint (sin)\nprint (r(2))\nprint (pi(1))\nprint (hypot(1))\nprint (sin(0, 5))\n{SPHERE}"));
-    assert_eq!(o.found(), vec!["RS026@2:8", "RS026@3:8", "RS026@4:8", "RS027@5:8", "RS027@6:15", "RS033@6:7"]);
+    assert_eq!(
+        o.found(),
+        vec![
+            "RS026@2:8",
+            "RS026@3:8",
+            "RS026@4:8",
+            "RS027@5:8",
+            "RS027@6:15",
+            "RS033@6:7"
+        ]
+    );
     let w = &o.diags[4];
     assert_eq!(w.severity, Severity::Warning);
     assert_eq!(o.scene.prints[0].value, 0.0);
@@ -216,14 +269,20 @@ fn wrong_kinds_and_arity() {
 
 #[test]
 fn integers_truncate() {
-    let o = lower(&format!("sample 2.5\nsample -0\nscreen 320.9 200\n{SPHERE}"));
+    let o = lower(&format!(
+        "sample 2.5\nsample -0\nscreen 320.9 200\n{SPHERE}"
+    ));
     assert_eq!(o.found(), vec!["RS034@1:8", "RS047@2:8", "RS034@3:8"]);
     assert_eq!(o.scene.options.samples.value, 2);
     assert_eq!(o.scene.options.screen.value.x, 320);
     let o = lower(&format!("atmosphere 1.33\n{SPHERE}"));
     assert_eq!(o.found(), vec!["RS034@1:12"]);
     assert!(o.diags[0].help.as_deref().unwrap_or("").contains("integer"));
-    assert!(o.diags[0].labels[0].message.as_deref().unwrap_or("").contains("reads 1"));
+    assert!(o.diags[0].labels[0]
+        .message
+        .as_deref()
+        .unwrap_or("")
+        .contains("reads 1"));
     assert_eq!(o.scene.atmosphere.value.index, 1.0);
     assert_eq!(o.scene.atmosphere.value.written_index, Some(1.33));
 }
@@ -232,7 +291,13 @@ fn integers_truncate() {
 fn syntax_errors_do_not_cascade() {
     // The broken items are reported by the parser only.
     let o = lower("define r (1 + )\nsphere (r) 0 0 0\nsurface s diffuse 1 1\nsphere s 1 0 0 0\nname o sphere 1 0 0\nobject o\n");
-    assert!(o.codes().iter().all(|c| !matches!(*c, "RS020" | "RS021" | "RS022" | "RS030")), "{:?}", o.found());
+    assert!(
+        o.codes()
+            .iter()
+            .all(|c| !matches!(*c, "RS020" | "RS021" | "RS022" | "RS030")),
+        "{:?}",
+        o.found()
+    );
     assert!(!o.diags.is_empty());
 }
 
@@ -245,11 +310,15 @@ fn coin_is_animated() {
     assert!(matches!(inst.kind, NodeKind::Instance { .. }));
     assert_eq!(inst.transforms.len(), 2);
     assert!(inst.transforms.iter().all(|t| t.is_animated()));
-    let crate::scene::TransformOp::Rotate { axis, degrees } = inst.transforms[0].op else { panic!() };
+    let crate::scene::TransformOp::Rotate { axis, degrees } = inst.transforms[0].op else {
+        panic!()
+    };
     assert_eq!(axis.constant(), Some(glam::DVec3::new(1.0, -1.0, 0.0)));
     // spin = linear(0, 0, 30, 1440)
     assert_eq!(o.scene.exprs.value(degrees, 15.0, 0.0), 720.0);
-    let crate::scene::TransformOp::Translate { by } = inst.transforms[1].op else { panic!() };
+    let crate::scene::TransformOp::Translate { by } = inst.transforms[1].op else {
+        panic!()
+    };
     // ground = linear(0, 2, 30, -2); height = 7 (1 - shift²/225) with shift = t - 15
     let at15 = o.scene.exprs.vec3(by, 15.0, 0.0);
     assert_eq!(at15, glam::DVec3::new(0.0, 0.0, 7.0));
@@ -289,19 +358,49 @@ fn surface_specs() {
     let red = SurfaceId(1);
     assert_eq!(s.surface(red).name.as_deref(), Some("red"));
     assert_eq!(s.node(s.world[0]).surface, Binding::Explicit(red));
-    let Binding::Explicit(modified) = s.node(s.world[1]).surface else { panic!() };
+    let Binding::Explicit(modified) = s.node(s.world[1]).surface else {
+        panic!()
+    };
     assert_eq!(s.surface(modified).origin, SurfaceOrigin::CopyOf(red));
     assert_eq!(s.surface(modified).diffuse.r, 1.0);
     assert_eq!(s.surface(modified).specular.g, 1.0);
     assert_eq!(s.surface(modified).name, None);
-    let Binding::Explicit(new) = s.node(s.world[2]).surface else { panic!() };
+    let Binding::Explicit(new) = s.node(s.world[2]).surface else {
+        panic!()
+    };
     let new = s.surface(new);
-    assert_eq!((new.origin, new.specpow, new.translu_exponent, new.ambient.r, new.body.r), (SurfaceOrigin::New, 15.0, 15.0, 0.0, 1.0));
-    assert_eq!(s.node(s.world[3]).surface, Binding::Explicit(SurfaceId::DEFAULT));
-    let black = s.surfaces.iter().find(|x| x.name.as_deref() == Some("black")).unwrap();
-    assert_eq!((black.origin, black.diffuse.r, black.specpow), (SurfaceOrigin::New, 0.0, 15.0));
-    let copy = s.surfaces.iter().find(|x| x.name.as_deref() == Some("copy")).unwrap();
-    assert_eq!((copy.origin, copy.diffuse.r), (SurfaceOrigin::CopyOf(red), 1.0));
+    assert_eq!(
+        (
+            new.origin,
+            new.specpow,
+            new.translu_exponent,
+            new.ambient.r,
+            new.body.r
+        ),
+        (SurfaceOrigin::New, 15.0, 15.0, 0.0, 1.0)
+    );
+    assert_eq!(
+        s.node(s.world[3]).surface,
+        Binding::Explicit(SurfaceId::DEFAULT)
+    );
+    let black = s
+        .surfaces
+        .iter()
+        .find(|x| x.name.as_deref() == Some("black"))
+        .unwrap();
+    assert_eq!(
+        (black.origin, black.diffuse.r, black.specpow),
+        (SurfaceOrigin::New, 0.0, 15.0)
+    );
+    let copy = s
+        .surfaces
+        .iter()
+        .find(|x| x.name.as_deref() == Some("copy"))
+        .unwrap();
+    assert_eq!(
+        (copy.origin, copy.diffuse.r),
+        (SurfaceOrigin::CopyOf(red), 1.0)
+    );
     // Shared use adds no surface: default, red, modified copy, new, black, copy.
     assert_eq!(s.surfaces.len(), 6);
 }
@@ -309,35 +408,78 @@ fn surface_specs() {
 #[test]
 fn default_surface_is_the_references() {
     let d = &lower(SPHERE).scene.surfaces[0];
-    assert_eq!((d.ambient.r, d.diffuse.r, d.specular.r, d.specpow, d.translu_exponent), (0.1, 0.6, 0.5, 12.0, 12.0));
-    assert_eq!((d.body.r, d.extinct, d.index, d.reflect, d.transp), (1.0, 1.0, 1.0, 0.0, 0.0));
+    assert_eq!(
+        (
+            d.ambient.r,
+            d.diffuse.r,
+            d.specular.r,
+            d.specpow,
+            d.translu_exponent
+        ),
+        (0.1, 0.6, 0.5, 12.0, 12.0)
+    );
+    assert_eq!(
+        (d.body.r, d.extinct, d.index, d.reflect, d.transp),
+        (1.0, 1.0, 1.0, 0.0, 0.0)
+    );
 }
 
 #[test]
 fn surface_components() {
     let o = lower("sphere ambient .1 .2 .3 specpow 7 reflective .5 transparent .25 body 1 0 1 index 1.3 extinct .9 translucency .4 1 1 0 3 noshadow 1 0 0 0\n");
     assert!(o.diags.is_empty(), "{:?}", o.found());
-    let Binding::Explicit(id) = o.scene.node(o.scene.world[0]).surface else { panic!() };
+    let Binding::Explicit(id) = o.scene.node(o.scene.world[0]).surface else {
+        panic!()
+    };
     let s = o.scene.surface(id);
-    assert_eq!((s.ambient.b, s.specpow, s.reflect, s.transp, s.body.g, s.index, s.extinct), (0.3, 7.0, 0.5, 0.25, 0.0, 1.3, 0.9));
-    assert_eq!((s.translucency, s.translu_color.b, s.translu_exponent, s.noshadow), (0.4, 0.0, 3.0, true));
+    assert_eq!(
+        (
+            s.ambient.b,
+            s.specpow,
+            s.reflect,
+            s.transp,
+            s.body.g,
+            s.index,
+            s.extinct
+        ),
+        (0.3, 7.0, 0.5, 0.25, 0.0, 1.3, 0.9)
+    );
+    assert_eq!(
+        (
+            s.translucency,
+            s.translu_color.b,
+            s.translu_exponent,
+            s.noshadow
+        ),
+        (0.4, 0.0, 3.0, true)
+    );
 }
 
 #[test]
 fn surface_redefinition_warns() {
-    let o = lower(&format!("surface a diffuse 1 0 0\nsurface a diffuse 0 1 0\nsurface a\nsphere a 1 0 0 0\n"));
+    let o = lower(
+        "surface a diffuse 1 0 0
+surface a diffuse 0 1 0
+surface a
+sphere a 1 0 0 0
+",
+    );
     assert_eq!(o.found(), vec!["RS024@2:9", "RS024@3:9"]);
     let note = &o.diags[1].notes[0];
     assert_eq!(note.message, "first defined here");
     assert_eq!(note.span.map(|s| o.unit.map.position(s).line), Some(1));
     // The newest definition wins.
-    let Binding::Explicit(id) = o.scene.node(o.scene.world[0]).surface else { panic!() };
+    let Binding::Explicit(id) = o.scene.node(o.scene.world[0]).surface else {
+        panic!()
+    };
     assert_eq!(o.scene.surface(id).span, Span::new(48, 57));
 }
 
 #[test]
 fn transparent_surface_needs_an_index() {
-    let o = lower(&format!("surface g transp 0.5 index 0\nsurface h transp 0 index 0\n{SPHERE}"));
+    let o = lower(&format!(
+        "surface g transp 0.5 index 0\nsurface h transp 0 index 0\n{SPHERE}"
+    ));
     assert_eq!(o.found(), vec!["RS049@1:22"]);
 }
 
@@ -346,7 +488,11 @@ fn undefined_surfaces() {
     let o = lower("surface white diffuse 1 1 1\ndefine r 2\nsphere whit 1 0 0 0\nsphere r 1 0 0 0\nsphere nothing 1 0 0 0\n");
     assert_eq!(o.found(), vec!["RS020@3:8", "RS020@4:8", "RS020@5:8"]);
     assert_eq!(o.diags[0].help.as_deref(), Some("did you mean `white`?"));
-    assert!(o.diags[1].help.as_deref().unwrap_or("").contains("variables must be written in parentheses: `(r)`"));
+    assert!(o.diags[1]
+        .help
+        .as_deref()
+        .unwrap_or("")
+        .contains("variables must be written in parentheses: `(r)`"));
     // The objects are still built, without a surface.
     assert_eq!(o.world_kinds().len(), 3);
     assert_eq!(o.scene.node(o.scene.world[0]).surface, Binding::None);
@@ -389,7 +535,11 @@ fn applysurf_binding() {
         ]
     );
     let list = s.node(s.world[2]).kind.as_aggregate().unwrap();
-    assert_eq!(s.node(list.children[0]).surface, Binding::None, "entering an aggregate starts with none");
+    assert_eq!(
+        s.node(list.children[0]).surface,
+        Binding::None,
+        "entering an aggregate starts with none"
+    );
     assert_eq!(s.node(list.children[1]).surface, Binding::Applied(blue));
     // The named sphere holds red itself.
     assert_eq!(s.node(s.objects[0].root).surface, Binding::Applied(red));
@@ -411,7 +561,9 @@ fn cone_with_equal_radii_is_a_cylinder() {
     let o = lower("cone 1 0 0 0 1.000001 0 0 1\ncone 1 0 0 0 0.5 0 0 1\n");
     assert!(o.diags.is_empty(), "{:?}", o.found());
     assert_eq!(o.world_kinds(), vec!["cylinder", "cone"]);
-    let NodeKind::Cylinder { radius, .. } = o.scene.node(o.scene.world[0]).kind else { panic!() };
+    let NodeKind::Cylinder { radius, .. } = o.scene.node(o.scene.world[0]).kind else {
+        panic!()
+    };
     assert_eq!(radius, 1.0);
 }
 
@@ -440,7 +592,11 @@ fn degenerate_primitives_are_dropped() {
     assert_eq!(o.scene.dropped.len(), 15);
     assert_eq!(o.world_kinds(), vec!["sphere"]);
     assert_eq!(o.scene.dropped[5].kind, "blob");
-    assert!(o.scene.dropped[9].reason.contains("cylinder"), "{}", o.scene.dropped[9].reason);
+    assert!(
+        o.scene.dropped[9].reason.contains("cylinder"),
+        "{}",
+        o.scene.dropped[9].reason
+    );
     assert!(o.scene.nodes.len() == 1);
 }
 
@@ -455,7 +611,9 @@ fn triangle_advisories() {
     assert_eq!(o.found(), vec!["RS041@1:1", "RS042@2:16"]);
     assert_eq!(o.diags[0].severity, Severity::Info);
     assert_eq!(o.world_kinds(), vec!["triangle", "triangleuv", "triangle"]);
-    let NodeKind::Triangle(t) = &o.scene.node(o.scene.world[1]).kind else { panic!() };
+    let NodeKind::Triangle(t) = &o.scene.node(o.scene.world[1]).kind else {
+        panic!()
+    };
     assert!(t.normals.is_some() && t.uvs.is_some());
     assert_eq!(o.scene.dropped.len(), 1);
 }
@@ -473,11 +631,23 @@ fn aggregates_and_csg() {
     );
     assert_eq!(
         o.found(),
-        vec!["RS029@1:1", "RS040@2:6", "RS029@2:1", "RS028@3:1", "RS028@4:1", "RS043@5:26", "RS047@6:6"]
+        vec![
+            "RS029@1:1",
+            "RS040@2:6",
+            "RS029@2:1",
+            "RS028@3:1",
+            "RS028@4:1",
+            "RS043@5:26",
+            "RS047@6:6"
+        ]
     );
     let csg3 = o.first("RS028");
     assert_eq!(csg3.labels.len(), 2, "the third operand is labelled");
-    assert!(o.diags[2].labels[0].message.as_deref().unwrap_or("").contains("dropped"));
+    assert!(o.diags[2].labels[0]
+        .message
+        .as_deref()
+        .unwrap_or("")
+        .contains("dropped"));
     // Failed aggregates are not in the graph, and their nodes are discarded.
     assert_eq!(o.world_kinds(), vec!["intersect", "grid", "grid"]);
     let s = &o.scene;
@@ -485,7 +655,14 @@ fn aggregates_and_csg() {
     s.walk(|_, _, _| reachable += 1);
     assert_eq!(reachable, s.nodes.len());
     let grid = s.node(s.world[1]).kind.as_aggregate().unwrap();
-    assert_eq!(grid.kind, crate::scene::AggregateKind::Grid { nx: 1, ny: 2, nz: 2 });
+    assert_eq!(
+        grid.kind,
+        crate::scene::AggregateKind::Grid {
+            nx: 1,
+            ny: 2,
+            nz: 2
+        }
+    );
 }
 
 #[test]
@@ -507,12 +684,21 @@ fn named_objects() {
          name g list sphere 1 0 0 0 end scale 2 2 2\n\
          object g\n",
     );
-    assert_eq!(o.found(), vec!["RS021@4:8", "RS021@5:8", "RS040@6:8", "RS040@7:8"]);
+    assert_eq!(
+        o.found(),
+        vec!["RS021@4:8", "RS021@5:8", "RS040@6:8", "RS040@7:8"]
+    );
     assert_eq!(o.diags[1].help.as_deref(), Some("did you mean `a`?"));
     let s = &o.scene;
     assert_eq!(s.objects.len(), 3);
-    let NodeKind::Instance { object } = s.node(s.world[0]).kind else { panic!() };
-    assert_eq!(s.node(s.object(object).root).kind.name(), "box", "later refs get the new definition");
+    let NodeKind::Instance { object } = s.node(s.world[0]).kind else {
+        panic!()
+    };
+    assert_eq!(
+        s.node(s.object(object).root).kind.name(),
+        "box",
+        "later refs get the new definition"
+    );
     assert_eq!(s.node(s.world[0]).transforms.len(), 1);
     let g = s.object(crate::scene::ObjectId(2));
     assert_eq!(&*g.name, "g");
@@ -527,13 +713,21 @@ fn nothing_to_render() {
     assert_eq!(o.codes(), vec!["RS030"]);
     let o = lower("name cup sphere 1 0 0 0\n");
     assert_eq!(o.found(), vec!["RS030@1:6"]);
-    assert!(o.diags[0].help.as_deref().unwrap_or("").contains(".def.ray"));
+    assert!(o.diags[0]
+        .help
+        .as_deref()
+        .unwrap_or("")
+        .contains(".def.ray"));
     let o = lower("sphere 0 0 0 0\n");
     assert_eq!(o.codes(), vec!["RS040", "RS030"]);
 }
 
 fn nested(depth: usize) -> String {
-    format!("{}sphere 1 0 0 0\n{}", "list ".repeat(depth), "end ".repeat(depth))
+    format!(
+        "{}sphere 1 0 0 0\n{}",
+        "list ".repeat(depth),
+        "end ".repeat(depth)
+    )
 }
 
 #[test]
@@ -543,9 +737,16 @@ fn nesting_limit() {
     let o = lower(&nested(31));
     assert_eq!(o.found(), vec!["RS031@1:1"]);
     let o = lower(&nested(40));
-    assert_eq!(o.found(), vec!["RS031@1:46"], "one report per chain, at the innermost crossing (the 10th list)");
+    assert_eq!(
+        o.found(),
+        vec!["RS031@1:46"],
+        "one report per chain, at the innermost crossing (the 10th list)"
+    );
     // Instances count too.
-    let o = lower(&format!("name deep {}\nlist object deep end\n", nested(30).trim_end()));
+    let o = lower(&format!(
+        "name deep {}\nlist object deep end\n",
+        nested(30).trim_end()
+    ));
     assert_eq!(o.found(), vec!["RS031@3:6"]);
 }
 
@@ -571,14 +772,26 @@ fn transform_checks() {
          sphere 1 0 0 0 rotate 0 0 1 90 translate 1 2 3 transform 0 1 0 -1 0 0 0 0 1 1 1 1\n\
          eyep 0 -10 0 rotate 0 0 1 30 translate 1 1 1\n",
     );
-    assert_eq!(o.found(), vec!["RS044@1:24", "RS045@2:16", "RS046@3:23", "RS044@4:29", "RS052@6:14"]);
+    assert_eq!(
+        o.found(),
+        vec![
+            "RS044@1:24",
+            "RS045@2:16",
+            "RS046@3:23",
+            "RS044@4:29",
+            "RS052@6:14"
+        ]
+    );
     let s = &o.scene;
     let t = &s.node(s.world[4]).transforms;
     assert_eq!(t.len(), 3);
     let x = crate::scene::transform::Xform::compose(t, &s.exprs, 0.0, 0.0).unwrap();
     // rotate +x to +y, translate, then the matrix maps y to -x.
     let p = x.fwd.point(glam::DVec3::X);
-    assert!((p - glam::DVec3::new(-2.0, 2.0, 4.0)).length() < 1e-12, "{p}");
+    assert!(
+        (p - glam::DVec3::new(-2.0, 2.0, 4.0)).length() < 1e-12,
+        "{p}"
+    );
     assert_eq!(s.camera.eyep_transforms.len(), 2);
     assert_eq!(s.camera.eye.value, glam::DVec3::new(0.0, -10.0, 0.0));
 }
@@ -596,7 +809,9 @@ fn texture_lowering() {
     let names: Vec<_> = n.textures.iter().map(|t| t.kind.name()).collect();
     assert_eq!(names, vec!["checker", "bump", "fbm", "wood"]);
     assert_eq!(n.textures[0].transforms.len(), 1);
-    let crate::scene::TextureKind::Fbm { octaves, .. } = n.textures[2].kind else { panic!() };
+    let crate::scene::TextureKind::Fbm { octaves, .. } = n.textures[2].kind else {
+        panic!()
+    };
     assert_eq!(octaves, 6);
 }
 
@@ -609,7 +824,10 @@ fn viewing_defaults_and_settings() {
     assert_eq!(c.eye.value, glam::DVec3::new(0.0, -10.0, 0.0));
     assert_eq!((c.fov.value.horizontal, c.fov.value.vertical), (45.0, None));
     let op = &o.scene.options;
-    assert_eq!((op.samples.value, op.jitter.value, op.maxdepth.value), (3, true, 5));
+    assert_eq!(
+        (op.samples.value, op.jitter.value, op.maxdepth.value),
+        (3, true, 5)
+    );
     assert_eq!(op.contrast.value, crate::scene::Color::new(0.2, 0.15, 0.3));
     assert_eq!(op.cutoff.value, crate::scene::Color::gray(0.002));
     assert_eq!((op.report.value.frequency, op.screen.value.x), (10, 512));
@@ -622,7 +840,10 @@ fn viewing_defaults_and_settings() {
     let c = &o.scene.camera;
     assert_eq!((c.fov.value.horizontal, c.fov.value.vertical), (40.0, None));
     assert_eq!(c.fov.overridden.len(), 1);
-    assert_eq!((c.focaldist.value, c.aperture.value, c.eyesep.value), (Some(3.0), 0.1, Some(0.2)));
+    assert_eq!(
+        (c.focaldist.value, c.aperture.value, c.eyesep.value),
+        (Some(3.0), 0.1, Some(0.2))
+    );
     let op = &o.scene.options;
     assert_eq!((op.samples.value, op.jitter.value), (2, false));
     assert_eq!(op.filter.value.effective_width(), 1.8);
@@ -630,7 +851,15 @@ fn viewing_defaults_and_settings() {
     assert!(op.shadow_transparency(), "two toggles");
     assert_eq!(op.cutoff.value, crate::scene::Color::gray(0.1));
     let a = &o.scene.animation;
-    assert_eq!((a.frames.value, a.starttime.value, a.shutter.value, a.framelength.value), (10, 2.0, 0.5, 2.0));
+    assert_eq!(
+        (
+            a.frames.value,
+            a.starttime.value,
+            a.shutter.value,
+            a.framelength.value
+        ),
+        (10, 2.0, 0.5, 2.0)
+    );
     let o = lower(&format!("sample 3\n{SPHERE}"));
     assert!(!o.scene.options.jitter.is_set(), "jitter only when written");
 }
@@ -643,7 +872,10 @@ fn first_wins_options() {
     assert_eq!(o.found(), vec!["RS056@2:1", "RS053@4:1", "RS056@6:14"]);
     let op = &o.scene.options;
     assert_eq!(op.window.value, Some([0, 9, 0, 9]));
-    assert_eq!(op.outfile.value.as_ref().map(|f| &*f.written), Some("a.png"));
+    assert_eq!(
+        op.outfile.value.as_ref().map(|f| &*f.written),
+        Some("a.png")
+    );
     let r = &op.report.value;
     assert_eq!((r.verbose, r.quiet, r.frequency), (true, true, 5));
     assert_eq!(r.file.as_ref().map(|f| &*f.written), Some("log1"));
@@ -651,8 +883,13 @@ fn first_wins_options() {
 
 #[test]
 fn option_values_the_reference_rejects() {
-    let o = lower(&format!("sample 9\nsample 0\nwindow 0 600 0 10\nreport 0\n{SPHERE}"));
-    assert_eq!(o.found(), vec!["RS047@1:8", "RS047@2:8", "RS047@3:1", "RS047@4:8"]);
+    let o = lower(&format!(
+        "sample 9\nsample 0\nwindow 0 600 0 10\nreport 0\n{SPHERE}"
+    ));
+    assert_eq!(
+        o.found(),
+        vec!["RS047@1:8", "RS047@2:8", "RS047@3:1", "RS047@4:8"]
+    );
     assert!(o.diags[0].help.as_deref().unwrap_or("").contains("1 to 8"));
 }
 
@@ -675,14 +912,19 @@ fn lights() {
          light 1 directional 0 0 0\nlight 1 spot 0 0 5 0 0 0 2 10 5\nlight 1 spot 0 0 5 0 0 0 2\n\
          light 1 area 0 0 0 1 0 0 0 0 1 0 2\nlight 1 extended 0.5 0 0 10\nlight 1 spot 1 1 1 1 1 1 1\n{SPHERE}"
     ));
-    assert_eq!(o.found(), vec!["RS048@5:21", "RS048@6:28", "RS048@8:26", "RS048@10:20"]);
+    assert_eq!(
+        o.found(),
+        vec!["RS048@5:21", "RS048@6:28", "RS048@8:26", "RS048@10:20"]
+    );
     let s = &o.scene;
     assert_eq!(s.ambient.value, crate::scene::Color::new(0.2, 0.3, 0.4));
     let kinds: Vec<_> = s.lights.iter().map(|l| l.kind.name()).collect();
     assert_eq!(kinds, vec!["point", "directional", "spot", "extended"]);
     assert!(s.lights[1].noshadow);
     assert_eq!(s.lights[1].color, crate::scene::Color::new(1.0, 0.0, 0.0));
-    let crate::scene::LightKind::Spot { angles, .. } = s.lights[2].kind else { panic!() };
+    let crate::scene::LightKind::Spot { angles, .. } = s.lights[2].kind else {
+        panic!()
+    };
     assert_eq!(angles, None);
 }
 
@@ -693,7 +935,9 @@ fn atmosphere() {
     let a = &o.scene.atmosphere.value;
     assert_eq!(a.index, 2.0, "kept when no index is written");
     assert_eq!(a.effects.len(), 1, "effects replace earlier ones");
-    let crate::scene::EffectKind::Fogdeck { octaves, .. } = a.effects[0].kind else { panic!() };
+    let crate::scene::EffectKind::Fogdeck { octaves, .. } = a.effects[0].kind else {
+        panic!()
+    };
     assert_eq!(octaves, 4);
 }
 
@@ -725,11 +969,27 @@ fn data_files() {
          sphere 1 0 0 0 texture image pic.mtv component reflect\n",
         &options,
     );
-    assert_eq!(o.found(), vec!["RS061@2:13", "RS060@3:13", "RS061@4:65", "RS060@4:87", "RS061@5:48"]);
+    assert_eq!(
+        o.found(),
+        vec![
+            "RS061@2:13",
+            "RS060@3:13",
+            "RS061@4:65",
+            "RS060@4:87",
+            "RS061@5:48"
+        ]
+    );
     assert!(o.diags.iter().all(|d| d.severity == Severity::Warning));
-    let NodeKind::Heightfield(h) = &o.scene.node(o.scene.world[0]).kind else { panic!() };
-    assert_eq!(h.file.resolved.as_deref(), Some(dir.join("good.hf").as_path()));
-    let NodeKind::Heightfield(h) = &o.scene.node(o.scene.world[2]).kind else { panic!() };
+    let NodeKind::Heightfield(h) = &o.scene.node(o.scene.world[0]).kind else {
+        panic!()
+    };
+    assert_eq!(
+        h.file.resolved.as_deref(),
+        Some(dir.join("good.hf").as_path())
+    );
+    let NodeKind::Heightfield(h) = &o.scene.node(o.scene.world[2]).kind else {
+        panic!()
+    };
     assert_eq!(h.file.resolved, None);
     let options = LowerOptions {
         data_file_severity: Severity::Error,
@@ -758,7 +1018,8 @@ fn corpus_files(dir: &str) -> Vec<std::path::PathBuf> {
 }
 
 fn load(path: &std::path::Path) -> crate::load::Loaded {
-    crate::load::load_scene(path, &Default::default()).unwrap_or_else(|e| panic!("{}: {:?}", path.display(), e.error))
+    crate::load::load_scene(path, &Default::default())
+        .unwrap_or_else(|e| panic!("{}: {:?}", path.display(), e.error))
 }
 
 /// True once the built-in preprocessor handles `#include` (it is being
@@ -802,22 +1063,37 @@ fn spd_counts() {
     assert_eq!(prims(&l.scene), vec![("poly", 1), ("sphere", 7381)]);
     assert_eq!(l.scene.lights.len(), 3);
     assert_eq!(l.scene.world.len(), 7382);
-    assert_eq!(l.scene.surfaces.iter().filter(|s| s.name.is_some()).count(), 2);
-    assert_eq!((l.scene.options.samples.value, l.scene.options.jitter.value), (1, false));
+    assert_eq!(
+        l.scene.surfaces.iter().filter(|s| s.name.is_some()).count(),
+        2
+    );
+    assert_eq!(
+        (l.scene.options.samples.value, l.scene.options.jitter.value),
+        (1, false)
+    );
 
     let l = load(&spd.join("lattice.ray"));
     assert_eq!(prims(&l.scene), vec![("cylinder", 6084), ("sphere", 2197)]);
     assert_eq!(l.diagnostics.warning_count(), 7282);
     assert!(l.diagnostics.iter().all(|d| d.code.code == "RS024"));
-    assert_eq!(l.scene.surfaces.iter().filter(|s| s.name.is_some()).count(), 8281);
+    assert_eq!(
+        l.scene.surfaces.iter().filter(|s| s.name.is_some()).count(),
+        8281
+    );
     assert_eq!(l.scene.lights.len(), 6);
 
     let l = load(&spd.join("rings.ray"));
-    assert_eq!(prims(&l.scene), vec![("cylinder", 4200), ("poly", 1), ("sphere", 4200)]);
+    assert_eq!(
+        prims(&l.scene),
+        vec![("cylinder", 4200), ("poly", 1), ("sphere", 4200)]
+    );
     assert_eq!(l.scene.lights.len(), 3);
 
     let l = load(&spd.join("tree.ray"));
-    assert_eq!(prims(&l.scene), vec![("cone", 4095), ("poly", 1), ("sphere", 4095)]);
+    assert_eq!(
+        prims(&l.scene),
+        vec![("cone", 4095), ("poly", 1), ("sphere", 4095)]
+    );
     assert_eq!(l.scene.lights.len(), 7);
 
     let l = load(&spd.join("teapot.ray"));
@@ -826,10 +1102,19 @@ fn spd_counts() {
     assert_eq!(prims(&l.scene), vec![("triangle", 1500)]);
     // SPD's NURBS patch lists its vertices against its normals; the
     // reference says so (advisory) for each triangle.
-    assert_eq!(l.diagnostics.iter().filter(|d| d.code.code == "RS042").count(), 1500);
+    assert_eq!(
+        l.diagnostics
+            .iter()
+            .filter(|d| d.code.code == "RS042")
+            .count(),
+        1500
+    );
 
     let l = load(&spd.join("sample.ray"));
-    assert_eq!(prims(&l.scene), vec![("cone", 1), ("poly", 16), ("torus", 3)]);
+    assert_eq!(
+        prims(&l.scene),
+        vec![("cone", 1), ("poly", 16), ("torus", 3)]
+    );
     let l = load(&spd.join("jacks.ray"));
     assert_eq!(prims(&l.scene), vec![("cylinder", 3), ("sphere", 6)]);
     let transforms: usize = l.scene.nodes.iter().map(|n| n.transforms.len()).sum();
@@ -837,17 +1122,37 @@ fn spd_counts() {
 
     // The height field is found beside the scene, not in the working directory.
     let l = load(&spd.join("sombrero.ray"));
-    assert!(l.diagnostics.iter().next().is_none(), "{:?}", l.diagnostics.iter().map(|d| &d.message).collect::<Vec<_>>());
-    let NodeKind::Heightfield(h) = &l.scene.node(l.scene.world[0]).kind else { panic!() };
+    assert!(
+        l.diagnostics.iter().next().is_none(),
+        "{:?}",
+        l.diagnostics.iter().map(|d| &d.message).collect::<Vec<_>>()
+    );
+    let NodeKind::Heightfield(h) = &l.scene.node(l.scene.world[0]).kind else {
+        panic!()
+    };
     assert_eq!(&*h.file.written, "hf000.tga");
     assert!(h.file.resolved.is_some());
     assert_eq!(l.scene.node(l.scene.world[0]).transforms.len(), 3);
 
-    for (file, polys, spheres, lights) in [("gears.ray", 9345, 0, 5), ("mount.ray", 8192, 4, 1), ("tetra.ray", 4096, 0, 1), ("shells.ray", 0, 5761, 1)] {
+    for (file, polys, spheres, lights) in [
+        ("gears.ray", 9345, 0, 5),
+        ("mount.ray", 8192, 4, 1),
+        ("tetra.ray", 4096, 0, 1),
+        ("shells.ray", 0, 5761, 1),
+    ] {
         let l = load(&spd.join(file));
         let s = &l.scene;
-        let count = |k: &str| s.primitive_counts().into_iter().find(|(n, _)| *n == k).map_or(0, |(_, c)| c);
-        assert_eq!((count("poly"), count("sphere"), s.lights.len()), (polys, spheres, lights), "{file}");
+        let count = |k: &str| {
+            s.primitive_counts()
+                .into_iter()
+                .find(|(n, _)| *n == k)
+                .map_or(0, |(_, c)| c)
+        };
+        assert_eq!(
+            (count("poly"), count("sphere"), s.lights.len()),
+            (polys, spheres, lights),
+            "{file}"
+        );
     }
 }
 
@@ -871,14 +1176,41 @@ fn example_scenes() {
     let l = load(&ex.join("boxball.ray"));
     let s = &l.scene;
     assert_eq!(prims(s), vec![("box", 27), ("plane", 1), ("sphere", 1)]);
-    assert_eq!((s.options.screen.value.x, s.options.screen.value.y, s.options.samples.value), (320, 256, 1));
+    assert_eq!(
+        (
+            s.options.screen.value.x,
+            s.options.screen.value.y,
+            s.options.samples.value
+        ),
+        (320, 256, 1)
+    );
     assert!(s.options.report.value.verbose);
     let l = load(&ex.join("ashtray.def.ray"));
-    assert_eq!(l.diagnostics.iter().map(|d| d.code.code).collect::<Vec<_>>(), vec!["RS030"]);
-    assert!(l.diagnostics.iter().next().and_then(|d| d.help.as_deref()).unwrap_or("").contains(".def.ray"));
+    assert_eq!(
+        l.diagnostics
+            .iter()
+            .map(|d| d.code.code)
+            .collect::<Vec<_>>(),
+        vec!["RS030"]
+    );
+    assert!(l
+        .diagnostics
+        .iter()
+        .next()
+        .and_then(|d| d.help.as_deref())
+        .unwrap_or("")
+        .contains(".def.ray"));
     let l = load(&ex.join("pool.ray"));
-    assert_eq!(l.scene.surfaces.iter().filter(|s| s.name.is_some()).count(), 19);
+    assert_eq!(
+        l.scene.surfaces.iter().filter(|s| s.name.is_some()).count(),
+        19
+    );
     assert_eq!(l.scene.options.maxdepth.value, 2);
-    let floor = l.scene.nodes.iter().find(|n| n.textures.len() == 2).map(|n| n.textures[0].kind.name());
+    let floor = l
+        .scene
+        .nodes
+        .iter()
+        .find(|n| n.textures.len() == 2)
+        .map(|n| n.textures[0].kind.name());
     assert_eq!(floor, Some("marble"));
 }

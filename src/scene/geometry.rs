@@ -91,7 +91,13 @@ pub struct Heightfield {
 #[serde(rename_all = "snake_case", tag = "type")]
 pub enum AggregateKind {
     List,
-    Grid { nx: i32, ny: i32, nz: i32 },
+    /// Voxel counts, each at least 1: lowering reports smaller written
+    /// sizes (RS047, the reference crashes on them) and stores 1 instead.
+    Grid {
+        nx: i32,
+        ny: i32,
+        nz: i32,
+    },
     Union,
     Intersect,
     Difference,

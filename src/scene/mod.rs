@@ -14,7 +14,11 @@
 //!   model indexes `surfaces`.
 //! * `nodes` is an arena; [`NodeId`]s index it. Every node is reachable from
 //!   `world` or from a [`NamedObject`]'s `root`, and the graph is acyclic (an
-//!   `object` can only refer to a name defined before it).
+//!   `object` can only refer to a name defined before it). One exception, in
+//!   scenes with errors only: when an aggregate is rejected (empty, or CSG
+//!   without exactly two operands) its members are removed from the arena,
+//!   unless a `name` definition inside it still refers to some of them; the
+//!   others then stay in the arena unreachable.
 //! * Values are the reference's: numbers are evaluated, defaults filled in
 //!   (the program's real defaults, not the user guide's), cones with equal
 //!   radii are cylinders, and primitives the reference drops as degenerate
