@@ -1214,3 +1214,96 @@ fn example_scenes() {
         .map(|n| n.textures[0].kind.name());
     assert_eq!(floor, Some("marble"));
 }
+
+// ---------------------------------------------------------------- sink use
+
+#[test]
+fn whole_trees_are_replayed() {
+    // Items of a tree assembled by `TreeBuilder` hold their aggregates
+    // inline; the lowerer replays them as events.
+    let text = std::fs::read_to_string(format!("{EXAMPLES}/csg.ray")).unwrap();
+    let unit = Arc::new(SourceUnit::from_text("csg.ray", &text));
+    let mut diags = Diagnostics::new();
+    let file = crate::syntax::parser::parse_tree(&unit, LexOptions::default(), &mut diags);
+    let mut lowerer = Lowerer::new(unit.clone(), &LowerOptions::default());
+    for item in file.items.clone() {
+        crate::syntax::parser::Sink::item(&mut lowerer, item);
+    }
+    let (tree_scene, lowered) = lowerer.finish();
+    assert!(lowered.iter().next().is_none());
+    let direct = lower(&text).scene;
+    assert_eq!(tree_scene.nodes.len(), direct.nodes.len());
+    assert_eq!(tree_scene.world, direct.world);
+    assert_eq!(tree_scene.objects.len(), direct.objects.len());
+    let kinds = |s: &Scene| s.nodes.iter().map(|n| n.kind.name()).collect::<Vec<_>>();
+    assert_eq!(kinds(&tree_scene), kinds(&direct));
+}
+
+#[test]
+fn hand_built_events() {
+    use crate::syntax::ast::{self, Expr, ExprKind, Item, ItemKind};
+    let text = "list sphere red 1 0 0 0 end";
+    let unit = Arc::new(SourceUnit::from_text("h.ray", text));
+    let at = |s: &str| {
+        let i = text.find(s).unwrap() as u32;
+        Span::new(i, i + s.len() as u32)
+    };
+    let num = |v: f64| Expr {
+        kind: ExprKind::Number(v),
+        span: at("1"),
+    };
+    let mut l = Lowerer::new(unit.clone(), &LowerOptions::default());
+    use crate::syntax::parser::Sink;
+    l.begin_aggregate(ast::AggregateHead {
+        name: None,
+        kind: ast::AggregateKind::List,
+        keyword_span: at("list"),
+        span: at("list"),
+    });
+    let sphere = ast::Primitive {
+        keyword: crate::syntax::token::Keyword::Sphere,
+        keyword_span: at("sphere"),
+        surface: Some(ast::SurfaceSpec {
+            base: ast::SurfaceBase::Named(ast::Name { span: at("red") }),
+            components: Vec::new(),
+            span: at("red"),
+        }),
+        shape: ast::Shape::Sphere {
+            radius: num(1.0),
+            center: [num(0.0), num(0.0), num(0.0)],
+        },
+    };
+    l.item(Item {
+        kind: ItemKind::Instance(ast::Instance {
+            name: None,
+            object: ast::Object::Primitive(sphere),
+            transforms: Vec::new(),
+            textures: Vec::new(),
+        }),
+        span: Span::new(5, 23),
+    });
+    l.end_aggregate(ast::AggregateTail {
+        end_span: Some(at("end")),
+        transforms: Vec::new(),
+        textures: Vec::new(),
+        span: Span::new(0, text.len() as u32),
+    });
+    let (scene, diags) = l.finish();
+    let codes: Vec<_> = diags.iter().map(|d| d.code.code).collect();
+    assert_eq!(codes, vec!["RS020"]);
+    assert_eq!(scene.world.len(), 1);
+    let list = scene.node(scene.world[0]).kind.as_aggregate().unwrap();
+    assert_eq!(list.children.len(), 1);
+    assert_eq!(list.end_span, at("end"));
+}
+
+#[test]
+fn errors_inside_aggregates_do_not_cascade() {
+    let o = lower("list sphere 1 0 0 end\nunion sphere 1 0 0 0 box 0 0 end\nsphere 1 0 0 0\n");
+    assert!(
+        o.codes().iter().all(|c| !matches!(*c, "RS028" | "RS029")),
+        "{:?}",
+        o.found()
+    );
+    assert_eq!(o.world_kinds(), vec!["sphere"]);
+}
