@@ -1047,6 +1047,10 @@ fn corpus_lowers_without_errors() {
             .map(|d| format!("{}: {}", d.code.code, d.message))
             .collect();
         assert!(errors.is_empty(), "{}: {errors:?}", path.display());
+        // The model serializes (the `--dump` format).
+        let mut out = Vec::new();
+        crate::scene::dump::write_dump(&loaded.scene, &mut out).unwrap();
+        assert!(out.len() > 100);
         checked += 1;
     }
     assert!(checked >= 21, "{checked} scenes checked");
