@@ -1311,3 +1311,14 @@ fn errors_inside_aggregates_do_not_cascade() {
     );
     assert_eq!(o.world_kinds(), vec!["sphere"]);
 }
+
+#[test]
+fn polygons_dump_with_their_vertices() {
+    let o = lower("poly 0 0 0 1 0 0 0 1 0\n");
+    let mut out = Vec::new();
+    crate::scene::dump::write_dump(&o.scene, &mut out).unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&out).unwrap();
+    let node = &v["scene"]["nodes"][0]["kind"];
+    assert_eq!(node["type"], "poly");
+    assert_eq!(node["vertices"].as_array().map(Vec::len), Some(3));
+}

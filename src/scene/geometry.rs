@@ -176,6 +176,9 @@ pub enum NodeKind {
     },
     Triangle(Box<Triangle>),
     /// `poly`/`polygon`: at least three vertices, in written order.
+    /// Serialized as `{"type": "poly", "vertices": [...]}` (an internally
+    /// tagged variant cannot hold a bare sequence).
+    #[serde(serialize_with = "poly_vertices")]
     Poly(Box<[DVec3]>),
     Heightfield(Box<Heightfield>),
     Aggregate(Box<Aggregate>),
@@ -183,6 +186,16 @@ pub enum NodeKind {
     Instance {
         object: ObjectId,
     },
+}
+
+/// The serde form of [`NodeKind::Poly`]'s vertices: a map, so that the
+/// `type` tag can be added to it.
+fn poly_vertices<S: serde::Serializer>(vertices: &[DVec3], s: S) -> Result<S::Ok, S::Error> {
+    #[derive(Serialize)]
+    struct Poly<'a> {
+        vertices: &'a [DVec3],
+    }
+    Poly { vertices }.serialize(s)
 }
 
 impl NodeKind {
