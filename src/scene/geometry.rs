@@ -91,7 +91,13 @@ pub struct Heightfield {
 #[serde(rename_all = "snake_case", tag = "type")]
 pub enum AggregateKind {
     List,
-    Grid { nx: i32, ny: i32, nz: i32 },
+    /// Voxel counts, each at least 1: lowering reports smaller written
+    /// sizes (RS047, the reference crashes on them) and stores 1 instead.
+    Grid {
+        nx: i32,
+        ny: i32,
+        nz: i32,
+    },
     Union,
     Intersect,
     Difference,
@@ -170,6 +176,9 @@ pub enum NodeKind {
     },
     Triangle(Box<Triangle>),
     /// `poly`/`polygon`: at least three vertices, in written order.
+    /// Serialized as `{"type": "poly", "vertices": [...]}` (an internally
+    /// tagged variant cannot hold a bare sequence).
+    #[serde(serialize_with = "poly_vertices")]
     Poly(Box<[DVec3]>),
     Heightfield(Box<Heightfield>),
     Aggregate(Box<Aggregate>),
@@ -177,6 +186,16 @@ pub enum NodeKind {
     Instance {
         object: ObjectId,
     },
+}
+
+/// The serde form of [`NodeKind::Poly`]'s vertices: a map, so that the
+/// `type` tag can be added to it.
+fn poly_vertices<S: serde::Serializer>(vertices: &[DVec3], s: S) -> Result<S::Ok, S::Error> {
+    #[derive(Serialize)]
+    struct Poly<'a> {
+        vertices: &'a [DVec3],
+    }
+    Poly { vertices }.serialize(s)
 }
 
 impl NodeKind {
