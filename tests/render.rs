@@ -332,3 +332,33 @@ fn long_lines_are_cut_around_the_span() {
     assert!(out.contains(&format!("[long.ray:1:{}]", at + 1)), "{out}");
     assert!(out.contains("╰── here"), "{out}");
 }
+
+#[test]
+fn extend_applies_the_destination_cap() {
+    let error = || Diagnostic::new(codes::UNDEFINED_OBJECT, "undefined");
+    let mut a = Diagnostics::with_cap(2);
+    a.push(error());
+    let mut b = Diagnostics::with_cap(100);
+    for _ in 0..5 {
+        b.push(error());
+    }
+    a.extend(b);
+    assert_eq!(a.error_count(), 6);
+    assert_eq!(a.as_slice().len(), 2);
+    assert_eq!(a.dropped(), 4);
+}
+
+#[test]
+fn extend_keeps_what_fits() {
+    let error = || Diagnostic::new(codes::UNDEFINED_OBJECT, "undefined");
+    let mut a = Diagnostics::with_cap(3);
+    let mut b = Diagnostics::with_cap(3);
+    for _ in 0..25 {
+        b.push(error());
+    }
+    a.extend(b);
+    assert_eq!(
+        (a.error_count(), a.as_slice().len(), a.dropped()),
+        (25, 3, 22)
+    );
+}

@@ -348,11 +348,20 @@ impl Diagnostics {
         self.list
     }
 
+    /// Appends another list. What `other` kept goes through this list's
+    /// cap; what it only counted stays counted.
     pub fn extend(&mut self, other: Diagnostics) {
-        self.errors += other.errors;
-        self.warnings += other.warnings;
+        let kept =
+            |severity: Severity| other.list.iter().filter(|d| d.severity == severity).count();
+        let unkept_errors = other.errors.saturating_sub(kept(Severity::Error));
+        let unkept_warnings = other.warnings.saturating_sub(kept(Severity::Warning));
+        // Push first: the cap must see only the errors kept so far.
+        for diag in other.list {
+            self.push(diag);
+        }
+        self.errors += unkept_errors;
+        self.warnings += unkept_warnings;
         self.dropped += other.dropped;
-        self.list.extend(other.list);
     }
 
     /// Sorts by file, then position, keeping the order of equal places.

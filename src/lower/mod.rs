@@ -73,6 +73,8 @@ pub fn lower_unit(
     diags: &mut Diagnostics,
 ) -> Scene {
     let mut lowerer = Lowerer::new(unit.clone(), options);
+    // The lowerer keeps as many as the caller's list does (`--max-errors`).
+    lowerer.diags = Diagnostics::with_cap(diags.cap());
     let comments = crate::syntax::parser::parse(&unit, lex, &mut lowerer, diags);
     let (mut scene, lowered) = lowerer.finish();
     scene.comments = comments;
@@ -152,7 +154,7 @@ impl Lowerer {
     fn muted(&self, severity: Severity) -> bool {
         match severity {
             Severity::Error => self.diags.is_full(),
-            _ => self.diags.as_slice().len() >= Diagnostics::DEFAULT_CAP * 20,
+            _ => self.diags.as_slice().len() >= self.diags.list_cap(),
         }
     }
 
