@@ -87,44 +87,6 @@ fn smoke() {
     }
 }
 
-/// Prints every diagnostic of the corpus (run with `--ignored --nocapture`).
-#[test]
-#[ignore]
-fn sweep_corpus() {
-    for dir in [
-        "../shared/corpus/rayshade4-examples",
-        "../shared/corpus/spd",
-    ] {
-        let mut entries: Vec<_> = std::fs::read_dir(dir)
-            .unwrap()
-            .flatten()
-            .map(|e| e.path())
-            .collect();
-        entries.sort();
-        for path in entries {
-            if path.extension().and_then(|e| e.to_str()) != Some("ray") {
-                continue;
-            }
-            let loaded = crate::load::load_scene(&path, &Default::default()).unwrap();
-            let mut counts = std::collections::BTreeMap::new();
-            for d in loaded.diagnostics.iter() {
-                *counts
-                    .entry((d.code.code, d.severity.as_str(), d.message.clone()))
-                    .or_insert(0) += 1;
-            }
-            println!(
-                "== {} prims={:?} lights={} world={}",
-                path.display(),
-                loaded.scene.primitive_counts(),
-                loaded.scene.lights.len(),
-                loaded.scene.world.len()
-            );
-            for ((c, s, m), n) in counts.iter().take(12) {
-                println!("   {n:5} {c} {s} {m}");
-            }
-        }
-    }
-}
 
 // ---------------------------------------------------------------- expressions
 
