@@ -454,6 +454,13 @@ impl Lowerer {
 
     /// A Number position: must be constant.
     pub(super) fn num(&mut self, e: &Expr) -> Option<f64> {
+        // Nearly every number is a plain literal (finite: the lexer reports
+        // out-of-range ones).
+        if let ExprKind::Number(v) = e.kind {
+            if v.is_finite() {
+                return Some(v);
+            }
+        }
         match self.eval(e) {
             Val::Const(v) => Some(v),
             Val::Anim(_, from) => {

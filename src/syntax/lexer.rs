@@ -26,6 +26,14 @@ impl Default for LexOptions {
     }
 }
 
+/// See [`Lexer::peek_after_space`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Peeked {
+    Eof,
+    Keyword(Keyword),
+    Other,
+}
+
 pub struct Lexer<'a> {
     text: &'a [u8],
     pos: usize,
@@ -321,9 +329,8 @@ impl<'a> Lexer<'a> {
     #[inline]
     pub fn fast_number(&mut self) -> Option<(f64, Span)> {
         let t = self.text;
-        let len = t.len();
         let mut i = self.pos;
-        while i < len && matches!(t[i], b' ' | b'\t' | b'\n') {
+        while let Some(b' ' | b'\t' | b'\n') = t.get(i) {
             i += 1;
         }
         let start = i;
@@ -338,35 +345,107 @@ impl<'a> Lexer<'a> {
             }
             _ => false,
         };
-        let mut mantissa: u64 = 0;
-        let mut digits = 0u32;
-        while i < len && t[i].is_ascii_digit() {
-            mantissa = mantissa.wrapping_mul(10).wrapping_add((t[i] - b'0') as u64);
-            digits += 1;
+        // Mantissas of up to 15 digits fit an i64, whose conversion to f64
+        // is one instruction (u64's is not).
+        let mut mantissa: i64 = 0;
+        let int_start = i;
+        while let Some(&b) = t.get(i) {
+            let d = b.wrapping_sub(b'0');
+            if d > 9 {
+                break;
+            }
+            mantissa = mantissa.wrapping_mul(10).wrapping_add(d as i64);
             i += 1;
         }
-        let mut frac_digits = 0u32;
-        if i < len && t[i] == b'.' {
+        let mut digits = i - int_start;
+        let mut frac_digits = 0;
+        if t.get(i) == Some(&b'.') {
             i += 1;
-            while i < len && t[i].is_ascii_digit() {
-                mantissa = mantissa.wrapping_mul(10).wrapping_add((t[i] - b'0') as u64);
-                digits += 1;
-                frac_digits += 1;
+            let frac_start = i;
+            while let Some(&b) = t.get(i) {
+                let d = b.wrapping_sub(b'0');
+                if d > 9 {
+                    break;
+                }
+                mantissa = mantissa.wrapping_mul(10).wrapping_add(d as i64);
                 i += 1;
             }
+            frac_digits = i - frac_start;
+            digits += frac_digits;
         }
         if digits == 0 || digits > 15 {
             return None;
         }
-        if i < len && !matches!(t[i], b' ' | b'\t' | b'\n') {
-            return None;
+        if let Some(b) = t.get(i) {
+            if !matches!(b, b' ' | b'\t' | b'\n') {
+                return None;
+            }
         }
         self.pos = i;
-        let value = mantissa as f64 / POW10[frac_digits as usize];
+        let value = mantissa as f64 / POW10[frac_digits];
         Some((
             if negative { -value } else { value },
             Span::new(start as u32, i as u32),
         ))
+    }
+
+    /// Byte offset of the next character to lex.
+    pub fn position(&self) -> usize {
+        self.pos
+    }
+
+    /// Moves back to an earlier position (after a fast path gave up).
+    pub fn reset(&mut self, position: usize) {
+        self.pos = position.min(self.text.len());
+    }
+
+    /// Fast path for a plain identifier followed by white space: consumes it
+    /// and returns its span, or returns `None` without moving. Keywords and
+    /// path words are left to [`Lexer::next_token`].
+    #[inline]
+    pub fn fast_ident(&mut self) -> Option<Span> {
+        let t = self.text;
+        let mut i = self.pos;
+        while i < t.len() && matches!(t[i], b' ' | b'\t' | b'\n') {
+            i += 1;
+        }
+        if i >= t.len() || !is_letter(t[i]) {
+            return None;
+        }
+        let start = i;
+        let end = self.word_end(start);
+        if end < t.len() && !matches!(t[end], b' ' | b'\t' | b'\n') {
+            return None;
+        }
+        if Keyword::from_word(&t[start..end]).is_some() {
+            return None;
+        }
+        self.pos = end;
+        Some(Span::new(start as u32, end as u32))
+    }
+
+    /// What follows the white space at the current position, without
+    /// consuming anything: the end of input, a keyword, or something else.
+    pub fn peek_after_space(&self) -> Peeked {
+        let t = self.text;
+        let mut i = self.pos;
+        while i < t.len() && matches!(t[i], b' ' | b'\t' | b'\n') {
+            i += 1;
+        }
+        if i >= t.len() {
+            return Peeked::Eof;
+        }
+        if !is_letter(t[i]) {
+            return Peeked::Other;
+        }
+        let end = self.word_end(i);
+        if end < t.len() && !matches!(t[end], b' ' | b'\t' | b'\n') {
+            return Peeked::Other;
+        }
+        match Keyword::from_word(&t[i..end]) {
+            Some(k) => Peeked::Keyword(k),
+            None => Peeked::Other,
+        }
     }
 
     /// True if nothing (no white space or comment) separates `span` from the

@@ -20,7 +20,7 @@
 use crate::diagnostic::{codes, Code, Diagnostic, Diagnostics, Locator, Severity};
 use crate::span::{SourceMap, SourceUnit, Span};
 use crate::syntax::ast::*;
-use crate::syntax::lexer::{LexOptions, Lexer};
+use crate::syntax::lexer::{LexOptions, Lexer, Peeked};
 use crate::syntax::token::{describe_char, Keyword, Token, TokenKind};
 
 /// Receives the items of a file as the parser completes them.
@@ -373,6 +373,9 @@ struct Parser<'a> {
     item_keyword: Option<(Keyword, Span)>,
     open: Vec<OpenAggregate>,
     expr_depth: usize,
+    /// Use [`Parser::fast_primitive`] (off only in tests that compare both
+    /// paths).
+    fast_lane: bool,
 }
 
 impl<'a> Parser<'a> {
@@ -401,6 +404,7 @@ impl<'a> Parser<'a> {
             item_keyword: None,
             open: Vec::new(),
             expr_depth: 0,
+            fast_lane: true,
         };
         parser.tok = parser.pull();
         parser
@@ -780,6 +784,12 @@ impl<'a> Parser<'a> {
     // ------------------------------------------------------------ items
 
     fn item(&mut self, k: Keyword, sink: &mut dyn Sink) {
+        if self.fast_lane && is_primitive(k) && k != Keyword::Heightfield && self.ahead_len == 0 {
+            if let Some(item) = self.fast_primitive(k) {
+                sink.item(item);
+                return;
+            }
+        }
         let start = self.peek().span;
         self.item_keyword = Some((k, start));
         let in_aggregate = !self.open.is_empty();
@@ -816,6 +826,162 @@ impl<'a> Parser<'a> {
                 });
             }
         }
+    }
+
+    /// The fast lane for the overwhelmingly common primitive: keyword,
+    /// optional surface name, plain numbers, and nothing after it (the next
+    /// word is an item keyword, `end`, or the end of the file). Scans the
+    /// text directly and builds exactly the item the general path would;
+    /// anything else (a comment, an expression, a transform, the wrong count
+    /// of numbers) makes it give up and rewind, and the general path, with
+    /// its diagnostics, takes over.
+    fn fast_primitive(&mut self, k: Keyword) -> Option<Item> {
+        let kw = self.tok;
+        let rewind = self.lexer.position();
+        let result = self.fast_primitive_scan(k, kw);
+        if result.is_none() {
+            self.lexer.reset(rewind);
+            return None;
+        }
+        let (surface, shape, end) = result?;
+        self.prev_end = end;
+        self.prev = Some(Token {
+            kind: TokenKind::Number,
+            span: Span::new(end, end),
+            value: 0.0,
+        });
+        self.tok = self.pull();
+        Some(Item {
+            kind: ItemKind::Instance(Instance {
+                name: None,
+                object: Object::Primitive(Primitive {
+                    keyword: k,
+                    keyword_span: kw.span,
+                    surface,
+                    shape,
+                }),
+                transforms: Vec::new(),
+                textures: Vec::new(),
+            }),
+            span: Span::new(kw.span.start, end),
+        })
+    }
+
+    fn fast_primitive_scan(
+        &mut self,
+        k: Keyword,
+        kw: Token,
+    ) -> Option<(Option<SurfaceSpec>, Shape, u32)> {
+        use Keyword as K;
+        let surface = self.lexer.fast_ident().map(|span| SurfaceSpec {
+            base: SurfaceBase::Named(Name { span }),
+            components: Vec::new(),
+            span,
+        });
+        let max = match k {
+            K::Sphere => 4,
+            K::Box | K::Plane => 6,
+            K::Cylinder | K::Disc => 7,
+            K::Torus | K::Cone => 8,
+            K::Triangle => 18,
+            K::Triangleuv => 24,
+            _ => usize::MAX, // poly, blob: as many as follow
+        };
+        let mut numbers = std::mem::take(&mut self.scratch);
+        numbers.clear();
+        while numbers.len() < max {
+            match self.lexer.fast_number() {
+                Some((value, span)) => numbers.push(Expr {
+                    kind: ExprKind::Number(value),
+                    span,
+                }),
+                None => break,
+            }
+        }
+        let boundary = match self.lexer.peek_after_space() {
+            Peeked::Eof => true,
+            Peeked::Keyword(next) => starts_item(next) || next == K::End,
+            Peeked::Other => false,
+        };
+        let n = numbers.len();
+        let count_ok = match k {
+            K::Triangle => n == 9 || n == 18,
+            K::Poly | K::Polygon => n >= 9 && n % 3 == 0,
+            K::Blob => n >= 6 && (n - 1) % 5 == 0,
+            _ => n == max,
+        };
+        if !boundary || !count_ok {
+            self.scratch = numbers;
+            return None;
+        }
+        let end = numbers.last().map_or(kw.span.end, |e| e.span.end);
+        let shape = {
+            let mut it = numbers.drain(..);
+            let mut next = || it.next().unwrap_or_else(|| Expr::error(kw.span));
+            match k {
+                K::Sphere => Shape::Sphere {
+                    radius: next(),
+                    center: [next(), next(), next()],
+                },
+                K::Box => Shape::Box {
+                    corner1: [next(), next(), next()],
+                    corner2: [next(), next(), next()],
+                },
+                K::Plane => Shape::Plane {
+                    point: [next(), next(), next()],
+                    normal: [next(), next(), next()],
+                },
+                K::Cylinder => Shape::Cylinder {
+                    radius: next(),
+                    base: [next(), next(), next()],
+                    top: [next(), next(), next()],
+                },
+                K::Disc => Shape::Disc {
+                    radius: next(),
+                    center: [next(), next(), next()],
+                    normal: [next(), next(), next()],
+                },
+                K::Torus => Shape::Torus {
+                    major: next(),
+                    minor: next(),
+                    center: [next(), next(), next()],
+                    axis: [next(), next(), next()],
+                },
+                K::Cone => Shape::Cone {
+                    base_radius: next(),
+                    base: [next(), next(), next()],
+                    top_radius: next(),
+                    top: [next(), next(), next()],
+                },
+                K::Triangle | K::Triangleuv => {
+                    let phong = n >= 18;
+                    let uv = n == 24;
+                    let mut vertex = || Vertex {
+                        point: [next(), next(), next()],
+                        normal: phong.then(|| [next(), next(), next()]),
+                        uv: uv.then(|| [next(), next()]),
+                    };
+                    let (a, b, c) = (vertex(), vertex(), vertex());
+                    Shape::Triangle(Box::new([a, b, c]))
+                }
+                K::Blob => {
+                    let threshold = next();
+                    let balls = (0..(n - 1) / 5)
+                        .map(|_| Metaball {
+                            strength: next(),
+                            radius: next(),
+                            center: [next(), next(), next()],
+                        })
+                        .collect();
+                    Shape::Blob { threshold, balls }
+                }
+                _ => Shape::Poly {
+                    vertices: (0..n / 3).map(|_| [next(), next(), next()]).collect(),
+                },
+            }
+        };
+        self.scratch = numbers;
+        Some((surface, shape, end))
     }
 
     /// After a broken `surface`, `define` or `name` item: the name it was
@@ -2598,6 +2764,48 @@ impl<'a> Parser<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Parses with or without the fast lane.
+    fn parse_lane(text: &str, fast: bool) -> (File, Diagnostics) {
+        let unit = SourceUnit::from_text("t.ray", text);
+        let mut diags = Diagnostics::new();
+        let mut builder = TreeBuilder::default();
+        let mut parser = Parser::new(&unit.text, &unit.map, LexOptions::default(), &mut diags);
+        parser.fast_lane = fast;
+        parser.file(&mut builder);
+        let comments = parser.finish();
+        (builder.finish(comments), diags)
+    }
+
+    #[test]
+    fn fast_lane_builds_the_same_items() {
+        let cases = [
+            "sphere 1 0 0 0\nsphere s 0.5 -1 2.25 3\nbox 0 0 0 1 1 1 end",
+            "cone 1 0 0 0 0.5 0 0 1 cylinder s 1 0 0 0 0 0 1 disc 1 0 0 0 0 0 1",
+            "plane 0 0 0 0 0 1 torus 2 0.5 0 0 0 0 0 1",
+            "triangle 0 0 0 1 0 0 0 1 0\ntriangle 0 0 0 0 0 1 1 0 0 0 0 1 0 1 0 0 0 1",
+            "triangleuv 0 0 0 0 0 1 0 0 1 0 0 0 0 1 1 0 0 1 0 0 0 1 0 1",
+            "polygon s\n0 0 0 1 0 0 1 1 0\n0 1 0\nblob 0.5 1 1 0 0 0 1 1 1 0 0",
+            "sphere 1 0 0 0 translate 1 0 0\nsphere 1 0 0 /* c */ 0\nsphere 1 0 0 1e1",
+            "sphere 1 0 0\nsphere 1 0 0 0 0\nsphere diffuse 1 0 0 1 0 0 0\nsphere 1 (2) 0 0",
+            "sphere - 1 0 0 0 sphere 1.5.3 0 0 0 sphere 1 0 0 0x",
+            "list sphere 1 0 0 0 end sphere s 1 0 0 0 texture wood",
+        ];
+        for text in cases {
+            let (fast, fd) = parse_lane(text, true);
+            let (slow, sd) = parse_lane(text, false);
+            assert_eq!(fast, slow, "{text}");
+            let f: Vec<_> = fd
+                .iter()
+                .map(|d| (d.code.code, d.message.clone()))
+                .collect();
+            let s: Vec<_> = sd
+                .iter()
+                .map(|d| (d.code.code, d.message.clone()))
+                .collect();
+            assert_eq!(f, s, "{text}");
+        }
+    }
 
     fn parse_str(text: &str) -> (File, Diagnostics) {
         let unit = SourceUnit::from_text("t.ray", text);
