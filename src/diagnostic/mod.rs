@@ -286,6 +286,11 @@ impl Diagnostics {
         }
     }
 
+    /// The number of errors kept before counting only.
+    pub fn cap(&self) -> usize {
+        self.cap
+    }
+
     /// Counts a diagnostic that was not even built because the cap is
     /// reached (cheap path for floods of errors).
     pub fn count_dropped(&mut self, severity: Severity) {

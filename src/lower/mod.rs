@@ -28,6 +28,7 @@ mod files;
 mod names;
 mod objects;
 mod options;
+mod pipeline;
 mod surface;
 #[cfg(test)]
 mod tests;
@@ -65,6 +66,10 @@ impl Default for LowerOptions {
     }
 }
 
+/// Units larger than this are parsed on a second thread while this one
+/// lowers (a pipeline: the parser sends batches of items).
+const PIPELINE_MIN_BYTES: usize = 2 << 20;
+
 /// Parses and lowers a preprocessed unit.
 pub fn lower_unit(
     unit: Arc<SourceUnit>,
@@ -72,8 +77,24 @@ pub fn lower_unit(
     options: &LowerOptions,
     diags: &mut Diagnostics,
 ) -> Scene {
+    lower_unit_with(unit, lex, options, diags, PIPELINE_MIN_BYTES)
+}
+
+/// [`lower_unit`], using the two-thread pipeline for units of at least
+/// `pipeline_min_bytes`.
+pub fn lower_unit_with(
+    unit: Arc<SourceUnit>,
+    lex: LexOptions,
+    options: &LowerOptions,
+    diags: &mut Diagnostics,
+    pipeline_min_bytes: usize,
+) -> Scene {
     let mut lowerer = Lowerer::new(unit.clone(), options);
-    let comments = crate::syntax::parser::parse(&unit, lex, &mut lowerer, diags);
+    let comments = if unit.text.len() >= pipeline_min_bytes {
+        pipeline::parse_and_lower(&unit, lex, &mut lowerer, diags)
+    } else {
+        crate::syntax::parser::parse(&unit, lex, &mut lowerer, diags)
+    };
     let (mut scene, lowered) = lowerer.finish();
     scene.comments = comments;
     // The parser holds `diags` while it feeds the lowerer, so the lowerer
