@@ -21,6 +21,8 @@ const BATCH: usize = 256;
 /// Batches in flight: bounds the memory the parser can run ahead with.
 const IN_FLIGHT: usize = 16;
 
+// Nearly every event is an item; boxing it would cost an allocation each.
+#[allow(clippy::large_enum_variant)]
 enum Event {
     Item(Item),
     Begin(AggregateHead),
