@@ -287,6 +287,11 @@ impl Diagnostics {
         }
     }
 
+    /// The number of errors kept before counting only.
+    pub fn cap(&self) -> usize {
+        self.cap
+    }
+
     /// Counts a diagnostic that was not even built because the cap is
     /// reached (cheap path for floods of errors).
     pub fn count_dropped(&mut self, severity: Severity) {
@@ -313,11 +318,6 @@ impl Diagnostics {
 
     pub fn has_errors(&self) -> bool {
         self.errors > 0
-    }
-
-    /// The number of errors kept (see [`Diagnostics::with_cap`]).
-    pub fn cap(&self) -> usize {
-        self.cap
     }
 
     /// The number of diagnostics of any severity kept: warnings and notes
