@@ -138,6 +138,27 @@ fn human_snapshot() {
 }
 
 #[test]
+fn human_snapshot_of_include_and_macro() {
+    let o = rayshade(&[
+        "check",
+        "--color",
+        "never",
+        "tests/in/check/include/main.ray",
+    ]);
+    assert_eq!(code(&o), 1);
+    let err = stderr(&o);
+    assert!(
+        err.contains("[tests/in/check/include/defs.ray:2:8]"),
+        "{err}"
+    );
+    assert!(
+        err.contains("included from tests/in/check/include/main.ray"),
+        "{err}"
+    );
+    assert_snapshot("tests/out/check/include.txt", &err);
+}
+
+#[test]
 fn json_format_has_the_fields() {
     let o = rayshade(&["check", "--format", "json", ERRORS, CLEAN]);
     assert_eq!(code(&o), 1, "{}", stderr(&o));
@@ -365,4 +386,45 @@ fn max_errors_caps_each_file() {
     assert_eq!(list.len(), 4);
     assert_eq!(list[3]["code"], "RS019");
     assert_eq!(list[3]["file"], MANY);
+}
+
+/// The radius of the sphere in `cpp.ray` (`sphere red RADIUS 0 0 0`, RADIUS
+/// 1 unless defined) as `check --dump` shows it.
+fn cpp_radius(args: &[&str]) -> f64 {
+    let mut all = vec!["check", "--dump", CPP];
+    all.extend_from_slice(args);
+    let o = rayshade(&all);
+    assert_eq!(code(&o), 0, "{args:?}: {}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("dump");
+    v["scene"]["nodes"][0]["kind"]["radius"]
+        .as_f64()
+        .expect("a sphere")
+}
+
+#[test]
+fn macros_reach_the_scene_in_command_line_order() {
+    assert_eq!(cpp_radius(&[]), 1.0);
+    assert_eq!(cpp_radius(&["-P", "-DRADIUS=2"]), 2.0);
+    assert_eq!(cpp_radius(&["-P-DRADIUS=3"]), 3.0);
+    assert_eq!(cpp_radius(&["--define", "RADIUS=4"]), 4.0);
+    assert_eq!(cpp_radius(&["--define", "RADIUS=4", "-P", "-URADIUS"]), 1.0);
+    assert_eq!(cpp_radius(&["-P", "-URADIUS", "--define", "RADIUS=5"]), 5.0);
+    assert_eq!(
+        cpp_radius(&[
+            "--define",
+            "RADIUS=6",
+            "--undefine",
+            "RADIUS",
+            "-P",
+            "-DRADIUS=7"
+        ]),
+        7.0
+    );
+}
+
+#[test]
+fn no_cpp_rejects_directives() {
+    let o = rayshade(&["check", "--color", "never", "-u", CPP]);
+    assert_eq!(code(&o), 1, "{}", stderr(&o));
+    assert!(stderr(&o).contains("RS009"), "{}", stderr(&o));
 }
