@@ -362,3 +362,22 @@ fn extend_keeps_what_fits() {
         (25, 3, 22)
     );
 }
+
+#[test]
+fn labels_over_many_lines_are_shortened() {
+    let text = format!("list\n{}end\n", "  sphere 1 0 0 0\n".repeat(1000));
+    let unit = SourceUnit::from_text("big.ray", &text);
+    let mut diags = Diagnostics::new();
+    diags.push(
+        Diagnostic::new(codes::NOT_ALLOWED_HERE, "a whole aggregate").with_file_label(
+            FileSpan::new(FileId(0), 0, text.len() as u32 - 1),
+            Some("this".into()),
+        ),
+    );
+    let out = render_human(&unit.map, &diags, &HumanOptions::plain());
+    assert!(out.lines().count() < 20, "{out}");
+    assert!(out.contains("[big.ray:1:1]"), "{out}");
+    // JSON keeps the real extent.
+    let json = json_diagnostics(&unit.map, &diags, Severity::Hint);
+    assert_eq!(json[0].location.end_line, Some(1002));
+}

@@ -189,11 +189,26 @@ fn file_of(map: &SourceMap, id: FileId) -> Option<&SourceFile> {
     map.files.get(id.0 as usize)
 }
 
-/// A file span as a miette span, clamped to the file's text.
+/// Lines a label may cover before it is shortened to its first line.
+const MAX_LABEL_LINES: u32 = 8;
+
+/// A file span as a miette span, clamped to the file's text. A span over
+/// many lines (a whole aggregate, say) is cut to the end of its first line:
+/// miette would print every line of it.
 fn miette_span(file: &SourceFile, span: FileSpan) -> SourceSpan {
     let len = file.text.len();
     let start = (span.start as usize).min(len);
-    let end = (span.end as usize).clamp(start, len);
+    let mut end = (span.end as usize).clamp(start, len);
+    let first = file.physical_line(start as u32);
+    if end > start && file.physical_line(end as u32 - 1) - first >= MAX_LABEL_LINES {
+        // The first line without its newline (or the span's start, if the
+        // span starts at the newline).
+        let next = file
+            .line_starts()
+            .get(first as usize + 1)
+            .map_or(len, |&s| s as usize);
+        end = next.saturating_sub(1).max(start);
+    }
     SourceSpan::from((start, end - start))
 }
 
