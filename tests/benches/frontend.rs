@@ -48,7 +48,7 @@ fn generate(path: &Path, count: usize) -> std::io::Result<()> {
         let x = next() * 200.0 - 100.0;
         let y = next() * 200.0 - 100.0;
         let z = next() * 200.0 - 100.0;
-        writeln!(w, "sphere s {r:.4} {x:.3} {y:.3} {z:.3}")?;
+        writeln!(w, "sphere s {r:.4} {x:.4} {y:.4} {z:.4}")?;
     }
     writeln!(w, "end")?;
     w.flush()?;
@@ -158,7 +158,7 @@ fn main() {
         return;
     }
     let target = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/bench-data");
-    let spheres = target.join("spheres_1000000.ray");
+    let spheres = target.join("spheres_1000000_v2.ray");
     generate(&spheres, 1_000_000).expect("generate bench scene");
     let bytes = std::fs::metadata(&spheres).map(|m| m.len()).unwrap_or(0);
     let mb = bytes as f64 / 1e6;
