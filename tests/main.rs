@@ -3,4 +3,4 @@
 mod cli;
 mod common;
 mod docs;
-mod render;
+mod diagnostics_render;

@@ -110,7 +110,7 @@ fn human_snapshot() {
     let (unit, main, defs) = unit();
     let diags = sample(&unit.map, main, defs);
     let text = render_human(&unit.map, &diags, &HumanOptions::plain());
-    assert_snapshot("tests/out/render/sample.txt", &text);
+    assert_snapshot("tests/out/diagnostics/sample.txt", &text);
 }
 
 #[test]
@@ -174,7 +174,7 @@ fn floods_collapse_and_cap_is_reported() {
     );
     assert!(text.contains("RS019(too-many-errors)"), "{text}");
     assert!(text.contains("× 2 more errors not shown"), "{text}");
-    assert_snapshot("tests/out/render/flood.txt", &text);
+    assert_snapshot("tests/out/diagnostics/flood.txt", &text);
 }
 
 #[test]
