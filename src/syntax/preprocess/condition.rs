@@ -1,0 +1,404 @@
+//! `#if` expressions: C integer constant expressions over `i64`.
+
+use std::sync::Arc;
+
+use super::driver::Pp;
+use super::lex::{self, Kind, Tok};
+use crate::diagnostic::{codes, Diagnostic};
+
+/// Nesting limit for parentheses and unary operators.
+const MAX_DEPTH: u32 = 256;
+
+/// An evaluation error: message and the index of the token it is about.
+type Error = (String, Option<usize>);
+
+struct Parser<'t> {
+    toks: &'t [Tok],
+    texts: &'t [Arc<str>],
+    pos: usize,
+    depth: u32,
+}
+
+/// Binary operators with their precedence (higher binds tighter).
+fn binary_op(s: &str) -> Option<u8> {
+    Some(match s {
+        "*" | "/" | "%" => 10,
+        "+" | "-" => 9,
+        "<<" | ">>" => 8,
+        "<" | ">" | "<=" | ">=" => 7,
+        "==" | "!=" => 6,
+        "&" => 5,
+        "^" => 4,
+        "|" => 3,
+        "&&" => 2,
+        "||" => 1,
+        _ => return None,
+    })
+}
+
+impl<'t> Parser<'t> {
+    fn spell(&self, i: usize) -> &'t str {
+        match self.toks.get(i) {
+            Some(t) => lex::spelling(self.texts, t),
+            None => "",
+        }
+    }
+
+    fn peek_punct(&self) -> Option<&'t str> {
+        let t = self.toks.get(self.pos)?;
+        (t.kind == Kind::Punct).then(|| self.spell(self.pos))
+    }
+
+    fn err<T>(&self, msg: impl Into<String>) -> Result<T, Error> {
+        let at = if self.pos < self.toks.len() {
+            Some(self.pos)
+        } else {
+            self.toks.len().checked_sub(1)
+        };
+        Err((msg.into(), at))
+    }
+
+    /// `expr := cond {"," cond}`
+    fn expr(&mut self, eval: bool) -> Result<i64, Error> {
+        let mut v = self.cond(eval)?;
+        while self.peek_punct() == Some(",") {
+            self.pos += 1;
+            v = self.cond(eval)?;
+        }
+        Ok(v)
+    }
+
+    /// `cond := binary(1) ["?" expr ":" cond]`
+    fn cond(&mut self, eval: bool) -> Result<i64, Error> {
+        let c = self.binary(1, eval)?;
+        if self.peek_punct() != Some("?") {
+            return Ok(c);
+        }
+        self.pos += 1;
+        self.enter()?;
+        let a = self.expr(eval && c != 0)?;
+        if self.peek_punct() != Some(":") {
+            return self.err("expected `:` in `?:` expression");
+        }
+        self.pos += 1;
+        let b = self.cond(eval && c == 0)?;
+        self.depth -= 1;
+        Ok(if c != 0 { a } else { b })
+    }
+
+    fn enter(&mut self) -> Result<(), Error> {
+        self.depth += 1;
+        if self.depth > MAX_DEPTH {
+            return self.err("expression nested too deeply");
+        }
+        Ok(())
+    }
+
+    fn binary(&mut self, min: u8, eval: bool) -> Result<i64, Error> {
+        let mut lhs = self.unary(eval)?;
+        while let Some(op) = self.peek_punct() {
+            let Some(prec) = binary_op(op) else {
+                break;
+            };
+            if prec < min {
+                break;
+            }
+            let op_at = self.pos;
+            self.pos += 1;
+            lhs = match op {
+                "&&" => {
+                    let rhs = self.binary(prec + 1, eval && lhs != 0)?;
+                    i64::from(lhs != 0 && rhs != 0)
+                }
+                "||" => {
+                    let rhs = self.binary(prec + 1, eval && lhs == 0)?;
+                    i64::from(lhs != 0 || rhs != 0)
+                }
+                _ => {
+                    let rhs = self.binary(prec + 1, eval)?;
+                    match apply(op, lhs, rhs, eval) {
+                        Some(v) => v,
+                        None => return Err(("division by zero in `#if`".into(), Some(op_at))),
+                    }
+                }
+            };
+        }
+        Ok(lhs)
+    }
+
+    fn unary(&mut self, eval: bool) -> Result<i64, Error> {
+        let Some(t) = self.toks.get(self.pos) else {
+            return self.err("expected a value at the end of the expression");
+        };
+        let s = self.spell(self.pos);
+        match t.kind {
+            Kind::Punct => match s {
+                "+" | "-" | "~" | "!" => {
+                    self.pos += 1;
+                    self.enter()?;
+                    let v = self.unary(eval)?;
+                    self.depth -= 1;
+                    Ok(match s {
+                        "-" => v.wrapping_neg(),
+                        "~" => !v,
+                        "!" => i64::from(v == 0),
+                        _ => v,
+                    })
+                }
+                "(" => {
+                    self.pos += 1;
+                    self.enter()?;
+                    let v = self.expr(eval)?;
+                    if self.peek_punct() != Some(")") {
+                        return self.err("missing `)` in expression");
+                    }
+                    self.pos += 1;
+                    self.depth -= 1;
+                    Ok(v)
+                }
+                _ => self.err(format!("expected a value, found `{s}`")),
+            },
+            Kind::Number => {
+                self.pos += 1;
+                parse_number(s).map_err(|m| (m, Some(self.pos - 1)))
+            }
+            Kind::Char => {
+                self.pos += 1;
+                parse_char(s).map_err(|m| (m, Some(self.pos - 1)))
+            }
+            // Identifiers that are not macros are 0.
+            Kind::Ident => {
+                self.pos += 1;
+                Ok(0)
+            }
+            _ => self.err(format!(
+                "token `{s}` is not valid in preprocessor expressions"
+            )),
+        }
+    }
+}
+
+/// A binary operation; `None` for division by zero (when evaluated).
+fn apply(op: &str, a: i64, b: i64, eval: bool) -> Option<i64> {
+    Some(match op {
+        "*" => a.wrapping_mul(b),
+        "/" | "%" if b == 0 => {
+            if eval {
+                return None;
+            }
+            0
+        }
+        "/" => a.wrapping_div(b),
+        "%" => a.wrapping_rem(b),
+        "+" => a.wrapping_add(b),
+        "-" => a.wrapping_sub(b),
+        "<<" => shift_left(a, b),
+        ">>" => shift_left(a, b.wrapping_neg()),
+        "<" => i64::from(a < b),
+        ">" => i64::from(a > b),
+        "<=" => i64::from(a <= b),
+        ">=" => i64::from(a >= b),
+        "==" => i64::from(a == b),
+        "!=" => i64::from(a != b),
+        "&" => a & b,
+        "^" => a ^ b,
+        "|" => a | b,
+        _ => 0,
+    })
+}
+
+/// `a << n`, shifting right for negative `n` (as GCC does), saturating to
+/// 0 or -1 for shifts of 64 bits or more.
+fn shift_left(a: i64, n: i64) -> i64 {
+    if n >= 0 {
+        if n >= 64 {
+            0
+        } else {
+            a.wrapping_shl(n as u32)
+        }
+    } else if n <= -64 {
+        if a < 0 {
+            -1
+        } else {
+            0
+        }
+    } else {
+        a >> (-n) as u32
+    }
+}
+
+/// An integer constant: decimal, octal, hex or binary, with `u`/`l`
+/// suffixes. Values wrap to `i64`.
+fn parse_number(s: &str) -> Result<i64, String> {
+    let lower = s.to_ascii_lowercase();
+    let digits = lower.trim_end_matches(['u', 'l']);
+    if digits.len() + 3 < lower.len() {
+        return Err(format!("invalid suffix on integer constant `{s}`"));
+    }
+    let (radix, body) = if let Some(h) = digits.strip_prefix("0x") {
+        (16, h)
+    } else if let Some(b) = digits.strip_prefix("0b") {
+        (2, b)
+    } else if digits.len() > 1 && digits.starts_with('0') {
+        (8, &digits[1..])
+    } else {
+        (10, digits)
+    };
+    let floating = body.contains('.')
+        || (radix == 10 && body.contains('e'))
+        || (radix == 16 && body.contains('p'));
+    if floating {
+        return Err(format!(
+            "floating constant `{s}` in preprocessor expression"
+        ));
+    }
+    if body.is_empty() && radix != 8 {
+        return Err(format!("invalid integer constant `{s}`"));
+    }
+    let mut v: u64 = 0;
+    for c in body.chars() {
+        let Some(d) = c.to_digit(radix) else {
+            return Err(format!("invalid digit `{c}` in constant `{s}`"));
+        };
+        v = v.wrapping_mul(u64::from(radix)).wrapping_add(u64::from(d));
+    }
+    Ok(v as i64)
+}
+
+/// A character constant `'a'`, `'\n'`, `'\x41'`, `'\101'`.
+fn parse_char(s: &str) -> Result<i64, String> {
+    let inner = s.get(1..s.len().saturating_sub(1)).unwrap_or("");
+    let mut chars = inner.chars().peekable();
+    let mut value: i64 = 0;
+    let mut count = 0;
+    while let Some(c) = chars.next() {
+        let v = if c == '\\' {
+            match chars.next() {
+                Some('n') => 10,
+                Some('t') => 9,
+                Some('r') => 13,
+                Some('a') => 7,
+                Some('b') => 8,
+                Some('f') => 12,
+                Some('v') => 11,
+                Some('e') => 27,
+                Some('x') => {
+                    let mut v = 0i64;
+                    while let Some(d) = chars.peek().and_then(|c| c.to_digit(16)) {
+                        v = v.wrapping_mul(16).wrapping_add(i64::from(d));
+                        chars.next();
+                    }
+                    v
+                }
+                Some(d @ '0'..='7') => {
+                    let mut v = i64::from(d.to_digit(8).unwrap_or(0));
+                    for _ in 0..2 {
+                        match chars.peek().and_then(|c| c.to_digit(8)) {
+                            Some(d) => {
+                                v = v * 8 + i64::from(d);
+                                chars.next();
+                            }
+                            None => break,
+                        }
+                    }
+                    v
+                }
+                Some(other) => i64::from(u32::from(other)),
+                None => return Err("invalid escape at the end of a character constant".into()),
+            }
+        } else {
+            i64::from(u32::from(c))
+        };
+        value = value.wrapping_shl(8) | (v & 0xff);
+        count += 1;
+    }
+    if count == 0 {
+        return Err("empty character constant".into());
+    }
+    // A single char constant is a (signed) char in GCC.
+    Ok(if count == 1 {
+        i64::from(value as u8 as i8)
+    } else {
+        value
+    })
+}
+
+impl Pp<'_> {
+    /// Evaluates the expression of `#if`/`#elif`; false (with a
+    /// diagnostic) when it is invalid.
+    pub(super) fn eval_condition(&mut self, rest: &[Tok], dir: &Tok) -> bool {
+        let directive = lex::spelling(&self.texts, dir).to_owned();
+        if rest.is_empty() {
+            let d = Diagnostic::new(
+                codes::INVALID_CONDITION,
+                format!("`#{directive}` with no expression"),
+            );
+            self.report_tok(d, dir, Some("an expression must follow".into()));
+            return false;
+        }
+        let (toks, misused) = self.expand_line(rest.to_vec(), true);
+        if misused {
+            return false;
+        }
+        let mut p = Parser {
+            toks: &toks,
+            texts: &self.texts,
+            pos: 0,
+            depth: 0,
+        };
+        let result = p.expr(true).and_then(|v| {
+            if p.pos < toks.len() {
+                let s = p.spell(p.pos);
+                Err((format!("missing binary operator before `{s}`"), Some(p.pos)))
+            } else {
+                Ok(v)
+            }
+        });
+        match result {
+            Ok(v) => v != 0,
+            Err((msg, at)) => {
+                let d = Diagnostic::new(
+                    codes::INVALID_CONDITION,
+                    format!("invalid `#{directive}` expression: {msg}"),
+                )
+                .with_help("the condition counts as false");
+                match at.and_then(|i| toks.get(i)).cloned() {
+                    Some(t) => self.report_tok(d, &t, None),
+                    None => self.report_tok(d, dir, None),
+                }
+                false
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn constants() {
+        assert_eq!(parse_number("42"), Ok(42));
+        assert_eq!(parse_number("0x1F"), Ok(31));
+        assert_eq!(parse_number("017"), Ok(15));
+        assert_eq!(parse_number("0"), Ok(0));
+        assert_eq!(parse_number("0b101"), Ok(5));
+        assert_eq!(parse_number("10UL"), Ok(10));
+        assert!(parse_number("1.5").is_err());
+        assert!(parse_number("1e5").is_err());
+        assert!(parse_number("08").is_err());
+        assert_eq!(parse_char("'a'"), Ok(97));
+        assert_eq!(parse_char("'\\n'"), Ok(10));
+        assert_eq!(parse_char("'\\x41'"), Ok(65));
+        assert_eq!(parse_char("'\\0'"), Ok(0));
+    }
+
+    #[test]
+    fn operators() {
+        assert_eq!(apply("/", 7, 0, true), None);
+        assert_eq!(apply("/", 7, 0, false), Some(0));
+        assert_eq!(apply("/", i64::MIN, -1, true), Some(i64::MIN));
+        assert_eq!(shift_left(1, 70), 0);
+        assert_eq!(shift_left(-8, -1), -4);
+    }
+}
