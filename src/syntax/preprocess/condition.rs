@@ -1,4 +1,5 @@
-//! `#if` expressions: C integer constant expressions over `i64`.
+//! `#if` expressions: C integer constant expressions in `intmax_t` and
+//! `uintmax_t` (64 bits), as GCC evaluates them.
 
 use std::sync::Arc;
 
@@ -11,6 +12,30 @@ const MAX_DEPTH: u32 = 256;
 
 /// An evaluation error: message and the index of the token it is about.
 type Error = (String, Option<usize>);
+
+/// A value of the preprocessor's arithmetic: `intmax_t` or `uintmax_t`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Value {
+    bits: i64,
+    unsigned: bool,
+}
+
+impl Value {
+    fn signed(v: i64) -> Value {
+        Value {
+            bits: v,
+            unsigned: false,
+        }
+    }
+
+    fn truth(b: bool) -> Value {
+        Value::signed(i64::from(b))
+    }
+
+    fn is_true(self) -> bool {
+        self.bits != 0
+    }
+}
 
 struct Parser<'t> {
     toks: &'t [Tok],
@@ -59,7 +84,7 @@ impl<'t> Parser<'t> {
     }
 
     /// `expr := cond {"," cond}`
-    fn expr(&mut self, eval: bool) -> Result<i64, Error> {
+    fn expr(&mut self, eval: bool) -> Result<Value, Error> {
         let mut v = self.cond(eval)?;
         while self.peek_punct() == Some(",") {
             self.pos += 1;
@@ -69,21 +94,27 @@ impl<'t> Parser<'t> {
     }
 
     /// `cond := binary(1) ["?" expr ":" cond]`
-    fn cond(&mut self, eval: bool) -> Result<i64, Error> {
+    fn cond(&mut self, eval: bool) -> Result<Value, Error> {
         let c = self.binary(1, eval)?;
         if self.peek_punct() != Some("?") {
             return Ok(c);
         }
         self.pos += 1;
         self.enter()?;
-        let a = self.expr(eval && c != 0)?;
+        let a = self.expr(eval && c.is_true())?;
         if self.peek_punct() != Some(":") {
             return self.err("expected `:` in `?:` expression");
         }
         self.pos += 1;
-        let b = self.cond(eval && c == 0)?;
+        let b = self.cond(eval && !c.is_true())?;
         self.depth -= 1;
-        Ok(if c != 0 { a } else { b })
+        // The usual arithmetic conversions apply to both branches.
+        let unsigned = a.unsigned || b.unsigned;
+        let v = if c.is_true() { a } else { b };
+        Ok(Value {
+            bits: v.bits,
+            unsigned,
+        })
     }
 
     fn enter(&mut self) -> Result<(), Error> {
@@ -94,7 +125,7 @@ impl<'t> Parser<'t> {
         Ok(())
     }
 
-    fn binary(&mut self, min: u8, eval: bool) -> Result<i64, Error> {
+    fn binary(&mut self, min: u8, eval: bool) -> Result<Value, Error> {
         let mut lhs = self.unary(eval)?;
         while let Some(op) = self.peek_punct() {
             let Some(prec) = binary_op(op) else {
@@ -107,12 +138,12 @@ impl<'t> Parser<'t> {
             self.pos += 1;
             lhs = match op {
                 "&&" => {
-                    let rhs = self.binary(prec + 1, eval && lhs != 0)?;
-                    i64::from(lhs != 0 && rhs != 0)
+                    let rhs = self.binary(prec + 1, eval && lhs.is_true())?;
+                    Value::truth(lhs.is_true() && rhs.is_true())
                 }
                 "||" => {
-                    let rhs = self.binary(prec + 1, eval && lhs == 0)?;
-                    i64::from(lhs != 0 || rhs != 0)
+                    let rhs = self.binary(prec + 1, eval && !lhs.is_true())?;
+                    Value::truth(lhs.is_true() || rhs.is_true())
                 }
                 _ => {
                     let rhs = self.binary(prec + 1, eval)?;
@@ -126,7 +157,7 @@ impl<'t> Parser<'t> {
         Ok(lhs)
     }
 
-    fn unary(&mut self, eval: bool) -> Result<i64, Error> {
+    fn unary(&mut self, eval: bool) -> Result<Value, Error> {
         let Some(t) = self.toks.get(self.pos) else {
             return self.err("expected a value at the end of the expression");
         };
@@ -139,9 +170,12 @@ impl<'t> Parser<'t> {
                     let v = self.unary(eval)?;
                     self.depth -= 1;
                     Ok(match s {
-                        "-" => v.wrapping_neg(),
-                        "~" => !v,
-                        "!" => i64::from(v == 0),
+                        "-" => Value {
+                            bits: v.bits.wrapping_neg(),
+                            ..v
+                        },
+                        "~" => Value { bits: !v.bits, ..v },
+                        "!" => Value::truth(!v.is_true()),
                         _ => v,
                     })
                 }
@@ -164,12 +198,14 @@ impl<'t> Parser<'t> {
             }
             Kind::Char => {
                 self.pos += 1;
-                parse_char(s).map_err(|m| (m, Some(self.pos - 1)))
+                parse_char(s)
+                    .map(Value::signed)
+                    .map_err(|m| (m, Some(self.pos - 1)))
             }
             // Identifiers that are not macros are 0.
             Kind::Ident => {
                 self.pos += 1;
-                Ok(0)
+                Ok(Value::signed(0))
             }
             _ => self.err(format!(
                 "token `{s}` is not valid in preprocessor expressions"
@@ -178,61 +214,86 @@ impl<'t> Parser<'t> {
     }
 }
 
-/// A binary operation; `None` for division by zero (when evaluated).
-fn apply(op: &str, a: i64, b: i64, eval: bool) -> Option<i64> {
+/// A binary operation with C's usual arithmetic conversions (unsigned if
+/// either side is); `None` for division by zero (when evaluated).
+fn apply(op: &str, a: Value, b: Value, eval: bool) -> Option<Value> {
+    let unsigned = a.unsigned || b.unsigned;
+    let (x, y) = (a.bits, b.bits);
+    let (ux, uy) = (x as u64, y as u64);
+    let arith = |bits: i64| Value { bits, unsigned };
+    let compare = |signed: bool, unsigned_result: bool| {
+        Value::truth(if unsigned { unsigned_result } else { signed })
+    };
     Some(match op {
-        "*" => a.wrapping_mul(b),
-        "/" | "%" if b == 0 => {
+        "*" => arith(x.wrapping_mul(y)),
+        "/" | "%" if y == 0 => {
             if eval {
                 return None;
             }
-            0
+            arith(0)
         }
-        "/" => a.wrapping_div(b),
-        "%" => a.wrapping_rem(b),
-        "+" => a.wrapping_add(b),
-        "-" => a.wrapping_sub(b),
-        "<<" => shift_left(a, b),
-        ">>" => shift_left(a, b.wrapping_neg()),
-        "<" => i64::from(a < b),
-        ">" => i64::from(a > b),
-        "<=" => i64::from(a <= b),
-        ">=" => i64::from(a >= b),
-        "==" => i64::from(a == b),
-        "!=" => i64::from(a != b),
-        "&" => a & b,
-        "^" => a ^ b,
-        "|" => a | b,
-        _ => 0,
+        "/" if unsigned => arith((ux / uy) as i64),
+        "%" if unsigned => arith((ux % uy) as i64),
+        "/" => arith(x.wrapping_div(y)),
+        "%" => arith(x.wrapping_rem(y)),
+        "+" => arith(x.wrapping_add(y)),
+        "-" => arith(x.wrapping_sub(y)),
+        // A shift has the type of its left operand.
+        "<<" => Value {
+            bits: shift_left(a, y),
+            unsigned: a.unsigned,
+        },
+        ">>" => Value {
+            bits: shift_left(a, y.wrapping_neg()),
+            unsigned: a.unsigned,
+        },
+        "<" => compare(x < y, ux < uy),
+        ">" => compare(x > y, ux > uy),
+        "<=" => compare(x <= y, ux <= uy),
+        ">=" => compare(x >= y, ux >= uy),
+        "==" => Value::truth(x == y),
+        "!=" => Value::truth(x != y),
+        "&" => arith(x & y),
+        "^" => arith(x ^ y),
+        "|" => arith(x | y),
+        _ => arith(0),
     })
 }
 
-/// `a << n`, shifting right for negative `n` (as GCC does), saturating to
-/// 0 or -1 for shifts of 64 bits or more.
-fn shift_left(a: i64, n: i64) -> i64 {
+/// `a << n`, shifting right for negative `n` (as GCC does); shifts of 64
+/// bits or more give 0 (or -1 for a negative signed value shifted right).
+fn shift_left(a: Value, n: i64) -> i64 {
+    let x = a.bits;
     if n >= 0 {
         if n >= 64 {
             0
         } else {
-            a.wrapping_shl(n as u32)
+            x.wrapping_shl(n as u32)
+        }
+    } else if a.unsigned {
+        if n <= -64 {
+            0
+        } else {
+            ((x as u64) >> (-n) as u32) as i64
         }
     } else if n <= -64 {
-        if a < 0 {
+        if x < 0 {
             -1
         } else {
             0
         }
     } else {
-        a >> (-n) as u32
+        x >> (-n) as u32
     }
 }
 
 /// An integer constant: decimal, octal, hex or binary, with `u`/`l`
-/// suffixes. Values wrap to `i64`.
-fn parse_number(s: &str) -> Result<i64, String> {
+/// suffixes. `u`, or a value too large for `intmax_t`, makes it unsigned.
+fn parse_number(s: &str) -> Result<Value, String> {
     let lower = s.to_ascii_lowercase();
     let digits = lower.trim_end_matches(['u', 'l']);
-    if digits.len() + 3 < lower.len() {
+    let suffix = &lower[digits.len()..];
+    if suffix.len() > 3 || suffix.matches('u').count() > 1 {
         return Err(format!("invalid suffix on integer constant `{s}`"));
     }
     let (radix, body) = if let Some(h) = digits.strip_prefix("0x") {
@@ -262,7 +323,10 @@ fn parse_number(s: &str) -> Result<i64, String> {
         };
         v = v.wrapping_mul(u64::from(radix)).wrapping_add(u64::from(d));
     }
-    Ok(v as i64)
+    Ok(Value {
+        bits: v as i64,
+        unsigned: suffix.contains('u') || v > i64::MAX as u64,
+    })
 }
 
 /// A character constant `'a'`, `'\n'`, `'\x41'`, `'\101'`.
@@ -355,7 +419,7 @@ impl Pp<'_> {
             }
         });
         match result {
-            Ok(v) => v != 0,
+            Ok(v) => v.is_true(),
             Err((msg, at)) => {
                 let d = Diagnostic::new(
                     codes::INVALID_CONDITION,
@@ -378,12 +442,16 @@ mod tests {
 
     #[test]
     fn constants() {
-        assert_eq!(parse_number("42"), Ok(42));
-        assert_eq!(parse_number("0x1F"), Ok(31));
-        assert_eq!(parse_number("017"), Ok(15));
-        assert_eq!(parse_number("0"), Ok(0));
-        assert_eq!(parse_number("0b101"), Ok(5));
-        assert_eq!(parse_number("10UL"), Ok(10));
+        let n = |s| parse_number(s).map(|v| v.bits);
+        assert_eq!(n("42"), Ok(42));
+        assert_eq!(n("0x1F"), Ok(31));
+        assert_eq!(n("017"), Ok(15));
+        assert_eq!(n("0"), Ok(0));
+        assert_eq!(n("0b101"), Ok(5));
+        assert_eq!(n("10UL"), Ok(10));
+        assert!(parse_number("10u").unwrap().unsigned);
+        assert!(parse_number("0xffffffffffffffff").unwrap().unsigned);
+        assert!(parse_number("10uu").is_err());
         assert!(parse_number("1.5").is_err());
         assert!(parse_number("1e5").is_err());
         assert!(parse_number("08").is_err());
@@ -395,10 +463,21 @@ mod tests {
 
     #[test]
     fn operators() {
-        assert_eq!(apply("/", 7, 0, true), None);
-        assert_eq!(apply("/", 7, 0, false), Some(0));
-        assert_eq!(apply("/", i64::MIN, -1, true), Some(i64::MIN));
-        assert_eq!(shift_left(1, 70), 0);
-        assert_eq!(shift_left(-8, -1), -4);
+        let s = Value::signed;
+        let u = |bits| Value {
+            bits,
+            unsigned: true,
+        };
+        assert_eq!(apply("/", s(7), s(0), true), None);
+        assert_eq!(apply("/", s(7), s(0), false), Some(s(0)));
+        assert_eq!(apply("/", s(i64::MIN), s(-1), true), Some(s(i64::MIN)));
+        assert_eq!(apply("<", s(-1), u(0), true), Some(s(0)));
+        assert_eq!(
+            apply("/", s(-12), u(97), true).map(|v| v.bits),
+            Some(((u64::MAX - 11) / 97) as i64)
+        );
+        assert_eq!(shift_left(s(1), 70), 0);
+        assert_eq!(shift_left(s(-8), -1), -4);
+        assert_eq!(shift_left(u(-8), -1), ((-8i64 as u64) >> 1) as i64);
     }
 }

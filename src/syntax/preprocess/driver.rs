@@ -1078,6 +1078,11 @@ impl<'a> Pp<'a> {
             return;
         }
         if c == b'/' && matches!(b.get(pos + 1), Some(b'*' | b'/')) {
+            // A comment is white space to cpp, but written after a `/` it
+            // would make `//` or `/*` of it.
+            if self.out.ends_with('/') {
+                self.emit_space(FileSpan::new(file, pos as u32, pos as u32 + 2), None);
+            }
             return;
         }
         let (kind, end) = lex_one(b, pos);

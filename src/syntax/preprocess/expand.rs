@@ -17,7 +17,7 @@ use std::rc::Rc;
 use std::sync::Arc;
 
 use super::driver::{skip_space, Event, Pp, Stop};
-use super::lex::{self, lex_one, Kind, Tok, NO_EXPAND, PASTE_LEFT, PREV_WHITE};
+use super::lex::{self, lex_one, Kind, Tok, NO_EXPAND, PASTE_LEFT, PREV_WHITE, SRC_NULL};
 use super::macros::{Builtin, MacroKind};
 use crate::diagnostic::{codes, Diagnostic};
 use crate::span::{Expansion, ExpansionId, FileSpan};
@@ -303,28 +303,54 @@ impl Pp<'_> {
     }
 
     /// After a function-like macro's name: is the next token `(`? Consumes
-    /// it if so. Padding and finished contexts are passed over.
+    /// it if so. Padding and finished contexts are passed over; when there
+    /// is no `(`, one padding standing for them is put back (GCC's
+    /// `funlike_invocation_p`), so the spacing stays as if nothing was read.
     fn peek_lparen(&mut self) -> bool {
-        loop {
+        let mut padding: Option<Tok> = None;
+        let merge = |padding: &mut Option<Tok>, t: Tok| {
+            let replace = match padding {
+                None => true,
+                Some(p) => {
+                    p.flags & SRC_NULL != 0
+                        || (p.flags & PREV_WHITE == 0 && t.flags & SRC_NULL != 0)
+                }
+            };
+            if replace {
+                *padding = Some(t);
+            }
+        };
+        let found = loop {
             let Some(c) = self.ctx.last_mut() else {
-                return self.run.reads_file && self.file_lparen();
+                break self.run.reads_file && self.file_lparen();
             };
             match c.peek() {
-                Some(t) if t.kind == Kind::Padding => c.pos += 1,
+                Some(t) if t.kind == Kind::Padding => {
+                    let t = t.clone();
+                    c.pos += 1;
+                    merge(&mut padding, t);
+                }
                 Some(t) => {
                     let is = is_punct(&self.texts, t, "(");
                     if is {
                         c.pos += 1;
                     }
-                    return is;
+                    break is;
                 }
-                None if c.barrier => return false,
+                None if c.barrier => break false,
                 None => {
                     let len = self.ctx.len();
                     self.pop_contexts_to(len - 1);
+                    merge(&mut padding, Tok::padding(None, self.main));
                 }
             }
+        };
+        if !found {
+            if let Some(p) = padding {
+                self.push_context(Context::owned(vec![p], None, false));
+            }
         }
+        found
     }
 
     /// Reads the arguments after `(` up to the matching `)`.
@@ -464,8 +490,16 @@ impl Pp<'_> {
             let paste_before = k > 0 && body[k - 1].flags & PASTE_LEFT != 0;
             match bt.kind {
                 Kind::Stringify(i) => {
+                    // Padded like any argument (GCC folds `#` into the
+                    // parameter token).
+                    if k != 0 && !paste_before {
+                        out.push(Tok::padding(Some(bt), bt.file));
+                    }
                     let s = self.stringify(args.get(i as usize).map(Vec::as_slice), bt, id);
                     out.push(s);
+                    if bt.flags & PASTE_LEFT == 0 {
+                        out.push(Tok::padding(None, bt.file));
+                    }
                 }
                 Kind::Param(i) => {
                     let i = i as usize;
@@ -549,7 +583,7 @@ impl Pp<'_> {
         let mut first = true;
         for t in arg {
             if t.kind == Kind::Padding {
-                let null = t.flags & super::lex::SRC_NULL != 0;
+                let null = t.flags & SRC_NULL != 0;
                 if source_white.is_none() || (source_white == Some(false) && null) {
                     source_white = if null { None } else { Some(t.prev_white()) };
                 }
@@ -593,16 +627,23 @@ impl Pp<'_> {
 
     /// Applies every `##` of a substituted list.
     fn paste_all(&mut self, toks: Vec<Tok>, id: ExpansionId) -> Vec<Tok> {
-        let mut out = Vec::with_capacity(toks.len());
+        let mut out = Vec::with_capacity(toks.len() + 4);
         let mut it = toks.into_iter();
         let mut pending: Option<Tok> = None;
         while let Some(mut cur) = pending.take().or_else(|| it.next()) {
+            // The first operand of the first real paste (placemarkers just
+            // vanish, as GCC drops a `##` next to an empty argument).
+            let mut first: Option<Tok> = None;
             while cur.flags & PASTE_LEFT != 0 {
                 let rhs = it.by_ref().find(|t| t.kind != Kind::Padding);
                 let Some(rhs) = rhs else {
                     cur.flags &= !PASTE_LEFT;
                     break;
                 };
+                let real = cur.kind != Kind::Placemarker && rhs.kind != Kind::Placemarker;
+                if real && first.is_none() {
+                    first = Some(cur.clone());
+                }
                 match self.paste(&cur, &rhs, id) {
                     Some(t) => cur = t,
                     None => {
@@ -612,10 +653,15 @@ impl Pp<'_> {
                     }
                 }
             }
-            let failed = pending.is_some();
-            out.push(cur);
-            if failed {
-                out.push(Tok::padding(None, self.main));
+            match first {
+                // GCC gives the result of a paste its own context: a padding
+                // for the first operand before it, a boundary after it.
+                Some(f) => {
+                    out.push(Tok::padding(Some(&f), f.file));
+                    out.push(cur);
+                    out.push(Tok::padding(None, self.main));
+                }
+                None => out.push(cur),
             }
         }
         out

@@ -307,7 +307,8 @@ impl Prev {
 }
 
 /// GCC's `cpp_avoid_paste`: would `prev` followed directly by `next` lex
-/// differently (so the printer must put a space between them)?
+/// differently (so the printer must put a space between them)? The rules
+/// were measured on GCC's cpp (see the `paste_table` test).
 pub(super) fn avoid_paste(prev: Prev, next_kind: Kind, next: &[u8]) -> bool {
     let c = if next_kind == Kind::Punct {
         next.first().copied()
@@ -315,9 +316,12 @@ pub(super) fn avoid_paste(prev: Prev, next_kind: Kind, next: &[u8]) -> bool {
         None
     };
     match prev.kind {
-        // GCC asks whether a following pp-number is spelled like a name,
-        // which one starting with a digit or `.` never is.
-        Kind::Ident => matches!(next_kind, Kind::Ident | Kind::Str | Kind::Char),
+        // A number pastes onto a name only when it is all identifier
+        // characters (`a` `12`, not `a` `1.5`), as GCC's `name_p` decides.
+        Kind::Ident => {
+            matches!(next_kind, Kind::Ident | Kind::Str | Kind::Char)
+                || (next_kind == Kind::Number && next.iter().all(|&c| is_ident_char(c)))
+        }
         Kind::Number => {
             matches!(next_kind, Kind::Number | Kind::Ident | Kind::Char)
                 || matches!(c, Some(b'.' | b'+' | b'-'))
@@ -350,7 +354,9 @@ pub(super) fn avoid_paste(prev: Prev, next_kind: Kind, next: &[u8]) -> bool {
                 b"+" => c == Some(b'+'),
                 b"-" => matches!(c, Some(b'-' | b'>')),
                 b"/" => matches!(c, Some(b'/' | b'*')),
-                b"%" => matches!(c, Some(b':' | b'%')),
+                // Digraphs: `%>`, `%:`, `<%`, `<:`, `:>`; `<=>` (C++).
+                b"%" => matches!(c, Some(b':' | b'>')),
+                b"<=" => c == Some(b'>'),
                 b"&" => c == Some(b'&'),
                 b"|" => c == Some(b'|'),
                 b":" => matches!(c, Some(b':' | b'>')),

@@ -29,7 +29,7 @@ mod decode;
 mod directive;
 mod driver;
 mod expand;
-mod lex;
+pub(crate) mod lex;
 mod macros;
 mod raw;
 #[cfg(test)]

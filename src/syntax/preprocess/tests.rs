@@ -303,6 +303,68 @@ fn output_spacing_avoids_pastes_like_gcc() {
     );
 }
 
+/// Where GCC's cpp puts a space between the end of a macro expansion and a
+/// directly following token (measured with `cpp -P` on `W(K)b` for every
+/// pair): each entry is a first token and the tokens that get a space
+/// after it; all other pairs stay joined.
+#[test]
+fn paste_table() {
+    const TOKENS: &[&str] = &[
+        "+", "-", "*", "/", "%", "<", ">", "=", "!", "&", "|", "^", "~", "?", ":", ";", ".", ",",
+        "(", ")", "[", "]", "{", "}", "#", "->", "++", "--", "<<", ">>", "<=", ">=", "==", "!=",
+        "&&", "||", "...", "+=", "-=", "<<=", "a", "1", "\"s\"", "'c'", "@", "`",
+    ];
+    const SPACED: &[(&str, &str)] = &[
+        ("+", "+ = ++ == +="),
+        ("-", "- > = -> -- >> >= == -="),
+        ("*", "= =="),
+        ("/", "* / = =="),
+        ("%", "> = : >> >= =="),
+        ("<", "% < = : << <= == <<="),
+        (">", "> = >> >= =="),
+        ("=", "= =="),
+        ("!", "= =="),
+        ("&", "= & == &&"),
+        ("|", "= | == ||"),
+        ("^", "= =="),
+        (":", "> : >> >="),
+        (".", "% . ... 1"),
+        ("#", "% #"),
+        ("->", "*"),
+        ("<<", "= =="),
+        (">>", "= =="),
+        ("<=", "> >> >="),
+        ("a", "a 1 \"s\" 'c'"),
+        ("1", "+ - . -> ++ -- ... += -= a 1 'c'"),
+    ];
+    let mut text = String::from("#define W(x) x\n");
+    for (i, a) in TOKENS.iter().enumerate() {
+        text.push_str(&format!("#define K{i} {a}\n"));
+    }
+    let mut expected = Vec::new();
+    for (i, a) in TOKENS.iter().enumerate() {
+        let spaced: Vec<&str> = SPACED
+            .iter()
+            .find(|(x, _)| x == a)
+            .map_or(vec![], |(_, l)| l.split(' ').collect());
+        for b in TOKENS {
+            text.push_str(&format!("W(K{i}){b}\n"));
+            let sep = if spaced.contains(b) { " " } else { "" };
+            expected.push(format!("{a}{sep}{b}"));
+        }
+    }
+    let output = out(&text);
+    let got: Vec<&str> = output.lines().filter(|l| !l.is_empty()).collect();
+    let wrong: Vec<String> = got
+        .iter()
+        .zip(&expected)
+        .filter(|(g, e)| **g != e.as_str())
+        .map(|(g, e)| format!("{g:?} (cpp: {e:?})"))
+        .collect();
+    assert_eq!(got.len(), expected.len());
+    assert!(wrong.is_empty(), "{wrong:?}");
+}
+
 // ---- conditionals
 
 #[test]
@@ -1152,5 +1214,331 @@ mod props {
             check(text.as_bytes(), true);
             check(text.as_bytes(), false);
         }
+    }
+}
+
+// ---- differential check against the system's GNU cpp
+
+/// Compares the output with `cpp -P` on random macro programs. Opt-in
+/// (`cargo test -- --ignored differential`), and skipped when no `cpp` is
+/// installed. Both outputs are compared with comments replaced by a space
+/// and white space runs collapsed, so a missing or extra space between two
+/// tokens still shows.
+mod differential {
+    use super::*;
+    use std::process::Command;
+
+    /// A small deterministic generator (xorshift64*).
+    struct Rng(u64);
+
+    impl Rng {
+        fn next(&mut self) -> u64 {
+            self.0 ^= self.0 >> 12;
+            self.0 ^= self.0 << 25;
+            self.0 ^= self.0 >> 27;
+            self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
+        }
+        fn below(&mut self, n: usize) -> usize {
+            (self.next() % n as u64) as usize
+        }
+        fn pick<'a>(&mut self, items: &[&'a str]) -> &'a str {
+            items[self.below(items.len())]
+        }
+    }
+
+    const OBJECTS: &[&str] = &["A", "B", "C", "D"];
+    const FUNCTIONS: &[(&str, &str)] = &[("F", "x"), ("G", "x, y"), ("H", "x, ..."), ("J", "")];
+    const PLAIN: &[&str] = &[
+        "a",
+        "b",
+        "map",
+        "x",
+        "y",
+        "1",
+        "2.5",
+        "1e5",
+        "0x1f",
+        ".5",
+        "+",
+        "-",
+        "*",
+        "/",
+        ".",
+        ",",
+        "<",
+        ">",
+        "=",
+        "!",
+        "&",
+        "|",
+        "%",
+        "\"s\"",
+        "'c'",
+        "planet.map",
+        "my-surf",
+        "../d/f.hf",
+    ];
+
+    fn body_token(r: &mut Rng, params: &[&str], variadic: bool) -> String {
+        match r.below(10) {
+            0..=2 if !params.is_empty() => r.pick(params).to_string(),
+            3 if !params.is_empty() => format!("#{}", r.pick(params)),
+            4 if variadic => "__VA_ARGS__".to_string(),
+            5 => r.pick(OBJECTS).to_string(),
+            6 => {
+                let (f, _) = FUNCTIONS[r.below(FUNCTIONS.len())];
+                f.to_string()
+            }
+            _ => r.pick(PLAIN).to_string(),
+        }
+    }
+
+    fn sep(r: &mut Rng) -> &'static str {
+        match r.below(6) {
+            0 | 1 => "",
+            2 => "\n",
+            3 => "/**/",
+            _ => " ",
+        }
+    }
+
+    fn body(r: &mut Rng, params: &[&str], variadic: bool) -> String {
+        let mut s = String::new();
+        let n = r.below(6);
+        for k in 0..n {
+            let t = body_token(r, params, variadic);
+            if k > 0 {
+                if k + 1 < n && r.below(6) == 0 {
+                    s.push_str(" ## ");
+                } else {
+                    s.push_str(if r.below(2) == 0 { " " } else { "" });
+                }
+            }
+            s.push_str(&t);
+        }
+        s
+    }
+
+    fn call(r: &mut Rng, depth: usize) -> String {
+        let (f, params) = FUNCTIONS[r.below(FUNCTIONS.len())];
+        let nargs = match params {
+            "" => 0,
+            "x" => 1,
+            "x, y" => 2,
+            _ => 1 + r.below(3),
+        };
+        let mut s = format!("{f}{}(", if r.below(4) == 0 { " " } else { "" });
+        for i in 0..nargs {
+            if i > 0 {
+                s.push(',');
+            }
+            for _ in 0..r.below(3) {
+                s.push_str(sep(r));
+                if depth < 3 && r.below(4) == 0 {
+                    s.push_str(&call(r, depth + 1));
+                } else if r.below(5) == 0 {
+                    s.push_str(&format!("({})", r.pick(PLAIN)));
+                } else {
+                    let pool = if r.below(3) == 0 { OBJECTS } else { PLAIN };
+                    s.push_str(r.pick(pool));
+                }
+            }
+        }
+        s.push(')');
+        s
+    }
+
+    fn expr(r: &mut Rng, depth: usize) -> String {
+        const ATOMS: &[&str] = &[
+            "0",
+            "1",
+            "2",
+            "-1",
+            "0x10",
+            "010",
+            "'a'",
+            "N1",
+            "N2",
+            "A",
+            "B",
+            "UNDEFINED",
+            "defined A",
+            "defined(N1)",
+            "defined UNDEFINED",
+            "10u",
+            "__LINE__",
+        ];
+        const BINARY: &[&str] = &[
+            "+", "-", "*", "/", "%", "<<", ">>", "<", ">", "<=", ">=", "==", "!=", "&", "^", "|",
+            "&&", "||", ",",
+        ];
+        if depth > 3 || r.below(3) == 0 {
+            return r.pick(ATOMS).to_string();
+        }
+        match r.below(5) {
+            0 => format!("{}{}", r.pick(&["!", "-", "~", "+"]), expr(r, depth + 1)),
+            1 => format!("({})", expr(r, depth + 1)),
+            2 => format!(
+                "{} ? {} : {}",
+                expr(r, depth + 1),
+                expr(r, depth + 1),
+                expr(r, depth + 1)
+            ),
+            _ => format!(
+                "{} {} {}",
+                expr(r, depth + 1),
+                r.pick(BINARY),
+                expr(r, depth + 1)
+            ),
+        }
+    }
+
+    fn conditional(r: &mut Rng, n: usize) -> String {
+        let mut s = String::new();
+        match r.below(3) {
+            0 => s.push_str(&format!("#if {}\n", expr(r, 0))),
+            1 => s.push_str(&format!(
+                "#ifdef {}\n",
+                r.pick(&["A", "N1", "UNDEFINED", "F"])
+            )),
+            _ => s.push_str(&format!("#ifndef {}\n", r.pick(&["B", "N2", "UNDEFINED"]))),
+        }
+        s.push_str(&format!("branch{n}a\n"));
+        for k in 0..r.below(3) {
+            s.push_str(&format!("#elif {}\nbranch{n}e{k}\n", expr(r, 0)));
+        }
+        if r.below(2) == 0 {
+            s.push_str(&format!("#else\nbranch{n}z\n"));
+        }
+        s.push_str("#endif\n");
+        s
+    }
+
+    fn program(r: &mut Rng) -> String {
+        let mut s = String::from("#define N1 3\n#define N2 (N1 + 1)\n");
+        for name in OBJECTS {
+            if r.below(4) != 0 {
+                s.push_str(&format!("#define {name} {}\n", body(r, &[], false)));
+            }
+        }
+        for (f, params) in FUNCTIONS {
+            let names: Vec<&str> = params
+                .split(", ")
+                .filter(|p| !p.is_empty() && *p != "...")
+                .collect();
+            let variadic = params.ends_with("...");
+            s.push_str(&format!(
+                "#define {f}({params}) {}\n",
+                body(r, &names, variadic)
+            ));
+        }
+        for line in 0..4 {
+            if r.below(3) == 0 {
+                s.push_str(&conditional(r, line));
+            }
+            for _ in 0..r.below(8) {
+                s.push_str(sep(r));
+                match r.below(5) {
+                    0 => s.push_str(&call(r, 0)),
+                    1 => s.push_str(r.pick(OBJECTS)),
+                    _ => s.push_str(r.pick(PLAIN)),
+                }
+            }
+            s.push('\n');
+        }
+        s
+    }
+
+    /// Comments to a space, white space runs to one space.
+    fn normalize(text: &str) -> String {
+        let b = text.as_bytes();
+        let mut out = String::new();
+        let mut i = 0;
+        while i < b.len() {
+            match b[i] {
+                b'"' | b'\'' => {
+                    let (end, _) = crate::syntax::preprocess::lex::literal_end(b, i);
+                    out.push_str(&text[i..end]);
+                    i = end;
+                }
+                b'/' if b.get(i + 1) == Some(&b'*') => {
+                    let end = text[i + 2..].find("*/").map_or(b.len(), |k| i + 2 + k + 2);
+                    out.push(' ');
+                    i = end;
+                }
+                b'/' if b.get(i + 1) == Some(&b'/') => {
+                    i = text[i..].find('\n').map_or(b.len(), |k| i + k);
+                    out.push(' ');
+                }
+                c => {
+                    out.push(c as char);
+                    i += 1;
+                }
+            }
+        }
+        out.split_whitespace().collect::<Vec<_>>().join(" ")
+    }
+
+    /// `cpp -P` output, or its messages when it complains.
+    fn system_cpp(text: &str) -> Option<Result<String, String>> {
+        let dir = std::env::temp_dir().join(format!("rayshade-pp-diff-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).ok()?;
+        let path = dir.join("t.c");
+        std::fs::write(&path, text).ok()?;
+        let out = Command::new("cpp").arg("-P").arg(&path).output().ok()?;
+        if !out.status.success() || !out.stderr.is_empty() {
+            return Some(Err(String::from_utf8_lossy(&out.stderr).into_owned()));
+        }
+        String::from_utf8(out.stdout).ok().map(Ok)
+    }
+
+    #[test]
+    #[ignore = "needs the system cpp; run with --ignored"]
+    fn differential_against_gnu_cpp() {
+        if Command::new("cpp").arg("--version").output().is_err() {
+            eprintln!("no cpp installed: skipped");
+            return;
+        }
+        let cases: usize = std::env::var("PP_DIFF_CASES")
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(300);
+        let mut r = Rng(0x9e37_79b9_7f4a_7c15);
+        let (mut compared, mut failures) = (0, Vec::new());
+        for _ in 0..cases {
+            let text = program(&mut r);
+            let Some(expected) = system_cpp(&text) else {
+                continue;
+            };
+            let (unit, diags) = pp(&text);
+            let expected = match expected {
+                Ok(e) => e,
+                Err(messages) => {
+                    // cpp complained: we must say something too.
+                    if diags.as_slice().is_empty() {
+                        failures.push(format!("cpp says {messages}\nwe say nothing:\n{text}"));
+                    }
+                    continue;
+                }
+            };
+            if diags.has_errors() {
+                failures.push(format!(
+                    "errors {:?} where cpp had none:\n{text}",
+                    codes(&diags)
+                ));
+                continue;
+            }
+            compared += 1;
+            let (a, b) = (normalize(&unit.text), normalize(&expected));
+            if a != b {
+                failures.push(format!("input:\n{text}\nours: {a}\ncpp:  {b}\n"));
+            }
+        }
+        eprintln!("compared {compared} programs, {} differ", failures.len());
+        assert!(
+            failures.is_empty(),
+            "{}",
+            failures[..failures.len().min(5)].join("\n-----\n")
+        );
     }
 }
