@@ -42,6 +42,8 @@ struct Parser<'t> {
     texts: &'t [Arc<str>],
     pos: usize,
     depth: u32,
+    /// A signed operation overflowed (GCC warns).
+    overflow: bool,
 }
 
 /// Binary operators with their precedence (higher binds tighter).
@@ -148,7 +150,10 @@ impl<'t> Parser<'t> {
                 _ => {
                     let rhs = self.binary(prec + 1, eval)?;
                     match apply(op, lhs, rhs, eval) {
-                        Some(v) => v,
+                        Some((v, overflow)) => {
+                            self.overflow |= overflow && eval;
+                            v
+                        }
                         None => return Err(("division by zero in `#if`".into(), Some(op_at))),
                     }
                 }
@@ -169,6 +174,9 @@ impl<'t> Parser<'t> {
                     self.enter()?;
                     let v = self.unary(eval)?;
                     self.depth -= 1;
+                    if s == "-" && !v.unsigned && v.bits == i64::MIN {
+                        self.overflow |= eval;
+                    }
                     Ok(match s {
                         "-" => Value {
                             bits: v.bits.wrapping_neg(),
@@ -215,8 +223,28 @@ impl<'t> Parser<'t> {
 }
 
 /// A binary operation with C's usual arithmetic conversions (unsigned if
-/// either side is); `None` for division by zero (when evaluated).
-fn apply(op: &str, a: Value, b: Value, eval: bool) -> Option<Value> {
+/// either side is), and whether signed arithmetic overflowed; `None` for
+/// division by zero (when evaluated).
+fn apply(op: &str, a: Value, b: Value, eval: bool) -> Option<(Value, bool)> {
+    let unsigned = a.unsigned || b.unsigned;
+    let overflow = !unsigned
+        && match op {
+            "*" => a.bits.checked_mul(b.bits).is_none(),
+            "+" => a.bits.checked_add(b.bits).is_none(),
+            "-" => a.bits.checked_sub(b.bits).is_none(),
+            "/" | "%" => a.bits == i64::MIN && b.bits == -1,
+            "<<" => {
+                (0..64).contains(&b.bits)
+                    && a.bits
+                        .checked_shl(b.bits as u32)
+                        .map_or(true, |r| r >> b.bits != a.bits)
+            }
+            _ => false,
+        };
+    apply_value(op, a, b, eval).map(|v| (v, overflow))
+}
+
+fn apply_value(op: &str, a: Value, b: Value, eval: bool) -> Option<Value> {
     let unsigned = a.unsigned || b.unsigned;
     let (x, y) = (a.bits, b.bits);
     let (ux, uy) = (x as u64, y as u64);
@@ -409,6 +437,7 @@ impl Pp<'_> {
             texts: &self.texts,
             pos: 0,
             depth: 0,
+            overflow: false,
         };
         let result = p.expr(true).and_then(|v| {
             if p.pos < toks.len() {
@@ -418,6 +447,15 @@ impl Pp<'_> {
                 Ok(v)
             }
         });
+        if p.overflow {
+            let d = Diagnostic::new(
+                codes::INVALID_CONDITION,
+                "integer overflow in preprocessor expression",
+            )
+            .with_severity(crate::diagnostic::Severity::Warning)
+            .with_help("the value wraps around, as in GCC's cpp");
+            self.report_tok(d, dir, None);
+        }
         match result {
             Ok(v) => v.is_true(),
             Err((msg, at)) => {
@@ -468,14 +506,21 @@ mod tests {
             bits,
             unsigned: true,
         };
-        assert_eq!(apply("/", s(7), s(0), true), None);
-        assert_eq!(apply("/", s(7), s(0), false), Some(s(0)));
-        assert_eq!(apply("/", s(i64::MIN), s(-1), true), Some(s(i64::MIN)));
-        assert_eq!(apply("<", s(-1), u(0), true), Some(s(0)));
+        assert_eq!(apply_value("/", s(7), s(0), true), None);
+        assert_eq!(apply_value("/", s(7), s(0), false), Some(s(0)));
         assert_eq!(
-            apply("/", s(-12), u(97), true).map(|v| v.bits),
+            apply_value("/", s(i64::MIN), s(-1), true),
+            Some(s(i64::MIN))
+        );
+        assert_eq!(apply_value("<", s(-1), u(0), true), Some(s(0)));
+        assert_eq!(
+            apply_value("/", s(-12), u(97), true).map(|v| v.bits),
             Some(((u64::MAX - 11) / 97) as i64)
         );
+        assert_eq!(apply("*", s(i64::MAX), s(2), true).map(|r| r.1), Some(true));
+        assert_eq!(apply("*", u(-1), s(2), true).map(|r| r.1), Some(false));
+        assert_eq!(apply("<<", s(1), s(63), true).map(|r| r.1), Some(true));
+        assert_eq!(apply("<<", s(1), s(62), true).map(|r| r.1), Some(false));
         assert_eq!(shift_left(s(1), 70), 0);
         assert_eq!(shift_left(s(-8), -1), -4);
         assert_eq!(shift_left(u(-8), -1), ((-8i64 as u64) >> 1) as i64);

@@ -17,11 +17,11 @@ use memchr::{memchr, memchr2, memchr3, memmem};
 use super::decode::DecodeProblem;
 use super::expand::{Context, Entered, Run};
 use super::lex::{
-    self, avoid_paste, class, ident_end, is_blank, lex_one, literal_end, number_end, prev_in_text,
-    splice_at, Kind, Prev, Tok, BACKSLASH, BLANK, DIGIT, DOT, HASH, IDENT, NEWLINE, PREV_WHITE,
-    QUOTE, SLASH, SRC_NULL,
+    self, avoid_paste, class, ident_end, is_blank, lex_one, literal_end, prev_in_text, splice_at,
+    Kind, Prev, Tok, BACKSLASH, BLANK, HASH, IDENT, NEWLINE, PREV_WHITE, SLASH, SRC_NULL,
 };
 use super::macros::{Builtin, Macro, MacroKind, MacroTable};
+use super::output::Output;
 use super::{FileLoader, MacroOption, PreprocessOptions};
 use crate::diagnostic::{codes, Diagnostic, Diagnostics};
 use crate::span::{FileId, FileSpan, Segment, SourceFile, SourceMap};
@@ -265,7 +265,7 @@ pub(super) struct Pp<'a> {
     pub map: SourceMap,
     /// The text of every file, by id (the same `Arc`s as in `map`).
     pub texts: Vec<Arc<str>>,
-    pub out: String,
+    pub out: Output,
     pub macros: MacroTable,
     pub conds: Vec<Cond>,
     pub frames: Vec<Frame>,
@@ -303,14 +303,18 @@ impl<'a> Pp<'a> {
         map: SourceMap,
         main: FileId,
     ) -> Pp<'a> {
-        let texts = map.files.iter().map(|f| f.text.clone()).collect();
+        let texts: Vec<Arc<str>> = map.files.iter().map(|f| f.text.clone()).collect();
+        let texts_main = texts
+            .get(main.0 as usize)
+            .cloned()
+            .unwrap_or_else(|| "".into());
         Pp {
             loader,
             options,
             diags,
             map,
             texts,
-            out: String::new(),
+            out: Output::new(texts_main),
             macros: MacroTable::default(),
             conds: Vec::new(),
             frames: Vec::new(),
@@ -332,13 +336,12 @@ impl<'a> Pp<'a> {
     }
 
     /// Preprocesses the main file; returns the output text and the map.
-    pub fn run(mut self) -> (String, SourceMap) {
+    pub fn run(mut self) -> (Arc<str>, SourceMap) {
         let main_text = self
             .texts
             .get(self.main.0 as usize)
             .cloned()
             .unwrap_or_else(|| "".into());
-        self.out.reserve(main_text.len() + main_text.len() / 16);
         self.define_builtins();
         self.apply_macro_options();
         let path = self.map.file(self.main).path.clone();
@@ -361,7 +364,7 @@ impl<'a> Pp<'a> {
             });
         }
         self.map.output_len = self.out.len() as u32;
-        (self.out, self.map)
+        (self.out.finish(), self.map)
     }
 
     fn main_loop(&mut self) {
@@ -654,7 +657,7 @@ impl<'a> Pp<'a> {
             exact: true,
             expansion: None,
         });
-        self.out.push_str(s);
+        self.out.push_file_text(file == self.main, from, s);
     }
 
     fn room_for(&mut self, n: usize) -> bool {
@@ -716,12 +719,7 @@ impl<'a> Pp<'a> {
             let exact = t.text.is_none() && t.end.saturating_sub(t.start) as usize == s.len();
             (s.len(), Prev::new(t.kind, s.as_bytes()), exact, space)
         };
-        if self
-            .out
-            .as_bytes()
-            .last()
-            .map_or(true, |&c| is_blank(c) || c == b'\n')
-        {
+        if self.out.at_blank() {
             space = false;
         }
         if !self.room_for(len + usize::from(space)) {
@@ -781,8 +779,27 @@ impl<'a> Pp<'a> {
 
     // ---- scanners
 
+    /// The bytes the active scanner stops at: comment and literal starts,
+    /// `#`, backslashes, and the first bytes of macro names.
+    fn stop_table(&self) -> [bool; 256] {
+        let mut t = if self.expansion_off {
+            [false; 256]
+        } else {
+            self.macros.first_bytes()
+        };
+        for b in [b'/', b'"', b'\'', b'#', b'\\'] {
+            t[b as usize] = true;
+        }
+        t
+    }
+
     /// Copies running text to the output until a directive, the end of the
     /// file or an unterminated comment, expanding macros on the way.
+    ///
+    /// Only the bytes of [`Pp::stop_table`] stop the inner loop; whether a
+    /// candidate macro name starts a token, and whether a `#` starts a
+    /// line, is found by looking back (never further than the last known
+    /// token boundary, so the scan stays linear).
     fn scan_active(&mut self) -> Event {
         let Some(f) = self.frames.last() else {
             return Event::Eof;
@@ -790,26 +807,77 @@ impl<'a> Pp<'a> {
         let text = f.text.clone();
         let file = f.file;
         let b = text.as_bytes();
+        let stop = self.stop_table();
         let mut i = f.pos;
         let mut run = i;
-        let mut at_bol = f.at_bol;
-        let mut line_start = f.line_start;
+        let mut bol = Bol::new(f);
         let mut comment_end = f.comment_end;
+        // A position known to start a token (or white space).
+        let mut boundary = i;
+        let mut line_start = f.line_start;
         let event = loop {
+            i = skip_to_stop(b, i, &stop);
             let Some(&c) = b.get(i) else {
                 break Event::Eof;
             };
-            match class(c) {
-                BLANK => i += 1,
-                NEWLINE => {
-                    i += 1;
-                    at_bol = true;
-                    line_start = i;
+            match c {
+                b'/' => match b.get(i + 1) {
+                    Some(b'*') => match memmem::find(&b[i + 2..], b"*/") {
+                        Some(k) => {
+                            let end = i + k + 4;
+                            bol.comment(b, i, end);
+                            i = end;
+                            comment_end = end;
+                            boundary = end;
+                        }
+                        None => break Event::Unterminated(i),
+                    },
+                    Some(b'/') => {
+                        let (end, spliced) = line_comment_end(b, i);
+                        if spliced {
+                            // Drop the backslash-newlines, so the lexer sees
+                            // one comment line as cpp does.
+                            let mut j = i;
+                            while let Some(k) = memchr(b'\n', &b[j..end]) {
+                                let nl = j + k;
+                                if let Some(bs) = backslash_before(b, nl) {
+                                    self.emit_verbatim(file, &text, run, bs);
+                                    run = nl + 1;
+                                }
+                                j = nl + 1;
+                            }
+                        }
+                        i = end;
+                        boundary = end;
+                    }
+                    _ => i += 1,
+                },
+                b'"' | b'\'' => {
+                    i = literal_end(b, i).0;
+                    boundary = i;
                 }
-                IDENT => {
-                    let end = ident_end(b, i);
-                    at_bol = false;
-                    if !self.expansion_off {
+                b'\\' => match splice_at(b, i) {
+                    Some(n) => {
+                        self.emit_verbatim(file, &text, run, i);
+                        i += n;
+                        run = i;
+                        boundary = i;
+                    }
+                    None => i += 1,
+                },
+                b'#' => match bol.line_start(b, i) {
+                    Some(start) => {
+                        line_start = start;
+                        break Event::Directive(i);
+                    }
+                    None => i += 1,
+                },
+                _ => {
+                    // The first byte of some macro's name.
+                    let (starts, token_end) = token_at(b, boundary, i);
+                    boundary = token_end;
+                    if starts {
+                        let end = ident_end(b, i);
                         if let Some(m) = self.macros.lookup(&b[i..end]) {
                             self.emit_verbatim(file, &text, run, i);
                             run = i;
@@ -821,79 +889,16 @@ impl<'a> Pp<'a> {
                             if let Some(next) = self.expand_top(i, end, m) {
                                 i = next;
                                 run = next;
+                                boundary = next;
                                 if let Some(f) = self.frames.last() {
                                     comment_end = f.comment_end;
-                                    line_start = f.line_start;
+                                    bol = Bol::new(f);
                                 }
                                 continue;
                             }
                         }
                     }
-                    i = end;
-                }
-                DIGIT => {
-                    at_bol = false;
-                    i = number_end(b, i);
-                }
-                DOT => {
-                    at_bol = false;
-                    i = if b.get(i + 1).is_some_and(u8::is_ascii_digit) {
-                        number_end(b, i)
-                    } else {
-                        i + 1
-                    };
-                }
-                SLASH => match b.get(i + 1) {
-                    Some(b'*') => match memmem::find(&b[i + 2..], b"*/") {
-                        Some(k) => {
-                            i += k + 4;
-                            comment_end = i;
-                        }
-                        None => break Event::Unterminated(i),
-                    },
-                    Some(b'/') => {
-                        let (end, spliced) = line_comment_end(b, i);
-                        if spliced {
-                            // Drop the backslash-newlines, so the lexer sees
-                            // one comment line as cpp does.
-                            let mut from = i;
-                            let mut j = i;
-                            while let Some(k) = memchr(b'\n', &b[j..end]) {
-                                let nl = j + k;
-                                if let Some(bs) = backslash_before(b, nl) {
-                                    self.emit_verbatim(file, &text, run.min(from), bs);
-                                    from = nl + 1;
-                                    run = from;
-                                }
-                                j = nl + 1;
-                            }
-                        }
-                        i = end;
-                    }
-                    _ => {
-                        at_bol = false;
-                        i += 1;
-                    }
-                },
-                QUOTE => {
-                    at_bol = false;
-                    i = literal_end(b, i).0;
-                }
-                HASH if at_bol => break Event::Directive(i),
-                BACKSLASH => match splice_at(b, i) {
-                    Some(n) => {
-                        self.emit_verbatim(file, &text, run, i);
-                        i += n;
-                        run = i;
-                    }
-                    None => {
-                        at_bol = false;
-                        i += 1;
-                    }
-                },
-                _ => {
-                    at_bol = false;
-                    i += 1;
+                    i = token_end.max(i + 1);
                 }
             }
         };
@@ -905,7 +910,7 @@ impl<'a> Pp<'a> {
         self.emit_verbatim(file, &text, run, cut.max(run));
         if let Some(f) = self.frames.last_mut() {
             f.pos = pos;
-            f.at_bol = at_bol;
+            f.at_bol = matches!(event, Event::Directive(_));
             f.line_start = line_start;
             f.comment_end = comment_end;
         }
@@ -920,36 +925,36 @@ impl<'a> Pp<'a> {
         let text = f.text.clone();
         let b = text.as_bytes();
         let mut i = f.pos;
-        let mut at_bol = f.at_bol;
+        let mut bol = Bol::new(f);
+        let mut line_start = f.line_start;
+        let mut specials = Specials::new();
         let event = loop {
-            let Some(&c) = b.get(i) else {
+            let Some(k) = specials.next(b, i) else {
                 break Event::Eof;
             };
-            match class(c) {
-                BLANK => i += 1,
-                NEWLINE => {
-                    i += 1;
-                    at_bol = true;
-                }
-                SLASH if b.get(i + 1) == Some(&b'*') => match memmem::find(&b[i + 2..], b"*/") {
-                    Some(k) => i += k + 4,
-                    None => break Event::Unterminated(i),
+            i = k;
+            match b[i] {
+                b'/' => match b.get(i + 1) {
+                    Some(b'*') => match memmem::find(&b[i + 2..], b"*/") {
+                        Some(k) => {
+                            let end = i + k + 4;
+                            bol.comment(b, i, end);
+                            i = end;
+                        }
+                        None => break Event::Unterminated(i),
+                    },
+                    Some(b'/') => i = line_comment_end(b, i).0,
+                    _ => i += 1,
                 },
-                SLASH if b.get(i + 1) == Some(&b'/') => i = line_comment_end(b, i).0,
-                QUOTE => {
-                    at_bol = false;
-                    i = literal_end(b, i).0;
-                }
-                HASH if at_bol => break Event::Directive(i),
-                BACKSLASH if splice_at(b, i).is_some() => i += splice_at(b, i).unwrap_or(1),
-                IDENT | DIGIT => {
-                    at_bol = false;
-                    i = ident_end(b, i);
-                }
-                _ => {
-                    at_bol = false;
-                    i += 1;
-                }
+                b'"' | b'\'' => i = literal_end(b, i).0,
+                b'#' => match bol.line_start(b, i) {
+                    Some(start) => {
+                        line_start = start;
+                        break Event::Directive(i);
+                    }
+                    None => i += 1,
+                },
+                _ => i += 1,
             }
         };
         if let Some(f) = self.frames.last_mut() {
@@ -957,7 +962,8 @@ impl<'a> Pp<'a> {
                 Event::Eof => b.len(),
                 Event::Directive(p) | Event::Unterminated(p) => p,
             };
-            f.at_bol = at_bol;
+            f.at_bol = matches!(event, Event::Directive(_));
+            f.line_start = line_start;
         }
         event
     }
@@ -1053,12 +1059,7 @@ impl<'a> Pp<'a> {
                 return last.printer;
             }
         }
-        let white = self
-            .out
-            .as_bytes()
-            .last()
-            .map_or(true, |&c| is_blank(c) || c == b'\n')
-            || self.frames.last().is_some_and(|f| f.comment_end == at);
+        let white = self.out.at_blank() || self.frames.last().is_some_and(|f| f.comment_end == at);
         Printer {
             prev: if white { None } else { prev_in_text(b, at) },
             avoid: false,
@@ -1080,7 +1081,7 @@ impl<'a> Pp<'a> {
         if c == b'/' && matches!(b.get(pos + 1), Some(b'*' | b'/')) {
             // A comment is white space to cpp, but written after a `/` it
             // would make `//` or `/*` of it.
-            if self.out.ends_with('/') {
+            if self.out.last() == Some(b'/') {
                 self.emit_space(FileSpan::new(file, pos as u32, pos as u32 + 2), None);
             }
             return;
@@ -1106,14 +1107,126 @@ impl<'a> Pp<'a> {
         let paste = printer
             .prev
             .is_some_and(|prev| avoid_paste(prev, kind, b.get(pos..end).unwrap_or(&[])));
-        let at_blank = self
-            .out
-            .as_bytes()
-            .last()
-            .map_or(true, |&c| is_blank(c) || c == b'\n');
+        let at_blank = self.out.at_blank();
         if (white || paste) && !at_blank {
             self.emit_space(FileSpan::new(file, pos as u32, end as u32), None);
         }
+    }
+}
+
+/// The first offset from `i` whose byte is in `stop` (or the end). Eight
+/// bytes at a time: the lookups are independent, so they overlap.
+#[inline]
+fn skip_to_stop(b: &[u8], mut i: usize, stop: &[bool; 256]) -> usize {
+    while let Some(chunk) = b.get(i..i + 8) {
+        let any = chunk.iter().fold(false, |acc, &c| acc | stop[c as usize]);
+        if any {
+            break;
+        }
+        i += 8;
+    }
+    while b.get(i).is_some_and(|&c| !stop[c as usize]) {
+        i += 1;
+    }
+    i
+}
+
+/// Finds the bytes a skipped group must look at: `#`, `/` and quotes
+/// (backslash-newlines matter only through [`Bol::line_start`]). The next
+/// `'` is remembered, so that the search stays linear.
+struct Specials {
+    apostrophe: Option<usize>,
+    searched_from: usize,
+}
+
+impl Specials {
+    fn new() -> Specials {
+        Specials {
+            apostrophe: None,
+            searched_from: usize::MAX,
+        }
+    }
+
+    fn next(&mut self, b: &[u8], from: usize) -> Option<usize> {
+        let rest = b.get(from..)?;
+        if self.searched_from == usize::MAX || self.apostrophe.is_some_and(|a| a < from) {
+            self.apostrophe = memchr(b'\'', rest).map(|k| from + k);
+            self.searched_from = from;
+        }
+        let other = memchr3(b'#', b'/', b'"', rest).map(|k| from + k);
+        match (other, self.apostrophe) {
+            (Some(x), Some(y)) => Some(x.min(y)),
+            (x, y) => x.or(y),
+        }
+    }
+}
+
+/// Finds whether a line starts before an offset: only blanks (and
+/// comments) since the last newline.
+pub(super) struct Bol {
+    /// `(pos, line_start)`: at `pos`, only blanks and comments follow
+    /// `line_start` (the start of the scan, or the end of such a comment).
+    anchor: Option<(usize, usize)>,
+}
+
+impl Bol {
+    fn new(f: &Frame) -> Bol {
+        Bol {
+            anchor: f.at_bol.then_some((f.pos, f.line_start)),
+        }
+    }
+
+    /// The start of the line if only blanks and comments precede `at` on it.
+    fn line_start(&self, b: &[u8], at: usize) -> Option<usize> {
+        let mut j = at;
+        while j > 0 && is_blank(b[j - 1]) {
+            j -= 1;
+        }
+        if let Some((pos, start)) = self.anchor {
+            if pos == j {
+                return Some(start);
+            }
+        }
+        if j == 0 {
+            return Some(0);
+        }
+        // A newline, unless a backslash splices it away.
+        (b[j - 1] == b'\n' && backslash_before(b, j - 1).is_none()).then_some(j)
+    }
+
+    /// A block comment `start..end`: if a line starts before it, it also
+    /// starts before what follows the comment.
+    fn comment(&mut self, b: &[u8], start: usize, end: usize) {
+        if let Some(line) = self.line_start(b, start) {
+            self.anchor = Some((end, line));
+        }
+    }
+}
+
+/// Whether a token starts at `at` (given that one starts at `boundary`),
+/// and where the token that contains `at` ends. Looks back over the run of
+/// pp-number and identifier characters before `at` and lexes it forward.
+fn token_at(b: &[u8], boundary: usize, at: usize) -> (bool, usize) {
+    let in_run = |k: usize| {
+        let c = b[k];
+        lex::is_ident_char(c)
+            || c == b'.'
+            || (matches!(c, b'+' | b'-') && k > 0 && matches!(b[k - 1], b'e' | b'E' | b'p' | b'P'))
+    };
+    let mut j = at;
+    while j > boundary && in_run(j - 1) {
+        j -= 1;
+    }
+    loop {
+        let (_, end) = lex_one(b, j);
+        let end = end.max(j + 1);
+        if j == at {
+            return (true, end);
+        }
+        if end > at {
+            return (false, end);
+        }
+        j = end;
     }
 }
 

@@ -224,11 +224,26 @@ pub(super) fn literal_end(b: &[u8], i: usize) -> (usize, bool) {
     (b.len(), false)
 }
 
-/// C punctuators, longest first within each starting character.
+/// C punctuators, longest first within each starting character. The
+/// digraphs `<: :> <% %> %: %:%:` are C's spellings of `[ ] { } # ##`.
 const PUNCTUATORS: &[&[u8]] = &[
-    b"...", b"<<=", b">>=", b"->", b"++", b"--", b"<<", b">>", b"<=", b">=", b"==", b"!=", b"&&",
-    b"||", b"*=", b"/=", b"%=", b"+=", b"-=", b"&=", b"^=", b"|=", b"##",
+    b"%:%:", b"...", b"<<=", b">>=", b"->", b"++", b"--", b"<<", b">>", b"<=", b">=", b"==", b"!=",
+    b"&&", b"||", b"*=", b"/=", b"%=", b"+=", b"-=", b"&=", b"^=", b"|=", b"##", b"<:", b":>",
+    b"<%", b"%>", b"%:",
 ];
+
+/// The canonical spelling of a punctuator (digraphs to their meaning).
+pub(super) fn canonical_punct(s: &[u8]) -> &[u8] {
+    match s {
+        b"<:" => b"[",
+        b":>" => b"]",
+        b"<%" => b"{",
+        b"%>" => b"}",
+        b"%:" => b"#",
+        b"%:%:" => b"##",
+        other => other,
+    }
+}
 
 /// End of the punctuator (or other single character) starting at `i`.
 pub(super) fn punct_end(b: &[u8], i: usize) -> (Kind, usize) {
@@ -291,6 +306,11 @@ pub(super) struct Prev {
 
 impl Prev {
     pub fn new(kind: Kind, spelling: &[u8]) -> Prev {
+        let spelling = if kind == Kind::Punct {
+            canonical_punct(spelling)
+        } else {
+            spelling
+        };
         let mut text = [0u8; 3];
         let len = spelling.len().min(3);
         text[..len].copy_from_slice(&spelling[..len]);

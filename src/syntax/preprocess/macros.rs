@@ -125,6 +125,11 @@ impl MacroTable {
         self.names.get(name).copied()
     }
 
+    /// Which bytes start some macro's name (possibly an undefined one).
+    pub fn first_bytes(&self) -> [bool; 256] {
+        self.first_bytes
+    }
+
     pub fn get(&self, index: usize) -> Option<&Macro> {
         self.list.get(index)
     }

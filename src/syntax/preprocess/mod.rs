@@ -31,6 +31,7 @@ mod driver;
 mod expand;
 pub(crate) mod lex;
 mod macros;
+mod output;
 mod raw;
 #[cfg(test)]
 mod tests;
@@ -261,16 +262,7 @@ pub fn preprocess(
     if options.macros.is_empty() && driver::is_plain(&text) {
         return Ok(whole_file(map, main, text));
     }
-    let (out, map) = driver::Pp::new(loader, options, diags, map, main).run();
-    // Nothing changed (e.g. only quotes made the fast check unsure): keep
-    // sharing the file's text.
-    let unchanged = out.len() == text.len()
-        && map.segments.len() == 1
-        && map
-            .segments
-            .first()
-            .is_some_and(|s| s.file == main && s.exact && s.file_start == 0);
-    let text = if unchanged { text } else { Arc::from(out) };
+    let (text, map) = driver::Pp::new(loader, options, diags, map, main).run();
     Ok(SourceUnit { text, map })
 }
 
