@@ -16,9 +16,10 @@
 use std::rc::Rc;
 use std::sync::Arc;
 
-use super::driver::{skip_space, Event, Pp, Stop};
+use super::driver::Pp;
 use super::lex::{self, lex_one, Kind, Tok, NO_EXPAND, PASTE_LEFT, PREV_WHITE, SRC_NULL};
 use super::macros::{Builtin, MacroKind};
+use super::scan::{skip_space, Event, Stop};
 use crate::diagnostic::{codes, Diagnostic};
 use crate::span::{Expansion, ExpansionId, FileSpan};
 
@@ -109,6 +110,15 @@ impl Run {
             ..Run::default()
         }
     }
+}
+
+/// A macro's kind as [`Pp::enter_macro`] needs it.
+#[derive(Clone, Copy)]
+enum Shape {
+    Builtin(Builtin),
+    Object,
+    /// Number of parameters, variadic.
+    Function(usize, bool),
 }
 
 /// The outcome of trying to expand a macro name.
@@ -232,14 +242,20 @@ impl Pp<'_> {
         let Some(mac) = self.macros.get(m) else {
             return Entered::No;
         };
-        let (kind, body, has_paste) = (mac.kind.clone(), mac.body.clone(), mac.has_paste);
+        let (body, has_paste) = (mac.body.clone(), mac.has_paste);
+        // What the kind says, without cloning the parameter names.
+        let kind = match &mac.kind {
+            MacroKind::Builtin(b) => Shape::Builtin(*b),
+            MacroKind::Object => Shape::Object,
+            MacroKind::Function { params, variadic } => Shape::Function(params.len(), *variadic),
+        };
         match kind {
-            MacroKind::Builtin(b) => {
+            Shape::Builtin(b) => {
                 let tok = self.builtin(b, name);
                 self.push_context(Context::owned(vec![tok], None, false));
                 Entered::Yes
             }
-            MacroKind::Object => {
+            Shape::Object => {
                 let id = self.new_expansion(m, name, None);
                 if !self.charge(body.len()) {
                     return Entered::Dropped;
@@ -260,14 +276,14 @@ impl Pp<'_> {
                 });
                 Entered::Yes
             }
-            MacroKind::Function { params, variadic } => {
+            Shape::Function(nparams, variadic) => {
                 if !self.peek_lparen() {
                     return Entered::No;
                 }
-                let Some((args, rparen)) = self.collect_args(name, params.len(), variadic) else {
+                let Some((args, rparen)) = self.collect_args(name, nparams, variadic) else {
                     return Entered::Dropped;
                 };
-                let Some(args) = self.check_arg_count(m, name, args, params.len(), variadic) else {
+                let Some(args) = self.check_arg_count(m, name, args, nparams, variadic) else {
                     return Entered::Dropped;
                 };
                 let id = self.new_expansion(m, name, Some(&rparen));

@@ -10,8 +10,10 @@
 //!   byte back to a file, offset and macro expansion.
 //! * With [`PreprocessOptions::enabled`] off (`-u`), only the reference
 //!   lexer's first-column line markers are understood (`raw`).
-//! * Otherwise a GNU-compatible C preprocessor runs (`driver`, `directive`,
-//!   `expand`, `condition`): `#define` (object-like, function-like,
+//! * Otherwise a GNU-compatible C preprocessor runs (`driver` holds the
+//!   state and the file stack, `scan` the running-text scanners, `directive`
+//!   the directives, `condition` `#if`, `expand` the macro algorithm and
+//!   `print` GCC's output spacing): `#define` (object-like, function-like,
 //!   variadic, `#`, `##`), `#undef`, `#include "…"`/`<…>`, the conditional
 //!   directives with full integer expressions, `#line` and GNU markers,
 //!   `#error`, `#warning`, `#pragma once`. Macro expansion follows cpp's
@@ -32,7 +34,9 @@ mod expand;
 pub(crate) mod lex;
 mod macros;
 mod output;
+mod print;
 mod raw;
+mod scan;
 #[cfg(test)]
 mod tests;
 
@@ -259,7 +263,7 @@ pub fn preprocess(
         }
         return Ok(SourceUnit { text, map });
     }
-    if options.macros.is_empty() && driver::is_plain(&text) {
+    if options.macros.is_empty() && scan::is_plain(&text) {
         return Ok(whole_file(map, main, text));
     }
     let (text, map) = driver::Pp::new(loader, options, diags, map, main).run();

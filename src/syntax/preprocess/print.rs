@@ -1,0 +1,299 @@
+//! Writing macro expansions: the top-level invocation in running text and
+//! the printer that spaces its tokens exactly as GCC's cpp does (padding
+//! tokens, `avoid_paste`), mapping each token to its spelling.
+
+use super::driver::{Pp, MAX_RUN_OUTPUT, MAX_TOTAL_EXPANDED};
+use super::expand::{Entered, Run};
+use super::lex::{
+    self, avoid_paste, is_blank, lex_one, prev_in_text, splice_at, Kind, Prev, Tok, PREV_WHITE,
+    SRC_NULL,
+};
+use super::macros::Macro;
+use crate::diagnostic::{codes, Diagnostic};
+use crate::span::{ExpansionId, FileId, FileSpan, Segment};
+
+/// The printer's state between tokens of one expansion (GCC's
+/// `scan_translation_unit` logic).
+#[derive(Clone, Copy)]
+pub(super) struct Printer {
+    pub prev: Option<Prev>,
+    /// A macro boundary (padding) came since the last token.
+    avoid: bool,
+    /// The white space of the token the pending padding stands for
+    /// (GCC's `print.source`; `None` is its NULL).
+    source: Option<bool>,
+}
+
+/// The end of the last top-level expansion, when the token after it in the
+/// file is a macro whose expansion must be checked against it instead.
+pub(super) struct LastEnd {
+    out_len: usize,
+    file: FileId,
+    pos: usize,
+    printer: Printer,
+}
+
+impl Pp<'_> {
+    /// Writes one space mapped (non-exactly) to `span`.
+    fn emit_space(&mut self, span: FileSpan, expansion: Option<ExpansionId>) {
+        if !self.room_for(1) {
+            return;
+        }
+        self.map.push_segment(Segment {
+            out_start: self.out.len() as u32,
+            file: span.file,
+            file_start: span.start,
+            file_len: span.end.saturating_sub(span.start),
+            exact: false,
+            expansion,
+        });
+        self.out.push(' ');
+    }
+
+    /// Prints one token of an expansion (padding tokens only update the
+    /// spacing state).
+    pub(super) fn print(&mut self, p: &mut Printer, t: &Tok) {
+        match t.kind {
+            Kind::Padding => {
+                p.avoid = true;
+                let src = (t.flags & SRC_NULL == 0).then_some(t.flags & PREV_WHITE != 0);
+                if p.source.is_none() || (p.source == Some(false) && src.is_none()) {
+                    p.source = src;
+                }
+                return;
+            }
+            Kind::Placemarker | Kind::Param(_) | Kind::Stringify(_) => return,
+            _ => {}
+        }
+        let (len, prev, exact, mut space) = {
+            let s = lex::spelling(&self.texts, t);
+            let space = if p.avoid {
+                let white = p.source.unwrap_or(t.prev_white());
+                white
+                    || p.prev
+                        .is_some_and(|prev| avoid_paste(prev, t.kind, s.as_bytes()))
+            } else {
+                t.prev_white()
+            };
+            let exact = t.text.is_none() && t.end.saturating_sub(t.start) as usize == s.len();
+            (s.len(), Prev::new(t.kind, s.as_bytes()), exact, space)
+        };
+        if self.out.at_blank() {
+            space = false;
+        }
+        if !self.room_for(len + usize::from(space)) {
+            return;
+        }
+        let origin = (t.file, t.start, t.end.saturating_sub(t.start));
+        if space {
+            // A space that is the file's own blank between this token and
+            // the previous one (macro body text) maps exactly, so the run
+            // stays one segment; otherwise it maps to the token.
+            let copied = exact && self.blank_before_continues(t);
+            self.map.push_segment(Segment {
+                out_start: self.out.len() as u32,
+                file: origin.0,
+                file_start: if copied { origin.1 - 1 } else { origin.1 },
+                file_len: if copied { 1 } else { origin.2 },
+                exact: copied,
+                expansion: t.expansion,
+            });
+            self.out.push(' ');
+        }
+        self.map.push_segment(Segment {
+            out_start: self.out.len() as u32,
+            file: origin.0,
+            file_start: origin.1,
+            file_len: origin.2,
+            exact,
+            expansion: t.expansion,
+        });
+        self.out.push_str(lex::spelling(&self.texts, t));
+        p.prev = Some(prev);
+        p.avoid = false;
+        p.source = None;
+        self.run.out_bytes += len + usize::from(space);
+        if self.run.out_bytes > MAX_RUN_OUTPUT {
+            self.abort_run(format!(
+                "the expansion produces more than {} MiB of text",
+                MAX_RUN_OUTPUT >> 20
+            ));
+        }
+    }
+
+    /// Is the byte before `t`'s spelling a blank that directly follows the
+    /// last segment written (same file, same expansion)?
+    fn blank_before_continues(&self, t: &Tok) -> bool {
+        let Some(last) = self.map.segments.last() else {
+            return false;
+        };
+        let at = t.start as usize;
+        at > 0
+            && last.exact
+            && last.file == t.file
+            && last.expansion == t.expansion
+            && last.file_start + last.file_len == t.start - 1
+            && (last.out_start + last.file_len) as usize == self.out.len()
+            && self
+                .texts
+                .get(t.file.0 as usize)
+                .and_then(|x| x.as_bytes().get(at - 1))
+                == Some(&b' ')
+    }
+
+    /// Drops output written after `mark` (an aborted expansion).
+    fn truncate_output(&mut self, mark: usize) {
+        self.out.truncate(mark);
+        while self
+            .map
+            .segments
+            .last()
+            .is_some_and(|s| s.out_start as usize >= mark)
+        {
+            self.map.segments.pop();
+        }
+        if let Some(last) = self.map.segments.last_mut() {
+            let len = mark as u32 - last.out_start;
+            if last.exact && last.file_len > len {
+                last.file_len = len;
+            }
+        }
+    }
+
+    /// Expands the macro `m` named at `name_start..name_end` in the
+    /// innermost file. Returns where the running text goes on, or `None`
+    /// when the name is not an invocation (a function-like macro without
+    /// arguments), in which case nothing was written.
+    pub(super) fn expand_top(
+        &mut self,
+        name_start: usize,
+        name_end: usize,
+        m: usize,
+    ) -> Option<usize> {
+        let (file, text) = {
+            let f = self.frames.last()?;
+            (f.file, f.text.clone())
+        };
+        if self.macros.get(m)?.is_function() && !self.file_has_lparen(name_end) {
+            return None;
+        }
+        let mut printer = self.printer_before(file, text.as_bytes(), name_start);
+        let prev = printer.prev;
+        let name = Tok::new(Kind::Ident, file, name_start, name_end);
+        let out_mark = self.out.len();
+        let first_expansion = self.map.expansions.len();
+        self.run = Run::top(name.clone());
+        self.in_run = true;
+        match self.enter_macro(m, &name) {
+            Entered::Yes => {
+                let pad = Tok::padding(Some(&name), file);
+                self.print(&mut printer, &pad);
+                while let Some(t) = self.expand_next() {
+                    self.print(&mut printer, &t);
+                    if self.run.aborted {
+                        break;
+                    }
+                }
+            }
+            Entered::No | Entered::Dropped => {
+                self.in_run = false;
+                self.pop_contexts_to(0);
+                self.emit_verbatim(file, &text, name_start, name_end);
+                return Some(self.frames.last().map_or(name_end, |f| f.pos.max(name_end)));
+            }
+        }
+        if self.run.aborted {
+            self.truncate_output(out_mark);
+            self.pop_contexts_to(0);
+            printer = Printer {
+                prev,
+                avoid: false,
+                source: None,
+            };
+        }
+        self.in_run = false;
+        let next = self.frames.last().map_or(name_end, |f| f.pos.max(name_end));
+        // The outermost expansion covers everything read from the file.
+        if let Some(root) = self.map.expansions.get_mut(first_expansion) {
+            if root.call_site.file == file && root.parent.is_none() {
+                root.call_site.end = root.call_site.end.max(next as u32);
+            }
+        }
+        self.expanded_total += self.out.len() - out_mark;
+        if self.expanded_total > MAX_TOTAL_EXPANDED && !self.expansion_off {
+            self.expansion_off = true;
+            let d = Diagnostic::new(
+                codes::MACRO_EXPANSION_LIMIT,
+                format!(
+                    "macro expansions produced more than {} MiB of text; later macros are not expanded",
+                    MAX_TOTAL_EXPANDED >> 20
+                ),
+            );
+            self.report_tok(d, &name, Some("the limit was reached here".into()));
+        }
+        self.after_expansion(file, text.as_bytes(), next, printer);
+        Some(next)
+    }
+
+    /// The printer state for a macro name at `at`: what precedes it in the
+    /// output decides the spacing of its expansion's first token.
+    fn printer_before(&mut self, file: FileId, b: &[u8], at: usize) -> Printer {
+        if let Some(last) = self.last_end.take() {
+            if last.out_len == self.out.len() && last.file == file && last.pos == at {
+                return last.printer;
+            }
+        }
+        let white = self.out.at_blank() || self.frames.last().is_some_and(|f| f.comment_end == at);
+        Printer {
+            prev: if white { None } else { prev_in_text(b, at) },
+            avoid: false,
+            source: None,
+        }
+    }
+
+    /// After an expansion: if the next file token would paste onto its last
+    /// token, write a space (or leave the check to the next expansion when
+    /// that token is itself a macro call).
+    fn after_expansion(&mut self, file: FileId, b: &[u8], pos: usize, printer: Printer) {
+        self.last_end = None;
+        let Some(&c) = b.get(pos) else {
+            return;
+        };
+        if is_blank(c) || c == b'\n' || splice_at(b, pos).is_some() {
+            return;
+        }
+        if c == b'/' && matches!(b.get(pos + 1), Some(b'*' | b'/')) {
+            // A comment is white space to cpp, but written after a `/` it
+            // would make `//` or `/*` of it.
+            if self.out.last() == Some(b'/') {
+                self.emit_space(FileSpan::new(file, pos as u32, pos as u32 + 2), None);
+            }
+            return;
+        }
+        let (kind, end) = lex_one(b, pos);
+        if kind == Kind::Ident && !self.expansion_off {
+            if let Some(m) = self.macros.lookup(&b[pos..end]) {
+                let function = self.macros.get(m).is_some_and(Macro::is_function);
+                if !function || self.file_has_lparen(end) {
+                    self.last_end = Some(LastEnd {
+                        out_len: self.out.len(),
+                        file,
+                        pos,
+                        printer,
+                    });
+                    return;
+                }
+            }
+        }
+        // A trailing macro boundary that stood for white space (an empty
+        // argument after a blank, say) still separates, as in GCC.
+        let white = printer.avoid && printer.source == Some(true);
+        let paste = printer
+            .prev
+            .is_some_and(|prev| avoid_paste(prev, kind, b.get(pos..end).unwrap_or(&[])));
+        let at_blank = self.out.at_blank();
+        if (white || paste) && !at_blank {
+            self.emit_space(FileSpan::new(file, pos as u32, end as u32), None);
+        }
+    }
+}
