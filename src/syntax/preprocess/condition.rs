@@ -233,12 +233,8 @@ fn apply(op: &str, a: Value, b: Value, eval: bool) -> Option<(Value, bool)> {
             "+" => a.bits.checked_add(b.bits).is_none(),
             "-" => a.bits.checked_sub(b.bits).is_none(),
             "/" | "%" => a.bits == i64::MIN && b.bits == -1,
-            "<<" => {
-                (0..64).contains(&b.bits)
-                    && a.bits
-                        .checked_shl(b.bits as u32)
-                        .map_or(true, |r| r >> b.bits != a.bits)
-            }
+            "<<" => shift_overflows(a, shift_count(b)),
+            ">>" => shift_overflows(a, -shift_count(b)),
             _ => false,
         };
     apply_value(op, a, b, eval).map(|v| (v, overflow))
@@ -268,11 +264,11 @@ fn apply_value(op: &str, a: Value, b: Value, eval: bool) -> Option<Value> {
         "-" => arith(x.wrapping_sub(y)),
         // A shift has the type of its left operand.
         "<<" => Value {
-            bits: shift_left(a, y),
+            bits: shift_left(a, shift_count(b)),
             unsigned: a.unsigned,
         },
         ">>" => Value {
-            bits: shift_left(a, y.wrapping_neg()),
+            bits: shift_left(a, -shift_count(b)),
             unsigned: a.unsigned,
         },
         "<" => compare(x < y, ux < uy),
@@ -288,9 +284,30 @@ fn apply_value(op: &str, a: Value, b: Value, eval: bool) -> Option<Value> {
     })
 }
 
+/// A shift count as a number (an unsigned count is never negative).
+fn shift_count(b: Value) -> i128 {
+    if b.unsigned {
+        i128::from(b.bits as u64)
+    } else {
+        i128::from(b.bits)
+    }
+}
+
+/// Whether shifting the signed `a` left by `n` loses bits (GCC warns).
+fn shift_overflows(a: Value, n: i128) -> bool {
+    if a.unsigned || n <= 0 || a.bits == 0 {
+        return false;
+    }
+    if n >= 64 {
+        return true;
+    }
+    let r = a.bits.wrapping_shl(n as u32);
+    r >> n != a.bits
+}
+
 /// `a << n`, shifting right for negative `n` (as GCC does); shifts of 64
 /// bits or more give 0 (or -1 for a negative signed value shifted right).
-fn shift_left(a: Value, n: i64) -> i64 {
+fn shift_left(a: Value, n: i128) -> i64 {
     let x = a.bits;
     if n >= 0 {
         if n >= 64 {

@@ -1535,10 +1535,63 @@ mod differential {
             }
         }
         eprintln!("compared {compared} programs, {} differ", failures.len());
+        for f in &failures {
+            eprintln!("  {}", f.lines().next().unwrap_or(""));
+        }
         assert!(
             failures.is_empty(),
             "{}",
             failures[..failures.len().min(5)].join("\n-----\n")
         );
     }
+}
+
+// ---- through the whole front end
+
+#[test]
+fn front_end_errors_point_into_includes_and_macros() {
+    let loader = MemoryLoader::new()
+        .with(
+            "scene.ray",
+            "#include \"objs.ray\"\n#define BAD sphere 1 0 0\nBAD\nsphere 1 0 0 0\n",
+        )
+        .with("objs.ray", "sphere 1 2 3 4\nbox 1 2 3 end\n");
+    let loaded = crate::load::load_scene_with(
+        Path::new("scene.ray"),
+        &loader,
+        &crate::load::LoadOptions::default(),
+    )
+    .expect("readable");
+    let unit = &loaded.unit;
+    let errors: Vec<_> = loaded
+        .diagnostics
+        .iter()
+        .filter(|d| d.severity == Severity::Error)
+        .collect();
+    assert!(
+        errors.len() >= 2,
+        "{:?}",
+        errors.iter().map(|d| &d.message).collect::<Vec<_>>()
+    );
+    let places: Vec<String> = errors
+        .iter()
+        .filter_map(|d| d.primary())
+        .map(|s| position_of(unit, s))
+        .collect();
+    // `box 1 2 3 end` is in the included file; `BAD` is the macro call.
+    assert!(
+        places.iter().any(|p| p.starts_with("objs.ray:2:")),
+        "{places:?}"
+    );
+    assert!(places.iter().any(|p| p == "scene.ray:3:1"), "{places:?}");
+    let from_macro = errors.iter().find(|d| {
+        d.primary()
+            .is_some_and(|s| position_of(unit, s) == "scene.ray:3:1")
+    });
+    let note = &from_macro.expect("the macro call's error").notes[0];
+    assert!(note.message.contains("`BAD`"));
+    assert_eq!(
+        position_of(unit, note.span.expect("spelling")),
+        "scene.ray:2:13"
+    );
 }
