@@ -1,10 +1,8 @@
 //! `#if` expressions: C integer constant expressions in `intmax_t` and
 //! `uintmax_t` (64 bits), as GCC evaluates them.
 
-use std::sync::Arc;
-
 use super::driver::Pp;
-use super::lex::{self, Kind, Tok};
+use super::lex::{self, Kind, Texts, Tok};
 use crate::diagnostic::{codes, Diagnostic};
 
 /// Nesting limit for parentheses and unary operators.
@@ -39,7 +37,7 @@ impl Value {
 
 struct Parser<'t> {
     toks: &'t [Tok],
-    texts: &'t [Arc<str>],
+    texts: &'t Texts,
     pos: usize,
     depth: u32,
     /// A signed operation overflowed (GCC warns).
@@ -227,16 +225,18 @@ impl<'t> Parser<'t> {
 /// division by zero (when evaluated).
 fn apply(op: &str, a: Value, b: Value, eval: bool) -> Option<(Value, bool)> {
     let unsigned = a.unsigned || b.unsigned;
-    let overflow = !unsigned
-        && match op {
-            "*" => a.bits.checked_mul(b.bits).is_none(),
-            "+" => a.bits.checked_add(b.bits).is_none(),
-            "-" => a.bits.checked_sub(b.bits).is_none(),
-            "/" | "%" => a.bits == i64::MIN && b.bits == -1,
-            "<<" => shift_overflows(a, shift_count(b)),
-            ">>" => shift_overflows(a, -shift_count(b)),
-            _ => false,
-        };
+    // Shifts keep the left operand's type; the rest overflow only when
+    // signed.
+    let overflow = match op {
+        "<<" => shift_overflows(a, shift_count(b)),
+        ">>" => shift_overflows(a, -shift_count(b)),
+        _ if unsigned => false,
+        "*" => a.bits.checked_mul(b.bits).is_none(),
+        "+" => a.bits.checked_add(b.bits).is_none(),
+        "-" => a.bits.checked_sub(b.bits).is_none(),
+        "/" | "%" => a.bits == i64::MIN && b.bits == -1,
+        _ => false,
+    };
     apply_value(op, a, b, eval).map(|v| (v, overflow))
 }
 

@@ -9,7 +9,7 @@ use memchr::memmem;
 
 use super::decode::decode;
 use super::driver::{decode_diagnostic, normalize, Cond, Pp, MAX_INCLUDES, MAX_INCLUDE_DEPTH};
-use super::lex::{self, is_blank, lex_one, Kind, Tok, PASTE_LEFT, PREV_WHITE};
+use super::lex::{self, is_blank, lex_one, Kind, Texts, Tok, PASTE_LEFT, PREV_WHITE};
 use super::macros::{same_definition, Macro, MacroKind};
 use crate::diagnostic::{codes, Diagnostic, Severity};
 use crate::span::{FileId, FileSpan, LineDirective, SourceFile};
@@ -52,7 +52,7 @@ fn splice_len(b: &[u8], i: usize) -> Option<usize> {
 }
 
 /// Reads the directive line whose text starts at `from` (just after `#`).
-pub(super) fn read_line(file: FileId, text: &str, from: usize) -> Line {
+pub(super) fn read_line(texts: &mut Texts, file: FileId, text: &str, from: usize) -> Line {
     let b = text.as_bytes();
     let mut clean: Vec<u8> = Vec::new();
     // (clean offset, raw offset) after each backslash-newline.
@@ -155,7 +155,7 @@ pub(super) fn read_line(file: FileId, text: &str, from: usize) -> Line {
             t.flags |= PREV_WHITE;
         }
         if re - rs != e - j {
-            t.text = Some(Rc::from(String::from_utf8_lossy(&clean[j..e]).as_ref()));
+            t.text = texts.make(String::from_utf8_lossy(&clean[j..e]));
         }
         toks.push(t);
         white = false;
@@ -189,7 +189,7 @@ impl Pp<'_> {
             return;
         };
         let (file, text) = (f.file, f.text.clone());
-        let line = read_line(file, &text, hash + 1);
+        let line = read_line(&mut self.texts, file, &text, hash + 1);
         if let Some(f) = self.frames.last_mut() {
             f.pos = line.end;
             f.at_bol = true;
@@ -430,9 +430,8 @@ impl Pp<'_> {
         toks: &[Tok],
         dir: &Tok,
     ) -> Result<(Macro, Tok), Box<(Diagnostic, Tok)>> {
-        let fail = |msg: String, at: &Tok| {
-            Box::new((Diagnostic::new(codes::INVALID_DIRECTIVE, msg), at.clone()))
-        };
+        let fail =
+            |msg: String, at: &Tok| Box::new((Diagnostic::new(codes::INVALID_DIRECTIVE, msg), *at));
         let Some(name_tok) = toks.first() else {
             return Err(fail(
                 "no macro name given in `#define` directive".into(),
@@ -484,7 +483,7 @@ impl Pp<'_> {
                 else {
                     return Err(fail("`#` is not followed by a macro parameter".into(), t));
                 };
-                let mut st = t.clone();
+                let mut st = *t;
                 st.kind = Kind::Stringify(p);
                 if n.file == t.file && n.end >= t.start {
                     st.end = n.end;
@@ -505,7 +504,7 @@ impl Pp<'_> {
                 j += 1;
                 continue;
             }
-            let mut bt = t.clone();
+            let mut bt = *t;
             if let Some(p) = param(t, s) {
                 bt.kind = Kind::Param(p);
             }
@@ -516,6 +515,7 @@ impl Pp<'_> {
             first.flags &= !PREV_WHITE;
         }
         let has_paste = body.iter().any(|t| t.flags & PASTE_LEFT != 0);
+        let body_is_text = !function && !has_paste && self.body_is_text(&body);
         let definition = if self.defining_cmdline {
             None
         } else {
@@ -528,8 +528,10 @@ impl Pp<'_> {
             has_paste,
             definition,
             disabled: false,
+            body_is_text,
+            inert_at: 0,
         };
-        Ok((m, name_tok.clone()))
+        Ok((m, *name_tok))
     }
 
     /// Parses a parameter list from `toks[idx]` (just after the `(`):
@@ -562,10 +564,10 @@ impl Pp<'_> {
                     if p == "__VA_ARGS__" {
                         let msg =
                             "`__VA_ARGS__` can only appear in the expansion of a variadic macro";
-                        return Err((msg.into(), t.clone()));
+                        return Err((msg.into(), *t));
                     }
                     if params.iter().any(|q| &**q == p) {
-                        return Err((format!("duplicate macro parameter `{p}`"), t.clone()));
+                        return Err((format!("duplicate macro parameter `{p}`"), *t));
                     }
                     params.push(p.into());
                     if toks.get(idx).is_some_and(|n| self.spell(n) == "...") {
@@ -573,10 +575,10 @@ impl Pp<'_> {
                         idx += 1;
                     }
                 }
-                _ => return Err((format!("expected a parameter name, found `{s}`"), t.clone())),
+                _ => return Err((format!("expected a parameter name, found `{s}`"), *t)),
             }
             let Some(sep) = toks.get(idx) else {
-                return Err(("missing `)` in macro parameter list".into(), t.clone()));
+                return Err(("missing `)` in macro parameter list".into(), *t));
             };
             idx += 1;
             match self.spell(sep).as_str() {
@@ -585,10 +587,37 @@ impl Pp<'_> {
                 other => {
                     let msg =
                         format!("expected `,` or `)` in macro parameter list, found `{other}`");
-                    return Err((msg, sep.clone()));
+                    return Err((msg, *sep));
                 }
             }
         }
+    }
+
+    /// Whether a body prints as its own file text: exact tokens of one
+    /// file, each separated from the previous by nothing or one space
+    /// (where it had white space).
+    fn body_is_text(&self, body: &[Tok]) -> bool {
+        let Some(first) = body.first() else {
+            return false;
+        };
+        let Some(text) = self.texts.file(first.file) else {
+            return false;
+        };
+        let b = text.as_bytes();
+        let mut end = first.start;
+        for (k, t) in body.iter().enumerate() {
+            let gap = if k == 0 || !t.prev_white() { 0 } else { 1 };
+            let ok = t.exact()
+                && t.file == first.file
+                && !matches!(t.kind, Kind::Param(_) | Kind::Stringify(_))
+                && t.start == end + gap
+                && (gap == 0 || b.get(end as usize) == Some(&b' '));
+            if !ok {
+                return false;
+            }
+            end = t.end;
+        }
+        true
     }
 
     /// Defines `m`, warning when it replaces a different definition.
@@ -942,13 +971,11 @@ mod tests {
     use super::*;
 
     fn spelled(text: &str) -> Vec<String> {
-        let line = read_line(FileId(0), text, 1);
+        let mut texts = Texts::new(vec![text.into()]);
+        let line = read_line(&mut texts, FileId(0), text, 1);
         line.toks
             .iter()
-            .map(|t| match &t.text {
-                Some(s) => s.to_string(),
-                None => text[t.start as usize..t.end as usize].to_string(),
-            })
+            .map(|t| lex::spelling(&texts, t).to_string())
             .collect()
     }
 
@@ -970,11 +997,11 @@ mod tests {
             spelled("#define U \"http://x\" // c\n"),
             ["define", "U", "\"http://x\""]
         );
-        let l = read_line(FileId(0), "#if 1 /* open\n", 1);
+        let l = read_line(&mut Texts::default(), FileId(0), "#if 1 /* open\n", 1);
         assert_eq!(l.unterminated, Some(6));
-        let l = read_line(FileId(0), "#x\\\ny\nz", 1);
+        let l = read_line(&mut Texts::default(), FileId(0), "#x\\\ny\nz", 1);
         assert_eq!(l.end, 6);
         assert_eq!(l.toks.len(), 1);
-        assert!(l.toks[0].text.is_some());
+        assert!(!l.toks[0].exact());
     }
 }

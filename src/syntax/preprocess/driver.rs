@@ -14,21 +14,21 @@ use std::sync::Arc;
 
 use super::decode::DecodeProblem;
 use super::expand::{Context, Run};
-use super::lex::{class, ident_end, Tok, IDENT};
+use super::lex::{class, ident_end, Texts, Tok, IDENT};
 use super::macros::{Builtin, Macro, MacroKind, MacroTable};
 use super::output::Output;
 use super::print::LastEnd;
 use super::scan::Event;
 use super::{FileLoader, MacroOption, PreprocessOptions};
-use crate::diagnostic::{codes, Diagnostic, Diagnostics};
+use crate::diagnostic::{codes, Diagnostic, Diagnostics, Severity};
 use crate::span::{FileId, FileSpan, Segment, SourceFile, SourceMap};
 
 /// Most expanded text one top-level macro invocation may produce.
 pub(super) const MAX_RUN_OUTPUT: usize = 8 << 20;
 /// Most expanded text the whole unit may produce.
-pub(super) const MAX_TOTAL_EXPANDED: usize = 256 << 20;
+pub(super) const MAX_TOTAL_EXPANDED: usize = 64 << 20;
 /// Most text the unit may have at all (offsets are `u32`).
-const MAX_OUTPUT: usize = 2 << 30;
+pub(super) const MAX_OUTPUT: usize = 2 << 30;
 /// Include nesting limit (GCC's).
 pub(super) const MAX_INCLUDE_DEPTH: usize = 200;
 /// Most `#include`s one unit may perform (guards against include bombs).
@@ -94,8 +94,9 @@ pub(super) struct Pp<'a> {
     pub options: &'a PreprocessOptions,
     pub diags: &'a mut Diagnostics,
     pub map: SourceMap,
-    /// The text of every file, by id (the same `Arc`s as in `map`).
-    pub texts: Vec<Arc<str>>,
+    /// The text of every file, by id (the same `Arc`s as in `map`), and
+    /// the spellings made by expansion.
+    pub texts: Texts,
     pub out: Output,
     pub macros: MacroTable,
     pub conds: Vec<Cond>,
@@ -134,11 +135,8 @@ impl<'a> Pp<'a> {
         map: SourceMap,
         main: FileId,
     ) -> Pp<'a> {
-        let texts: Vec<Arc<str>> = map.files.iter().map(|f| f.text.clone()).collect();
-        let texts_main = texts
-            .get(main.0 as usize)
-            .cloned()
-            .unwrap_or_else(|| "".into());
+        let texts = Texts::new(map.files.iter().map(|f| f.text.clone()).collect());
+        let texts_main = texts.file(main).cloned().unwrap_or_else(|| "".into());
         Pp {
             loader,
             options,
@@ -170,7 +168,7 @@ impl<'a> Pp<'a> {
     pub fn run(mut self) -> (Arc<str>, SourceMap) {
         let main_text = self
             .texts
-            .get(self.main.0 as usize)
+            .file(self.main)
             .cloned()
             .unwrap_or_else(|| "".into());
         self.define_builtins();
@@ -221,16 +219,12 @@ impl<'a> Pp<'a> {
     }
 
     pub fn add_file(&mut self, file: SourceFile) -> FileId {
-        self.texts.push(file.text.clone());
+        self.texts.files.push(file.text.clone());
         self.map.add_file(file)
     }
 
     pub fn push_frame(&mut self, file: FileId, path: PathBuf) {
-        let text = self
-            .texts
-            .get(file.0 as usize)
-            .cloned()
-            .unwrap_or_else(|| "".into());
+        let text = self.texts.file(file).cloned().unwrap_or_else(|| "".into());
         self.frames.push(Frame {
             file,
             text,
@@ -291,8 +285,21 @@ impl<'a> Pp<'a> {
         self.diags.push(d);
     }
 
+    /// Once the error cap is reached, errors are only counted: a file full
+    /// of bad lines must not spend its time building labels.
+    fn counted_only(&mut self, d: &Diagnostic) -> bool {
+        let full = d.severity == Severity::Error && self.diags.is_full();
+        if full {
+            self.diags.count_dropped(d.severity);
+        }
+        full
+    }
+
     /// Reports a diagnostic located in `file`, adding "included from" notes.
     pub fn report_in(&mut self, d: Diagnostic, file: FileId) {
+        if self.counted_only(&d) {
+            return;
+        }
         let d = self.include_notes(d, file);
         self.diags.push(d);
     }
@@ -350,6 +357,9 @@ impl<'a> Pp<'a> {
     }
 
     pub fn report_tok(&mut self, d: Diagnostic, t: &Tok, label: Option<String>) {
+        if self.counted_only(&d) {
+            return;
+        }
         let d = self.label_tok(d, t, label);
         self.diags.push(d);
     }
@@ -400,6 +410,8 @@ impl<'a> Pp<'a> {
                 has_paste: false,
                 definition: None,
                 disabled: false,
+                body_is_text: false,
+                inert_at: 0,
             });
         }
     }
@@ -450,7 +462,7 @@ impl<'a> Pp<'a> {
                 let span = FileSpan::new(file, name.start as u32, name.end as u32);
                 let shown = self
                     .texts
-                    .get(file.0 as usize)
+                    .file(file)
                     .and_then(|t| t.get(name.clone()))
                     .unwrap_or("");
                 self.report(

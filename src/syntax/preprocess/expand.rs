@@ -17,7 +17,7 @@ use std::rc::Rc;
 use std::sync::Arc;
 
 use super::driver::Pp;
-use super::lex::{self, lex_one, Kind, Tok, NO_EXPAND, PASTE_LEFT, PREV_WHITE, SRC_NULL};
+use super::lex::{self, lex_one, Kind, Texts, Tok, NO_EXPAND, PASTE_LEFT, PREV_WHITE, SRC_NULL};
 use super::macros::{Builtin, MacroKind};
 use super::scan::{skip_space, Event, Stop};
 use crate::diagnostic::{codes, Diagnostic};
@@ -68,14 +68,12 @@ impl Context {
     }
 
     fn take(&mut self) -> Option<Tok> {
-        let t = match &mut self.source {
-            Source::Body { toks, expansion } => toks.get(self.pos).cloned().map(|mut t| {
-                t.expansion = Some(*expansion);
-                t
+        let t = match &self.source {
+            Source::Body { toks, expansion } => toks.get(self.pos).map(|&t| Tok {
+                expansion: Some(*expansion),
+                ..t
             }),
-            Source::Owned(v) => v
-                .get_mut(self.pos)
-                .map(|t| std::mem::replace(t, Tok::new(Kind::Placemarker, t.file, 0, 0))),
+            Source::Owned(v) => v.get(self.pos).copied(),
         };
         if t.is_some() {
             self.pos += 1;
@@ -133,7 +131,7 @@ pub(super) enum Entered {
     Dropped,
 }
 
-fn is_punct(texts: &[Arc<str>], t: &Tok, s: &str) -> bool {
+fn is_punct(texts: &Texts, t: &Tok, s: &str) -> bool {
     t.kind == Kind::Punct && lex::spelling(texts, t) == s
 }
 
@@ -161,7 +159,7 @@ impl Pp<'_> {
             format!("macro expansion stopped: {why}"),
         )
         .with_help("a macro that expands to several copies of another grows exponentially; the expansion was dropped");
-        match self.run.origin.clone() {
+        match self.run.origin {
             Some(t) => self.report_tok(d, &t, Some("in this macro call".into())),
             None => self.report(d),
         }
@@ -297,7 +295,12 @@ impl Pp<'_> {
         }
     }
 
-    fn new_expansion(&mut self, m: usize, name: &Tok, rparen: Option<&Tok>) -> ExpansionId {
+    pub(super) fn new_expansion(
+        &mut self,
+        m: usize,
+        name: &Tok,
+        rparen: Option<&Tok>,
+    ) -> ExpansionId {
         let call_site = match rparen {
             Some(r)
                 if r.file == name.file && r.expansion == name.expansion && r.end >= name.start =>
@@ -342,7 +345,7 @@ impl Pp<'_> {
             };
             match c.peek() {
                 Some(t) if t.kind == Kind::Padding => {
-                    let t = t.clone();
+                    let t = *t;
                     c.pos += 1;
                     merge(&mut padding, t);
                 }
@@ -486,7 +489,7 @@ impl Pp<'_> {
             _ => (0, false),
         };
         let adopt = |t: &Tok| {
-            let mut t = t.clone();
+            let mut t = *t;
             // Tokens from the context the call came from become part of
             // this expansion; tokens a nested call produced while the
             // argument was pre-expanded keep their own expansion.
@@ -636,7 +639,7 @@ impl Pp<'_> {
             file,
             start,
             end,
-            text: Some(s.into()),
+            text: self.texts.make(s),
             expansion: Some(id),
         }
     }
@@ -658,7 +661,7 @@ impl Pp<'_> {
                 };
                 let real = cur.kind != Kind::Placemarker && rhs.kind != Kind::Placemarker;
                 if real && first.is_none() {
-                    first = Some(cur.clone());
+                    first = Some(cur);
                 }
                 match self.paste(&cur, &rhs, id) {
                     Some(t) => cur = t,
@@ -686,12 +689,12 @@ impl Pp<'_> {
     /// `lhs ## rhs`; `None` (reported) when the result is not one token.
     fn paste(&mut self, lhs: &Tok, rhs: &Tok, id: ExpansionId) -> Option<Tok> {
         if lhs.kind == Kind::Placemarker {
-            let mut r = rhs.clone();
+            let mut r = *rhs;
             r.flags = (r.flags & !PREV_WHITE) | (lhs.flags & PREV_WHITE);
             return Some(r);
         }
         if rhs.kind == Kind::Placemarker {
-            let mut l = lhs.clone();
+            let mut l = *lhs;
             l.flags = (l.flags & !PASTE_LEFT) | (rhs.flags & PASTE_LEFT);
             return Some(l);
         }
@@ -720,7 +723,7 @@ impl Pp<'_> {
             file: lhs.file,
             start: lhs.start,
             end,
-            text: Some(joined.into()),
+            text: self.texts.make(joined),
             expansion: Some(id),
         })
     }
@@ -759,7 +762,7 @@ impl Pp<'_> {
         Tok {
             kind: Kind::Number,
             flags: op.flags & PREV_WHITE,
-            text: Some(if value { "1" } else { "0" }.into()),
+            text: self.texts.make(if value { "1" } else { "0" }),
             ..op
         }
     }
@@ -824,7 +827,7 @@ impl Pp<'_> {
             file: name.file,
             start: name.start,
             end: name.end,
-            text: Some(text.into()),
+            text: self.texts.make(text),
             expansion: Some(id),
         }
     }
@@ -840,12 +843,11 @@ impl Pp<'_> {
         let base = self.ctx.len();
         self.push_context(Context::owned(toks, None, true));
         let mut out = Vec::new();
+        // The line's own tokens are bounded by its length; expansions in it
+        // are charged as they happen.
         while let Some(t) = self.expand_next() {
             if !matches!(t.kind, Kind::Padding | Kind::Placemarker) {
                 out.push(t);
-            }
-            if !self.charge(1) {
-                break;
             }
         }
         self.pop_contexts_to(base);

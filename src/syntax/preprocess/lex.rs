@@ -5,7 +5,7 @@
 //! decides which words a macro can replace. Only the spelling boundaries
 //! matter here; values are computed where needed (`#if`).
 
-use std::rc::Rc;
+use std::sync::Arc;
 
 use crate::span::{ExpansionId, FileId, FileSpan};
 
@@ -107,8 +107,9 @@ pub(super) const PASTE_LEFT: u8 = 4;
 /// A padding token with no source token (GCC's `pfile->avoid_paste`).
 pub(super) const SRC_NULL: u8 = 8;
 
-/// A preprocessing token with its origin.
-#[derive(Clone, Debug)]
+/// A preprocessing token with its origin. Small and `Copy`: a spelling
+/// that is not file text lives in [`Texts`].
+#[derive(Clone, Copy, Debug)]
 pub(super) struct Tok {
     pub kind: Kind,
     pub flags: u8,
@@ -116,9 +117,10 @@ pub(super) struct Tok {
     pub file: FileId,
     pub start: u32,
     pub end: u32,
-    /// The spelling when it is not exactly `file[start..end]` (tokens made by
-    /// `#`, `##`, builtins, or lexed across a backslash-newline).
-    pub text: Option<Rc<str>>,
+    /// 0 when the spelling is exactly `file[start..end]`; otherwise the
+    /// [`Texts`] entry holding it (tokens made by `#`, `##`, builtins, or
+    /// lexed across a backslash-newline).
+    pub text: u32,
     /// The macro expansion that produced the token, if any.
     pub expansion: Option<ExpansionId>,
 }
@@ -131,7 +133,7 @@ impl Tok {
             file,
             start: start as u32,
             end: end as u32,
-            text: None,
+            text: 0,
             expansion: None,
         }
     }
@@ -162,16 +164,44 @@ impl Tok {
 
     /// True when the output text is exactly the file text at the origin.
     pub fn exact(&self) -> bool {
-        self.text.is_none()
+        self.text == 0
     }
 }
 
-/// The spelling of a token, given the text of every file by id.
-pub(super) fn spelling<'a>(texts: &'a [std::sync::Arc<str>], t: &'a Tok) -> &'a str {
-    if let Some(s) = &t.text {
-        return s;
+/// The texts token spellings refer to: every file's text by id, and the
+/// spellings the preprocessor made (kept until the unit is done).
+#[derive(Default)]
+pub(super) struct Texts {
+    pub files: Vec<Arc<str>>,
+    made: Vec<Box<str>>,
+}
+
+impl Texts {
+    pub fn new(files: Vec<Arc<str>>) -> Texts {
+        Texts {
+            files,
+            made: Vec::new(),
+        }
+    }
+
+    /// Keeps a made spelling; the value for [`Tok::text`].
+    pub fn make(&mut self, s: impl Into<Box<str>>) -> u32 {
+        self.made.push(s.into());
+        self.made.len() as u32
+    }
+
+    pub fn file(&self, file: FileId) -> Option<&Arc<str>> {
+        self.files.get(file.0 as usize)
+    }
+}
+
+/// The spelling of a token.
+pub(super) fn spelling<'a>(texts: &'a Texts, t: &Tok) -> &'a str {
+    if t.text != 0 {
+        return texts.made.get(t.text as usize - 1).map_or("", |s| s);
     }
     texts
+        .files
         .get(t.file.0 as usize)
         .and_then(|text| text.get(t.start as usize..t.end as usize))
         .unwrap_or("")
@@ -224,15 +254,8 @@ pub(super) fn literal_end(b: &[u8], i: usize) -> (usize, bool) {
     (b.len(), false)
 }
 
-/// C punctuators, longest first within each starting character. The
-/// digraphs `<: :> <% %> %: %:%:` are C's spellings of `[ ] { } # ##`.
-const PUNCTUATORS: &[&[u8]] = &[
-    b"%:%:", b"...", b"<<=", b">>=", b"->", b"++", b"--", b"<<", b">>", b"<=", b">=", b"==", b"!=",
-    b"&&", b"||", b"*=", b"/=", b"%=", b"+=", b"-=", b"&=", b"^=", b"|=", b"##", b"<:", b":>",
-    b"<%", b"%>", b"%:",
-];
-
-/// The canonical spelling of a punctuator (digraphs to their meaning).
+/// The canonical spelling of a punctuator: the digraphs `<: :> <% %> %:
+/// %:%:` are C's spellings of `[ ] { } # ##`.
 pub(super) fn canonical_punct(s: &[u8]) -> &[u8] {
     match s {
         b"<:" => b"[",
@@ -245,21 +268,51 @@ pub(super) fn canonical_punct(s: &[u8]) -> &[u8] {
     }
 }
 
+/// Length of the C punctuator at the start of `b` (maximal munch), or 0.
+#[inline]
+fn punct_len(b: &[u8]) -> usize {
+    let at = |k: usize| b.get(k).copied().unwrap_or(0);
+    let (c0, c1) = (at(0), at(1));
+    match c0 {
+        b'%' => match c1 {
+            b':' if at(2) == b'%' && at(3) == b':' => 4,
+            b':' | b'=' | b'>' => 2,
+            _ => 1,
+        },
+        b'.' => {
+            if c1 == b'.' && at(2) == b'.' {
+                3
+            } else {
+                1
+            }
+        }
+        b'<' => match c1 {
+            b'<' if at(2) == b'=' => 3,
+            b'<' | b'=' | b':' | b'%' => 2,
+            _ => 1,
+        },
+        b'>' => match c1 {
+            b'>' if at(2) == b'=' => 3,
+            b'>' | b'=' => 2,
+            _ => 1,
+        },
+        b'-' => 1 + usize::from(matches!(c1, b'>' | b'-' | b'=')),
+        b'+' => 1 + usize::from(matches!(c1, b'+' | b'=')),
+        b'&' => 1 + usize::from(matches!(c1, b'&' | b'=')),
+        b'|' => 1 + usize::from(matches!(c1, b'|' | b'=')),
+        b'=' | b'!' | b'*' | b'/' | b'^' => 1 + usize::from(c1 == b'='),
+        b'#' => 1 + usize::from(c1 == b'#'),
+        b':' => 1 + usize::from(c1 == b'>'),
+        b'[' | b']' | b'(' | b')' | b'{' | b'}' | b'~' | b'?' | b';' | b',' => 1,
+        _ => 0,
+    }
+}
+
 /// End of the punctuator (or other single character) starting at `i`.
 pub(super) fn punct_end(b: &[u8], i: usize) -> (Kind, usize) {
-    let rest = &b[i..];
-    for p in PUNCTUATORS {
-        if rest.starts_with(p) {
-            return (Kind::Punct, i + p.len());
-        }
-    }
-    match rest.first() {
-        Some(
-            b'[' | b']' | b'(' | b')' | b'{' | b'}' | b'.' | b'&' | b'*' | b'+' | b'-' | b'~'
-            | b'!' | b'/' | b'%' | b'<' | b'>' | b'^' | b'|' | b'?' | b':' | b';' | b'=' | b','
-            | b'#',
-        ) => (Kind::Punct, i + 1),
-        _ => (Kind::Other, i + 1),
+    match punct_len(b.get(i..).unwrap_or(&[])) {
+        0 => (Kind::Other, i + 1),
+        n => (Kind::Punct, i + n),
     }
 }
 
@@ -305,15 +358,21 @@ pub(super) struct Prev {
 }
 
 impl Prev {
+    #[inline]
     pub fn new(kind: Kind, spelling: &[u8]) -> Prev {
         let spelling = if kind == Kind::Punct {
             canonical_punct(spelling)
         } else {
             spelling
         };
+        // A byte loop, not `copy_from_slice`: that is a `memcpy` call here,
+        // on the printer's hot path.
         let mut text = [0u8; 3];
-        let len = spelling.len().min(3);
-        text[..len].copy_from_slice(&spelling[..len]);
+        let mut len = 0;
+        for (d, &c) in text.iter_mut().zip(spelling) {
+            *d = c;
+            len += 1;
+        }
         Prev {
             kind,
             text,
@@ -392,7 +451,7 @@ pub(super) fn avoid_paste(prev: Prev, next_kind: Kind, next: &[u8]) -> bool {
 
 /// The token that ends just before `at` in verbatim text, as far as
 /// [`avoid_paste`] needs it; `None` when white space (or the start of the
-/// text) is there.
+/// text) is there. A punctuator is taken as the longest one ending there.
 pub(super) fn prev_in_text(b: &[u8], at: usize) -> Option<Prev> {
     let before = b.get(..at)?;
     let &last = before.last()?;
@@ -404,9 +463,11 @@ pub(super) fn prev_in_text(b: &[u8], at: usize) -> Option<Prev> {
             &[last],
         )),
         _ => {
-            for p in PUNCTUATORS {
-                if before.ends_with(p) {
-                    return Some(Prev::new(Kind::Punct, p));
+            for n in [4, 3, 2] {
+                if let Some(tail) = before.len().checked_sub(n).and_then(|k| before.get(k..)) {
+                    if punct_len(tail) == n {
+                        return Some(Prev::new(Kind::Punct, tail));
+                    }
                 }
             }
             Some(Prev::new(punct_end(&[last], 0).0, &[last]))

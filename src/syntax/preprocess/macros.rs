@@ -47,6 +47,12 @@ pub(super) struct Macro {
     pub definition: Option<FileSpan>,
     /// Inside its own expansion (the "painted blue" rule).
     pub disabled: bool,
+    /// The body is its file text as GCC prints it (exact tokens, single
+    /// spaces): it can be copied as one run.
+    pub body_is_text: bool,
+    /// The table version at which no body token was found to name a macro
+    /// (0: not known).
+    pub inert_at: u64,
 }
 
 impl Macro {
@@ -92,6 +98,8 @@ pub(super) struct MacroTable {
     first_bytes: [bool; 256],
     /// Bit `n` is set when some name has length `n` (63 for longer ones).
     lengths: u64,
+    /// Changes with every definition and removal.
+    pub version: u64,
 }
 
 impl Default for MacroTable {
@@ -101,6 +109,7 @@ impl Default for MacroTable {
             list: Vec::new(),
             first_bytes: [false; 256],
             lengths: 0,
+            version: 1,
         }
     }
 }
@@ -149,6 +158,7 @@ impl MacroTable {
             self.first_bytes[b as usize] = true;
         }
         self.lengths |= 1u64 << key.len().min(63);
+        self.version += 1;
         self.list.push(m);
         let index = self.list.len() - 1;
         self.names.insert(key, index);
@@ -157,6 +167,7 @@ impl MacroTable {
 
     /// Removes a definition; true if there was one.
     pub fn undefine(&mut self, name: &[u8]) -> bool {
+        self.version += 1;
         self.names.remove(name).is_some()
     }
 

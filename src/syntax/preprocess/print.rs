@@ -2,11 +2,11 @@
 //! the printer that spaces its tokens exactly as GCC's cpp does (padding
 //! tokens, `avoid_paste`), mapping each token to its spelling.
 
-use super::driver::{Pp, MAX_RUN_OUTPUT, MAX_TOTAL_EXPANDED};
+use super::driver::{Pp, MAX_OUTPUT, MAX_RUN_OUTPUT, MAX_TOTAL_EXPANDED};
 use super::expand::{Entered, Run};
 use super::lex::{
-    self, avoid_paste, is_blank, lex_one, prev_in_text, splice_at, Kind, Prev, Tok, PREV_WHITE,
-    SRC_NULL,
+    self, avoid_paste, is_blank, lex_one, prev_in_text, splice_at, Kind, Prev, Texts, Tok,
+    PREV_WHITE, SRC_NULL,
 };
 use super::macros::Macro;
 use crate::diagnostic::{codes, Diagnostic};
@@ -65,36 +65,38 @@ impl Pp<'_> {
             Kind::Placemarker | Kind::Param(_) | Kind::Stringify(_) => return,
             _ => {}
         }
-        let (len, prev, exact, mut space) = {
-            let s = lex::spelling(&self.texts, t);
-            let space = if p.avoid {
-                let white = p.source.unwrap_or(t.prev_white());
-                white
-                    || p.prev
-                        .is_some_and(|prev| avoid_paste(prev, t.kind, s.as_bytes()))
-            } else {
-                t.prev_white()
-            };
-            let exact = t.text.is_none() && t.end.saturating_sub(t.start) as usize == s.len();
-            (s.len(), Prev::new(t.kind, s.as_bytes()), exact, space)
+        // `s` borrows `self.texts` while `self.map` and `self.out` are
+        // written: separate fields, no copy of the spelling.
+        let s = lex::spelling(&self.texts, t);
+        let mut space = if p.avoid {
+            let white = p.source.unwrap_or(t.prev_white());
+            white
+                || p.prev
+                    .is_some_and(|prev| avoid_paste(prev, t.kind, s.as_bytes()))
+        } else {
+            t.prev_white()
         };
-        if self.out.at_blank() {
+        if space && self.out.at_blank() {
             space = false;
         }
-        if !self.room_for(len + usize::from(space)) {
+        let len = s.len() + usize::from(space);
+        if self.out.len() + len > MAX_OUTPUT {
+            self.room_for(len);
             return;
         }
-        let origin = (t.file, t.start, t.end.saturating_sub(t.start));
+        let file_len = t.end.saturating_sub(t.start);
+        let exact = t.exact() && file_len as usize == s.len();
         if space {
             // A space that is the file's own blank between this token and
             // the previous one (macro body text) maps exactly, so the run
             // stays one segment; otherwise it maps to the token.
-            let copied = exact && self.blank_before_continues(t);
+            let copied =
+                exact && blank_continues(&self.map.segments, &self.texts, self.out.len(), t);
             self.map.push_segment(Segment {
                 out_start: self.out.len() as u32,
-                file: origin.0,
-                file_start: if copied { origin.1 - 1 } else { origin.1 },
-                file_len: if copied { 1 } else { origin.2 },
+                file: t.file,
+                file_start: if copied { t.start - 1 } else { t.start },
+                file_len: if copied { 1 } else { file_len },
                 exact: copied,
                 expansion: t.expansion,
             });
@@ -102,43 +104,23 @@ impl Pp<'_> {
         }
         self.map.push_segment(Segment {
             out_start: self.out.len() as u32,
-            file: origin.0,
-            file_start: origin.1,
-            file_len: origin.2,
+            file: t.file,
+            file_start: t.start,
+            file_len,
             exact,
             expansion: t.expansion,
         });
-        self.out.push_str(lex::spelling(&self.texts, t));
-        p.prev = Some(prev);
+        self.out.push_str(s);
+        p.prev = Some(Prev::new(t.kind, s.as_bytes()));
         p.avoid = false;
         p.source = None;
-        self.run.out_bytes += len + usize::from(space);
+        self.run.out_bytes += len;
         if self.run.out_bytes > MAX_RUN_OUTPUT {
             self.abort_run(format!(
                 "the expansion produces more than {} MiB of text",
                 MAX_RUN_OUTPUT >> 20
             ));
         }
-    }
-
-    /// Is the byte before `t`'s spelling a blank that directly follows the
-    /// last segment written (same file, same expansion)?
-    fn blank_before_continues(&self, t: &Tok) -> bool {
-        let Some(last) = self.map.segments.last() else {
-            return false;
-        };
-        let at = t.start as usize;
-        at > 0
-            && last.exact
-            && last.file == t.file
-            && last.expansion == t.expansion
-            && last.file_start + last.file_len == t.start - 1
-            && (last.out_start + last.file_len) as usize == self.out.len()
-            && self
-                .texts
-                .get(t.file.0 as usize)
-                .and_then(|x| x.as_bytes().get(at - 1))
-                == Some(&b' ')
     }
 
     /// Drops output written after `mark` (an aborted expansion).
@@ -182,8 +164,15 @@ impl Pp<'_> {
         let name = Tok::new(Kind::Ident, file, name_start, name_end);
         let out_mark = self.out.len();
         let first_expansion = self.map.expansions.len();
-        self.run = Run::top(name.clone());
+        self.run = Run::top(name);
         self.in_run = true;
+        if self.inert_text_body(m) {
+            self.print_text_body(m, &name, &mut printer);
+            self.in_run = false;
+            self.count_expanded(out_mark, &name);
+            self.after_expansion(file, text.as_bytes(), name_end, printer);
+            return Some(name_end);
+        }
         match self.enter_macro(m, &name) {
             Entered::Yes => {
                 let pad = Tok::padding(Some(&name), file);
@@ -219,7 +208,15 @@ impl Pp<'_> {
                 root.call_site.end = root.call_site.end.max(next as u32);
             }
         }
-        self.expanded_total += self.out.len() - out_mark;
+        self.count_expanded(out_mark, &name);
+        self.after_expansion(file, text.as_bytes(), next, printer);
+        Some(next)
+    }
+
+    /// Adds what the expansion since `out_mark` wrote to the unit's total;
+    /// past the limit, macros are no longer expanded (RS073).
+    fn count_expanded(&mut self, out_mark: usize, name: &Tok) {
+        self.expanded_total += self.out.len().saturating_sub(out_mark);
         if self.expanded_total > MAX_TOTAL_EXPANDED && !self.expansion_off {
             self.expansion_off = true;
             let d = Diagnostic::new(
@@ -229,10 +226,95 @@ impl Pp<'_> {
                     MAX_TOTAL_EXPANDED >> 20
                 ),
             );
-            self.report_tok(d, &name, Some("the limit was reached here".into()));
+            self.report_tok(d, name, Some("the limit was reached here".into()));
         }
-        self.after_expansion(file, text.as_bytes(), next, printer);
-        Some(next)
+    }
+
+    /// Is `m` an object-like macro whose body is its own text and names no
+    /// macro now? Then its expansion is that text, with nothing to rescan.
+    fn inert_text_body(&mut self, m: usize) -> bool {
+        let version = self.macros.version;
+        let Some(mac) = self.macros.get(m) else {
+            return false;
+        };
+        if !mac.body_is_text || mac.disabled || self.expansion_off {
+            return false;
+        }
+        // Large bodies take the general path, which enforces the limits.
+        let text_len = match (mac.body.first(), mac.body.last()) {
+            (Some(a), Some(z)) => z.end.saturating_sub(a.start) as usize,
+            _ => 0,
+        };
+        if text_len > MAX_RUN_OUTPUT {
+            return false;
+        }
+        if mac.inert_at == version {
+            return true;
+        }
+        let body = mac.body.clone();
+        let inert = body.iter().all(|t| {
+            t.kind != Kind::Ident
+                || !self
+                    .macros
+                    .is_defined(lex::spelling(&self.texts, t).as_bytes())
+        });
+        if inert {
+            if let Some(mac) = self.macros.list.get_mut(m) {
+                mac.inert_at = version;
+            }
+        }
+        inert
+    }
+
+    /// Writes the expansion of a macro accepted by
+    /// [`Pp::inert_text_body`]: the first token through the printer (for
+    /// the spacing at the boundary), the rest as one exact run.
+    fn print_text_body(&mut self, m: usize, name: &Tok, printer: &mut Printer) {
+        let Some(mac) = self.macros.get(m) else {
+            return;
+        };
+        let body = mac.body.clone();
+        let (Some(first), Some(last)) = (body.first(), body.last()) else {
+            return;
+        };
+        let id = self.new_expansion(m, name, None);
+        let pad = Tok::padding(Some(name), name.file);
+        self.print(printer, &pad);
+        self.print(
+            printer,
+            &Tok {
+                expansion: Some(id),
+                ..*first
+            },
+        );
+        if body.len() > 1 {
+            let (from, to) = (first.end as usize, last.end as usize);
+            let rest = self
+                .texts
+                .file(first.file)
+                .and_then(|t| t.get(from..to))
+                .unwrap_or("");
+            if self.out.len() + rest.len() > MAX_OUTPUT {
+                self.room_for(rest.len());
+                return;
+            }
+            self.map.push_segment(Segment {
+                out_start: self.out.len() as u32,
+                file: first.file,
+                file_start: first.end,
+                file_len: rest.len() as u32,
+                exact: true,
+                expansion: Some(id),
+            });
+            self.out.push_str(rest);
+            printer.prev = Some(Prev::new(
+                last.kind,
+                lex::spelling(&self.texts, last).as_bytes(),
+            ));
+            self.run.out_bytes += rest.len();
+        }
+        // The end of the expansion, as popping its context would give.
+        self.print(printer, &Tok::padding(None, name.file));
     }
 
     /// The printer state for a macro name at `at`: what precedes it in the
@@ -296,4 +378,20 @@ impl Pp<'_> {
             self.emit_space(FileSpan::new(file, pos as u32, end as u32), None);
         }
     }
+}
+
+/// Is the byte before `t`'s spelling a blank that directly follows the last
+/// segment written (same file, same expansion, ending the output)?
+fn blank_continues(segments: &[Segment], texts: &Texts, out_len: usize, t: &Tok) -> bool {
+    let Some(last) = segments.last() else {
+        return false;
+    };
+    let at = t.start as usize;
+    at > 0
+        && last.exact
+        && last.file == t.file
+        && last.expansion == t.expansion
+        && last.file_start + last.file_len == t.start - 1
+        && (last.out_start + last.file_len) as usize == out_len
+        && texts.file(t.file).and_then(|x| x.as_bytes().get(at - 1)) == Some(&b' ')
 }

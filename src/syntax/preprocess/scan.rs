@@ -374,7 +374,7 @@ impl Pp<'_> {
                     // The first byte of some macro's name.
                     let (starts, token_end) = token_at(b, boundary, i);
                     boundary = token_end;
-                    if starts {
+                    if starts && !self.expansion_off {
                         let end = ident_end(b, i);
                         if let Some(m) = self.macros.lookup(&b[i..end]) {
                             self.emit_verbatim(file, &text, run, i);

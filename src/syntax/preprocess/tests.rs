@@ -401,6 +401,28 @@ fn nested_conditionals_and_skipped_groups() {
 }
 
 #[test]
+fn condition_overflow_warnings_match_gcc() {
+    for text in [
+        "#if 010 << -10u ^ 1\n#endif\n",
+        "#if 3 << (0 - 10u)\n#endif\n",
+        "#if 1 << 63\n#endif\n",
+        "#if 0x7fffffffffffffff + 1\n#endif\n",
+        "#if -0x7fffffffffffffff - 2\n#endif\n",
+    ] {
+        let (_, d) = pp(text);
+        assert_eq!(codes(&d), ["RS078"], "{text}");
+        assert_eq!(d.as_slice()[0].severity, Severity::Warning);
+    }
+    for text in [
+        "#if 1 << 62\n#endif\n",
+        "#if 0xffffffffffffffff + 1\n#endif\n",
+        "#if 0 && 1 << 70\n#endif\n",
+    ] {
+        assert!(pp(text).1.as_slice().is_empty(), "{text}");
+    }
+}
+
+#[test]
 fn condition_errors() {
     let (unit, diags) = pp("#if 1 / 0\nx\n#endif\ny\n");
     assert_eq!(codes(&diags), ["RS078"]);
