@@ -1,12 +1,8 @@
-//! The cpp-mode driver: the stack of open files, the scanners that copy
-//! running text to the output, and the printer that writes macro
-//! expansions with GCC's spacing.
-//!
-//! Running text is never tokenized as a whole. The active scanner walks the
-//! bytes with a class table and only stops at identifier starts (to look
-//! them up as macros), comments, literals, backslash-newlines and `#` at the
-//! start of a line. Everything between those events is copied verbatim,
-//! as one exact segment per run.
+//! The cpp-mode driver: the preprocessor's state ([`Pp`]), the main loop
+//! over the stack of open files, the conditional stack, diagnostics with
+//! "included from" and macro notes, command-line macros, and verbatim
+//! output. The scanners are in `scan`, the directives in `directive`, the
+//! expansion in `expand` and `print`.
 
 use std::collections::{HashMap, HashSet};
 use std::path::{Component, Path, PathBuf};

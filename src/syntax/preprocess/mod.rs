@@ -31,7 +31,7 @@ mod decode;
 mod directive;
 mod driver;
 mod expand;
-pub(crate) mod lex;
+mod lex;
 mod macros;
 mod output;
 mod print;

@@ -653,6 +653,20 @@ fn include_guards_and_pragma_once() {
 }
 
 #[test]
+fn import_include_next_and_include_level() {
+    let (unit, diags) = run(&[
+        ("main.ray", "#import \"i.ray\"\n#import \"i.ray\"\n#include_next \"j.ray\"\n__INCLUDE_LEVEL__ __BASE_FILE__\n"),
+        ("i.ray", "I __INCLUDE_LEVEL__ __FILE__\n"),
+        ("j.ray", "J\n"),
+    ]);
+    assert!(diags.as_slice().is_empty(), "{:?}", codes(&diags));
+    assert_eq!(
+        unit.text.split_whitespace().collect::<Vec<_>>(),
+        ["I", "1", "\"i.ray\"", "J", "0", "\"main.ray\""]
+    );
+}
+
+#[test]
 fn include_cycle() {
     let (unit, diags) = run(&[
         ("a.ray", "A\n#include \"b.ray\"\n"),
@@ -1479,7 +1493,7 @@ mod differential {
         while i < b.len() {
             match b[i] {
                 b'"' | b'\'' => {
-                    let (end, _) = crate::syntax::preprocess::lex::literal_end(b, i);
+                    let (end, _) = super::super::lex::literal_end(b, i);
                     out.push_str(&text[i..end]);
                     i = end;
                 }
