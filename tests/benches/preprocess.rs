@@ -66,15 +66,29 @@ fn generate(path: &Path, count: usize, with_macro: bool) -> std::io::Result<()> 
     std::fs::rename(tmp, path)
 }
 
-/// Best time of `n` runs, with the output size and error count of the last.
-fn measure(path: &Path, options: &PreprocessOptions, n: usize) -> (f64, usize, usize, usize) {
+/// CPU time of this thread so far (Linux `schedstat`), if available: a
+/// busy machine stretches wall time, much less CPU time.
+fn cpu_seconds() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let ns: f64 = s.split_whitespace().next()?.parse().ok()?;
+    Some(ns / 1e9)
+}
+
+/// Best wall and CPU time of `n` runs, with the output size, segment and
+/// error counts of the last.
+fn measure(path: &Path, options: &PreprocessOptions, n: usize) -> (f64, f64, usize, usize, usize) {
     let mut best = f64::INFINITY;
+    let mut best_cpu = f64::INFINITY;
     let mut last = (0, 0, 0);
     for _ in 0..n {
         let mut diags = Diagnostics::new();
+        let cpu = cpu_seconds();
         let start = Instant::now();
         let unit = preprocess(path, &FsLoader, options, &mut diags).expect("bench file");
         let secs = start.elapsed().as_secs_f64();
+        if let (Some(a), Some(b)) = (cpu, cpu_seconds()) {
+            best_cpu = best_cpu.min(b - a);
+        }
         best = best.min(secs);
         last = (
             unit.text.len(),
@@ -82,7 +96,7 @@ fn measure(path: &Path, options: &PreprocessOptions, n: usize) -> (f64, usize, u
             diags.error_count(),
         );
     }
-    (best, last.0, last.1, last.2)
+    (best, best_cpu, last.0, last.1, last.2)
 }
 
 fn read_time(path: &Path) -> f64 {
@@ -140,11 +154,11 @@ fn main() {
         if only.as_deref().is_some_and(|o| o != name) {
             continue;
         }
-        let (s, out, segments, errors) = measure(path, options, 5);
+        let (s, cpu, out, segments, errors) = measure(path, options, 5);
         let size = mb(path);
         let beyond_read = (s - read).max(1e-9);
         println!(
-            "  {name:10} {s:8.4} s  {:7.0} MB/s ({:7.0} MB/s beyond the read)  output {:.1} MB, {segments} segments, {errors} errors",
+            "  {name:10} {s:8.4} s (cpu {cpu:.4} s) {:6.0} MB/s ({:6.0} MB/s beyond the read)  output {:.1} MB, {segments} segments, {errors} errors",
             size / s,
             size / beyond_read,
             out as f64 / 1e6,

@@ -145,17 +145,17 @@ impl Pp<'_> {
     /// Expands the macro `m` named at `name_start..name_end` in the
     /// innermost file. Returns where the running text goes on, or `None`
     /// when the name is not an invocation (a function-like macro without
-    /// arguments), in which case nothing was written.
+    /// arguments), in which case nothing was written. `text` is the
+    /// innermost file's text (the caller holds it: no reference counting
+    /// per invocation).
     pub(super) fn expand_top(
         &mut self,
+        text: &str,
         name_start: usize,
         name_end: usize,
         m: usize,
     ) -> Option<usize> {
-        let (file, text) = {
-            let f = self.frames.last()?;
-            (f.file, f.text.clone())
-        };
+        let file = self.frames.last()?.file;
         if self.macros.get(m)?.is_function() && !self.file_has_lparen(name_end) {
             return None;
         }
@@ -187,7 +187,7 @@ impl Pp<'_> {
             Entered::No | Entered::Dropped => {
                 self.in_run = false;
                 self.pop_contexts_to(0);
-                self.emit_verbatim(file, &text, name_start, name_end);
+                self.emit_verbatim(file, text, name_start, name_end);
                 return Some(self.frames.last().map_or(name_end, |f| f.pos.max(name_end)));
             }
         }

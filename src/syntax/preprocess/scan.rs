@@ -384,7 +384,7 @@ impl Pp<'_> {
                                 f.at_bol = false;
                                 f.comment_end = comment_end;
                             }
-                            if let Some(next) = self.expand_top(i, end, m) {
+                            if let Some(next) = self.expand_top(&text, i, end, m) {
                                 i = next;
                                 run = next;
                                 boundary = next;
