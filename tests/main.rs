@@ -2,5 +2,5 @@
 
 mod cli;
 mod common;
-mod docs;
 mod diagnostics_render;
+mod docs;

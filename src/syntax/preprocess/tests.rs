@@ -1528,8 +1528,9 @@ mod differential {
         String::from_utf8(out.stdout).ok().map(Ok)
     }
 
+    /// Compares with GNU `cpp -P` (installed with build-essential, which CI
+    /// has) on random programs; `PP_DIFF_CASES` raises the count.
     #[test]
-    #[ignore = "needs the system cpp; run with --ignored"]
     fn differential_against_gnu_cpp() {
         if Command::new("cpp").arg("--version").output().is_err() {
             eprintln!("no cpp installed: skipped");
@@ -1538,7 +1539,7 @@ mod differential {
         let cases: usize = std::env::var("PP_DIFF_CASES")
             .ok()
             .and_then(|v| v.parse().ok())
-            .unwrap_or(300);
+            .unwrap_or(150);
         let mut r = Rng(0x9e37_79b9_7f4a_7c15);
         let (mut compared, mut failures) = (0, Vec::new());
         for _ in 0..cases {
