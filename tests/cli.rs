@@ -428,3 +428,92 @@ fn no_cpp_rejects_directives() {
     assert_eq!(code(&o), 1, "{}", stderr(&o));
     assert!(stderr(&o).contains("RS009"), "{}", stderr(&o));
 }
+
+/// Runs `COMMAND` under a pseudo-terminal (util-linux `script`, part of
+/// every Debian system) and returns what it printed.
+fn on_a_terminal(command: &str, no_color: bool) -> String {
+    let mut cmd = Command::new("script");
+    cmd.args(["-qec", command, "/dev/null"])
+        .current_dir(root())
+        .env_remove("CLICOLOR_FORCE");
+    if no_color {
+        cmd.env("NO_COLOR", "1");
+    } else {
+        cmd.env_remove("NO_COLOR");
+    }
+    let o = cmd.output().expect("run `script` (util-linux)");
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+#[test]
+fn colour_only_on_a_terminal() {
+    let bin = env!("CARGO_BIN_EXE_rayshade");
+    let auto = on_a_terminal(&format!("'{bin}' check {ERRORS}"), false);
+    assert!(auto.contains("RS0"), "{auto}");
+    assert!(auto.contains("\u{1b}["), "a terminal gets colour:\n{auto}");
+    let no_color = on_a_terminal(&format!("'{bin}' check {ERRORS}"), true);
+    assert!(
+        no_color.contains("RS0") && !no_color.contains('\u{1b}'),
+        "{no_color}"
+    );
+    let never = on_a_terminal(&format!("'{bin}' check --color never {ERRORS}"), false);
+    assert!(
+        never.contains("RS0") && !never.contains('\u{1b}'),
+        "{never}"
+    );
+    // JSON is never coloured, even on a terminal.
+    let json = on_a_terminal(&format!("'{bin}' check --format json {ERRORS}"), false);
+    assert!(
+        json.contains("\"code\"") && !json.contains('\u{1b}'),
+        "{json}"
+    );
+    // And a pipe gets none (the test harness's own stderr is one).
+    let piped = rayshade(&["check", ERRORS]);
+    assert!(!stderr(&piped).contains('\u{1b}'));
+}
+
+#[test]
+fn a_closed_stdout_is_not_an_error() {
+    // `rayshade check --format json … | head`: more JSON than a pipe holds,
+    // and nobody reading it. The run stops quietly with the scene's status.
+    let dir = root().join("tests/tmp/closed-stdout");
+    std::fs::create_dir_all(&dir).expect("temp folder");
+    std::fs::write(dir.join("bad.ray"), ";".repeat(5000)).expect("write");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_rayshade"))
+        .args([
+            "check",
+            "--format",
+            "json",
+            "--max-errors",
+            "5000",
+            "bad.ray",
+        ])
+        .current_dir(&dir)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("run rayshade");
+    drop(child.stdout.take());
+    let o = child.wait_with_output().expect("wait");
+    let err = stderr(&o);
+    assert!(!err.contains("RS090"), "{err}");
+    assert_eq!(code(&o), 1, "errors in the scene, nothing else: {err}");
+}
+
+#[test]
+fn exit_status_is_the_worst_of_all_files() {
+    // 0: clean and warnings only; 1: an error in any scene; 2: a file that
+    // cannot be read wins over scene errors.
+    // An include file: only the RS030 warning.
+    let warn = "../shared/corpus/rayshade4-examples/glass.def.ray";
+    assert_eq!(code(&rayshade(&["check", "-q", CLEAN, warn])), 0);
+    assert_eq!(code(&rayshade(&["check", "-q", CLEAN, ERRORS, CLEAN])), 1);
+    assert_eq!(code(&rayshade(&["check", "-q", ERRORS, "nope.ray"])), 2);
+    assert_eq!(code(&rayshade(&["check", "-q", "nope.ray", ERRORS])), 2);
+    // `--dump` keeps the status and still prints the model of a scene with
+    // errors.
+    let o = rayshade(&["check", "--dump", ERRORS]);
+    assert_eq!(code(&o), 1);
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("dump");
+    assert_eq!(v["format"], "rayshade-scene");
+}

@@ -161,7 +161,10 @@ impl Reporter {
         self.written += 1;
         self.out(|w| {
             w.write_all(sep)?;
-            serde_json::to_writer_pretty(&mut *w, d).map_err(io::Error::other)
+            // `io::Error::from` keeps the kind of a write error (a closed
+            // pipe must stay `BrokenPipe`, which `out` passes over quietly);
+            // `io::Error::other` turned it into "cannot write" and exit 2.
+            serde_json::to_writer_pretty(&mut *w, d).map_err(io::Error::from)
         });
     }
 

@@ -69,7 +69,8 @@ pub fn write_dump(scene: &Scene, out: &mut dyn std::io::Write) -> std::io::Resul
         scene,
     };
     with_span_context(&scene.source, || {
-        serde_json::to_writer_pretty(&mut *out, &envelope).map_err(std::io::Error::other)
+        // `from` keeps the kind of a write error (`BrokenPipe` stays one).
+        serde_json::to_writer_pretty(&mut *out, &envelope).map_err(std::io::Error::from)
     })?;
     writeln!(out)
 }
