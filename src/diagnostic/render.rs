@@ -117,6 +117,17 @@ impl SourceCode for LogicalSource<'_> {
             }
         }
         let line_start = |l: u32| starts.get(l as usize).map_or(text.len(), |&s| s as usize);
+        // Context lines are only context: one that is very long (a generated
+        // scene on one line, 3 MB of garbage before the end of the file) is
+        // left out, with every line beyond it. Without this a diagnostic on
+        // the line after such a line printed the whole line.
+        let too_long = |l: u32| line_start(l + 1).saturating_sub(line_start(l)) > LONG_LINE;
+        if let Some(l) = (first..first_span_line).rev().find(|&l| too_long(l)) {
+            first = l + 1;
+        }
+        if let Some(l) = (last_span_line + 1..=last).find(|&l| too_long(l)) {
+            last = l - 1;
+        }
         let (mut data_start, column) = if context_lines_before == 0 {
             // Like miette's own sources: the snippet starts at the span, and
             // the column says where that is on its line.
