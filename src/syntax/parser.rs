@@ -1681,6 +1681,20 @@ impl<'a> Parser<'a> {
         let name = self.spelled(kw.span).to_string();
         let found = numbers.len();
         let next = self.peek();
+        if next.is_punct(b')') {
+            // `sphere 1 + 2) 0 0 0`: a `)` with no `(` stopped the numbers.
+            // That is the mistake to show; the count it cut short is only a
+            // consequence, and the recovery after this error would skip the
+            // `)` without a word (RS015 was never reported here).
+            let mut d = Diagnostic::new(codes::UNBALANCED_PARENTHESES, "unmatched `)`")
+                .with_help(format!(
+                    "a `(` is missing before it, or the `)` is one too many; `{name}` stopped reading numbers here"
+                ));
+            d = self.located(d, next.span, Some("no `(` to close".into()));
+            d = self.located(d, kw.span, Some(format!("`{name}` needs {expected}")));
+            self.emit(d);
+            return;
+        }
         let mut d = Diagnostic::new(
             codes::MISSING_ARGUMENTS,
             format!("`{name}` takes {expected}, found {found}"),
