@@ -542,7 +542,9 @@ pub(super) fn decode_diagnostic(problem: DecodeProblem, file: FileId) -> Diagnos
             "the file is not valid UTF-8; it was read as Latin-1",
         )
         .with_file_label(
-            FileSpan::new(file, at as u32, at as u32 + 1),
+            // The byte is >= 0x80 (ASCII is valid UTF-8), so in the decoded
+            // text it is a two-byte character: label all of it, not half.
+            FileSpan::new(file, at as u32, at as u32 + 2),
             Some("first byte that is not UTF-8".into()),
         )
         .with_help("convert the file to UTF-8 (e.g. `iconv -f latin1 -t utf-8`)"),

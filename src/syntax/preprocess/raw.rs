@@ -153,8 +153,11 @@ fn classify(line: &str) -> HashLine {
     let word_end = rest
         .find(|c: char| !c.is_ascii_alphanumeric() && c != '_')
         .unwrap_or(rest.len());
+    // No word (`#é`, `#{`): label the first character, whole; one byte
+    // would split a multi-byte one and give a span that is not text.
+    let first_char = rest.chars().next().map_or(1, char::len_utf8);
     let unknown = HashLine::Unknown {
-        word: (0, lead + word_end.max(1)),
+        word: (0, lead + word_end.max(first_char)),
     };
     let numbered = if let Some(after) = rest.strip_prefix("line") {
         // `#line` needs a blank before the number.
