@@ -5,3 +5,4 @@ mod common;
 mod diagnostics_render;
 mod docs;
 mod malformed;
+mod properties;
