@@ -2,6 +2,7 @@
 
 mod cli;
 mod common;
+mod corpus;
 mod diagnostics_render;
 mod docs;
 mod malformed;
