@@ -128,22 +128,26 @@ impl InputArgs {
         let mut diagnostics = Vec::new();
         for (_, event) in events {
             match event {
-                Event::Define(text) => match parse_define(text) {
-                    Some(m) => preprocess.macros.push(m),
-                    None => diagnostics.push(
-                        Diagnostic::new(
-                            codes::INVALID_MACRO_OPTION,
-                            format!(
-                                "`--define {text}`: `{}` is not a macro name",
-                                name_part(text)
+                Event::Define(text) => {
+                    let m = MacroOption::parse_define(text);
+                    if is_valid(&m) {
+                        preprocess.macros.push(m);
+                    } else {
+                        diagnostics.push(
+                            Diagnostic::new(
+                                codes::INVALID_MACRO_OPTION,
+                                format!(
+                                    "`--define {text}`: `{}` is not a macro name",
+                                    name_part(text)
+                                ),
+                            )
+                            .with_help(
+                                "write `--define NAME` or `--define NAME=VALUE`; a name is a \
+                                 letter or `_` followed by letters, digits or `_`",
                             ),
-                        )
-                        .with_help(
-                            "write `--define NAME` or `--define NAME=VALUE`; a name is a letter \
-                             or `_` followed by letters, digits or `_`",
-                        ),
-                    ),
-                },
+                        );
+                    }
+                }
                 Event::Undefine(name) => {
                     if is_identifier(name) {
                         preprocess
@@ -184,71 +188,48 @@ impl InputArgs {
     }
 }
 
-/// Applies rayshade `-P` arguments (`-DNAME[=VALUE]`, `-UNAME`, `-IDIR`,
-/// also with the value as the next word) to `options`, in order, and returns
-/// the arguments it could not use.
-///
-/// Stand-in for `PreprocessOptions::apply_cpp_args`, which the preprocessor
-/// will provide; the CLI calls only this function, so switching is one line.
-pub fn apply_cpp_args(options: &mut PreprocessOptions, args: &str) -> Vec<String> {
-    let words = split_shell_words(args);
-    let mut unused = Vec::new();
-    let mut words = words.into_iter();
-    while let Some(word) = words.next() {
-        let (flag, rest) = match word.get(..2) {
-            Some(f @ ("-D" | "-U" | "-I")) => (f, &word[2..]),
-            _ => {
-                unused.push(word);
-                continue;
-            }
-        };
-        // cpp accepts both `-DX` and `-D X`.
-        let value = if rest.is_empty() {
-            match words.next() {
-                Some(next) => next,
-                None => {
-                    unused.push(word);
-                    continue;
-                }
-            }
+/// Applies rayshade `-P` arguments with
+/// [`PreprocessOptions::apply_cpp_args`] and returns those that could not be
+/// used: the ones it did not understand, and `-D`/`-U` whose name is not a
+/// macro name (those are taken out again).
+fn apply_cpp_args(options: &mut PreprocessOptions, args: &str) -> Vec<String> {
+    let before = options.macros.len();
+    let mut unused = options.apply_cpp_args(args);
+    let added = options.macros.split_off(before);
+    for m in added {
+        if is_valid(&m) {
+            options.macros.push(m);
         } else {
-            rest.to_string()
-        };
-        match flag {
-            "-D" => match parse_define(&value) {
-                Some(m) => options.macros.push(m),
-                None => unused.push(format!("-D{value}")),
-            },
-            "-U" if is_identifier(&value) => options.macros.push(MacroOption::Undefine(value)),
-            "-U" => unused.push(format!("-U{value}")),
-            _ => options.include_dirs.push(PathBuf::from(value)),
+            unused.push(match m {
+                MacroOption::Define { name, value: None } => format!("-D{name}"),
+                MacroOption::Define {
+                    name,
+                    value: Some(v),
+                } => format!("-D{name}={v}"),
+                MacroOption::Undefine(name) => format!("-U{name}"),
+            });
         }
     }
     unused
 }
 
-/// Parses `NAME`, `NAME=VALUE` or `NAME(PARAMS)=BODY` (cpp's `-D` forms).
-fn parse_define(text: &str) -> Option<MacroOption> {
-    let (name, value) = match text.split_once('=') {
-        Some((n, v)) => (n, Some(v.to_string())),
-        None => (text, None),
-    };
-    let valid = match name.split_once('(') {
-        // A function-like macro: `F(a,b)`.
-        Some((base, params)) => {
-            is_identifier(base)
-                && params.strip_suffix(')').is_some_and(|p| {
-                    p.trim().is_empty()
-                        || p.split(',')
-                            .all(|a| is_identifier(a.trim()) || a.trim() == "...")
-                })
-        }
-        None => is_identifier(name),
-    };
-    valid.then(|| MacroOption::Define {
-        name: name.to_string(),
-        value,
-    })
+/// Whether a macro option names a macro: `NAME` (or `NAME(PARAMS)` for a
+/// function-like definition), as cpp requires.
+fn is_valid(m: &MacroOption) -> bool {
+    match m {
+        MacroOption::Define { name, .. } => match name.split_once('(') {
+            Some((base, params)) => {
+                is_identifier(base)
+                    && params.strip_suffix(')').is_some_and(|p| {
+                        p.trim().is_empty()
+                            || p.split(',')
+                                .all(|a| is_identifier(a.trim()) || a.trim() == "...")
+                    })
+            }
+            None => is_identifier(name),
+        },
+        MacroOption::Undefine(name) => is_identifier(name),
+    }
 }
 
 /// The `NAME` part of a `NAME=VALUE` option.
@@ -263,66 +244,6 @@ fn is_identifier(s: &str) -> bool {
         .next()
         .is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
         && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
-}
-
-/// Splits `-P` text into words as `sh` would (rayshade hands it to cpp
-/// through `popen`): white space separates, quotes group and are removed,
-/// a backslash escapes the next character outside single quotes.
-fn split_shell_words(text: &str) -> Vec<String> {
-    let mut words = Vec::new();
-    let mut word = String::new();
-    let mut in_word = false;
-    let mut chars = text.chars();
-    while let Some(c) = chars.next() {
-        match c {
-            '\'' => {
-                in_word = true;
-                for q in chars.by_ref() {
-                    if q == '\'' {
-                        break;
-                    }
-                    word.push(q);
-                }
-            }
-            '"' => {
-                in_word = true;
-                while let Some(q) = chars.next() {
-                    match q {
-                        '"' => break,
-                        '\\' => match chars.next() {
-                            Some(e @ ('"' | '\\' | '$' | '`')) => word.push(e),
-                            Some(e) => {
-                                word.push('\\');
-                                word.push(e);
-                            }
-                            None => word.push('\\'),
-                        },
-                        _ => word.push(q),
-                    }
-                }
-            }
-            '\\' => {
-                in_word = true;
-                if let Some(e) = chars.next() {
-                    word.push(e);
-                }
-            }
-            c if c.is_whitespace() => {
-                if in_word {
-                    words.push(std::mem::take(&mut word));
-                    in_word = false;
-                }
-            }
-            c => {
-                in_word = true;
-                word.push(c);
-            }
-        }
-    }
-    if in_word {
-        words.push(word);
-    }
-    words
 }
 
 #[cfg(test)]
@@ -367,12 +288,10 @@ mod tests {
 
     #[test]
     fn function_like_defines() {
-        assert_eq!(
-            parse_define("F(x,y)=x+y"),
-            Some(define("F(x,y)", Some("x+y")))
-        );
-        assert_eq!(parse_define("F(x"), None);
-        assert_eq!(parse_define("=1"), None);
+        assert!(is_valid(&MacroOption::parse_define("F(x,y)=x+y")));
+        assert!(is_valid(&MacroOption::parse_define("G()")));
+        assert!(!is_valid(&MacroOption::parse_define("F(x")));
+        assert!(!is_valid(&MacroOption::parse_define("=1")));
     }
 
     /// A command with only the input options, as every subcommand has them.
@@ -441,13 +360,5 @@ mod tests {
         let o = options(&["--define", "9=1"]);
         assert!(o.has_errors());
         assert_eq!(o.diagnostics[0].code, codes::INVALID_MACRO_OPTION);
-    }
-
-    #[test]
-    fn shell_words() {
-        assert_eq!(
-            split_shell_words("  a  b\\ c \"d\\\"e\" ''"),
-            vec!["a", "b c", "d\"e", ""]
-        );
     }
 }
