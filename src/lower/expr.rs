@@ -453,6 +453,7 @@ impl Lowerer {
     // ------------------------------------------------------------ positions
 
     /// A Number position: must be constant.
+    #[inline]
     pub(super) fn num(&mut self, e: &Expr) -> Option<f64> {
         // Nearly every number is a plain literal (finite: the lexer reports
         // out-of-range ones).
@@ -461,6 +462,10 @@ impl Lowerer {
                 return Some(v);
             }
         }
+        self.num_slow(e)
+    }
+
+    fn num_slow(&mut self, e: &Expr) -> Option<f64> {
         match self.eval(e) {
             Val::Const(v) => Some(v),
             Val::Anim(_, from) => {

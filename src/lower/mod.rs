@@ -41,7 +41,7 @@ use crate::scene::{ExprId, Scene, SurfaceId};
 use crate::span::{SourceUnit, Span};
 use crate::syntax::ast::{AggregateHead, AggregateTail, Item, ItemKind, Namespace};
 use crate::syntax::lexer::LexOptions;
-use crate::syntax::parser::Sink;
+use crate::syntax::parser::{PlainPrimitive, Sink};
 
 use names::{NameMap, ObjEntry, SurfEntry, VarEntry};
 use objects::Frame;
@@ -125,6 +125,12 @@ pub struct Lowerer {
     frame_node: Option<ExprId>,
     /// Where the frequency of the `report` in effect was written.
     report_frequency_span: Option<Span>,
+    /// The last surface name looked up and what it resolved to: scenes name
+    /// the same surface on thousands of primitives in a row. Cleared
+    /// whenever the surface table changes.
+    last_surface: Option<(Box<str>, SurfaceId)>,
+    /// Reused buffer for a primitive's evaluated numbers.
+    args: Vec<(f64, Span)>,
 }
 
 impl Lowerer {
@@ -141,6 +147,8 @@ impl Lowerer {
             time_node: None,
             frame_node: None,
             report_frequency_span: None,
+            last_surface: None,
+            args: Vec::new(),
         }
     }
 
@@ -247,6 +255,7 @@ impl Lowerer {
                 self.vars.entry(name).or_insert(VarEntry::Poisoned);
             }
             Namespace::Surface => {
+                self.last_surface = None;
                 self.surfaces.entry(name).or_insert(SurfEntry::Poisoned);
             }
             Namespace::Object => {
@@ -290,5 +299,9 @@ impl Sink for Lowerer {
 
     fn end_aggregate(&mut self, tail: AggregateTail) {
         self.end(tail);
+    }
+
+    fn plain_primitive(&mut self, primitive: &PlainPrimitive<'_>) {
+        self.plain_primitive(primitive);
     }
 }

@@ -18,6 +18,7 @@ use crate::scene::{
 };
 use crate::span::Span;
 use crate::syntax::ast::{self, AggregateHead, AggregateTail, NameDef, Object, Shape};
+use crate::syntax::parser::PlainPrimitive;
 use crate::syntax::token::Keyword;
 
 /// The reference's hit path holds 32 nodes: World, every aggregate and
@@ -293,12 +294,64 @@ impl Lowerer {
         let heightfield = matches!(p.shape, Shape::Heightfield { .. });
         // A heightfield does not pick up the applysurf surface (§12.3).
         let surface = self.binding(p.surface.as_ref(), heightfield);
-        let kind = self.shape(&p.shape);
+        let kind = match &p.shape {
+            Shape::Heightfield { file } => {
+                let file = self.data_file(file, DataKind::Heightfield);
+                Ok(NodeKind::Heightfield(Box::new(Heightfield { file })))
+            }
+            shape => {
+                let mut args = std::mem::take(&mut self.args);
+                let kind = if self.shape_args(shape, &mut args) {
+                    self.build_shape(p.keyword, &args)
+                } else {
+                    Err(Fail::Poisoned)
+                };
+                self.args = args;
+                kind
+            }
+        };
         // Transforms and textures are read (and checked) even when the
         // primitive itself is dropped, as in the reference.
         let transforms = self.transforms(transforms);
         let textures = self.textures(textures);
-        let name = keyword_name(p.keyword);
+        self.primitive_node(p.keyword, kind, surface, transforms, textures, node_span)
+    }
+
+    /// A primitive from the parser's fast lane: plain surface name, plain
+    /// numbers, no transforms or textures. Built by the same code as the
+    /// general path, so the scene is the same.
+    pub(super) fn plain_primitive(&mut self, p: &PlainPrimitive<'_>) {
+        let surface = match p.surface {
+            Some(name) => match self.lookup_surface(name) {
+                Some(id) => Binding::Explicit(id),
+                None => Binding::None,
+            },
+            None => match self.applied() {
+                Some(id) => Binding::Applied(id),
+                None => Binding::None,
+            },
+        };
+        let kind = self.build_shape(p.keyword, p.numbers);
+        let built = self.primitive_node(
+            p.keyword,
+            kind,
+            surface,
+            Box::default(),
+            Box::default(),
+            p.span,
+        );
+        self.place(None, built, p.span);
+    }
+
+    fn primitive_node(
+        &mut self,
+        keyword: Keyword,
+        kind: Result<NodeKind, Fail>,
+        surface: Binding,
+        transforms: Box<[Transform]>,
+        textures: Box<[Texture]>,
+        node_span: Span,
+    ) -> Built {
         match kind {
             Ok(kind) => {
                 let id = self.push_node(Node {
@@ -312,32 +365,115 @@ impl Lowerer {
             }
             Err(Fail::Poisoned) => Built::Poisoned,
             Err(Fail::Degenerate { code, reason }) => {
-                self.drop_object(name, code, reason, node_span);
+                self.drop_object(keyword_name(keyword), code, reason, node_span);
                 Built::Dropped
             }
         }
     }
 
-    /// Evaluates a primitive's parameters and applies the reference's
-    /// degeneracy tests (EXACT.md §7, LANGUAGE.md §12.2).
-    fn shape(&mut self, shape: &Shape) -> Result<NodeKind, Fail> {
-        Ok(match shape {
+    /// Evaluates a primitive's numbers into `out`, in written order (the
+    /// order [`Lowerer::build_shape`] reads them). False if one is poisoned.
+    fn shape_args(&mut self, shape: &Shape, out: &mut Vec<(f64, Span)>) -> bool {
+        out.clear();
+        let mut ok = true;
+        let mut push = |l: &mut Lowerer, e: &ast::Expr| match l.num(e) {
+            Some(v) => out.push((v, e.span)),
+            None => ok = false,
+        };
+        match shape {
             Shape::Sphere { radius, center } => {
-                let r = self.num(radius);
-                let c = self.vec3(center);
-                let (r, c) = (r.ok_or(Fail::Poisoned)?, c.ok_or(Fail::Poisoned)?);
+                push(self, radius);
+                center.iter().for_each(|e| push(self, e));
+            }
+            Shape::Box { corner1, corner2 } => {
+                corner1.iter().chain(corner2).for_each(|e| push(self, e));
+            }
+            Shape::Torus {
+                major,
+                minor,
+                center,
+                axis,
+            } => {
+                push(self, major);
+                push(self, minor);
+                center.iter().chain(axis).for_each(|e| push(self, e));
+            }
+            Shape::Blob { threshold, balls } => {
+                push(self, threshold);
+                for b in balls {
+                    push(self, &b.strength);
+                    push(self, &b.radius);
+                    b.center.iter().for_each(|e| push(self, e));
+                }
+            }
+            Shape::Cylinder { radius, base, top } => {
+                push(self, radius);
+                base.iter().chain(top).for_each(|e| push(self, e));
+            }
+            Shape::Cone {
+                base_radius,
+                base,
+                top_radius,
+                top,
+            } => {
+                push(self, base_radius);
+                base.iter().for_each(|e| push(self, e));
+                push(self, top_radius);
+                top.iter().for_each(|e| push(self, e));
+            }
+            Shape::Disc {
+                radius,
+                center,
+                normal,
+            } => {
+                push(self, radius);
+                center.iter().chain(normal).for_each(|e| push(self, e));
+            }
+            Shape::Plane { point, normal } => {
+                point.iter().chain(normal).for_each(|e| push(self, e));
+            }
+            Shape::Triangle(vertices) => {
+                // Only complete forms: all three with normals (and uvs), or
+                // none (the parser guarantees it).
+                let phong = vertices.iter().all(|v| v.normal.is_some());
+                let with_uv = phong && vertices.iter().all(|v| v.uv.is_some());
+                for v in vertices.iter() {
+                    v.point.iter().for_each(|e| push(self, e));
+                    if let Some(n) = v.normal.as_ref().filter(|_| phong) {
+                        n.iter().for_each(|e| push(self, e));
+                    }
+                    if let Some(uv) = v.uv.as_ref().filter(|_| with_uv) {
+                        uv.iter().for_each(|e| push(self, e));
+                    }
+                }
+            }
+            Shape::Poly { vertices } => {
+                vertices.iter().flatten().for_each(|e| push(self, e));
+            }
+            Shape::Heightfield { .. } => {}
+        }
+        ok
+    }
+
+    /// Builds a primitive from its evaluated numbers and applies the
+    /// reference's degeneracy tests (EXACT.md §7, LANGUAGE.md §12.2).
+    fn build_shape(&mut self, keyword: Keyword, args: &[(f64, Span)]) -> Result<NodeKind, Fail> {
+        use Keyword as K;
+        let v = |i: usize| args.get(i).map_or(0.0, |a| a.0);
+        let v3 = |i: usize| DVec3::new(v(i), v(i + 1), v(i + 2));
+        Ok(match keyword {
+            K::Sphere => {
+                let r = v(0);
                 if r < EPSILON {
                     return Err(degenerate(format!("radius {} is below 1e-5", show(r))));
                 }
                 NodeKind::Sphere {
                     radius: r,
-                    center: c,
+                    center: v3(1),
                 }
             }
-            Shape::Box { corner1, corner2 } => {
-                let a = self.vec3(corner1);
-                let b = self.vec3(corner2);
-                let (a, b) = (a.ok_or(Fail::Poisoned)?, b.ok_or(Fail::Poisoned)?);
+            K::Box => {
+                let (a, b) = (v3(0), v3(3));
                 for (axis, d) in [("x", a.x - b.x), ("y", a.y - b.y), ("z", a.z - b.z)] {
                     if d.abs() < EPSILON {
                         return Err(degenerate(format!(
@@ -350,22 +486,8 @@ impl Lowerer {
                     corner2: b,
                 }
             }
-            Shape::Torus {
-                major,
-                minor,
-                center,
-                axis,
-            } => {
-                let a = self.num(major);
-                let b = self.num(minor);
-                let c = self.vec3(center);
-                let n = self.vec3(axis);
-                let (a, b, c, n) = (
-                    a.ok_or(Fail::Poisoned)?,
-                    b.ok_or(Fail::Poisoned)?,
-                    c.ok_or(Fail::Poisoned)?,
-                    n.ok_or(Fail::Poisoned)?,
-                );
+            K::Torus => {
+                let (a, b, n) = (v(0), v(1), v3(5));
                 if a < EPSILON {
                     return Err(degenerate(format!(
                         "swept radius {} is below 1e-5",
@@ -381,35 +503,23 @@ impl Lowerer {
                 NodeKind::Torus {
                     major: a,
                     minor: b,
-                    center: c,
+                    center: v3(2),
                     axis: n,
                 }
             }
-            Shape::Blob { threshold, balls } => {
-                let t = self.num(threshold);
-                let mut out = Vec::with_capacity(balls.len());
-                let mut poisoned = t.is_none();
-                for ball in balls {
-                    let s = self.num(&ball.strength);
-                    let r = self.num(&ball.radius);
-                    let c = self.vec3(&ball.center);
-                    match (s, r, c) {
-                        (Some(strength), Some(radius), Some(center)) => out.push(Metaball {
-                            strength,
-                            radius,
-                            center,
-                        }),
-                        _ => poisoned = true,
-                    }
-                }
-                if poisoned {
-                    return Err(Fail::Poisoned);
-                }
-                if out.is_empty() {
+            K::Blob => {
+                let balls: Vec<Metaball> = (0..args.len().saturating_sub(1) / 5)
+                    .map(|k| Metaball {
+                        strength: v(1 + 5 * k),
+                        radius: v(2 + 5 * k),
+                        center: v3(3 + 5 * k),
+                    })
+                    .collect();
+                if balls.is_empty() {
                     return Err(degenerate("a blob needs at least one metaball"));
                 }
                 // One bad metaball drops the whole blob (EXACT.md §7.10).
-                for (i, m) in out.iter().enumerate() {
+                for (i, m) in balls.iter().enumerate() {
                     if m.strength < EPSILON {
                         return Err(degenerate(format!(
                             "metaball {} has strength {} (below 1e-5)",
@@ -426,37 +536,13 @@ impl Lowerer {
                     }
                 }
                 NodeKind::Blob(Box::new(Blob {
-                    threshold: t.unwrap_or(0.0),
-                    balls: out,
+                    threshold: v(0),
+                    balls,
                 }))
             }
-            Shape::Cylinder { radius, base, top } => {
-                let r = self.num(radius);
-                let b = self.vec3(base);
-                let t = self.vec3(top);
-                let (r, b, t) = (
-                    r.ok_or(Fail::Poisoned)?,
-                    b.ok_or(Fail::Poisoned)?,
-                    t.ok_or(Fail::Poisoned)?,
-                );
-                cylinder(r, b, t, "")?
-            }
-            Shape::Cone {
-                base_radius,
-                base,
-                top_radius,
-                top,
-            } => {
-                let rb = self.num(base_radius);
-                let b = self.vec3(base);
-                let rt = self.num(top_radius);
-                let t = self.vec3(top);
-                let (rb, b, rt, t) = (
-                    rb.ok_or(Fail::Poisoned)?,
-                    b.ok_or(Fail::Poisoned)?,
-                    rt.ok_or(Fail::Poisoned)?,
-                    t.ok_or(Fail::Poisoned)?,
-                );
+            K::Cylinder => cylinder(v(0), v3(1), v3(4), "")?,
+            K::Cone => {
+                let (rb, b, rt, t) = (v(0), v3(1), v(4), v3(5));
                 // Equal radii: the parser builds a cylinder (EXACT.md §7.6).
                 if (rb - rt).abs() < EPSILON {
                     cylinder(rb, b, t, " (a cone with equal radii is a cylinder)")?
@@ -472,19 +558,8 @@ impl Lowerer {
                     }
                 }
             }
-            Shape::Disc {
-                radius,
-                center,
-                normal,
-            } => {
-                let r = self.num(radius);
-                let c = self.vec3(center);
-                let n = self.vec3(normal);
-                let (r, c, n) = (
-                    r.ok_or(Fail::Poisoned)?,
-                    c.ok_or(Fail::Poisoned)?,
-                    n.ok_or(Fail::Poisoned)?,
-                );
+            K::Disc => {
+                let (r, n) = (v(0), v3(4));
                 if r < EPSILON {
                     return Err(degenerate(format!("radius {} is below 1e-5", show(r))));
                 }
@@ -493,35 +568,23 @@ impl Lowerer {
                 }
                 NodeKind::Disc {
                     radius: r,
-                    center: c,
+                    center: v3(1),
                     normal: n,
                 }
             }
-            Shape::Plane { point, normal } => {
-                let q = self.vec3(point);
-                let n = self.vec3(normal);
-                let (q, n) = (q.ok_or(Fail::Poisoned)?, n.ok_or(Fail::Poisoned)?);
+            K::Plane => {
+                let n = v3(3);
                 if is_zero(n) {
                     return Err(degenerate("the normal is a zero vector"));
                 }
                 NodeKind::Plane {
-                    point: q,
+                    point: v3(0),
                     normal: n,
                 }
             }
-            Shape::Triangle(vertices) => self.triangle(vertices)?,
-            Shape::Poly { vertices } => {
-                let mut points = Vec::with_capacity(vertices.len());
-                let mut poisoned = false;
-                for v in vertices {
-                    match self.vec3(v) {
-                        Some(v) => points.push(v),
-                        None => poisoned = true,
-                    }
-                }
-                if poisoned {
-                    return Err(Fail::Poisoned);
-                }
+            K::Triangle | K::Triangleuv => self.triangle(args)?,
+            _ => {
+                let points: Vec<DVec3> = (0..args.len() / 3).map(|k| v3(3 * k)).collect();
                 if points.len() < 3 {
                     return Err(degenerate(format!(
                         "a polygon needs at least 3 vertices, not {}",
@@ -535,44 +598,30 @@ impl Lowerer {
                 }
                 NodeKind::Poly(points.into_boxed_slice())
             }
-            Shape::Heightfield { file } => {
-                let file = self.data_file(file, DataKind::Heightfield);
-                NodeKind::Heightfield(Box::new(Heightfield { file }))
-            }
         })
     }
 
-    /// The three triangle forms (EXACT.md §7.11).
-    fn triangle(&mut self, vertices: &[ast::Vertex; 3]) -> Result<NodeKind, Fail> {
-        let mut points = [DVec3::ZERO; 3];
-        let mut normals = [DVec3::ZERO; 3];
-        let mut uvs = [DVec2::ZERO; 3];
-        let mut poisoned = false;
-        let phong = vertices.iter().all(|v| v.normal.is_some());
-        let with_uv = vertices.iter().all(|v| v.uv.is_some());
-        for (i, v) in vertices.iter().enumerate() {
-            match self.vec3(&v.point) {
-                Some(p) => points[i] = p,
-                None => poisoned = true,
-            }
-            if let Some(n) = v.normal.as_ref().filter(|_| phong) {
-                match self.vec3(n) {
-                    Some(n) => normals[i] = n,
-                    None => poisoned = true,
-                }
-            }
-            if let Some([u, w]) = v.uv.as_ref().filter(|_| with_uv) {
-                let u = self.num(u);
-                let w = self.num(w);
-                match (u, w) {
-                    (Some(u), Some(w)) => uvs[i] = DVec2::new(u, w),
-                    _ => poisoned = true,
-                }
-            }
-        }
-        if poisoned {
-            return Err(Fail::Poisoned);
-        }
+    /// The three triangle forms (EXACT.md §7.11), from 9 numbers (points),
+    /// 18 (point, normal per vertex) or 24 (point, normal, uv per vertex).
+    fn triangle(&mut self, args: &[(f64, Span)]) -> Result<NodeKind, Fail> {
+        let phong = args.len() >= 18;
+        let with_uv = args.len() >= 24;
+        let stride = if with_uv {
+            8
+        } else if phong {
+            6
+        } else {
+            3
+        };
+        let v = |i: usize| args.get(i).map_or(0.0, |a| a.0);
+        let v3 = |i: usize| DVec3::new(v(i), v(i + 1), v(i + 2));
+        let points = [v3(0), v3(stride), v3(2 * stride)];
+        let normals = [v3(3), v3(3 + stride), v3(3 + 2 * stride)];
+        let uvs = [
+            DVec2::new(v(6), v(7)),
+            DVec2::new(v(6 + stride), v(7 + stride)),
+            DVec2::new(v(6 + 2 * stride), v(7 + 2 * stride)),
+        ];
         let g = cross(points[1] - points[0], points[2] - points[1]);
         let (nrm, len) = normalize_like_reference(g);
         if len == 0.0 {
@@ -593,13 +642,12 @@ impl Lowerer {
             }
             let n0 = normalize_like_reference(normals[0]).0;
             if dot(n0, nrm) < 0.0 && !self.mute(codes::REVERSED_PHONG_NORMAL, Severity::Info) {
-                let span = vertices[0].normal.as_ref().map(|n| n[0].span.to(n[2].span));
-                if let Some(span) = span {
+                if let (Some(a), Some(b)) = (args.get(3), args.get(5)) {
                     let d = self
                         .diag(
                             codes::REVERSED_PHONG_NORMAL,
                             "the vertex normals point against the triangle's winding",
-                            span,
+                            a.1.to(b.1),
                             "this normal faces away from (p2 − p1) × (p3 − p2)",
                         )
                         .with_help(
@@ -613,7 +661,7 @@ impl Lowerer {
         Ok(NodeKind::Triangle(Box::new(Triangle {
             points,
             normals: phong.then_some(normals),
-            uvs: (phong && with_uv).then_some(uvs),
+            uvs: with_uv.then_some(uvs),
         })))
     }
 

@@ -11,9 +11,10 @@ use std::sync::mpsc::{sync_channel, SyncSender};
 use super::Lowerer;
 use crate::diagnostic::Diagnostics;
 use crate::span::{SourceUnit, Span};
-use crate::syntax::ast::{AggregateHead, AggregateTail, Item};
+use crate::syntax::ast::{AggregateHead, AggregateTail, Item, Name};
 use crate::syntax::lexer::LexOptions;
-use crate::syntax::parser::{parse, Sink};
+use crate::syntax::parser::{parse, PlainPrimitive, Sink};
+use crate::syntax::token::Keyword;
 
 /// Items per batch: large enough to make the channel cost negligible,
 /// small enough to keep the lowerer busy early.
@@ -27,30 +28,53 @@ enum Event {
     Item(Item),
     Begin(AggregateHead),
     End(AggregateTail),
+    /// A [`PlainPrimitive`] whose numbers are `numbers[start..end]` of the
+    /// batch.
+    Plain {
+        keyword: Keyword,
+        keyword_span: Span,
+        surface: Option<Name>,
+        span: Span,
+        start: usize,
+        end: usize,
+    },
+}
+
+#[derive(Default)]
+struct Batch {
+    events: Vec<Event>,
+    numbers: Vec<(f64, Span)>,
 }
 
 /// The parser side: collects events into batches.
 struct Batcher {
-    batch: Vec<Event>,
-    tx: SyncSender<Vec<Event>>,
+    batch: Batch,
+    tx: SyncSender<Batch>,
     /// The receiver is gone (the lowering thread stopped): drop events.
     closed: bool,
 }
 
 impl Batcher {
     fn push(&mut self, e: Event) {
-        self.batch.push(e);
-        if self.batch.len() >= BATCH {
+        self.batch.events.push(e);
+        if self.batch.events.len() >= BATCH {
             self.flush();
         }
     }
 
     fn flush(&mut self) {
-        if self.batch.is_empty() || self.closed {
-            self.batch.clear();
+        if self.batch.events.is_empty() || self.closed {
+            self.batch.events.clear();
+            self.batch.numbers.clear();
             return;
         }
-        let batch = std::mem::replace(&mut self.batch, Vec::with_capacity(BATCH));
+        let batch = std::mem::replace(
+            &mut self.batch,
+            Batch {
+                events: Vec::with_capacity(BATCH),
+                numbers: Vec::with_capacity(BATCH * 8),
+            },
+        );
         if self.tx.send(batch).is_err() {
             self.closed = true;
         }
@@ -67,6 +91,18 @@ impl Sink for Batcher {
     fn end_aggregate(&mut self, tail: AggregateTail) {
         self.push(Event::End(tail));
     }
+    fn plain_primitive(&mut self, p: &PlainPrimitive<'_>) {
+        let start = self.batch.numbers.len();
+        self.batch.numbers.extend_from_slice(p.numbers);
+        self.push(Event::Plain {
+            keyword: p.keyword,
+            keyword_span: p.keyword_span,
+            surface: p.surface,
+            span: p.span,
+            start,
+            end: self.batch.numbers.len(),
+        });
+    }
 }
 
 /// Parses `unit` on a second thread, lowering its events here. Returns the
@@ -77,12 +113,12 @@ pub(super) fn parse_and_lower(
     lowerer: &mut Lowerer,
     diags: &mut Diagnostics,
 ) -> Vec<Span> {
-    let (tx, rx) = sync_channel::<Vec<Event>>(IN_FLIGHT);
+    let (tx, rx) = sync_channel::<Batch>(IN_FLIGHT);
     let mut parse_diags = Diagnostics::with_cap(diags.cap());
     let comments = std::thread::scope(|scope| {
         let parser = scope.spawn(|| {
             let mut sink = Batcher {
-                batch: Vec::with_capacity(BATCH),
+                batch: Batch::default(),
                 tx,
                 closed: false,
             };
@@ -91,11 +127,28 @@ pub(super) fn parse_and_lower(
             comments
         });
         for batch in rx {
-            for event in batch {
+            for event in batch.events {
                 match event {
                     Event::Item(item) => lowerer.item(item),
                     Event::Begin(head) => lowerer.begin_aggregate(head),
                     Event::End(tail) => lowerer.end_aggregate(tail),
+                    Event::Plain {
+                        keyword,
+                        keyword_span,
+                        surface,
+                        span,
+                        start,
+                        end,
+                    } => Sink::plain_primitive(
+                        lowerer,
+                        &PlainPrimitive {
+                            keyword,
+                            keyword_span,
+                            surface,
+                            numbers: batch.numbers.get(start..end).unwrap_or(&[]),
+                            span,
+                        },
+                    ),
                 }
             }
         }
@@ -152,5 +205,75 @@ mod tests {
         let pipelined = run(0);
         assert!(sequential.2 > 0 && sequential.3 > 0);
         assert_eq!(sequential, pipelined);
+    }
+}
+
+#[cfg(test)]
+mod plain_tests {
+    use std::sync::Arc;
+
+    use crate::diagnostic::Diagnostics;
+    use crate::lower::{LowerOptions, Lowerer};
+    use crate::scene::dump::write_dump;
+    use crate::span::SourceUnit;
+    use crate::syntax::ast::{AggregateHead, AggregateTail, Item};
+    use crate::syntax::lexer::LexOptions;
+    use crate::syntax::parser::{parse, Sink};
+
+    /// Forwards to a lowerer but takes the default `plain_primitive`, i.e.
+    /// the ordinary item the general parser would build.
+    struct ViaItems<'a>(&'a mut Lowerer);
+
+    impl Sink for ViaItems<'_> {
+        fn item(&mut self, item: Item) {
+            self.0.item(item);
+        }
+        fn begin_aggregate(&mut self, head: AggregateHead) {
+            self.0.begin_aggregate(head);
+        }
+        fn end_aggregate(&mut self, tail: AggregateTail) {
+            self.0.end_aggregate(tail);
+        }
+    }
+
+    #[test]
+    fn plain_primitives_lower_like_items() {
+        let text = "surface s diffuse 1 0 0\napplysurf diffuse 0 1 0\n\
+            sphere 1 0 0 0 sphere s 0 0 0 0 box 0 0 0 1 1 0 box s 0 0 0 1 1 1\n\
+            cone 1 0 0 0 1 0 0 1 cone 1 0 0 0 0.5 0 0 1 cylinder -1 0 0 0 0 0 1\n\
+            torus 2 0.5 0 0 0 0 0 1 disc 1 0 0 0 0 0 0 plane 0 0 0 0 0 1\n\
+            triangle 0 0 0 1 0 0 0 1 0 triangle 0 0 0 1 0 0 2 0 0\n\
+            triangle 0 0 0 0 0 -1 1 0 0 0 0 -1 0 1 0 0 0 -1\n\
+            triangleuv 0 0 0 0 0 1 0 0 1 0 0 0 0 1 1 0 0 1 0 0 0 1 0 1\n\
+            poly 0 0 0 1 0 0 1 1 0 0 1 0 poly 0 0 0 1 1 1 2 2 2\n\
+            blob 0.5 1 1 0 0 0 1 1 1 0 0 blob 0.5 0 1 0 0 0\n\
+            list sphere undefined 1 0 0 0 end";
+        let lower = |fast: bool| {
+            let unit = Arc::new(SourceUnit::from_text("p.ray", text));
+            let mut diags = Diagnostics::new();
+            let mut lowerer = Lowerer::new(unit.clone(), &LowerOptions::default());
+            if fast {
+                parse(&unit, LexOptions::default(), &mut lowerer, &mut diags);
+            } else {
+                parse(
+                    &unit,
+                    LexOptions::default(),
+                    &mut ViaItems(&mut lowerer),
+                    &mut diags,
+                );
+            }
+            let (scene, lowered) = lowerer.finish();
+            diags.extend(lowered);
+            let mut out = Vec::new();
+            write_dump(&scene, &mut out).unwrap();
+            let d: Vec<_> = diags
+                .iter()
+                .map(|d| (d.code.code, d.message.clone(), d.primary()))
+                .collect();
+            (String::from_utf8(out).unwrap(), d)
+        };
+        let (fast, slow) = (lower(true), lower(false));
+        assert!(fast.1.len() >= 6, "{:?}", fast.1);
+        assert_eq!(fast, slow);
     }
 }

@@ -64,10 +64,19 @@ impl Lowerer {
     }
 
     /// Looks a surface name up, reporting RS020 if it is not defined.
-    fn lookup_surface(&mut self, name: Name) -> Option<SurfaceId> {
+    pub(super) fn lookup_surface(&mut self, name: Name) -> Option<SurfaceId> {
         let text = self.text(name.span);
+        if let Some((last, id)) = &self.last_surface {
+            if **last == *text {
+                return Some(*id);
+            }
+        }
         match self.surfaces.get(text) {
-            Some(SurfEntry::Defined { id, .. }) => return Some(*id),
+            Some(SurfEntry::Defined { id, .. }) => {
+                let id = *id;
+                self.last_surface = Some((text.into(), id));
+                return Some(id);
+            }
             Some(SurfEntry::Poisoned) => return None,
             None => {}
         }
@@ -181,6 +190,7 @@ impl Lowerer {
                 }
                 Resolved::Built(s) => *s,
                 Resolved::Failed => {
+                    self.last_surface = None;
                     self.surfaces.insert(text, SurfEntry::Poisoned);
                     return;
                 }
@@ -200,6 +210,7 @@ impl Lowerer {
             _ => name.span,
         };
         let id = self.add_surface(surface);
+        self.last_surface = None;
         self.surfaces.insert(text, SurfEntry::Defined { id, first });
     }
 

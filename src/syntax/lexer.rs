@@ -30,7 +30,8 @@ impl Default for LexOptions {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Peeked {
     Eof,
-    Keyword(Keyword),
+    /// A keyword followed by white space or the end, and its span.
+    Keyword(Keyword, Span),
     Other,
 }
 
@@ -347,31 +348,22 @@ impl<'a> Lexer<'a> {
         };
         // Mantissas of up to 15 digits fit an i64, whose conversion to f64
         // is one instruction (u64's is not).
-        let mut mantissa: i64 = 0;
-        let int_start = i;
-        while let Some(&b) = t.get(i) {
-            let d = b.wrapping_sub(b'0');
-            if d > 9 {
-                break;
-            }
-            mantissa = mantissa.wrapping_mul(10).wrapping_add(d as i64);
-            i += 1;
-        }
-        let mut digits = i - int_start;
+        let (int_digits, int_value) = digit_run(t, i);
+        i += int_digits;
+        let mut mantissa = int_value as i64;
+        let mut digits = int_digits;
         let mut frac_digits = 0;
         if t.get(i) == Some(&b'.') {
             i += 1;
-            let frac_start = i;
-            while let Some(&b) = t.get(i) {
-                let d = b.wrapping_sub(b'0');
-                if d > 9 {
-                    break;
-                }
-                mantissa = mantissa.wrapping_mul(10).wrapping_add(d as i64);
-                i += 1;
+            let (n, frac_value) = digit_run(t, i);
+            i += n;
+            frac_digits = n;
+            digits += n;
+            if digits <= 15 {
+                mantissa = mantissa
+                    .wrapping_mul(POW10_INT[n])
+                    .wrapping_add(frac_value as i64);
             }
-            frac_digits = i - frac_start;
-            digits += frac_digits;
         }
         if digits == 0 || digits > 15 {
             return None;
@@ -443,8 +435,19 @@ impl<'a> Lexer<'a> {
             return Peeked::Other;
         }
         match Keyword::from_word(&t[i..end]) {
-            Some(k) => Peeked::Keyword(k),
+            Some(k) => Peeked::Keyword(k, Span::new(i as u32, end as u32)),
             None => Peeked::Other,
+        }
+    }
+
+    /// Consumes a keyword found by [`Lexer::peek_after_space`] and returns
+    /// its token (the lexer's next token, without lexing it again).
+    pub fn take_peeked(&mut self, keyword: Keyword, span: Span) -> Token {
+        self.pos = span.end as usize;
+        Token {
+            kind: TokenKind::Keyword(keyword),
+            span,
+            value: 0.0,
         }
     }
 
@@ -503,6 +506,90 @@ impl<'a> Lexer<'a> {
             diags.push(d);
         }
     }
+}
+
+/// Powers of ten as integers, for combining digit runs.
+const POW10_INT: [i64; 16] = [
+    1,
+    10,
+    100,
+    1_000,
+    10_000,
+    100_000,
+    1_000_000,
+    10_000_000,
+    100_000_000,
+    1_000_000_000,
+    10_000_000_000,
+    100_000_000_000,
+    1_000_000_000_000,
+    10_000_000_000_000,
+    100_000_000_000_000,
+    1_000_000_000_000_000,
+];
+
+/// The run of ASCII digits at `i`: its length and (for up to 15 digits) its
+/// value. Eight bytes at a time where the text allows (SWAR: one load, a
+/// mask for the digit bytes, three multiplications to combine them), byte
+/// by byte at the end of the text. Longer runs report their length and a
+/// value that callers must not use (they need at most 15 digits).
+#[inline]
+fn digit_run(t: &[u8], mut i: usize) -> (usize, u64) {
+    let start = i;
+    let mut value: u64 = 0;
+    while let Some(chunk) = t.get(i..i + 8) {
+        let mut bytes = [0u8; 8];
+        bytes.copy_from_slice(chunk);
+        let word = u64::from_le_bytes(bytes);
+        let n = leading_digit_bytes(word);
+        if n == 0 {
+            return (i - start, value);
+        }
+        // Keep the n digit bytes (the first is the lowest byte) and shift
+        // them to the top, so that the word reads as an 8-digit number with
+        // leading zeros.
+        let digits = word.wrapping_sub(0x3030_3030_3030_3030) << (8 * (8 - n));
+        value = value
+            .wrapping_mul(POW10_INT[n] as u64)
+            .wrapping_add(eight_digits(digits));
+        i += n;
+        if n < 8 {
+            return (i - start, value);
+        }
+    }
+    while let Some(&b) = t.get(i) {
+        let d = b.wrapping_sub(b'0');
+        if d > 9 {
+            break;
+        }
+        value = value.wrapping_mul(10).wrapping_add(d as u64);
+        i += 1;
+    }
+    (i - start, value)
+}
+
+/// How many of the eight bytes of `word` (lowest first) are ASCII digits
+/// before the first byte that is not.
+#[inline]
+fn leading_digit_bytes(word: u64) -> usize {
+    const HIGH: u64 = 0xF0F0_F0F0_F0F0_F0F0;
+    // A byte is a digit iff its high nibble is 3 both as is and after adding
+    // 6 (which pushes ':'..'?' to 4). Carries only leave non-digit bytes,
+    // and only bytes after the first non-digit are affected.
+    let a = (word & HIGH) ^ 0x3030_3030_3030_3030;
+    let b = (word.wrapping_add(0x0606_0606_0606_0606) & HIGH) ^ 0x3030_3030_3030_3030;
+    let m = a | b; // per byte: 0x00 for a digit, 0x10..0xF0 otherwise
+    let flags = (m.wrapping_add(0x7F7F_7F7F_7F7F_7F7F) | m) & 0x8080_8080_8080_8080;
+    (flags.trailing_zeros() / 8) as usize
+}
+
+/// The value of eight digit values (0–9 per byte, first digit in the lowest
+/// byte).
+#[inline]
+fn eight_digits(v: u64) -> u64 {
+    let v = (v & 0x0F0F_0F0F_0F0F_0F0F).wrapping_mul(2561) >> 8;
+    let v = (v & 0x00FF_00FF_00FF_00FF).wrapping_mul(6_553_601) >> 16;
+    (v & 0x0000_FFFF_0000_FFFF).wrapping_mul(42_949_672_960_001) >> 32
 }
 
 /// Powers of ten that are exact doubles.
@@ -646,6 +733,80 @@ mod tests {
         ] {
             assert_eq!(parse_number(s), s.parse::<f64>().unwrap(), "{s}");
         }
+    }
+
+    #[test]
+    fn digit_runs_match_a_plain_loop() {
+        let mut state: u64 = 1;
+        for _ in 0..20_000 {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            let len = (state >> 60) as usize + 1;
+            let mut text: Vec<u8> = (0..len)
+                .map(|k| {
+                    let r = (state >> (k * 3 % 56)) as u8;
+                    if r % 7 == 0 {
+                        b"x./ :9"[(r as usize) % 6]
+                    } else {
+                        b'0' + r % 10
+                    }
+                })
+                .collect();
+            text.extend_from_slice(b" 123456789");
+            let (n, v) = digit_run(&text, 0);
+            let expect_n = text.iter().take_while(|b| b.is_ascii_digit()).count();
+            assert_eq!(n, expect_n, "{:?}", String::from_utf8_lossy(&text));
+            if n <= 15 {
+                let expect: u64 = std::str::from_utf8(&text[..n])
+                    .unwrap()
+                    .parse()
+                    .unwrap_or(0);
+                assert_eq!(v, expect, "{:?}", String::from_utf8_lossy(&text));
+            }
+        }
+    }
+
+    #[test]
+    fn fast_numbers_equal_tokens() {
+        let words = [
+            "1",
+            "0.5",
+            "-2.25",
+            "12.3456",
+            "+7",
+            "123456789012345",
+            "0.0000001",
+            "99999999.9999999",
+            "-0.",
+            ".5",
+            "5.",
+            "1234567890.12345",
+            "0.123456789012345",
+            "1.000000000000001",
+            "1e5",
+            "1.5.3",
+        ];
+        let mut fast_count = 0;
+        for word in words {
+            let text = format!("{word} ");
+            let mut fast = Lexer::new(&text, LexOptions::default());
+            let Some((v, _)) = fast.fast_number() else {
+                continue;
+            };
+            fast_count += 1;
+            let mut slow = Lexer::new(&text, LexOptions::default());
+            let mut t = slow.next_token();
+            let mut sign = 1.0;
+            if let TokenKind::Punct(c) = t.kind {
+                sign = if c == b'-' { -1.0 } else { 1.0 };
+                t = slow.next_token();
+            }
+            assert_eq!(t.kind, TokenKind::Number, "{word}");
+            assert_eq!((sign * t.value).to_bits(), v.to_bits(), "{word}");
+            assert_eq!(slow.next_token().kind, TokenKind::Eof, "{word}");
+        }
+        assert_eq!(fast_count, 12);
     }
 
     #[test]

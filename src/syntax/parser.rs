@@ -32,6 +32,120 @@ pub trait Sink {
     fn begin_aggregate(&mut self, head: AggregateHead);
     /// The innermost open aggregate ends.
     fn end_aggregate(&mut self, tail: AggregateTail);
+    /// A primitive written as its keyword, an optional plain surface name and
+    /// plain numbers, with no transform or texture after it: the parser's
+    /// fast lane for the bulk of large scenes. The default builds the
+    /// ordinary item ([`PlainPrimitive::to_item`]); a sink may use the values
+    /// directly instead.
+    fn plain_primitive(&mut self, primitive: &PlainPrimitive<'_>) {
+        self.item(primitive.to_item());
+    }
+}
+
+/// See [`Sink::plain_primitive`].
+#[derive(Clone, Copy, Debug)]
+pub struct PlainPrimitive<'a> {
+    pub keyword: Keyword,
+    pub keyword_span: Span,
+    pub surface: Option<Name>,
+    /// The numbers in written order, signs applied, with their spans (a sign
+    /// is inside its number's span).
+    pub numbers: &'a [(f64, Span)],
+    /// From the keyword to the last number.
+    pub span: Span,
+}
+
+impl PlainPrimitive<'_> {
+    /// The item the general parser would have built.
+    pub fn to_item(&self) -> Item {
+        use Keyword as K;
+        let n = self.numbers.len();
+        let mut it = self.numbers.iter().map(|&(v, span)| Expr {
+            kind: ExprKind::Number(v),
+            span,
+        });
+        let kw = self.keyword_span;
+        let mut next = || it.next().unwrap_or_else(|| Expr::error(kw));
+        let shape = match self.keyword {
+            K::Sphere => Shape::Sphere {
+                radius: next(),
+                center: [next(), next(), next()],
+            },
+            K::Box => Shape::Box {
+                corner1: [next(), next(), next()],
+                corner2: [next(), next(), next()],
+            },
+            K::Plane => Shape::Plane {
+                point: [next(), next(), next()],
+                normal: [next(), next(), next()],
+            },
+            K::Cylinder => Shape::Cylinder {
+                radius: next(),
+                base: [next(), next(), next()],
+                top: [next(), next(), next()],
+            },
+            K::Disc => Shape::Disc {
+                radius: next(),
+                center: [next(), next(), next()],
+                normal: [next(), next(), next()],
+            },
+            K::Torus => Shape::Torus {
+                major: next(),
+                minor: next(),
+                center: [next(), next(), next()],
+                axis: [next(), next(), next()],
+            },
+            K::Cone => Shape::Cone {
+                base_radius: next(),
+                base: [next(), next(), next()],
+                top_radius: next(),
+                top: [next(), next(), next()],
+            },
+            K::Triangle | K::Triangleuv => {
+                let phong = n >= 18;
+                let uv = n == 24;
+                let mut vertex = || Vertex {
+                    point: [next(), next(), next()],
+                    normal: phong.then(|| [next(), next(), next()]),
+                    uv: uv.then(|| [next(), next()]),
+                };
+                let (a, b, c) = (vertex(), vertex(), vertex());
+                Shape::Triangle(Box::new([a, b, c]))
+            }
+            K::Blob => {
+                let threshold = next();
+                let balls = (0..n.saturating_sub(1) / 5)
+                    .map(|_| Metaball {
+                        strength: next(),
+                        radius: next(),
+                        center: [next(), next(), next()],
+                    })
+                    .collect();
+                Shape::Blob { threshold, balls }
+            }
+            _ => Shape::Poly {
+                vertices: (0..n / 3).map(|_| [next(), next(), next()]).collect(),
+            },
+        };
+        Item {
+            kind: ItemKind::Instance(Instance {
+                name: None,
+                object: Object::Primitive(Primitive {
+                    keyword: self.keyword,
+                    keyword_span: self.keyword_span,
+                    surface: self.surface.map(|name| SurfaceSpec {
+                        base: SurfaceBase::Named(name),
+                        components: Vec::new(),
+                        span: name.span,
+                    }),
+                    shape,
+                }),
+                transforms: Vec::new(),
+                textures: Vec::new(),
+            }),
+            span: self.span,
+        }
+    }
 }
 
 /// Parses a unit, sending items to `sink`; returns the comment spans.
@@ -366,6 +480,8 @@ struct Parser<'a> {
     ahead_len: usize,
     /// Reused buffer for lists of numbers.
     scratch: Vec<Expr>,
+    /// Reused buffer for the fast lane's numbers.
+    plain: Vec<(f64, Span)>,
     /// End of the last token consumed.
     prev_end: u32,
     prev: Option<Token>,
@@ -399,6 +515,7 @@ impl<'a> Parser<'a> {
             ahead: [eof; 2],
             ahead_len: 0,
             scratch: Vec::new(),
+            plain: Vec::new(),
             prev_end: 0,
             prev: None,
             item_keyword: None,
@@ -784,11 +901,13 @@ impl<'a> Parser<'a> {
     // ------------------------------------------------------------ items
 
     fn item(&mut self, k: Keyword, sink: &mut dyn Sink) {
-        if self.fast_lane && is_primitive(k) && k != Keyword::Heightfield && self.ahead_len == 0 {
-            if let Some(item) = self.fast_primitive(k) {
-                sink.item(item);
-                return;
-            }
+        if self.fast_lane
+            && is_primitive(k)
+            && k != Keyword::Heightfield
+            && self.ahead_len == 0
+            && self.fast_primitive(k, sink)
+        {
+            return;
         }
         let start = self.peek().span;
         self.item_keyword = Some((k, start));
@@ -831,53 +950,16 @@ impl<'a> Parser<'a> {
     /// The fast lane for the overwhelmingly common primitive: keyword,
     /// optional surface name, plain numbers, and nothing after it (the next
     /// word is an item keyword, `end`, or the end of the file). Scans the
-    /// text directly and builds exactly the item the general path would;
-    /// anything else (a comment, an expression, a transform, the wrong count
-    /// of numbers) makes it give up and rewind, and the general path, with
-    /// its diagnostics, takes over.
-    fn fast_primitive(&mut self, k: Keyword) -> Option<Item> {
+    /// text directly and hands the sink a [`PlainPrimitive`] (whose default
+    /// handling builds exactly the item the general path would); anything
+    /// else (a comment, an expression, a transform, the wrong count of
+    /// numbers) makes it give up and rewind, and the general path, with its
+    /// diagnostics, takes over.
+    fn fast_primitive(&mut self, k: Keyword, sink: &mut dyn Sink) -> bool {
+        use Keyword as K;
         let kw = self.tok;
         let rewind = self.lexer.position();
-        let result = self.fast_primitive_scan(k, kw);
-        if result.is_none() {
-            self.lexer.reset(rewind);
-            return None;
-        }
-        let (surface, shape, end) = result?;
-        self.prev_end = end;
-        self.prev = Some(Token {
-            kind: TokenKind::Number,
-            span: Span::new(end, end),
-            value: 0.0,
-        });
-        self.tok = self.pull();
-        Some(Item {
-            kind: ItemKind::Instance(Instance {
-                name: None,
-                object: Object::Primitive(Primitive {
-                    keyword: k,
-                    keyword_span: kw.span,
-                    surface,
-                    shape,
-                }),
-                transforms: Vec::new(),
-                textures: Vec::new(),
-            }),
-            span: Span::new(kw.span.start, end),
-        })
-    }
-
-    fn fast_primitive_scan(
-        &mut self,
-        k: Keyword,
-        kw: Token,
-    ) -> Option<(Option<SurfaceSpec>, Shape, u32)> {
-        use Keyword as K;
-        let surface = self.lexer.fast_ident().map(|span| SurfaceSpec {
-            base: SurfaceBase::Named(Name { span }),
-            components: Vec::new(),
-            span,
-        });
+        let surface = self.lexer.fast_ident();
         let max = match k {
             K::Sphere => 4,
             K::Box | K::Plane => 6,
@@ -887,20 +969,18 @@ impl<'a> Parser<'a> {
             K::Triangleuv => 24,
             _ => usize::MAX, // poly, blob: as many as follow
         };
-        let mut numbers = std::mem::take(&mut self.scratch);
+        let mut numbers = std::mem::take(&mut self.plain);
         numbers.clear();
         while numbers.len() < max {
             match self.lexer.fast_number() {
-                Some((value, span)) => numbers.push(Expr {
-                    kind: ExprKind::Number(value),
-                    span,
-                }),
+                Some(n) => numbers.push(n),
                 None => break,
             }
         }
-        let boundary = match self.lexer.peek_after_space() {
+        let next = self.lexer.peek_after_space();
+        let boundary = match next {
             Peeked::Eof => true,
-            Peeked::Keyword(next) => starts_item(next) || next == K::End,
+            Peeked::Keyword(k, _) => starts_item(k) || k == K::End,
             Peeked::Other => false,
         };
         let n = numbers.len();
@@ -911,77 +991,31 @@ impl<'a> Parser<'a> {
             _ => n == max,
         };
         if !boundary || !count_ok {
-            self.scratch = numbers;
-            return None;
+            self.plain = numbers;
+            self.lexer.reset(rewind);
+            return false;
         }
-        let end = numbers.last().map_or(kw.span.end, |e| e.span.end);
-        let shape = {
-            let mut it = numbers.drain(..);
-            let mut next = || it.next().unwrap_or_else(|| Expr::error(kw.span));
-            match k {
-                K::Sphere => Shape::Sphere {
-                    radius: next(),
-                    center: [next(), next(), next()],
-                },
-                K::Box => Shape::Box {
-                    corner1: [next(), next(), next()],
-                    corner2: [next(), next(), next()],
-                },
-                K::Plane => Shape::Plane {
-                    point: [next(), next(), next()],
-                    normal: [next(), next(), next()],
-                },
-                K::Cylinder => Shape::Cylinder {
-                    radius: next(),
-                    base: [next(), next(), next()],
-                    top: [next(), next(), next()],
-                },
-                K::Disc => Shape::Disc {
-                    radius: next(),
-                    center: [next(), next(), next()],
-                    normal: [next(), next(), next()],
-                },
-                K::Torus => Shape::Torus {
-                    major: next(),
-                    minor: next(),
-                    center: [next(), next(), next()],
-                    axis: [next(), next(), next()],
-                },
-                K::Cone => Shape::Cone {
-                    base_radius: next(),
-                    base: [next(), next(), next()],
-                    top_radius: next(),
-                    top: [next(), next(), next()],
-                },
-                K::Triangle | K::Triangleuv => {
-                    let phong = n >= 18;
-                    let uv = n == 24;
-                    let mut vertex = || Vertex {
-                        point: [next(), next(), next()],
-                        normal: phong.then(|| [next(), next(), next()]),
-                        uv: uv.then(|| [next(), next()]),
-                    };
-                    let (a, b, c) = (vertex(), vertex(), vertex());
-                    Shape::Triangle(Box::new([a, b, c]))
-                }
-                K::Blob => {
-                    let threshold = next();
-                    let balls = (0..(n - 1) / 5)
-                        .map(|_| Metaball {
-                            strength: next(),
-                            radius: next(),
-                            center: [next(), next(), next()],
-                        })
-                        .collect();
-                    Shape::Blob { threshold, balls }
-                }
-                _ => Shape::Poly {
-                    vertices: (0..n / 3).map(|_| [next(), next(), next()]).collect(),
-                },
-            }
+        let end = numbers.last().map_or(kw.span.end, |(_, s)| s.end);
+        self.prev_end = end;
+        self.prev = Some(Token {
+            kind: TokenKind::Number,
+            span: Span::new(end, end),
+            value: 0.0,
+        });
+        // The next item's keyword was already read by the boundary check.
+        self.tok = match next {
+            Peeked::Keyword(k, span) => self.lexer.take_peeked(k, span),
+            _ => self.pull(),
         };
-        self.scratch = numbers;
-        Some((surface, shape, end))
+        sink.plain_primitive(&PlainPrimitive {
+            keyword: k,
+            keyword_span: kw.span,
+            surface: surface.map(|span| Name { span }),
+            numbers: &numbers,
+            span: Span::new(kw.span.start, end),
+        });
+        self.plain = numbers;
+        true
     }
 
     /// After a broken `surface`, `define` or `name` item: the name it was
