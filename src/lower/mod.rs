@@ -66,9 +66,34 @@ impl Default for LowerOptions {
     }
 }
 
-/// Units larger than this are parsed on a second thread while this one
-/// lowers (a pipeline: the parser sends batches of items).
-const PIPELINE_MIN_BYTES: usize = 2 << 20;
+/// When to use more threads for a unit (large scenes are the ones that
+/// take time: a million spheres).
+#[derive(Clone, Copy, Debug)]
+pub struct Threads {
+    /// From this size on the parser runs on a second thread and sends
+    /// batches of items to the lowering thread (a pipeline).
+    pub pipeline_min_bytes: usize,
+    /// From this size on a third thread reads the second half's run of plain
+    /// primitives ahead (see [`crate::syntax::parser::read_plain_run`]).
+    pub prescan_min_bytes: usize,
+}
+
+impl Default for Threads {
+    fn default() -> Self {
+        Threads {
+            pipeline_min_bytes: 2 << 20,
+            prescan_min_bytes: 16 << 20,
+        }
+    }
+}
+
+impl Threads {
+    /// Everything on the calling thread.
+    pub const SEQUENTIAL: Threads = Threads {
+        pipeline_min_bytes: usize::MAX,
+        prescan_min_bytes: usize::MAX,
+    };
+}
 
 /// Parses and lowers a preprocessed unit.
 pub fn lower_unit(
@@ -77,23 +102,24 @@ pub fn lower_unit(
     options: &LowerOptions,
     diags: &mut Diagnostics,
 ) -> Scene {
-    lower_unit_with(unit, lex, options, diags, PIPELINE_MIN_BYTES)
+    lower_unit_with(unit, lex, options, diags, Threads::default())
 }
 
-/// [`lower_unit`], using the two-thread pipeline for units of at least
-/// `pipeline_min_bytes`.
+/// [`lower_unit`] with explicit threading thresholds. The scene and the
+/// diagnostics are the same whatever they are.
 pub fn lower_unit_with(
     unit: Arc<SourceUnit>,
     lex: LexOptions,
     options: &LowerOptions,
     diags: &mut Diagnostics,
-    pipeline_min_bytes: usize,
+    threads: Threads,
 ) -> Scene {
     let mut lowerer = Lowerer::new(unit.clone(), options);
     // The lowerer keeps as many as the caller's list does (`--max-errors`).
     lowerer.diags = Diagnostics::with_cap(diags.cap());
-    let comments = if unit.text.len() >= pipeline_min_bytes {
-        pipeline::parse_and_lower(&unit, lex, &mut lowerer, diags)
+    let comments = if unit.text.len() >= threads.pipeline_min_bytes {
+        let prescan = unit.text.len() >= threads.prescan_min_bytes;
+        pipeline::parse_and_lower(&unit, lex, &mut lowerer, diags, prescan)
     } else {
         crate::syntax::parser::parse(&unit, lex, &mut lowerer, diags)
     };

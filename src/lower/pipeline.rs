@@ -13,7 +13,9 @@ use crate::diagnostic::Diagnostics;
 use crate::span::{SourceUnit, Span};
 use crate::syntax::ast::{AggregateHead, AggregateTail, Item, Name};
 use crate::syntax::lexer::LexOptions;
-use crate::syntax::parser::{parse, PlainPrimitive, Sink};
+use crate::syntax::parser::{
+    parse, parse_with_prescan, plain_split_point, read_plain_run, PlainPrimitive, Sink,
+};
 use crate::syntax::token::Keyword;
 
 /// Items per batch: large enough to make the channel cost negligible,
@@ -112,17 +114,37 @@ pub(super) fn parse_and_lower(
     lex: LexOptions,
     lowerer: &mut Lowerer,
     diags: &mut Diagnostics,
+    prescan: bool,
 ) -> Vec<Span> {
     let (tx, rx) = sync_channel::<Batch>(IN_FLIGHT);
     let mut parse_diags = Diagnostics::with_cap(diags.cap());
     let comments = std::thread::scope(|scope| {
+        // For very large units a third thread reads the second half's run
+        // of plain primitives ahead, while the parser does the first half.
+        let split = prescan
+            .then(|| plain_split_point(&unit.text, unit.text.len() / 2, 1 << 20))
+            .flatten();
+        let prescan =
+            split.map(|start| (start, scope.spawn(move || read_plain_run(unit, lex, start))));
         let parser = scope.spawn(|| {
             let mut sink = Batcher {
                 batch: Batch::default(),
                 tx,
                 closed: false,
             };
-            let comments = parse(unit, lex, &mut sink, &mut parse_diags);
+            let comments = match prescan {
+                Some((start, handle)) => {
+                    let mut handle = Some(handle);
+                    let mut read = || {
+                        handle
+                            .take()
+                            .and_then(|h| h.join().ok())
+                            .unwrap_or_default()
+                    };
+                    parse_with_prescan(unit, lex, &mut sink, &mut parse_diags, start, &mut read)
+                }
+                None => parse(unit, lex, &mut sink, &mut parse_diags),
+            };
             sink.flush();
             comments
         });
@@ -167,7 +189,7 @@ mod tests {
     use std::sync::Arc;
 
     use crate::diagnostic::Diagnostics;
-    use crate::lower::{lower_unit_with, LowerOptions};
+    use crate::lower::{lower_unit_with, LowerOptions, Threads};
     use crate::scene::dump::write_dump;
     use crate::span::SourceUnit;
     use crate::syntax::lexer::LexOptions;
@@ -175,7 +197,7 @@ mod tests {
     #[test]
     fn pipeline_gives_the_sequential_scene() {
         let mut text = String::from("surface s diffuse 1 0 0\nname n list sphere 1 0 0 0 end\n");
-        for i in 0..3000 {
+        for i in 0..1500 {
             text.push_str(&format!(
                 "sphere s {} {} 0 0\nlist box 0 0 0 1 1 {} object n translate {i} 0 0 end\nsphere 0 0 0 0\nfoo\n",
                 1 + i % 7,
@@ -183,7 +205,27 @@ mod tests {
                 1 + i % 3
             ));
         }
-        let run = |min: usize| {
+        for i in 0..2000 {
+            text.push_str(&format!(
+                "sphere s {} {i} 0 0\nbox 0 0 0 1 {} 1\n",
+                1 + i % 5,
+                1 + i % 4
+            ));
+        }
+        for i in 0..1500 {
+            text.push_str(&format!(
+                "sphere s {} {} 0 0\nlist box 0 0 0 1 1 {} object n translate {i} 0 0 end\nsphere 0 0 0 0\nfoo\n",
+                1 + i % 7,
+                i,
+                1 + i % 3
+            ));
+        }
+        // The read-ahead split must land in the plain block in the middle.
+        let split = crate::syntax::parser::plain_split_point(&text, text.len() / 2, 1 << 20);
+        assert!(split
+            .is_some_and(|s| text[s as usize..].starts_with("sphere s")
+                || text[s as usize..].starts_with("box")));
+        let run = |threads: Threads| {
             let unit = Arc::new(SourceUnit::from_text("p.ray", &text));
             let mut diags = Diagnostics::new();
             let scene = lower_unit_with(
@@ -191,7 +233,7 @@ mod tests {
                 LexOptions::default(),
                 &LowerOptions::default(),
                 &mut diags,
-                min,
+                threads,
             );
             let mut out = Vec::new();
             write_dump(&scene, &mut out).unwrap();
@@ -201,10 +243,18 @@ mod tests {
                 .collect();
             (out, codes, diags.error_count(), diags.warning_count())
         };
-        let sequential = run(usize::MAX);
-        let pipelined = run(0);
+        let sequential = run(Threads::SEQUENTIAL);
+        let pipelined = run(Threads {
+            pipeline_min_bytes: 0,
+            prescan_min_bytes: usize::MAX,
+        });
+        let prescanned = run(Threads {
+            pipeline_min_bytes: 0,
+            prescan_min_bytes: 0,
+        });
         assert!(sequential.2 > 0 && sequential.3 > 0);
         assert_eq!(sequential, pipelined);
+        assert_eq!(sequential, prescanned);
     }
 }
 

@@ -381,6 +381,63 @@ impl<'a> Lexer<'a> {
         ))
     }
 
+    /// [`Lexer::fast_number`] in a loop: appends plain numbers to `out`
+    /// until `max` are there or the next one is not plain. One tight loop
+    /// (no call or `Option` per number): this is where large scenes spend
+    /// their time.
+    pub fn fast_numbers_into(&mut self, out: &mut Vec<(f64, Span)>, max: usize) {
+        let t = self.text;
+        let len = t.len();
+        let mut i = self.pos;
+        while out.len() < max {
+            let mut j = i;
+            while j < len && matches!(t[j], b' ' | b'\t' | b'\n') {
+                j += 1;
+            }
+            let start = j;
+            let negative = j < len && t[j] == b'-';
+            if j < len && (t[j] == b'-' || t[j] == b'+') {
+                j += 1;
+            }
+            let mut mantissa: i64 = 0;
+            let int_start = j;
+            while j < len {
+                let d = t[j].wrapping_sub(b'0');
+                if d > 9 {
+                    break;
+                }
+                mantissa = mantissa.wrapping_mul(10).wrapping_add(d as i64);
+                j += 1;
+            }
+            let mut digits = j - int_start;
+            let mut frac_digits = 0;
+            if j < len && t[j] == b'.' {
+                j += 1;
+                let frac_start = j;
+                while j < len {
+                    let d = t[j].wrapping_sub(b'0');
+                    if d > 9 {
+                        break;
+                    }
+                    mantissa = mantissa.wrapping_mul(10).wrapping_add(d as i64);
+                    j += 1;
+                }
+                frac_digits = j - frac_start;
+                digits += frac_digits;
+            }
+            if digits == 0 || digits > 15 || (j < len && !matches!(t[j], b' ' | b'\t' | b'\n')) {
+                break;
+            }
+            let value = mantissa as f64 / POW10[frac_digits];
+            out.push((
+                if negative { -value } else { value },
+                Span::new(start as u32, j as u32),
+            ));
+            i = j;
+        }
+        self.pos = i;
+    }
+
     /// Byte offset of the next character to lex.
     pub fn position(&self) -> usize {
         self.pos
@@ -807,6 +864,26 @@ mod tests {
             assert_eq!(slow.next_token().kind, TokenKind::Eof, "{word}");
         }
         assert_eq!(fast_count, 12);
+    }
+
+    #[test]
+    fn number_loop_agrees_with_single_numbers() {
+        let text = " 1 -2.5\n+3. .25\t0.0000001 123456789012345 7 8e5 9";
+        let mut one = Lexer::new(text, LexOptions::default());
+        let mut singles = Vec::new();
+        while let Some(n) = one.fast_number() {
+            singles.push(n);
+        }
+        let mut all = Lexer::new(text, LexOptions::default());
+        let mut looped = Vec::new();
+        all.fast_numbers_into(&mut looped, usize::MAX);
+        assert_eq!(singles.len(), 7);
+        assert_eq!(singles, looped);
+        assert_eq!(one.position(), all.position());
+        let mut capped = Lexer::new(text, LexOptions::default());
+        let mut three = Vec::new();
+        capped.fast_numbers_into(&mut three, 3);
+        assert_eq!(three, singles[..3].to_vec());
     }
 
     #[test]

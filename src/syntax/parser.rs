@@ -160,6 +160,142 @@ pub fn parse(
     parser.finish()
 }
 
+/// Consecutive plain primitives (see [`Sink::plain_primitive`]) read ahead
+/// from some position of a unit, typically by another thread while the
+/// parser is still busy with the text before it.
+#[derive(Debug, Default)]
+pub struct PlainRun {
+    /// Where the run starts: the first keyword's offset.
+    pub start: u32,
+    /// Where the parser goes on after the run: the first token not read.
+    pub end: u32,
+    pub records: Vec<PlainRecord>,
+    /// The numbers of all records; each record has a range of them.
+    pub numbers: Vec<(f64, Span)>,
+}
+
+/// One primitive of a [`PlainRun`].
+#[derive(Clone, Copy, Debug)]
+pub struct PlainRecord {
+    pub keyword: Keyword,
+    pub keyword_span: Span,
+    pub surface: Option<Name>,
+    pub span: Span,
+    pub numbers: (u32, u32),
+}
+
+impl PlainRun {
+    fn replay(&self, sink: &mut dyn Sink) {
+        for r in &self.records {
+            let numbers = self
+                .numbers
+                .get(r.numbers.0 as usize..r.numbers.1 as usize)
+                .unwrap_or(&[]);
+            sink.plain_primitive(&PlainPrimitive {
+                keyword: r.keyword,
+                keyword_span: r.keyword_span,
+                surface: r.surface,
+                numbers,
+                span: r.span,
+            });
+        }
+    }
+}
+
+impl Sink for PlainRun {
+    fn item(&mut self, _: Item) {}
+    fn begin_aggregate(&mut self, _: AggregateHead) {}
+    fn end_aggregate(&mut self, _: AggregateTail) {}
+    fn plain_primitive(&mut self, p: &PlainPrimitive<'_>) {
+        let first = self.numbers.len() as u32;
+        self.numbers.extend_from_slice(p.numbers);
+        self.records.push(PlainRecord {
+            keyword: p.keyword,
+            keyword_span: p.keyword_span,
+            surface: p.surface,
+            span: p.span,
+            numbers: (first, self.numbers.len() as u32),
+        });
+    }
+}
+
+/// Reads the run of plain primitives that starts at `start` (which should
+/// be the first byte of a primitive keyword at an item boundary; if it is
+/// not, the run is simply empty or never used). Exactly the parser's own
+/// fast lane, so replaying the run at `start` gives what parsing would.
+pub fn read_plain_run(unit: &SourceUnit, options: LexOptions, start: u32) -> PlainRun {
+    let mut diags = Diagnostics::new();
+    let mut parser = Parser::new(&unit.text, &unit.map, options, &mut diags);
+    parser.lexer.reset(start as usize);
+    parser.tok = parser.pull();
+    let mut run = PlainRun {
+        start,
+        ..PlainRun::default()
+    };
+    if parser.tok.span.start == start {
+        while let TokenKind::Keyword(k) = parser.tok.kind {
+            if !is_primitive(k) || k == Keyword::Heightfield || !parser.fast_primitive(k, &mut run)
+            {
+                break;
+            }
+        }
+    }
+    run.end = parser.tok.span.start;
+    run
+}
+
+/// A place to split a large unit for [`read_plain_run`]: the first line at
+/// or after `near` that starts with a primitive keyword and follows a line
+/// ending in a digit (so the item before it is complete: it cannot be
+/// `name X` or `filter`). `None` if there is none within `window` bytes.
+pub fn plain_split_point(text: &str, near: usize, window: usize) -> Option<u32> {
+    let bytes = text.as_bytes();
+    let mut i = near.min(bytes.len());
+    let limit = (near + window).min(bytes.len());
+    while i < limit {
+        let nl = i + bytes[i..limit].iter().position(|&b| b == b'\n')?;
+        let mut p = nl + 1;
+        while p < bytes.len() && matches!(bytes[p], b' ' | b'\t') {
+            p += 1;
+        }
+        let end = bytes[p..]
+            .iter()
+            .position(|b| !b.is_ascii_alphabetic())
+            .map_or(bytes.len(), |e| p + e);
+        let keyword = Keyword::from_word(&bytes[p..end]);
+        let before = bytes[..nl].iter().rev().find(|&&b| b != b' ' && b != b'\t');
+        if keyword.is_some_and(|k| is_primitive(k) && k != Keyword::Heightfield)
+            && bytes
+                .get(end)
+                .is_some_and(|b| matches!(b, b' ' | b'\t' | b'\n'))
+            && before.is_some_and(u8::is_ascii_digit)
+        {
+            return Some(p as u32);
+        }
+        i = nl + 1;
+    }
+    None
+}
+
+/// [`parse`], replaying a run read ahead (by [`read_plain_run`], usually on
+/// another thread) when the parser reaches its start. `prescan` is called
+/// at most once, at that point; if the parser never stands exactly at the
+/// run's start (the split point was inside a comment, say), it is not
+/// called and parsing is unchanged.
+pub fn parse_with_prescan(
+    unit: &SourceUnit,
+    options: LexOptions,
+    sink: &mut dyn Sink,
+    diags: &mut Diagnostics,
+    start: u32,
+    prescan: &mut dyn FnMut() -> PlainRun,
+) -> Vec<Span> {
+    let mut parser = Parser::new(&unit.text, &unit.map, options, diags);
+    parser.prescan = Some((start, prescan));
+    parser.file(sink);
+    parser.finish()
+}
+
 /// Parses a unit into a whole tree.
 pub fn parse_tree(unit: &SourceUnit, options: LexOptions, diags: &mut Diagnostics) -> File {
     let mut builder = TreeBuilder::default();
@@ -492,6 +628,8 @@ struct Parser<'a> {
     /// Use [`Parser::fast_primitive`] (off only in tests that compare both
     /// paths).
     fast_lane: bool,
+    /// A run read ahead, and where it starts (see [`parse_with_prescan`]).
+    prescan: Option<(u32, &'a mut dyn FnMut() -> PlainRun)>,
 }
 
 impl<'a> Parser<'a> {
@@ -522,6 +660,7 @@ impl<'a> Parser<'a> {
             open: Vec::new(),
             expr_depth: 0,
             fast_lane: true,
+            prescan: None,
         };
         parser.tok = parser.pull();
         parser
@@ -749,6 +888,11 @@ impl<'a> Parser<'a> {
     fn file(&mut self, sink: &mut dyn Sink) {
         loop {
             self.lexer.flush_diagnostics(self.map, self.diags);
+            if let Some((start, _)) = self.prescan {
+                if self.tok.span.start == start && self.ahead_len == 0 && self.fast_lane {
+                    self.replay_prescan(sink);
+                }
+            }
             let t = self.peek();
             match t.kind {
                 TokenKind::Eof => break,
@@ -792,6 +936,27 @@ impl<'a> Parser<'a> {
                 span: Span::new(open.head_start, end),
             });
         }
+    }
+
+    /// Replays the run read ahead from the current position, then goes on
+    /// after it, in the state the fast lane would have left.
+    fn replay_prescan(&mut self, sink: &mut dyn Sink) {
+        let Some((_, read)) = self.prescan.take() else {
+            return;
+        };
+        let run = read();
+        let Some(last) = run.records.last() else {
+            return;
+        };
+        run.replay(sink);
+        self.prev_end = last.span.end;
+        self.prev = Some(Token {
+            kind: TokenKind::Number,
+            span: Span::point(last.span.end),
+            value: 0.0,
+        });
+        self.lexer.reset(run.end as usize);
+        self.tok = self.pull();
     }
 
     fn unexpected_at_item_start(&mut self, t: Token) {
@@ -971,12 +1136,7 @@ impl<'a> Parser<'a> {
         };
         let mut numbers = std::mem::take(&mut self.plain);
         numbers.clear();
-        while numbers.len() < max {
-            match self.lexer.fast_number() {
-                Some(n) => numbers.push(n),
-                None => break,
-            }
-        }
+        self.lexer.fast_numbers_into(&mut numbers, max);
         let next = self.lexer.peek_after_space();
         let boundary = match next {
             Peeked::Eof => true,
@@ -2838,6 +2998,61 @@ mod tests {
                 .map(|d| (d.code.code, d.message.clone()))
                 .collect();
             assert_eq!(f, s, "{text}");
+        }
+    }
+
+    #[test]
+    fn replayed_runs_parse_like_the_parser() {
+        let text = "surface s diffuse 1 0 0\nsphere 1 0 0 0\nsphere s 1 2 3 4\nbox 0 0 0 1 1 1\n\
+            list\nsphere 1 0 0 0\nsphere 2 0 0 0\nend\nname n\nsphere 1 0 0 0\nfilter box 2\n\
+            sphere 1 0 0 0 translate 1 0 0\n/* sphere 1 0 0 0\nsphere 2 0 0 0 */\nsphere 3 0 0 0\n\
+            poly 0 0 0 1 0 0 1 1 0\nsphere 1 0 0\nsphere 9 9 9 9\ncone 1 0 0 0 2 0 0 1";
+        let unit = SourceUnit::from_text("t.ray", text);
+        let mut plain_diags = Diagnostics::new();
+        let plain = parse_tree(&unit, LexOptions::default(), &mut plain_diags);
+        let describe =
+            |d: &Diagnostics| -> Vec<_> { d.iter().map(|d| (d.code.code, d.primary())).collect() };
+        let mut replayed = 0;
+        for start in 0..=text.len() as u32 {
+            let run = read_plain_run(&unit, LexOptions::default(), start);
+            let used = std::cell::Cell::new(false);
+            let mut read = || {
+                used.set(true);
+                std::mem::take(&mut PlainRun { ..run_copy(&run) })
+            };
+            let mut diags = Diagnostics::new();
+            let mut builder = TreeBuilder::default();
+            let comments = parse_with_prescan(
+                &unit,
+                LexOptions::default(),
+                &mut builder,
+                &mut diags,
+                start,
+                &mut read,
+            );
+            let tree = builder.finish(comments);
+            assert_eq!(tree, plain, "split at {start}");
+            assert_eq!(describe(&diags), describe(&plain_diags), "split at {start}");
+            if used.get() && !run.records.is_empty() {
+                replayed += 1;
+            }
+        }
+        assert!(replayed >= 8, "only {replayed} split points replayed a run");
+        // The split finder picks a line after a complete item.
+        let at = plain_split_point(text, 0, text.len()).unwrap() as usize;
+        assert!(
+            text[at..].starts_with("sphere 1 0 0 0\nsphere s"),
+            "{}",
+            &text[at..]
+        );
+    }
+
+    fn run_copy(run: &PlainRun) -> PlainRun {
+        PlainRun {
+            start: run.start,
+            end: run.end,
+            records: run.records.clone(),
+            numbers: run.numbers.clone(),
         }
     }
 
