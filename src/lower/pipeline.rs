@@ -11,9 +11,12 @@ use std::sync::mpsc::{sync_channel, SyncSender};
 use super::Lowerer;
 use crate::diagnostic::Diagnostics;
 use crate::span::{SourceUnit, Span};
-use crate::syntax::ast::{AggregateHead, AggregateTail, Item};
+use crate::syntax::ast::{AggregateHead, AggregateTail, Item, Name};
 use crate::syntax::lexer::LexOptions;
-use crate::syntax::parser::{parse, Sink};
+use crate::syntax::parser::{
+    parse, parse_with_prescan, plain_split_point, read_plain_run, PlainPrimitive, Sink,
+};
+use crate::syntax::token::Keyword;
 
 /// Items per batch: large enough to make the channel cost negligible,
 /// small enough to keep the lowerer busy early.
@@ -27,30 +30,53 @@ enum Event {
     Item(Item),
     Begin(AggregateHead),
     End(AggregateTail),
+    /// A [`PlainPrimitive`] whose numbers are `numbers[start..end]` of the
+    /// batch.
+    Plain {
+        keyword: Keyword,
+        keyword_span: Span,
+        surface: Option<Name>,
+        span: Span,
+        start: usize,
+        end: usize,
+    },
+}
+
+#[derive(Default)]
+struct Batch {
+    events: Vec<Event>,
+    numbers: Vec<(f64, Span)>,
 }
 
 /// The parser side: collects events into batches.
 struct Batcher {
-    batch: Vec<Event>,
-    tx: SyncSender<Vec<Event>>,
+    batch: Batch,
+    tx: SyncSender<Batch>,
     /// The receiver is gone (the lowering thread stopped): drop events.
     closed: bool,
 }
 
 impl Batcher {
     fn push(&mut self, e: Event) {
-        self.batch.push(e);
-        if self.batch.len() >= BATCH {
+        self.batch.events.push(e);
+        if self.batch.events.len() >= BATCH {
             self.flush();
         }
     }
 
     fn flush(&mut self) {
-        if self.batch.is_empty() || self.closed {
-            self.batch.clear();
+        if self.batch.events.is_empty() || self.closed {
+            self.batch.events.clear();
+            self.batch.numbers.clear();
             return;
         }
-        let batch = std::mem::replace(&mut self.batch, Vec::with_capacity(BATCH));
+        let batch = std::mem::replace(
+            &mut self.batch,
+            Batch {
+                events: Vec::with_capacity(BATCH),
+                numbers: Vec::with_capacity(BATCH * 8),
+            },
+        );
         if self.tx.send(batch).is_err() {
             self.closed = true;
         }
@@ -67,6 +93,18 @@ impl Sink for Batcher {
     fn end_aggregate(&mut self, tail: AggregateTail) {
         self.push(Event::End(tail));
     }
+    fn plain_primitive(&mut self, p: &PlainPrimitive<'_>) {
+        let start = self.batch.numbers.len();
+        self.batch.numbers.extend_from_slice(p.numbers);
+        self.push(Event::Plain {
+            keyword: p.keyword,
+            keyword_span: p.keyword_span,
+            surface: p.surface,
+            span: p.span,
+            start,
+            end: self.batch.numbers.len(),
+        });
+    }
 }
 
 /// Parses `unit` on a second thread, lowering its events here. Returns the
@@ -76,26 +114,63 @@ pub(super) fn parse_and_lower(
     lex: LexOptions,
     lowerer: &mut Lowerer,
     diags: &mut Diagnostics,
+    prescan: bool,
 ) -> Vec<Span> {
-    let (tx, rx) = sync_channel::<Vec<Event>>(IN_FLIGHT);
+    let (tx, rx) = sync_channel::<Batch>(IN_FLIGHT);
     let mut parse_diags = Diagnostics::with_cap(diags.cap());
     let comments = std::thread::scope(|scope| {
+        // For very large units a third thread reads the second half's run
+        // of plain primitives ahead, while the parser does the first half.
+        let split = prescan
+            .then(|| plain_split_point(&unit.text, unit.text.len() / 2, 1 << 20))
+            .flatten();
+        let prescan =
+            split.map(|start| (start, scope.spawn(move || read_plain_run(unit, lex, start))));
         let parser = scope.spawn(|| {
             let mut sink = Batcher {
-                batch: Vec::with_capacity(BATCH),
+                batch: Batch::default(),
                 tx,
                 closed: false,
             };
-            let comments = parse(unit, lex, &mut sink, &mut parse_diags);
+            let comments = match prescan {
+                Some((start, handle)) => {
+                    let mut handle = Some(handle);
+                    let mut read = || {
+                        handle
+                            .take()
+                            .and_then(|h| h.join().ok())
+                            .unwrap_or_default()
+                    };
+                    parse_with_prescan(unit, lex, &mut sink, &mut parse_diags, start, &mut read)
+                }
+                None => parse(unit, lex, &mut sink, &mut parse_diags),
+            };
             sink.flush();
             comments
         });
         for batch in rx {
-            for event in batch {
+            for event in batch.events {
                 match event {
                     Event::Item(item) => lowerer.item(item),
                     Event::Begin(head) => lowerer.begin_aggregate(head),
                     Event::End(tail) => lowerer.end_aggregate(tail),
+                    Event::Plain {
+                        keyword,
+                        keyword_span,
+                        surface,
+                        span,
+                        start,
+                        end,
+                    } => Sink::plain_primitive(
+                        lowerer,
+                        &PlainPrimitive {
+                            keyword,
+                            keyword_span,
+                            surface,
+                            numbers: batch.numbers.get(start..end).unwrap_or(&[]),
+                            span,
+                        },
+                    ),
                 }
             }
         }
@@ -114,7 +189,7 @@ mod tests {
     use std::sync::Arc;
 
     use crate::diagnostic::Diagnostics;
-    use crate::lower::{lower_unit_with, LowerOptions};
+    use crate::lower::{lower_unit_with, LowerOptions, Threads};
     use crate::scene::dump::write_dump;
     use crate::span::SourceUnit;
     use crate::syntax::lexer::LexOptions;
@@ -122,7 +197,7 @@ mod tests {
     #[test]
     fn pipeline_gives_the_sequential_scene() {
         let mut text = String::from("surface s diffuse 1 0 0\nname n list sphere 1 0 0 0 end\n");
-        for i in 0..3000 {
+        for i in 0..1500 {
             text.push_str(&format!(
                 "sphere s {} {} 0 0\nlist box 0 0 0 1 1 {} object n translate {i} 0 0 end\nsphere 0 0 0 0\nfoo\n",
                 1 + i % 7,
@@ -130,7 +205,27 @@ mod tests {
                 1 + i % 3
             ));
         }
-        let run = |min: usize| {
+        for i in 0..2000 {
+            text.push_str(&format!(
+                "sphere s {} {i} 0 0\nbox 0 0 0 1 {} 1\n",
+                1 + i % 5,
+                1 + i % 4
+            ));
+        }
+        for i in 0..1500 {
+            text.push_str(&format!(
+                "sphere s {} {} 0 0\nlist box 0 0 0 1 1 {} object n translate {i} 0 0 end\nsphere 0 0 0 0\nfoo\n",
+                1 + i % 7,
+                i,
+                1 + i % 3
+            ));
+        }
+        // The read-ahead split must land in the plain block in the middle.
+        let split = crate::syntax::parser::plain_split_point(&text, text.len() / 2, 1 << 20);
+        assert!(split
+            .is_some_and(|s| text[s as usize..].starts_with("sphere s")
+                || text[s as usize..].starts_with("box")));
+        let run = |threads: Threads| {
             let unit = Arc::new(SourceUnit::from_text("p.ray", &text));
             let mut diags = Diagnostics::new();
             let scene = lower_unit_with(
@@ -138,7 +233,7 @@ mod tests {
                 LexOptions::default(),
                 &LowerOptions::default(),
                 &mut diags,
-                min,
+                threads,
             );
             let mut out = Vec::new();
             write_dump(&scene, &mut out).unwrap();
@@ -148,9 +243,87 @@ mod tests {
                 .collect();
             (out, codes, diags.error_count(), diags.warning_count())
         };
-        let sequential = run(usize::MAX);
-        let pipelined = run(0);
+        let sequential = run(Threads::SEQUENTIAL);
+        let pipelined = run(Threads {
+            pipeline_min_bytes: 0,
+            prescan_min_bytes: usize::MAX,
+        });
+        let prescanned = run(Threads {
+            pipeline_min_bytes: 0,
+            prescan_min_bytes: 0,
+        });
         assert!(sequential.2 > 0 && sequential.3 > 0);
         assert_eq!(sequential, pipelined);
+        assert_eq!(sequential, prescanned);
+    }
+}
+
+#[cfg(test)]
+mod plain_tests {
+    use std::sync::Arc;
+
+    use crate::diagnostic::Diagnostics;
+    use crate::lower::{LowerOptions, Lowerer};
+    use crate::scene::dump::write_dump;
+    use crate::span::SourceUnit;
+    use crate::syntax::ast::{AggregateHead, AggregateTail, Item};
+    use crate::syntax::lexer::LexOptions;
+    use crate::syntax::parser::{parse, Sink};
+
+    /// Forwards to a lowerer but takes the default `plain_primitive`, i.e.
+    /// the ordinary item the general parser would build.
+    struct ViaItems<'a>(&'a mut Lowerer);
+
+    impl Sink for ViaItems<'_> {
+        fn item(&mut self, item: Item) {
+            self.0.item(item);
+        }
+        fn begin_aggregate(&mut self, head: AggregateHead) {
+            self.0.begin_aggregate(head);
+        }
+        fn end_aggregate(&mut self, tail: AggregateTail) {
+            self.0.end_aggregate(tail);
+        }
+    }
+
+    #[test]
+    fn plain_primitives_lower_like_items() {
+        let text = "surface s diffuse 1 0 0\napplysurf diffuse 0 1 0\n\
+            sphere 1 0 0 0 sphere s 0 0 0 0 box 0 0 0 1 1 0 box s 0 0 0 1 1 1\n\
+            cone 1 0 0 0 1 0 0 1 cone 1 0 0 0 0.5 0 0 1 cylinder -1 0 0 0 0 0 1\n\
+            torus 2 0.5 0 0 0 0 0 1 disc 1 0 0 0 0 0 0 plane 0 0 0 0 0 1\n\
+            triangle 0 0 0 1 0 0 0 1 0 triangle 0 0 0 1 0 0 2 0 0\n\
+            triangle 0 0 0 0 0 -1 1 0 0 0 0 -1 0 1 0 0 0 -1\n\
+            triangleuv 0 0 0 0 0 1 0 0 1 0 0 0 0 1 1 0 0 1 0 0 0 1 0 1\n\
+            poly 0 0 0 1 0 0 1 1 0 0 1 0 poly 0 0 0 1 1 1 2 2 2\n\
+            blob 0.5 1 1 0 0 0 1 1 1 0 0 blob 0.5 0 1 0 0 0\n\
+            list sphere undefined 1 0 0 0 end";
+        let lower = |fast: bool| {
+            let unit = Arc::new(SourceUnit::from_text("p.ray", text));
+            let mut diags = Diagnostics::new();
+            let mut lowerer = Lowerer::new(unit.clone(), &LowerOptions::default());
+            if fast {
+                parse(&unit, LexOptions::default(), &mut lowerer, &mut diags);
+            } else {
+                parse(
+                    &unit,
+                    LexOptions::default(),
+                    &mut ViaItems(&mut lowerer),
+                    &mut diags,
+                );
+            }
+            let (scene, lowered) = lowerer.finish();
+            diags.extend(lowered);
+            let mut out = Vec::new();
+            write_dump(&scene, &mut out).unwrap();
+            let d: Vec<_> = diags
+                .iter()
+                .map(|d| (d.code.code, d.message.clone(), d.primary()))
+                .collect();
+            (String::from_utf8(out).unwrap(), d)
+        };
+        let (fast, slow) = (lower(true), lower(false));
+        assert!(fast.1.len() >= 6, "{:?}", fast.1);
+        assert_eq!(fast, slow);
     }
 }
