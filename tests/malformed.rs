@@ -308,8 +308,9 @@ fn check_json(stdout: &str, list: &[Value], texts: Option<&[(String, String)]>) 
     errors
 }
 
-/// Runs one case; returns what is wrong with it.
-fn run_case(case: &Case) -> Vec<String> {
+/// Runs one case; returns what is wrong with it and the time of the
+/// JSON run.
+fn run_case(case: &Case) -> (Vec<String>, Duration) {
     let dir = fresh_dir(&format!("malformed/{}", case.name));
     for (path, text) in &case.files {
         let full = dir.join(path);
@@ -324,15 +325,13 @@ fn run_case(case: &Case) -> Vec<String> {
     let mut errors = Vec::new();
     let run = match timed(&dir, &args) {
         Ok(run) => run,
-        Err(e) => return vec![e],
+        Err(e) => return (vec![e], LIMIT),
     };
     let list: Vec<Value> = match serde_json::from_str::<Value>(&run.stdout) {
         Ok(Value::Array(list)) => list,
         other => {
-            return vec![format!(
-                "stdout is not a JSON array: {other:?}\n{}",
-                run.stdout
-            )]
+            let e = format!("stdout is not a JSON array: {other:?}\n{}", run.stdout);
+            return (vec![e], run.elapsed);
         }
     };
     let actual: Vec<String> = list.iter().map(describe).collect();
@@ -402,7 +401,7 @@ fn run_case(case: &Case) -> Vec<String> {
             Err(e) => errors.push(format!("human run {e}")),
         }
     }
-    errors
+    (errors, run.elapsed)
 }
 
 // ------------------------------------------------------------ extra checks
@@ -461,6 +460,22 @@ fn in_macro_expansion(_: &Case, _: &Run, list: &[Value]) {
         notes(d),
         ["in expansion of macro `S`, defined here @ main.ray:1:14"]
     );
+}
+
+fn argument_note(_: &Case, _: &Run, list: &[Value]) {
+    assert_eq!(
+        notes(&list[0]),
+        ["in expansion of macro `F`, defined here @ main.ray:1:9"]
+    );
+}
+
+fn stringify_note(_: &Case, _: &Run, list: &[Value]) {
+    for d in list {
+        assert_eq!(
+            notes(d),
+            ["in expansion of macro `S`, defined here @ main.ray:1:9"]
+        );
+    }
 }
 
 fn nested_macro_expansion(_: &Case, _: &Run, list: &[Value]) {
@@ -844,6 +859,21 @@ fn cases() -> Vec<Case> {
             .expect(&["RS012 error 2:1"])
             .check(in_macro_expansion)
             .human(),
+        // A token from a macro argument is spelled in the call; the note
+        // still points at the `#define` (the macro's name there).
+        case(
+            "error-in-macro-argument",
+            "#define F(x) sphere x 1 0 0 0\nF(foo)\n",
+        )
+        .expect(&["RS020 error 2:1"])
+        .check(argument_note),
+        // `#x` makes a string: two bad characters, both at the call.
+        case(
+            "stringified-argument",
+            "#define S(x) #x\nsphere S(1) 0 0 0\n",
+        )
+        .expect(&["RS002 error 2:8", "RS002 error 2:8"])
+        .check(stringify_note),
         case(
             "error-in-nested-macro",
             "#define BALL sphere nowhere 1 0 0 0\n#define SCENE BALL\nSCENE\n",
@@ -890,12 +920,21 @@ fn malformed_inputs() {
     names.dedup();
     assert_eq!(names.len(), cases.len(), "case names are unique");
     let mut failures = Vec::new();
+    let mut times = Vec::new();
     for case in &cases {
-        let errors = run_case(case);
+        let (errors, elapsed) = run_case(case);
+        times.push((elapsed, case.name));
         if !errors.is_empty() {
             failures.push(format!("{}:\n  {}", case.name, errors.join("\n  ")));
         }
     }
+    // Shown with `--nocapture`: where the time goes.
+    times.sort_unstable_by(|a, b| b.cmp(a));
+    eprintln!(
+        "malformed: {} cases, slowest {:?}",
+        cases.len(),
+        &times[..5]
+    );
     assert!(
         failures.is_empty(),
         "{} of {} cases failed:\n{}",

@@ -193,12 +193,22 @@ impl<'a> Locator<'a> {
     }
 
     fn add_origin_notes(&self, mut diag: Diagnostic, resolved: &ResolvedSpan) -> Diagnostic {
+        // Text that came from a macro *argument* (`F(foo)`, `S(1)` with
+        // `#x`) is spelled inside a call, not in the `#define`: pointing a
+        // "defined here" note at it sent the reader to the call again. Such
+        // a note points at the definition instead.
+        let in_a_call = |s: FileSpan| {
+            resolved.expansions.iter().any(|&id| {
+                let call = self.map.expansion(id).call_site;
+                call.file == s.file && call.start <= s.start && s.end <= call.end
+            })
+        };
         for (i, &id) in resolved.expansions.iter().enumerate() {
             let e = self.map.expansion(id);
-            let at = if i == 0 {
-                resolved.spelling.or(e.definition)
-            } else {
-                e.definition
+            let at = match resolved.spelling {
+                Some(s) if i == 0 && !in_a_call(s) => Some(s),
+                Some(s) if i == 0 => e.definition.or(Some(s)),
+                _ => e.definition,
             };
             let message = match e.definition {
                 Some(_) => format!("in expansion of macro `{}`, defined here", e.macro_name),
