@@ -5,5 +5,6 @@ mod common;
 mod corpus;
 mod diagnostics_render;
 mod docs;
+mod language;
 mod malformed;
 mod properties;
