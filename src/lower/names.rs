@@ -175,10 +175,13 @@ pub(super) fn suggest<'a>(
     name: &str,
     candidates: impl IntoIterator<Item = &'a str>,
 ) -> Option<&'a str> {
-    let max = (name.chars().count() / 3).max(1);
+    let len = name.chars().count();
+    let max = (len / 3).max(1);
     let mut best: Option<(usize, &str)> = None;
     for c in candidates {
-        if c == name {
+        // Checked before `distance` copies both words into vectors: a
+        // megabyte-long name must not be copied once per candidate.
+        if c == name || c.chars().count().abs_diff(len) > max {
             continue;
         }
         if let Some(d) = distance(name, c, max) {

@@ -589,9 +589,14 @@ pub fn edit_distance(a: &str, b: &str) -> usize {
 
 /// The closest candidate within a small distance, if any.
 pub fn suggest<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
-    let limit = (word.chars().count() / 3).clamp(1, 3);
+    let len = word.chars().count();
+    let limit = (len / 3).clamp(1, 3);
     candidates
         .into_iter()
+        // The distance is at least the difference in length: skipping those
+        // keeps a 3 MB word from costing 108 full edit distances (that took
+        // 16 s of CPU time for one `unknown keyword`).
+        .filter(|c| c.chars().count().abs_diff(len) <= limit)
         .map(|c| (edit_distance(word, c), c))
         .filter(|&(d, _)| d <= limit)
         .min_by_key(|&(d, c)| (d, c.len()))
