@@ -49,6 +49,40 @@ impl Severity {
     }
 }
 
+/// Characters of quoted text (between backticks) kept in a message.
+const MAX_QUOTED: usize = 64;
+
+/// Shortens every run of quoted text longer than [`MAX_QUOTED`] characters
+/// to its start and an ellipsis. Messages quote the user's words
+/// (`unknown keyword `…``), and one word can be a 3 MB line of garbage:
+/// without this a single diagnostic was megabytes of JSON and terminal.
+fn shorten_quotes(message: String) -> String {
+    if message.len() <= MAX_QUOTED {
+        return message;
+    }
+    let too_long = message
+        .split('`')
+        .skip(1)
+        .step_by(2)
+        .any(|q| q.chars().nth(MAX_QUOTED).is_some());
+    if !too_long {
+        return message;
+    }
+    let mut out = String::with_capacity(message.len().min(4 * MAX_QUOTED));
+    for (i, part) in message.split('`').enumerate() {
+        if i > 0 {
+            out.push('`');
+        }
+        if i % 2 == 1 && part.chars().nth(MAX_QUOTED).is_some() {
+            out.extend(part.chars().take(MAX_QUOTED - 1));
+            out.push('…');
+        } else {
+            out.push_str(part);
+        }
+    }
+    out
+}
+
 /// A labelled range of a file.
 #[derive(Clone, Debug)]
 pub struct Label {
@@ -109,7 +143,7 @@ impl Diagnostic {
         Diagnostic {
             code,
             severity: code.severity,
-            message: message.into(),
+            message: shorten_quotes(message.into()),
             labels: Vec::new(),
             help: None,
             notes: Vec::new(),
@@ -123,7 +157,7 @@ impl Diagnostic {
     }
 
     pub fn with_help(mut self, help: impl Into<String>) -> Diagnostic {
-        self.help = Some(help.into());
+        self.help = Some(shorten_quotes(help.into()));
         self
     }
 
@@ -132,7 +166,7 @@ impl Diagnostic {
         let primary = self.labels.is_empty();
         self.labels.push(Label {
             span,
-            message,
+            message: message.map(shorten_quotes),
             primary,
         });
         self
@@ -140,7 +174,7 @@ impl Diagnostic {
 
     pub fn with_note(mut self, message: impl Into<String>, span: Option<FileSpan>) -> Diagnostic {
         self.notes.push(Note {
-            message: message.into(),
+            message: shorten_quotes(message.into()),
             span,
         });
         self

@@ -220,8 +220,16 @@ fn miette_span(file: &SourceFile, span: FileSpan) -> SourceSpan {
             .map_or(len, |&s| s as usize);
         end = next.saturating_sub(1).max(start);
     }
+    // A label over one enormous token (a 3 MB word) is shown as its start:
+    // miette prints and underlines all of a label. JSON keeps the extent.
+    if end - start > MAX_LABEL_BYTES {
+        end = ceil_char_boundary(&file.text, start + LONG_LINE);
+    }
     SourceSpan::from((start, end - start))
 }
+
+/// Bytes a label may cover before it is shown as its first [`LONG_LINE`].
+const MAX_LABEL_BYTES: usize = 1024;
 
 fn miette_severity(severity: Severity) -> miette::Severity {
     match severity {
