@@ -44,7 +44,13 @@ pub(super) fn c_f(v: f64) -> String {
 
 /// Formats a number for messages (shortest form that reads back).
 pub(super) fn show(v: f64) -> String {
-    format!("{v}")
+    // `Display` writes every digit: `(1e308*10)` made a 339-character
+    // message. Very large and very small magnitudes use the exponent form.
+    if v != 0.0 && v.is_finite() && !(1e-5..1e16).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
 }
 
 impl Lowerer {
