@@ -552,6 +552,34 @@ fn human_stays_small(case: &Case, _: &Run, _: &[Value]) {
     assert!(h.stderr.contains("2999900 more errors not shown"));
 }
 
+fn long_word_stays_small(case: &Case, run: &Run, list: &[Value]) {
+    assert!(
+        run.stdout.len() < 10_000,
+        "{} bytes of JSON",
+        run.stdout.len()
+    );
+    let message = list[0]["message"].as_str().unwrap_or("");
+    assert!(
+        message.starts_with("unknown keyword `aaaa") && message.ends_with("a…`"),
+        "{message}"
+    );
+    // The label keeps the whole extent in JSON.
+    assert_eq!(list[0]["end_column"], GARBAGE_LEN as u64 + 1);
+    let dir = crate::common::root()
+        .join("tests/tmp/malformed")
+        .join(case.name);
+    let h = run_in(&dir, &["check", "--color", "never", MAIN]);
+    assert!(
+        h.stderr.len() < 10_000,
+        "{} bytes of human output",
+        h.stderr.len()
+    );
+}
+
+fn huge_value_message(_: &Case, _: &Run, list: &[Value]) {
+    assert_eq!(list[0]["message"], "`1e308 * 10` is not a finite number");
+}
+
 fn only_one_line(_: &Case, run: &Run, _: &[Value]) {
     assert!(run.stdout.len() < 5_000, "{}", run.stdout);
 }
@@ -815,6 +843,42 @@ fn cases() -> Vec<Case> {
             ])
             .check(human_stays_small)
             .human(),
+        // One 3 MB word: its messages quote it shortened, and the human
+        // report shows the start of its label.
+        case("long-word", format!("{}\n", "a".repeat(GARBAGE_LEN)))
+            .expect(&["RS011 error 1:1", "RS030 warning 2:1"])
+            .check(long_word_stays_small),
+        case("huge-value", "sphere (1e308*10) 0 0 0\n")
+            .expect(&["RS032 error 1:9"])
+            .check(huge_value_message),
+        // Several independent mistakes, one run: each is reported once, at
+        // its line. Not reported: `texture wood` after the broken `fov`
+        // (the lines after a broken item may continue it, so recovery skips
+        // transforms and textures), and `box red` after the broken
+        // `surface red` (a failed definition does not cascade into
+        // "undefined surface"). `object nothing` + `samples 3` is
+        // `object [surface] name`, as the reference's grammar reads it.
+        case(
+            "many-errors-one-run",
+            "sphere 1 0 0\nsurface red diffuse 1 0\nlight 1 pointy 0 0 0\nbox red 0 0 0 1 1 1\n\
+             sphere (1 + ) 0 0 0\nlist\n  cone 1 0 0 0 1 0 0\n  sphere 1 0 0 0\nend\neyep 0 0\nfov\n\
+             texture wood\nobject nothing\nsamples 3\nsphere 1 0 0 0 translate 1 0\nsphere 1 0 0 0\n\
+             torus 1 2 3\n",
+        )
+        .expect(&[
+            "RS012 error 1:1",
+            "RS012 error 2:13",
+            "RS010 error 3:9",
+            "RS010 error 5:13",
+            "RS012 error 7:3",
+            "RS012 error 10:1",
+            "RS012 error 11:1",
+            "RS020 error 13:8",
+            "RS021 error 14:1",
+            "RS010 error 14:9",
+            "RS012 error 15:16",
+            "RS012 error 17:1",
+        ]),
         // ---- preprocessor
         case("include-missing", "sphere 1 0 0 0\n#include \"nope.ray\"\n")
             .expect(&["RS070 error 2:10"]),
