@@ -384,6 +384,13 @@ type PResult<T> = Result<T, Abort>;
 /// Deepest parenthesis/unary nesting accepted in one expression.
 const MAX_EXPR_DEPTH: usize = 200;
 
+/// Binary operators in one parenthesized expression. A chain `1+1+…` is a
+/// loop here but a left-deep tree in the AST, and dropping or walking that
+/// tree recurses once per operator: a 3 MB line of `+1` overflowed the
+/// stack. Together with [`MAX_EXPR_DEPTH`] this bounds the depth of every
+/// expression tree. No real scene comes near it.
+const MAX_EXPR_OPERATORS: usize = 1000;
+
 /// Can this keyword start an item (at top level or in an aggregate)?
 fn starts_item(k: Keyword) -> bool {
     use Keyword::*;
@@ -630,6 +637,8 @@ struct Parser<'a> {
     item_keyword: Option<(Keyword, Span)>,
     open: Vec<OpenAggregate>,
     expr_depth: usize,
+    /// Binary operators read in the current top-level expression.
+    expr_ops: usize,
     /// Use [`Parser::fast_primitive`] (off only in tests that compare both
     /// paths).
     fast_lane: bool,
@@ -664,6 +673,7 @@ impl<'a> Parser<'a> {
             item_keyword: None,
             open: Vec::new(),
             expr_depth: 0,
+            expr_ops: 0,
             fast_lane: true,
             prescan: None,
         };
@@ -2039,6 +2049,9 @@ impl<'a> Parser<'a> {
     /// an error placeholder; `Abort` only if no `)` comes before the next item.
     fn paren_expr(&mut self) -> PResult<Expr> {
         let open = self.bump();
+        if self.expr_depth == 0 {
+            self.expr_ops = 0;
+        }
         if self.expr_depth >= MAX_EXPR_DEPTH {
             self.error_at(
                 codes::UNBALANCED_PARENTHESES,
@@ -2116,6 +2129,7 @@ impl<'a> Parser<'a> {
                 TokenKind::Punct(b'-') => BinaryOp::Sub,
                 _ => return Ok(lhs),
             };
+            self.count_operator()?;
             self.bump();
             let rhs = self.product()?;
             let span = lhs.span.to(rhs.span);
@@ -2129,6 +2143,28 @@ impl<'a> Parser<'a> {
         }
     }
 
+    /// Counts a binary operator against [`MAX_EXPR_OPERATORS`]; reports the
+    /// expression once, at the first operator over the limit.
+    fn count_operator(&mut self) -> PResult<()> {
+        self.expr_ops += 1;
+        if self.expr_ops <= MAX_EXPR_OPERATORS {
+            return Ok(());
+        }
+        if self.expr_ops == MAX_EXPR_OPERATORS + 1 {
+            let span = self.peek().span;
+            self.error_at(
+                codes::UNBALANCED_PARENTHESES,
+                "expression too long".into(),
+                span,
+                "one operator too many",
+                Some(format!(
+                    "at most {MAX_EXPR_OPERATORS} operators are supported in one expression; build the value in steps with `define`"
+                )),
+            );
+        }
+        Err(Abort)
+    }
+
     fn product(&mut self) -> PResult<Expr> {
         let mut lhs = self.unary()?;
         loop {
@@ -2138,6 +2174,7 @@ impl<'a> Parser<'a> {
                 TokenKind::Punct(b'%') => BinaryOp::Rem,
                 _ => return Ok(lhs),
             };
+            self.count_operator()?;
             self.bump();
             let rhs = self.unary()?;
             let span = lhs.span.to(rhs.span);
@@ -2214,6 +2251,28 @@ impl<'a> Parser<'a> {
         })
     }
 
+    /// The arguments of `name(`, up to its `)`.
+    fn call_args(&mut self, name: Name, start: Span) -> PResult<Expr> {
+        let mut args = Vec::new();
+        loop {
+            args.push(self.expr()?);
+            let n = self.peek();
+            match n.kind {
+                TokenKind::Punct(b',') => {
+                    self.bump();
+                }
+                TokenKind::Punct(b')') => {
+                    let close = self.bump();
+                    return Ok(Expr {
+                        kind: ExprKind::Call(Box::new(Call { name, args })),
+                        span: start.to(close.span),
+                    });
+                }
+                _ => return Err(self.expected("`,` or `)` in the argument list")),
+            }
+        }
+    }
+
     fn atom(&mut self) -> PResult<Expr> {
         let t = self.peek();
         match t.kind {
@@ -2233,25 +2292,23 @@ impl<'a> Parser<'a> {
                         span: t.span,
                     });
                 }
-                self.bump();
-                let mut args = Vec::new();
-                loop {
-                    args.push(self.expr()?);
-                    let n = self.peek();
-                    match n.kind {
-                        TokenKind::Punct(b',') => {
-                            self.bump();
-                        }
-                        TokenKind::Punct(b')') => {
-                            let close = self.bump();
-                            return Ok(Expr {
-                                kind: ExprKind::Call(Box::new(Call { name, args })),
-                                span: t.span.to(close.span),
-                            });
-                        }
-                        _ => return Err(self.expected("`,` or `)` in the argument list")),
-                    }
+                let open = self.bump();
+                // Calls nest like parentheses (`sin(sin(…))`): same limit,
+                // or the parser recursed until the stack overflowed.
+                if self.expr_depth >= MAX_EXPR_DEPTH {
+                    self.error_at(
+                        codes::UNBALANCED_PARENTHESES,
+                        "expression nested too deeply".into(),
+                        open.span,
+                        "too many nested calls",
+                        Some(format!("at most {MAX_EXPR_DEPTH} levels are supported")),
+                    );
+                    return self.skip_to_close(open);
                 }
+                self.expr_depth += 1;
+                let call = self.call_args(name, t.span);
+                self.expr_depth -= 1;
+                call
             }
             TokenKind::Punct(b'(') => self.paren_expr(),
             TokenKind::Path => {
