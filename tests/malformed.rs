@@ -848,6 +848,23 @@ fn cases() -> Vec<Case> {
         case("long-word", format!("{}\n", "a".repeat(GARBAGE_LEN)))
             .expect(&["RS011 error 1:1", "RS030 warning 2:1"])
             .check(long_word_stays_small),
+        // A 3 MB expression: `1+1+…` is a left-deep tree, and dropping or
+        // walking it recursed once per `+` until the stack overflowed.
+        case("long-expression", format!("sphere (1{}) 0 0 0\n", "+1".repeat(1_500_000)))
+            .expect(&["RS015 error 1:2010"]),
+        // Parentheses, signs, powers and calls share one depth limit (200).
+        case(
+            "nested-parentheses",
+            format!("sphere {}1{} 0 0 0\n", "(".repeat(200_000), ")".repeat(200_000)),
+        )
+        .expect(&["RS015 error 1:208"]),
+        case(
+            "nested-calls",
+            format!("sphere ({}1{}) 0 0 0\n", "sin(".repeat(200_000), ")".repeat(200_001)),
+        )
+        .expect(&["RS015 error 1:808"]),
+        case("nested-signs", format!("sphere ({}1) 0 0 0\n", "-".repeat(1_000_000)))
+            .expect(&["RS015 error 1:208"]),
         case("huge-value", "sphere (1e308*10) 0 0 0\n")
             .expect(&["RS032 error 1:9"])
             .check(huge_value_message),
