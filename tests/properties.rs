@@ -670,6 +670,38 @@ proptest! {
     }
 }
 
+/// Pieces repeated many times (deep nesting, long chains, huge tokens):
+/// what a small soup cannot reach.
+const PREFIXES: &[&str] = &[
+    "", "sphere ", "sphere (", "define v (", "#if ", "#define F(x) x\n", "name a ", "list ",
+    "sphere 1 0 0 0 translate (", "light ", "texture image ",
+];
+const PIECES: &[&str] = &[
+    "(", ")", "+1", "*2", "-", "^2", "sin(", "F(", "list ", "end ", "union ", "object a ",
+    "name a list sphere 1 0 0 0 end ", "sphere 1 0 0 0 ", "a", "1", "1.", "#if 1\n", "#endif\n",
+    "#define A A A\n", "#include \"main.ray\"\n", "/*", "*/", "\"", "\u{e9}", "\r\n", "\n",
+    "translate 1 0 0 ", "texture wood ", "surface s ", "applysurf s ", "define x (1)\n",
+    "a/", "#line 5\n", "time", ",", "grid 1 1 1 ",
+];
+
+proptest! {
+    #![proptest_config(config(48))]
+
+    #[test]
+    fn repeated_pieces(
+        prefix in pick(PREFIXES),
+        piece in pick(PIECES),
+        n in 1usize..60_000,
+        suffix in pick(PREFIXES),
+        cpp in any::<bool>(),
+    ) {
+        let text = format!("{prefix}{}{suffix}\n", piece.repeat(n));
+        // No timing assertion (speed lives in benchmarks): a quadratic
+        // path shows up as this test taking minutes, which CI reports.
+        check_all(text.as_bytes(), b"", cpp)?;
+    }
+}
+
 /// The invariant checks can fail: a scene broken by hand is caught.
 #[test]
 fn invariant_checks_catch_broken_scenes() {

@@ -44,6 +44,11 @@ pub struct Lexer<'a> {
     /// Problems found while lexing, reported by [`Lexer::flush_diagnostics`].
     pending: Vec<Pending>,
     reported_cr: bool,
+    /// End of the last run of split numbers reported (`1.5.3`): the numbers
+    /// inside it are not scanned or reported again. Scanning the rest of
+    /// the run for each of its numbers made `1.1.1.1…` quadratic (7 s for
+    /// 110 kB).
+    split_until: usize,
 }
 
 enum Pending {
@@ -92,6 +97,7 @@ impl<'a> Lexer<'a> {
             comments: Vec::new(),
             pending: Vec::new(),
             reported_cr: false,
+            split_until: 0,
         }
     }
 
@@ -303,11 +309,12 @@ impl<'a> Lexer<'a> {
             self.pending.push(Pending::OutOfRange(span));
         }
         // `1.5.3` is `1.5` then `.3` to the reference: almost always a typo.
-        if i + 1 < len && t[i] == b'.' && t[i + 1].is_ascii_digit() {
+        if i + 1 < len && t[i] == b'.' && t[i + 1].is_ascii_digit() && start >= self.split_until {
             let mut j = i + 1;
             while j < len && (t[j].is_ascii_digit() || t[j] == b'.') {
                 j += 1;
             }
+            self.split_until = j;
             self.pending.push(Pending::SplitNumber(
                 span,
                 Span::new(start as u32, j as u32),
