@@ -69,7 +69,7 @@ pub struct CheckArgs {
 }
 
 /// One path to check, or why a command-line path gave none.
-enum Input {
+pub(super) enum Input {
     File(PathBuf),
     Failed(Diagnostic),
 }
@@ -223,7 +223,7 @@ impl Reporter {
 }
 
 /// Writes to standard error, ignoring failure (nowhere left to report it).
-fn eprint_safe(text: &str) {
+pub(super) fn eprint_safe(text: &str) {
     let _ = io::stderr().lock().write_all(text.as_bytes());
 }
 
@@ -318,7 +318,7 @@ pub fn run(args: &CheckArgs, matches: &ArgMatches) -> u8 {
 }
 
 /// What to do about an I/O error.
-fn io_help(e: &io::Error) -> &'static str {
+pub(super) fn io_help(e: &io::Error) -> &'static str {
     match e.kind() {
         io::ErrorKind::NotFound => "check the path; it is relative to the current directory",
         io::ErrorKind::PermissionDenied => "check the file's permissions",
@@ -328,7 +328,7 @@ fn io_help(e: &io::Error) -> &'static str {
 
 /// The files to check, in command-line order; folders expand to their
 /// `*.ray` files, recursively, sorted by path.
-fn expand_paths(paths: &[PathBuf]) -> Vec<Input> {
+pub(super) fn expand_paths(paths: &[PathBuf]) -> Vec<Input> {
     let mut inputs = Vec::new();
     for path in paths {
         match std::fs::metadata(path) {

@@ -1,6 +1,6 @@
 //! The `rayshade` command line: subcommands, shared options, exit codes.
 //!
-//! Only `check` exists so far; `lint`, `convert` and `render` will be more
+//! `check` and `lint` exist so far; `convert` and `render` will be more
 //! variants of [`Command`], each flattening the same
 //! [`input::InputArgs`]. Options shared by every subcommand must not use
 //! rayshade's own single-letter options with other meanings (`-D` is the
@@ -11,6 +11,7 @@
 
 mod check;
 mod input;
+mod lint;
 
 use std::io::IsTerminal;
 use std::process::ExitCode;
@@ -37,6 +38,9 @@ struct Cli {
 enum Command {
     /// Read scenes and report every problem: syntax, names, values, files.
     Check(check::CheckArgs),
+    /// Find what makes scenes render wrong: CSG, coincident surfaces,
+    /// reversed normals, degenerate geometry, names, options (with fixes).
+    Lint(lint::LintArgs),
 }
 
 /// When to colour human output.
@@ -97,6 +101,7 @@ where
     };
     let code = match (&cli.command, matches.subcommand()) {
         (Command::Check(args), Some((_, sub))) => check::run(args, sub),
+        (Command::Lint(args), Some((_, sub))) => lint::run(args, sub),
         // clap guarantees the subcommand matches exist; be safe anyway.
         (_, None) => EXIT_FAILURE,
     };

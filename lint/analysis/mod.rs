@@ -1,0 +1,557 @@
+//! Analyses shared by the rules: each node's own transform, bounding boxes,
+//! the scene's size and the tolerance derived from it, the primitives under
+//! a node with their transforms ([`Piece`]s), planar faces ([`faces`]) and
+//! closed shells made of faces, discs and tubes ([`shell`]).
+//!
+//! Everything here is computed once per lint run and memoized per node, so
+//! a named object instanced a thousand times is analysed once; the cost is
+//! linear in the size of the node arena. Transforms are evaluated at the
+//! start of frame 0 (`starttime`); nodes whose transforms vary with time are
+//! marked animated, and geometric rules skip what moves (their relations
+//! change from frame to frame).
+
+pub mod faces;
+pub mod shell;
+pub mod solid;
+
+use glam::DVec3;
+
+use crate::scene::transform::{Affine, Xform};
+use crate::scene::{AggregateKind, Node, NodeId, NodeKind, Scene};
+
+/// An axis-aligned box.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Aabb {
+    pub min: DVec3,
+    pub max: DVec3,
+}
+
+impl Aabb {
+    pub const EMPTY: Aabb = Aabb {
+        min: DVec3::splat(f64::INFINITY),
+        max: DVec3::splat(f64::NEG_INFINITY),
+    };
+
+    pub fn point(p: DVec3) -> Aabb {
+        Aabb { min: p, max: p }
+    }
+
+    pub fn of_points(points: impl IntoIterator<Item = DVec3>) -> Aabb {
+        let mut b = Aabb::EMPTY;
+        for p in points {
+            b.add(p);
+        }
+        b
+    }
+
+    pub fn add(&mut self, p: DVec3) {
+        self.min = self.min.min(p);
+        self.max = self.max.max(p);
+    }
+
+    pub fn union(&self, o: &Aabb) -> Aabb {
+        Aabb {
+            min: self.min.min(o.min),
+            max: self.max.max(o.max),
+        }
+    }
+
+    pub fn intersection(&self, o: &Aabb) -> Aabb {
+        Aabb {
+            min: self.min.max(o.min),
+            max: self.max.min(o.max),
+        }
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.min.x > self.max.x || self.min.y > self.max.y || self.min.z > self.max.z
+    }
+
+    pub fn is_finite(&self) -> bool {
+        self.min.is_finite() && self.max.is_finite()
+    }
+
+    pub fn grown(&self, by: f64) -> Aabb {
+        Aabb {
+            min: self.min - DVec3::splat(by),
+            max: self.max + DVec3::splat(by),
+        }
+    }
+
+    /// True if the boxes share more than a face: every extent of the
+    /// intersection is larger than `tol`.
+    pub fn overlaps_volume(&self, o: &Aabb, tol: f64) -> bool {
+        let i = self.intersection(o);
+        let e = i.max - i.min;
+        e.x > tol && e.y > tol && e.z > tol
+    }
+
+    /// True if the boxes are apart by more than `tol` on some axis.
+    pub fn apart(&self, o: &Aabb, tol: f64) -> bool {
+        self.min.x > o.max.x + tol
+            || o.min.x > self.max.x + tol
+            || self.min.y > o.max.y + tol
+            || o.min.y > self.max.y + tol
+            || self.min.z > o.max.z + tol
+            || o.min.z > self.max.z + tol
+    }
+
+    /// True if `o` lies inside `self` (with `tol` to spare).
+    pub fn contains(&self, o: &Aabb, tol: f64) -> bool {
+        o.min.x >= self.min.x - tol
+            && o.min.y >= self.min.y - tol
+            && o.min.z >= self.min.z - tol
+            && o.max.x <= self.max.x + tol
+            && o.max.y <= self.max.y + tol
+            && o.max.z <= self.max.z + tol
+    }
+
+    pub fn diagonal(&self) -> f64 {
+        if self.is_empty() {
+            0.0
+        } else {
+            (self.max - self.min).length()
+        }
+    }
+
+    pub fn corners(&self) -> [DVec3; 8] {
+        let (a, b) = (self.min, self.max);
+        [
+            DVec3::new(a.x, a.y, a.z),
+            DVec3::new(b.x, a.y, a.z),
+            DVec3::new(a.x, b.y, a.z),
+            DVec3::new(b.x, b.y, a.z),
+            DVec3::new(a.x, a.y, b.z),
+            DVec3::new(b.x, a.y, b.z),
+            DVec3::new(a.x, b.y, b.z),
+            DVec3::new(b.x, b.y, b.z),
+        ]
+    }
+
+    /// The box around this one mapped by `xf`.
+    pub fn transformed(&self, xf: &Affine) -> Aabb {
+        if self.is_empty() {
+            return *self;
+        }
+        Aabb::of_points(self.corners().iter().map(|&c| xf.point(c)))
+    }
+}
+
+/// A node's own transform list, evaluated.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Local {
+    Identity,
+    Fixed(Affine),
+    /// Depends on time, or cannot be built (already reported).
+    Animated,
+}
+
+impl Local {
+    pub fn affine(&self) -> Option<Affine> {
+        match self {
+            Local::Identity => Some(Affine::IDENTITY),
+            Local::Fixed(a) => Some(*a),
+            Local::Animated => None,
+        }
+    }
+}
+
+/// Maximum nesting followed when computing bounds or collecting pieces
+/// (the reference supports 32 levels; deeper graphs are already errors).
+const MAX_DEPTH: usize = 64;
+
+/// Per-run analyses of one scene.
+pub struct Analysis<'a> {
+    pub scene: &'a Scene,
+    local: Vec<Local>,
+    /// Bounds of each node in its parent's frame (own transform applied);
+    /// `None` = unbounded (planes) or unknown (height fields, animated).
+    bounds: Vec<Option<Option<Aabb>>>,
+    /// Diagonal of the bounds of everything finite in the world.
+    pub size: f64,
+    /// Distance below which two surfaces count as coincident: relative to
+    /// the scene's size, never below the reference's ε (1e-5).
+    pub tol: f64,
+}
+
+impl<'a> Analysis<'a> {
+    pub fn new(scene: &'a Scene) -> Analysis<'a> {
+        let t0 = scene.animation.starttime.value;
+        let local = scene
+            .nodes
+            .iter()
+            .map(|n| {
+                if n.transforms.is_empty() {
+                    Local::Identity
+                } else if n.transforms.iter().any(|t| t.is_animated()) {
+                    Local::Animated
+                } else {
+                    match Xform::compose(&n.transforms, &scene.exprs, t0, 0.0) {
+                        Ok(x) => Local::Fixed(x.fwd),
+                        Err(_) => Local::Animated,
+                    }
+                }
+            })
+            .collect();
+        let mut a = Analysis {
+            scene,
+            local,
+            bounds: vec![None; scene.nodes.len()],
+            size: 1.0,
+            tol: 1e-5,
+        };
+        let mut world = Aabb::EMPTY;
+        for &id in &scene.world {
+            if let Some(b) = a.bounds(id) {
+                if b.is_finite() {
+                    world = world.union(&b);
+                }
+            }
+        }
+        let size = world.diagonal();
+        a.size = if size.is_finite() && size > 0.0 {
+            size
+        } else {
+            1.0
+        };
+        a.tol = (a.size * 1e-6).max(crate::scene::transform::EPSILON);
+        a
+    }
+
+    /// Smallest overlap area worth reporting: about a pixel of an image
+    /// of the whole scene at a thousand pixels across.
+    pub fn min_area(&self) -> f64 {
+        (self.size * 1e-3).powi(2).max(self.tol * self.tol)
+    }
+
+    pub fn node(&self, id: NodeId) -> &'a Node {
+        self.scene.node(id)
+    }
+
+    pub fn local(&self, id: NodeId) -> Local {
+        self.local
+            .get(id.0 as usize)
+            .copied()
+            .unwrap_or(Local::Animated)
+    }
+
+    /// The node's bounds in its parent's frame.
+    pub fn bounds(&mut self, id: NodeId) -> Option<Aabb> {
+        self.bounds_at(id, 0)
+    }
+
+    fn bounds_at(&mut self, id: NodeId, depth: usize) -> Option<Aabb> {
+        let i = id.0 as usize;
+        if let Some(Some(b)) = self.bounds.get(i) {
+            return *b;
+        }
+        let scene = self.scene;
+        let node = scene.node(id);
+        let inner = if depth > MAX_DEPTH {
+            None
+        } else {
+            match &node.kind {
+                NodeKind::Aggregate(agg) => match agg.kind {
+                    AggregateKind::Intersect => {
+                        // Within every operand: the smallest box known.
+                        let mut acc: Option<Aabb> = None;
+                        for &c in &agg.children {
+                            if let Some(b) = self.bounds_at(c, depth + 1) {
+                                acc = Some(match acc {
+                                    Some(a) => a.intersection(&b),
+                                    None => b,
+                                });
+                            }
+                        }
+                        acc
+                    }
+                    AggregateKind::Difference => agg
+                        .children
+                        .first()
+                        .and_then(|&c| self.bounds_at(c, depth + 1)),
+                    _ => {
+                        let mut acc = Aabb::EMPTY;
+                        let mut ok = true;
+                        for &c in &agg.children {
+                            match self.bounds_at(c, depth + 1) {
+                                Some(b) => acc = acc.union(&b),
+                                None => ok = false,
+                            }
+                        }
+                        ok.then_some(acc)
+                    }
+                },
+                NodeKind::Instance { object } => {
+                    let root = scene.object(*object).root;
+                    self.bounds_at(root, depth + 1)
+                }
+                kind => primitive_bounds(kind),
+            }
+        };
+        let b = match (inner, self.local(id)) {
+            (Some(b), Local::Identity) => Some(b),
+            (Some(b), Local::Fixed(a)) => Some(b.transformed(&a)),
+            _ => None,
+        };
+        if let Some(slot) = self.bounds.get_mut(i) {
+            *slot = Some(b);
+        }
+        b
+    }
+
+    /// The primitives under `id`, with their transforms into the frame `id`
+    /// is placed in (its own transform included) and the path of nodes from
+    /// `id` down to them. With `stop_at_csg`, CSG nodes (`id` itself
+    /// included) are returned as pieces of their own instead of being
+    /// entered. `None` if something animated is met or there are more than
+    /// `budget` pieces.
+    pub fn pieces(&self, id: NodeId, budget: usize, stop_at_csg: bool) -> Option<Vec<Piece>> {
+        let mut out = Vec::new();
+        let ok = self.visit(id, stop_at_csg, &mut |node, xf, path| {
+            if out.len() >= budget {
+                return false;
+            }
+            out.push(Piece {
+                node,
+                xf: *xf,
+                path: path.to_vec().into_boxed_slice(),
+            });
+            true
+        });
+        ok.then_some(out)
+    }
+
+    /// Calls `f(primitive, transform, path)` for every primitive under `id`
+    /// (see [`Analysis::pieces`]) without collecting them; `f` returns false
+    /// to stop. Returns false if stopped or if something animated was met.
+    pub fn visit(
+        &self,
+        id: NodeId,
+        stop_at_csg: bool,
+        f: &mut dyn FnMut(NodeId, &Affine, &[NodeId]) -> bool,
+    ) -> bool {
+        let mut path = Vec::new();
+        self.collect(id, Affine::IDENTITY, &mut path, stop_at_csg, f)
+    }
+
+    fn collect(
+        &self,
+        id: NodeId,
+        outer: Affine,
+        path: &mut Vec<NodeId>,
+        stop_at_csg: bool,
+        f: &mut dyn FnMut(NodeId, &Affine, &[NodeId]) -> bool,
+    ) -> bool {
+        if path.len() > MAX_DEPTH {
+            return false;
+        }
+        let xf = match self.local(id) {
+            Local::Identity => outer,
+            Local::Fixed(own) => own.then(&outer),
+            // Animated: the relation of its parts to the rest changes.
+            Local::Animated => return false,
+        };
+        path.push(id);
+        let node = self.scene.node(id);
+        let ok = match &node.kind {
+            NodeKind::Aggregate(agg) if agg.kind.is_csg() && stop_at_csg => f(id, &xf, path),
+            NodeKind::Aggregate(agg) => {
+                let mut ok = true;
+                for &c in &agg.children {
+                    if !self.collect(c, xf, path, stop_at_csg, f) {
+                        ok = false;
+                        break;
+                    }
+                }
+                ok
+            }
+            NodeKind::Instance { object } => {
+                let root = self.scene.object(*object).root;
+                self.collect(root, xf, path, stop_at_csg, f)
+            }
+            _ => f(id, &xf, path),
+        };
+        path.pop();
+        ok
+    }
+}
+
+/// A primitive (or a nested CSG node) under some node, with its transform
+/// into that node's parent frame.
+#[derive(Clone, Debug)]
+pub struct Piece {
+    pub node: NodeId,
+    pub xf: Affine,
+    /// From the node the pieces were collected under down to this one.
+    pub path: Box<[NodeId]>,
+}
+
+/// Bounds of a primitive in its own coordinates; `None` when unbounded
+/// (plane) or unknown (height field: its heights are in a file).
+pub fn primitive_bounds(kind: &NodeKind) -> Option<Aabb> {
+    // Half-extent per axis of a circle of radius r around `axis`.
+    fn circle(r: f64, axis: DVec3) -> DVec3 {
+        let a = axis.normalize_or_zero();
+        DVec3::new(
+            r * (1.0 - a.x * a.x).max(0.0).sqrt(),
+            r * (1.0 - a.y * a.y).max(0.0).sqrt(),
+            r * (1.0 - a.z * a.z).max(0.0).sqrt(),
+        )
+    }
+    Some(match kind {
+        NodeKind::Sphere { radius, center } => Aabb {
+            min: *center - DVec3::splat(radius.abs()),
+            max: *center + DVec3::splat(radius.abs()),
+        },
+        NodeKind::Box { corner1, corner2 } => Aabb {
+            min: corner1.min(*corner2),
+            max: corner1.max(*corner2),
+        },
+        NodeKind::Torus {
+            major,
+            minor,
+            center,
+            axis,
+        } => {
+            let e = circle(major.abs(), *axis) + DVec3::splat(minor.abs());
+            Aabb {
+                min: *center - e,
+                max: *center + e,
+            }
+        }
+        NodeKind::Blob(blob) => {
+            let mut b = Aabb::EMPTY;
+            for m in &blob.balls {
+                b = b.union(&Aabb {
+                    min: m.center - DVec3::splat(m.radius.abs()),
+                    max: m.center + DVec3::splat(m.radius.abs()),
+                });
+            }
+            b
+        }
+        NodeKind::Cylinder { radius, base, top } => {
+            let e = circle(radius.abs(), *top - *base);
+            Aabb::of_points([*base - e, *base + e, *top - e, *top + e])
+        }
+        NodeKind::Cone {
+            base_radius,
+            base,
+            top_radius,
+            top,
+        } => {
+            let a = *top - *base;
+            let eb = circle(base_radius.abs(), a);
+            let et = circle(top_radius.abs(), a);
+            Aabb::of_points([*base - eb, *base + eb, *top - et, *top + et])
+        }
+        NodeKind::Disc {
+            radius,
+            center,
+            normal,
+        } => {
+            let e = circle(radius.abs(), *normal);
+            Aabb {
+                min: *center - e,
+                max: *center + e,
+            }
+        }
+        NodeKind::Triangle(t) => Aabb::of_points(t.points),
+        NodeKind::Poly(v) => Aabb::of_points(v.iter().copied()),
+        NodeKind::Plane { .. } | NodeKind::Heightfield(_) => return None,
+        NodeKind::Aggregate(_) | NodeKind::Instance { .. } => return None,
+    })
+}
+
+/// The factor an affine map scales lengths by, if it is a similarity
+/// (rotation, mirror, uniform scale, translation); `None` otherwise.
+pub fn similarity_scale(xf: &Affine) -> Option<f64> {
+    let rows = [
+        DVec3::from(xf.m[0]),
+        DVec3::from(xf.m[1]),
+        DVec3::from(xf.m[2]),
+    ];
+    let l = [rows[0].length(), rows[1].length(), rows[2].length()];
+    let s = (l[0] + l[1] + l[2]) / 3.0;
+    if s <= 0.0 || !s.is_finite() {
+        return None;
+    }
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * s.max(1.0);
+    let orthogonal = rows[0].dot(rows[1]).abs() <= 1e-9 * s * s
+        && rows[0].dot(rows[2]).abs() <= 1e-9 * s * s
+        && rows[1].dot(rows[2]).abs() <= 1e-9 * s * s;
+    (close(l[0], s) && close(l[1], s) && close(l[2], s) && orthogonal).then_some(s)
+}
+
+/// True if the map turns space inside out (negative determinant).
+pub fn mirrors(xf: &Affine) -> bool {
+    xf.determinant() < 0.0
+}
+
+/// The kind of a node after following `object` instances.
+pub fn resolve(scene: &Scene, mut id: NodeId) -> (NodeId, &NodeKind) {
+    for _ in 0..=scene.objects.len() {
+        match scene.node(id).kind {
+            NodeKind::Instance { object } => id = scene.object(object).root,
+            _ => break,
+        }
+    }
+    (id, &scene.node(id).kind)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn boxes() {
+        let a = Aabb {
+            min: DVec3::ZERO,
+            max: DVec3::ONE,
+        };
+        let b = Aabb {
+            min: DVec3::splat(0.5),
+            max: DVec3::splat(2.0),
+        };
+        let c = Aabb {
+            min: DVec3::new(1.0, 0.0, 0.0),
+            max: DVec3::new(2.0, 1.0, 1.0),
+        };
+        assert!(a.overlaps_volume(&b, 1e-9));
+        assert!(!a.overlaps_volume(&c, 1e-9), "touching is not overlapping");
+        assert!(!a.apart(&c, 1e-9));
+        assert!(a.apart(&c.grown(-0.1), 0.01));
+        assert!(b.contains(&Aabb::point(DVec3::ONE), 0.0));
+    }
+
+    #[test]
+    fn similarity() {
+        let r = Xform::rotate(DVec3::new(1.0, 2.0, 3.0), 33.0).unwrap().fwd;
+        let s = Xform::scale(DVec3::splat(2.0)).unwrap().fwd;
+        assert!((similarity_scale(&r.then(&s)).unwrap() - 2.0).abs() < 1e-12);
+        let n = Xform::scale(DVec3::new(1.0, 2.0, 1.0)).unwrap().fwd;
+        assert_eq!(similarity_scale(&n), None);
+        assert!(mirrors(
+            &Xform::scale(DVec3::new(-1.0, 1.0, 1.0)).unwrap().fwd
+        ));
+    }
+
+    #[test]
+    fn torus_and_cylinder_bounds_are_tight() {
+        let t = NodeKind::Torus {
+            major: 2.0,
+            minor: 0.5,
+            center: DVec3::ZERO,
+            axis: DVec3::Z,
+        };
+        let b = primitive_bounds(&t).unwrap();
+        assert_eq!(b.max, DVec3::new(2.5, 2.5, 0.5));
+        let c = NodeKind::Cylinder {
+            radius: 1.0,
+            base: DVec3::ZERO,
+            top: DVec3::new(0.0, 0.0, 3.0),
+        };
+        let b = primitive_bounds(&c).unwrap();
+        assert_eq!(b.min, DVec3::new(-1.0, -1.0, 0.0));
+        assert_eq!(b.max, DVec3::new(1.0, 1.0, 3.0));
+    }
+}

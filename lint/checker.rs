@@ -1,0 +1,483 @@
+//! The checker: walks the scene once and calls the enabled rules.
+//!
+//! Rules never walk the scene themselves (ruff's design, STYLE.md §2): the
+//! checker visits every reachable node of the arena once, in arena order
+//! (children before their aggregates, so nested CSG is analysed before the
+//! CSG that contains it), then the World list as an aggregate of its own,
+//! then the scene-wide items (camera, options, lights, names, text). For
+//! each it calls the hooks of the rules that are enabled. Shared analyses
+//! come from [`Analysis`]; reporting helpers build [`Diagnostic`]s with
+//! labels resolved through the unit's source map, and fixes whose edits are
+//! only offered on text the user wrote verbatim (not produced by a macro).
+
+use std::collections::HashMap;
+
+use super::analysis::Analysis;
+use super::{code, rule_index, rules, LintSettings};
+use crate::diagnostic::{Applicability, Code, Diagnostic, Edit, Fix, Locator};
+use crate::scene::{NodeId, NodeKind, Scene};
+use crate::span::{FileSpan, SourceMap, Span};
+use crate::syntax::ast;
+use crate::syntax::lexer::LexOptions;
+
+/// The state rules see.
+pub(crate) struct Checker<'a> {
+    pub scene: &'a Scene,
+    pub map: &'a SourceMap,
+    pub an: Analysis<'a>,
+    enabled: &'a [bool],
+    #[allow(dead_code)]
+    pub settings: &'a LintSettings,
+    out: Vec<Diagnostic>,
+    /// Nodes reachable from the World or a named object.
+    pub reachable: Vec<bool>,
+    /// Nodes below some CSG node (through instances).
+    pub under_csg: Vec<bool>,
+    /// For a CSG node that is (part of) an operand of another CSG node: that
+    /// node and the operand index.
+    pub csg_parent: HashMap<NodeId, (NodeId, usize)>,
+}
+
+impl<'a> Checker<'a> {
+    fn new(scene: &'a Scene, enabled: &'a [bool], settings: &'a LintSettings) -> Checker<'a> {
+        let n = scene.nodes.len();
+        let mut reachable = vec![false; n];
+        let mut stack: Vec<NodeId> = scene.world.clone();
+        stack.extend(scene.objects.iter().map(|o| o.root));
+        while let Some(id) = stack.pop() {
+            let i = id.0 as usize;
+            if i >= n || reachable[i] {
+                continue;
+            }
+            reachable[i] = true;
+            match &scene.node(id).kind {
+                NodeKind::Aggregate(agg) => stack.extend(agg.children.iter().copied()),
+                NodeKind::Instance { object } => stack.push(scene.object(*object).root),
+                _ => {}
+            }
+        }
+        let mut under_csg = vec![false; n];
+        let mut csg_parent = HashMap::new();
+        for (i, node) in scene.nodes.iter().enumerate() {
+            let Some(agg) = node.kind.as_aggregate() else {
+                continue;
+            };
+            if !agg.kind.is_csg() || !reachable[i] {
+                continue;
+            }
+            for (k, &child) in agg.children.iter().enumerate() {
+                // Mark the operand's subtree; note CSG nodes met on the way.
+                let mut stack = vec![(child, true)];
+                let mut guard = 0usize;
+                while let Some((id, direct)) = stack.pop() {
+                    guard += 1;
+                    if guard > 4 * n + 16 {
+                        break;
+                    }
+                    let j = id.0 as usize;
+                    if j >= n {
+                        continue;
+                    }
+                    let kind = &scene.node(id).kind;
+                    let is_csg = kind.as_aggregate().is_some_and(|a| a.kind.is_csg());
+                    if is_csg && direct {
+                        csg_parent.entry(id).or_insert((NodeId(i as u32), k));
+                    }
+                    if under_csg[j] && !is_csg {
+                        continue;
+                    }
+                    under_csg[j] = true;
+                    match kind {
+                        NodeKind::Aggregate(a) if !is_csg => {
+                            stack.extend(a.children.iter().map(|&c| (c, direct)))
+                        }
+                        NodeKind::Aggregate(_) => {}
+                        NodeKind::Instance { object } => {
+                            stack.push((scene.object(*object).root, direct))
+                        }
+                        _ => {}
+                    }
+                }
+            }
+        }
+        Checker {
+            scene,
+            map: &scene.source.map,
+            an: Analysis::new(scene),
+            enabled,
+            settings,
+            out: Vec::new(),
+            reachable,
+            under_csg,
+            csg_parent,
+        }
+    }
+
+    /// True if the rule with this code runs.
+    pub fn enabled(&self, code: &Code) -> bool {
+        rule_index(code).is_some_and(|i| self.enabled.get(i).copied().unwrap_or(false))
+    }
+
+    /// A diagnostic with its primary label at a unit span.
+    pub fn diag(
+        &self,
+        code: Code,
+        message: impl Into<String>,
+        span: Span,
+        label: impl Into<String>,
+    ) -> Diagnostic {
+        Locator::new(self.map).label(Diagnostic::new(code, message), span, Some(label.into()))
+    }
+
+    /// Adds a secondary label at a unit span.
+    pub fn label(&self, d: Diagnostic, span: Span, label: impl Into<String>) -> Diagnostic {
+        Locator::new(self.map).label(d, span, Some(label.into()))
+    }
+
+    pub fn push(&mut self, d: Diagnostic) {
+        self.out.push(d);
+    }
+
+    /// The original-file span of a unit span, if the text there is exactly
+    /// what the user wrote (not from a macro, not across files).
+    pub fn verbatim(&self, span: Span) -> Option<FileSpan> {
+        let r = self.map.resolve(span)?;
+        if !r.expansions.is_empty() || r.span.end - r.span.start != span.len() {
+            return None;
+        }
+        let file = self.map.files.get(r.span.file.0 as usize)?;
+        let text = file.text.get(r.span.start as usize..r.span.end as usize)?;
+        (text == self.scene.text(span)).then_some(r.span)
+    }
+
+    /// An edit replacing a unit span, if it is verbatim text.
+    pub fn edit(&self, span: Span, replacement: impl Into<String>) -> Option<Edit> {
+        Some(Edit {
+            span: self.verbatim(span)?,
+            replacement: replacement.into(),
+        })
+    }
+
+    /// A fix from edits; `None` if any edit is not possible.
+    pub fn fix(
+        &self,
+        title: impl Into<String>,
+        applicability: Applicability,
+        edits: Vec<Option<Edit>>,
+    ) -> Option<Fix> {
+        let edits: Option<Vec<Edit>> = edits.into_iter().collect();
+        let edits = edits?;
+        (!edits.is_empty()).then(|| Fix {
+            title: title.into(),
+            edits,
+            applicability,
+        })
+    }
+
+    /// Re-parses the unit text of one item (a node, a light) on its own, for
+    /// rules and fixes that need the spans of its parts. Spans in the result
+    /// are spans of the unit text.
+    pub fn reparse(&self, span: Span) -> Option<ast::Item> {
+        let text = self.scene.source.text.get(span.range())?;
+        let unit = crate::span::SourceUnit::from_text("item", text);
+        let mut diags = crate::diagnostic::Diagnostics::new();
+        let lex = LexOptions { cpp: true };
+        let mut file = crate::syntax::parser::parse_tree(&unit, lex, &mut diags);
+        if diags.has_errors() || file.items.len() != 1 {
+            return None;
+        }
+        let mut item = file.items.pop()?;
+        shift_item(&mut item, span.start);
+        Some(item)
+    }
+
+    /// The span of a node's keyword (the first word of its text): a label
+    /// on a whole aggregate would cover many lines.
+    pub fn keyword_span(&self, id: NodeId) -> Span {
+        let span = self.scene.node(id).span;
+        let text = self.text(span);
+        let len = text
+            .bytes()
+            .take_while(|b| b.is_ascii_alphanumeric())
+            .count();
+        if len == 0 {
+            span
+        } else {
+            Span::new(span.start, span.start + len as u32)
+        }
+    }
+
+    /// Labels a chain of enclosing CSG nodes, starting from `id`: "which
+    /// is the left operand of this `union`", up to `limit` levels.
+    pub fn label_csg_ancestors(
+        &self,
+        mut d: Diagnostic,
+        mut id: NodeId,
+        limit: usize,
+    ) -> Diagnostic {
+        for _ in 0..limit {
+            let Some(&(parent, k)) = self.csg_parent.get(&id) else {
+                break;
+            };
+            let kind = self.scene.node(parent).kind.name();
+            d = self.label(
+                d,
+                self.keyword_span(parent),
+                format!(
+                    "which is in the {} operand of this `{kind}`",
+                    super::rules::side(k)
+                ),
+            );
+            id = parent;
+        }
+        d
+    }
+
+    /// The text of a unit span.
+    pub fn text(&self, span: Span) -> &'a str {
+        self.scene.text(span)
+    }
+
+    /// True if the node's primary file is the unit's main file (names
+    /// defined in included files are a library for others).
+    pub fn in_main_file(&self, span: Span) -> bool {
+        self.map
+            .resolve(span)
+            .is_some_and(|r| r.span.file.0 == 0 && r.expansions.is_empty())
+    }
+}
+
+/// Runs the enabled rules; returns their findings.
+pub(crate) fn run(scene: &Scene, enabled: &[bool], settings: &LintSettings) -> Vec<Diagnostic> {
+    let mut cx = Checker::new(scene, enabled, settings);
+    for (i, node) in scene.nodes.iter().enumerate() {
+        if !cx.reachable[i] {
+            continue;
+        }
+        let id = NodeId(i as u32);
+        rules::node_hooks(&mut cx, id, node);
+    }
+    rules::world_hooks(&mut cx);
+    rules::scene_hooks(&mut cx);
+    let _ = code::UNUSED_SUPPRESSION;
+    cx.out
+}
+
+// ---------------------------------------------------------------------------
+// Moving the spans of a re-parsed item back into the unit.
+
+fn sh(s: &mut Span, base: u32) {
+    s.start += base;
+    s.end += base;
+}
+
+fn shift_expr(e: &mut ast::Expr, base: u32) {
+    sh(&mut e.span, base);
+    match &mut e.kind {
+        ast::ExprKind::Var(n) => sh(&mut n.span, base),
+        ast::ExprKind::Call(c) => {
+            sh(&mut c.name.span, base);
+            for a in &mut c.args {
+                shift_expr(a, base);
+            }
+        }
+        ast::ExprKind::Unary { operand, .. } => shift_expr(operand, base),
+        ast::ExprKind::Binary { operands, .. } => {
+            for o in operands.iter_mut() {
+                shift_expr(o, base);
+            }
+        }
+        ast::ExprKind::Paren(inner) => shift_expr(inner, base),
+        ast::ExprKind::Number(_) | ast::ExprKind::Error => {}
+    }
+}
+
+fn shift_vec(v: &mut ast::Vec3, base: u32) {
+    for e in v.iter_mut() {
+        shift_expr(e, base);
+    }
+}
+
+fn shift_transform(t: &mut ast::Transform, base: u32) {
+    sh(&mut t.span, base);
+    match &mut t.kind {
+        ast::TransformKind::Translate(v) | ast::TransformKind::Scale(v) => shift_vec(v, base),
+        ast::TransformKind::Rotate { axis, degrees } => {
+            shift_vec(axis, base);
+            shift_expr(degrees, base);
+        }
+        ast::TransformKind::Matrix { rows, translate } => {
+            for r in rows.iter_mut() {
+                shift_vec(r, base);
+            }
+            if let Some(t) = translate {
+                shift_vec(t, base);
+            }
+        }
+    }
+}
+
+/// Shifts the spans a rule may use: the item, numbers of shapes and lights,
+/// keywords, transforms and textures (not every nested detail).
+fn shift_item(item: &mut ast::Item, base: u32) {
+    sh(&mut item.span, base);
+    match &mut item.kind {
+        ast::ItemKind::Instance(inst) => {
+            if let Some(n) = &mut inst.name {
+                sh(&mut n.keyword_span, base);
+                sh(&mut n.name.span, base);
+            }
+            for t in &mut inst.transforms {
+                shift_transform(t, base);
+            }
+            for t in &mut inst.textures {
+                sh(&mut t.span, base);
+                sh(&mut t.keyword_span, base);
+                for tt in &mut t.transforms {
+                    shift_transform(tt, base);
+                }
+            }
+            match &mut inst.object {
+                ast::Object::Primitive(p) => {
+                    sh(&mut p.keyword_span, base);
+                    if let Some(s) = &mut p.surface {
+                        sh(&mut s.span, base);
+                    }
+                    shift_shape(&mut p.shape, base);
+                }
+                ast::Object::Reference {
+                    keyword_span, name, ..
+                } => {
+                    sh(keyword_span, base);
+                    sh(&mut name.span, base);
+                }
+                ast::Object::Aggregate(agg) => {
+                    sh(&mut agg.head.keyword_span, base);
+                    sh(&mut agg.head.span, base);
+                    if let ast::AggregateKind::Grid(g) = &mut agg.head.kind {
+                        for e in g.iter_mut() {
+                            shift_expr(e, base);
+                        }
+                    }
+                    if let Some(e) = &mut agg.end_span {
+                        sh(e, base);
+                    }
+                    for it in &mut agg.items {
+                        shift_item(it, base);
+                    }
+                }
+            }
+        }
+        ast::ItemKind::Light(l) => {
+            sh(&mut l.keyword_span, base);
+            if let Some(n) = &mut l.noshadow {
+                sh(n, base);
+            }
+            match &mut l.intensity {
+                ast::Intensity::Gray(e) => shift_expr(e, base),
+                ast::Intensity::Rgb(v) => shift_vec(v, base),
+            }
+            if let ast::LightKind::Spot {
+                position,
+                at,
+                coef,
+                angles,
+            } = &mut l.kind
+            {
+                shift_vec(position, base);
+                shift_vec(at, base);
+                shift_expr(coef, base);
+                if let Some((a, b)) = angles {
+                    shift_expr(a, base);
+                    shift_expr(b, base);
+                }
+            }
+        }
+        _ => {}
+    }
+}
+
+fn shift_shape(shape: &mut ast::Shape, base: u32) {
+    use ast::Shape as S;
+    match shape {
+        S::Sphere { radius, center } => {
+            shift_expr(radius, base);
+            shift_vec(center, base);
+        }
+        S::Box { corner1, corner2 } => {
+            shift_vec(corner1, base);
+            shift_vec(corner2, base);
+        }
+        S::Torus {
+            major,
+            minor,
+            center,
+            axis,
+        } => {
+            shift_expr(major, base);
+            shift_expr(minor, base);
+            shift_vec(center, base);
+            shift_vec(axis, base);
+        }
+        S::Blob { threshold, balls } => {
+            shift_expr(threshold, base);
+            for b in balls {
+                shift_expr(&mut b.strength, base);
+                shift_expr(&mut b.radius, base);
+                shift_vec(&mut b.center, base);
+            }
+        }
+        S::Cylinder {
+            radius,
+            base: b,
+            top,
+        } => {
+            shift_expr(radius, base);
+            shift_vec(b, base);
+            shift_vec(top, base);
+        }
+        S::Cone {
+            base_radius,
+            base: b,
+            top_radius,
+            top,
+        } => {
+            shift_expr(base_radius, base);
+            shift_vec(b, base);
+            shift_expr(top_radius, base);
+            shift_vec(top, base);
+        }
+        S::Disc {
+            radius,
+            center,
+            normal,
+        } => {
+            shift_expr(radius, base);
+            shift_vec(center, base);
+            shift_vec(normal, base);
+        }
+        S::Plane { point, normal } => {
+            shift_vec(point, base);
+            shift_vec(normal, base);
+        }
+        S::Triangle(vs) => {
+            for v in vs.iter_mut() {
+                shift_vec(&mut v.point, base);
+                if let Some(n) = &mut v.normal {
+                    shift_vec(n, base);
+                }
+                if let Some(uv) = &mut v.uv {
+                    for e in uv.iter_mut() {
+                        shift_expr(e, base);
+                    }
+                }
+            }
+        }
+        S::Poly { vertices } => {
+            for v in vertices {
+                shift_vec(v, base);
+            }
+        }
+        S::Heightfield { file } => sh(&mut file.span, base),
+    }
+}

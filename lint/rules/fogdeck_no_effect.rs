@@ -1,0 +1,48 @@
+//! ## What it does
+//! Finds `fogdeck` atmospheric effects.
+//!
+//! ## Why is this bad?
+//! The reference compares the ray's vertical direction with the integer
+//! `abs`, so the effect is skipped for every ray that is not exactly
+//! vertical: a fog deck has no visible effect (LANGUAGE.md §17.8, EXACT.md).
+//! Our renderer implements the intended test, so the scene renders
+//! differently in the two.
+//!
+//! ## Example
+//! ```text
+//! atmosphere fogdeck 1 .5 1 1 1 .5 4 .8 .8 .8 3 3 3
+//! ```
+//! Use `mist` for fog that thins with height.
+//!
+//! ## Fix safety
+//! No fix.
+
+use crate::lint::checker::Checker;
+use crate::lint::code;
+use crate::scene::EffectKind;
+
+pub(crate) fn scene(cx: &mut Checker) {
+    let spans: Vec<_> = cx
+        .scene
+        .atmosphere
+        .value
+        .effects
+        .iter()
+        .filter(|e| matches!(e.kind, EffectKind::Fogdeck { .. }))
+        .map(|e| e.span)
+        .collect();
+    for s in spans {
+        let d = cx
+            .diag(
+                code::FOGDECK_NO_EFFECT,
+                "`fogdeck` has no visible effect in the reference",
+                s,
+                "skipped for every ray that is not exactly vertical",
+            )
+            .with_help(
+                "the reference tests the ray direction with the integer `abs` (a bug); use `mist` \
+                 for fog that depends on height",
+            );
+        cx.push(d);
+    }
+}

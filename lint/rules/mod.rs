@@ -1,0 +1,189 @@
+//! The rules, one per file, and the hooks the checker calls.
+//!
+//! Each file starts with the rule's documentation (`//!`: what it does, why
+//! it is bad, an example, fix safety) and has `pub(crate)` check functions
+//! taking the [`Checker`]. This module is the dispatch table (ruff's
+//! `checkers/ast/analyze`): it says which rules look at which part of the
+//! scene and calls them only when they are enabled.
+
+pub(crate) mod animated_texture_transform_order;
+pub(crate) mod checker_on_integer_plane;
+pub(crate) mod coincident_csg_faces;
+pub(crate) mod coincident_surfaces;
+pub(crate) mod degenerate_geometry;
+pub(crate) mod disjoint_csg_operands;
+pub(crate) mod fogdeck_no_effect;
+pub(crate) mod fov_out_of_range;
+pub(crate) mod heightfield_ignores_applysurf;
+pub(crate) mod inconsistent_winding;
+pub(crate) mod inside_out_mesh;
+pub(crate) mod keyword_like_name;
+pub(crate) mod macro_splits_identifier;
+pub(crate) mod mixed_phong_normals;
+pub(crate) mod non_planar_polygon;
+pub(crate) mod numbers_run_together;
+pub(crate) mod object_redefined;
+pub(crate) mod overlapping_aggregate_operand;
+pub(crate) mod overridden_setting;
+pub(crate) mod oversized_grid;
+pub(crate) mod planar_map_origin_ignored;
+pub(crate) mod repeated_shadowtransp;
+pub(crate) mod single_object_grid;
+pub(crate) mod slash_comment;
+pub(crate) mod spot_without_angles;
+pub(crate) mod unclosed_csg_operand;
+pub(crate) mod unused_object;
+pub(crate) mod unused_suppression;
+pub(crate) mod unused_surface;
+pub(crate) mod unused_variable;
+
+use super::checker::Checker;
+use super::code as c;
+use crate::scene::{AggregateKind, Node, NodeId, NodeKind};
+
+/// Hooks for one reachable node of the arena.
+pub(crate) fn node_hooks(cx: &mut Checker, id: NodeId, node: &Node) {
+    match &node.kind {
+        NodeKind::Aggregate(agg) if agg.kind.is_csg() => {
+            if cx.enabled(&c::UNCLOSED_CSG_OPERAND) {
+                unclosed_csg_operand::csg(cx, id, agg);
+            }
+            if cx.enabled(&c::OVERLAPPING_AGGREGATE_OPERAND) {
+                overlapping_aggregate_operand::csg(cx, id, agg);
+            }
+            if cx.enabled(&c::COINCIDENT_CSG_FACES) {
+                coincident_csg_faces::csg(cx, id, agg);
+            }
+            if cx.enabled(&c::DISJOINT_CSG_OPERANDS) {
+                disjoint_csg_operands::csg(cx, id, agg);
+            }
+        }
+        NodeKind::Aggregate(agg) => {
+            if let AggregateKind::Grid { .. } = agg.kind {
+                if cx.enabled(&c::OVERSIZED_GRID) {
+                    oversized_grid::grid(cx, id, node, agg);
+                }
+                if cx.enabled(&c::SINGLE_OBJECT_GRID) {
+                    single_object_grid::grid(cx, id, node, agg);
+                }
+            }
+            if cx.enabled(&c::INCONSISTENT_WINDING) || cx.enabled(&c::INSIDE_OUT_MESH) {
+                inconsistent_winding::members(cx, &agg.children);
+            }
+        }
+        _ => {
+            if cx.enabled(&c::DEGENERATE_GEOMETRY) {
+                degenerate_geometry::node(cx, id, node);
+            }
+            if cx.enabled(&c::NON_PLANAR_POLYGON) {
+                non_planar_polygon::node(cx, node);
+            }
+            if cx.enabled(&c::MIXED_PHONG_NORMALS) {
+                mixed_phong_normals::node(cx, node);
+            }
+        }
+    }
+    if !node.textures.is_empty() {
+        if cx.enabled(&c::PLANAR_MAP_ORIGIN_IGNORED) {
+            planar_map_origin_ignored::node(cx, node);
+        }
+        if cx.enabled(&c::ANIMATED_TEXTURE_TRANSFORM_ORDER) {
+            animated_texture_transform_order::node(cx, node);
+        }
+        if cx.enabled(&c::CHECKER_ON_INTEGER_PLANE) {
+            checker_on_integer_plane::node(cx, id, node);
+        }
+    }
+    if cx.enabled(&c::DEGENERATE_GEOMETRY) && !node.transforms.is_empty() {
+        degenerate_geometry::transforms(cx, id, node);
+    }
+}
+
+/// Hooks for the World list (an aggregate without a node).
+pub(crate) fn world_hooks(cx: &mut Checker) {
+    let world = cx.scene.world.clone();
+    if cx.enabled(&c::INCONSISTENT_WINDING) || cx.enabled(&c::INSIDE_OUT_MESH) {
+        inconsistent_winding::members(cx, &world);
+    }
+    if cx.enabled(&c::COINCIDENT_SURFACES) {
+        coincident_surfaces::world(cx);
+    }
+}
+
+/// Hooks for everything that is not an object: camera, options, lights,
+/// atmosphere, names, the text of the files.
+pub(crate) fn scene_hooks(cx: &mut Checker) {
+    if cx.enabled(&c::FOV_OUT_OF_RANGE) {
+        fov_out_of_range::scene(cx);
+    }
+    if cx.enabled(&c::SPOT_WITHOUT_ANGLES) {
+        spot_without_angles::scene(cx);
+    }
+    if cx.enabled(&c::REPEATED_SHADOWTRANSP) {
+        repeated_shadowtransp::scene(cx);
+    }
+    if cx.enabled(&c::FOGDECK_NO_EFFECT) {
+        fogdeck_no_effect::scene(cx);
+    }
+    if cx.enabled(&c::OVERRIDDEN_SETTING) {
+        overridden_setting::scene(cx);
+    }
+    if cx.enabled(&c::UNUSED_OBJECT) {
+        unused_object::scene(cx);
+    }
+    if cx.enabled(&c::UNUSED_SURFACE) {
+        unused_surface::scene(cx);
+    }
+    if cx.enabled(&c::UNUSED_VARIABLE) {
+        unused_variable::scene(cx);
+    }
+    if cx.enabled(&c::OBJECT_REDEFINED) {
+        object_redefined::scene(cx);
+    }
+    if cx.enabled(&c::KEYWORD_LIKE_NAME) {
+        keyword_like_name::scene(cx);
+    }
+    if cx.enabled(&c::HEIGHTFIELD_IGNORES_APPLYSURF) {
+        heightfield_ignores_applysurf::scene(cx);
+    }
+    if cx.enabled(&c::SLASH_COMMENT) {
+        slash_comment::scene(cx);
+    }
+    if cx.enabled(&c::NUMBERS_RUN_TOGETHER) {
+        numbers_run_together::scene(cx);
+    }
+    if cx.enabled(&c::MACRO_SPLITS_IDENTIFIER) {
+        macro_splits_identifier::scene(cx);
+    }
+}
+
+/// "left" / "right" for a CSG operand index.
+pub(crate) fn side(i: usize) -> &'static str {
+    if i == 0 {
+        "left"
+    } else {
+        "right"
+    }
+}
+
+/// `a sphere`, `an object`: the kind with its article.
+pub(crate) fn a_kind(kind: &str) -> String {
+    let article = if kind.starts_with(['a', 'e', 'i', 'o', 'u']) {
+        "an"
+    } else {
+        "a"
+    };
+    format!("{article} `{kind}`")
+}
+
+/// Shortest decimal text for a number, as a fix writes it.
+pub(crate) fn number_text(v: f64) -> String {
+    if v == v.trunc() && v.abs() < 1e15 {
+        return format!("{}", v as i64);
+    }
+    let s = format!("{v}");
+    if s.contains('e') {
+        return format!("{v:.6}");
+    }
+    s
+}

@@ -1,0 +1,133 @@
+//! ## What it does
+//! Finds a number directly followed by a sign and another number, such as
+//! `3-2` or `1+1`, outside parentheses.
+//!
+//! ## Why is this bad?
+//! Signs are not part of number tokens, and outside parentheses a number
+//! may be preceded by one sign: `3-2` is **two** numbers, 3 and −2
+//! (LANGUAGE.md §2.4). Written without spaces it reads like a subtraction,
+//! and it shifts every following number of the item by one: `sphere 1 0 0
+//! 3-2` has five numbers. Inside parentheses, `(3-2)` is 1.
+//!
+//! ## Example
+//! ```text
+//! translate 0 0 10-2    /* meant 8: it is 10 and -2, and one number too many */
+//! ```
+//! Use instead: `translate 0 0 (10-2)`, or `translate 0 0 8`.
+//!
+//! ## Fix safety
+//! The fix inserts a space before the sign, which says what the reference
+//! reads (`10 -2`). It is safe: the meaning does not change.
+
+use crate::diagnostic::Applicability;
+use crate::lint::checker::Checker;
+use crate::lint::code;
+use crate::span::Span;
+
+const MAX_REPORTS: usize = 20;
+
+pub(crate) fn scene(cx: &mut Checker) {
+    let text = cx.scene.source.text.as_bytes();
+    let comments = &cx.scene.comments;
+    let mut ci = 0;
+    let mut depth: i32 = 0;
+    let mut found: Vec<u32> = Vec::new();
+    let mut i = 0;
+    let n = text.len();
+    let is_num = |b: u8| b.is_ascii_digit() || b == b'.';
+    let is_word = |b: u8| b.is_ascii_alphanumeric() || b == b'.' || b == b'_' || b == b'-';
+    while i < n {
+        if ci < comments.len() && i as u32 >= comments[ci].start {
+            i = (comments[ci].end as usize).max(i + 1);
+            ci += 1;
+            continue;
+        }
+        let b = text[i];
+        match b {
+            b'(' => depth += 1,
+            b')' => depth = (depth - 1).max(0),
+            // A line marker (`# N "file"`) is not scene text.
+            b'\n' if text.get(i + 1) == Some(&b'#') => {
+                i = memchr::memchr(b'\n', &text[i + 1..]).map_or(n, |k| i + 1 + k);
+                continue;
+            }
+            b'-' | b'+'
+                if depth == 0
+                    && i > 0
+                    && i + 1 < n
+                    && is_num(text[i - 1])
+                    && is_num(text[i + 1]) =>
+            {
+                {
+                    // The token the sign follows: a word unless it starts
+                    // with a digit or a point.
+                    let mut s = i;
+                    while s > 0 && is_word(text[s - 1]) {
+                        s -= 1;
+                    }
+                    let starts_number = is_num(text[s]);
+                    let exponent = matches!(text[i - 1], b'e' | b'E');
+                    if starts_number
+                        && !exponent
+                        && !text[s..i].iter().any(|c| c.is_ascii_alphabetic())
+                    {
+                        found.push(i as u32);
+                    }
+                }
+            }
+            _ => {}
+        }
+        i += 1;
+    }
+    for (k, &at) in found.iter().enumerate() {
+        if k >= MAX_REPORTS {
+            let d = cx
+                .diag(
+                    code::NUMBERS_RUN_TOGETHER,
+                    format!(
+                        "{} more numbers run together with a sign",
+                        found.len() - MAX_REPORTS
+                    ),
+                    Span::new(at, at + 1),
+                    "the next one",
+                )
+                .with_help("put a space before the sign, or the subtraction in parentheses");
+            cx.push(d);
+            break;
+        }
+        // The whole `a-b` for the label.
+        let text = &cx.scene.source.text;
+        let bytes = text.as_bytes();
+        let mut s = at as usize;
+        while s > 0 && (bytes[s - 1].is_ascii_digit() || bytes[s - 1] == b'.') {
+            s -= 1;
+        }
+        let mut e = at as usize + 1;
+        while e < bytes.len()
+            && (bytes[e].is_ascii_digit() || bytes[e] == b'.' || matches!(bytes[e], b'e' | b'E'))
+        {
+            e += 1;
+        }
+        let whole = Span::new(s as u32, e as u32);
+        let (left, right) = (&text[s..at as usize], &text[at as usize..e]);
+        let mut d = cx
+            .diag(
+                code::NUMBERS_RUN_TOGETHER,
+                format!("`{left}{right}` is two numbers, {left} and {right}, not a subtraction"),
+                whole,
+                "read as two numbers",
+            )
+            .with_help(format!(
+                "outside parentheses a sign starts a new number; write `({left}{right})` for the \
+                 difference, or `{left} {right}` to say it is two numbers"
+            ));
+        if let Some(fix) = cx.fix(
+            "Put a space before the sign",
+            Applicability::Safe,
+            vec![cx.edit(Span::point(at), " ")],
+        ) {
+            d = d.with_fix(fix);
+        }
+        cx.push(d);
+    }
+}

@@ -1,0 +1,57 @@
+//! ## What it does
+//! Finds a `grid` that holds a single object.
+//!
+//! ## Why is this bad?
+//! A grid speeds up finding which of its members a ray hits (LANGUAGE.md
+//! §12.4); with one member there is nothing to choose from, and the voxels
+//! only cost memory and time. A `list` renders the same.
+//!
+//! ## Example
+//! ```text
+//! grid 4 4 4
+//!     object teapot
+//! end
+//! ```
+//! Use instead: `list object teapot end`, or put the grid inside the named
+//! object, around its many members.
+//!
+//! ## Fix safety
+//! The fix replaces `grid nx ny nz` with `list`. It is safe: both render
+//! the union of their members.
+
+use crate::diagnostic::Applicability;
+use crate::lint::checker::Checker;
+use crate::lint::code;
+use crate::scene::{Aggregate, Node, NodeId};
+use crate::syntax::ast;
+
+pub(crate) fn grid(cx: &mut Checker, id: NodeId, node: &Node, agg: &Aggregate) {
+    if agg.children.len() != 1 {
+        return;
+    }
+    let mut d = cx
+        .diag(
+            code::SINGLE_OBJECT_GRID,
+            "this grid holds a single object",
+            cx.keyword_span(id),
+            "a grid of one",
+        )
+        .with_help("a grid only helps to choose among many members; a `list` renders the same");
+    let head = cx.reparse(node.span).and_then(|item| match item.kind {
+        ast::ItemKind::Instance(inst) => match inst.object {
+            ast::Object::Aggregate(a) => Some(a.head.span),
+            _ => None,
+        },
+        _ => None,
+    });
+    if let Some(head) = head {
+        if let Some(fix) = cx.fix(
+            "Replace the grid with a `list`",
+            Applicability::Safe,
+            vec![cx.edit(head, "list")],
+        ) {
+            d = d.with_fix(fix);
+        }
+    }
+    cx.push(d);
+}

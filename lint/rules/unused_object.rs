@@ -1,0 +1,85 @@
+//! ## What it does
+//! Finds objects defined with `name` that no `object` ever instances. Only
+//! names defined in the file being linted count (an included file is a
+//! library for others), and a file that renders nothing (an include file
+//! linted alone) is not checked.
+//!
+//! ## Why is this bad?
+//! `name` stores an object *without* adding it to the scene (LANGUAGE.md
+//! §12.6): a named object nobody instances is not rendered. Usually an
+//! `object NAME` line was forgotten, or the name is misspelled where it is
+//! used (then the front end reports `RS021`), or a later `name` replaced
+//! this definition before any use.
+//!
+//! ## Example
+//! ```text
+//! name table list box 0 0 0 2 1 .1  box 0 0 -1 .1 .1 0 end
+//! /* no `object table` anywhere: the table is not in the picture */
+//! ```
+//!
+//! ## Fix safety
+//! No fix.
+
+use std::collections::HashSet;
+
+use crate::lint::checker::Checker;
+use crate::lint::code;
+use crate::scene::{NodeKind, ObjectId};
+
+/// Findings per file before they are summed up.
+const MAX_REPORTS: usize = 20;
+
+pub(crate) fn scene(cx: &mut Checker) {
+    if cx.scene.world.is_empty() {
+        return;
+    }
+    let used: HashSet<ObjectId> = cx
+        .scene
+        .nodes
+        .iter()
+        .filter_map(|n| match n.kind {
+            NodeKind::Instance { object } => Some(object),
+            _ => None,
+        })
+        .collect();
+    let mut count = 0;
+    for (i, o) in cx.scene.objects.iter().enumerate() {
+        if used.contains(&ObjectId(i as u32)) || !cx.in_main_file(o.name_span) {
+            continue;
+        }
+        count += 1;
+        if count > MAX_REPORTS {
+            continue;
+        }
+        let later = cx.scene.objects[i + 1..].iter().find(|p| p.name == o.name);
+        let mut d = cx.diag(
+            code::UNUSED_OBJECT,
+            format!("object `{}` is never used", o.name),
+            o.name_span,
+            "defined here, never instanced",
+        );
+        d = match later {
+            Some(p) => cx
+                .label(d, p.name_span, "redefined here before any use")
+                .with_help("later `object` references get the new definition; remove this one"),
+            None => d.with_help(format!(
+                "`name` does not add the object to the scene; add `object {}` where it should appear, \
+                 or remove the definition",
+                o.name
+            )),
+        };
+        cx.push(d);
+    }
+    if count > MAX_REPORTS {
+        let span = cx.scene.objects[0].name_span;
+        let d = cx
+            .diag(
+                code::UNUSED_OBJECT,
+                format!("{} more unused objects", count - MAX_REPORTS),
+                span,
+                "the first named object",
+            )
+            .with_help("remove the definitions nobody instances");
+        cx.push(d);
+    }
+}

@@ -1,0 +1,102 @@
+//! ## What it does
+//! Finds surfaces defined with `surface NAME` that nothing uses: no
+//! primitive, `object`, `applysurf`, texture (`checker`, `blotch`,
+//! `stripe`, `textsurf`) or other surface definition refers to them. Only
+//! surfaces defined in the file being linted count (a palette of surfaces
+//! in an included file is a library), and a file that renders nothing is
+//! not checked.
+//!
+//! ## Why is this bad?
+//! An unused surface is dead text, and often a sign of a typo: the object
+//! meant to use it got another surface, or the default white plastic
+//! (LANGUAGE.md §10.2, §13). A surface redefined before any use is
+//! reported too (the front end's `RS024` reports the redefinition itself).
+//!
+//! ## Example
+//! ```text
+//! surface gold ambient .2 .15 0 diffuse .7 .5 0
+//! sphere 1 0 0 0      /* meant `sphere gold 1 0 0 0` */
+//! ```
+//!
+//! ## Fix safety
+//! No fix.
+
+use crate::lint::checker::Checker;
+use crate::lint::code;
+use crate::scene::{Binding, SurfaceOrigin, TextureKind};
+
+const MAX_REPORTS: usize = 20;
+
+pub(crate) fn scene(cx: &mut Checker) {
+    let scene = cx.scene;
+    if scene.world.is_empty() {
+        return;
+    }
+    let mut used = vec![false; scene.surfaces.len()];
+    let mut mark = |id: crate::scene::SurfaceId| {
+        if let Some(u) = used.get_mut(id.0 as usize) {
+            *u = true;
+        }
+    };
+    for n in &scene.nodes {
+        if let Binding::Explicit(s) | Binding::Applied(s) = n.surface {
+            mark(s);
+        }
+        for t in n.textures.iter() {
+            match &t.kind {
+                TextureKind::Checker { surface }
+                | TextureKind::Blotch { surface, .. }
+                | TextureKind::Stripe { surface, .. } => mark(*surface),
+                TextureKind::Image(img) => {
+                    if let Some(s) = img.textsurf {
+                        mark(s);
+                    }
+                }
+                _ => {}
+            }
+        }
+    }
+    for s in &scene.surfaces {
+        if let SurfaceOrigin::CopyOf(o) = s.origin {
+            mark(o);
+        }
+    }
+    let mut count = 0;
+    for (i, s) in scene.surfaces.iter().enumerate() {
+        let Some(name) = &s.name else { continue };
+        if used[i] || !cx.in_main_file(s.span) {
+            continue;
+        }
+        count += 1;
+        if count > MAX_REPORTS {
+            continue;
+        }
+        let d = cx
+            .diag(
+                code::UNUSED_SURFACE,
+                format!("surface `{name}` is never used"),
+                s.span,
+                "defined here, never used",
+            )
+            .with_help(format!(
+                "bind it (`sphere {name} …`, `applysurf {name}`) where it was meant, or remove it"
+            ));
+        cx.push(d);
+    }
+    if count > MAX_REPORTS {
+        let span = scene
+            .surfaces
+            .iter()
+            .find(|s| s.name.is_some())
+            .map(|s| s.span);
+        if let Some(span) = span {
+            let d = cx.diag(
+                code::UNUSED_SURFACE,
+                format!("{} more unused surfaces", count - MAX_REPORTS),
+                span,
+                "the first named surface",
+            );
+            cx.push(d);
+        }
+    }
+}

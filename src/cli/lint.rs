@@ -1,0 +1,624 @@
+//! `rayshade lint`: find what makes scenes render wrong, with fixes.
+//!
+//! Files and folders are expanded as `check` does them; each file is read
+//! as its own unit, linted with the settings of the nearest `rayshade.toml`
+//! (overridden by the command line), and its diagnostics are written in the
+//! chosen format. With `--fix`/`--unsafe-fixes` the fixes are applied in
+//! memory, the file is linted again, and so on until nothing is left to
+//! fix; the files are written at the end (`--diff` prints the changes
+//! instead). Exit status: 0 clean, 1 findings at or above `--fail-on` (or
+//! more warnings than `--max-warnings`), 2 bad usage or a file that cannot
+//! be read or written.
+
+use std::collections::{BTreeMap, HashMap};
+use std::io::{self, IsTerminal, Write};
+use std::path::{Path, PathBuf};
+
+use clap::{ArgMatches, Args, ValueEnum};
+use rayshade::diagnostic::render::{
+    json_diagnostics, render_diagnostic, render_human, HumanOptions, JsonDiagnostic,
+};
+use rayshade::diagnostic::{codes, Diagnostic, Diagnostics, Severity};
+use rayshade::lint::config::{self, LintSettings, Overrides};
+use rayshade::lint::{fix, lint_loaded, output};
+use rayshade::load::{load_scene_with, LoadOptions};
+use rayshade::span::SourceMap;
+use rayshade::syntax::preprocess::FileLoader;
+
+use super::check::{eprint_safe, expand_paths, io_help, Input};
+use super::input::InputArgs;
+use super::{ColorChoice, EXIT_ERRORS, EXIT_FAILURE, EXIT_OK};
+
+/// Output format of `lint`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum LintFormat {
+    /// Rendered reports on standard error, with a summary line.
+    Human,
+    /// One JSON array of diagnostic objects on standard output.
+    Json,
+    /// One SARIF 2.1.0 log on standard output.
+    Sarif,
+    /// GitHub Actions workflow commands on standard output.
+    Github,
+}
+
+/// Find what makes scenes render wrong.
+///
+/// Reports the front end's diagnostics (RS0xx) and the lint rules'
+/// (RS1xx CSG, RS2xx geometry, RS3xx names and structure, RS4xx view and
+/// options, RS5xx files and text; `docs/rules/`). Settings come from the
+/// nearest `rayshade.toml` (a `[lint]` table) and the options below. Exit
+/// status: 0 when nothing at or above --fail-on was found, 1 when
+/// something was, 2 for bad usage or a file that cannot be read or
+/// written.
+#[derive(Args, Debug)]
+pub struct LintArgs {
+    /// Scene files, or folders to search for `*.ray` files.
+    #[arg(value_name = "FILE_OR_DIR", required_unless_present = "explain")]
+    pub paths: Vec<PathBuf>,
+
+    /// Print the documentation of a rule (RS101 or its name) and exit.
+    #[arg(long, value_name = "CODE")]
+    pub explain: Option<String>,
+
+    /// How to write diagnostics: `human` to standard error; `json`,
+    /// `sarif` (2.1.0) or `github` (workflow commands) to standard output.
+    #[arg(long, value_enum, default_value_t = LintFormat::Human)]
+    pub format: LintFormat,
+
+    /// Codes, code prefixes (RS1) or rule names to report, instead of all.
+    #[arg(long, value_delimiter = ',', value_name = "CODES")]
+    pub select: Option<Vec<String>>,
+
+    /// Codes to report in addition to the selection.
+    #[arg(long, value_delimiter = ',', value_name = "CODES")]
+    pub extend_select: Vec<String>,
+
+    /// Codes not to report (front-end errors are always reported).
+    #[arg(long, value_delimiter = ',', value_name = "CODES")]
+    pub ignore: Vec<String>,
+
+    /// Change a code's severity, e.g. `--severity RS101=error`. Repeatable.
+    #[arg(long, value_name = "CODE=LEVEL")]
+    pub severity: Vec<String>,
+
+    /// Also run rules in preview.
+    #[arg(long)]
+    pub preview: bool,
+
+    /// Lowest severity that makes the exit status 1: error, warning
+    /// (the default), info, hint, or never.
+    #[arg(long, value_name = "LEVEL")]
+    pub fail_on: Option<String>,
+
+    /// Exit with status 1 when there are more than N warnings.
+    #[arg(long, value_name = "N")]
+    pub max_warnings: Option<usize>,
+
+    /// Apply safe fixes (they keep the image as it is meant).
+    #[arg(long)]
+    pub fix: bool,
+
+    /// Apply unsafe fixes too (they change the image); implies --fix.
+    #[arg(long)]
+    pub unsafe_fixes: bool,
+
+    /// Print the fixes as a unified diff instead of writing them.
+    #[arg(long)]
+    pub diff: bool,
+
+    /// Use this configuration file instead of looking for rayshade.toml.
+    #[arg(long, value_name = "FILE", conflicts_with = "isolated")]
+    pub config: Option<PathBuf>,
+
+    /// Ignore every rayshade.toml.
+    #[arg(long)]
+    pub isolated: bool,
+
+    /// When to colour human output.
+    #[arg(long, value_enum, value_name = "WHEN", default_value_t = ColorChoice::Auto)]
+    pub color: ColorChoice,
+
+    /// Keep at most N errors per file; later ones are counted, not shown.
+    #[arg(
+        long,
+        value_name = "N",
+        default_value_t = Diagnostics::DEFAULT_CAP as u32,
+        value_parser = clap::value_parser!(u32).range(1..)
+    )]
+    pub max_errors: u32,
+
+    /// Show only errors and warnings, and no summary line.
+    #[arg(short, long)]
+    pub quiet: bool,
+
+    /// Report progress on standard error (automatic for more than 20
+    /// files when standard error is a terminal).
+    #[arg(long)]
+    pub progress: bool,
+
+    #[command(flatten)]
+    pub input: InputArgs,
+}
+
+/// Reads files from memory when a fix changed them, else from disk.
+struct Overlay {
+    files: HashMap<PathBuf, String>,
+}
+
+impl FileLoader for Overlay {
+    fn load(&self, path: &Path) -> io::Result<Vec<u8>> {
+        match self.files.get(path) {
+            Some(t) => Ok(t.as_bytes().to_vec()),
+            None => std::fs::read(path),
+        }
+    }
+}
+
+/// Counts over the run.
+#[derive(Default)]
+struct Totals {
+    files: usize,
+    by_severity: [usize; 4],
+    fixed: usize,
+    fixable_safe: usize,
+    fixable_unsafe: usize,
+    fails: bool,
+    failed: bool,
+}
+
+fn sev_index(s: Severity) -> usize {
+    match s {
+        Severity::Error => 0,
+        Severity::Warning => 1,
+        Severity::Info => 2,
+        Severity::Hint => 3,
+    }
+}
+
+/// Runs `rayshade lint`; returns the exit status.
+pub fn run(args: &LintArgs, matches: &ArgMatches) -> u8 {
+    if let Some(key) = &args.explain {
+        return match output::explain(key) {
+            Some(text) => {
+                let mut out = io::stdout().lock();
+                let _ = out.write_all(text.as_bytes());
+                EXIT_OK
+            }
+            None => {
+                eprint_safe(&format!(
+                    "error: `{key}` is not a lint rule or a diagnostic code (see docs/rules/index.md)\n"
+                ));
+                EXIT_FAILURE
+            }
+        };
+    }
+    let input = args.input.to_options(matches);
+    let min_severity = if args.quiet {
+        Severity::Warning
+    } else {
+        Severity::Hint
+    };
+    let human = HumanOptions {
+        color: args.format == LintFormat::Human && args.color.for_stderr(),
+        width: super::stderr_width(),
+        min_severity,
+        ..HumanOptions::plain()
+    };
+    let usage = input.has_errors();
+    for d in &input.diagnostics {
+        eprint_safe(&render_diagnostic(&SourceMap::new(), d, &human));
+    }
+    if usage {
+        return EXIT_FAILURE;
+    }
+    let overrides = Overrides {
+        select: args.select.clone(),
+        extend_select: args.extend_select.clone(),
+        ignore: args.ignore.clone(),
+        preview: args.preview,
+        fail_on: args.fail_on.clone(),
+        max_warnings: args.max_warnings,
+        severity: args.severity.clone(),
+        isolated: args.isolated,
+        config: args.config.clone(),
+    };
+    let cpp = input.preprocess.enabled;
+    // Settings per configuration file (None: no file).
+    let mut cache: HashMap<Option<PathBuf>, LintSettings> = HashMap::new();
+    let mut settings_for = |path: &Path| -> Result<LintSettings, Vec<String>> {
+        let file = if args.isolated {
+            None
+        } else if let Some(c) = &args.config {
+            Some(c.clone())
+        } else {
+            config::find_config(path)
+        };
+        if let Some(s) = cache.get(&file) {
+            return Ok(s.clone());
+        }
+        let table = match &file {
+            Some(f) => Some(config::read_config(f).map_err(|e| vec![e])?),
+            None => None,
+        };
+        let mut s = config::build_settings(table.as_ref().zip(file.as_deref()), &overrides)?;
+        s.cpp = cpp;
+        cache.insert(file, s.clone());
+        Ok(s)
+    };
+    // Command-line mistakes are usage errors even before any file.
+    if let Err(errors) = config::build_settings(None, &overrides) {
+        for e in errors {
+            eprint_safe(&format!("error: {e}\n"));
+        }
+        return EXIT_FAILURE;
+    }
+
+    let options = LoadOptions {
+        preprocess: input.preprocess,
+        max_errors: Some(args.max_errors as usize),
+        ..LoadOptions::default()
+    };
+    let level = if args.unsafe_fixes {
+        Some(fix::Level::Unsafe)
+    } else if args.fix || args.diff {
+        Some(fix::Level::Safe)
+    } else {
+        None
+    };
+    let inputs = expand_paths(&args.paths);
+    let total = inputs.len();
+    let show_progress = args.progress || (total > 20 && io::stderr().is_terminal());
+    let mut totals = Totals::default();
+    let mut json: Vec<JsonDiagnostic> = Vec::new();
+    let mut stdout = io::BufWriter::new(io::stdout());
+    let mut diffs = String::new();
+    for (n, item) in inputs.into_iter().enumerate() {
+        let path = match item {
+            Input::File(p) => p,
+            Input::Failed(d) => {
+                report_one(
+                    &mut totals,
+                    d,
+                    None,
+                    args.format,
+                    &human,
+                    &mut json,
+                    &mut stdout,
+                );
+                continue;
+            }
+        };
+        if show_progress && (args.progress || n % (total / 50).max(1) == 0) {
+            if args.progress {
+                eprint_safe(&format!("lint: [{}/{total}] {}\n", n + 1, path.display()));
+            } else {
+                eprint_safe(&format!(
+                    "\r\x1b[Klinting [{}/{total}] {}",
+                    n + 1,
+                    path.display()
+                ));
+            }
+        }
+        totals.files += 1;
+        let name = path.display().to_string();
+        let settings = match settings_for(&path) {
+            Ok(s) => s,
+            Err(errors) => {
+                for e in errors {
+                    eprint_safe(&format!("error: {e}\n"));
+                }
+                totals.failed = true;
+                continue;
+            }
+        };
+        let mut overlay = Overlay {
+            files: HashMap::new(),
+        };
+        let mut originals: BTreeMap<PathBuf, String> = BTreeMap::new();
+        let mut pass = 0;
+        let result = loop {
+            let loaded = match load_scene_with(&path, &overlay, &options) {
+                Ok(l) => l,
+                Err(e) => {
+                    let d = Diagnostic::new(
+                        codes::IO_ERROR,
+                        format!("cannot read `{}`: {}", e.path.display(), e.error),
+                    )
+                    .with_help(io_help(&e.error));
+                    report_one(
+                        &mut totals,
+                        d,
+                        Some(&name),
+                        args.format,
+                        &human,
+                        &mut json,
+                        &mut stdout,
+                    );
+                    break None;
+                }
+            };
+            let result = lint_loaded(loaded, &settings);
+            let Some(level) = level else {
+                break Some(result);
+            };
+            let plan = fix::plan(result.diagnostics.as_slice(), &result.unit.map, level);
+            if plan.is_empty() {
+                break Some(result);
+            }
+            pass += 1;
+            if pass > fix::MAX_PASSES {
+                eprint_safe(&format!(
+                    "warning: the fixes for `{name}` did not converge after {} passes; the last \
+                     pass is not applied\n",
+                    fix::MAX_PASSES
+                ));
+                break Some(result);
+            }
+            let mut changed = false;
+            for (file_path, edits) in plan {
+                let Some(current) = result
+                    .unit
+                    .map
+                    .files
+                    .iter()
+                    .find(|f| f.path == file_path)
+                    .map(|f| f.text.to_string())
+                else {
+                    continue;
+                };
+                // Only text that is on disk byte for byte (not re-decoded
+                // from Latin-1) is edited.
+                if !overlay.files.contains_key(&file_path) {
+                    match std::fs::read(&file_path) {
+                        Ok(bytes) if bytes == current.as_bytes() => {}
+                        _ => continue,
+                    }
+                    originals.insert(file_path.clone(), current.clone());
+                }
+                let new = fix::apply(&current, &edits);
+                if new != current {
+                    changed = true;
+                    totals.fixed += edits.fixes;
+                    overlay.files.insert(file_path, new);
+                }
+            }
+            if !changed {
+                break Some(result);
+            }
+        };
+        let Some(result) = result else { continue };
+        // Write or show what the fixes changed.
+        for (p, old) in &originals {
+            let Some(new) = overlay.files.get(p) else {
+                continue;
+            };
+            if args.diff {
+                diffs.push_str(&fix::unified_diff(&p.display().to_string(), old, new));
+            } else if let Err(e) = write_atomic(p, new) {
+                let d = Diagnostic::new(
+                    codes::IO_ERROR,
+                    format!("cannot write the fixes to `{}`: {e}", p.display()),
+                )
+                .with_help("check the file's permissions");
+                report_one(
+                    &mut totals,
+                    d,
+                    Some(&name),
+                    args.format,
+                    &human,
+                    &mut json,
+                    &mut stdout,
+                );
+            }
+        }
+        for d in result.diagnostics.iter() {
+            if let Some(f) = &d.fix {
+                match f.applicability {
+                    rayshade::diagnostic::Applicability::Safe => totals.fixable_safe += 1,
+                    rayshade::diagnostic::Applicability::Unsafe => totals.fixable_unsafe += 1,
+                    _ => {}
+                }
+            }
+        }
+        count(&mut totals, &result.diagnostics, &settings);
+        emit(
+            &result.unit.map,
+            &result.diagnostics,
+            Some(&name),
+            args.format,
+            &human,
+            min_severity,
+            &mut json,
+            &mut stdout,
+        );
+    }
+    if show_progress && !args.progress {
+        eprint_safe("\r\x1b[K");
+    }
+    let io_fail = |r: io::Result<()>| r.is_err();
+    let mut closed = false;
+    match args.format {
+        LintFormat::Json => {
+            closed |=
+                io_fail(serde_json::to_writer_pretty(&mut stdout, &json).map_err(io::Error::other));
+            closed |= io_fail(stdout.write_all(b"\n"));
+        }
+        LintFormat::Sarif => {
+            let log = output::sarif_log(&json, env!("CARGO_PKG_VERSION"));
+            closed |=
+                io_fail(serde_json::to_writer_pretty(&mut stdout, &log).map_err(io::Error::other));
+            closed |= io_fail(stdout.write_all(b"\n"));
+        }
+        LintFormat::Github => {
+            closed |= io_fail(stdout.write_all(output::github_lines(&json).as_bytes()));
+        }
+        LintFormat::Human => {}
+    }
+    if !diffs.is_empty() {
+        closed |= io_fail(stdout.write_all(diffs.as_bytes()));
+    }
+    let _ = closed | io_fail(stdout.flush());
+    if args.format == LintFormat::Human && !args.quiet {
+        summary(&totals, level, args.diff);
+    }
+    let max_warnings_hit = args
+        .max_warnings
+        .or_else(|| cache.values().find_map(|s| s.max_warnings))
+        .is_some_and(|m| totals.by_severity[1] > m);
+    if totals.failed {
+        EXIT_FAILURE
+    } else if totals.fails || max_warnings_hit || (args.diff && !diffs.is_empty()) {
+        EXIT_ERRORS
+    } else {
+        EXIT_OK
+    }
+}
+
+/// Writes through a temporary file in the same folder, then renames: a
+/// failure leaves the original untouched.
+fn write_atomic(path: &Path, text: &str) -> io::Result<()> {
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty());
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "scene".into());
+    let tmp = match dir {
+        Some(d) => d.join(format!(".{name}.rayshade-fix")),
+        None => PathBuf::from(format!(".{name}.rayshade-fix")),
+    };
+    std::fs::write(&tmp, text)?;
+    if let Ok(meta) = std::fs::metadata(path) {
+        let _ = std::fs::set_permissions(&tmp, meta.permissions());
+    }
+    std::fs::rename(&tmp, path).inspect_err(|_| {
+        let _ = std::fs::remove_file(&tmp);
+    })
+}
+
+fn count(totals: &mut Totals, diags: &Diagnostics, settings: &LintSettings) {
+    for d in diags.iter() {
+        totals.by_severity[sev_index(d.severity)] += 1;
+        if settings.fails(d.severity) {
+            totals.fails = true;
+        }
+    }
+    // Counted but not kept (over the cap): errors and warnings.
+    let kept_errors = diags
+        .iter()
+        .filter(|d| d.severity == Severity::Error)
+        .count();
+    let kept_warnings = diags
+        .iter()
+        .filter(|d| d.severity == Severity::Warning)
+        .count();
+    let more_errors = diags.error_count().saturating_sub(kept_errors);
+    let more_warnings = diags.warning_count().saturating_sub(kept_warnings);
+    totals.by_severity[0] += more_errors;
+    totals.by_severity[1] += more_warnings;
+    if (more_errors > 0 && settings.fails(Severity::Error))
+        || (more_warnings > 0 && settings.fails(Severity::Warning))
+    {
+        totals.fails = true;
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn emit(
+    map: &SourceMap,
+    diags: &Diagnostics,
+    fallback: Option<&str>,
+    format: LintFormat,
+    human: &HumanOptions,
+    min_severity: Severity,
+    json: &mut Vec<JsonDiagnostic>,
+    stdout: &mut impl Write,
+) {
+    match format {
+        LintFormat::Human => eprint_safe(&render_human(map, diags, human)),
+        LintFormat::Github => {
+            let list = fill_file(json_diagnostics(map, diags, min_severity), fallback);
+            let _ = stdout.write_all(output::github_lines(&list).as_bytes());
+        }
+        LintFormat::Json | LintFormat::Sarif => {
+            json.extend(fill_file(
+                json_diagnostics(map, diags, min_severity),
+                fallback,
+            ));
+        }
+    }
+}
+
+fn fill_file(mut list: Vec<JsonDiagnostic>, file: Option<&str>) -> Vec<JsonDiagnostic> {
+    if let Some(f) = file {
+        for d in list.iter_mut().filter(|d| d.location.file.is_none()) {
+            d.location.file = Some(f.to_string());
+        }
+    }
+    list
+}
+
+/// A diagnostic about a path or the command line.
+fn report_one(
+    totals: &mut Totals,
+    d: Diagnostic,
+    file: Option<&str>,
+    format: LintFormat,
+    human: &HumanOptions,
+    json: &mut Vec<JsonDiagnostic>,
+    stdout: &mut impl Write,
+) {
+    if d.severity == Severity::Error {
+        totals.failed = true;
+    }
+    totals.by_severity[sev_index(d.severity)] += 1;
+    let mut diags = Diagnostics::new();
+    diags.push(d);
+    emit(
+        &SourceMap::new(),
+        &diags,
+        file,
+        format,
+        human,
+        Severity::Hint,
+        json,
+        stdout,
+    );
+}
+
+fn summary(t: &Totals, level: Option<fix::Level>, diff: bool) {
+    let plural = |n: usize, word: &str| {
+        if n == 1 {
+            format!("{n} {word}")
+        } else {
+            format!("{n} {word}s")
+        }
+    };
+    let [e, w, i, h] = t.by_severity;
+    let mut line = format!(
+        "linted {}: {}, {}, {}",
+        plural(t.files, "file"),
+        plural(e, "error"),
+        plural(w, "warning"),
+        plural(i + h, "note"),
+    );
+    if t.fixed > 0 {
+        line.push_str(&format!(
+            "; {} {}",
+            plural(t.fixed, "fix"),
+            if diff { "shown" } else { "applied" }
+        ));
+    }
+    let safe_hint = level.is_none() && t.fixable_safe > 0;
+    if safe_hint {
+        line.push_str(&format!(
+            "; {} with --fix",
+            plural(t.fixable_safe, "fixable finding")
+        ));
+    }
+    if level != Some(fix::Level::Unsafe) && t.fixable_unsafe > 0 {
+        line.push_str(&format!("; {} more with --unsafe-fixes", t.fixable_unsafe));
+    }
+    line.push('\n');
+    eprint_safe(&line);
+}
