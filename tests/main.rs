@@ -4,3 +4,4 @@ mod cli;
 mod common;
 mod diagnostics_render;
 mod docs;
+mod lint;
