@@ -6,5 +6,6 @@ mod corpus;
 mod diagnostics_render;
 mod docs;
 mod language;
+mod lint;
 mod malformed;
 mod properties;
