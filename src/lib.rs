@@ -14,6 +14,7 @@
 pub mod diagnostic;
 pub mod load;
 pub mod lower;
+pub mod render;
 pub mod scene;
 pub mod span;
 pub mod syntax;

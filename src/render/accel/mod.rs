@@ -1,0 +1,467 @@
+//! Intersecting the scene graph (EXACT.md §4.1, §7.14–§7.16): nodes with
+//! their transform lists, lists and grids (through a BVH that only culls,
+//! with the reference's test order and tie rules deciding), unbounded
+//! members clipped to the aggregate's box, CSG.
+
+pub mod bvh;
+
+use super::ctx::Ctx;
+use super::math::*;
+use super::shapes::PrimState;
+use super::world::*;
+use bvh::RayInv;
+
+/// The longest hit path (primitive … World).
+pub const MAX_PATH: usize = 40;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Mark {
+    #[default]
+    None,
+    Entering,
+    Exiting,
+}
+
+#[derive(Clone, Copy, Debug, Default)]
+pub struct PathEntry {
+    pub node: u32,
+    pub mark: Mark,
+}
+
+/// A hit: the path from the primitive (index 0) up, and the primitive's
+/// ray, start and hit distance in its own frame.
+#[derive(Clone, Debug)]
+pub struct Hit {
+    pub path: [PathEntry; MAX_PATH],
+    pub len: usize,
+    pub ray: Ray,
+    pub tmin: f64,
+    pub t: f64,
+    pub state: PrimState,
+}
+
+impl Default for Hit {
+    fn default() -> Self {
+        Hit {
+            path: [PathEntry::default(); MAX_PATH],
+            len: 0,
+            ray: Ray {
+                o: glam::DVec3::ZERO,
+                d: glam::DVec3::ZERO,
+            },
+            tmin: 0.0,
+            t: 0.0,
+            state: [0.0; 3],
+        }
+    }
+}
+
+impl Hit {
+    #[inline]
+    fn push(&mut self, node: u32) {
+        if self.len < MAX_PATH {
+            self.path[self.len] = PathEntry {
+                node,
+                mark: Mark::None,
+            };
+            self.len += 1;
+        }
+    }
+
+    pub fn prim_node(&self) -> u32 {
+        self.path[0].node
+    }
+}
+
+/// The running best of an aggregate: equal distances are resolved by the
+/// reference's rules (EXACT.md §7.1): a `≤` hit beats a strict one; among
+/// `≤` hits the one tested later wins, among strict ones the earlier.
+struct Best {
+    t: f64,
+    key: u32,
+    strict: bool,
+    found: bool,
+}
+
+impl Best {
+    #[inline]
+    fn offer(&mut self, t: f64, key: u32, strict: bool) -> bool {
+        let take = if !self.found || t < self.t {
+            true
+        } else if t == self.t {
+            match (self.strict, strict) {
+                (true, false) => true,
+                (false, true) => false,
+                (false, false) => key > self.key,
+                (true, true) => key < self.key,
+            }
+        } else {
+            false
+        };
+        if take {
+            *self = Best {
+                t,
+                key,
+                strict,
+                found: true,
+            };
+        }
+        take
+    }
+}
+
+impl World {
+    /// Traces a ray through the World with `(tmin, tmax)`: the nearest hit
+    /// as the reference's acceptance rules give it, and its distance.
+    pub fn trace(
+        &self,
+        ray: &Ray,
+        tmin: f64,
+        tmax: f64,
+        hit: &mut Hit,
+        ctx: &mut Ctx,
+    ) -> Option<f64> {
+        let (t, strict) = self.intersect_node(self.root, ray, tmin, tmax, hit, ctx)?;
+        (t < tmax || (t == tmax && !strict)).then_some(t)
+    }
+
+    /// Intersects one node with its transforms (EXACT.md §4.1 steps 1–4).
+    /// Returns the distance in the caller's frame and whether the winning
+    /// primitive's rule is strict.
+    pub fn intersect_node(
+        &self,
+        id: u32,
+        ray: &Ray,
+        tmin: f64,
+        tmax: f64,
+        out: &mut Hit,
+        ctx: &mut Ctx,
+    ) -> Option<(f64, bool)> {
+        let node = &self.nodes[id as usize];
+        if node.bound_test {
+            if let Some(b) = &node.bounds {
+                ctx.stats.bv_tests += 1;
+                if !b.contains_strict(at(ray.o, tmin, ray.d)) && b.slab(ray, tmin, tmax).is_none() {
+                    return None;
+                }
+            }
+        }
+        let mut r = *ray;
+        let f = match &node.xf {
+            NodeXf::None => 1.0,
+            NodeXf::Static(x) => r.xform(&x.inv),
+            NodeXf::Animated { slot, elems } => {
+                let a = &mut ctx.anim[*slot as usize];
+                if !equal(a.time, ctx.time) {
+                    a.resolve(elems, self, ctx.time, ctx.frame);
+                }
+                a.time = ctx.time;
+                let mut f = 1.0;
+                for e in a.elems.iter().rev() {
+                    f *= r.xform(&e.inv);
+                }
+                f
+            }
+        };
+        let has_xf = node.has_xf();
+        let (tmin2, tmax2) = if has_xf {
+            (tmin * f, tmax * f)
+        } else {
+            (tmin, tmax)
+        };
+        let (t, strict) = self.intersect_kind(id, &r, tmin2, tmax2, out, ctx)?;
+        out.push(id);
+        Some((if has_xf { t / f } else { t }, strict))
+    }
+
+    /// A node's own intersection routine, without its transforms.
+    pub fn intersect_kind(
+        &self,
+        id: u32,
+        r: &Ray,
+        tmin: f64,
+        tmax: f64,
+        out: &mut Hit,
+        ctx: &mut Ctx,
+    ) -> Option<(f64, bool)> {
+        let node = &self.nodes[id as usize];
+        match &node.kind {
+            Kind::Prim(p) => {
+                let k = p.kind_index();
+                ctx.stats.prim_tests[k] += 1;
+                let mut st: PrimState = [0.0; 3];
+                let t = p.intersect(r, tmin, tmax, &mut st)?;
+                ctx.stats.prim_hits[k] += 1;
+                out.len = 0;
+                out.ray = *r;
+                out.tmin = tmin;
+                out.t = t;
+                out.state = st;
+                Some((t, p.strict()))
+            }
+            Kind::Agg(a) => self.intersect_agg(a, r, tmin, tmax, out, ctx),
+            Kind::Csg(op, ab) => self.intersect_csg(*op, *ab, r, tmin, tmax, out, ctx),
+            Kind::Instance(t) => self.intersect_node(*t, r, tmin, tmax, out, ctx),
+            Kind::Empty => None,
+        }
+    }
+
+    fn intersect_agg(
+        &self,
+        a: &Agg,
+        ray: &Ray,
+        tmin: f64,
+        tmax: f64,
+        out: &mut Hit,
+        ctx: &mut Ctx,
+    ) -> Option<(f64, bool)> {
+        let mut best = Best {
+            t: tmax,
+            key: 0,
+            strict: true,
+            found: false,
+        };
+        let mut cur = tmax;
+        let mut scratch = Hit::default();
+        for &(m, key) in &a.unbounded {
+            if let Some((t, s)) = self.intersect_node(m, ray, tmin, cur, &mut scratch, ctx) {
+                if best.offer(t, key, s) {
+                    std::mem::swap(out, &mut scratch);
+                    cur = t;
+                }
+            }
+        }
+        if let Some(b) = &a.bounds {
+            ctx.stats.bv_tests += 1;
+            if !b.contains_strict(at(ray.o, tmin, ray.d)) && b.slab(ray, tmin, cur).is_none() {
+                return best.found.then_some((best.t, best.strict));
+            }
+            for &(m, key) in &a.leaky {
+                if let Some((t, s)) = self.intersect_node(m, ray, tmin, cur, &mut scratch, ctx) {
+                    if best.offer(t, key, s) {
+                        std::mem::swap(out, &mut scratch);
+                        cur = t;
+                    }
+                }
+            }
+            let inv = RayInv::new(ray);
+            let mut test = |i: usize, cur: &mut f64, out: &mut Hit, ctx: &mut Ctx| {
+                let (m, key) = a.bounded[i];
+                if let Some((t, s)) = self.intersect_node(m, ray, tmin, *cur, &mut scratch, ctx) {
+                    if best.offer(t, key, s) {
+                        std::mem::swap(out, &mut scratch);
+                        *cur = t;
+                    }
+                }
+            };
+            match &a.bvh {
+                None => {
+                    for i in 0..a.bounded.len() {
+                        let bx = &a.boxes[i];
+                        ctx.stats.bv_tests += 1;
+                        if inv.hits(&bx.lo.to_array(), &bx.hi.to_array(), cur) {
+                            test(i, &mut cur, out, ctx);
+                        }
+                    }
+                }
+                Some(bvh) => {
+                    let mut stack = [0u32; 64];
+                    let mut sp = 0usize;
+                    let mut ni = 0usize;
+                    loop {
+                        let n = &bvh.nodes[ni];
+                        ctx.stats.bv_tests += 1;
+                        if inv.hits(&n.lo, &n.hi, cur) {
+                            if n.count > 0 {
+                                let first = n.index as usize;
+                                for k in first..first + n.count as usize {
+                                    let i = bvh.items[k] as usize;
+                                    test(i, &mut cur, out, ctx);
+                                }
+                            } else {
+                                // Near child first.
+                                let (near, far) = if inv.neg[n.axis as usize] {
+                                    (n.index as usize, ni + 1)
+                                } else {
+                                    (ni + 1, n.index as usize)
+                                };
+                                if sp < stack.len() {
+                                    stack[sp] = far as u32;
+                                    sp += 1;
+                                }
+                                ni = near;
+                                continue;
+                            }
+                        }
+                        if sp == 0 {
+                            break;
+                        }
+                        sp -= 1;
+                        ni = stack[sp] as usize;
+                    }
+                }
+            }
+        }
+        best.found.then_some((best.t, best.strict))
+    }
+
+    /// Whether a hit enters its primitive (EXACT.md §7.16 "Enters").
+    fn enters(&self, h: &Hit) -> bool {
+        match h.path[0].mark {
+            Mark::Entering => true,
+            Mark::Exiting => false,
+            Mark::None => match &self.nodes[h.path[0].node as usize].kind {
+                Kind::Prim(p) => p.entering(&h.ray, h.tmin, h.t, &h.state),
+                _ => false,
+            },
+        }
+    }
+
+    fn mark(h: &mut Hit, entering: bool) {
+        h.path[0].mark = if entering {
+            Mark::Entering
+        } else {
+            Mark::Exiting
+        };
+    }
+
+    /// CSG (EXACT.md §7.16).
+    #[allow(clippy::too_many_arguments)]
+    fn intersect_csg(
+        &self,
+        op: CsgOp,
+        ab: [u32; 2],
+        ray: &Ray,
+        tmin: f64,
+        tmax: f64,
+        out: &mut Hit,
+        ctx: &mut Ctx,
+    ) -> Option<(f64, bool)> {
+        let mut ha = Hit::default();
+        let mut hb = Hit::default();
+        let operand = |w: &World, x: u32, t0: f64, h: &mut Hit, ctx: &mut Ctx| -> Option<f64> {
+            let (t, strict) = w.intersect_node(x, ray, t0, FAR, h, ctx)?;
+            (t < FAR || !strict).then_some(t)
+        };
+        let da = operand(self, ab[0], tmin, &mut ha, ctx);
+        if da.is_none() && op != CsgOp::Union {
+            return None;
+        }
+        let db = operand(self, ab[1], tmin, &mut hb, ctx);
+        let (res, d) = match op {
+            CsgOp::Union => {
+                if da.is_none() && db.is_none() {
+                    return None;
+                }
+                // (hit, distance, operand index); a miss counts as far.
+                let (mut h1, mut d1, mut o1, mut h2, mut d2) =
+                    (ha, da.unwrap_or(FAR), 0usize, hb, db);
+                let mut h2_some = db.is_some();
+                if da.is_none() || (db.is_some() && d1 > db.unwrap_or(FAR)) {
+                    std::mem::swap(&mut h1, &mut h2);
+                    let t = d1;
+                    d1 = d2.unwrap_or(FAR);
+                    d2 = if da.is_some() { Some(t) } else { None };
+                    h2_some = da.is_some();
+                    o1 = 1;
+                }
+                loop {
+                    if !h2_some || self.enters(&h2) {
+                        let e = self.enters(&h1);
+                        Self::mark(&mut h1, e);
+                        break (h1, d1);
+                    }
+                    let dd2 = d2.unwrap_or(FAR);
+                    let mut n = Hit::default();
+                    match operand(self, ab[o1], dd2 + EPS, &mut n, ctx) {
+                        None => {
+                            Self::mark(&mut h2, false);
+                            break (h2, dd2);
+                        }
+                        Some(dn) => {
+                            h1 = h2;
+                            d1 = dd2;
+                            o1 = 1 - o1;
+                            h2 = n;
+                            d2 = Some(dn);
+                            h2_some = true;
+                        }
+                    }
+                }
+            }
+            CsgOp::Intersect => {
+                let (Some(da), Some(db)) = (da, db) else {
+                    return None;
+                };
+                let (mut h1, mut d1, mut o1, mut h2, mut d2) = (ha, da, 0usize, hb, db);
+                if d1 > d2 {
+                    std::mem::swap(&mut h1, &mut h2);
+                    std::mem::swap(&mut d1, &mut d2);
+                    o1 = 1;
+                }
+                loop {
+                    if !self.enters(&h2) {
+                        let e = self.enters(&h1);
+                        Self::mark(&mut h1, e);
+                        break (h1, d1);
+                    }
+                    let mut n = Hit::default();
+                    match operand(self, ab[o1], d2 + EPS, &mut n, ctx) {
+                        None => return None,
+                        Some(dn) => {
+                            h1 = h2;
+                            d1 = d2;
+                            o1 = 1 - o1;
+                            h2 = n;
+                            d2 = dn;
+                        }
+                    }
+                }
+            }
+            CsgOp::Difference => {
+                let mut d1 = da?;
+                let (mut h1, mut h2) = (ha, hb);
+                let mut d2 = db;
+                loop {
+                    if d1 < d2.unwrap_or(FAR) {
+                        if d2.is_none() || self.enters(&h2) {
+                            let e = self.enters(&h1);
+                            Self::mark(&mut h1, e);
+                            break (h1, d1);
+                        }
+                        let mut n = Hit::default();
+                        match operand(self, ab[0], d2.unwrap_or(FAR) + EPS, &mut n, ctx) {
+                            None => return None,
+                            Some(dn) => {
+                                h1 = n;
+                                d1 = dn;
+                            }
+                        }
+                    } else {
+                        if !self.enters(&h1) {
+                            let e = self.enters(&h2);
+                            Self::mark(&mut h2, !e);
+                            break (h2, d2.unwrap_or(FAR));
+                        }
+                        let mut n = Hit::default();
+                        match operand(self, ab[1], d1 + EPS, &mut n, ctx) {
+                            None => {
+                                Self::mark(&mut h1, true);
+                                break (h1, d1);
+                            }
+                            Some(dn) => {
+                                h2 = n;
+                                d2 = Some(dn);
+                            }
+                        }
+                    }
+                }
+            }
+        };
+        if d < tmin || d > tmax {
+            return None;
+        }
+        *out = res;
+        Some((d, false))
+    }
+}

@@ -1,0 +1,42 @@
+//! Per-thread tracing state: the random stream, the caches the reference
+//! keeps in shared objects (resolved animated transforms, the shadow
+//! cache), statistics.
+
+use super::build::AnimState;
+use super::math::Affine;
+use super::rng::Drand48;
+use super::stats::Stats;
+
+/// A shadow-cache slot: the last opaque occluder of a light at a depth,
+/// and the matrix into its frame (EXACT.md §5.8).
+#[derive(Clone, Copy, Debug)]
+pub struct CacheEntry {
+    pub node: u32,
+    pub matrix: Option<Affine>,
+}
+
+pub struct Ctx {
+    pub rng: Drand48,
+    pub stats: Stats,
+    /// Global time (of the current eye sample).
+    pub time: f64,
+    pub frame: f64,
+    pub anim: Vec<AnimState>,
+    /// `lights × (maxdepth + 1)` slots.
+    pub cache: Vec<Option<CacheEntry>>,
+    pub cache_depths: usize,
+}
+
+impl Ctx {
+    pub fn new(rng: Drand48, anim: Vec<AnimState>, lights: usize, maxdepth: usize) -> Ctx {
+        Ctx {
+            rng,
+            stats: Stats::default(),
+            time: 0.0,
+            frame: 0.0,
+            anim,
+            cache: vec![None; lights * (maxdepth + 1)],
+            cache_depths: maxdepth + 1,
+        }
+    }
+}

@@ -1,0 +1,297 @@
+//! The adaptive supersampling driver of the mtv build (EXACT.md §2.4–§2.7):
+//! rows top to bottom, the extra row below the window, the exact order of
+//! every draw. [`render_sequential`] is the reference's procedure;
+//! [`render_rows_parallel`] renders rows on all cores at their exact
+//! stream positions when that position does not depend on the image.
+
+use rayon::prelude::*;
+
+use super::camera::Camera;
+use super::ctx::Ctx;
+use super::integrator::Shader;
+use super::math::*;
+use super::rng::Drand48;
+use super::sampling::Sampling;
+
+/// The pixel rectangle rendered: first column/row and size.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Window {
+    pub minx: i32,
+    pub miny: i32,
+    pub w: usize,
+    pub h: usize,
+}
+
+/// Everything fixed for one frame.
+pub struct FrameSetup<'a> {
+    pub shader: Shader<'a>,
+    pub camera: &'a Camera,
+    pub sampling: &'a Sampling,
+    pub window: Window,
+    pub contrast: Rgb,
+    pub framestart: f64,
+    pub shutter: f64,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+enum State {
+    Unsampled,
+    Single(usize),
+    Full,
+}
+
+#[derive(Clone, Copy)]
+struct Px {
+    c: Rgb,
+    s: State,
+}
+
+impl FrameSetup<'_> {
+    /// Traces one eye sample at (u, v) with sample number `s` (§2.7, §3).
+    #[inline]
+    fn sample(&self, u: f64, v: f64, s: u32, ctx: &mut Ctx) -> Rgb {
+        let sm = self.sampling;
+        if self.shutter > 0.0 {
+            let xi = if sm.jitter { ctx.rng.next() } else { 0.0 };
+            ctx.time = self.framestart + (self.shutter / (sm.n * sm.n) as f64) * (s as f64 + xi);
+        } else {
+            ctx.time = self.framestart;
+        }
+        let d = self.camera.direction(u, v);
+        let ray = if self.camera.aperture > 0.0 {
+            let r1 = ctx.rng.next();
+            let r2 = ctx.rng.next();
+            self.camera.lens(d, s, sm.n, sm.spacing, r1, r2)
+        } else {
+            Ray {
+                o: self.camera.eye,
+                d,
+            }
+        };
+        ctx.stats.eye_rays += 1;
+        self.shader.shade(&ray, 0, s, None, [1.0; 3], ctx).0
+    }
+
+    /// The single-sample pass of one pixel.
+    #[inline]
+    fn single(&self, x: usize, row: i32, ctx: &mut Ctx) -> Px {
+        let sm = self.sampling;
+        let nn = sm.n * sm.n;
+        let k = ((ctx.rng.next() * nn as f64) as usize).min(nn - 1);
+        let (i, j) = (k % sm.n, k / sm.n);
+        let fw = sm.fw;
+        let mut v = ((row + self.window.miny) as f64 - 0.5 * fw) + j as f64 * sm.delta;
+        let mut u = ((x as i32 + self.window.minx) as f64 - 0.5 * fw) + i as f64 * sm.delta;
+        if sm.jitter {
+            v += ctx.rng.next() * sm.delta;
+            u += ctx.rng.next() * sm.delta;
+        }
+        let c = self.sample(u, v, sm.table[k], ctx);
+        Px {
+            c,
+            s: State::Single(k),
+        }
+    }
+
+    /// Full sampling of a pixel (F of §2.5); returns whether it changed.
+    fn full(&self, px: &mut Px, x: usize, row: i32, ctx: &mut Ctx) -> bool {
+        let sm = self.sampling;
+        let skip = match px.s {
+            State::Full => return false,
+            State::Unsampled => {
+                px.c = [0.0; 3];
+                None
+            }
+            State::Single(k0) => {
+                if sm.n == 1 {
+                    px.s = State::Full;
+                    return true;
+                }
+                let f = sm.filter[k0 % sm.n][k0 / sm.n];
+                px.c = cscale(f, px.c);
+                Some(k0)
+            }
+        };
+        ctx.stats.supersampled += 1;
+        let fw = sm.fw;
+        let mut vc = (self.window.miny + row) as f64 - 0.5 * fw;
+        for j in 0..sm.n {
+            let mut uc = (x as i32 + self.window.minx) as f64 - 0.5 * fw;
+            for i in 0..sm.n {
+                let k = j * sm.n + i;
+                if Some(k) != skip {
+                    let (u, v) = if sm.jitter {
+                        let a = uc + ctx.rng.next() * sm.delta;
+                        let b = vc + ctx.rng.next() * sm.delta;
+                        (a, b)
+                    } else {
+                        (uc, vc)
+                    };
+                    let c = self.sample(u, v, sm.table[k], ctx);
+                    let f = sm.filter[i][j];
+                    for ch in 0..3 {
+                        px.c[ch] += c[ch] * f;
+                    }
+                }
+                uc += sm.delta;
+            }
+            vc += sm.delta;
+        }
+        px.s = State::Full;
+        true
+    }
+}
+
+fn contrast(rows: &[Vec<Px>], x: usize, y: usize, thr: &Rgb) -> bool {
+    for ch in 0..3 {
+        let a = rows[y - 1][x].c[ch];
+        let b = rows[y][x - 1].c[ch];
+        let c = rows[y][x].c[ch];
+        let d = rows[y][x + 1].c[ch];
+        let e = rows[y + 1][x].c[ch];
+        let mut mx = if a > b { a } else { b };
+        let mut mn = if a < b { a } else { b };
+        for v in [c, d, e] {
+            if v > mx {
+                mx = v;
+            }
+            if v < mn {
+                mn = v;
+            }
+        }
+        let diff = mx - mn;
+        let sum = mx + mn;
+        if sum > EPS && diff / sum > thr[ch] {
+            return true;
+        }
+    }
+    false
+}
+
+/// The reference's driver (§2.6), one frame, in one thread. Returns the
+/// window's pixels, rows top to bottom.
+pub fn render_sequential(f: &FrameSetup, ctx: &mut Ctx, progress: &dyn Fn(usize)) -> Vec<Rgb> {
+    let (w, h) = (f.window.w, f.window.h);
+    let blank = Px {
+        c: [0.0; 3],
+        s: State::Unsampled,
+    };
+    let mut rows: Vec<Vec<Px>> = vec![vec![blank; w]; h + 1];
+    let single_row = |rows: &mut Vec<Vec<Px>>, l: usize, ctx: &mut Ctx| {
+        for x in 0..w {
+            rows[l][x] = f.single(x, l as i32, ctx);
+        }
+        let mut p = rows[l][0];
+        f.full(&mut p, 0, l as i32, ctx);
+        rows[l][0] = p;
+        let mut p = rows[l][w - 1];
+        f.full(&mut p, w - 1, l as i32, ctx);
+        rows[l][w - 1] = p;
+    };
+    for x in 0..w {
+        let mut p = rows[0][x];
+        f.full(&mut p, x, 0, ctx);
+        rows[0][x] = p;
+    }
+    single_row(&mut rows, 1, ctx);
+    for y in 1..h {
+        single_row(&mut rows, y + 1, ctx);
+        if f.sampling.n > 1 && w >= 3 {
+            loop {
+                let mut changed = false;
+                for x in 1..w - 1 {
+                    if contrast(&rows, x, y, &f.contrast) {
+                        for (xx, yy) in [(x - 1, y), (x, y - 1), (x + 1, y), (x, y + 1), (x, y)] {
+                            let mut p = rows[yy][xx];
+                            changed |= f.full(&mut p, xx, yy as i32, ctx);
+                            rows[yy][xx] = p;
+                        }
+                    }
+                }
+                if !changed {
+                    break;
+                }
+            }
+        }
+        progress(y);
+    }
+    if w >= 2 {
+        for x in 1..w - 1 {
+            let mut p = rows[h - 1][x];
+            f.full(&mut p, x, h as i32 - 1, ctx);
+            rows[h - 1][x] = p;
+        }
+    }
+    progress(h);
+    rows.truncate(h);
+    rows.into_iter().flatten().map(|p| p.c).collect()
+}
+
+/// Draws per eye sample when nothing draws while tracing: jitter 2, time
+/// 1 (shutter and jitter), lens 2 (aperture).
+pub fn draws_per_sample(f: &FrameSetup) -> u64 {
+    let mut k = 0;
+    if f.sampling.jitter {
+        k += 2;
+        if f.shutter > 0.0 {
+            k += 1;
+        }
+    }
+    if f.camera.aperture > 0.0 {
+        k += 2;
+    }
+    k
+}
+
+/// Total draws of a frame with `n = 1` and no draws while tracing.
+pub fn frame_draws_n1(f: &FrameSetup) -> u64 {
+    let (w, h) = (f.window.w as u64, f.window.h as u64);
+    let k = draws_per_sample(f);
+    w * k + h * w * (1 + k)
+}
+
+/// `n = 1`, no draws while tracing: every row's stream position is known
+/// in advance, so rows render in parallel with the exact numbers. The
+/// caller advances its stream by [`frame_draws_n1`] afterwards.
+pub fn render_rows_parallel(
+    f: &FrameSetup,
+    base: &Drand48,
+    make_ctx: &(dyn Fn(Drand48) -> Ctx + Sync),
+    progress: &(dyn Fn(usize) + Sync),
+) -> (Vec<Rgb>, super::stats::Stats) {
+    let (w, h) = (f.window.w, f.window.h);
+    let k = draws_per_sample(f);
+    let rows: Vec<(Vec<Rgb>, super::stats::Stats)> = (0..h)
+        .into_par_iter()
+        .map(|l| {
+            let offset = if l == 0 {
+                0
+            } else {
+                w as u64 * k + (l as u64 - 1) * w as u64 * (1 + k)
+            };
+            let mut ctx = make_ctx(base.skipped(offset));
+            let mut out = Vec::with_capacity(w);
+            for x in 0..w {
+                if l == 0 {
+                    let mut p = Px {
+                        c: [0.0; 3],
+                        s: State::Unsampled,
+                    };
+                    f.full(&mut p, x, 0, &mut ctx);
+                    out.push(p.c);
+                } else {
+                    out.push(f.single(x, l as i32, &mut ctx).c);
+                }
+            }
+            progress(1);
+            (out, ctx.stats)
+        })
+        .collect();
+    let mut stats = super::stats::Stats::default();
+    let mut img = Vec::with_capacity(w * h);
+    for (r, s) in rows {
+        img.extend(r);
+        stats.add(&s);
+    }
+    (img, stats)
+}

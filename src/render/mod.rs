@@ -1,0 +1,390 @@
+//! The reference tracer: renders a [`crate::scene::Scene`] as the original
+//! rayshade 4.0.6 does, pixel for pixel (`shared/spec/EXACT.md` is the
+//! blueprint; sections are cited throughout), and fast: a BVH over every
+//! aggregate and all cores where the random stream allows it (see
+//! `docs/render.md`).
+//!
+//! Layout (pbrt-like): [`camera`], [`shapes`] (one file per primitive),
+//! [`accel`] (graph traversal, lists, CSG, [`accel::bvh`]), [`material`],
+//! [`light`], [`texture`], [`integrator`] (shading, shadows, refraction,
+//! atmosphere), [`driver`] (the adaptive sampling driver), [`build`]
+//! (scene model → render scene), [`output`] (quantisation, files).
+
+pub mod accel;
+pub mod build;
+pub mod camera;
+pub mod ctx;
+pub mod driver;
+pub mod integrator;
+pub mod light;
+pub mod material;
+pub mod math;
+pub mod output;
+pub mod rng;
+pub mod sampling;
+pub mod shapes;
+pub mod stats;
+pub mod texture;
+pub mod world;
+
+use std::time::Instant;
+
+use crate::scene::options::FilterKind;
+use crate::scene::Scene;
+use camera::{Camera, CameraInput, Eye};
+use ctx::Ctx;
+use driver::{FrameSetup, Window};
+use integrator::{ShadeOptions, Shader};
+use math::Rgb;
+pub use output::Frame;
+use rng::Drand48;
+use sampling::Sampling;
+use stats::Stats;
+
+/// How the random stream is handled (see `docs/render.md`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Mode {
+    /// Exact; parallel when every row's stream position is known in
+    /// advance, the reference's sequential procedure otherwise.
+    #[default]
+    Auto,
+    /// Always the reference's sequential procedure.
+    Exact,
+    /// Parallel always: where the exact stream would need the sequential
+    /// procedure, bands of rows are rendered independently, each with its
+    /// own position in the stream (the same sampling, other noise).
+    Fast,
+}
+
+/// Command-line settings; `Some` values are "protected": they win over the
+/// file (LANGUAGE.md §18).
+#[derive(Clone, Debug, Default)]
+pub struct RenderOptions {
+    pub resolution: Option<(i32, i32)>,
+    pub samples: Option<i32>,
+    /// Number of `-j` toggles.
+    pub jitter_toggles: u32,
+    /// `-p`: no shadows, depth 0, 1 jittered sample.
+    pub preview: bool,
+    pub maxdepth: Option<i32>,
+    pub cutoff: Option<Rgb>,
+    pub contrast: Option<Rgb>,
+    pub window: Option<[i32; 4]>,
+    pub crop: Option<[f64; 4]>,
+    /// `-G` (default 1).
+    pub gamma: Option<f64>,
+    pub no_shadows: bool,
+    /// Number of `-o` toggles.
+    pub shadowtransp_toggles: u32,
+    /// Number of `-s` toggles.
+    pub cache_toggles: u32,
+    /// Number of `-g` toggles.
+    pub gauss_toggles: u32,
+    pub flip: bool,
+    pub eye: Eye,
+    pub eyesep: Option<f64>,
+    pub frames: Option<i32>,
+    pub first_frame: i32,
+    pub mode: Mode,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct RenderError(pub String);
+
+impl std::fmt::Display for RenderError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for RenderError {}
+
+/// The result of a run.
+pub struct Rendered {
+    pub frames: Vec<Frame>,
+    pub stats: Stats,
+    pub seconds: f64,
+    /// Whether the stream was reproduced exactly.
+    pub exact: bool,
+    /// Gamma to quantise with.
+    pub gamma: f64,
+}
+
+/// Progress callbacks: total rows, then one call per finished row.
+pub trait Progress: Sync {
+    fn start(&self, _rows: u64) {}
+    fn rows(&self, _n: u64) {}
+}
+
+/// No progress reporting.
+pub struct NoProgress;
+impl Progress for NoProgress {}
+
+/// The settings after merging file and command line.
+struct Settings {
+    xres: i32,
+    yres: i32,
+    n: usize,
+    jitter: bool,
+    filter: FilterKind,
+    fw: f64,
+    contrast: Rgb,
+    cutoff: Rgb,
+    maxdepth: u32,
+    window: Window,
+    no_shadows: bool,
+    shadow_transp: bool,
+    cache: bool,
+}
+
+fn settings(scene: &Scene, o: &RenderOptions) -> Result<Settings, RenderError> {
+    let so = &scene.options;
+    let (xres, yres) = o
+        .resolution
+        .unwrap_or((so.screen.value.x, so.screen.value.y));
+    if xres < 1 || yres < 1 {
+        return Err(RenderError(format!("invalid resolution {xres}×{yres}")));
+    }
+    let mut n = o.samples.unwrap_or(so.samples.value);
+    let mut jitter = if o.jitter_toggles > 0 {
+        o.jitter_toggles % 2 == 0
+    } else {
+        so.jitter.value
+    };
+    let mut maxdepth = o.maxdepth.unwrap_or(so.maxdepth.value).max(0);
+    let mut no_shadows = o.no_shadows;
+    if o.preview {
+        no_shadows = true;
+        maxdepth = 0;
+        n = 1;
+        jitter = true;
+    }
+    if !(1..=8).contains(&n) {
+        return Err(RenderError(format!(
+            "{n} samples per side is not supported: use 1 to 8"
+        )));
+    }
+    let mut filter = so.filter.value;
+    if !so.filter.is_set() && o.gauss_toggles % 2 == 1 {
+        filter.kind = FilterKind::Gauss;
+    }
+    let fw = filter.effective_width();
+    // Window and crop (EXACT.md §3.4).
+    let [wx0, wx1, wy0, wy1] = o
+        .window
+        .or(so.window.value)
+        .unwrap_or([0, xres - 1, 0, yres - 1]);
+    let mut crop = o.crop.unwrap_or(so.crop.value);
+    for k in [0, 2] {
+        if crop[k] > crop[k + 1] {
+            crop.swap(k, k + 1);
+        }
+    }
+    for c in crop.iter_mut() {
+        *c = c.clamp(0.0, 1.0);
+    }
+    let (xw, yw) = (wx1 - wx0, wy1 - wy0);
+    let minx = (wx0 as f64 + crop[0] * xw as f64) as i32;
+    let maxx = (wx0 as f64 + crop[1] * xw as f64) as i32;
+    let miny = (wy0 as f64 + crop[2] * yw as f64) as i32;
+    let maxy = (wy0 as f64 + crop[3] * yw as f64) as i32;
+    if minx < 0 || miny < 0 || maxx >= xres || maxy >= yres || maxx < minx || maxy < miny {
+        return Err(RenderError("the window lies outside the screen".into()));
+    }
+    let c = |c: crate::scene::Color| [c.r, c.g, c.b];
+    Ok(Settings {
+        xres,
+        yres,
+        n: n as usize,
+        jitter,
+        filter: filter.kind,
+        fw,
+        contrast: o.contrast.unwrap_or(c(so.contrast.value)),
+        cutoff: o.cutoff.unwrap_or(c(so.cutoff.value)),
+        maxdepth: maxdepth as u32,
+        window: Window {
+            minx,
+            miny,
+            w: (maxx - minx + 1) as usize,
+            h: (maxy - miny + 1) as usize,
+        },
+        no_shadows,
+        shadow_transp: so.shadow_transparency() ^ (o.shadowtransp_toggles % 2 == 1),
+        cache: o.cache_toggles % 2 == 0,
+    })
+}
+
+/// Renders every frame of a scene.
+pub fn render(
+    scene: &Scene,
+    o: &RenderOptions,
+    progress: &dyn Progress,
+) -> Result<Rendered, RenderError> {
+    let start = Instant::now();
+    let st = settings(scene, o)?;
+    // One stream for the whole run, seeded once (EXACT.md §1.2).
+    let mut rng = Drand48::new(1);
+    let mut world = build::build(scene, &build::BuildOptions { flip: o.flip }, &mut rng)
+        .map_err(|e| RenderError(e.0))?;
+    let cam = &scene.camera;
+    let camera = Camera::new(&CameraInput {
+        eye: cam.eye.value,
+        look: cam.look.value,
+        up: cam.up.value,
+        hfov: cam.fov.value.horizontal,
+        vfov: cam.fov.value.vertical,
+        xres: st.xres,
+        yres: st.yres,
+        aperture: cam.aperture.value,
+        focaldist: cam.focaldist.value,
+        eyesep: o.eyesep.or(cam.eyesep.value),
+        stereo: o.eye,
+    })
+    .map_err(|e| {
+        RenderError(match e {
+            camera::CameraError::ViewUpParallel => "view and up directions are identical".into(),
+            camera::CameraError::NoEyesep => {
+                "stereo rendering needs an eye separation (eyesep or -E)".into()
+            }
+        })
+    })?;
+    let sampling = Sampling::new(st.n, st.jitter, st.filter, st.fw);
+    let anim = &scene.animation;
+    let shutter = anim.shutter.value;
+    let frames = o.frames.unwrap_or(anim.frames.value).max(1);
+    let shade_opts = ShadeOptions {
+        maxdepth: st.maxdepth,
+        cutoff: st.cutoff,
+        no_shadows: st.no_shadows,
+        shadow_transp: st.shadow_transp,
+        shadow_cache: st.cache,
+        motion: shutter > 0.0,
+        n: st.n,
+        spacing: sampling.spacing,
+    };
+    let nl = world.lights.len();
+    let md = st.maxdepth as usize;
+    progress.start(frames as u64 * st.window.h as u64);
+    let mut out = Vec::new();
+    let mut stats = Stats::default();
+    let mut prev_times = vec![0.0; world.anim_slots];
+    let mut all_exact = true;
+    for fi in 0..frames {
+        let frame = o.first_frame + fi;
+        let framestart = anim.starttime.value + frame as f64 * anim.framelength.value;
+        let times = build::FrameTimes {
+            framestart,
+            shutter,
+            nsamples: st.n * st.n,
+            frame: frame as f64,
+        };
+        let anim_state = build::setup_frame(&mut world, &times, &mut rng, &prev_times, fi == 0);
+        let w = &world;
+        let setup = FrameSetup {
+            shader: Shader { w, o: &shade_opts },
+            camera: &camera,
+            sampling: &sampling,
+            window: st.window,
+            contrast: st.contrast,
+            framestart,
+            shutter,
+        };
+        let static_stream = !w.dynamic_draws;
+        let parallel_exact = static_stream && st.n == 1;
+        let make_ctx = |r: Drand48| {
+            let mut c = Ctx::new(r, anim_state.clone(), nl, md);
+            c.frame = frame as f64;
+            c
+        };
+        let pixels = if parallel_exact && o.mode != Mode::Exact {
+            let (px, s) =
+                driver::render_rows_parallel(&setup, &rng, &make_ctx, &|n| progress.rows(n as u64));
+            rng.skip(driver::frame_draws_n1(&setup));
+            stats.add(&s);
+            px
+        } else if o.mode == Mode::Fast {
+            all_exact = false;
+            let (px, s) = render_bands(&setup, &rng, &make_ctx, progress);
+            // Keep later frames' draws distinct.
+            rng.skip(1 << 32);
+            stats.add(&s);
+            px
+        } else {
+            let mut ctx = make_ctx(rng);
+            let last = std::cell::Cell::new(0usize);
+            let px = driver::render_sequential(&setup, &mut ctx, &|y| {
+                let d = y.saturating_sub(last.get());
+                last.set(y);
+                progress.rows(d as u64);
+            });
+            rng = ctx.rng;
+            for (slot, a) in ctx.anim.iter().enumerate() {
+                prev_times[slot] = a.time;
+            }
+            stats.add(&ctx.stats);
+            px
+        };
+        out.push(Frame {
+            number: frame,
+            width: st.window.w,
+            height: st.window.h,
+            pixels,
+        });
+    }
+    Ok(Rendered {
+        frames: out,
+        stats,
+        seconds: start.elapsed().as_secs_f64(),
+        exact: all_exact,
+        gamma: o.gamma.unwrap_or(1.0),
+    })
+}
+
+/// The fast, inexact path: bands of rows rendered by the sequential driver
+/// in parallel, each band with its own stream position.
+fn render_bands(
+    f: &FrameSetup,
+    base: &Drand48,
+    make_ctx: &(dyn Fn(Drand48) -> Ctx + Sync),
+    progress: &dyn Progress,
+) -> (Vec<Rgb>, Stats) {
+    use rayon::prelude::*;
+    let h = f.window.h;
+    let band = 16usize;
+    let bands: Vec<usize> = (0..h.div_ceil(band)).collect();
+    let parts: Vec<(Vec<Rgb>, Stats)> = bands
+        .par_iter()
+        .map(|&b| {
+            let y0 = b * band;
+            let rows = band.min(h - y0);
+            let sub = FrameSetup {
+                shader: Shader {
+                    w: f.shader.w,
+                    o: f.shader.o,
+                },
+                camera: f.camera,
+                sampling: f.sampling,
+                window: Window {
+                    minx: f.window.minx,
+                    miny: f.window.miny + y0 as i32,
+                    w: f.window.w,
+                    h: rows,
+                },
+                contrast: f.contrast,
+                framestart: f.framestart,
+                shutter: f.shutter,
+            };
+            let mut ctx = make_ctx(base.skipped((b as u64) << 40));
+            let px = driver::render_sequential(&sub, &mut ctx, &|_| {});
+            progress.rows(rows as u64);
+            (px, ctx.stats)
+        })
+        .collect();
+    let mut stats = Stats::default();
+    let mut img = Vec::with_capacity(f.window.w * h);
+    for (p, s) in parts {
+        img.extend(p);
+        stats.add(&s);
+    }
+    (img, stats)
+}

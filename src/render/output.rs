@@ -1,0 +1,233 @@
+//! Quantisation (EXACT.md §2.8) and image files: PNG (8 or 16 bit), PPM
+//! and the reference's mtv format, written to a temporary file and renamed.
+
+use std::io::Write;
+use std::path::Path;
+
+use super::math::Rgb;
+
+/// `-G g`: the exponent is `1/g` (1e14 for |g| ≤ ε).
+pub fn gamma_exponent(g: f64) -> f64 {
+    if g.abs() > super::math::EPS {
+        1.0 / g
+    } else {
+        1e14
+    }
+}
+
+/// One channel to a byte: gamma, clamp, `int(y·255)` (truncation).
+#[inline]
+pub fn quantize(x: f64, exp: f64) -> u8 {
+    let y = if exp == 1.0 { x } else { x.powf(exp) };
+    if y < 0.0 {
+        0
+    } else if y > 1.0 {
+        255
+    } else if y.is_nan() {
+        0
+    } else {
+        (y * 255.0) as u8
+    }
+}
+
+/// One channel to 16 bits (same gamma and clamp, `int(y·65535)`).
+#[inline]
+pub fn quantize16(x: f64, exp: f64) -> u16 {
+    let y = if exp == 1.0 { x } else { x.powf(exp) };
+    if y.is_nan() || y < 0.0 {
+        0
+    } else if y > 1.0 {
+        65535
+    } else {
+        (y * 65535.0) as u16
+    }
+}
+
+/// A rendered frame.
+#[derive(Clone, Debug)]
+pub struct Frame {
+    pub number: i32,
+    pub width: usize,
+    pub height: usize,
+    /// Rows top to bottom, unclamped colours.
+    pub pixels: Vec<Rgb>,
+}
+
+impl Frame {
+    pub fn to_rgb8(&self, gamma: f64) -> Vec<u8> {
+        let e = gamma_exponent(gamma);
+        let mut out = Vec::with_capacity(self.pixels.len() * 3);
+        for p in &self.pixels {
+            for &c in p {
+                out.push(quantize(c, e));
+            }
+        }
+        out
+    }
+
+    pub fn to_rgb16(&self, gamma: f64) -> Vec<u16> {
+        let e = gamma_exponent(gamma);
+        self.pixels
+            .iter()
+            .flat_map(|p| p.iter().map(move |&c| quantize16(c, e)))
+            .collect()
+    }
+}
+
+/// Output formats.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    Png,
+    Png16,
+    Ppm,
+    Mtv,
+}
+
+impl Format {
+    /// By file extension (`.png`, `.ppm`, `.mtv`/`.pic`), PNG otherwise.
+    pub fn from_path(p: &Path, sixteen: bool) -> Format {
+        match p
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(|e| e.to_ascii_lowercase())
+            .as_deref()
+        {
+            Some("ppm") | Some("pnm") => Format::Ppm,
+            Some("mtv") | Some("pic") | Some("raw") => Format::Mtv,
+            _ if sixteen => Format::Png16,
+            _ => Format::Png,
+        }
+    }
+}
+
+/// Encodes a frame.
+pub fn encode(frame: &Frame, format: Format, gamma: f64) -> Result<Vec<u8>, String> {
+    let (w, h) = (frame.width, frame.height);
+    let mut out = Vec::new();
+    match format {
+        Format::Mtv => {
+            out.extend_from_slice(format!("{w} {h}\n").as_bytes());
+            out.extend(frame.to_rgb8(gamma));
+        }
+        Format::Ppm => {
+            out.extend_from_slice(format!("P6\n{w} {h}\n255\n").as_bytes());
+            out.extend(frame.to_rgb8(gamma));
+        }
+        Format::Png | Format::Png16 => {
+            let mut enc = png::Encoder::new(&mut out, w as u32, h as u32);
+            enc.set_color(png::ColorType::Rgb);
+            let data: Vec<u8> = if format == Format::Png16 {
+                enc.set_depth(png::BitDepth::Sixteen);
+                frame
+                    .to_rgb16(gamma)
+                    .iter()
+                    .flat_map(|v| v.to_be_bytes())
+                    .collect()
+            } else {
+                enc.set_depth(png::BitDepth::Eight);
+                frame.to_rgb8(gamma)
+            };
+            let mut wr = enc.write_header().map_err(|e| e.to_string())?;
+            wr.write_image_data(&data).map_err(|e| e.to_string())?;
+            wr.finish().map_err(|e| e.to_string())?;
+        }
+    }
+    Ok(out)
+}
+
+/// Writes bytes to `path` through a temporary file in the same folder and
+/// a rename, so that a failed run never leaves a half-written image.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "out".into());
+    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
+    let res = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all().ok();
+        std::fs::rename(&tmp, path)
+    })();
+    if res.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    res
+}
+
+/// `frame.png` → `frame.0007.png` for frame 7 of an animation.
+pub fn numbered(path: &Path, number: i32) -> std::path::PathBuf {
+    let stem = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let name = match path.extension() {
+        Some(e) => format!("{stem}.{number:04}.{}", e.to_string_lossy()),
+        None => format!("{stem}.{number:04}"),
+    };
+    path.with_file_name(name)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quantisation_truncates() {
+        assert_eq!(quantize(1.0, 1.0), 255);
+        assert_eq!(quantize(0.999, 1.0), 254);
+        assert_eq!(quantize(-0.1, 1.0), 0);
+        assert_eq!(quantize(7.0, 1.0), 255);
+        assert_eq!(quantize(f64::NAN, 1.0), 0);
+        assert_eq!(gamma_exponent(0.0), 1e14);
+    }
+
+    #[test]
+    fn numbered_names() {
+        assert_eq!(
+            numbered(Path::new("a/b.png"), 7),
+            std::path::PathBuf::from("a/b.0007.png")
+        );
+    }
+}
+
+/// Reads an 8-bit PNG as RGB bytes (for comparisons).
+pub fn read_png_rgb8(path: &Path) -> Result<(usize, usize, Vec<u8>), String> {
+    let img = super::texture::image::load_image(path)?;
+    let mut rgb = Vec::with_capacity(img.w * img.h * 3);
+    for y in 0..img.h {
+        for x in 0..img.w {
+            for c in 0..3 {
+                rgb.push(img.data[(y * img.w + x) * img.channels + c.min(img.channels - 1)]);
+            }
+        }
+    }
+    Ok((img.w, img.h, rgb))
+}
+
+/// PSNR in dB of two equally sized RGB8 images (∞ if identical) and the
+/// number of pixels that differ.
+pub fn psnr(a: &[u8], b: &[u8]) -> (f64, usize) {
+    let mut se = 0.0;
+    let mut differ = 0;
+    for (pa, pb) in a.chunks(3).zip(b.chunks(3)) {
+        let mut d = false;
+        for (x, y) in pa.iter().zip(pb) {
+            let e = *x as f64 - *y as f64;
+            se += e * e;
+            d |= x != y;
+        }
+        differ += d as usize;
+    }
+    let mse = se / a.len().max(1) as f64;
+    let p = if mse == 0.0 {
+        f64::INFINITY
+    } else {
+        10.0 * (255.0 * 255.0 / mse).log10()
+    };
+    (p, differ)
+}

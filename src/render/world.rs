@@ -1,0 +1,182 @@
+//! The render-ready scene: nodes with their reference boxes, surfaces,
+//! lights, atmosphere (built by [`super::build`]).
+
+use glam::DVec3;
+
+use super::accel::bvh::Bvh;
+use super::light::Light;
+use super::material::Surf;
+use super::math::*;
+use super::shapes::Prim;
+use super::texture::noise::Noise;
+use super::texture::{Elem, Tex};
+use crate::scene::{Effect, ExprArena};
+
+/// A node's transform list.
+#[derive(Clone, Debug)]
+pub enum NodeXf {
+    None,
+    /// One merged static element.
+    Static(Xform),
+    /// Elements in written order; `slot` indexes the per-thread cache of
+    /// resolved transforms.
+    Animated {
+        slot: u32,
+        elems: Vec<Elem>,
+    },
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CsgOp {
+    Union,
+    Intersect,
+    Difference,
+}
+
+/// A list, grid or the World: members in the reference's test order,
+/// split by how they are reached (EXACT.md §4.1, §7.14, §7.15).
+#[derive(Clone, Debug, Default)]
+pub struct Agg {
+    /// Box of the bounded members (own frame, the reference's box).
+    pub bounds: Option<Bounds>,
+    /// (node, order key): tested first, always.
+    pub unbounded: Vec<(u32, u32)>,
+    /// Bounded members that can hit outside their own box (they hold
+    /// unbounded members): tested whenever this aggregate's box is met.
+    pub leaky: Vec<(u32, u32)>,
+    /// The other bounded members (culled by their boxes).
+    pub bounded: Vec<(u32, u32)>,
+    /// Over `bounded` when it is large.
+    pub bvh: Option<Bvh>,
+    /// Boxes of `bounded`, for the BVH leaves and small lists.
+    pub boxes: Vec<Bounds>,
+}
+
+#[derive(Clone, Debug)]
+pub enum Kind {
+    Prim(Prim),
+    Agg(Box<Agg>),
+    Csg(CsgOp, [u32; 2]),
+    Instance(u32),
+    /// Dropped at render time (never hit).
+    Empty,
+}
+
+#[derive(Clone, Debug)]
+pub struct RNode {
+    pub kind: Kind,
+    pub surface: Option<u32>,
+    pub xf: NodeXf,
+    pub textures: Box<[Tex]>,
+    /// The reference's box in the parent frame (`None` = unbounded).
+    pub bounds: Option<Bounds>,
+    /// Hits may lie outside `bounds` (see [`Agg::leaky`]).
+    pub leaky: bool,
+    /// Animated primitive of a kind the reference bounds-tests: its box
+    /// (from trial times) may be too small, so the test is kept exactly.
+    pub bound_test: bool,
+}
+
+impl RNode {
+    pub fn is_animated(&self) -> bool {
+        matches!(self.xf, NodeXf::Animated { .. })
+    }
+    pub fn has_xf(&self) -> bool {
+        !matches!(self.xf, NodeXf::None)
+    }
+    pub fn is_csg(&self) -> bool {
+        matches!(self.kind, Kind::Csg(..))
+    }
+}
+
+/// An atmospheric effect, with precomputed constants.
+#[derive(Clone, Debug)]
+pub enum Atmos {
+    Fog {
+        color: Rgb,
+        thin: Rgb,
+    },
+    Mist {
+        color: Rgb,
+        thin: Rgb,
+        zero: f64,
+        k: f64,
+    },
+    Fogdeck {
+        alt: f64,
+        offset: f64,
+        scale: DVec3,
+        chaoscale: f64,
+        octaves: i32,
+        color: Rgb,
+        thin: Rgb,
+    },
+}
+
+impl Atmos {
+    pub fn from_scene(e: &Effect) -> Atmos {
+        use crate::scene::EffectKind as E;
+        match &e.kind {
+            E::Fog { color, thinness } => Atmos::Fog {
+                color: rgb(*color),
+                thin: rgb(*thinness),
+            },
+            E::Mist {
+                color,
+                thinness,
+                zero,
+                scale,
+            } => Atmos::Mist {
+                color: rgb(*color),
+                thin: rgb(*thinness),
+                zero: *zero,
+                k: 1.0 / scale,
+            },
+            E::Fogdeck {
+                altitude,
+                offset,
+                scale,
+                chaoscale,
+                octaves,
+                color,
+                thinness,
+            } => Atmos::Fogdeck {
+                alt: *altitude,
+                offset: *offset,
+                scale: *scale,
+                chaoscale: *chaoscale,
+                octaves: *octaves,
+                color: rgb(*color),
+                thin: rgb(*thinness),
+            },
+        }
+    }
+}
+
+/// The whole render scene.
+pub struct World {
+    pub nodes: Vec<RNode>,
+    /// The World list node.
+    pub root: u32,
+    pub surfaces: Vec<Surf>,
+    pub default_surface: Surf,
+    pub lights: Vec<Light>,
+    pub ambient: Rgb,
+    /// In application order (reverse of writing).
+    pub effects: Vec<Atmos>,
+    pub air_index: f64,
+    pub background: Rgb,
+    pub noise: Noise,
+    pub exprs: ExprArena,
+    pub has_csg: bool,
+    /// Number of animated nodes (cache slots).
+    pub anim_slots: usize,
+    /// Draws happen while tracing (gloss, area lights, extended lights):
+    /// the stream position of a pixel depends on what earlier rays hit.
+    pub dynamic_draws: bool,
+    /// Node ids of animated nodes by slot, in depth-first member order.
+    pub anim_nodes: Vec<u32>,
+    /// Members of every list/grid node, by node id (kind, children in
+    /// written order); the World's last.
+    pub members: Vec<Option<(crate::scene::AggregateKind, Vec<u32>)>>,
+}
