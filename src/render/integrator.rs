@@ -561,11 +561,15 @@ impl<'a> Shader<'a> {
     }
 }
 
+/// The reference's ln ½, deliberately not the exact value (EXACT.md §0.3).
+#[allow(clippy::approx_constant)]
+const LN_HALF: f64 = -0.69314718;
+
 fn att(t: f64, h: f64) -> f64 {
     if h < EPS {
         return 0.0;
     }
-    let e = -0.69314718 * t / h;
+    let e = LN_HALF * t / h;
     if e < -10.0 {
         0.0
     } else {

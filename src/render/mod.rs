@@ -10,6 +10,19 @@
 //! atmosphere), [`driver`] (the adaptive sampling driver), [`build`]
 //! (scene model → render scene), [`output`] (quantisation, files).
 
+// The code follows the reference's arithmetic literally: comparisons are
+// written out in its order (not as ranges or clamps, which could reorder
+// NaN handling), branches mirror its rule lists even where two give the
+// same value, check values keep all the digits EXACT.md prints, and
+// channels are indexed in their order.
+#![allow(
+    clippy::manual_range_contains,
+    clippy::if_same_then_else,
+    clippy::excessive_precision,
+    clippy::needless_range_loop,
+    clippy::manual_clamp
+)]
+
 pub mod accel;
 pub mod build;
 pub mod camera;

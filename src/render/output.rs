@@ -172,29 +172,6 @@ pub fn numbered(path: &Path, number: i32) -> std::path::PathBuf {
     path.with_file_name(name)
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn quantisation_truncates() {
-        assert_eq!(quantize(1.0, 1.0), 255);
-        assert_eq!(quantize(0.999, 1.0), 254);
-        assert_eq!(quantize(-0.1, 1.0), 0);
-        assert_eq!(quantize(7.0, 1.0), 255);
-        assert_eq!(quantize(f64::NAN, 1.0), 0);
-        assert_eq!(gamma_exponent(0.0), 1e14);
-    }
-
-    #[test]
-    fn numbered_names() {
-        assert_eq!(
-            numbered(Path::new("a/b.png"), 7),
-            std::path::PathBuf::from("a/b.0007.png")
-        );
-    }
-}
-
 /// Reads an 8-bit PNG as RGB bytes (for comparisons).
 pub fn read_png_rgb8(path: &Path) -> Result<(usize, usize, Vec<u8>), String> {
     let img = super::texture::image::load_image(path)?;
@@ -230,4 +207,27 @@ pub fn psnr(a: &[u8], b: &[u8]) -> (f64, usize) {
         10.0 * (255.0 * 255.0 / mse).log10()
     };
     (p, differ)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quantisation_truncates() {
+        assert_eq!(quantize(1.0, 1.0), 255);
+        assert_eq!(quantize(0.999, 1.0), 254);
+        assert_eq!(quantize(-0.1, 1.0), 0);
+        assert_eq!(quantize(7.0, 1.0), 255);
+        assert_eq!(quantize(f64::NAN, 1.0), 0);
+        assert_eq!(gamma_exponent(0.0), 1e14);
+    }
+
+    #[test]
+    fn numbered_names() {
+        assert_eq!(
+            numbered(Path::new("a/b.png"), 7),
+            std::path::PathBuf::from("a/b.0007.png")
+        );
+    }
 }

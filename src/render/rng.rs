@@ -23,8 +23,9 @@ impl Drand48 {
         }
     }
 
-    /// The next value, `X / 2⁴⁸` exactly.
+    /// The next value, `X / 2⁴⁸` exactly (the name of the C function).
     #[inline]
+    #[allow(clippy::should_implement_trait)]
     pub fn next(&mut self) -> f64 {
         self.x = (A.wrapping_mul(self.x).wrapping_add(C)) & MASK;
         self.count += 1;
@@ -78,7 +79,7 @@ mod tests {
         assert_eq!(r.next(), 0.8348172181669149);
         assert_eq!(r.next(), 0.33598603014520023);
         assert_eq!(r.next(), 0.5654894035661364);
-        for _ in 6..4096 {
+        for _ in 6..=4096 {
             r.next();
         }
         assert_eq!(r.state(), 0x3D47_667C_430E);

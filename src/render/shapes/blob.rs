@@ -127,7 +127,7 @@ impl Blob {
                         c4,
                     ];
                     let mut j = i;
-                    while j < count && !(!entries[j].start && entries[j].ball == e.ball) {
+                    while j < count && (entries[j].start || entries[j].ball != e.ball) {
                         for (acc, qk) in entries[j].acc.iter_mut().zip(q.iter()) {
                             *acc += qk;
                         }

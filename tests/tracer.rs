@@ -1,0 +1,268 @@
+//! The tracer against the original rayshade 4.0.6: every scene of
+//! `shared/corpus/rayshade4-examples/reference/` and the 13 SPD scenes of
+//! `shared/corpus/spd/reference/`, rendered at 256×256 as the reference
+//! was, compared by PSNR and by the number of differing pixels. The
+//! per-scene table is kept in `docs/render.md` (checked here; rewrite it
+//! with `RAYSHADE_BLESS=1 cargo test --release tracer`).
+//!
+//! Debug builds render a small subset (the full set takes a few seconds in
+//! release, minutes without optimisation).
+
+use std::path::{Path, PathBuf};
+
+use rayshade::diagnostic::Severity;
+use rayshade::load::{load_scene_with, LoadOptions};
+use rayshade::render::output::{psnr, read_png_rgb8};
+use rayshade::render::{render, Mode, NoProgress, RenderOptions};
+use rayshade::syntax::preprocess::{FileLoader, FsLoader, MacroOption};
+
+fn shared() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/corpus")
+}
+
+/// Reads the main file through `rewrite` (the SPD grid wrapping), other
+/// files from disk.
+struct Rewriting<'a> {
+    main: PathBuf,
+    rewrite: &'a dyn Fn(String) -> String,
+}
+
+impl FileLoader for Rewriting<'_> {
+    fn load(&self, path: &Path) -> std::io::Result<Vec<u8>> {
+        let bytes = FsLoader.load(path)?;
+        if path == self.main {
+            let text = String::from_utf8_lossy(&bytes).into_owned();
+            return Ok((self.rewrite)(text).into_bytes());
+        }
+        Ok(bytes)
+    }
+}
+
+/// Whether the built-in preprocessor expands macros yet (it is developed
+/// on another branch; the four scenes that need it are rendered once it
+/// does).
+fn preprocessor_works() -> bool {
+    let dir = std::env::temp_dir().join(format!("rs-pp-probe-{}", std::process::id()));
+    let _ = std::fs::create_dir_all(&dir);
+    let p = dir.join("probe.ray");
+    if std::fs::write(&p, "#define R 2\nsphere R 0 0 0\n").is_err() {
+        return false;
+    }
+    let ok = match load_scene_with(&p, &FsLoader, &LoadOptions::default()) {
+        Ok(l) => {
+            !l.diagnostics.has_errors()
+                && l.scene.nodes.iter().any(
+                    |n| matches!(n.kind, rayshade::scene::NodeKind::Sphere { radius, .. } if radius == 2.0),
+                )
+        }
+        Err(_) => false,
+    };
+    let _ = std::fs::remove_dir_all(&dir);
+    ok
+}
+
+struct Case {
+    name: &'static str,
+    scene: PathBuf,
+    macros: Vec<(String, String)>,
+    grid: bool,
+    /// Reference PNGs, one per frame.
+    references: Vec<PathBuf>,
+}
+
+/// (worst PSNR over the frames, differing pixels summed over the frames).
+fn run(case: &Case) -> (f64, usize) {
+    let mut lo = LoadOptions::default();
+    lo.lower.data_file_severity = Severity::Error;
+    for (k, v) in &case.macros {
+        lo.preprocess.macros.push(MacroOption::Define {
+            name: k.clone(),
+            value: Some(v.clone()),
+        });
+    }
+    let wrap = |text: String| -> String {
+        // As the SPD references were made: everything from the first
+        // `surface` on inside one `grid 22 22 22 … end`.
+        match text.find("\nsurface") {
+            Some(i) => format!("{}\ngrid 22 22 22{}\nend\n", &text[..i], &text[i..]),
+            None => text,
+        }
+    };
+    let ident = |t: String| t;
+    let loader = Rewriting {
+        main: case.scene.clone(),
+        rewrite: if case.grid { &wrap } else { &ident },
+    };
+    let loaded = load_scene_with(&case.scene, &loader, &lo).expect("scene readable");
+    assert!(
+        !loaded.diagnostics.has_errors(),
+        "{}: {:?}",
+        case.name,
+        loaded
+            .diagnostics
+            .iter()
+            .map(|d| d.message.clone())
+            .collect::<Vec<_>>()
+    );
+    let opts = RenderOptions {
+        resolution: Some((256, 256)),
+        mode: Mode::Auto,
+        ..Default::default()
+    };
+    let r = render(&loaded.scene, &opts, &NoProgress).expect("renders");
+    assert_eq!(r.frames.len(), case.references.len(), "{}", case.name);
+    let mut worst = f64::INFINITY;
+    let mut differ = 0;
+    for (f, reference) in r.frames.iter().zip(&case.references) {
+        let (w, h, refpx) = read_png_rgb8(reference).expect("reference png");
+        assert_eq!((f.width, f.height), (w, h), "{}", case.name);
+        let (p, d) = psnr(&f.to_rgb8(1.0), &refpx);
+        worst = worst.min(p);
+        differ += d;
+    }
+    (worst, differ)
+}
+
+fn example_cases(with_cpp: bool) -> Vec<Case> {
+    let dir = shared().join("rayshade4-examples");
+    let refs = dir.join("reference");
+    let image = refs.join("textures/testimage.mtv");
+    let mut out = Vec::new();
+    for name in [
+        "ashtray", "balls", "blob", "boxball", "coin", "csg", "glass", "mtv", "planet", "pool",
+        "solids", "stripe",
+    ] {
+        let needs_cpp = matches!(name, "ashtray" | "glass" | "planet" | "stripe");
+        if needs_cpp && !with_cpp {
+            continue;
+        }
+        let macros = if matches!(name, "ashtray" | "stripe") {
+            vec![("IMAGEFILE".to_string(), image.display().to_string())]
+        } else {
+            Vec::new()
+        };
+        let references = if name == "coin" {
+            (0..32)
+                .map(|i| refs.join(format!("coin.256.frames/frame{i:03}.png")))
+                .collect()
+        } else {
+            vec![refs.join(format!("{name}.256.png"))]
+        };
+        out.push(Case {
+            name,
+            scene: dir.join(format!("{name}.ray")),
+            macros,
+            grid: false,
+            references,
+        });
+    }
+    out
+}
+
+fn spd_cases() -> Vec<Case> {
+    let dir = shared().join("spd");
+    [
+        "balls", "gears", "mount", "rings", "teapot", "tetra", "tree", "lattice", "shells",
+        "jacks", "sombrero", "sample", "nurbtst",
+    ]
+    .into_iter()
+    .map(|name| Case {
+        name,
+        scene: dir.join(format!("{name}.ray")),
+        macros: Vec::new(),
+        grid: true,
+        references: vec![dir.join(format!("reference/{name}.256.png"))],
+    })
+    .collect()
+}
+
+fn fmt_psnr(p: f64) -> String {
+    if p.is_infinite() {
+        "∞".into()
+    } else {
+        format!("{p:.2}")
+    }
+}
+
+fn check_set(title: &str, cases: &[Case]) -> Vec<String> {
+    let mut rows = Vec::new();
+    let mut values = Vec::new();
+    for c in cases {
+        let (p, d) = run(c);
+        assert!(p >= 30.0, "{}: PSNR {p:.2} dB below 30", c.name);
+        values.push(p);
+        let frames = if c.references.len() > 1 {
+            format!(" ({} frames)", c.references.len())
+        } else {
+            String::new()
+        };
+        rows.push(format!(
+            "| {title} | {}{frames} | {} | {d} | {} |",
+            c.name,
+            fmt_psnr(p),
+            if d == 0 { "yes" } else { "no" }
+        ));
+    }
+    values.sort_by(|a, b| a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal));
+    if !values.is_empty() {
+        let median = values[values.len() / 2];
+        assert!(median >= 40.0, "{title}: median PSNR {median:.2} below 40");
+    }
+    rows
+}
+
+const BEGIN: &str = "<!-- BEGIN render-table (generated by tests/tracer.rs) -->";
+const END: &str = "<!-- END render-table -->";
+
+fn check_table(section: &str, rows: &[String]) {
+    let doc_path = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/render.md");
+    let doc = std::fs::read_to_string(&doc_path).unwrap_or_default();
+    let begin = format!("{BEGIN} {section}");
+    let table = format!(
+        "{begin}\n| set | scene | PSNR (dB) | differing pixels | identical |\n|---|---|---:|---:|---|\n{}\n{END}",
+        rows.join("\n")
+    );
+    let current = doc
+        .find(&begin)
+        .and_then(|s| doc[s..].find(END).map(|e| (s, s + e + END.len())));
+    if std::env::var_os("RAYSHADE_BLESS").is_some() {
+        let new = match current {
+            Some((s, e)) => format!("{}{table}{}", &doc[..s], &doc[e..]),
+            None => format!("{doc}\n{table}\n"),
+        };
+        std::fs::write(&doc_path, new).expect("write docs/render.md");
+        return;
+    }
+    let found = current.map(|(s, e)| &doc[s..e]);
+    assert_eq!(
+        found,
+        Some(table.as_str()),
+        "docs/render.md is out of date: rerun with RAYSHADE_BLESS=1"
+    );
+}
+
+#[test]
+fn examples_match_the_reference() {
+    let cpp = preprocessor_works();
+    let mut cases = example_cases(cpp);
+    if cfg!(debug_assertions) {
+        cases.retain(|c| matches!(c.name, "boxball" | "csg" | "balls"));
+    }
+    let rows = check_set("examples", &cases);
+    // The table is complete only in release builds with the preprocessor.
+    if !cfg!(debug_assertions) && cpp {
+        check_table("examples", &rows);
+    }
+}
+
+#[test]
+fn spd_scenes_match_the_reference() {
+    let mut cases = spd_cases();
+    if cfg!(debug_assertions) {
+        cases.retain(|c| matches!(c.name, "jacks" | "sombrero" | "tetra"));
+    }
+    let rows = check_set("spd", &cases);
+    if !cfg!(debug_assertions) {
+        check_table("spd", &rows);
+    }
+}
