@@ -375,6 +375,16 @@ pub fn build(scene: &Scene, opts: &BuildOptions, rng: &mut Drand48) -> Result<Wo
             LightKind::Extended { .. } => !l.noshadow,
             _ => false,
         });
+    let opaque = scene.surfaces.iter().all(|s| s.transp < EPS)
+        && !scene.nodes.iter().any(|n| {
+            n.textures.iter().any(|t| match &t.kind {
+                TextureKind::Cloud { .. } | TextureKind::Sky { .. } => true,
+                TextureKind::Image(i) => {
+                    matches!(i.component, crate::scene::texture::ImageComponent::Transp)
+                }
+                _ => false,
+            })
+        });
     let opts_s = &scene.options;
     let atm = &scene.atmosphere.value;
     let mut world = World {
@@ -392,6 +402,7 @@ pub fn build(scene: &Scene, opts: &BuildOptions, rng: &mut Drand48) -> Result<Wo
         has_csg,
         anim_slots: anim_slots as usize,
         dynamic_draws,
+        opaque,
         anim_nodes: Vec::new(),
         members: Vec::new(),
     };

@@ -25,6 +25,9 @@ pub struct Ctx {
     /// `lights × (maxdepth + 1)` slots.
     pub cache: Vec<Option<CacheEntry>>,
     pub cache_depths: usize,
+    /// Stop at the first hit (shadow rays in scenes where every hit
+    /// blocks); CSG turns it off for its operands.
+    pub any_hit: bool,
 }
 
 impl Ctx {
@@ -37,6 +40,7 @@ impl Ctx {
             anim,
             cache: vec![None; lights * (maxdepth + 1)],
             cache_depths: maxdepth + 1,
+            any_hit: false,
         }
     }
 }

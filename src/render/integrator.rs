@@ -405,7 +405,13 @@ impl<'a> Shader<'a> {
             }
         }
         let mut hit = Hit::default();
-        let Some(mut s) = self.w.trace(&ray, SHADOW_EPS, d, &mut hit, ctx) else {
+        // When every hit blocks, the first one found decides (the cache
+        // then holds that occluder rather than the nearest: it only ever
+        // answers "blocked", so the image is the same).
+        ctx.any_hit = !self.o.shadow_transp || self.w.opaque;
+        let first = self.w.trace(&ray, SHADOW_EPS, d, &mut hit, ctx);
+        ctx.any_hit = false;
+        let Some(mut s) = first else {
             return Some(lc);
         };
         if !self.o.shadow_transp {

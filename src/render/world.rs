@@ -174,6 +174,9 @@ pub struct World {
     /// Draws happen while tracing (gloss, area lights, extended lights):
     /// the stream position of a pixel depends on what earlier rays hit.
     pub dynamic_draws: bool,
+    /// No surface is transparent and no texture can make one so: every
+    /// shadow-ray hit blocks.
+    pub opaque: bool,
     /// Node ids of animated nodes by slot, in depth-first member order.
     pub anim_nodes: Vec<u32>,
     /// Members of every list/grid node, by node id (kind, children in

@@ -228,6 +228,9 @@ impl World {
                 if best.offer(t, key, s) {
                     std::mem::swap(out, &mut scratch);
                     cur = t;
+                    if ctx.any_hit && t < tmax {
+                        return Some((t, s));
+                    }
                 }
             }
         }
@@ -241,26 +244,34 @@ impl World {
                     if best.offer(t, key, s) {
                         std::mem::swap(out, &mut scratch);
                         cur = t;
+                        if ctx.any_hit && t < tmax {
+                            return Some((t, s));
+                        }
                     }
                 }
             }
             let inv = RayInv::new(ray);
-            let mut test = |i: usize, cur: &mut f64, out: &mut Hit, ctx: &mut Ctx| {
+            // Returns true to stop (any-hit mode).
+            let mut test = |i: usize, cur: &mut f64, out: &mut Hit, ctx: &mut Ctx| -> bool {
                 let (m, key) = a.bounded[i];
                 if let Some((t, s)) = self.intersect_node(m, ray, tmin, *cur, &mut scratch, ctx) {
                     if best.offer(t, key, s) {
                         std::mem::swap(out, &mut scratch);
                         *cur = t;
+                        return ctx.any_hit && t < tmax;
                     }
                 }
+                false
             };
             match &a.bvh {
                 None => {
                     for i in 0..a.bounded.len() {
                         let bx = &a.boxes[i];
                         ctx.stats.bv_tests += 1;
-                        if inv.hits(&bx.lo.to_array(), &bx.hi.to_array(), cur) {
-                            test(i, &mut cur, out, ctx);
+                        if inv.hits(&bx.lo.to_array(), &bx.hi.to_array(), cur)
+                            && test(i, &mut cur, out, ctx)
+                        {
+                            break;
                         }
                     }
                 }
@@ -276,7 +287,9 @@ impl World {
                                 let first = n.index as usize;
                                 for k in first..first + n.count as usize {
                                     let i = bvh.items[k] as usize;
-                                    test(i, &mut cur, out, ctx);
+                                    if test(i, &mut cur, out, ctx) {
+                                        return best.found.then_some((best.t, best.strict));
+                                    }
                                 }
                             } else {
                                 // Near child first.
@@ -328,6 +341,24 @@ impl World {
     /// CSG (EXACT.md §7.16).
     #[allow(clippy::too_many_arguments)]
     fn intersect_csg(
+        &self,
+        op: CsgOp,
+        ab: [u32; 2],
+        ray: &Ray,
+        tmin: f64,
+        tmax: f64,
+        out: &mut Hit,
+        ctx: &mut Ctx,
+    ) -> Option<(f64, bool)> {
+        // CSG needs the nearest hits of its operands.
+        let any = std::mem::replace(&mut ctx.any_hit, false);
+        let r = self.csg_inner(op, ab, ray, tmin, tmax, out, ctx);
+        ctx.any_hit = any;
+        r
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn csg_inner(
         &self,
         op: CsgOp,
         ab: [u32; 2],

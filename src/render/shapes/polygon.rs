@@ -16,6 +16,10 @@ enum Proj {
 pub struct Polygon {
     /// Projected vertices (a, b).
     pts: Box<[[f64; 2]]>,
+    /// Their extent: outside it the winding number is 0 (all vertices lie
+    /// in two adjacent quadrants), so the loop can be skipped exactly.
+    amin: [f64; 2],
+    amax: [f64; 2],
     lo: DVec3,
     hi: DVec3,
     n: DVec3,
@@ -60,7 +64,15 @@ impl Polygon {
                 Proj::Y => [p.x, p.z],
                 Proj::Z => [p.x, p.y],
             })
-            .collect();
+            .collect::<Box<[[f64; 2]]>>();
+        let mut amin = pts[0];
+        let mut amax = pts[0];
+        for p in pts.iter() {
+            for k in 0..2 {
+                amin[k] = amin[k].min(p[k]);
+                amax[k] = amax[k].max(p[k]);
+            }
+        }
         let mut lo = v[0];
         let mut hi = v[0];
         for p in v {
@@ -69,6 +81,8 @@ impl Polygon {
         }
         Some(Polygon {
             pts,
+            amin,
+            amax,
             lo,
             hi,
             n,
@@ -101,6 +115,10 @@ impl Polygon {
             Proj::Y => [o.x + t * d.x, o.z + t * d.z],
             Proj::Z => [o.x + t * d.x, o.y + t * d.y],
         };
+        if c[0] < self.amin[0] || c[0] > self.amax[0] || c[1] < self.amin[1] || c[1] > self.amax[1]
+        {
+            return None;
+        }
         let quad = |w: &[f64; 2]| -> i32 {
             if w[0] < c[0] {
                 if w[1] < c[1] {
