@@ -1,0 +1,428 @@
+//! `rayshade render`: the reference tracer on the command line, with
+//! rayshade's own options (LANGUAGE.md §18) and long forms, and the
+//! drop-in mode (`rayshade [options] scene.ray`, no subcommand) that
+//! behaves as the original program: the image on standard output in mtv
+//! format unless `-O` names a file, statistics on standard error.
+//!
+//! Values given here are "protected": they win over the scene file's
+//! (`-R` over `screen`, `-S` over `sample`, …). Toggles (`-j`, `-o`, `-s`,
+//! `-g`) flip the setting each time they are given, as in rayshade.
+
+use std::io::{self, IsTerminal, Write};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use clap::{ArgAction, ArgMatches, Args};
+use rayshade::diagnostic::render::{render_human, HumanOptions};
+use rayshade::diagnostic::{Diagnostics, Severity};
+use rayshade::load::{load_scene, LoadOptions};
+use rayshade::render::camera::Eye;
+use rayshade::render::output::{encode, numbered, write_atomic, Format};
+use rayshade::render::{render, Mode, Progress, RenderOptions};
+
+use super::input::InputArgs;
+use super::{ColorChoice, EXIT_ERRORS, EXIT_FAILURE, EXIT_OK};
+
+/// Render a scene as the original rayshade 4.0.6 does, pixel for pixel.
+///
+/// The image format follows the output file's extension: `.png` (8 bits
+/// per channel, `--png16` for 16), `.ppm`, or `.mtv` (the original's
+/// format). Several frames (`-N`, `frames`) go to numbered files
+/// (`out.0000.png` …). Exit status: 0 rendered, 1 errors in the scene,
+/// 2 bad usage or a file that cannot be read or written.
+#[derive(Args, Debug, Clone)]
+pub struct RenderArgs {
+    /// The scene file.
+    #[arg(value_name = "SCENE")]
+    pub scene: PathBuf,
+
+    /// Output file (`-` = standard output, mtv format). Default: the
+    /// scene's `outfile`, else SCENE with the extension `.png`.
+    #[arg(short = 'O', long = "output", value_name = "FILE")]
+    pub output: Option<PathBuf>,
+
+    /// Resolution (protected over `screen`).
+    #[arg(short = 'R', long, num_args = 2, value_names = ["X", "Y"])]
+    pub resolution: Option<Vec<i32>>,
+
+    /// Samples per pixel side, 1 to 8 (protected over `sample`).
+    #[arg(short = 'S', long, value_name = "N")]
+    pub samples: Option<i32>,
+
+    /// Toggle jitter (protected over `sample … jitter|nojitter`).
+    #[arg(short = 'j', long = "toggle-jitter", action = ArgAction::Count)]
+    pub jitter: u8,
+
+    /// Maximum ray depth (protected over `maxdepth`).
+    #[arg(short = 'D', long = "depth", value_name = "N")]
+    pub depth: Option<i32>,
+
+    /// Cutoff: minimum contribution for secondary rays (protected).
+    #[arg(short = 'C', long, num_args = 3, value_names = ["R", "G", "B"], allow_negative_numbers = true)]
+    pub cutoff: Option<Vec<f64>>,
+
+    /// Adaptive supersampling contrast thresholds (protected).
+    #[arg(short = 'T', long, num_args = 3, value_names = ["R", "G", "B"], allow_negative_numbers = true)]
+    pub contrast: Option<Vec<f64>>,
+
+    /// Window: columns x0…x1, rows y0…y1 counted from the top (protected).
+    #[arg(short = 'W', long, num_args = 4, value_names = ["X0", "X1", "Y0", "Y1"], allow_negative_numbers = true)]
+    pub window: Option<Vec<i32>>,
+
+    /// Crop of the window: left right bottom top in 0…1 (protected).
+    #[arg(short = 'X', long, num_args = 4, value_names = ["L", "R", "B", "T"], allow_negative_numbers = true)]
+    pub crop: Option<Vec<f64>>,
+
+    /// Progress report frequency in rows (protected over `report`).
+    #[arg(short = 'F', long = "report-freq", value_name = "N")]
+    pub freq: Option<i32>,
+
+    /// Gamma: each channel is raised to 1/G before quantisation.
+    #[arg(short = 'G', long, value_name = "G", allow_negative_numbers = true)]
+    pub gamma: Option<f64>,
+
+    /// Number of frames (protected over `frames`).
+    #[arg(short = 'N', long, value_name = "N")]
+    pub frames: Option<i32>,
+
+    /// First frame number.
+    #[arg(short = 'A', long = "first-frame", value_name = "N", default_value_t = 0)]
+    pub first_frame: i32,
+
+    /// Render the left eye of a stereo pair.
+    #[arg(short = 'l', long, conflicts_with = "right")]
+    pub left: bool,
+
+    /// Render the right eye of a stereo pair.
+    #[arg(short = 'r', long)]
+    pub right: bool,
+
+    /// Eye separation for stereo (protected over `eyesep`).
+    #[arg(short = 'E', long = "eyesep", value_name = "SEP", allow_negative_numbers = true)]
+    pub eyesep: Option<f64>,
+
+    /// No shadows.
+    #[arg(short = 'n', long = "no-shadows")]
+    pub no_shadows: bool,
+
+    /// Toggle shadows through transparent objects (combines with
+    /// `shadowtransp`).
+    #[arg(short = 'o', long = "toggle-shadowtransp", action = ArgAction::Count)]
+    pub shadowtransp: u8,
+
+    /// Toggle the shadow cache.
+    #[arg(short = 's', long = "toggle-cache", action = ArgAction::Count)]
+    pub cache: u8,
+
+    /// Toggle the Gaussian filter (a `filter` in the file overrides it).
+    #[arg(short = 'g', long = "toggle-gauss", action = ArgAction::Count)]
+    pub gauss: u8,
+
+    /// Flip triangle and polygon normals.
+    #[arg(short = 'f', long)]
+    pub flip: bool,
+
+    /// Preview: no shadows, depth 0, one jittered sample.
+    #[arg(short = 'p', long)]
+    pub preview: bool,
+
+    /// Quiet: no progress bar, no advisories.
+    #[arg(short = 'q', long)]
+    pub quiet: bool,
+
+    /// Verbose: print the statistics (as --stats) and settings.
+    #[arg(short = 'v', long)]
+    pub verbose: bool,
+
+    /// Write the verbose report to FILE.
+    #[arg(short = 'V', long = "report-file", value_name = "FILE")]
+    pub report_file: Option<PathBuf>,
+
+    /// Print rayshade-style statistics on standard error.
+    #[arg(long)]
+    pub stats: bool,
+
+    /// Always use the reference's sequential procedure (exact; one core
+    /// where the default would already be exact and parallel).
+    #[arg(long, conflicts_with = "fast")]
+    pub exact: bool,
+
+    /// Render in parallel even where the exact random stream needs the
+    /// sequential procedure (same sampling, other noise; docs/render.md).
+    #[arg(long)]
+    pub fast: bool,
+
+    /// 16-bit PNG output.
+    #[arg(long)]
+    pub png16: bool,
+
+    /// Number of threads (default: all cores).
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+
+    /// Options of the original's Utah-RLE output, accepted and ignored:
+    /// `-a` alpha, `-e` exponential, `-m` sample map, `-c` continue.
+    #[arg(short = 'a', hide = true, action = ArgAction::Count)]
+    pub rle_alpha: u8,
+    #[arg(short = 'e', hide = true)]
+    pub rle_exp: bool,
+    #[arg(short = 'm', hide = true)]
+    pub rle_map: bool,
+    #[arg(short = 'c', hide = true)]
+    pub rle_continue: bool,
+
+    /// When to colour diagnostics.
+    #[arg(long, value_enum, value_name = "WHEN", default_value_t = ColorChoice::Auto)]
+    pub color: ColorChoice,
+
+    #[command(flatten)]
+    pub input: InputArgs,
+}
+
+/// Where the image goes.
+enum Sink {
+    Stdout,
+    File(PathBuf),
+}
+
+fn eprint_safe(text: &str) {
+    let _ = io::stderr().lock().write_all(text.as_bytes());
+}
+
+/// A progress bar with ETA on standard error.
+struct Bar {
+    bar: Option<indicatif::ProgressBar>,
+    done: AtomicU64,
+}
+
+impl Progress for Bar {
+    fn start(&self, rows: u64) {
+        if let Some(b) = &self.bar {
+            b.set_length(rows);
+        }
+    }
+    fn rows(&self, n: u64) {
+        self.done.fetch_add(n, Ordering::Relaxed);
+        if let Some(b) = &self.bar {
+            b.inc(n);
+        }
+    }
+}
+
+fn triple(v: &Option<Vec<f64>>) -> Option<[f64; 3]> {
+    v.as_ref().map(|v| [v[0], v[1], v[2]])
+}
+
+/// The library options from the arguments.
+fn render_options(a: &RenderArgs) -> RenderOptions {
+    RenderOptions {
+        resolution: a.resolution.as_ref().map(|v| (v[0], v[1])),
+        samples: a.samples,
+        jitter_toggles: a.jitter as u32,
+        preview: a.preview,
+        maxdepth: a.depth,
+        cutoff: triple(&a.cutoff),
+        contrast: triple(&a.contrast),
+        window: a.window.as_ref().map(|v| [v[0], v[1], v[2], v[3]]),
+        crop: a.crop.as_ref().map(|v| [v[0], v[1], v[2], v[3]]),
+        gamma: a.gamma,
+        no_shadows: a.no_shadows,
+        shadowtransp_toggles: a.shadowtransp as u32,
+        cache_toggles: a.cache as u32,
+        gauss_toggles: a.gauss as u32,
+        flip: a.flip,
+        eye: if a.left {
+            Eye::Left
+        } else if a.right {
+            Eye::Right
+        } else {
+            Eye::Center
+        },
+        eyesep: a.eyesep,
+        frames: a.frames,
+        first_frame: a.first_frame,
+        mode: if a.exact {
+            Mode::Exact
+        } else if a.fast {
+            Mode::Fast
+        } else {
+            Mode::Auto
+        },
+    }
+}
+
+/// `rayshade render`.
+pub fn run(args: &RenderArgs, matches: &ArgMatches) -> u8 {
+    run_mode(args, matches, false)
+}
+
+/// The drop-in mode: the original program's behaviour.
+pub fn run_dropin(args: &RenderArgs, matches: &ArgMatches) -> u8 {
+    run_mode(args, matches, true)
+}
+
+fn run_mode(args: &RenderArgs, matches: &ArgMatches, dropin: bool) -> u8 {
+    let human = HumanOptions {
+        color: args.color.for_stderr(),
+        width: super::stderr_width(),
+        min_severity: if args.quiet {
+            Severity::Warning
+        } else {
+            Severity::Hint
+        },
+        ..HumanOptions::plain()
+    };
+    if let Some(n) = args.threads {
+        // Only fails if a pool exists already; the default one is then used.
+        let _ = rayon::ThreadPoolBuilder::new().num_threads(n.max(1)).build_global();
+    }
+    let input = args.input.to_options(matches);
+    if input.has_errors() {
+        let mut d = Diagnostics::new();
+        for x in input.diagnostics {
+            d.push(x);
+        }
+        eprint_safe(&render_human(&Default::default(), &d, &human));
+        return EXIT_FAILURE;
+    }
+    let mut options = LoadOptions {
+        preprocess: input.preprocess,
+        ..LoadOptions::default()
+    };
+    options.lower.data_file_severity = Severity::Error;
+    let mut loaded = match load_scene(&args.scene, &options) {
+        Ok(l) => l,
+        Err(e) => {
+            eprint_safe(&format!(
+                "error: cannot read `{}`: {}\n",
+                e.path.display(),
+                e.error
+            ));
+            return EXIT_FAILURE;
+        }
+    };
+    for d in input.diagnostics {
+        loaded.diagnostics.push(d);
+    }
+    loaded.diagnostics.sort();
+    let text = render_human(&loaded.unit.map, &loaded.diagnostics, &human);
+    if loaded.diagnostics.has_errors() {
+        eprint_safe(&text);
+        return EXIT_ERRORS;
+    }
+    if !args.quiet {
+        eprint_safe(&text);
+    }
+    let scene = &loaded.scene;
+    // Output: -O, else the scene's `outfile`, else (render) SCENE.png or
+    // (drop-in) standard output.
+    let file_out = scene.options.outfile.value.as_ref().map(|f| PathBuf::from(&*f.written));
+    let sink = match (&args.output, file_out) {
+        (Some(p), _) if p.as_os_str() == "-" => Sink::Stdout,
+        (Some(p), _) => Sink::File(p.clone()),
+        (None, Some(p)) => Sink::File(p),
+        (None, None) if dropin => Sink::Stdout,
+        (None, None) => Sink::File(
+            Path::new(args.scene.file_name().unwrap_or_default()).with_extension("png"),
+        ),
+    };
+    if let Sink::File(p) = &sink {
+        if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
+            if !dir.is_dir() {
+                eprint_safe(&format!(
+                    "error: cannot write `{}`: no folder `{}`\n",
+                    p.display(),
+                    dir.display()
+                ));
+                return EXIT_FAILURE;
+            }
+        }
+    }
+    let opts = render_options(args);
+    let show_bar = !args.quiet && io::stderr().is_terminal();
+    let bar = Bar {
+        bar: show_bar.then(|| {
+            let b = indicatif::ProgressBar::new(0);
+            if let Ok(style) = indicatif::ProgressStyle::with_template(
+                "{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} rows (ETA {eta})",
+            ) {
+                b.set_style(style);
+            }
+            b
+        }),
+        done: AtomicU64::new(0),
+    };
+    let rendered = match render(scene, &opts, &bar) {
+        Ok(r) => r,
+        Err(e) => {
+            if let Some(b) = &bar.bar {
+                b.abandon();
+            }
+            eprint_safe(&format!("error: {e}\n"));
+            return EXIT_ERRORS;
+        }
+    };
+    if let Some(b) = &bar.bar {
+        b.finish_and_clear();
+    }
+    let gamma = rendered.gamma;
+    let write = |path: &Path, frame: &rayshade::render::Frame| -> Result<(), String> {
+        let fmt = Format::from_path(path, args.png16);
+        let bytes = encode(frame, fmt, gamma)?;
+        write_atomic(path, &bytes).map_err(|e| format!("cannot write `{}`: {e}", path.display()))
+    };
+    match &sink {
+        Sink::Stdout => {
+            let mut out = io::stdout().lock();
+            for f in &rendered.frames {
+                let bytes = match encode(f, Format::Mtv, gamma) {
+                    Ok(b) => b,
+                    Err(e) => {
+                        eprint_safe(&format!("error: {e}\n"));
+                        return EXIT_FAILURE;
+                    }
+                };
+                if out.write_all(&bytes).is_err() {
+                    return EXIT_FAILURE;
+                }
+            }
+            let _ = out.flush();
+        }
+        Sink::File(p) => {
+            let frames = &rendered.frames;
+            let result = if frames.len() == 1 || dropin {
+                // The original truncates its output file at every frame:
+                // only the last one remains.
+                frames.last().map(|f| write(p, f)).unwrap_or(Ok(()))
+            } else {
+                frames
+                    .iter()
+                    .try_for_each(|f| write(&numbered(p, f.number), f))
+            };
+            if let Err(e) = result {
+                eprint_safe(&format!("error: {e}\n"));
+                return EXIT_FAILURE;
+            }
+        }
+    }
+    if args.stats || args.verbose || dropin {
+        let mut report = rendered.stats.report(rendered.seconds);
+        if !rendered.exact {
+            report.push_str("(--fast: the random stream is not the reference's)\n");
+        }
+        match &args.report_file {
+            Some(f) => {
+                if let Err(e) = std::fs::write(f, report) {
+                    eprint_safe(&format!("error: cannot write `{}`: {e}\n", f.display()));
+                    return EXIT_FAILURE;
+                }
+            }
+            None => {
+                if !(dropin && args.quiet) || args.stats {
+                    eprint_safe(&report);
+                }
+            }
+        }
+    }
+    EXIT_OK
+}
