@@ -1,3 +1,7 @@
 //! The one test binary (`autotests = false`): every suite is a module.
 
-mod tracer;
+mod cli;
+mod common;
+mod docs;
+mod diagnostics_render;
+mod render;
