@@ -2,6 +2,6 @@
 
 mod cli;
 mod common;
-mod docs;
 mod diagnostics_render;
+mod docs;
 mod render;

@@ -266,3 +266,116 @@ fn spd_scenes_match_the_reference() {
         check_table("spd", &rows);
     }
 }
+
+// ------------------------------------------------------------ the command
+
+fn rayshade() -> std::process::Command {
+    std::process::Command::new(env!("CARGO_BIN_EXE_rayshade"))
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/tmp")
+        .join(format!("render-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).expect("scratch dir");
+    d
+}
+
+#[test]
+fn render_command_writes_png_ppm_and_mtv() {
+    let dir = scratch("formats");
+    let scene = shared().join("rayshade4-examples/balls.ray");
+    for (name, magic) in [
+        ("a.png", &b"\x89PNG"[..]),
+        ("a.ppm", &b"P6\n16 12\n255\n"[..]),
+        ("a.mtv", &b"16 12\n"[..]),
+    ] {
+        let out = dir.join(name);
+        let st = rayshade()
+            .args(["render", "-q", "-R", "16", "12", "-O"])
+            .arg(&out)
+            .arg(&scene)
+            .status()
+            .expect("runs");
+        assert!(st.success(), "{name}");
+        let bytes = std::fs::read(&out).expect("output written");
+        assert!(bytes.starts_with(magic), "{name}");
+        if name == "a.mtv" {
+            assert_eq!(bytes.len(), 6 + 16 * 12 * 3);
+        }
+    }
+    let png = read_png_rgb8(&dir.join("a.png")).expect("png");
+    assert_eq!((png.0, png.1), (16, 12));
+    // The PNG and the mtv hold the same pixels.
+    let mtv = std::fs::read(dir.join("a.mtv")).expect("mtv");
+    assert_eq!(&mtv[6..], &png.2[..]);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn dropin_mode_writes_mtv_to_stdout_and_statistics_to_stderr() {
+    let scene = shared().join("rayshade4-examples/boxball.ray");
+    let out = rayshade()
+        .args(["-R", "8", "6"])
+        .arg(&scene)
+        .output()
+        .expect("runs");
+    assert!(out.status.success());
+    assert!(out.stdout.starts_with(b"8 6\n"));
+    assert_eq!(out.stdout.len(), 4 + 8 * 6 * 3);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("Eye rays:"), "{err}");
+}
+
+#[test]
+fn bad_input_fails_cleanly_without_output() {
+    let dir = scratch("bad");
+    let bad = dir.join("bad.ray");
+    std::fs::write(&bad, "sphere 1 0 0 0\nfrobnicate 3\n").expect("write");
+    let out = dir.join("bad.png");
+    let r = rayshade()
+        .args(["render", "-q", "-O"])
+        .arg(&out)
+        .arg(&bad)
+        .output()
+        .expect("runs");
+    assert_eq!(r.status.code(), Some(1));
+    assert!(!out.exists());
+    // An unsupported sample count is reported, not a panic.
+    let good = shared().join("rayshade4-examples/balls.ray");
+    let r = rayshade()
+        .args(["render", "-q", "-S", "9", "-O"])
+        .arg(&out)
+        .arg(&good)
+        .output()
+        .expect("runs");
+    assert_eq!(r.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("samples"));
+    assert!(!out.exists());
+    // No such scene.
+    let r = rayshade()
+        .args(["render", "-q"])
+        .arg(dir.join("none.ray"))
+        .output()
+        .expect("runs");
+    assert_eq!(r.status.code(), Some(2));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn frames_go_to_numbered_files() {
+    let dir = scratch("frames");
+    let out = dir.join("coin.png");
+    let st = rayshade()
+        .args(["render", "-q", "-R", "8", "8", "-N", "2", "-A", "3", "-O"])
+        .arg(&out)
+        .arg(shared().join("rayshade4-examples/coin.ray"))
+        .status()
+        .expect("runs");
+    assert!(st.success());
+    assert!(dir.join("coin.0003.png").exists());
+    assert!(dir.join("coin.0004.png").exists());
+    assert!(!out.exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}

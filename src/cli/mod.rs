@@ -11,6 +11,7 @@
 
 mod check;
 mod input;
+mod render;
 
 use std::io::IsTerminal;
 use std::process::ExitCode;
@@ -37,6 +38,8 @@ struct Cli {
 enum Command {
     /// Read scenes and report every problem: syntax, names, values, files.
     Check(check::CheckArgs),
+    /// Render a scene as the original rayshade 4.0.6 does.
+    Render(Box<render::RenderArgs>),
 }
 
 /// When to colour human output.
@@ -87,7 +90,16 @@ where
     I: IntoIterator<Item = T>,
     T: Into<std::ffi::OsString> + Clone,
 {
-    let matches = match Cli::command().try_get_matches_from(args) {
+    let args: Vec<std::ffi::OsString> = args.into_iter().map(Into::into).collect();
+    let command = Cli::command();
+    let names: Vec<String> = command
+        .get_subcommands()
+        .map(|c| c.get_name().to_string())
+        .collect();
+    if let Some(code) = render::dropin(args.clone(), &|s| names.iter().any(|n| n == s)) {
+        return ExitCode::from(code);
+    }
+    let matches = match command.try_get_matches_from(args) {
         Ok(m) => m,
         Err(e) => return clap_exit(&e),
     };
@@ -97,6 +109,7 @@ where
     };
     let code = match (&cli.command, matches.subcommand()) {
         (Command::Check(args), Some((_, sub))) => check::run(args, sub),
+        (Command::Render(args), Some((_, sub))) => render::run(args, sub),
         // clap guarantees the subcommand matches exist; be safe anyway.
         (_, None) => EXIT_FAILURE,
     };

@@ -86,7 +86,12 @@ pub struct RenderArgs {
     pub frames: Option<i32>,
 
     /// First frame number.
-    #[arg(short = 'A', long = "first-frame", value_name = "N", default_value_t = 0)]
+    #[arg(
+        short = 'A',
+        long = "first-frame",
+        value_name = "N",
+        default_value_t = 0
+    )]
     pub first_frame: i32,
 
     /// Render the left eye of a stereo pair.
@@ -98,7 +103,12 @@ pub struct RenderArgs {
     pub right: bool,
 
     /// Eye separation for stereo (protected over `eyesep`).
-    #[arg(short = 'E', long = "eyesep", value_name = "SEP", allow_negative_numbers = true)]
+    #[arg(
+        short = 'E',
+        long = "eyesep",
+        value_name = "SEP",
+        allow_negative_numbers = true
+    )]
     pub eyesep: Option<f64>,
 
     /// No shadows.
@@ -135,7 +145,7 @@ pub struct RenderArgs {
     pub verbose: bool,
 
     /// Write the verbose report to FILE.
-    #[arg(short = 'V', long = "report-file", value_name = "FILE")]
+    #[arg(long = "report-file", value_name = "FILE")]
     pub report_file: Option<PathBuf>,
 
     /// Print rayshade-style statistics on standard error.
@@ -256,9 +266,44 @@ pub fn run(args: &RenderArgs, matches: &ArgMatches) -> u8 {
     run_mode(args, matches, false)
 }
 
-/// The drop-in mode: the original program's behaviour.
-pub fn run_dropin(args: &RenderArgs, matches: &ArgMatches) -> u8 {
-    run_mode(args, matches, true)
+/// The drop-in mode: if the first argument is not a subcommand (nor help
+/// or version), the command line is the original program's
+/// (`rayshade [options] scene.ray`) and is run as such. `is_subcommand`
+/// tells the names of the subcommands.
+pub fn dropin<I, T>(args: I, is_subcommand: &dyn Fn(&str) -> bool) -> Option<u8>
+where
+    I: IntoIterator<Item = T>,
+    T: Into<std::ffi::OsString> + Clone,
+{
+    let args: Vec<std::ffi::OsString> = args.into_iter().map(Into::into).collect();
+    let first = args.get(1)?.to_string_lossy().into_owned();
+    if is_subcommand(&first) || matches!(first.as_str(), "-h" | "--help" | "--version" | "help") {
+        return None;
+    }
+    let cmd = <RenderArgs as Args>::augment_args(
+        clap::Command::new("rayshade")
+            .about("rayshade 4.0.6 compatible: the image to standard output (mtv) unless -O")
+            .disable_version_flag(true),
+    );
+    let matches = match cmd.try_get_matches_from(&args) {
+        Ok(m) => m,
+        Err(e) => {
+            let _ = e.print();
+            return Some(if e.use_stderr() {
+                EXIT_FAILURE
+            } else {
+                EXIT_OK
+            });
+        }
+    };
+    let parsed = match <RenderArgs as clap::FromArgMatches>::from_arg_matches(&matches) {
+        Ok(a) => a,
+        Err(e) => {
+            let _ = e.print();
+            return Some(EXIT_FAILURE);
+        }
+    };
+    Some(run_mode(&parsed, &matches, true))
 }
 
 fn run_mode(args: &RenderArgs, matches: &ArgMatches, dropin: bool) -> u8 {
@@ -274,7 +319,9 @@ fn run_mode(args: &RenderArgs, matches: &ArgMatches, dropin: bool) -> u8 {
     };
     if let Some(n) = args.threads {
         // Only fails if a pool exists already; the default one is then used.
-        let _ = rayon::ThreadPoolBuilder::new().num_threads(n.max(1)).build_global();
+        let _ = rayon::ThreadPoolBuilder::new()
+            .num_threads(n.max(1))
+            .build_global();
     }
     let input = args.input.to_options(matches);
     if input.has_errors() {
@@ -316,15 +363,20 @@ fn run_mode(args: &RenderArgs, matches: &ArgMatches, dropin: bool) -> u8 {
     let scene = &loaded.scene;
     // Output: -O, else the scene's `outfile`, else (render) SCENE.png or
     // (drop-in) standard output.
-    let file_out = scene.options.outfile.value.as_ref().map(|f| PathBuf::from(&*f.written));
+    let file_out = scene
+        .options
+        .outfile
+        .value
+        .as_ref()
+        .map(|f| PathBuf::from(&*f.written));
     let sink = match (&args.output, file_out) {
         (Some(p), _) if p.as_os_str() == "-" => Sink::Stdout,
         (Some(p), _) => Sink::File(p.clone()),
         (None, Some(p)) => Sink::File(p),
         (None, None) if dropin => Sink::Stdout,
-        (None, None) => Sink::File(
-            Path::new(args.scene.file_name().unwrap_or_default()).with_extension("png"),
-        ),
+        (None, None) => {
+            Sink::File(Path::new(args.scene.file_name().unwrap_or_default()).with_extension("png"))
+        }
     };
     if let Sink::File(p) = &sink {
         if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
