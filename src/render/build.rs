@@ -346,6 +346,7 @@ pub fn build(scene: &Scene, opts: &BuildOptions, rng: &mut Drand48) -> Result<Wo
         };
         let bound_test = matches!(xf, NodeXf::Animated { .. })
             && matches!(&kind, Kind::Prim(p) if p.bound_tested());
+        let plain = matches!(kind, Kind::Prim(_)) && matches!(xf, NodeXf::None);
         nodes.push(RNode {
             kind,
             surface: n.surface.surface().map(|s| s.0),
@@ -354,6 +355,7 @@ pub fn build(scene: &Scene, opts: &BuildOptions, rng: &mut Drand48) -> Result<Wo
             bounds: None,
             leaky: false,
             bound_test,
+            plain,
         });
     }
     // Surfaces of stripe/checker/blotch textures may use gloss only via
@@ -367,6 +369,7 @@ pub fn build(scene: &Scene, opts: &BuildOptions, rng: &mut Drand48) -> Result<Wo
         bounds: None,
         leaky: false,
         bound_test: false,
+        plain: false,
     });
     let lights = build_lights(&scene.lights).map_err(BuildError)?;
     let dynamic_draws = gloss

@@ -73,8 +73,8 @@ impl<'a> Shader<'a> {
 
     /// The surface before texturing (§4.2).
     fn surface(&self, hit: &Hit) -> Surf {
-        for e in &hit.path[..hit.len.saturating_sub(1)] {
-            if let Some(s) = self.w.nodes[e.node as usize].surface {
+        for &e in &hit.path[..hit.len.saturating_sub(1)] {
+            if let Some(s) = self.w.nodes[e as usize].surface {
                 return self.w.surfaces[s as usize];
             }
         }
@@ -93,7 +93,7 @@ impl<'a> Shader<'a> {
     ) -> Shaded {
         let w = self.w;
         let m = hit.len;
-        let prim = match &w.nodes[hit.path[0].node as usize].kind {
+        let prim = match &w.nodes[hit.path[0] as usize].kind {
             Kind::Prim(p) => p,
             _ => unreachable!("a hit path starts at a primitive"),
         };
@@ -103,10 +103,10 @@ impl<'a> Shader<'a> {
         let inner = &hit.path[..m.saturating_sub(1)];
         let texturing = inner
             .iter()
-            .any(|e| !w.nodes[e.node as usize].textures.is_empty());
+            .any(|&e| !w.nodes[e as usize].textures.is_empty());
         let mut c: Option<Xform> = None;
-        for e in inner {
-            if let Some(x) = self.node_total(e.node, ctx) {
+        for &e in inner {
+            if let Some(x) = self.node_total(e, ctx) {
                 c = Some(match c {
                     None => x,
                     Some(prev) => prev.then(&x),
@@ -124,9 +124,9 @@ impl<'a> Shader<'a> {
         let entering = if k > 0.0 {
             g = scale(-1.0, g);
             n = scale(-1.0, n);
-            hit.path[0].mark == Mark::Entering
+            hit.mark == Mark::Entering
         } else {
-            hit.path[0].mark != Mark::Exiting
+            hit.mark != Mark::Exiting
         };
         let mut surf = surf;
         if !texturing {
@@ -144,9 +144,9 @@ impl<'a> Shader<'a> {
             let mut pm = Xform::IDENTITY;
             let mut r = hit.ray;
             let env = self.env(ctx);
-            for e in inner {
-                let node = &w.nodes[e.node as usize];
-                if let Some(ti) = self.node_total(e.node, ctx) {
+            for &e in inner {
+                let node = &w.nodes[e as usize];
+                if let Some(ti) = self.node_total(e, ctx) {
                     n = normal_xform(n, &ti.inv);
                     pm = pm.then(&ti);
                     wx = wx.then(&ti);
@@ -475,7 +475,7 @@ impl<'a> Shader<'a> {
         let largest = |f: &dyn Fn(&RNode) -> bool| -> usize {
             (1..m)
                 .rev()
-                .find(|&i| f(&nodes[path[i].node as usize]))
+                .find(|&i| f(&nodes[path[i] as usize]))
                 .unwrap_or(0)
         };
         let mut i = 0;
@@ -485,15 +485,15 @@ impl<'a> Shader<'a> {
         if self.o.motion {
             i = i.max(largest(&|n: &RNode| n.is_animated()));
         }
-        let obj = path[i].node;
+        let obj = path[i];
         let start = if nodes[obj as usize].is_animated() {
             i + 1
         } else {
             i
         };
         let mut matrix: Option<Affine> = None;
-        for e in path.iter().take(m.saturating_sub(1)).skip(start) {
-            let first_inv = match &nodes[e.node as usize].xf {
+        for &e in path.iter().take(m.saturating_sub(1)).skip(start) {
+            let first_inv = match &nodes[e as usize].xf {
                 NodeXf::None => continue,
                 NodeXf::Static(x) => x.inv,
                 NodeXf::Animated { slot, .. } => ctx.anim[*slot as usize]

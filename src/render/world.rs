@@ -75,6 +75,8 @@ pub struct RNode {
     /// Animated primitive of a kind the reference bounds-tests: its box
     /// (from trial times) may be too small, so the test is kept exactly.
     pub bound_test: bool,
+    /// A primitive without transforms: tested inline by aggregates.
+    pub plain: bool,
 }
 
 impl RNode {

@@ -22,18 +22,14 @@ pub enum Mark {
     Exiting,
 }
 
-#[derive(Clone, Copy, Debug, Default)]
-pub struct PathEntry {
-    pub node: u32,
-    pub mark: Mark,
-}
-
-/// A hit: the path from the primitive (index 0) up, and the primitive's
-/// ray, start and hit distance in its own frame.
+/// A hit: the path from the primitive (index 0) up, the CSG mark of the
+/// primitive (only node 0 is ever marked), and the primitive's ray, start
+/// and hit distance in its own frame.
 #[derive(Clone, Debug)]
 pub struct Hit {
-    pub path: [PathEntry; MAX_PATH],
+    pub path: [u32; MAX_PATH],
     pub len: usize,
+    pub mark: Mark,
     pub ray: Ray,
     pub tmin: f64,
     pub t: f64,
@@ -43,8 +39,9 @@ pub struct Hit {
 impl Default for Hit {
     fn default() -> Self {
         Hit {
-            path: [PathEntry::default(); MAX_PATH],
+            path: [0; MAX_PATH],
             len: 0,
+            mark: Mark::None,
             ray: Ray {
                 o: glam::DVec3::ZERO,
                 d: glam::DVec3::ZERO,
@@ -60,16 +57,13 @@ impl Hit {
     #[inline]
     fn push(&mut self, node: u32) {
         if self.len < MAX_PATH {
-            self.path[self.len] = PathEntry {
-                node,
-                mark: Mark::None,
-            };
+            self.path[self.len] = node;
             self.len += 1;
         }
     }
 
     pub fn prim_node(&self) -> u32 {
-        self.path[0].node
+        self.path[0]
     }
 }
 
@@ -193,6 +187,7 @@ impl World {
                 let t = p.intersect(r, tmin, tmax, &mut st)?;
                 ctx.stats.prim_hits[k] += 1;
                 out.len = 0;
+                out.mark = Mark::None;
                 out.ray = *r;
                 out.tmin = tmin;
                 out.t = t;
@@ -222,11 +217,13 @@ impl World {
             found: false,
         };
         let mut cur = tmax;
-        let mut scratch = Hit::default();
+        // Only members other than plain primitives need a scratch hit.
+        let mut scratch_slot: Option<Hit> = None;
         for &(m, key) in &a.unbounded {
-            if let Some((t, s)) = self.intersect_node(m, ray, tmin, cur, &mut scratch, ctx) {
+            let scratch = scratch_slot.get_or_insert_with(Hit::default);
+            if let Some((t, s)) = self.intersect_node(m, ray, tmin, cur, scratch, ctx) {
                 if best.offer(t, key, s) {
-                    std::mem::swap(out, &mut scratch);
+                    std::mem::swap(out, scratch);
                     cur = t;
                     if ctx.any_hit && t < tmax {
                         return Some((t, s));
@@ -240,9 +237,10 @@ impl World {
                 return best.found.then_some((best.t, best.strict));
             }
             for &(m, key) in &a.leaky {
-                if let Some((t, s)) = self.intersect_node(m, ray, tmin, cur, &mut scratch, ctx) {
+                let scratch = scratch_slot.get_or_insert_with(Hit::default);
+                if let Some((t, s)) = self.intersect_node(m, ray, tmin, cur, scratch, ctx) {
                     if best.offer(t, key, s) {
-                        std::mem::swap(out, &mut scratch);
+                        std::mem::swap(out, scratch);
                         cur = t;
                         if ctx.any_hit && t < tmax {
                             return Some((t, s));
@@ -254,9 +252,36 @@ impl World {
             // Returns true to stop (any-hit mode).
             let mut test = |i: usize, cur: &mut f64, out: &mut Hit, ctx: &mut Ctx| -> bool {
                 let (m, key) = a.bounded[i];
-                if let Some((t, s)) = self.intersect_node(m, ray, tmin, *cur, &mut scratch, ctx) {
+                let node = &self.nodes[m as usize];
+                if node.plain {
+                    // A primitive without transforms: no scratch hit, the
+                    // path is written only when the hit is taken.
+                    if let Kind::Prim(p) = &node.kind {
+                        let k = p.kind_index();
+                        ctx.stats.prim_tests[k] += 1;
+                        let mut st: PrimState = [0.0; 3];
+                        if let Some(t) = p.intersect(ray, tmin, *cur, &mut st) {
+                            ctx.stats.prim_hits[k] += 1;
+                            let strict = p.strict();
+                            if best.offer(t, key, strict) {
+                                out.len = 0;
+                                out.mark = Mark::None;
+                                out.ray = *ray;
+                                out.tmin = tmin;
+                                out.t = t;
+                                out.state = st;
+                                out.push(m);
+                                *cur = t;
+                                return ctx.any_hit && t < tmax;
+                            }
+                        }
+                    }
+                    return false;
+                }
+                let scratch = scratch_slot.get_or_insert_with(Hit::default);
+                if let Some((t, s)) = self.intersect_node(m, ray, tmin, *cur, scratch, ctx) {
                     if best.offer(t, key, s) {
-                        std::mem::swap(out, &mut scratch);
+                        std::mem::swap(out, scratch);
                         *cur = t;
                         return ctx.any_hit && t < tmax;
                     }
@@ -320,10 +345,10 @@ impl World {
 
     /// Whether a hit enters its primitive (EXACT.md §7.16 "Enters").
     fn enters(&self, h: &Hit) -> bool {
-        match h.path[0].mark {
+        match h.mark {
             Mark::Entering => true,
             Mark::Exiting => false,
-            Mark::None => match &self.nodes[h.path[0].node as usize].kind {
+            Mark::None => match &self.nodes[h.path[0] as usize].kind {
                 Kind::Prim(p) => p.entering(&h.ray, h.tmin, h.t, &h.state),
                 _ => false,
             },
@@ -331,7 +356,7 @@ impl World {
     }
 
     fn mark(h: &mut Hit, entering: bool) {
-        h.path[0].mark = if entering {
+        h.mark = if entering {
             Mark::Entering
         } else {
             Mark::Exiting
