@@ -28,6 +28,11 @@ pub struct Ctx {
     /// Stop at the first hit (shadow rays in scenes where every hit
     /// blocks); CSG turns it off for its operands.
     pub any_hit: bool,
+    /// With `any_hit`: only hits whose surface (before texturing) is
+    /// opaque count; `inherited` is the innermost surface bound above the
+    /// node being intersected.
+    pub opaque_only: bool,
+    pub inherited: Option<u32>,
 }
 
 impl Ctx {
@@ -41,6 +46,8 @@ impl Ctx {
             cache: vec![None; lights * (maxdepth + 1)],
             cache_depths: maxdepth + 1,
             any_hit: false,
+            opaque_only: false,
+            inherited: None,
         }
     }
 }

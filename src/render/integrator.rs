@@ -408,10 +408,25 @@ impl<'a> Shader<'a> {
         // When every hit blocks, the first one found decides (the cache
         // then holds that occluder rather than the nearest: it only ever
         // answers "blocked", so the image is the same).
-        ctx.any_hit = !self.o.shadow_transp || self.w.opaque;
-        let first = self.w.trace(&ray, SHADOW_EPS, d, &mut hit, ctx);
-        ctx.any_hit = false;
-        let Some(mut s) = first else {
+        // Search modes that keep the answer: when every hit blocks, the
+        // first found decides; otherwise an opaque occluder found anywhere
+        // on the segment blocks whatever transparent ones lie before it
+        // (their textures draw nothing unless the scene has gloss), so the
+        // nearest-hit search may stop at one. A transparent hit returned is
+        // then the nearest. (The cache may then hold another occluder than
+        // the reference's; it only ever answers "blocked".)
+        let every_hit_blocks = !self.o.shadow_transp || self.w.opaque;
+        let opaque_exit = !every_hit_blocks && !self.w.dynamic_draws;
+        let trace = |hit: &mut Hit, from: f64, ctx: &mut Ctx| {
+            ctx.any_hit = every_hit_blocks;
+            ctx.opaque_only = opaque_exit;
+            ctx.inherited = None;
+            let r = self.w.trace(&ray, from, d, hit, ctx);
+            ctx.any_hit = false;
+            ctx.opaque_only = false;
+            r
+        };
+        let Some(mut s) = trace(&mut hit, SHADOW_EPS, ctx) else {
             return Some(lc);
         };
         if !self.o.shadow_transp {
@@ -440,7 +455,7 @@ impl<'a> Shader<'a> {
                 return None;
             }
             total = s + EPS;
-            match self.w.trace(&ray, total, d, &mut hit, ctx) {
+            match trace(&mut hit, total, ctx) {
                 Some(t) => s = t,
                 None => return Some(res),
             }

@@ -54,6 +54,21 @@ impl RayInv {
         }
     }
 
+    /// The entry distance if the box may hold a hit with `t ≤ tmax`.
+    #[inline]
+    pub fn entry(&self, lo: &[f64; 3], hi: &[f64; 3], tmax: f64) -> Option<f64> {
+        let mut tn = f64::NEG_INFINITY;
+        let mut tf = f64::INFINITY;
+        for i in 0..3 {
+            let a = (lo[i] - self.o[i]) * self.inv[i];
+            let b = (hi[i] - self.o[i]) * self.inv[i];
+            let (a, b) = if self.neg[i] { (b, a) } else { (a, b) };
+            tn = if a > tn { a } else { tn };
+            tf = if b < tf { b } else { tf };
+        }
+        (tn <= tf && tf >= 0.0 && tn <= tmax).then_some(tn)
+    }
+
     /// Whether the box may hold a hit with `t ≤ tmax`.
     #[inline]
     pub fn hits(&self, lo: &[f64; 3], hi: &[f64; 3], tmax: f64) -> bool {

@@ -105,6 +105,31 @@ impl Best {
 }
 
 impl World {
+    /// Whether a taken hit ends the search: any hit in any-hit mode; in
+    /// opaque-exit mode a hit whose surface (the first bound on its partial
+    /// path, else the one inherited from above) is opaque.
+    #[inline]
+    fn stops(&self, path: &[u32], t: f64, tmax: f64, ctx: &Ctx) -> bool {
+        if t >= tmax {
+            return false;
+        }
+        if ctx.any_hit {
+            return true;
+        }
+        if !ctx.opaque_only {
+            return false;
+        }
+        let s = path
+            .iter()
+            .find_map(|&n| self.nodes[n as usize].surface)
+            .or(ctx.inherited);
+        let transp = match s {
+            Some(s) => self.surfaces[s as usize].transp,
+            None => self.default_surface.transp,
+        };
+        transp < EPS
+    }
+
     /// Traces a ray through the World with `(tmin, tmax)`: the nearest hit
     /// as the reference's acceptance rules give it, and its distance.
     pub fn trace(
@@ -225,7 +250,7 @@ impl World {
                 if best.offer(t, key, s) {
                     std::mem::swap(out, scratch);
                     cur = t;
-                    if ctx.any_hit && t < tmax {
+                    if self.stops(&out.path[..out.len], t, tmax, ctx) {
                         return Some((t, s));
                     }
                 }
@@ -242,7 +267,7 @@ impl World {
                     if best.offer(t, key, s) {
                         std::mem::swap(out, scratch);
                         cur = t;
-                        if ctx.any_hit && t < tmax {
+                        if self.stops(&out.path[..out.len], t, tmax, ctx) {
                             return Some((t, s));
                         }
                     }
@@ -272,7 +297,7 @@ impl World {
                                 out.state = st;
                                 out.push(m);
                                 *cur = t;
-                                return ctx.any_hit && t < tmax;
+                                return self.stops(std::slice::from_ref(&m), t, tmax, ctx);
                             }
                         }
                     }
@@ -283,7 +308,7 @@ impl World {
                     if best.offer(t, key, s) {
                         std::mem::swap(out, scratch);
                         *cur = t;
-                        return ctx.any_hit && t < tmax;
+                        return self.stops(&out.path[..out.len], t, tmax, ctx);
                     }
                 }
                 false
@@ -301,41 +326,65 @@ impl World {
                     }
                 }
                 Some(bvh) => {
-                    let mut stack = [0u32; 64];
+                    // Children are tested from their parent; the nearer
+                    // is visited first, the other pushed with its entry
+                    // distance and skipped if a hit came closer since.
+                    let mut stack = [(0u32, 0.0f64); 64];
                     let mut sp = 0usize;
-                    let mut ni = 0usize;
-                    loop {
+                    ctx.stats.bv_tests += 1;
+                    let root = &bvh.nodes[0];
+                    let mut ni = if inv.entry(&root.lo, &root.hi, cur).is_some() {
+                        0usize
+                    } else {
+                        usize::MAX
+                    };
+                    while ni != usize::MAX {
                         let n = &bvh.nodes[ni];
-                        ctx.stats.bv_tests += 1;
-                        if inv.hits(&n.lo, &n.hi, cur) {
-                            if n.count > 0 {
-                                let first = n.index as usize;
-                                for k in first..first + n.count as usize {
-                                    let i = bvh.items[k] as usize;
-                                    if test(i, &mut cur, out, ctx) {
-                                        return best.found.then_some((best.t, best.strict));
+                        if n.count > 0 {
+                            let first = n.index as usize;
+                            for k in first..first + n.count as usize {
+                                let i = bvh.items[k] as usize;
+                                if test(i, &mut cur, out, ctx) {
+                                    return best.found.then_some((best.t, best.strict));
+                                }
+                            }
+                        } else {
+                            let (l, r) = (ni + 1, n.index as usize);
+                            let (ln, rn) = (&bvh.nodes[l], &bvh.nodes[r]);
+                            ctx.stats.bv_tests += 2;
+                            let tl = inv.entry(&ln.lo, &ln.hi, cur);
+                            let tr = inv.entry(&rn.lo, &rn.hi, cur);
+                            match (tl, tr) {
+                                (Some(a), Some(b)) => {
+                                    let (near, far, tf) =
+                                        if a <= b { (l, r, b) } else { (r, l, a) };
+                                    if sp < stack.len() {
+                                        stack[sp] = (far as u32, tf);
+                                        sp += 1;
                                     }
+                                    ni = near;
+                                    continue;
                                 }
-                            } else {
-                                // Near child first.
-                                let (near, far) = if inv.neg[n.axis as usize] {
-                                    (n.index as usize, ni + 1)
-                                } else {
-                                    (ni + 1, n.index as usize)
-                                };
-                                if sp < stack.len() {
-                                    stack[sp] = far as u32;
-                                    sp += 1;
+                                (Some(_), None) => {
+                                    ni = l;
+                                    continue;
                                 }
-                                ni = near;
-                                continue;
+                                (None, Some(_)) => {
+                                    ni = r;
+                                    continue;
+                                }
+                                (None, None) => {}
                             }
                         }
-                        if sp == 0 {
-                            break;
+                        ni = usize::MAX;
+                        while sp > 0 {
+                            sp -= 1;
+                            let (node, tn) = stack[sp];
+                            if tn <= cur {
+                                ni = node as usize;
+                                break;
+                            }
                         }
-                        sp -= 1;
-                        ni = stack[sp] as usize;
                     }
                 }
             }
@@ -377,8 +426,10 @@ impl World {
     ) -> Option<(f64, bool)> {
         // CSG needs the nearest hits of its operands.
         let any = std::mem::replace(&mut ctx.any_hit, false);
+        let opaque = std::mem::replace(&mut ctx.opaque_only, false);
         let r = self.csg_inner(op, ab, ray, tmin, tmax, out, ctx);
         ctx.any_hit = any;
+        ctx.opaque_only = opaque;
         r
     }
 
