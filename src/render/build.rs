@@ -344,8 +344,10 @@ pub fn build(scene: &Scene, opts: &BuildOptions, rng: &mut Drand48) -> Result<Wo
                 _ => NodeXf::None,
             }
         };
-        let bound_test = matches!(xf, NodeXf::Animated { .. })
-            && matches!(&kind, Kind::Prim(p) if p.bound_tested());
+        // The reference's step-1 box test (EXACT.md §4.1): where a BVH
+        // leaf reaches the node it has just tested the same box; CSG
+        // operands, instanced objects and small lists rely on it.
+        let bound_test = matches!(&kind, Kind::Prim(p) if p.bound_tested());
         let plain = matches!(kind, Kind::Prim(_)) && matches!(xf, NodeXf::None);
         nodes.push(RNode {
             kind,

@@ -72,8 +72,9 @@ pub struct RNode {
     pub bounds: Option<Bounds>,
     /// Hits may lie outside `bounds` (see [`Agg::leaky`]).
     pub leaky: bool,
-    /// Animated primitive of a kind the reference bounds-tests: its box
-    /// (from trial times) may be too small, so the test is kept exactly.
+    /// A primitive of a kind the reference bounds-tests before its own
+    /// test (EXACT.md §4.1 step 1). For animated ones the box (from trial
+    /// times) may be too small, so the test also decides hits.
     pub bound_test: bool,
     /// A primitive without transforms: tested inline by aggregates.
     pub plain: bool,

@@ -12,7 +12,7 @@ use super::world::*;
 use bvh::RayInv;
 
 /// The longest hit path (primitive … World).
-pub const MAX_PATH: usize = 40;
+pub const MAX_PATH: usize = 36;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Mark {
@@ -444,54 +444,53 @@ impl World {
         out: &mut Hit,
         ctx: &mut Ctx,
     ) -> Option<(f64, bool)> {
-        let mut ha = Hit::default();
-        let mut hb = Hit::default();
+        // Three hit buffers, referred to by index: no hit is moved while
+        // the operands are walked.
+        let mut hs = [Hit::default(), Hit::default(), Hit::default()];
         let operand = |w: &World, x: u32, t0: f64, h: &mut Hit, ctx: &mut Ctx| -> Option<f64> {
             let (t, strict) = w.intersect_node(x, ray, t0, FAR, h, ctx)?;
             (t < FAR || !strict).then_some(t)
         };
-        let da = operand(self, ab[0], tmin, &mut ha, ctx);
+        let da = operand(self, ab[0], tmin, &mut hs[0], ctx);
         if da.is_none() && op != CsgOp::Union {
             return None;
         }
-        let db = operand(self, ab[1], tmin, &mut hb, ctx);
+        let db = operand(self, ab[1], tmin, &mut hs[1], ctx);
         let (res, d) = match op {
             CsgOp::Union => {
                 if da.is_none() && db.is_none() {
                     return None;
                 }
-                // (hit, distance, operand index); a miss counts as far.
-                let (mut h1, mut d1, mut o1, mut h2, mut d2) =
-                    (ha, da.unwrap_or(FAR), 0usize, hb, db);
-                let mut h2_some = db.is_some();
+                // (buffer, distance) of h1 and h2, h1's operand; a miss
+                // counts as far.
+                let (mut i1, mut d1, mut o1, mut i2, mut d2) =
+                    (0usize, da.unwrap_or(FAR), 0usize, 1usize, db);
                 if da.is_none() || (db.is_some() && d1 > db.unwrap_or(FAR)) {
-                    std::mem::swap(&mut h1, &mut h2);
+                    std::mem::swap(&mut i1, &mut i2);
                     let t = d1;
                     d1 = d2.unwrap_or(FAR);
                     d2 = if da.is_some() { Some(t) } else { None };
-                    h2_some = da.is_some();
                     o1 = 1;
                 }
                 loop {
-                    if !h2_some || self.enters(&h2) {
-                        let e = self.enters(&h1);
-                        Self::mark(&mut h1, e);
-                        break (h1, d1);
+                    if d2.is_none() || self.enters(&hs[i2]) {
+                        let e = self.enters(&hs[i1]);
+                        Self::mark(&mut hs[i1], e);
+                        break (i1, d1);
                     }
                     let dd2 = d2.unwrap_or(FAR);
-                    let mut n = Hit::default();
-                    match operand(self, ab[o1], dd2 + EPS, &mut n, ctx) {
+                    let free = 3 - i1 - i2;
+                    match operand(self, ab[o1], dd2 + EPS, &mut hs[free], ctx) {
                         None => {
-                            Self::mark(&mut h2, false);
-                            break (h2, dd2);
+                            Self::mark(&mut hs[i2], false);
+                            break (i2, dd2);
                         }
                         Some(dn) => {
-                            h1 = h2;
+                            i1 = i2;
                             d1 = dd2;
                             o1 = 1 - o1;
-                            h2 = n;
+                            i2 = free;
                             d2 = Some(dn);
-                            h2_some = true;
                         }
                     }
                 }
@@ -500,26 +499,26 @@ impl World {
                 let (Some(da), Some(db)) = (da, db) else {
                     return None;
                 };
-                let (mut h1, mut d1, mut o1, mut h2, mut d2) = (ha, da, 0usize, hb, db);
+                let (mut i1, mut d1, mut o1, mut i2, mut d2) = (0usize, da, 0usize, 1usize, db);
                 if d1 > d2 {
-                    std::mem::swap(&mut h1, &mut h2);
+                    std::mem::swap(&mut i1, &mut i2);
                     std::mem::swap(&mut d1, &mut d2);
                     o1 = 1;
                 }
                 loop {
-                    if !self.enters(&h2) {
-                        let e = self.enters(&h1);
-                        Self::mark(&mut h1, e);
-                        break (h1, d1);
+                    if !self.enters(&hs[i2]) {
+                        let e = self.enters(&hs[i1]);
+                        Self::mark(&mut hs[i1], e);
+                        break (i1, d1);
                     }
-                    let mut n = Hit::default();
-                    match operand(self, ab[o1], d2 + EPS, &mut n, ctx) {
+                    let free = 3 - i1 - i2;
+                    match operand(self, ab[o1], d2 + EPS, &mut hs[free], ctx) {
                         None => return None,
                         Some(dn) => {
-                            h1 = h2;
+                            i1 = i2;
                             d1 = d2;
                             o1 = 1 - o1;
-                            h2 = n;
+                            i2 = free;
                             d2 = dn;
                         }
                     }
@@ -527,37 +526,37 @@ impl World {
             }
             CsgOp::Difference => {
                 let mut d1 = da?;
-                let (mut h1, mut h2) = (ha, hb);
+                let (mut i1, mut i2) = (0usize, 1usize);
                 let mut d2 = db;
                 loop {
                     if d1 < d2.unwrap_or(FAR) {
-                        if d2.is_none() || self.enters(&h2) {
-                            let e = self.enters(&h1);
-                            Self::mark(&mut h1, e);
-                            break (h1, d1);
+                        if d2.is_none() || self.enters(&hs[i2]) {
+                            let e = self.enters(&hs[i1]);
+                            Self::mark(&mut hs[i1], e);
+                            break (i1, d1);
                         }
-                        let mut n = Hit::default();
-                        match operand(self, ab[0], d2.unwrap_or(FAR) + EPS, &mut n, ctx) {
+                        let free = 3 - i1 - i2;
+                        match operand(self, ab[0], d2.unwrap_or(FAR) + EPS, &mut hs[free], ctx) {
                             None => return None,
                             Some(dn) => {
-                                h1 = n;
+                                i1 = free;
                                 d1 = dn;
                             }
                         }
                     } else {
-                        if !self.enters(&h1) {
-                            let e = self.enters(&h2);
-                            Self::mark(&mut h2, !e);
-                            break (h2, d2.unwrap_or(FAR));
+                        if !self.enters(&hs[i1]) {
+                            let e = self.enters(&hs[i2]);
+                            Self::mark(&mut hs[i2], !e);
+                            break (i2, d2.unwrap_or(FAR));
                         }
-                        let mut n = Hit::default();
-                        match operand(self, ab[1], d1 + EPS, &mut n, ctx) {
+                        let free = 3 - i1 - i2;
+                        match operand(self, ab[1], d1 + EPS, &mut hs[free], ctx) {
                             None => {
-                                Self::mark(&mut h1, true);
-                                break (h1, d1);
+                                Self::mark(&mut hs[i1], true);
+                                break (i1, d1);
                             }
                             Some(dn) => {
-                                h2 = n;
+                                i2 = free;
                                 d2 = Some(dn);
                             }
                         }
@@ -568,7 +567,7 @@ impl World {
         if d < tmin || d > tmax {
             return None;
         }
-        *out = res;
+        std::mem::swap(out, &mut hs[res]);
         Some((d, false))
     }
 }
