@@ -40,6 +40,9 @@ pub mod stats;
 pub mod texture;
 pub mod world;
 
+#[cfg(test)]
+mod tests;
+
 use std::time::Instant;
 
 use crate::scene::options::FilterKind;
