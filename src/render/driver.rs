@@ -171,15 +171,85 @@ fn contrast(rows: &[Vec<Px>], x: usize, y: usize, thr: &Rgb) -> bool {
 /// The reference's driver (§2.6), one frame, in one thread. Returns the
 /// window's pixels, rows top to bottom.
 pub fn render_sequential(f: &FrameSetup, ctx: &mut Ctx, progress: &dyn Fn(usize)) -> Vec<Rgb> {
+    render_driver(f, ctx, None, progress)
+}
+
+/// Tracing in parallel the parts of the driver whose stream positions are
+/// known in advance (nothing draws while tracing): row 0 (every pixel fully
+/// sampled, `N·k` draws each) and every single-sample pass (`1 + k` draws
+/// per pixel). Each worker gets a context made from the stream at its
+/// pixel's position; the refinement stays sequential.
+pub struct RowParallel<'a> {
+    pub make_ctx: &'a (dyn Fn(Drand48, &Ctx) -> Ctx + Sync),
+}
+
+/// The reference's driver with the known-position parts traced on all
+/// cores (exact when nothing draws while tracing).
+pub fn render_sequential_par(
+    f: &FrameSetup,
+    ctx: &mut Ctx,
+    par: &RowParallel,
+    progress: &dyn Fn(usize),
+) -> Vec<Rgb> {
+    render_driver(f, ctx, Some(par), progress)
+}
+
+/// Pixels `0..w` of one row traced in parallel, pixel `x` starting at
+/// `x·per` draws past `ctx.rng`; advances `ctx.rng` past the row.
+fn par_row(
+    w: usize,
+    per: u64,
+    ctx: &mut Ctx,
+    par: &RowParallel,
+    pixel: &(dyn Fn(usize, &mut Ctx) -> Px + Sync),
+) -> Vec<Px> {
+    const CHUNK: usize = 16;
+    let base = ctx.rng;
+    let main: &Ctx = ctx;
+    let parts: Vec<(Vec<Px>, super::stats::Stats)> = (0..w.div_ceil(CHUNK))
+        .into_par_iter()
+        .map(|c| {
+            let x0 = c * CHUNK;
+            let mut local = (par.make_ctx)(base.skipped(x0 as u64 * per), main);
+            let px = (x0..(x0 + CHUNK).min(w))
+                .map(|x| pixel(x, &mut local))
+                .collect();
+            (px, local.stats)
+        })
+        .collect();
+    let mut out = Vec::with_capacity(w);
+    for (p, s) in parts {
+        out.extend(p);
+        ctx.stats.add(&s);
+    }
+    ctx.rng.skip(w as u64 * per);
+    out
+}
+
+fn render_driver(
+    f: &FrameSetup,
+    ctx: &mut Ctx,
+    par: Option<&RowParallel>,
+    progress: &dyn Fn(usize),
+) -> Vec<Rgb> {
     let (w, h) = (f.window.w, f.window.h);
     let blank = Px {
         c: [0.0; 3],
         s: State::Unsampled,
     };
+    let k = draws_per_sample(f);
+    let nn = (f.sampling.n * f.sampling.n) as u64;
     let mut rows: Vec<Vec<Px>> = vec![vec![blank; w]; h + 1];
     let single_row = |rows: &mut Vec<Vec<Px>>, l: usize, ctx: &mut Ctx| {
-        for x in 0..w {
-            rows[l][x] = f.single(x, l as i32, ctx);
+        match par {
+            Some(par) => {
+                rows[l] = par_row(w, 1 + k, ctx, par, &|x, c| f.single(x, l as i32, c));
+            }
+            None => {
+                for x in 0..w {
+                    rows[l][x] = f.single(x, l as i32, ctx);
+                }
+            }
         }
         let mut p = rows[l][0];
         f.full(&mut p, 0, l as i32, ctx);
@@ -188,10 +258,21 @@ pub fn render_sequential(f: &FrameSetup, ctx: &mut Ctx, progress: &dyn Fn(usize)
         f.full(&mut p, w - 1, l as i32, ctx);
         rows[l][w - 1] = p;
     };
-    for x in 0..w {
-        let mut p = rows[0][x];
-        f.full(&mut p, x, 0, ctx);
-        rows[0][x] = p;
+    match par {
+        Some(par) => {
+            rows[0] = par_row(w, nn * k, ctx, par, &|x, c| {
+                let mut p = blank;
+                f.full(&mut p, x, 0, c);
+                p
+            });
+        }
+        None => {
+            for x in 0..w {
+                let mut p = rows[0][x];
+                f.full(&mut p, x, 0, ctx);
+                rows[0][x] = p;
+            }
+        }
     }
     single_row(&mut rows, 1, ctx);
     for y in 1..h {

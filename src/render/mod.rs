@@ -328,11 +328,23 @@ pub fn render(
         } else {
             let mut ctx = make_ctx(rng);
             let last = std::cell::Cell::new(0usize);
-            let px = driver::render_sequential(&setup, &mut ctx, &|y| {
+            let report = |y: usize| {
                 let d = y.saturating_sub(last.get());
                 last.set(y);
                 progress.rows(d as u64);
-            });
+            };
+            let px = if static_stream && o.mode != Mode::Exact {
+                // Workers start from the main context's animation state.
+                let worker = |r: Drand48, main: &Ctx| {
+                    let mut c = Ctx::new(r, main.anim.clone(), nl, md);
+                    c.frame = main.frame;
+                    c
+                };
+                let par = driver::RowParallel { make_ctx: &worker };
+                driver::render_sequential_par(&setup, &mut ctx, &par, &report)
+            } else {
+                driver::render_sequential(&setup, &mut ctx, &report)
+            };
             rng = ctx.rng;
             for (slot, a) in ctx.anim.iter().enumerate() {
                 prev_times[slot] = a.time;
