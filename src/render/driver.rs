@@ -280,6 +280,12 @@ fn render_driver(
         if f.sampling.n > 1 && w >= 3 {
             loop {
                 let mut changed = false;
+                if let Some(par) = par {
+                    if !refine_pass_speculative(f, &mut rows, y, ctx, par, (nn - 1) * k) {
+                        break;
+                    }
+                    continue;
+                }
                 for x in 1..w - 1 {
                     if contrast(&rows, x, y, &f.contrast) {
                         for (xx, yy) in [(x - 1, y), (x, y - 1), (x + 1, y), (x, y + 1), (x, y)] {
@@ -306,6 +312,93 @@ fn render_driver(
     progress(h);
     rows.truncate(h);
     rows.into_iter().flatten().map(|p| p.c).collect()
+}
+
+/// Predicted full samplings traced per batch.
+const SPECULATE: usize = 48;
+
+/// One refinement pass of row `y` (§2.6 step 3.2) with speculation: the
+/// calls the pass will make are predicted from the current values (as if
+/// full sampling changed no colour), traced in parallel at the stream
+/// positions they would have, then the pass is replayed exactly, taking
+/// the traced result of every call that was predicted right. The first
+/// wrong prediction ends the batch (that call is traced in order) and a
+/// new prediction starts after it. `per` = draws of one full sampling of
+/// a single-sampled pixel. Returns whether the pass made a call.
+fn refine_pass_speculative(
+    f: &FrameSetup,
+    rows: &mut [Vec<Px>],
+    y: usize,
+    ctx: &mut Ctx,
+    par: &RowParallel,
+    per: u64,
+) -> bool {
+    let w = rows[y].len();
+    let mut changed = false;
+    let mut x = 1;
+    let five = |x: usize| [(x - 1, y), (x, y - 1), (x + 1, y), (x, y + 1), (x, y)];
+    while x < w - 1 {
+        // Predict.
+        let mut pred: Vec<(usize, usize)> = Vec::new();
+        let mut px = x;
+        while px < w - 1 && pred.len() < SPECULATE {
+            if contrast(rows, px, y, &f.contrast) {
+                for c in five(px) {
+                    if rows[c.1][c.0].s != State::Full && !pred.contains(&c) {
+                        pred.push(c);
+                    }
+                }
+            }
+            px += 1;
+        }
+        if pred.is_empty() {
+            // No call from here on changes a value: the prediction is exact.
+            break;
+        }
+        let base = ctx.rng;
+        let main: &Ctx = ctx;
+        let snapshot: &[Vec<Px>] = rows;
+        let results: Vec<(Px, super::stats::Stats)> = pred
+            .par_iter()
+            .enumerate()
+            .map(|(i, &(xx, yy))| {
+                let mut c = (par.make_ctx)(base.skipped(i as u64 * per), main);
+                let mut p = snapshot[yy][xx];
+                f.full(&mut p, xx, yy as i32, &mut c);
+                (p, c.stats)
+            })
+            .collect();
+        // Replay.
+        let mut used = 0;
+        let mut wrong = false;
+        while x < w - 1 && !wrong {
+            if contrast(rows, x, y, &f.contrast) {
+                for (xx, yy) in five(x) {
+                    if rows[yy][xx].s == State::Full {
+                        continue;
+                    }
+                    changed = true;
+                    if !wrong && used < pred.len() && pred[used] == (xx, yy) {
+                        rows[yy][xx] = results[used].0;
+                        ctx.stats.add(&results[used].1);
+                        ctx.rng.skip(per);
+                        used += 1;
+                    } else {
+                        wrong = true;
+                        let mut p = rows[yy][xx];
+                        f.full(&mut p, xx, yy as i32, ctx);
+                        rows[yy][xx] = p;
+                    }
+                }
+            }
+            x += 1;
+            if used == pred.len() && !wrong {
+                // Every predicted call made: predict again from here.
+                break;
+            }
+        }
+    }
+    changed
 }
 
 /// Draws per eye sample when nothing draws while tracing: jitter 2, time
