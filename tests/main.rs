@@ -9,3 +9,4 @@ mod language;
 mod lint;
 mod malformed;
 mod properties;
+mod render;

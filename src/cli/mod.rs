@@ -12,6 +12,7 @@
 mod check;
 mod input;
 mod lint;
+mod render;
 
 use std::io::IsTerminal;
 use std::process::ExitCode;
@@ -41,6 +42,8 @@ enum Command {
     /// Find what makes scenes render wrong: CSG, coincident surfaces,
     /// reversed normals, degenerate geometry, names, options (with fixes).
     Lint(lint::LintArgs),
+    /// Render a scene as the original rayshade 4.0.6 does.
+    Render(Box<render::RenderArgs>),
 }
 
 /// When to colour human output.
@@ -91,7 +94,16 @@ where
     I: IntoIterator<Item = T>,
     T: Into<std::ffi::OsString> + Clone,
 {
-    let matches = match Cli::command().try_get_matches_from(args) {
+    let args: Vec<std::ffi::OsString> = args.into_iter().map(Into::into).collect();
+    let command = Cli::command();
+    let names: Vec<String> = command
+        .get_subcommands()
+        .map(|c| c.get_name().to_string())
+        .collect();
+    if let Some(code) = render::dropin(args.clone(), &|s| names.iter().any(|n| n == s)) {
+        return ExitCode::from(code);
+    }
+    let matches = match command.try_get_matches_from(args) {
         Ok(m) => m,
         Err(e) => return clap_exit(&e),
     };
@@ -102,6 +114,7 @@ where
     let code = match (&cli.command, matches.subcommand()) {
         (Command::Check(args), Some((_, sub))) => check::run(args, sub),
         (Command::Lint(args), Some((_, sub))) => lint::run(args, sub),
+        (Command::Render(args), Some((_, sub))) => render::run(args, sub),
         // clap guarantees the subcommand matches exist; be safe anyway.
         (_, None) => EXIT_FAILURE,
     };
