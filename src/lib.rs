@@ -11,9 +11,13 @@
 //!   semantics and defaults;
 //! * the linter, converters and renderer read the model.
 
+#![deny(unsafe_code)]
+
+pub mod csg;
 pub mod diagnostic;
 pub mod load;
 pub mod lower;
+pub mod proc;
 pub mod scene;
 pub mod span;
 pub mod syntax;

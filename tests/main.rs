@@ -1,1 +1,3 @@
+//! The one test binary (`autotests = false`): every suite is a module.
 
+mod csg;

@@ -1,0 +1,1 @@
+//! `rayshade lint --deep`: the Manifold checks of every CSG node, with spans.

@@ -1,0 +1,249 @@
+//! Blobs: the iso-surface Σ dᵢ = threshold of the metaball field
+//! (LANGUAGE.md §12.2) by marching tetrahedra on a regular grid.
+//!
+//! Each grid cube is split into the six tetrahedra around its main diagonal
+//! (the Freudenthal split, the same in every cube, so neighbours agree on
+//! every shared face). Tetrahedra have no ambiguous cases, so the surface is
+//! watertight and 2-manifold by construction; vertices on a grid edge are
+//! shared through a map keyed by the edge.
+
+use std::collections::HashMap;
+
+use glam::{DVec2, DVec3};
+
+use super::{check_cap, local_chord, Context, TessError, Tolerance};
+use crate::proc::mesh::Mesh;
+use crate::scene::geometry::Blob;
+
+/// The field Σ sᵢ·(1 − R²/ρᵢ²)² at a point, and its gradient.
+pub fn blob_field(b: &Blob, p: DVec3) -> (f64, DVec3) {
+    let mut f = 0.0;
+    let mut g = DVec3::ZERO;
+    for ball in &b.balls {
+        let d = p - ball.center;
+        let rs = ball.radius * ball.radius;
+        let r2 = d.length_squared();
+        if r2 < rs {
+            let k = 1.0 - r2 / rs;
+            f += ball.strength * k * k;
+            g += d * (-4.0 * ball.strength * k / rs);
+        }
+    }
+    (f, g)
+}
+
+/// The six tetrahedra of a cube (corner bit 1 = +x, 2 = +y, 4 = +z).
+const TETS: [[usize; 4]; 6] = [
+    [0, 1, 3, 7],
+    [0, 1, 5, 7],
+    [0, 2, 3, 7],
+    [0, 2, 6, 7],
+    [0, 4, 5, 7],
+    [0, 4, 6, 7],
+];
+
+/// For each vertex k, an even permutation of (0, 1, 2, 3) starting with k.
+const EVEN_FIRST: [[usize; 4]; 4] = [[0, 1, 2, 3], [1, 0, 3, 2], [2, 3, 0, 1], [3, 2, 1, 0]];
+
+/// For each pair of vertices, an even permutation starting with the pair.
+const EVEN_PAIR: [[usize; 4]; 6] = [
+    [0, 1, 2, 3],
+    [0, 2, 3, 1],
+    [0, 3, 1, 2],
+    [1, 2, 0, 3],
+    [1, 3, 2, 0],
+    [2, 3, 0, 1],
+];
+
+fn pair_index(a: usize, b: usize) -> usize {
+    match (a.min(b), a.max(b)) {
+        (0, 1) => 0,
+        (0, 2) => 1,
+        (0, 3) => 2,
+        (1, 2) => 3,
+        (1, 3) => 4,
+        _ => 5,
+    }
+}
+
+/// Whether a tetrahedron of cube corners is positively oriented (exact:
+/// corners are integer offsets).
+fn tet_orientation(tet: [usize; 4]) -> bool {
+    let c = |k: usize| [(k & 1) as i32, ((k >> 1) & 1) as i32, ((k >> 2) & 1) as i32];
+    let [a, b, cc, d] = tet.map(c);
+    let u = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+    let v = [cc[0] - a[0], cc[1] - a[1], cc[2] - a[2]];
+    let w = [d[0] - a[0], d[1] - a[1], d[2] - a[2]];
+    let det = u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0])
+        + u[2] * (v[0] * w[1] - v[1] * w[0]);
+    det > 0
+}
+
+pub(super) fn blob(b: &Blob, tol: &Tolerance, ctx: &Context) -> Result<Mesh, TessError> {
+    let t = b.threshold;
+    if !(t > 0.0) || b.balls.is_empty() {
+        return Err(TessError::Empty(format!(
+            "blob threshold {t} gives no surface"
+        )));
+    }
+    let mut lo = DVec3::splat(f64::INFINITY);
+    let mut hi = DVec3::splat(f64::NEG_INFINITY);
+    let mut r_feature = f64::INFINITY;
+    let mut area = 0.0;
+    for ball in &b.balls {
+        lo = lo.min(ball.center - DVec3::splat(ball.radius));
+        hi = hi.max(ball.center + DVec3::splat(ball.radius));
+        // The radius at which this ball alone reaches the threshold.
+        let q = (t / ball.strength).min(1.0);
+        let r_eff = ball.radius * (1.0 - q.sqrt()).max(0.0).sqrt();
+        let r = if r_eff > 0.0 {
+            r_eff
+        } else {
+            ball.radius * 0.5
+        };
+        r_feature = r_feature.min(r);
+        area += 4.0 * std::f64::consts::PI * r * r;
+    }
+    let size = (hi - lo).max_element();
+    let e = local_chord(tol, ctx, size);
+    // Linear interpolation across a cell of size h misses a sphere of
+    // radius R by about h²/(8R).
+    let r_c = r_feature.max(size * 1e-3);
+    let h = (8.0 * e * r_c)
+        .sqrt()
+        .min(r_c * tol.angle_degrees.to_radians())
+        .min(size / 8.0)
+        .max(size * 1e-5);
+    // About five triangles per h² of surface with tetrahedra.
+    let estimate = (5.0 * area / (h * h)).ceil() as u64;
+    check_cap(estimate, tol)?;
+    let lo = lo - DVec3::splat(h);
+    let hi = hi + DVec3::splat(h);
+    let dims = ((hi - lo) / h).ceil().as_uvec3() + glam::UVec3::ONE;
+    let (nx, ny, nz) = (dims.x as usize, dims.y as usize, dims.z as usize);
+    let points = nx as u64 * ny as u64 * nz as u64;
+    if points > 64_000_000 {
+        return Err(TessError::TooManyTriangles {
+            needed: estimate.max(points / 4),
+            cap: tol.max_triangles,
+        });
+    }
+    let gid = |x: usize, y: usize, z: usize| (z * ny + y) * nx + x;
+    let pos = |x: usize, y: usize, z: usize| lo + DVec3::new(x as f64, y as f64, z as f64) * h;
+    // The field on the grid, ball by ball over each ball's own box.
+    let mut field = vec![0.0f64; nx * ny * nz];
+    for ball in &b.balls {
+        let rs = ball.radius * ball.radius;
+        let a = ((ball.center - DVec3::splat(ball.radius) - lo) / h)
+            .floor()
+            .max(DVec3::ZERO);
+        let c = ((ball.center + DVec3::splat(ball.radius) - lo) / h).ceil();
+        let (x0, y0, z0) = (a.x as usize, a.y as usize, a.z as usize);
+        let (x1, y1, z1) = (
+            (c.x as usize).min(nx - 1),
+            (c.y as usize).min(ny - 1),
+            (c.z as usize).min(nz - 1),
+        );
+        for z in z0..=z1 {
+            for y in y0..=y1 {
+                for x in x0..=x1 {
+                    let r2 = (pos(x, y, z) - ball.center).length_squared();
+                    if r2 < rs {
+                        let k = 1.0 - r2 / rs;
+                        field[gid(x, y, z)] += ball.strength * k * k;
+                    }
+                }
+            }
+        }
+    }
+    let orient = TETS.map(tet_orientation);
+    let mut mesh = Mesh::with_source(ctx.source);
+    let mut edges: HashMap<(u32, u32), u32> = HashMap::new();
+    let mut vertex_on = |mesh: &mut Mesh, a: (usize, DVec3, f64), c: (usize, DVec3, f64)| {
+        let key = if a.0 < c.0 {
+            (a.0 as u32, c.0 as u32)
+        } else {
+            (c.0 as u32, a.0 as u32)
+        };
+        *edges.entry(key).or_insert_with(|| {
+            // Kept off the grid points so no two edge vertices coincide.
+            let s = ((t - a.2) / (c.2 - a.2)).clamp(1e-4, 1.0 - 1e-4);
+            let p = a.1 + (c.1 - a.1) * s;
+            let n = (-blob_field(b, p).1).normalize_or_zero();
+            mesh.vertex(p, n, DVec2::ZERO)
+        })
+    };
+    for z in 0..nz - 1 {
+        for y in 0..ny - 1 {
+            for x in 0..nx - 1 {
+                let corner = |k: usize| {
+                    let (cx, cy, cz) = (x + (k & 1), y + ((k >> 1) & 1), z + ((k >> 2) & 1));
+                    let g = gid(cx, cy, cz);
+                    (g, pos(cx, cy, cz), field[g])
+                };
+                let cube: [(usize, DVec3, f64); 8] = std::array::from_fn(corner);
+                let inside_count = cube.iter().filter(|c| c.2 > t).count();
+                if inside_count == 0 || inside_count == 8 {
+                    continue;
+                }
+                for (tet, &positive) in TETS.iter().zip(&orient) {
+                    let v = tet.map(|k| cube[k]);
+                    let inside: Vec<usize> = (0..4).filter(|&k| v[k].2 > t).collect();
+                    let mut out: Vec<[u32; 3]> = Vec::with_capacity(2);
+                    match inside.len() {
+                        1 | 3 => {
+                            // The lone vertex (inside or outside), first in
+                            // an even permutation of the tetrahedron.
+                            let lone = if inside.len() == 1 {
+                                inside[0]
+                            } else {
+                                (0..4).find(|k| !inside.contains(k)).unwrap_or(0)
+                            };
+                            let p = EVEN_FIRST[lone];
+                            let tri = [
+                                vertex_on(&mut mesh, v[p[0]], v[p[1]]),
+                                vertex_on(&mut mesh, v[p[0]], v[p[2]]),
+                                vertex_on(&mut mesh, v[p[0]], v[p[3]]),
+                            ];
+                            // Faces away from an inside lone vertex.
+                            out.push(if inside.len() == 1 {
+                                tri
+                            } else {
+                                [tri[0], tri[2], tri[1]]
+                            });
+                        }
+                        2 => {
+                            let p = EVEN_PAIR[pair_index(inside[0], inside[1])];
+                            let e02 = vertex_on(&mut mesh, v[p[0]], v[p[2]]);
+                            let e03 = vertex_on(&mut mesh, v[p[0]], v[p[3]]);
+                            let e13 = vertex_on(&mut mesh, v[p[1]], v[p[3]]);
+                            let e12 = vertex_on(&mut mesh, v[p[1]], v[p[2]]);
+                            out.push([e02, e03, e13]);
+                            out.push([e02, e13, e12]);
+                        }
+                        _ => {}
+                    }
+                    for tri in out {
+                        if positive {
+                            mesh.tri(tri[0], tri[1], tri[2]);
+                        } else {
+                            mesh.tri(tri[0], tri[2], tri[1]);
+                        }
+                    }
+                }
+                if mesh.triangles.len() > tol.max_triangles {
+                    return Err(TessError::TooManyTriangles {
+                        needed: mesh.triangles.len() as u64,
+                        cap: tol.max_triangles,
+                    });
+                }
+            }
+        }
+    }
+    if mesh.triangles.is_empty() {
+        return Err(TessError::Empty(
+            "the blob never reaches its threshold".into(),
+        ));
+    }
+    Ok(mesh)
+}

@@ -1,0 +1,118 @@
+//! Open cylinders and cones in rayshade's canonical frames (EXACT.md §7.6,
+//! §7.7): u around the axis from the frame's +x, v along it.
+
+use glam::{DVec2, DVec3};
+
+use super::{check_cap, circle_segments, local_chord, Context, TessError, Tolerance};
+use crate::proc::mesh::{normal_xform, Mesh};
+use crate::scene::transform::{normalize_like_reference, Affine, Xform, EPSILON};
+
+/// `canon(origin, axis, r, len)` of EXACT.md §0.5: the map from the
+/// canonical shape (unit radius, 0 ≤ z ≤ 1) to the object, i.e.
+/// `diag(r, r, len) × Rot × Trans(origin)` where `Rot` turns +z onto the
+/// unit `axis`.
+pub fn canonical_frame(origin: DVec3, axis: DVec3, r: f64, len: f64) -> Affine {
+    let axis = normalize_like_reference(axis).0;
+    let rot_axis = if 1.0 - axis.z.abs() < EPSILON {
+        DVec3::X
+    } else {
+        normalize_like_reference(DVec3::new(axis.y, -axis.x, 0.0)).0
+    };
+    let rot = Xform::rotation_matrix(rot_axis, -axis.z.clamp(-1.0, 1.0).acos());
+    let scale = Affine {
+        m: [[r, 0.0, 0.0], [0.0, r, 0.0], [0.0, 0.0, len]],
+        t: [0.0; 3],
+    };
+    let trans = Affine {
+        t: origin.to_array(),
+        ..Affine::IDENTITY
+    };
+    scale.then(&rot).then(&trans)
+}
+
+/// A cone from radius `r0` at `p0` to `r1` at `p1` (a cylinder when the
+/// radii are equal), open at both ends.
+pub(super) fn cone(
+    r0: f64,
+    p0: DVec3,
+    r1: f64,
+    p1: DVec3,
+    tol: &Tolerance,
+    ctx: &Context,
+) -> Result<Mesh, TessError> {
+    // The reference puts the smaller end first.
+    let (rb, b, ra, ap) = if r1 < r0 {
+        (r1, p1, r0, p0)
+    } else {
+        (r0, p0, r1, p1)
+    };
+    let (axis, len) = normalize_like_reference(ap - b);
+    let rmax = ra.max(rb);
+    let e = local_chord(tol, ctx, (2.0 * rmax).max(len));
+    let n = circle_segments(rmax, e, tol).max(6);
+    check_cap(2 * n, tol)?;
+    let n = n as usize;
+    let cylinder = (ra - rb).abs() < EPSILON;
+    // Canonical shape: rings at z0 (small end) and z1 = 1 with radii.
+    let (frame, z0, rho0) = if cylinder {
+        (canonical_frame(b, axis, ra, len), 0.0, 1.0)
+    } else {
+        let tan = (ra - rb) / len;
+        let lp = rb / tan;
+        let apex = b - axis * lp;
+        let tl = lp + len;
+        let start = lp / tl;
+        (canonical_frame(apex, axis, ra, tl), start, start)
+    };
+    let inv = frame.inverse().unwrap_or(Affine::IDENTITY);
+    let tau = std::f64::consts::TAU;
+    let ring: Vec<(f64, f64)> = (0..n)
+        .map(|i| {
+            let a = tau * i as f64 / n as f64;
+            (a.cos(), a.sin())
+        })
+        .collect();
+    let normal = |x: f64, y: f64, z: f64| -> DVec3 {
+        let c = if cylinder {
+            DVec3::new(x, y, 0.0)
+        } else {
+            DVec3::new(x * z, y * z, -x * x - y * y)
+        };
+        normal_xform(&inv, c)
+    };
+    let mut mesh = Mesh::with_source(ctx.source);
+    let apex_fan = !cylinder && rho0 <= 0.0;
+    let mut lower = Vec::with_capacity(n + 1);
+    let mut upper = Vec::with_capacity(n + 1);
+    for i in 0..=n {
+        let (c, s) = ring[i % n];
+        let u = i as f64 / n as f64;
+        // Upper (large) ring at z = 1, radius 1.
+        let nu = normal(c, s, 1.0);
+        upper.push(mesh.vertex(frame.point(DVec3::new(c, s, 1.0)), nu, DVec2::new(u, 1.0)));
+        if apex_fan {
+            // One apex copy per column with the normal of its column.
+            let um = (i as f64 + 0.5) / n as f64;
+            let a = tau * um;
+            let na = normal(a.cos(), a.sin(), 1.0);
+            lower.push(mesh.vertex(frame.point(DVec3::ZERO), na, DVec2::new(um, 0.0)));
+        } else {
+            let nl = normal(c * rho0, s * rho0, z0);
+            lower.push(mesh.vertex(
+                frame.point(DVec3::new(c * rho0, s * rho0, z0)),
+                nl,
+                DVec2::new(u, 0.0),
+            ));
+        }
+    }
+    for i in 0..n {
+        let (a, b2, c, d) = (lower[i], lower[i + 1], upper[i + 1], upper[i]);
+        if apex_fan {
+            mesh.tri(a, c, d);
+        } else {
+            mesh.tri(a, b2, c);
+            mesh.tri(a, c, d);
+        }
+    }
+    Ok(mesh)
+}
