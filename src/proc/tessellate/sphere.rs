@@ -17,10 +17,18 @@ pub(super) fn sphere(
     ctx: &Context,
 ) -> Result<Mesh, TessError> {
     let e = local_chord(tol, ctx, 2.0 * radius);
-    // Half the error along each direction: the centre of a grid cell is
-    // about as far from the sphere as both edge sagittas together.
-    let n = circle_segments(radius, e * 0.5, tol).max(6);
-    let m = (n / 2).max(3);
+    // The worst chord is a cell diagonal, at most √2 times the angular
+    // step θ: r·(1 − cos(θ/√2)) ≤ e bounds its sagitta.
+    let by_chord = if e >= radius {
+        3.0
+    } else {
+        let theta = std::f64::consts::SQRT_2 * (1.0 - e / radius).acos();
+        (std::f64::consts::TAU / theta.max(1e-9)).ceil()
+    };
+    let n = (circle_segments(radius, radius, tol) as f64)
+        .max(by_chord)
+        .clamp(6.0, 1e12) as u64;
+    let m = n.div_ceil(2).max(3);
     check_cap(2 * n * (m - 1), tol)?;
     Ok(unit_grid_sphere(
         n as usize, m as usize, radius, center, ctx,
@@ -91,8 +99,8 @@ pub(super) fn torus(
     ctx: &Context,
 ) -> Result<Mesh, TessError> {
     let e = local_chord(tol, ctx, 2.0 * (major + minor));
-    let n = circle_segments(major + minor, e * 0.5, tol).max(6);
-    let k = circle_segments(minor, e * 0.5, tol).max(4);
+    let n = circle_segments(major + minor, e * 0.45, tol).max(6);
+    let k = circle_segments(minor, e * 0.45, tol).max(4);
     check_cap(2 * n * k, tol)?;
     let (n, k) = (n as usize, k as usize);
     let tau = std::f64::consts::TAU;
