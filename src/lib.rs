@@ -21,3 +21,12 @@ pub mod proc;
 pub mod scene;
 pub mod span;
 pub mod syntax;
+
+// `converters/` and `lint/` are top-level folders of the crate (the layout
+// is fixed: Cargo.toml, src, converters, lint, tests, docs) mounted as
+// modules of this one package, so they share the crate's internals without
+// a dependency cycle (STYLE.md, option A).
+#[path = "../converters/mod.rs"]
+pub mod converters;
+#[path = "../lint/mod.rs"]
+pub mod lint;

@@ -1,4 +1,5 @@
 //! The one test binary (`autotests = false`): every suite is a module.
 
+mod convert;
 mod csg;
 mod tessellate;

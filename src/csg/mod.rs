@@ -207,3 +207,32 @@ pub fn boolean<K: CsgKernel>(k: &K, a: &mut Mesh, b: &mut Mesh, op: BoolOp) -> B
         },
     }
 }
+
+/// The kernel type of builds without one: it has no values, so code
+/// generic over kernels can be called with `None`.
+pub enum NoKernel {}
+
+impl CsgKernel for NoKernel {
+    type Solid = ();
+    fn name(&self) -> &'static str {
+        match *self {}
+    }
+    fn solid(&self, _: &Mesh) {
+        match *self {}
+    }
+    fn status(&self, _: &()) -> Status {
+        match *self {}
+    }
+    fn volume(&self, _: &()) -> f64 {
+        match *self {}
+    }
+    fn genus(&self, _: &()) -> i32 {
+        match *self {}
+    }
+    fn boolean(&self, _: &(), _: &(), _: BoolOp) {
+        match *self {}
+    }
+    fn to_mesh(&self, _: &(), _: &[Provenance]) -> Mesh {
+        match *self {}
+    }
+}

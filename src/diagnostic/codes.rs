@@ -173,6 +173,38 @@ codes! {
     // ---- I/O: RS090-RS099
     IO_ERROR = "RS090", "io-error", Error,
         "a file that cannot be read";
+
+    // ---- export and conversion (`rayshade convert`): RS900-RS949
+    UNSUPPORTED_CONVERSION = "RS900", "unsupported-conversion", Error,
+        "a pair of input and output formats that `rayshade convert` cannot handle (yet)";
+    PLANE_CUT = "RS901", "plane-cut", Info,
+        "an infinite plane exported as a finite square around the scene";
+    TOO_MANY_TRIANGLES = "RS902", "too-many-triangles", Error,
+        "an object whose tessellation would exceed the triangle cap (`--max-triangles`)";
+    CSG_OPERAND_REJECTED = "RS903", "csg-operand-rejected", Warning,
+        "a CSG operand that is not a closed, outward solid; the operands are exported as they are";
+    SELF_INTERSECTING_POLYGON = "RS904", "self-intersecting-polygon", Warning,
+        "a polygon whose edges cross (exported filled by the non-zero winding rule)";
+    HEIGHTFIELD_EXPORT = "RS905", "heightfield-export", Error,
+        "a height field that cannot be exported (file missing or invalid)";
+    TEXTURE_DROPPED = "RS906", "texture-dropped", Warning,
+        "a procedural texture that is not carried over to the export";
+    LIGHT_APPROXIMATED = "RS907", "light-approximated", Info,
+        "a light exported as an approximation (extended, area, spot falloff, no distance falloff)";
+    ANIMATION_FROZEN = "RS908", "animation-frozen", Info,
+        "animated transforms exported at the start time";
+    NOT_CARRIED_OVER = "RS909", "not-carried-over", Info,
+        "a scene feature the output format cannot express";
+    NOTHING_EXPORTED = "RS910", "nothing-exported", Info,
+        "a primitive that gives no triangles (degenerate polygon, blob below its threshold)";
+    OVERLAPPING_OPERAND_PIECES = "RS911", "overlapping-operand-pieces", Warning,
+        "a CSG operand made of overlapping pieces (rayshade shows their internal surfaces)";
+    EXPORT_TOO_LARGE = "RS912", "export-too-large", Error,
+        "instancing expands to more nodes than the export allows";
+    CSG_SLIVER = "RS913", "csg-sliver", Warning,
+        "a CSG result with a near-zero-thickness piece (coincident surfaces)";
+    DISC_CAP_REVERSED = "RS914", "disc-cap-reversed", Info,
+        "a disc capping a cylinder or cone in a CSG operand faces inward";
 }
 
 /// Looks a code up by number (`RS012`) or name (`missing-arguments`).

@@ -1,6 +1,10 @@
-//! Shared geometry processing: meshes, tessellation, bounds.
+//! Shared geometry processing: meshes, tessellation, bounds, and the scene
+//! as a tree of meshes (what export, `lint --deep` and render verification
+//! use).
 
+pub mod bounds;
 pub mod mesh;
+pub mod scene_mesh;
 pub mod tessellate;
 
 pub use mesh::{Aabb, Mesh, Provenance};

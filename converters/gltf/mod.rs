@@ -1,0 +1,3 @@
+//! glTF 2.0: the writer (`back`).
+
+pub mod back;

@@ -1,0 +1,381 @@
+//! Converters between `.ray` and other scene formats.
+//!
+//! A format is a folder with a front end (reading into the one
+//! [`crate::scene`] model) and/or a back end (writing it), chosen by file
+//! extension ([`Format`]). Today: `.ray` in, glTF 2.0 (`.glb`, `.gltf`) and
+//! Wavefront OBJ (`.obj` + `.mtl`) out. Reading meshes and writing `.ray`
+//! belong to the import issue and are refused with a clear diagnostic.
+//!
+//! The pipeline is `load → proc::scene_mesh::build (tessellation, CSG) →
+//! back end → files`. Back ends return their files in memory; [`convert`]
+//! writes each one to a temporary file beside the target and renames them
+//! all at the end, so a failed conversion leaves no partial output and the
+//! input is never overwritten.
+
+pub mod gltf;
+pub mod material;
+pub mod obj;
+
+use std::path::{Path, PathBuf};
+
+use crate::diagnostic::{codes, Diagnostic, Diagnostics, Severity};
+use crate::load::{load_scene, LoadOptions};
+use crate::proc::scene_mesh::{build, BuildOptions, MeshScene};
+use crate::proc::tessellate::Tolerance;
+use crate::scene::Scene;
+
+/// A file format, known by its extension.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    /// rayshade's own `.ray`.
+    Ray,
+    /// glTF 2.0 binary (`.glb`).
+    Glb,
+    /// glTF 2.0 JSON (`.gltf`, with an external `.bin` or embedded data).
+    Gltf,
+    /// Wavefront OBJ with an MTL material library.
+    Obj,
+}
+
+impl Format {
+    /// The format of a path, by extension (case-insensitive).
+    pub fn from_path(path: &Path) -> Option<Format> {
+        let ext = path.extension()?.to_str()?.to_ascii_lowercase();
+        Some(match ext.as_str() {
+            "ray" => Format::Ray,
+            "glb" => Format::Glb,
+            "gltf" => Format::Gltf,
+            "obj" => Format::Obj,
+            _ => return None,
+        })
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Format::Ray => "rayshade (.ray)",
+            Format::Glb => "glTF binary (.glb)",
+            Format::Gltf => "glTF (.gltf)",
+            Format::Obj => "Wavefront OBJ (.obj)",
+        }
+    }
+
+    /// Whether there is a back end writing this format.
+    pub fn can_write(self) -> bool {
+        matches!(self, Format::Glb | Format::Gltf | Format::Obj)
+    }
+}
+
+/// Which axis is up in the output.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Up {
+    /// glTF's (and most viewers') +Y: rayshade's +Z is turned onto +Y at
+    /// the root.
+    #[default]
+    Y,
+    /// Keep rayshade's +Z.
+    Z,
+}
+
+/// What the user asked for.
+#[derive(Clone, Debug, Default)]
+pub struct ConvertOptions {
+    pub tolerance: Tolerance,
+    pub up: Up,
+    /// `.gltf` only: embed the binary data as a data URI instead of a
+    /// `.bin` file beside it.
+    pub embed: bool,
+    /// Bake procedural textures to square PNG images of this size; `None`:
+    /// drop them with a diagnostic naming each.
+    pub bake_textures: Option<u32>,
+    /// The time to freeze animation at (`None`: the scene's `starttime`).
+    pub time: Option<f64>,
+}
+
+/// A file a back end produced: its path and contents.
+pub struct OutputFile {
+    pub path: PathBuf,
+    pub bytes: Vec<u8>,
+}
+
+/// A back end: writes the mesh scene as files (kept in memory).
+pub trait Backend {
+    fn format(&self) -> Format;
+    /// The files to write for `target`: the first is the target itself.
+    fn write(
+        &self,
+        scene: &Scene,
+        meshes: &MeshScene,
+        options: &ConvertOptions,
+        target: &Path,
+        diags: &mut Diagnostics,
+    ) -> Result<Vec<OutputFile>, String>;
+}
+
+/// The back end of a format, if there is one.
+pub fn backend(format: Format) -> Option<Box<dyn Backend>> {
+    match format {
+        Format::Glb | Format::Gltf => Some(Box::new(gltf::back::GltfWriter { format })),
+        Format::Obj => Some(Box::new(obj::back::ObjWriter)),
+        Format::Ray => None,
+    }
+}
+
+/// Figures of a finished conversion.
+#[derive(Clone, Debug, Default)]
+pub struct ConvertStats {
+    /// Triangles with instances expanded (what a viewer draws).
+    pub triangles: usize,
+    /// Triangles stored (shared meshes once).
+    pub stored_triangles: usize,
+    pub nodes: usize,
+    pub meshes: usize,
+    pub materials: usize,
+    /// Bytes written, all files together.
+    pub bytes: u64,
+    pub files: Vec<PathBuf>,
+}
+
+/// The outcome of [`convert`]: diagnostics always, stats when files were
+/// written.
+pub struct ConvertOutcome {
+    pub diagnostics: Diagnostics,
+    pub stats: Option<ConvertStats>,
+    /// The scene's source (to render diagnostics), when it was read.
+    pub source: Option<std::sync::Arc<crate::span::SourceUnit>>,
+}
+
+fn fail(diags: &mut Diagnostics, code: crate::diagnostic::Code, msg: String) {
+    diags.push(Diagnostic::new(code, msg));
+}
+
+/// Why a pair of formats cannot be converted, if it cannot.
+pub fn check_pair(input: &Path, output: &Path) -> Result<(Format, Format), Diagnostic> {
+    let from = Format::from_path(input).ok_or_else(|| {
+        Diagnostic::new(
+            codes::UNSUPPORTED_CONVERSION,
+            format!(
+                "cannot tell the format of `{}` from its extension (expected .ray)",
+                input.display()
+            ),
+        )
+    })?;
+    let to = Format::from_path(output).ok_or_else(|| {
+        Diagnostic::new(
+            codes::UNSUPPORTED_CONVERSION,
+            format!(
+                "cannot tell the format of `{}` from its extension (expected .glb, .gltf or .obj)",
+                output.display()
+            ),
+        )
+    })?;
+    if from != Format::Ray {
+        return Err(Diagnostic::new(
+            codes::UNSUPPORTED_CONVERSION,
+            format!(
+                "reading {} is not implemented yet: importing meshes into rayshade belongs to the import issue (mesh → .ray)",
+                from.name()
+            ),
+        )
+        .with_help("convert from a .ray scene to .glb, .gltf or .obj"));
+    }
+    if to == Format::Ray {
+        return Err(Diagnostic::new(
+            codes::UNSUPPORTED_CONVERSION,
+            "writing .ray is not implemented yet: the .ray writer belongs to the import issue (.ray → .ray)",
+        )
+        .with_help("convert to .glb, .gltf or .obj"));
+    }
+    Ok((from, to))
+}
+
+/// Converts `input` to `output` (format by extension). Loads the scene
+/// with data files required, builds the mesh scene, runs the back end and
+/// writes its files atomically. Every problem is a diagnostic; nothing is
+/// written when an error stops the conversion.
+pub fn convert(
+    input: &Path,
+    output: &Path,
+    options: &ConvertOptions,
+    load: &LoadOptions,
+) -> ConvertOutcome {
+    let mut diags = Diagnostics::new();
+    let (_, to) = match check_pair(input, output) {
+        Ok(p) => p,
+        Err(d) => {
+            diags.push(d);
+            return ConvertOutcome {
+                diagnostics: diags,
+                stats: None,
+                source: None,
+            };
+        }
+    };
+    if let Err(m) = options.tolerance.validate() {
+        fail(&mut diags, codes::UNSUPPORTED_CONVERSION, m);
+        return ConvertOutcome {
+            diagnostics: diags,
+            stats: None,
+            source: None,
+        };
+    }
+    if same_file(input, output) {
+        fail(
+            &mut diags,
+            codes::IO_ERROR,
+            format!(
+                "the output `{}` is the input file; not overwriting it",
+                output.display()
+            ),
+        );
+        return ConvertOutcome {
+            diagnostics: diags,
+            stats: None,
+            source: None,
+        };
+    }
+    let mut load = load.clone();
+    // A height field or image that cannot be read would silently change
+    // the export: make it an error.
+    load.lower.data_file_severity = Severity::Error;
+    let loaded = match load_scene(input, &load) {
+        Ok(l) => l,
+        Err(e) => {
+            fail(
+                &mut diags,
+                codes::IO_ERROR,
+                format!("cannot read `{}`: {}", input.display(), e.error),
+            );
+            return ConvertOutcome {
+                diagnostics: diags,
+                stats: None,
+                source: None,
+            };
+        }
+    };
+    let source = Some(loaded.unit.clone());
+    diags.extend(loaded.diagnostics);
+    if diags.has_errors() {
+        return ConvertOutcome {
+            diagnostics: diags,
+            stats: None,
+            source,
+        };
+    }
+    let outcome = convert_scene(&loaded.scene, output, to, options, &mut diags);
+    ConvertOutcome {
+        diagnostics: diags,
+        stats: outcome,
+        source,
+    }
+}
+
+/// Builds the mesh scene with the default CSG kernel.
+pub fn mesh_scene(scene: &Scene, options: &ConvertOptions, diags: &mut Diagnostics) -> MeshScene {
+    let bo = BuildOptions {
+        tolerance: options.tolerance,
+        time: options.time,
+        ..BuildOptions::default()
+    };
+    #[cfg(feature = "csg")]
+    {
+        let k = crate::csg::manifold::ManifoldKernel;
+        build(scene, &bo, Some(&k), diags)
+    }
+    #[cfg(not(feature = "csg"))]
+    {
+        build::<crate::csg::NoKernel>(scene, &bo, None, diags)
+    }
+}
+
+/// The part of [`convert`] after loading: mesh scene, back end, files.
+pub fn convert_scene(
+    scene: &Scene,
+    output: &Path,
+    to: Format,
+    options: &ConvertOptions,
+    diags: &mut Diagnostics,
+) -> Option<ConvertStats> {
+    let Some(back) = backend(to) else {
+        fail(
+            diags,
+            codes::UNSUPPORTED_CONVERSION,
+            format!("no writer for {}", to.name()),
+        );
+        return None;
+    };
+    let meshes = mesh_scene(scene, options, diags);
+    if diags.has_errors() {
+        return None;
+    }
+    let files = match back.write(scene, &meshes, options, output, diags) {
+        Ok(f) => f,
+        Err(m) => {
+            fail(diags, codes::IO_ERROR, m);
+            return None;
+        }
+    };
+    if diags.has_errors() {
+        return None;
+    }
+    match write_atomically(&files) {
+        Ok(bytes) => Some(ConvertStats {
+            triangles: meshes.expanded_triangles(),
+            stored_triangles: meshes.stored_triangles(),
+            nodes: meshes.nodes.len(),
+            meshes: meshes.meshes.len(),
+            materials: meshes.materials.len(),
+            bytes,
+            files: files.iter().map(|f| f.path.clone()).collect(),
+        }),
+        Err(m) => {
+            fail(diags, codes::IO_ERROR, m);
+            None
+        }
+    }
+}
+
+fn same_file(a: &Path, b: &Path) -> bool {
+    match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
+        (Ok(x), Ok(y)) => x == y,
+        _ => false,
+    }
+}
+
+/// Writes every file to a temporary name in its directory, then renames
+/// them all; on any failure removes what it wrote. Returns the bytes.
+pub fn write_atomically(files: &[OutputFile]) -> Result<u64, String> {
+    let mut temps: Vec<(PathBuf, &Path)> = Vec::new();
+    let cleanup = |temps: &[(PathBuf, &Path)]| {
+        for (t, _) in temps {
+            let _ = std::fs::remove_file(t);
+        }
+    };
+    let mut total = 0u64;
+    for f in files {
+        let dir = f
+            .path
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        let name = f
+            .path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "out".into());
+        let temp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
+        if let Err(e) = std::fs::write(&temp, &f.bytes) {
+            cleanup(&temps);
+            let _ = std::fs::remove_file(&temp);
+            return Err(format!("cannot write `{}`: {e}", f.path.display()));
+        }
+        total += f.bytes.len() as u64;
+        temps.push((temp, &f.path));
+    }
+    for (i, (t, target)) in temps.iter().enumerate() {
+        if let Err(e) = std::fs::rename(t, target) {
+            cleanup(&temps[i..]);
+            return Err(format!("cannot write `{}`: {e}", target.display()));
+        }
+    }
+    Ok(total)
+}

@@ -1,0 +1,3 @@
+//! Wavefront OBJ + MTL: the writer (`back`).
+
+pub mod back;

@@ -1,0 +1,220 @@
+//! `rayshade convert` end to end: every corpus scene to .glb (checked by
+//! the Khronos glTF-Validator) and .obj, both loaded by assimp; format
+//! pairs; atomic output.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use rayshade::converters::{convert, ConvertOptions, ConvertOutcome};
+use rayshade::diagnostic::Severity;
+use rayshade::load::LoadOptions;
+use rayshade::proc::tessellate::{Chord, Tolerance};
+
+pub fn corpus() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/corpus")
+}
+
+pub fn tmp(name: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/tmp/convert");
+    std::fs::create_dir_all(&d).expect("tests/tmp is writable");
+    d.join(name)
+}
+
+/// Every `.ray` scene of the corpus (the `.def.ray` include files aside).
+pub fn corpus_scenes() -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    for dir in ["rayshade4-examples", "spd"] {
+        let mut v: Vec<PathBuf> = std::fs::read_dir(corpus().join(dir))
+            .expect("corpus")
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| {
+                p.extension().is_some_and(|e| e == "ray")
+                    && !p.to_string_lossy().ends_with(".def.ray")
+            })
+            .collect();
+        v.sort();
+        out.extend(v);
+    }
+    out
+}
+
+pub fn run(input: &Path, output: &Path) -> ConvertOutcome {
+    convert(
+        input,
+        output,
+        &ConvertOptions::default(),
+        &LoadOptions::default(),
+    )
+}
+
+/// A coarse tolerance (5 %, 60°) for the OBJ files of the corpus test:
+/// OBJ expands instances, and at the default tolerance the SPD scenes
+/// make files of gigabytes.
+pub fn run_coarse(input: &Path, output: &Path) -> ConvertOutcome {
+    let options = ConvertOptions {
+        tolerance: Tolerance {
+            chord: Chord::Relative(0.05),
+            angle_degrees: 60.0,
+            ..Tolerance::default()
+        },
+        ..ConvertOptions::default()
+    };
+    convert(input, output, &options, &LoadOptions::default())
+}
+
+/// Scenes that need the C preprocessor (`#include`, `#define`): skipped
+/// only while the front end cannot read them (the preprocessor is another
+/// branch's work); once they load they must convert like the others.
+const NEEDS_PREPROCESSOR: &[&str] = &["ashtray", "glass", "planet", "stripe"];
+
+fn front_end_not_ready(stem: &str, o: &ConvertOutcome) -> bool {
+    NEEDS_PREPROCESSOR.contains(&stem)
+        && o.diagnostics
+            .iter()
+            .any(|d| d.severity == Severity::Error && d.code.code < "RS100")
+}
+
+pub fn errors(o: &ConvertOutcome) -> Vec<String> {
+    o.diagnostics
+        .iter()
+        .filter(|d| d.severity == Severity::Error)
+        .map(|d| format!("{} {}", d.code.code, d.message))
+        .collect()
+}
+
+#[test]
+fn a_small_scene_converts_to_every_format() {
+    let input = corpus().join("rayshade4-examples/boxball.ray");
+    for ext in ["glb", "gltf", "obj"] {
+        let out = tmp(&format!("boxball.{ext}"));
+        let o = run(&input, &out);
+        assert!(errors(&o).is_empty(), "{ext}: {:?}", errors(&o));
+        let stats = o.stats.expect("written");
+        assert!(stats.triangles > 0);
+        assert!(out.exists());
+    }
+}
+
+#[test]
+fn unsupported_pairs_say_not_yet() {
+    let input = corpus().join("rayshade4-examples/boxball.ray");
+    let o = run(&input, &tmp("again.ray"));
+    let e = errors(&o);
+    assert!(
+        e.len() == 1 && e[0].contains("RS900") && e[0].contains("import issue"),
+        "{e:?}"
+    );
+    assert!(!tmp("again.ray").exists());
+    let o = run(&corpus().join("spd/teapot.obj"), &tmp("teapot.glb"));
+    let e = errors(&o);
+    assert!(
+        e.len() == 1 && e[0].contains("not implemented yet"),
+        "{e:?}"
+    );
+    assert!(!tmp("teapot.glb").exists());
+}
+
+/// Where `.ci/run` installs the validator; `None` if it is not there.
+fn validator_modules() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/tmp/node/node_modules")
+}
+
+/// The validator's verdict per file: (file, errors, warnings, messages).
+fn validate(files: &[PathBuf]) -> Vec<(String, i64, i64, Vec<String>)> {
+    let modules = validator_modules();
+    assert!(
+        modules.join("gltf-validator").exists(),
+        "the glTF validator is not installed: run `npm install --prefix tests/tmp/node gltf-validator` (.ci/run does)"
+    );
+    let out = Command::new("node")
+        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/gltf_validate.js"))
+        .arg(&modules)
+        .args(files)
+        .output()
+        .expect("node runs");
+    String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .map(|l| {
+            let v: serde_json::Value = serde_json::from_str(l).expect("validator JSON");
+            (
+                v["file"].as_str().unwrap_or("").to_string(),
+                v["errors"].as_i64().unwrap_or(-1),
+                v["warnings"].as_i64().unwrap_or(-1),
+                v["messages"]
+                    .as_array()
+                    .map(|a| {
+                        a.iter()
+                            .map(|m| m.as_str().unwrap_or("").to_string())
+                            .collect()
+                    })
+                    .unwrap_or_default(),
+            )
+        })
+        .collect()
+}
+
+/// `assimp info` loads the file (exit 0, and it reports some meshes).
+fn assimp_loads(file: &Path) -> Result<(), String> {
+    let out = Command::new("assimp")
+        .arg("info")
+        .arg(file)
+        .output()
+        .map_err(|e| format!("assimp (Debian assimp-utils) is not installed: {e}"))?;
+    let text = String::from_utf8_lossy(&out.stdout);
+    if !out.status.success() || !text.contains("Meshes:") {
+        return Err(format!(
+            "{}: assimp failed: {}{}",
+            file.display(),
+            text,
+            String::from_utf8_lossy(&out.stderr)
+        ));
+    }
+    Ok(())
+}
+
+#[test]
+fn the_whole_corpus_converts_validates_and_loads() {
+    let mut glbs = Vec::new();
+    let mut table = String::from(
+        "scene\ttriangles\tstored triangles\tnodes\tmeshes\tmaterials\tglb bytes\tcoarse obj bytes\n",
+    );
+    let mut failures = Vec::new();
+    for scene in corpus_scenes() {
+        let stem = scene.file_stem().unwrap().to_string_lossy().into_owned();
+        let glb = tmp(&format!("corpus-{stem}.glb"));
+        let o = run(&scene, &glb);
+        if front_end_not_ready(&stem, &o) {
+            eprintln!(
+                "{stem}: skipped until the preprocessor lands: {:?}",
+                errors(&o)
+            );
+            continue;
+        }
+        if !errors(&o).is_empty() || o.stats.is_none() {
+            failures.push(format!("{stem}: {:?}", errors(&o)));
+            continue;
+        }
+        let s = o.stats.unwrap();
+        let obj = tmp(&format!("corpus-{stem}.obj"));
+        let oo = run_coarse(&scene, &obj);
+        let obj_bytes = oo.stats.as_ref().map(|s| s.bytes).unwrap_or(0);
+        if let Err(e) = assimp_loads(&glb) {
+            failures.push(e);
+        }
+        if let Err(e) = assimp_loads(&obj) {
+            failures.push(e);
+        }
+        table += &format!(
+            "{stem}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\n",
+            s.triangles, s.stored_triangles, s.nodes, s.meshes, s.materials, s.bytes, obj_bytes
+        );
+        glbs.push(glb);
+    }
+    std::fs::write(tmp("corpus.tsv"), &table).expect("write table");
+    for (file, e, w, messages) in validate(&glbs) {
+        if e != 0 || w != 0 {
+            failures.push(format!("{file}: {e} errors, {w} warnings: {messages:#?}"));
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
