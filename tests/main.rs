@@ -2,4 +2,5 @@
 
 mod convert;
 mod csg;
+mod csg_volume;
 mod tessellate;
