@@ -3,4 +3,5 @@
 mod convert;
 mod csg;
 mod csg_volume;
+mod deep;
 mod tessellate;

@@ -46,6 +46,9 @@ pub struct BuildOptions {
     pub frame: f64,
     /// Most nodes instancing may expand to.
     pub max_nodes: usize,
+    /// Only evaluate CSG nodes (what `lint --deep` needs): other
+    /// primitives are not tessellated.
+    pub csg_only: bool,
 }
 
 impl Default for BuildOptions {
@@ -55,6 +58,7 @@ impl Default for BuildOptions {
             time: None,
             frame: 0.0,
             max_nodes: 2_000_000,
+            csg_only: false,
         }
     }
 }
@@ -418,6 +422,9 @@ impl<K: CsgKernel> Builder<'_, K> {
             let node = self.scene.node(c);
             let batchable =
                 node.kind.is_primitive() && !matches!(node.kind, NodeKind::Sphere { .. });
+            if self.opts.csg_only && node.kind.is_primitive() {
+                continue;
+            }
             if batchable {
                 let own = self.xform(c);
                 let cctx = self.child_ctx(c, ctx, &own);
@@ -636,6 +643,7 @@ impl<K: CsgKernel> Builder<'_, K> {
                     csg_unevaluated: false,
                 }))
             }
+            _ if self.opts.csg_only => None,
             _ => {
                 // A lone primitive (the root of a named object).
                 let (node_local, bake) = split_trs(&local);
