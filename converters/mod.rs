@@ -149,41 +149,41 @@ fn fail(diags: &mut Diagnostics, code: crate::diagnostic::Code, msg: String) {
 }
 
 /// Why a pair of formats cannot be converted, if it cannot.
-pub fn check_pair(input: &Path, output: &Path) -> Result<(Format, Format), Diagnostic> {
+pub fn check_pair(input: &Path, output: &Path) -> Result<(Format, Format), Box<Diagnostic>> {
     let from = Format::from_path(input).ok_or_else(|| {
-        Diagnostic::new(
+        Box::new(Diagnostic::new(
             codes::UNSUPPORTED_CONVERSION,
             format!(
                 "cannot tell the format of `{}` from its extension (expected .ray)",
                 input.display()
             ),
-        )
+        ))
     })?;
     let to = Format::from_path(output).ok_or_else(|| {
-        Diagnostic::new(
+        Box::new(Diagnostic::new(
             codes::UNSUPPORTED_CONVERSION,
             format!(
                 "cannot tell the format of `{}` from its extension (expected .glb, .gltf or .obj)",
                 output.display()
             ),
-        )
+        ))
     })?;
     if from != Format::Ray {
-        return Err(Diagnostic::new(
+        return Err(Box::new(Diagnostic::new(
             codes::UNSUPPORTED_CONVERSION,
             format!(
                 "reading {} is not implemented yet: importing meshes into rayshade belongs to the import issue (mesh → .ray)",
                 from.name()
             ),
         )
-        .with_help("convert from a .ray scene to .glb, .gltf or .obj"));
+        .with_help("convert from a .ray scene to .glb, .gltf or .obj")));
     }
     if to == Format::Ray {
-        return Err(Diagnostic::new(
+        return Err(Box::new(Diagnostic::new(
             codes::UNSUPPORTED_CONVERSION,
             "writing .ray is not implemented yet: the .ray writer belongs to the import issue (.ray → .ray)",
         )
-        .with_help("convert to .glb, .gltf or .obj"));
+        .with_help("convert to .glb, .gltf or .obj")));
     }
     Ok((from, to))
 }
@@ -202,7 +202,7 @@ pub fn convert(
     let (_, to) = match check_pair(input, output) {
         Ok(p) => p,
         Err(d) => {
-            diags.push(d);
+            diags.push(*d);
             return ConvertOutcome {
                 diagnostics: diags,
                 stats: None,

@@ -53,7 +53,7 @@ fn f3(v: DVec3) -> [f32; 3] {
 
 fn color_intensity(c: Color) -> ([f32; 3], f32) {
     let m = c.r.max(c.g).max(c.b);
-    if !(m > 0.0) || !m.is_finite() {
+    if m.is_nan() || m <= 0.0 || !m.is_finite() {
         return ([1.0; 3], 0.0);
     }
     (

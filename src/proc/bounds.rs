@@ -124,9 +124,11 @@ pub struct Trs {
 /// (glTF nodes can only hold such matrices); `None` otherwise.
 pub fn decompose_trs(a: &Affine) -> Option<Trs> {
     // Row i of the row-vector matrix is the image of axis i.
-    let rows = a.m.map(|r| DVec3::from_array(r));
+    let rows = a.m.map(DVec3::from_array);
     let s = rows.map(|r| r.length());
-    if s.iter().any(|&x| !(x > 1e-12) || !x.is_finite()) {
+    if s.iter()
+        .any(|&x| x.is_nan() || x <= 1e-12 || !x.is_finite())
+    {
         return None;
     }
     let u = [rows[0] / s[0], rows[1] / s[1], rows[2] / s[2]];

@@ -81,7 +81,7 @@ fn tet_orientation(tet: [usize; 4]) -> bool {
 
 pub(super) fn blob(b: &Blob, tol: &Tolerance, ctx: &Context) -> Result<Mesh, TessError> {
     let t = b.threshold;
-    if !(t > 0.0) || b.balls.is_empty() {
+    if t.is_nan() || t <= 0.0 || b.balls.is_empty() {
         return Err(TessError::Empty(format!(
             "blob threshold {t} gives no surface"
         )));
