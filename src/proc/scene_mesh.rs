@@ -594,7 +594,16 @@ impl<K: CsgKernel> Builder<'_, K> {
                 if agg.kind.is_csg() {
                     let mut ctx2 = cctx.clone();
                     ctx2.bake = bake;
-                    let (mesh, evaluated) = self.csg(id, &ctx2);
+                    // A named CSG object instanced many times is evaluated
+                    // once per material context and shared.
+                    let key = MeshKey {
+                        what: 3,
+                        node: id,
+                        outer: cctx.outer,
+                        textures: cctx.textures.clone(),
+                        bake: affine_bits(&bake.fwd),
+                        detail: 0,
+                    };
                     let me = self.push_node(MeshNode {
                         name: None,
                         label: label.clone(),
@@ -602,12 +611,21 @@ impl<K: CsgKernel> Builder<'_, K> {
                         children: Vec::new(),
                         mesh: None,
                         source: Some(id),
-                        csg_unevaluated: !evaluated,
+                        csg_unevaluated: false,
                     });
-                    if let Some(mut mesh) = mesh {
+                    let mut evaluated = true;
+                    let leaf = self.shared_mesh_node(key, Affine::IDENTITY, &label, id, |b| {
+                        let (mesh, ok) = b.csg(id, &ctx2);
+                        evaluated = ok;
+                        let mut mesh = mesh?;
                         mesh.transform(&bake.fwd, &bake.inv);
-                        let leaf = self.mesh_node(mesh, &label, Some(id));
-                        self.out.nodes[leaf as usize].csg_unevaluated = !evaluated;
+                        Some(mesh)
+                    });
+                    if let Some(leaf) = leaf {
+                        let unevaluated =
+                            !evaluated || self.out.csg.iter().any(|r| r.node == id && !r.evaluated);
+                        self.out.nodes[leaf as usize].csg_unevaluated = unevaluated;
+                        self.out.nodes[me as usize].csg_unevaluated = unevaluated;
                         self.out.nodes[me as usize].children.push(leaf);
                     }
                     return Some(me);
