@@ -1,7 +1,8 @@
 //! The table of front-end diagnostic codes.
 //!
 //! `RS0xx` are the front end's (lexer, preprocessor, parser, lowering);
-//! `RS1xx` and up belong to the linter's rules. A code never changes meaning;
+//! `RS1xx` and up belong to the linter's rules, except `RS9xx`: export and
+//! conversion (`rayshade convert`, `docs/export.md`). A code never changes meaning;
 //! `docs/diagnostics.md` is generated from this table (a test keeps it in
 //! sync).
 
