@@ -1,7 +1,11 @@
 //! The one test binary (`autotests = false`): every suite is a module.
 
+mod cli;
+mod common;
 mod convert;
 mod csg;
 mod csg_volume;
 mod deep;
+mod diagnostics_render;
+mod docs;
 mod tessellate;

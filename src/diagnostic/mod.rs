@@ -9,6 +9,7 @@
 //! [`render`].
 
 pub mod codes;
+pub mod docs;
 pub mod render;
 
 use crate::span::{FileSpan, ResolvedSpan, SourceMap, Span};
@@ -277,7 +278,7 @@ impl Diagnostics {
         // notes once the list is very long.
         let over = match diag.severity {
             Severity::Error => self.errors > self.cap,
-            _ => self.list.len() >= self.cap * 20,
+            _ => self.list.len() >= self.list_cap(),
         };
         if over {
             self.dropped += 1;
@@ -319,6 +320,12 @@ impl Diagnostics {
         self.errors > 0
     }
 
+    /// The number of diagnostics of any severity kept: warnings and notes
+    /// beyond it are counted, not kept.
+    pub fn list_cap(&self) -> usize {
+        self.cap.saturating_mul(20)
+    }
+
     /// Number of diagnostics counted but not kept because of the cap.
     pub fn dropped(&self) -> usize {
         self.dropped
@@ -341,11 +348,20 @@ impl Diagnostics {
         self.list
     }
 
+    /// Appends another list. What `other` kept goes through this list's
+    /// cap; what it only counted stays counted.
     pub fn extend(&mut self, other: Diagnostics) {
-        self.errors += other.errors;
-        self.warnings += other.warnings;
+        let kept =
+            |severity: Severity| other.list.iter().filter(|d| d.severity == severity).count();
+        let unkept_errors = other.errors.saturating_sub(kept(Severity::Error));
+        let unkept_warnings = other.warnings.saturating_sub(kept(Severity::Warning));
+        // Push first: the cap must see only the errors kept so far.
+        for diag in other.list {
+            self.push(diag);
+        }
+        self.errors += unkept_errors;
+        self.warnings += unkept_warnings;
         self.dropped += other.dropped;
-        self.list.extend(other.list);
     }
 
     /// Sorts by file, then position, keeping the order of equal places.

@@ -90,6 +90,8 @@ pub fn lower_unit_with(
     pipeline_min_bytes: usize,
 ) -> Scene {
     let mut lowerer = Lowerer::new(unit.clone(), options);
+    // The lowerer keeps as many as the caller's list does (`--max-errors`).
+    lowerer.diags = Diagnostics::with_cap(diags.cap());
     let comments = if unit.text.len() >= pipeline_min_bytes {
         pipeline::parse_and_lower(&unit, lex, &mut lowerer, diags)
     } else {
@@ -173,7 +175,7 @@ impl Lowerer {
     fn muted(&self, severity: Severity) -> bool {
         match severity {
             Severity::Error => self.diags.is_full(),
-            _ => self.diags.as_slice().len() >= Diagnostics::DEFAULT_CAP * 20,
+            _ => self.diags.as_slice().len() >= self.diags.list_cap(),
         }
     }
 
