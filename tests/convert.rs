@@ -43,7 +43,7 @@ pub fn run(input: &Path, output: &Path) -> ConvertOutcome {
         input,
         output,
         &ConvertOptions::default(),
-        &LoadOptions::default(),
+        &load_options(input),
     )
 }
 
@@ -59,19 +59,24 @@ pub fn run_coarse(input: &Path, output: &Path) -> ConvertOutcome {
         },
         ..ConvertOptions::default()
     };
-    convert(input, output, &options, &LoadOptions::default())
+    convert(input, output, &options, &load_options(input))
 }
 
-/// Scenes that need the C preprocessor (`#include`, `#define`): skipped
-/// only while the front end cannot read them (the preprocessor is another
-/// branch's work); once they load they must convert like the others.
-const NEEDS_PREPROCESSOR: &[&str] = &["ashtray", "glass", "planet", "stripe"];
-
-fn front_end_not_ready(stem: &str, o: &ConvertOutcome) -> bool {
-    NEEDS_PREPROCESSOR.contains(&stem)
-        && o.diagnostics
-            .iter()
-            .any(|d| d.severity == Severity::Error && d.code.code < "RS100")
+/// The load options the reference renders used (reference/README.md):
+/// ashtray and stripe name their image with `-DIMAGEFILE=…`, pointing at
+/// the stand-in `textures/testimage.mtv` (the original mandrill.rle is
+/// not available).
+pub fn load_options(scene: &Path) -> LoadOptions {
+    let mut o = LoadOptions::default();
+    let stem = scene.file_stem().unwrap_or_default().to_string_lossy();
+    if stem == "ashtray" || stem == "stripe" {
+        let image = corpus().join("rayshade4-examples/reference/textures/testimage.mtv");
+        let rest = o
+            .preprocess
+            .apply_cpp_args(&format!("-DIMAGEFILE={}", image.display()));
+        assert!(rest.is_empty());
+    }
+    o
 }
 
 pub fn errors(o: &ConvertOutcome) -> Vec<String> {
@@ -179,17 +184,12 @@ fn the_whole_corpus_converts_validates_and_loads() {
         "scene\ttriangles\tstored triangles\tnodes\tmeshes\tmaterials\tglb bytes\tcoarse obj bytes\n",
     );
     let mut failures = Vec::new();
-    for scene in corpus_scenes() {
+    let scenes = corpus_scenes();
+    assert_eq!(scenes.len(), 25, "12 examples and 13 SPD scenes");
+    for scene in scenes {
         let stem = scene.file_stem().unwrap().to_string_lossy().into_owned();
         let glb = tmp(&format!("corpus-{stem}.glb"));
         let o = run(&scene, &glb);
-        if front_end_not_ready(&stem, &o) {
-            eprintln!(
-                "{stem}: skipped until the preprocessor lands: {:?}",
-                errors(&o)
-            );
-            continue;
-        }
         if !errors(&o).is_empty() || o.stats.is_none() {
             failures.push(format!("{stem}: {:?}", errors(&o)));
             continue;
