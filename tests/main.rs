@@ -1,6 +1,7 @@
 //! The one test binary (`autotests = false`): every suite is a module.
 
 mod cli;
+mod cli_convert;
 mod common;
 mod convert;
 mod csg;

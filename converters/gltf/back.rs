@@ -700,7 +700,11 @@ impl Backend for GltfWriter {
         for (span, m) in approximated {
             diags.push(loc.label(Diagnostic::new(codes::LIGHT_APPROXIMATED, m), span, None));
         }
-        if let Some(s) = scene.lights.first().map(|l| l.span) {
+        let falling = scene
+            .lights
+            .iter()
+            .find(|l| !matches!(l.kind, LightKind::Directional { .. }));
+        if let Some(s) = falling.map(|l| l.span) {
             diags.push(loc.label(
                 Diagnostic::new(
                     codes::LIGHT_APPROXIMATED,

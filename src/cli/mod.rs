@@ -1,6 +1,6 @@
 //! The `rayshade` command line: subcommands, shared options, exit codes.
 //!
-//! Only `check` exists so far; `lint`, `convert` and `render` will be more
+//! `check` and `convert` exist so far; `lint` and `render` will be more
 //! variants of [`Command`], each flattening the same
 //! [`input::InputArgs`]. Options shared by every subcommand must not use
 //! rayshade's own single-letter options with other meanings (`-D` is the
@@ -10,6 +10,7 @@
 //! Exit codes: 0 no errors, 1 errors in a scene, 2 usage or I/O failure.
 
 mod check;
+mod convert;
 mod input;
 
 use std::io::IsTerminal;
@@ -37,6 +38,8 @@ struct Cli {
 enum Command {
     /// Read scenes and report every problem: syntax, names, values, files.
     Check(check::CheckArgs),
+    /// Convert a scene to meshes: glTF 2.0 (.glb, .gltf) or Wavefront OBJ.
+    Convert(convert::ConvertArgs),
 }
 
 /// When to colour human output.
@@ -97,6 +100,7 @@ where
     };
     let code = match (&cli.command, matches.subcommand()) {
         (Command::Check(args), Some((_, sub))) => check::run(args, sub),
+        (Command::Convert(args), Some((_, sub))) => convert::run(args, sub),
         // clap guarantees the subcommand matches exist; be safe anyway.
         (_, None) => EXIT_FAILURE,
     };

@@ -195,6 +195,8 @@ struct Builder<'a, K: CsgKernel> {
     /// Each surface's first twin with the same optical values (converters
     /// write one surface per object, identical ones included).
     canonical_surface: Vec<SurfaceId>,
+    /// What infinite planes are cut to (world coordinates).
+    plane_bounds: Aabb,
 }
 
 /// The optical values of a surface, bit for bit (name and span aside).
@@ -263,6 +265,7 @@ pub fn build<K: CsgKernel>(
         mesh_cache: HashMap::new(),
         reported_tess: Default::default(),
         too_large: false,
+        plane_bounds: Aabb::EMPTY,
         canonical_surface: {
             let mut first: HashMap<Vec<u64>, SurfaceId> = HashMap::new();
             scene
@@ -274,6 +277,15 @@ pub fn build<K: CsgKernel>(
         },
     };
     b.out.world_bounds = b.world_bounds();
+    // Planes are cut to the bounded geometry and the eye, with room to
+    // spare: seen from the camera they should reach well past the scene.
+    let mut view = b.out.world_bounds;
+    view.add(scene.camera.eye.value);
+    let margin = view.size() * 0.5;
+    b.plane_bounds = Aabb {
+        min: view.min - margin,
+        max: view.max + margin,
+    };
     let animated: Vec<Span> = scene
         .nodes
         .iter()
@@ -718,7 +730,7 @@ impl<K: CsgKernel> Builder<'_, K> {
             None => self.material(cctx.outer.unwrap_or(SurfaceId::DEFAULT), &cctx.textures),
         };
         let plane_bounds = if matches!(node.kind, NodeKind::Plane { .. }) {
-            Some(self.out.world_bounds.transformed(&cctx.world.inv))
+            Some(self.plane_bounds.transformed(&cctx.world.inv))
         } else {
             None
         };

@@ -1,0 +1,197 @@
+//! `rayshade convert IN OUT`: a scene to glTF (`.glb`, `.gltf`) or OBJ,
+//! picked by the output's extension (see docs/export.md).
+
+use std::io::{self, Write};
+use std::path::PathBuf;
+
+use clap::{ArgMatches, Args, ValueEnum};
+use rayshade::converters::{convert, ConvertOptions, Format, Up};
+use rayshade::diagnostic::render::{render_human, HumanOptions};
+use rayshade::diagnostic::{codes, Diagnostic, Diagnostics, Severity};
+use rayshade::load::LoadOptions;
+use rayshade::proc::tessellate::{Chord, Tolerance};
+use rayshade::span::SourceMap;
+
+use super::input::InputArgs;
+use super::{ColorChoice, EXIT_ERRORS, EXIT_FAILURE, EXIT_OK};
+
+/// Which axis is up in the output.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum UpAxis {
+    /// Turn rayshade's +Z onto +Y (glTF's convention, most viewers').
+    Y,
+    /// Keep rayshade's +Z up.
+    Z,
+}
+
+/// Convert a scene to meshes: glTF 2.0 (.glb, .gltf) or Wavefront OBJ.
+///
+/// The output format is chosen by OUT's extension. Every primitive is
+/// tessellated, CSG is evaluated with the Manifold library, and whatever
+/// cannot be carried over is reported. Nothing is written when the
+/// conversion fails, and the input is never overwritten. Exit status: 0
+/// written, 1 the scene has errors, 2 bad usage or a file that cannot be
+/// read or written.
+#[derive(Args, Debug)]
+pub struct ConvertArgs {
+    /// The scene to read (.ray).
+    #[arg(value_name = "IN")]
+    pub input: PathBuf,
+
+    /// The file to write: .glb, .gltf (with a .bin beside it, or --embed)
+    /// or .obj (with a .mtl beside it).
+    #[arg(value_name = "OUT")]
+    pub output: PathBuf,
+
+    /// Largest distance between mesh and surface: a length in scene units
+    /// (`0.01`) or a percentage of each object's size (`0.5%`).
+    #[arg(long, value_name = "T", default_value = "0.2%", value_parser = parse_chord)]
+    pub tolerance: Chord,
+
+    /// Largest angle in degrees between neighbouring facets of a curved
+    /// surface.
+    #[arg(long, value_name = "DEG", default_value_t = 15.0)]
+    pub angle: f64,
+
+    /// Most triangles one object may become; an object that would need
+    /// more is left out with an error.
+    #[arg(long, value_name = "N", default_value_t = 1_000_000,
+          value_parser = clap::value_parser!(u64).range(1..))]
+    pub max_triangles: u64,
+
+    /// Up axis of the output.
+    #[arg(long, value_enum, default_value_t = UpAxis::Y)]
+    pub up: UpAxis,
+
+    /// .gltf only: embed the binary data instead of writing a .bin file.
+    #[arg(long)]
+    pub embed: bool,
+
+    /// Bake procedural textures to N×N PNG images (not implemented yet:
+    /// textures are reported and dropped).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=16384))]
+    pub bake_textures: Option<u32>,
+
+    /// The time at which animated transforms are evaluated (default: the
+    /// scene's starttime).
+    #[arg(long, value_name = "T", allow_negative_numbers = true)]
+    pub time: Option<f64>,
+
+    /// When to colour diagnostics.
+    #[arg(long, value_enum, value_name = "WHEN", default_value_t = ColorChoice::Auto)]
+    pub color: ColorChoice,
+
+    /// Show only errors and warnings, and no summary line.
+    #[arg(short, long)]
+    pub quiet: bool,
+
+    #[command(flatten)]
+    pub input_args: InputArgs,
+}
+
+fn parse_chord(s: &str) -> Result<Chord, String> {
+    Tolerance::parse_chord(s)
+        .ok_or_else(|| format!("`{s}` is not a positive length or percentage (e.g. 0.01 or 0.5%)"))
+}
+
+fn eprint_safe(text: &str) {
+    let _ = io::stderr().lock().write_all(text.as_bytes());
+}
+
+/// Runs `rayshade convert`; returns the exit status.
+pub fn run(args: &ConvertArgs, matches: &ArgMatches) -> u8 {
+    let input = args.input_args.to_options(matches);
+    let min_severity = if args.quiet {
+        Severity::Warning
+    } else {
+        Severity::Hint
+    };
+    let human = HumanOptions {
+        color: args.color.for_stderr(),
+        width: super::stderr_width(),
+        min_severity,
+        ..HumanOptions::plain()
+    };
+    let mut usage = Diagnostics::new();
+    let usage_error = input.has_errors();
+    for d in input.diagnostics {
+        usage.push(d);
+    }
+    if args.embed && Format::from_path(&args.output) != Some(Format::Gltf) {
+        usage.push(
+            Diagnostic::new(
+                codes::UNSUPPORTED_CONVERSION,
+                "--embed only applies to .gltf output; ignored",
+            )
+            .with_severity(Severity::Warning),
+        );
+    }
+    let tolerance = Tolerance {
+        chord: args.tolerance,
+        angle_degrees: args.angle,
+        max_triangles: args.max_triangles.min(usize::MAX as u64) as usize,
+    };
+    if let Err(m) = tolerance.validate() {
+        usage.push(Diagnostic::new(codes::UNSUPPORTED_CONVERSION, m));
+    }
+    if usage_error || usage.has_errors() {
+        eprint_safe(&render_human(&SourceMap::new(), &usage, &human));
+        return EXIT_FAILURE;
+    }
+    eprint_safe(&render_human(&SourceMap::new(), &usage, &human));
+    let options = ConvertOptions {
+        tolerance,
+        up: match args.up {
+            UpAxis::Y => Up::Y,
+            UpAxis::Z => Up::Z,
+        },
+        embed: args.embed,
+        bake_textures: args.bake_textures,
+        time: args.time,
+    };
+    let load = LoadOptions {
+        preprocess: input.preprocess,
+        ..LoadOptions::default()
+    };
+    let mut outcome = convert(&args.input, &args.output, &options, &load);
+    outcome.diagnostics.sort();
+    let empty = SourceMap::new();
+    let map = outcome.source.as_ref().map(|u| &u.map).unwrap_or(&empty);
+    eprint_safe(&render_human(map, &outcome.diagnostics, &human));
+    match outcome.stats {
+        Some(s) => {
+            if !args.quiet {
+                let files: Vec<String> = s.files.iter().map(|f| f.display().to_string()).collect();
+                eprint_safe(&format!(
+                    "wrote {}: {} triangles ({} stored), {} nodes, {} meshes, {} materials, {} bytes; {} warnings\n",
+                    files.join(", "),
+                    s.triangles,
+                    s.stored_triangles,
+                    s.nodes,
+                    s.meshes,
+                    s.materials,
+                    s.bytes,
+                    outcome.diagnostics.warning_count()
+                ));
+            }
+            EXIT_OK
+        }
+        None => {
+            let usage_or_io = outcome.diagnostics.iter().any(|d| {
+                d.severity == Severity::Error
+                    && (d.code == codes::UNSUPPORTED_CONVERSION || d.code == codes::IO_ERROR)
+            });
+            if !args.quiet {
+                eprint_safe(&format!(
+                    "nothing written: {} errors\n",
+                    outcome.diagnostics.error_count()
+                ));
+            }
+            if usage_or_io {
+                EXIT_FAILURE
+            } else {
+                EXIT_ERRORS
+            }
+        }
+    }
+}

@@ -1,0 +1,124 @@
+//! `rayshade convert` through the binary: exit codes, files, messages.
+
+use std::process::{Command, Output};
+
+use crate::common::corpus;
+
+fn rayshade(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_rayshade"))
+        .args(args)
+        .env("NO_COLOR", "1")
+        .output()
+        .expect("the binary runs")
+}
+
+fn tmp(name: &str) -> std::path::PathBuf {
+    let d = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/tmp/cli-convert");
+    std::fs::create_dir_all(&d).expect("tests/tmp is writable");
+    d.join(name)
+}
+
+#[test]
+fn converts_and_summarises() {
+    let input = corpus().join("rayshade4-examples/csg.ray");
+    let out = tmp("csg.gltf");
+    let _ = std::fs::remove_file(&out);
+    let o = rayshade(&[
+        "convert",
+        input.to_str().unwrap(),
+        out.to_str().unwrap(),
+        "--tolerance",
+        "1%",
+        "--up",
+        "z",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "{err}");
+    assert!(err.contains("wrote ") && err.contains("csg.bin"), "{err}");
+    assert!(err.contains("RS901"), "the planes are reported: {err}");
+    let text = std::fs::read_to_string(&out).expect("written");
+    let json: serde_json::Value = serde_json::from_str(&text).expect("JSON");
+    // --up z: the root node has no rotation.
+    let root = &json["nodes"][json["scenes"][0]["nodes"][0].as_u64().unwrap() as usize];
+    assert!(root.get("rotation").is_none());
+    assert!(tmp("csg.bin").exists());
+}
+
+#[test]
+fn embed_writes_one_file() {
+    let input = corpus().join("rayshade4-examples/coin.ray");
+    let out = tmp("coin.gltf");
+    let o = rayshade(&[
+        "convert",
+        input.to_str().unwrap(),
+        out.to_str().unwrap(),
+        "--embed",
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let text = std::fs::read_to_string(&out).expect("written");
+    assert!(text.contains("data:application/octet-stream;base64,"));
+}
+
+#[test]
+fn refusals_exit_2_and_write_nothing() {
+    let input = corpus().join("rayshade4-examples/coin.ray");
+    for (out, what) in [("coin.ray", "import"), ("coin.stl", "extension")] {
+        let path = tmp(out);
+        let o = rayshade(&["convert", input.to_str().unwrap(), path.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains("RS900") && err.contains(what), "{err}");
+        assert!(!path.exists());
+    }
+    let o = rayshade(&[
+        "convert",
+        input.to_str().unwrap(),
+        "x.glb",
+        "--tolerance",
+        "-1",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn a_scene_with_errors_exits_1_and_writes_nothing() {
+    let bad = tmp("bad.ray");
+    std::fs::write(&bad, "sphere 1 0 0 0\nheightfield nosuchfile.hf\n").unwrap();
+    let out = tmp("bad.glb");
+    let _ = std::fs::remove_file(&out);
+    let o = rayshade(&["convert", bad.to_str().unwrap(), out.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("nothing written"), "{err}");
+    assert!(!out.exists());
+    // No temporary file is left behind either.
+    let leftovers: Vec<_> = std::fs::read_dir(tmp(""))
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty());
+}
+
+#[test]
+fn the_triangle_cap_is_an_error() {
+    let input = corpus().join("rayshade4-examples/coin.ray");
+    let out = tmp("capped.glb");
+    let o = rayshade(&[
+        "convert",
+        input.to_str().unwrap(),
+        out.to_str().unwrap(),
+        "--tolerance",
+        "0.000001",
+        "--max-triangles",
+        "1000",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("RS902"), "{err}");
+}
