@@ -6,6 +6,7 @@
 //! a ready-made rendering with the export codes.
 
 use crate::diagnostic::{codes, Diagnostic, Diagnostics, Locator};
+#[cfg(feature = "csg")]
 use crate::proc::scene_mesh::{build, BuildOptions};
 use crate::proc::tessellate::{Chord, Tolerance};
 use crate::scene::{NodeId, Scene};
@@ -114,7 +115,7 @@ pub fn deep_check(scene: &Scene, options: &DeepOptions) -> Option<Vec<CsgFinding
     }
     #[cfg(not(feature = "csg"))]
     {
-        let _ = (scene, options, build::<crate::csg::NoKernel>);
+        let _ = (scene, options);
         None
     }
 }
