@@ -218,3 +218,78 @@ fn the_whole_corpus_converts_validates_and_loads() {
     }
     assert!(failures.is_empty(), "{failures:#?}");
 }
+
+fn fixture(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/in/export")
+        .join(name)
+}
+
+fn gltf_json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).expect("written")).expect("JSON")
+}
+
+#[test]
+fn fixtures_validate() {
+    let mut files = Vec::new();
+    for name in [
+        "instances",
+        "transforms",
+        "empty",
+        "square-cup",
+        "box-minus-union",
+        "deep",
+    ] {
+        let out = tmp(&format!("fixture-{name}.glb"));
+        let o = run(&fixture(&format!("{name}.ray")), &out);
+        assert!(errors(&o).is_empty(), "{name}: {:?}", errors(&o));
+        files.push(out);
+    }
+    for (file, e, w, messages) in validate(&files) {
+        assert!(e == 0 && w == 0, "{file}: {messages:#?}");
+    }
+}
+
+#[test]
+fn a_named_object_is_one_mesh_referenced_by_many_nodes() {
+    let out = tmp("instances.gltf");
+    let o = run(&fixture("instances.ray"), &out);
+    assert!(errors(&o).is_empty(), "{:?}", errors(&o));
+    let json = gltf_json(&out);
+    let nodes = json["nodes"].as_array().unwrap();
+    let named: Vec<_> = nodes.iter().filter(|n| n["name"] == "thing").collect();
+    assert_eq!(
+        named.len(),
+        4,
+        "one node per instance, named after the object"
+    );
+    let mut meshes: Vec<u64> = nodes.iter().filter_map(|n| n["mesh"].as_u64()).collect();
+    meshes.sort();
+    meshes.dedup();
+    // The list's merged primitives: one mesh for the three plain instances,
+    // one for the red instance (another material).
+    assert_eq!(json["meshes"].as_array().unwrap().len(), 2);
+    assert_eq!(meshes.len(), 2);
+}
+
+#[test]
+fn shear_is_baked_and_far_geometry_recentred() {
+    let out = tmp("transforms.gltf");
+    let o = run(&fixture("transforms.ray"), &out);
+    assert!(errors(&o).is_empty(), "{:?}", errors(&o));
+    let json = gltf_json(&out);
+    // No node holds a matrix (TRS only), and the far box sits in a node
+    // translated by about a million while its positions stay small.
+    let nodes = json["nodes"].as_array().unwrap();
+    assert!(nodes.iter().all(|n| n.get("matrix").is_none()));
+    let far = nodes
+        .iter()
+        .find(|n| n["translation"][0].as_f64().unwrap_or(0.0) > 999_999.0)
+        .expect("a recentred node");
+    let mesh = far["mesh"].as_u64().expect("with a mesh") as usize;
+    let pos = json["meshes"][mesh]["primitives"][0]["attributes"]["POSITION"]
+        .as_u64()
+        .unwrap() as usize;
+    let max = json["accessors"][pos]["max"][0].as_f64().unwrap();
+    assert!(max.abs() < 10.0, "{max}");
+}

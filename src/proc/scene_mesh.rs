@@ -190,6 +190,7 @@ struct Builder<'a, K: CsgKernel> {
     diags: &'a mut Diagnostics,
     materials: HashMap<MaterialRef, u32>,
     mesh_cache: HashMap<MeshKey, u32>,
+    batch_cache: HashMap<MeshKey, Vec<(u32, Affine)>>,
     reported_tess: std::collections::HashSet<NodeId>,
     too_large: bool,
     /// Each surface's first twin with the same optical values (converters
@@ -263,6 +264,7 @@ pub fn build<K: CsgKernel>(
         diags,
         materials: HashMap::new(),
         mesh_cache: HashMap::new(),
+        batch_cache: HashMap::new(),
         reported_tess: Default::default(),
         too_large: false,
         plane_bounds: Aabb::EMPTY,
@@ -318,7 +320,7 @@ pub fn build<K: CsgKernel>(
         bake: Xform::IDENTITY,
     };
     let world = scene.world.clone();
-    let roots = b.members(&world, &ctx, "World primitives");
+    let roots = b.members(None, &world, &ctx, "World primitives");
     b.out.roots = roots;
     b.out
 }
@@ -424,9 +426,27 @@ impl<K: CsgKernel> Builder<'_, K> {
     /// The members of an aggregate (or of the World): spheres, aggregates
     /// and instances become nodes, the other primitives one merged mesh.
     /// Returns the node indices.
-    fn members(&mut self, children: &[NodeId], ctx: &Ctx, batch_name: &str) -> Vec<u32> {
+    fn members(
+        &mut self,
+        owner: Option<NodeId>,
+        children: &[NodeId],
+        ctx: &Ctx,
+        batch_name: &str,
+    ) -> Vec<u32> {
         let mut nodes = Vec::new();
+        // The merged primitives of a named aggregate are made once per
+        // material context and shared by all its instances.
+        let key = owner.map(|id| MeshKey {
+            what: 4,
+            node: id,
+            outer: ctx.outer,
+            textures: ctx.textures.clone(),
+            bake: affine_bits(&ctx.bake.fwd),
+            detail: 0,
+        });
+        let cached = key.as_ref().and_then(|k| self.batch_cache.get(k).cloned());
         let mut batch = Mesh::default();
+        let mut pieces: Vec<Mesh> = Vec::new();
         for &c in children {
             if self.too_large {
                 break;
@@ -438,19 +458,60 @@ impl<K: CsgKernel> Builder<'_, K> {
                 continue;
             }
             if batchable {
+                if cached.is_some() {
+                    continue;
+                }
                 let own = self.xform(c);
                 let cctx = self.child_ctx(c, ctx, &own);
                 let total = own.then(&ctx.bake);
                 if let Some(mut m) = self.primitive_mesh(c, &cctx, None) {
                     m.transform(&total.fwd, &total.inv);
-                    batch.append(&m);
+                    // Far from the origin for its size: its own recentred
+                    // node, or f32 positions would lose it.
+                    let b = m.bounds();
+                    if !b.is_empty()
+                        && b.center().length() > 4096.0 * b.size().max_element().max(1e-300)
+                    {
+                        pieces.push(m);
+                    } else {
+                        batch.append(&m);
+                    }
                 }
             } else if let Some(n) = self.node(c, ctx) {
                 nodes.push(n);
             }
         }
-        if !batch.is_empty() {
-            nodes.push(self.mesh_node(batch, batch_name, None));
+        let leaves: Vec<(u32, Affine)> = match cached {
+            Some(l) => {
+                for (m, _) in &l {
+                    self.out.meshes[*m as usize].uses += 1;
+                }
+                l
+            }
+            None => {
+                let mut l = Vec::new();
+                if !batch.is_empty() {
+                    l.push(self.new_mesh(batch, batch_name));
+                }
+                for p in pieces {
+                    l.push(self.new_mesh(p, batch_name));
+                }
+                if let Some(k) = key {
+                    self.batch_cache.insert(k, l.clone());
+                }
+                l
+            }
+        };
+        for (m, local) in leaves {
+            nodes.push(self.push_node(MeshNode {
+                name: None,
+                label: batch_name.to_string(),
+                local,
+                children: Vec::new(),
+                mesh: Some(m),
+                source: owner,
+                csg_unevaluated: false,
+            }));
         }
         if self.too_large && !self.diags.iter().any(|d| d.code == codes::EXPORT_TOO_LARGE) {
             let d = Diagnostic::new(
@@ -465,37 +526,26 @@ impl<K: CsgKernel> Builder<'_, K> {
         nodes
     }
 
-    /// A leaf node holding a fresh mesh, recentred when it lies far from
-    /// its origin (the offset goes into the node, so f32 positions keep
-    /// their precision).
-    fn mesh_node(&mut self, mut mesh: Mesh, name: &str, source: Option<NodeId>) -> u32 {
+    /// Stores a mesh, recentred when it lies far from its origin; returns
+    /// its index and the translation its node must carry.
+    fn new_mesh(&mut self, mut mesh: Mesh, name: &str) -> (u32, Affine) {
         let b = mesh.bounds();
         let mut local = Affine::IDENTITY;
         if !b.is_empty() {
             let c = b.center();
-            let extent = b.size().max_element();
-            if c.length() > 4.0 * extent.max(1e-12) {
+            if c.length() > 4.0 * b.size().max_element().max(1e-12) {
                 for p in &mut mesh.positions {
                     *p -= c;
                 }
                 local.t = c.to_array();
             }
         }
-        let m = self.out.meshes.len() as u32;
         self.out.meshes.push(SharedMesh {
             name: name.to_string(),
             mesh,
             uses: 1,
         });
-        self.push_node(MeshNode {
-            name: None,
-            label: name.to_string(),
-            local,
-            children: Vec::new(),
-            mesh: Some(m),
-            source,
-            csg_unevaluated: false,
-        })
+        ((self.out.meshes.len() - 1) as u32, local)
     }
 
     /// A leaf node using a cached mesh.
@@ -645,7 +695,7 @@ impl<K: CsgKernel> Builder<'_, K> {
                 let mut ctx2 = cctx;
                 ctx2.bake = bake;
                 let children = agg.children.clone();
-                let kids = self.members(&children, &ctx2, &format!("{label} primitives"));
+                let kids = self.members(Some(id), &children, &ctx2, &format!("{label} primitives"));
                 Some(self.push_node(MeshNode {
                     name: None,
                     label,
