@@ -293,3 +293,33 @@ fn shear_is_baked_and_far_geometry_recentred() {
     let max = json["accessors"][pos]["max"][0].as_f64().unwrap();
     assert!(max.abs() < 10.0, "{max}");
 }
+
+#[test]
+fn height_fields_leave_out_missing_samples() {
+    // 3 × 3 samples, the centre one missing: every cell touches it.
+    let n = 3i32;
+    let mut bytes = n.to_le_bytes().to_vec();
+    for k in 0..9 {
+        let h: f32 = if k == 4 { -1000.0 } else { 0.1 * k as f32 };
+        bytes.extend(h.to_le_bytes());
+    }
+    let hf = tmp("hole.hf");
+    std::fs::write(&hf, &bytes).unwrap();
+    let scene = tmp("hole.ray");
+    std::fs::write(&scene, format!("heightfield {}\n", hf.display())).unwrap();
+    let loaded = rayshade::load::load_scene(&scene, &LoadOptions::default()).unwrap();
+    let mut d = rayshade::diagnostic::Diagnostics::new();
+    let ms = rayshade::converters::mesh_scene(&loaded.scene, &ConvertOptions::default(), &mut d);
+    // 8 triangles in 4 cells; those with the centre as a corner go: of each
+    // cell's two triangles, the one without it stays only if it avoids
+    // (1, 1): cells (0,0) and (1,1) keep one each.
+    assert_eq!(ms.stored_triangles(), 2);
+    assert!(d.iter().any(|x| x.code == rayshade::diagnostic::codes::NOT_CARRIED_OVER
+        && x.message.contains("1 height field samples")));
+    let out = tmp("hole.glb");
+    let o = run(&scene, &out);
+    assert!(errors(&o).is_empty(), "{:?}", errors(&o));
+    for (file, e, w, m) in validate(&[out]) {
+        assert!(e == 0 && w == 0, "{file}: {m:#?}");
+    }
+}

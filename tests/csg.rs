@@ -117,3 +117,12 @@ fn overlapping_shells_are_accepted_by_manifold_and_counted_by_us() {
     assert_eq!(report.status, Status::NoError);
     assert_eq!(report.shells, 2);
 }
+
+#[test]
+fn a_bad_index_is_vertex_out_of_bounds() {
+    use rayshade::csg::manifold::{ManifoldSolid, RawMesh};
+    let mut raw = RawMesh::from_mesh(&cube(DVec3::ZERO, 0));
+    let n = (raw.props.len() / 9) as u64;
+    raw.tris[4] = n + 10;
+    assert_eq!(ManifoldSolid::from_raw(&mut raw).status(), Status::VertexOutOfBounds);
+}
