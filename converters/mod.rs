@@ -84,8 +84,10 @@ pub struct ConvertOptions {
     /// `.gltf` only: embed the binary data as a data URI instead of a
     /// `.bin` file beside it.
     pub embed: bool,
-    /// Bake procedural textures to square PNG images of this size; `None`:
-    /// drop them with a diagnostic naming each.
+    /// Bake procedural textures to square PNG images of this size (checker,
+    /// blotch, marble, fbm, wood; bump-like ones change no colour); `None`,
+    /// or a texture that cannot be baked: drop them with a diagnostic
+    /// naming each.
     pub bake_textures: Option<u32>,
     /// The time to freeze animation at (`None`: the scene's `starttime`).
     pub time: Option<f64>,
@@ -274,6 +276,7 @@ pub fn mesh_scene(scene: &Scene, options: &ConvertOptions, diags: &mut Diagnosti
     let bo = BuildOptions {
         tolerance: options.tolerance,
         time: options.time,
+        bake_textures: options.bake_textures,
         ..BuildOptions::default()
     };
     #[cfg(feature = "csg")]

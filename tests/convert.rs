@@ -314,12 +314,114 @@ fn height_fields_leave_out_missing_samples() {
     // cell's two triangles, the one without it stays only if it avoids
     // (1, 1): cells (0,0) and (1,1) keep one each.
     assert_eq!(ms.stored_triangles(), 2);
-    assert!(d.iter().any(|x| x.code == rayshade::diagnostic::codes::NOT_CARRIED_OVER
-        && x.message.contains("1 height field samples")));
+    assert!(d
+        .iter()
+        .any(|x| x.code == rayshade::diagnostic::codes::NOT_CARRIED_OVER
+            && x.message.contains("1 height field samples")));
     let out = tmp("hole.glb");
     let o = run(&scene, &out);
     assert!(errors(&o).is_empty(), "{:?}", errors(&o));
     for (file, e, w, m) in validate(&[out]) {
         assert!(e == 0 && w == 0, "{file}: {m:#?}");
     }
+}
+
+#[test]
+fn textures_bake_to_png() {
+    let input = corpus().join("rayshade4-examples/solids.ray");
+    let options = ConvertOptions {
+        bake_textures: Some(64),
+        ..ConvertOptions::default()
+    };
+    let out = tmp("solids-baked.glb");
+    let o = convert(&input, &out, &options, &LoadOptions::default());
+    assert!(errors(&o).is_empty(), "{:?}", errors(&o));
+    assert!(
+        !o.diagnostics
+            .iter()
+            .any(|d| d.code == rayshade::diagnostic::codes::TEXTURE_DROPPED),
+        "marble and checker bake"
+    );
+    for (file, e, w, m) in validate(std::slice::from_ref(&out)) {
+        assert!(e == 0 && w == 0, "{file}: {m:#?}");
+    }
+    // The OBJ gets the image beside it, named in the MTL.
+    let obj = tmp("solids-baked.obj");
+    let o = convert(&input, &obj, &options, &LoadOptions::default());
+    assert!(errors(&o).is_empty());
+    let mtl = std::fs::read_to_string(tmp("solids-baked.mtl")).unwrap();
+    let png_name = mtl
+        .lines()
+        .find_map(|l| l.strip_prefix("map_Kd "))
+        .expect("a baked map");
+    let png = std::fs::read(tmp(png_name)).expect("the image");
+    assert_eq!(&png[1..4], b"PNG");
+    assert!(assimp_loads(&obj).is_ok());
+    // Without the option the same textures are dropped, each named.
+    let o = run(&input, &tmp("solids-plain.glb"));
+    let dropped: Vec<_> = o
+        .diagnostics
+        .iter()
+        .filter(|d| d.code == rayshade::diagnostic::codes::TEXTURE_DROPPED)
+        .map(|d| d.message.clone())
+        .collect();
+    assert_eq!(dropped.len(), 2, "{dropped:?}");
+    assert!(dropped[0].contains("`marble`") && dropped[1].contains("`checker`"));
+}
+
+#[test]
+fn checker_baking_shows_both_surfaces() {
+    use rayshade::proc::bake::bake;
+    use rayshade::proc::texture_eval::SimpleTextures;
+    let scene_path = tmp("checker.ray");
+    std::fs::write(
+        &scene_path,
+        "surface red diffuse 1 0 0\nsurface blue diffuse 0 0 1\nplane red 0 0 0 0 0 1 texture checker blue\n",
+    )
+    .unwrap();
+    let loaded = rayshade::load::load_scene(&scene_path, &LoadOptions::default()).unwrap();
+    let scene = &loaded.scene;
+    let id = scene.world[0];
+    let kind = &scene.node(id).kind;
+    let mut t = rayshade::proc::tessellate::tessellate(
+        kind,
+        &Tolerance::default(),
+        &rayshade::proc::tessellate::Context {
+            scale: 1.0,
+            plane_bounds: Some(rayshade::proc::mesh::Aabb {
+                min: glam::DVec3::splat(-2.0),
+                max: glam::DVec3::splat(2.0),
+            }),
+            source: rayshade::proc::mesh::Provenance {
+                node: id,
+                material: 0,
+            },
+        },
+    )
+    .unwrap();
+    let surface = scene.surface(scene.node(id).surface.surface().unwrap());
+    let img = bake(
+        scene,
+        kind,
+        &mut t.mesh,
+        &rayshade::scene::transform::Affine::IDENTITY,
+        &[(id, rayshade::scene::transform::Affine::IDENTITY)],
+        surface,
+        16,
+        &SimpleTextures::default(),
+        0.0,
+    )
+    .unwrap();
+    let reds = img
+        .rgba
+        .chunks(4)
+        .filter(|p| p[0] > 200 && p[2] < 50)
+        .count();
+    let blues = img
+        .rgba
+        .chunks(4)
+        .filter(|p| p[2] > 200 && p[0] < 50)
+        .count();
+    // A square of side ≈ 4.4 over unit checks: both colours, about equally.
+    assert!(reds > 60 && blues > 60, "{reds} {blues}");
 }

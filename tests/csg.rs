@@ -124,5 +124,8 @@ fn a_bad_index_is_vertex_out_of_bounds() {
     let mut raw = RawMesh::from_mesh(&cube(DVec3::ZERO, 0));
     let n = (raw.props.len() / 9) as u64;
     raw.tris[4] = n + 10;
-    assert_eq!(ManifoldSolid::from_raw(&mut raw).status(), Status::VertexOutOfBounds);
+    assert_eq!(
+        ManifoldSolid::from_raw(&mut raw).status(),
+        Status::VertexOutOfBounds
+    );
 }

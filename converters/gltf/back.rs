@@ -232,14 +232,49 @@ impl Backend for GltfWriter {
                 extras["noshadow"] = serde_json::json!(true);
             }
             let mut texture_names = Vec::new();
+            // A baked material carries its textures in an image.
+            let mut base_texture = None;
+            if let Some(img) = mref.baked.and_then(|i| ms.images.get(i as usize)) {
+                let png = crate::proc::bake::encode_png(img)?;
+                bin.align();
+                let view = Self::push_view(&mut root, &mut bin, &png, None);
+                let image = root.push(json::Image {
+                    buffer_view: Some(view),
+                    mime_type: Some(json::image::MimeType("image/png".into())),
+                    name: None,
+                    uri: None,
+                    extensions: None,
+                    extras: None,
+                });
+                let sampler = root.push(json::texture::Sampler {
+                    mag_filter: Some(Checked::Valid(json::texture::MagFilter::Linear)),
+                    min_filter: Some(Checked::Valid(json::texture::MinFilter::Linear)),
+                    wrap_s: Checked::Valid(json::texture::WrappingMode::ClampToEdge),
+                    wrap_t: Checked::Valid(json::texture::WrappingMode::ClampToEdge),
+                    ..Default::default()
+                });
+                let texture = root.push(json::Texture {
+                    name: None,
+                    sampler: Some(sampler),
+                    source: image,
+                    extensions: None,
+                    extras: None,
+                });
+                base_texture = Some(json::texture::Info {
+                    index: texture,
+                    tex_coord: 0,
+                    extensions: None,
+                    extras: None,
+                });
+            }
             for &tn in &mref.textured_by {
                 for t in scene.node(tn).textures.iter() {
                     texture_names.push(t.kind.name());
                 }
-                if reported_textures.insert(tn) {
+                if base_texture.is_none() && reported_textures.insert(tn) {
                     for t in scene.node(tn).textures.iter() {
                         let why = match options.bake_textures {
-                            Some(_) => "baking is not implemented yet for it",
+                            Some(_) => "it cannot be baked: only checker, blotch, marble and fbm without colormaps, wood and the bump-like ones can, and every texture on the way up must",
                             None => "pass --bake-textures N to bake textures",
                         };
                         let d = Diagnostic::new(
@@ -254,8 +289,18 @@ impl Backend for GltfWriter {
                 }
             }
             if !texture_names.is_empty() {
-                extras["textures_dropped"] = serde_json::json!(texture_names);
+                let key = if base_texture.is_some() {
+                    "textures_baked"
+                } else {
+                    "textures_dropped"
+                };
+                extras[key] = serde_json::json!(texture_names);
             }
+            let base_factor = if base_texture.is_some() {
+                [1.0, 1.0, 1.0, 1.0]
+            } else {
+                p.base_color
+            };
             let mat = json::Material {
                 alpha_cutoff: None,
                 alpha_mode: Checked::Valid(json::material::AlphaMode::Opaque),
@@ -264,9 +309,9 @@ impl Backend for GltfWriter {
                 name: Some(name),
                 pbr_metallic_roughness: json::material::PbrMetallicRoughness {
                     base_color_factor: json::material::PbrBaseColorFactor(
-                        p.base_color.map(|c| c as f32),
+                        base_factor.map(|c| c as f32),
                     ),
-                    base_color_texture: None,
+                    base_color_texture: base_texture,
                     metallic_factor: json::material::StrengthFactor(p.metallic as f32),
                     roughness_factor: json::material::StrengthFactor(p.roughness as f32),
                     metallic_roughness_texture: None,

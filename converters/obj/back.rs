@@ -128,6 +128,7 @@ impl Backend for ObjWriter {
         let _ = writeln!(mtl, "# rayshade surfaces (see docs/materials.md)");
         let loc = Locator::new(&scene.source.map);
         let mut reported = std::collections::HashSet::new();
+        let mut images = Vec::new();
         for (i, mref) in ms.materials.iter().enumerate() {
             if !used[i] {
                 continue;
@@ -143,7 +144,19 @@ impl Backend for ObjWriter {
             }
             let c = |c: crate::scene::Color| format!("{} {} {}", c.r, c.g, c.b);
             let _ = writeln!(mtl, "Ka {}", c(s.ambient));
-            let _ = writeln!(mtl, "Kd {}", c(s.diffuse));
+            let baked = mref.baked.and_then(|b| ms.images.get(b as usize));
+            if let Some(img) = baked {
+                // The baked image holds the textured diffuse colour.
+                let file = format!("{stem}_m{i}.png");
+                let _ = writeln!(mtl, "Kd 1 1 1");
+                let _ = writeln!(mtl, "map_Kd {file}");
+                images.push(OutputFile {
+                    path: target.with_file_name(&file),
+                    bytes: crate::proc::bake::encode_png(img)?,
+                });
+            } else {
+                let _ = writeln!(mtl, "Kd {}", c(s.diffuse));
+            }
             let _ = writeln!(mtl, "Ks {}", c(s.specular));
             let _ = writeln!(mtl, "Ns {}", s.specpow);
             let _ = writeln!(mtl, "d {}", (1.0 - s.transp).clamp(0.0, 1.0));
@@ -160,7 +173,7 @@ impl Backend for ObjWriter {
                 let _ = writeln!(mtl, "Tf {}", c(s.body));
             }
             for &tn in &mref.textured_by {
-                if reported.insert(tn) {
+                if baked.is_none() && reported.insert(tn) {
                     for t in scene.node(tn).textures.iter() {
                         let d = Diagnostic::new(
                             codes::TEXTURE_DROPPED,
@@ -174,7 +187,7 @@ impl Backend for ObjWriter {
                 }
             }
         }
-        Ok(vec![
+        let mut files = vec![
             OutputFile {
                 path: target.to_path_buf(),
                 bytes: obj.into_bytes(),
@@ -183,6 +196,8 @@ impl Backend for ObjWriter {
                 path: target.with_file_name(&mtl_name),
                 bytes: mtl.into_bytes(),
             },
-        ])
+        ];
+        files.extend(images);
+        Ok(files)
     }
 }

@@ -67,8 +67,9 @@ pub struct ConvertArgs {
     #[arg(long)]
     pub embed: bool,
 
-    /// Bake procedural textures to N×N PNG images (not implemented yet:
-    /// textures are reported and dropped).
+    /// Bake textures into N×N PNG images (checker, blotch, marble, fbm,
+    /// wood; others are reported and dropped). Without it every texture is
+    /// reported and dropped.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=16384))]
     pub bake_textures: Option<u32>,
 

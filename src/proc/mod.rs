@@ -2,9 +2,11 @@
 //! as a tree of meshes (what export, `lint --deep` and render verification
 //! use).
 
+pub mod bake;
 pub mod bounds;
 pub mod mesh;
 pub mod scene_mesh;
 pub mod tessellate;
+pub mod texture_eval;
 
 pub use mesh::{Aabb, Mesh, Provenance};

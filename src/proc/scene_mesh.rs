@@ -49,6 +49,9 @@ pub struct BuildOptions {
     /// Only evaluate CSG nodes (what `lint --deep` needs): other
     /// primitives are not tessellated.
     pub csg_only: bool,
+    /// Bake the textures of textured primitives into N×N images (when
+    /// every texture on the way up can be evaluated).
+    pub bake_textures: Option<u32>,
 }
 
 impl Default for BuildOptions {
@@ -59,6 +62,7 @@ impl Default for BuildOptions {
             frame: 0.0,
             max_nodes: 2_000_000,
             csg_only: false,
+            bake_textures: None,
         }
     }
 }
@@ -69,6 +73,9 @@ impl Default for BuildOptions {
 pub struct MaterialRef {
     pub surface: SurfaceId,
     pub textured_by: Vec<NodeId>,
+    /// The baked image ([`MeshScene::images`]) holding the textured base
+    /// colour, when the textures were baked.
+    pub baked: Option<u32>,
 }
 
 /// A mesh shared by one or more nodes.
@@ -127,6 +134,8 @@ pub struct MeshScene {
     /// The time the scene was frozen at.
     pub time: f64,
     pub csg: Vec<CsgRecord>,
+    /// Baked texture images, indexed by [`MaterialRef::baked`].
+    pub images: Vec<super::bake::BakedImage>,
 }
 
 impl MeshScene {
@@ -175,6 +184,9 @@ struct Ctx {
     outer: Option<SurfaceId>,
     /// Nodes with textures above, innermost first.
     textures: Vec<NodeId>,
+    /// For each of `textures`, the map from world coordinates to its
+    /// texture space's frame (for baking).
+    frames: Vec<super::bake::TextureFrame>,
     /// The true local → world map of the parent.
     world: Xform,
     /// A transform with shear waiting to be baked into meshes below.
@@ -316,6 +328,7 @@ pub fn build<K: CsgKernel>(
     let ctx = Ctx {
         outer: None,
         textures: Vec::new(),
+        frames: Vec::new(),
         world: Xform::IDENTITY,
         bake: Xform::IDENTITY,
     };
@@ -355,6 +368,7 @@ impl<K: CsgKernel> Builder<'_, K> {
         let key = MaterialRef {
             surface,
             textured_by: textures.to_vec(),
+            baked: None,
         };
         if let Some(&i) = self.materials.get(&key) {
             return i;
@@ -369,12 +383,15 @@ impl<K: CsgKernel> Builder<'_, K> {
     fn child_ctx(&self, id: NodeId, ctx: &Ctx, own: &Xform) -> Ctx {
         let node = self.scene.node(id);
         let mut textures = ctx.textures.clone();
+        let mut frames = ctx.frames.clone();
         if !node.textures.is_empty() {
             textures.insert(0, id);
+            frames.insert(0, (id, ctx.world.inv));
         }
         Ctx {
             outer: node.surface.surface().or(ctx.outer),
             textures,
+            frames,
             world: own.then(&ctx.world),
             bake: Xform::IDENTITY,
         }
@@ -592,8 +609,9 @@ impl<K: CsgKernel> Builder<'_, K> {
         let own = self.xform(id);
         let local = own.then(&ctx.bake);
         let cctx = self.child_ctx(id, ctx, &own);
+        let bake_here = self.wants_bake(&cctx);
         match &node.kind {
-            NodeKind::Sphere { radius, center } => {
+            NodeKind::Sphere { radius, center } if !bake_here => {
                 // The unit sphere placed by the node: one mesh for every
                 // sphere with the same tessellation and material.
                 let place = Xform::scale(DVec3::splat(*radius))
@@ -745,6 +763,22 @@ impl<K: CsgKernel> Builder<'_, K> {
         }
     }
 
+    /// Whether a primitive under this context gets its textures baked.
+    fn wants_bake(&self, cctx: &Ctx) -> bool {
+        use super::texture_eval::TextureEval;
+        if self.opts.bake_textures.is_none() || cctx.textures.is_empty() {
+            return false;
+        }
+        let eval = super::texture_eval::SimpleTextures::default();
+        cctx.textures.iter().all(|&t| {
+            self.scene
+                .node(t)
+                .textures
+                .iter()
+                .all(|tex| eval.supports(&tex.kind))
+        })
+    }
+
     fn tess_error(&mut self, id: NodeId, e: &TessError) {
         if !self.reported_tess.insert(id) {
             return;
@@ -790,9 +824,40 @@ impl<K: CsgKernel> Builder<'_, K> {
             source: Provenance { node: id, material },
         };
         match tessellate::tessellate(&node.kind, &self.opts.tolerance, &ctx) {
-            Ok(t) => {
+            Ok(mut t) => {
                 for note in &t.notes {
                     self.tess_note(id, note);
+                }
+                if let (Some(size), true) = (self.opts.bake_textures, self.wants_bake(cctx)) {
+                    let sid = cctx.outer.unwrap_or(SurfaceId::DEFAULT);
+                    let eval = super::texture_eval::SimpleTextures::default();
+                    if let Some(img) = super::bake::bake(
+                        self.scene,
+                        &node.kind,
+                        &mut t.mesh,
+                        &cctx.world.fwd,
+                        &cctx.frames,
+                        self.scene.surface(sid),
+                        size,
+                        &eval,
+                        self.time,
+                    ) {
+                        self.out.images.push(img);
+                        let m = self.out.materials.len() as u32;
+                        self.out.materials.push(MaterialRef {
+                            surface: self
+                                .canonical_surface
+                                .get(sid.0 as usize)
+                                .copied()
+                                .unwrap_or(sid),
+                            textured_by: cctx.textures.clone(),
+                            baked: Some((self.out.images.len() - 1) as u32),
+                        });
+                        t.mesh.set_source(Provenance {
+                            node: id,
+                            material: m,
+                        });
+                    }
                 }
                 Some(t.mesh)
             }
