@@ -32,6 +32,120 @@ pub trait Sink {
     fn begin_aggregate(&mut self, head: AggregateHead);
     /// The innermost open aggregate ends.
     fn end_aggregate(&mut self, tail: AggregateTail);
+    /// A primitive written as its keyword, an optional plain surface name and
+    /// plain numbers, with no transform or texture after it: the parser's
+    /// fast lane for the bulk of large scenes. The default builds the
+    /// ordinary item ([`PlainPrimitive::to_item`]); a sink may use the values
+    /// directly instead.
+    fn plain_primitive(&mut self, primitive: &PlainPrimitive<'_>) {
+        self.item(primitive.to_item());
+    }
+}
+
+/// See [`Sink::plain_primitive`].
+#[derive(Clone, Copy, Debug)]
+pub struct PlainPrimitive<'a> {
+    pub keyword: Keyword,
+    pub keyword_span: Span,
+    pub surface: Option<Name>,
+    /// The numbers in written order, signs applied, with their spans (a sign
+    /// is inside its number's span).
+    pub numbers: &'a [(f64, Span)],
+    /// From the keyword to the last number.
+    pub span: Span,
+}
+
+impl PlainPrimitive<'_> {
+    /// The item the general parser would have built.
+    pub fn to_item(&self) -> Item {
+        use Keyword as K;
+        let n = self.numbers.len();
+        let mut it = self.numbers.iter().map(|&(v, span)| Expr {
+            kind: ExprKind::Number(v),
+            span,
+        });
+        let kw = self.keyword_span;
+        let mut next = || it.next().unwrap_or_else(|| Expr::error(kw));
+        let shape = match self.keyword {
+            K::Sphere => Shape::Sphere {
+                radius: next(),
+                center: [next(), next(), next()],
+            },
+            K::Box => Shape::Box {
+                corner1: [next(), next(), next()],
+                corner2: [next(), next(), next()],
+            },
+            K::Plane => Shape::Plane {
+                point: [next(), next(), next()],
+                normal: [next(), next(), next()],
+            },
+            K::Cylinder => Shape::Cylinder {
+                radius: next(),
+                base: [next(), next(), next()],
+                top: [next(), next(), next()],
+            },
+            K::Disc => Shape::Disc {
+                radius: next(),
+                center: [next(), next(), next()],
+                normal: [next(), next(), next()],
+            },
+            K::Torus => Shape::Torus {
+                major: next(),
+                minor: next(),
+                center: [next(), next(), next()],
+                axis: [next(), next(), next()],
+            },
+            K::Cone => Shape::Cone {
+                base_radius: next(),
+                base: [next(), next(), next()],
+                top_radius: next(),
+                top: [next(), next(), next()],
+            },
+            K::Triangle | K::Triangleuv => {
+                let phong = n >= 18;
+                let uv = n == 24;
+                let mut vertex = || Vertex {
+                    point: [next(), next(), next()],
+                    normal: phong.then(|| [next(), next(), next()]),
+                    uv: uv.then(|| [next(), next()]),
+                };
+                let (a, b, c) = (vertex(), vertex(), vertex());
+                Shape::Triangle(Box::new([a, b, c]))
+            }
+            K::Blob => {
+                let threshold = next();
+                let balls = (0..n.saturating_sub(1) / 5)
+                    .map(|_| Metaball {
+                        strength: next(),
+                        radius: next(),
+                        center: [next(), next(), next()],
+                    })
+                    .collect();
+                Shape::Blob { threshold, balls }
+            }
+            _ => Shape::Poly {
+                vertices: (0..n / 3).map(|_| [next(), next(), next()]).collect(),
+            },
+        };
+        Item {
+            kind: ItemKind::Instance(Instance {
+                name: None,
+                object: Object::Primitive(Primitive {
+                    keyword: self.keyword,
+                    keyword_span: self.keyword_span,
+                    surface: self.surface.map(|name| SurfaceSpec {
+                        base: SurfaceBase::Named(name),
+                        components: Vec::new(),
+                        span: name.span,
+                    }),
+                    shape,
+                }),
+                transforms: Vec::new(),
+                textures: Vec::new(),
+            }),
+            span: self.span,
+        }
+    }
 }
 
 /// Parses a unit, sending items to `sink`; returns the comment spans.
@@ -42,6 +156,142 @@ pub fn parse(
     diags: &mut Diagnostics,
 ) -> Vec<Span> {
     let mut parser = Parser::new(&unit.text, &unit.map, options, diags);
+    parser.file(sink);
+    parser.finish()
+}
+
+/// Consecutive plain primitives (see [`Sink::plain_primitive`]) read ahead
+/// from some position of a unit, typically by another thread while the
+/// parser is still busy with the text before it.
+#[derive(Debug, Default)]
+pub struct PlainRun {
+    /// Where the run starts: the first keyword's offset.
+    pub start: u32,
+    /// Where the parser goes on after the run: the first token not read.
+    pub end: u32,
+    pub records: Vec<PlainRecord>,
+    /// The numbers of all records; each record has a range of them.
+    pub numbers: Vec<(f64, Span)>,
+}
+
+/// One primitive of a [`PlainRun`].
+#[derive(Clone, Copy, Debug)]
+pub struct PlainRecord {
+    pub keyword: Keyword,
+    pub keyword_span: Span,
+    pub surface: Option<Name>,
+    pub span: Span,
+    pub numbers: (u32, u32),
+}
+
+impl PlainRun {
+    fn replay(&self, sink: &mut dyn Sink) {
+        for r in &self.records {
+            let numbers = self
+                .numbers
+                .get(r.numbers.0 as usize..r.numbers.1 as usize)
+                .unwrap_or(&[]);
+            sink.plain_primitive(&PlainPrimitive {
+                keyword: r.keyword,
+                keyword_span: r.keyword_span,
+                surface: r.surface,
+                numbers,
+                span: r.span,
+            });
+        }
+    }
+}
+
+impl Sink for PlainRun {
+    fn item(&mut self, _: Item) {}
+    fn begin_aggregate(&mut self, _: AggregateHead) {}
+    fn end_aggregate(&mut self, _: AggregateTail) {}
+    fn plain_primitive(&mut self, p: &PlainPrimitive<'_>) {
+        let first = self.numbers.len() as u32;
+        self.numbers.extend_from_slice(p.numbers);
+        self.records.push(PlainRecord {
+            keyword: p.keyword,
+            keyword_span: p.keyword_span,
+            surface: p.surface,
+            span: p.span,
+            numbers: (first, self.numbers.len() as u32),
+        });
+    }
+}
+
+/// Reads the run of plain primitives that starts at `start` (which should
+/// be the first byte of a primitive keyword at an item boundary; if it is
+/// not, the run is simply empty or never used). Exactly the parser's own
+/// fast lane, so replaying the run at `start` gives what parsing would.
+pub fn read_plain_run(unit: &SourceUnit, options: LexOptions, start: u32) -> PlainRun {
+    let mut diags = Diagnostics::new();
+    let mut parser = Parser::new(&unit.text, &unit.map, options, &mut diags);
+    parser.lexer.reset(start as usize);
+    parser.tok = parser.pull();
+    let mut run = PlainRun {
+        start,
+        ..PlainRun::default()
+    };
+    if parser.tok.span.start == start {
+        while let TokenKind::Keyword(k) = parser.tok.kind {
+            if !is_primitive(k) || k == Keyword::Heightfield || !parser.fast_primitive(k, &mut run)
+            {
+                break;
+            }
+        }
+    }
+    run.end = parser.tok.span.start;
+    run
+}
+
+/// A place to split a large unit for [`read_plain_run`]: the first line at
+/// or after `near` that starts with a primitive keyword and follows a line
+/// ending in a digit (so the item before it is complete: it cannot be
+/// `name X` or `filter`). `None` if there is none within `window` bytes.
+pub fn plain_split_point(text: &str, near: usize, window: usize) -> Option<u32> {
+    let bytes = text.as_bytes();
+    let mut i = near.min(bytes.len());
+    let limit = (near + window).min(bytes.len());
+    while i < limit {
+        let nl = i + bytes[i..limit].iter().position(|&b| b == b'\n')?;
+        let mut p = nl + 1;
+        while p < bytes.len() && matches!(bytes[p], b' ' | b'\t') {
+            p += 1;
+        }
+        let end = bytes[p..]
+            .iter()
+            .position(|b| !b.is_ascii_alphabetic())
+            .map_or(bytes.len(), |e| p + e);
+        let keyword = Keyword::from_word(&bytes[p..end]);
+        let before = bytes[..nl].iter().rev().find(|&&b| b != b' ' && b != b'\t');
+        if keyword.is_some_and(|k| is_primitive(k) && k != Keyword::Heightfield)
+            && bytes
+                .get(end)
+                .is_some_and(|b| matches!(b, b' ' | b'\t' | b'\n'))
+            && before.is_some_and(u8::is_ascii_digit)
+        {
+            return Some(p as u32);
+        }
+        i = nl + 1;
+    }
+    None
+}
+
+/// [`parse`], replaying a run read ahead (by [`read_plain_run`], usually on
+/// another thread) when the parser reaches its start. `prescan` is called
+/// at most once, at that point; if the parser never stands exactly at the
+/// run's start (the split point was inside a comment, say), it is not
+/// called and parsing is unchanged.
+pub fn parse_with_prescan(
+    unit: &SourceUnit,
+    options: LexOptions,
+    sink: &mut dyn Sink,
+    diags: &mut Diagnostics,
+    start: u32,
+    prescan: &mut dyn FnMut() -> PlainRun,
+) -> Vec<Span> {
+    let mut parser = Parser::new(&unit.text, &unit.map, options, diags);
+    parser.prescan = Some((start, prescan));
     parser.file(sink);
     parser.finish()
 }
@@ -366,6 +616,8 @@ struct Parser<'a> {
     ahead_len: usize,
     /// Reused buffer for lists of numbers.
     scratch: Vec<Expr>,
+    /// Reused buffer for the fast lane's numbers.
+    plain: Vec<(f64, Span)>,
     /// End of the last token consumed.
     prev_end: u32,
     prev: Option<Token>,
@@ -376,6 +628,8 @@ struct Parser<'a> {
     /// Use [`Parser::fast_primitive`] (off only in tests that compare both
     /// paths).
     fast_lane: bool,
+    /// A run read ahead, and where it starts (see [`parse_with_prescan`]).
+    prescan: Option<(u32, &'a mut dyn FnMut() -> PlainRun)>,
 }
 
 impl<'a> Parser<'a> {
@@ -399,12 +653,14 @@ impl<'a> Parser<'a> {
             ahead: [eof; 2],
             ahead_len: 0,
             scratch: Vec::new(),
+            plain: Vec::new(),
             prev_end: 0,
             prev: None,
             item_keyword: None,
             open: Vec::new(),
             expr_depth: 0,
             fast_lane: true,
+            prescan: None,
         };
         parser.tok = parser.pull();
         parser
@@ -632,6 +888,11 @@ impl<'a> Parser<'a> {
     fn file(&mut self, sink: &mut dyn Sink) {
         loop {
             self.lexer.flush_diagnostics(self.map, self.diags);
+            if let Some((start, _)) = self.prescan {
+                if self.tok.span.start == start && self.ahead_len == 0 && self.fast_lane {
+                    self.replay_prescan(sink);
+                }
+            }
             let t = self.peek();
             match t.kind {
                 TokenKind::Eof => break,
@@ -675,6 +936,27 @@ impl<'a> Parser<'a> {
                 span: Span::new(open.head_start, end),
             });
         }
+    }
+
+    /// Replays the run read ahead from the current position, then goes on
+    /// after it, in the state the fast lane would have left.
+    fn replay_prescan(&mut self, sink: &mut dyn Sink) {
+        let Some((_, read)) = self.prescan.take() else {
+            return;
+        };
+        let run = read();
+        let Some(last) = run.records.last() else {
+            return;
+        };
+        run.replay(sink);
+        self.prev_end = last.span.end;
+        self.prev = Some(Token {
+            kind: TokenKind::Number,
+            span: Span::point(last.span.end),
+            value: 0.0,
+        });
+        self.lexer.reset(run.end as usize);
+        self.tok = self.pull();
     }
 
     fn unexpected_at_item_start(&mut self, t: Token) {
@@ -784,11 +1066,13 @@ impl<'a> Parser<'a> {
     // ------------------------------------------------------------ items
 
     fn item(&mut self, k: Keyword, sink: &mut dyn Sink) {
-        if self.fast_lane && is_primitive(k) && k != Keyword::Heightfield && self.ahead_len == 0 {
-            if let Some(item) = self.fast_primitive(k) {
-                sink.item(item);
-                return;
-            }
+        if self.fast_lane
+            && is_primitive(k)
+            && k != Keyword::Heightfield
+            && self.ahead_len == 0
+            && self.fast_primitive(k, sink)
+        {
+            return;
         }
         let start = self.peek().span;
         self.item_keyword = Some((k, start));
@@ -831,53 +1115,16 @@ impl<'a> Parser<'a> {
     /// The fast lane for the overwhelmingly common primitive: keyword,
     /// optional surface name, plain numbers, and nothing after it (the next
     /// word is an item keyword, `end`, or the end of the file). Scans the
-    /// text directly and builds exactly the item the general path would;
-    /// anything else (a comment, an expression, a transform, the wrong count
-    /// of numbers) makes it give up and rewind, and the general path, with
-    /// its diagnostics, takes over.
-    fn fast_primitive(&mut self, k: Keyword) -> Option<Item> {
+    /// text directly and hands the sink a [`PlainPrimitive`] (whose default
+    /// handling builds exactly the item the general path would); anything
+    /// else (a comment, an expression, a transform, the wrong count of
+    /// numbers) makes it give up and rewind, and the general path, with its
+    /// diagnostics, takes over.
+    fn fast_primitive(&mut self, k: Keyword, sink: &mut dyn Sink) -> bool {
+        use Keyword as K;
         let kw = self.tok;
         let rewind = self.lexer.position();
-        let result = self.fast_primitive_scan(k, kw);
-        if result.is_none() {
-            self.lexer.reset(rewind);
-            return None;
-        }
-        let (surface, shape, end) = result?;
-        self.prev_end = end;
-        self.prev = Some(Token {
-            kind: TokenKind::Number,
-            span: Span::new(end, end),
-            value: 0.0,
-        });
-        self.tok = self.pull();
-        Some(Item {
-            kind: ItemKind::Instance(Instance {
-                name: None,
-                object: Object::Primitive(Primitive {
-                    keyword: k,
-                    keyword_span: kw.span,
-                    surface,
-                    shape,
-                }),
-                transforms: Vec::new(),
-                textures: Vec::new(),
-            }),
-            span: Span::new(kw.span.start, end),
-        })
-    }
-
-    fn fast_primitive_scan(
-        &mut self,
-        k: Keyword,
-        kw: Token,
-    ) -> Option<(Option<SurfaceSpec>, Shape, u32)> {
-        use Keyword as K;
-        let surface = self.lexer.fast_ident().map(|span| SurfaceSpec {
-            base: SurfaceBase::Named(Name { span }),
-            components: Vec::new(),
-            span,
-        });
+        let surface = self.lexer.fast_ident();
         let max = match k {
             K::Sphere => 4,
             K::Box | K::Plane => 6,
@@ -887,20 +1134,13 @@ impl<'a> Parser<'a> {
             K::Triangleuv => 24,
             _ => usize::MAX, // poly, blob: as many as follow
         };
-        let mut numbers = std::mem::take(&mut self.scratch);
+        let mut numbers = std::mem::take(&mut self.plain);
         numbers.clear();
-        while numbers.len() < max {
-            match self.lexer.fast_number() {
-                Some((value, span)) => numbers.push(Expr {
-                    kind: ExprKind::Number(value),
-                    span,
-                }),
-                None => break,
-            }
-        }
-        let boundary = match self.lexer.peek_after_space() {
+        self.lexer.fast_numbers_into(&mut numbers, max);
+        let next = self.lexer.peek_after_space();
+        let boundary = match next {
             Peeked::Eof => true,
-            Peeked::Keyword(next) => starts_item(next) || next == K::End,
+            Peeked::Keyword(k, _) => starts_item(k) || k == K::End,
             Peeked::Other => false,
         };
         let n = numbers.len();
@@ -911,77 +1151,31 @@ impl<'a> Parser<'a> {
             _ => n == max,
         };
         if !boundary || !count_ok {
-            self.scratch = numbers;
-            return None;
+            self.plain = numbers;
+            self.lexer.reset(rewind);
+            return false;
         }
-        let end = numbers.last().map_or(kw.span.end, |e| e.span.end);
-        let shape = {
-            let mut it = numbers.drain(..);
-            let mut next = || it.next().unwrap_or_else(|| Expr::error(kw.span));
-            match k {
-                K::Sphere => Shape::Sphere {
-                    radius: next(),
-                    center: [next(), next(), next()],
-                },
-                K::Box => Shape::Box {
-                    corner1: [next(), next(), next()],
-                    corner2: [next(), next(), next()],
-                },
-                K::Plane => Shape::Plane {
-                    point: [next(), next(), next()],
-                    normal: [next(), next(), next()],
-                },
-                K::Cylinder => Shape::Cylinder {
-                    radius: next(),
-                    base: [next(), next(), next()],
-                    top: [next(), next(), next()],
-                },
-                K::Disc => Shape::Disc {
-                    radius: next(),
-                    center: [next(), next(), next()],
-                    normal: [next(), next(), next()],
-                },
-                K::Torus => Shape::Torus {
-                    major: next(),
-                    minor: next(),
-                    center: [next(), next(), next()],
-                    axis: [next(), next(), next()],
-                },
-                K::Cone => Shape::Cone {
-                    base_radius: next(),
-                    base: [next(), next(), next()],
-                    top_radius: next(),
-                    top: [next(), next(), next()],
-                },
-                K::Triangle | K::Triangleuv => {
-                    let phong = n >= 18;
-                    let uv = n == 24;
-                    let mut vertex = || Vertex {
-                        point: [next(), next(), next()],
-                        normal: phong.then(|| [next(), next(), next()]),
-                        uv: uv.then(|| [next(), next()]),
-                    };
-                    let (a, b, c) = (vertex(), vertex(), vertex());
-                    Shape::Triangle(Box::new([a, b, c]))
-                }
-                K::Blob => {
-                    let threshold = next();
-                    let balls = (0..(n - 1) / 5)
-                        .map(|_| Metaball {
-                            strength: next(),
-                            radius: next(),
-                            center: [next(), next(), next()],
-                        })
-                        .collect();
-                    Shape::Blob { threshold, balls }
-                }
-                _ => Shape::Poly {
-                    vertices: (0..n / 3).map(|_| [next(), next(), next()]).collect(),
-                },
-            }
+        let end = numbers.last().map_or(kw.span.end, |(_, s)| s.end);
+        self.prev_end = end;
+        self.prev = Some(Token {
+            kind: TokenKind::Number,
+            span: Span::new(end, end),
+            value: 0.0,
+        });
+        // The next item's keyword was already read by the boundary check.
+        self.tok = match next {
+            Peeked::Keyword(k, span) => self.lexer.take_peeked(k, span),
+            _ => self.pull(),
         };
-        self.scratch = numbers;
-        Some((surface, shape, end))
+        sink.plain_primitive(&PlainPrimitive {
+            keyword: k,
+            keyword_span: kw.span,
+            surface: surface.map(|span| Name { span }),
+            numbers: &numbers,
+            span: Span::new(kw.span.start, end),
+        });
+        self.plain = numbers;
+        true
     }
 
     /// After a broken `surface`, `define` or `name` item: the name it was
@@ -2804,6 +2998,61 @@ mod tests {
                 .map(|d| (d.code.code, d.message.clone()))
                 .collect();
             assert_eq!(f, s, "{text}");
+        }
+    }
+
+    #[test]
+    fn replayed_runs_parse_like_the_parser() {
+        let text = "surface s diffuse 1 0 0\nsphere 1 0 0 0\nsphere s 1 2 3 4\nbox 0 0 0 1 1 1\n\
+            list\nsphere 1 0 0 0\nsphere 2 0 0 0\nend\nname n\nsphere 1 0 0 0\nfilter box 2\n\
+            sphere 1 0 0 0 translate 1 0 0\n/* sphere 1 0 0 0\nsphere 2 0 0 0 */\nsphere 3 0 0 0\n\
+            poly 0 0 0 1 0 0 1 1 0\nsphere 1 0 0\nsphere 9 9 9 9\ncone 1 0 0 0 2 0 0 1";
+        let unit = SourceUnit::from_text("t.ray", text);
+        let mut plain_diags = Diagnostics::new();
+        let plain = parse_tree(&unit, LexOptions::default(), &mut plain_diags);
+        let describe =
+            |d: &Diagnostics| -> Vec<_> { d.iter().map(|d| (d.code.code, d.primary())).collect() };
+        let mut replayed = 0;
+        for start in 0..=text.len() as u32 {
+            let run = read_plain_run(&unit, LexOptions::default(), start);
+            let used = std::cell::Cell::new(false);
+            let mut read = || {
+                used.set(true);
+                std::mem::take(&mut PlainRun { ..run_copy(&run) })
+            };
+            let mut diags = Diagnostics::new();
+            let mut builder = TreeBuilder::default();
+            let comments = parse_with_prescan(
+                &unit,
+                LexOptions::default(),
+                &mut builder,
+                &mut diags,
+                start,
+                &mut read,
+            );
+            let tree = builder.finish(comments);
+            assert_eq!(tree, plain, "split at {start}");
+            assert_eq!(describe(&diags), describe(&plain_diags), "split at {start}");
+            if used.get() && !run.records.is_empty() {
+                replayed += 1;
+            }
+        }
+        assert!(replayed >= 8, "only {replayed} split points replayed a run");
+        // The split finder picks a line after a complete item.
+        let at = plain_split_point(text, 0, text.len()).unwrap() as usize;
+        assert!(
+            text[at..].starts_with("sphere 1 0 0 0\nsphere s"),
+            "{}",
+            &text[at..]
+        );
+    }
+
+    fn run_copy(run: &PlainRun) -> PlainRun {
+        PlainRun {
+            start: run.start,
+            end: run.end,
+            records: run.records.clone(),
+            numbers: run.numbers.clone(),
         }
     }
 
