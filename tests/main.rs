@@ -1,8 +1,13 @@
 //! The one test binary (`autotests = false`): every suite is a module.
 
 mod cli;
+mod cli_convert;
 mod common;
+mod convert;
 mod corpus;
+mod csg;
+mod csg_volume;
+mod deep;
 mod diagnostics_render;
 mod docs;
 mod language;
@@ -10,3 +15,4 @@ mod lint;
 mod malformed;
 mod properties;
 mod render;
+mod tessellate;

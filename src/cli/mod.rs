@@ -1,7 +1,7 @@
 //! The `rayshade` command line: subcommands, shared options, exit codes.
 //!
-//! `check` and `lint` exist so far; `convert` and `render` will be more
-//! variants of [`Command`], each flattening the same
+//! Subcommands `check`, `lint`, `convert` and `render` are variants of
+//! [`Command`], each flattening the same
 //! [`input::InputArgs`]. Options shared by every subcommand must not use
 //! rayshade's own single-letter options with other meanings (`-D` is the
 //! ray depth, `-R` the resolution, `-S` the samples …), which `render` will
@@ -10,6 +10,7 @@
 //! Exit codes: 0 no errors, 1 errors in a scene, 2 usage or I/O failure.
 
 mod check;
+mod convert;
 mod input;
 mod lint;
 mod render;
@@ -44,6 +45,8 @@ enum Command {
     Lint(lint::LintArgs),
     /// Render a scene as the original rayshade 4.0.6 does.
     Render(Box<render::RenderArgs>),
+    /// Convert a scene to meshes: glTF 2.0 (.glb, .gltf) or Wavefront OBJ.
+    Convert(convert::ConvertArgs),
 }
 
 /// When to colour human output.
@@ -115,6 +118,7 @@ where
         (Command::Check(args), Some((_, sub))) => check::run(args, sub),
         (Command::Lint(args), Some((_, sub))) => lint::run(args, sub),
         (Command::Render(args), Some((_, sub))) => render::run(args, sub),
+        (Command::Convert(args), Some((_, sub))) => convert::run(args, sub),
         // clap guarantees the subcommand matches exist; be safe anyway.
         (_, None) => EXIT_FAILURE,
     };
