@@ -15,6 +15,7 @@
 pub mod gltf;
 pub mod material;
 pub mod obj;
+pub mod ray;
 
 use std::path::{Path, PathBuf};
 
@@ -61,7 +62,7 @@ impl Format {
 
     /// Whether there is a back end writing this format.
     pub fn can_write(self) -> bool {
-        matches!(self, Format::Glb | Format::Gltf | Format::Obj)
+        matches!(self, Format::Glb | Format::Gltf | Format::Obj | Format::Ray)
     }
 }
 
@@ -91,6 +92,8 @@ pub struct ConvertOptions {
     pub bake_textures: Option<u32>,
     /// The time to freeze animation at (`None`: the scene's `starttime`).
     pub time: Option<f64>,
+    /// `.ray` output: write every default explicitly (`--expand`).
+    pub expand: bool,
 }
 
 /// A file a back end produced: its path and contents.
@@ -165,7 +168,7 @@ pub fn check_pair(input: &Path, output: &Path) -> Result<(Format, Format), Box<D
         Box::new(Diagnostic::new(
             codes::UNSUPPORTED_CONVERSION,
             format!(
-                "cannot tell the format of `{}` from its extension (expected .glb, .gltf or .obj)",
+                "cannot tell the format of `{}` from its extension (expected .glb, .gltf, .obj or .ray)",
                 output.display()
             ),
         ))
@@ -179,13 +182,6 @@ pub fn check_pair(input: &Path, output: &Path) -> Result<(Format, Format), Box<D
             ),
         )
         .with_help("convert from a .ray scene to .glb, .gltf or .obj")));
-    }
-    if to == Format::Ray {
-        return Err(Box::new(Diagnostic::new(
-            codes::UNSUPPORTED_CONVERSION,
-            "writing .ray is not implemented yet: the .ray writer belongs to the import issue (.ray → .ray)",
-        )
-        .with_help("convert to .glb, .gltf or .obj")));
     }
     Ok((from, to))
 }
@@ -298,6 +294,9 @@ pub fn convert_scene(
     options: &ConvertOptions,
     diags: &mut Diagnostics,
 ) -> Option<ConvertStats> {
+    if to == Format::Ray {
+        return write_ray(scene, output, options, diags);
+    }
     let Some(back) = backend(to) else {
         fail(
             diags,
@@ -329,6 +328,39 @@ pub fn convert_scene(
             materials: meshes.materials.len(),
             bytes,
             files: files.iter().map(|f| f.path.clone()).collect(),
+        }),
+        Err(m) => {
+            fail(diags, codes::IO_ERROR, m);
+            None
+        }
+    }
+}
+
+/// The `.ray` back end: the scene model written as text, no meshes.
+fn write_ray(
+    scene: &Scene,
+    output: &Path,
+    options: &ConvertOptions,
+    diags: &mut Diagnostics,
+) -> Option<ConvertStats> {
+    let opts = ray::WriteOptions {
+        expand: options.expand,
+        ..ray::WriteOptions::default()
+    };
+    let text = ray::write_scene_reporting(scene, &opts, diags);
+    if diags.has_errors() {
+        return None;
+    }
+    let files = [OutputFile {
+        path: output.to_path_buf(),
+        bytes: text.into_bytes(),
+    }];
+    match write_atomically(&files) {
+        Ok(bytes) => Some(ConvertStats {
+            nodes: scene.nodes.len(),
+            bytes,
+            files: vec![output.to_path_buf()],
+            ..ConvertStats::default()
         }),
         Err(m) => {
             fail(diags, codes::IO_ERROR, m);

@@ -67,14 +67,12 @@ fn embed_writes_one_file() {
 #[test]
 fn refusals_exit_2_and_write_nothing() {
     let input = corpus().join("rayshade4-examples/coin.ray");
-    for (out, what) in [("coin.ray", "import"), ("coin.stl", "extension")] {
-        let path = tmp(out);
-        let o = rayshade(&["convert", input.to_str().unwrap(), path.to_str().unwrap()]);
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(2), "{err}");
-        assert!(err.contains("RS900") && err.contains(what), "{err}");
-        assert!(!path.exists());
-    }
+    let path = tmp("coin.stl");
+    let o = rayshade(&["convert", input.to_str().unwrap(), path.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("RS900") && err.contains("extension"), "{err}");
+    assert!(!path.exists());
     let o = rayshade(&[
         "convert",
         input.to_str().unwrap(),

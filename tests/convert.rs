@@ -103,13 +103,10 @@ fn a_small_scene_converts_to_every_format() {
 #[test]
 fn unsupported_pairs_say_not_yet() {
     let input = corpus().join("rayshade4-examples/boxball.ray");
+    // .ray → .ray is the writer's (tests/writer.rs); it is no refusal.
     let o = run(&input, &tmp("again.ray"));
-    let e = errors(&o);
-    assert!(
-        e.len() == 1 && e[0].contains("RS900") && e[0].contains("import issue"),
-        "{e:?}"
-    );
-    assert!(!tmp("again.ray").exists());
+    assert!(errors(&o).is_empty(), "{:?}", errors(&o));
+    assert!(tmp("again.ray").exists());
     let o = run(&corpus().join("spd/teapot.obj"), &tmp("teapot.glb"));
     let e = errors(&o);
     assert!(

@@ -16,3 +16,4 @@ mod malformed;
 mod properties;
 mod render;
 mod tessellate;
+mod writer;

@@ -78,6 +78,11 @@ pub struct ConvertArgs {
     #[arg(long, value_name = "T", allow_negative_numbers = true)]
     pub time: Option<f64>,
 
+    /// .ray output: write every setting and surface component, defaults
+    /// included.
+    #[arg(long)]
+    pub expand: bool,
+
     /// When to colour diagnostics.
     #[arg(long, value_enum, value_name = "WHEN", default_value_t = ColorChoice::Auto)]
     pub color: ColorChoice,
@@ -149,6 +154,7 @@ pub fn run(args: &ConvertArgs, matches: &ArgMatches) -> u8 {
         embed: args.embed,
         bake_textures: args.bake_textures,
         time: args.time,
+        expand: args.expand,
     };
     let load = LoadOptions {
         preprocess: input.preprocess,
@@ -161,7 +167,15 @@ pub fn run(args: &ConvertArgs, matches: &ArgMatches) -> u8 {
     eprint_safe(&render_human(map, &outcome.diagnostics, &human));
     match outcome.stats {
         Some(s) => {
-            if !args.quiet {
+            if !args.quiet && Format::from_path(&args.output) == Some(Format::Ray) {
+                eprint_safe(&format!(
+                    "wrote {}: {} nodes, {} bytes; {} warnings\n",
+                    args.output.display(),
+                    s.nodes,
+                    s.bytes,
+                    outcome.diagnostics.warning_count()
+                ));
+            } else if !args.quiet {
                 let files: Vec<String> = s.files.iter().map(|f| f.display().to_string()).collect();
                 eprint_safe(&format!(
                     "wrote {}: {} triangles ({} stored), {} nodes, {} meshes, {} materials, {} bytes; {} warnings\n",

@@ -206,6 +206,20 @@ codes! {
         "a CSG result with a near-zero-thickness piece (coincident surfaces)";
     DISC_CAP_REVERSED = "RS914", "disc-cap-reversed", Info,
         "a disc capping a cylinder or cone in a CSG operand faces inward";
+
+    // ---- the `.ray` writer and `rayshade fmt`: RS970-RS979
+    UNWRITABLE_VALUE = "RS970", "unwritable-value", Error,
+        "a value the rayshade language cannot express (infinite or NaN); written as 0";
+    NAME_RENAMED = "RS971", "name-renamed", Warning,
+        "a name that is not a rayshade identifier (or is a keyword), renamed in the written file";
+    UNWRITABLE_FILE_NAME = "RS972", "unwritable-file-name", Error,
+        "a file name that cannot be written as one rayshade word or path";
+    BINDING_APPROXIMATED = "RS973", "binding-approximated", Warning,
+        "a surface binding or value the `.ray` syntax cannot state exactly; the nearest form is written";
+    DROPPED_NOT_WRITTEN = "RS974", "dropped-not-written", Info,
+        "degenerate objects the reference drops are not written by the model writer";
+    FMT_UNPARSABLE = "RS975", "fmt-unparsable", Error,
+        "a file `rayshade fmt` leaves alone because it has syntax errors";
 }
 
 /// Looks a code up by number (`RS012`) or name (`missing-arguments`).

@@ -1,0 +1,9 @@
+//! rayshade's own `.ray` format as a back end: [`back`] writes the scene
+//! model as text the original rayshade 4.0 reads (`rayshade convert a.ray
+//! b.ray`, `rayshade fmt --expand`, the importers); [`lexical`] spells
+//! numbers, names and file names so that its lexer reads them back exactly.
+
+pub mod back;
+pub mod lexical;
+
+pub use back::{write_scene, write_scene_reporting, WriteOptions};
