@@ -10,10 +10,10 @@
 //! labels resolved through the unit's source map, and fixes whose edits are
 //! only offered on text the user wrote verbatim (not produced by a macro).
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
 use super::analysis::Analysis;
-use super::{code, rule_index, rules, LintSettings};
+use super::{code, rules, LintSettings};
 use crate::diagnostic::{Applicability, Code, Diagnostic, Edit, Fix, Locator};
 use crate::scene::{NodeId, NodeKind, Scene};
 use crate::span::{FileSpan, SourceMap, Span};
@@ -25,8 +25,8 @@ pub(crate) struct Checker<'a> {
     pub scene: &'a Scene,
     pub map: &'a SourceMap,
     pub an: Analysis<'a>,
-    enabled: &'a [bool],
-    #[allow(dead_code)]
+    /// Enabled rules by code number (`RS101` → 101).
+    on: Vec<bool>,
     pub settings: &'a LintSettings,
     out: Vec<Diagnostic>,
     /// Nodes reachable from the World or a named object.
@@ -36,6 +36,11 @@ pub(crate) struct Checker<'a> {
     /// For a CSG node that is (part of) an operand of another CSG node: that
     /// node and the operand index.
     pub csg_parent: HashMap<NodeId, (NodeId, usize)>,
+    /// CSG operands (node, operand index) the fast rules found open, so
+    /// that `--deep` does not report them again.
+    pub open_operands: HashSet<(NodeId, usize)>,
+    /// CSG nodes the fast rules found coincident faces in.
+    pub coincident_csg: HashSet<NodeId>,
 }
 
 impl<'a> Checker<'a> {
@@ -104,18 +109,33 @@ impl<'a> Checker<'a> {
             scene,
             map: &scene.source.map,
             an: Analysis::new(scene),
-            enabled,
+            on: {
+                let mut on = vec![false; 1000];
+                for (r, &e) in super::RULES.iter().zip(enabled) {
+                    if let Some(n) = code_number(r.code.code) {
+                        on[n] = e;
+                    }
+                }
+                on
+            },
             settings,
             out: Vec::new(),
             reachable,
             under_csg,
             csg_parent,
+            open_operands: HashSet::new(),
+            coincident_csg: HashSet::new(),
         }
     }
 
     /// True if the rule with this code runs.
     pub fn enabled(&self, code: &Code) -> bool {
-        rule_index(code).is_some_and(|i| self.enabled.get(i).copied().unwrap_or(false))
+        // By number, not by a search of the rule table: this runs several
+        // times for every node.
+        code_number(code.code)
+            .and_then(|n| self.on.get(n))
+            .copied()
+            .unwrap_or(false)
     }
 
     /// A diagnostic with its primary label at a unit span.
@@ -233,6 +253,35 @@ impl<'a> Checker<'a> {
         d
     }
 
+    /// True if some reachable node is a CSG object.
+    pub fn has_csg(&self) -> bool {
+        self.scene.nodes.iter().enumerate().any(|(i, n)| {
+            self.reachable[i] && n.kind.as_aggregate().is_some_and(|a| a.kind.is_csg())
+        })
+    }
+
+    /// `--deep` was asked for in a build without the CSG kernel: say so
+    /// once rather than pass silently.
+    pub fn deep_unavailable(&mut self) {
+        let span = self
+            .scene
+            .nodes
+            .iter()
+            .find(|n| n.kind.as_aggregate().is_some_and(|a| a.kind.is_csg()))
+            .map(|n| n.span)
+            .unwrap_or_default();
+        let d = self
+            .diag(
+                code::REJECTED_CSG_OPERAND,
+                "--deep needs the Manifold kernel, and this rayshade was built without it \
+                 (feature `csg`): the CSG objects were not checked deeply",
+                span,
+                "not checked",
+            )
+            .with_severity(crate::diagnostic::Severity::Info);
+        self.push(d);
+    }
+
     /// The text of a unit span.
     pub fn text(&self, span: Span) -> &'a str {
         self.scene.text(span)
@@ -247,6 +296,11 @@ impl<'a> Checker<'a> {
     }
 }
 
+/// The number of a code: `RS101` → 101.
+fn code_number(code: &str) -> Option<usize> {
+    code.strip_prefix("RS")?.parse().ok().filter(|&n| n < 1000)
+}
+
 /// Runs the enabled rules; returns their findings.
 pub(crate) fn run(scene: &Scene, enabled: &[bool], settings: &LintSettings) -> Vec<Diagnostic> {
     let mut cx = Checker::new(scene, enabled, settings);
@@ -258,6 +312,7 @@ pub(crate) fn run(scene: &Scene, enabled: &[bool], settings: &LintSettings) -> V
         rules::node_hooks(&mut cx, id, node);
     }
     rules::world_hooks(&mut cx);
+    rules::deep_hooks(&mut cx);
     rules::scene_hooks(&mut cx);
     let _ = code::UNUSED_SUPPRESSION;
     cx.out

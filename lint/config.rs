@@ -18,6 +18,7 @@
 //! preview = false
 //! fail-on = "warning"         # error | warning | info | hint | never
 //! max-warnings = 20
+//! deep = false                # true: also run the --deep rules (Manifold)
 //!
 //! [lint.severity]
 //! RS101 = "error"
@@ -154,17 +155,23 @@ pub struct LintSettings {
     pub config_file: Option<PathBuf>,
     /// The files are read through the C preprocessor (not `-u`).
     pub cpp: bool,
+    /// Run the `--deep` rules (the Manifold kernel on every CSG object).
+    pub deep: bool,
 }
 
 impl Default for LintSettings {
     fn default() -> Self {
         LintSettings {
             selection: Selection::default(),
-            severity: HashMap::new(),
+            severity: super::FRONT_END_SEVERITY
+                .iter()
+                .map(|(c, s)| (c.code, *s))
+                .collect(),
             fail_on: FailOn::Severity(Severity::Warning),
             max_warnings: None,
             config_file: None,
             cpp: true,
+            deep: false,
         }
     }
 }
@@ -217,6 +224,7 @@ pub struct LintTable {
     pub fail_on: Option<String>,
     pub max_warnings: Option<usize>,
     pub severity: Option<HashMap<String, String>>,
+    pub deep: Option<bool>,
 }
 
 #[derive(Clone, Debug, Default, Deserialize)]
@@ -239,6 +247,8 @@ pub struct Overrides {
     pub isolated: bool,
     /// Use this configuration file instead of looking for one.
     pub config: Option<PathBuf>,
+    /// `--deep`.
+    pub deep: bool,
 }
 
 /// Finds the nearest `rayshade.toml` in `start`'s folder or above.
@@ -337,6 +347,7 @@ pub fn build_settings(
             }
         }
         settings.max_warnings = t.max_warnings;
+        settings.deep = t.deep.unwrap_or(false);
         if let Some(map) = &t.severity {
             let mut pairs: Vec<_> = map.iter().map(|(k, v)| (k.clone(), v.clone())).collect();
             pairs.sort();
@@ -352,6 +363,7 @@ pub fn build_settings(
     let ign = selectors(&cli.ignore, &mut errors, "--ignore");
     settings.selection.ignore.extend(ign);
     settings.selection.preview |= cli.preview;
+    settings.deep |= cli.deep;
     if let Some(f) = &cli.fail_on {
         match FailOn::parse(f) {
             Some(v) => settings.fail_on = v,

@@ -127,7 +127,11 @@ names and structure, `RS4xx` view, options and the reference's quirks
   always reported.
 * A `rayshade.toml` in the linted file's folder or above sets the same in
   a `[lint]` table (`select`, `extend-select`, `ignore`, `preview`,
-  `fail-on`, `max-warnings`, `[lint.severity]`); the command line wins.
+  `fail-on`, `max-warnings`, `deep`, `[lint.severity]`); the command line
+  wins.
+* `--deep` also evaluates every CSG object with the Manifold kernel
+  (RS105-RS107): each operand's status, genus and signed volume, and
+  slivers in the result. It tessellates the operands, so it is slower.
 * Exit status: 0 when nothing at or above `--fail-on` (default
   `warning`) was found and `--max-warnings` is not exceeded, 1 otherwise,
   2 for bad usage or a file that cannot be read.
@@ -135,6 +139,8 @@ names and structure, `RS4xx` view, options and the reference's quirks
   image; `--diff` prints the changes instead of writing them. The files are
   re-linted after each pass until nothing is left to fix.
 * `--format human|json|sarif|github`; `--explain CODE` prints a rule's page.
+* Surface redefinition (`RS024`, a warning in `check`) is info in lint:
+  generated scenes redefine on purpose. See [`../lint.md`](../lint.md).
 * Inline suppressions: `/* rayshade: allow(RS101) */` before an item,
   `/* rayshade: allow-file(RS302) */` for a whole file (see
   [RS590](RS590.md)).

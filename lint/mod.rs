@@ -136,6 +136,15 @@ rules! {
     DISJOINT_CSG_OPERANDS = "RS104", "disjoint-csg-operands", Warning, Stable, None,
         "disjoint_csg_operands", [],
         "an `intersect` of operands that do not meet, or a `difference` that removes nothing";
+    REJECTED_CSG_OPERAND = "RS105", "rejected-csg-operand", Warning, Stable, None,
+        "rejected_csg_operand", [],
+        "(--deep) a CSG operand the Manifold kernel does not accept as a closed, outward solid";
+    CSG_RESULT_SLIVER = "RS106", "csg-result-sliver", Warning, Stable, None,
+        "csg_result_sliver", [],
+        "(--deep) a near-zero-thickness piece in the result of a CSG object";
+    CSG_KERNEL_REPORT = "RS107", "csg-kernel-report", Hint, Stable, None,
+        "csg_kernel_report", [],
+        "(--deep) the Manifold kernel's status, genus and volume of a CSG object's operands";
 
     // ---- RS2xx: geometry
     COINCIDENT_SURFACES = "RS201", "coincident-surfaces", Warning, Stable, None,
@@ -223,6 +232,12 @@ rules! {
         "unused_suppression", [],
         "a `rayshade: allow(...)` comment that suppresses nothing";
 }
+
+/// Front-end codes whose severity lint changes by default (a configuration
+/// or `--severity` can set them back). Surface redefinition is a warning in
+/// the reference and in `check`, but generated scenes (the SPD's) redefine
+/// on purpose, so for lint it is information, like `RS304` for objects.
+pub const FRONT_END_SEVERITY: &[(Code, Severity)] = &[(codes::SURFACE_REDEFINED, Severity::Info)];
 
 /// The rule with this code (`RS101`) or name (`unclosed-csg-operand`).
 pub fn find_rule(key: &str) -> Option<&'static Rule> {

@@ -65,7 +65,12 @@ fn fixture(code: &str) {
     let rel = format!("{FIXTURES}/{code}.ray");
     let path = PathBuf::from(&rel);
     let text = std::fs::read_to_string(root().join(&rel)).expect("fixture");
-    let s = settings(&selection(code, &text));
+    let mut select = selection(code, &text);
+    // `--deep` on the select line turns the Manifold rules on.
+    let deep = select.iter().any(|s| s == "--deep");
+    select.retain(|s| s != "--deep");
+    let mut s = settings(&select);
+    s.deep = deep;
     let result = lint_path(&path, &s);
     let map = &result.unit.map;
     let json = json_diagnostics(map, &result.diagnostics, Severity::Hint);
@@ -200,6 +205,66 @@ fn guide_examples_and_their_fixes() {
         fixed.diagnostics.as_slice().is_empty(),
         "{}",
         render_human(&fixed.unit.map, &fixed.diagnostics, &HumanOptions::plain())
+    );
+}
+
+/// With `--deep` the guide's examples get the Manifold kernel's verdicts
+/// too: the pyramid with a reversed face is rejected as an operand (RS105,
+/// which the fast rules only see as RS202), the operands RS101 already
+/// reported are not reported again, and every CSG object gets its RS107
+/// hint. The corrected versions get hints only.
+#[test]
+fn guide_examples_deep() {
+    let mut s = settings(&["ALL".to_string()]);
+    s.deep = true;
+    let path = Path::new("tests/fixtures/lint/guide.ray");
+    let text = std::fs::read_to_string(root().join(path)).expect("guide");
+    let r = lint_path(path, &s);
+    let human = render_human(&r.unit.map, &r.diagnostics, &HumanOptions::plain());
+    let json = json_diagnostics(&r.unit.map, &r.diagnostics, Severity::Hint);
+    let found: BTreeSet<(u32, String)> = json
+        .iter()
+        .filter(|d| d.code != "RS107")
+        .filter_map(|d| Some((d.location.line?, d.code.to_string())))
+        .collect();
+    let mut expected = BTreeSet::new();
+    let lines: Vec<&str> = text.lines().collect();
+    for (i, l) in lines.iter().enumerate() {
+        if let Some(at) = l.find("/* RS") {
+            expected.insert((i as u32 + 1, l[at + 3..at + 8].to_string()));
+        }
+    }
+    let pyramid = lines
+        .iter()
+        .position(|l| l.contains("pyramid"))
+        .expect("pyramid example");
+    let list = pyramid
+        + lines[pyramid..]
+            .iter()
+            .position(|l| l.trim() == "list")
+            .expect("its list");
+    expected.insert((list as u32 + 1, "RS105".to_string()));
+    assert_eq!(found, expected, "{human}");
+    let csg_objects = |t: &str| {
+        t.lines()
+            .filter(|l| matches!(l.trim(), "union" | "intersect" | "difference"))
+            .count()
+    };
+    let hints = json.iter().filter(|d| d.code == "RS107").count();
+    assert_eq!(hints, csg_objects(&text), "{human}");
+
+    let fixed_path = Path::new("tests/fixtures/lint/guide-fixed.ray");
+    let fixed_text = std::fs::read_to_string(root().join(fixed_path)).expect("guide-fixed");
+    let fixed = lint_path(fixed_path, &s);
+    let human = render_human(&fixed.unit.map, &fixed.diagnostics, &HumanOptions::plain());
+    assert!(
+        fixed.diagnostics.iter().all(|d| d.code.code == "RS107"),
+        "{human}"
+    );
+    assert_eq!(
+        fixed.diagnostics.as_slice().len(),
+        csg_objects(&fixed_text),
+        "{human}"
     );
 }
 

@@ -130,6 +130,7 @@ pub(crate) fn csg(cx: &mut Checker, id: NodeId, agg: &Aggregate) {
             }
         }
         cx.push(d);
+        cx.coincident_csg.insert(id);
         let _ = side;
     }
     if pairs.len() > MAX_REPORTS {

@@ -10,6 +10,8 @@ pub(crate) mod animated_texture_transform_order;
 pub(crate) mod checker_on_integer_plane;
 pub(crate) mod coincident_csg_faces;
 pub(crate) mod coincident_surfaces;
+pub(crate) mod csg_kernel_report;
+pub(crate) mod csg_result_sliver;
 pub(crate) mod degenerate_geometry;
 pub(crate) mod disjoint_csg_operands;
 pub(crate) mod fogdeck_no_effect;
@@ -27,6 +29,7 @@ pub(crate) mod overlapping_aggregate_operand;
 pub(crate) mod overridden_setting;
 pub(crate) mod oversized_grid;
 pub(crate) mod planar_map_origin_ignored;
+pub(crate) mod rejected_csg_operand;
 pub(crate) mod repeated_shadowtransp;
 pub(crate) mod single_object_grid;
 pub(crate) mod slash_comment;
@@ -107,6 +110,41 @@ pub(crate) fn world_hooks(cx: &mut Checker) {
     }
     if cx.enabled(&c::COINCIDENT_SURFACES) {
         coincident_surfaces::world(cx);
+    }
+}
+
+/// The `--deep` rules: one Manifold evaluation of every CSG object, after
+/// the fast rules (which they do not repeat).
+pub(crate) fn deep_hooks(cx: &mut Checker) {
+    let on = [
+        c::REJECTED_CSG_OPERAND,
+        c::CSG_RESULT_SLIVER,
+        c::CSG_KERNEL_REPORT,
+    ]
+    .map(|code| cx.enabled(&code));
+    if !cx.settings.deep || !on.iter().any(|&b| b) || !cx.has_csg() {
+        return;
+    }
+    let options = crate::csg::deep::DeepOptions::default();
+    let Some(findings) = crate::csg::deep::deep_check(cx.scene, &options) else {
+        cx.deep_unavailable();
+        return;
+    };
+    let unevaluated: std::collections::HashSet<NodeId> = findings
+        .iter()
+        .filter(|f| !f.evaluated)
+        .map(|f| f.node)
+        .collect();
+    for f in &findings {
+        if on[0] {
+            rejected_csg_operand::finding(cx, f, &unevaluated);
+        }
+        if on[1] {
+            csg_result_sliver::finding(cx, f);
+        }
+        if on[2] {
+            csg_kernel_report::finding(cx, f);
+        }
     }
 }
 

@@ -123,6 +123,7 @@ pub(crate) fn csg(cx: &mut Checker, id: NodeId, agg: &Aggregate) {
         }
         d = d.with_help(help);
         cx.push(d);
+        cx.open_operands.insert((id, k));
     }
 }
 

@@ -86,6 +86,12 @@ pub struct LintArgs {
     #[arg(long)]
     pub preview: bool,
 
+    /// Also check every CSG object with the Manifold kernel (RS105-RS107):
+    /// each operand's status, genus and signed volume, slivers in the
+    /// result. Slower: the operands are tessellated.
+    #[arg(long)]
+    pub deep: bool,
+
     /// Lowest severity that makes the exit status 1: error, warning
     /// (the default), info, hint, or never.
     #[arg(long, value_name = "LEVEL")]
@@ -222,6 +228,7 @@ pub fn run(args: &LintArgs, matches: &ArgMatches) -> u8 {
         severity: args.severity.clone(),
         isolated: args.isolated,
         config: args.config.clone(),
+        deep: args.deep,
     };
     let cpp = input.preprocess.enabled;
     // Settings per configuration file (None: no file).
