@@ -100,7 +100,9 @@ impl Suppressions {
         let mut list = Vec::new();
         for (fi, f) in map.files.iter().enumerate() {
             let text: &str = &f.text;
-            if !text.contains("rayshade:") {
+            // memmem (SIMD) rather than `str::contains`: big files are
+            // tens of megabytes with no suppression at all.
+            if memchr::memmem::find(text.as_bytes(), b"rayshade:").is_none() {
                 continue;
             }
             let file = FileId(fi as u32);

@@ -321,6 +321,8 @@ fn plane_group(
         let (x, y) = (a.1.map_or(0.0, |b| b.0.x), b.1.map_or(0.0, |b| b.0.x));
         x.total_cmp(&y)
     });
+    // Outlines are cut into convex pieces once per face, when first needed.
+    let mut outlines: std::collections::HashMap<usize, std::rc::Rc<Outline>> = Default::default();
     for k in 0..finite.len() {
         let (i, Some((alo, ahi))) = finite[k] else {
             continue;
@@ -336,9 +338,20 @@ fn plane_group(
             if !wanted(&faces[i], &faces[j]) {
                 continue;
             }
-            let pa: Vec<DVec2> = faces[i].points.iter().map(|&p| project(p, axis)).collect();
-            let pb: Vec<DVec2> = faces[j].points.iter().map(|&p| project(p, axis)).collect();
-            let area = overlap_area(&pa, &pb) / n.to_array()[axis].abs().max(1e-12);
+            let area = {
+                let mut outline = |f: usize| -> std::rc::Rc<Outline> {
+                    outlines
+                        .entry(f)
+                        .or_insert_with(|| {
+                            let p: Vec<DVec2> =
+                                faces[f].points.iter().map(|&p| project(p, axis)).collect();
+                            std::rc::Rc::new(Outline::new(&p))
+                        })
+                        .clone()
+                };
+                let (oa, ob) = (outline(i), outline(j));
+                oa.overlap(&ob) / n.to_array()[axis].abs().max(1e-12)
+            };
             let smaller = faces[i].area().min(faces[j].area());
             if area > min_area && area > smaller * 1e-3 {
                 out.push(Coincidence {
@@ -488,16 +501,20 @@ fn point_in_triangle(p: DVec2, a: DVec2, b: DVec2, c: DVec2) -> bool {
 }
 
 /// Area of the intersection of two convex counter-clockwise polygons
-/// (Sutherland–Hodgman).
-fn convex_overlap(a: &[DVec2], b: &[DVec2]) -> f64 {
-    let mut out: Vec<DVec2> = a.to_vec();
+/// (Sutherland–Hodgman). `buf` holds two scratch lists reused across calls
+/// (this runs for every pair of pieces of coincident faces).
+fn convex_overlap(a: &[DVec2], b: &[DVec2], buf: &mut [Vec<DVec2>; 2]) -> f64 {
+    let [out, input] = buf;
+    out.clear();
+    out.extend_from_slice(a);
     for i in 0..b.len() {
         if out.is_empty() {
             return 0.0;
         }
         let (e0, e1) = (b[i], b[(i + 1) % b.len()]);
         let inside = |p: DVec2| (e1 - e0).perp_dot(p - e0) >= 0.0;
-        let input = std::mem::take(&mut out);
+        std::mem::swap(out, input);
+        out.clear();
         for k in 0..input.len() {
             let (p, q) = (input[k], input[(k + 1) % input.len()]);
             let (ip, iq) = (inside(p), inside(q));
@@ -514,30 +531,58 @@ fn convex_overlap(a: &[DVec2], b: &[DVec2]) -> f64 {
             }
         }
     }
-    signed_area(&out).abs()
+    signed_area(out).abs()
+}
+
+/// A 2-D outline cut into convex counter-clockwise pieces (itself when it
+/// is convex, else its triangles), each with its bounding box, so that
+/// overlaps are only clipped where pieces can meet.
+pub struct Outline {
+    pieces: Vec<(Vec<DVec2>, DVec2, DVec2)>,
+}
+
+impl Outline {
+    pub fn new(p: &[DVec2]) -> Outline {
+        let c = ccw(p);
+        let convex: Vec<Vec<DVec2>> = if is_convex(&c) {
+            vec![c]
+        } else {
+            triangulate(&c).into_iter().map(|t| t.to_vec()).collect()
+        };
+        let pieces = convex
+            .into_iter()
+            .map(|piece| {
+                let mut lo = DVec2::splat(f64::INFINITY);
+                let mut hi = DVec2::splat(f64::NEG_INFINITY);
+                for &q in &piece {
+                    lo = lo.min(q);
+                    hi = hi.max(q);
+                }
+                (piece, lo, hi)
+            })
+            .collect();
+        Outline { pieces }
+    }
+
+    /// Area of the intersection with another outline.
+    pub fn overlap(&self, other: &Outline) -> f64 {
+        let mut buf = [Vec::new(), Vec::new()];
+        let mut sum = 0.0;
+        for (a, alo, ahi) in &self.pieces {
+            for (b, blo, bhi) in &other.pieces {
+                if blo.x >= ahi.x || alo.x >= bhi.x || blo.y >= ahi.y || alo.y >= bhi.y {
+                    continue;
+                }
+                sum += convex_overlap(a, b, &mut buf);
+            }
+        }
+        sum
+    }
 }
 
 /// Area of the intersection of two simple polygons.
 pub fn overlap_area(a: &[DVec2], b: &[DVec2]) -> f64 {
-    let (ca, cb) = (ccw(a), ccw(b));
-    match (is_convex(&ca), is_convex(&cb)) {
-        (true, true) => convex_overlap(&ca, &cb),
-        (true, false) => triangulate(&cb)
-            .iter()
-            .map(|t| convex_overlap(&ca, t))
-            .sum(),
-        (false, true) => triangulate(&ca)
-            .iter()
-            .map(|t| convex_overlap(t, &cb))
-            .sum(),
-        (false, false) => {
-            let tb = triangulate(&cb);
-            triangulate(&ca)
-                .iter()
-                .map(|s| tb.iter().map(|t| convex_overlap(s, t)).sum::<f64>())
-                .sum()
-        }
-    }
+    Outline::new(a).overlap(&Outline::new(b))
 }
 
 /// The box around a face's outline (infinite for a plane).

@@ -14,6 +14,41 @@ pub mod faces;
 pub mod shell;
 pub mod solid;
 
+/// A fast, deterministic hash for the analyses' maps of integer keys
+/// (welding grids, edges): the multiply-rotate of rustc's FxHasher. The
+/// keys come from the scene, not from an adversary, and SipHash was a
+/// fifth of the time of linting `spd/gears.ray`.
+#[derive(Clone, Copy, Default)]
+pub struct FastHasher(u64);
+
+impl std::hash::Hasher for FastHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for chunk in bytes.chunks(8) {
+            let mut b = [0u8; 8];
+            b[..chunk.len()].copy_from_slice(chunk);
+            self.write_u64(u64::from_le_bytes(b));
+        }
+    }
+    fn write_u64(&mut self, v: u64) {
+        self.0 = (self.0.rotate_left(5) ^ v).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+    fn write_u32(&mut self, v: u32) {
+        self.write_u64(v as u64);
+    }
+    fn write_i64(&mut self, v: i64) {
+        self.write_u64(v as u64);
+    }
+    fn write_usize(&mut self, v: usize) {
+        self.write_u64(v as u64);
+    }
+}
+
+/// A `HashMap` with [`FastHasher`].
+pub type FastMap<K, V> = std::collections::HashMap<K, V, std::hash::BuildHasherDefault<FastHasher>>;
+
 use glam::DVec3;
 
 use crate::scene::transform::{Affine, Xform};
@@ -163,10 +198,14 @@ const MAX_DEPTH: usize = 64;
 /// Per-run analyses of one scene.
 pub struct Analysis<'a> {
     pub scene: &'a Scene,
-    local: Vec<Local>,
-    /// Bounds of each node in its parent's frame (own transform applied);
-    /// `None` = unbounded (planes) or unknown (height fields, animated).
-    bounds: Vec<Option<Option<Aabb>>>,
+    /// Evaluated transform lists of the nodes that have one (most nodes of
+    /// a big scene have none: a map keeps memory to the transformed ones).
+    local: FastMap<u32, Local>,
+    /// Bounds of aggregates, instances and transformed nodes in their
+    /// parent's frame (own transform applied); `None` = unbounded (planes)
+    /// or unknown (height fields, animated). A plain primitive's bounds are
+    /// computed again when asked: cheaper than a cache entry per node.
+    bounds: FastMap<u32, Option<Aabb>>,
     /// Diagonal of the bounds of everything finite in the world.
     pub size: f64,
     /// Distance below which two surfaces count as coincident: relative to
@@ -180,23 +219,24 @@ impl<'a> Analysis<'a> {
         let local = scene
             .nodes
             .iter()
-            .map(|n| {
-                if n.transforms.is_empty() {
-                    Local::Identity
-                } else if n.transforms.iter().any(|t| t.is_animated()) {
+            .enumerate()
+            .filter(|(_, n)| !n.transforms.is_empty())
+            .map(|(i, n)| {
+                let l = if n.transforms.iter().any(|t| t.is_animated()) {
                     Local::Animated
                 } else {
                     match Xform::compose(&n.transforms, &scene.exprs, t0, 0.0) {
                         Ok(x) => Local::Fixed(x.fwd),
                         Err(_) => Local::Animated,
                     }
-                }
+                };
+                (i as u32, l)
             })
             .collect();
         let mut a = Analysis {
             scene,
             local,
-            bounds: vec![None; scene.nodes.len()],
+            bounds: FastMap::default(),
             size: 1.0,
             tol: 1e-5,
         };
@@ -229,10 +269,10 @@ impl<'a> Analysis<'a> {
     }
 
     pub fn local(&self, id: NodeId) -> Local {
-        self.local
-            .get(id.0 as usize)
-            .copied()
-            .unwrap_or(Local::Animated)
+        if id.0 as usize >= self.scene.nodes.len() {
+            return Local::Animated;
+        }
+        self.local.get(&id.0).copied().unwrap_or(Local::Identity)
     }
 
     /// The node's bounds in its parent's frame.
@@ -241,12 +281,19 @@ impl<'a> Analysis<'a> {
     }
 
     fn bounds_at(&mut self, id: NodeId, depth: usize) -> Option<Aabb> {
-        let i = id.0 as usize;
-        if let Some(Some(b)) = self.bounds.get(i) {
+        if let Some(b) = self.bounds.get(&id.0) {
             return *b;
         }
         let scene = self.scene;
         let node = scene.node(id);
+        let plain = node.transforms.is_empty()
+            && !matches!(
+                node.kind,
+                NodeKind::Aggregate(_) | NodeKind::Instance { .. }
+            );
+        if plain {
+            return primitive_bounds(&node.kind);
+        }
         let inner = if depth > MAX_DEPTH {
             None
         } else {
@@ -293,8 +340,8 @@ impl<'a> Analysis<'a> {
             (Some(b), Local::Fixed(a)) => Some(b.transformed(&a)),
             _ => None,
         };
-        if let Some(slot) = self.bounds.get_mut(i) {
-            *slot = Some(b);
+        if (id.0 as usize) < scene.nodes.len() {
+            self.bounds.insert(id.0, b);
         }
         b
     }

@@ -16,7 +16,7 @@
 //! orientations points outward, and the faces on the other side are the
 //! reversed ones.
 
-use std::collections::HashMap;
+use super::FastMap as HashMap;
 
 use glam::DVec3;
 
@@ -228,9 +228,11 @@ struct Welder {
 impl Welder {
     fn new(tol: f64) -> Welder {
         Welder {
-            cell: tol * 2.0,
+            // Cells much larger than the tolerance: most points are far
+            // from a cell's walls and need one lookup.
+            cell: tol * 16.0,
             tol,
-            grid: HashMap::new(),
+            grid: HashMap::default(),
             points: Vec::new(),
         }
     }
@@ -242,10 +244,22 @@ impl Welder {
 
     fn id(&mut self, p: DVec3) -> u32 {
         let (kx, ky, kz) = self.key(p);
-        for dx in -1..=1 {
-            for dy in -1..=1 {
-                for dz in -1..=1 {
-                    if let Some(list) = self.grid.get(&(kx + dx, ky + dy, kz + dz)) {
+        // Neighbour cells only on the sides where p is within tol of a wall.
+        let range = |v: f64, k: i64| -> (i64, i64) {
+            let lo = (v - self.tol) / self.cell;
+            let hi = (v + self.tol) / self.cell;
+            (
+                (lo.floor() as i64).clamp(k - 1, k),
+                (hi.floor() as i64).clamp(k, k + 1),
+            )
+        };
+        let (x0, x1) = range(p.x, kx);
+        let (y0, y1) = range(p.y, ky);
+        let (z0, z1) = range(p.z, kz);
+        for cx in x0..=x1 {
+            for cy in y0..=y1 {
+                for cz in z0..=z1 {
+                    if let Some(list) = self.grid.get(&(cx, cy, cz)) {
                         for &v in list {
                             if (self.points[v as usize] - p).length() <= self.tol {
                                 return v;
@@ -300,7 +314,7 @@ pub fn meshes(scene: &Scene, pieces: &[Piece], faces: &[usize], tol: f64) -> Vec
         })
         .collect();
     // Undirected edge → uses (local face index, forward).
-    let mut edges: HashMap<(u32, u32), Vec<(u32, bool)>> = HashMap::new();
+    let mut edges: HashMap<(u32, u32), Vec<(u32, bool)>> = HashMap::default();
     for (fi, l) in loops.iter().enumerate() {
         if l.len() < 3 {
             continue;
@@ -318,7 +332,7 @@ pub fn meshes(scene: &Scene, pieces: &[Piece], faces: &[usize], tol: f64) -> Vec
         }
     }
     // Group faces by component root, in input order.
-    let mut index: HashMap<u32, usize> = HashMap::new();
+    let mut index: HashMap<u32, usize> = HashMap::default();
     let mut groups: Vec<Vec<u32>> = Vec::new();
     for fi in 0..loops.len() as u32 {
         if loops[fi as usize].len() < 3 {

@@ -27,6 +27,8 @@
 //! No fix: which surface should win is a choice.
 
 use crate::lint::analysis::faces::{self, Face};
+use std::hash::{Hash, Hasher};
+
 use crate::lint::analysis::similarity_scale;
 use crate::lint::analysis::solid::axis_aligned;
 use crate::lint::checker::Checker;
@@ -115,21 +117,74 @@ pub(crate) fn world(cx: &mut Checker) {
     flush_faces(cx, &faces_list, &owners, tol);
 }
 
-fn duplicates(cx: &mut Checker, mut keys: Vec<([i64; 7], NodeId, Option<SurfaceId>)>) {
-    keys.sort_unstable_by(|a, b| a.0.cmp(&b.0).then(a.1.cmp(&b.1)));
-    let mut reported = 0usize;
-    let mut more = 0usize;
+fn duplicates(cx: &mut Checker, keys: Vec<([i64; 7], NodeId, Option<SurfaceId>)>) {
+    // Sorting a million 7-number keys cost more than the parse: hash them,
+    // and sort and compare the keys only of those whose hashes collide.
+    let hash = |k: &[i64; 7]| {
+        let mut h = crate::lint::analysis::FastHasher::default();
+        k.hash(&mut h);
+        h.finish()
+    };
+    let mut seen: crate::lint::analysis::FastMap<u64, u32> = Default::default();
+    seen.reserve(keys.len());
+    let mut hashed: Vec<(u64, u32)> = Vec::new();
+    for (i, k) in keys.iter().enumerate() {
+        let h = hash(&k.0);
+        match seen.entry(h) {
+            std::collections::hash_map::Entry::Vacant(v) => {
+                v.insert(i as u32);
+            }
+            std::collections::hash_map::Entry::Occupied(o) => {
+                if *o.get() != u32::MAX {
+                    hashed.push((h, *o.get()));
+                }
+                hashed.push((h, i as u32));
+                // Marks the first one as taken.
+                let mut o = o;
+                o.insert(u32::MAX);
+            }
+        }
+    }
+    drop(seen);
+    hashed.sort_unstable();
+    // Groups of equal keys, as (key index, its copy), in source order.
+    let mut pairs: Vec<(usize, usize)> = Vec::new();
     let mut i = 0;
-    while i < keys.len() {
+    while i < hashed.len() {
         let mut j = i + 1;
-        while j < keys.len() && keys[j].0 == keys[i].0 {
+        while j < hashed.len() && hashed[j].0 == hashed[i].0 {
             j += 1;
         }
-        // Instances of one node are the same node, not a copy.
-        let first = keys[i].1;
-        if let Some(dup) = keys[i + 1..j]
-            .iter()
-            .find(|k| k.1 != first && same_size(cx, first, k.1))
+        if j - i > 1 {
+            let mut run: Vec<usize> = hashed[i..j].iter().map(|h| h.1 as usize).collect();
+            run.sort_unstable_by(|&a, &b| {
+                keys[a].0.cmp(&keys[b].0).then(keys[a].1.cmp(&keys[b].1))
+            });
+            let mut a = 0;
+            while a < run.len() {
+                let mut b = a + 1;
+                while b < run.len() && keys[run[b]].0 == keys[run[a]].0 {
+                    b += 1;
+                }
+                // Instances of one node are the same node, not a copy.
+                let first = keys[run[a]].1;
+                if let Some(&dup) = run[a + 1..b]
+                    .iter()
+                    .find(|&&k| keys[k].1 != first && same_size(cx, first, keys[k].1))
+                {
+                    pairs.push((run[a], dup));
+                }
+                a = b;
+            }
+        }
+        i = j;
+    }
+    pairs.sort_unstable_by_key(|&(a, _)| keys[a].1);
+    let mut reported = 0usize;
+    let mut more = 0usize;
+    for &(ka, kd) in &pairs {
+        let first = keys[ka].1;
+        let dup = &keys[kd];
         {
             if reported < MAX_REPORTS {
                 reported += 1;
@@ -139,7 +194,7 @@ fn duplicates(cx: &mut Checker, mut keys: Vec<([i64; 7], NodeId, Option<SurfaceI
                 } else {
                     (dup.1, first)
                 };
-                let differ = keys[i].2 != dup.2;
+                let differ = keys[ka].2 != dup.2;
                 let mut d = cx.diag(
                     code::COINCIDENT_SURFACES,
                     format!("two identical {}s", kind),
@@ -157,7 +212,6 @@ fn duplicates(cx: &mut Checker, mut keys: Vec<([i64; 7], NodeId, Option<SurfaceI
                 more += 1;
             }
         }
-        i = j;
     }
     if more > 0 {
         let d = cx

@@ -29,55 +29,58 @@ const MAX_REPORTS: usize = 20;
 pub(crate) fn scene(cx: &mut Checker) {
     let text = cx.scene.source.text.as_bytes();
     let comments = &cx.scene.comments;
-    let mut ci = 0;
-    let mut depth: i32 = 0;
-    let mut found: Vec<u32> = Vec::new();
-    let mut i = 0;
     let n = text.len();
     let is_num = |b: u8| b.is_ascii_digit() || b == b'.';
     let is_word = |b: u8| b.is_ascii_alphanumeric() || b == b'.' || b == b'_' || b == b'-';
-    while i < n {
-        if ci < comments.len() && i as u32 >= comments[ci].start {
-            i = (comments[ci].end as usize).max(i + 1);
-            ci += 1;
+    // Comments are sorted spans of the unit text.
+    let in_comment = |i: usize| {
+        let k = comments.partition_point(|c| c.start as usize <= i);
+        k > 0 && (comments[k - 1].end as usize) > i
+    };
+    // A line marker (`# N "file"`) is not scene text.
+    let in_marker = |i: usize| {
+        let line = memchr::memrchr(b'\n', &text[..i]).map_or(0, |k| k + 1);
+        text[line] == b'#'
+    };
+    // The text is scanned for signs only (memchr: a big scene has tens of
+    // megabytes of it); the parenthesis depth is brought up to date from
+    // the last candidate when a sign sits between two digits.
+    let mut depth: i32 = 0;
+    let mut depth_at = 0usize;
+    let mut found: Vec<u32> = Vec::new();
+    for i in memchr::memchr2_iter(b'-', b'+', text) {
+        if i == 0 || i + 1 >= n || !is_num(text[i - 1]) || !is_num(text[i + 1]) {
             continue;
         }
-        let b = text[i];
-        match b {
-            b'(' => depth += 1,
-            b')' => depth = (depth - 1).max(0),
-            // A line marker (`# N "file"`) is not scene text.
-            b'\n' if text.get(i + 1) == Some(&b'#') => {
-                i = memchr::memchr(b'\n', &text[i + 1..]).map_or(n, |k| i + 1 + k);
+        if in_comment(i) || in_marker(i) {
+            continue;
+        }
+        for j in memchr::memchr2_iter(b'(', b')', &text[depth_at..i]) {
+            let j = depth_at + j;
+            if in_comment(j) || in_marker(j) {
                 continue;
             }
-            b'-' | b'+'
-                if depth == 0
-                    && i > 0
-                    && i + 1 < n
-                    && is_num(text[i - 1])
-                    && is_num(text[i + 1]) =>
-            {
-                {
-                    // The token the sign follows: a word unless it starts
-                    // with a digit or a point.
-                    let mut s = i;
-                    while s > 0 && is_word(text[s - 1]) {
-                        s -= 1;
-                    }
-                    let starts_number = is_num(text[s]);
-                    let exponent = matches!(text[i - 1], b'e' | b'E');
-                    if starts_number
-                        && !exponent
-                        && !text[s..i].iter().any(|c| c.is_ascii_alphabetic())
-                    {
-                        found.push(i as u32);
-                    }
-                }
+            if text[j] == b'(' {
+                depth += 1;
+            } else {
+                depth = (depth - 1).max(0);
             }
-            _ => {}
         }
-        i += 1;
+        depth_at = i;
+        if depth > 0 {
+            continue;
+        }
+        // The token the sign follows: a word unless it starts with a digit
+        // or a point.
+        let mut s = i;
+        while s > 0 && is_word(text[s - 1]) {
+            s -= 1;
+        }
+        let starts_number = is_num(text[s]);
+        let exponent = matches!(text[i - 1], b'e' | b'E');
+        if starts_number && !exponent && !text[s..i].iter().any(|c| c.is_ascii_alphabetic()) {
+            found.push(i as u32);
+        }
     }
     for (k, &at) in found.iter().enumerate() {
         if k >= MAX_REPORTS {

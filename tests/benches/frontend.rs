@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
 
-fn generate(path: &Path, count: usize) -> std::io::Result<()> {
+pub(crate) fn generate(path: &Path, count: usize) -> std::io::Result<()> {
     if path.exists() {
         return Ok(());
     }
