@@ -1,12 +1,15 @@
 //! Parsing and lowering on two threads for large units.
 //!
 //! The parser runs on a scoped thread and sends its events in batches
-//! through a bounded channel; this thread lowers them in order. The events
+//! through a bounded channel; this thread lowers them in order and sends
+//! the emptied batches back for reuse (allocating and freeing a batch per
+//! 256 items made the allocator hand memory back to the kernel and fault it
+//! in again: about half the page faults of a million-sphere load). The events
 //! and their order are exactly those of the sequential path, so the scene is
 //! the same; only the parser's and the lowerer's diagnostics are collected
 //! in separate lists (as they are anyway, see [`super::lower_unit`]).
 
-use std::sync::mpsc::{sync_channel, SyncSender};
+use std::sync::mpsc::{sync_channel, Receiver, SyncSender};
 
 use super::Lowerer;
 use crate::diagnostic::Diagnostics;
@@ -24,12 +27,13 @@ const BATCH: usize = 256;
 /// Batches in flight: bounds the memory the parser can run ahead with.
 const IN_FLIGHT: usize = 16;
 
-// Nearly every event is an item; boxing it would cost an allocation each.
-#[allow(clippy::large_enum_variant)]
+/// Items and aggregate heads and tails are boxed: in the large scenes this
+/// path is for nearly every event is a [`Event::Plain`], and an unboxed
+/// `Item` would make every event (and every batch) several times larger.
 enum Event {
-    Item(Item),
-    Begin(AggregateHead),
-    End(AggregateTail),
+    Item(Box<Item>),
+    Begin(Box<AggregateHead>),
+    End(Box<AggregateTail>),
     /// A [`PlainPrimitive`] whose numbers are `numbers[start..end]` of the
     /// batch.
     Plain {
@@ -52,6 +56,8 @@ struct Batch {
 struct Batcher {
     batch: Batch,
     tx: SyncSender<Batch>,
+    /// Emptied batches coming back from the lowering thread.
+    recycled: Receiver<Batch>,
     /// The receiver is gone (the lowering thread stopped): drop events.
     closed: bool,
 }
@@ -70,13 +76,11 @@ impl Batcher {
             self.batch.numbers.clear();
             return;
         }
-        let batch = std::mem::replace(
-            &mut self.batch,
-            Batch {
-                events: Vec::with_capacity(BATCH),
-                numbers: Vec::with_capacity(BATCH * 8),
-            },
-        );
+        let next = self.recycled.try_recv().unwrap_or_else(|_| Batch {
+            events: Vec::with_capacity(BATCH),
+            numbers: Vec::with_capacity(BATCH * 8),
+        });
+        let batch = std::mem::replace(&mut self.batch, next);
         if self.tx.send(batch).is_err() {
             self.closed = true;
         }
@@ -85,13 +89,13 @@ impl Batcher {
 
 impl Sink for Batcher {
     fn item(&mut self, item: Item) {
-        self.push(Event::Item(item));
+        self.push(Event::Item(Box::new(item)));
     }
     fn begin_aggregate(&mut self, head: AggregateHead) {
-        self.push(Event::Begin(head));
+        self.push(Event::Begin(Box::new(head)));
     }
     fn end_aggregate(&mut self, tail: AggregateTail) {
-        self.push(Event::End(tail));
+        self.push(Event::End(Box::new(tail)));
     }
     fn plain_primitive(&mut self, p: &PlainPrimitive<'_>) {
         let start = self.batch.numbers.len();
@@ -117,6 +121,8 @@ pub(super) fn parse_and_lower(
     prescan: bool,
 ) -> Vec<Span> {
     let (tx, rx) = sync_channel::<Batch>(IN_FLIGHT);
+    // Room for every batch there is, so that sending one back never blocks.
+    let (give_back, recycled) = sync_channel::<Batch>(IN_FLIGHT + 2);
     let mut parse_diags = Diagnostics::with_cap(diags.cap());
     let comments = std::thread::scope(|scope| {
         // For very large units a third thread reads the second half's run
@@ -130,6 +136,7 @@ pub(super) fn parse_and_lower(
             let mut sink = Batcher {
                 batch: Batch::default(),
                 tx,
+                recycled,
                 closed: false,
             };
             let comments = match prescan {
@@ -148,12 +155,12 @@ pub(super) fn parse_and_lower(
             sink.flush();
             comments
         });
-        for batch in rx {
-            for event in batch.events {
+        for mut batch in rx {
+            for event in batch.events.drain(..) {
                 match event {
-                    Event::Item(item) => lowerer.item(item),
-                    Event::Begin(head) => lowerer.begin_aggregate(head),
-                    Event::End(tail) => lowerer.end_aggregate(tail),
+                    Event::Item(item) => lowerer.item(*item),
+                    Event::Begin(head) => lowerer.begin_aggregate(*head),
+                    Event::End(tail) => lowerer.end_aggregate(*tail),
                     Event::Plain {
                         keyword,
                         keyword_span,
@@ -173,6 +180,9 @@ pub(super) fn parse_and_lower(
                     ),
                 }
             }
+            batch.numbers.clear();
+            // The parser may be done and gone: then the batch is just freed.
+            let _ = give_back.try_send(batch);
         }
         match parser.join() {
             Ok(comments) => comments,

@@ -49,6 +49,11 @@ pub struct Lexer<'a> {
     /// the run for each of its numbers made `1.1.1.1…` quadratic (7 s for
     /// 110 kB).
     split_until: usize,
+    /// The last keyword [`Lexer::peek_after_space`] found, as its first
+    /// eight bytes (little-endian) and its length: large scenes repeat one
+    /// keyword (`sphere`) a million times, and recognising it again is one
+    /// load and compare instead of a word scan and a table search.
+    last_keyword: Option<(Keyword, u64, usize)>,
 }
 
 enum Pending {
@@ -98,6 +103,7 @@ impl<'a> Lexer<'a> {
             pending: Vec::new(),
             reported_cr: false,
             split_until: 0,
+            last_keyword: None,
         }
     }
 
@@ -391,7 +397,10 @@ impl<'a> Lexer<'a> {
     /// [`Lexer::fast_number`] in a loop: appends plain numbers to `out`
     /// until `max` are there or the next one is not plain. One tight loop
     /// (no call or `Option` per number): this is where large scenes spend
-    /// their time.
+    /// their time. Digits are read one byte at a time on purpose: reading
+    /// them eight at a time ([`digit_run`]) took about 50 instructions per
+    /// digit run against about 9 per digit here, a loss on the short runs
+    /// of coordinates (`-12.3456`: runs of 2 and 4).
     pub fn fast_numbers_into(&mut self, out: &mut Vec<(f64, Span)>, max: usize) {
         let t = self.text;
         let len = t.len();
@@ -482,7 +491,7 @@ impl<'a> Lexer<'a> {
 
     /// What follows the white space at the current position, without
     /// consuming anything: the end of input, a keyword, or something else.
-    pub fn peek_after_space(&self) -> Peeked {
+    pub fn peek_after_space(&mut self) -> Peeked {
         let t = self.text;
         let mut i = self.pos;
         while i < t.len() && matches!(t[i], b' ' | b'\t' | b'\n') {
@@ -490,6 +499,17 @@ impl<'a> Lexer<'a> {
         }
         if i >= t.len() {
             return Peeked::Eof;
+        }
+        if let (Some((k, bytes, n)), Some(chunk)) = (self.last_keyword, t.get(i..i + 8)) {
+            let mut word = [0u8; 8];
+            word.copy_from_slice(chunk);
+            // `n` is 2..=8: the mask keeps the keyword's bytes.
+            let mask = u64::MAX >> (64 - 8 * n);
+            if u64::from_le_bytes(word) & mask == bytes
+                && !matches!(t.get(i + n), Some(b) if !matches!(b, b' ' | b'\t' | b'\n'))
+            {
+                return Peeked::Keyword(k, Span::new(i as u32, (i + n) as u32));
+            }
         }
         if !is_letter(t[i]) {
             return Peeked::Other;
@@ -499,7 +519,15 @@ impl<'a> Lexer<'a> {
             return Peeked::Other;
         }
         match Keyword::from_word(&t[i..end]) {
-            Some(k) => Peeked::Keyword(k, Span::new(i as u32, end as u32)),
+            Some(k) => {
+                let n = end - i;
+                if n <= 8 {
+                    let mut word = [0u8; 8];
+                    word[..n].copy_from_slice(&t[i..end]);
+                    self.last_keyword = Some((k, u64::from_le_bytes(word), n));
+                }
+                Peeked::Keyword(k, Span::new(i as u32, end as u32))
+            }
             None => Peeked::Other,
         }
     }
@@ -524,7 +552,15 @@ impl<'a> Lexer<'a> {
     }
 
     /// Reports the lexical problems found so far.
+    #[inline]
     pub fn flush_diagnostics(&mut self, map: &SourceMap, diags: &mut Diagnostics) {
+        // Called before every item: the usual nothing-to-do costs no call.
+        if !self.pending.is_empty() {
+            self.report_pending(map, diags);
+        }
+    }
+
+    fn report_pending(&mut self, map: &SourceMap, diags: &mut Diagnostics) {
         let locate = Locator::new(map);
         for p in self.pending.drain(..) {
             let d = match p {
@@ -891,6 +927,33 @@ mod tests {
         let mut three = Vec::new();
         capped.fast_numbers_into(&mut three, 3);
         assert_eq!(three, singles[..3].to_vec());
+    }
+
+    #[test]
+    fn repeated_keywords_peek_like_the_first() {
+        let text = "sphere sphere spheres\nsphere\tbox sphere(\nsphere";
+        let mut lx = Lexer::new(text, LexOptions::default());
+        let mut seen = Vec::new();
+        loop {
+            let at = lx.position();
+            let peeked = lx.peek_after_space();
+            // What a fresh lexer (no remembered keyword) sees there.
+            let mut fresh = Lexer::new(text, LexOptions::default());
+            fresh.reset(at);
+            assert_eq!(peeked, fresh.peek_after_space(), "at {at}");
+            seen.push(peeked);
+            if peeked == Peeked::Eof {
+                break;
+            }
+            let t = lx.next_token();
+            if let Peeked::Keyword(_, span) = peeked {
+                assert_eq!(t.span, span);
+            }
+        }
+        let s = |a, b| Peeked::Keyword(Keyword::Sphere, Span::new(a, b));
+        assert_eq!(seen[..3], [s(0, 6), s(7, 13), Peeked::Other]);
+        assert!(seen.contains(&s(41, 47)));
+        assert!(seen.contains(&Peeked::Keyword(Keyword::Box, Span::new(29, 32))));
     }
 
     #[test]
