@@ -331,16 +331,33 @@ impl Lowerer {
                 None => Binding::None,
             },
         };
-        let kind = self.build_shape(p.keyword, p.numbers);
-        let built = self.primitive_node(
-            p.keyword,
-            kind,
-            surface,
-            Box::default(),
-            Box::default(),
-            p.span,
-        );
-        self.place(None, built, p.span);
+        match self.build_shape(p.keyword, p.numbers) {
+            // The common case, straight into the current scope: what
+            // `primitive_node` and `place` do for a built node.
+            Ok(kind) => {
+                let id = self.push_node(Node {
+                    kind,
+                    surface,
+                    transforms: Box::default(),
+                    textures: Box::default(),
+                    span: p.span,
+                });
+                let f = self.frame();
+                f.children.push(id);
+                f.max_height = f.max_height.max(1);
+            }
+            failed => {
+                let built = self.primitive_node(
+                    p.keyword,
+                    failed,
+                    surface,
+                    Box::default(),
+                    Box::default(),
+                    p.span,
+                );
+                self.place(None, built, p.span);
+            }
+        }
     }
 
     fn primitive_node(

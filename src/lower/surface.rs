@@ -67,7 +67,9 @@ impl Lowerer {
     pub(super) fn lookup_surface(&mut self, name: Name) -> Option<SurfaceId> {
         let text = self.text(name.span);
         if let Some((last, id)) = &self.last_surface {
-            if **last == *text {
+            // Names are short: a byte loop beats a call to `memcmp`.
+            let (a, b) = (last.as_bytes(), text.as_bytes());
+            if a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x == y) {
                 return Some(*id);
             }
         }
