@@ -140,6 +140,32 @@ fn run(mode: &str, file: &Path, repeats: usize) -> (f64, u64, String) {
     best
 }
 
+/// Instructions (all threads) of a `no-cpp` load of `file` under
+/// callgrind: a figure that does not depend on the machine's load. `None`
+/// without valgrind.
+fn instructions(file: &Path) -> Option<u64> {
+    let exe = std::env::current_exe().ok()?;
+    let out = Command::new("valgrind")
+        .args([
+            "--tool=callgrind",
+            "--callgrind-out-file=/dev/null",
+            "--separate-threads=no",
+        ])
+        .arg(&exe)
+        .args(["--child", "no-cpp"])
+        .arg(file)
+        .output()
+        .ok()?;
+    let log = String::from_utf8_lossy(&out.stderr);
+    let line = log.lines().find(|l| l.contains("Collected :"))?;
+    line.rsplit(':')
+        .next()?
+        .trim()
+        .replace(',', "")
+        .parse()
+        .ok()
+}
+
 fn time_cpp(file: &Path) -> Option<f64> {
     let start = Instant::now();
     let status = Command::new("cpp")
@@ -190,6 +216,17 @@ fn main() {
             2.0 / s,
             kib as f64 / 1024.0 / 284.0
         );
+    }
+    // The instruction count of a smaller file of the same kind (callgrind
+    // is slow): per sphere, it is the load-independent figure to compare.
+    let small = target.join("spheres_100000_v2.ray");
+    generate(&small, 100_000).expect("generate small bench scene");
+    match instructions(&small) {
+        Some(n) => println!(
+            "  instructions (callgrind, 100,000 spheres, -u): {n}, {:.0} per sphere",
+            n as f64 / 100_000.0
+        ),
+        None => println!("  instructions: valgrind not found, not measured"),
     }
     let gears = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/corpus/spd/gears.ray");
     if gears.exists() {
