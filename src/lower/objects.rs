@@ -322,9 +322,12 @@ impl Lowerer {
     /// general path, so the scene is the same.
     pub(super) fn plain_primitive(&mut self, p: &PlainPrimitive<'_>) {
         let surface = match p.surface {
-            Some(name) => match self.lookup_surface(name) {
+            Some(name) => match self.remembered_surface(name) {
                 Some(id) => Binding::Explicit(id),
-                None => Binding::None,
+                None => match self.lookup_surface(name) {
+                    Some(id) => Binding::Explicit(id),
+                    None => Binding::None,
+                },
             },
             None => match self.applied() {
                 Some(id) => Binding::Applied(id),

@@ -63,6 +63,18 @@ impl Lowerer {
         SurfaceId(self.scene.surfaces.len() as u32 - 1)
     }
 
+    /// The surface of the last name looked up, if `name` is spelled the
+    /// same: a scene of a million primitives names one surface a million
+    /// times. Compares bytes (no character-boundary checks, no call), so it
+    /// is cheap enough to try before [`Lowerer::lookup_surface`].
+    #[inline]
+    pub(super) fn remembered_surface(&self, name: Name) -> Option<SurfaceId> {
+        let (last, id) = self.last_surface.as_ref()?;
+        let text = self.unit.text.as_bytes().get(name.span.range())?;
+        let last = last.as_bytes();
+        (last.len() == text.len() && last.iter().zip(text).all(|(x, y)| x == y)).then_some(*id)
+    }
+
     /// Looks a surface name up, reporting RS020 if it is not defined.
     pub(super) fn lookup_surface(&mut self, name: Name) -> Option<SurfaceId> {
         let text = self.text(name.span);
