@@ -1,6 +1,13 @@
 //! A binned-SAH bounding volume hierarchy over the bounded members of an
 //! aggregate. It only culls: which member wins is decided by the caller
 //! with the reference's tie rules, so the traversal order is free.
+//!
+//! The binary tree is built in f64 and collapsed into a 4-wide tree of
+//! single-precision boxes ([`Wide`]): one node holds its four children's
+//! boxes, tested together (the lane loops vectorise). The f32 test is made
+//! conservative ([`WideRay`]): boxes are rounded outwards and every slab is
+//! widened by a margin far above the f32 rounding, so it accepts every box
+//! the exact f64 test accepts. Culling less never changes which hit wins.
 
 use glam::DVec3;
 
@@ -24,9 +31,137 @@ pub struct BvhNode {
 
 #[derive(Clone, Debug, Default)]
 pub struct Bvh {
+    /// The binary tree (only while building; emptied once collapsed).
     pub nodes: Vec<BvhNode>,
     /// Member indices (into the caller's member list), in leaf order.
     pub items: Vec<u32>,
+    /// The 4-wide tree traversed by the tracer; node 0 is the root.
+    pub wide: Vec<Wide>,
+    /// The largest coordinate magnitude of the root box (for the f32
+    /// margin).
+    pub scale: f64,
+    /// Entries a traversal stack needs at most (three more per level).
+    pub stack: usize,
+}
+
+/// A 4-wide node: its children's boxes by axis and lane. A lane is a leaf
+/// (`count > 0`: `items[child..child + count]`), an inner node (`count ==
+/// 0`: `wide[child]`) or empty (`child == EMPTY`, box inverted).
+#[derive(Clone, Copy, Debug)]
+pub struct Wide {
+    pub lo: [[f32; 4]; 3],
+    pub hi: [[f32; 4]; 3],
+    pub child: [u32; 4],
+    pub count: [u8; 4],
+}
+
+pub const EMPTY: u32 = u32::MAX;
+
+impl Wide {
+    const NONE: Wide = Wide {
+        lo: [[f32::INFINITY; 4]; 3],
+        hi: [[f32::NEG_INFINITY; 4]; 3],
+        child: [EMPTY; 4],
+        count: [0; 4],
+    };
+}
+
+/// `x` rounded to an f32 not above it.
+fn f32_down(x: f64) -> f32 {
+    let f = x as f32;
+    if f as f64 > x {
+        f.next_down()
+    } else {
+        f
+    }
+}
+
+/// `x` rounded to an f32 not below it.
+fn f32_up(x: f64) -> f32 {
+    let f = x as f32;
+    if (f as f64) < x {
+        f.next_up()
+    } else {
+        f
+    }
+}
+
+/// A ray prepared for the conservative f32 box test of [`Wide`] nodes.
+///
+/// Why it never rejects a box the f64 test accepts: each near plane is
+/// moved out by `δ = 2⁻¹⁶·(scale + max|o|)` (folded into the origins `on`
+/// and `of` used for the near and far planes), while all f32 rounding
+/// (origin, reciprocal, outward box rounding, the subtraction and the
+/// product) stays below `2⁻²¹·(scale + max|o|)·|1/d|` in `t`; `tmax` is
+/// rounded up. A NaN lane (∞·0) leaves its slab open.
+#[derive(Clone, Copy)]
+pub struct WideRay {
+    on: [f32; 3],
+    of: [f32; 3],
+    inv: [f32; 3],
+    neg: [bool; 3],
+}
+
+impl WideRay {
+    pub fn new(r: &Ray, scale: f64) -> WideRay {
+        let o = r.o.to_array();
+        let d = r.d.to_array();
+        let omax = o.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let delta = (scale + omax) * (1.0 / 65536.0);
+        let mut w = WideRay {
+            on: [0.0; 3],
+            of: [0.0; 3],
+            inv: [0.0; 3],
+            neg: [false; 3],
+        };
+        for i in 0..3 {
+            let neg = d[i] < 0.0;
+            let s = if neg { -delta } else { delta };
+            w.neg[i] = neg;
+            w.inv[i] = if d[i] == 0.0 {
+                1e30
+            } else {
+                (1.0 / d[i]) as f32
+            };
+            w.on[i] = (o[i] + s) as f32;
+            w.of[i] = (o[i] - s) as f32;
+        }
+        w
+    }
+
+    /// `tmax` for [`WideRay::test`], rounded up.
+    #[inline]
+    pub fn limit(tmax: f64) -> f32 {
+        f32_up(tmax)
+    }
+
+    /// The entry distances of the four lanes and the mask of the lanes
+    /// that may hold a hit with `t ≤ tmax` (`tmax` from [`WideRay::limit`]).
+    #[inline]
+    pub fn test(&self, n: &Wide, tmax: f32) -> ([f32; 4], u32) {
+        let mut tn = [f32::NEG_INFINITY; 4];
+        let mut tf = [f32::INFINITY; 4];
+        for axis in 0..3 {
+            let (near, far) = if self.neg[axis] {
+                (&n.hi[axis], &n.lo[axis])
+            } else {
+                (&n.lo[axis], &n.hi[axis])
+            };
+            let (on, of, inv) = (self.on[axis], self.of[axis], self.inv[axis]);
+            for l in 0..4 {
+                let a = (near[l] - on) * inv;
+                let b = (far[l] - of) * inv;
+                tn[l] = if a > tn[l] { a } else { tn[l] };
+                tf[l] = if b < tf[l] { b } else { tf[l] };
+            }
+        }
+        let mut mask = 0u32;
+        for l in 0..4 {
+            let ok = tn[l] <= tf[l] && tf[l] >= 0.0 && tn[l] <= tmax;
+            mask |= (ok as u32) << l;
+        }
+        (tn, mask)
+    }
 }
 
 /// Precomputed reciprocals for box tests.
@@ -115,12 +250,79 @@ impl Bvh {
         let mut bvh = Bvh {
             nodes: Vec::with_capacity(2 * boxes.len() / LEAF + 1),
             items: Vec::with_capacity(boxes.len()),
+            wide: Vec::new(),
+            scale: 0.0,
+            stack: 1,
         };
         if !items.is_empty() {
             let n = items.len();
             bvh.build_rec(&mut items, 0, n);
+            let root = bvh.nodes[0];
+            bvh.scale = root
+                .lo
+                .iter()
+                .chain(root.hi.iter())
+                .fold(0.0f64, |m, v| m.max(v.abs()));
+            bvh.wide.reserve(bvh.nodes.len() / 3 + 1);
+            let height = bvh.collapse(0).1;
+            bvh.stack = 3 * height + 2;
+            bvh.nodes = Vec::new();
         }
         bvh
+    }
+
+    /// Makes the wide node standing for binary node `bi` (and its
+    /// descendants): its lanes are the binary subtrees two levels down,
+    /// opening the largest inner child first. Returns its index and the
+    /// height of its subtree (in wide nodes).
+    fn collapse(&mut self, bi: usize) -> (u32, usize) {
+        let node = self.nodes[bi];
+        let mut kids: Vec<usize> = if node.count > 0 {
+            vec![bi]
+        } else {
+            vec![bi + 1, node.index as usize]
+        };
+        while kids.len() < 4 {
+            let open = kids
+                .iter()
+                .enumerate()
+                .filter(|(_, &k)| self.nodes[k].count == 0)
+                .max_by(|a, b| {
+                    let n = |k: usize| {
+                        let n = &self.nodes[k];
+                        area(DVec3::from_array(n.lo), DVec3::from_array(n.hi))
+                    };
+                    n(*a.1)
+                        .partial_cmp(&n(*b.1))
+                        .unwrap_or(std::cmp::Ordering::Equal)
+                })
+                .map(|(i, _)| i);
+            let Some(i) = open else { break };
+            let k = kids.swap_remove(i);
+            kids.push(k + 1);
+            kids.push(self.nodes[k].index as usize);
+        }
+        let me = self.wide.len();
+        self.wide.push(Wide::NONE);
+        let mut height = 1;
+        for (lane, &k) in kids.iter().enumerate() {
+            let n = self.nodes[k];
+            let child = if n.count > 0 {
+                n.index
+            } else {
+                let (c, h) = self.collapse(k);
+                height = height.max(h + 1);
+                c
+            };
+            let w = &mut self.wide[me];
+            for axis in 0..3 {
+                w.lo[axis][lane] = f32_down(n.lo[axis]);
+                w.hi[axis][lane] = f32_up(n.hi[axis]);
+            }
+            w.child[lane] = child;
+            w.count[lane] = n.count as u8;
+        }
+        (me as u32, height)
     }
 
     fn build_rec(&mut self, items: &mut [Item], start: usize, end: usize) -> usize {

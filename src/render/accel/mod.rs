@@ -9,7 +9,7 @@ use super::ctx::Ctx;
 use super::math::*;
 use super::shapes::PrimState;
 use super::world::*;
-use bvh::RayInv;
+use bvh::{RayInv, WideRay};
 
 /// The longest hit path (primitive … World).
 pub const MAX_PATH: usize = 36;
@@ -273,7 +273,6 @@ impl World {
                     }
                 }
             }
-            let inv = RayInv::new(ray);
             // Returns true to stop (any-hit mode).
             let mut test = |i: usize, cur: &mut f64, out: &mut Hit, ctx: &mut Ctx| -> bool {
                 let (m, key) = a.bounded[i];
@@ -315,6 +314,7 @@ impl World {
             };
             match &a.bvh {
                 None => {
+                    let inv = RayInv::new(ray);
                     for i in 0..a.bounded.len() {
                         let bx = &a.boxes[i];
                         ctx.stats.bv_tests += 1;
@@ -326,64 +326,61 @@ impl World {
                     }
                 }
                 Some(bvh) => {
-                    // Children are tested from their parent; the nearer
-                    // is visited first, the other pushed with its entry
-                    // distance and skipped if a hit came closer since.
-                    let mut stack = [(0u32, 0.0f64); 64];
-                    let mut sp = 0usize;
-                    ctx.stats.bv_tests += 1;
-                    let root = &bvh.nodes[0];
-                    let mut ni = if inv.entry(&root.lo, &root.hi, cur).is_some() {
-                        0usize
+                    // The aggregate's box was met above, so the root is
+                    // entered. A node's hit lanes are pushed farthest
+                    // first with their entry distances (the nearest is
+                    // popped next) and skipped if a hit came closer since.
+                    let wr = WideRay::new(ray, bvh.scale);
+                    let mut fixed = [(0u32, 0u8, 0.0f32); 52];
+                    let mut deep = Vec::new();
+                    let stack: &mut [(u32, u8, f32)] = if bvh.stack <= fixed.len() {
+                        &mut fixed
                     } else {
-                        usize::MAX
+                        // Only for very unbalanced trees.
+                        deep.resize(bvh.stack, (0u32, 0u8, 0.0f32));
+                        &mut deep
                     };
-                    while ni != usize::MAX {
-                        let n = &bvh.nodes[ni];
-                        if n.count > 0 {
-                            let first = n.index as usize;
-                            for k in first..first + n.count as usize {
+                    stack[0] = (0, 0, f32::NEG_INFINITY);
+                    let mut sp = 1usize;
+                    let mut limit = WideRay::limit(cur);
+                    while sp > 0 {
+                        sp -= 1;
+                        let (child, count, tn) = stack[sp];
+                        if tn > limit {
+                            continue;
+                        }
+                        if count > 0 {
+                            let first = child as usize;
+                            for k in first..first + count as usize {
                                 let i = bvh.items[k] as usize;
                                 if test(i, &mut cur, out, ctx) {
                                     return best.found.then_some((best.t, best.strict));
                                 }
                             }
-                        } else {
-                            let (l, r) = (ni + 1, n.index as usize);
-                            let (ln, rn) = (&bvh.nodes[l], &bvh.nodes[r]);
-                            ctx.stats.bv_tests += 2;
-                            let tl = inv.entry(&ln.lo, &ln.hi, cur);
-                            let tr = inv.entry(&rn.lo, &rn.hi, cur);
-                            match (tl, tr) {
-                                (Some(a), Some(b)) => {
-                                    let (near, far, tf) =
-                                        if a <= b { (l, r, b) } else { (r, l, a) };
-                                    if sp < stack.len() {
-                                        stack[sp] = (far as u32, tf);
-                                        sp += 1;
-                                    }
-                                    ni = near;
-                                    continue;
-                                }
-                                (Some(_), None) => {
-                                    ni = l;
-                                    continue;
-                                }
-                                (None, Some(_)) => {
-                                    ni = r;
-                                    continue;
-                                }
-                                (None, None) => {}
-                            }
+                            limit = WideRay::limit(cur);
+                            continue;
                         }
-                        ni = usize::MAX;
-                        while sp > 0 {
-                            sp -= 1;
-                            let (node, tn) = stack[sp];
-                            if tn <= cur {
-                                ni = node as usize;
-                                break;
+                        let n = &bvh.wide[child as usize];
+                        ctx.stats.bv_tests += 4;
+                        let (ts, mut mask) = wr.test(n, limit);
+                        // Up to four lanes, sorted by entry distance,
+                        // farthest first.
+                        let mut order = [(0usize, 0.0f32); 4];
+                        let mut m = 0usize;
+                        while mask != 0 {
+                            let l = mask.trailing_zeros() as usize;
+                            mask &= mask - 1;
+                            let mut j = m;
+                            while j > 0 && order[j - 1].1 < ts[l] {
+                                order[j] = order[j - 1];
+                                j -= 1;
                             }
+                            order[j] = (l, ts[l]);
+                            m += 1;
+                        }
+                        for &(l, t) in &order[..m] {
+                            stack[sp] = (n.child[l], n.count[l], t);
+                            sp += 1;
                         }
                     }
                 }
