@@ -51,6 +51,9 @@ pub struct Run {
     pub stderr: String,
     /// Wall time from spawning to exit.
     pub elapsed: std::time::Duration,
+    /// CPU time (user + system) the child used: unlike wall time it does not
+    /// grow when the shared machine is busy, so limits are set on it.
+    pub cpu: std::time::Duration,
 }
 
 /// A run that has not finished after this long is killed and fails the
@@ -89,9 +92,20 @@ pub fn run_in(dir: &std::path::Path, args: &[&str]) -> Run {
         let _ = err.read_to_end(&mut v);
         v
     });
-    let status = loop {
-        if let Some(status) = child.try_wait().expect("wait for rayshade") {
-            break status;
+    let stat_path = format!("/proc/{}/stat", child.id());
+    let (status, cpu) = loop {
+        // The child's CPU time is read from /proc once it is a zombie
+        // (exited, not yet reaped: only this loop reaps it), the one moment
+        // the figure is final and still there.
+        match zombie_cpu_time(&stat_path) {
+            Some(cpu) => break (child.wait().expect("wait for rayshade"), cpu),
+            // No stat file: not a Linux /proc; time is not measured.
+            None if !std::path::Path::new(&stat_path).exists() => {
+                if let Some(status) = child.try_wait().expect("wait for rayshade") {
+                    break (status, std::time::Duration::ZERO);
+                }
+            }
+            None => {}
         }
         if started.elapsed() > KILL_AFTER {
             let _ = child.kill();
@@ -113,7 +127,23 @@ pub fn run_in(dir: &std::path::Path, args: &[&str]) -> Run {
         stdout,
         stderr,
         elapsed,
+        cpu,
     }
+}
+
+/// User + system time of a process that has exited but is not reaped yet
+/// (state `Z` in `/proc/PID/stat`, which then sums all its threads).
+fn zombie_cpu_time(stat_path: &str) -> Option<std::time::Duration> {
+    let stat = std::fs::read_to_string(stat_path).ok()?;
+    // Fields after the command name, which is in parentheses and may hold
+    // spaces: state is the first, utime and stime the 12th and 13th.
+    let fields: Vec<&str> = stat.get(stat.rfind(')')? + 2..)?.split(' ').collect();
+    if fields.first() != Some(&"Z") {
+        return None;
+    }
+    let ticks: u64 = fields.get(11)?.parse::<u64>().ok()? + fields.get(12)?.parse::<u64>().ok()?;
+    // Linux reports these in USER_HZ, which is 100 on every architecture.
+    Some(std::time::Duration::from_millis(ticks * 10))
 }
 
 /// A fresh, empty folder `tests/tmp/NAME` (removed first if it exists).

@@ -125,21 +125,18 @@ fn describe(d: &Value) -> String {
     format!("{code} {severity} {place}")
 }
 
-/// Runs `rayshade check ARGS` in `dir`; a run slower than [`LIMIT`] is
-/// repeated once and only fails if it is slow again: the machine is shared,
-/// and a scheduler stall is not a hang, while a slow path is slow twice.
+/// Runs `rayshade check ARGS` in `dir`; a run that uses more than
+/// [`LIMIT`] of CPU time fails. CPU time, not wall time: the machine is
+/// shared, and a busy scheduler is not a slow path (a hang is caught by the
+/// wall-time watchdog of [`run_in`]).
 fn timed(dir: &Path, args: &[&str]) -> Result<Run, String> {
-    let first = run_in(dir, args);
-    if first.elapsed <= LIMIT {
-        return Ok(first);
-    }
-    let again = run_in(dir, args);
-    if again.elapsed <= LIMIT {
-        return Ok(again);
+    let run = run_in(dir, args);
+    if run.cpu <= LIMIT {
+        return Ok(run);
     }
     Err(format!(
-        "took {:?} and then {:?} (limit {LIMIT:?})",
-        first.elapsed, again.elapsed
+        "used {:?} of CPU time (limit {LIMIT:?}; wall {:?})",
+        run.cpu, run.elapsed
     ))
 }
 
@@ -331,7 +328,7 @@ fn run_case(case: &Case) -> (Vec<String>, Duration) {
         Ok(Value::Array(list)) => list,
         other => {
             let e = format!("stdout is not a JSON array: {other:?}\n{}", run.stdout);
-            return (vec![e], run.elapsed);
+            return (vec![e], run.cpu);
         }
     };
     let actual: Vec<String> = list.iter().map(describe).collect();
@@ -401,7 +398,7 @@ fn run_case(case: &Case) -> (Vec<String>, Duration) {
             Err(e) => errors.push(format!("human run {e}")),
         }
     }
-    (errors, run.elapsed)
+    (errors, run.cpu)
 }
 
 // ------------------------------------------------------------ extra checks
