@@ -878,8 +878,21 @@ impl Pp<'_> {
         if once {
             self.once.insert(key.clone());
         }
+        if self.cyclic.contains(&key) {
+            let d = Diagnostic::new(
+                codes::INCLUDE_CYCLE,
+                format!(
+                    "`{}` includes itself (the cycle is reported above); this `#include` is skipped",
+                    path.display()
+                ),
+            )
+            .with_file_label(span, Some("skipped".into()))
+            .with_help("protect the file with an include guard (`#ifndef NAME` / `#define NAME` / … / `#endif`) or remove the `#include`");
+            return self.report_in(d, span.file);
+        }
         let on_stack = self.frames.iter().filter(|f| f.key == key).count();
         if on_stack >= 2 {
+            self.cyclic.insert(key.clone());
             let chain: Vec<String> = self
                 .frames
                 .iter()

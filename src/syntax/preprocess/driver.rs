@@ -102,6 +102,10 @@ pub(super) struct Pp<'a> {
     pub cache: HashMap<PathBuf, (Arc<str>, Option<DecodeProblem>)>,
     /// Files that said `#pragma once`.
     pub once: HashSet<PathBuf>,
+    /// Files found to include themselves: every later `#include` of them is
+    /// refused at once. Without this, n self-includes in one file re-read
+    /// the file n times at each of two levels (n² work and errors).
+    pub cyclic: HashSet<PathBuf>,
     pub counter: u64,
     pub includes: usize,
     pub expanded_total: usize,
@@ -145,6 +149,7 @@ impl<'a> Pp<'a> {
             frames: Vec::new(),
             cache: HashMap::new(),
             once: HashSet::new(),
+            cyclic: HashSet::new(),
             counter: 0,
             includes: 0,
             expanded_total: 0,

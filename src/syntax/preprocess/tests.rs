@@ -687,6 +687,21 @@ fn include_cycle() {
 }
 
 #[test]
+fn repeated_self_include_is_linear() {
+    // n lines of `#include "main.ray"` in main.ray: once the cycle is found,
+    // every later include of the file is refused at once, so the work and
+    // the errors grow with n, not n² (n = 2000 used to give 4,000,000
+    // errors and take 42 s).
+    let n = 3000;
+    let text = "#include \"main.ray\"\n".repeat(n);
+    let (unit, diags) = run(&[("main.ray", text.as_str())]);
+    let cycles = diags.error_count();
+    assert!(cycles <= 2 * n, "{cycles} cycle errors for {n} includes");
+    assert!(cycles >= n, "{cycles} cycle errors for {n} includes");
+    assert!(unit.text.len() < 100 * n);
+}
+
+#[test]
 fn include_depth_limit() {
     // Each file includes the next one: no cycle, just too deep.
     let mut files = Vec::new();
