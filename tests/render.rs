@@ -379,3 +379,106 @@ fn frames_go_to_numbered_files() {
     assert!(!out.exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+// ------------------------------------------------------------ verify
+
+/// Loads a scene file for verification tests.
+fn load_plain(path: &Path) -> rayshade::load::Loaded {
+    let mut lo = LoadOptions::default();
+    lo.lower.data_file_severity = Severity::Error;
+    let loaded = rayshade::load::load_scene(path, &lo).expect("reads");
+    assert!(!loaded.diagnostics.has_errors(), "{}", path.display());
+    loaded
+}
+
+fn verify_at(
+    scene: &rayshade::scene::Scene,
+    mesh: &rayshade::proc::scene_mesh::MeshScene,
+    size: i32,
+) -> rayshade::render::verify::Verification {
+    let opts = RenderOptions {
+        resolution: Some((size, size)),
+        ..Default::default()
+    };
+    rayshade::render::verify::verify(scene, mesh, &opts, false, &NoProgress).expect("renders")
+}
+
+/// Example scenes made of curved primitives, CSG and glass render from
+/// their tessellation close to the analytic render; the same mesh
+/// perturbed (every vertex moved by 2% of the scene's size along its
+/// normal, alternately in and out) is caught.
+#[test]
+fn verify_gives_high_psnr_and_catches_a_perturbed_mesh() {
+    use rayshade::converters::{mesh_scene, ConvertOptions};
+    for (name, min) in [("balls", 35.0), ("csg", 33.0), ("glass", 35.0)] {
+        let loaded = load_plain(&shared().join(format!("rayshade4-examples/{name}.ray")));
+        let mut diags = rayshade::diagnostic::Diagnostics::new();
+        let mut mesh = mesh_scene(&loaded.scene, &ConvertOptions::default(), &mut diags);
+        let v = verify_at(&loaded.scene, &mesh, 96);
+        eprintln!(
+            "{name}: {:.2} dB, {} px differ, {} triangles",
+            v.psnr, v.differing, v.triangles
+        );
+        assert!(v.triangles > 100, "{name}: {}", v.triangles);
+        assert!(v.psnr >= min, "{name}: {:.2} dB", v.psnr);
+        let size = mesh.world_bounds.size().length();
+        for m in &mut mesh.meshes {
+            let mesh = &mut m.mesh;
+            for i in 0..mesh.positions.len() {
+                let s = if i % 2 == 0 { 0.02 } else { -0.02 };
+                mesh.positions[i] += mesh.normals[i] * (s * size);
+            }
+        }
+        let bad = verify_at(&loaded.scene, &mesh, 96);
+        eprintln!("{name} perturbed: {:.2} dB", bad.psnr);
+        assert!(
+            bad.psnr < v.psnr - 6.0 && bad.psnr < 30.0,
+            "{name}: {:.2} dB perturbed vs {:.2} dB",
+            bad.psnr,
+            v.psnr
+        );
+        let heat = bad.heat_map();
+        assert_eq!((heat.width, heat.height), (96, 96));
+        assert!(bad.differing > v.differing);
+    }
+}
+
+#[test]
+fn verify_command_writes_the_heat_map_and_fails_below_the_threshold() {
+    let dir = scratch("verify");
+    let scene = shared().join("rayshade4-examples/balls.ray");
+    let heat = dir.join("heat.png");
+    let analytic = dir.join("a.png");
+    let out = rayshade()
+        .args(["verify", "-q", "-R", "32", "32", "-O"])
+        .arg(&heat)
+        .arg("--analytic")
+        .arg(&analytic)
+        .arg(&scene)
+        .output()
+        .expect("runs");
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{text}");
+    assert!(text.starts_with("PSNR "), "{text}");
+    let png = read_png_rgb8(&heat).expect("heat map");
+    assert_eq!((png.0, png.1), (32, 32));
+    assert!(read_png_rgb8(&analytic).is_ok());
+    // An impossible threshold fails with status 1 and says so.
+    let out = rayshade()
+        .args(["verify", "-q", "-R", "16", "16", "--min-psnr", "1000", "-O"])
+        .arg(dir.join("h2.png"))
+        .arg(&scene)
+        .output()
+        .expect("runs");
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("below --min-psnr"));
+    // A missing folder: status 2, nothing written.
+    let out = rayshade()
+        .args(["verify", "-q", "-R", "16", "16", "-O"])
+        .arg(dir.join("no/such/h.png"))
+        .arg(&scene)
+        .output()
+        .expect("runs");
+    assert_eq!(out.status.code(), Some(2));
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -14,6 +14,7 @@ mod convert;
 mod input;
 mod lint;
 mod render;
+mod verify;
 
 use std::io::IsTerminal;
 use std::process::ExitCode;
@@ -47,6 +48,9 @@ enum Command {
     Render(Box<render::RenderArgs>),
     /// Convert a scene to meshes: glTF 2.0 (.glb, .gltf) or Wavefront OBJ.
     Convert(convert::ConvertArgs),
+    /// Render a scene analytically and from its tessellation; heat map
+    /// and PSNR.
+    Verify(Box<verify::VerifyArgs>),
 }
 
 /// When to colour human output.
@@ -119,6 +123,7 @@ where
         (Command::Lint(args), Some((_, sub))) => lint::run(args, sub),
         (Command::Render(args), Some((_, sub))) => render::run(args, sub),
         (Command::Convert(args), Some((_, sub))) => convert::run(args, sub),
+        (Command::Verify(args), Some((_, sub))) => verify::run(args, sub),
         // clap guarantees the subcommand matches exist; be safe anyway.
         (_, None) => EXIT_FAILURE,
     };

@@ -38,6 +38,7 @@ pub mod sampling;
 pub mod shapes;
 pub mod stats;
 pub mod texture;
+pub mod verify;
 pub mod world;
 
 #[cfg(test)]

@@ -66,11 +66,25 @@ impl Wide {
     };
 }
 
+/// The next f32 towards −∞ of a finite or +∞ `f` (`f32::next_down`
+/// is newer than our minimum Rust).
+fn step_down(f: f32) -> f32 {
+    if f == f32::INFINITY {
+        f32::MAX
+    } else if f == 0.0 {
+        -f32::from_bits(1)
+    } else if f > 0.0 {
+        f32::from_bits(f.to_bits() - 1)
+    } else {
+        f32::from_bits(f.to_bits() + 1)
+    }
+}
+
 /// `x` rounded to an f32 not above it.
 fn f32_down(x: f64) -> f32 {
     let f = x as f32;
     if f as f64 > x {
-        f.next_down()
+        step_down(f)
     } else {
         f
     }
@@ -80,7 +94,7 @@ fn f32_down(x: f64) -> f32 {
 fn f32_up(x: f64) -> f32 {
     let f = x as f32;
     if (f as f64) < x {
-        f.next_up()
+        -step_down(-f)
     } else {
         f
     }

@@ -1,0 +1,261 @@
+//! `rayshade verify SCENE`: the scene rendered analytically and from its
+//! tessellation with the same camera; a difference heat map and the PSNR
+//! (see docs/render.md, "Verification").
+
+use std::io::{self, Write};
+use std::path::{Path, PathBuf};
+
+use clap::{ArgMatches, Args};
+use rayshade::converters::{mesh_scene, ConvertOptions};
+use rayshade::diagnostic::render::{render_human, HumanOptions};
+use rayshade::diagnostic::{Diagnostics, Severity};
+use rayshade::load::{load_scene, LoadOptions};
+use rayshade::proc::tessellate::{Chord, Tolerance};
+use rayshade::render::output::{encode, write_atomic, Format};
+use rayshade::render::verify::verify;
+use rayshade::render::{NoProgress, RenderOptions};
+
+use super::input::InputArgs;
+use super::{ColorChoice, EXIT_ERRORS, EXIT_FAILURE, EXIT_OK};
+
+/// Render a scene analytically and from its tessellated export, and
+/// compare: a difference heat map (PNG) and the PSNR.
+///
+/// The tessellation is the one `rayshade convert` writes (same tolerance
+/// options, CSG evaluated). Both renders use the scene's camera, lights,
+/// surfaces and options; textures are left out of both, and infinite
+/// planes stay infinite unless --cut-planes. Exit status: 0
+/// the PSNR is at least --min-psnr, 1 it is below (or the scene has
+/// errors), 2 bad usage or a file that cannot be read or written.
+#[derive(Args, Debug)]
+pub struct VerifyArgs {
+    /// The scene file (.ray).
+    #[arg(value_name = "SCENE")]
+    pub scene: PathBuf,
+
+    /// The heat map to write (PNG). Default: SCENE with the extension
+    /// `.verify.png`, in the current folder.
+    #[arg(short = 'O', long = "output", value_name = "FILE")]
+    pub output: Option<PathBuf>,
+
+    /// Also write the analytic render to FILE.
+    #[arg(long, value_name = "FILE")]
+    pub analytic: Option<PathBuf>,
+
+    /// Also write the render of the tessellation to FILE.
+    #[arg(long, value_name = "FILE")]
+    pub tessellated: Option<PathBuf>,
+
+    /// Resolution of both renders (default: the scene's `screen`).
+    #[arg(short = 'R', long, num_args = 2, value_names = ["X", "Y"])]
+    pub resolution: Option<Vec<i32>>,
+
+    /// Samples per pixel side, 1 to 8 (default: the scene's `sample`).
+    #[arg(short = 'S', long, value_name = "N")]
+    pub samples: Option<i32>,
+
+    /// Fail (exit status 1) when the PSNR is below DB.
+    #[arg(long, value_name = "DB", default_value_t = 30.0)]
+    pub min_psnr: f64,
+
+    /// Largest distance between mesh and surface: a length in scene units
+    /// (`0.01`) or a percentage of each object's size (`0.5%`).
+    #[arg(long, value_name = "T", default_value = "0.2%", value_parser = parse_chord)]
+    pub tolerance: Chord,
+
+    /// Largest angle in degrees between neighbouring facets of a curved
+    /// surface.
+    #[arg(long, value_name = "DEG", default_value_t = 15.0)]
+    pub angle: f64,
+
+    /// Render infinite planes as the squares export cuts them to (by
+    /// default they stay infinite in both renders).
+    #[arg(long)]
+    pub cut_planes: bool,
+
+    /// Number of threads (default: all cores).
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+
+    /// Show only errors and warnings, and no summary.
+    #[arg(short, long)]
+    pub quiet: bool,
+
+    /// When to colour diagnostics.
+    #[arg(long, value_enum, value_name = "WHEN", default_value_t = ColorChoice::Auto)]
+    pub color: ColorChoice,
+
+    #[command(flatten)]
+    pub input: InputArgs,
+}
+
+fn parse_chord(s: &str) -> Result<Chord, String> {
+    Tolerance::parse_chord(s)
+        .ok_or_else(|| format!("`{s}` is not a positive length or percentage (e.g. 0.01 or 0.5%)"))
+}
+
+fn eprint_safe(text: &str) {
+    let _ = io::stderr().lock().write_all(text.as_bytes());
+}
+
+/// Writes a frame as PNG (or by extension), atomically.
+fn write_image(path: &Path, frame: &rayshade::render::Frame, gamma: f64) -> Result<(), String> {
+    let bytes = encode(frame, Format::from_path(path, false), gamma)?;
+    write_atomic(path, &bytes).map_err(|e| format!("cannot write `{}`: {e}", path.display()))
+}
+
+/// Runs `rayshade verify`; returns the exit status.
+pub fn run(args: &VerifyArgs, matches: &ArgMatches) -> u8 {
+    let human = HumanOptions {
+        color: args.color.for_stderr(),
+        width: super::stderr_width(),
+        min_severity: if args.quiet {
+            Severity::Warning
+        } else {
+            Severity::Hint
+        },
+        ..HumanOptions::plain()
+    };
+    if !args.min_psnr.is_finite() && args.min_psnr != f64::INFINITY {
+        eprint_safe("error: --min-psnr must be a number of dB\n");
+        return EXIT_FAILURE;
+    }
+    let tolerance = Tolerance {
+        chord: args.tolerance,
+        angle_degrees: args.angle,
+        ..Tolerance::default()
+    };
+    if let Err(e) = tolerance.validate() {
+        eprint_safe(&format!("error: {e}\n"));
+        return EXIT_FAILURE;
+    }
+    if let Some(n) = args.threads {
+        let _ = rayon::ThreadPoolBuilder::new()
+            .num_threads(n.max(1))
+            .build_global();
+    }
+    let input = args.input.to_options(matches);
+    if input.has_errors() {
+        let mut d = Diagnostics::new();
+        for x in input.diagnostics {
+            d.push(x);
+        }
+        eprint_safe(&render_human(&Default::default(), &d, &human));
+        return EXIT_FAILURE;
+    }
+    let mut options = LoadOptions {
+        preprocess: input.preprocess,
+        ..LoadOptions::default()
+    };
+    options.lower.data_file_severity = Severity::Error;
+    let mut loaded = match load_scene(&args.scene, &options) {
+        Ok(l) => l,
+        Err(e) => {
+            eprint_safe(&format!(
+                "error: cannot read `{}`: {}\n",
+                e.path.display(),
+                e.error
+            ));
+            return EXIT_FAILURE;
+        }
+    };
+    for d in input.diagnostics {
+        loaded.diagnostics.push(d);
+    }
+    if loaded.diagnostics.has_errors() {
+        loaded.diagnostics.sort();
+        eprint_safe(&render_human(&loaded.unit.map, &loaded.diagnostics, &human));
+        return EXIT_ERRORS;
+    }
+    let output = args.output.clone().unwrap_or_else(|| {
+        Path::new(args.scene.file_name().unwrap_or_default()).with_extension("verify.png")
+    });
+    for p in [
+        Some(&output),
+        args.analytic.as_ref(),
+        args.tessellated.as_ref(),
+    ]
+    .into_iter()
+    .flatten()
+    {
+        if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
+            if !dir.is_dir() {
+                eprint_safe(&format!(
+                    "error: cannot write `{}`: no folder `{}`\n",
+                    p.display(),
+                    dir.display()
+                ));
+                return EXIT_FAILURE;
+            }
+        }
+    }
+    let convert = ConvertOptions {
+        tolerance,
+        ..ConvertOptions::default()
+    };
+    let mesh = mesh_scene(&loaded.scene, &convert, &mut loaded.diagnostics);
+    loaded.diagnostics.sort();
+    eprint_safe(&render_human(&loaded.unit.map, &loaded.diagnostics, &human));
+    if loaded.diagnostics.has_errors() {
+        return EXIT_ERRORS;
+    }
+    let opts = RenderOptions {
+        resolution: args.resolution.as_ref().map(|v| (v[0], v[1])),
+        samples: args.samples,
+        ..RenderOptions::default()
+    };
+    let v = match verify(&loaded.scene, &mesh, &opts, args.cut_planes, &NoProgress) {
+        Ok(v) => v,
+        Err(e) => {
+            eprint_safe(&format!("error: {e}\n"));
+            return EXIT_ERRORS;
+        }
+    };
+    let mut writes = vec![(output.clone(), v.heat_map(), 1.0)];
+    if let Some(p) = &args.analytic {
+        writes.push((p.clone(), v.analytic.clone(), v.gamma));
+    }
+    if let Some(p) = &args.tessellated {
+        writes.push((p.clone(), v.tessellated.clone(), v.gamma));
+    }
+    for (p, f, g) in &writes {
+        if let Err(e) = write_image(p, f, *g) {
+            eprint_safe(&format!("error: {e}\n"));
+            return EXIT_FAILURE;
+        }
+    }
+    let pixels = v.analytic.width * v.analytic.height;
+    let db = if v.psnr.is_infinite() {
+        "∞".to_string()
+    } else {
+        format!("{:.2}", v.psnr)
+    };
+    let pass = v.psnr >= args.min_psnr;
+    println!(
+        "PSNR {db} dB ({} of {pixels} pixels differ, largest difference {}/255; {} triangles){}",
+        v.differing,
+        v.max_error,
+        v.triangles,
+        if pass { "" } else { " — below --min-psnr" }
+    );
+    if !args.quiet {
+        if v.planes > 0 {
+            eprint_safe(&format!(
+                "note: {} infinite plane(s) kept analytic in the tessellated render (--cut-planes: as exported)\n",
+                v.planes
+            ));
+        }
+        if v.textured_nodes > 0 {
+            eprint_safe(&format!(
+                "note: textures of {} object(s) were left out of both renders\n",
+                v.textured_nodes
+            ));
+        }
+        eprint_safe(&format!("heat map written to `{}`\n", output.display()));
+    }
+    if pass {
+        EXIT_OK
+    } else {
+        EXIT_ERRORS
+    }
+}
