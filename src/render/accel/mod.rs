@@ -327,9 +327,9 @@ impl World {
                 }
                 Some(bvh) => {
                     // The aggregate's box was met above, so the root is
-                    // entered. A node's hit lanes are pushed farthest
-                    // first with their entry distances (the nearest is
-                    // popped next) and skipped if a hit came closer since.
+                    // entered. A node's nearest hit lane is visited next;
+                    // the others are pushed farthest first with their entry
+                    // distances and skipped if a hit came closer since.
                     let wr = WideRay::new(ray, bvh.scale);
                     let mut fixed = [(0u32, 0u8, 0.0f32); 52];
                     let mut deep = Vec::new();
@@ -340,15 +340,30 @@ impl World {
                         deep.resize(bvh.stack, (0u32, 0u8, 0.0f32));
                         &mut deep
                     };
-                    stack[0] = (0, 0, f32::NEG_INFINITY);
-                    let mut sp = 1usize;
+                    let mut sp = 0usize;
                     let mut limit = WideRay::limit(cur);
-                    while sp > 0 {
-                        sp -= 1;
-                        let (child, count, tn) = stack[sp];
-                        if tn > limit {
-                            continue;
-                        }
+                    // The next lane to visit without a push (the nearest
+                    // of the last node's hits), else the stack's top.
+                    let mut next: Option<(u32, u8)> = Some((0, 0));
+                    loop {
+                        let (child, count) = match next.take() {
+                            Some(c) => c,
+                            None => {
+                                let mut found = None;
+                                while sp > 0 {
+                                    sp -= 1;
+                                    let (c, k, tn) = stack[sp];
+                                    if tn <= limit {
+                                        found = Some((c, k));
+                                        break;
+                                    }
+                                }
+                                match found {
+                                    Some(c) => c,
+                                    None => break,
+                                }
+                            }
+                        };
                         if count > 0 {
                             let first = child as usize;
                             for k in first..first + count as usize {
@@ -378,10 +393,15 @@ impl World {
                             order[j] = (l, ts[l]);
                             m += 1;
                         }
-                        for &(l, t) in &order[..m] {
+                        if m == 0 {
+                            continue;
+                        }
+                        for &(l, t) in &order[..m - 1] {
                             stack[sp] = (n.child[l], n.count[l], t);
                             sp += 1;
                         }
+                        let l = order[m - 1].0;
+                        next = Some((n.child[l], n.count[l]));
                     }
                 }
             }
