@@ -66,11 +66,11 @@ impl Wide {
     };
 }
 
-/// The next f32 below `f` (`f32::next_down`, stable only since Rust 1.86,
-/// after our MSRV).
+/// The next f32 towards −∞ of a finite or +∞ `f` (`f32::next_down`
+/// is newer than our minimum Rust).
 fn step_down(f: f32) -> f32 {
-    if f.is_nan() || f == f32::NEG_INFINITY {
-        f
+    if f == f32::INFINITY {
+        f32::MAX
     } else if f == 0.0 {
         -f32::from_bits(1)
     } else if f > 0.0 {
