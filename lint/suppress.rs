@@ -173,21 +173,23 @@ impl Suppressions {
     /// Widens `allow(...)` scopes to the extent of the item that starts
     /// where they point.
     fn extend_to_items(&mut self, map: &SourceMap, scene: &Scene) {
-        let wanted: HashMap<(u32, u32), usize> = self
-            .list
-            .iter()
-            .enumerate()
-            .filter_map(|(i, s)| match s.scope {
-                Scope::Range(start, _) => Some(((s.file.0, start), i)),
-                Scope::File => None,
-            })
-            .collect();
+        // Several comments may stand before one item.
+        let mut wanted: HashMap<(u32, u32), Vec<usize>> = HashMap::new();
+        for (i, s) in self.list.iter().enumerate() {
+            if let Scope::Range(start, _) = s.scope {
+                wanted.entry((s.file.0, start)).or_default().push(i);
+            }
+        }
         if wanted.is_empty() {
             return;
         }
         let mut consider = |span: Span| {
             let Some(r) = map.resolve(span) else { return };
-            if let Some(&i) = wanted.get(&(r.span.file.0, r.span.start)) {
+            for &i in wanted
+                .get(&(r.span.file.0, r.span.start))
+                .into_iter()
+                .flatten()
+            {
                 if let Scope::Range(_, end) = &mut self.list[i].scope {
                     *end = (*end).max(r.span.end);
                 }

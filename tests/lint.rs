@@ -376,3 +376,143 @@ fn every_rule_documents_itself() {
     codes.dedup();
     assert_eq!(codes.len(), n, "codes are unique");
 }
+
+/// `rayshade lint` as a user drives it: exit codes, `--fail-on`,
+/// `--max-warnings`, `rayshade.toml` found by walking up (and a bad one is
+/// a usage error), suppressions, folders, `--diff` (writes nothing),
+/// `--fix`/`--unsafe-fixes` (write, and converge: a second run has nothing
+/// left to fix), the machine formats and `--deep`.
+#[test]
+fn the_command_as_users_drive_it() {
+    use crate::common::{fresh_dir, run_in};
+    let dir = fresh_dir("lint-cli");
+    let guide =
+        std::fs::read_to_string(root().join("tests/fixtures/lint/guide.ray")).expect("guide");
+    std::fs::create_dir_all(dir.join("scenes/deeper")).expect("dirs");
+    std::fs::write(dir.join("scenes/deeper/guide.ray"), &guide).expect("write");
+    std::fs::write(dir.join("clean.ray"), "sphere 1 0 0 0\n").expect("write");
+
+    // Exit codes.
+    assert_eq!(run_in(&dir, &["lint", "clean.ray"]).status, 0);
+    let r = run_in(&dir, &["lint", "scenes"]);
+    assert_eq!(r.status, 1, "{}", r.stderr);
+    assert!(
+        r.stderr.contains("linted 1 file: 0 errors, 6 warnings"),
+        "{}",
+        r.stderr
+    );
+    assert_eq!(
+        run_in(&dir, &["lint", "--fail-on", "error", "scenes"]).status,
+        0
+    );
+    let r = run_in(
+        &dir,
+        &["lint", "--fail-on", "never", "--max-warnings", "5", "."],
+    );
+    assert_eq!(r.status, 1, "more warnings than --max-warnings");
+    assert_eq!(run_in(&dir, &["lint", "--fail-on", "bogus", "."]).status, 2);
+    assert_eq!(run_in(&dir, &["lint", "--select", "RS999", "."]).status, 2);
+    assert_eq!(run_in(&dir, &["lint", "nosuch.ray"]).status, 2);
+
+    // The nearest rayshade.toml, walking up from the file.
+    std::fs::write(
+        dir.join("scenes/rayshade.toml"),
+        "[lint]\nignore = [\"RS1\"]\n",
+    )
+    .expect("write");
+    let r = run_in(&dir, &["lint", "scenes/deeper/guide.ray"]);
+    assert!(
+        r.stderr.contains("0 errors, 1 warning") && r.stderr.contains("RS202"),
+        "{}",
+        r.stderr
+    );
+    assert_eq!(
+        run_in(&dir, &["lint", "--isolated", "scenes/deeper/guide.ray"]).status,
+        1
+    );
+    std::fs::write(
+        dir.join("scenes/rayshade.toml"),
+        "[lint]\nignre = [\"RS1\"]\n",
+    )
+    .expect("write");
+    let r = run_in(&dir, &["lint", "scenes/deeper/guide.ray"]);
+    assert_eq!(r.status, 2, "a bad configuration is a usage error");
+    assert!(r.stderr.contains("unknown field `ignre`"), "{}", r.stderr);
+    std::fs::write(
+        dir.join("scenes/rayshade.toml"),
+        "[lint]\nfail-on = \"never\"\ndeep = true\n",
+    )
+    .expect("write");
+    let r = run_in(&dir, &["lint", "--format", "json", "scenes"]);
+    assert_eq!(r.status, 0, "fail-on from the file");
+    assert!(r.stdout.contains("\"RS105\""), "deep from the file");
+    std::fs::remove_file(dir.join("scenes/rayshade.toml")).expect("rm");
+
+    // Suppressions: next item, and unused ones reported.
+    let suppressed = guide.replace(
+        "/* a square cup",
+        "/* rayshade: allow(RS103) */ /* rayshade: allow(RS101) */\n/* a square cup",
+    );
+    std::fs::write(dir.join("suppressed.ray"), &suppressed).expect("write");
+    let r = run_in(&dir, &["lint", "--format", "json", "suppressed.ray"]);
+    assert!(!r.stdout.contains("\"RS103\""), "{}", r.stdout);
+    assert!(r.stdout.contains("\"RS590\""), "the unused allow(RS101)");
+
+    // --diff shows and writes nothing; --fix writes; a re-run converges.
+    std::fs::write(dir.join("fixme.ray"), &guide).expect("write");
+    let r = run_in(&dir, &["lint", "--diff", "fixme.ray"]);
+    assert!(r.stdout.contains("+++ fixme.ray"), "{}", r.stdout);
+    assert_eq!(
+        std::fs::read_to_string(dir.join("fixme.ray")).expect("read"),
+        guide
+    );
+    let r = run_in(&dir, &["lint", "--fix", "fixme.ray"]);
+    assert!(r.stderr.contains("1 fix applied"), "{}", r.stderr);
+    let fixed = std::fs::read_to_string(dir.join("fixme.ray")).expect("read");
+    assert!(fixed.contains("triangle 4.5 0 0  3.5 1 0  3.5 0 1        /* RS202 */"));
+    assert!(fixed.contains("    list\n"), "an unsafe fix was applied");
+    let r = run_in(&dir, &["lint", "--unsafe-fixes", "fixme.ray"]);
+    assert!(r.stderr.contains("2 fixes applied"), "{}", r.stderr);
+    let r = run_in(&dir, &["lint", "--unsafe-fixes", "fixme.ray"]);
+    assert!(!r.stderr.contains("applied"), "converged: {}", r.stderr);
+    assert!(
+        !std::fs::read_dir(&dir)
+            .expect("dir")
+            .flatten()
+            .any(|e| e.file_name().to_string_lossy().contains("rayshade-fix")),
+        "no temporary file left"
+    );
+
+    // Machine formats.
+    let r = run_in(&dir, &["lint", "--format", "sarif", "scenes"]);
+    let sarif: serde_json::Value = serde_json::from_str(&r.stdout).expect("SARIF is JSON");
+    assert_eq!(sarif["version"], "2.1.0");
+    assert_eq!(
+        sarif["runs"][0]["results"].as_array().map(Vec::len),
+        Some(6)
+    );
+    let r = run_in(&dir, &["lint", "--format", "github", "scenes"]);
+    assert_eq!(
+        r.stdout
+            .lines()
+            .filter(|l| l.starts_with("::warning "))
+            .count(),
+        6
+    );
+
+    // --deep through the command line.
+    let r = run_in(&dir, &["lint", "--deep", "--format", "json", "scenes"]);
+    let list: serde_json::Value = serde_json::from_str(&r.stdout).expect("JSON");
+    let codes: BTreeSet<String> = list
+        .as_array()
+        .expect("array")
+        .iter()
+        .filter_map(|d| d["code"].as_str().map(str::to_string))
+        .collect();
+    assert!(
+        codes.contains("RS105") && codes.contains("RS107"),
+        "{codes:?}"
+    );
+    let r = run_in(&dir, &["lint", "--explain", "RS105"]);
+    assert!(r.stdout.contains("--deep"), "{}", r.stdout);
+}

@@ -594,12 +594,10 @@ fn report_one(
 }
 
 fn summary(t: &Totals, level: Option<fix::Level>, diff: bool) {
-    let plural = |n: usize, word: &str| {
-        if n == 1 {
-            format!("{n} {word}")
-        } else {
-            format!("{n} {word}s")
-        }
+    let plural = |n: usize, word: &str| match (n, word) {
+        (1, _) => format!("{n} {word}"),
+        (_, "fix") => format!("{n} fixes"),
+        _ => format!("{n} {word}s"),
     };
     let [e, w, i, h] = t.by_severity;
     let mut line = format!(
