@@ -275,8 +275,11 @@ fn guide_examples_deep() {
 /// RS103 — the `difference` of two boxes whose y extents are both −1…1,
 /// so the side faces coincide — is real; csg.ray's RS302 (`lgreen`) and
 /// pool/mtv's unused surfaces are defined and never used; lattice's RS024
-/// and nurbtst's RS042 are the front end's (the SPD generators redefine
-/// surfaces on purpose and write Phong normals against the winding).
+/// and nurbtst's RS042 are the front end's, info in lint (the SPD
+/// generators redefine surfaces on purpose and write Phong normals against
+/// the winding). Checked again: pool.ray's s0–s3, s13, s14 and glass.ray's
+/// `white` appear only in their definitions; `--deep` adds no warning on
+/// the corpus.
 #[test]
 fn corpus_has_no_lint_errors() {
     let s = settings(&["ALL".to_string()]);
