@@ -298,7 +298,12 @@ impl<'a> Checker<'a> {
 
 /// The number of a code: `RS101` → 101.
 fn code_number(code: &str) -> Option<usize> {
-    code.strip_prefix("RS")?.parse().ok().filter(|&n| n < 1000)
+    match code.as_bytes() {
+        [b'R', b'S', d @ ..] if d.len() == 3 && d.iter().all(u8::is_ascii_digit) => {
+            Some(d.iter().fold(0, |n, &b| n * 10 + (b - b'0') as usize))
+        }
+        _ => None,
+    }
 }
 
 /// Runs the enabled rules; returns their findings.

@@ -78,10 +78,11 @@ pub(crate) fn node_hooks(cx: &mut Checker, id: NodeId, node: &Node) {
             if cx.enabled(&c::DEGENERATE_GEOMETRY) {
                 degenerate_geometry::node(cx, id, node);
             }
-            if cx.enabled(&c::NON_PLANAR_POLYGON) {
+            // Kind first: these run for every primitive of a big scene.
+            if matches!(node.kind, NodeKind::Poly(_)) && cx.enabled(&c::NON_PLANAR_POLYGON) {
                 non_planar_polygon::node(cx, node);
             }
-            if cx.enabled(&c::MIXED_PHONG_NORMALS) {
+            if matches!(node.kind, NodeKind::Triangle(_)) && cx.enabled(&c::MIXED_PHONG_NORMALS) {
                 mixed_phong_normals::node(cx, node);
             }
         }
@@ -97,7 +98,7 @@ pub(crate) fn node_hooks(cx: &mut Checker, id: NodeId, node: &Node) {
             checker_on_integer_plane::node(cx, id, node);
         }
     }
-    if cx.enabled(&c::DEGENERATE_GEOMETRY) && !node.transforms.is_empty() {
+    if !node.transforms.is_empty() && cx.enabled(&c::DEGENERATE_GEOMETRY) {
         degenerate_geometry::transforms(cx, id, node);
     }
 }
