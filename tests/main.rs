@@ -10,6 +10,7 @@ mod csg_volume;
 mod deep;
 mod diagnostics_render;
 mod docs;
+mod fmt;
 mod language;
 mod lint;
 mod malformed;

@@ -4,6 +4,8 @@
 //! numbers, names and file names so that its lexer reads them back exactly.
 
 pub mod back;
+pub mod format;
 pub mod lexical;
 
 pub use back::{write_scene, write_scene_reporting, WriteOptions};
+pub use format::{format_text, FormatOptions};

@@ -1,6 +1,6 @@
 //! The `rayshade` command line: subcommands, shared options, exit codes.
 //!
-//! Subcommands `check`, `lint`, `convert` and `render` are variants of
+//! Subcommands `check`, `lint`, `convert`, `render` and `fmt` are variants of
 //! [`Command`], each flattening the same
 //! [`input::InputArgs`]. Options shared by every subcommand must not use
 //! rayshade's own single-letter options with other meanings (`-D` is the
@@ -11,6 +11,7 @@
 
 mod check;
 mod convert;
+mod fmt;
 mod input;
 mod lint;
 mod render;
@@ -47,6 +48,7 @@ enum Command {
     Render(Box<render::RenderArgs>),
     /// Convert a scene to meshes: glTF 2.0 (.glb, .gltf) or Wavefront OBJ.
     Convert(convert::ConvertArgs),
+    Fmt(fmt::FmtArgs),
 }
 
 /// When to colour human output.
@@ -119,6 +121,7 @@ where
         (Command::Lint(args), Some((_, sub))) => lint::run(args, sub),
         (Command::Render(args), Some((_, sub))) => render::run(args, sub),
         (Command::Convert(args), Some((_, sub))) => convert::run(args, sub),
+        (Command::Fmt(args), Some((_, sub))) => fmt::run(args, sub),
         // clap guarantees the subcommand matches exist; be safe anyway.
         (_, None) => EXIT_FAILURE,
     };
