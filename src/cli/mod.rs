@@ -1,6 +1,6 @@
 //! The `rayshade` command line: subcommands, shared options, exit codes.
 //!
-//! Subcommands `check`, `lint`, `convert` and `render` are variants of
+//! Subcommands `check`, `lint`, `convert`, `render` and `fmt` are variants of
 //! [`Command`], each flattening the same
 //! [`input::InputArgs`]. Options shared by every subcommand must not use
 //! rayshade's own single-letter options with other meanings (`-D` is the
@@ -11,6 +11,7 @@
 
 mod check;
 mod convert;
+mod fmt;
 mod input;
 mod lint;
 mod render;
@@ -46,11 +47,14 @@ enum Command {
     Lint(lint::LintArgs),
     /// Render a scene as the original rayshade 4.0.6 does.
     Render(Box<render::RenderArgs>),
-    /// Convert a scene to meshes: glTF 2.0 (.glb, .gltf) or Wavefront OBJ.
+    /// Convert a scene: to glTF 2.0 (.glb, .gltf), Wavefront OBJ, or .ray.
     Convert(convert::ConvertArgs),
     /// Render a scene analytically and from its tessellation; heat map
     /// and PSNR.
     Verify(Box<verify::VerifyArgs>),
+    /// Format .ray files canonically (white space only: comments, `#`
+    /// directives and macros stay as written).
+    Fmt(fmt::FmtArgs),
 }
 
 /// When to colour human output.
@@ -124,6 +128,7 @@ where
         (Command::Render(args), Some((_, sub))) => render::run(args, sub),
         (Command::Convert(args), Some((_, sub))) => convert::run(args, sub),
         (Command::Verify(args), Some((_, sub))) => verify::run(args, sub),
+        (Command::Fmt(args), Some((_, sub))) => fmt::run(args, sub),
         // clap guarantees the subcommand matches exist; be safe anyway.
         (_, None) => EXIT_FAILURE,
     };
