@@ -2,18 +2,20 @@
 //!
 //! A format is a folder with a front end (reading into the one
 //! [`crate::scene`] model) and/or a back end (writing it), chosen by file
-//! extension ([`Format`]). Today: `.ray` in, glTF 2.0 (`.glb`, `.gltf`) and
-//! Wavefront OBJ (`.obj` + `.mtl`) out. Reading meshes and writing `.ray`
-//! belong to the import issue and are refused with a clear diagnostic.
+//! extension ([`Format`]). In: `.ray`, and meshes through the importers
+//! ([`import`]: Wavefront OBJ + MTL, glTF 2.0, NFF). Out: glTF 2.0 (`.glb`,
+//! `.gltf`) and Wavefront OBJ (`.obj` + `.mtl`).
 //!
-//! The pipeline is `load → proc::scene_mesh::build (tessellation, CSG) →
-//! back end → files`. Back ends return their files in memory; [`convert`]
+//! The pipeline is `load or import → proc::scene_mesh::build (tessellation,
+//! CSG) → back end → files`. Back ends return their files in memory; [`convert`]
 //! writes each one to a temporary file beside the target and renames them
 //! all at the end, so a failed conversion leaves no partial output and the
 //! input is never overwritten.
 
 pub mod gltf;
+pub mod import;
 pub mod material;
+pub mod nff;
 pub mod obj;
 
 use std::path::{Path, PathBuf};
@@ -35,6 +37,8 @@ pub enum Format {
     Gltf,
     /// Wavefront OBJ with an MTL material library.
     Obj,
+    /// Eric Haines' Neutral File Format (the SPD's own output); read only.
+    Nff,
 }
 
 impl Format {
@@ -46,6 +50,7 @@ impl Format {
             "glb" => Format::Glb,
             "gltf" => Format::Gltf,
             "obj" => Format::Obj,
+            "nff" => Format::Nff,
             _ => return None,
         })
     }
@@ -56,7 +61,13 @@ impl Format {
             Format::Glb => "glTF binary (.glb)",
             Format::Gltf => "glTF (.gltf)",
             Format::Obj => "Wavefront OBJ (.obj)",
+            Format::Nff => "Neutral File Format (.nff)",
         }
+    }
+
+    /// Whether it is a mesh format read by an importer.
+    pub fn is_mesh(self) -> bool {
+        !matches!(self, Format::Ray)
     }
 
     /// Whether there is a back end writing this format.
@@ -91,6 +102,9 @@ pub struct ConvertOptions {
     pub bake_textures: Option<u32>,
     /// The time to freeze animation at (`None`: the scene's `starttime`).
     pub time: Option<f64>,
+    /// Mesh input: the file's up axis when the user gave one (`None`: the
+    /// format's own, +Y for glTF, as written for OBJ and NFF).
+    pub input_up: Option<Up>,
 }
 
 /// A file a back end produced: its path and contents.
@@ -118,7 +132,7 @@ pub fn backend(format: Format) -> Option<Box<dyn Backend>> {
     match format {
         Format::Glb | Format::Gltf => Some(Box::new(gltf::back::GltfWriter { format })),
         Format::Obj => Some(Box::new(obj::back::ObjWriter)),
-        Format::Ray => None,
+        Format::Ray | Format::Nff => None,
     }
 }
 
@@ -156,7 +170,7 @@ pub fn check_pair(input: &Path, output: &Path) -> Result<(Format, Format), Box<D
         Box::new(Diagnostic::new(
             codes::UNSUPPORTED_CONVERSION,
             format!(
-                "cannot tell the format of `{}` from its extension (expected .ray)",
+                "cannot tell the format of `{}` from its extension (expected .ray, .obj, .gltf, .glb or .nff)",
                 input.display()
             ),
         ))
@@ -170,15 +184,14 @@ pub fn check_pair(input: &Path, output: &Path) -> Result<(Format, Format), Box<D
             ),
         ))
     })?;
-    if from != Format::Ray {
-        return Err(Box::new(Diagnostic::new(
-            codes::UNSUPPORTED_CONVERSION,
-            format!(
-                "reading {} is not implemented yet: importing meshes into rayshade belongs to the import issue (mesh → .ray)",
-                from.name()
-            ),
-        )
-        .with_help("convert from a .ray scene to .glb, .gltf or .obj")));
+    if to == Format::Nff {
+        return Err(Box::new(
+            Diagnostic::new(
+                codes::UNSUPPORTED_CONVERSION,
+                "writing NFF is not supported: NFF is read only",
+            )
+            .with_help("convert to .glb, .gltf or .obj"),
+        ));
     }
     if to == Format::Ray {
         return Err(Box::new(Diagnostic::new(
@@ -188,6 +201,50 @@ pub fn check_pair(input: &Path, output: &Path) -> Result<(Format, Format), Box<D
         .with_help("convert to .glb, .gltf or .obj")));
     }
     Ok((from, to))
+}
+
+/// Reads the input: a `.ray` scene through the front end, a mesh through
+/// its importer. `Err` holds the diagnostics when nothing could be read.
+pub fn read_input(
+    input: &Path,
+    from: Format,
+    options: &ConvertOptions,
+    load: &LoadOptions,
+) -> (Option<Scene>, Diagnostics) {
+    if from.is_mesh() {
+        let import_options = import::ImportOptions {
+            up: options.input_up,
+            ..import::ImportOptions::default()
+        };
+        return match import::read_mesh(input, from, &import_options) {
+            Ok(i) => (Some(i.scene), i.diagnostics),
+            Err(e) => {
+                let mut diags = Diagnostics::new();
+                fail(
+                    &mut diags,
+                    codes::IO_ERROR,
+                    format!("cannot read `{}`: {e}", input.display()),
+                );
+                (None, diags)
+            }
+        };
+    }
+    let mut load = load.clone();
+    // A height field or image that cannot be read would silently change
+    // the export: make it an error.
+    load.lower.data_file_severity = Severity::Error;
+    match load_scene(input, &load) {
+        Ok(l) => (Some(l.scene), l.diagnostics),
+        Err(e) => {
+            let mut diags = Diagnostics::new();
+            fail(
+                &mut diags,
+                codes::IO_ERROR,
+                format!("cannot read `{}`: {}", input.display(), e.error),
+            );
+            (None, diags)
+        }
+    }
 }
 
 /// Converts `input` to `output` (format by extension). Loads the scene
@@ -201,7 +258,7 @@ pub fn convert(
     load: &LoadOptions,
 ) -> ConvertOutcome {
     let mut diags = Diagnostics::new();
-    let (_, to) = match check_pair(input, output) {
+    let (from, to) = match check_pair(input, output) {
         Ok(p) => p,
         Err(d) => {
             diags.push(*d);
@@ -235,27 +292,16 @@ pub fn convert(
             source: None,
         };
     }
-    let mut load = load.clone();
-    // A height field or image that cannot be read would silently change
-    // the export: make it an error.
-    load.lower.data_file_severity = Severity::Error;
-    let loaded = match load_scene(input, &load) {
-        Ok(l) => l,
-        Err(e) => {
-            fail(
-                &mut diags,
-                codes::IO_ERROR,
-                format!("cannot read `{}`: {}", input.display(), e.error),
-            );
-            return ConvertOutcome {
-                diagnostics: diags,
-                stats: None,
-                source: None,
-            };
-        }
+    let (scene, read_diags) = read_input(input, from, options, load);
+    diags.extend(read_diags);
+    let Some(scene) = scene else {
+        return ConvertOutcome {
+            diagnostics: diags,
+            stats: None,
+            source: None,
+        };
     };
-    let source = Some(loaded.unit.clone());
-    diags.extend(loaded.diagnostics);
+    let source = Some(scene.source.clone());
     if diags.has_errors() {
         return ConvertOutcome {
             diagnostics: diags,
@@ -263,7 +309,7 @@ pub fn convert(
             source,
         };
     }
-    let outcome = convert_scene(&loaded.scene, output, to, options, &mut diags);
+    let outcome = convert_scene(&scene, output, to, options, &mut diags);
     ConvertOutcome {
         diagnostics: diags,
         stats: outcome,

@@ -1,3 +1,4 @@
-//! Wavefront OBJ + MTL: the writer (`back`).
+//! Wavefront OBJ + MTL: the reader (`read`) and the writer (`back`).
 
 pub mod back;
+pub mod read;

@@ -1,5 +1,6 @@
 //! `rayshade convert IN OUT`: a scene to glTF (`.glb`, `.gltf`) or OBJ,
-//! picked by the output's extension (see docs/export.md).
+//! picked by the output's extension (see docs/export.md); a mesh (OBJ,
+//! glTF, NFF) into a scene (docs/import.md).
 
 use std::io::{self, Write};
 use std::path::PathBuf;
@@ -34,7 +35,7 @@ pub enum UpAxis {
 /// read or written.
 #[derive(Args, Debug)]
 pub struct ConvertArgs {
-    /// The scene to read (.ray).
+    /// The scene to read: .ray, or a mesh (.obj, .gltf, .glb, .nff).
     #[arg(value_name = "IN")]
     pub input: PathBuf,
 
@@ -59,7 +60,10 @@ pub struct ConvertArgs {
           value_parser = clap::value_parser!(u64).range(1..))]
     pub max_triangles: u64,
 
-    /// Up axis of the output.
+    /// Up axis of the mesh side: of the output for .ray → mesh; of the
+    /// input when reading a mesh (default: the format's convention, +Y for
+    /// glTF, coordinates as written for OBJ and NFF), and of the output too
+    /// for mesh → mesh.
     #[arg(long, value_enum, default_value_t = UpAxis::Y)]
     pub up: UpAxis,
 
@@ -149,6 +153,13 @@ pub fn run(args: &ConvertArgs, matches: &ArgMatches) -> u8 {
         embed: args.embed,
         bake_textures: args.bake_textures,
         time: args.time,
+        // A mesh file's own convention unless the user said which axis is
+        // up (glTF +Y; OBJ and NFF as written).
+        input_up: (matches.value_source("up") == Some(clap::parser::ValueSource::CommandLine))
+            .then_some(match args.up {
+                UpAxis::Y => Up::Y,
+                UpAxis::Z => Up::Z,
+            }),
     };
     let load = LoadOptions {
         preprocess: input.preprocess,

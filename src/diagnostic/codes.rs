@@ -206,6 +206,26 @@ codes! {
         "a CSG result with a near-zero-thickness piece (coincident surfaces)";
     DISC_CAP_REVERSED = "RS914", "disc-cap-reversed", Info,
         "a disc capping a cylinder or cone in a CSG operand faces inward";
+
+    // ---- import (`rayshade convert` from OBJ, glTF, NFF): RS950-RS969
+    MESH_SYNTAX = "RS950", "mesh-syntax", Warning,
+        "a line of a mesh file that cannot be read (not a number, missing values, unknown statement); that element is left out";
+    MESH_INDEX = "RS951", "mesh-index-out-of-range", Warning,
+        "a face that refers to a vertex, normal or texture coordinate that does not exist or could not be read; the face is left out";
+    DEGENERATE_FACE = "RS952", "degenerate-face", Warning,
+        "a face with fewer than three vertices or no area; it is left out";
+    MISSING_MATERIAL_LIBRARY = "RS953", "missing-material-library", Warning,
+        "a material library (`mtllib`) that cannot be read; its materials get the default surface";
+    UNDEFINED_MATERIAL = "RS954", "undefined-material", Warning,
+        "a material name that no library defines; its faces get the default surface";
+    MISSING_TEXTURE = "RS955", "missing-texture", Warning,
+        "a texture file a material names that does not exist";
+    MESH_ELEMENT_DROPPED = "RS956", "mesh-element-dropped", Info,
+        "something in a mesh file rayshade cannot express (lines, points, curves, emission, texture maps); it is left out";
+    INVALID_MESH_FILE = "RS957", "invalid-mesh-file", Error,
+        "a mesh file that cannot be read at all (not glTF, a missing buffer)";
+    MESH_TRIANGULATED = "RS958", "mesh-triangulated", Info,
+        "non-planar polygons, or polygons with normals or uvs, written as triangles";
 }
 
 /// Looks a code up by number (`RS012`) or name (`missing-arguments`).

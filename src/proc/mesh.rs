@@ -213,6 +213,50 @@ impl Mesh {
         }
     }
 
+    /// Appends many meshes at once. Like [`Mesh::append`] on each in turn,
+    /// but the sources are merged through a hash map: appending the meshes
+    /// of n primitives one by one compares every new source with all the
+    /// earlier ones (quadratic; seconds for an imported mesh of 100,000
+    /// faces).
+    pub fn append_all(&mut self, others: &[Mesh]) {
+        let mut index: std::collections::HashMap<Provenance, u32> = self
+            .sources
+            .iter()
+            .enumerate()
+            .map(|(i, s)| (*s, i as u32))
+            .collect();
+        let (mut p, mut t) = (0, 0);
+        for o in others {
+            p += o.positions.len();
+            t += o.triangles.len();
+        }
+        self.positions.reserve(p);
+        self.normals.reserve(p);
+        self.uvs.reserve(p);
+        self.triangles.reserve(t);
+        self.tri_source.reserve(t);
+        let mut map = Vec::new();
+        for other in others {
+            let base = self.positions.len() as u32;
+            self.positions.extend_from_slice(&other.positions);
+            self.normals.extend_from_slice(&other.normals);
+            self.uvs.extend_from_slice(&other.uvs);
+            map.clear();
+            for s in &other.sources {
+                let next = self.sources.len() as u32;
+                let i = *index.entry(*s).or_insert(next);
+                if i == next {
+                    self.sources.push(*s);
+                }
+                map.push(i);
+            }
+            for (t, &s) in other.triangles.iter().zip(&other.tri_source) {
+                self.triangles.push([t[0] + base, t[1] + base, t[2] + base]);
+                self.tri_source.push(map[s as usize]);
+            }
+        }
+    }
+
     /// The index of a source, added if new.
     pub fn source_index(&mut self, s: Provenance) -> u32 {
         match self.sources.iter().position(|x| *x == s) {

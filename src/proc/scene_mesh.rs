@@ -462,7 +462,7 @@ impl<K: CsgKernel> Builder<'_, K> {
             detail: 0,
         });
         let cached = key.as_ref().and_then(|k| self.batch_cache.get(k).cloned());
-        let mut batch = Mesh::default();
+        let mut batch_parts: Vec<Mesh> = Vec::new();
         let mut pieces: Vec<Mesh> = Vec::new();
         for &c in children {
             if self.too_large {
@@ -491,13 +491,16 @@ impl<K: CsgKernel> Builder<'_, K> {
                     {
                         pieces.push(m);
                     } else {
-                        batch.append(&m);
+                        batch_parts.push(m);
                     }
                 }
             } else if let Some(n) = self.node(c, ctx) {
                 nodes.push(n);
             }
         }
+        let mut batch = Mesh::default();
+        batch.append_all(&batch_parts);
+        drop(batch_parts);
         let leaves: Vec<(u32, Affine)> = match cached {
             Some(l) => {
                 for (m, _) in &l {

@@ -15,7 +15,7 @@
 mod blob;
 mod flat;
 mod heightfield;
-mod poly;
+pub mod poly;
 mod quadric;
 mod sphere;
 

@@ -44,6 +44,59 @@ fn winding(loop2: &[DVec2], p: DVec2) -> i32 {
     w
 }
 
+/// The fan of a strictly convex, counter-clockwise loop (no reflex corner,
+/// no reversal, turning once around): the same triangles up to diagonals
+/// as the constrained Delaunay path, without building a triangulation —
+/// most polygons of real meshes are quads and other convex faces, and the
+/// general path costs about ten times more. `None` for anything else.
+fn convex_fan(p: &[DVec2]) -> Option<Vec<[u32; 3]>> {
+    let n = p.len();
+    let (mut x_changes, mut y_changes) = (0, 0);
+    let (mut last_dx, mut last_dy) = (0.0f64, 0.0f64);
+    for i in 0..n {
+        let a = p[i];
+        let b = p[(i + 1) % n];
+        let c = p[(i + 2) % n];
+        let (e, f) = (b - a, c - b);
+        let cross = e.perp_dot(f);
+        if cross < 0.0 || (cross == 0.0 && e.dot(f) < 0.0) {
+            return None;
+        }
+        // A convex loop's edge directions change the sign of dx (and of dy)
+        // exactly twice; a star's more often.
+        if e.x != 0.0 {
+            if last_dx != 0.0 && (e.x > 0.0) != (last_dx > 0.0) {
+                x_changes += 1;
+            }
+            last_dx = e.x;
+        }
+        if e.y != 0.0 {
+            if last_dy != 0.0 && (e.y > 0.0) != (last_dy > 0.0) {
+                y_changes += 1;
+            }
+            last_dy = e.y;
+        }
+    }
+    // Close the loop: compare the last direction with the first.
+    let first = p[1] - p[0];
+    if first.x != 0.0 && last_dx != 0.0 && (first.x > 0.0) != (last_dx > 0.0) {
+        x_changes += 1;
+    }
+    if first.y != 0.0 && last_dy != 0.0 && (first.y > 0.0) != (last_dy > 0.0) {
+        y_changes += 1;
+    }
+    if x_changes > 2 || y_changes > 2 {
+        return None;
+    }
+    let mut triangles = Vec::with_capacity(n - 2);
+    for i in 1..n - 1 {
+        if (p[i] - p[0]).perp_dot(p[i + 1] - p[0]) > 0.0 {
+            triangles.push([0, i as u32, i as u32 + 1]);
+        }
+    }
+    Some(triangles)
+}
+
 /// The result of triangulating a polygon in its plane.
 pub struct PolyTriangulation {
     /// 3-D points: the polygon's vertices, then any points added where
@@ -76,6 +129,14 @@ pub fn triangulate_polygon(v: &[DVec3]) -> Option<PolyTriangulation> {
         .iter()
         .map(|&p| DVec2::new((p - origin).dot(u), (p - origin).dot(w)))
         .collect();
+    if let Some(triangles) = convex_fan(&flat) {
+        return Some(PolyTriangulation {
+            points: v.to_vec(),
+            triangles,
+            normal: n,
+            self_intersecting: false,
+        });
+    }
     let mut cdt = ConstrainedDelaunayTriangulation::<Point2<f64>>::new();
     let mut handles = Vec::with_capacity(v.len());
     for q in &flat {
@@ -155,4 +216,61 @@ pub(super) fn poly(v: &[DVec3], ctx: &Context) -> Result<(Mesh, Vec<TessNote>), 
         mesh.tri(tri[0], tri[1], tri[2]);
     }
     Ok((mesh, notes))
+}
+
+#[cfg(test)]
+mod convex_tests {
+    use super::*;
+
+    fn area(t: &PolyTriangulation) -> f64 {
+        t.triangles
+            .iter()
+            .map(|tri| {
+                let [a, b, c] = tri.map(|i| t.points[i as usize]);
+                (b - a).cross(c - a).length() / 2.0
+            })
+            .sum()
+    }
+
+    #[test]
+    fn convex_polygons_take_the_fan_and_stars_do_not() {
+        let square = [
+            DVec2::new(0.0, 0.0),
+            DVec2::new(1.0, 0.0),
+            DVec2::new(1.0, 1.0),
+            DVec2::new(0.0, 1.0),
+        ];
+        assert_eq!(convex_fan(&square).map(|t| t.len()), Some(2));
+        // A pentagram turns the same way at every corner but twice around.
+        let star: Vec<DVec2> = (0..5)
+            .map(|k| {
+                let a = (k as f64) * 4.0 * std::f64::consts::PI / 5.0;
+                DVec2::new(a.cos(), a.sin())
+            })
+            .collect();
+        assert!(convex_fan(&star).is_none());
+        // A concave L.
+        let l = [
+            DVec2::new(0.0, 0.0),
+            DVec2::new(2.0, 0.0),
+            DVec2::new(2.0, 1.0),
+            DVec2::new(1.0, 1.0),
+            DVec2::new(1.0, 2.0),
+            DVec2::new(0.0, 2.0),
+        ];
+        assert!(convex_fan(&l).is_none());
+        let l3: Vec<DVec3> = l.iter().map(|p| DVec3::new(p.x, p.y, 0.0)).collect();
+        let t = triangulate_polygon(&l3).expect("triangulates");
+        assert!((area(&t) - 3.0).abs() < 1e-12);
+        // A regular 12-gon: the fan covers exactly its area.
+        let ring: Vec<DVec3> = (0..12)
+            .map(|k| {
+                let a = (k as f64) * std::f64::consts::PI / 6.0;
+                DVec3::new(a.cos(), 0.0, a.sin())
+            })
+            .collect();
+        let t = triangulate_polygon(&ring).expect("triangulates");
+        assert_eq!(t.triangles.len(), 10);
+        assert!((area(&t) - 3.0).abs() < 1e-12);
+    }
 }

@@ -1,0 +1,389 @@
+//! What the mesh readers (OBJ, glTF, NFF) share: the source unit of the
+//! files read, names the original rayshade accepts, and the grid that
+//! large meshes are wrapped in.
+//!
+//! Each reader is a front end into the one [`crate::scene`] model: it
+//! builds a [`Scene`] whose spans point into the mesh file (and its MTL
+//! libraries), so diagnostics show the mesh file's line and column, and
+//! every consumer (check, lint, render, export, the `.ray` writer) works on
+//! imported scenes as on `.ray` ones.
+
+use std::collections::HashSet;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use glam::DVec3;
+
+use super::Format;
+use crate::diagnostic::{codes, Diagnostic, Diagnostics, Locator};
+use crate::proc::mesh::Aabb;
+use crate::scene::{
+    Aggregate, AggregateKind, Binding, NamedObject, Node, NodeId, NodeKind, ObjectId, Scene,
+};
+use crate::span::{FileId, Segment, SourceFile, SourceMap, SourceUnit, Span};
+use crate::syntax::token::Keyword;
+
+/// What the user asked of an import.
+#[derive(Clone, Debug)]
+pub struct ImportOptions {
+    /// Which axis is up in the file, when the user said (`None`: the
+    /// format's convention: +Y for glTF, turned onto rayshade's +Z; OBJ
+    /// and NFF coordinates are kept as they are).
+    pub up: Option<super::Up>,
+    /// Aggregates of at least this many primitives become a `grid`.
+    pub grid_threshold: usize,
+}
+
+impl Default for ImportOptions {
+    fn default() -> Self {
+        ImportOptions {
+            up: None,
+            grid_threshold: GRID_THRESHOLD,
+        }
+    }
+}
+
+/// A `list` makes the original rayshade test every member against every
+/// ray; from this many members on a `grid` is much faster.
+pub const GRID_THRESHOLD: usize = 64;
+
+/// Most voxels per axis of a generated grid (rayshade allocates nx·ny·nz
+/// cells up front).
+const GRID_MAX_AXIS: f64 = 128.0;
+
+/// The outcome of reading a mesh file.
+pub struct Imported {
+    pub scene: Scene,
+    pub diagnostics: Diagnostics,
+}
+
+/// Reads a mesh file (format by extension) into a scene. `Err` only when
+/// the file itself cannot be read; everything else is a diagnostic.
+pub fn read_mesh(
+    path: &Path,
+    format: Format,
+    options: &ImportOptions,
+) -> Result<Imported, std::io::Error> {
+    match format {
+        Format::Obj => super::obj::read::read_obj(path, options),
+        Format::Nff => super::nff::read::read_nff(path, options),
+        Format::Gltf | Format::Glb | Format::Ray => Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            "a .ray file is not a mesh",
+        )),
+    }
+}
+
+/// Reads a text file as UTF-8, or as Latin-1 when it is not (with a
+/// warning), so that byte offsets stay meaningful either way.
+pub fn read_text(path: &Path, diags: &mut Diagnostics) -> Result<String, std::io::Error> {
+    let bytes = std::fs::read(path)?;
+    Ok(match String::from_utf8(bytes) {
+        Ok(s) => s,
+        Err(e) => {
+            diags.push(
+                Diagnostic::new(
+                    codes::NOT_UTF8,
+                    format!("`{}` is not valid UTF-8; read as Latin-1", path.display()),
+                )
+                .with_severity(crate::diagnostic::Severity::Warning),
+            );
+            e.into_bytes().into_iter().map(char::from).collect()
+        }
+    })
+}
+
+/// Builds the source unit of an import: the main file first, then any
+/// file it refers to (MTL libraries), one after the other in the unit's
+/// text, each mapped to its own file.
+pub struct UnitBuilder {
+    text: String,
+    files: Vec<(PathBuf, Arc<str>, u32, u32)>,
+}
+
+impl UnitBuilder {
+    /// Starts with the main file's text: its spans are offsets into it.
+    pub fn new(path: &Path, text: String) -> UnitBuilder {
+        let len = text.len() as u32;
+        UnitBuilder {
+            text,
+            files: vec![(path.to_path_buf(), display_name(path), 0, len)],
+        }
+    }
+
+    /// The main file's text.
+    pub fn main_text(&self) -> &str {
+        &self.text[..self.files[0].3 as usize]
+    }
+
+    /// Appends another file; returns the offset of its first byte in the
+    /// unit (add it to offsets within the file to get spans).
+    pub fn add_file(&mut self, path: &Path, text: &str) -> u32 {
+        if !self.text.ends_with('\n') && !self.text.is_empty() {
+            self.text.push('\n');
+        }
+        let start = self.text.len() as u32;
+        self.text.push_str(text);
+        self.files.push((
+            path.to_path_buf(),
+            display_name(path),
+            start,
+            text.len() as u32,
+        ));
+        start
+    }
+
+    /// The text of the unit from `start` (a file added by [`Self::add_file`]).
+    pub fn text_from(&self, start: u32, len: usize) -> &str {
+        &self.text[start as usize..start as usize + len]
+    }
+
+    pub fn finish(self) -> Arc<SourceUnit> {
+        let text: Arc<str> = self.text.into();
+        let mut map = SourceMap::new();
+        for (i, (path, name, start, len)) in self.files.into_iter().enumerate() {
+            // The main file's text is the whole unit text (shared, not
+            // copied: a mesh file can be large); offsets past its end belong
+            // to the files added after it and are never resolved to it.
+            let file_text: Arc<str> = if i == 0 {
+                text.clone()
+            } else {
+                text[start as usize..(start + len) as usize].into()
+            };
+            let file: FileId = map.add_file(SourceFile::new(path, name, file_text));
+            map.push_segment(Segment {
+                out_start: start,
+                file,
+                file_start: 0,
+                file_len: len,
+                exact: true,
+                expansion: None,
+            });
+        }
+        map.output_len = text.len() as u32;
+        Arc::new(SourceUnit { text, map })
+    }
+}
+
+fn display_name(path: &Path) -> Arc<str> {
+    path.display().to_string().into()
+}
+
+/// Names as the original rayshade reads them: one word (a letter, then
+/// letters, digits, `.`, `_`, `-`) that is not a keyword, unique within
+/// its namespace.
+#[derive(Default)]
+pub struct Namer {
+    used: HashSet<String>,
+}
+
+impl Namer {
+    /// A fresh name made from `wanted` (`fallback` when it has no usable
+    /// characters).
+    pub fn name(&mut self, wanted: &str, fallback: &str) -> String {
+        let mut base: String = wanted
+            .chars()
+            .map(|c| {
+                if c.is_ascii_alphanumeric() || matches!(c, '.' | '_' | '-') {
+                    c
+                } else {
+                    '_'
+                }
+            })
+            .collect();
+        if base.trim_matches('_').is_empty() {
+            base = fallback.to_string();
+        }
+        if !base.starts_with(|c: char| c.is_ascii_alphabetic()) {
+            base.insert(0, 'n');
+        }
+        if Keyword::from_word(base.as_bytes()).is_some() || PREDEFINED.contains(&base.as_str()) {
+            base.push('_');
+        }
+        let mut name = base.clone();
+        let mut k = 2;
+        while !self.used.insert(name.clone()) {
+            name = format!("{base}_{k}");
+            k += 1;
+        }
+        name
+    }
+}
+
+/// Words the expression language predefines (not usable as names).
+const PREDEFINED: &[&str] = &[
+    "pi", "dtor", "rtod", "time", "frame", "sin", "cos", "tan", "asin", "acos", "atan", "sqrt",
+    "hypot", "linear",
+];
+
+/// Adds a node to the arena.
+pub fn push_node(scene: &mut Scene, kind: NodeKind, surface: Binding, span: Span) -> NodeId {
+    let id = NodeId(scene.nodes.len() as u32);
+    scene.nodes.push(Node {
+        kind,
+        surface,
+        transforms: Box::new([]),
+        textures: Box::new([]),
+        span,
+    });
+    id
+}
+
+/// Grid voxel counts for `count` primitives in `bounds`: about one voxel
+/// per primitive, split along the axes in proportion to the extents.
+pub fn grid_size(count: usize, bounds: &Aabb) -> (i32, i32, i32) {
+    let size = if bounds.is_empty() {
+        DVec3::ONE
+    } else {
+        bounds.size()
+    };
+    let longest = size.max_element();
+    if !(longest.is_finite() && longest > 0.0) {
+        return (1, 1, 1);
+    }
+    let voxels = (count as f64).clamp(1.0, GRID_MAX_AXIS.powi(3));
+    // Relative extents, each at least a hundredth of the longest so a flat
+    // mesh still gets a few cells across its thin side.
+    let rel = (size / longest).max(DVec3::splat(0.01));
+    let k = (voxels / (rel.x * rel.y * rel.z)).cbrt();
+    let axis = |r: f64| (k * r).round().clamp(1.0, GRID_MAX_AXIS) as i32;
+    (axis(rel.x), axis(rel.y), axis(rel.z))
+}
+
+/// Wraps primitives in an aggregate: a `grid` from `threshold` members on
+/// (sized by [`grid_size`]), a `list` below. One member is returned as it
+/// is.
+pub fn aggregate(
+    scene: &mut Scene,
+    children: Vec<NodeId>,
+    bounds: &Aabb,
+    threshold: usize,
+    surface: Binding,
+    span: Span,
+) -> NodeId {
+    if children.len() == 1 && surface.is_none() {
+        return children[0];
+    }
+    let kind = if children.len() >= threshold {
+        let (nx, ny, nz) = grid_size(children.len(), bounds);
+        AggregateKind::Grid { nx, ny, nz }
+    } else {
+        AggregateKind::List
+    };
+    push_node(
+        scene,
+        NodeKind::Aggregate(Box::new(Aggregate {
+            kind,
+            children,
+            end_span: span,
+        })),
+        surface,
+        span,
+    )
+}
+
+/// Defines a named object and returns its id.
+pub fn define_object(scene: &mut Scene, name: String, root: NodeId, span: Span) -> ObjectId {
+    let id = ObjectId(scene.objects.len() as u32);
+    scene.objects.push(NamedObject {
+        name: name.into(),
+        root,
+        span,
+        name_span: span,
+    });
+    id
+}
+
+/// Points the camera at the whole scene from the front, a little from
+/// above and the side (−Y looking at +Y, +Z up, as rayshade's default
+/// camera does), far enough for the 45° default field of view, when the
+/// file had no camera of its own.
+pub fn frame_camera(scene: &mut Scene, bounds: &Aabb) {
+    if bounds.is_empty() || scene.camera.eye.is_set() {
+        return;
+    }
+    let center = bounds.center();
+    let radius = (bounds.size().length() / 2.0).max(1e-6);
+    if !(center.is_finite() && radius.is_finite()) {
+        return;
+    }
+    // Distance at which a sphere of `radius` fills a 45° field of view.
+    let distance = radius / (22.5f64.to_radians()).sin() * 1.05;
+    let dir = DVec3::new(0.35, -1.0, 0.45).normalize();
+    let span = Span::default();
+    scene.camera.eye.set(center + dir * distance, span);
+    scene.camera.look.set(center, span);
+    scene.camera.up.set(DVec3::Z, span);
+}
+
+/// A diagnostic located at a span of the unit, pushed.
+pub fn report(diags: &mut Diagnostics, map: &SourceMap, d: Diagnostic, span: Span, label: &str) {
+    let label = (!label.is_empty()).then(|| label.to_string());
+    diags.push(Locator::new(map).label(d, span, label));
+}
+
+/// Diagnostics whose places are unit spans, kept until the unit is
+/// finished (the source map only exists then).
+#[derive(Default)]
+pub struct Pending {
+    list: Vec<(Diagnostic, Option<(Span, String)>)>,
+    /// Errors beyond this many are counted, not kept.
+    errors: usize,
+}
+
+impl Pending {
+    pub fn push(&mut self, d: Diagnostic, span: Span, label: impl Into<String>) {
+        if d.severity == crate::diagnostic::Severity::Error {
+            self.errors += 1;
+        }
+        self.list.push((d, Some((span, label.into()))));
+    }
+
+    pub fn push_unlocated(&mut self, d: Diagnostic) {
+        self.list.push((d, None));
+    }
+
+    pub fn error_count(&self) -> usize {
+        self.errors
+    }
+
+    /// Resolves every place through the finished unit.
+    pub fn flush(self, map: &SourceMap, diags: &mut Diagnostics) {
+        for (d, place) in self.list {
+            match place {
+                Some((span, label)) => report(diags, map, d, span, &label),
+                None => diags.push(d),
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_are_words_and_unique() {
+        let mut n = Namer::default();
+        assert_eq!(n.name("Cube.001", "o"), "Cube.001");
+        assert_eq!(n.name("Cube.001", "o"), "Cube.001_2");
+        assert_eq!(n.name("sphere", "o"), "sphere_");
+        assert_eq!(n.name("12 pieces", "o"), "n12_pieces");
+        assert_eq!(n.name("  ", "mesh"), "mesh");
+        assert_eq!(n.name("pi", "o"), "pi_");
+    }
+
+    #[test]
+    fn grid_follows_the_extents() {
+        let mut b = Aabb::default();
+        b.add(DVec3::ZERO);
+        b.add(DVec3::new(10.0, 10.0, 10.0));
+        assert_eq!(grid_size(1000, &b), (10, 10, 10));
+        let mut flat = Aabb::default();
+        flat.add(DVec3::ZERO);
+        flat.add(DVec3::new(100.0, 100.0, 0.0));
+        let (x, y, z) = grid_size(10_000, &flat);
+        assert!(x == y && x > 50 && z == 1, "{x} {y} {z}");
+        assert_eq!(grid_size(100_000_000, &b), (128, 128, 128));
+    }
+}

@@ -1,0 +1,3 @@
+//! Eric Haines' Neutral File Format (NFF): the reader (`read`).
+
+pub mod read;

@@ -1,0 +1,1089 @@
+//! The Wavefront OBJ + MTL reader: a front end into the scene model.
+//!
+//! Hand-written rather than on `tobj` (the design card's choice), because
+//! tobj cannot give what this reader must: its `LoadError` has no line or
+//! column and ends the whole load at the first bad token, so a file with
+//! one bad number would give nothing; and it triangulates polygons as fans,
+//! which is wrong for concave ones. This reader is one pass over the text
+//! with byte offsets for every element, reports each problem at its place
+//! and leaves only the element concerned out.
+//!
+//! What becomes what (see `docs/import.md`):
+//! * `f` with 3 corners → `triangle` (Phong `triangle` with `vn`,
+//!   `triangleuv` with `vt`); with more → `poly` when planar and without
+//!   normals or uvs, else triangles from a constrained Delaunay
+//!   triangulation in the polygon's plane (never a fan);
+//! * `o`/`g` → a named object per group (instanced once in the World);
+//! * `usemtl` → the surface of that name from the `mtllib` files;
+//! * groups of [`GRID_THRESHOLD`](crate::converters::import::GRID_THRESHOLD)
+//!   faces or more → a `grid`.
+//!
+//! Indices refer to elements defined before the face (negative ones count
+//! back from the last), as the OBJ specification says.
+
+use std::collections::HashMap;
+use std::path::Path;
+
+use glam::{DVec2, DVec3};
+
+use crate::converters::import::{
+    aggregate, define_object, frame_camera, push_node, read_text, ImportOptions, Imported, Namer,
+    Pending, UnitBuilder,
+};
+use crate::converters::Up;
+use crate::diagnostic::{codes, Diagnostic, Diagnostics};
+use crate::proc::mesh::Aabb;
+use crate::proc::tessellate::poly::{newell_normal, triangulate_polygon};
+use crate::scene::geometry::Triangle;
+use crate::scene::transform::normalize_like_reference;
+use crate::scene::{Binding, Color, NodeId, NodeKind, Scene, Surface, SurfaceId, SurfaceOrigin};
+use crate::span::Span;
+
+/// Reads an OBJ file (and the MTL libraries it names) into a scene.
+pub fn read_obj(path: &Path, options: &ImportOptions) -> Result<Imported, std::io::Error> {
+    let mut diagnostics = Diagnostics::new();
+    let text = read_text(path, &mut diagnostics)?;
+    let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    Ok(read_obj_text(path, text, &dir, options, diagnostics))
+}
+
+/// Reads OBJ text; `dir` is where `mtllib` names are looked up.
+pub fn read_obj_text(
+    path: &Path,
+    text: String,
+    dir: &Path,
+    options: &ImportOptions,
+    mut diagnostics: Diagnostics,
+) -> Imported {
+    let mut unit = UnitBuilder::new(path, text);
+    let mut scene = Scene::new(Default::default());
+    let mut pending = Pending::default();
+    let mut reader = ObjReader {
+        up: options.up,
+        positions: Vec::new(),
+        uvs: Vec::new(),
+        normals: Vec::new(),
+        groups: Vec::new(),
+        group_index: HashMap::new(),
+        current_group: None,
+        ungrouped: Group::default(),
+        materials: HashMap::new(),
+        material_uses: Vec::new(),
+        current_material: None,
+        libraries: Vec::new(),
+        libraries_named: 0,
+        dropped_kinds: Vec::new(),
+        corners: Vec::new(),
+        scratch: Vec::new(),
+        face_nodes: Vec::new(),
+        faces: 0,
+    };
+    reader.parse(unit.main_text(), &mut scene, &mut pending);
+
+    // Material libraries: appended to the unit so their diagnostics point
+    // into them.
+    let mut surface_namer = Namer::default();
+    let mut found: HashMap<String, SurfaceId> = HashMap::new();
+    for (lib, span) in std::mem::take(&mut reader.libraries) {
+        let file = dir.join(&lib);
+        let mtl = match std::fs::read(&file) {
+            Ok(b) => String::from_utf8_lossy(&b).into_owned(),
+            Err(e) => {
+                pending.push(
+                    Diagnostic::new(
+                        codes::MISSING_MATERIAL_LIBRARY,
+                        format!("cannot read the material library `{lib}`: {e}"),
+                    )
+                    .with_help(format!(
+                        "put `{lib}` beside the OBJ file ({}); until then its materials get rayshade's default surface",
+                        dir.display()
+                    )),
+                    span,
+                    "named here",
+                );
+                continue;
+            }
+        };
+        let base = unit.add_file(&file, &mtl);
+        let mtl_dir = file.parent().map(Path::to_path_buf).unwrap_or_default();
+        read_mtl(
+            unit.text_from(base, mtl.len()),
+            base,
+            &mtl_dir,
+            &mut scene,
+            &mut surface_namer,
+            &mut found,
+            &mut pending,
+        );
+    }
+
+    // Bind the `usemtl` names to the surfaces found. A name no library
+    // defines still gets a surface of its own, named after it, with the
+    // default surface's values: the `.ray` written keeps the structure and
+    // the user fills the surfaces in. Without any `mtllib` that is one
+    // warning for the file, else one per name.
+    let no_library = reader.libraries_named == 0;
+    let mut missing: Vec<(String, Span)> = Vec::new();
+    let mut binding_of = Vec::with_capacity(reader.material_uses.len());
+    for (name, span) in &reader.material_uses {
+        let id = match found.get(name) {
+            Some(&s) => s,
+            None => {
+                missing.push((name.clone(), *span));
+                let mut s = Surface::default_surface();
+                s.name = Some(surface_namer.name(name, "material").into());
+                s.origin = SurfaceOrigin::CopyOf(SurfaceId::DEFAULT);
+                s.span = *span;
+                let id = SurfaceId(scene.surfaces.len() as u32);
+                scene.surfaces.push(s);
+                found.insert(name.clone(), id);
+                id
+            }
+        };
+        binding_of.push(Binding::Explicit(id));
+    }
+    if no_library && !missing.is_empty() {
+        let (first, span) = &missing[0];
+        let list: Vec<&str> = missing.iter().take(8).map(|(n, _)| n.as_str()).collect();
+        let more = if missing.len() > 8 {
+            format!(" and {} more", missing.len() - 8)
+        } else {
+            String::new()
+        };
+        pending.push(
+            Diagnostic::new(
+                codes::UNDEFINED_MATERIAL,
+                format!(
+                    "the file uses {} material{} ({}{more}) but names no material library (`mtllib`)",
+                    missing.len(),
+                    if missing.len() == 1 { "" } else { "s" },
+                    list.join(", ")
+                ),
+            )
+            .with_help(format!(
+                "each gets a surface of its name with rayshade's default values (white plastic); `{first}` and the others can be edited in the .ray file, or add `mtllib FILE.mtl` to the OBJ file"
+            )),
+            *span,
+            "first used here",
+        );
+    } else {
+        for (name, span) in &missing {
+            pending.push(
+                Diagnostic::new(
+                    codes::UNDEFINED_MATERIAL,
+                    format!("material `{name}` is not defined in the material libraries read"),
+                )
+                .with_help("its faces get a surface of this name with rayshade's default values (white plastic)"),
+                *span,
+                "used here",
+            );
+        }
+    }
+    reader.finish(&mut scene, &binding_of, options);
+    let unit = unit.finish();
+    pending.flush(&unit.map, &mut diagnostics);
+    scene.source = unit;
+    Imported { scene, diagnostics }
+}
+
+/// One `o`/`g` group's faces.
+#[derive(Default)]
+struct Group {
+    name: String,
+    span: Span,
+    members: Vec<NodeId>,
+    bounds: Aabb,
+}
+
+/// A face corner: indices (0-based) into positions, uvs, normals.
+#[derive(Clone, Copy)]
+pub(crate) struct Corner {
+    pub v: u32,
+    pub vt: Option<u32>,
+    pub vn: Option<u32>,
+}
+
+struct ObjReader {
+    up: Option<Up>,
+    positions: Vec<DVec3>,
+    uvs: Vec<DVec2>,
+    normals: Vec<DVec3>,
+    groups: Vec<Group>,
+    group_index: HashMap<String, usize>,
+    current_group: Option<usize>,
+    ungrouped: Group,
+    /// `usemtl` names → index into `material_uses`.
+    materials: HashMap<String, u32>,
+    /// Each distinct `usemtl` name with its first use.
+    material_uses: Vec<(String, Span)>,
+    current_material: Option<u32>,
+    libraries: Vec<(String, Span)>,
+    /// `mtllib` statements seen (read or not).
+    libraries_named: usize,
+    /// Statement kinds left out (reported once each).
+    dropped_kinds: Vec<&'static str>,
+    corners: Vec<Corner>,
+    scratch: Vec<DVec3>,
+    face_nodes: Vec<NodeId>,
+    faces: usize,
+}
+
+/// The whitespace-separated tokens of a line with their offsets.
+struct Tokens<'a> {
+    line: &'a str,
+    at: usize,
+    base: u32,
+}
+
+impl<'a> Tokens<'a> {
+    fn next_token(&mut self) -> Option<(&'a str, Span)> {
+        let b = self.line.as_bytes();
+        while self.at < b.len() && b[self.at].is_ascii_whitespace() {
+            self.at += 1;
+        }
+        if self.at >= b.len() {
+            return None;
+        }
+        let start = self.at;
+        while self.at < b.len() && !b[self.at].is_ascii_whitespace() {
+            self.at += 1;
+        }
+        Some((
+            &self.line[start..self.at],
+            Span::new(self.base + start as u32, self.base + self.at as u32),
+        ))
+    }
+
+    /// The rest of the line, trimmed (names with spaces).
+    fn rest(&mut self) -> Option<(&'a str, Span)> {
+        let rest = &self.line[self.at..];
+        let lead = rest.len() - rest.trim_start().len();
+        let t = rest.trim();
+        self.at = self.line.len();
+        if t.is_empty() {
+            return None;
+        }
+        let start = self.base + (self.line.len() - rest.len() + lead) as u32;
+        Some((t, Span::new(start, start + t.len() as u32)))
+    }
+}
+
+/// Parses a number as OBJ writers write them (`1`, `-0.5`, `1e-3`).
+fn number(s: &str) -> Option<f64> {
+    let v: f64 = s.parse().ok()?;
+    v.is_finite().then_some(v)
+}
+
+impl ObjReader {
+    fn parse(&mut self, text: &str, scene: &mut Scene, pending: &mut Pending) {
+        let mut offset = 0usize;
+        for raw in text.split_inclusive('\n') {
+            let line_start = offset;
+            offset += raw.len();
+            let line = raw.trim_end_matches(['\n', '\r']);
+            let line = match line.find('#') {
+                Some(i) => &line[..i],
+                None => line,
+            };
+            let mut toks = Tokens {
+                line,
+                at: 0,
+                base: line_start as u32,
+            };
+            let Some((keyword, kw_span)) = toks.next_token() else {
+                continue;
+            };
+            let line_span = Span::new(line_start as u32, (line_start + line.len()) as u32);
+            match keyword {
+                "v" => {
+                    let p = self.numbers::<3>(&mut toks, kw_span, "a vertex", pending);
+                    let p = p.map_or(DVec3::NAN, |[x, y, z]| self.turn(DVec3::new(x, y, z)));
+                    self.positions.push(p);
+                }
+                "vn" => {
+                    let n = self.numbers::<3>(&mut toks, kw_span, "a vertex normal", pending);
+                    let n = n.map_or(DVec3::NAN, |[x, y, z]| self.turn(DVec3::new(x, y, z)));
+                    self.normals.push(n);
+                }
+                "vt" => {
+                    // `vt u [v [w]]`: v defaults to 0, w is not used.
+                    let u = self.numbers::<1>(&mut toks, kw_span, "a texture coordinate", pending);
+                    let v = match toks.next_token() {
+                        None => Some(0.0),
+                        Some((t, s)) => {
+                            let v = number(t);
+                            if v.is_none() {
+                                bad_number(pending, t, s, "a texture coordinate");
+                            }
+                            v
+                        }
+                    };
+                    self.uvs.push(match (u, v) {
+                        (Some([u]), Some(v)) => DVec2::new(u, v),
+                        _ => DVec2::NAN,
+                    });
+                }
+                "f" | "fo" => self.face(&mut toks, line_span, scene, pending),
+                "o" | "g" => {
+                    let name = toks.rest();
+                    match name {
+                        Some((n, s)) => {
+                            // `g a b` puts the faces in several groups; they
+                            // go to the first.
+                            let n = if keyword == "g" {
+                                n.split_whitespace().next().unwrap_or(n)
+                            } else {
+                                n
+                            };
+                            let next = self.groups.len();
+                            let i = *self.group_index.entry(n.to_string()).or_insert(next);
+                            if i == next {
+                                self.groups.push(Group {
+                                    name: n.to_string(),
+                                    span: s,
+                                    ..Group::default()
+                                });
+                            }
+                            self.current_group = Some(i);
+                        }
+                        // A bare `g` returns to the default group.
+                        None => self.current_group = None,
+                    }
+                }
+                "usemtl" => match toks.rest() {
+                    Some((n, s)) => {
+                        let next = self.material_uses.len() as u32;
+                        let i = *self.materials.entry(n.to_string()).or_insert(next);
+                        if i == next {
+                            self.material_uses.push((n.to_string(), s));
+                        }
+                        self.current_material = Some(i);
+                    }
+                    None => self.current_material = None,
+                },
+                "mtllib" => {
+                    self.libraries_named += 1;
+                    // Several files may follow; names with spaces are rare
+                    // and ambiguous, so split on white space.
+                    let mut any = false;
+                    while let Some((n, s)) = toks.next_token() {
+                        any = true;
+                        if !self.libraries.iter().any(|(l, _)| l == n) {
+                            self.libraries.push((n.to_string(), s));
+                        }
+                    }
+                    if !any {
+                        pending.push(
+                            Diagnostic::new(codes::MESH_SYNTAX, "`mtllib` without a file name"),
+                            kw_span,
+                            "here",
+                        );
+                    }
+                }
+                // Smoothing groups: the vertex normals the file carries are
+                // what rayshade uses.
+                "s" => {}
+                "l" | "p" | "curv" | "curv2" | "surf" | "cstype" | "deg" | "bmat" | "step"
+                | "parm" | "trim" | "hole" | "scrv" | "sp" | "end" | "con" | "mg" | "vp"
+                | "lod" | "bevel" | "c_interp" | "d_interp" | "usemap" | "maplib"
+                | "shadow_obj" | "trace_obj" | "ctech" | "stech" | "call" | "csh" => {
+                    let kind = match keyword {
+                        "l" => "lines (`l`)",
+                        "p" => "points (`p`)",
+                        _ => "free-form curves and surfaces",
+                    };
+                    if !self.dropped_kinds.contains(&kind) {
+                        self.dropped_kinds.push(kind);
+                        pending.push(
+                            Diagnostic::new(
+                                codes::MESH_ELEMENT_DROPPED,
+                                format!(
+                                    "{kind} are not carried over: rayshade has no such primitive"
+                                ),
+                            ),
+                            line_span,
+                            "first one here",
+                        );
+                    }
+                }
+                _ => pending.push(
+                    Diagnostic::new(
+                        codes::MESH_SYNTAX,
+                        format!("unknown OBJ statement `{keyword}`; the line is ignored"),
+                    ),
+                    kw_span,
+                    "not an OBJ keyword",
+                ),
+            }
+        }
+    }
+
+    /// The up axis turn: a Y-up file's +Y becomes rayshade's +Z.
+    fn turn(&self, p: DVec3) -> DVec3 {
+        match self.up {
+            Some(Up::Y) => DVec3::new(p.x, -p.z, p.y),
+            _ => p,
+        }
+    }
+
+    /// Reads `N` numbers; `None` (reported) when one is missing or bad.
+    fn numbers<const N: usize>(
+        &self,
+        toks: &mut Tokens,
+        kw_span: Span,
+        what: &str,
+        pending: &mut Pending,
+    ) -> Option<[f64; N]> {
+        let mut out = [0.0; N];
+        for (i, slot) in out.iter_mut().enumerate() {
+            match toks.next_token() {
+                Some((t, s)) => match number(t) {
+                    Some(v) => *slot = v,
+                    None => {
+                        bad_number(pending, t, s, what);
+                        return None;
+                    }
+                },
+                None => {
+                    pending.push(
+                        Diagnostic::new(
+                            codes::MESH_SYNTAX,
+                            format!("{what} needs {N} numbers, this line has {i}"),
+                        )
+                        .with_help("the element is left out; faces that use it are left out too"),
+                        kw_span,
+                        "here",
+                    );
+                    return None;
+                }
+            }
+        }
+        Some(out)
+    }
+
+    fn face(
+        &mut self,
+        toks: &mut Tokens,
+        line_span: Span,
+        scene: &mut Scene,
+        pending: &mut Pending,
+    ) {
+        self.corners.clear();
+        let mut ok = true;
+        while let Some((t, s)) = toks.next_token() {
+            match self.corner(t, s, pending) {
+                Some(c) => self.corners.push(c),
+                None => ok = false,
+            }
+        }
+        if !ok {
+            return;
+        }
+        if self.corners.len() < 3 {
+            pending.push(
+                Diagnostic::new(
+                    codes::DEGENERATE_FACE,
+                    format!(
+                        "a face with {} vertices; a face needs at least 3",
+                        self.corners.len()
+                    ),
+                )
+                .with_help("the face is left out"),
+                line_span,
+                "this face",
+            );
+            return;
+        }
+        // Elements that could not be read (reported where they are).
+        let bad = self.corners.iter().any(|c| {
+            !self.positions[c.v as usize].is_finite()
+                || c.vn.is_some_and(|n| !self.normals[n as usize].is_finite())
+                || c.vt.is_some_and(|t| !self.uvs[t as usize].is_finite())
+        });
+        if bad {
+            pending.push(
+                Diagnostic::new(
+                    codes::MESH_INDEX,
+                    "the face uses a vertex that could not be read; it is left out",
+                ),
+                line_span,
+                "this face",
+            );
+            return;
+        }
+        let surface = match self.current_material {
+            Some(m) => Binding::Explicit(SurfaceId(u32::MAX - m)),
+            None => Binding::None,
+        };
+        let mut members = std::mem::take(&mut self.face_nodes);
+        let dropped = build_face(
+            &self.corners,
+            &self.positions,
+            &self.normals,
+            &self.uvs,
+            &mut self.scratch,
+            surface,
+            line_span,
+            scene,
+            &mut members,
+        );
+        if let Some(reason) = dropped {
+            pending.push(
+                Diagnostic::new(
+                    codes::DEGENERATE_FACE,
+                    format!("{reason}; the face is left out"),
+                ),
+                line_span,
+                "this face",
+            );
+        }
+        let group = match self.current_group {
+            Some(g) => &mut self.groups[g],
+            None => &mut self.ungrouped,
+        };
+        for c in &self.corners {
+            group.bounds.add(self.positions[c.v as usize]);
+        }
+        group.members.append(&mut members);
+        self.face_nodes = members;
+        self.faces += 1;
+    }
+
+    /// `v`, `v/vt`, `v//vn`, `v/vt/vn`.
+    fn corner(&self, t: &str, s: Span, pending: &mut Pending) -> Option<Corner> {
+        let mut parts = t.split('/');
+        let v = parts.next().unwrap_or("");
+        let vt = parts.next().filter(|x| !x.is_empty());
+        let vn = parts.next().filter(|x| !x.is_empty());
+        if parts.next().is_some() {
+            pending.push(
+                Diagnostic::new(
+                    codes::MESH_SYNTAX,
+                    format!("`{t}` is not a face corner (v, v/vt, v//vn or v/vt/vn)"),
+                ),
+                s,
+                "here",
+            );
+            return None;
+        }
+        let v = resolve(v, self.positions.len(), "vertex", s, pending)?;
+        let vt = match vt {
+            Some(x) => Some(resolve(
+                x,
+                self.uvs.len(),
+                "texture coordinate",
+                s,
+                pending,
+            )?),
+            None => None,
+        };
+        let vn = match vn {
+            Some(x) => Some(resolve(x, self.normals.len(), "normal", s, pending)?),
+            None => None,
+        };
+        Some(Corner { v, vt, vn })
+    }
+
+    /// Groups → named objects, instanced in the World; faces outside any
+    /// group → the World directly. Surfaces are bound from `binding_of`.
+    fn finish(mut self, scene: &mut Scene, binding_of: &[Binding], options: &ImportOptions) {
+        // Surface placeholders (u32::MAX - use index) → real bindings.
+        for node in &mut scene.nodes {
+            if let Binding::Explicit(SurfaceId(s)) = node.surface {
+                if s as usize >= scene.surfaces.len() {
+                    let use_index = (u32::MAX - s) as usize;
+                    node.surface = binding_of.get(use_index).copied().unwrap_or_default();
+                }
+            }
+        }
+        let mut namer = Namer::default();
+        let mut world = Vec::new();
+        let mut all = Aabb::default();
+        let ungrouped = std::mem::take(&mut self.ungrouped);
+        if !ungrouped.members.is_empty() {
+            all = all.union(&ungrouped.bounds);
+            let id = aggregate(
+                scene,
+                ungrouped.members,
+                &ungrouped.bounds,
+                options.grid_threshold,
+                Binding::None,
+                Span::default(),
+            );
+            world.push(id);
+        }
+        for g in std::mem::take(&mut self.groups) {
+            if g.members.is_empty() {
+                continue;
+            }
+            all = all.union(&g.bounds);
+            let root = aggregate(
+                scene,
+                g.members,
+                &g.bounds,
+                options.grid_threshold,
+                Binding::None,
+                g.span,
+            );
+            let name = namer.name(&g.name, "group");
+            let object = define_object(scene, name, root, g.span);
+            world.push(push_node(
+                scene,
+                NodeKind::Instance { object },
+                Binding::None,
+                g.span,
+            ));
+        }
+        scene.world = world;
+        frame_camera(scene, &all);
+    }
+}
+
+fn bad_number(pending: &mut Pending, t: &str, s: Span, what: &str) {
+    pending.push(
+        Diagnostic::new(
+            codes::MESH_SYNTAX,
+            format!("`{t}` is not a number (in {what})"),
+        )
+        .with_help("the element is left out; faces that use it are left out too"),
+        s,
+        "expected a number",
+    );
+}
+
+/// A 1-based (or negative, relative) OBJ index → 0-based.
+fn resolve(t: &str, count: usize, what: &str, s: Span, pending: &mut Pending) -> Option<u32> {
+    let Ok(i) = t.parse::<i64>() else {
+        pending.push(
+            Diagnostic::new(codes::MESH_SYNTAX, format!("`{t}` is not a {what} index"))
+                .with_help("the face is left out"),
+            s,
+            "expected a whole number",
+        );
+        return None;
+    };
+    let index = if i > 0 {
+        i - 1
+    } else if i < 0 {
+        count as i64 + i
+    } else {
+        -1
+    };
+    if index < 0 || index >= count as i64 {
+        let defined = match count {
+            0 => format!("no {what} is defined before it"),
+            1 => format!("1 {what} is defined before it"),
+            n => format!("{n} {what}s are defined before it"),
+        };
+        pending.push(
+            Diagnostic::new(
+                codes::MESH_INDEX,
+                format!("{what} index {i} is out of range: {defined}"),
+            )
+            .with_help("the face is left out"),
+            s,
+            "no such element",
+        );
+        return None;
+    }
+    Some(index as u32)
+}
+
+/// Builds the nodes of one face into `out`; `Some(reason)` when it gives
+/// nothing.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn build_face(
+    corners: &[Corner],
+    positions: &[DVec3],
+    normals: &[DVec3],
+    uvs: &[DVec2],
+    scratch: &mut Vec<DVec3>,
+    surface: Binding,
+    span: Span,
+    scene: &mut Scene,
+    out: &mut Vec<NodeId>,
+) -> Option<String> {
+    let with_normals = corners.iter().all(|c| c.vn.is_some());
+    let with_uvs = corners.iter().all(|c| c.vt.is_some());
+    scratch.clear();
+    scratch.extend(corners.iter().map(|c| positions[c.v as usize]));
+    let attrs = |k: usize, face_normal: DVec3| -> (DVec3, DVec2) {
+        let c = corners[k.min(corners.len() - 1)];
+        let n = match c.vn {
+            Some(i) if with_normals => {
+                let n = normals[i as usize];
+                // rayshade drops a triangle with a zero vertex normal; the
+                // face's own normal keeps it.
+                if n == DVec3::ZERO {
+                    face_normal
+                } else {
+                    n
+                }
+            }
+            _ => face_normal,
+        };
+        let uv = match c.vt {
+            Some(i) if with_uvs => uvs[i as usize],
+            _ => DVec2::ZERO,
+        };
+        (n, uv)
+    };
+    let smooth = with_normals || with_uvs;
+    if corners.len() == 3 {
+        let p = [scratch[0], scratch[1], scratch[2]];
+        let (n, len) = normalize_like_reference((p[1] - p[0]).cross(p[2] - p[1]));
+        if len == 0.0 {
+            return Some("the face's three points are collinear".into());
+        }
+        let tri = if smooth {
+            let a = [attrs(0, n), attrs(1, n), attrs(2, n)];
+            Triangle {
+                points: p,
+                normals: Some(a.map(|x| x.0)),
+                uvs: with_uvs.then(|| a.map(|x| x.1)),
+            }
+        } else {
+            Triangle {
+                points: p,
+                normals: None,
+                uvs: None,
+            }
+        };
+        out.push(push_node(
+            scene,
+            NodeKind::Triangle(Box::new(tri)),
+            surface,
+            span,
+        ));
+        return None;
+    }
+    let newell = newell_normal(scratch);
+    let (n, len) = normalize_like_reference(newell);
+    if len == 0.0 {
+        return Some("the face's vertices do not span a plane (no area)".into());
+    }
+    if !smooth && is_planar(scratch, n) {
+        out.push(push_node(
+            scene,
+            NodeKind::Poly(scratch.clone().into_boxed_slice()),
+            surface,
+            span,
+        ));
+        return None;
+    }
+    let Some(t) = triangulate_polygon(scratch) else {
+        return Some("the face cannot be triangulated".into());
+    };
+    let before = out.len();
+    for tri in &t.triangles {
+        let p = tri.map(|i| t.points[i as usize]);
+        let (fnorm, len) = normalize_like_reference((p[1] - p[0]).cross(p[2] - p[1]));
+        if len == 0.0 {
+            continue;
+        }
+        let kind = if smooth {
+            let a = tri.map(|i| attrs(i as usize, fnorm));
+            Triangle {
+                points: p,
+                normals: Some(a.map(|x| x.0)),
+                uvs: with_uvs.then(|| a.map(|x| x.1)),
+            }
+        } else {
+            Triangle {
+                points: p,
+                normals: None,
+                uvs: None,
+            }
+        };
+        out.push(push_node(
+            scene,
+            NodeKind::Triangle(Box::new(kind)),
+            surface,
+            span,
+        ));
+    }
+    if out.len() == before {
+        return Some("the face gives no triangle with area".into());
+    }
+    None
+}
+
+/// Whether every vertex lies in the plane through the first with normal
+/// `n`, within a small fraction of the polygon's size.
+fn is_planar(v: &[DVec3], n: DVec3) -> bool {
+    let mut b = Aabb::default();
+    for &p in v {
+        b.add(p);
+    }
+    let size = b.size().max_element();
+    let tol = size * 1e-6;
+    v.iter().all(|&p| (p - v[0]).dot(n).abs() <= tol)
+}
+
+/// Reads an MTL library's materials into surfaces. `base` is the offset of
+/// `text` in the unit.
+fn read_mtl(
+    text: &str,
+    base: u32,
+    dir: &Path,
+    scene: &mut Scene,
+    namer: &mut Namer,
+    found: &mut HashMap<String, SurfaceId>,
+    pending: &mut Pending,
+) {
+    let mut current: Option<(usize, Mtl)> = None;
+    let mut offset = 0usize;
+    let mut textures_noted = false;
+    let finish = |scene: &mut Scene, m: Option<(usize, Mtl)>| {
+        if let Some((i, m)) = m {
+            m.apply(&mut scene.surfaces[i]);
+        }
+    };
+    for raw in text.split_inclusive('\n') {
+        let line_start = offset;
+        offset += raw.len();
+        let line = raw.trim_end_matches(['\n', '\r']);
+        let line = match line.find('#') {
+            Some(i) => &line[..i],
+            None => line,
+        };
+        let mut toks = Tokens {
+            line,
+            at: 0,
+            base: base + line_start as u32,
+        };
+        let Some((keyword, kw_span)) = toks.next_token() else {
+            continue;
+        };
+        if keyword == "newmtl" {
+            finish(scene, current.take());
+            let Some((name, span)) = toks.rest() else {
+                pending.push(
+                    Diagnostic::new(codes::MESH_SYNTAX, "`newmtl` without a name"),
+                    kw_span,
+                    "here",
+                );
+                continue;
+            };
+            if found.contains_key(name) {
+                pending.push(
+                    Diagnostic::new(
+                        codes::MESH_SYNTAX,
+                        format!("material `{name}` is defined again; the first definition is used"),
+                    )
+                    .with_severity(crate::diagnostic::Severity::Info),
+                    span,
+                    "defined again here",
+                );
+                continue;
+            }
+            let mut surface = Surface::new_surface(span);
+            surface.name = Some(namer.name(name, "material").into());
+            let id = SurfaceId(scene.surfaces.len() as u32);
+            scene.surfaces.push(surface);
+            found.insert(name.to_string(), id);
+            current = Some((id.0 as usize, Mtl::default()));
+            continue;
+        }
+        let Some((_, m)) = current.as_mut() else {
+            pending.push(
+                Diagnostic::new(
+                    codes::MESH_SYNTAX,
+                    format!("`{keyword}` before any `newmtl`; ignored"),
+                ),
+                kw_span,
+                "here",
+            );
+            continue;
+        };
+        let mut color = |toks: &mut Tokens| -> Option<Color> {
+            let mut c = [0.0; 3];
+            let mut n = 0;
+            while n < 3 {
+                let Some((t, s)) = toks.next_token() else {
+                    break;
+                };
+                if n == 0 && (t == "spectral" || t == "xyz") {
+                    pending.push(
+                        Diagnostic::new(
+                            codes::MESH_ELEMENT_DROPPED,
+                            format!("`{keyword} {t}` colours are not carried over (only RGB)"),
+                        ),
+                        s,
+                        "here",
+                    );
+                    return None;
+                }
+                match number(t) {
+                    Some(v) => c[n] = v,
+                    None => {
+                        bad_number(pending, t, s, "a material colour");
+                        return None;
+                    }
+                }
+                n += 1;
+            }
+            match n {
+                0 => {
+                    pending.push(
+                        Diagnostic::new(
+                            codes::MESH_SYNTAX,
+                            format!("`{keyword}` without a colour"),
+                        ),
+                        kw_span,
+                        "here",
+                    );
+                    None
+                }
+                // `Kd r` means grey r.
+                1 => Some(Color::gray(c[0])),
+                _ if n == 2 => Some(Color::new(c[0], c[1], c[1])),
+                _ => Some(Color::new(c[0], c[1], c[2])),
+            }
+        };
+        match keyword {
+            "Ka" => m.ka = color(&mut toks),
+            "Kd" => m.kd = color(&mut toks),
+            "Ks" => m.ks = color(&mut toks),
+            "Tf" => m.tf = color(&mut toks),
+            "Ke" => {
+                let _ = color(&mut toks);
+                pending.push(
+                    Diagnostic::new(
+                        codes::MESH_ELEMENT_DROPPED,
+                        "emission (`Ke`) is not carried over: rayshade surfaces do not glow",
+                    ),
+                    kw_span,
+                    "here",
+                );
+            }
+            "Ns" | "d" | "Tr" | "Ni" | "illum" | "Pr" | "Pm" => {
+                let value = match toks.next_token() {
+                    // `d -halo 0.5`
+                    Some(("-halo", _)) => toks.next_token(),
+                    t => t,
+                };
+                let Some((t, s)) = value else {
+                    pending.push(
+                        Diagnostic::new(codes::MESH_SYNTAX, format!("`{keyword}` without a value")),
+                        kw_span,
+                        "here",
+                    );
+                    continue;
+                };
+                let Some(v) = number(t) else {
+                    bad_number(pending, t, s, "a material value");
+                    continue;
+                };
+                match keyword {
+                    "Ns" => m.ns = Some(v),
+                    "d" => m.d = Some(v),
+                    "Tr" => m.tr = Some(v),
+                    "Ni" => m.ni = Some(v),
+                    "illum" => m.illum = Some(v as i32),
+                    _ => {}
+                }
+            }
+            k if k.starts_with("map_")
+                || matches!(k, "bump" | "disp" | "decal" | "refl" | "norm") =>
+            {
+                // The file name is the last token (options come first).
+                let mut last = None;
+                while let Some(t) = toks.next_token() {
+                    last = Some(t);
+                }
+                let Some((file, span)) = last else {
+                    continue;
+                };
+                if !dir.join(file).exists() && !Path::new(file).exists() {
+                    pending.push(
+                        Diagnostic::new(
+                            codes::MISSING_TEXTURE,
+                            format!("texture `{file}` not found"),
+                        )
+                        .with_help(format!(
+                            "looked in {}; the material is imported without it",
+                            display_dir(dir)
+                        )),
+                        span,
+                        "named here",
+                    );
+                } else if !textures_noted {
+                    textures_noted = true;
+                    pending.push(
+                        Diagnostic::new(
+                            codes::MESH_ELEMENT_DROPPED,
+                            format!("texture maps (`{k}` …) are not carried over: the surface keeps its colours"),
+                        ),
+                        kw_span,
+                        "first one here",
+                    );
+                }
+            }
+            _ => {}
+        }
+    }
+    finish(scene, current.take());
+}
+
+fn display_dir(dir: &Path) -> String {
+    if dir.as_os_str().is_empty() {
+        "the current directory".into()
+    } else {
+        format!("`{}`", dir.display())
+    }
+}
+
+/// The MTL statements of one material, as read.
+#[derive(Default)]
+struct Mtl {
+    ka: Option<Color>,
+    kd: Option<Color>,
+    ks: Option<Color>,
+    tf: Option<Color>,
+    ns: Option<f64>,
+    d: Option<f64>,
+    tr: Option<f64>,
+    ni: Option<f64>,
+    illum: Option<i32>,
+}
+
+impl Mtl {
+    /// The table of `docs/import.md`.
+    fn apply(&self, s: &mut Surface) {
+        if let Some(c) = self.ka {
+            s.ambient = c;
+        }
+        // MTL's default diffuse is 0.8 grey.
+        s.diffuse = self.kd.unwrap_or(Color::gray(0.8));
+        if let Some(c) = self.ks {
+            s.specular = c;
+        }
+        if let Some(n) = self.ns {
+            s.specpow = n.max(0.0);
+        }
+        let transp = match (self.d, self.tr) {
+            (Some(d), _) => 1.0 - d,
+            (None, Some(tr)) => tr,
+            _ => 0.0,
+        };
+        s.transp = transp.clamp(0.0, 1.0);
+        if let Some(c) = self.tf {
+            s.body = c;
+        }
+        if let Some(n) = self.ni {
+            if n > 0.0 {
+                s.index = n;
+            }
+        }
+        // illum 3, 5, 7: ray-traced reflection, by the specular colour.
+        if matches!(self.illum, Some(3 | 5 | 6 | 7)) {
+            s.reflect = s
+                .specular
+                .r
+                .max(s.specular.g)
+                .max(s.specular.b)
+                .clamp(0.0, 1.0);
+        }
+    }
+}
