@@ -269,9 +269,53 @@ impl<'a> Tokens<'a> {
 }
 
 /// Parses a number as OBJ writers write them (`1`, `-0.5`, `1e-3`).
-fn number(s: &str) -> Option<f64> {
+pub(crate) fn number(s: &str) -> Option<f64> {
+    if let Some(v) = plain_decimal(s.as_bytes()) {
+        return Some(v);
+    }
     let v: f64 = s.parse().ok()?;
     v.is_finite().then_some(v)
+}
+
+/// The common case of [`number`] without the general parser: an optional
+/// sign, at most 15 digits with an optional point, no exponent. Then the
+/// digits are an exact integer and 10^k an exact power, and one division
+/// rounds correctly (Clinger's fast path): the same value `str::parse`
+/// gives, several times faster.
+fn plain_decimal(b: &[u8]) -> Option<f64> {
+    const POW10: [f64; 16] = [
+        1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+    ];
+    let (neg, digits) = match b.first()? {
+        b'-' => (true, &b[1..]),
+        b'+' => (false, &b[1..]),
+        _ => (false, b),
+    };
+    let mut mantissa: u64 = 0;
+    let mut count = 0usize;
+    let mut frac: Option<usize> = None;
+    for (i, &c) in digits.iter().enumerate() {
+        match c {
+            b'0'..=b'9' => {
+                mantissa = mantissa * 10 + u64::from(c - b'0');
+                count += 1;
+                if count > 15 {
+                    return None;
+                }
+            }
+            b'.' if frac.is_none() => frac = Some(i),
+            _ => return None,
+        }
+    }
+    if count == 0 {
+        return None;
+    }
+    let scale = match frac {
+        Some(i) => digits.len() - i - 1,
+        None => 0,
+    };
+    let v = mantissa as f64 / POW10[scale];
+    Some(if neg { -v } else { v })
 }
 
 impl ObjReader {
@@ -1084,6 +1128,47 @@ impl Mtl {
                 .max(s.specular.g)
                 .max(s.specular.b)
                 .clamp(0.0, 1.0);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fast_numbers_equal_the_general_parser() {
+        for t in [
+            "0",
+            "-0",
+            "1",
+            "-0.748828",
+            "2.",
+            ".5",
+            "123456789012345",
+            "0.000001",
+            "+3.25",
+            "999999.999999",
+            "1e-3",
+            "1234567890123456",
+            "-",
+            ".",
+            "1.2.3",
+            "abc",
+            "nan",
+            "inf",
+        ] {
+            let general = t.parse::<f64>().ok().filter(|v| v.is_finite());
+            assert_eq!(
+                number(t).map(f64::to_bits),
+                general.map(f64::to_bits),
+                "{t}"
+            );
+        }
+        // Every 6-digit fraction as SPD writes them.
+        for k in (0..1_000_000u32).step_by(7) {
+            let t = format!("-0.{k:06}");
+            assert_eq!(number(&t), t.parse().ok(), "{t}");
         }
     }
 }

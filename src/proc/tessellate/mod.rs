@@ -313,6 +313,12 @@ pub fn max_stretch(a: &Affine) -> f64 {
             *gij = (0..3).map(|k| m[i][k] * m[j][k]).sum();
         }
     }
+    // A diagonal Gram matrix (identity, scales, rotations, the common case:
+    // every primitive of an imported mesh asks) has its eigenvalues on the
+    // diagonal.
+    if g[0][1] == 0.0 && g[0][2] == 0.0 && g[1][2] == 0.0 {
+        return g[0][0].max(g[1][1]).max(g[2][2]).sqrt().max(1e-300);
+    }
     let mut v = DVec3::new(1.0, 0.7, 0.3);
     let mut lambda = 0.0;
     for _ in 0..32 {
