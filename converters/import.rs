@@ -67,7 +67,8 @@ pub fn read_mesh(
     match format {
         Format::Obj => super::obj::read::read_obj(path, options),
         Format::Nff => super::nff::read::read_nff(path, options),
-        Format::Gltf | Format::Glb | Format::Ray => Err(std::io::Error::new(
+        Format::Gltf | Format::Glb => super::gltf::read::read_gltf(path, options),
+        Format::Ray => Err(std::io::Error::new(
             std::io::ErrorKind::InvalidInput,
             "a .ray file is not a mesh",
         )),

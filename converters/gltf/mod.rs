@@ -1,3 +1,4 @@
-//! glTF 2.0: the writer (`back`).
+//! glTF 2.0: the reader (`read`) and the writer (`back`).
 
 pub mod back;
+pub mod read;

@@ -1,0 +1,793 @@
+//! The glTF 2.0 reader (`.gltf` with external or embedded buffers, `.glb`),
+//! on the `gltf` crate: a front end into the scene model.
+//!
+//! * every mesh → one named object (a `list`, or a `grid` when large) of
+//!   its primitives' triangles, defined once however many nodes use it;
+//! * every node → an `object` instance of its mesh and/or a `list` of its
+//!   children, with the node's matrix as a `transform`;
+//! * materials → surfaces: the exact rayshade surface when the file was
+//!   written by `rayshade convert` (its `extras`), else the inverse of
+//!   `converters/material.rs`'s mapping (`docs/import.md`);
+//! * the first perspective camera → `eyep`/`lookp`/`up`/`fov`/`screen`;
+//! * KHR_lights_punctual → `light`s;
+//! * glTF's +Y up becomes rayshade's +Z (a `rotate 1 0 0 90` on every top
+//!   node), unless `--up z`.
+
+use std::collections::HashMap;
+use std::path::Path;
+
+use glam::{DMat4, DVec2, DVec3};
+use gltf::mesh::Mode;
+
+use crate::converters::import::{
+    aggregate, define_object, frame_camera, push_node, ImportOptions, Imported, Namer, Pending,
+    UnitBuilder,
+};
+use crate::converters::Up;
+use crate::diagnostic::{codes, Diagnostic, Diagnostics};
+use crate::proc::mesh::Aabb;
+use crate::scene::expr::{ANum, AVec3};
+use crate::scene::geometry::Triangle;
+use crate::scene::light::{Light, LightKind, SpotAngles};
+use crate::scene::options::{Fov, Resolution};
+use crate::scene::transform::normalize_like_reference;
+use crate::scene::{
+    Aggregate, AggregateKind, Binding, Color, NodeId, NodeKind, ObjectId, Scene, Surface,
+    SurfaceId, Transform, TransformOp,
+};
+use crate::span::Span;
+
+/// Reads a `.gltf` or `.glb` file into a scene.
+pub fn read_gltf(path: &Path, options: &ImportOptions) -> Result<Imported, std::io::Error> {
+    let bytes = std::fs::read(path)?;
+    let mut diagnostics = Diagnostics::new();
+    // The JSON of a `.gltf` is the unit's text, so the file shows in
+    // diagnostics; a `.glb` is binary and has no text to show.
+    let text = if bytes.starts_with(b"glTF") {
+        String::new()
+    } else {
+        String::from_utf8_lossy(&bytes).into_owned()
+    };
+    let unit = UnitBuilder::new(path, text);
+    let mut scene = Scene::new(Default::default());
+    let mut pending = Pending::default();
+    let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    match gltf::Gltf::from_slice(&bytes) {
+        Ok(g) => {
+            let mut reader = GltfReader {
+                doc: &g.document,
+                up: options.up.unwrap_or(Up::Y),
+                grid_threshold: options.grid_threshold,
+                pending: &mut pending,
+                mesh_objects: HashMap::new(),
+                materials: HashMap::new(),
+                object_names: Namer::default(),
+                surface_names: Namer::default(),
+                bounds: Aabb::default(),
+                dropped_modes: Vec::new(),
+            };
+            match load_buffers(&g, &dir) {
+                Ok(buffers) => reader.read(&mut scene, &buffers),
+                Err(m) => reader.pending.push_unlocated(
+                    Diagnostic::new(codes::INVALID_MESH_FILE, m)
+                        .with_help("put the buffer files beside the .gltf file"),
+                ),
+            }
+        }
+        Err(e) => pending.push_unlocated(
+            Diagnostic::new(
+                codes::INVALID_MESH_FILE,
+                format!("`{}` is not a valid glTF 2.0 file: {e}", path.display()),
+            )
+            .with_help("check it with the Khronos glTF validator"),
+        ),
+    }
+    let unit = unit.finish();
+    pending.flush(&unit.map, &mut diagnostics);
+    scene.source = unit;
+    Ok(Imported { scene, diagnostics })
+}
+
+/// The data of every buffer: the GLB's binary chunk, data URIs, files
+/// beside the `.gltf`.
+fn load_buffers(g: &gltf::Gltf, dir: &Path) -> Result<Vec<Vec<u8>>, String> {
+    let mut out = Vec::new();
+    for b in g.document.buffers() {
+        let data = match b.source() {
+            gltf::buffer::Source::Bin => g.blob.clone().ok_or_else(|| {
+                format!(
+                    "buffer {} refers to a binary chunk the file does not have",
+                    b.index()
+                )
+            })?,
+            gltf::buffer::Source::Uri(uri) => {
+                if let Some(rest) = uri.strip_prefix("data:") {
+                    let (_, data) = rest.split_once(";base64,").ok_or_else(|| {
+                        format!("buffer {}: a data URI that is not base64", b.index())
+                    })?;
+                    base64_decode(data)
+                        .ok_or_else(|| format!("buffer {}: invalid base64 data", b.index()))?
+                } else {
+                    let name = percent_decode(uri);
+                    let file = dir.join(&name);
+                    std::fs::read(&file)
+                        .map_err(|e| format!("cannot read buffer `{}`: {e}", file.display()))?
+                }
+            }
+        };
+        if data.len() < b.length() {
+            return Err(format!(
+                "buffer {} has {} bytes, the file says {}",
+                b.index(),
+                data.len(),
+                b.length()
+            ));
+        }
+        out.push(data);
+    }
+    Ok(out)
+}
+
+fn percent_decode(s: &str) -> String {
+    let b = s.as_bytes();
+    let mut out = Vec::with_capacity(b.len());
+    let mut i = 0;
+    while i < b.len() {
+        if b[i] == b'%' && i + 2 < b.len() {
+            if let Ok(v) = u8::from_str_radix(&s[i + 1..i + 3], 16) {
+                out.push(v);
+                i += 3;
+                continue;
+            }
+        }
+        out.push(b[i]);
+        i += 1;
+    }
+    String::from_utf8_lossy(&out).into_owned()
+}
+
+/// Standard base64 (with or without padding).
+fn base64_decode(s: &str) -> Option<Vec<u8>> {
+    let mut out = Vec::with_capacity(s.len() / 4 * 3);
+    let mut acc = 0u32;
+    let mut bits = 0;
+    for c in s.bytes() {
+        let v = match c {
+            b'A'..=b'Z' => c - b'A',
+            b'a'..=b'z' => c - b'a' + 26,
+            b'0'..=b'9' => c - b'0' + 52,
+            b'+' | b'-' => 62,
+            b'/' | b'_' => 63,
+            b'=' => break,
+            b'\n' | b'\r' | b' ' => continue,
+            _ => return None,
+        };
+        acc = (acc << 6) | u32::from(v);
+        bits += 6;
+        if bits >= 8 {
+            bits -= 8;
+            out.push((acc >> bits) as u8);
+        }
+    }
+    Some(out)
+}
+
+struct GltfReader<'a> {
+    doc: &'a gltf::Document,
+    up: Up,
+    grid_threshold: usize,
+    pending: &'a mut Pending,
+    /// glTF mesh index → its named object (`None`: it gave no triangles).
+    mesh_objects: HashMap<usize, Option<ObjectId>>,
+    /// glTF material index (`None`: the default material) → surface.
+    materials: HashMap<Option<usize>, SurfaceId>,
+    object_names: Namer,
+    surface_names: Namer,
+    /// World bounds in rayshade coordinates (for the camera and lights).
+    bounds: Aabb,
+    dropped_modes: Vec<Mode>,
+}
+
+/// The glTF → rayshade turn of the up axis, as a matrix (column vectors).
+fn up_matrix(up: Up) -> DMat4 {
+    match up {
+        // (x, y, z) → (x, −z, y): +Y becomes +Z.
+        Up::Y => DMat4::from_cols_array(&[
+            1.0, 0.0, 0.0, 0.0, //
+            0.0, 0.0, 1.0, 0.0, //
+            0.0, -1.0, 0.0, 0.0, //
+            0.0, 0.0, 0.0, 1.0,
+        ]),
+        Up::Z => DMat4::IDENTITY,
+    }
+}
+
+fn mat(m: [[f32; 4]; 4]) -> DMat4 {
+    DMat4::from_cols_array_2d(&m.map(|c| c.map(f64::from)))
+}
+
+/// A node matrix as rayshade's `transform` (row-vector convention: row i
+/// is the image of axis i, i.e. column i of the column-vector matrix).
+fn matrix_op(m: &DMat4, span: Span) -> Transform {
+    let c = |v: glam::DVec4| AVec3([ANum::Const(v.x), ANum::Const(v.y), ANum::Const(v.z)]);
+    Transform {
+        op: TransformOp::Matrix {
+            rows: Box::new([c(m.x_axis), c(m.y_axis), c(m.z_axis)]),
+            translate: c(m.w_axis),
+        },
+        span,
+    }
+}
+
+impl GltfReader<'_> {
+    fn read(&mut self, scene: &mut Scene, buffers: &[Vec<u8>]) {
+        let roots: Vec<gltf::Node> = match self
+            .doc
+            .default_scene()
+            .or_else(|| self.doc.scenes().next())
+        {
+            Some(s) => s.nodes().collect(),
+            None => {
+                // No scene: every node that is nobody's child.
+                let mut child = vec![false; self.doc.nodes().len()];
+                for n in self.doc.nodes() {
+                    for c in n.children() {
+                        child[c.index()] = true;
+                    }
+                }
+                self.doc.nodes().filter(|n| !child[n.index()]).collect()
+            }
+        };
+        let up = up_matrix(self.up);
+        let mut camera_done = false;
+        let mut lights = Vec::new();
+        for root in &roots {
+            if let Some(id) = self.node(scene, buffers, root, up, 0) {
+                if self.up == Up::Y {
+                    let n = &mut scene.nodes[id.0 as usize];
+                    let mut t = n.transforms.to_vec();
+                    t.push(Transform {
+                        op: TransformOp::Rotate {
+                            axis: AVec3([ANum::Const(1.0), ANum::Const(0.0), ANum::Const(0.0)]),
+                            degrees: ANum::Const(90.0),
+                        },
+                        span: Span::default(),
+                    });
+                    n.transforms = t.into_boxed_slice();
+                }
+                scene.world.push(id);
+            }
+        }
+        // Cameras and lights, with world matrices.
+        let mut stack: Vec<(gltf::Node, DMat4)> = roots.iter().map(|n| (n.clone(), up)).collect();
+        while let Some((n, parent)) = stack.pop() {
+            let world = parent * mat(n.transform().matrix());
+            if let (Some(cam), false) = (n.camera(), camera_done) {
+                camera_done = self.camera(scene, &cam, &world);
+            }
+            if let Some(l) = n.light() {
+                lights.push((l, world));
+            }
+            for c in n.children() {
+                stack.push((c, world));
+            }
+        }
+        for (l, world) in lights {
+            self.light(scene, &l, &world);
+        }
+        if !camera_done {
+            let b = self.bounds;
+            frame_camera(scene, &b);
+        }
+    }
+
+    /// The scene node of a glTF node (`None` when it holds no geometry).
+    /// `world` is its parent's world matrix (for bounds).
+    fn node(
+        &mut self,
+        scene: &mut Scene,
+        buffers: &[Vec<u8>],
+        n: &gltf::Node,
+        parent: DMat4,
+        depth: usize,
+    ) -> Option<NodeId> {
+        if depth > 256 {
+            self.pending.push_unlocated(Diagnostic::new(
+                codes::INVALID_MESH_FILE,
+                "the node hierarchy is more than 256 levels deep (a cycle?); the deeper nodes are left out",
+            ));
+            return None;
+        }
+        let local = mat(n.transform().matrix());
+        let world = parent * local;
+        let mut parts = Vec::new();
+        if let Some(mesh) = n.mesh() {
+            if let Some(object) = self.mesh_object(scene, buffers, &mesh) {
+                let root = scene.object(object).root;
+                let b = self.object_bounds(scene, root);
+                for c in b.corners() {
+                    self.bounds.add(world.transform_point3(c));
+                }
+                parts.push(push_node(
+                    scene,
+                    NodeKind::Instance { object },
+                    Binding::None,
+                    Span::default(),
+                ));
+            }
+        }
+        for c in n.children() {
+            if let Some(id) = self.node(scene, buffers, &c, world, depth + 1) {
+                parts.push(id);
+            }
+        }
+        if parts.is_empty() {
+            return None;
+        }
+        let id = if parts.len() == 1 {
+            parts[0]
+        } else {
+            push_node(
+                scene,
+                NodeKind::Aggregate(Box::new(Aggregate {
+                    kind: AggregateKind::List,
+                    children: parts,
+                    end_span: Span::default(),
+                })),
+                Binding::None,
+                Span::default(),
+            )
+        };
+        if local != DMat4::IDENTITY {
+            if local.determinant().abs() < 1e-300 || !local.is_finite() {
+                self.pending.push_unlocated(Diagnostic::new(
+                    codes::MESH_ELEMENT_DROPPED,
+                    format!(
+                        "node {}{} has a singular transform (a zero scale); it is left out",
+                        n.index(),
+                        n.name().map(|s| format!(" `{s}`")).unwrap_or_default()
+                    ),
+                ));
+                return None;
+            }
+            let node = &mut scene.nodes[id.0 as usize];
+            let mut t = node.transforms.to_vec();
+            t.push(matrix_op(&local, Span::default()));
+            node.transforms = t.into_boxed_slice();
+        }
+        Some(id)
+    }
+
+    fn object_bounds(&self, scene: &Scene, root: NodeId) -> Aabb {
+        let mut b = Aabb::default();
+        let mut stack = vec![root];
+        while let Some(id) = stack.pop() {
+            match &scene.node(id).kind {
+                NodeKind::Triangle(t) => t.points.iter().for_each(|&p| b.add(p)),
+                NodeKind::Aggregate(a) => stack.extend(a.children.iter().copied()),
+                _ => {}
+            }
+        }
+        b
+    }
+
+    /// The named object of a mesh, built on first use.
+    fn mesh_object(
+        &mut self,
+        scene: &mut Scene,
+        buffers: &[Vec<u8>],
+        mesh: &gltf::Mesh,
+    ) -> Option<ObjectId> {
+        if let Some(o) = self.mesh_objects.get(&mesh.index()) {
+            return *o;
+        }
+        let mut members = Vec::new();
+        let mut bounds = Aabb::default();
+        for prim in mesh.primitives() {
+            let mode = prim.mode();
+            if matches!(
+                mode,
+                Mode::Points | Mode::Lines | Mode::LineLoop | Mode::LineStrip
+            ) {
+                if !self.dropped_modes.contains(&mode) {
+                    self.dropped_modes.push(mode);
+                    self.pending.push_unlocated(Diagnostic::new(
+                        codes::MESH_ELEMENT_DROPPED,
+                        format!(
+                            "primitives of mode {mode:?} (first in mesh {}{}) are not carried over: rayshade has no points or lines",
+                            mesh.index(),
+                            mesh.name().map(|s| format!(" `{s}`")).unwrap_or_default()
+                        ),
+                    ));
+                }
+                continue;
+            }
+            let surface = self.material(scene, prim.material());
+            let reader = prim.reader(|b| buffers.get(b.index()).map(|v| v.as_slice()));
+            let Some(positions) = reader.read_positions() else {
+                self.pending.push_unlocated(Diagnostic::new(
+                    codes::INVALID_MESH_FILE,
+                    format!(
+                        "a primitive of mesh {} has no POSITION attribute; it is left out",
+                        mesh.index()
+                    ),
+                ));
+                continue;
+            };
+            let positions: Vec<DVec3> = positions.map(|p| DVec3::from(p.map(f64::from))).collect();
+            let normals: Option<Vec<DVec3>> = reader
+                .read_normals()
+                .map(|n| n.map(|p| DVec3::from(p.map(f64::from))).collect());
+            // glTF's v runs down the image; rayshade's up.
+            let uvs: Option<Vec<DVec2>> = reader.read_tex_coords(0).map(|t| {
+                t.into_f32()
+                    .map(|[u, v]| DVec2::new(f64::from(u), 1.0 - f64::from(v)))
+                    .collect()
+            });
+            let indices: Vec<u32> = match reader.read_indices() {
+                Some(i) => i.into_u32().collect(),
+                None => (0..positions.len() as u32).collect(),
+            };
+            let triangles = assemble(mode, &indices);
+            let mut bad_index = 0usize;
+            let mut degenerate = 0usize;
+            for t in triangles {
+                if t.iter().any(|&i| i as usize >= positions.len()) {
+                    bad_index += 1;
+                    continue;
+                }
+                let p = t.map(|i| positions[i as usize]);
+                let (n, len) = normalize_like_reference((p[1] - p[0]).cross(p[2] - p[1]));
+                if len == 0.0 {
+                    degenerate += 1;
+                    continue;
+                }
+                let normals = normals.as_ref().map(|ns| {
+                    t.map(|i| {
+                        let v = ns.get(i as usize).copied().unwrap_or(n);
+                        if v == DVec3::ZERO || !v.is_finite() {
+                            n
+                        } else {
+                            v
+                        }
+                    })
+                });
+                let uvs = uvs
+                    .as_ref()
+                    .map(|us| t.map(|i| us.get(i as usize).copied().unwrap_or(DVec2::ZERO)));
+                // rayshade's triangleuv needs normals: the face's own.
+                let normals = match (normals, uvs) {
+                    (None, Some(_)) => Some([n; 3]),
+                    (x, _) => x,
+                };
+                p.iter().for_each(|&q| bounds.add(q));
+                members.push(push_node(
+                    scene,
+                    NodeKind::Triangle(Box::new(Triangle {
+                        points: p,
+                        normals,
+                        uvs,
+                    })),
+                    Binding::Explicit(surface),
+                    Span::default(),
+                ));
+            }
+            if bad_index > 0 {
+                self.pending.push_unlocated(Diagnostic::new(
+                    codes::MESH_INDEX,
+                    format!(
+                        "{bad_index} triangle(s) of mesh {} refer to vertices that do not exist; they are left out",
+                        mesh.index()
+                    ),
+                ));
+            }
+            if degenerate > 0 {
+                self.pending.push_unlocated(
+                    Diagnostic::new(
+                        codes::DEGENERATE_FACE,
+                        format!(
+                            "{degenerate} triangle(s) of mesh {} have no area; they are left out",
+                            mesh.index()
+                        ),
+                    )
+                    .with_severity(crate::diagnostic::Severity::Info),
+                );
+            }
+        }
+        let object = if members.is_empty() {
+            None
+        } else {
+            let root = aggregate(
+                scene,
+                members,
+                &bounds,
+                self.grid_threshold,
+                Binding::None,
+                Span::default(),
+            );
+            // An object must be an aggregate to be instanced with its own
+            // transform in some readers; a single triangle is wrapped.
+            let root = if scene.node(root).kind.as_aggregate().is_none() {
+                push_node(
+                    scene,
+                    NodeKind::Aggregate(Box::new(Aggregate {
+                        kind: AggregateKind::List,
+                        children: vec![root],
+                        end_span: Span::default(),
+                    })),
+                    Binding::None,
+                    Span::default(),
+                )
+            } else {
+                root
+            };
+            let name = self
+                .object_names
+                .name(mesh.name().unwrap_or(""), &format!("mesh{}", mesh.index()));
+            Some(define_object(scene, name, root, Span::default()))
+        };
+        self.mesh_objects.insert(mesh.index(), object);
+        object
+    }
+
+    /// The surface of a material, made on first use.
+    fn material(&mut self, scene: &mut Scene, m: gltf::Material) -> SurfaceId {
+        if let Some(&s) = self.materials.get(&m.index()) {
+            return s;
+        }
+        let mut s = surface_from_material(&m);
+        let wanted = m.name().unwrap_or("");
+        let fallback = match m.index() {
+            Some(i) => format!("material{i}"),
+            None => "default_material".into(),
+        };
+        s.name = Some(self.surface_names.name(wanted, &fallback).into());
+        let id = SurfaceId(scene.surfaces.len() as u32);
+        scene.surfaces.push(s);
+        self.materials.insert(m.index(), id);
+        id
+    }
+
+    /// Sets the camera from a perspective camera; false for others.
+    fn camera(&mut self, scene: &mut Scene, cam: &gltf::Camera, world: &DMat4) -> bool {
+        let gltf::camera::Projection::Perspective(p) = cam.projection() else {
+            self.pending.push_unlocated(Diagnostic::new(
+                codes::MESH_ELEMENT_DROPPED,
+                "an orthographic camera is not carried over: rayshade's cameras are perspective",
+            ));
+            return false;
+        };
+        let eye = world.transform_point3(DVec3::ZERO);
+        let forward = world.transform_vector3(-DVec3::Z).normalize_or_zero();
+        let up = world.transform_vector3(DVec3::Y).normalize_or_zero();
+        if forward == DVec3::ZERO || up == DVec3::ZERO {
+            return false;
+        }
+        let distance = if self.bounds.is_empty() {
+            1.0
+        } else {
+            (self.bounds.center() - eye).dot(forward).max(1e-3)
+        };
+        let span = Span::default();
+        scene.camera.eye.set(eye, span);
+        scene.camera.look.set(eye + forward * distance, span);
+        scene.camera.up.set(up, span);
+        let yfov = f64::from(p.yfov());
+        let aspect = p
+            .aspect_ratio()
+            .map(f64::from)
+            .filter(|a| *a > 0.0)
+            .unwrap_or(1.0);
+        let hfov = 2.0 * ((yfov / 2.0).tan() * aspect).atan();
+        scene.camera.fov.set(
+            Fov {
+                horizontal: hfov.to_degrees(),
+                vertical: Some(yfov.to_degrees()),
+            },
+            span,
+        );
+        let width = 512;
+        scene.options.screen.set(
+            Resolution {
+                x: width,
+                y: ((width as f64) / aspect).round().max(1.0) as i32,
+            },
+            span,
+        );
+        true
+    }
+
+    fn light(&mut self, scene: &mut Scene, l: &gltf::khr_lights_punctual::Light, world: &DMat4) {
+        use gltf::khr_lights_punctual::Kind;
+        let position = world.transform_point3(DVec3::ZERO);
+        let forward = world.transform_vector3(-DVec3::Z).normalize_or_zero();
+        let [r, g, b] = l.color().map(f64::from);
+        let intensity = f64::from(l.intensity());
+        // rayshade's lights do not fall off with distance: a punctual
+        // light gets the strength it has at the scene's centre (the
+        // exporter's rule, inverted).
+        let center = if self.bounds.is_empty() {
+            DVec3::ZERO
+        } else {
+            self.bounds.center()
+        };
+        let at_center = |k: f64| k / (position - center).length_squared().max(1e-12);
+        let exact = rayshade_extras(l.extras()).and_then(|x| x.get("color").cloned());
+        let exact_color = exact.and_then(|c| {
+            let a = c.as_array()?;
+            Some(Color::new(
+                a.first()?.as_f64()?,
+                a.get(1)?.as_f64()?,
+                a.get(2)?.as_f64()?,
+            ))
+        });
+        let (kind, strength) = match l.kind() {
+            Kind::Directional => (
+                LightKind::Directional {
+                    direction: -forward,
+                },
+                intensity,
+            ),
+            Kind::Point => (LightKind::Point { position }, at_center(intensity)),
+            Kind::Spot {
+                inner_cone_angle,
+                outer_cone_angle,
+            } => (
+                LightKind::Spot {
+                    position,
+                    at: position + forward,
+                    coef: 1.0,
+                    angles: Some(SpotAngles {
+                        inner: f64::from(inner_cone_angle).to_degrees(),
+                        outer: f64::from(outer_cone_angle).to_degrees(),
+                    }),
+                },
+                at_center(intensity),
+            ),
+        };
+        let color = exact_color.unwrap_or(Color::new(r * strength, g * strength, b * strength));
+        scene.lights.push(Light {
+            color,
+            kind,
+            noshadow: false,
+            span: Span::default(),
+        });
+    }
+}
+
+/// Triangles of a primitive by its mode; strips alternate their winding so
+/// every triangle keeps the strip's orientation.
+fn assemble(mode: Mode, idx: &[u32]) -> Vec<[u32; 3]> {
+    match mode {
+        Mode::Triangles => idx.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
+        Mode::TriangleStrip => (2..idx.len())
+            .map(|i| {
+                if i % 2 == 0 {
+                    [idx[i - 2], idx[i - 1], idx[i]]
+                } else {
+                    [idx[i - 1], idx[i - 2], idx[i]]
+                }
+            })
+            .collect(),
+        Mode::TriangleFan => (2..idx.len())
+            .map(|i| [idx[0], idx[i - 1], idx[i]])
+            .collect(),
+        _ => Vec::new(),
+    }
+}
+
+/// The `rayshade` object of an element's extras, if any.
+fn rayshade_extras(extras: &gltf::json::Extras) -> Option<serde_json::Value> {
+    let raw = extras.as_ref()?;
+    let v: serde_json::Value = serde_json::from_str(raw.get()).ok()?;
+    v.get("rayshade").cloned()
+}
+
+/// A surface from a glTF material: exact from the extras `rayshade
+/// convert` writes, else the inverse of `converters/material.rs`.
+fn surface_from_material(m: &gltf::Material) -> Surface {
+    let mut s = Surface::new_surface(Span::default());
+    if let Some(x) = rayshade_extras(m.extras()) {
+        let color = |k: &str| -> Option<Color> {
+            let a = x.get(k)?.as_array()?;
+            Some(Color::new(
+                a.first()?.as_f64()?,
+                a.get(1)?.as_f64()?,
+                a.get(2)?.as_f64()?,
+            ))
+        };
+        let num = |k: &str| x.get(k).and_then(|v| v.as_f64());
+        if let (Some(a), Some(d), Some(sp)) =
+            (color("ambient"), color("diffuse"), color("specular"))
+        {
+            s.ambient = a;
+            s.diffuse = d;
+            s.specular = sp;
+            s.specpow = num("specpow").unwrap_or(s.specpow);
+            s.reflect = num("reflect").unwrap_or(0.0);
+            s.transp = num("transp").unwrap_or(0.0);
+            s.index = num("index").unwrap_or(1.0);
+            s.body = color("body").unwrap_or(Color::gray(1.0));
+            s.extinct = num("extinct").unwrap_or(1.0);
+            if let Some(t) = x.get("translu").and_then(|t| t.as_array()) {
+                if let (Some(k), Some(c), Some(e)) = (
+                    t.first().and_then(|v| v.as_f64()),
+                    t.get(1).and_then(|v| v.as_array()),
+                    t.get(2).and_then(|v| v.as_f64()),
+                ) {
+                    s.translucency = k;
+                    let c: Vec<f64> = c.iter().filter_map(|v| v.as_f64()).collect();
+                    if c.len() == 3 {
+                        s.translu_color = Color::new(c[0], c[1], c[2]);
+                    }
+                    s.translu_exponent = e;
+                }
+            }
+            s.noshadow = x.get("noshadow").and_then(|v| v.as_bool()).unwrap_or(false);
+            return s;
+        }
+    }
+    let pbr = m.pbr_metallic_roughness();
+    let [br, bg, bb, _] = pbr.base_color_factor().map(f64::from);
+    let metallic = f64::from(pbr.metallic_factor()).clamp(0.0, 1.0);
+    let roughness = f64::from(pbr.roughness_factor()).clamp(0.0, 1.0);
+    let transmission = m
+        .transmission()
+        .map(|t| f64::from(t.transmission_factor()))
+        .unwrap_or(0.0)
+        .clamp(0.0, 1.0);
+    // Diffuse: the base colour minus what metal and transmission take.
+    let keep = (1.0 - metallic) * (1.0 - transmission);
+    s.diffuse = Color::new(br * keep, bg * keep, bb * keep);
+    // Specular: KHR_materials_specular's colour × factor; metal reflects
+    // its base colour; a dielectric's highlight is about 4 % grey
+    // otherwise, which rayshade's Phong term shows as a faint one.
+    let (sf, sc) = match m.specular() {
+        Some(sp) => (
+            f64::from(sp.specular_factor()),
+            sp.specular_color_factor().map(f64::from),
+        ),
+        None => (1.0, [1.0; 3]),
+    };
+    let dielectric = 0.04 * sf;
+    s.specular = Color::new(
+        (sc[0] * dielectric) * (1.0 - metallic) + br * metallic,
+        (sc[1] * dielectric) * (1.0 - metallic) + bg * metallic,
+        (sc[2] * dielectric) * (1.0 - metallic) + bb * metallic,
+    );
+    if m.specular().is_some() {
+        s.specular = Color::new(sc[0] * sf, sc[1] * sf, sc[2] * sf);
+    }
+    // roughness = √α, α = √(2/(n+2)) (the exporter's equivalence).
+    let alpha = (roughness * roughness).max(1e-4);
+    s.specpow = (2.0 / (alpha * alpha) - 2.0).clamp(1.0, 1e4);
+    s.reflect = metallic;
+    s.transp = transmission;
+    if transmission > 0.0 {
+        s.body = Color::new(br, bg, bb);
+        s.index = m.ior().map(f64::from).unwrap_or(1.5);
+    }
+    let [er, eg, eb] = m.emissive_factor().map(f64::from);
+    s.ambient = Color::new(er, eg, eb);
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn base64_round_trips_the_exporters_encoding() {
+        let data: Vec<u8> = (0..=255u8).chain([1, 2]).collect();
+        let enc = crate::converters::gltf::back::base64(&data);
+        assert_eq!(base64_decode(&enc).as_deref(), Some(&data[..]));
+    }
+
+    #[test]
+    fn strips_keep_their_winding() {
+        let t = assemble(Mode::TriangleStrip, &[0, 1, 2, 3, 4]);
+        assert_eq!(t, vec![[0, 1, 2], [2, 1, 3], [2, 3, 4]]);
+        let f = assemble(Mode::TriangleFan, &[0, 1, 2, 3]);
+        assert_eq!(f, vec![[0, 1, 2], [0, 2, 3]]);
+    }
+}
