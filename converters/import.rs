@@ -317,6 +317,43 @@ pub fn frame_camera(scene: &mut Scene, bounds: &Aabb) {
     scene.camera.up.set(DVec3::Z, span);
 }
 
+/// Gives the scene-level elements (settings, lights, surfaces, named
+/// objects, World members) empty spans. The `.ray` writer keeps elements
+/// with spans in the order of their text; a mesh file's order (materials
+/// in an MTL read after the OBJ, a light after the geometry) is not one a
+/// `.ray` file can have, as a surface must be defined before its use. With
+/// empty spans the writer uses its canonical order (settings, lights,
+/// surfaces, named objects, World). Primitives keep the span of their face,
+/// so what export and lint say about one points at the mesh file's line.
+pub fn canonical_order(scene: &mut Scene) {
+    let at = Span::default();
+    let reset = |span: &mut Option<Span>| {
+        if span.is_some() {
+            *span = Some(at);
+        }
+    };
+    reset(&mut scene.camera.eye.span);
+    reset(&mut scene.camera.look.span);
+    reset(&mut scene.camera.up.span);
+    reset(&mut scene.camera.fov.span);
+    reset(&mut scene.options.screen.span);
+    reset(&mut scene.options.background.span);
+    for l in &mut scene.lights {
+        l.span = at;
+    }
+    for s in scene.surfaces.iter_mut().skip(1) {
+        s.span = at;
+    }
+    for o in &mut scene.objects {
+        o.span = at;
+        o.name_span = at;
+    }
+    for i in 0..scene.world.len() {
+        let id = scene.world[i];
+        scene.nodes[id.0 as usize].span = at;
+    }
+}
+
 /// A diagnostic located at a span of the unit, pushed.
 pub fn report(diags: &mut Diagnostics, map: &SourceMap, d: Diagnostic, span: Span, label: &str) {
     let label = (!label.is_empty()).then(|| label.to_string());

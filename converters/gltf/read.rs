@@ -82,6 +82,7 @@ pub fn read_gltf(path: &Path, options: &ImportOptions) -> Result<Imported, std::
             .with_help("check it with the Khronos glTF validator"),
         ),
     }
+    crate::converters::import::canonical_order(&mut scene);
     let unit = unit.finish();
     pending.flush(&unit.map, &mut diagnostics);
     scene.source = unit;

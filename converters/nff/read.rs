@@ -407,6 +407,7 @@ pub fn read_nff_text(
         scene.world.push(root);
     }
     frame_camera(&mut scene, &bounds);
+    crate::converters::import::canonical_order(&mut scene);
     let unit = unit.finish();
     pending.flush(&unit.map, &mut diagnostics);
     scene.source = unit;

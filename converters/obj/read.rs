@@ -180,6 +180,7 @@ pub fn read_obj_text(
         }
     }
     reader.finish(&mut scene, &binding_of, options);
+    crate::converters::import::canonical_order(&mut scene);
     let unit = unit.finish();
     pending.flush(&unit.map, &mut diagnostics);
     scene.source = unit;
