@@ -10,6 +10,7 @@ mod csg_volume;
 mod deep;
 mod diagnostics_render;
 mod docs;
+mod import;
 mod language;
 mod lint;
 mod malformed;

@@ -1,0 +1,381 @@
+//! Import (issue 6, readers): OBJ, glTF and NFF into the scene model, the
+//! `.ray` written from it, and the round trip back to meshes.
+
+use std::path::{Path, PathBuf};
+
+use rayshade::converters::import::{read_mesh, ImportOptions};
+use rayshade::converters::ray::{write_scene, WriteOptions};
+use rayshade::converters::{convert, convert_scene, ConvertOptions, Format, Up};
+use rayshade::diagnostic::{Diagnostics, Severity};
+use rayshade::load::{load_scene, LoadOptions};
+use rayshade::scene::{NodeKind, Scene};
+
+use crate::common::{corpus, fresh_dir};
+
+/// Positions and face sizes of an OBJ file (our own reader: every file
+/// here was written by our writer or is an SPD file).
+fn obj_geometry(path: &Path) -> (Vec<[f64; 3]>, Vec<usize>) {
+    let text = std::fs::read_to_string(path).expect("read obj");
+    let mut v = Vec::new();
+    let mut faces = Vec::new();
+    for line in text.lines() {
+        let mut t = line.split_whitespace();
+        match t.next() {
+            Some("v") => {
+                let n: Vec<f64> = t.take(3).map(|x| x.parse().expect("number")).collect();
+                v.push([n[0], n[1], n[2]]);
+            }
+            Some("f") => faces.push(t.count()),
+            _ => {}
+        }
+    }
+    (v, faces)
+}
+
+/// Every point of `got` is within `rel` × size of a point of `want`.
+fn assert_points_within(want: &[[f64; 3]], got: &[[f64; 3]], rel: f64, what: &str) {
+    let mut size = 0.0f64;
+    for p in want {
+        size = size.max(p[0].abs()).max(p[1].abs()).max(p[2].abs());
+    }
+    let tol = rel * size.max(1e-300);
+    let mut sorted: Vec<[f64; 3]> = want.to_vec();
+    sorted.sort_by(|a, b| a[0].total_cmp(&b[0]));
+    for p in got {
+        let lo = sorted.partition_point(|q| q[0] < p[0] - tol);
+        let found = sorted[lo..]
+            .iter()
+            .take_while(|q| q[0] <= p[0] + tol)
+            .any(|q| (q[1] - p[1]).abs() <= tol && (q[2] - p[2]).abs() <= tol);
+        assert!(
+            found,
+            "{what}: point {p:?} is not within {tol} of the input"
+        );
+    }
+}
+
+fn errors_and_warnings(d: &Diagnostics) -> Vec<String> {
+    d.iter()
+        .filter(|d| d.severity >= Severity::Warning)
+        .map(|d| format!("{} {}", d.code.code, d.message))
+        .collect()
+}
+
+fn import(path: &Path, up: Option<Up>) -> (Scene, Diagnostics) {
+    let format = Format::from_path(path).expect("a known extension");
+    let o = ImportOptions {
+        up,
+        ..ImportOptions::default()
+    };
+    let i = read_mesh(path, format, &o).expect("readable");
+    (i.scene, i.diagnostics)
+}
+
+/// Writes the scene as `.ray` into `dir`, checks it reads back clean.
+fn write_ray_checked(scene: &Scene, dir: &Path, name: &str) -> PathBuf {
+    let text = write_scene(scene, &WriteOptions::default());
+    let path = dir.join(name);
+    std::fs::write(&path, text).expect("write .ray");
+    let loaded = load_scene(&path, &LoadOptions::default()).expect("read back");
+    let bad = errors_and_warnings(&loaded.diagnostics);
+    assert!(bad.is_empty(), "{name} does not check clean: {bad:?}");
+    path
+}
+
+fn to_obj(input: &Path, output: &Path) {
+    let options = ConvertOptions {
+        up: Up::Z,
+        ..ConvertOptions::default()
+    };
+    let o = convert(input, output, &options, &LoadOptions::default());
+    let errors: Vec<_> = o
+        .diagnostics
+        .iter()
+        .filter(|d| d.severity == Severity::Error)
+        .map(|d| d.message.clone())
+        .collect();
+    assert!(o.stats.is_some(), "{}: {errors:?}", input.display());
+}
+
+#[test]
+fn spd_obj_files_import_write_clean_ray_and_export_back() {
+    let dir = fresh_dir("import-spd");
+    for name in ["teapot", "gears", "mount", "tetra"] {
+        let input = corpus().join(format!("spd/{name}.obj"));
+        let (scene, diags) = import(&input, None);
+        // SPD files name materials but no library: one warning, no more.
+        let bad = errors_and_warnings(&diags);
+        assert!(bad.len() <= 1, "{name}: {bad:?}");
+        let ray = write_ray_checked(&scene, &dir, &format!("{name}.ray"));
+        let out = dir.join(format!("{name}.obj"));
+        to_obj(&ray, &out);
+        let (want, faces) = obj_geometry(&input);
+        let (got, tris) = obj_geometry(&out);
+        assert_points_within(&want, &got, 1e-6, name);
+        // Every face of n corners becomes n − 2 triangles.
+        let expected: usize = faces.iter().map(|n| n - 2).sum();
+        assert_eq!(tris.len(), expected, "{name}: triangle count");
+        assert!(tris.iter().all(|&n| n == 3));
+        // Large meshes are in a grid for the original rayshade.
+        let text = std::fs::read_to_string(&ray).expect("read .ray");
+        assert!(text.contains("grid "), "{name}: no grid");
+    }
+}
+
+#[test]
+fn gltf_round_trip_keeps_instances_hierarchy_camera_and_lights() {
+    let dir = fresh_dir("import-gltf");
+    let src = crate::common::root().join("tests/in/export/instances.ray");
+    let reference_obj = dir.join("reference.obj");
+    to_obj(&src, &reference_obj);
+    let (want, want_faces) = obj_geometry(&reference_obj);
+    let original = load_scene(&src, &LoadOptions::default()).expect("read");
+    for ext in ["gltf", "glb"] {
+        let gltf = dir.join(format!("instances.{ext}"));
+        let o = convert(
+            &src,
+            &gltf,
+            &ConvertOptions::default(),
+            &LoadOptions::default(),
+        );
+        assert!(o.stats.is_some());
+        let (scene, diags) = import(&gltf, None);
+        assert!(
+            errors_and_warnings(&diags).is_empty(),
+            "{:?}",
+            errors_and_warnings(&diags)
+        );
+        // A mesh used by several nodes is one named object, instanced.
+        let instances = scene
+            .nodes
+            .iter()
+            .filter(|n| matches!(n.kind, NodeKind::Instance { .. }))
+            .count();
+        assert!(
+            instances > scene.objects.len(),
+            "{instances} instances of {} objects",
+            scene.objects.len()
+        );
+        assert_eq!(scene.lights.len(), original.scene.lights.len().max(1));
+        assert!(scene.camera.eye.is_set());
+        let eye = scene.camera.eye.value;
+        let want_eye = original.scene.camera.eye.value;
+        assert!(
+            (eye - want_eye).length() < 1e-4 * want_eye.length().max(1.0),
+            "{eye} vs {want_eye}"
+        );
+        let ray = write_ray_checked(&scene, &dir, &format!("from-{ext}.ray"));
+        let back = dir.join(format!("from-{ext}.obj"));
+        to_obj(&ray, &back);
+        let (got, faces) = obj_geometry(&back);
+        // glTF stores f32 positions.
+        assert_points_within(&want, &got, 1e-6, ext);
+        assert_points_within(&got, &want, 1e-6, ext);
+        assert_eq!(faces.len(), want_faces.len(), "{ext}: face count");
+    }
+}
+
+#[test]
+fn gltf_to_glb_and_obj_through_the_exporter() {
+    let dir = fresh_dir("import-mesh-mesh");
+    let gltf = dir.join("gears.glb");
+    let o = convert(
+        &corpus().join("spd/gears.obj"),
+        &gltf,
+        &ConvertOptions::default(),
+        &LoadOptions::default(),
+    );
+    let stats = o.stats.expect("gears.obj → .glb");
+    let again = dir.join("again.glb");
+    let o2 = convert(
+        &gltf,
+        &again,
+        &ConvertOptions::default(),
+        &LoadOptions::default(),
+    );
+    let stats2 = o2.stats.expect(".glb → .glb");
+    assert_eq!(stats.triangles, stats2.triangles);
+}
+
+#[test]
+fn nff_reads_the_spd_primitives() {
+    let dir = fresh_dir("import-nff");
+    let nff = dir.join("scene.nff");
+    std::fs::write(
+        &nff,
+        "# a test scene\nv\nfrom 0 -10 2\nat 0 0 0\nup 0 0 1\nangle 40\nhither 1\nresolution 320 240\n\
+         b 0.1 0.2 0.3\nl 5 5 5\nl -5 5 5 1 0.5 0.5\n\
+         f 1 0 0 0.7 0.3 20 0 1\ns 0 0 0 1\nc 0 0 0 0.5 0 0 2 0.5\nc 0 0 0 0.5 0 0 2 0.1\n\
+         f 0 1 0 0.8 0 1 0.5 1.5\np 4\n-1 -1 0\n1 -1 0\n1 1 0\n-1 1 0\npp 3\n0 0 1 0 0 1\n1 0 1 0 0 1\n0 1 1 0 0 1\n",
+    )
+    .expect("write");
+    let (scene, diags) = import(&nff, None);
+    assert!(
+        errors_and_warnings(&diags).is_empty(),
+        "{:?}",
+        errors_and_warnings(&diags)
+    );
+    let counts = scene.primitive_counts();
+    for (kind, n) in [
+        ("sphere", 1),
+        ("cylinder", 1),
+        ("cone", 1),
+        ("poly", 1),
+        ("triangle", 1),
+    ] {
+        assert!(counts.contains(&(kind, n)), "{kind}: {counts:?}");
+    }
+    assert_eq!(scene.lights.len(), 2);
+    assert_eq!(scene.options.screen.value.x, 320);
+    assert_eq!(scene.camera.fov.value.horizontal, 40.0);
+    let s = &scene.surfaces[1];
+    assert_eq!(
+        (s.diffuse.r, s.specular.r, s.specpow, s.reflect),
+        (0.7, 0.3, 20.0, 0.3)
+    );
+    assert_eq!(
+        (scene.surfaces[2].transp, scene.surfaces[2].index),
+        (0.5, 1.5)
+    );
+    write_ray_checked(&scene, &dir, "scene.ray");
+}
+
+/// (code, line, column) of every diagnostic at or above warnings.
+fn located(scene: &Scene, d: &Diagnostics) -> Vec<(String, u32, u32)> {
+    d.iter()
+        .filter(|d| d.severity >= Severity::Warning)
+        .filter_map(|d| {
+            let l = d.labels.first()?;
+            let p = scene.source.map.position(l.span);
+            Some((d.code.code.to_string(), p.line, p.column))
+        })
+        .collect()
+}
+
+#[test]
+fn bad_meshes_give_located_diagnostics_and_keep_the_rest() {
+    let dir = fresh_dir("import-bad");
+    let obj = dir.join("bad.obj");
+    std::fs::write(
+        &obj,
+        "mtllib missing.mtl\nv 0 0 0\nv 1 0 0\nv 0 x 0\nv 0 1 0\nv 1 1 0\n\
+         f 1 2 4\nf 1 2 9\nf 1 2\nf 1 2 3\nf -4 -2 -1\nusemtl nowhere\nf 2 5 4\n",
+    )
+    .expect("write");
+    let (scene, diags) = import(&obj, None);
+    let got = located(&scene, &diags);
+    for want in [
+        ("RS953", 1, 8),  // the MTL cannot be read
+        ("RS950", 4, 5),  // `x` is not a number
+        ("RS951", 8, 7),  // index 9 of 5 vertices
+        ("RS952", 9, 1),  // two vertices
+        ("RS951", 10, 1), // uses the unreadable vertex 3
+        ("RS954", 12, 8), // a material no library defines
+    ] {
+        assert!(
+            got.contains(&(want.0.to_string(), want.1, want.2)),
+            "{want:?} not in {got:?}"
+        );
+    }
+    // The good faces come through: 1 2 4, -4 -2 -1 (= 2 4 5), 2 5 4.
+    assert_eq!(scene.primitive_counts(), vec![("triangle", 3)]);
+    // Nothing is fatal: the rest converts.
+    let out = dir.join("bad.glb");
+    let o = convert(
+        &obj,
+        &out,
+        &ConvertOptions::default(),
+        &LoadOptions::default(),
+    );
+    assert!(o.stats.is_some());
+    // A texture that does not exist, in a library that does.
+    std::fs::write(
+        dir.join("m.mtl"),
+        "newmtl red\nKd 1 0 0\nmap_Kd nothere.png\n",
+    )
+    .expect("write");
+    let obj2 = dir.join("tex.obj");
+    std::fs::write(
+        &obj2,
+        "mtllib m.mtl\nusemtl red\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+    )
+    .expect("write");
+    let (scene2, diags2) = import(&obj2, None);
+    let got2 = located(&scene2, &diags2);
+    assert_eq!(got2.len(), 1, "{got2:?}");
+    assert_eq!(got2[0].0, "RS955");
+    let p = scene2
+        .source
+        .map
+        .position(diags2.iter().next().expect("one").labels[0].span);
+    assert!(
+        p.name.ends_with("m.mtl") && p.line == 3 && p.column == 8,
+        "{p:?}"
+    );
+    assert_eq!(scene2.surfaces[1].diffuse.r, 1.0);
+}
+
+#[test]
+fn polygons_are_kept_planar_or_triangulated_never_fanned() {
+    let dir = fresh_dir("import-poly");
+    let obj = dir.join("poly.obj");
+    // A planar concave L (kept as poly), a non-planar quad (triangulated),
+    // a concave polygon with normals (triangulated with the CDT: a fan from
+    // vertex 1 would cover the notch).
+    std::fs::write(
+        &obj,
+        "v 0 0 0\nv 2 0 0\nv 2 1 0\nv 1 1 0\nv 1 2 0\nv 0 2 0\nf 1 2 3 4 5 6\n\
+         v 0 0 1\nv 1 0 1\nv 1 1 2\nv 0 1 1\nf 7 8 9 10\n\
+         vn 0 0 1\nf 4//1 5//1 6//1 1//1 2//1 3//1\n",
+    )
+    .expect("write");
+    let (scene, _) = import(&obj, None);
+    let polys = scene.primitive_counts();
+    assert!(polys.contains(&("poly", 1)), "{polys:?}");
+    let tris: Vec<_> = scene
+        .nodes
+        .iter()
+        .filter_map(|n| match &n.kind {
+            NodeKind::Triangle(t) => Some(t.clone()),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(tris.len(), 2 + 4);
+    // No Phong triangle covers the notch around (1.5, 1.5).
+    let notch = glam::DVec3::new(1.5, 1.5, 0.0);
+    for t in tris.iter().filter(|t| t.normals.is_some()) {
+        let [a, b, c] = t.points;
+        let inside = [(a, b), (b, c), (c, a)]
+            .iter()
+            .all(|(p, q)| (*q - *p).cross(notch - *p).z >= 0.0);
+        assert!(!inside, "a triangle covers the notch: {t:?}");
+    }
+}
+
+#[test]
+fn convert_refuses_writing_nff_and_reads_y_up_obj_on_request() {
+    let dir = fresh_dir("import-cli");
+    let obj = dir.join("y.obj");
+    std::fs::write(&obj, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").expect("write");
+    let (scene, _) = import(&obj, Some(Up::Y));
+    match &scene.nodes[0].kind {
+        NodeKind::Triangle(t) => assert_eq!(t.points[2], glam::DVec3::new(0.0, 0.0, 1.0)),
+        k => panic!("{k:?}"),
+    }
+    let o = convert(
+        &obj,
+        &dir.join("out.nff"),
+        &ConvertOptions::default(),
+        &LoadOptions::default(),
+    );
+    assert!(o.stats.is_none());
+    let mut d = rayshade::diagnostic::Diagnostics::new();
+    assert!(convert_scene(
+        &scene,
+        &dir.join("t.ray"),
+        Format::Ray,
+        &ConvertOptions::default(),
+        &mut d
+    )
+    .is_some());
+}
