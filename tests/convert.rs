@@ -107,13 +107,11 @@ fn unsupported_pairs_say_not_yet() {
     let o = run(&input, &tmp("again.ray"));
     assert!(errors(&o).is_empty(), "{:?}", errors(&o));
     assert!(tmp("again.ray").exists());
-    let o = run(&corpus().join("spd/teapot.obj"), &tmp("teapot.glb"));
+    // Meshes are read (tests/import.rs); NFF is read only.
+    let o = run(&corpus().join("spd/teapot.obj"), &tmp("teapot.nff"));
     let e = errors(&o);
-    assert!(
-        e.len() == 1 && e[0].contains("not implemented yet"),
-        "{e:?}"
-    );
-    assert!(!tmp("teapot.glb").exists());
+    assert!(e.len() == 1 && e[0].contains("read only"), "{e:?}");
+    assert!(!tmp("teapot.nff").exists());
 }
 
 /// Where `.ci/run` installs the validator; `None` if it is not there.
