@@ -11,6 +11,7 @@ mod deep;
 mod diagnostics_render;
 mod docs;
 mod fmt;
+mod import;
 mod language;
 mod lint;
 mod malformed;
