@@ -482,3 +482,47 @@ fn verify_command_writes_the_heat_map_and_fails_below_the_threshold() {
     assert_eq!(out.status.code(), Some(2));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `rayshade render` reads meshes through the importers: a scene exported
+/// to `.glb` renders close to the scene itself (its camera, lights and
+/// surfaces come back from the glTF file; only the tessellation differs),
+/// and an `.obj` without a camera gets one framed on the mesh.
+#[test]
+fn render_reads_glb_and_obj_through_the_importers() {
+    let dir = scratch("meshes");
+    let scene = shared().join("rayshade4-examples/csg.ray");
+    let glb = dir.join("csg.glb");
+    let st = rayshade()
+        .args(["convert", "-q"])
+        .arg(&scene)
+        .arg(&glb)
+        .status()
+        .expect("runs");
+    assert!(st.success(), "convert csg.ray");
+    let render_to = |input: &Path, out: &Path| {
+        let st = rayshade()
+            .args(["render", "-q", "-R", "64", "64", "-O"])
+            .arg(out)
+            .arg(input)
+            .status()
+            .expect("runs");
+        assert!(st.success(), "render {}", input.display());
+        read_png_rgb8(out).expect("png written")
+    };
+    let analytic = render_to(&scene, &dir.join("analytic.png"));
+    let from_glb = render_to(&glb, &dir.join("glb.png"));
+    let (db, _) = psnr(&analytic.2, &from_glb.2);
+    assert!(db > 30.0, "csg.ray against its .glb: {db:.1} dB");
+
+    let obj = render_to(&shared().join("spd/tetra.obj"), &dir.join("tetra.png"));
+    // Framed: the mesh covers a good part of the picture, not a few pixels
+    // or all of it.
+    let background = &obj.2[..3];
+    let covered = obj.2.chunks(3).filter(|p| *p != background).count();
+    let all = obj.0 * obj.1;
+    assert!(
+        covered * 10 > all && covered < all,
+        "{covered} of {all} pixels show the mesh"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -15,10 +15,11 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use clap::{ArgAction, ArgMatches, Args};
 use rayshade::diagnostic::render::{render_human, HumanOptions};
 use rayshade::diagnostic::{Diagnostics, Severity};
-use rayshade::load::{load_scene, LoadOptions};
+use rayshade::load::{load_scene, LoadOptions, Loaded};
 use rayshade::render::camera::Eye;
 use rayshade::render::output::{encode, numbered, write_atomic, Format};
 use rayshade::render::{render, Mode, Progress, RenderOptions};
+use rayshade::syntax::preprocess::ReadError;
 
 use super::input::InputArgs;
 use super::{ColorChoice, EXIT_ERRORS, EXIT_FAILURE, EXIT_OK};
@@ -306,6 +307,30 @@ where
     Some(run_mode(&parsed, &matches, true))
 }
 
+/// Reads the scene: a `.ray` file through the front end, a mesh (`.obj`,
+/// `.gltf`, `.glb`, `.nff`) through its importer, which frames a camera
+/// on the mesh when the file has none (and without lights the reference's
+/// default light applies).
+fn load_input(path: &Path, options: &LoadOptions) -> Result<Loaded, ReadError> {
+    use rayshade::converters::{import, Format as SceneFormat};
+    match SceneFormat::from_path(path) {
+        Some(format) if format.is_mesh() => {
+            match import::read_mesh(path, format, &import::ImportOptions::default()) {
+                Ok(imported) => Ok(Loaded {
+                    unit: imported.scene.source.clone(),
+                    scene: imported.scene,
+                    diagnostics: imported.diagnostics,
+                }),
+                Err(error) => Err(ReadError {
+                    path: path.to_path_buf(),
+                    error,
+                }),
+            }
+        }
+        _ => load_scene(path, options),
+    }
+}
+
 fn run_mode(args: &RenderArgs, matches: &ArgMatches, dropin: bool) -> u8 {
     let human = HumanOptions {
         color: args.color.for_stderr(),
@@ -337,7 +362,7 @@ fn run_mode(args: &RenderArgs, matches: &ArgMatches, dropin: bool) -> u8 {
         ..LoadOptions::default()
     };
     options.lower.data_file_severity = Severity::Error;
-    let mut loaded = match load_scene(&args.scene, &options) {
+    let mut loaded = match load_input(&args.scene, &options) {
         Ok(l) => l,
         Err(e) => {
             eprint_safe(&format!(
