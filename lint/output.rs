@@ -251,7 +251,15 @@ pub fn github_lines(results: &[JsonDiagnostic]) -> String {
 /// The documentation `--explain` prints for a lint rule or front-end code.
 pub fn explain(key: &str) -> Option<String> {
     if let Some(r) = find_rule(key) {
-        return Some(super::docs::rule_page(r));
+        // The page as in docs/rules/, without its "generated, do not edit"
+        // comment, which is for the file, not for a reader at a terminal.
+        let page = super::docs::rule_page(r);
+        let text = page
+            .lines()
+            .filter(|l| !(l.starts_with("<!--") && l.ends_with("-->")))
+            .collect::<Vec<_>>()
+            .join("\n");
+        return Some(text.replace("\n\n\n", "\n\n") + "\n");
     }
     let c = codes::find(key)?;
     Some(format!(

@@ -180,16 +180,16 @@ pub fn run(args: &ConvertArgs, matches: &ArgMatches) -> u8 {
         Some(s) => {
             if !args.quiet && Format::from_path(&args.output) == Some(Format::Ray) {
                 eprint_safe(&format!(
-                    "wrote {}: {} nodes, {} bytes; {} warnings\n",
+                    "wrote {}: {} nodes, {} bytes; {}\n",
                     args.output.display(),
                     s.nodes,
                     s.bytes,
-                    outcome.diagnostics.warning_count()
+                    counted(outcome.diagnostics.warning_count(), "warning")
                 ));
             } else if !args.quiet {
                 let files: Vec<String> = s.files.iter().map(|f| f.display().to_string()).collect();
                 eprint_safe(&format!(
-                    "wrote {}: {} triangles ({} stored), {} nodes, {} meshes, {} materials, {} bytes; {} warnings\n",
+                    "wrote {}: {} triangles ({} stored), {} nodes, {} meshes, {} materials, {} bytes; {}\n",
                     files.join(", "),
                     s.triangles,
                     s.stored_triangles,
@@ -197,7 +197,7 @@ pub fn run(args: &ConvertArgs, matches: &ArgMatches) -> u8 {
                     s.meshes,
                     s.materials,
                     s.bytes,
-                    outcome.diagnostics.warning_count()
+                    counted(outcome.diagnostics.warning_count(), "warning")
                 ));
             }
             EXIT_OK
@@ -209,8 +209,8 @@ pub fn run(args: &ConvertArgs, matches: &ArgMatches) -> u8 {
             });
             if !args.quiet {
                 eprint_safe(&format!(
-                    "nothing written: {} errors\n",
-                    outcome.diagnostics.error_count()
+                    "nothing written: {}\n",
+                    counted(outcome.diagnostics.error_count(), "error")
                 ));
             }
             if usage_or_io {
@@ -219,5 +219,14 @@ pub fn run(args: &ConvertArgs, matches: &ArgMatches) -> u8 {
                 EXIT_ERRORS
             }
         }
+    }
+}
+
+/// `1 warning`, `2 warnings`.
+fn counted(n: usize, noun: &str) -> String {
+    if n == 1 {
+        format!("1 {noun}")
+    } else {
+        format!("{n} {noun}s")
     }
 }
