@@ -307,6 +307,47 @@ where
     Some(run_mode(&parsed, &matches, true))
 }
 
+/// The command line's input options applied and the scene (or mesh) read
+/// for tracing, data files required; diagnostics sorted. `Err` is the exit
+/// status after the failure was printed (bad options, unreadable file).
+pub(super) fn load_for_tracing(
+    input_args: &InputArgs,
+    scene: &Path,
+    matches: &ArgMatches,
+    human: &HumanOptions,
+) -> Result<Loaded, u8> {
+    let input = input_args.to_options(matches);
+    if input.has_errors() {
+        let mut d = Diagnostics::new();
+        for x in input.diagnostics {
+            d.push(x);
+        }
+        eprint_safe(&render_human(&Default::default(), &d, human));
+        return Err(EXIT_FAILURE);
+    }
+    let mut options = LoadOptions {
+        preprocess: input.preprocess,
+        ..LoadOptions::default()
+    };
+    options.lower.data_file_severity = Severity::Error;
+    let mut loaded = match load_input(scene, &options) {
+        Ok(l) => l,
+        Err(e) => {
+            eprint_safe(&format!(
+                "error: cannot read `{}`: {}\n",
+                e.path.display(),
+                e.error
+            ));
+            return Err(EXIT_FAILURE);
+        }
+    };
+    for d in input.diagnostics {
+        loaded.diagnostics.push(d);
+    }
+    loaded.diagnostics.sort();
+    Ok(loaded)
+}
+
 /// Reads the scene: a `.ray` file through the front end, a mesh (`.obj`,
 /// `.gltf`, `.glb`, `.nff`) through its importer, which frames a camera
 /// on the mesh when the file has none (and without lights the reference's
@@ -348,35 +389,10 @@ fn run_mode(args: &RenderArgs, matches: &ArgMatches, dropin: bool) -> u8 {
             .num_threads(n.max(1))
             .build_global();
     }
-    let input = args.input.to_options(matches);
-    if input.has_errors() {
-        let mut d = Diagnostics::new();
-        for x in input.diagnostics {
-            d.push(x);
-        }
-        eprint_safe(&render_human(&Default::default(), &d, &human));
-        return EXIT_FAILURE;
-    }
-    let mut options = LoadOptions {
-        preprocess: input.preprocess,
-        ..LoadOptions::default()
-    };
-    options.lower.data_file_severity = Severity::Error;
-    let mut loaded = match load_input(&args.scene, &options) {
+    let loaded = match load_for_tracing(&args.input, &args.scene, matches, &human) {
         Ok(l) => l,
-        Err(e) => {
-            eprint_safe(&format!(
-                "error: cannot read `{}`: {}\n",
-                e.path.display(),
-                e.error
-            ));
-            return EXIT_FAILURE;
-        }
+        Err(code) => return code,
     };
-    for d in input.diagnostics {
-        loaded.diagnostics.push(d);
-    }
-    loaded.diagnostics.sort();
     let text = render_human(&loaded.unit.map, &loaded.diagnostics, &human);
     if loaded.diagnostics.has_errors() {
         eprint_safe(&text);

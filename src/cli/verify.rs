@@ -8,8 +8,7 @@ use std::path::{Path, PathBuf};
 use clap::{ArgMatches, Args};
 use rayshade::converters::{mesh_scene, ConvertOptions};
 use rayshade::diagnostic::render::{render_human, HumanOptions};
-use rayshade::diagnostic::{Diagnostics, Severity};
-use rayshade::load::{load_scene, LoadOptions};
+use rayshade::diagnostic::Severity;
 use rayshade::proc::tessellate::{Chord, Tolerance};
 use rayshade::render::output::{encode, write_atomic, Format};
 use rayshade::render::verify::verify;
@@ -134,36 +133,12 @@ pub fn run(args: &VerifyArgs, matches: &ArgMatches) -> u8 {
             .num_threads(n.max(1))
             .build_global();
     }
-    let input = args.input.to_options(matches);
-    if input.has_errors() {
-        let mut d = Diagnostics::new();
-        for x in input.diagnostics {
-            d.push(x);
-        }
-        eprint_safe(&render_human(&Default::default(), &d, &human));
-        return EXIT_FAILURE;
-    }
-    let mut options = LoadOptions {
-        preprocess: input.preprocess,
-        ..LoadOptions::default()
-    };
-    options.lower.data_file_severity = Severity::Error;
-    let mut loaded = match load_scene(&args.scene, &options) {
-        Ok(l) => l,
-        Err(e) => {
-            eprint_safe(&format!(
-                "error: cannot read `{}`: {}\n",
-                e.path.display(),
-                e.error
-            ));
-            return EXIT_FAILURE;
-        }
-    };
-    for d in input.diagnostics {
-        loaded.diagnostics.push(d);
-    }
+    let mut loaded =
+        match super::render::load_for_tracing(&args.input, &args.scene, matches, &human) {
+            Ok(l) => l,
+            Err(code) => return code,
+        };
     if loaded.diagnostics.has_errors() {
-        loaded.diagnostics.sort();
         eprint_safe(&render_human(&loaded.unit.map, &loaded.diagnostics, &human));
         return EXIT_ERRORS;
     }
