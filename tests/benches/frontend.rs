@@ -56,7 +56,8 @@ pub(crate) fn generate(path: &Path, count: usize) -> std::io::Result<()> {
     std::fs::rename(tmp, path)
 }
 
-fn peak_rss_kib() -> u64 {
+/// This process's peak resident memory (VmHWM), in KiB.
+pub(crate) fn peak_rss_kib() -> u64 {
     std::fs::read_to_string("/proc/self/status")
         .ok()
         .and_then(|s| {
@@ -116,7 +117,9 @@ fn child(mode: &str, file: &Path) {
     println!("{secs} {} {extra}", peak_rss_kib());
 }
 
-fn run(mode: &str, file: &Path, repeats: usize) -> (f64, u64, String) {
+/// Best of `repeats` child runs (`--child MODE FILE`, each printing
+/// `seconds peak_kib extra`): (seconds, peak KiB, extra).
+pub(crate) fn run(mode: &str, file: &Path, repeats: usize) -> (f64, u64, String) {
     let exe = std::env::current_exe().expect("current exe");
     let mut best = (f64::INFINITY, 0, String::new());
     for _ in 0..repeats {

@@ -10,26 +10,13 @@
 //! gears under a second. The figures are recorded in `docs/lint.md`.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 use std::time::Instant;
 
-// The scene generator is the front-end benchmark's, so that both measure
-// the same file.
+// The scene generator and the child-process runner are the front-end
+// benchmark's, so that both measure the same file the same way.
 #[allow(dead_code)]
 #[path = "frontend.rs"]
 mod frontend;
-
-fn peak_rss_kib() -> u64 {
-    std::fs::read_to_string("/proc/self/status")
-        .ok()
-        .and_then(|s| {
-            s.lines()
-                .find(|l| l.starts_with("VmHWM:"))
-                .and_then(|l| l.split_whitespace().nth(1))
-                .and_then(|v| v.parse().ok())
-        })
-        .unwrap_or(0)
-}
 
 /// Child mode: `lint --child MODE FILE` prints `seconds peak_kib extra`.
 fn child(mode: &str, file: &Path) {
@@ -64,31 +51,7 @@ fn child(mode: &str, file: &Path) {
         }
     };
     let secs = start.elapsed().as_secs_f64();
-    println!("{secs} {} {extra}", peak_rss_kib());
-}
-
-fn run(mode: &str, file: &Path, repeats: usize) -> (f64, u64, String) {
-    let exe = std::env::current_exe().expect("current exe");
-    let mut best = (f64::INFINITY, 0, String::new());
-    for _ in 0..repeats {
-        let out = Command::new(&exe)
-            .args(["--child", mode])
-            .arg(file)
-            .output()
-            .expect("run child");
-        let text = String::from_utf8_lossy(&out.stdout);
-        let mut parts = text.trim().splitn(3, ' ');
-        let secs: f64 = parts
-            .next()
-            .and_then(|s| s.parse().ok())
-            .unwrap_or(f64::NAN);
-        let kib: u64 = parts.next().and_then(|s| s.parse().ok()).unwrap_or(0);
-        let extra = parts.next().unwrap_or("").to_string();
-        if secs < best.0 {
-            best = (secs, kib, extra);
-        }
-    }
-    best
+    println!("{secs} {} {extra}", frontend::peak_rss_kib());
 }
 
 fn verdict(ok: bool) -> &'static str {
@@ -110,12 +73,12 @@ fn main() {
     frontend::generate(&spheres, 1_000_000).expect("generate bench scene");
     let mb = std::fs::metadata(&spheres).map(|m| m.len()).unwrap_or(0) as f64 / 1e6;
     println!("lint benchmark: {} ({mb:.1} MB)", spheres.display());
-    let (load_s, load_kib, load_extra) = run("load", &spheres, 3);
+    let (load_s, load_kib, load_extra) = frontend::run("load", &spheres, 3);
     println!(
         "  baseline load (parse)     {load_s:8.3} s  {:7.1} MiB  [{load_extra}]",
         load_kib as f64 / 1024.0
     );
-    let (lint_s, lint_kib, lint_extra) = run("lint", &spheres, 3);
+    let (lint_s, lint_kib, lint_extra) = frontend::run("lint", &spheres, 3);
     let ratio = lint_s / load_s;
     println!(
         "  lint                      {lint_s:8.3} s  {:7.1} MiB  {ratio:.2}x the parse  [{lint_extra}]",
@@ -128,8 +91,8 @@ fn main() {
     );
     let gears = root.join("../shared/corpus/spd/gears.ray");
     if gears.exists() {
-        let (gl, gl_kib, _) = run("load", &gears, 5);
-        let (g, g_kib, extra) = run("lint", &gears, 5);
+        let (gl, gl_kib, _) = frontend::run("load", &gears, 5);
+        let (g, g_kib, extra) = frontend::run("lint", &gears, 5);
         println!(
             "  spd/gears.ray load        {gl:8.4} s  {:7.1} MiB",
             gl_kib as f64 / 1024.0
@@ -144,8 +107,8 @@ fn main() {
     // --deep on the guide's CSG examples: the price of the kernel.
     let guide = root.join("tests/fixtures/lint/guide.ray");
     if guide.exists() {
-        let (f, _, _) = run("lint", &guide, 5);
-        let (d, d_kib, extra) = run("lint-deep", &guide, 5);
+        let (f, _, _) = frontend::run("lint", &guide, 5);
+        let (d, d_kib, extra) = frontend::run("lint-deep", &guide, 5);
         println!(
             "  guide.ray lint --deep     {d:8.4} s  {:7.1} MiB  {:.1}x without --deep  [{extra}]",
             d_kib as f64 / 1024.0,
