@@ -203,82 +203,16 @@ impl Polygon {
         {
             return None;
         }
-        let quad = |w: &[f64; 2]| -> i32 {
-            if w[0] < c[0] {
-                if w[1] < c[1] {
-                    2
-                } else {
-                    1
-                }
-            } else if w[1] < c[1] {
-                3
-            } else {
-                0
-            }
-        };
         if let Some(bins) = &self.bins {
             return (bins_crossings(bins, &self.pts, c) != 0).then_some(t);
         }
-        let pts = &self.pts;
-        let mut last = pts[pts.len() - 1];
-        let mut lq = quad(&last);
-        let mut winding = 0i32;
-        for cur in pts.iter() {
-            let q = quad(cur);
-            if q == lq {
-                last = *cur;
-                continue;
-            }
-            if (lq + 1) & 3 == q {
-                winding += 1;
-            } else if (q + 1) & 3 == lq {
-                winding -= 1;
-            } else {
-                let rt = last[0] - cur[0];
-                let lf = (last[1] - cur[1]) * (c[0] - last[0]);
-                if lf + last[1] * rt > rt * c[1] {
-                    winding += 2;
-                } else {
-                    winding -= 2;
-                }
-            }
-            lq = q;
-            last = *cur;
-        }
-        (winding != 0).then_some(t)
+        (winding_number(&self.pts, c) != 0).then_some(t)
     }
 
     /// The reference's winding loop alone, for tests.
     #[cfg(test)]
     fn winding_plain(&self, c: [f64; 2]) -> bool {
-        let quad = |w: &[f64; 2]| quadrant(w, c);
-        let pts = &self.pts;
-        let mut last = pts[pts.len() - 1];
-        let mut lq = quad(&last);
-        let mut winding = 0i32;
-        for cur in pts.iter() {
-            let q = quad(cur);
-            if q == lq {
-                last = *cur;
-                continue;
-            }
-            if (lq + 1) & 3 == q {
-                winding += 1;
-            } else if (q + 1) & 3 == lq {
-                winding -= 1;
-            } else {
-                let rt = last[0] - cur[0];
-                let lf = (last[1] - cur[1]) * (c[0] - last[0]);
-                if lf + last[1] * rt > rt * c[1] {
-                    winding += 2;
-                } else {
-                    winding -= 2;
-                }
-            }
-            lq = q;
-            last = *cur;
-        }
-        winding != 0
+        winding_number(&self.pts, c) != 0
     }
 
     pub fn normal(&self) -> Geometry {
@@ -288,6 +222,38 @@ impl Polygon {
     pub fn uv(&self, p: DVec3) -> Uv {
         Uv::flat(p.x, p.y)
     }
+}
+
+/// The reference's winding loop over the projected vertices (EXACT.md):
+/// quadrant steps, with the edge test where a step skips a quadrant.
+#[inline]
+fn winding_number(pts: &[[f64; 2]], c: [f64; 2]) -> i32 {
+    let mut last = pts[pts.len() - 1];
+    let mut lq = quadrant(&last, c);
+    let mut winding = 0i32;
+    for cur in pts.iter() {
+        let q = quadrant(cur, c);
+        if q == lq {
+            last = *cur;
+            continue;
+        }
+        if (lq + 1) & 3 == q {
+            winding += 1;
+        } else if (q + 1) & 3 == lq {
+            winding -= 1;
+        } else {
+            let rt = last[0] - cur[0];
+            let lf = (last[1] - cur[1]) * (c[0] - last[0]);
+            if lf + last[1] * rt > rt * c[1] {
+                winding += 2;
+            } else {
+                winding -= 2;
+            }
+        }
+        lq = q;
+        last = *cur;
+    }
+    winding
 }
 
 /// The reference's quadrant of `w` around `c`.
