@@ -103,16 +103,75 @@ impl Aabb {
         ]
     }
 
-    /// The bounds of this box's image under an affine map.
+    /// The bounds of this box's image under an affine map (an empty box
+    /// stays as it is).
     pub fn transformed(&self, a: &Affine) -> Aabb {
-        let mut out = Aabb::EMPTY;
         if self.is_empty() {
-            return out;
+            return *self;
         }
-        for c in self.corners() {
-            out.add(a.point(c));
+        Aabb::of_points(self.corners().iter().map(|&c| a.point(c)))
+    }
+
+    pub fn point(p: DVec3) -> Aabb {
+        Aabb { min: p, max: p }
+    }
+
+    pub fn of_points(points: impl IntoIterator<Item = DVec3>) -> Aabb {
+        let mut b = Aabb::EMPTY;
+        for p in points {
+            b.add(p);
         }
-        out
+        b
+    }
+
+    pub fn intersection(&self, o: &Aabb) -> Aabb {
+        Aabb {
+            min: self.min.max(o.min),
+            max: self.max.min(o.max),
+        }
+    }
+
+    pub fn is_finite(&self) -> bool {
+        self.min.is_finite() && self.max.is_finite()
+    }
+
+    pub fn grown(&self, by: f64) -> Aabb {
+        Aabb {
+            min: self.min - DVec3::splat(by),
+            max: self.max + DVec3::splat(by),
+        }
+    }
+
+    pub fn overlaps_volume(&self, o: &Aabb, tol: f64) -> bool {
+        let i = self.intersection(o);
+        let e = i.max - i.min;
+        e.x > tol && e.y > tol && e.z > tol
+    }
+
+    pub fn apart(&self, o: &Aabb, tol: f64) -> bool {
+        self.min.x > o.max.x + tol
+            || o.min.x > self.max.x + tol
+            || self.min.y > o.max.y + tol
+            || o.min.y > self.max.y + tol
+            || self.min.z > o.max.z + tol
+            || o.min.z > self.max.z + tol
+    }
+
+    pub fn contains(&self, o: &Aabb, tol: f64) -> bool {
+        o.min.x >= self.min.x - tol
+            && o.min.y >= self.min.y - tol
+            && o.min.z >= self.min.z - tol
+            && o.max.x <= self.max.x + tol
+            && o.max.y <= self.max.y + tol
+            && o.max.z <= self.max.z + tol
+    }
+
+    pub fn diagonal(&self) -> f64 {
+        if self.is_empty() {
+            0.0
+        } else {
+            (self.max - self.min).length()
+        }
     }
 }
 
