@@ -774,26 +774,31 @@ pub(crate) fn build_face(
         (n, uv)
     };
     let smooth = with_normals || with_uvs;
+    // A triangle of the face's corners `corner` (flat, or Phong with uvs
+    // when the file gives normals or uvs; `n` stands in for missing normals).
+    let triangle = |points: [DVec3; 3], corner: [usize; 3], n: DVec3| {
+        if smooth {
+            let a = corner.map(|i| attrs(i, n));
+            Triangle {
+                points,
+                normals: Some(a.map(|x| x.0)),
+                uvs: with_uvs.then(|| a.map(|x| x.1)),
+            }
+        } else {
+            Triangle {
+                points,
+                normals: None,
+                uvs: None,
+            }
+        }
+    };
     if corners.len() == 3 {
         let p = [scratch[0], scratch[1], scratch[2]];
         let (n, len) = normalize_like_reference((p[1] - p[0]).cross(p[2] - p[1]));
         if len == 0.0 {
             return Some("the face's three points are collinear".into());
         }
-        let tri = if smooth {
-            let a = [attrs(0, n), attrs(1, n), attrs(2, n)];
-            Triangle {
-                points: p,
-                normals: Some(a.map(|x| x.0)),
-                uvs: with_uvs.then(|| a.map(|x| x.1)),
-            }
-        } else {
-            Triangle {
-                points: p,
-                normals: None,
-                uvs: None,
-            }
-        };
+        let tri = triangle(p, [0, 1, 2], n);
         out.push(push_node(
             scene,
             NodeKind::Triangle(Box::new(tri)),
@@ -826,20 +831,7 @@ pub(crate) fn build_face(
         if len == 0.0 {
             continue;
         }
-        let kind = if smooth {
-            let a = tri.map(|i| attrs(i as usize, fnorm));
-            Triangle {
-                points: p,
-                normals: Some(a.map(|x| x.0)),
-                uvs: with_uvs.then(|| a.map(|x| x.1)),
-            }
-        } else {
-            Triangle {
-                points: p,
-                normals: None,
-                uvs: None,
-            }
-        };
+        let kind = triangle(p, tri.map(|i| i as usize), fnorm);
         out.push(push_node(
             scene,
             NodeKind::Triangle(Box::new(kind)),
