@@ -15,6 +15,7 @@
 
 pub mod csg;
 pub mod diagnostic;
+pub mod huge_pages;
 pub mod load;
 pub mod lower;
 pub mod proc;

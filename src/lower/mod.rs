@@ -131,6 +131,25 @@ pub fn lower_unit_with(
     scene
 }
 
+/// Bytes of text per node the arena of a large unit is reserved for. A
+/// plain primitive takes at least 15 (`sphere 1 0 0 0` and a newline),
+/// generated scenes 30–45; a unit with more nodes than that makes the
+/// arena grow as usual (`realloc` moves the mapping with its huge-page
+/// advice).
+const BYTES_PER_NODE: usize = 32;
+
+/// Reserves the node arena of a large unit at once and asks for huge pages
+/// for it: a million nodes are 120 MB, 30,000 page faults in 4 KiB pages
+/// (see [`crate::huge_pages`]). Reserved but untouched memory costs no
+/// resident memory.
+fn reserve_nodes(nodes: &mut Vec<crate::scene::Node>, text_len: usize) {
+    let estimate = text_len / BYTES_PER_NODE;
+    if estimate * std::mem::size_of::<crate::scene::Node>() >= crate::huge_pages::MIN_BYTES {
+        nodes.reserve_exact(estimate);
+        crate::huge_pages::advise_vec(nodes);
+    }
+}
+
 /// Turns parser items into a [`Scene`]; see the module documentation.
 pub struct Lowerer {
     unit: Arc<SourceUnit>,
@@ -161,8 +180,10 @@ pub struct Lowerer {
 
 impl Lowerer {
     pub fn new(unit: Arc<SourceUnit>, options: &LowerOptions) -> Lowerer {
+        let mut scene = Scene::new(unit.clone());
+        reserve_nodes(&mut scene.nodes, unit.text.len());
         Lowerer {
-            scene: Scene::new(unit.clone()),
+            scene,
             unit,
             options: options.clone(),
             diags: Diagnostics::new(),

@@ -232,6 +232,15 @@ pub fn read_plain_run(unit: &SourceUnit, options: LexOptions, start: u32) -> Pla
         start,
         ..PlainRun::default()
     };
+    // Reserved from the rest of the text and advised for huge pages: the
+    // run of half a million spheres is 50 MB (14,000 page faults in 4 KiB
+    // pages, plus the copies of doubling). A number with its separator
+    // takes at least two bytes, typically seven or more.
+    let rest = unit.text.len().saturating_sub(start as usize);
+    run.numbers.reserve_exact(rest / 8);
+    run.records.reserve_exact(rest / 32);
+    crate::huge_pages::advise_vec(&run.numbers);
+    crate::huge_pages::advise_vec(&run.records);
     if parser.tok.span.start == start {
         while let TokenKind::Keyword(k) = parser.tok.kind {
             if !is_primitive(k) || k == Keyword::Heightfield || !parser.fast_primitive(k, &mut run)
