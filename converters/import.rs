@@ -140,13 +140,13 @@ impl UnitBuilder {
     }
 
     pub fn finish(self) -> Arc<SourceUnit> {
-        let text: Arc<str> = self.text.into();
+        let text = crate::span::SharedText::from(self.text);
         let mut map = SourceMap::new();
         for (i, (path, name, start, len)) in self.files.into_iter().enumerate() {
             // The main file's text is the whole unit text (shared, not
             // copied: a mesh file can be large); offsets past its end belong
             // to the files added after it and are never resolved to it.
-            let file_text: Arc<str> = if i == 0 {
+            let file_text: crate::span::SharedText = if i == 0 {
                 text.clone()
             } else {
                 text[start as usize..(start + len) as usize].into()

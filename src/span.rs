@@ -83,10 +83,107 @@ impl serde::Serialize for Span {
     }
 }
 
+/// The text of a source file or of a unit: immutable, shared, cheap to
+/// clone, read as a `str` (it dereferences to one).
+///
+/// A `String` behind an `Arc` rather than an `Arc<str>`: a file read from
+/// disk becomes one without a copy, where an `Arc<str>` can only be made by
+/// copying the bytes behind its counters (41 MB and 10,000 page faults
+/// before parsing could start, for the million-sphere benchmark).
+#[derive(Clone, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct SharedText(Arc<String>);
+
+impl SharedText {
+    /// Whether two texts are the same buffer (not merely equal).
+    pub fn ptr_eq(a: &SharedText, b: &SharedText) -> bool {
+        Arc::ptr_eq(&a.0, &b.0)
+    }
+
+    pub fn as_str(&self) -> &str {
+        self.0.as_str()
+    }
+}
+
+impl std::ops::Deref for SharedText {
+    type Target = str;
+    fn deref(&self) -> &str {
+        self.0.as_str()
+    }
+}
+
+impl AsRef<str> for SharedText {
+    fn as_ref(&self) -> &str {
+        self
+    }
+}
+
+impl std::borrow::Borrow<str> for SharedText {
+    fn borrow(&self) -> &str {
+        self
+    }
+}
+
+impl std::fmt::Debug for SharedText {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        std::fmt::Debug::fmt(self.as_str(), f)
+    }
+}
+
+impl std::fmt::Display for SharedText {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self)
+    }
+}
+
+impl From<String> for SharedText {
+    /// No copy.
+    fn from(text: String) -> SharedText {
+        SharedText(Arc::new(text))
+    }
+}
+
+impl From<&str> for SharedText {
+    fn from(text: &str) -> SharedText {
+        SharedText(Arc::new(text.to_owned()))
+    }
+}
+
+impl From<&String> for SharedText {
+    fn from(text: &String) -> SharedText {
+        SharedText(Arc::new(text.clone()))
+    }
+}
+
+impl From<Box<str>> for SharedText {
+    /// No copy.
+    fn from(text: Box<str>) -> SharedText {
+        SharedText(Arc::new(text.into_string()))
+    }
+}
+
+impl From<Arc<str>> for SharedText {
+    /// Copies the text.
+    fn from(text: Arc<str>) -> SharedText {
+        SharedText(Arc::new(String::from(&*text)))
+    }
+}
+
+impl PartialEq<str> for SharedText {
+    fn eq(&self, other: &str) -> bool {
+        self.as_str() == other
+    }
+}
+
+impl PartialEq<&str> for SharedText {
+    fn eq(&self, other: &&str) -> bool {
+        self.as_str() == *other
+    }
+}
+
 /// A preprocessed unit: the text the lexer reads and its source map.
 #[derive(Debug, Default)]
 pub struct SourceUnit {
-    pub text: Arc<str>,
+    pub text: SharedText,
     pub map: SourceMap,
 }
 
@@ -100,7 +197,7 @@ impl SourceUnit {
     /// tools): the text maps to itself.
     pub fn from_text(name: &str, text: &str) -> SourceUnit {
         let mut map = SourceMap::new();
-        let text: Arc<str> = text.into();
+        let text = SharedText::from(text);
         let file = map.add_file(SourceFile::new(name.into(), name.into(), text.clone()));
         map.push_segment(Segment {
             out_start: 0,
@@ -156,7 +253,7 @@ pub struct SourceFile {
     /// The name shown in diagnostics (the path as the user or the
     /// `#include` wrote it).
     pub name: Arc<str>,
-    pub text: Arc<str>,
+    pub text: SharedText,
     /// Where the `#include` that read this file is, if any.
     pub included_from: Option<FileSpan>,
     pub line_directives: Vec<LineDirective>,
@@ -165,7 +262,7 @@ pub struct SourceFile {
 }
 
 impl SourceFile {
-    pub fn new(path: PathBuf, name: Arc<str>, text: Arc<str>) -> SourceFile {
+    pub fn new(path: PathBuf, name: Arc<str>, text: SharedText) -> SourceFile {
         SourceFile {
             path,
             name,

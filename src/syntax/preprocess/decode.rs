@@ -1,7 +1,7 @@
 //! Turning a file's bytes into text: UTF-8, else Latin-1, and binary
 //! detection.
 
-use std::sync::Arc;
+use crate::span::SharedText;
 
 /// How much of the start of a file is inspected for binary content.
 const SNIFF_LEN: usize = 8 * 1024;
@@ -12,7 +12,7 @@ pub(super) const MAX_FILE_LEN: usize = u32::MAX as usize / 2;
 /// A decoded file.
 #[derive(Clone, Debug)]
 pub(super) struct Decoded {
-    pub text: Arc<str>,
+    pub text: SharedText,
     pub problem: Option<DecodeProblem>,
 }
 
@@ -33,19 +33,19 @@ pub(super) enum DecodeProblem {
 pub(super) fn decode(bytes: Vec<u8>) -> Decoded {
     if bytes.len() > MAX_FILE_LEN {
         return Decoded {
-            text: Arc::from(""),
+            text: SharedText::default(),
             problem: Some(DecodeProblem::TooLarge { len: bytes.len() }),
         };
     }
     if let Some(at) = binary_at(&bytes) {
         return Decoded {
-            text: Arc::from(""),
+            text: SharedText::default(),
             problem: Some(DecodeProblem::Binary { at }),
         };
     }
     match String::from_utf8(bytes) {
         Ok(s) => Decoded {
-            text: Arc::from(s),
+            text: SharedText::from(s),
             problem: None,
         },
         Err(e) => {
@@ -62,7 +62,7 @@ pub(super) fn decode(bytes: Vec<u8>) -> Decoded {
                 .sum();
             let text: String = bytes.iter().map(|&b| b as char).collect();
             Decoded {
-                text: Arc::from(text),
+                text: SharedText::from(text),
                 problem: Some(DecodeProblem::Latin1 { at }),
             }
         }

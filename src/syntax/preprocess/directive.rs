@@ -12,7 +12,7 @@ use super::driver::{decode_diagnostic, normalize, Cond, Pp, MAX_INCLUDES, MAX_IN
 use super::lex::{self, is_blank, lex_one, Kind, Texts, Tok, PASTE_LEFT, PREV_WHITE};
 use super::macros::{same_definition, Macro, MacroKind};
 use crate::diagnostic::{codes, Diagnostic, Severity};
-use crate::span::{FileId, FileSpan, LineDirective, SourceFile};
+use crate::span::{FileId, FileSpan, LineDirective, SharedText, SourceFile};
 
 /// A directive line, lexed.
 pub(super) struct Line {
@@ -946,7 +946,7 @@ impl Pp<'_> {
     fn load_include(
         &mut self,
         path: &Path,
-    ) -> std::io::Result<Option<(Arc<str>, Option<super::decode::DecodeProblem>)>> {
+    ) -> std::io::Result<Option<(SharedText, Option<super::decode::DecodeProblem>)>> {
         let key = normalize(path);
         if let Some((text, _)) = self.cache.get(&key) {
             return Ok(Some((text.clone(), None)));

@@ -6,7 +6,6 @@
 
 use std::collections::{HashMap, HashSet};
 use std::path::{Component, Path, PathBuf};
-use std::sync::Arc;
 
 use super::decode::DecodeProblem;
 use super::expand::{Context, Run};
@@ -17,7 +16,7 @@ use super::print::LastEnd;
 use super::scan::Event;
 use super::{FileLoader, MacroOption, PreprocessOptions};
 use crate::diagnostic::{codes, Diagnostic, Diagnostics, Severity};
-use crate::span::{FileId, FileSpan, Segment, SourceFile, SourceMap};
+use crate::span::{FileId, FileSpan, Segment, SharedText, SourceFile, SourceMap};
 
 /// Most expanded text one top-level macro invocation may produce.
 pub(super) const MAX_RUN_OUTPUT: usize = 8 << 20;
@@ -33,7 +32,7 @@ pub(super) const MAX_INCLUDES: usize = 1 << 16;
 /// One open file.
 pub(super) struct Frame {
     pub file: FileId,
-    pub text: Arc<str>,
+    pub text: SharedText,
     /// The path it was read from (includes are resolved from its directory).
     pub path: PathBuf,
     /// `path` normalized, to recognize the same file on the include stack.
@@ -99,7 +98,7 @@ pub(super) struct Pp<'a> {
     pub frames: Vec<Frame>,
     /// Decoded files by normalized path, and whether their decoding
     /// problem was reported.
-    pub cache: HashMap<PathBuf, (Arc<str>, Option<DecodeProblem>)>,
+    pub cache: HashMap<PathBuf, (SharedText, Option<DecodeProblem>)>,
     /// Files that said `#pragma once`.
     pub once: HashSet<PathBuf>,
     /// Files found to include themselves: every later `#include` of them is
@@ -166,7 +165,7 @@ impl<'a> Pp<'a> {
     }
 
     /// Preprocesses the main file; returns the output text and the map.
-    pub fn run(mut self) -> (Arc<str>, SourceMap) {
+    pub fn run(mut self) -> (SharedText, SourceMap) {
         let main_text = self
             .texts
             .file(self.main)

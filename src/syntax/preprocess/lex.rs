@@ -5,9 +5,7 @@
 //! decides which words a macro can replace. Only the spelling boundaries
 //! matter here; values are computed where needed (`#if`).
 
-use std::sync::Arc;
-
-use crate::span::{ExpansionId, FileId, FileSpan};
+use crate::span::{ExpansionId, FileId, FileSpan, SharedText};
 
 /// Byte classes for the scanners' hot loops.
 pub(super) const PLAIN: u8 = 0;
@@ -172,12 +170,12 @@ impl Tok {
 /// spellings the preprocessor made (kept until the unit is done).
 #[derive(Default)]
 pub(super) struct Texts {
-    pub files: Vec<Arc<str>>,
+    pub files: Vec<SharedText>,
     made: Vec<Box<str>>,
 }
 
 impl Texts {
-    pub fn new(files: Vec<Arc<str>>) -> Texts {
+    pub fn new(files: Vec<SharedText>) -> Texts {
         Texts {
             files,
             made: Vec::new(),
@@ -190,7 +188,7 @@ impl Texts {
         self.made.len() as u32
     }
 
-    pub fn file(&self, file: FileId) -> Option<&Arc<str>> {
+    pub fn file(&self, file: FileId) -> Option<&SharedText> {
         self.files.get(file.0 as usize)
     }
 }

@@ -45,7 +45,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use crate::diagnostic::Diagnostics;
-use crate::span::{Segment, SourceFile, SourceMap, SourceUnit};
+use crate::span::{Segment, SharedText, SourceFile, SourceMap, SourceUnit};
 
 /// A `--define`/`--undefine`/`-P -D…/-U…` option, applied in order.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -174,7 +174,16 @@ pub struct FsLoader;
 
 impl FileLoader for FsLoader {
     fn load(&self, path: &Path) -> std::io::Result<Vec<u8>> {
-        std::fs::read(path)
+        // `std::fs::read`, with huge pages asked for a large file's buffer
+        // before it is written (10,000 page faults fewer for 41 MB).
+        use std::io::Read;
+        let mut file = std::fs::File::open(path)?;
+        let len = file.metadata().map_or(0, |m| m.len());
+        let mut bytes = Vec::new();
+        bytes.try_reserve_exact(usize::try_from(len).unwrap_or(0))?;
+        crate::huge_pages::advise_vec(&bytes);
+        file.read_to_end(&mut bytes)?;
+        Ok(bytes)
     }
 }
 
@@ -271,7 +280,7 @@ pub fn preprocess(
 }
 
 /// A unit that is the main file itself.
-fn whole_file(mut map: SourceMap, main: crate::span::FileId, text: Arc<str>) -> SourceUnit {
+fn whole_file(mut map: SourceMap, main: crate::span::FileId, text: SharedText) -> SourceUnit {
     map.push_segment(Segment {
         out_start: 0,
         file: main,

@@ -1,7 +1,7 @@
 //! The output text of a unit, built without copying while it is still the
 //! main file's own text.
 
-use std::sync::Arc;
+use crate::span::SharedText;
 
 use super::lex::is_blank;
 
@@ -10,12 +10,12 @@ use super::lex::is_blank;
 /// different write copies that prefix once.
 pub(super) struct Output {
     text: String,
-    mirror: Option<Arc<str>>,
+    mirror: Option<SharedText>,
     mirrored: usize,
 }
 
 impl Output {
-    pub fn new(main: Arc<str>) -> Output {
+    pub fn new(main: SharedText) -> Output {
         Output {
             text: String::new(),
             mirror: Some(main),
@@ -79,11 +79,11 @@ impl Output {
     }
 
     /// The finished text: the main file's own `Arc` when it is all of it.
-    pub fn finish(self) -> Arc<str> {
+    pub fn finish(self) -> SharedText {
         match self.mirror {
             Some(m) if self.mirrored == m.len() => m,
-            Some(m) => Arc::from(m.get(..self.mirrored).unwrap_or("")),
-            None => Arc::from(self.text),
+            Some(m) => SharedText::from(m.get(..self.mirrored).unwrap_or("")),
+            None => SharedText::from(self.text),
         }
     }
 }
@@ -94,12 +94,12 @@ mod tests {
 
     #[test]
     fn mirrors_until_something_else_is_written() {
-        let main: Arc<str> = "abcdef".into();
+        let main = SharedText::from("abcdef");
         let mut o = Output::new(main.clone());
         o.push_file_text(true, 0, "abc");
         o.push_file_text(true, 3, "def");
         assert_eq!(o.last(), Some(b'f'));
-        assert!(Arc::ptr_eq(&o.finish(), &main));
+        assert!(SharedText::ptr_eq(&o.finish(), &main));
         let mut o = Output::new(main.clone());
         o.push_file_text(true, 0, "ab");
         o.push_file_text(true, 3, "de");

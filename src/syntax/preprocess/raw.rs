@@ -14,7 +14,7 @@ use std::sync::Arc;
 use memchr::{memchr, memchr2, memmem};
 
 use crate::diagnostic::{codes, Diagnostic, Diagnostics};
-use crate::span::{FileId, FileSpan, LineDirective, Segment, SourceMap};
+use crate::span::{FileId, FileSpan, LineDirective, Segment, SharedText, SourceMap};
 
 /// What a first-column `#` line is.
 #[derive(Debug, PartialEq, Eq)]
@@ -30,7 +30,7 @@ enum HashLine {
 /// Runs the `-u` mode over the main file: fills the file's line directives
 /// and the map's segments and returns the output text (the file's own text
 /// when it has no `#` lines).
-pub(super) fn run(map: &mut SourceMap, file: FileId, diags: &mut Diagnostics) -> Arc<str> {
+pub(super) fn run(map: &mut SourceMap, file: FileId, diags: &mut Diagnostics) -> SharedText {
     let text = map.file(file).text.clone();
     let b = text.as_bytes();
     let lines = hash_lines(b);
@@ -89,7 +89,7 @@ pub(super) fn run(map: &mut SourceMap, file: FileId, diags: &mut Diagnostics) ->
     }
     copy(map, &mut out, &text, file, copied, b.len());
     map.output_len = out.len() as u32;
-    Arc::from(out)
+    SharedText::from(out)
 }
 
 fn copy(map: &mut SourceMap, out: &mut String, text: &str, file: FileId, from: usize, to: usize) {

@@ -128,7 +128,7 @@ fn corpus_unit(name: &str, options: &PreprocessOptions) -> (SourceUnit, Diagnost
 fn plain_file_is_shared_not_copied() {
     let (unit, diags) = pp("sphere 1 0 0 0 /* # no */\n// #define\nbox 1 2 3 4 5 6\n");
     assert!(diags.as_slice().is_empty());
-    assert!(Arc::ptr_eq(&unit.text, &unit.map.files[0].text));
+    assert!(SharedText::ptr_eq(&unit.text, &unit.map.files[0].text));
     assert_eq!(unit.map.segments.len(), 1);
 }
 
@@ -137,7 +137,7 @@ fn unchanged_output_is_shared_too() {
     // A quote makes the fast check unsure; nothing changes, so the text is
     // still the file's own.
     let (unit, _) = pp("sphere 1 0 0 0 /* it's */\n");
-    assert!(Arc::ptr_eq(&unit.text, &unit.map.files[0].text));
+    assert!(SharedText::ptr_eq(&unit.text, &unit.map.files[0].text));
 }
 
 #[test]
@@ -649,7 +649,7 @@ fn include_guards_and_pragma_once() {
         .iter()
         .filter(|f| f.name.as_ref() == "g.ray")
         .collect();
-    assert!(g.len() >= 2 && Arc::ptr_eq(&g[0].text, &g[1].text));
+    assert!(g.len() >= 2 && SharedText::ptr_eq(&g[0].text, &g[1].text));
 }
 
 #[test]
@@ -1049,7 +1049,7 @@ fn no_cpp_directives_are_errors() {
     );
     // No markers: the text is the file's own.
     let (unit, _) = run_with(&[("s.ray", b"a # b\n")], &raw_options());
-    assert!(Arc::ptr_eq(&unit.text, &unit.map.files[0].text));
+    assert!(SharedText::ptr_eq(&unit.text, &unit.map.files[0].text));
 }
 
 // ---- input problems
