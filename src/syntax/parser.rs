@@ -40,6 +40,13 @@ pub trait Sink {
     fn plain_primitive(&mut self, primitive: &PlainPrimitive<'_>) {
         self.item(primitive.to_item());
     }
+    /// A run of plain primitives read ahead (see [`parse_with_prescan`]):
+    /// what [`Sink::plain_primitive`] for each record in order means, which
+    /// is what the default does. A sink that hands events to another thread
+    /// passes the whole run on instead of copying it record by record.
+    fn plain_run(&mut self, run: PlainRun) {
+        run.replay(self);
+    }
 }
 
 /// See [`Sink::plain_primitive`].
@@ -185,7 +192,8 @@ pub struct PlainRecord {
 }
 
 impl PlainRun {
-    fn replay(&self, sink: &mut dyn Sink) {
+    /// Sends the records to `sink` as plain primitives, in order.
+    pub fn replay<S: Sink + ?Sized>(&self, sink: &mut S) {
         for r in &self.records {
             let numbers = self
                 .numbers
@@ -972,14 +980,15 @@ impl<'a> Parser<'a> {
         let Some(last) = run.records.last() else {
             return;
         };
-        run.replay(sink);
-        self.prev_end = last.span.end;
+        let (last_end, run_end) = (last.span.end, run.end);
+        sink.plain_run(run);
+        self.prev_end = last_end;
         self.prev = Some(Token {
             kind: TokenKind::Number,
-            span: Span::point(last.span.end),
+            span: Span::point(last_end),
             value: 0.0,
         });
-        self.lexer.reset(run.end as usize);
+        self.lexer.reset(run_end as usize);
         self.tok = self.pull();
     }
 
