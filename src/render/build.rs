@@ -685,7 +685,27 @@ fn own_bounds(w: &mut World, id: u32, s: &mut Setup) -> (Option<Bounds>, bool) {
                 key += 1;
             }
             if agg.bounded.len() > BVH_MIN {
-                agg.bvh = Some(Bvh::build(&agg.boxes));
+                // Members in leaf order: a leaf's members are contiguous
+                // (their keys keep the reference's test order for ties).
+                let bvh = Bvh::build(&agg.boxes);
+                agg.bounded = bvh.leaf_order(&agg.bounded);
+                agg.boxes = bvh.leaf_order(&agg.boxes);
+                agg.bvh = Some(bvh);
+            }
+            for &(m, _) in &agg.bounded {
+                let node = &w.nodes[m as usize];
+                let fast = match &node.kind {
+                    Kind::Prim(Prim::Triangle(t)) if node.plain => {
+                        agg.tris.push(t.test_data());
+                        Fast::Triangle(agg.tris.len() as u32 - 1)
+                    }
+                    Kind::Prim(Prim::Polygon(p)) if node.plain => {
+                        agg.polys.push(p.test_data());
+                        Fast::Polygon(agg.polys.len() as u32 - 1)
+                    }
+                    _ => Fast::Node,
+                };
+                agg.fast.push(fast);
             }
             agg.bounds = bounds;
             let leaky = !agg.unbounded.is_empty() && bounds.is_some();

@@ -33,6 +33,19 @@ pub struct Ctx {
     /// node being intersected.
     pub opaque_only: bool,
     pub inherited: Option<u32>,
+    /// The BVH traversal stack, shared by nested aggregates (each uses
+    /// the entries above the top it found and leaves it as it was): one
+    /// allocation per context, none per ray.
+    pub stack: Vec<StackEntry>,
+}
+
+/// A BVH lane waiting to be visited: its child and member count (see
+/// [`super::accel::bvh::Wide`]) and its entry distance.
+#[derive(Clone, Copy, Debug)]
+pub struct StackEntry {
+    pub child: u32,
+    pub count: u32,
+    pub tn: f32,
 }
 
 impl Ctx {
@@ -48,6 +61,7 @@ impl Ctx {
             any_hit: false,
             opaque_only: false,
             inherited: None,
+            stack: Vec::with_capacity(64),
         }
     }
 }

@@ -263,3 +263,51 @@ fn csg_difference_union_intersect() {
     let (_, t) = hit(&w, &mut ctx, ray([-5.0, 0.0, 0.0], [1.0, 0.0, 0.0])).expect("union");
     assert!((t - 3.5).abs() < 1e-12);
 }
+
+/// The leaf-ordered triangle test gives the boxed triangle's answers bit
+/// for bit (distance and weights), on flat, Phong and flipped triangles of
+/// every projection axis, for rays aimed at their vertices, edges and
+/// interiors and past them.
+#[test]
+fn packed_triangle_test_is_the_triangle_test() {
+    let mut rng = Drand48::new(7);
+    let mut r = move |s: f64| (rng.next() * 2.0 - 1.0) * s;
+    let mut checked = 0;
+    for case in 0..600 {
+        let mut p = [DVec3::ZERO; 3];
+        for v in p.iter_mut() {
+            *v = DVec3::new(r(2.0), r(2.0), r(2.0));
+        }
+        // Near-degenerate projections too: squash one axis.
+        if case % 3 == 0 {
+            let a = case % 9 / 3;
+            for v in p.iter_mut() {
+                v[a] *= 1e-3;
+            }
+        }
+        let normals = (case % 2 == 1).then(|| [p[0], p[1], p[2]].map(|v| v + DVec3::splat(0.3)));
+        let Some(tri) = triangle::Triangle::new(p, normals, None, case % 4 == 2) else {
+            continue;
+        };
+        let packed = tri.test_data();
+        for k in 0..40 {
+            let w = [r(1.2), r(1.2), r(1.2)];
+            let mut target = p[0] * (0.33 + w[0]) + p[1] * (0.33 + w[1]) + p[2] * (0.33 + w[2]);
+            if k % 5 == 0 {
+                target = p[k % 3];
+            } else if k % 5 == 1 {
+                target = (p[k % 3] + p[(k + 1) % 3]) * 0.5;
+            }
+            let o = DVec3::new(r(6.0), r(6.0), r(6.0));
+            let ray = Ray { o, d: target - o };
+            let (tmin, tmax) = if k % 7 == 0 { (0.5, 0.9) } else { (EPS, FAR) };
+            let a = tri.intersect(&ray, tmin, tmax);
+            let b = packed.intersect(&ray, tmin, tmax);
+            let bits =
+                |h: Option<(f64, [f64; 3])>| h.map(|(t, w)| (t.to_bits(), w.map(f64::to_bits)));
+            assert_eq!(bits(a), bits(b), "case {case} ray {k}");
+            checked += a.is_some() as usize;
+        }
+    }
+    assert!(checked > 2000, "only {checked} hits compared");
+}

@@ -7,6 +7,8 @@ use super::accel::bvh::Bvh;
 use super::light::Light;
 use super::material::Surf;
 use super::math::*;
+use super::shapes::polygon::PolyTest;
+use super::shapes::triangle::TriTest;
 use super::shapes::Prim;
 use super::texture::noise::Noise;
 use super::texture::{Elem, Tex};
@@ -44,12 +46,30 @@ pub struct Agg {
     /// Bounded members that can hit outside their own box (they hold
     /// unbounded members): tested whenever this aggregate's box is met.
     pub leaky: Vec<(u32, u32)>,
-    /// The other bounded members (culled by their boxes).
+    /// The other bounded members (culled by their boxes); in the BVH's
+    /// leaf order when there is one.
     pub bounded: Vec<(u32, u32)>,
     /// Over `bounded` when it is large.
     pub bvh: Option<Bvh>,
     /// Boxes of `bounded`, for the BVH leaves and small lists.
     pub boxes: Vec<Bounds>,
+    /// How each member of `bounded` is tested: plain triangles and
+    /// polygons from packed data stored here in the same order (a leaf's
+    /// are contiguous), the rest through their nodes.
+    pub fast: Vec<Fast>,
+    pub tris: Vec<TriTest>,
+    pub polys: Vec<PolyTest>,
+}
+
+/// The test of a bounded member (see [`Agg::fast`]).
+#[derive(Clone, Copy, Debug)]
+pub enum Fast {
+    /// Through the node (`World::intersect_node`).
+    Node,
+    /// A plain triangle: `Agg::tris[i]`.
+    Triangle(u32),
+    /// A plain polygon: `Agg::polys[i]`, then the polygon's winding test.
+    Polygon(u32),
 }
 
 #[derive(Clone, Debug)]

@@ -9,7 +9,7 @@
 //! widened by a margin far above the f32 rounding, so it accepts every box
 //! the exact f64 test accepts. Culling less never changes which hit wins.
 
-use glam::DVec3;
+use glam::{DVec3, Vec4};
 
 use crate::render::math::{Bounds, Ray};
 
@@ -33,7 +33,10 @@ pub struct BvhNode {
 pub struct Bvh {
     /// The binary tree (only while building; emptied once collapsed).
     pub nodes: Vec<BvhNode>,
-    /// Member indices (into the caller's member list), in leaf order.
+    /// Member indices (into the list given to [`Bvh::build`]) in leaf
+    /// order: leaf ranges index this order. The caller stores its members
+    /// in it (see [`Bvh::leaf_order`]), so that a leaf's members are
+    /// contiguous.
     pub items: Vec<u32>,
     /// The 4-wide tree traversed by the tracer; node 0 is the root.
     pub wide: Vec<Wide>,
@@ -44,13 +47,15 @@ pub struct Bvh {
     pub stack: usize,
 }
 
-/// A 4-wide node: its children's boxes by axis and lane. A lane is a leaf
-/// (`count > 0`: `items[child..child + count]`), an inner node (`count ==
-/// 0`: `wide[child]`) or empty (`child == EMPTY`, box inverted).
+/// A 4-wide node: its children's boxes by plane and lane (`b[0..3]` the
+/// low x, y, z planes, `b[3..6]` the high ones; one `Vec4` holds a plane of
+/// the four lanes, so a node's test is a few SSE operations). A lane is a
+/// leaf (`count > 0`: members `child..child + count` of the caller's list,
+/// stored in leaf order), an inner node (`count == 0`: `wide[child]`) or
+/// empty (`child == EMPTY`, box inverted).
 #[derive(Clone, Copy, Debug)]
 pub struct Wide {
-    pub lo: [[f32; 4]; 3],
-    pub hi: [[f32; 4]; 3],
+    pub b: [Vec4; 6],
     pub child: [u32; 4],
     pub count: [u8; 4],
 }
@@ -59,11 +64,52 @@ pub const EMPTY: u32 = u32::MAX;
 
 impl Wide {
     const NONE: Wide = Wide {
-        lo: [[f32::INFINITY; 4]; 3],
-        hi: [[f32::NEG_INFINITY; 4]; 3],
+        b: [
+            Vec4::INFINITY,
+            Vec4::INFINITY,
+            Vec4::INFINITY,
+            Vec4::NEG_INFINITY,
+            Vec4::NEG_INFINITY,
+            Vec4::NEG_INFINITY,
+        ],
         child: [EMPTY; 4],
         count: [0; 4],
     };
+
+    fn set(&mut self, plane: usize, lane: usize, v: f32) {
+        let mut a = self.b[plane].to_array();
+        a[lane] = v;
+        self.b[plane] = Vec4::from_array(a);
+    }
+}
+
+/// `a` where `a > b`, else `b` (a NaN `a` gives `b`): the running entry
+/// distance of a slab test, where a NaN lane (∞·0) leaves its slab open.
+/// SSE's `maxps` is exactly this (it returns its second operand unless the
+/// first is greater); elsewhere an explicit select.
+#[inline(always)]
+fn greater_or(a: Vec4, b: Vec4) -> Vec4 {
+    #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+    {
+        a.max(b)
+    }
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
+    {
+        Vec4::select(a.cmpgt(b), a, b)
+    }
+}
+
+/// `a` where `a < b`, else `b` (a NaN `a` gives `b`), as [`greater_or`].
+#[inline(always)]
+fn less_or(a: Vec4, b: Vec4) -> Vec4 {
+    #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+    {
+        a.min(b)
+    }
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
+    {
+        Vec4::select(a.cmplt(b), a, b)
+    }
 }
 
 /// The next f32 towards −∞ of a finite or +∞ `f` (`f32::next_down`
@@ -110,10 +156,15 @@ fn f32_up(x: f64) -> f32 {
 /// rounded up. A NaN lane (∞·0) leaves its slab open.
 #[derive(Clone, Copy)]
 pub struct WideRay {
-    on: [f32; 3],
-    of: [f32; 3],
-    inv: [f32; 3],
-    neg: [bool; 3],
+    /// Per axis: the origin moved for the near and far planes, the
+    /// reciprocal, splatted over the four lanes.
+    on: [Vec4; 3],
+    of: [Vec4; 3],
+    inv: [Vec4; 3],
+    /// Per axis: the plane index (into [`Wide::b`]) of the near and far
+    /// planes.
+    near: [usize; 3],
+    far: [usize; 3],
 }
 
 impl WideRay {
@@ -123,22 +174,26 @@ impl WideRay {
         let omax = o.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let delta = (scale + omax) * (1.0 / 65536.0);
         let mut w = WideRay {
-            on: [0.0; 3],
-            of: [0.0; 3],
-            inv: [0.0; 3],
-            neg: [false; 3],
+            on: [Vec4::ZERO; 3],
+            of: [Vec4::ZERO; 3],
+            inv: [Vec4::ZERO; 3],
+            near: [0, 1, 2],
+            far: [3, 4, 5],
         };
         for i in 0..3 {
             let neg = d[i] < 0.0;
             let s = if neg { -delta } else { delta };
-            w.neg[i] = neg;
-            w.inv[i] = if d[i] == 0.0 {
+            if neg {
+                w.near[i] = 3 + i;
+                w.far[i] = i;
+            }
+            w.inv[i] = Vec4::splat(if d[i] == 0.0 {
                 1e30
             } else {
                 (1.0 / d[i]) as f32
-            };
-            w.on[i] = (o[i] + s) as f32;
-            w.of[i] = (o[i] - s) as f32;
+            });
+            w.on[i] = Vec4::splat((o[i] + s) as f32);
+            w.of[i] = Vec4::splat((o[i] - s) as f32);
         }
         w
     }
@@ -151,30 +206,18 @@ impl WideRay {
 
     /// The entry distances of the four lanes and the mask of the lanes
     /// that may hold a hit with `t ≤ tmax` (`tmax` from [`WideRay::limit`]).
-    #[inline]
-    pub fn test(&self, n: &Wide, tmax: f32) -> ([f32; 4], u32) {
-        let mut tn = [f32::NEG_INFINITY; 4];
-        let mut tf = [f32::INFINITY; 4];
+    #[inline(always)]
+    pub fn test(&self, n: &Wide, tmax: f32) -> (Vec4, u32) {
+        let mut tn = Vec4::NEG_INFINITY;
+        let mut tf = Vec4::INFINITY;
         for axis in 0..3 {
-            let (near, far) = if self.neg[axis] {
-                (&n.hi[axis], &n.lo[axis])
-            } else {
-                (&n.lo[axis], &n.hi[axis])
-            };
-            let (on, of, inv) = (self.on[axis], self.of[axis], self.inv[axis]);
-            for l in 0..4 {
-                let a = (near[l] - on) * inv;
-                let b = (far[l] - of) * inv;
-                tn[l] = if a > tn[l] { a } else { tn[l] };
-                tf[l] = if b < tf[l] { b } else { tf[l] };
-            }
+            let a = (n.b[self.near[axis]] - self.on[axis]) * self.inv[axis];
+            let b = (n.b[self.far[axis]] - self.of[axis]) * self.inv[axis];
+            tn = greater_or(a, tn);
+            tf = less_or(b, tf);
         }
-        let mut mask = 0u32;
-        for l in 0..4 {
-            let ok = tn[l] <= tf[l] && tf[l] >= 0.0 && tn[l] <= tmax;
-            mask |= (ok as u32) << l;
-        }
-        (tn, mask)
+        let ok = tn.cmple(tf) & tf.cmpge(Vec4::ZERO) & tn.cmple(Vec4::splat(tmax));
+        (tn, ok.bitmask())
     }
 }
 
@@ -250,6 +293,11 @@ fn area(lo: DVec3, hi: DVec3) -> f64 {
 }
 
 impl Bvh {
+    /// `v` (indexed like the boxes given to [`Bvh::build`]) in leaf order.
+    pub fn leaf_order<T: Copy>(&self, v: &[T]) -> Vec<T> {
+        self.items.iter().map(|&i| v[i as usize]).collect()
+    }
+
     /// Builds over `boxes` (member `i` has box `boxes[i]`, all bounded).
     pub fn build(boxes: &[Bounds]) -> Bvh {
         let mut items: Vec<Item> = boxes
@@ -330,8 +378,8 @@ impl Bvh {
             };
             let w = &mut self.wide[me];
             for axis in 0..3 {
-                w.lo[axis][lane] = f32_down(n.lo[axis]);
-                w.hi[axis][lane] = f32_up(n.hi[axis]);
+                w.set(axis, lane, f32_down(n.lo[axis]));
+                w.set(3 + axis, lane, f32_up(n.hi[axis]));
             }
             w.child[lane] = child;
             w.count[lane] = n.count as u8;

@@ -5,9 +5,9 @@
 
 pub mod bvh;
 
-use super::ctx::Ctx;
+use super::ctx::{Ctx, StackEntry};
 use super::math::*;
-use super::shapes::PrimState;
+use super::shapes::{Prim, PrimState};
 use super::world::*;
 use bvh::{RayInv, WideRay};
 
@@ -65,6 +65,20 @@ impl Hit {
     pub fn prim_node(&self) -> u32 {
         self.path[0]
     }
+}
+
+/// Statistics indices of the packed kinds (`Prim::kind_index`).
+const TRIANGLE: usize = 8;
+const POLYGON: usize = 9;
+
+/// What [`World::test_member`] needs of the aggregate being walked.
+struct MemberCx<'a> {
+    a: &'a Agg,
+    ray: &'a Ray,
+    tmin: f64,
+    tmax: f64,
+    best: &'a mut Best,
+    scratch: &'a mut Option<Hit>,
 }
 
 /// The running best of an aggregate: equal distances are resolved by the
@@ -273,44 +287,13 @@ impl World {
                     }
                 }
             }
-            // Returns true to stop (any-hit mode).
-            let mut test = |i: usize, cur: &mut f64, out: &mut Hit, ctx: &mut Ctx| -> bool {
-                let (m, key) = a.bounded[i];
-                let node = &self.nodes[m as usize];
-                if node.plain {
-                    // A primitive without transforms: no scratch hit, the
-                    // path is written only when the hit is taken.
-                    if let Kind::Prim(p) = &node.kind {
-                        let k = p.kind_index();
-                        ctx.stats.prim_tests[k] += 1;
-                        let mut st: PrimState = [0.0; 3];
-                        if let Some(t) = p.intersect(ray, tmin, *cur, &mut st) {
-                            ctx.stats.prim_hits[k] += 1;
-                            let strict = p.strict();
-                            if best.offer(t, key, strict) {
-                                out.len = 0;
-                                out.mark = Mark::None;
-                                out.ray = *ray;
-                                out.tmin = tmin;
-                                out.t = t;
-                                out.state = st;
-                                out.push(m);
-                                *cur = t;
-                                return self.stops(std::slice::from_ref(&m), t, tmax, ctx);
-                            }
-                        }
-                    }
-                    return false;
-                }
-                let scratch = scratch_slot.get_or_insert_with(Hit::default);
-                if let Some((t, s)) = self.intersect_node(m, ray, tmin, *cur, scratch, ctx) {
-                    if best.offer(t, key, s) {
-                        std::mem::swap(out, scratch);
-                        *cur = t;
-                        return self.stops(&out.path[..out.len], t, tmax, ctx);
-                    }
-                }
-                false
+            let mut cx = MemberCx {
+                a,
+                ray,
+                tmin,
+                tmax,
+                best: &mut best,
+                scratch: &mut scratch_slot,
             };
             match &a.bvh {
                 None => {
@@ -319,7 +302,7 @@ impl World {
                         let bx = &a.boxes[i];
                         ctx.stats.bv_tests += 1;
                         if inv.hits(&bx.lo.to_array(), &bx.hi.to_array(), cur)
-                            && test(i, &mut cur, out, ctx)
+                            && self.test_member(&mut cx, i, &mut cur, out, ctx)
                         {
                             break;
                         }
@@ -327,86 +310,170 @@ impl World {
                 }
                 Some(bvh) => {
                     // The aggregate's box was met above, so the root is
-                    // entered. A node's nearest hit lane is visited next;
-                    // the others are pushed farthest first with their entry
-                    // distances and skipped if a hit came closer since.
+                    // entered. Of a node's hit lanes the nearest is visited
+                    // next; the others are pushed farthest first with their
+                    // entry distances and skipped if a hit came closer
+                    // since. The stack is the context's, above `base`.
                     let wr = WideRay::new(ray, bvh.scale);
-                    let mut fixed = [(0u32, 0u8, 0.0f32); 52];
-                    let mut deep = Vec::new();
-                    let stack: &mut [(u32, u8, f32)] = if bvh.stack <= fixed.len() {
-                        &mut fixed
-                    } else {
-                        // Only for very unbalanced trees.
-                        deep.resize(bvh.stack, (0u32, 0u8, 0.0f32));
-                        &mut deep
-                    };
-                    let mut sp = 0usize;
+                    let base = ctx.stack.len();
                     let mut limit = WideRay::limit(cur);
-                    // The next lane to visit without a push (the nearest
-                    // of the last node's hits), else the stack's top.
-                    let mut next: Option<(u32, u8)> = Some((0, 0));
-                    loop {
-                        let (child, count) = match next.take() {
-                            Some(c) => c,
-                            None => {
-                                let mut found = None;
-                                while sp > 0 {
-                                    sp -= 1;
-                                    let (c, k, tn) = stack[sp];
-                                    if tn <= limit {
-                                        found = Some((c, k));
-                                        break;
+                    let mut node = 0usize;
+                    'nodes: loop {
+                        let n = &bvh.wide[node];
+                        ctx.stats.bv_tests += 4;
+                        let (tv, mask) = wr.test(n, limit);
+                        let ts = tv.to_array();
+                        let mut lane = None;
+                        if mask != 0 {
+                            let first = mask.trailing_zeros() as usize;
+                            let rest = mask & (mask - 1);
+                            if rest == 0 {
+                                lane = Some(first);
+                            } else {
+                                // Up to four lanes, sorted by entry
+                                // distance, farthest first.
+                                let mut order = [(0usize, 0.0f32); 4];
+                                order[0] = (first, ts[first]);
+                                let mut m = 1usize;
+                                let mut bits = rest;
+                                while bits != 0 {
+                                    let l = bits.trailing_zeros() as usize;
+                                    bits &= bits - 1;
+                                    let mut j = m;
+                                    while j > 0 && order[j - 1].1 < ts[l] {
+                                        order[j] = order[j - 1];
+                                        j -= 1;
                                     }
+                                    order[j] = (l, ts[l]);
+                                    m += 1;
                                 }
-                                match found {
-                                    Some(c) => c,
-                                    None => break,
+                                for &(l, t) in &order[..m - 1] {
+                                    ctx.stack.push(StackEntry {
+                                        child: n.child[l],
+                                        count: n.count[l] as u32,
+                                        tn: t,
+                                    });
                                 }
+                                lane = Some(order[m - 1].0);
                             }
-                        };
-                        if count > 0 {
+                        }
+                        let mut pick = lane.map(|l| (n.child[l], n.count[l] as u32));
+                        loop {
+                            let (child, count) = match pick.take() {
+                                Some(c) => c,
+                                None => loop {
+                                    if ctx.stack.len() <= base {
+                                        break 'nodes;
+                                    }
+                                    let Some(e) = ctx.stack.pop() else {
+                                        break 'nodes;
+                                    };
+                                    if e.tn <= limit {
+                                        break (e.child, e.count);
+                                    }
+                                },
+                            };
+                            if count == 0 {
+                                node = child as usize;
+                                continue 'nodes;
+                            }
                             let first = child as usize;
-                            for k in first..first + count as usize {
-                                let i = bvh.items[k] as usize;
-                                if test(i, &mut cur, out, ctx) {
-                                    return best.found.then_some((best.t, best.strict));
+                            for i in first..first + count as usize {
+                                if self.test_member(&mut cx, i, &mut cur, out, ctx) {
+                                    ctx.stack.truncate(base);
+                                    return cx.best.found.then_some((cx.best.t, cx.best.strict));
                                 }
                             }
                             limit = WideRay::limit(cur);
-                            continue;
                         }
-                        let n = &bvh.wide[child as usize];
-                        ctx.stats.bv_tests += 4;
-                        let (ts, mut mask) = wr.test(n, limit);
-                        // Up to four lanes, sorted by entry distance,
-                        // farthest first.
-                        let mut order = [(0usize, 0.0f32); 4];
-                        let mut m = 0usize;
-                        while mask != 0 {
-                            let l = mask.trailing_zeros() as usize;
-                            mask &= mask - 1;
-                            let mut j = m;
-                            while j > 0 && order[j - 1].1 < ts[l] {
-                                order[j] = order[j - 1];
-                                j -= 1;
-                            }
-                            order[j] = (l, ts[l]);
-                            m += 1;
-                        }
-                        if m == 0 {
-                            continue;
-                        }
-                        for &(l, t) in &order[..m - 1] {
-                            stack[sp] = (n.child[l], n.count[l], t);
-                            sp += 1;
-                        }
-                        let l = order[m - 1].0;
-                        next = Some((n.child[l], n.count[l]));
                     }
+                    ctx.stack.truncate(base);
                 }
             }
         }
         best.found.then_some((best.t, best.strict))
+    }
+
+    /// Tests bounded member `i` of an aggregate, and takes its hit if it
+    /// wins; returns true to stop (any-hit mode). Plain triangles and
+    /// polygons are tested from the aggregate's packed data; the path is
+    /// written only when their hit is taken.
+    #[inline(always)]
+    fn test_member(
+        &self,
+        cx: &mut MemberCx,
+        i: usize,
+        cur: &mut f64,
+        out: &mut Hit,
+        ctx: &mut Ctx,
+    ) -> bool {
+        let a = cx.a;
+        let (m, key) = a.bounded[i];
+        let (ray, tmin) = (cx.ray, cx.tmin);
+        let plain_hit = match a.fast.get(i).copied().unwrap_or(Fast::Node) {
+            Fast::Triangle(j) => {
+                ctx.stats.prim_tests[TRIANGLE] += 1;
+                let Some((t, st)) = a.tris[j as usize].intersect(ray, tmin, *cur) else {
+                    return false;
+                };
+                ctx.stats.prim_hits[TRIANGLE] += 1;
+                Some((t, st, false))
+            }
+            Fast::Polygon(j) => {
+                ctx.stats.prim_tests[POLYGON] += 1;
+                let Some((t, c)) = a.polys[j as usize].candidate(ray, tmin, *cur) else {
+                    return false;
+                };
+                let Kind::Prim(Prim::Polygon(p)) = &self.nodes[m as usize].kind else {
+                    return false;
+                };
+                if !p.contains(c) {
+                    return false;
+                }
+                ctx.stats.prim_hits[POLYGON] += 1;
+                Some((t, [0.0; 3], false))
+            }
+            Fast::Node => {
+                let node = &self.nodes[m as usize];
+                match &node.kind {
+                    Kind::Prim(p) if node.plain => {
+                        let k = p.kind_index();
+                        ctx.stats.prim_tests[k] += 1;
+                        let mut st: PrimState = [0.0; 3];
+                        let Some(t) = p.intersect(ray, tmin, *cur, &mut st) else {
+                            return false;
+                        };
+                        ctx.stats.prim_hits[k] += 1;
+                        Some((t, st, p.strict()))
+                    }
+                    _ => None,
+                }
+            }
+        };
+        if let Some((t, st, strict)) = plain_hit {
+            // A primitive without transforms: no scratch hit.
+            if cx.best.offer(t, key, strict) {
+                out.len = 0;
+                out.mark = Mark::None;
+                out.ray = *ray;
+                out.tmin = tmin;
+                out.t = t;
+                out.state = st;
+                out.push(m);
+                *cur = t;
+                return self.stops(std::slice::from_ref(&m), t, cx.tmax, ctx);
+            }
+            return false;
+        }
+        let scratch = cx.scratch.get_or_insert_with(Hit::default);
+        if let Some((t, s)) = self.intersect_node(m, ray, tmin, *cur, scratch, ctx) {
+            if cx.best.offer(t, key, s) {
+                std::mem::swap(out, scratch);
+                *cur = t;
+                return self.stops(&out.path[..out.len], t, cx.tmax, ctx);
+            }
+        }
+        false
     }
 
     /// Whether a hit enters its primitive (EXACT.md §7.16 "Enters").

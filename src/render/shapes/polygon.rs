@@ -185,28 +185,30 @@ impl Polygon {
     /// Acceptance `tmin ≤ t ≤ tmax`.
     #[inline]
     pub fn intersect(&self, ray: &Ray, tmin: f64, tmax: f64) -> Option<f64> {
-        let k = dot(self.n, ray.d);
-        if k.abs() < EPS {
-            return None;
+        let (t, c) = self.test_data().candidate(ray, tmin, tmax)?;
+        self.contains(c).then_some(t)
+    }
+
+    /// The plane part of the test, packed for an aggregate's leaf-ordered
+    /// store ([`PolyTest`]).
+    pub fn test_data(&self) -> PolyTest {
+        PolyTest {
+            n: self.n.to_array(),
+            d: self.d,
+            amin: self.amin,
+            amax: self.amax,
+            proj: self.proj,
         }
-        let t = (self.d - dot(self.n, ray.o)) / k;
-        if t < tmin || t > tmax {
-            return None;
-        }
-        let (o, d) = (ray.o, ray.d);
-        let c = match self.proj {
-            Proj::X => [o.y + t * d.y, o.z + t * d.z],
-            Proj::Y => [o.x + t * d.x, o.z + t * d.z],
-            Proj::Z => [o.x + t * d.x, o.y + t * d.y],
-        };
-        if c[0] < self.amin[0] || c[0] > self.amax[0] || c[1] < self.amin[1] || c[1] > self.amax[1]
-        {
-            return None;
-        }
+    }
+
+    /// Whether the projected point `c` (inside the vertices' extent) is
+    /// inside by the reference's winding rule.
+    #[inline]
+    pub fn contains(&self, c: [f64; 2]) -> bool {
         if let Some(bins) = &self.bins {
-            return (bins_crossings(bins, &self.pts, c) != 0).then_some(t);
+            return bins_crossings(bins, &self.pts, c) != 0;
         }
-        (winding_number(&self.pts, c) != 0).then_some(t)
+        winding_number(&self.pts, c) != 0
     }
 
     /// The reference's winding loop alone, for tests.
@@ -221,6 +223,47 @@ impl Polygon {
 
     pub fn uv(&self, p: DVec3) -> Uv {
         Uv::flat(p.x, p.y)
+    }
+}
+
+/// A polygon's plane, projection and projected extent: the part of its
+/// test before the winding loop ([`PolyTest::candidate`]), stored in an
+/// aggregate's leaf order so that most misses never reach the polygon.
+#[derive(Clone, Copy, Debug)]
+pub struct PolyTest {
+    n: [f64; 3],
+    d: f64,
+    amin: [f64; 2],
+    amax: [f64; 2],
+    proj: Proj,
+}
+
+impl PolyTest {
+    /// The plane hit with `tmin ≤ t ≤ tmax` and its projected point, if
+    /// that lies within the vertices' extent (outside it the winding
+    /// number is 0: all vertices lie in two adjacent quadrants).
+    #[inline(always)]
+    pub fn candidate(&self, ray: &Ray, tmin: f64, tmax: f64) -> Option<(f64, [f64; 2])> {
+        let n = DVec3::from_array(self.n);
+        let k = dot(n, ray.d);
+        if k.abs() < EPS {
+            return None;
+        }
+        let t = (self.d - dot(n, ray.o)) / k;
+        if t < tmin || t > tmax {
+            return None;
+        }
+        let (o, d) = (ray.o, ray.d);
+        let c = match self.proj {
+            Proj::X => [o.y + t * d.y, o.z + t * d.z],
+            Proj::Y => [o.x + t * d.x, o.z + t * d.z],
+            Proj::Z => [o.x + t * d.x, o.y + t * d.y],
+        };
+        if c[0] < self.amin[0] || c[0] > self.amax[0] || c[1] < self.amin[1] || c[1] > self.amax[1]
+        {
+            return None;
+        }
+        Some((t, c))
     }
 }
 

@@ -174,6 +174,39 @@ impl Triangle {
         Some((t, b))
     }
 
+    /// The data [`Triangle::intersect`] reads, packed for an aggregate's
+    /// leaf-ordered store ([`TriTest`]).
+    pub fn test_data(&self) -> TriTest {
+        let (e, p) = (&self.e, &self.p);
+        // Per axis: the ray coordinates (ia, ib) and, per weight, the edge
+        // and vertex components of `A·(q_ia − PA) − B·(q_ib − PB)`, in the
+        // order `intersect` evaluates them (weight k uses edge/vertex
+        // (k + 1) mod 3).
+        let (ia, ib, ca, cb) = match self.axis {
+            Axis::X => (2u8, 1u8, (1, 2), (2, 1)),
+            Axis::Y => (0u8, 2u8, (2, 0), (0, 2)),
+            Axis::Z => (1u8, 0u8, (0, 1), (1, 0)),
+        };
+        let mut t = TriTest {
+            n: self.nrm.to_array(),
+            d: self.d,
+            ea: [0.0; 3],
+            pa: [0.0; 3],
+            eb: [0.0; 3],
+            pb: [0.0; 3],
+            ia,
+            ib,
+        };
+        for k in 0..3 {
+            let j = (k + 1) % 3;
+            t.ea[k] = e[j][ca.0];
+            t.pa[k] = p[j][ca.1];
+            t.eb[k] = e[j][cb.0];
+            t.pb[k] = p[j][cb.1];
+        }
+        t
+    }
+
     pub fn normal(&self, b: &[f64; 3]) -> Geometry {
         match &self.vn {
             None => Geometry::flat(self.nrm),
@@ -221,6 +254,59 @@ impl Triangle {
                 pv: *pv,
             },
         }
+    }
+}
+
+/// A triangle's intersection data, stored in an aggregate's leaf order
+/// (no indirection through the node and its boxed primitive).
+/// [`TriTest::intersect`] computes what [`Triangle::intersect`] computes,
+/// the same operations on the same values: weight `k` is
+/// `ea[k]·(q_ia − pa[k]) − eb[k]·(q_ib − pb[k])`, where `q_c` is the hit
+/// point's coordinate `c`.
+#[derive(Clone, Copy, Debug)]
+pub struct TriTest {
+    n: [f64; 3],
+    d: f64,
+    ea: [f64; 3],
+    pa: [f64; 3],
+    eb: [f64; 3],
+    pb: [f64; 3],
+    ia: u8,
+    ib: u8,
+}
+
+impl TriTest {
+    /// Acceptance `tmin ≤ t ≤ tmax`; returns the barycentric weights.
+    #[inline(always)]
+    pub fn intersect(&self, ray: &Ray, tmin: f64, tmax: f64) -> Option<(f64, [f64; 3])> {
+        let n = DVec3::from_array(self.n);
+        let k = dot(n, ray.d);
+        if k.abs() < EPS {
+            return None;
+        }
+        let t = (self.d - dot(n, ray.o)) / k;
+        if t < tmin || t > tmax {
+            return None;
+        }
+        let (o, d) = (ray.o.to_array(), ray.d.to_array());
+        let (ia, ib) = (self.ia as usize % 3, self.ib as usize % 3);
+        let qa = o[ia] + t * d[ia];
+        let qb = o[ib] + t * d[ib];
+        let w = |k: usize| self.ea[k] * (qa - self.pa[k]) - self.eb[k] * (qb - self.pb[k]);
+        let inr = |b: f64| (0.0..=1.0).contains(&b);
+        let b0 = w(0);
+        if !inr(b0) {
+            return None;
+        }
+        let b1 = w(1);
+        if !inr(b1) {
+            return None;
+        }
+        let b2 = w(2);
+        if !inr(b2) {
+            return None;
+        }
+        Some((t, [b0, b1, b2]))
     }
 }
 
