@@ -116,6 +116,10 @@ pub fn encode(frame: &Frame, format: Format, gamma: f64) -> Result<Vec<u8>, Stri
         Format::Png | Format::Png16 => {
             let mut enc = png::Encoder::new(&mut out, w as u32, h as u32);
             enc.set_color(png::ColorType::Rgb);
+            // fdeflate: several times faster than the default zlib level
+            // (the encoder was a tenth of a small render's time, all of it
+            // serial), files a little larger.
+            enc.set_compression(png::Compression::Fast);
             let data: Vec<u8> = if format == Format::Png16 {
                 enc.set_depth(png::BitDepth::Sixteen);
                 frame
