@@ -379,3 +379,186 @@ fn convert_refuses_writing_nff_and_reads_y_up_obj_on_request() {
     )
     .is_some());
 }
+
+/// A unit cube around the origin, faces counter-clockwise seen from
+/// outside, after `header` (an `s` statement).
+fn cube_obj(header: &str) -> String {
+    let mut s = String::new();
+    for z in [-1, 1] {
+        for y in [-1, 1] {
+            for x in [-1, 1] {
+                s.push_str(&format!("v {x} {y} {z}\n"));
+            }
+        }
+    }
+    s.push_str(header);
+    // Vertex k is (x, y, z) with bit 0 → x, bit 1 → y, bit 2 → z.
+    s.push_str("f 1 3 4 2\nf 5 6 8 7\nf 1 2 6 5\nf 3 7 8 4\nf 1 5 7 3\nf 2 4 8 6\n");
+    s
+}
+
+fn phong_triangles(scene: &Scene) -> Vec<rayshade::scene::geometry::Triangle> {
+    scene
+        .nodes
+        .iter()
+        .filter_map(|n| match &n.kind {
+            NodeKind::Triangle(t) if t.normals.is_some() => Some((**t).clone()),
+            _ => None,
+        })
+        .collect()
+}
+
+/// The vertex normal a triangle has at point `p`.
+fn normal_at(t: &rayshade::scene::geometry::Triangle, p: glam::DVec3) -> Option<glam::DVec3> {
+    let normals = t.normals?;
+    t.points
+        .iter()
+        .position(|&q| q == p)
+        .map(|i| normals[i].normalize())
+}
+
+#[test]
+fn smoothing_groups_average_vertex_normals_and_off_stays_flat() {
+    let dir = fresh_dir("import-smooth");
+    let smooth = dir.join("smooth.obj");
+    let flat = dir.join("flat.obj");
+    std::fs::write(&smooth, cube_obj("s 1\n")).expect("write");
+    std::fs::write(&flat, cube_obj("s off\n")).expect("write");
+    let (scene, diags) = import(&smooth, None);
+    assert!(errors_and_warnings(&diags).is_empty(), "{diags:?}");
+    // Six quads in a smoothing group: twelve Phong triangles, no poly.
+    let tris = phong_triangles(&scene);
+    assert_eq!(tris.len(), 12);
+    assert!(!scene.primitive_counts().iter().any(|(k, _)| *k == "poly"));
+    // Three faces meet at every corner at right angles: the angle-weighted
+    // normal points straight out of the corner, however the quads were
+    // split into triangles (one corner of a quad is in two triangles,
+    // another in one; an unweighted average over triangles would tilt).
+    for t in &tris {
+        for (p, n) in t.points.iter().zip(t.normals.expect("phong")) {
+            let want = p.normalize();
+            assert!(
+                (n.normalize() - want).length() < 1e-12,
+                "normal {n:?} at {p:?}"
+            );
+        }
+    }
+    let (scene, _) = import(&flat, None);
+    assert!(phong_triangles(&scene).is_empty());
+    assert!(scene.primitive_counts().contains(&("poly", 6)));
+    // `s 0` is `s off`; a bad group number is reported and changes nothing.
+    let zero = dir.join("zero.obj");
+    std::fs::write(&zero, cube_obj("s 1\ns 0\ns smooth\n")).expect("write");
+    let (scene, diags) = import(&zero, None);
+    assert!(phong_triangles(&scene).is_empty());
+    let got = located(&scene, &diags);
+    assert_eq!(got, vec![("RS950".to_string(), 11, 3)], "{got:?}");
+
+    // The smooth cube renders, differently from the flat one: shading
+    // varies across each face (more distinct colours).
+    let render = |obj: &Path| -> Vec<u8> {
+        let out = obj.with_extension("ppm");
+        let r = crate::common::run_in(
+            &dir,
+            &[
+                "render",
+                "-q",
+                "-R",
+                "40",
+                "40",
+                "-O",
+                out.to_str().expect("utf-8"),
+                obj.to_str().expect("utf-8"),
+            ],
+        );
+        assert_eq!(r.status, 0, "{}", r.stderr);
+        let bytes = std::fs::read(&out).expect("ppm written");
+        assert!(bytes.starts_with(b"P6\n40 40\n255\n"));
+        bytes[13..].to_vec()
+    };
+    let colours = |px: &[u8]| {
+        let mut set: Vec<&[u8]> = px.chunks(3).collect();
+        set.sort();
+        set.dedup();
+        set.len()
+    };
+    let (s, f) = (render(&smooth), render(&flat));
+    assert_ne!(s, f);
+    assert!(
+        colours(&s) > colours(&f),
+        "{} vs {}",
+        colours(&s),
+        colours(&f)
+    );
+
+    // The .ray written keeps the normals exactly.
+    let ray = write_ray_checked(&import(&smooth, None).0, &dir, "smooth.ray");
+    let back = load_scene(&ray, &LoadOptions::default()).expect("read back");
+    let mut a = tris
+        .iter()
+        .map(|t| format!("{:?}", (t.points, t.normals)))
+        .collect::<Vec<_>>();
+    let mut b = phong_triangles(&back.scene)
+        .iter()
+        .map(|t| format!("{:?}", (t.points, t.normals)))
+        .collect::<Vec<_>>();
+    a.sort();
+    b.sort();
+    assert_eq!(a, b);
+}
+
+#[test]
+fn smoothing_groups_meeting_at_an_edge_keep_a_crease() {
+    let dir = fresh_dir("import-crease");
+    // Two squares folded at a right angle along the edge x = 0, y = 0..1:
+    // one in the plane z = 0 (normal +z), one in x = 0 (normal +x).
+    let geometry = "v -1 0 0\nv 0 0 0\nv 0 1 0\nv -1 1 0\nv 0 0 -1\nv 0 1 -1\n";
+    let faces = |a: &str, b: &str| format!("{geometry}{a}\nf 1 2 3 4\n{b}\nf 2 5 6 3\n");
+    let edge = [
+        glam::DVec3::new(0.0, 0.0, 0.0),
+        glam::DVec3::new(0.0, 1.0, 0.0),
+    ];
+    let normals_on_edge = |text: String| {
+        let obj = dir.join("fold.obj");
+        std::fs::write(&obj, text).expect("write");
+        let (scene, diags) = import(&obj, None);
+        assert!(errors_and_warnings(&diags).is_empty(), "{diags:?}");
+        let mut out = Vec::new();
+        for t in phong_triangles(&scene) {
+            for p in edge {
+                if let Some(n) = normal_at(&t, p) {
+                    out.push(n);
+                }
+            }
+        }
+        out
+    };
+    // One group: one normal along the edge, halfway between the faces.
+    let half = glam::DVec3::new(1.0, 0.0, 1.0).normalize();
+    let same = normals_on_edge(faces("s 1", "s 1"));
+    assert!(!same.is_empty());
+    assert!(
+        same.iter().all(|n| (*n - half).length() < 1e-12),
+        "{same:?}"
+    );
+    // Two groups: each face keeps its own normal along the edge.
+    let two = normals_on_edge(faces("s 1", "s 2"));
+    assert!(two.iter().any(|n| (*n - glam::DVec3::Z).length() < 1e-12));
+    assert!(two.iter().any(|n| (*n - glam::DVec3::X).length() < 1e-12));
+    assert!(two
+        .iter()
+        .all(|n| (*n - glam::DVec3::Z).length() < 1e-12 || (*n - glam::DVec3::X).length() < 1e-12));
+    // A face with its own `vn` keeps them inside a smoothing group.
+    let own = format!("{geometry}vn 0 0.6 0.8\ns 1\nf 1//1 2//1 3//1 4//1\nf 2 5 6 3\n");
+    let obj = dir.join("own.obj");
+    std::fs::write(&obj, own).expect("write");
+    let (scene, _) = import(&obj, None);
+    let want = glam::DVec3::new(0.0, 0.6, 0.8);
+    let tris = phong_triangles(&scene);
+    assert_eq!(tris.len(), 4);
+    let kept = tris
+        .iter()
+        .filter(|t| t.normals.expect("phong").iter().all(|n| *n == want))
+        .count();
+    assert_eq!(kept, 2);
+}

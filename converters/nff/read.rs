@@ -356,6 +356,8 @@ pub fn read_nff_text(
                         span,
                         &mut scene,
                         &mut members,
+                        false,
+                        None,
                     ) {
                         pending.push(
                             Diagnostic::new(

@@ -9,7 +9,8 @@
 //! and leaves only the element concerned out.
 //!
 //! What becomes what (see `docs/import.md`):
-//! * `f` with 3 corners → `triangle` (Phong `triangle` with `vn`,
+//! * `f` with 3 corners → `triangle` (Phong `triangle` with `vn` or in a
+//!   smoothing group `s N`, see [`Smoothing`];
 //!   `triangleuv` with `vt`); with more → `poly` when planar and without
 //!   normals or uvs, else triangles from a constrained Delaunay
 //!   triangulation in the polygon's plane (never a fan);
@@ -77,6 +78,7 @@ pub fn read_obj_text(
         scratch: Vec::new(),
         face_nodes: Vec::new(),
         faces: 0,
+        smoothing: Smoothing::default(),
     };
     reader.parse(unit.main_text(), &mut scene, &mut pending);
 
@@ -227,6 +229,89 @@ struct ObjReader {
     scratch: Vec<DVec3>,
     face_nodes: Vec<NodeId>,
     faces: usize,
+    smoothing: Smoothing,
+}
+
+/// Smoothing groups (`s N`): the vertex normals of faces that have none,
+/// averaged over the faces of the same group around each vertex position.
+///
+/// Each face corner adds its face's unit normal weighted by the corner's
+/// angle (as Blender does: a vertex normal that does not depend on how the
+/// faces around it happen to be split into triangles) to the sum of its
+/// (group, position); the triangles of faces without `vn` are built with
+/// their face normal and get the sums, normalized, once every face is read
+/// ([`Smoothing::apply`]). Positions are the same when their coordinates
+/// are bit for bit equal, whatever their index: files that repeat a vertex
+/// at a uv seam still get one normal there.
+#[derive(Default)]
+struct Smoothing {
+    /// The current group; 0 is `s off` / `s 0`.
+    group: u32,
+    /// Position bits → the first vertex index with them.
+    first_at: HashMap<[u64; 3], u32>,
+    /// Vertex index → its canonical index (`u32::MAX`: not looked up yet).
+    canonical: Vec<u32>,
+    /// (group, canonical vertex) → angle-weighted sum of face normals.
+    sums: HashMap<(u32, u32), DVec3>,
+    /// Triangles waiting for their normals: node, group, canonical vertex
+    /// of each corner (`u32::MAX`: a point added where edges cross, which
+    /// keeps the face normal).
+    waiting: Vec<(NodeId, u32, [u32; 3])>,
+    /// Scratch: the corners of the triangles of one face.
+    corner_of: Vec<[u32; 3]>,
+}
+
+impl Smoothing {
+    fn canonical(&mut self, v: u32, positions: &[DVec3]) -> u32 {
+        let i = v as usize;
+        if self.canonical.len() <= i {
+            self.canonical.resize(positions.len().max(i + 1), u32::MAX);
+        }
+        if self.canonical[i] == u32::MAX {
+            // `+ 0.0` makes −0 and +0 the same point.
+            let key = (positions[i] + DVec3::ZERO).to_array().map(f64::to_bits);
+            self.canonical[i] = *self.first_at.entry(key).or_insert(v);
+        }
+        self.canonical[i]
+    }
+
+    /// Adds a face's corners (at points `p`) to the sums of its group.
+    fn add_face(&mut self, corners: &[Corner], p: &[DVec3], positions: &[DVec3]) {
+        let Some(n) = newell_normal(p).try_normalize() else {
+            return;
+        };
+        let k = p.len();
+        for (i, c) in corners.iter().enumerate() {
+            let a = (p[(i + k - 1) % k] - p[i]).try_normalize();
+            let b = (p[(i + 1) % k] - p[i]).try_normalize();
+            let (Some(a), Some(b)) = (a, b) else {
+                continue;
+            };
+            let angle = a.dot(b).clamp(-1.0, 1.0).acos();
+            let v = self.canonical(c.v, positions);
+            *self.sums.entry((self.group, v)).or_insert(DVec3::ZERO) += n * angle;
+        }
+    }
+
+    /// Gives the waiting triangles their averaged normals.
+    fn apply(&mut self, scene: &mut Scene) {
+        for &(node, group, corners) in &self.waiting {
+            let NodeKind::Triangle(t) = &mut scene.nodes[node.0 as usize].kind else {
+                continue;
+            };
+            let Some(normals) = t.normals.as_mut() else {
+                continue;
+            };
+            for (n, v) in normals.iter_mut().zip(corners) {
+                if v == u32::MAX {
+                    continue;
+                }
+                if let Some(s) = self.sums.get(&(group, v)).and_then(|s| s.try_normalize()) {
+                    *n = s;
+                }
+            }
+        }
+    }
 }
 
 /// The whitespace-separated tokens of a line with their offsets.
@@ -425,9 +510,27 @@ impl ObjReader {
                         );
                     }
                 }
-                // Smoothing groups: the vertex normals the file carries are
-                // what rayshade uses.
-                "s" => {}
+                "s" => match toks.next_token() {
+                    Some(("off", _)) => self.smoothing.group = 0,
+                    Some((t, span)) => match t.parse::<u32>() {
+                        Ok(g) => self.smoothing.group = g,
+                        Err(_) => pending.push(
+                            Diagnostic::new(
+                                codes::MESH_SYNTAX,
+                                format!("`{t}` is not a smoothing group (a whole number or `off`)"),
+                            )
+                            .with_help("the smoothing group stays as it was"),
+                            span,
+                            "expected a group number",
+                        ),
+                    },
+                    None => pending.push(
+                        Diagnostic::new(codes::MESH_SYNTAX, "`s` without a smoothing group")
+                            .with_help("write `s 1` (or another number) to smooth the faces that follow, `s off` to stop"),
+                        kw_span,
+                        "here",
+                    ),
+                },
                 "l" | "p" | "curv" | "curv2" | "surf" | "cstype" | "deg" | "bmat" | "step"
                 | "parm" | "trim" | "hole" | "scrv" | "sp" | "end" | "con" | "mg" | "vp"
                 | "lod" | "bevel" | "c_interp" | "d_interp" | "usemap" | "maplib"
@@ -561,6 +664,12 @@ impl ObjReader {
             None => Binding::None,
         };
         let mut members = std::mem::take(&mut self.face_nodes);
+        let group = self.smoothing.group;
+        // Faces with their own normals keep them (and still shape the
+        // normals of their smoothed neighbours).
+        let smoothed = group != 0 && self.corners.iter().any(|c| c.vn.is_none());
+        let mut corner_of = std::mem::take(&mut self.smoothing.corner_of);
+        corner_of.clear();
         let dropped = build_face(
             &self.corners,
             &self.positions,
@@ -571,7 +680,21 @@ impl ObjReader {
             line_span,
             scene,
             &mut members,
+            smoothed,
+            smoothed.then_some(&mut corner_of),
         );
+        if group != 0 && dropped.is_none() {
+            self.smoothing
+                .add_face(&self.corners, &self.scratch, &self.positions);
+            for (&node, tri) in members.iter().zip(&corner_of) {
+                let canon = tri.map(|k| match self.corners.get(k as usize) {
+                    Some(c) => self.smoothing.canonical(c.v, &self.positions),
+                    None => u32::MAX,
+                });
+                self.smoothing.waiting.push((node, group, canon));
+            }
+        }
+        self.smoothing.corner_of = corner_of;
         if let Some(reason) = dropped {
             pending.push(
                 Diagnostic::new(
@@ -632,6 +755,7 @@ impl ObjReader {
     /// Groups → named objects, instanced in the World; faces outside any
     /// group → the World directly. Surfaces are bound from `binding_of`.
     fn finish(mut self, scene: &mut Scene, binding_of: &[Binding], options: &ImportOptions) {
+        self.smoothing.apply(scene);
         // Surface placeholders (u32::MAX - use index) → real bindings.
         for node in &mut scene.nodes {
             if let Binding::Explicit(SurfaceId(s)) = node.surface {
@@ -735,7 +859,10 @@ fn resolve(t: &str, count: usize, what: &str, s: Span, pending: &mut Pending) ->
 }
 
 /// Builds the nodes of one face into `out`; `Some(reason)` when it gives
-/// nothing.
+/// nothing. `smoothed`: the face is in a smoothing group, so it becomes
+/// Phong triangles (never a `poly`) whose normals the caller replaces, and
+/// `corner_of` gets, for each triangle pushed, the face corners its points
+/// are (`u32::MAX` for a point added where edges cross).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn build_face(
     corners: &[Corner],
@@ -747,6 +874,8 @@ pub(crate) fn build_face(
     span: Span,
     scene: &mut Scene,
     out: &mut Vec<NodeId>,
+    smoothed: bool,
+    mut corner_of: Option<&mut Vec<[u32; 3]>>,
 ) -> Option<String> {
     let with_normals = corners.iter().all(|c| c.vn.is_some());
     let with_uvs = corners.iter().all(|c| c.vt.is_some());
@@ -773,7 +902,7 @@ pub(crate) fn build_face(
         };
         (n, uv)
     };
-    let smooth = with_normals || with_uvs;
+    let smooth = with_normals || with_uvs || smoothed;
     // A triangle of the face's corners `corner` (flat, or Phong with uvs
     // when the file gives normals or uvs; `n` stands in for missing normals).
     let triangle = |points: [DVec3; 3], corner: [usize; 3], n: DVec3| {
@@ -799,6 +928,9 @@ pub(crate) fn build_face(
             return Some("the face's three points are collinear".into());
         }
         let tri = triangle(p, [0, 1, 2], n);
+        if let Some(c) = corner_of.as_deref_mut() {
+            c.push([0, 1, 2]);
+        }
         out.push(push_node(
             scene,
             NodeKind::Triangle(Box::new(tri)),
@@ -832,6 +964,10 @@ pub(crate) fn build_face(
             continue;
         }
         let kind = triangle(p, tri.map(|i| i as usize), fnorm);
+        if let Some(c) = corner_of.as_deref_mut() {
+            let n = corners.len() as u32;
+            c.push(tri.map(|i| if i < n { i } else { u32::MAX }));
+        }
         out.push(push_node(
             scene,
             NodeKind::Triangle(Box::new(kind)),
