@@ -430,6 +430,19 @@ fn smoothing_groups_average_vertex_normals_and_off_stays_flat() {
     let tris = phong_triangles(&scene);
     assert_eq!(tris.len(), 12);
     assert!(!scene.primitive_counts().iter().any(|(k, _)| *k == "poly"));
+    // Said once for the mesh, as information, at the first polygon.
+    let said: Vec<_> = diags.iter().filter(|d| d.code.code == "RS958").collect();
+    assert_eq!(said.len(), 1);
+    assert_eq!(said[0].severity, Severity::Info);
+    assert!(
+        said[0]
+            .message
+            .starts_with("6 polygons outside any group written as 12 triangles"),
+        "{}",
+        said[0].message
+    );
+    let at = scene.source.map.position(said[0].labels[0].span);
+    assert_eq!((at.line, at.column), (10, 1));
     // Three faces meet at every corner at right angles: the angle-weighted
     // normal points straight out of the corner, however the quads were
     // split into triangles (one corner of a quad is in two triangles,

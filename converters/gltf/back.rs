@@ -98,6 +98,25 @@ impl GltfWriter {
         })
     }
 
+    /// A view of the buffer from `start` (4-aligned) to its end.
+    fn view_from(
+        root: &mut json::Root,
+        bin: &Bin,
+        start: usize,
+        target: Option<json::buffer::Target>,
+    ) -> json::Index<json::buffer::View> {
+        root.push(json::buffer::View {
+            buffer: json::Index::new(0),
+            byte_length: USize64((bin.data.len() - start) as u64),
+            byte_offset: Some(USize64(start as u64)),
+            byte_stride: None,
+            name: None,
+            target: target.map(Checked::Valid),
+            extensions: None,
+            extras: None,
+        })
+    }
+
     #[allow(clippy::too_many_arguments)]
     fn push_accessor(
         root: &mut json::Root,
@@ -377,39 +396,26 @@ impl Backend for GltfWriter {
                 if indices.is_empty() {
                     continue;
                 }
-                let mut pos = Vec::with_capacity(order.len() * 12);
-                let mut nrm = Vec::with_capacity(order.len() * 12);
-                let mut uv = Vec::with_capacity(order.len() * 8);
+                // Written straight into the buffer, each attribute a view:
+                // no copy of a large mesh's attributes on the way.
+                let n = order.len();
                 let mut lo = [f32::INFINITY; 3];
                 let mut hi = [f32::NEG_INFINITY; 3];
+                bin.align();
+                let at_pos = bin.data.len();
+                bin.data.reserve(n * 32 + indices.len() * 4 + 12);
                 for &v in &order {
                     let p = f3(m.positions[v as usize]);
                     for k in 0..3 {
                         lo[k] = lo[k].min(p[k]);
                         hi[k] = hi[k].max(p[k]);
                     }
-                    pos.extend(p.iter().flat_map(|x| x.to_le_bytes()));
-                    let n = m.normals[v as usize].as_vec3();
-                    let n = if n.is_finite() && n.length_squared() > 0.0 {
-                        n.normalize()
-                    } else {
-                        glam::Vec3::Z
-                    };
-                    nrm.extend(n.to_array().iter().flat_map(|x| x.to_le_bytes()));
-                    let t = m.uvs[v as usize];
-                    let (u, w) = (t.x as f32, 1.0 - t.y as f32);
-                    let (u, w) = if u.is_finite() && w.is_finite() {
-                        (u, w)
-                    } else {
-                        (0.0, 0.0)
-                    };
-                    uv.extend([u, w].iter().flat_map(|x| x.to_le_bytes()));
+                    bin.data.extend(p.iter().flat_map(|x| x.to_le_bytes()));
                 }
-                let n = order.len();
-                let vp = Self::push_view(
+                let vp = Self::view_from(
                     &mut root,
-                    &mut bin,
-                    &pos,
+                    &bin,
+                    at_pos,
                     Some(json::buffer::Target::ArrayBuffer),
                 );
                 let ap = Self::push_accessor(
@@ -421,10 +427,21 @@ impl Backend for GltfWriter {
                     Some(serde_json::json!(lo)),
                     Some(serde_json::json!(hi)),
                 );
-                let vn = Self::push_view(
+                let at_nrm = bin.data.len();
+                for &v in &order {
+                    let n = m.normals[v as usize].as_vec3();
+                    let n = if n.is_finite() && n.length_squared() > 0.0 {
+                        n.normalize()
+                    } else {
+                        glam::Vec3::Z
+                    };
+                    bin.data
+                        .extend(n.to_array().iter().flat_map(|x| x.to_le_bytes()));
+                }
+                let vn = Self::view_from(
                     &mut root,
-                    &mut bin,
-                    &nrm,
+                    &bin,
+                    at_nrm,
                     Some(json::buffer::Target::ArrayBuffer),
                 );
                 let an = Self::push_accessor(
@@ -436,10 +453,21 @@ impl Backend for GltfWriter {
                     None,
                     None,
                 );
-                let vt = Self::push_view(
+                let at_uv = bin.data.len();
+                for &v in &order {
+                    let t = m.uvs[v as usize];
+                    let (u, w) = (t.x as f32, 1.0 - t.y as f32);
+                    let (u, w) = if u.is_finite() && w.is_finite() {
+                        (u, w)
+                    } else {
+                        (0.0, 0.0)
+                    };
+                    bin.data.extend([u, w].iter().flat_map(|x| x.to_le_bytes()));
+                }
+                let vt = Self::view_from(
                     &mut root,
-                    &mut bin,
-                    &uv,
+                    &bin,
+                    at_uv,
                     Some(json::buffer::Target::ArrayBuffer),
                 );
                 let at = Self::push_accessor(
@@ -451,24 +479,21 @@ impl Backend for GltfWriter {
                     None,
                     None,
                 );
-                let (ibytes, ctype): (Vec<u8>, _) = if n <= u16::MAX as usize {
-                    (
-                        indices
-                            .iter()
-                            .flat_map(|&i| (i as u16).to_le_bytes())
-                            .collect(),
-                        json::accessor::ComponentType::U16,
-                    )
+                bin.align();
+                let at_idx = bin.data.len();
+                let ctype = if n <= u16::MAX as usize {
+                    bin.data
+                        .extend(indices.iter().flat_map(|&i| (i as u16).to_le_bytes()));
+                    json::accessor::ComponentType::U16
                 } else {
-                    (
-                        indices.iter().flat_map(|&i| i.to_le_bytes()).collect(),
-                        json::accessor::ComponentType::U32,
-                    )
+                    bin.data
+                        .extend(indices.iter().flat_map(|&i| i.to_le_bytes()));
+                    json::accessor::ComponentType::U32
                 };
-                let vi = Self::push_view(
+                let vi = Self::view_from(
                     &mut root,
-                    &mut bin,
-                    &ibytes,
+                    &bin,
+                    at_idx,
                     Some(json::buffer::Target::ElementArrayBuffer),
                 );
                 let ai = Self::push_accessor(
@@ -824,7 +849,11 @@ impl Backend for GltfWriter {
                 let text = json::serialize::to_vec(&root).map_err(|e| e.to_string())?;
                 Ok(vec![OutputFile {
                     path: target.to_path_buf(),
-                    bytes: glb(text, if has_bin { Some(&bin.data) } else { None }),
+                    bytes: if has_bin {
+                        glb_around(text, std::mem::take(&mut bin.data))
+                    } else {
+                        glb(text, None)
+                    },
                 }])
             }
             _ => {
@@ -913,6 +942,31 @@ fn not_carried_over(scene: &Scene, diags: &mut Diagnostics, loc: &Locator) {
 }
 
 /// Packs a glTF binary: header, JSON chunk (space padded), BIN chunk.
+/// [`glb`] with a binary chunk, built in the chunk's own allocation (the
+/// header and JSON moved in front of it) rather than in a copy: for a large
+/// mesh the buffer is most of the memory the export takes.
+pub fn glb_around(mut json_bytes: Vec<u8>, mut bin: Vec<u8>) -> Vec<u8> {
+    while json_bytes.len() % 4 != 0 {
+        json_bytes.push(b' ');
+    }
+    bin.resize(bin.len().div_ceil(4) * 4, 0);
+    let total = 12 + 8 + json_bytes.len() + 8 + bin.len();
+    let mut head = Vec::with_capacity(total - bin.len());
+    head.extend_from_slice(b"glTF");
+    head.extend_from_slice(&2u32.to_le_bytes());
+    head.extend_from_slice(&(total as u32).to_le_bytes());
+    head.extend_from_slice(&(json_bytes.len() as u32).to_le_bytes());
+    head.extend_from_slice(&0x4E4F_534Au32.to_le_bytes());
+    head.extend_from_slice(&json_bytes);
+    head.extend_from_slice(&(bin.len() as u32).to_le_bytes());
+    head.extend_from_slice(&0x004E_4942u32.to_le_bytes());
+    let (h, old) = (head.len(), bin.len());
+    bin.resize(old + h, 0);
+    bin.copy_within(0..old, h);
+    bin[..h].copy_from_slice(&head);
+    bin
+}
+
 pub fn glb(mut json_bytes: Vec<u8>, bin: Option<&[u8]>) -> Vec<u8> {
     while json_bytes.len() % 4 != 0 {
         json_bytes.push(b' ');
@@ -975,6 +1029,21 @@ fn uri_escape(name: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn glb_around_the_buffer_equals_the_copying_glb() {
+        for json_len in 0..6 {
+            for bin_len in 1..9 {
+                let json: Vec<u8> = (0..json_len).map(|i| b'a' + i as u8).collect();
+                let bin: Vec<u8> = (0..bin_len).map(|i| i as u8 + 1).collect();
+                assert_eq!(
+                    glb_around(json.clone(), bin.clone()),
+                    glb(json, Some(&bin)),
+                    "{json_len} {bin_len}"
+                );
+            }
+        }
+    }
 
     #[test]
     fn base64_matches_rfc4648() {

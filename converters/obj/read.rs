@@ -181,7 +181,7 @@ pub fn read_obj_text(
             );
         }
     }
-    reader.finish(&mut scene, &binding_of, options);
+    reader.finish(&mut scene, &binding_of, options, &mut pending);
     crate::converters::import::canonical_order(&mut scene);
     let unit = unit.finish();
     pending.flush(&unit.map, &mut diagnostics);
@@ -196,6 +196,10 @@ struct Group {
     span: Span,
     members: Vec<NodeId>,
     bounds: Aabb,
+    /// Polygons (more than three corners) written as triangles, the
+    /// triangles they gave, and the first such polygon (reported once per
+    /// group, RS958).
+    triangulated: (usize, usize, Span),
 }
 
 /// A face corner: indices (0-based) into positions, uvs, normals.
@@ -406,12 +410,16 @@ fn plain_decimal(b: &[u8]) -> Option<f64> {
 
 impl ObjReader {
     fn parse(&mut self, text: &str, scene: &mut Scene, pending: &mut Pending) {
-        let mut offset = 0usize;
-        for raw in text.split_inclusive('\n') {
-            let line_start = offset;
-            offset += raw.len();
-            let line = raw.trim_end_matches(['\n', '\r']);
-            let line = match line.find('#') {
+        let bytes = text.as_bytes();
+        let mut cursor = 0usize;
+        while cursor < bytes.len() {
+            // Lines and comments by memchr: `str::split` and `find` cost
+            // more per (short) line than the rest of reading a vertex.
+            let line_start = cursor;
+            let end = memchr::memchr(b'\n', &bytes[cursor..]).map_or(bytes.len(), |i| cursor + i);
+            cursor = end + 1;
+            let line = text[line_start..end].trim_end_matches('\r');
+            let line = match memchr::memchr(b'#', line.as_bytes()) {
                 Some(i) => &line[..i],
                 None => line,
             };
@@ -712,6 +720,18 @@ impl ObjReader {
         for c in &self.corners {
             group.bounds.add(self.positions[c.v as usize]);
         }
+        if self.corners.len() > 3
+            && members
+                .first()
+                .is_some_and(|&n| matches!(scene.nodes[n.0 as usize].kind, NodeKind::Triangle(_)))
+        {
+            let t = &mut group.triangulated;
+            if t.0 == 0 {
+                t.2 = line_span;
+            }
+            t.0 += 1;
+            t.1 += members.len();
+        }
         group.members.append(&mut members);
         self.face_nodes = members;
         self.faces += 1;
@@ -754,8 +774,37 @@ impl ObjReader {
 
     /// Groups → named objects, instanced in the World; faces outside any
     /// group → the World directly. Surfaces are bound from `binding_of`.
-    fn finish(mut self, scene: &mut Scene, binding_of: &[Binding], options: &ImportOptions) {
+    fn finish(
+        mut self,
+        scene: &mut Scene,
+        binding_of: &[Binding],
+        options: &ImportOptions,
+        pending: &mut Pending,
+    ) {
         self.smoothing.apply(scene);
+        for g in std::iter::once(&self.ungrouped).chain(&self.groups) {
+            let (faces, triangles, span) = g.triangulated;
+            if faces == 0 {
+                continue;
+            }
+            let whose = if g.name.is_empty() {
+                "outside any group".to_string()
+            } else {
+                format!("of `{}`", g.name)
+            };
+            pending.push(
+                Diagnostic::new(
+                    codes::MESH_TRIANGULATED,
+                    format!(
+                        "{faces} polygon{} {whose} written as {triangles} triangles (rayshade's `poly` is flat and has no vertex normals or uvs)",
+                        if faces == 1 { "" } else { "s" }
+                    ),
+                )
+                .with_help("polygons that are planar and have neither `vn` nor `vt`, outside smoothing groups, stay `poly`"),
+                span,
+                "the first one",
+            );
+        }
         // Surface placeholders (u32::MAX - use index) → real bindings.
         for node in &mut scene.nodes {
             if let Binding::Explicit(SurfaceId(s)) = node.surface {

@@ -41,6 +41,93 @@ pub struct Mesh {
     pub sources: Vec<Provenance>,
 }
 
+/// Appends meshes to one, one at a time, each as [`Mesh::append`] would,
+/// but with the sources merged through a hash map: appending the meshes
+/// of n primitives with [`Mesh::append`] compares every new source with
+/// all the earlier ones (quadratic; seconds for an imported mesh of
+/// 100,000 faces). Appending as they are made, instead of collecting them
+/// first, means a million small meshes never exist at once.
+pub struct MeshAppender {
+    mesh: Mesh,
+    index: HashMap<Provenance, u32>,
+    map: Vec<u32>,
+}
+
+impl MeshAppender {
+    /// Starts from `mesh` (its sources are indexed).
+    pub fn new(mesh: Mesh) -> MeshAppender {
+        let index = mesh
+            .sources
+            .iter()
+            .enumerate()
+            .map(|(i, s)| (*s, i as u32))
+            .collect();
+        MeshAppender {
+            mesh,
+            index,
+            map: Vec::new(),
+        }
+    }
+
+    pub fn push(&mut self, other: &Mesh) {
+        let m = &mut self.mesh;
+        let base = m.positions.len() as u32;
+        m.positions.extend_from_slice(&other.positions);
+        m.normals.extend_from_slice(&other.normals);
+        m.uvs.extend_from_slice(&other.uvs);
+        self.map.clear();
+        for s in &other.sources {
+            let next = m.sources.len() as u32;
+            let i = *self.index.entry(*s).or_insert(next);
+            if i == next {
+                m.sources.push(*s);
+            }
+            self.map.push(i);
+        }
+        for (t, &s) in other.triangles.iter().zip(&other.tri_source) {
+            m.triangles.push([t[0] + base, t[1] + base, t[2] + base]);
+            m.tri_source.push(self.map[s as usize]);
+        }
+    }
+
+    /// Makes room for this many more vertices and triangles.
+    pub fn reserve(&mut self, vertices: usize, triangles: usize) {
+        let m = &mut self.mesh;
+        m.positions.reserve(vertices);
+        m.normals.reserve(vertices);
+        m.uvs.reserve(vertices);
+        m.triangles.reserve(triangles);
+        m.tri_source.reserve(triangles);
+    }
+
+    /// Appends one triangle of three new vertices, as [`Self::push`] of
+    /// its one-triangle mesh would.
+    pub fn push_triangle(&mut self, vertices: [(DVec3, DVec3, DVec2); 3], source: Provenance) {
+        let m = &mut self.mesh;
+        let next = m.sources.len() as u32;
+        let s = *self.index.entry(source).or_insert(next);
+        if s == next {
+            m.sources.push(source);
+        }
+        let base = m.positions.len() as u32;
+        for (p, n, uv) in vertices {
+            m.positions.push(p);
+            m.normals.push(n);
+            m.uvs.push(uv);
+        }
+        m.triangles.push([base, base + 1, base + 2]);
+        m.tri_source.push(s);
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.mesh.is_empty()
+    }
+
+    pub fn finish(self) -> Mesh {
+        self.mesh
+    }
+}
+
 /// Axis-aligned bounds.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Aabb {
@@ -272,18 +359,8 @@ impl Mesh {
         }
     }
 
-    /// Appends many meshes at once. Like [`Mesh::append`] on each in turn,
-    /// but the sources are merged through a hash map: appending the meshes
-    /// of n primitives one by one compares every new source with all the
-    /// earlier ones (quadratic; seconds for an imported mesh of 100,000
-    /// faces).
+    /// Appends many meshes at once: [`MeshAppender`] over them in turn.
     pub fn append_all(&mut self, others: &[Mesh]) {
-        let mut index: std::collections::HashMap<Provenance, u32> = self
-            .sources
-            .iter()
-            .enumerate()
-            .map(|(i, s)| (*s, i as u32))
-            .collect();
         let (mut p, mut t) = (0, 0);
         for o in others {
             p += o.positions.len();
@@ -294,26 +371,11 @@ impl Mesh {
         self.uvs.reserve(p);
         self.triangles.reserve(t);
         self.tri_source.reserve(t);
-        let mut map = Vec::new();
+        let mut appender = MeshAppender::new(std::mem::take(self));
         for other in others {
-            let base = self.positions.len() as u32;
-            self.positions.extend_from_slice(&other.positions);
-            self.normals.extend_from_slice(&other.normals);
-            self.uvs.extend_from_slice(&other.uvs);
-            map.clear();
-            for s in &other.sources {
-                let next = self.sources.len() as u32;
-                let i = *index.entry(*s).or_insert(next);
-                if i == next {
-                    self.sources.push(*s);
-                }
-                map.push(i);
-            }
-            for (t, &s) in other.triangles.iter().zip(&other.tri_source) {
-                self.triangles.push([t[0] + base, t[1] + base, t[2] + base]);
-                self.tri_source.push(map[s as usize]);
-            }
+            appender.push(other);
         }
+        *self = appender.finish();
     }
 
     /// The index of a source, added if new.

@@ -27,8 +27,10 @@ use std::collections::HashMap;
 use glam::DVec3;
 
 use super::bounds::{decompose_trs, primitive_bounds};
-use super::mesh::{Aabb, Mesh, Provenance};
-use super::tessellate::{self, max_stretch, Context, TessError, TessNote, Tolerance};
+use super::mesh::{Aabb, Mesh, MeshAppender, Provenance};
+use super::tessellate::{
+    self, max_stretch, triangle_vertices, Context, TessError, TessNote, Tolerance,
+};
 use crate::csg::{check_operand, BoolOp, CsgKernel, OperandReport, Rejection};
 use crate::diagnostic::{codes, Diagnostic, Diagnostics, Locator};
 use crate::scene::transform::{Affine, Xform};
@@ -462,7 +464,20 @@ impl<K: CsgKernel> Builder<'_, K> {
             detail: 0,
         });
         let cached = key.as_ref().and_then(|k| self.batch_cache.get(k).cloned());
-        let mut batch_parts: Vec<Mesh> = Vec::new();
+        let mut batch = MeshAppender::new(Mesh::default());
+        // No transform to bake here and no texture to bake: a primitive
+        // without transforms of its own is appended as tessellated.
+        let plain = affine_bits(&ctx.bake.fwd) == affine_bits(&Xform::IDENTITY.fwd)
+            && (self.opts.bake_textures.is_none() || ctx.textures.is_empty());
+        if plain && cached.is_none() {
+            // Exactly sized for a mesh of triangles (doubling would leave
+            // up to half of a large mesh's vertex arrays unused).
+            let triangles = children
+                .iter()
+                .filter(|&&c| matches!(self.scene.node(c).kind, NodeKind::Triangle(_)))
+                .count();
+            batch.reserve(3 * triangles, triangles);
+        }
         let mut pieces: Vec<Mesh> = Vec::new();
         for &c in children {
             if self.too_large {
@@ -478,6 +493,26 @@ impl<K: CsgKernel> Builder<'_, K> {
                 if cached.is_some() {
                     continue;
                 }
+                // The common case of imported meshes, a plain triangle:
+                // appended as it is, without a mesh of its own (a million
+                // of them made a million small meshes).
+                if let (NodeKind::Triangle(t), true) = (&node.kind, plain) {
+                    if node.transforms.is_empty() && node.textures.is_empty() {
+                        let vertices = triangle_vertices(t);
+                        let b = Aabb::of_points(vertices.map(|v| v.0));
+                        let far = b.center().length() > 4096.0 * b.size().max_element().max(1e-300);
+                        if !far {
+                            let surface = node
+                                .surface
+                                .surface()
+                                .or(ctx.outer)
+                                .unwrap_or(SurfaceId::DEFAULT);
+                            let material = self.material(surface, &ctx.textures);
+                            batch.push_triangle(vertices, Provenance { node: c, material });
+                            continue;
+                        }
+                    }
+                }
                 let own = self.xform(c);
                 let cctx = self.child_ctx(c, ctx, &own);
                 let total = own.then(&ctx.bake);
@@ -491,16 +526,14 @@ impl<K: CsgKernel> Builder<'_, K> {
                     {
                         pieces.push(m);
                     } else {
-                        batch_parts.push(m);
+                        batch.push(&m);
                     }
                 }
             } else if let Some(n) = self.node(c, ctx) {
                 nodes.push(n);
             }
         }
-        let mut batch = Mesh::default();
-        batch.append_all(&batch_parts);
-        drop(batch_parts);
+        let batch = batch.finish();
         let leaves: Vec<(u32, Affine)> = match cached {
             Some(l) => {
                 for (m, _) in &l {

@@ -170,7 +170,7 @@ fn main() {
     } else {
         println!("assimp not available: install Debian's assimp-utils for the comparison");
     }
-    show(
+    let ours = show(
         "rayshade: million.obj → .glb",
         measure(&[
             me,
@@ -180,7 +180,7 @@ fn main() {
             tmp.join("million.glb").to_str().expect("utf-8"),
         ]),
     );
-    show(
+    let assimp = show(
         "assimp export million.obj -fglb2",
         measure(&[
             "assimp",
@@ -190,4 +190,11 @@ fn main() {
             "-fglb2",
         ]),
     );
+    if let (Some((s, k)), Some((as_, ak))) = (ours, assimp) {
+        println!(
+            "million.obj → .glb: assimp takes {:.2}× our time and {:.2}× our memory (target: > 1× time, > 1× memory)",
+            as_ / s.max(1e-9),
+            ak as f64 / k.max(1) as f64
+        );
+    }
 }

@@ -121,6 +121,15 @@ pub(super) fn plane(point: DVec3, normal: DVec3, ctx: &Context) -> (Mesh, f64) {
 /// normal), or `triangleuv`. Without uvs the vertices get rayshade's
 /// (u, v) = (0, 0), (1, 0), (0, 1).
 pub(super) fn triangle(t: &Triangle, ctx: &Context) -> Mesh {
+    let mut mesh = Mesh::with_source(ctx.source);
+    let [a, b, c] = triangle_vertices(t).map(|(p, n, uv)| mesh.vertex(p, n, uv));
+    mesh.tri(a, b, c);
+    mesh
+}
+
+/// The three vertices (position, normal, uv) of [`triangle`]'s mesh, in
+/// order: what the exporter appends without building a mesh per triangle.
+pub fn triangle_vertices(t: &Triangle) -> [(DVec3, DVec3, DVec2); 3] {
     let [p1, p2, p3] = t.points;
     let g = (p2 - p1).cross(p3 - p2);
     let gn = g.normalize_or_zero();
@@ -135,10 +144,5 @@ pub(super) fn triangle(t: &Triangle, ctx: &Context) -> Mesh {
         normals.swap(1, 2);
         uvs.swap(1, 2);
     }
-    let mut mesh = Mesh::with_source(ctx.source);
-    let i: Vec<u32> = (0..3)
-        .map(|k| mesh.vertex(pts[k], normals[k], uvs[k]))
-        .collect();
-    mesh.tri(i[0], i[1], i[2]);
-    mesh
+    [0, 1, 2].map(|k| (pts[k], normals[k], uvs[k]))
 }

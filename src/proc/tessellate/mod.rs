@@ -26,6 +26,7 @@ use crate::scene::transform::{Affine, Xform};
 use crate::scene::NodeKind;
 
 pub use blob::blob_field;
+pub use flat::triangle_vertices;
 pub use heightfield::{read_heightfield, HeightField};
 pub use poly::triangulate_polygon;
 pub use quadric::canonical_frame;

@@ -1,5 +1,7 @@
-//! Polygons, concave ones included, by spade's constrained Delaunay
-//! triangulation filtered with rayshade's non-zero winding rule.
+//! Polygons, concave ones included: convex ones as a fan, simple concave
+//! ones by ear clipping, anything harder (self-intersecting, repeated or
+//! near-touching vertices) by spade's constrained Delaunay triangulation
+//! filtered with rayshade's non-zero winding rule.
 
 use glam::{DVec2, DVec3};
 use spade::{ConstrainedDelaunayTriangulation, Point2, Triangulation};
@@ -97,6 +99,181 @@ fn convex_fan(p: &[DVec2]) -> Option<Vec<[u32; 3]>> {
     Some(triangles)
 }
 
+/// Twice the signed area of the triangle `a b c` (positive when counter-
+/// clockwise).
+fn orient(a: DVec2, b: DVec2, c: DVec2) -> f64 {
+    (b - a).perp_dot(c - a)
+}
+
+/// Whether a loop is simple (no two edges touch except neighbours at
+/// their shared corner, no zero-length edge, no spike folding back on
+/// itself), judged conservatively: anything within `eps` (an area, in
+/// [`orient`]'s units) of touching counts as touching. A sweep over the
+/// edges sorted by their leftmost x: only edges whose x ranges overlap are
+/// compared, which for real polygons is a few at a time.
+fn is_simple(p: &[DVec2], eps: f64) -> bool {
+    let n = p.len();
+    let edge = |i: usize| (p[i], p[(i + 1) % n]);
+    for i in 0..n {
+        let (a, b) = edge(i);
+        let c = p[(i + 2) % n];
+        if a == b {
+            return false;
+        }
+        // Neighbouring edges fold back onto each other.
+        if orient(a, b, c).abs() <= eps && (b - a).dot(c - b) < 0.0 {
+            return false;
+        }
+    }
+    let mut order: Vec<u32> = (0..n as u32).collect();
+    let lo = |i: u32| {
+        let (a, b) = edge(i as usize);
+        a.x.min(b.x)
+    };
+    order.sort_unstable_by(|&i, &j| lo(i).total_cmp(&lo(j)));
+    // `eps` is an area; as a distance along x, relative to the size.
+    let size = p
+        .iter()
+        .fold(0.0f64, |m, q| m.max(q.x.abs()).max(q.y.abs()))
+        .max(1e-300);
+    let slack = eps / size;
+    let mut active: Vec<u32> = Vec::new();
+    for &i in &order {
+        let (a, b) = edge(i as usize);
+        let x0 = a.x.min(b.x) - slack;
+        active.retain(|&j| {
+            let (c, d) = edge(j as usize);
+            c.x.max(d.x) >= x0
+        });
+        for &j in &active {
+            let adjacent = (i as usize + 1) % n == j as usize || (j as usize + 1) % n == i as usize;
+            if adjacent {
+                continue;
+            }
+            let (c, d) = edge(j as usize);
+            if segments_touch(a, b, c, d, eps) {
+                return false;
+            }
+        }
+        active.push(i);
+    }
+    true
+}
+
+/// Whether two segments touch or come within `eps` of it.
+fn segments_touch(a: DVec2, b: DVec2, c: DVec2, d: DVec2, eps: f64) -> bool {
+    let (amin, amax) = (a.min(b), a.max(b));
+    let (cmin, cmax) = (c.min(d), c.max(d));
+    let size = (amax - amin).max(cmax - cmin).max_element().max(1e-300);
+    let slack = eps / size;
+    if amax.x + slack < cmin.x
+        || cmax.x + slack < amin.x
+        || amax.y + slack < cmin.y
+        || cmax.y + slack < amin.y
+    {
+        return false;
+    }
+    let sign = |v: f64| {
+        if v > eps {
+            1
+        } else if v < -eps {
+            -1
+        } else {
+            0
+        }
+    };
+    let (o1, o2) = (sign(orient(a, b, c)), sign(orient(a, b, d)));
+    let (o3, o4) = (sign(orient(c, d, a)), sign(orient(c, d, b)));
+    // Strictly on both sides of each other: a proper crossing. Any zero
+    // (near-collinear) with overlapping boxes: treated as touching.
+    (o1 != o2 || o1 == 0) && (o3 != o4 || o3 == 0)
+}
+
+/// Ear clipping of a simple counter-clockwise loop: `None` when the loop
+/// is not simple or not counter-clockwise, or when no ear can be found
+/// (numerically hard cases, left to the constrained Delaunay path). A
+/// corner is cut off when it is convex and no reflex corner lies in or on
+/// the triangle it makes with its neighbours; only reflex corners can, so
+/// only they are tested.
+fn ear_clip(p: &[DVec2]) -> Option<Vec<[u32; 3]>> {
+    let n = p.len();
+    let area2: f64 = (0..n).map(|i| p[i].perp_dot(p[(i + 1) % n])).sum();
+    let size = p
+        .iter()
+        .fold(0.0f64, |m, q| m.max(q.x.abs()).max(q.y.abs()));
+    // Areas below this (relative to the polygon's size squared) are
+    // numerically collinear.
+    let eps = size * size * 1e-12;
+    if area2.is_nan() || area2 <= eps || !is_simple(p, eps) {
+        return None;
+    }
+    let mut next: Vec<u32> = (1..=n as u32).collect();
+    next[n - 1] = 0;
+    let mut prev: Vec<u32> = (0..n as u32)
+        .map(|i| (i + n as u32 - 1) % n as u32)
+        .collect();
+    let corner = |prev: &[u32], next: &[u32], i: u32| {
+        orient(
+            p[prev[i as usize] as usize],
+            p[i as usize],
+            p[next[i as usize] as usize],
+        )
+    };
+    let mut reflex: Vec<bool> = (0..n as u32)
+        .map(|i| corner(&prev, &next, i) <= eps)
+        .collect();
+    let mut reflex_list: Vec<u32> = (0..n as u32).filter(|&i| reflex[i as usize]).collect();
+    let mut triangles = Vec::with_capacity(n - 2);
+    let mut left = n;
+    let mut i = 0u32;
+    // Steps since the last ear: a full turn without one means stuck.
+    let mut idle = 0usize;
+    while left > 3 {
+        if idle > left {
+            return None;
+        }
+        let (a, c) = (prev[i as usize], next[i as usize]);
+        let is_ear = !reflex[i as usize] && {
+            let (pa, pb, pc) = (p[a as usize], p[i as usize], p[c as usize]);
+            reflex_list.iter().all(|&r| {
+                if r == a || r == c || !reflex[r as usize] {
+                    return true;
+                }
+                let q = p[r as usize];
+                // In or on the ear (within eps): not an ear.
+                !(orient(pa, pb, q) >= -eps
+                    && orient(pb, pc, q) >= -eps
+                    && orient(pc, pa, q) >= -eps)
+            })
+        };
+        if !is_ear {
+            i = c;
+            idle += 1;
+            continue;
+        }
+        triangles.push([a, i, c]);
+        next[a as usize] = c;
+        prev[c as usize] = a;
+        left -= 1;
+        idle = 0;
+        for v in [a, c] {
+            if reflex[v as usize] && corner(&prev, &next, v) > eps {
+                reflex[v as usize] = false;
+            }
+        }
+        if reflex_list.len() > 64 {
+            reflex_list.retain(|&r| reflex[r as usize]);
+        }
+        // Continue from the previous corner: new ears appear next to the
+        // one cut.
+        i = a;
+    }
+    let a = prev[i as usize];
+    let c = next[i as usize];
+    triangles.push([a, i, c]);
+    Some(triangles)
+}
+
 /// The result of triangulating a polygon in its plane.
 pub struct PolyTriangulation {
     /// 3-D points: the polygon's vertices, then any points added where
@@ -129,7 +306,7 @@ pub fn triangulate_polygon(v: &[DVec3]) -> Option<PolyTriangulation> {
         .iter()
         .map(|&p| DVec2::new((p - origin).dot(u), (p - origin).dot(w)))
         .collect();
-    if let Some(triangles) = convex_fan(&flat) {
+    if let Some(triangles) = convex_fan(&flat).or_else(|| ear_clip(&flat)) {
         return Some(PolyTriangulation {
             points: v.to_vec(),
             triangles,
@@ -137,9 +314,22 @@ pub fn triangulate_polygon(v: &[DVec3]) -> Option<PolyTriangulation> {
             self_intersecting: false,
         });
     }
+    cdt_triangulation(v, &flat, origin, (u, w), n)
+}
+
+/// The general path: spade's constrained Delaunay triangulation of the
+/// loop `flat` (the polygon `v` in the frame `origin`, `u`, `w`), its
+/// triangles kept by the non-zero winding rule.
+fn cdt_triangulation(
+    v: &[DVec3],
+    flat: &[DVec2],
+    origin: DVec3,
+    (u, w): (DVec3, DVec3),
+    n: DVec3,
+) -> Option<PolyTriangulation> {
     let mut cdt = ConstrainedDelaunayTriangulation::<Point2<f64>>::new();
     let mut handles = Vec::with_capacity(v.len());
-    for q in &flat {
+    for q in flat {
         match cdt.insert(Point2::new(q.x, q.y)) {
             Ok(h) => handles.push(h),
             // Not finite or too large for the exact predicates.
@@ -181,7 +371,7 @@ pub fn triangulate_polygon(v: &[DVec3]) -> Option<PolyTriangulation> {
             DVec2::new(p.x, p.y)
         });
         let centroid = (q[0] + q[1] + q[2]) / 3.0;
-        if winding(&flat, centroid) == 0 {
+        if winding(flat, centroid) == 0 {
             continue;
         }
         let mut t = vs.map(|x| x.fix().index() as u32);
@@ -221,6 +411,171 @@ pub(super) fn poly(v: &[DVec3], ctx: &Context) -> Result<(Mesh, Vec<TessNote>), 
 #[cfg(test)]
 mod convex_tests {
     use super::*;
+
+    /// Checks an ear clipping of `p` against the constrained Delaunay
+    /// path: every triangle counter-clockwise and inside the polygon, and
+    /// the areas summing to the polygon's (inside and adding up: no
+    /// overlap, no gap).
+    fn ears_match_the_cdt(p: &[DVec2]) {
+        let ears = ear_clip(p).expect("a simple polygon is ear-clipped");
+        assert_eq!(ears.len(), p.len() - 2);
+        let v: Vec<DVec3> = p.iter().map(|q| DVec3::new(q.x, q.y, 0.0)).collect();
+        let cdt =
+            cdt_triangulation(&v, p, DVec3::ZERO, (DVec3::X, DVec3::Y), DVec3::Z).expect("cdt");
+        let tri_area =
+            |t: &[u32; 3]| orient(p[t[0] as usize], p[t[1] as usize], p[t[2] as usize]) / 2.0;
+        let ear_area: f64 = ears.iter().map(tri_area).sum();
+        let cdt_area: f64 = cdt
+            .triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|i| cdt.points[i as usize]);
+                (b - a).cross(c - a).z / 2.0
+            })
+            .sum();
+        let size: f64 = p.iter().fold(0.0, |m, q| m.max(q.length()));
+        assert!(
+            (ear_area - cdt_area).abs() <= 1e-9 * size * size,
+            "{ear_area} vs {cdt_area}"
+        );
+        for t in &ears {
+            assert!(tri_area(t) >= 0.0, "clockwise ear {t:?}");
+            let [a, b, c] = t.map(|i| p[i as usize]);
+            if tri_area(t) > 1e-12 * size * size {
+                assert_eq!(winding(p, (a + b + c) / 3.0), 1, "ear {t:?} outside");
+            }
+        }
+    }
+
+    #[test]
+    fn ear_clipping_covers_concave_polygons_like_the_cdt() {
+        // Star-shaped polygons with random radii: simple, very concave.
+        let mut seed = 12345u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for n in [4, 5, 7, 12, 40, 144, 300] {
+            for _ in 0..20 {
+                let p: Vec<DVec2> = (0..n)
+                    .map(|k| {
+                        let a = (k as f64 + 0.8 * rnd()) * std::f64::consts::TAU / n as f64;
+                        let r = 0.2 + rnd();
+                        DVec2::new(r * a.cos(), r * a.sin())
+                    })
+                    .collect();
+                ears_match_the_cdt(&p);
+            }
+        }
+        // A comb (deep notches) and an L with a collinear corner.
+        let mut comb = vec![DVec2::new(0.0, 0.0)];
+        for k in 0..10 {
+            let x = k as f64;
+            comb.extend([
+                DVec2::new(x + 0.25, 0.0),
+                DVec2::new(x + 0.25, 5.0),
+                DVec2::new(x + 0.75, 5.0),
+                DVec2::new(x + 0.75, 0.0),
+            ]);
+        }
+        comb.extend([
+            DVec2::new(10.0, 0.0),
+            DVec2::new(10.0, -1.0),
+            DVec2::new(0.0, -1.0),
+        ]);
+        // Written clockwise: counter-clockwise is its reverse.
+        assert!(ear_clip(&comb).is_none());
+        comb.reverse();
+        ears_match_the_cdt(&comb);
+        let l = [
+            DVec2::new(0.0, 0.0),
+            DVec2::new(1.0, 0.0),
+            DVec2::new(2.0, 0.0),
+            DVec2::new(2.0, 1.0),
+            DVec2::new(1.0, 1.0),
+            DVec2::new(1.0, 2.0),
+            DVec2::new(0.0, 2.0),
+        ];
+        ears_match_the_cdt(&l);
+    }
+
+    #[test]
+    fn ear_clipping_takes_the_gears_and_leaves_hard_polygons_to_the_cdt() {
+        // The 144-gons of the SPD gears, which the CDT used to take.
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../shared/corpus/spd/gears.obj"
+        );
+        let text = std::fs::read_to_string(path).expect("gears.obj");
+        let mut v = Vec::new();
+        let mut big = 0;
+        for line in text.lines() {
+            let mut t = line.split_whitespace();
+            match t.next() {
+                Some("v") => {
+                    let c: Vec<f64> = t.map(|x| x.parse().expect("number")).collect();
+                    v.push(DVec3::new(c[0], c[1], c[2]));
+                }
+                Some("f") => {
+                    let face: Vec<DVec3> = t
+                        .map(|x| v[x.parse::<usize>().expect("index") - 1])
+                        .collect();
+                    if face.len() < 100 {
+                        continue;
+                    }
+                    big += 1;
+                    let (n, _) = normalize_like_reference(newell_normal(&face));
+                    let (u, w) = coordsys(n);
+                    let flat: Vec<DVec2> = face
+                        .iter()
+                        .map(|&p| DVec2::new((p - face[0]).dot(u), (p - face[0]).dot(w)))
+                        .collect();
+                    assert!(convex_fan(&flat).is_none());
+                    ears_match_the_cdt(&flat);
+                }
+                _ => {}
+            }
+        }
+        assert_eq!(big, 128);
+        // Crossing edges, a vertex touching an edge, a repeated vertex,
+        // clockwise: not for ear clipping.
+        let bowtie = [
+            DVec2::new(0.0, 0.0),
+            DVec2::new(1.0, 1.0),
+            DVec2::new(1.0, 0.0),
+            DVec2::new(0.0, 1.0),
+        ];
+        assert!(ear_clip(&bowtie).is_none());
+        let touching = [
+            DVec2::new(0.0, 0.0),
+            DVec2::new(2.0, 0.0),
+            DVec2::new(2.0, 2.0),
+            DVec2::new(1.0, 0.0),
+            DVec2::new(0.0, 2.0),
+        ];
+        assert!(ear_clip(&touching).is_none());
+        let repeated = [
+            DVec2::new(0.0, 0.0),
+            DVec2::new(2.0, 0.0),
+            DVec2::new(1.0, 1.0),
+            DVec2::new(2.0, 2.0),
+            DVec2::new(0.0, 2.0),
+            DVec2::new(1.0, 1.0),
+        ];
+        assert!(ear_clip(&repeated).is_none());
+        let clockwise = [
+            DVec2::new(0.0, 0.0),
+            DVec2::new(0.0, 1.0),
+            DVec2::new(1.0, 1.0),
+            DVec2::new(1.0, 0.0),
+        ];
+        assert!(ear_clip(&clockwise).is_none());
+        // The polygon path still fills them by the winding rule.
+        let v: Vec<DVec3> = touching.iter().map(|q| DVec3::new(q.x, q.y, 0.0)).collect();
+        assert!(triangulate_polygon(&v).is_some());
+    }
 
     fn area(t: &PolyTriangulation) -> f64 {
         t.triangles
