@@ -379,3 +379,163 @@ fn convert_refuses_writing_nff_and_reads_y_up_obj_on_request() {
     )
     .is_some());
 }
+
+/// A one-triangle glTF document: positions (36 bytes) then u16 indices (6
+/// bytes, padded to 8) in buffer 0, whose source is `uri` (`""`: the
+/// `.glb` binary chunk). Line 6 holds `indices` and `mode`, line 16 the
+/// buffer.
+fn triangle_gltf(uri: &str, indices: u32, mode: u32, byte_length: usize) -> String {
+    format!(
+        r#"{{
+  "asset": {{"version": "2.0"}},
+  "scenes": [{{"nodes": [0]}}],
+  "nodes": [{{"mesh": 0}}],
+  "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0}},
+                              "indices": {indices}, "mode": {mode}}}]}}],
+  "accessors": [
+    {{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+     "min": [0,0,0], "max": [1,1,0]}},
+    {{"bufferView": 1, "componentType": 5123, "count": 3, "type": "SCALAR"}}
+  ],
+  "bufferViews": [
+    {{"buffer": 0, "byteOffset": 0, "byteLength": 36}},
+    {{"buffer": 0, "byteOffset": 36, "byteLength": 6}}
+  ],
+  "buffers": [{{{uri}"byteLength": {byte_length}}}]
+}}
+"#
+    )
+}
+
+fn triangle_data() -> Vec<u8> {
+    let mut b = Vec::new();
+    for v in [0f32, 0., 0., 1., 0., 0., 0., 1., 0.] {
+        b.extend(v.to_le_bytes());
+    }
+    for i in [0u16, 1, 2, 0] {
+        b.extend(i.to_le_bytes());
+    }
+    b
+}
+
+/// A `.glb` of `json` and `bin` (each padded to 4 bytes).
+fn glb(json: &str, bin: &[u8]) -> Vec<u8> {
+    let mut j = json.as_bytes().to_vec();
+    while j.len() % 4 != 0 {
+        j.push(b' ');
+    }
+    let mut body = Vec::new();
+    body.extend((j.len() as u32).to_le_bytes());
+    body.extend(0x4E4F_534Au32.to_le_bytes());
+    body.extend(&j);
+    body.extend((bin.len() as u32).to_le_bytes());
+    body.extend(0x004E_4942u32.to_le_bytes());
+    body.extend(bin);
+    let mut out = b"glTF".to_vec();
+    out.extend(2u32.to_le_bytes());
+    out.extend((12 + body.len() as u32).to_le_bytes());
+    out.extend(body);
+    out
+}
+
+#[test]
+fn gltf_problems_point_at_their_json_value_in_both_forms() {
+    let dir = fresh_dir("import-gltf-bad");
+    let data = triangle_data();
+    let embedded = format!(
+        "\"uri\": \"data:application/octet-stream;base64,{}\", ",
+        rayshade::converters::gltf::back::base64(&data)
+    );
+    // (file, contents, wanted (code, line, column), a word of the message)
+    let syntax = triangle_gltf(&embedded, 1, 4, 44).replace(
+        "\"count\": 3, \"type\": \"VEC3\"",
+        "\"count\": 3 \"type\": \"VEC3\"",
+    );
+    let cases: Vec<(&str, Vec<u8>, (u32, u32), &str)> = vec![
+        (
+            "ok.gltf",
+            triangle_gltf(&embedded, 1, 4, 44).into_bytes(),
+            (0, 0),
+            "",
+        ),
+        (
+            "ok.glb",
+            glb(&triangle_gltf("", 1, 4, 44), &data),
+            (0, 0),
+            "",
+        ),
+        // `indices` names accessor 7 of 2.
+        (
+            "index.gltf",
+            triangle_gltf(&embedded, 7, 4, 44).into_bytes(),
+            (6, 42),
+            "indices",
+        ),
+        (
+            "index.glb",
+            glb(&triangle_gltf("", 7, 4, 44), &data),
+            (6, 42),
+            "indices",
+        ),
+        // Mode 9 does not exist.
+        (
+            "mode.gltf",
+            triangle_gltf(&embedded, 1, 9, 44).into_bytes(),
+            (6, 53),
+            "mode",
+        ),
+        // A buffer file that is not there: at its `uri`.
+        (
+            "nobuf.gltf",
+            triangle_gltf("\"uri\": \"nothere.bin\", ", 1, 4, 44).into_bytes(),
+            (16, 23),
+            "nothere.bin",
+        ),
+        // A missing comma: serde_json's place.
+        ("syntax.gltf", syntax.clone().into_bytes(), (8, 57), "JSON"),
+        ("syntax.glb", glb(&syntax, &data), (8, 57), "JSON"),
+        // The binary chunk is 4 bytes short of the buffer: at its
+        // byteLength, with the chunk's file offsets.
+        (
+            "short.glb",
+            glb(&triangle_gltf("", 1, 4, 48), &data),
+            (16, 30),
+            "file bytes",
+        ),
+    ];
+    for (name, bytes, (line, column), word) in cases {
+        let path = dir.join(name);
+        std::fs::write(&path, &bytes).expect("write");
+        let (scene, diags) = import(&path, None);
+        if line == 0 {
+            assert!(
+                errors_and_warnings(&diags).is_empty(),
+                "{name}: {:?}",
+                errors_and_warnings(&diags)
+            );
+            assert_eq!(scene.primitive_counts(), vec![("triangle", 1)], "{name}");
+            continue;
+        }
+        let got = located(&scene, &diags);
+        assert!(
+            got.contains(&("RS957".to_string(), line, column)),
+            "{name}: want RS957 at {line}:{column}, got {got:?}"
+        );
+        let d = diags
+            .iter()
+            .find(|d| d.code.code == "RS957")
+            .expect("RS957");
+        assert!(d.message.contains(word), "{name}: {}", d.message);
+        let p = scene.source.map.position(d.labels[0].span);
+        assert!(p.name.ends_with(name), "{name}: {p:?}");
+        if name.ends_with(".glb") {
+            assert!(
+                d.notes
+                    .iter()
+                    .any(|n| n.message.contains("JSON chunk (file bytes 20–")),
+                "{name}: {:?}",
+                d.notes
+            );
+        }
+    }
+}

@@ -13,12 +13,14 @@
 //! * glTF's +Y up becomes rayshade's +Z (a `rotate 1 0 0 90` on every top
 //!   node), unless `--up z`.
 
+use std::cell::OnceCell;
 use std::collections::HashMap;
 use std::path::Path;
 
 use glam::{DMat4, DVec2, DVec3};
 use gltf::mesh::Mode;
 
+use crate::converters::gltf::spans::{offset_of, JsonSpans};
 use crate::converters::import::{
     aggregate, define_object, frame_camera, push_node, ImportOptions, Imported, Namer, Pending,
     UnitBuilder,
@@ -41,21 +43,48 @@ use crate::span::Span;
 pub fn read_gltf(path: &Path, options: &ImportOptions) -> Result<Imported, std::io::Error> {
     let bytes = std::fs::read(path)?;
     let mut diagnostics = Diagnostics::new();
-    // The JSON of a `.gltf` is the unit's text, so the file shows in
-    // diagnostics; a `.glb` is binary and has no text to show.
-    let text = if bytes.starts_with(b"glTF") {
-        String::new()
+    let mut pending = Pending::default();
+    // The unit's text is the JSON: the whole `.gltf`, or a `.glb`'s JSON
+    // chunk (its JSON is text too), so diagnostics show line and column.
+    let (json, blob, glb) = if bytes.starts_with(b"glTF") {
+        match split_glb(&bytes) {
+            Ok((layout, warnings)) => {
+                for w in warnings {
+                    pending.push_unlocated(Diagnostic::new(codes::INVALID_MESH_FILE, w));
+                }
+                let json = &bytes[layout.json.0..layout.json.1];
+                let blob = layout.bin.map(|(a, b)| bytes[a..b].to_vec());
+                (json, blob, Some(layout))
+            }
+            Err(m) => {
+                pending.push_unlocated(
+                    Diagnostic::new(
+                        codes::INVALID_MESH_FILE,
+                        format!("`{}` is not a valid .glb file: {m}", path.display()),
+                    )
+                    .with_help("check it with the Khronos glTF validator"),
+                );
+                (&bytes[..0], None, None)
+            }
+        }
     } else {
-        String::from_utf8_lossy(&bytes).into_owned()
+        (&bytes[..], None, None)
     };
+    let text = String::from_utf8_lossy(json).into_owned();
     let unit = UnitBuilder::new(path, text);
     let mut scene = Scene::new(Default::default());
-    let mut pending = Pending::default();
     let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-    match gltf::Gltf::from_slice(&bytes) {
-        Ok(g) => {
+    let places = Places {
+        text: unit.main_text(),
+        spans: OnceCell::new(),
+        glb,
+    };
+    if !bytes.starts_with(b"glTF") || glb.is_some() {
+        if let Some(g) = parse_document(&places, blob, path, &mut pending) {
+            let buffers = load_buffers(&g, &dir, &places, &mut pending);
             let mut reader = GltfReader {
                 doc: &g.document,
+                places: &places,
                 up: options.up.unwrap_or(Up::Y),
                 grid_threshold: options.grid_threshold,
                 pending: &mut pending,
@@ -66,21 +95,8 @@ pub fn read_gltf(path: &Path, options: &ImportOptions) -> Result<Imported, std::
                 bounds: Aabb::default(),
                 dropped_modes: Vec::new(),
             };
-            match load_buffers(&g, &dir) {
-                Ok(buffers) => reader.read(&mut scene, &buffers),
-                Err(m) => reader.pending.push_unlocated(
-                    Diagnostic::new(codes::INVALID_MESH_FILE, m)
-                        .with_help("put the buffer files beside the .gltf file"),
-                ),
-            }
+            reader.read(&mut scene, &buffers);
         }
-        Err(e) => pending.push_unlocated(
-            Diagnostic::new(
-                codes::INVALID_MESH_FILE,
-                format!("`{}` is not a valid glTF 2.0 file: {e}", path.display()),
-            )
-            .with_help("check it with the Khronos glTF validator"),
-        ),
     }
     crate::converters::import::canonical_order(&mut scene);
     let unit = unit.finish();
@@ -89,44 +105,304 @@ pub fn read_gltf(path: &Path, options: &ImportOptions) -> Result<Imported, std::
     Ok(Imported { scene, diagnostics })
 }
 
+/// Where the parts of a `.glb` are (file byte ranges of the chunks' data).
+#[derive(Clone, Copy, Debug)]
+struct GlbLayout {
+    json: (usize, usize),
+    bin: Option<(usize, usize)>,
+}
+
+const CHUNK_JSON: u32 = 0x4E4F_534A;
+const CHUNK_BIN: u32 = 0x004E_4942;
+
+/// Splits a `.glb` into its chunks, with file offsets in every message.
+/// `Err` when there is no JSON chunk to read; problems after it (a binary
+/// chunk cut short) are warnings and what is there is used.
+fn split_glb(b: &[u8]) -> Result<(GlbLayout, Vec<String>), String> {
+    let word = |o: usize| {
+        b.get(o..o + 4)
+            .map(|s| u32::from_le_bytes([s[0], s[1], s[2], s[3]]))
+    };
+    let (Some(version), Some(length)) = (word(4), word(8)) else {
+        return Err(format!(
+            "the file has {} bytes, less than the 12-byte .glb header",
+            b.len()
+        ));
+    };
+    if version != 2 {
+        return Err(format!(
+            "the header (bytes 4–8) says glTF version {version}; only version 2 is read"
+        ));
+    }
+    let mut warnings = Vec::new();
+    let length = length as usize;
+    let end = if length > b.len() {
+        warnings.push(format!(
+            "the .glb header (bytes 8–12) says the file has {length} bytes; it has {}: it was cut short",
+            b.len()
+        ));
+        b.len()
+    } else {
+        length
+    };
+    let (Some(json_len), Some(json_type)) = (word(12), word(16)) else {
+        return Err("the file ends before its first chunk header (bytes 12–20)".into());
+    };
+    if json_type != CHUNK_JSON {
+        return Err(format!(
+            "the first chunk (bytes 12–20) has type {json_type:#010x}, not JSON (0x4e4f534a)"
+        ));
+    }
+    let json_end = 20 + json_len as usize;
+    if json_end > end {
+        return Err(format!(
+            "the JSON chunk (bytes 20–{json_end}) runs past the end of the file at byte {end}"
+        ));
+    }
+    let mut bin = None;
+    let mut at = json_end;
+    while at + 8 <= end {
+        let (Some(len), Some(ty)) = (word(at), word(at + 4)) else {
+            break;
+        };
+        let data = at + 8;
+        let data_end = data + len as usize;
+        if ty == CHUNK_BIN && bin.is_none() {
+            if data_end > end {
+                warnings.push(format!(
+                    "the binary chunk (data at bytes {data}–{data_end}) is cut short: the file ends at byte {end}"
+                ));
+            }
+            bin = Some((data, data_end.min(end)));
+        }
+        at = data_end;
+    }
+    Ok((
+        GlbLayout {
+            json: (20, json_end),
+            bin,
+        },
+        warnings,
+    ))
+}
+
+/// The reader's places: the JSON text and, built on first use, the span
+/// of each of its values.
+struct Places<'t> {
+    text: &'t str,
+    spans: OnceCell<JsonSpans>,
+    glb: Option<GlbLayout>,
+}
+
+impl Places<'_> {
+    /// Pushes `d` at the value of `path` (gltf-json's path form).
+    fn report(&self, pending: &mut Pending, d: Diagnostic, path: &str, label: &str) {
+        let d = self.glb_note(d);
+        match self
+            .spans
+            .get_or_init(|| JsonSpans::build(self.text))
+            .find(path)
+        {
+            Some((a, b)) => pending.push(d, Span::new(a, b), label),
+            None => pending.push_unlocated(d),
+        }
+    }
+
+    /// Pushes `d` at a byte offset of the JSON text.
+    fn report_at(&self, pending: &mut Pending, d: Diagnostic, offset: u32, label: &str) {
+        let d = self.glb_note(d);
+        let end = self.text[offset as usize..]
+            .chars()
+            .next()
+            .map_or(offset, |c| offset + c.len_utf8() as u32);
+        pending.push(d, Span::new(offset, end), label);
+    }
+
+    fn glb_note(&self, d: Diagnostic) -> Diagnostic {
+        match self.glb {
+            Some(l) => d.with_note(
+                format!(
+                    "lines and columns count in the .glb's JSON chunk (file bytes {}–{})",
+                    l.json.0, l.json.1
+                ),
+                None,
+            ),
+            None => d,
+        }
+    }
+
+    /// Where a buffer's byte range lies, for messages: in a `.glb`'s
+    /// binary chunk, as file offsets.
+    fn buffer_bytes(&self, buffer: &gltf::Buffer, from: usize, to: usize) -> String {
+        match (buffer.source(), self.glb.and_then(|l| l.bin)) {
+            (gltf::buffer::Source::Bin, Some((start, _))) => format!(
+                "bytes {from}–{to} of buffer {} (the .glb's binary chunk: file bytes {}–{})",
+                buffer.index(),
+                start + from,
+                start + to
+            ),
+            _ => format!("bytes {from}–{to} of buffer {}", buffer.index()),
+        }
+    }
+}
+
+/// The JSON as a glTF document: a syntax or type error at its line and
+/// column, every validation problem at its value. `None` when the
+/// document cannot be used.
+fn parse_document(
+    places: &Places,
+    blob: Option<Vec<u8>>,
+    path: &Path,
+    pending: &mut Pending,
+) -> Option<gltf::Gltf> {
+    use gltf::json::validation::Validate;
+    let root: gltf::json::Root = match gltf::json::deserialize::from_str(places.text) {
+        Ok(r) => r,
+        Err(e) => {
+            let message = e.to_string();
+            // The place is shown; the message need not repeat it.
+            let message = match message.rfind(" at line ") {
+                Some(i) => message[..i].to_string(),
+                None => message,
+            };
+            let offset = offset_of(places.text, e.line(), e.column());
+            places.report_at(
+                pending,
+                Diagnostic::new(
+                    codes::INVALID_MESH_FILE,
+                    format!("`{}` is not valid glTF 2.0 JSON: {message}", path.display()),
+                )
+                .with_help("fix the JSON here (nothing of the file is imported until it parses)"),
+                offset,
+                "here",
+            );
+            return None;
+        }
+    };
+    let mut problems = Vec::new();
+    root.validate(&root, gltf::json::Path::new, &mut |p, e| {
+        problems.push((p(), e))
+    });
+    if problems.is_empty() {
+        return Some(gltf::Gltf {
+            document: gltf::Document::from_json_without_validation(root),
+            blob,
+        });
+    }
+    use gltf::json::validation::Error as V;
+    for (p, e) in &problems {
+        let (what, label) = match e {
+            V::IndexOutOfBounds => (
+                "refers to an element the file does not have",
+                "no such element",
+            ),
+            V::Invalid => ("has a value glTF 2.0 does not allow", "not allowed here"),
+            V::Missing => ("is required but missing", "missing in here"),
+            V::Oversize => ("is larger than this system can address", "too large"),
+            V::Unsupported => (
+                "names an extension that is required but not supported",
+                "not supported",
+            ),
+        };
+        places.report(
+            pending,
+            Diagnostic::new(codes::INVALID_MESH_FILE, format!("`{p}` {what}"))
+                .with_help("the file breaks the glTF 2.0 rules; fix it (the Khronos glTF validator lists every problem): nothing of it is imported until then"),
+            p.as_str(),
+            label,
+        );
+    }
+    None
+}
+
 /// The data of every buffer: the GLB's binary chunk, data URIs, files
-/// beside the `.gltf`.
-fn load_buffers(g: &gltf::Gltf, dir: &Path) -> Result<Vec<Vec<u8>>, String> {
+/// beside the `.gltf`. A buffer that cannot be read is reported at its
+/// `uri` and left empty; the meshes whose data is in it are left out.
+fn load_buffers(
+    g: &gltf::Gltf,
+    dir: &Path,
+    places: &Places,
+    pending: &mut Pending,
+) -> Vec<Option<Vec<u8>>> {
     let mut out = Vec::new();
     for b in g.document.buffers() {
+        let i = b.index();
         let data = match b.source() {
             gltf::buffer::Source::Bin => g.blob.clone().ok_or_else(|| {
-                format!(
-                    "buffer {} refers to a binary chunk the file does not have",
-                    b.index()
+                (
+                    format!("buffer {i} refers to the binary chunk, which the file does not have"),
+                    format!("buffers[{i}]"),
+                    "no binary chunk".to_string(),
                 )
-            })?,
+            }),
             gltf::buffer::Source::Uri(uri) => {
+                let at = format!("buffers[{i}].uri");
                 if let Some(rest) = uri.strip_prefix("data:") {
-                    let (_, data) = rest.split_once(";base64,").ok_or_else(|| {
-                        format!("buffer {}: a data URI that is not base64", b.index())
-                    })?;
-                    base64_decode(data)
-                        .ok_or_else(|| format!("buffer {}: invalid base64 data", b.index()))?
+                    match rest.split_once(";base64,") {
+                        None => Err((
+                            format!("buffer {i}: a data URI that is not base64"),
+                            at,
+                            "not base64".into(),
+                        )),
+                        Some((_, data)) => base64_decode(data).ok_or_else(|| {
+                            (
+                                format!("buffer {i}: invalid base64 data"),
+                                at,
+                                "invalid base64".into(),
+                            )
+                        }),
+                    }
                 } else {
                     let name = percent_decode(uri);
                     let file = dir.join(&name);
-                    std::fs::read(&file)
-                        .map_err(|e| format!("cannot read buffer `{}`: {e}", file.display()))?
+                    std::fs::read(&file).map_err(|e| {
+                        (
+                            format!("cannot read buffer {i}'s file `{}`: {e}", file.display()),
+                            at,
+                            "named here".into(),
+                        )
+                    })
                 }
             }
         };
-        if data.len() < b.length() {
-            return Err(format!(
-                "buffer {} has {} bytes, the file says {}",
-                b.index(),
-                data.len(),
-                b.length()
-            ));
+        let data = data.and_then(|d| {
+            if d.len() < b.length() {
+                Err((
+                    format!(
+                        "buffer {i} has {} bytes, the file says {}{}",
+                        d.len(),
+                        b.length(),
+                        match (b.source(), places.glb.and_then(|l| l.bin)) {
+                            (gltf::buffer::Source::Bin, Some((s, e))) =>
+                                format!(" (the .glb's binary chunk: file bytes {s}–{e})"),
+                            _ => String::new(),
+                        }
+                    ),
+                    format!("buffers[{i}].byteLength"),
+                    "this many bytes".into(),
+                ))
+            } else {
+                Ok(d)
+            }
+        });
+        match data {
+            Ok(d) => out.push(Some(d)),
+            Err((message, at, label)) => {
+                let help = match b.source() {
+                    gltf::buffer::Source::Bin => "the primitives whose data is in this buffer are left out; the .glb was probably cut short",
+                    gltf::buffer::Source::Uri(_) => "the primitives whose data is in this buffer are left out; put the buffer file beside the .gltf file, or fix the file",
+                };
+                places.report(
+                    pending,
+                    Diagnostic::new(codes::INVALID_MESH_FILE, message).with_help(help),
+                    &at,
+                    &label,
+                );
+                out.push(None);
+            }
         }
-        out.push(data);
     }
-    Ok(out)
+    out
 }
 
 fn percent_decode(s: &str) -> String {
@@ -175,6 +451,7 @@ fn base64_decode(s: &str) -> Option<Vec<u8>> {
 
 struct GltfReader<'a> {
     doc: &'a gltf::Document,
+    places: &'a Places<'a>,
     up: Up,
     grid_threshold: usize,
     pending: &'a mut Pending,
@@ -221,7 +498,7 @@ fn matrix_op(m: &DMat4, span: Span) -> Transform {
 }
 
 impl GltfReader<'_> {
-    fn read(&mut self, scene: &mut Scene, buffers: &[Vec<u8>]) {
+    fn read(&mut self, scene: &mut Scene, buffers: &[Option<Vec<u8>>]) {
         let roots: Vec<gltf::Node> = match self
             .doc
             .default_scene()
@@ -287,16 +564,21 @@ impl GltfReader<'_> {
     fn node(
         &mut self,
         scene: &mut Scene,
-        buffers: &[Vec<u8>],
+        buffers: &[Option<Vec<u8>>],
         n: &gltf::Node,
         parent: DMat4,
         depth: usize,
     ) -> Option<NodeId> {
         if depth > 256 {
-            self.pending.push_unlocated(Diagnostic::new(
-                codes::INVALID_MESH_FILE,
-                "the node hierarchy is more than 256 levels deep (a cycle?); the deeper nodes are left out",
-            ));
+            self.places.report(
+                self.pending,
+                Diagnostic::new(
+                    codes::INVALID_MESH_FILE,
+                    format!("the node hierarchy is more than 256 levels deep at node {} (a cycle?); the deeper nodes are left out", n.index()),
+                ),
+                &format!("nodes[{}].children", n.index()),
+                "children of a node 256 levels down",
+            );
             return None;
         }
         let local = mat(n.transform().matrix());
@@ -341,14 +623,27 @@ impl GltfReader<'_> {
         };
         if local != DMat4::IDENTITY {
             if local.determinant().abs() < 1e-300 || !local.is_finite() {
-                self.pending.push_unlocated(Diagnostic::new(
-                    codes::MESH_ELEMENT_DROPPED,
-                    format!(
-                        "node {}{} has a singular transform (a zero scale); it is left out",
-                        n.index(),
-                        n.name().map(|s| format!(" `{s}`")).unwrap_or_default()
+                let json = &self.doc.as_json().nodes[n.index()];
+                let field = if json.matrix.is_some() {
+                    "matrix"
+                } else if json.scale.is_some() {
+                    "scale"
+                } else {
+                    "rotation"
+                };
+                self.places.report(
+                    self.pending,
+                    Diagnostic::new(
+                        codes::MESH_ELEMENT_DROPPED,
+                        format!(
+                            "node {}{} has a singular transform (a zero scale); it is left out",
+                            n.index(),
+                            n.name().map(|s| format!(" `{s}`")).unwrap_or_default()
+                        ),
                     ),
-                ));
+                    &format!("nodes[{}].{field}", n.index()),
+                    "singular",
+                );
                 return None;
             }
             let node = &mut scene.nodes[id.0 as usize];
@@ -376,7 +671,7 @@ impl GltfReader<'_> {
     fn mesh_object(
         &mut self,
         scene: &mut Scene,
-        buffers: &[Vec<u8>],
+        buffers: &[Option<Vec<u8>>],
         mesh: &gltf::Mesh,
     ) -> Option<ObjectId> {
         if let Some(o) = self.mesh_objects.get(&mesh.index()) {
@@ -385,6 +680,7 @@ impl GltfReader<'_> {
         let mut members = Vec::new();
         let mut bounds = Aabb::default();
         for prim in mesh.primitives() {
+            let at = format!("meshes[{}].primitives[{}]", mesh.index(), prim.index());
             let mode = prim.mode();
             if matches!(
                 mode,
@@ -392,42 +688,92 @@ impl GltfReader<'_> {
             ) {
                 if !self.dropped_modes.contains(&mode) {
                     self.dropped_modes.push(mode);
-                    self.pending.push_unlocated(Diagnostic::new(
-                        codes::MESH_ELEMENT_DROPPED,
-                        format!(
-                            "primitives of mode {mode:?} (first in mesh {}{}) are not carried over: rayshade has no points or lines",
-                            mesh.index(),
-                            mesh.name().map(|s| format!(" `{s}`")).unwrap_or_default()
+                    self.places.report(
+                        self.pending,
+                        Diagnostic::new(
+                            codes::MESH_ELEMENT_DROPPED,
+                            format!(
+                                "primitives of mode {mode:?} (first in mesh {}{}) are not carried over: rayshade has no points or lines",
+                                mesh.index(),
+                                mesh.name().map(|s| format!(" `{s}`")).unwrap_or_default()
+                            ),
                         ),
-                    ));
+                        &format!("{at}.mode"),
+                        "points or lines",
+                    );
                 }
                 continue;
             }
-            let surface = self.material(scene, prim.material());
-            let reader = prim.reader(|b| buffers.get(b.index()).map(|v| v.as_slice()));
-            let Some(positions) = reader.read_positions() else {
-                self.pending.push_unlocated(Diagnostic::new(
-                    codes::INVALID_MESH_FILE,
-                    format!(
-                        "a primitive of mesh {} has no POSITION attribute; it is left out",
-                        mesh.index()
+            let Some(position_accessor) = prim.get(&gltf::Semantic::Positions) else {
+                self.places.report(
+                    self.pending,
+                    Diagnostic::new(
+                        codes::INVALID_MESH_FILE,
+                        format!(
+                            "primitive {} of mesh {} has no POSITION attribute; it is left out",
+                            prim.index(),
+                            mesh.index()
+                        ),
                     ),
-                ));
+                    &format!("{at}.attributes"),
+                    "no POSITION here",
+                );
+                continue;
+            };
+            if !self.readable(&position_accessor, buffers, &at, "POSITION") {
+                continue;
+            }
+            let index_accessor = prim.indices();
+            if let Some(acc) = &index_accessor {
+                if !self.readable(acc, buffers, &at, "indices") {
+                    continue;
+                }
+            }
+            let normal_accessor = prim
+                .get(&gltf::Semantic::Normals)
+                .filter(|acc| self.readable(acc, buffers, &at, "NORMAL"));
+            let uv_accessor = prim
+                .get(&gltf::Semantic::TexCoords(0))
+                .filter(|acc| self.readable(acc, buffers, &at, "TEXCOORD_0"));
+            let surface = self.material(scene, prim.material());
+            let reader = prim.reader(|b| buffers.get(b.index()).and_then(|v| v.as_deref()));
+            let Some(positions) = reader.read_positions() else {
+                self.unreadable(&at, "POSITION");
                 continue;
             };
             let positions: Vec<DVec3> = positions.map(|p| DVec3::from(p.map(f64::from))).collect();
-            let normals: Option<Vec<DVec3>> = reader
-                .read_normals()
-                .map(|n| n.map(|p| DVec3::from(p.map(f64::from))).collect());
+            let normals: Option<Vec<DVec3>> = match normal_accessor {
+                None => None,
+                Some(_) => match reader.read_normals() {
+                    Some(n) => Some(n.map(|p| DVec3::from(p.map(f64::from))).collect()),
+                    None => {
+                        self.unreadable(&at, "NORMAL");
+                        None
+                    }
+                },
+            };
             // glTF's v runs down the image; rayshade's up.
-            let uvs: Option<Vec<DVec2>> = reader.read_tex_coords(0).map(|t| {
-                t.into_f32()
-                    .map(|[u, v]| DVec2::new(f64::from(u), 1.0 - f64::from(v)))
-                    .collect()
-            });
-            let indices: Vec<u32> = match reader.read_indices() {
-                Some(i) => i.into_u32().collect(),
-                None => (0..positions.len() as u32).collect(),
+            let uvs: Option<Vec<DVec2>> = match uv_accessor {
+                None => None,
+                Some(_) => match reader.read_tex_coords(0) {
+                    Some(t) => Some(
+                        t.into_f32()
+                            .map(|[u, v]| DVec2::new(f64::from(u), 1.0 - f64::from(v)))
+                            .collect(),
+                    ),
+                    None => {
+                        self.unreadable(&at, "TEXCOORD_0");
+                        None
+                    }
+                },
+            };
+            let indices: Vec<u32> = match (&index_accessor, reader.read_indices()) {
+                (_, Some(i)) => i.into_u32().collect(),
+                (None, None) => (0..positions.len() as u32).collect(),
+                (Some(_), None) => {
+                    self.unreadable(&at, "indices");
+                    continue;
+                }
             };
             let triangles = assemble(mode, &indices);
             let mut bad_index = 0usize;
@@ -474,24 +820,35 @@ impl GltfReader<'_> {
                 ));
             }
             if bad_index > 0 {
-                self.pending.push_unlocated(Diagnostic::new(
-                    codes::MESH_INDEX,
-                    format!(
-                        "{bad_index} triangle(s) of mesh {} refer to vertices that do not exist; they are left out",
-                        mesh.index()
+                self.places.report(
+                    self.pending,
+                    Diagnostic::new(
+                        codes::MESH_INDEX,
+                        format!(
+                            "{bad_index} triangle(s) of primitive {} of mesh {} refer to vertices that do not exist (it has {}); they are left out",
+                            prim.index(),
+                            mesh.index(),
+                            positions.len()
+                        ),
                     ),
-                ));
+                    &format!("{at}.indices"),
+                    "indices past the last vertex",
+                );
             }
             if degenerate > 0 {
-                self.pending.push_unlocated(
+                self.places.report(
+                    self.pending,
                     Diagnostic::new(
                         codes::DEGENERATE_FACE,
                         format!(
-                            "{degenerate} triangle(s) of mesh {} have no area; they are left out",
+                            "{degenerate} triangle(s) of primitive {} of mesh {} have no area; they are left out",
+                            prim.index(),
                             mesh.index()
                         ),
                     )
                     .with_severity(crate::diagnostic::Severity::Info),
+                    &at,
+                    "in this primitive",
                 );
             }
         }
@@ -531,6 +888,101 @@ impl GltfReader<'_> {
         object
     }
 
+    /// Whether an accessor's data can be read: it has elements, and they
+    /// lie in its buffer view and the view in its buffer. Reports why not
+    /// (at the accessor, with byte offsets; a buffer that could not be
+    /// loaded was reported already).
+    fn readable(
+        &mut self,
+        acc: &gltf::Accessor,
+        buffers: &[Option<Vec<u8>>],
+        prim: &str,
+        what: &str,
+    ) -> bool {
+        let a = acc.index();
+        let at = format!("accessors[{a}]");
+        let problem = |this: &mut Self, message: String, field: &str, label: &str| {
+            this.places.report(
+                this.pending,
+                Diagnostic::new(
+                    codes::INVALID_MESH_FILE,
+                    format!("{what} of `{prim}` (accessor {a}): {message}"),
+                )
+                .with_help(if what == "NORMAL" || what == "TEXCOORD_0" {
+                    "the primitive is imported without it"
+                } else {
+                    "the primitive is left out"
+                }),
+                &format!("{at}{field}"),
+                label,
+            );
+            false
+        };
+        if acc.count() == 0 {
+            return problem(self, "it has no elements".into(), ".count", "zero");
+        }
+        if acc.sparse().is_some() {
+            return true;
+        }
+        let Some(view) = acc.view() else {
+            return problem(
+                self,
+                "it has no bufferView (all zeros); rayshade would get nothing but degenerate faces"
+                    .into(),
+                "",
+                "no bufferView",
+            );
+        };
+        let buffer = view.buffer();
+        let Some(Some(data)) = buffers.get(buffer.index()) else {
+            return false;
+        };
+        let size = acc.size();
+        let stride = view.stride().unwrap_or(size);
+        let need = acc.offset() + stride * (acc.count() - 1) + size;
+        if need > view.length() {
+            return problem(
+                self,
+                format!(
+                    "its {} elements need {need} bytes of bufferView {}, which has {}",
+                    acc.count(),
+                    view.index(),
+                    view.length()
+                ),
+                ".count",
+                "too many for the view",
+            );
+        }
+        let view_end = view.offset() + view.length();
+        if view_end > data.len() {
+            let whole = self.places.buffer_bytes(&buffer, view.offset(), view_end);
+            return problem(
+                self,
+                format!(
+                    "its bufferView {} covers {whole}, which has {} bytes",
+                    view.index(),
+                    data.len()
+                ),
+                ".bufferView",
+                "view past the buffer's end",
+            );
+        }
+        true
+    }
+
+    /// An accessor that passed [`Self::readable`] and still gave no data.
+    fn unreadable(&mut self, prim: &str, what: &str) {
+        self.places.report(
+            self.pending,
+            Diagnostic::new(
+                codes::INVALID_MESH_FILE,
+                format!("the {what} data of `{prim}` cannot be read"),
+            ),
+            prim,
+            "this primitive",
+        );
+    }
+
     /// The surface of a material, made on first use.
     fn material(&mut self, scene: &mut Scene, m: gltf::Material) -> SurfaceId {
         if let Some(&s) = self.materials.get(&m.index()) {
@@ -552,10 +1004,15 @@ impl GltfReader<'_> {
     /// Sets the camera from a perspective camera; false for others.
     fn camera(&mut self, scene: &mut Scene, cam: &gltf::Camera, world: &DMat4) -> bool {
         let gltf::camera::Projection::Perspective(p) = cam.projection() else {
-            self.pending.push_unlocated(Diagnostic::new(
-                codes::MESH_ELEMENT_DROPPED,
-                "an orthographic camera is not carried over: rayshade's cameras are perspective",
-            ));
+            self.places.report(
+                self.pending,
+                Diagnostic::new(
+                    codes::MESH_ELEMENT_DROPPED,
+                    "an orthographic camera is not carried over: rayshade's cameras are perspective",
+                ),
+                &format!("cameras[{}].orthographic", cam.index()),
+                "orthographic",
+            );
             return false;
         };
         let eye = world.transform_point3(DVec3::ZERO);
