@@ -8,7 +8,7 @@
 //! every consumer (check, lint, render, export, the `.ray` writer) works on
 //! imported scenes as on `.ray` ones.
 
-use std::collections::HashSet;
+use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -17,8 +17,11 @@ use glam::DVec3;
 use super::Format;
 use crate::diagnostic::{codes, Diagnostic, Diagnostics, Locator};
 use crate::proc::mesh::Aabb;
+use crate::scene::expr::{ANum, AVec3};
+use crate::scene::texture::{ImageComponent, ImageTexture, Mapping, Texture, TextureKind};
 use crate::scene::{
-    Aggregate, AggregateKind, Binding, NamedObject, Node, NodeId, NodeKind, ObjectId, Scene,
+    Aggregate, AggregateKind, Binding, FileRef, NamedObject, Node, NodeId, NodeKind, ObjectId,
+    Scene, SurfaceId, Transform, TransformOp,
 };
 use crate::span::{FileId, Segment, SourceFile, SourceMap, SourceUnit, Span};
 use crate::syntax::token::Keyword;
@@ -32,6 +35,12 @@ pub struct ImportOptions {
     pub up: Option<super::Up>,
     /// Aggregates of at least this many primitives become a `grid`.
     pub grid_threshold: usize,
+    /// Where the `.ray` will be written, when converting to one: texture
+    /// file names are written relative to it, and images the mesh file
+    /// embeds (or whose names rayshade cannot write) are written into it.
+    /// `None`: names relative to the mesh file's folder, embedded images
+    /// left out (with a diagnostic).
+    pub output_dir: Option<PathBuf>,
 }
 
 impl Default for ImportOptions {
@@ -39,6 +48,7 @@ impl Default for ImportOptions {
         ImportOptions {
             up: None,
             grid_threshold: GRID_THRESHOLD,
+            output_dir: None,
         }
     }
 }
@@ -55,6 +65,9 @@ const GRID_MAX_AXIS: f64 = 128.0;
 pub struct Imported {
     pub scene: Scene,
     pub diagnostics: Diagnostics,
+    /// Images to write into [`ImportOptions::output_dir`] with the `.ray`
+    /// (the scene's image textures name them).
+    pub files: Vec<super::OutputFile>,
 }
 
 /// Reads a mesh file (format by extension) into a scene. `Err` only when
@@ -394,6 +407,265 @@ impl Pending {
             }
         }
     }
+}
+
+/// The image textures of imported surfaces (rayshade's textures belong to
+/// objects, so each is put on the faces of its surface by
+/// [`apply_textures`]).
+pub type SurfaceTextures = HashMap<SurfaceId, Vec<Texture>>;
+
+/// The image formats rayshade's `image` texture reads here: PNG and the
+/// reference's mtv; anything else is named for the diagnostic.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ImageFormat {
+    Png,
+    Mtv,
+    Other(&'static str),
+}
+
+/// The format of an image's bytes, by signature.
+pub fn image_format(b: &[u8]) -> ImageFormat {
+    if b.starts_with(b"\x89PNG\r\n\x1a\n") {
+        return ImageFormat::Png;
+    }
+    if b.starts_with(&[0xff, 0xd8, 0xff]) {
+        return ImageFormat::Other("JPEG");
+    }
+    for (sig, name) in [
+        (&b"GIF8"[..], "GIF"),
+        (b"BM", "BMP"),
+        (b"RIFF", "WebP"),
+        (b"DDS ", "DDS"),
+        (b"\xabKTX", "KTX"),
+        (b"II*\0", "TIFF"),
+        (b"MM\0*", "TIFF"),
+        (b"\x52\xcc", "Utah RLE"),
+        (b"8BPS", "Photoshop"),
+    ] {
+        if b.starts_with(sig) {
+            return ImageFormat::Other(name);
+        }
+    }
+    if b.starts_with(&[0, 0, 2, 0]) || b.starts_with(&[0, 0, 10, 0]) {
+        return ImageFormat::Other("TGA");
+    }
+    // mtv: "W H\n" then W·H·3 bytes.
+    if let Some(nl) = b.iter().take(32).position(|&c| c == b'\n') {
+        let head = std::str::from_utf8(&b[..nl]).unwrap_or("");
+        let nums: Vec<usize> = head
+            .split_whitespace()
+            .filter_map(|t| t.parse().ok())
+            .collect();
+        if nums.len() == 2 && nums[0] > 0 && nums[1] > 0 {
+            if let Some(n) = nums[0].checked_mul(nums[1]).and_then(|n| n.checked_mul(3)) {
+                if b.len() - nl > n {
+                    return ImageFormat::Mtv;
+                }
+            }
+        }
+    }
+    ImageFormat::Other("an unknown format")
+}
+
+/// An `image` texture with `map uv` for `component`. Meshes' v runs up
+/// the image (OBJ's `vt`; the glTF reader turns glTF's v over on reading)
+/// while rayshade reads row ⌊v·height⌋ counting from the top (EXACT.md
+/// §6.9), so the texture turns v over: `scale 1 -1 1 translate 0 1 0`
+/// (rayshade looks up the inverse transform of (u, v, 0), here (u, 1 − v)).
+/// `uv_scale` and `uv_offset` (MTL `-s`, `-o`) apply to (u, v) before the
+/// turn.
+pub fn image_texture(
+    file: FileRef,
+    component: ImageComponent,
+    uv_scale: [f64; 2],
+    uv_offset: [f64; 2],
+) -> Texture {
+    let v3 = |x: f64, y: f64, z: f64| AVec3([ANum::Const(x), ANum::Const(y), ANum::Const(z)]);
+    let op = |op| Transform {
+        op,
+        span: Span::default(),
+    };
+    let mut transforms = vec![
+        op(TransformOp::Scale {
+            by: v3(1.0, -1.0, 1.0),
+        }),
+        op(TransformOp::Translate {
+            by: v3(0.0, 1.0, 0.0),
+        }),
+    ];
+    // Looked up at T⁻¹(u, v): T = turn, then the inverse of (s·uv + o).
+    if uv_offset != [0.0, 0.0] {
+        transforms.push(op(TransformOp::Translate {
+            by: v3(-uv_offset[0], -uv_offset[1], 0.0),
+        }));
+    }
+    if uv_scale != [1.0, 1.0] {
+        transforms.push(op(TransformOp::Scale {
+            by: v3(1.0 / uv_scale[0], 1.0 / uv_scale[1], 1.0),
+        }));
+    }
+    Texture {
+        kind: TextureKind::Image(Box::new(ImageTexture {
+            file,
+            component,
+            range_hi: 1.0,
+            range_lo: 0.0,
+            smooth: false,
+            textsurf: None,
+            tile: [0.0, 0.0],
+            mapping: Mapping::uv(),
+        })),
+        transforms: transforms.into_boxed_slice(),
+        span: Span::default(),
+    }
+}
+
+/// The name a `.ray` in `out_dir` gives the file `target` by: the path
+/// relative to `out_dir` (through `..` where needed), or `target` itself
+/// when the two share no root. Both are made absolute first.
+pub fn relative_name(target: &Path, out_dir: &Path) -> String {
+    let abs = |p: &Path| {
+        std::fs::canonicalize(p).unwrap_or_else(|_| {
+            if p.is_absolute() {
+                p.to_path_buf()
+            } else {
+                std::env::current_dir().unwrap_or_default().join(p)
+            }
+        })
+    };
+    let (t, o) = (abs(target), abs(out_dir));
+    let tc: Vec<_> = t.components().collect();
+    let oc: Vec<_> = o.components().collect();
+    let common = tc.iter().zip(&oc).take_while(|(a, b)| a == b).count();
+    if common == 0 {
+        return t.display().to_string();
+    }
+    let mut parts: Vec<String> = vec!["..".to_string(); oc.len() - common];
+    parts.extend(
+        tc[common..]
+            .iter()
+            .map(|c| c.as_os_str().to_string_lossy().into_owned()),
+    );
+    parts.join("/")
+}
+
+/// Image files an import adds beside the `.ray`, under names rayshade can
+/// write (one word, unique).
+#[derive(Default)]
+pub struct ImageFiles {
+    pub files: Vec<super::OutputFile>,
+    used: HashSet<String>,
+}
+
+impl ImageFiles {
+    /// Adds an image to write into `out_dir` as `prefix_stem.png` (`stem.png` without a prefix)
+    /// (sanitized, unique); returns its file reference.
+    pub fn add(&mut self, out_dir: &Path, prefix: &str, stem: &str, bytes: Vec<u8>) -> FileRef {
+        let joined = if prefix.is_empty() {
+            stem.to_string()
+        } else {
+            format!("{prefix}_{stem}")
+        };
+        let mut base = crate::converters::ray::lexical::sanitize_name(&joined);
+        if base.is_empty() {
+            base = "image".into();
+        }
+        let mut name = format!("{base}.png");
+        let mut k = 2;
+        while !self.used.insert(name.clone()) {
+            name = format!("{base}_{k}.png");
+            k += 1;
+        }
+        let path = out_dir.join(&name);
+        self.files.push(super::OutputFile {
+            path: path.clone(),
+            bytes,
+        });
+        FileRef {
+            written: name.into(),
+            resolved: Some(path),
+            span: Span::default(),
+        }
+    }
+}
+
+/// The faces of `members` whose surface has textures and that have uvs
+/// go into one aggregate per surface carrying its textures; the others
+/// are kept as they are. Faces of a textured surface without uvs stay
+/// untextured (`map uv` needs a `triangleuv`) and are counted per surface
+/// in `without_uv`.
+pub fn apply_textures(
+    scene: &mut Scene,
+    members: Vec<NodeId>,
+    textures: &SurfaceTextures,
+    threshold: usize,
+    without_uv: &mut HashMap<SurfaceId, usize>,
+) -> Vec<NodeId> {
+    if textures.is_empty() {
+        return members;
+    }
+    let mut kept = Vec::with_capacity(members.len());
+    let mut textured: Vec<(SurfaceId, Vec<NodeId>, Aabb)> = Vec::new();
+    for id in members {
+        let node = scene.node(id);
+        let surface = match node.surface {
+            Binding::Explicit(s) if textures.contains_key(&s) => s,
+            _ => {
+                kept.push(id);
+                continue;
+            }
+        };
+        let NodeKind::Triangle(t) = &node.kind else {
+            *without_uv.entry(surface).or_default() += 1;
+            kept.push(id);
+            continue;
+        };
+        if t.uvs.is_none() {
+            *without_uv.entry(surface).or_default() += 1;
+            kept.push(id);
+            continue;
+        }
+        let points = t.points;
+        let slot = match textured.iter().position(|(s, _, _)| *s == surface) {
+            Some(i) => i,
+            None => {
+                textured.push((surface, Vec::new(), Aabb::default()));
+                textured.len() - 1
+            }
+        };
+        textured[slot].1.push(id);
+        points.iter().for_each(|&p| textured[slot].2.add(p));
+    }
+    for (surface, children, bounds) in textured {
+        let id = if children.len() == 1 {
+            // One face: wrapped, so the texture is the aggregate's and the
+            // face keeps its own surface.
+            push_node(
+                scene,
+                NodeKind::Aggregate(Box::new(Aggregate {
+                    kind: AggregateKind::List,
+                    children,
+                    end_span: Span::default(),
+                })),
+                Binding::None,
+                Span::default(),
+            )
+        } else {
+            aggregate(
+                scene,
+                children,
+                &bounds,
+                threshold,
+                Binding::None,
+                Span::default(),
+            )
+        };
+        if let Some(list) = textures.get(&surface) {
+            scene.nodes[id.0 as usize].textures = list.clone().into_boxed_slice();
+        }
+        kept.push(id);
+    }
+    kept
 }
 
 #[cfg(test)]

@@ -207,13 +207,28 @@ pub fn read_input(
     options: &ConvertOptions,
     load: &LoadOptions,
 ) -> (Option<Scene>, Diagnostics) {
+    let (scene, diags, _) = read_input_for(input, from, options, load, None);
+    (scene, diags)
+}
+
+/// [`read_input`] for a `.ray` written into `ray_dir`, when converting to
+/// one: a mesh's texture images are named from there, and the images the
+/// `.ray` needs beside it (embedded ones) are returned.
+fn read_input_for(
+    input: &Path,
+    from: Format,
+    options: &ConvertOptions,
+    load: &LoadOptions,
+    ray_dir: Option<&Path>,
+) -> (Option<Scene>, Diagnostics, Vec<OutputFile>) {
     if from.is_mesh() {
         let import_options = import::ImportOptions {
             up: options.input_up,
+            output_dir: ray_dir.map(Path::to_path_buf),
             ..import::ImportOptions::default()
         };
         return match import::read_mesh(input, from, &import_options) {
-            Ok(i) => (Some(i.scene), i.diagnostics),
+            Ok(i) => (Some(i.scene), i.diagnostics, i.files),
             Err(e) => {
                 let mut diags = Diagnostics::new();
                 fail(
@@ -221,7 +236,7 @@ pub fn read_input(
                     codes::IO_ERROR,
                     format!("cannot read `{}`: {e}", input.display()),
                 );
-                (None, diags)
+                (None, diags, Vec::new())
             }
         };
     }
@@ -230,7 +245,7 @@ pub fn read_input(
     // the export: make it an error.
     load.lower.data_file_severity = Severity::Error;
     match load_scene(input, &load) {
-        Ok(l) => (Some(l.scene), l.diagnostics),
+        Ok(l) => (Some(l.scene), l.diagnostics, Vec::new()),
         Err(e) => {
             let mut diags = Diagnostics::new();
             fail(
@@ -238,7 +253,7 @@ pub fn read_input(
                 codes::IO_ERROR,
                 format!("cannot read `{}`: {}", input.display(), e.error),
             );
-            (None, diags)
+            (None, diags, Vec::new())
         }
     }
 }
@@ -288,7 +303,13 @@ pub fn convert(
             source: None,
         };
     }
-    let (scene, read_diags) = read_input(input, from, options, load);
+    let ray_dir = (to == Format::Ray).then(|| {
+        output
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(Path::new("."))
+    });
+    let (scene, read_diags, images) = read_input_for(input, from, options, load, ray_dir);
     diags.extend(read_diags);
     let Some(scene) = scene else {
         return ConvertOutcome {
@@ -305,7 +326,11 @@ pub fn convert(
             source,
         };
     }
-    let outcome = convert_scene(&scene, output, to, options, &mut diags);
+    let outcome = if to == Format::Ray {
+        write_ray(&scene, output, options, &mut diags, images)
+    } else {
+        convert_scene(&scene, output, to, options, &mut diags)
+    };
     ConvertOutcome {
         diagnostics: diags,
         stats: outcome,
@@ -341,7 +366,7 @@ pub fn convert_scene(
     diags: &mut Diagnostics,
 ) -> Option<ConvertStats> {
     if to == Format::Ray {
-        return write_ray(scene, output, options, diags);
+        return write_ray(scene, output, options, diags, Vec::new());
     }
     let Some(back) = backend(to) else {
         fail(
@@ -382,12 +407,14 @@ pub fn convert_scene(
     }
 }
 
-/// The `.ray` back end: the scene model written as text, no meshes.
+/// The `.ray` back end: the scene model written as text, no meshes;
+/// `images` (an imported mesh's embedded textures) are written with it.
 fn write_ray(
     scene: &Scene,
     output: &Path,
     options: &ConvertOptions,
     diags: &mut Diagnostics,
+    images: Vec<OutputFile>,
 ) -> Option<ConvertStats> {
     let opts = ray::WriteOptions {
         expand: options.expand,
@@ -397,15 +424,16 @@ fn write_ray(
     if diags.has_errors() {
         return None;
     }
-    let files = [OutputFile {
+    let mut files = vec![OutputFile {
         path: output.to_path_buf(),
         bytes: text.into_bytes(),
     }];
+    files.extend(images);
     match write_atomically(&files) {
         Ok(bytes) => Some(ConvertStats {
             nodes: scene.nodes.len(),
             bytes,
-            files: vec![output.to_path_buf()],
+            files: files.iter().map(|f| f.path.clone()).collect(),
             ..ConvertStats::default()
         }),
         Err(m) => {

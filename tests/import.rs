@@ -438,6 +438,10 @@ fn glb(json: &str, bin: &[u8]) -> Vec<u8> {
     out
 }
 
+/// A broken file: name, bytes, the wanted line and column (0 0: no
+/// problem), a word of the message.
+type Case = (&'static str, Vec<u8>, (u32, u32), &'static str);
+
 #[test]
 fn gltf_problems_point_at_their_json_value_in_both_forms() {
     let dir = fresh_dir("import-gltf-bad");
@@ -451,7 +455,7 @@ fn gltf_problems_point_at_their_json_value_in_both_forms() {
         "\"count\": 3, \"type\": \"VEC3\"",
         "\"count\": 3 \"type\": \"VEC3\"",
     );
-    let cases: Vec<(&str, Vec<u8>, (u32, u32), &str)> = vec![
+    let cases: Vec<Case> = vec![
         (
             "ok.gltf",
             triangle_gltf(&embedded, 1, 4, 44).into_bytes(),
@@ -538,4 +542,242 @@ fn gltf_problems_point_at_their_json_value_in_both_forms() {
             );
         }
     }
+}
+
+/// A 2×2 PNG: red, green (top row), blue, white (bottom row).
+fn quadrant_png() -> Vec<u8> {
+    let mut out = Vec::new();
+    {
+        let mut e = png::Encoder::new(&mut out, 2, 2);
+        e.set_color(png::ColorType::Rgb);
+        e.set_depth(png::BitDepth::Eight);
+        let mut w = e.write_header().expect("png header");
+        w.write_image_data(&[255, 0, 0, 0, 255, 0, 0, 0, 255, 255, 255, 255])
+            .expect("png data");
+    }
+    out
+}
+
+/// Renders `ray` (run in `cwd`) at 64×64 and checks the quadrant texture
+/// is seen upright: red left of green above blue, white right of blue.
+fn assert_quadrants_upright(cwd: &Path, ray: &str, what: &str) {
+    let out = format!("{ray}.png");
+    let r = crate::common::run_in(cwd, &["check", ray]);
+    assert_eq!(r.status, 0, "{what}: check: {}", r.stderr);
+    assert!(
+        r.stderr.contains("0 errors, 0 warnings"),
+        "{what}: {}",
+        r.stderr
+    );
+    let r = crate::common::run_in(cwd, &["render", "-q", "-R", "64", "64", "-O", &out, ray]);
+    assert_eq!(r.status, 0, "{what}: render: {}", r.stderr);
+    let (w, _, px) = rayshade::render::output::read_png_rgb8(&cwd.join(&out)).expect("png");
+    // Centroids (x, y, count) of red, green, blue and white pixels.
+    let mut sums = [(0.0f64, 0.0f64, 0usize); 4];
+    for (i, p) in px.chunks(3).enumerate() {
+        let [r, g, b] = [p[0], p[1], p[2]].map(f64::from);
+        let dominant = |a: f64, o1: f64, o2: f64| a > 60.0 && a > 2.0 * o1 && a > 2.0 * o2;
+        let class = if dominant(r, g, b) {
+            0
+        } else if dominant(g, r, b) {
+            1
+        } else if dominant(b, r, g) {
+            2
+        } else if r.min(g).min(b) > 100.0 && r.max(g).max(b) - r.min(g).min(b) < 40.0 {
+            3
+        } else {
+            continue;
+        };
+        let s = &mut sums[class];
+        s.0 += (i % w) as f64;
+        s.1 += (i / w) as f64;
+        s.2 += 1;
+    }
+    for (k, s) in sums.iter().enumerate() {
+        assert!(s.2 >= 20, "{what}: colour {k} on {} pixels: {sums:?}", s.2);
+    }
+    let c: Vec<(f64, f64)> = sums
+        .iter()
+        .map(|s| (s.0 / s.2 as f64, s.1 / s.2 as f64))
+        .collect();
+    let (red, green, blue, white) = (c[0], c[1], c[2], c[3]);
+    assert!(
+        red.0 < green.0 && blue.0 < white.0,
+        "{what}: left/right {c:?}"
+    );
+    assert!(
+        red.1 < blue.1 && green.1 < white.1,
+        "{what}: top/bottom {c:?}"
+    );
+}
+
+#[test]
+fn mtl_texture_maps_become_image_textures_that_render_upright() {
+    let dir = fresh_dir("import-mtl-texture");
+    std::fs::write(dir.join("tex.png"), quadrant_png()).expect("write");
+    std::fs::write(dir.join("my tex.png"), quadrant_png()).expect("write");
+    std::fs::write(dir.join("photo.jpg"), [0xff, 0xd8, 0xff, 0xe0, 0, 0]).expect("write");
+    // A quad facing −Y (the framing camera's side), v up along +Z.
+    let quad = "v -1 0 -1\nv 1 0 -1\nv 1 0 1\nv -1 0 1\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n\
+                usemtl tex\nf 1/1 2/2 3/3 4/4\n";
+    std::fs::write(dir.join("quad.obj"), format!("mtllib quad.mtl\n{quad}")).expect("write");
+    std::fs::write(
+        dir.join("quad.mtl"),
+        "newmtl tex\nKd 1 1 1\nmap_Kd tex.png\nmap_Bump tex.png\nmap_Ks photo.jpg\n",
+    )
+    .expect("write");
+    // A name rayshade cannot write, with an option it has no use for.
+    std::fs::write(dir.join("spaced.obj"), format!("mtllib spaced.mtl\n{quad}")).expect("write");
+    std::fs::write(
+        dir.join("spaced.mtl"),
+        "newmtl tex\nKd 1 1 1\nmap_Kd -clamp on -s 1 1 my tex.png\n",
+    )
+    .expect("write");
+    std::fs::create_dir_all(dir.join("out")).expect("mkdir");
+    let convert_to = |input: &str, output: &str| {
+        let o = convert(
+            &dir.join(input),
+            &dir.join(output),
+            &ConvertOptions::default(),
+            &LoadOptions::default(),
+        );
+        assert!(o.stats.is_some(), "{input} → {output}");
+        let text = std::fs::read_to_string(dir.join(output)).expect("read .ray");
+        (o.diagnostics, text)
+    };
+    // Beside the OBJ: the texture by its own name.
+    let (diags, text) = convert_to("quad.obj", "quad.ray");
+    assert!(
+        text.contains("texture image tex.png component diffuse scale 1 -1 1 translate 0 1 0"),
+        "{text}"
+    );
+    let infos: Vec<String> = diags
+        .iter()
+        .filter(|d| d.code.code == "RS956")
+        .map(|d| d.message.clone())
+        .collect();
+    assert!(infos.iter().any(|m| m.contains("map_Bump")), "{infos:?}");
+    assert!(infos.iter().any(|m| m.contains("JPEG")), "{infos:?}");
+    assert_quadrants_upright(&dir, "quad.ray", "beside");
+    // Elsewhere: by its path from there; checked from another folder.
+    let (_, text) = convert_to("quad.obj", "out/quad.ray");
+    assert!(text.contains("texture image ../tex.png"), "{text}");
+    assert_quadrants_upright(&dir.join("out"), "quad.ray", "in out/");
+    assert_quadrants_upright(
+        &crate::common::root(),
+        &format!("{}/out/quad.ray", dir.display()),
+        "from the root",
+    );
+    // `my tex.png` is copied beside the .ray as `my_tex.png`.
+    let (diags, text) = convert_to("spaced.obj", "out/spaced.ray");
+    assert!(text.contains("texture image my_tex.png"), "{text}");
+    assert!(dir.join("out/my_tex.png").is_file());
+    let infos: Vec<String> = diags.iter().map(|d| d.message.clone()).collect();
+    assert!(infos.iter().any(|m| m.contains("`-clamp`")), "{infos:?}");
+    assert!(infos.iter().any(|m| m.contains("copied")), "{infos:?}");
+    assert_quadrants_upright(&dir.join("out"), "spaced.ray", "copied");
+    // Faces without uvs keep the surface untextured, and say so.
+    std::fs::write(
+        dir.join("nouv.obj"),
+        "mtllib quad.mtl\nv -1 0 -1\nv 1 0 -1\nv 1 0 1\nusemtl tex\nf 1 2 3\n",
+    )
+    .expect("write");
+    let (scene, diags) = import(&dir.join("nouv.obj"), None);
+    assert_eq!(scene.primitive_counts(), vec![("triangle", 1)]);
+    assert!(
+        diags
+            .iter()
+            .any(|d| d.message.contains("no texture coordinates")),
+        "{:?}",
+        errors_and_warnings(&diags)
+    );
+}
+
+#[test]
+fn gltf_base_color_textures_render_and_embedded_images_are_written_beside() {
+    let dir = fresh_dir("import-gltf-texture");
+    let image = quadrant_png();
+    // A quad in glTF's XY plane facing +Z (after the Y-up turn: facing
+    // −Y), uvs with v down the image as glTF has them.
+    let mut data = Vec::new();
+    for v in [-1f32, -1., 0., 1., -1., 0., 1., 1., 0., -1., 1., 0.] {
+        data.extend(v.to_le_bytes());
+    }
+    for v in [0f32, 1., 1., 1., 1., 0., 0., 0.] {
+        data.extend(v.to_le_bytes());
+    }
+    for i in [0u16, 1, 2, 0, 2, 3] {
+        data.extend(i.to_le_bytes());
+    }
+    let image_at = data.len();
+    data.extend(&image);
+    while data.len() % 4 != 0 {
+        data.push(0);
+    }
+    let json = |uri: &str| {
+        format!(
+            r#"{{"asset": {{"version": "2.0"}}, "scenes": [{{"nodes": [0]}}], "nodes": [{{"mesh": 0}}],
+"meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0, "TEXCOORD_0": 1}}, "indices": 2, "material": 0}}]}}],
+"materials": [{{"name": "quad", "pbrMetallicRoughness": {{"baseColorTexture": {{"index": 0}}, "metallicFactor": 0}},
+               "normalTexture": {{"index": 0}}}}],
+"textures": [{{"source": 0}}],
+"images": [{{"name": "colours", "bufferView": 3, "mimeType": "image/png"}}],
+"accessors": [
+  {{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3", "min": [-1,-1,0], "max": [1,1,0]}},
+  {{"bufferView": 1, "componentType": 5126, "count": 4, "type": "VEC2"}},
+  {{"bufferView": 2, "componentType": 5123, "count": 6, "type": "SCALAR"}}],
+"bufferViews": [{{"buffer": 0, "byteOffset": 0, "byteLength": 48}}, {{"buffer": 0, "byteOffset": 48, "byteLength": 32}},
+  {{"buffer": 0, "byteOffset": 80, "byteLength": 12}}, {{"buffer": 0, "byteOffset": {image_at}, "byteLength": {}}}],
+"buffers": [{{{uri}"byteLength": {}}}]}}"#,
+            image.len(),
+            data.len()
+        )
+    };
+    let embedded = format!(
+        "\"uri\": \"data:application/octet-stream;base64,{}\", ",
+        rayshade::converters::gltf::back::base64(&data)
+    );
+    std::fs::write(dir.join("quad.gltf"), json(&embedded)).expect("write");
+    std::fs::write(dir.join("quad.glb"), glb(&json(""), &data)).expect("write");
+    for input in ["quad.gltf", "quad.glb"] {
+        let ray = format!("{input}.ray");
+        let o = convert(
+            &dir.join(input),
+            &dir.join(&ray),
+            &ConvertOptions::default(),
+            &LoadOptions::default(),
+        );
+        let stats = o.stats.expect("converted");
+        assert!(
+            errors_and_warnings(&o.diagnostics).is_empty(),
+            "{:?}",
+            errors_and_warnings(&o.diagnostics)
+        );
+        assert!(
+            o.diagnostics
+                .iter()
+                .any(|d| d.code.code == "RS956" && d.message.contains("normal maps")),
+            "{input}"
+        );
+        // The embedded PNG is written beside the .ray, as it was.
+        let png = dir.join("quad_colours.png");
+        assert!(stats.files.contains(&png), "{:?}", stats.files);
+        assert_eq!(std::fs::read(&png).expect("image"), image);
+        let text = std::fs::read_to_string(dir.join(&ray)).expect("read");
+        assert!(
+            text.contains("texture image quad_colours.png component diffuse"),
+            "{text}"
+        );
+        assert_quadrants_upright(&dir, &ray, input);
+    }
+    // Reading alone (no .ray to write beside): the embedded image is named
+    // as left out.
+    let (_, diags) = import(&dir.join("quad.glb"), None);
+    assert!(
+        diags
+            .iter()
+            .any(|d| d.message.contains("only when converting to .ray")),
+        "{:?}",
+        errors_and_warnings(&diags)
+    );
 }

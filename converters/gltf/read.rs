@@ -22,8 +22,9 @@ use gltf::mesh::Mode;
 
 use crate::converters::gltf::spans::{offset_of, JsonSpans};
 use crate::converters::import::{
-    aggregate, define_object, frame_camera, push_node, ImportOptions, Imported, Namer, Pending,
-    UnitBuilder,
+    aggregate, apply_textures, define_object, frame_camera, image_format, image_texture, push_node,
+    relative_name, ImageFiles, ImageFormat, ImportOptions, Imported, Namer, Pending,
+    SurfaceTextures, UnitBuilder,
 };
 use crate::converters::Up;
 use crate::diagnostic::{codes, Diagnostic, Diagnostics};
@@ -32,9 +33,10 @@ use crate::scene::expr::{ANum, AVec3};
 use crate::scene::geometry::Triangle;
 use crate::scene::light::{Light, LightKind, SpotAngles};
 use crate::scene::options::{Fov, Resolution};
+use crate::scene::texture::ImageComponent;
 use crate::scene::transform::normalize_like_reference;
 use crate::scene::{
-    Aggregate, AggregateKind, Binding, Color, NodeId, NodeKind, ObjectId, Scene, Surface,
+    Aggregate, AggregateKind, Binding, Color, FileRef, NodeId, NodeKind, ObjectId, Scene, Surface,
     SurfaceId, Transform, TransformOp,
 };
 use crate::span::Span;
@@ -74,6 +76,7 @@ pub fn read_gltf(path: &Path, options: &ImportOptions) -> Result<Imported, std::
     let unit = UnitBuilder::new(path, text);
     let mut scene = Scene::new(Default::default());
     let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    let mut files = Vec::new();
     let places = Places {
         text: unit.main_text(),
         spans: OnceCell::new(),
@@ -94,15 +97,30 @@ pub fn read_gltf(path: &Path, options: &ImportOptions) -> Result<Imported, std::
                 surface_names: Namer::default(),
                 bounds: Aabb::default(),
                 dropped_modes: Vec::new(),
+                textures: SurfaceTextures::new(),
+                images: ImageFiles::default(),
+                image_refs: HashMap::new(),
+                image_dir: &dir,
+                output_dir: options.output_dir.as_deref(),
+                image_prefix: path
+                    .file_stem()
+                    .map(|s| s.to_string_lossy().into_owned())
+                    .unwrap_or_default(),
+                dropped_maps: Vec::new(),
             };
             reader.read(&mut scene, &buffers);
+            files = reader.images.files;
         }
     }
     crate::converters::import::canonical_order(&mut scene);
     let unit = unit.finish();
     pending.flush(&unit.map, &mut diagnostics);
     scene.source = unit;
-    Ok(Imported { scene, diagnostics })
+    Ok(Imported {
+        scene,
+        diagnostics,
+        files,
+    })
 }
 
 /// Where the parts of a `.glb` are (file byte ranges of the chunks' data).
@@ -464,6 +482,19 @@ struct GltfReader<'a> {
     /// World bounds in rayshade coordinates (for the camera and lights).
     bounds: Aabb,
     dropped_modes: Vec<Mode>,
+    /// The image textures of the surfaces made so far.
+    textures: SurfaceTextures,
+    /// Embedded images to write beside the `.ray`.
+    images: ImageFiles,
+    /// glTF image index → its file (`None`: it cannot be used).
+    image_refs: HashMap<usize, Option<FileRef>>,
+    /// The glTF file's folder (image URIs are relative to it).
+    image_dir: &'a Path,
+    output_dir: Option<&'a Path>,
+    /// Embedded images are written as `PREFIX_NAME.png`.
+    image_prefix: String,
+    /// Texture kinds reported as not carried over (once each).
+    dropped_maps: Vec<&'static str>,
 }
 
 /// The glTF → rayshade turn of the up axis, as a matrix (column vectors).
@@ -735,7 +766,7 @@ impl GltfReader<'_> {
             let uv_accessor = prim
                 .get(&gltf::Semantic::TexCoords(0))
                 .filter(|acc| self.readable(acc, buffers, &at, "TEXCOORD_0"));
-            let surface = self.material(scene, prim.material());
+            let surface = self.material(scene, prim.material(), buffers);
             let reader = prim.reader(|b| buffers.get(b.index()).and_then(|v| v.as_deref()));
             let Some(positions) = reader.read_positions() else {
                 self.unreadable(&at, "POSITION");
@@ -851,6 +882,32 @@ impl GltfReader<'_> {
                     "in this primitive",
                 );
             }
+        }
+        let mut without_uv = HashMap::new();
+        let members = apply_textures(
+            scene,
+            members,
+            &self.textures,
+            self.grid_threshold,
+            &mut without_uv,
+        );
+        let mut without_uv: Vec<(SurfaceId, usize)> = without_uv.into_iter().collect();
+        without_uv.sort();
+        for (surface, count) in without_uv {
+            let name = scene.surfaces[surface.0 as usize].name.clone();
+            self.places.report(
+                self.pending,
+                Diagnostic::new(
+                    codes::MESH_ELEMENT_DROPPED,
+                    format!(
+                        "{count} triangle(s) of mesh {} have material `{}`, which has a texture, but no TEXCOORD_0: the texture is not applied to them",
+                        mesh.index(),
+                        name.as_deref().unwrap_or("?")
+                    ),
+                ),
+                &format!("meshes[{}]", mesh.index()),
+                "no texture coordinates",
+            );
         }
         let object = if members.is_empty() {
             None
@@ -984,7 +1041,12 @@ impl GltfReader<'_> {
     }
 
     /// The surface of a material, made on first use.
-    fn material(&mut self, scene: &mut Scene, m: gltf::Material) -> SurfaceId {
+    fn material(
+        &mut self,
+        scene: &mut Scene,
+        m: gltf::Material,
+        buffers: &[Option<Vec<u8>>],
+    ) -> SurfaceId {
         if let Some(&s) = self.materials.get(&m.index()) {
             return s;
         }
@@ -998,7 +1060,201 @@ impl GltfReader<'_> {
         let id = SurfaceId(scene.surfaces.len() as u32);
         scene.surfaces.push(s);
         self.materials.insert(m.index(), id);
+        self.material_textures(&m, id, buffers);
         id
+    }
+
+    /// The base colour texture → an `image` texture of `diffuse` (glTF's
+    /// base colour is factor × texture, and the diffuse colour comes from
+    /// the factor); the textures rayshade cannot express are named.
+    fn material_textures(
+        &mut self,
+        m: &gltf::Material,
+        surface: SurfaceId,
+        buffers: &[Option<Vec<u8>>],
+    ) {
+        let Some(i) = m.index() else {
+            return;
+        };
+        let at = format!("materials[{i}]");
+        let pbr = m.pbr_metallic_roughness();
+        let mut dropped: Vec<(&'static str, &'static str, String)> = Vec::new();
+        if pbr.metallic_roughness_texture().is_some() {
+            dropped.push((
+                "metallic-roughness textures",
+                "rayshade's reflect and specpow are one number per surface",
+                format!("{at}.pbrMetallicRoughness.metallicRoughnessTexture"),
+            ));
+        }
+        if m.normal_texture().is_some() {
+            dropped.push((
+                "normal maps",
+                "rayshade has none",
+                format!("{at}.normalTexture"),
+            ));
+        }
+        if m.occlusion_texture().is_some() {
+            dropped.push((
+                "occlusion maps",
+                "rayshade computes shadows itself",
+                format!("{at}.occlusionTexture"),
+            ));
+        }
+        if m.emissive_texture().is_some() {
+            dropped.push((
+                "emissive textures",
+                "the emissive factor becomes `ambient`, untextured",
+                format!("{at}.emissiveTexture"),
+            ));
+        }
+        if let Some(info) = pbr.base_color_texture() {
+            let path = format!("{at}.pbrMetallicRoughness.baseColorTexture");
+            if info.tex_coord() != 0 {
+                dropped.push((
+                    "base colour textures on TEXCOORD_1 and up",
+                    "only TEXCOORD_0 is read",
+                    format!("{path}.texCoord"),
+                ));
+            } else if let Some(file) = self.image_file(&info.texture(), &path, buffers) {
+                let t = image_texture(file, ImageComponent::Diffuse, [1.0, 1.0], [0.0, 0.0]);
+                self.textures.entry(surface).or_default().push(t);
+                let json = &self.doc.as_json().materials[i];
+                let transformed = json
+                    .pbr_metallic_roughness
+                    .base_color_texture
+                    .as_ref()
+                    .and_then(|t| t.extensions.as_ref())
+                    .is_some_and(|e| e.others.contains_key("KHR_texture_transform"));
+                if transformed {
+                    dropped.push((
+                        "texture transforms (KHR_texture_transform)",
+                        "the texture is applied without its offset, scale and rotation",
+                        format!("{path}.extensions"),
+                    ));
+                }
+            }
+        }
+        for (kind, why, path) in dropped {
+            if self.dropped_maps.contains(&kind) {
+                continue;
+            }
+            self.dropped_maps.push(kind);
+            self.places.report(
+                self.pending,
+                Diagnostic::new(
+                    codes::MESH_ELEMENT_DROPPED,
+                    format!("{kind} are not carried over ({why}); the first is in material {i}"),
+                ),
+                &path,
+                "not carried over",
+            );
+        }
+    }
+
+    /// The file an image texture names: an image file beside the glTF
+    /// file (by its path from the `.ray`), or an embedded image written
+    /// beside the `.ray`. `None` (reported) when it cannot be used.
+    fn image_file(
+        &mut self,
+        texture: &gltf::Texture,
+        path: &str,
+        buffers: &[Option<Vec<u8>>],
+    ) -> Option<FileRef> {
+        let image = texture.source();
+        let index = image.index();
+        if let Some(r) = self.image_refs.get(&index) {
+            return r.clone();
+        }
+        let at = format!("images[{index}]");
+        let name = image
+            .name()
+            .map(str::to_owned)
+            .unwrap_or_else(|| format!("image{index}"));
+        let problem = |this: &mut Self, d: Diagnostic, where_: &str, label: &str| {
+            this.places.report(
+                this.pending,
+                d.with_note(format!("used by `{path}`"), None),
+                where_,
+                label,
+            );
+            None
+        };
+        let embedded: Option<Vec<u8>> = match image.source() {
+            gltf::image::Source::Uri { uri, .. } if !uri.starts_with("data:") => {
+                let file = self.image_dir.join(percent_decode(uri));
+                if !file.is_file() {
+                    let d = Diagnostic::new(
+                        codes::MISSING_TEXTURE,
+                        format!("texture image `{uri}` not found"),
+                    )
+                    .with_help(format!(
+                        "looked in `{}`; the material is imported without it",
+                        self.image_dir.display()
+                    ));
+                    let r = problem(self, d, &format!("{at}.uri"), "named here");
+                    self.image_refs.insert(index, None);
+                    return r;
+                }
+                let head = read_head(&file);
+                if let ImageFormat::Other(format) = image_format(&head) {
+                    let d = unreadable_format(uri, format);
+                    let r = problem(self, d, &format!("{at}.uri"), "not PNG");
+                    self.image_refs.insert(index, None);
+                    return r;
+                }
+                let resolved = std::fs::canonicalize(&file).unwrap_or(file);
+                let written = relative_name(&resolved, self.output_dir.unwrap_or(self.image_dir));
+                let r = Some(FileRef {
+                    written: written.into(),
+                    resolved: Some(resolved),
+                    span: Span::default(),
+                });
+                self.image_refs.insert(index, r.clone());
+                return r;
+            }
+            gltf::image::Source::Uri { uri, .. } => uri
+                .split_once(";base64,")
+                .and_then(|(_, data)| base64_decode(data)),
+            gltf::image::Source::View { view, .. } => buffers
+                .get(view.buffer().index())
+                .and_then(|b| b.as_deref())
+                .and_then(|b| b.get(view.offset()..view.offset() + view.length()))
+                .map(<[u8]>::to_vec),
+        };
+        let r = match (embedded, self.output_dir) {
+            (None, _) => {
+                let d = Diagnostic::new(
+                    codes::INVALID_MESH_FILE,
+                    format!("the data of image {index} cannot be read"),
+                )
+                .with_help("the material is imported without its texture");
+                problem(self, d, &at, "this image")
+            }
+            (Some(bytes), Some(out)) => match image_format(&bytes) {
+                ImageFormat::Png => {
+                    let prefix = self.image_prefix.clone();
+                    Some(self.images.add(out, &prefix, &name, bytes))
+                }
+                ImageFormat::Mtv => {
+                    let d = unreadable_format(&name, "an mtv");
+                    problem(self, d, &at, "embedded image")
+                }
+                ImageFormat::Other(format) => {
+                    let d = unreadable_format(&name, format);
+                    problem(self, d, &at, "embedded image")
+                }
+            },
+            (Some(_), None) => {
+                let d = Diagnostic::new(
+                    codes::MESH_ELEMENT_DROPPED,
+                    format!("the embedded image {index} is carried over only when converting to .ray (it is written beside the .ray file as PNG)"),
+                )
+                .with_help("run `rayshade convert FILE.gltf FILE.ray` to keep the texture");
+                problem(self, d, &at, "embedded image")
+            }
+        };
+        self.image_refs.insert(index, r.clone());
+        r
     }
 
     /// Sets the camera from a perspective camera; false for others.
@@ -1132,6 +1388,25 @@ fn assemble(mode: Mode, idx: &[u32]) -> Vec<[u32; 3]> {
             .collect(),
         _ => Vec::new(),
     }
+}
+
+/// The first bytes of a file (enough to tell its image format).
+fn read_head(path: &Path) -> Vec<u8> {
+    use std::io::Read;
+    let mut head = Vec::with_capacity(64);
+    if let Ok(f) = std::fs::File::open(path) {
+        let _ = f.take(64).read_to_end(&mut head);
+    }
+    head
+}
+
+fn unreadable_format(name: &str, format: &str) -> Diagnostic {
+    let article = if format.starts_with("a") { "" } else { "a " };
+    Diagnostic::new(
+        codes::MESH_ELEMENT_DROPPED,
+        format!("texture image `{name}` is {article}{format} image; rayshade's image texture here reads PNG (and mtv files by name), so it is left out"),
+    )
+    .with_help("convert the image to PNG to keep it; the material keeps its colours")
 }
 
 /// The `rayshade` object of an element's extras, if any.

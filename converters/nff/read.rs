@@ -411,5 +411,9 @@ pub fn read_nff_text(
     let unit = unit.finish();
     pending.flush(&unit.map, &mut diagnostics);
     scene.source = unit;
-    Imported { scene, diagnostics }
+    Imported {
+        scene,
+        diagnostics,
+        files: Vec::new(),
+    }
 }

@@ -27,16 +27,20 @@ use std::path::Path;
 use glam::{DVec2, DVec3};
 
 use crate::converters::import::{
-    aggregate, define_object, frame_camera, push_node, read_text, ImportOptions, Imported, Namer,
-    Pending, UnitBuilder,
+    aggregate, apply_textures, define_object, frame_camera, image_format, image_texture, push_node,
+    read_text, relative_name, ImageFiles, ImageFormat, ImportOptions, Imported, Namer, Pending,
+    SurfaceTextures, UnitBuilder,
 };
 use crate::converters::Up;
 use crate::diagnostic::{codes, Diagnostic, Diagnostics};
 use crate::proc::mesh::Aabb;
 use crate::proc::tessellate::poly::{newell_normal, triangulate_polygon};
 use crate::scene::geometry::Triangle;
+use crate::scene::texture::ImageComponent;
 use crate::scene::transform::normalize_like_reference;
-use crate::scene::{Binding, Color, NodeId, NodeKind, Scene, Surface, SurfaceId, SurfaceOrigin};
+use crate::scene::{
+    Binding, Color, FileRef, NodeId, NodeKind, Scene, Surface, SurfaceId, SurfaceOrigin,
+};
 use crate::span::Span;
 
 /// Reads an OBJ file (and the MTL libraries it names) into a scene.
@@ -84,6 +88,8 @@ pub fn read_obj_text(
     // into them.
     let mut surface_namer = Namer::default();
     let mut found: HashMap<String, SurfaceId> = HashMap::new();
+    let mut textures = SurfaceTextures::new();
+    let mut images = ImageFiles::default();
     for (lib, span) in std::mem::take(&mut reader.libraries) {
         let file = dir.join(&lib);
         let mtl = match std::fs::read(&file) {
@@ -111,9 +117,15 @@ pub fn read_obj_text(
             base,
             &mtl_dir,
             &mut scene,
-            &mut surface_namer,
-            &mut found,
             &mut pending,
+            &mut MtlSink {
+                namer: &mut surface_namer,
+                found: &mut found,
+                textures: &mut textures,
+                images: &mut images,
+                output_dir: options.output_dir.as_deref().unwrap_or(dir),
+                copy: options.output_dir.is_some(),
+            },
         );
     }
 
@@ -179,12 +191,18 @@ pub fn read_obj_text(
             );
         }
     }
-    reader.finish(&mut scene, &binding_of, options);
+    let mut without_uv = HashMap::new();
+    reader.finish(&mut scene, &binding_of, options, &textures, &mut without_uv);
+    report_without_uv(&scene, &without_uv, &mut pending);
     crate::converters::import::canonical_order(&mut scene);
     let unit = unit.finish();
     pending.flush(&unit.map, &mut diagnostics);
     scene.source = unit;
-    Imported { scene, diagnostics }
+    Imported {
+        scene,
+        diagnostics,
+        files: images.files,
+    }
 }
 
 /// One `o`/`g` group's faces.
@@ -631,7 +649,14 @@ impl ObjReader {
 
     /// Groups → named objects, instanced in the World; faces outside any
     /// group → the World directly. Surfaces are bound from `binding_of`.
-    fn finish(mut self, scene: &mut Scene, binding_of: &[Binding], options: &ImportOptions) {
+    fn finish(
+        mut self,
+        scene: &mut Scene,
+        binding_of: &[Binding],
+        options: &ImportOptions,
+        textures: &SurfaceTextures,
+        without_uv: &mut HashMap<SurfaceId, usize>,
+    ) {
         // Surface placeholders (u32::MAX - use index) → real bindings.
         for node in &mut scene.nodes {
             if let Binding::Explicit(SurfaceId(s)) = node.surface {
@@ -644,7 +669,10 @@ impl ObjReader {
         let mut namer = Namer::default();
         let mut world = Vec::new();
         let mut all = Aabb::default();
-        let ungrouped = std::mem::take(&mut self.ungrouped);
+        let mut ungrouped = std::mem::take(&mut self.ungrouped);
+        let threshold = options.grid_threshold;
+        ungrouped.members =
+            apply_textures(scene, ungrouped.members, textures, threshold, without_uv);
         if !ungrouped.members.is_empty() {
             all = all.union(&ungrouped.bounds);
             let id = aggregate(
@@ -657,7 +685,8 @@ impl ObjReader {
             );
             world.push(id);
         }
-        for g in std::mem::take(&mut self.groups) {
+        for mut g in std::mem::take(&mut self.groups) {
+            g.members = apply_textures(scene, g.members, textures, threshold, without_uv);
             if g.members.is_empty() {
                 continue;
             }
@@ -864,13 +893,11 @@ fn read_mtl(
     base: u32,
     dir: &Path,
     scene: &mut Scene,
-    namer: &mut Namer,
-    found: &mut HashMap<String, SurfaceId>,
     pending: &mut Pending,
+    sink: &mut MtlSink,
 ) {
     let mut current: Option<(usize, Mtl)> = None;
     let mut offset = 0usize;
-    let mut textures_noted = false;
     let finish = |scene: &mut Scene, m: Option<(usize, Mtl)>| {
         if let Some((i, m)) = m {
             m.apply(&mut scene.surfaces[i]);
@@ -902,7 +929,7 @@ fn read_mtl(
                 );
                 continue;
             };
-            if found.contains_key(name) {
+            if sink.found.contains_key(name) {
                 pending.push(
                     Diagnostic::new(
                         codes::MESH_SYNTAX,
@@ -915,14 +942,14 @@ fn read_mtl(
                 continue;
             }
             let mut surface = Surface::new_surface(span);
-            surface.name = Some(namer.name(name, "material").into());
+            surface.name = Some(sink.namer.name(name, "material").into());
             let id = SurfaceId(scene.surfaces.len() as u32);
             scene.surfaces.push(surface);
-            found.insert(name.to_string(), id);
+            sink.found.insert(name.to_string(), id);
             current = Some((id.0 as usize, Mtl::default()));
             continue;
         }
-        let Some((_, m)) = current.as_mut() else {
+        let Some((surface_index, m)) = current.as_mut() else {
             pending.push(
                 Diagnostic::new(
                     codes::MESH_SYNTAX,
@@ -1024,43 +1051,307 @@ fn read_mtl(
             k if k.starts_with("map_")
                 || matches!(k, "bump" | "disp" | "decal" | "refl" | "norm") =>
             {
-                // The file name is the last token (options come first).
-                let mut last = None;
-                while let Some(t) = toks.next_token() {
-                    last = Some(t);
-                }
-                let Some((file, span)) = last else {
-                    continue;
-                };
-                if !dir.join(file).exists() && !Path::new(file).exists() {
-                    pending.push(
-                        Diagnostic::new(
-                            codes::MISSING_TEXTURE,
-                            format!("texture `{file}` not found"),
-                        )
-                        .with_help(format!(
-                            "looked in {}; the material is imported without it",
-                            display_dir(dir)
-                        )),
-                        span,
-                        "named here",
-                    );
-                } else if !textures_noted {
-                    textures_noted = true;
-                    pending.push(
-                        Diagnostic::new(
-                            codes::MESH_ELEMENT_DROPPED,
-                            format!("texture maps (`{k}` …) are not carried over: the surface keeps its colours"),
-                        ),
-                        kw_span,
-                        "first one here",
-                    );
-                }
+                let surface = SurfaceId(*surface_index as u32);
+                map_statement(k, kw_span, &mut toks, dir, surface, sink, pending);
             }
             _ => {}
         }
     }
     finish(scene, current.take());
+}
+
+/// Where an MTL library's materials go: the surface names used, the
+/// surfaces by material name, the textures of each surface, the images to
+/// write beside the `.ray`, and the folder names are written relative to.
+pub(crate) struct MtlSink<'a> {
+    pub namer: &'a mut Namer,
+    pub found: &'a mut HashMap<String, SurfaceId>,
+    pub textures: &'a mut SurfaceTextures,
+    pub images: &'a mut ImageFiles,
+    /// The `.ray`'s folder (or the mesh file's when not converting).
+    pub output_dir: &'a Path,
+    /// Whether files may be written there (converting to `.ray`): a
+    /// texture whose name rayshade cannot write is then copied under one
+    /// it can.
+    pub copy: bool,
+}
+
+/// A `map_…`/`bump`/… statement: `map_Kd`, `map_Ka` and `map_Ks` become
+/// `image` textures of the surface's `diffuse`, `ambient` and `specular`;
+/// the others, and what rayshade cannot read, are reported.
+fn map_statement(
+    keyword: &str,
+    kw_span: Span,
+    toks: &mut Tokens,
+    dir: &Path,
+    surface: SurfaceId,
+    sink: &mut MtlSink,
+    pending: &mut Pending,
+) {
+    let Some((args, args_span)) = toks.rest() else {
+        pending.push(
+            Diagnostic::new(
+                codes::MESH_SYNTAX,
+                format!("`{keyword}` without a file name"),
+            ),
+            kw_span,
+            "here",
+        );
+        return;
+    };
+    let map = MapArgs::parse(args);
+    let Some((file, at)) = map.file else {
+        pending.push(
+            Diagnostic::new(
+                codes::MESH_SYNTAX,
+                format!("`{keyword}` without a file name"),
+            ),
+            args_span,
+            "only options here",
+        );
+        return;
+    };
+    let file_span = Span::new(
+        args_span.start + at as u32,
+        args_span.start + (at + file.len()) as u32,
+    );
+    // Windows exporters write `textures\wood.png`.
+    let candidates = [
+        dir.join(file),
+        dir.join(file.replace('\\', "/")),
+        Path::new(file).to_path_buf(),
+    ];
+    let Some(found) = candidates.into_iter().find(|p| p.is_file()) else {
+        pending.push(
+            Diagnostic::new(
+                codes::MISSING_TEXTURE,
+                format!("texture `{file}` not found"),
+            )
+            .with_help(format!(
+                "looked in {}; the material is imported without it",
+                display_dir(dir)
+            )),
+            file_span,
+            "named here",
+        );
+        return;
+    };
+    let component = match keyword {
+        "map_Kd" => ImageComponent::Diffuse,
+        "map_Ka" => ImageComponent::Ambient,
+        "map_Ks" => ImageComponent::Specular,
+        _ => {
+            let why = match keyword {
+                "bump" | "map_Bump" | "map_bump" => "bump maps are not carried over: rayshade's image bump tilts normals by pixel differences scaled by the uv derivatives, not by a height, so the result would not resemble the map",
+                "norm" => "normal maps are not carried over: rayshade has none",
+                "disp" => "displacement maps are not carried over: rayshade has none",
+                "refl" => "reflection maps are not carried over: rayshade traces reflections instead",
+                "map_d" => "opacity maps are not carried over: rayshade's `transp` component scales the transparency, which cannot give 1 − d × map",
+                "decal" => "decal maps are not carried over",
+                _ => "this texture map is not carried over: only `map_Kd`, `map_Ka` and `map_Ks` have rayshade equivalents",
+            };
+            pending.push(
+                Diagnostic::new(
+                    codes::MESH_ELEMENT_DROPPED,
+                    format!("`{keyword} {file}`: {why}"),
+                ),
+                kw_span,
+                "not carried over",
+            );
+            return;
+        }
+    };
+    let bytes = match std::fs::read(&found) {
+        Ok(b) => b,
+        Err(e) => {
+            pending.push(
+                Diagnostic::new(
+                    codes::MISSING_TEXTURE,
+                    format!("texture `{file}` cannot be read: {e}"),
+                )
+                .with_help("the material is imported without it"),
+                file_span,
+                "named here",
+            );
+            return;
+        }
+    };
+    if let ImageFormat::Other(format) = image_format(&bytes) {
+        pending.push(
+            Diagnostic::new(
+                codes::MESH_ELEMENT_DROPPED,
+                format!("texture `{file}` is {}{format} image; rayshade's image texture reads PNG and mtv only, so it is left out", if format.starts_with("an ") { "" } else { "a " }),
+            )
+            .with_help("convert it to PNG (and the `map` statement to its name) to keep it; the material keeps its colours"),
+            file_span,
+            "not PNG",
+        );
+        return;
+    }
+    if !map.ignored.is_empty() {
+        pending.push(
+            Diagnostic::new(
+                codes::MESH_ELEMENT_DROPPED,
+                format!(
+                    "the option{} {} of `{keyword}` {} not carried over (rayshade's image texture has no equivalent)",
+                    if map.ignored.len() == 1 { "" } else { "s" },
+                    map.ignored.iter().map(|o| format!("`{o}`")).collect::<Vec<_>>().join(", "),
+                    if map.ignored.len() == 1 { "is" } else { "are" }
+                ),
+            ),
+            args_span,
+            "options",
+        );
+    }
+    let resolved = std::fs::canonicalize(&found).unwrap_or(found);
+    let mut written = relative_name(&resolved, sink.output_dir);
+    let mut resolved = Some(resolved);
+    if !crate::converters::ray::lexical::is_file_name(&written) && sink.copy {
+        let stem = Path::new(file.rsplit(['/', '\\']).next().unwrap_or(file))
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "texture".into());
+        let copied = sink.images.add(sink.output_dir, "", &stem, bytes);
+        pending.push(
+            Diagnostic::new(
+                codes::MESH_ELEMENT_DROPPED,
+                format!(
+                    "rayshade cannot write the file name `{written}` (names are words and paths of words); the texture is copied beside the .ray as `{}`",
+                    copied.written
+                ),
+            ),
+            file_span,
+            "copied",
+        );
+        written = copied.written.to_string();
+        resolved = copied.resolved;
+    }
+    let texture = image_texture(
+        FileRef {
+            written: written.into(),
+            resolved,
+            span: file_span,
+        },
+        component,
+        map.scale,
+        map.offset,
+    );
+    let list = sink.textures.entry(surface).or_default();
+    // A second map of the same kind replaces the first.
+    list.retain(|t| {
+        !matches!(&t.kind, crate::scene::texture::TextureKind::Image(i) if i.component == component)
+    });
+    list.push(texture);
+}
+
+/// The arguments of a texture map statement: options, then the file name
+/// (the rest of the line: names may hold spaces).
+struct MapArgs<'a> {
+    /// The file name and its offset in the arguments.
+    file: Option<(&'a str, usize)>,
+    /// `-s u v`, `-o u v`.
+    scale: [f64; 2],
+    offset: [f64; 2],
+    /// Options read but not carried over.
+    ignored: Vec<&'a str>,
+}
+
+impl<'a> MapArgs<'a> {
+    fn parse(args: &'a str) -> MapArgs<'a> {
+        let mut out = MapArgs {
+            file: None,
+            scale: [1.0, 1.0],
+            offset: [0.0, 0.0],
+            ignored: Vec::new(),
+        };
+        let mut toks = Tokens {
+            line: args,
+            at: 0,
+            base: 0,
+        };
+        loop {
+            let Some((t, span)) = toks.next_token() else {
+                return out;
+            };
+            // Fixed argument counts of the MTL options; -o -s -t take one
+            // to three numbers.
+            let fixed = match t {
+                "-blendu" | "-blendv" | "-boost" | "-cc" | "-clamp" | "-texres" | "-bm"
+                | "-imfchan" | "-type" => Some(1),
+                "-mm" => Some(2),
+                "-o" | "-s" | "-t" => None,
+                _ => {
+                    out.file = Some((args[span.start as usize..].trim_end(), span.start as usize));
+                    return out;
+                }
+            };
+            match fixed {
+                Some(n) => {
+                    for _ in 0..n {
+                        let _ = toks.next_token();
+                    }
+                    // On by default; saying so loses nothing.
+                    let default = matches!(t, "-blendu" | "-blendv");
+                    if !default && !out.ignored.contains(&t) {
+                        out.ignored.push(t);
+                    }
+                }
+                None => {
+                    let mut values = Vec::new();
+                    while values.len() < 3 {
+                        let save = toks.at;
+                        match toks.next_token().and_then(|(v, _)| number(v)) {
+                            Some(v) => values.push(v),
+                            None => {
+                                toks.at = save;
+                                break;
+                            }
+                        }
+                    }
+                    let uv = |d: f64| {
+                        [
+                            values.first().copied().unwrap_or(d),
+                            values.get(1).copied().unwrap_or(d),
+                        ]
+                    };
+                    match t {
+                        "-s" if uv(1.0).iter().all(|v| *v != 0.0 && v.is_finite()) => {
+                            out.scale = uv(1.0)
+                        }
+                        "-o" if uv(0.0).iter().all(|v| v.is_finite()) => out.offset = uv(0.0),
+                        _ => {
+                            if !out.ignored.contains(&t) {
+                                out.ignored.push(t);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// One note per textured surface some of whose faces have no uvs.
+fn report_without_uv(scene: &Scene, without_uv: &HashMap<SurfaceId, usize>, pending: &mut Pending) {
+    let mut list: Vec<(&SurfaceId, &usize)> = without_uv.iter().collect();
+    list.sort();
+    for (&surface, &count) in list {
+        let s = &scene.surfaces[surface.0 as usize];
+        let name = s.name.as_deref().unwrap_or("?");
+        pending.push(
+            Diagnostic::new(
+                codes::MESH_ELEMENT_DROPPED,
+                format!(
+                    "{count} face{} with material `{name}` {} no texture coordinates (`vt`): its texture is not applied to {}",
+                    if count == 1 { "" } else { "s" },
+                    if count == 1 { "has" } else { "have" },
+                    if count == 1 { "it" } else { "them" },
+                ),
+            ),
+            s.span,
+            "material with a texture",
+        );
+    }
 }
 
 fn display_dir(dir: &Path) -> String {
