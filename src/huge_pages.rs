@@ -14,6 +14,11 @@
 //! the allocator's bookkeeping stay as they are, and where huge pages are
 //! unavailable (another OS, THP `never`, too little free memory) the call
 //! has no effect at all.
+//!
+//! [`Prefault`] faults in a stretch of a vector's spare capacity ahead of
+//! the thread that will fill it: zeroing fresh pages is a fifth of the
+//! lowering thread's time for a million spheres, and at the end of a large
+//! load that thread runs alone while the other core is idle.
 
 /// Buffers smaller than this are left alone: they would get at most one
 /// huge page, and small allocations share pages with others.
@@ -36,27 +41,89 @@ pub fn advise_vec<T>(v: &Vec<T>) {
     let first = start.div_ceil(HUGE_PAGE) * HUGE_PAGE;
     let last = (start + bytes) / HUGE_PAGE * HUGE_PAGE;
     if last > first {
-        madvise_huge(first, last - first);
+        madvise(first, last - first, Advice::HugePages);
     }
 }
 
+/// A stretch of a vector's spare capacity to fault in, possibly from
+/// another thread, before the vector's owner writes it. Made from the
+/// vector ([`Prefault::spare`]) and then run anywhere ([`Prefault::run`]):
+/// it holds only addresses, no borrow.
+#[derive(Clone, Copy, Debug)]
+pub struct Prefault {
+    start: usize,
+    len: usize,
+}
+
+impl Prefault {
+    /// The pages under the next `count` elements after the `v.len()`
+    /// initialised ones (clipped to the capacity), rounded inwards to
+    /// whole pages; empty below [`MIN_BYTES`].
+    pub fn spare<T>(v: &Vec<T>, count: usize) -> Prefault {
+        let size = std::mem::size_of::<T>();
+        let count = count.min(v.capacity() - v.len());
+        let bytes = count.saturating_mul(size);
+        if bytes < MIN_BYTES {
+            return Prefault { start: 0, len: 0 };
+        }
+        let begin = v.as_ptr() as usize + v.len() * size;
+        let first = begin.div_ceil(PAGE) * PAGE;
+        let last = (begin + bytes) / PAGE * PAGE;
+        Prefault {
+            start: first,
+            len: last.saturating_sub(first),
+        }
+    }
+
+    /// Faults the pages in (Linux 5.14 and later; elsewhere nothing).
+    /// Run it while the vector cannot reallocate (its owner only pushes
+    /// within the capacity it had when the prefault was made), for
+    /// example on a scoped thread joined before the vector grows again.
+    pub fn run(self) {
+        if self.len > 0 {
+            madvise(self.start, self.len, Advice::Populate);
+        }
+    }
+}
+
+/// Base page size that ranges are rounded to (x86-64, and arm64 with its
+/// usual 4 KiB pages; elsewhere a misaligned call simply fails).
+const PAGE: usize = 4096;
+
+#[derive(Clone, Copy)]
+enum Advice {
+    /// `MADV_HUGEPAGE`.
+    HugePages,
+    /// `MADV_POPULATE_WRITE`.
+    Populate,
+}
+
 #[cfg(target_os = "linux")]
-fn madvise_huge(start: usize, len: usize) {
-    // SAFETY: MADV_HUGEPAGE only sets a flag on the mappings of the range
-    // (a hint for how to back them); it reads and writes no memory, and
-    // changes no contents, protection or addresses, so no Rust reference
-    // into the range is affected. The range is page-aligned and lies
-    // inside one live allocation (`advise_vec` rounds inwards). Failure
-    // (EINVAL where THP is not built in, say) just means no huge pages,
-    // which is the state before the call, so the result is ignored.
+fn madvise(start: usize, len: usize, advice: Advice) {
+    let advice = match advice {
+        Advice::HugePages => libc::MADV_HUGEPAGE,
+        Advice::Populate => libc::MADV_POPULATE_WRITE,
+    };
+    // SAFETY: neither advice changes a value Rust can observe, so no
+    // reference into the range (even one another thread is writing
+    // through) is affected. MADV_HUGEPAGE only sets a flag on the mappings
+    // (a hint for how to back them); it reads and writes no memory.
+    // MADV_POPULATE_WRITE maps the pages of the range that are not mapped
+    // yet, as a write fault would, without writing: a fresh anonymous page
+    // is zero, as it would have been on first touch, and a mapped page is
+    // left as it is. Neither changes protection or addresses. The range is
+    // page-aligned and inside one allocation (the callers round inwards).
+    // Failure (EINVAL where THP or populating is not built in, ENOMEM on
+    // memory unmapped meanwhile) leaves things as they were before the
+    // call, so the result is ignored.
     #[allow(unsafe_code)]
     unsafe {
-        libc::madvise(start as *mut libc::c_void, len, libc::MADV_HUGEPAGE);
+        libc::madvise(start as *mut libc::c_void, len, advice);
     }
 }
 
 #[cfg(not(target_os = "linux"))]
-fn madvise_huge(_start: usize, _len: usize) {}
+fn madvise(_start: usize, _len: usize, _advice: Advice) {}
 
 #[cfg(test)]
 mod tests {
@@ -75,6 +142,69 @@ mod tests {
         assert!(big.iter().enumerate().all(|(i, &v)| v == i as u64));
     }
 
+    #[test]
+    fn prefault_keeps_contents_and_is_clipped_to_the_capacity() {
+        let mut v: Vec<u64> = Vec::with_capacity(MIN_BYTES);
+        v.extend(0..10);
+        let job = Prefault::spare(&v, usize::MAX);
+        let end = v.as_ptr() as usize + v.capacity() * 8;
+        assert!(job.len >= MIN_BYTES * 8 - 2 * PAGE && job.start + job.len <= end);
+        assert!(job.start >= v.as_ptr() as usize + 10 * 8);
+        std::thread::scope(|s| {
+            s.spawn(move || job.run());
+        });
+        v.extend(10..(MIN_BYTES as u64));
+        assert!(v.iter().enumerate().all(|(i, &x)| x == i as u64));
+        assert_eq!(Prefault::spare(&v, 1000).len, 0);
+    }
+
+    /// The lines of `/proc/self/smaps` about the mapping holding `addr`.
+    #[cfg(target_os = "linux")]
+    fn mapping_of(addr: usize) -> Vec<String> {
+        let smaps = std::fs::read_to_string("/proc/self/smaps").unwrap_or_default();
+        let mut inside = false;
+        let mut lines = Vec::new();
+        for line in smaps.lines() {
+            let range = line.split_once(' ').and_then(|(r, _)| r.split_once('-'));
+            if let Some((a, b)) = range {
+                if let (Ok(a), Ok(b)) = (usize::from_str_radix(a, 16), usize::from_str_radix(b, 16))
+                {
+                    inside = (a..b).contains(&addr);
+                    continue;
+                }
+            }
+            if inside {
+                lines.push(line.to_string());
+            }
+        }
+        lines
+    }
+
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn prefaulted_pages_are_resident() {
+        // Kernels before 5.14 cannot populate.
+        let populating = std::fs::read_to_string("/proc/sys/kernel/osrelease")
+            .ok()
+            .and_then(|r| {
+                let mut p = r.trim().split(['.', '-']).map(|x| x.parse::<u32>().ok());
+                Some((p.next()??, p.next()??))
+            })
+            .is_some_and(|v| v >= (5, 14));
+        if !populating {
+            return;
+        }
+        let v: Vec<u8> = Vec::with_capacity(16 << 20);
+        Prefault::spare(&v, 16 << 20).run();
+        let rss_kib: u64 = mapping_of(v.as_ptr() as usize + (8 << 20))
+            .iter()
+            .find(|l| l.starts_with("Rss:"))
+            .and_then(|l| l.split_whitespace().nth(1))
+            .and_then(|n| n.parse().ok())
+            .unwrap_or(0);
+        assert!(rss_kib >= 15 << 10, "{rss_kib} KiB resident of 16 MiB");
+    }
+
     #[cfg(target_os = "linux")]
     #[test]
     fn advised_range_is_marked_in_the_kernel() {
@@ -86,25 +216,9 @@ mod tests {
         }
         let v: Vec<u8> = Vec::with_capacity(16 << 20);
         advise_vec(&v);
-        let smaps = std::fs::read_to_string("/proc/self/smaps").unwrap_or_default();
-        let addr = v.as_ptr() as usize + (8 << 20);
-        let mut inside = false;
-        let mut flagged = false;
-        for line in smaps.lines() {
-            if let Some((range, _)) = line.split_once(' ') {
-                if let Some((a, b)) = range.split_once('-') {
-                    if let (Ok(a), Ok(b)) =
-                        (usize::from_str_radix(a, 16), usize::from_str_radix(b, 16))
-                    {
-                        inside = (a..b).contains(&addr);
-                        continue;
-                    }
-                }
-            }
-            if inside && line.starts_with("VmFlags:") {
-                flagged = line.split_whitespace().any(|f| f == "hg");
-            }
-        }
+        let flagged = mapping_of(v.as_ptr() as usize + (8 << 20))
+            .iter()
+            .any(|l| l.starts_with("VmFlags:") && l.split_whitespace().any(|f| f == "hg"));
         assert!(flagged, "the mapping of the buffer has no `hg` flag");
     }
 }

@@ -13,6 +13,7 @@ use std::sync::mpsc::{sync_channel, Receiver, SyncSender};
 
 use super::Lowerer;
 use crate::diagnostic::Diagnostics;
+use crate::huge_pages::Prefault;
 use crate::span::{SourceUnit, Span};
 use crate::syntax::ast::{AggregateHead, AggregateTail, Item, Name};
 use crate::syntax::lexer::LexOptions;
@@ -170,7 +171,18 @@ pub(super) fn parse_and_lower(
                     Event::Item(item) => lowerer.item(*item),
                     Event::Begin(head) => lowerer.begin_aggregate(*head),
                     Event::End(tail) => lowerer.end_aggregate(*tail),
-                    Event::Run(run) => lowerer.plain_run(*run),
+                    Event::Run(run) => {
+                        // The nodes of the run, reserved at once and faulted
+                        // in by a helper ahead of this thread: from here on
+                        // this thread often runs alone.
+                        let nodes = &mut lowerer.scene.nodes;
+                        nodes.reserve(run.records.len());
+                        let prefault = Prefault::spare(nodes, run.records.len());
+                        let helper = scope.spawn(move || prefault.run());
+                        lowerer.plain_run(*run);
+                        // Joined before the arena can grow again.
+                        let _ = helper.join();
+                    }
                     Event::Plain {
                         keyword,
                         keyword_span,
