@@ -44,7 +44,12 @@ pub(crate) struct Checker<'a> {
 }
 
 impl<'a> Checker<'a> {
-    fn new(scene: &'a Scene, enabled: &'a [bool], settings: &'a LintSettings) -> Checker<'a> {
+    fn new(
+        scene: &'a Scene,
+        an: Analysis<'a>,
+        enabled: &'a [bool],
+        settings: &'a LintSettings,
+    ) -> Checker<'a> {
         let n = scene.nodes.len();
         let mut reachable = vec![false; n];
         let mut stack: Vec<NodeId> = scene.world.clone();
@@ -108,7 +113,7 @@ impl<'a> Checker<'a> {
         Checker {
             scene,
             map: &scene.source.map,
-            an: Analysis::new(scene),
+            an,
             on: {
                 let mut on = vec![false; 1000];
                 for (r, &e) in super::RULES.iter().zip(enabled) {
@@ -307,21 +312,55 @@ fn code_number(code: &str) -> Option<usize> {
 }
 
 /// Runs the enabled rules; returns their findings.
+///
+/// In a big scene the walk of `RS201` (every primitive the World renders,
+/// with its transform) is most of the work, and reads only the scene and
+/// its transforms: it runs on a second thread while the other rules run
+/// here. Its findings are put where they would be without the thread (after
+/// the World's other hooks), so the output does not depend on it.
 pub(crate) fn run(scene: &Scene, enabled: &[bool], settings: &LintSettings) -> Vec<Diagnostic> {
-    let mut cx = Checker::new(scene, enabled, settings);
-    for (i, node) in scene.nodes.iter().enumerate() {
-        if !cx.reachable[i] {
-            continue;
+    let an = Analysis::new(scene);
+    let rs201 = super::RULES
+        .iter()
+        .zip(enabled)
+        .any(|(r, &on)| on && r.code.code == code::COINCIDENT_SURFACES.code);
+    let threaded = rs201 && scene.nodes.len() >= THREAD_NODES;
+    std::thread::scope(|threads| {
+        // Started before the checker's own set-up (reachability, CSG
+        // parents), which it does not need.
+        let walk = threaded.then(|| {
+            let transforms = an.transforms();
+            let scale = rules::coincident_surfaces::Scale::of(&an);
+            threads.spawn(move || rules::coincident_surfaces::gather(&transforms, scale))
+        });
+        let mut cx = Checker::new(scene, an, enabled, settings);
+        for (i, node) in scene.nodes.iter().enumerate() {
+            if !cx.reachable[i] {
+                continue;
+            }
+            let id = NodeId(i as u32);
+            rules::node_hooks(&mut cx, id, node);
         }
-        let id = NodeId(i as u32);
-        rules::node_hooks(&mut cx, id, node);
-    }
-    rules::world_hooks(&mut cx);
-    rules::deep_hooks(&mut cx);
-    rules::scene_hooks(&mut cx);
-    let _ = code::UNUSED_SUPPRESSION;
-    cx.out
+        rules::world_hooks(&mut cx, !threaded);
+        let world_end = cx.out.len();
+        rules::deep_hooks(&mut cx);
+        rules::scene_hooks(&mut cx);
+        if let Some(walk) = walk {
+            let found = match walk.join() {
+                Ok(found) => found,
+                Err(panic) => std::panic::resume_unwind(panic),
+            };
+            let later = cx.out.split_off(world_end);
+            rules::coincident_surfaces::report(&mut cx, found);
+            cx.out.extend(later);
+        }
+        cx.out
+    })
 }
+
+/// Nodes from which `RS201`'s walk gets a thread of its own (a thread costs
+/// tens of microseconds; a small scene is linted in less).
+const THREAD_NODES: usize = 10_000;
 
 // ---------------------------------------------------------------------------
 // Moving the spans of a re-parsed item back into the unit.

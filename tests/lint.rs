@@ -321,6 +321,55 @@ fn corpus_has_no_lint_errors() {
     assert_snapshot("tests/out/lint/corpus.txt", &table);
 }
 
+/// `RS201`'s search for identical primitives on a scene big enough for
+/// its radix sort: exact copies anywhere in the file, a copy within the
+/// tolerance, boxes, and instances of one object (not copies) are told
+/// apart; after 20 pairs one finding counts the rest.
+#[test]
+fn identical_primitives_in_a_big_scene() {
+    // More nodes than the checker's threshold for a thread of its own.
+    const SPHERES: u32 = 12_000;
+    let mut text = String::from("surface red diffuse 1 0 0\ngrid 20 20 20\n");
+    let mut copies = Vec::new();
+    for i in 0..SPHERES {
+        let (x, y) = (i % 100, i / 100);
+        text.push_str(&format!("sphere red 0.25 {x} {y} 0\n"));
+        if i % 250 == 7 {
+            copies.push(format!("sphere red 0.25 {x} {y} 0\n"));
+        }
+    }
+    text.push_str("end\n");
+    text.push_str(&copies.concat());
+    // Within the tolerance of the first sphere; a box and its copy.
+    text.push_str("sphere red 0.25 1e-13 0 0\nbox 5 5 5 6 6 6\nbox 5 5 5 6 6 6\n");
+    // Two instances of one object are one node, not copies.
+    text.push_str("name ball sphere 0.5 0 0 9\nobject ball\nobject ball\n");
+    let loader = MemoryLoader::new().with("big.ray", text.clone());
+    let loaded =
+        load_scene_with(Path::new("big.ray"), &loader, &LoadOptions::default()).expect("in memory");
+    let result = lint_loaded(loaded, &settings(&["RS201".to_string()]));
+    let json = json_diagnostics(&result.unit.map, &result.diagnostics, Severity::Hint);
+    // 48 sphere copies, the near copy and the box: 50 pairs, ordered by
+    // the first of each pair (the near copy's is the very first sphere),
+    // the first 20 reported on the later one of the pair.
+    assert_eq!(copies.len(), 48);
+    assert_eq!(json.len(), 21, "{json:#?}");
+    assert!(json
+        .iter()
+        .any(|d| d.message == "30 more pairs of identical primitives"));
+    let first_copy = SPHERES + 4;
+    let pair_lines: Vec<u32> = json
+        .iter()
+        .filter(|d| d.message.starts_with("two identical"))
+        .filter_map(|d| d.location.line)
+        .collect();
+    let mut want: Vec<u32> = (first_copy..first_copy + 19).collect();
+    want.push(first_copy + 48);
+    let mut got = pair_lines;
+    got.sort_unstable();
+    assert_eq!(got, want, "{json:#?}");
+}
+
 /// `docs/rules/` is generated from the rules' doc comments.
 #[test]
 fn rule_docs_are_up_to_date() {

@@ -80,12 +80,20 @@ impl Local {
 /// (the reference supports 32 levels; deeper graphs are already errors).
 const MAX_DEPTH: usize = 64;
 
-/// Per-run analyses of one scene.
-pub struct Analysis<'a> {
+/// Every node's own transform, evaluated, and the walk of the primitives
+/// under a node with their transforms: read-only, so that a rule can walk
+/// on another thread while the others run (see `checker::run`).
+pub struct Transforms<'a> {
     pub scene: &'a Scene,
     /// Evaluated transform lists of the nodes that have one (most nodes of
     /// a big scene have none: a map keeps memory to the transformed ones).
     local: FastMap<u32, Local>,
+}
+
+/// Per-run analyses of one scene.
+pub struct Analysis<'a> {
+    pub scene: &'a Scene,
+    transforms: std::sync::Arc<Transforms<'a>>,
     /// Bounds of aggregates, instances and transformed nodes in their
     /// parent's frame (own transform applied); `None` = unbounded (planes)
     /// or unknown (height fields, animated). A plain primitive's bounds are
@@ -120,7 +128,7 @@ impl<'a> Analysis<'a> {
             .collect();
         let mut a = Analysis {
             scene,
-            local,
+            transforms: std::sync::Arc::new(Transforms { scene, local }),
             bounds: FastMap::default(),
             size: 1.0,
             tol: 1e-5,
@@ -154,10 +162,12 @@ impl<'a> Analysis<'a> {
     }
 
     pub fn local(&self, id: NodeId) -> Local {
-        if id.0 as usize >= self.scene.nodes.len() {
-            return Local::Animated;
-        }
-        self.local.get(&id.0).copied().unwrap_or(Local::Identity)
+        self.transforms.local(id)
+    }
+
+    /// The transforms and the walk of primitives, shareable with a thread.
+    pub fn transforms(&self) -> std::sync::Arc<Transforms<'a>> {
+        self.transforms.clone()
     }
 
     /// The node's bounds in its parent's frame.
@@ -166,19 +176,23 @@ impl<'a> Analysis<'a> {
     }
 
     fn bounds_at(&mut self, id: NodeId, depth: usize) -> Option<Aabb> {
+        let scene = self.scene;
+        // A plain primitive first: it is never in the map, and most nodes of
+        // a big scene are plain primitives.
+        if let Some(node) = scene.nodes.get(id.0 as usize) {
+            let plain = node.transforms.is_empty()
+                && !matches!(
+                    node.kind,
+                    NodeKind::Aggregate(_) | NodeKind::Instance { .. }
+                );
+            if plain {
+                return primitive_bounds(&node.kind);
+            }
+        }
         if let Some(b) = self.bounds.get(&id.0) {
             return *b;
         }
-        let scene = self.scene;
         let node = scene.node(id);
-        let plain = node.transforms.is_empty()
-            && !matches!(
-                node.kind,
-                NodeKind::Aggregate(_) | NodeKind::Instance { .. }
-            );
-        if plain {
-            return primitive_bounds(&node.kind);
-        }
         let inner = if depth > MAX_DEPTH {
             None
         } else {
@@ -229,6 +243,33 @@ impl<'a> Analysis<'a> {
             self.bounds.insert(id.0, b);
         }
         b
+    }
+
+    /// See [`Transforms::pieces`].
+    pub fn pieces(&self, id: NodeId, budget: usize, stop_at_csg: bool) -> Option<Vec<Piece>> {
+        self.transforms.pieces(id, budget, stop_at_csg)
+    }
+
+    /// See [`Transforms::visit`].
+    pub fn visit(
+        &self,
+        id: NodeId,
+        stop_at_csg: bool,
+        f: &mut dyn FnMut(NodeId, &Affine, &[NodeId]) -> bool,
+    ) -> bool {
+        self.transforms.visit(id, stop_at_csg, f)
+    }
+}
+
+impl<'a> Transforms<'a> {
+    /// A node's own transform list, evaluated.
+    pub fn local(&self, id: NodeId) -> Local {
+        match self.scene.nodes.get(id.0 as usize) {
+            None => Local::Animated,
+            // No map lookup for the many nodes without a transform.
+            Some(n) if n.transforms.is_empty() => Local::Identity,
+            Some(_) => self.local.get(&id.0).copied().unwrap_or(Local::Identity),
+        }
     }
 
     /// The primitives under `id`, with their transforms into the frame `id`
@@ -290,7 +331,22 @@ impl<'a> Analysis<'a> {
             NodeKind::Aggregate(agg) => {
                 let mut ok = true;
                 for &c in &agg.children {
-                    if !self.collect(c, xf, path, stop_at_csg, f) {
+                    // A child without transform that is a primitive is
+                    // visited here: most of a big scene, and what `collect`
+                    // would do with it.
+                    let leaf = self.scene.nodes.get(c.0 as usize).is_some_and(|n| {
+                        n.transforms.is_empty()
+                            && !matches!(n.kind, NodeKind::Aggregate(_) | NodeKind::Instance { .. })
+                    });
+                    let go = if leaf && path.len() <= MAX_DEPTH {
+                        path.push(c);
+                        let go = f(c, &xf, path);
+                        path.pop();
+                        go
+                    } else {
+                        self.collect(c, xf, path, stop_at_csg, f)
+                    };
+                    if !go {
                         ok = false;
                         break;
                     }

@@ -29,12 +29,13 @@
 use crate::lint::analysis::faces::{self, Face};
 use std::hash::{Hash, Hasher};
 
-use crate::lint::analysis::similarity_scale;
 use crate::lint::analysis::solid::axis_aligned;
+use crate::lint::analysis::{similarity_scale, Analysis, Transforms};
 use crate::lint::checker::Checker;
 use crate::lint::code;
 use crate::lint::rules::a_kind;
-use crate::scene::{Binding, NodeId, NodeKind, SurfaceId};
+use crate::scene::transform::Affine;
+use crate::scene::{Binding, NodeId, NodeKind, Scene, SurfaceId};
 
 /// Primitives followed into instances before giving up.
 const BUDGET: usize = 4_000_000;
@@ -43,69 +44,76 @@ const FACE_BUDGET: usize = 1_000_000;
 /// Findings per kind per file.
 const MAX_REPORTS: usize = 20;
 
+/// What the rule found, before it is reported: computed from the scene and
+/// its transforms only, so that it can run on a thread of its own while the
+/// other rules run (`checker::run`).
+pub(crate) struct Found {
+    /// Spheres and boxes whose keys' hashes collide with another's.
+    keys: Vec<Candidate>,
+    /// Identical primitives: indices into `keys` (the first, its copy), in
+    /// source order of the first.
+    pairs: Vec<(usize, usize)>,
+    /// The first sphere or box met: where a summary of many pairs points.
+    first_keyed: Option<NodeId>,
+    faces: Vec<Face>,
+    owners: Vec<(NodeId, Option<SurfaceId>, bool)>,
+    coincident: Vec<faces::Coincidence>,
+}
+
+/// The sizes the rule compares with (`Analysis::size`, `tol`, `min_area`).
+#[derive(Clone, Copy)]
+pub(crate) struct Scale {
+    pub size: f64,
+    pub tol: f64,
+    pub min_area: f64,
+}
+
+impl Scale {
+    pub(crate) fn of(an: &Analysis) -> Scale {
+        Scale {
+            size: an.size,
+            tol: an.tol,
+            min_area: an.min_area(),
+        }
+    }
+}
+
 pub(crate) fn world(cx: &mut Checker) {
-    let tol = cx.an.tol;
+    let found = gather(&cx.an.transforms(), Scale::of(&cx.an));
+    report(cx, found);
+}
+
+/// Walks everything the World renders outside CSG and finds identical
+/// primitives and coincident faces.
+pub(crate) fn gather(tf: &Transforms, scale: Scale) -> Found {
+    let scene = tf.scene;
     // Copies are exact or nearly so: a fine quantum relative to the scene,
     // checked again relative to the objects' own size below.
-    let quantum = (cx.an.size * 1e-9).max(1e-12);
-    let q = |v: f64| (v / quantum).round() as i64;
-    // (kind, quantized parameters) → primitive, with its path's surface.
-    let mut keys: Vec<([i64; 7], NodeId, Option<SurfaceId>)> = Vec::new();
+    let quantum = (scale.size * 1e-9).max(1e-12);
+    // One word per sphere or box: the high bits of its key's hash above the
+    // index of the key (in visiting order). The keys themselves are only
+    // computed again for the few whose hashes collide (`duplicates`): a
+    // million 56-byte keys cost more in memory traffic than the search.
+    let mut hashed: Vec<u64> = Vec::new();
     let mut faces_list: Vec<Face> = Vec::new();
     let mut owners: Vec<(NodeId, Option<SurfaceId>, bool)> = Vec::new();
     let mut count = 0usize;
-    let world = cx.scene.world.clone();
-    for &top in &world {
-        let scene = cx.scene;
-        let ok = cx.an.visit(top, true, &mut |node, xf, path| {
+    let mut cache = SimilarityCache::default();
+    let mut first_keyed = None;
+    for &top in &scene.world {
+        let ok = tf.visit(top, true, &mut |node, xf, path| {
             count += 1;
             if count > BUDGET {
                 return false;
             }
-            let surface = path
-                .iter()
-                .rev()
-                .find_map(|&n| match scene.node(n).surface {
-                    Binding::None => None,
-                    Binding::Explicit(s) | Binding::Applied(s) => Some(s),
-                });
-            let textured = path.iter().any(|&n| !scene.node(n).textures.is_empty());
-            match &scene.node(node).kind {
-                NodeKind::Sphere { radius, center } => {
-                    if let Some(s) = similarity_scale(xf) {
-                        let c = xf.point(*center);
-                        keys.push((
-                            [0, q(c.x), q(c.y), q(c.z), q(radius.abs() * s), 0, 0],
-                            node,
-                            surface,
-                        ));
-                    }
-                }
-                NodeKind::Box { corner1, corner2 } => {
-                    if axis_aligned(xf) {
-                        let (a, b) = (xf.point(*corner1), xf.point(*corner2));
-                        let (lo, hi) = (a.min(b), a.max(b));
-                        keys.push((
-                            [1, q(lo.x), q(lo.y), q(lo.z), q(hi.x), q(hi.y), q(hi.z)],
-                            node,
-                            surface,
-                        ));
-                    }
-                    if faces_list.len() < FACE_BUDGET {
-                        faces::faces_of(&scene.node(node).kind, xf, owners.len(), &mut faces_list);
-                        owners.push((node, surface, textured));
-                    }
-                }
-                k @ (NodeKind::Poly(_)
-                | NodeKind::Triangle(_)
-                | NodeKind::Disc { .. }
-                | NodeKind::Plane { .. })
-                    if faces_list.len() < FACE_BUDGET =>
-                {
-                    faces::faces_of(k, xf, owners.len(), &mut faces_list);
-                    owners.push((node, surface, textured));
-                }
-                _ => {}
+            let kind = &scene.node(node).kind;
+            if let Some(key) = key_of(kind, xf, quantum, &mut cache) {
+                first_keyed.get_or_insert(node);
+                hashed.push((hash_key(&key) & !INDEX_MASK) | hashed.len() as u64);
+            }
+            if faces_list.len() < FACE_BUDGET && has_faces(kind) {
+                faces::faces_of(kind, xf, owners.len(), &mut faces_list);
+                owners.push((node, surface_of(scene, path), textured(scene, path)));
             }
             true
         });
@@ -113,112 +121,270 @@ pub(crate) fn world(cx: &mut Checker) {
             break;
         }
     }
-    duplicates(cx, keys);
-    flush_faces(cx, &faces_list, &owners, tol);
+    let (keys, pairs) = duplicates(tf, hashed, quantum);
+    let coincident = coincident_faces(scene, &faces_list, &owners, scale);
+    Found {
+        keys,
+        pairs,
+        first_keyed,
+        faces: faces_list,
+        owners,
+        coincident,
+    }
 }
 
-fn duplicates(cx: &mut Checker, keys: Vec<([i64; 7], NodeId, Option<SurfaceId>)>) {
-    // Sorting a million 7-number keys cost more than the parse: hash them,
-    // and sort and compare the keys only of those whose hashes collide.
-    let hash = |k: &[i64; 7]| {
-        let mut h = crate::lint::analysis::FastHasher::default();
-        k.hash(&mut h);
-        h.finish()
-    };
-    let mut seen: crate::lint::analysis::FastMap<u64, u32> = Default::default();
-    seen.reserve(keys.len());
-    let mut hashed: Vec<(u64, u32)> = Vec::new();
-    for (i, k) in keys.iter().enumerate() {
-        let h = hash(&k.0);
-        match seen.entry(h) {
-            std::collections::hash_map::Entry::Vacant(v) => {
-                v.insert(i as u32);
-            }
-            std::collections::hash_map::Entry::Occupied(o) => {
-                if *o.get() != u32::MAX {
-                    hashed.push((h, *o.get()));
-                }
-                hashed.push((h, i as u32));
-                // Marks the first one as taken.
-                let mut o = o;
-                o.insert(u32::MAX);
+/// Reports what [`gather`] found.
+pub(crate) fn report(cx: &mut Checker, found: Found) {
+    report_duplicates(cx, &found.keys, &found.pairs, found.first_keyed);
+    report_faces(cx, &found.faces, &found.owners, &found.coincident);
+}
+
+/// The primitives `faces::faces_of` finds planar faces on.
+fn has_faces(kind: &NodeKind) -> bool {
+    matches!(
+        kind,
+        NodeKind::Box { .. }
+            | NodeKind::Poly(_)
+            | NodeKind::Triangle(_)
+            | NodeKind::Disc { .. }
+            | NodeKind::Plane { .. }
+    )
+}
+
+/// Bits of a hashed key word that hold the key's index.
+const INDEX_BITS: u32 = 22;
+const INDEX_MASK: u64 = (1 << INDEX_BITS) - 1;
+const _: () = assert!(BUDGET as u64 <= INDEX_MASK);
+
+/// The surface a primitive gets: the innermost binding on its path.
+fn surface_of(scene: &Scene, path: &[NodeId]) -> Option<SurfaceId> {
+    path.iter()
+        .rev()
+        .find_map(|&n| match scene.node(n).surface {
+            Binding::None => None,
+            Binding::Explicit(s) | Binding::Applied(s) => Some(s),
+        })
+}
+
+fn textured(scene: &Scene, path: &[NodeId]) -> bool {
+    path.iter().any(|&n| !scene.node(n).textures.is_empty())
+}
+
+/// The last transform tested for being a similarity: the primitives of a
+/// big aggregate mostly share one (the identity).
+#[derive(Default)]
+struct SimilarityCache {
+    /// The transform, its scale if it is a similarity, and whether it is
+    /// the identity (then points need no mapping).
+    last: Option<(Affine, Option<f64>, bool)>,
+}
+
+impl SimilarityCache {
+    fn scale(&mut self, xf: &Affine) -> (Option<f64>, bool) {
+        match self.last {
+            Some((a, s, identity)) if a == *xf => (s, identity),
+            _ => {
+                let s = similarity_scale(xf);
+                let identity = *xf == Affine::IDENTITY;
+                self.last = Some((*xf, s, identity));
+                (s, identity)
             }
         }
     }
-    drop(seen);
-    hashed.sort_unstable();
-    // Groups of equal keys, as (key index, its copy), in source order.
-    let mut pairs: Vec<(usize, usize)> = Vec::new();
+}
+
+/// `(v / quantum).round() as i64`, without the call `f64::round` is on
+/// x86-64 without SSE4.1 (a fifth of this rule's time): `x - trunc(x)` is
+/// exact, and `as` truncates and saturates as `round` then `as` would.
+fn quantize(v: f64, quantum: f64) -> i64 {
+    let x = v / quantum;
+    let i = x as i64;
+    let f = x - i as f64;
+    if f >= 0.5 {
+        i.saturating_add(1)
+    } else if f <= -0.5 {
+        i.saturating_sub(1)
+    } else {
+        i
+    }
+}
+
+/// The quantized world-space key of a sphere (centre, radius) under a
+/// similarity, or of a box (its corners) under an axis-aligned map.
+fn key_of(
+    kind: &NodeKind,
+    xf: &Affine,
+    quantum: f64,
+    cache: &mut SimilarityCache,
+) -> Option<[i64; 7]> {
+    let q = |v: f64| quantize(v, quantum);
+    match kind {
+        NodeKind::Sphere { radius, center } => {
+            let (s, identity) = cache.scale(xf);
+            let s = s?;
+            let (c, r) = if identity {
+                (*center, radius.abs())
+            } else {
+                (xf.point(*center), radius.abs() * s)
+            };
+            Some([0, q(c.x), q(c.y), q(c.z), q(r), 0, 0])
+        }
+        NodeKind::Box { corner1, corner2 } if axis_aligned(xf) => {
+            let (a, b) = (xf.point(*corner1), xf.point(*corner2));
+            let (lo, hi) = (a.min(b), a.max(b));
+            Some([1, q(lo.x), q(lo.y), q(lo.z), q(hi.x), q(hi.y), q(hi.z)])
+        }
+        _ => None,
+    }
+}
+
+fn hash_key(k: &[i64; 7]) -> u64 {
+    let mut h = crate::lint::analysis::FastHasher::default();
+    k.hash(&mut h);
+    h.finish()
+}
+
+/// Sorts words by their bits above `low` (least significant digit first,
+/// 11 bits a digit: the counts stay in the first-level cache). Sorting a
+/// million words with comparisons, or a hash map of a million entries,
+/// cost several times as much.
+fn sort_by_high_bits(words: &mut Vec<u64>, low: u32) {
+    if words.len() < 1 << 12 {
+        words.sort_unstable_by_key(|w| w >> low);
+        return;
+    }
+    const DIGIT: u32 = 11;
+    let mut other = vec![0u64; words.len()];
+    let mut counts = vec![0usize; 1 << DIGIT];
+    let mut shift = low;
+    while shift < 64 {
+        let width = DIGIT.min(64 - shift);
+        let mask = (1u64 << width) - 1;
+        counts.iter_mut().for_each(|c| *c = 0);
+        for &w in words.iter() {
+            counts[((w >> shift) & mask) as usize] += 1;
+        }
+        let mut sum = 0;
+        for c in counts.iter_mut() {
+            let n = *c;
+            *c = sum;
+            sum += n;
+        }
+        for &w in words.iter() {
+            let digit = ((w >> shift) & mask) as usize;
+            other[counts[digit]] = w;
+            counts[digit] += 1;
+        }
+        std::mem::swap(words, &mut other);
+        shift += width;
+    }
+}
+
+/// A sphere or box whose key's hash collides with another's.
+struct Candidate {
+    key: [i64; 7],
+    node: NodeId,
+    surface: Option<SurfaceId>,
+}
+
+fn duplicates(
+    tf: &Transforms,
+    mut hashed: Vec<u64>,
+    quantum: f64,
+) -> (Vec<Candidate>, Vec<(usize, usize)>) {
+    // Equal keys have equal hashes: sort the hashes, and compare the keys
+    // only of those whose hashes collide.
+    sort_by_high_bits(&mut hashed, INDEX_BITS);
+    let mut wanted: Vec<u32> = Vec::new();
     let mut i = 0;
     while i < hashed.len() {
         let mut j = i + 1;
-        while j < hashed.len() && hashed[j].0 == hashed[i].0 {
+        while j < hashed.len() && hashed[j] >> INDEX_BITS == hashed[i] >> INDEX_BITS {
             j += 1;
         }
         if j - i > 1 {
-            let mut run: Vec<usize> = hashed[i..j].iter().map(|h| h.1 as usize).collect();
-            run.sort_unstable_by(|&a, &b| {
-                keys[a].0.cmp(&keys[b].0).then(keys[a].1.cmp(&keys[b].1))
-            });
-            let mut a = 0;
-            while a < run.len() {
-                let mut b = a + 1;
-                while b < run.len() && keys[run[b]].0 == keys[run[a]].0 {
-                    b += 1;
-                }
-                // Instances of one node are the same node, not a copy.
-                let first = keys[run[a]].1;
-                if let Some(&dup) = run[a + 1..b]
-                    .iter()
-                    .find(|&&k| keys[k].1 != first && same_size(cx, first, keys[k].1))
-                {
-                    pairs.push((run[a], dup));
-                }
-                a = b;
-            }
+            wanted.extend(hashed[i..j].iter().map(|w| (w & INDEX_MASK) as u32));
         }
         i = j;
     }
-    pairs.sort_unstable_by_key(|&(a, _)| keys[a].1);
+    drop(hashed);
+    if wanted.is_empty() {
+        return (Vec::new(), Vec::new());
+    }
+    wanted.sort_unstable();
+    let keys = candidates(tf, &wanted, quantum);
+    let mut run: Vec<usize> = (0..keys.len()).collect();
+    // Groups of equal keys, as (key index, its copy), in source order.
+    run.sort_unstable_by(|&a, &b| {
+        keys[a]
+            .key
+            .cmp(&keys[b].key)
+            .then(keys[a].node.cmp(&keys[b].node))
+    });
+    let mut pairs: Vec<(usize, usize)> = Vec::new();
+    let mut a = 0;
+    while a < run.len() {
+        let mut b = a + 1;
+        while b < run.len() && keys[run[b]].key == keys[run[a]].key {
+            b += 1;
+        }
+        // Instances of one node are the same node, not a copy.
+        let first = keys[run[a]].node;
+        if let Some(&dup) = run[a + 1..b]
+            .iter()
+            .find(|&&k| keys[k].node != first && same_size(tf.scene, first, keys[k].node))
+        {
+            pairs.push((run[a], dup));
+        }
+        a = b;
+    }
+    pairs.sort_unstable_by_key(|&(a, _)| keys[a].node);
+    (keys, pairs)
+}
+
+fn report_duplicates(
+    cx: &mut Checker,
+    keys: &[Candidate],
+    pairs: &[(usize, usize)],
+    first_keyed: Option<NodeId>,
+) {
     let mut reported = 0usize;
     let mut more = 0usize;
-    for &(ka, kd) in &pairs {
-        let first = keys[ka].1;
+    for &(ka, kd) in pairs {
+        let first = keys[ka].node;
         let dup = &keys[kd];
-        {
-            if reported < MAX_REPORTS {
-                reported += 1;
-                let kind = cx.scene.node(first).kind.name();
-                let (a, b) = if first < dup.1 {
-                    (first, dup.1)
-                } else {
-                    (dup.1, first)
-                };
-                let differ = keys[ka].2 != dup.2;
-                let mut d = cx.diag(
-                    code::COINCIDENT_SURFACES,
-                    format!("two identical {}s", kind),
-                    cx.scene.node(b).span,
-                    format!("this `{kind}` is in the same place as…"),
-                );
-                d = cx.label(d, cx.scene.node(a).span, format!("…this `{kind}`"));
-                d = d.with_help(if differ {
-                    "the two have different surfaces and render as a speckled mix; remove one"
-                } else {
-                    "the copy adds nothing but cost; remove one"
-                });
-                cx.push(d);
+        if reported < MAX_REPORTS {
+            reported += 1;
+            let kind = cx.scene.node(first).kind.name();
+            let (a, b) = if first < dup.node {
+                (first, dup.node)
             } else {
-                more += 1;
-            }
+                (dup.node, first)
+            };
+            let differ = keys[ka].surface != dup.surface;
+            let mut d = cx.diag(
+                code::COINCIDENT_SURFACES,
+                format!("two identical {}s", kind),
+                cx.scene.node(b).span,
+                format!("this `{kind}` is in the same place as…"),
+            );
+            d = cx.label(d, cx.scene.node(a).span, format!("…this `{kind}`"));
+            d = d.with_help(if differ {
+                "the two have different surfaces and render as a speckled mix; remove one"
+            } else {
+                "the copy adds nothing but cost; remove one"
+            });
+            cx.push(d);
+        } else {
+            more += 1;
         }
     }
-    if more > 0 {
+    if let (true, Some(first)) = (more > 0, first_keyed) {
         let d = cx
             .diag(
                 code::COINCIDENT_SURFACES,
                 format!("{more} more pairs of identical primitives"),
-                cx.keyword_span(keys[0].1),
+                cx.keyword_span(first),
                 "in this scene",
             )
             .with_help("remove the copies");
@@ -226,17 +392,51 @@ fn duplicates(cx: &mut Checker, keys: Vec<([i64; 7], NodeId, Option<SurfaceId>)>
     }
 }
 
-fn flush_faces(
-    cx: &mut Checker,
+/// The keys, nodes and surfaces of the spheres and boxes with these
+/// indices (sorted) in the order `world` visits them: a second walk, taken
+/// only when some hashes collide.
+fn candidates(tf: &Transforms, wanted: &[u32], quantum: f64) -> Vec<Candidate> {
+    let scene = tf.scene;
+    let mut out = Vec::with_capacity(wanted.len());
+    let mut index = 0u32;
+    let mut count = 0usize;
+    let mut cache = SimilarityCache::default();
+    for &top in &scene.world {
+        let ok = tf.visit(top, true, &mut |node, xf, path| {
+            count += 1;
+            if count > BUDGET || out.len() == wanted.len() {
+                return false;
+            }
+            if let Some(key) = key_of(&scene.node(node).kind, xf, quantum, &mut cache) {
+                if wanted[out.len()] == index {
+                    out.push(Candidate {
+                        key,
+                        node,
+                        surface: surface_of(scene, path),
+                    });
+                }
+                index += 1;
+            }
+            true
+        });
+        if !ok {
+            break;
+        }
+    }
+    out
+}
+
+fn coincident_faces(
+    scene: &Scene,
     list: &[Face],
     owners: &[(NodeId, Option<SurfaceId>, bool)],
-    tol: f64,
-) {
+    scale: Scale,
+) -> Vec<faces::Coincidence> {
     if list.len() < 2 {
-        return;
+        return Vec::new();
     }
-    let solid = |n: NodeId| matches!(cx.scene.node(n).kind, NodeKind::Box { .. });
-    let pairs = faces::coincident(list, tol, cx.an.min_area(), |a, b| {
+    let solid = |n: NodeId| matches!(scene.node(n).kind, NodeKind::Box { .. });
+    faces::coincident(list, scale.tol, scale.min_area, |a, b| {
         let (oa, ob) = (&owners[a.tag], &owners[b.tag]);
         if oa.0 == ob.0 {
             return false;
@@ -244,7 +444,15 @@ fn flush_faces(
         let differ = oa.1 != ob.1 || oa.2 || ob.2;
         // Two solids touching back to back hide the shared face.
         differ && (!(solid(oa.0) && solid(ob.0)) || a.normal.dot(b.normal) > 0.0)
-    });
+    })
+}
+
+fn report_faces(
+    cx: &mut Checker,
+    list: &[Face],
+    owners: &[(NodeId, Option<SurfaceId>, bool)],
+    pairs: &[faces::Coincidence],
+) {
     for p in pairs.iter().take(MAX_REPORTS) {
         let (na, nb) = (owners[list[p.a].tag].0, owners[list[p.b].tag].0);
         let (a, b) = if na < nb { (na, nb) } else { (nb, na) };
@@ -302,9 +510,9 @@ fn area_text(a: f64) -> String {
 /// True if two primitives with equal quantized keys are also equal relative
 /// to their own size (tiny objects in a big scene are not copies just
 /// because both are small).
-fn same_size(cx: &Checker, a: NodeId, b: NodeId) -> bool {
-    let ba = crate::lint::analysis::primitive_bounds(&cx.scene.node(a).kind);
-    let bb = crate::lint::analysis::primitive_bounds(&cx.scene.node(b).kind);
+fn same_size(scene: &Scene, a: NodeId, b: NodeId) -> bool {
+    let ba = crate::lint::analysis::primitive_bounds(&scene.node(a).kind);
+    let bb = crate::lint::analysis::primitive_bounds(&scene.node(b).kind);
     match (ba, bb) {
         (Some(x), Some(y)) => {
             let size = x.diagonal().max(y.diagonal());

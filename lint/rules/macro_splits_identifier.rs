@@ -30,11 +30,16 @@ pub(crate) fn scene(cx: &mut Checker) {
     let map = cx.map;
     let mut macros: HashSet<String> = HashSet::new();
     for f in &map.files {
-        for line in f.text.lines() {
-            let t = line.trim_start();
-            let Some(rest) = t.strip_prefix('#') else {
+        // Directive lines start with `#` after white space: look at each
+        // `#` (memchr: a big scene is tens of megabytes of other lines).
+        let bytes = f.text.as_bytes();
+        for at in memchr::memchr_iter(b'#', bytes) {
+            let start = memchr::memrchr(b'\n', &bytes[..at]).map_or(0, |k| k + 1);
+            if !f.text[start..at].trim_start().is_empty() {
                 continue;
-            };
+            }
+            let end = memchr::memchr(b'\n', &bytes[at..]).map_or(bytes.len(), |k| at + k);
+            let rest = &f.text[at + 1..end];
             let Some(rest) = rest.trim_start().strip_prefix("define") else {
                 continue;
             };

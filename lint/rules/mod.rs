@@ -103,13 +103,15 @@ pub(crate) fn node_hooks(cx: &mut Checker, id: NodeId, node: &Node) {
     }
 }
 
-/// Hooks for the World list (an aggregate without a node).
-pub(crate) fn world_hooks(cx: &mut Checker) {
+/// Hooks for the World list (an aggregate without a node). `RS201` runs
+/// here unless `coincident_surfaces` is false (the checker runs its walk on
+/// a thread of its own and reports it later).
+pub(crate) fn world_hooks(cx: &mut Checker, coincident_surfaces: bool) {
     let world = cx.scene.world.clone();
     if cx.enabled(&c::INCONSISTENT_WINDING) || cx.enabled(&c::INSIDE_OUT_MESH) {
         inconsistent_winding::members(cx, &world);
     }
-    if cx.enabled(&c::COINCIDENT_SURFACES) {
+    if coincident_surfaces && cx.enabled(&c::COINCIDENT_SURFACES) {
         coincident_surfaces::world(cx);
     }
 }

@@ -42,14 +42,15 @@ pub(crate) fn scene(cx: &mut Checker) {
         let line = memchr::memrchr(b'\n', &text[..i]).map_or(0, |k| k + 1);
         text[line] == b'#'
     };
-    // The text is scanned for signs only (memchr: a big scene has tens of
-    // megabytes of it); the parenthesis depth is brought up to date from
+    // The text is scanned for signs right after a digit or a point only (a
+    // big scene has tens of megabytes of text, and a sign in every line);
+    // the parenthesis depth is brought up to date from
     // the last candidate when a sign sits between two digits.
     let mut depth: i32 = 0;
     let mut depth_at = 0usize;
     let mut found: Vec<u32> = Vec::new();
-    for i in memchr::memchr2_iter(b'-', b'+', text) {
-        if i == 0 || i + 1 >= n || !is_num(text[i - 1]) || !is_num(text[i + 1]) {
+    for i in signs_after_numbers(text) {
+        if i + 1 >= n || !is_num(text[i + 1]) {
             continue;
         }
         if in_comment(i) || in_marker(i) {
@@ -132,5 +133,69 @@ pub(crate) fn scene(cx: &mut Checker) {
             d = d.with_fix(fix);
         }
         cx.push(d);
+    }
+}
+
+/// The positions of the `-` and `+` that follow a digit or a point, in
+/// order. Blocks of 32 bytes with none are passed over with a test the
+/// compiler turns into vector instructions: in a big scene nearly every
+/// line has a sign, but after a space, so memchr stops far too often.
+fn signs_after_numbers(text: &[u8]) -> Vec<usize> {
+    const BLOCK: usize = 32;
+    let hit = |prev: u8, b: u8| {
+        let sign = (b == b'-') | (b == b'+');
+        let num = (prev.wrapping_sub(b'0') < 10) | (prev == b'.');
+        sign & num
+    };
+    let mut out = Vec::new();
+    let mut check = |at: usize| {
+        if hit(text[at - 1], text[at]) {
+            out.push(at);
+        }
+    };
+    // Position `at` pairs `text[at - 1]` with `text[at]`.
+    let mut at = 1;
+    while at + BLOCK <= text.len() {
+        let prev: &[u8; BLOCK] = text[at - 1..at - 1 + BLOCK]
+            .try_into()
+            .unwrap_or(&[0; BLOCK]);
+        let cur: &[u8; BLOCK] = text[at..at + BLOCK].try_into().unwrap_or(&[0; BLOCK]);
+        let mut any = false;
+        for k in 0..BLOCK {
+            any |= hit(prev[k], cur[k]);
+        }
+        if any {
+            for k in at..at + BLOCK {
+                check(k);
+            }
+        }
+        at += BLOCK;
+    }
+    while at < text.len() {
+        check(at);
+        at += 1;
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn signs_after_numbers_match_a_plain_scan() {
+        let mut text = Vec::new();
+        let mut state = 7u32;
+        for _ in 0..5000 {
+            state = state.wrapping_mul(1_103_515_245).wrapping_add(12345);
+            text.push(b"0123456789.-+ ex(\n"[(state >> 16) as usize % 18]);
+        }
+        for len in [0, 1, 2, 31, 32, 33, 64, 65, 100, 5000] {
+            let t = &text[..len];
+            let plain: Vec<usize> = (1..t.len())
+                .filter(|&i| {
+                    matches!(t[i], b'-' | b'+') && (t[i - 1].is_ascii_digit() || t[i - 1] == b'.')
+                })
+                .collect();
+            assert_eq!(super::signs_after_numbers(t), plain, "length {len}");
+        }
     }
 }
