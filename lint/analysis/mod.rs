@@ -180,12 +180,7 @@ impl<'a> Analysis<'a> {
         // A plain primitive first: it is never in the map, and most nodes of
         // a big scene are plain primitives.
         if let Some(node) = scene.nodes.get(id.0 as usize) {
-            let plain = node.transforms.is_empty()
-                && !matches!(
-                    node.kind,
-                    NodeKind::Aggregate(_) | NodeKind::Instance { .. }
-                );
-            if plain {
+            if is_plain(node) {
                 return primitive_bounds(&node.kind);
             }
         }
@@ -219,7 +214,13 @@ impl<'a> Analysis<'a> {
                         let mut acc = Aabb::EMPTY;
                         let mut ok = true;
                         for &c in &agg.children {
-                            match self.bounds_at(c, depth + 1) {
+                            // A plain primitive child here, without the
+                            // call: most children of a big aggregate.
+                            let b = match scene.nodes.get(c.0 as usize) {
+                                Some(n) if is_plain(n) => primitive_bounds(&n.kind),
+                                _ => self.bounds_at(c, depth + 1),
+                            };
+                            match b {
                                 Some(b) => acc = acc.union(&b),
                                 None => ok = false,
                             }
@@ -334,10 +335,7 @@ impl<'a> Transforms<'a> {
                     // A child without transform that is a primitive is
                     // visited here: most of a big scene, and what `collect`
                     // would do with it.
-                    let leaf = self.scene.nodes.get(c.0 as usize).is_some_and(|n| {
-                        n.transforms.is_empty()
-                            && !matches!(n.kind, NodeKind::Aggregate(_) | NodeKind::Instance { .. })
-                    });
+                    let leaf = self.scene.nodes.get(c.0 as usize).is_some_and(is_plain);
                     let go = if leaf && path.len() <= MAX_DEPTH {
                         path.push(c);
                         let go = f(c, &xf, path);
@@ -362,6 +360,15 @@ impl<'a> Transforms<'a> {
         path.pop();
         ok
     }
+}
+
+/// A primitive without transforms: its bounds and pieces need no lookup.
+fn is_plain(node: &Node) -> bool {
+    node.transforms.is_empty()
+        && !matches!(
+            node.kind,
+            NodeKind::Aggregate(_) | NodeKind::Instance { .. }
+        )
 }
 
 /// A primitive (or a nested CSG node) under some node, with its transform

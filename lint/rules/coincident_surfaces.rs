@@ -254,29 +254,31 @@ fn sort_by_high_bits(words: &mut Vec<u64>, low: u32) {
         return;
     }
     const DIGIT: u32 = 11;
-    let mut other = vec![0u64; words.len()];
-    let mut counts = vec![0usize; 1 << DIGIT];
-    let mut shift = low;
-    while shift < 64 {
-        let width = DIGIT.min(64 - shift);
-        let mask = (1u64 << width) - 1;
-        counts.iter_mut().for_each(|c| *c = 0);
-        for &w in words.iter() {
-            counts[((w >> shift) & mask) as usize] += 1;
+    let digits: Vec<(u32, u64)> = (low..64)
+        .step_by(DIGIT as usize)
+        .map(|shift| (shift, (1u64 << DIGIT.min(64 - shift)) - 1))
+        .collect();
+    // The counts of every digit in one read of the words.
+    let mut counts = vec![[0usize; 1 << DIGIT]; digits.len()];
+    for &w in words.iter() {
+        for (count, &(shift, mask)) in counts.iter_mut().zip(&digits) {
+            count[((w >> shift) & mask) as usize] += 1;
         }
+    }
+    let mut other = vec![0u64; words.len()];
+    for (count, &(shift, mask)) in counts.iter_mut().zip(&digits) {
         let mut sum = 0;
-        for c in counts.iter_mut() {
+        for c in count.iter_mut() {
             let n = *c;
             *c = sum;
             sum += n;
         }
         for &w in words.iter() {
             let digit = ((w >> shift) & mask) as usize;
-            other[counts[digit]] = w;
-            counts[digit] += 1;
+            other[count[digit]] = w;
+            count[digit] += 1;
         }
         std::mem::swap(words, &mut other);
-        shift += width;
     }
 }
 
