@@ -718,7 +718,8 @@ fn gltf_base_color_textures_render_and_embedded_images_are_written_beside() {
         format!(
             r#"{{"asset": {{"version": "2.0"}}, "scenes": [{{"nodes": [0]}}], "nodes": [{{"mesh": 0}}],
 "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0, "TEXCOORD_0": 1}}, "indices": 2, "material": 0}}]}}],
-"materials": [{{"name": "quad", "pbrMetallicRoughness": {{"baseColorTexture": {{"index": 0}}, "metallicFactor": 0}},
+"materials": [{{"name": "quad", "pbrMetallicRoughness": {{"baseColorTexture": {{"index": 0,
+                 "extensions": {{"KHR_texture_transform": {{"scale": [1, 1]}}}}}}, "metallicFactor": 0}},
                "normalTexture": {{"index": 0}}}}],
 "textures": [{{"source": 0}}],
 "images": [{{"name": "colours", "bufferView": 3, "mimeType": "image/png"}}],
@@ -757,6 +758,12 @@ fn gltf_base_color_textures_render_and_embedded_images_are_written_beside() {
             o.diagnostics
                 .iter()
                 .any(|d| d.code.code == "RS956" && d.message.contains("normal maps")),
+            "{input}"
+        );
+        assert!(
+            o.diagnostics
+                .iter()
+                .any(|d| d.code.code == "RS956" && d.message.contains("KHR_texture_transform")),
             "{input}"
         );
         // The embedded PNG is written beside the .ray, as it was.
