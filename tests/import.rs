@@ -777,6 +777,32 @@ fn gltf_base_color_textures_render_and_embedded_images_are_written_beside() {
         );
         assert_quadrants_upright(&dir, &ray, input);
     }
+    // An image file beside the glTF file: named by its path from the .ray.
+    let external = |uri: &str| {
+        json(&embedded).replace(
+            r#"{"name": "colours", "bufferView": 3, "mimeType": "image/png"}"#,
+            &format!(r#"{{"uri": "{uri}"}}"#),
+        )
+    };
+    std::fs::write(dir.join("ext.gltf"), external("quad_colours.png")).expect("write");
+    std::fs::create_dir_all(dir.join("out")).expect("mkdir");
+    let o = convert(
+        &dir.join("ext.gltf"),
+        &dir.join("out/ext.ray"),
+        &ConvertOptions::default(),
+        &LoadOptions::default(),
+    );
+    assert!(o.stats.is_some());
+    let text = std::fs::read_to_string(dir.join("out/ext.ray")).expect("read");
+    assert!(text.contains("texture image ../quad_colours.png"), "{text}");
+    assert_quadrants_upright(&dir.join("out"), "ext.ray", "external image");
+    // A missing image: RS955 at its uri, the geometry still comes through.
+    let missing = dir.join("missing.gltf");
+    std::fs::write(&missing, external("nothere.png")).expect("write");
+    let (scene, diags) = import(&missing, None);
+    let got = located(&scene, &diags);
+    assert!(got.contains(&("RS955".to_string(), 7, 20)), "{got:?}");
+    assert_eq!(scene.primitive_counts(), vec![("triangleuv", 2)]);
     // Reading alone (no .ray to write beside): the embedded image is named
     // as left out.
     let (_, diags) = import(&dir.join("quad.glb"), None);

@@ -1204,11 +1204,35 @@ impl GltfReader<'_> {
                 }
                 let resolved = std::fs::canonicalize(&file).unwrap_or(file);
                 let written = relative_name(&resolved, self.output_dir.unwrap_or(self.image_dir));
-                let r = Some(FileRef {
-                    written: written.into(),
-                    resolved: Some(resolved),
-                    span: Span::default(),
-                });
+                let r = match (self.output_dir, std::fs::read(&resolved)) {
+                    (Some(out), Ok(bytes))
+                        if !crate::converters::ray::lexical::is_file_name(&written) =>
+                    {
+                        let stem = resolved
+                            .file_stem()
+                            .map(|s| s.to_string_lossy().into_owned())
+                            .unwrap_or_else(|| name.clone());
+                        let copied = self.images.add(out, "", &stem, bytes);
+                        self.places.report(
+                            self.pending,
+                            Diagnostic::new(
+                                codes::MESH_ELEMENT_DROPPED,
+                                format!(
+                                    "rayshade cannot write the file name `{written}` (names are words and paths of words); the image is copied beside the .ray as `{}`",
+                                    copied.written
+                                ),
+                            ),
+                            &format!("{at}.uri"),
+                            "copied",
+                        );
+                        Some(copied)
+                    }
+                    _ => Some(FileRef {
+                        written: written.into(),
+                        resolved: Some(resolved),
+                        span: Span::default(),
+                    }),
+                };
                 self.image_refs.insert(index, r.clone());
                 return r;
             }

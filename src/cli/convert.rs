@@ -179,9 +179,11 @@ pub fn run(args: &ConvertArgs, matches: &ArgMatches) -> u8 {
     match outcome.stats {
         Some(s) => {
             if !args.quiet && Format::from_path(&args.output) == Some(Format::Ray) {
+                // With the images an imported mesh embeds, written beside.
+                let files: Vec<String> = s.files.iter().map(|f| f.display().to_string()).collect();
                 eprint_safe(&format!(
                     "wrote {}: {} nodes, {} bytes; {}\n",
-                    args.output.display(),
+                    files.join(", "),
                     s.nodes,
                     s.bytes,
                     counted(outcome.diagnostics.warning_count(), "warning")
