@@ -1608,6 +1608,23 @@ mod tests {
     use super::*;
 
     #[test]
+    fn map_arguments_keep_scale_offset_and_names_with_spaces() {
+        let m = MapArgs::parse("-blendu on -s 2 3 1 -o 0.5 -clamp on -mm 0 1 my tex.png");
+        assert_eq!(m.file, Some(("my tex.png", 45)));
+        assert_eq!(m.scale, [2.0, 3.0]);
+        assert_eq!(m.offset, [0.5, 0.0]);
+        assert_eq!(m.ignored, vec!["-clamp", "-mm"]);
+        let plain = MapArgs::parse("tex.png");
+        assert_eq!(plain.file, Some(("tex.png", 0)));
+        assert!(plain.ignored.is_empty());
+        // A zero scale cannot be inverted: named, not used.
+        let zero = MapArgs::parse("-s 0 1 t.png");
+        assert_eq!(zero.scale, [1.0, 1.0]);
+        assert_eq!(zero.ignored, vec!["-s"]);
+        assert_eq!(MapArgs::parse("-bm 2").file, None);
+    }
+
+    #[test]
     fn fast_numbers_equal_the_general_parser() {
         for t in [
             "0",
