@@ -47,6 +47,14 @@ fn raw(v: serde_json::Value) -> json::Extras {
     serde_json::value::to_raw_value(&v).ok()
 }
 
+/// Appends little-endian floats (a byte slice per value: `flat_map` over
+/// the bytes costs several times more).
+fn put_f32s(out: &mut Vec<u8>, values: &[f32]) {
+    for x in values {
+        out.extend_from_slice(&x.to_le_bytes());
+    }
+}
+
 fn f3(v: DVec3) -> [f32; 3] {
     [v.x as f32, v.y as f32, v.z as f32]
 }
@@ -410,7 +418,7 @@ impl Backend for GltfWriter {
                         lo[k] = lo[k].min(p[k]);
                         hi[k] = hi[k].max(p[k]);
                     }
-                    bin.data.extend(p.iter().flat_map(|x| x.to_le_bytes()));
+                    put_f32s(&mut bin.data, &p);
                 }
                 let vp = Self::view_from(
                     &mut root,
@@ -435,8 +443,7 @@ impl Backend for GltfWriter {
                     } else {
                         glam::Vec3::Z
                     };
-                    bin.data
-                        .extend(n.to_array().iter().flat_map(|x| x.to_le_bytes()));
+                    put_f32s(&mut bin.data, &n.to_array());
                 }
                 let vn = Self::view_from(
                     &mut root,
@@ -482,12 +489,14 @@ impl Backend for GltfWriter {
                 bin.align();
                 let at_idx = bin.data.len();
                 let ctype = if n <= u16::MAX as usize {
-                    bin.data
-                        .extend(indices.iter().flat_map(|&i| (i as u16).to_le_bytes()));
+                    for &i in &indices {
+                        bin.data.extend_from_slice(&(i as u16).to_le_bytes());
+                    }
                     json::accessor::ComponentType::U16
                 } else {
-                    bin.data
-                        .extend(indices.iter().flat_map(|&i| i.to_le_bytes()));
+                    for &i in &indices {
+                        bin.data.extend_from_slice(&i.to_le_bytes());
+                    }
                     json::accessor::ComponentType::U32
                 };
                 let vi = Self::view_from(

@@ -381,29 +381,32 @@ fn plain_decimal(b: &[u8]) -> Option<f64> {
         b'+' => (false, &b[1..]),
         _ => (false, b),
     };
+    // Digits, then optionally a point and more digits; nothing else.
     let mut mantissa: u64 = 0;
-    let mut count = 0usize;
-    let mut frac: Option<usize> = None;
-    for (i, &c) in digits.iter().enumerate() {
-        match c {
-            b'0'..=b'9' => {
-                mantissa = mantissa * 10 + u64::from(c - b'0');
-                count += 1;
-                if count > 15 {
-                    return None;
-                }
-            }
-            b'.' if frac.is_none() => frac = Some(i),
-            _ => return None,
-        }
+    let mut i = 0;
+    while i < digits.len() && digits[i].is_ascii_digit() {
+        mantissa = mantissa
+            .wrapping_mul(10)
+            .wrapping_add(u64::from(digits[i] - b'0'));
+        i += 1;
     }
-    if count == 0 {
+    let whole = i;
+    let mut scale = 0;
+    if i < digits.len() && digits[i] == b'.' {
+        i += 1;
+        let start = i;
+        while i < digits.len() && digits[i].is_ascii_digit() {
+            mantissa = mantissa
+                .wrapping_mul(10)
+                .wrapping_add(u64::from(digits[i] - b'0'));
+            i += 1;
+        }
+        scale = i - start;
+    }
+    let count = whole + scale;
+    if i != digits.len() || count == 0 || count > 15 {
         return None;
     }
-    let scale = match frac {
-        Some(i) => digits.len() - i - 1,
-        None => 0,
-    };
     let v = mantissa as f64 / POW10[scale];
     Some(if neg { -v } else { v })
 }

@@ -472,11 +472,19 @@ impl<K: CsgKernel> Builder<'_, K> {
         if plain && cached.is_none() {
             // Exactly sized for a mesh of triangles (doubling would leave
             // up to half of a large mesh's vertex arrays unused).
-            let triangles = children
-                .iter()
-                .filter(|&&c| matches!(self.scene.node(c).kind, NodeKind::Triangle(_)))
-                .count();
-            batch.reserve(3 * triangles, triangles);
+            let (mut vertices, mut triangles) = (0, 0);
+            for &c in children {
+                match &self.scene.node(c).kind {
+                    NodeKind::Triangle(_) => (vertices, triangles) = (vertices + 3, triangles + 1),
+                    // Simple polygons give no new points.
+                    NodeKind::Poly(v) => {
+                        (vertices, triangles) =
+                            (vertices + v.len(), triangles + v.len().saturating_sub(2))
+                    }
+                    _ => {}
+                }
+            }
+            batch.reserve(vertices, triangles);
         }
         let mut pieces: Vec<Mesh> = Vec::new();
         for &c in children {

@@ -5,8 +5,10 @@
 //!
 //! Run with `cargo bench --bench import`. Every measurement is its own
 //! process, timed and its peak memory taken by `/usr/bin/time` (wall
-//! seconds, max RSS), best of three runs: the machine is shared and noisy,
-//! so the figures to compare are the ratios printed, not the seconds.
+//! seconds, user + system CPU seconds, max RSS), best of three runs: the
+//! machine is shared and noisy, so the figures to compare are the ratios
+//! printed (of CPU time, which other processes disturb less than wall
+//! time), not the seconds.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -74,12 +76,21 @@ fn child(mode: &str, input: &Path, output: Option<&Path>) {
     }
 }
 
-/// Runs a command under `/usr/bin/time`; (seconds, peak KiB), best of 3.
-fn measure(cmd: &[&str]) -> Option<(f64, u64)> {
-    let mut best: Option<(f64, u64)> = None;
+/// Runs a command under `/usr/bin/time`; (wall seconds, CPU seconds, peak
+/// KiB), each the best of 3.
+fn measure(cmd: &[&str]) -> Option<(f64, f64, u64)> {
+    measure_repeated(cmd, 1)
+}
+
+/// [`measure`] of `reps` runs in a row (by a shell loop, whose resource
+/// usage includes its children's), divided by `reps`: `time` counts in
+/// hundredths of a second, too coarse for a run of a few of them.
+fn measure_repeated(cmd: &[&str], reps: usize) -> Option<(f64, f64, u64)> {
+    let script = format!("for i in $(seq {reps}); do \"$@\" || exit 1; done");
+    let mut best: Option<(f64, f64, u64)> = None;
     for _ in 0..3 {
         let out = Command::new("/usr/bin/time")
-            .args(["-f", "TIME %e %M"])
+            .args(["-f", "TIME %e %U %S %M", "sh", "-c", &script, "sh"])
             .args(cmd)
             .output()
             .ok()?;
@@ -94,11 +105,14 @@ fn measure(cmd: &[&str]) -> Option<(f64, u64)> {
         let err = String::from_utf8_lossy(&out.stderr);
         let line = err.lines().rev().find(|l| l.starts_with("TIME "))?;
         let mut f = line.split_whitespace().skip(1);
-        let s: f64 = f.next()?.parse().ok()?;
+        let wall: f64 = f.next()?.parse().ok()?;
+        let user: f64 = f.next()?.parse().ok()?;
+        let sys: f64 = f.next()?.parse().ok()?;
         let k: u64 = f.next()?.parse().ok()?;
+        let (wall, cpu) = (wall / reps as f64, (user + sys) / reps as f64);
         best = Some(match best {
-            Some((bs, bk)) => (bs.min(s), bk.min(k)),
-            None => (s, k),
+            Some((bw, bc, bk)) => (bw.min(wall), bc.min(cpu), bk.min(k)),
+            None => (wall, cpu, k),
         });
     }
     best
@@ -124,46 +138,55 @@ fn main() {
     let big_s = big.to_str().expect("utf-8 path");
     let ours_glb = tmp.join("gears-import.glb");
     let assimp_glb = tmp.join("gears-assimp.glb");
-    println!("{:<44} {:>9} {:>10}", "measurement", "seconds", "peak MiB");
-    let show = |name: &str, m: Option<(f64, u64)>| {
-        if let Some((s, k)) = m {
-            println!("{name:<44} {s:>9.3} {:>10.1}", k as f64 / 1024.0);
+    println!(
+        "{:<44} {:>9} {:>9} {:>10}",
+        "measurement", "wall s", "cpu s", "peak MiB"
+    );
+    let show = |name: &str, m: Option<(f64, f64, u64)>| {
+        if let Some((w, c, k)) = m {
+            println!("{name:<44} {w:>9.3} {c:>9.3} {:>10.1}", k as f64 / 1024.0);
         } else {
-            println!("{name:<44} {:>9} {:>10}", "-", "-");
+            println!("{name:<44} {:>9} {:>9} {:>10}", "-", "-", "-");
         }
-        m
+        m.map(|(_, c, k)| (c, k))
     };
     show(
-        "import gears.obj",
-        measure(&[me, "--child", "import", gears_s]),
+        "import gears.obj (mean of 10)",
+        measure_repeated(&[me, "--child", "import", gears_s], 10),
     );
     show(
         "import million.obj (1,000,000 triangles)",
         measure(&[me, "--child", "import", big_s]),
     );
     let ours = show(
-        "rayshade: gears.obj → .glb",
-        measure(&[
-            me,
-            "--child",
-            "glb",
-            gears_s,
-            ours_glb.to_str().expect("utf-8"),
-        ]),
+        "rayshade: gears.obj → .glb (mean of 10)",
+        measure_repeated(
+            &[
+                me,
+                "--child",
+                "glb",
+                gears_s,
+                ours_glb.to_str().expect("utf-8"),
+            ],
+            10,
+        ),
     );
     let assimp = show(
-        "assimp export gears.obj gears.glb -fglb2",
-        measure(&[
-            "assimp",
-            "export",
-            gears_s,
-            assimp_glb.to_str().expect("utf-8"),
-            "-fglb2",
-        ]),
+        "assimp export gears.obj gears.glb -fglb2 (10)",
+        measure_repeated(
+            &[
+                "assimp",
+                "export",
+                gears_s,
+                assimp_glb.to_str().expect("utf-8"),
+                "-fglb2",
+            ],
+            10,
+        ),
     );
     if let (Some((s, k)), Some((as_, ak))) = (ours, assimp) {
         println!(
-            "gears.obj → .glb: assimp takes {:.2}× our time and {:.2}× our memory (target: ≥ 3× time, > 1× memory)",
+            "gears.obj → .glb: assimp takes {:.2}× our CPU time and {:.2}× our memory (target: ≥ 3× time, > 1× memory)",
             as_ / s.max(1e-9),
             ak as f64 / k.max(1) as f64
         );
@@ -192,7 +215,7 @@ fn main() {
     );
     if let (Some((s, k)), Some((as_, ak))) = (ours, assimp) {
         println!(
-            "million.obj → .glb: assimp takes {:.2}× our time and {:.2}× our memory (target: > 1× time, > 1× memory)",
+            "million.obj → .glb: assimp takes {:.2}× our CPU time and {:.2}× our memory (target: > 1× time, > 1× memory)",
             as_ / s.max(1e-9),
             ak as f64 / k.max(1) as f64
         );

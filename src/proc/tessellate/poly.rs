@@ -125,12 +125,20 @@ fn is_simple(p: &[DVec2], eps: f64) -> bool {
             return false;
         }
     }
-    let mut order: Vec<u32> = (0..n as u32).collect();
-    let lo = |i: u32| {
-        let (a, b) = edge(i as usize);
-        a.x.min(b.x)
-    };
-    order.sort_unstable_by(|&i, &j| lo(i).total_cmp(&lo(j)));
+    // Edges by their leftmost x (keys computed once, not per comparison).
+    let mut order: Vec<(f64, u32)> = (0..n)
+        .map(|i| {
+            let (a, b) = edge(i);
+            (a.x.min(b.x), i as u32)
+        })
+        .collect();
+    order.sort_unstable_by(|x, y| x.0.total_cmp(&y.0));
+    let right: Vec<f64> = (0..n)
+        .map(|i| {
+            let (a, b) = edge(i);
+            a.x.max(b.x)
+        })
+        .collect();
     // `eps` is an area; as a distance along x, relative to the size.
     let size = p
         .iter()
@@ -138,13 +146,10 @@ fn is_simple(p: &[DVec2], eps: f64) -> bool {
         .max(1e-300);
     let slack = eps / size;
     let mut active: Vec<u32> = Vec::new();
-    for &i in &order {
+    for &(left, i) in &order {
         let (a, b) = edge(i as usize);
-        let x0 = a.x.min(b.x) - slack;
-        active.retain(|&j| {
-            let (c, d) = edge(j as usize);
-            c.x.max(d.x) >= x0
-        });
+        let x0 = left - slack;
+        active.retain(|&j| right[j as usize] >= x0);
         for &j in &active {
             let adjacent = (i as usize + 1) % n == j as usize || (j as usize + 1) % n == i as usize;
             if adjacent {
@@ -235,11 +240,19 @@ fn ear_clip(p: &[DVec2]) -> Option<Vec<[u32; 3]>> {
         let (a, c) = (prev[i as usize], next[i as usize]);
         let is_ear = !reflex[i as usize] && {
             let (pa, pb, pc) = (p[a as usize], p[i as usize], p[c as usize]);
+            // The ear's box, grown by the tolerance: most reflex corners
+            // are outside it.
+            let (lo, hi) = (pa.min(pb).min(pc), pa.max(pb).max(pc));
+            let grow = DVec2::splat(eps / (hi - lo).max_element().max(1e-300));
+            let (lo, hi) = (lo - grow, hi + grow);
             reflex_list.iter().all(|&r| {
+                let q = p[r as usize];
+                if q.x < lo.x || q.x > hi.x || q.y < lo.y || q.y > hi.y {
+                    return true;
+                }
                 if r == a || r == c || !reflex[r as usize] {
                     return true;
                 }
-                let q = p[r as usize];
                 // In or on the ear (within eps): not an ear.
                 !(orient(pa, pb, q) >= -eps
                     && orient(pb, pc, q) >= -eps
@@ -256,12 +269,14 @@ fn ear_clip(p: &[DVec2]) -> Option<Vec<[u32; 3]>> {
         prev[c as usize] = a;
         left -= 1;
         idle = 0;
+        let mut turned = false;
         for v in [a, c] {
             if reflex[v as usize] && corner(&prev, &next, v) > eps {
                 reflex[v as usize] = false;
+                turned = true;
             }
         }
-        if reflex_list.len() > 64 {
+        if turned {
             reflex_list.retain(|&r| reflex[r as usize]);
         }
         // Continue from the previous corner: new ears appear next to the
