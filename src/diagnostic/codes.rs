@@ -225,7 +225,7 @@ codes! {
     INVALID_MESH_FILE = "RS957", "invalid-mesh-file", Error,
         "a mesh file that cannot be read at all (not glTF, a missing buffer)";
     MESH_TRIANGULATED = "RS958", "mesh-triangulated", Info,
-        "non-planar polygons, or polygons with normals or uvs, written as triangles";
+        "polygons written as triangles (non-planar, with normals or uvs, or in a smoothing group); said once per mesh with the count";
 
     // ---- the `.ray` writer and `rayshade fmt`: RS970-RS979
     UNWRITABLE_VALUE = "RS970", "unwritable-value", Error,
