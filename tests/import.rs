@@ -575,3 +575,44 @@ fn smoothing_groups_meeting_at_an_edge_keep_a_crease() {
         .count();
     assert_eq!(kept, 2);
 }
+
+#[test]
+fn faces_before_their_vertices_are_resolved_at_the_end() {
+    let dir = fresh_dir("import-forward");
+    let obj = dir.join("forward.obj");
+    // The second face names vertices 4 to 6 before they are defined; the
+    // third names a vertex the file never defines.
+    std::fs::write(
+        &obj,
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nusemtl late\nf 4 5 6\nf 1 2 7\n\
+         v 0 0 1\nv 1 0 1\nv 0 1 1\n",
+    )
+    .expect("write");
+    let (scene, diags) = import(&obj, None);
+    assert_eq!(scene.primitive_counts(), vec![("triangle", 2)]);
+    // The late face keeps the material it was read with.
+    let late = scene
+        .nodes
+        .iter()
+        .find(|n| matches!(&n.kind, NodeKind::Triangle(t) if t.points[0].z == 1.0))
+        .expect("the forward face is built");
+    let surface = late.surface.surface().expect("a surface");
+    assert_eq!(
+        scene.surfaces[surface.0 as usize].name.as_deref(),
+        Some("late")
+    );
+    let got = located(&scene, &diags);
+    assert!(got.contains(&("RS951".to_string(), 7, 7)), "{got:?}");
+    let note: Vec<_> = diags
+        .iter()
+        .filter(|d| d.code.code == "RS951" && d.severity == Severity::Info)
+        .collect();
+    assert_eq!(note.len(), 1);
+    assert!(
+        note[0].message.starts_with("2 faces refer to"),
+        "{}",
+        note[0].message
+    );
+    let p = scene.source.map.position(note[0].labels[0].span);
+    assert_eq!((p.line, p.column), (6, 1));
+}

@@ -20,7 +20,9 @@
 //!   faces or more → a `grid`.
 //!
 //! Indices refer to elements defined before the face (negative ones count
-//! back from the last), as the OBJ specification says.
+//! back from the last), as the OBJ specification says; a face that refers
+//! to elements defined after it is built once the whole file is read, as
+//! other readers do, with a note (RS951, info).
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -79,8 +81,11 @@ pub fn read_obj_text(
         face_nodes: Vec::new(),
         faces: 0,
         smoothing: Smoothing::default(),
+        forward: Vec::new(),
+        corner_spans: Vec::new(),
     };
     reader.parse(unit.main_text(), &mut scene, &mut pending);
+    reader.resolve_forward(&mut scene, &mut pending);
 
     // Material libraries: appended to the unit so their diagnostics point
     // into them.
@@ -234,6 +239,21 @@ struct ObjReader {
     face_nodes: Vec<NodeId>,
     faces: usize,
     smoothing: Smoothing,
+    /// Faces that refer to elements defined after them.
+    forward: Vec<ForwardFace>,
+    /// Scratch: the tokens of the face being read.
+    corner_spans: Vec<Span>,
+}
+
+/// A face with a forward reference, kept with the state it was read in.
+struct ForwardFace {
+    corners: Vec<Corner>,
+    /// Each corner's token.
+    corner_spans: Vec<Span>,
+    span: Span,
+    group: Option<usize>,
+    material: Option<u32>,
+    smoothing: u32,
 }
 
 /// Smoothing groups (`s N`): the vertex normals of faces that have none,
@@ -629,8 +649,11 @@ impl ObjReader {
     ) {
         self.corners.clear();
         let mut ok = true;
+        let mut forward = false;
+        self.corner_spans.clear();
         while let Some((t, s)) = toks.next_token() {
-            match self.corner(t, s, pending) {
+            self.corner_spans.push(s);
+            match self.corner(t, s, pending, &mut forward) {
                 Some(c) => self.corners.push(c),
                 None => ok = false,
             }
@@ -638,6 +661,23 @@ impl ObjReader {
         if !ok {
             return;
         }
+        if forward && self.corners.len() >= 3 {
+            self.forward.push(ForwardFace {
+                corners: self.corners.clone(),
+                corner_spans: self.corner_spans.clone(),
+                span: line_span,
+                group: self.current_group,
+                material: self.current_material,
+                smoothing: self.smoothing.group,
+            });
+            return;
+        }
+        self.build(line_span, scene, pending);
+    }
+
+    /// Builds the face of the corners in `self.corners`, in the current
+    /// group, material and smoothing group.
+    fn build(&mut self, line_span: Span, scene: &mut Scene, pending: &mut Pending) {
         if self.corners.len() < 3 {
             pending.push(
                 Diagnostic::new(
@@ -740,8 +780,96 @@ impl ObjReader {
         self.faces += 1;
     }
 
+    /// Builds the faces that refer to elements defined after them, now that
+    /// the whole file is read. The OBJ specification says indices refer to
+    /// earlier lines, but readers (tobj, assimp, Blender) resolve them
+    /// against the whole file, and files that rely on it exist: they are
+    /// built, with one note for the file; indices still out of range are
+    /// reported and their faces left out.
+    fn resolve_forward(&mut self, scene: &mut Scene, pending: &mut Pending) {
+        let faces = std::mem::take(&mut self.forward);
+        let Some(first) = faces.first() else {
+            return;
+        };
+        pending.push(
+            Diagnostic::new(
+                codes::MESH_INDEX,
+                format!(
+                    "{} face{} refer{} to vertices, normals or texture coordinates defined after {}; resolved once the whole file was read",
+                    faces.len(),
+                    if faces.len() == 1 { "" } else { "s" },
+                    if faces.len() == 1 { "s" } else { "" },
+                    if faces.len() == 1 { "it" } else { "them" },
+                ),
+            )
+            .with_severity(crate::diagnostic::Severity::Info)
+            .with_help("OBJ indices refer to earlier lines; for files every reader takes, put the faces after their vertices"),
+            first.span,
+            "the first one",
+        );
+        let (group, material, smoothing) = (
+            self.current_group,
+            self.current_material,
+            self.smoothing.group,
+        );
+        for f in faces {
+            let counts = [
+                ("vertex", self.positions.len()),
+                ("texture coordinate", self.uvs.len()),
+                ("normal", self.normals.len()),
+            ];
+            let out_of_range = f.corners.iter().enumerate().find_map(|(k, c)| {
+                [Some(c.v), c.vt, c.vn]
+                    .into_iter()
+                    .zip(counts)
+                    .find_map(|(i, (what, count))| {
+                        i.filter(|&i| i as usize >= count)
+                            .map(|i| (k, i, what, count))
+                    })
+            });
+            if let Some((k, i, what, count)) = out_of_range {
+                let plural = if what == "vertex" {
+                    "vertices".to_string()
+                } else {
+                    format!("{what}s")
+                };
+                let defined = match count {
+                    0 => format!("the file defines no {what}"),
+                    1 => format!("the file defines 1 {what}"),
+                    n => format!("the file defines {n} {plural}"),
+                };
+                pending.push(
+                    Diagnostic::new(
+                        codes::MESH_INDEX,
+                        format!("{what} index {} is out of range: {defined}", i as u64 + 1),
+                    )
+                    .with_help("the face is left out"),
+                    f.corner_spans.get(k).copied().unwrap_or(f.span),
+                    "no such element",
+                );
+                continue;
+            }
+            self.current_group = f.group;
+            self.current_material = f.material;
+            self.smoothing.group = f.smoothing;
+            self.corners = f.corners;
+            self.build(f.span, scene, pending);
+        }
+        (
+            self.current_group,
+            self.current_material,
+            self.smoothing.group,
+        ) = (group, material, smoothing);
+    }
+
     /// `v`, `v/vt`, `v//vn`, `v/vt/vn`.
-    fn corner(&self, t: &str, s: Span, pending: &mut Pending) -> Option<Corner> {
+    fn corner(
+        &self,
+        t: &str,
+        s: Span,
+        pending: &mut Pending,
+        forward: &mut bool,
+    ) -> Option<Corner> {
         let mut parts = t.split('/');
         let v = parts.next().unwrap_or("");
         let vt = parts.next().filter(|x| !x.is_empty());
@@ -757,7 +885,7 @@ impl ObjReader {
             );
             return None;
         }
-        let v = resolve(v, self.positions.len(), "vertex", s, pending)?;
+        let v = resolve(v, self.positions.len(), "vertex", s, pending, forward)?;
         let vt = match vt {
             Some(x) => Some(resolve(
                 x,
@@ -765,11 +893,19 @@ impl ObjReader {
                 "texture coordinate",
                 s,
                 pending,
+                forward,
             )?),
             None => None,
         };
         let vn = match vn {
-            Some(x) => Some(resolve(x, self.normals.len(), "normal", s, pending)?),
+            Some(x) => Some(resolve(
+                x,
+                self.normals.len(),
+                "normal",
+                s,
+                pending,
+                forward,
+            )?),
             None => None,
         };
         Some(Corner { v, vt, vn })
@@ -873,7 +1009,17 @@ fn bad_number(pending: &mut Pending, t: &str, s: Span, what: &str) {
 }
 
 /// A 1-based (or negative, relative) OBJ index → 0-based.
-fn resolve(t: &str, count: usize, what: &str, s: Span, pending: &mut Pending) -> Option<u32> {
+/// A positive index past `count` is a forward reference: `Some` of it,
+/// unchecked, with `forward` set (the face is built once the whole file
+/// has been read, [`ObjReader::resolve_forward`]).
+fn resolve(
+    t: &str,
+    count: usize,
+    what: &str,
+    s: Span,
+    pending: &mut Pending,
+    forward: &mut bool,
+) -> Option<u32> {
     let Ok(i) = t.parse::<i64>() else {
         pending.push(
             Diagnostic::new(codes::MESH_SYNTAX, format!("`{t}` is not a {what} index"))
@@ -890,6 +1036,10 @@ fn resolve(t: &str, count: usize, what: &str, s: Span, pending: &mut Pending) ->
     } else {
         -1
     };
+    if i > 0 && index >= count as i64 && index < u32::MAX as i64 {
+        *forward = true;
+        return Some(index as u32);
+    }
     if index < 0 || index >= count as i64 {
         let defined = match count {
             0 => format!("no {what} is defined before it"),
