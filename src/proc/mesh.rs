@@ -90,6 +90,33 @@ impl MeshAppender {
         }
     }
 
+    /// Appends new vertices and triangles over them (indices from 0 at the
+    /// first new vertex), all from one source, as [`Self::push`] of their
+    /// mesh would.
+    pub fn push_indexed(
+        &mut self,
+        vertices: impl IntoIterator<Item = (DVec3, DVec3, DVec2)>,
+        triangles: &[[u32; 3]],
+        source: Provenance,
+    ) {
+        let m = &mut self.mesh;
+        let next = m.sources.len() as u32;
+        let s = *self.index.entry(source).or_insert(next);
+        if s == next {
+            m.sources.push(source);
+        }
+        let base = m.positions.len() as u32;
+        for (p, n, uv) in vertices {
+            m.positions.push(p);
+            m.normals.push(n);
+            m.uvs.push(uv);
+        }
+        for t in triangles {
+            m.triangles.push(t.map(|i| i + base));
+            m.tri_source.push(s);
+        }
+    }
+
     /// Makes room for this many more vertices and triangles.
     pub fn reserve(&mut self, vertices: usize, triangles: usize) {
         let m = &mut self.mesh;

@@ -504,21 +504,34 @@ impl<K: CsgKernel> Builder<'_, K> {
                 // The common case of imported meshes, a plain triangle:
                 // appended as it is, without a mesh of its own (a million
                 // of them made a million small meshes).
-                if let (NodeKind::Triangle(t), true) = (&node.kind, plain) {
-                    if node.transforms.is_empty() && node.textures.is_empty() {
-                        let vertices = triangle_vertices(t);
-                        let b = Aabb::of_points(vertices.map(|v| v.0));
-                        let far = b.center().length() > 4096.0 * b.size().max_element().max(1e-300);
-                        if !far {
-                            let surface = node
-                                .surface
-                                .surface()
-                                .or(ctx.outer)
-                                .unwrap_or(SurfaceId::DEFAULT);
+                // Plain polygons too (the quads and gear faces of imported
+                // meshes).
+                if plain && node.transforms.is_empty() && node.textures.is_empty() {
+                    let far =
+                        |b: Aabb| b.center().length() > 4096.0 * b.size().max_element().max(1e-300);
+                    let surface = node
+                        .surface
+                        .surface()
+                        .or(ctx.outer)
+                        .unwrap_or(SurfaceId::DEFAULT);
+                    match &node.kind {
+                        NodeKind::Triangle(t) => {
+                            let vertices = triangle_vertices(t);
+                            if !far(Aabb::of_points(vertices.map(|v| v.0))) {
+                                let material = self.material(surface, &ctx.textures);
+                                batch.push_triangle(vertices, Provenance { node: c, material });
+                                continue;
+                            }
+                        }
+                        NodeKind::Poly(v) if !far(Aabb::of_points(v.iter().copied())) => {
                             let material = self.material(surface, &ctx.textures);
-                            batch.push_triangle(vertices, Provenance { node: c, material });
+                            let source = Provenance { node: c, material };
+                            if let Some(note) = tessellate::poly_into(v, source, &mut batch) {
+                                self.tess_note(c, &note);
+                            }
                             continue;
                         }
+                        _ => {}
                     }
                 }
                 let own = self.xform(c);

@@ -28,7 +28,7 @@ use crate::scene::NodeKind;
 pub use blob::blob_field;
 pub use flat::triangle_vertices;
 pub use heightfield::{read_heightfield, HeightField};
-pub use poly::triangulate_polygon;
+pub use poly::{poly_into, triangulate_polygon};
 pub use quadric::canonical_frame;
 
 /// The chord error allowed, in the object's units or as a fraction of its

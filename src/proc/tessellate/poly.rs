@@ -8,7 +8,7 @@ use spade::{ConstrainedDelaunayTriangulation, Point2, Triangulation};
 
 use super::flat::coordsys;
 use super::{Context, TessError, TessNote};
-use crate::proc::mesh::Mesh;
+use crate::proc::mesh::{Mesh, MeshAppender, Provenance};
 use crate::scene::transform::normalize_like_reference;
 
 /// The Newell normal of a vertex loop, as the reference computes it.
@@ -405,22 +405,30 @@ fn cdt_triangulation(
 
 /// A polygon mesh: flat, Newell normal, uv = (x, y) as rayshade maps it.
 pub(super) fn poly(v: &[DVec3], ctx: &Context) -> Result<(Mesh, Vec<TessNote>), TessError> {
-    let mut notes = Vec::new();
-    let mut mesh = Mesh::with_source(ctx.source);
+    let mut appender = MeshAppender::new(Mesh::default());
+    let note = poly_into(v, ctx.source, &mut appender);
+    let mut mesh = appender.finish();
+    if mesh.sources.is_empty() {
+        mesh.sources.push(ctx.source);
+    }
+    Ok((mesh, note.into_iter().collect()))
+}
+
+/// [`poly`]'s vertices and triangles appended to a mesh being built (what
+/// the exporter does for plain polygons, without a mesh for each); the
+/// note, if any.
+pub fn poly_into(v: &[DVec3], source: Provenance, out: &mut MeshAppender) -> Option<TessNote> {
     let Some(t) = triangulate_polygon(v) else {
-        notes.push(TessNote::DegeneratePolygon);
-        return Ok((mesh, notes));
+        return Some(TessNote::DegeneratePolygon);
     };
-    if t.self_intersecting {
-        notes.push(TessNote::SelfIntersectingPolygon);
-    }
-    for &p in &t.points {
-        mesh.vertex(p, t.normal, DVec2::new(p.x, p.y));
-    }
-    for tri in &t.triangles {
-        mesh.tri(tri[0], tri[1], tri[2]);
-    }
-    Ok((mesh, notes))
+    let n = t.normal;
+    out.push_indexed(
+        t.points.iter().map(|&p| (p, n, DVec2::new(p.x, p.y))),
+        &t.triangles,
+        source,
+    );
+    t.self_intersecting
+        .then_some(TessNote::SelfIntersectingPolygon)
 }
 
 #[cfg(test)]
