@@ -247,6 +247,36 @@ fn bad_spans_do_not_panic() {
     assert_eq!(json[1].location.line, None);
 }
 
+/// Labels far apart on one very long line, or beyond the 65,535 columns
+/// miette can pad to, are drawn each in a snippet of its own instead of
+/// panicking in miette ("Formatting argument out of range"). The property
+/// test `repeated_pieces` found the first case: `sphere` followed by a
+/// 65,535-byte word and `image`.
+#[test]
+fn labels_far_apart_on_long_lines_do_not_panic() {
+    let word = "time".repeat(16_382);
+    let same_line = format!("sphere {word}texture image \n");
+    let second_line = format!("sphere\n{word} image\n");
+    for text in [same_line, second_line] {
+        let unit = SourceUnit::from_text("long.ray", &text);
+        let main = FileId(0);
+        let mut diags = Diagnostics::new();
+        diags.push(
+            Diagnostic::new(codes::MISSING_ARGUMENTS, "`sphere` takes 4 numbers")
+                .with_file_label(span_of(&text, main, "sphere"), Some("this sphere".into()))
+                .with_file_label(span_of(&text, main, "image"), Some("found `image`".into())),
+        );
+        let human = render_human(&unit.map, &diags, &HumanOptions::plain());
+        assert!(human.contains("this sphere"), "{human}");
+        assert!(human.contains("found `image`"), "{human}");
+        assert!(
+            human.len() < 4_000,
+            "a long line is cut: {} bytes",
+            human.len()
+        );
+    }
+}
+
 #[test]
 fn json_fields_and_positions() {
     let (unit, main, defs) = unit();

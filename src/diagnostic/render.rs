@@ -266,13 +266,14 @@ impl<'a> Report<'a> {
             .and_then(|s| file_of(map, s.file).map(|f| (s.file, f)));
         let mut labels = Vec::new();
         let mut related = Vec::new();
+        let far_apart = primary_file.is_some_and(|(id, file)| labels_far_apart(diag, id, file));
         for (i, label) in diag.labels.iter().enumerate() {
             let Some(file) = file_of(map, label.span.file) else {
                 continue;
             };
             let span = miette_span(file, label.span);
             match primary_file {
-                Some((id, _)) if id == label.span.file => {
+                Some((id, _)) if id == label.span.file && (i == 0 || !far_apart) => {
                     let l = if i == 0 {
                         LabeledSpan::new_primary_with_span(label.message.clone(), span)
                     } else {
@@ -317,6 +318,36 @@ impl<'a> Report<'a> {
             related,
         }
     }
+}
+
+/// Whether the labels of `diag` in the primary file cannot share one
+/// snippet: one of them lies beyond [`LONG_LINE`] bytes into its line, or
+/// two on one line are further apart than that. miette draws a snippet's
+/// labels at their column, padded with a width argument (limited to
+/// 65,535), and [`LogicalSource`] can cut a long line only around one
+/// place; so such labels are shown each in a snippet of its own.
+fn labels_far_apart(diag: &Diagnostic, id: FileId, file: &SourceFile) -> bool {
+    let starts = file.line_starts();
+    let places: Vec<(u32, usize)> = diag
+        .labels
+        .iter()
+        .filter(|l| l.span.file == id)
+        .map(|l| {
+            let start = (l.span.start as usize).min(file.text.len());
+            let line = file.physical_line(start as u32);
+            let line_start = starts.get(line as usize).map_or(0, |&s| s as usize);
+            (line, start - line_start.min(start))
+        })
+        .collect();
+    if places.len() < 2 {
+        return false;
+    }
+    places.iter().any(|&(_, column)| column > LONG_LINE)
+        || places.iter().enumerate().any(|(i, &(line, column))| {
+            places[i + 1..]
+                .iter()
+                .any(|&(l, c)| l == line && c.abs_diff(column) > LONG_LINE)
+        })
 }
 
 impl fmt::Debug for Report<'_> {
