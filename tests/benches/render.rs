@@ -30,8 +30,25 @@ fn peak_rss_kib() -> u64 {
         .unwrap_or(0)
 }
 
+/// CPU time (user + system, all threads) of this process so far, from
+/// `/proc/self/stat` (in clock ticks of 1/100 s, Linux's `USER_HZ`).
+fn cpu_seconds() -> f64 {
+    std::fs::read_to_string("/proc/self/stat")
+        .ok()
+        .and_then(|s| {
+            // Fields after the command name (which may hold spaces):
+            // state is field 3, utime 14, stime 15.
+            let rest = &s[s.rfind(')')? + 2..];
+            let f: Vec<&str> = rest.split_whitespace().collect();
+            let user: f64 = f.get(11)?.parse().ok()?;
+            let sys: f64 = f.get(12)?.parse().ok()?;
+            Some((user + sys) / 100.0)
+        })
+        .unwrap_or(f64::NAN)
+}
+
 /// Child mode: `render --child THREADS FILE` prints
-/// `wall_s render_s rays peak_kib`.
+/// `wall_s render_s rays peak_kib cpu_s`.
 fn child(threads: usize, file: &Path) {
     let start = Instant::now();
     if threads > 0 {
@@ -42,7 +59,7 @@ fn child(threads: usize, file: &Path) {
     let mut lo = LoadOptions::default();
     lo.lower.data_file_severity = Severity::Error;
     let Ok(loaded) = load_scene(file, &lo) else {
-        println!("NaN NaN 0 0");
+        println!("NaN NaN 0 0 NaN");
         return;
     };
     let opts = RenderOptions {
@@ -51,13 +68,14 @@ fn child(threads: usize, file: &Path) {
     };
     match render(&loaded.scene, &opts, &NoProgress) {
         Ok(r) => println!(
-            "{} {} {} {}",
+            "{} {} {} {} {}",
             start.elapsed().as_secs_f64(),
             r.seconds,
             r.stats.total_rays(),
-            peak_rss_kib()
+            peak_rss_kib(),
+            cpu_seconds()
         ),
-        Err(_) => println!("NaN NaN 0 0"),
+        Err(_) => println!("NaN NaN 0 0 NaN"),
     }
 }
 
@@ -65,6 +83,7 @@ struct Run {
     wall: f64,
     rays: u64,
     kib: u64,
+    cpu: f64,
 }
 
 fn run(threads: usize, file: &Path, repeats: usize) -> Run {
@@ -73,6 +92,7 @@ fn run(threads: usize, file: &Path, repeats: usize) -> Run {
         wall: f64::INFINITY,
         rays: 0,
         kib: 0,
+        cpu: f64::NAN,
     };
     for _ in 0..repeats {
         let out = Command::new(&exe)
@@ -88,6 +108,7 @@ fn run(threads: usize, file: &Path, repeats: usize) -> Run {
                 wall,
                 rays: v.get(2).and_then(|s| s.parse().ok()).unwrap_or(0),
                 kib: v.get(3).and_then(|s| s.parse().ok()).unwrap_or(0),
+                cpu: v.get(4).and_then(|s| s.parse().ok()).unwrap_or(f64::NAN),
             };
         }
     }
@@ -104,8 +125,17 @@ fn main() {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     println!("tracer benchmark: 512×512, {cores} cores; best of 3, wall time including loading");
     println!(
-        "  {:8} {:>9} {:>8} {:>9} {:>8} | {:>9} {:>7} | {:>9} {:>7}",
-        "scene", "wall s", "Mrays", "Mrays/s", "MiB", "1 thread", "scale", "original", "faster"
+        "  {:8} {:>9} {:>7} {:>8} {:>9} {:>8} | {:>9} {:>7} | {:>9} {:>7}",
+        "scene",
+        "wall s",
+        "CPU s",
+        "Mrays",
+        "Mrays/s",
+        "MiB",
+        "1 thread",
+        "scale",
+        "original",
+        "faster"
     );
     for (name, original) in [
         ("balls", 4.1),
@@ -121,8 +151,9 @@ fn main() {
         let all = run(0, &file, 3);
         let one = run(1, &file, 1);
         println!(
-            "  {name:8} {:9.3} {:8.2} {:9.2} {:8.1} | {:9.3} {:6.2}x | {:9.2} {:6.1}x",
+            "  {name:8} {:9.3} {:7.2} {:8.2} {:9.2} {:8.1} | {:9.3} {:6.2}x | {:9.2} {:6.1}x",
             all.wall,
+            all.cpu,
             all.rays as f64 / 1e6,
             all.rays as f64 / all.wall / 1e6,
             all.kib as f64 / 1024.0,
@@ -133,4 +164,5 @@ fn main() {
         );
     }
     println!("  (original: rayshade 4.0.6 with the scene in grid 22 22 22; balls measured at 512×512, the others 4× their 256×256 time)");
+    println!("  (CPU s: user + system time of the best run, all threads, 10 ms resolution)");
 }

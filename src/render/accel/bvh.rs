@@ -168,6 +168,7 @@ pub struct WideRay {
 }
 
 impl WideRay {
+    #[inline]
     pub fn new(r: &Ray, scale: f64) -> WideRay {
         let o = r.o.to_array();
         let d = r.d.to_array();

@@ -289,7 +289,7 @@ impl TriTest {
             return None;
         }
         let (o, d) = (ray.o.to_array(), ray.d.to_array());
-        let (ia, ib) = (self.ia as usize % 3, self.ib as usize % 3);
+        let (ia, ib) = ((self.ia as usize).min(2), (self.ib as usize).min(2));
         let qa = o[ia] + t * d[ia];
         let qb = o[ib] + t * d[ib];
         let w = |k: usize| self.ea[k] * (qa - self.pa[k]) - self.eb[k] * (qb - self.pb[k]);
