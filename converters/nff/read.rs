@@ -356,6 +356,8 @@ pub fn read_nff_text(
                         span,
                         &mut scene,
                         &mut members,
+                        false,
+                        None,
                     ) {
                         pending.push(
                             Diagnostic::new(
@@ -411,5 +413,9 @@ pub fn read_nff_text(
     let unit = unit.finish();
     pending.flush(&unit.map, &mut diagnostics);
     scene.source = unit;
-    Imported { scene, diagnostics }
+    Imported {
+        scene,
+        diagnostics,
+        files: Vec::new(),
+    }
 }

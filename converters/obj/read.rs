@@ -9,7 +9,8 @@
 //! and leaves only the element concerned out.
 //!
 //! What becomes what (see `docs/import.md`):
-//! * `f` with 3 corners → `triangle` (Phong `triangle` with `vn`,
+//! * `f` with 3 corners → `triangle` (Phong `triangle` with `vn` or in a
+//!   smoothing group `s N`, see [`Smoothing`];
 //!   `triangleuv` with `vt`); with more → `poly` when planar and without
 //!   normals or uvs, else triangles from a constrained Delaunay
 //!   triangulation in the polygon's plane (never a fan);
@@ -27,16 +28,20 @@ use std::path::Path;
 use glam::{DVec2, DVec3};
 
 use crate::converters::import::{
-    aggregate, define_object, frame_camera, push_node, read_text, ImportOptions, Imported, Namer,
-    Pending, UnitBuilder,
+    aggregate, apply_textures, define_object, frame_camera, image_format, image_texture, push_node,
+    read_text, relative_name, ImageFiles, ImageFormat, ImportOptions, Imported, Namer, Pending,
+    SurfaceTextures, UnitBuilder,
 };
 use crate::converters::Up;
 use crate::diagnostic::{codes, Diagnostic, Diagnostics};
 use crate::proc::mesh::Aabb;
 use crate::proc::tessellate::poly::{newell_normal, triangulate_polygon};
 use crate::scene::geometry::Triangle;
+use crate::scene::texture::ImageComponent;
 use crate::scene::transform::normalize_like_reference;
-use crate::scene::{Binding, Color, NodeId, NodeKind, Scene, Surface, SurfaceId, SurfaceOrigin};
+use crate::scene::{
+    Binding, Color, FileRef, NodeId, NodeKind, Scene, Surface, SurfaceId, SurfaceOrigin,
+};
 use crate::span::Span;
 
 /// Reads an OBJ file (and the MTL libraries it names) into a scene.
@@ -77,6 +82,7 @@ pub fn read_obj_text(
         scratch: Vec::new(),
         face_nodes: Vec::new(),
         faces: 0,
+        smoothing: Smoothing::default(),
     };
     reader.parse(unit.main_text(), &mut scene, &mut pending);
 
@@ -84,6 +90,8 @@ pub fn read_obj_text(
     // into them.
     let mut surface_namer = Namer::default();
     let mut found: HashMap<String, SurfaceId> = HashMap::new();
+    let mut textures = SurfaceTextures::new();
+    let mut images = ImageFiles::default();
     for (lib, span) in std::mem::take(&mut reader.libraries) {
         let file = dir.join(&lib);
         let mtl = match std::fs::read(&file) {
@@ -111,9 +119,15 @@ pub fn read_obj_text(
             base,
             &mtl_dir,
             &mut scene,
-            &mut surface_namer,
-            &mut found,
             &mut pending,
+            &mut MtlSink {
+                namer: &mut surface_namer,
+                found: &mut found,
+                textures: &mut textures,
+                images: &mut images,
+                output_dir: options.output_dir.as_deref().unwrap_or(dir),
+                copy: options.output_dir.is_some(),
+            },
         );
     }
 
@@ -179,12 +193,25 @@ pub fn read_obj_text(
             );
         }
     }
-    reader.finish(&mut scene, &binding_of, options);
+    let mut without_uv = HashMap::new();
+    reader.finish(
+        &mut scene,
+        &binding_of,
+        options,
+        &textures,
+        &mut without_uv,
+        &mut pending,
+    );
+    report_without_uv(&scene, &without_uv, &mut pending);
     crate::converters::import::canonical_order(&mut scene);
     let unit = unit.finish();
     pending.flush(&unit.map, &mut diagnostics);
     scene.source = unit;
-    Imported { scene, diagnostics }
+    Imported {
+        scene,
+        diagnostics,
+        files: images.files,
+    }
 }
 
 /// One `o`/`g` group's faces.
@@ -194,6 +221,10 @@ struct Group {
     span: Span,
     members: Vec<NodeId>,
     bounds: Aabb,
+    /// Polygons (more than three corners) written as triangles, the
+    /// triangles they gave, and the first such polygon (reported once per
+    /// group, RS958).
+    triangulated: (usize, usize, Span),
 }
 
 /// A face corner: indices (0-based) into positions, uvs, normals.
@@ -227,6 +258,89 @@ struct ObjReader {
     scratch: Vec<DVec3>,
     face_nodes: Vec<NodeId>,
     faces: usize,
+    smoothing: Smoothing,
+}
+
+/// Smoothing groups (`s N`): the vertex normals of faces that have none,
+/// averaged over the faces of the same group around each vertex position.
+///
+/// Each face corner adds its face's unit normal weighted by the corner's
+/// angle (as Blender does: a vertex normal that does not depend on how the
+/// faces around it happen to be split into triangles) to the sum of its
+/// (group, position); the triangles of faces without `vn` are built with
+/// their face normal and get the sums, normalized, once every face is read
+/// ([`Smoothing::apply`]). Positions are the same when their coordinates
+/// are bit for bit equal, whatever their index: files that repeat a vertex
+/// at a uv seam still get one normal there.
+#[derive(Default)]
+struct Smoothing {
+    /// The current group; 0 is `s off` / `s 0`.
+    group: u32,
+    /// Position bits → the first vertex index with them.
+    first_at: HashMap<[u64; 3], u32>,
+    /// Vertex index → its canonical index (`u32::MAX`: not looked up yet).
+    canonical: Vec<u32>,
+    /// (group, canonical vertex) → angle-weighted sum of face normals.
+    sums: HashMap<(u32, u32), DVec3>,
+    /// Triangles waiting for their normals: node, group, canonical vertex
+    /// of each corner (`u32::MAX`: a point added where edges cross, which
+    /// keeps the face normal).
+    waiting: Vec<(NodeId, u32, [u32; 3])>,
+    /// Scratch: the corners of the triangles of one face.
+    corner_of: Vec<[u32; 3]>,
+}
+
+impl Smoothing {
+    fn canonical(&mut self, v: u32, positions: &[DVec3]) -> u32 {
+        let i = v as usize;
+        if self.canonical.len() <= i {
+            self.canonical.resize(positions.len().max(i + 1), u32::MAX);
+        }
+        if self.canonical[i] == u32::MAX {
+            // `+ 0.0` makes −0 and +0 the same point.
+            let key = (positions[i] + DVec3::ZERO).to_array().map(f64::to_bits);
+            self.canonical[i] = *self.first_at.entry(key).or_insert(v);
+        }
+        self.canonical[i]
+    }
+
+    /// Adds a face's corners (at points `p`) to the sums of its group.
+    fn add_face(&mut self, corners: &[Corner], p: &[DVec3], positions: &[DVec3]) {
+        let Some(n) = newell_normal(p).try_normalize() else {
+            return;
+        };
+        let k = p.len();
+        for (i, c) in corners.iter().enumerate() {
+            let a = (p[(i + k - 1) % k] - p[i]).try_normalize();
+            let b = (p[(i + 1) % k] - p[i]).try_normalize();
+            let (Some(a), Some(b)) = (a, b) else {
+                continue;
+            };
+            let angle = a.dot(b).clamp(-1.0, 1.0).acos();
+            let v = self.canonical(c.v, positions);
+            *self.sums.entry((self.group, v)).or_insert(DVec3::ZERO) += n * angle;
+        }
+    }
+
+    /// Gives the waiting triangles their averaged normals.
+    fn apply(&mut self, scene: &mut Scene) {
+        for &(node, group, corners) in &self.waiting {
+            let NodeKind::Triangle(t) = &mut scene.nodes[node.0 as usize].kind else {
+                continue;
+            };
+            let Some(normals) = t.normals.as_mut() else {
+                continue;
+            };
+            for (n, v) in normals.iter_mut().zip(corners) {
+                if v == u32::MAX {
+                    continue;
+                }
+                if let Some(s) = self.sums.get(&(group, v)).and_then(|s| s.try_normalize()) {
+                    *n = s;
+                }
+            }
+        }
+    }
 }
 
 /// The whitespace-separated tokens of a line with their offsets.
@@ -321,12 +435,16 @@ fn plain_decimal(b: &[u8]) -> Option<f64> {
 
 impl ObjReader {
     fn parse(&mut self, text: &str, scene: &mut Scene, pending: &mut Pending) {
-        let mut offset = 0usize;
-        for raw in text.split_inclusive('\n') {
-            let line_start = offset;
-            offset += raw.len();
-            let line = raw.trim_end_matches(['\n', '\r']);
-            let line = match line.find('#') {
+        let bytes = text.as_bytes();
+        let mut cursor = 0usize;
+        while cursor < bytes.len() {
+            // Lines and comments by memchr: `str::split` and `find` cost
+            // more per (short) line than the rest of reading a vertex.
+            let line_start = cursor;
+            let end = memchr::memchr(b'\n', &bytes[cursor..]).map_or(bytes.len(), |i| cursor + i);
+            cursor = end + 1;
+            let line = text[line_start..end].trim_end_matches('\r');
+            let line = match memchr::memchr(b'#', line.as_bytes()) {
                 Some(i) => &line[..i],
                 None => line,
             };
@@ -425,9 +543,27 @@ impl ObjReader {
                         );
                     }
                 }
-                // Smoothing groups: the vertex normals the file carries are
-                // what rayshade uses.
-                "s" => {}
+                "s" => match toks.next_token() {
+                    Some(("off", _)) => self.smoothing.group = 0,
+                    Some((t, span)) => match t.parse::<u32>() {
+                        Ok(g) => self.smoothing.group = g,
+                        Err(_) => pending.push(
+                            Diagnostic::new(
+                                codes::MESH_SYNTAX,
+                                format!("`{t}` is not a smoothing group (a whole number or `off`)"),
+                            )
+                            .with_help("the smoothing group stays as it was"),
+                            span,
+                            "expected a group number",
+                        ),
+                    },
+                    None => pending.push(
+                        Diagnostic::new(codes::MESH_SYNTAX, "`s` without a smoothing group")
+                            .with_help("write `s 1` (or another number) to smooth the faces that follow, `s off` to stop"),
+                        kw_span,
+                        "here",
+                    ),
+                },
                 "l" | "p" | "curv" | "curv2" | "surf" | "cstype" | "deg" | "bmat" | "step"
                 | "parm" | "trim" | "hole" | "scrv" | "sp" | "end" | "con" | "mg" | "vp"
                 | "lod" | "bevel" | "c_interp" | "d_interp" | "usemap" | "maplib"
@@ -561,6 +697,12 @@ impl ObjReader {
             None => Binding::None,
         };
         let mut members = std::mem::take(&mut self.face_nodes);
+        let group = self.smoothing.group;
+        // Faces with their own normals keep them (and still shape the
+        // normals of their smoothed neighbours).
+        let smoothed = group != 0 && self.corners.iter().any(|c| c.vn.is_none());
+        let mut corner_of = std::mem::take(&mut self.smoothing.corner_of);
+        corner_of.clear();
         let dropped = build_face(
             &self.corners,
             &self.positions,
@@ -571,7 +713,21 @@ impl ObjReader {
             line_span,
             scene,
             &mut members,
+            smoothed,
+            smoothed.then_some(&mut corner_of),
         );
+        if group != 0 && dropped.is_none() {
+            self.smoothing
+                .add_face(&self.corners, &self.scratch, &self.positions);
+            for (&node, tri) in members.iter().zip(&corner_of) {
+                let canon = tri.map(|k| match self.corners.get(k as usize) {
+                    Some(c) => self.smoothing.canonical(c.v, &self.positions),
+                    None => u32::MAX,
+                });
+                self.smoothing.waiting.push((node, group, canon));
+            }
+        }
+        self.smoothing.corner_of = corner_of;
         if let Some(reason) = dropped {
             pending.push(
                 Diagnostic::new(
@@ -588,6 +744,18 @@ impl ObjReader {
         };
         for c in &self.corners {
             group.bounds.add(self.positions[c.v as usize]);
+        }
+        if self.corners.len() > 3
+            && members
+                .first()
+                .is_some_and(|&n| matches!(scene.nodes[n.0 as usize].kind, NodeKind::Triangle(_)))
+        {
+            let t = &mut group.triangulated;
+            if t.0 == 0 {
+                t.2 = line_span;
+            }
+            t.0 += 1;
+            t.1 += members.len();
         }
         group.members.append(&mut members);
         self.face_nodes = members;
@@ -631,7 +799,39 @@ impl ObjReader {
 
     /// Groups → named objects, instanced in the World; faces outside any
     /// group → the World directly. Surfaces are bound from `binding_of`.
-    fn finish(mut self, scene: &mut Scene, binding_of: &[Binding], options: &ImportOptions) {
+    fn finish(
+        mut self,
+        scene: &mut Scene,
+        binding_of: &[Binding],
+        options: &ImportOptions,
+        textures: &SurfaceTextures,
+        without_uv: &mut HashMap<SurfaceId, usize>,
+        pending: &mut Pending,
+    ) {
+        self.smoothing.apply(scene);
+        for g in std::iter::once(&self.ungrouped).chain(&self.groups) {
+            let (faces, triangles, span) = g.triangulated;
+            if faces == 0 {
+                continue;
+            }
+            let whose = if g.name.is_empty() {
+                "outside any group".to_string()
+            } else {
+                format!("of `{}`", g.name)
+            };
+            pending.push(
+                Diagnostic::new(
+                    codes::MESH_TRIANGULATED,
+                    format!(
+                        "{faces} polygon{} {whose} written as {triangles} triangles (rayshade's `poly` is flat and has no vertex normals or uvs)",
+                        if faces == 1 { "" } else { "s" }
+                    ),
+                )
+                .with_help("polygons that are planar and have neither `vn` nor `vt`, outside smoothing groups, stay `poly`"),
+                span,
+                "the first one",
+            );
+        }
         // Surface placeholders (u32::MAX - use index) → real bindings.
         for node in &mut scene.nodes {
             if let Binding::Explicit(SurfaceId(s)) = node.surface {
@@ -644,7 +844,10 @@ impl ObjReader {
         let mut namer = Namer::default();
         let mut world = Vec::new();
         let mut all = Aabb::default();
-        let ungrouped = std::mem::take(&mut self.ungrouped);
+        let mut ungrouped = std::mem::take(&mut self.ungrouped);
+        let threshold = options.grid_threshold;
+        ungrouped.members =
+            apply_textures(scene, ungrouped.members, textures, threshold, without_uv);
         if !ungrouped.members.is_empty() {
             all = all.union(&ungrouped.bounds);
             let id = aggregate(
@@ -657,7 +860,8 @@ impl ObjReader {
             );
             world.push(id);
         }
-        for g in std::mem::take(&mut self.groups) {
+        for mut g in std::mem::take(&mut self.groups) {
+            g.members = apply_textures(scene, g.members, textures, threshold, without_uv);
             if g.members.is_empty() {
                 continue;
             }
@@ -735,7 +939,10 @@ fn resolve(t: &str, count: usize, what: &str, s: Span, pending: &mut Pending) ->
 }
 
 /// Builds the nodes of one face into `out`; `Some(reason)` when it gives
-/// nothing.
+/// nothing. `smoothed`: the face is in a smoothing group, so it becomes
+/// Phong triangles (never a `poly`) whose normals the caller replaces, and
+/// `corner_of` gets, for each triangle pushed, the face corners its points
+/// are (`u32::MAX` for a point added where edges cross).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn build_face(
     corners: &[Corner],
@@ -747,6 +954,8 @@ pub(crate) fn build_face(
     span: Span,
     scene: &mut Scene,
     out: &mut Vec<NodeId>,
+    smoothed: bool,
+    mut corner_of: Option<&mut Vec<[u32; 3]>>,
 ) -> Option<String> {
     let with_normals = corners.iter().all(|c| c.vn.is_some());
     let with_uvs = corners.iter().all(|c| c.vt.is_some());
@@ -773,7 +982,7 @@ pub(crate) fn build_face(
         };
         (n, uv)
     };
-    let smooth = with_normals || with_uvs;
+    let smooth = with_normals || with_uvs || smoothed;
     // A triangle of the face's corners `corner` (flat, or Phong with uvs
     // when the file gives normals or uvs; `n` stands in for missing normals).
     let triangle = |points: [DVec3; 3], corner: [usize; 3], n: DVec3| {
@@ -799,6 +1008,9 @@ pub(crate) fn build_face(
             return Some("the face's three points are collinear".into());
         }
         let tri = triangle(p, [0, 1, 2], n);
+        if let Some(c) = corner_of.as_deref_mut() {
+            c.push([0, 1, 2]);
+        }
         out.push(push_node(
             scene,
             NodeKind::Triangle(Box::new(tri)),
@@ -832,6 +1044,10 @@ pub(crate) fn build_face(
             continue;
         }
         let kind = triangle(p, tri.map(|i| i as usize), fnorm);
+        if let Some(c) = corner_of.as_deref_mut() {
+            let n = corners.len() as u32;
+            c.push(tri.map(|i| if i < n { i } else { u32::MAX }));
+        }
         out.push(push_node(
             scene,
             NodeKind::Triangle(Box::new(kind)),
@@ -864,13 +1080,11 @@ fn read_mtl(
     base: u32,
     dir: &Path,
     scene: &mut Scene,
-    namer: &mut Namer,
-    found: &mut HashMap<String, SurfaceId>,
     pending: &mut Pending,
+    sink: &mut MtlSink,
 ) {
     let mut current: Option<(usize, Mtl)> = None;
     let mut offset = 0usize;
-    let mut textures_noted = false;
     let finish = |scene: &mut Scene, m: Option<(usize, Mtl)>| {
         if let Some((i, m)) = m {
             m.apply(&mut scene.surfaces[i]);
@@ -902,7 +1116,7 @@ fn read_mtl(
                 );
                 continue;
             };
-            if found.contains_key(name) {
+            if sink.found.contains_key(name) {
                 pending.push(
                     Diagnostic::new(
                         codes::MESH_SYNTAX,
@@ -915,14 +1129,14 @@ fn read_mtl(
                 continue;
             }
             let mut surface = Surface::new_surface(span);
-            surface.name = Some(namer.name(name, "material").into());
+            surface.name = Some(sink.namer.name(name, "material").into());
             let id = SurfaceId(scene.surfaces.len() as u32);
             scene.surfaces.push(surface);
-            found.insert(name.to_string(), id);
+            sink.found.insert(name.to_string(), id);
             current = Some((id.0 as usize, Mtl::default()));
             continue;
         }
-        let Some((_, m)) = current.as_mut() else {
+        let Some((surface_index, m)) = current.as_mut() else {
             pending.push(
                 Diagnostic::new(
                     codes::MESH_SYNTAX,
@@ -1024,43 +1238,307 @@ fn read_mtl(
             k if k.starts_with("map_")
                 || matches!(k, "bump" | "disp" | "decal" | "refl" | "norm") =>
             {
-                // The file name is the last token (options come first).
-                let mut last = None;
-                while let Some(t) = toks.next_token() {
-                    last = Some(t);
-                }
-                let Some((file, span)) = last else {
-                    continue;
-                };
-                if !dir.join(file).exists() && !Path::new(file).exists() {
-                    pending.push(
-                        Diagnostic::new(
-                            codes::MISSING_TEXTURE,
-                            format!("texture `{file}` not found"),
-                        )
-                        .with_help(format!(
-                            "looked in {}; the material is imported without it",
-                            display_dir(dir)
-                        )),
-                        span,
-                        "named here",
-                    );
-                } else if !textures_noted {
-                    textures_noted = true;
-                    pending.push(
-                        Diagnostic::new(
-                            codes::MESH_ELEMENT_DROPPED,
-                            format!("texture maps (`{k}` …) are not carried over: the surface keeps its colours"),
-                        ),
-                        kw_span,
-                        "first one here",
-                    );
-                }
+                let surface = SurfaceId(*surface_index as u32);
+                map_statement(k, kw_span, &mut toks, dir, surface, sink, pending);
             }
             _ => {}
         }
     }
     finish(scene, current.take());
+}
+
+/// Where an MTL library's materials go: the surface names used, the
+/// surfaces by material name, the textures of each surface, the images to
+/// write beside the `.ray`, and the folder names are written relative to.
+pub(crate) struct MtlSink<'a> {
+    pub namer: &'a mut Namer,
+    pub found: &'a mut HashMap<String, SurfaceId>,
+    pub textures: &'a mut SurfaceTextures,
+    pub images: &'a mut ImageFiles,
+    /// The `.ray`'s folder (or the mesh file's when not converting).
+    pub output_dir: &'a Path,
+    /// Whether files may be written there (converting to `.ray`): a
+    /// texture whose name rayshade cannot write is then copied under one
+    /// it can.
+    pub copy: bool,
+}
+
+/// A `map_…`/`bump`/… statement: `map_Kd`, `map_Ka` and `map_Ks` become
+/// `image` textures of the surface's `diffuse`, `ambient` and `specular`;
+/// the others, and what rayshade cannot read, are reported.
+fn map_statement(
+    keyword: &str,
+    kw_span: Span,
+    toks: &mut Tokens,
+    dir: &Path,
+    surface: SurfaceId,
+    sink: &mut MtlSink,
+    pending: &mut Pending,
+) {
+    let Some((args, args_span)) = toks.rest() else {
+        pending.push(
+            Diagnostic::new(
+                codes::MESH_SYNTAX,
+                format!("`{keyword}` without a file name"),
+            ),
+            kw_span,
+            "here",
+        );
+        return;
+    };
+    let map = MapArgs::parse(args);
+    let Some((file, at)) = map.file else {
+        pending.push(
+            Diagnostic::new(
+                codes::MESH_SYNTAX,
+                format!("`{keyword}` without a file name"),
+            ),
+            args_span,
+            "only options here",
+        );
+        return;
+    };
+    let file_span = Span::new(
+        args_span.start + at as u32,
+        args_span.start + (at + file.len()) as u32,
+    );
+    // Windows exporters write `textures\wood.png`.
+    let candidates = [
+        dir.join(file),
+        dir.join(file.replace('\\', "/")),
+        Path::new(file).to_path_buf(),
+    ];
+    let Some(found) = candidates.into_iter().find(|p| p.is_file()) else {
+        pending.push(
+            Diagnostic::new(
+                codes::MISSING_TEXTURE,
+                format!("texture `{file}` not found"),
+            )
+            .with_help(format!(
+                "looked in {}; the material is imported without it",
+                display_dir(dir)
+            )),
+            file_span,
+            "named here",
+        );
+        return;
+    };
+    let component = match keyword {
+        "map_Kd" => ImageComponent::Diffuse,
+        "map_Ka" => ImageComponent::Ambient,
+        "map_Ks" => ImageComponent::Specular,
+        _ => {
+            let why = match keyword {
+                "bump" | "map_Bump" | "map_bump" => "bump maps are not carried over: rayshade's image bump tilts normals by pixel differences scaled by the uv derivatives, not by a height, so the result would not resemble the map",
+                "norm" => "normal maps are not carried over: rayshade has none",
+                "disp" => "displacement maps are not carried over: rayshade has none",
+                "refl" => "reflection maps are not carried over: rayshade traces reflections instead",
+                "map_d" => "opacity maps are not carried over: rayshade's `transp` component scales the transparency, which cannot give 1 − d × map",
+                "decal" => "decal maps are not carried over",
+                _ => "this texture map is not carried over: only `map_Kd`, `map_Ka` and `map_Ks` have rayshade equivalents",
+            };
+            pending.push(
+                Diagnostic::new(
+                    codes::MESH_ELEMENT_DROPPED,
+                    format!("`{keyword} {file}`: {why}"),
+                ),
+                kw_span,
+                "not carried over",
+            );
+            return;
+        }
+    };
+    let bytes = match std::fs::read(&found) {
+        Ok(b) => b,
+        Err(e) => {
+            pending.push(
+                Diagnostic::new(
+                    codes::MISSING_TEXTURE,
+                    format!("texture `{file}` cannot be read: {e}"),
+                )
+                .with_help("the material is imported without it"),
+                file_span,
+                "named here",
+            );
+            return;
+        }
+    };
+    if let ImageFormat::Other(format) = image_format(&bytes) {
+        pending.push(
+            Diagnostic::new(
+                codes::MESH_ELEMENT_DROPPED,
+                format!("texture `{file}` is {}{format} image; rayshade's image texture reads PNG and mtv only, so it is left out", if format.starts_with("an ") { "" } else { "a " }),
+            )
+            .with_help("convert it to PNG (and the `map` statement to its name) to keep it; the material keeps its colours"),
+            file_span,
+            "not PNG",
+        );
+        return;
+    }
+    if !map.ignored.is_empty() {
+        pending.push(
+            Diagnostic::new(
+                codes::MESH_ELEMENT_DROPPED,
+                format!(
+                    "the option{} {} of `{keyword}` {} not carried over (rayshade's image texture has no equivalent)",
+                    if map.ignored.len() == 1 { "" } else { "s" },
+                    map.ignored.iter().map(|o| format!("`{o}`")).collect::<Vec<_>>().join(", "),
+                    if map.ignored.len() == 1 { "is" } else { "are" }
+                ),
+            ),
+            args_span,
+            "options",
+        );
+    }
+    let resolved = std::fs::canonicalize(&found).unwrap_or(found);
+    let mut written = relative_name(&resolved, sink.output_dir);
+    let mut resolved = Some(resolved);
+    if !crate::converters::ray::lexical::is_file_name(&written) && sink.copy {
+        let stem = Path::new(file.rsplit(['/', '\\']).next().unwrap_or(file))
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "texture".into());
+        let copied = sink.images.add(sink.output_dir, "", &stem, bytes);
+        pending.push(
+            Diagnostic::new(
+                codes::MESH_ELEMENT_DROPPED,
+                format!(
+                    "rayshade cannot write the file name `{written}` (names are words and paths of words); the texture is copied beside the .ray as `{}`",
+                    copied.written
+                ),
+            ),
+            file_span,
+            "copied",
+        );
+        written = copied.written.to_string();
+        resolved = copied.resolved;
+    }
+    let texture = image_texture(
+        FileRef {
+            written: written.into(),
+            resolved,
+            span: file_span,
+        },
+        component,
+        map.scale,
+        map.offset,
+    );
+    let list = sink.textures.entry(surface).or_default();
+    // A second map of the same kind replaces the first.
+    list.retain(|t| {
+        !matches!(&t.kind, crate::scene::texture::TextureKind::Image(i) if i.component == component)
+    });
+    list.push(texture);
+}
+
+/// The arguments of a texture map statement: options, then the file name
+/// (the rest of the line: names may hold spaces).
+struct MapArgs<'a> {
+    /// The file name and its offset in the arguments.
+    file: Option<(&'a str, usize)>,
+    /// `-s u v`, `-o u v`.
+    scale: [f64; 2],
+    offset: [f64; 2],
+    /// Options read but not carried over.
+    ignored: Vec<&'a str>,
+}
+
+impl<'a> MapArgs<'a> {
+    fn parse(args: &'a str) -> MapArgs<'a> {
+        let mut out = MapArgs {
+            file: None,
+            scale: [1.0, 1.0],
+            offset: [0.0, 0.0],
+            ignored: Vec::new(),
+        };
+        let mut toks = Tokens {
+            line: args,
+            at: 0,
+            base: 0,
+        };
+        loop {
+            let Some((t, span)) = toks.next_token() else {
+                return out;
+            };
+            // Fixed argument counts of the MTL options; -o -s -t take one
+            // to three numbers.
+            let fixed = match t {
+                "-blendu" | "-blendv" | "-boost" | "-cc" | "-clamp" | "-texres" | "-bm"
+                | "-imfchan" | "-type" => Some(1),
+                "-mm" => Some(2),
+                "-o" | "-s" | "-t" => None,
+                _ => {
+                    out.file = Some((args[span.start as usize..].trim_end(), span.start as usize));
+                    return out;
+                }
+            };
+            match fixed {
+                Some(n) => {
+                    for _ in 0..n {
+                        let _ = toks.next_token();
+                    }
+                    // On by default; saying so loses nothing.
+                    let default = matches!(t, "-blendu" | "-blendv");
+                    if !default && !out.ignored.contains(&t) {
+                        out.ignored.push(t);
+                    }
+                }
+                None => {
+                    let mut values = Vec::new();
+                    while values.len() < 3 {
+                        let save = toks.at;
+                        match toks.next_token().and_then(|(v, _)| number(v)) {
+                            Some(v) => values.push(v),
+                            None => {
+                                toks.at = save;
+                                break;
+                            }
+                        }
+                    }
+                    let uv = |d: f64| {
+                        [
+                            values.first().copied().unwrap_or(d),
+                            values.get(1).copied().unwrap_or(d),
+                        ]
+                    };
+                    match t {
+                        "-s" if uv(1.0).iter().all(|v| *v != 0.0 && v.is_finite()) => {
+                            out.scale = uv(1.0)
+                        }
+                        "-o" if uv(0.0).iter().all(|v| v.is_finite()) => out.offset = uv(0.0),
+                        _ => {
+                            if !out.ignored.contains(&t) {
+                                out.ignored.push(t);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// One note per textured surface some of whose faces have no uvs.
+fn report_without_uv(scene: &Scene, without_uv: &HashMap<SurfaceId, usize>, pending: &mut Pending) {
+    let mut list: Vec<(&SurfaceId, &usize)> = without_uv.iter().collect();
+    list.sort();
+    for (&surface, &count) in list {
+        let s = &scene.surfaces[surface.0 as usize];
+        let name = s.name.as_deref().unwrap_or("?");
+        pending.push(
+            Diagnostic::new(
+                codes::MESH_ELEMENT_DROPPED,
+                format!(
+                    "{count} face{} with material `{name}` {} no texture coordinates (`vt`): its texture is not applied to {}",
+                    if count == 1 { "" } else { "s" },
+                    if count == 1 { "has" } else { "have" },
+                    if count == 1 { "it" } else { "them" },
+                ),
+            ),
+            s.span,
+            "material with a texture",
+        );
+    }
 }
 
 fn display_dir(dir: &Path) -> String {
