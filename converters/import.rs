@@ -41,6 +41,9 @@ pub struct ImportOptions {
     /// `None`: names relative to the mesh file's folder, embedded images
     /// left out (with a diagnostic).
     pub output_dir: Option<PathBuf>,
+    /// The files texture images are written as into `output_dir` (PNGs
+    /// converted to mtv by default, for the original rayshade).
+    pub texture_format: super::TextureFormat,
 }
 
 impl Default for ImportOptions {
@@ -49,6 +52,7 @@ impl Default for ImportOptions {
             up: None,
             grid_threshold: GRID_THRESHOLD,
             output_dir: None,
+            texture_format: super::TextureFormat::default(),
         }
     }
 }
@@ -555,12 +559,31 @@ pub fn relative_name(target: &Path, out_dir: &Path) -> String {
 pub struct ImageFiles {
     pub files: Vec<super::OutputFile>,
     used: HashSet<String>,
+    /// Texture files already written, by the file they were made from (a
+    /// PNG two materials use becomes one mtv file).
+    by_source: HashMap<PathBuf, FileRef>,
+}
+
+/// A texture image [`ImageFiles::add_texture`] wrote beside the `.ray`.
+pub struct AddedTexture {
+    pub file: FileRef,
+    /// What converting it to mtv lost (see [`super::mtv::Converted`]);
+    /// empty for an exact picture, a copy, or a file already added.
+    pub notes: Vec<String>,
 }
 
 impl ImageFiles {
-    /// Adds an image to write into `out_dir` as `prefix_stem.png` (`stem.png` without a prefix)
-    /// (sanitized, unique); returns its file reference.
-    pub fn add(&mut self, out_dir: &Path, prefix: &str, stem: &str, bytes: Vec<u8>) -> FileRef {
+    /// Adds an image to write into `out_dir` as `prefix_stem.ext`
+    /// (`stem.ext` without a prefix; sanitized, unique); returns its file
+    /// reference.
+    pub fn add(
+        &mut self,
+        out_dir: &Path,
+        prefix: &str,
+        stem: &str,
+        ext: &str,
+        bytes: Vec<u8>,
+    ) -> FileRef {
         let joined = if prefix.is_empty() {
             stem.to_string()
         } else {
@@ -570,10 +593,10 @@ impl ImageFiles {
         if base.is_empty() {
             base = "image".into();
         }
-        let mut name = format!("{base}.png");
+        let mut name = format!("{base}.{ext}");
         let mut k = 2;
         while !self.used.insert(name.clone()) {
-            name = format!("{base}_{k}.png");
+            name = format!("{base}_{k}.{ext}");
             k += 1;
         }
         let path = out_dir.join(&name);
@@ -587,6 +610,57 @@ impl ImageFiles {
             span: Span::default(),
         }
     }
+
+    /// Adds a texture image (PNG or mtv bytes) to write into `out_dir` in
+    /// `format`: a PNG becomes `prefix_stem.mtv` for [`TextureFormat::Mtv`],
+    /// anything else is copied as it is. `source`, the file the bytes were
+    /// read from, makes a second use of it return the first file. `Err`:
+    /// the PNG cannot be decoded.
+    ///
+    /// [`TextureFormat::Mtv`]: super::TextureFormat::Mtv
+    pub fn add_texture(
+        &mut self,
+        out_dir: &Path,
+        prefix: &str,
+        stem: &str,
+        bytes: Vec<u8>,
+        source: Option<&Path>,
+        format: super::TextureFormat,
+    ) -> Result<AddedTexture, String> {
+        if let Some(file) = source.and_then(|s| self.by_source.get(s)) {
+            return Ok(AddedTexture {
+                file: file.clone(),
+                notes: Vec::new(),
+            });
+        }
+        let kind = image_format(&bytes);
+        let (ext, bytes, notes) = match (kind, format) {
+            (ImageFormat::Png, super::TextureFormat::Mtv) => {
+                let c = super::mtv::from_png(&bytes)?;
+                ("mtv", c.bytes, c.notes)
+            }
+            (ImageFormat::Mtv, _) => ("mtv", bytes, Vec::new()),
+            _ => ("png", bytes, Vec::new()),
+        };
+        let file = self.add(out_dir, prefix, stem, ext, bytes);
+        if let Some(s) = source {
+            self.by_source.insert(s.to_path_buf(), file.clone());
+        }
+        Ok(AddedTexture { file, notes })
+    }
+}
+
+/// The RS960 note saying what converting `name` to the mtv file
+/// `written` lost.
+pub fn conversion_note(name: &str, written: &str, notes: &[String]) -> Diagnostic {
+    Diagnostic::new(
+        codes::TEXTURE_CONVERTED,
+        format!(
+            "texture `{name}` is written as the mtv image `{written}` for the original rayshade: {}",
+            notes.join("; ")
+        ),
+    )
+    .with_help("use `--texture-format png` to keep the PNG (only this renderer reads it)")
 }
 
 /// The faces of `members` whose surface has textures and that have uvs

@@ -15,6 +15,7 @@
 pub mod gltf;
 pub mod import;
 pub mod material;
+pub mod mtv;
 pub mod nff;
 pub mod obj;
 pub mod ray;
@@ -88,6 +89,17 @@ pub enum Up {
     Z,
 }
 
+/// The files a mesh's texture images are written as beside a `.ray`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum TextureFormat {
+    /// The reference's mtv images (`NAME.mtv`), which the original
+    /// rayshade 4.0 reads: PNGs are converted, mtv files kept.
+    #[default]
+    Mtv,
+    /// The images as they are (PNG, which only this renderer reads).
+    Png,
+}
+
 /// What the user asked for.
 #[derive(Clone, Debug, Default)]
 pub struct ConvertOptions {
@@ -108,6 +120,8 @@ pub struct ConvertOptions {
     pub input_up: Option<Up>,
     /// `.ray` output: write every default explicitly (`--expand`).
     pub expand: bool,
+    /// `.ray` output from a mesh: the files its texture images become.
+    pub texture_format: TextureFormat,
 }
 
 /// A file a back end produced: its path and contents.
@@ -225,6 +239,7 @@ fn read_input_for(
         let import_options = import::ImportOptions {
             up: options.input_up,
             output_dir: ray_dir.map(Path::to_path_buf),
+            texture_format: options.texture_format,
             ..import::ImportOptions::default()
         };
         return match import::read_mesh(input, from, &import_options) {

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use rayshade::converters::import::{read_mesh, ImportOptions};
 use rayshade::converters::ray::{write_scene, WriteOptions};
-use rayshade::converters::{convert, convert_scene, ConvertOptions, Format, Up};
+use rayshade::converters::{convert, convert_scene, ConvertOptions, Format, TextureFormat, Up};
 use rayshade::diagnostic::{Diagnostics, Severity};
 use rayshade::load::{load_scene, LoadOptions};
 use rayshade::scene::{NodeKind, Scene};
@@ -807,9 +807,29 @@ fn assert_quadrants_upright(cwd: &Path, ray: &str, what: &str) {
     );
 }
 
+/// Checks `path` is an mtv file of the quadrant picture: `2 2`, then the
+/// top row red, green, as the original rayshade reads it (row 0 first).
+fn assert_quadrant_mtv(path: &Path) {
+    let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    assert_eq!(bytes.len(), 4 + 2 * 2 * 3, "{}", path.display());
+    assert_eq!(&bytes[..4], b"2 2\n", "{}", path.display());
+    assert_eq!(&bytes[4..10], &[255, 0, 0, 0, 255, 0], "first row");
+    assert_eq!(&bytes[10..], &[0, 0, 255, 255, 255, 255], "second row");
+}
+
 #[test]
 fn mtl_texture_maps_become_image_textures_that_render_upright() {
-    let dir = fresh_dir("import-mtl-texture");
+    for format in [TextureFormat::Mtv, TextureFormat::Png] {
+        mtl_texture_maps_render_upright_as(format);
+    }
+}
+
+fn mtl_texture_maps_render_upright_as(format: TextureFormat) {
+    let dir = fresh_dir(&format!("import-mtl-texture-{format:?}"));
+    let ext = match format {
+        TextureFormat::Mtv => "mtv",
+        TextureFormat::Png => "png",
+    };
     std::fs::write(dir.join("tex.png"), quadrant_png()).expect("write");
     std::fs::write(dir.join("my tex.png"), quadrant_png()).expect("write");
     std::fs::write(dir.join("photo.jpg"), [0xff, 0xd8, 0xff, 0xe0, 0, 0]).expect("write");
@@ -830,21 +850,28 @@ fn mtl_texture_maps_become_image_textures_that_render_upright() {
     )
     .expect("write");
     std::fs::create_dir_all(dir.join("out")).expect("mkdir");
+    let options = ConvertOptions {
+        texture_format: format,
+        ..ConvertOptions::default()
+    };
     let convert_to = |input: &str, output: &str| {
         let o = convert(
             &dir.join(input),
             &dir.join(output),
-            &ConvertOptions::default(),
+            &options,
             &LoadOptions::default(),
         );
         assert!(o.stats.is_some(), "{input} → {output}");
         let text = std::fs::read_to_string(dir.join(output)).expect("read .ray");
         (o.diagnostics, text)
     };
-    // Beside the OBJ: the texture by its own name.
+    // Beside the OBJ: the texture by its own name (as an mtv file made
+    // from it, for the original rayshade).
     let (diags, text) = convert_to("quad.obj", "quad.ray");
     assert!(
-        text.contains("texture image tex.png component diffuse scale 1 -1 1 translate 0 1 0"),
+        text.contains(&format!(
+            "texture image tex.{ext} component diffuse scale 1 -1 1 translate 0 1 0"
+        )),
         "{text}"
     );
     let infos: Vec<String> = diags
@@ -854,20 +881,41 @@ fn mtl_texture_maps_become_image_textures_that_render_upright() {
         .collect();
     assert!(infos.iter().any(|m| m.contains("map_Bump")), "{infos:?}");
     assert!(infos.iter().any(|m| m.contains("JPEG")), "{infos:?}");
+    assert!(
+        !diags.iter().any(|d| d.code.code == "RS960"),
+        "an exact picture needs no note"
+    );
+    assert_eq!(
+        std::fs::read(dir.join("tex.png")).expect("png"),
+        quadrant_png()
+    );
+    if format == TextureFormat::Mtv {
+        assert_quadrant_mtv(&dir.join("tex.mtv"));
+    }
     assert_quadrants_upright(&dir, "quad.ray", "beside");
-    // Elsewhere: by its path from there; checked from another folder.
+    // Elsewhere: by its path from there (the mtv file is written there);
+    // checked from another folder.
     let (_, text) = convert_to("quad.obj", "out/quad.ray");
-    assert!(text.contains("texture image ../tex.png"), "{text}");
+    match format {
+        TextureFormat::Png => assert!(text.contains("texture image ../tex.png"), "{text}"),
+        TextureFormat::Mtv => {
+            assert!(text.contains("texture image tex.mtv"), "{text}");
+            assert_quadrant_mtv(&dir.join("out/tex.mtv"));
+        }
+    }
     assert_quadrants_upright(&dir.join("out"), "quad.ray", "in out/");
     assert_quadrants_upright(
         &crate::common::root(),
         &format!("{}/out/quad.ray", dir.display()),
         "from the root",
     );
-    // `my tex.png` is copied beside the .ray as `my_tex.png`.
+    // `my tex.png` is copied beside the .ray as `my_tex.png` (or `.mtv`).
     let (diags, text) = convert_to("spaced.obj", "out/spaced.ray");
-    assert!(text.contains("texture image my_tex.png"), "{text}");
-    assert!(dir.join("out/my_tex.png").is_file());
+    assert!(
+        text.contains(&format!("texture image my_tex.{ext}")),
+        "{text}"
+    );
+    assert!(dir.join(format!("out/my_tex.{ext}")).is_file());
     let infos: Vec<String> = diags.iter().map(|d| d.message.clone()).collect();
     assert!(infos.iter().any(|m| m.contains("`-clamp`")), "{infos:?}");
     assert!(infos.iter().any(|m| m.contains("copied")), "{infos:?}");
@@ -890,8 +938,92 @@ fn mtl_texture_maps_become_image_textures_that_render_upright() {
 }
 
 #[test]
+fn textures_with_alpha_become_mtv_with_a_note_and_one_file_per_image() {
+    let dir = fresh_dir("import-mtl-texture-alpha");
+    let mut rgba = Vec::new();
+    {
+        let mut e = png::Encoder::new(&mut rgba, 2, 1);
+        e.set_color(png::ColorType::Rgba);
+        e.set_depth(png::BitDepth::Eight);
+        let mut w = e.write_header().expect("png header");
+        w.write_image_data(&[10, 20, 30, 255, 40, 50, 60, 0])
+            .expect("png data");
+    }
+    std::fs::write(dir.join("a.png"), &rgba).expect("write");
+    std::fs::write(dir.join("bad.png"), &rgba[..rgba.len() - 20]).expect("write");
+    let quad = "v -1 0 -1\nv 1 0 -1\nv 1 0 1\nvt 0 0\nvt 1 0\nvt 1 1\n\
+                usemtl one\nf 1/1 2/2 3/3\nusemtl two\nf 3/3 2/2 1/1\nusemtl bad\nf 1/1 3/3 2/2\n";
+    std::fs::write(dir.join("m.obj"), format!("mtllib m.mtl\n{quad}")).expect("write");
+    std::fs::write(
+        dir.join("m.mtl"),
+        "newmtl one\nmap_Kd a.png\nnewmtl two\nmap_Ka a.png\nnewmtl bad\nmap_Kd bad.png\n",
+    )
+    .expect("write");
+    let o = convert(
+        &dir.join("m.obj"),
+        &dir.join("m.ray"),
+        &ConvertOptions::default(),
+        &LoadOptions::default(),
+    );
+    let stats = o.stats.expect("converted");
+    // Two materials, one image: one mtv file, one note.
+    assert_eq!(stats.files, vec![dir.join("m.ray"), dir.join("a.mtv")]);
+    assert_eq!(
+        std::fs::read(dir.join("a.mtv")).expect("mtv"),
+        b"2 1\n\x0a\x14\x1e\x28\x32\x3c"
+    );
+    let notes: Vec<_> = o
+        .diagnostics
+        .iter()
+        .filter(|d| d.code.code == "RS960")
+        .collect();
+    assert_eq!(notes.len(), 1, "{notes:?}");
+    assert!(
+        notes[0].message.contains("1 pixel that was not opaque"),
+        "{}",
+        notes[0].message
+    );
+    let p = o
+        .source
+        .as_ref()
+        .expect("source")
+        .map
+        .position(notes[0].labels[0].span);
+    assert!(p.name.ends_with("m.mtl") && p.line == 2, "{p:?}");
+    // A damaged PNG is named and left out; the rest comes through.
+    let bad: Vec<_> = o
+        .diagnostics
+        .iter()
+        .filter(|d| d.code.code == "RS955")
+        .collect();
+    assert!(
+        bad.len() == 1 && bad[0].message.contains("bad.png"),
+        "{bad:?}"
+    );
+    let text = std::fs::read_to_string(dir.join("m.ray")).expect("ray");
+    assert_eq!(text.matches("texture image a.mtv").count(), 2, "{text}");
+    let r = crate::common::run_in(&dir, &["check", "m.ray"]);
+    assert_eq!(r.status, 0, "{}", r.stderr);
+    assert!(r.stderr.contains("0 errors, 0 warnings"), "{}", r.stderr);
+}
+
+#[test]
 fn gltf_base_color_textures_render_and_embedded_images_are_written_beside() {
-    let dir = fresh_dir("import-gltf-texture");
+    for format in [TextureFormat::Mtv, TextureFormat::Png] {
+        gltf_base_color_textures_render_as(format);
+    }
+}
+
+fn gltf_base_color_textures_render_as(format: TextureFormat) {
+    let dir = fresh_dir(&format!("import-gltf-texture-{format:?}"));
+    let ext = match format {
+        TextureFormat::Mtv => "mtv",
+        TextureFormat::Png => "png",
+    };
+    let options = ConvertOptions {
+        texture_format: format,
+        ..ConvertOptions::default()
+    };
     let image = quadrant_png();
     // A quad in glTF's XY plane facing +Z (after the Y-up turn: facing
     // −Y), uvs with v down the image as glTF has them.
@@ -941,7 +1073,7 @@ fn gltf_base_color_textures_render_and_embedded_images_are_written_beside() {
         let o = convert(
             &dir.join(input),
             &dir.join(&ray),
-            &ConvertOptions::default(),
+            &options,
             &LoadOptions::default(),
         );
         let stats = o.stats.expect("converted");
@@ -962,13 +1094,18 @@ fn gltf_base_color_textures_render_and_embedded_images_are_written_beside() {
                 .any(|d| d.code.code == "RS956" && d.message.contains("KHR_texture_transform")),
             "{input}"
         );
-        // The embedded PNG is written beside the .ray, as it was.
-        let png = dir.join("quad_colours.png");
-        assert!(stats.files.contains(&png), "{:?}", stats.files);
-        assert_eq!(std::fs::read(&png).expect("image"), image);
+        // The embedded PNG is written beside the .ray, as it was or as mtv.
+        let written = dir.join(format!("quad_colours.{ext}"));
+        assert!(stats.files.contains(&written), "{:?}", stats.files);
+        match format {
+            TextureFormat::Png => assert_eq!(std::fs::read(&written).expect("image"), image),
+            TextureFormat::Mtv => assert_quadrant_mtv(&written),
+        }
         let text = std::fs::read_to_string(dir.join(&ray)).expect("read");
         assert!(
-            text.contains("texture image quad_colours.png component diffuse"),
+            text.contains(&format!(
+                "texture image quad_colours.{ext} component diffuse"
+            )),
             "{text}"
         );
         assert_quadrants_upright(&dir, &ray, input);
@@ -980,17 +1117,30 @@ fn gltf_base_color_textures_render_and_embedded_images_are_written_beside() {
             &format!(r#"{{"uri": "{uri}"}}"#),
         )
     };
+    std::fs::write(dir.join("quad_colours.png"), &image).expect("write");
     std::fs::write(dir.join("ext.gltf"), external("quad_colours.png")).expect("write");
     std::fs::create_dir_all(dir.join("out")).expect("mkdir");
     let o = convert(
         &dir.join("ext.gltf"),
         &dir.join("out/ext.ray"),
-        &ConvertOptions::default(),
+        &options,
         &LoadOptions::default(),
     );
     assert!(o.stats.is_some());
     let text = std::fs::read_to_string(dir.join("out/ext.ray")).expect("read");
-    assert!(text.contains("texture image ../quad_colours.png"), "{text}");
+    match format {
+        TextureFormat::Png => {
+            assert!(text.contains("texture image ../quad_colours.png"), "{text}")
+        }
+        TextureFormat::Mtv => {
+            assert!(text.contains("texture image quad_colours.mtv"), "{text}");
+            assert_quadrant_mtv(&dir.join("out/quad_colours.mtv"));
+        }
+    }
+    assert_eq!(
+        std::fs::read(dir.join("quad_colours.png")).expect("png"),
+        image
+    );
     assert_quadrants_upright(&dir.join("out"), "ext.ray", "external image");
     // A missing image: RS955 at its uri, the geometry still comes through.
     let missing = dir.join("missing.gltf");

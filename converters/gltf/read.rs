@@ -22,11 +22,11 @@ use gltf::mesh::Mode;
 
 use crate::converters::gltf::spans::{offset_of, JsonSpans};
 use crate::converters::import::{
-    aggregate, apply_textures, define_object, frame_camera, image_format, image_texture, push_node,
-    relative_name, ImageFiles, ImageFormat, ImportOptions, Imported, Namer, Pending,
-    SurfaceTextures, UnitBuilder,
+    aggregate, apply_textures, conversion_note, define_object, frame_camera, image_format,
+    image_texture, push_node, relative_name, AddedTexture, ImageFiles, ImageFormat, ImportOptions,
+    Imported, Namer, Pending, SurfaceTextures, UnitBuilder,
 };
-use crate::converters::Up;
+use crate::converters::{TextureFormat, Up};
 use crate::diagnostic::{codes, Diagnostic, Diagnostics};
 use crate::proc::mesh::Aabb;
 use crate::scene::expr::{ANum, AVec3};
@@ -102,6 +102,7 @@ pub fn read_gltf(path: &Path, options: &ImportOptions) -> Result<Imported, std::
                 image_refs: HashMap::new(),
                 image_dir: &dir,
                 output_dir: options.output_dir.as_deref(),
+                texture_format: options.texture_format,
                 image_prefix: path
                     .file_stem()
                     .map(|s| s.to_string_lossy().into_owned())
@@ -491,7 +492,9 @@ struct GltfReader<'a> {
     /// The glTF file's folder (image URIs are relative to it).
     image_dir: &'a Path,
     output_dir: Option<&'a Path>,
-    /// Embedded images are written as `PREFIX_NAME.png`.
+    /// The files texture images are written as beside the `.ray`.
+    texture_format: TextureFormat,
+    /// Embedded images are written as `PREFIX_NAME.png` (or `.mtv`).
     image_prefix: String,
     /// Texture kinds reported as not carried over (once each).
     dropped_maps: Vec<&'static str>,
@@ -1204,28 +1207,57 @@ impl GltfReader<'_> {
                 }
                 let resolved = std::fs::canonicalize(&file).unwrap_or(file);
                 let written = relative_name(&resolved, self.output_dir.unwrap_or(self.image_dir));
-                let r = match (self.output_dir, std::fs::read(&resolved)) {
-                    (Some(out), Ok(bytes))
-                        if !crate::converters::ray::lexical::is_file_name(&written) =>
-                    {
+                let unwritable = !crate::converters::ray::lexical::is_file_name(&written);
+                let to_mtv = self.texture_format == TextureFormat::Mtv
+                    && image_format(&head) == ImageFormat::Png;
+                let r = match self.output_dir {
+                    Some(out) if unwritable || to_mtv => {
                         let stem = resolved
                             .file_stem()
                             .map(|s| s.to_string_lossy().into_owned())
                             .unwrap_or_else(|| name.clone());
-                        let copied = self.images.add(out, "", &stem, bytes);
-                        self.places.report(
-                            self.pending,
-                            Diagnostic::new(
-                                codes::MESH_ELEMENT_DROPPED,
-                                format!(
-                                    "rayshade cannot write the file name `{written}` (names are words and paths of words); the image is copied beside the .ray as `{}`",
-                                    copied.written
-                                ),
-                            ),
-                            &format!("{at}.uri"),
-                            "copied",
-                        );
-                        Some(copied)
+                        let added = std::fs::read(&resolved)
+                            .map_err(|e| e.to_string())
+                            .and_then(|bytes| {
+                                self.images.add_texture(
+                                    out,
+                                    "",
+                                    &stem,
+                                    bytes,
+                                    Some(&resolved),
+                                    self.texture_format,
+                                )
+                            });
+                        match added {
+                            Ok(added) => {
+                                if unwritable {
+                                    self.places.report(
+                                        self.pending,
+                                        Diagnostic::new(
+                                            codes::MESH_ELEMENT_DROPPED,
+                                            format!(
+                                                "rayshade cannot write the file name `{written}` (names are words and paths of words); the image is copied beside the .ray as `{}`",
+                                                added.file.written
+                                            ),
+                                        ),
+                                        &format!("{at}.uri"),
+                                        "copied",
+                                    );
+                                }
+                                self.conversion_note(&at, uri, &added);
+                                Some(added.file)
+                            }
+                            Err(e) => {
+                                let d = Diagnostic::new(
+                                    codes::MISSING_TEXTURE,
+                                    format!("texture image `{uri}` cannot be read as PNG: {e}"),
+                                )
+                                .with_help(
+                                    "the material is imported without it; re-save the image as PNG",
+                                );
+                                problem(self, d, &format!("{at}.uri"), "named here")
+                            }
+                        }
                     }
                     _ => Some(FileRef {
                         written: written.into(),
@@ -1257,7 +1289,27 @@ impl GltfReader<'_> {
             (Some(bytes), Some(out)) => match image_format(&bytes) {
                 ImageFormat::Png => {
                     let prefix = self.image_prefix.clone();
-                    Some(self.images.add(out, &prefix, &name, bytes))
+                    match self.images.add_texture(
+                        out,
+                        &prefix,
+                        &name,
+                        bytes,
+                        None,
+                        self.texture_format,
+                    ) {
+                        Ok(added) => {
+                            self.conversion_note(&at, &name, &added);
+                            Some(added.file)
+                        }
+                        Err(e) => {
+                            let d = Diagnostic::new(
+                                codes::INVALID_MESH_FILE,
+                                format!("the embedded PNG image {index} cannot be decoded: {e}"),
+                            )
+                            .with_help("the material is imported without its texture");
+                            problem(self, d, &at, "this image")
+                        }
+                    }
                 }
                 ImageFormat::Mtv => {
                     let d = unreadable_format(&name, "an mtv");
@@ -1279,6 +1331,18 @@ impl GltfReader<'_> {
         };
         self.image_refs.insert(index, r.clone());
         r
+    }
+
+    /// The RS960 note of an image whose conversion to mtv lost something.
+    fn conversion_note(&mut self, at: &str, name: &str, added: &AddedTexture) {
+        if !added.notes.is_empty() {
+            self.places.report(
+                self.pending,
+                conversion_note(name, &added.file.written, &added.notes),
+                at,
+                "converted",
+            );
+        }
     }
 
     /// Sets the camera from a perspective camera; false for others.

@@ -127,6 +127,7 @@ pub fn read_obj_text(
                 images: &mut images,
                 output_dir: options.output_dir.as_deref().unwrap_or(dir),
                 copy: options.output_dir.is_some(),
+                texture_format: options.texture_format,
             },
         );
     }
@@ -1259,8 +1260,9 @@ pub(crate) struct MtlSink<'a> {
     pub output_dir: &'a Path,
     /// Whether files may be written there (converting to `.ray`): a
     /// texture whose name rayshade cannot write is then copied under one
-    /// it can.
+    /// it can, and a PNG is converted to mtv for `texture_format` mtv.
     pub copy: bool,
+    pub texture_format: crate::converters::TextureFormat,
 }
 
 /// A `map_…`/`bump`/… statement: `map_Kd`, `map_Ka` and `map_Ks` become
@@ -1392,26 +1394,60 @@ fn map_statement(
     }
     let resolved = std::fs::canonicalize(&found).unwrap_or(found);
     let mut written = relative_name(&resolved, sink.output_dir);
+    let unwritable = !crate::converters::ray::lexical::is_file_name(&written);
+    let to_mtv = sink.texture_format == crate::converters::TextureFormat::Mtv
+        && image_format(&bytes) == ImageFormat::Png;
     let mut resolved = Some(resolved);
-    if !crate::converters::ray::lexical::is_file_name(&written) && sink.copy {
+    if sink.copy && (unwritable || to_mtv) {
         let stem = Path::new(file.rsplit(['/', '\\']).next().unwrap_or(file))
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_else(|| "texture".into());
-        let copied = sink.images.add(sink.output_dir, "", &stem, bytes);
-        pending.push(
-            Diagnostic::new(
-                codes::MESH_ELEMENT_DROPPED,
-                format!(
-                    "rayshade cannot write the file name `{written}` (names are words and paths of words); the texture is copied beside the .ray as `{}`",
-                    copied.written
+        let source = resolved.clone();
+        let added = match sink.images.add_texture(
+            sink.output_dir,
+            "",
+            &stem,
+            bytes,
+            source.as_deref(),
+            sink.texture_format,
+        ) {
+            Ok(a) => a,
+            Err(e) => {
+                pending.push(
+                    Diagnostic::new(
+                        codes::MISSING_TEXTURE,
+                        format!("texture `{file}` cannot be read as PNG: {e}"),
+                    )
+                    .with_help("the material is imported without it; re-save the image as PNG"),
+                    file_span,
+                    "named here",
+                );
+                return;
+            }
+        };
+        if unwritable {
+            pending.push(
+                Diagnostic::new(
+                    codes::MESH_ELEMENT_DROPPED,
+                    format!(
+                        "rayshade cannot write the file name `{written}` (names are words and paths of words); the texture is copied beside the .ray as `{}`",
+                        added.file.written
+                    ),
                 ),
-            ),
-            file_span,
-            "copied",
-        );
-        written = copied.written.to_string();
-        resolved = copied.resolved;
+                file_span,
+                "copied",
+            );
+        }
+        if !added.notes.is_empty() {
+            pending.push(
+                crate::converters::import::conversion_note(file, &added.file.written, &added.notes),
+                file_span,
+                "converted",
+            );
+        }
+        written = added.file.written.to_string();
+        resolved = added.file.resolved;
     }
     let texture = image_texture(
         FileRef {

@@ -6,7 +6,7 @@ use std::io::{self, Write};
 use std::path::PathBuf;
 
 use clap::{ArgMatches, Args, ValueEnum};
-use rayshade::converters::{convert, ConvertOptions, Format, Up};
+use rayshade::converters::{convert, ConvertOptions, Format, TextureFormat, Up};
 use rayshade::diagnostic::render::{render_human, HumanOptions};
 use rayshade::diagnostic::{codes, Diagnostic, Diagnostics, Severity};
 use rayshade::load::LoadOptions;
@@ -23,6 +23,16 @@ pub enum UpAxis {
     Y,
     /// Keep rayshade's +Z up.
     Z,
+}
+
+/// The files a mesh's texture images become beside a `.ray`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum TextureFileFormat {
+    /// mtv images (`NAME.mtv`), which the original rayshade 4.0 reads: PNGs
+    /// are converted (alpha and 16-bit samples are noted and dropped).
+    Mtv,
+    /// The PNG files as they are (only this renderer reads them).
+    Png,
 }
 
 /// Convert a scene to meshes: glTF 2.0 (.glb, .gltf) or Wavefront OBJ.
@@ -86,6 +96,11 @@ pub struct ConvertArgs {
     /// included.
     #[arg(long)]
     pub expand: bool,
+
+    /// Mesh → .ray: write texture images as mtv files beside the .ray
+    /// (the original rayshade reads only mtv or Utah RLE), or keep PNGs.
+    #[arg(long, value_enum, value_name = "FORMAT", default_value_t = TextureFileFormat::Mtv)]
+    pub texture_format: TextureFileFormat,
 
     /// When to colour diagnostics.
     #[arg(long, value_enum, value_name = "WHEN", default_value_t = ColorChoice::Auto)]
@@ -166,6 +181,10 @@ pub fn run(args: &ConvertArgs, matches: &ArgMatches) -> u8 {
                 UpAxis::Z => Up::Z,
             }),
         expand: args.expand,
+        texture_format: match args.texture_format {
+            TextureFileFormat::Mtv => TextureFormat::Mtv,
+            TextureFileFormat::Png => TextureFormat::Png,
+        },
     };
     let load = LoadOptions {
         preprocess: input.preprocess,

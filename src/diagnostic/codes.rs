@@ -226,6 +226,8 @@ codes! {
         "a mesh file that cannot be read at all (not glTF, a missing buffer)";
     MESH_TRIANGULATED = "RS958", "mesh-triangulated", Info,
         "non-planar polygons, or polygons with normals or uvs, written as triangles";
+    TEXTURE_CONVERTED = "RS960", "texture-converted", Info,
+        "a PNG texture written as an mtv image for the original rayshade, which keeps neither its alpha channel nor 16-bit samples";
 
     // ---- the `.ray` writer and `rayshade fmt`: RS970-RS979
     UNWRITABLE_VALUE = "RS970", "unwritable-value", Error,
