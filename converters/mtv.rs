@@ -64,9 +64,9 @@ pub fn from_png(png_bytes: &[u8]) -> Result<Converted, String> {
             "its alpha channel is dropped (mtv images have none; every pixel was opaque, so nothing is lost)".to_string()
         } else {
             format!(
-                "its alpha channel is dropped: mtv images have none, so the {translucent} pixel{} that {} not opaque are applied as opaque",
-                if translucent == 1 { "" } else { "s" },
-                if translucent == 1 { "was" } else { "were" }
+                "its alpha channel is dropped (mtv images have none), so the {translucent} {} not opaque {} applied as opaque",
+                if translucent == 1 { "pixel that was" } else { "pixels that were" },
+                if translucent == 1 { "is" } else { "are" }
             )
         });
     }
