@@ -277,12 +277,10 @@ impl SourceFile {
     /// Byte offsets of the start of every physical line (computed on first use).
     pub fn line_starts(&self) -> &[u32] {
         self.line_starts.get_or_init(|| {
+            // memchr: a byte loop over a 1.7 MB OBJ file cost 5 % of its
+            // conversion to glTF, for one warning's line number.
             let mut starts = vec![0u32];
-            for (i, b) in self.text.bytes().enumerate() {
-                if b == b'\n' {
-                    starts.push(i as u32 + 1);
-                }
-            }
+            starts.extend(memchr::memchr_iter(b'\n', self.text.as_bytes()).map(|i| i as u32 + 1));
             starts
         })
     }

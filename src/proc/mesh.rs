@@ -49,7 +49,9 @@ pub struct Mesh {
 /// first, means a million small meshes never exist at once.
 pub struct MeshAppender {
     mesh: Mesh,
-    index: HashMap<Provenance, u32>,
+    /// FxHash: SipHash of a (node, material) per primitive was 4 % of an
+    /// OBJ → glTF conversion; the keys are not attacker-chosen.
+    index: rustc_hash::FxHashMap<Provenance, u32>,
     map: Vec<u32>,
 }
 

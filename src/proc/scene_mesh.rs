@@ -202,7 +202,8 @@ struct Builder<'a, K: CsgKernel> {
     time: f64,
     out: MeshScene,
     diags: &'a mut Diagnostics,
-    materials: HashMap<MaterialRef, u32>,
+    /// Looked up once per primitive; FxHash, as in `MeshAppender`.
+    materials: rustc_hash::FxHashMap<MaterialRef, u32>,
     mesh_cache: HashMap<MeshKey, u32>,
     batch_cache: HashMap<MeshKey, Vec<(u32, Affine)>>,
     reported_tess: std::collections::HashSet<NodeId>,
@@ -276,7 +277,7 @@ pub fn build<K: CsgKernel>(
             ..MeshScene::default()
         },
         diags,
-        materials: HashMap::new(),
+        materials: rustc_hash::FxHashMap::default(),
         mesh_cache: HashMap::new(),
         batch_cache: HashMap::new(),
         reported_tess: Default::default(),
