@@ -374,20 +374,79 @@ struct Tokens<'a> {
 impl<'a> Tokens<'a> {
     fn next_token(&mut self) -> Option<(&'a str, Span)> {
         let b = self.line.as_bytes();
-        while self.at < b.len() && b[self.at].is_ascii_whitespace() {
+        while self.at < b.len() && is_space(b[self.at]) {
             self.at += 1;
         }
         if self.at >= b.len() {
             return None;
         }
         let start = self.at;
-        while self.at < b.len() && !b[self.at].is_ascii_whitespace() {
+        while self.at < b.len() && !is_space(b[self.at]) {
             self.at += 1;
         }
         Some((
             &self.line[start..self.at],
             Span::new(self.base + start as u32, self.base + self.at as u32),
         ))
+    }
+
+    /// The next `N` tokens when all are plain decimals (see
+    /// [`plain_decimal`]), scanned and converted in one pass over the
+    /// bytes: splitting the tokens first and parsing them after cost
+    /// twice as many instructions per vertex. `None` (with `at` moved
+    /// anywhere) when any token is not one.
+    fn plain_decimals<const N: usize>(&mut self) -> Option<[f64; N]> {
+        const POW10: [f64; 16] = [
+            1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+        ];
+        let b = self.line.as_bytes();
+        let mut i = self.at;
+        let mut out = [0.0; N];
+        for slot in &mut out {
+            while i < b.len() && is_space(b[i]) {
+                i += 1;
+            }
+            let neg = match b.get(i)? {
+                b'-' => {
+                    i += 1;
+                    true
+                }
+                b'+' => {
+                    i += 1;
+                    false
+                }
+                _ => false,
+            };
+            let mut mantissa: u64 = 0;
+            let first = i;
+            while i < b.len() && b[i].is_ascii_digit() {
+                mantissa = mantissa
+                    .wrapping_mul(10)
+                    .wrapping_add(u64::from(b[i] - b'0'));
+                i += 1;
+            }
+            let whole = i - first;
+            let mut scale = 0;
+            if i < b.len() && b[i] == b'.' {
+                i += 1;
+                let start = i;
+                while i < b.len() && b[i].is_ascii_digit() {
+                    mantissa = mantissa
+                        .wrapping_mul(10)
+                        .wrapping_add(u64::from(b[i] - b'0'));
+                    i += 1;
+                }
+                scale = i - start;
+            }
+            let count = whole + scale;
+            if count == 0 || count > 15 || (i < b.len() && !is_space(b[i])) {
+                return None;
+            }
+            let v = mantissa as f64 / POW10[scale];
+            *slot = if neg { -v } else { v };
+        }
+        self.at = i;
+        Some(out)
     }
 
     /// The rest of the line, trimmed (names with spaces).
@@ -402,6 +461,14 @@ impl<'a> Tokens<'a> {
         let start = self.base + (self.line.len() - rest.len() + lead) as u32;
         Some((t, Span::new(start, start + t.len() as u32)))
     }
+}
+
+/// `u8::is_ascii_whitespace` (space, tab, LF, FF, CR) as one shift and
+/// mask instead of a chain of comparisons.
+#[inline]
+fn is_space(c: u8) -> bool {
+    const MASK: u64 = 1 << b' ' | 1 << b'\t' | 1 << b'\n' | 1 << 0x0c | 1 << b'\r';
+    c <= b' ' && (MASK >> c) & 1 == 1
 }
 
 /// Parses a number as OBJ writers write them (`1`, `-0.5`, `1e-3`).
@@ -639,6 +706,13 @@ impl ObjReader {
         what: &str,
         pending: &mut Pending,
     ) -> Option<[f64; N]> {
+        let start = toks.at;
+        if let Some(out) = toks.plain_decimals::<N>() {
+            return Some(out);
+        }
+        // Anything unusual (exponents, long mantissas, a missing or bad
+        // number) is read again token by token, with the diagnostics.
+        toks.at = start;
         let mut out = [0.0; N];
         for (i, slot) in out.iter_mut().enumerate() {
             match toks.next_token() {
@@ -1846,6 +1920,76 @@ mod tests {
         for k in (0..1_000_000u32).step_by(7) {
             let t = format!("-0.{k:06}");
             assert_eq!(number(&t), t.parse().ok(), "{t}");
+        }
+    }
+
+    /// The one-pass scanner of `v`/`vn` lines gives the values of the
+    /// token-by-token path or declines (and then that path runs).
+    #[test]
+    fn plain_decimal_lines_equal_the_token_path() {
+        let words = [
+            "0",
+            "-0",
+            "1",
+            "-0.748828",
+            "2.",
+            ".5",
+            "+3.25",
+            "123456789012345",
+            "1234567890123456",
+            "1e-3",
+            "-",
+            ".",
+            "+",
+            "1.2.3",
+            "abc",
+            "1x",
+            "-.",
+        ];
+        let seps = [" ", "\t", "  \t ", "\r"];
+        let mut k = 0;
+        for a in words {
+            for b in words {
+                for c in ["", "7", "-0.5", "1e2"] {
+                    let sep = seps[k % seps.len()];
+                    k += 1;
+                    let line = format!("{sep}{a}{sep}{b} {c}{sep}");
+                    let mut toks = Tokens {
+                        line: &line,
+                        at: 0,
+                        base: 0,
+                    };
+                    let fast = toks.plain_decimals::<3>();
+                    let mut slow = Tokens {
+                        line: &line,
+                        at: 0,
+                        base: 0,
+                    };
+                    let general: Option<Vec<f64>> = (0..3)
+                        .map(|_| slow.next_token().and_then(|(t, _)| number(t)))
+                        .collect();
+                    match fast {
+                        Some(v) => {
+                            let general =
+                                general.expect("fast path took a line the general one rejects");
+                            assert_eq!(
+                                v.map(f64::to_bits).to_vec(),
+                                general.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+                                "{line:?}"
+                            );
+                            assert_eq!(toks.at, slow.at, "{line:?}");
+                        }
+                        // Declining is fine only where a plain decimal is missing.
+                        None => assert!(
+                            general.is_none()
+                                || [a, b, c]
+                                    .iter()
+                                    .any(|t| plain_decimal(t.as_bytes()).is_none()),
+                            "{line:?}"
+                        ),
+                    }
+                }
+            }
         }
     }
 }
