@@ -227,7 +227,11 @@ fn ear_clip(p: &[DVec2]) -> Option<Vec<[u32; 3]>> {
     let mut reflex: Vec<bool> = (0..n as u32)
         .map(|i| corner(&prev, &next, i) <= eps)
         .collect();
+    // Sorted by x (and kept so: removal only retains), so an ear test looks
+    // only at the reflex corners in its box's x range, found by binary
+    // search, instead of at all of them.
     let mut reflex_list: Vec<u32> = (0..n as u32).filter(|&i| reflex[i as usize]).collect();
+    reflex_list.sort_unstable_by(|&a, &b| p[a as usize].x.total_cmp(&p[b as usize].x));
     let mut triangles = Vec::with_capacity(n - 2);
     let mut left = n;
     let mut i = 0u32;
@@ -245,9 +249,11 @@ fn ear_clip(p: &[DVec2]) -> Option<Vec<[u32; 3]>> {
             let (lo, hi) = (pa.min(pb).min(pc), pa.max(pb).max(pc));
             let grow = DVec2::splat(eps / (hi - lo).max_element().max(1e-300));
             let (lo, hi) = (lo - grow, hi + grow);
-            reflex_list.iter().all(|&r| {
+            let from = reflex_list.partition_point(|&r| p[r as usize].x < lo.x);
+            let to = from + reflex_list[from..].partition_point(|&r| p[r as usize].x <= hi.x);
+            reflex_list[from..to].iter().all(|&r| {
                 let q = p[r as usize];
-                if q.x < lo.x || q.x > hi.x || q.y < lo.y || q.y > hi.y {
+                if q.y < lo.y || q.y > hi.y {
                     return true;
                 }
                 if r == a || r == c || !reflex[r as usize] {
