@@ -308,6 +308,44 @@ impl<'a> Transforms<'a> {
         self.collect(id, Affine::IDENTITY, &mut path, stop_at_csg, f)
     }
 
+    /// Like [`Transforms::visit`] of the non-CSG aggregate `id`, but only
+    /// of its children in `range` (so that the children of one huge
+    /// aggregate can be walked in parts on several threads). `None` if `id`
+    /// is not such an aggregate or is animated.
+    pub fn visit_children(
+        &self,
+        id: NodeId,
+        range: std::ops::Range<usize>,
+        stop_at_csg: bool,
+        f: &mut dyn FnMut(NodeId, &Affine, &[NodeId]) -> bool,
+    ) -> Option<bool> {
+        let node = self.scene.nodes.get(id.0 as usize)?;
+        let agg = node.kind.as_aggregate().filter(|a| !a.kind.is_csg())?;
+        let xf = match self.local(id) {
+            Local::Identity => Affine::IDENTITY,
+            Local::Fixed(own) => own.then(&Affine::IDENTITY),
+            Local::Animated => return None,
+        };
+        let children = agg.children.get(range)?;
+        let mut path = vec![id];
+        for &c in children {
+            // As `collect` does for the children of an aggregate.
+            let leaf = self.scene.nodes.get(c.0 as usize).is_some_and(is_plain);
+            let go = if leaf {
+                path.push(c);
+                let go = f(c, &xf, &path);
+                path.pop();
+                go
+            } else {
+                self.collect(c, xf, &mut path, stop_at_csg, f)
+            };
+            if !go {
+                return Some(false);
+            }
+        }
+        Some(true)
+    }
+
     fn collect(
         &self,
         id: NodeId,

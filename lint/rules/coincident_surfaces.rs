@@ -27,7 +27,7 @@
 //! No fix: which surface should win is a choice.
 
 use crate::lint::analysis::faces::{self, Face};
-use std::hash::{Hash, Hasher};
+use std::hash::Hasher;
 
 use crate::lint::analysis::solid::axis_aligned;
 use crate::lint::analysis::{similarity_scale, Analysis, Transforms};
@@ -94,33 +94,23 @@ pub(crate) fn gather(tf: &Transforms, scale: Scale) -> Found {
     // index of the key (in visiting order). The keys themselves are only
     // computed again for the few whose hashes collide (`duplicates`): a
     // million 56-byte keys cost more in memory traffic than the search.
-    let mut hashed: Vec<u64> = Vec::new();
-    let mut faces_list: Vec<Face> = Vec::new();
-    let mut owners: Vec<(NodeId, Option<SurfaceId>, bool)> = Vec::new();
-    let mut count = 0usize;
-    let mut cache = SimilarityCache::default();
-    let mut first_keyed = None;
+    let mut walk = Walk::default();
     for &top in &scene.world {
-        let ok = tf.visit(top, true, &mut |node, xf, path| {
-            count += 1;
-            if count > BUDGET {
-                return false;
-            }
-            let kind = &scene.node(node).kind;
-            if let Some(key) = key_of(kind, xf, quantum, &mut cache) {
-                first_keyed.get_or_insert(node);
-                hashed.push((hash_key(&key) & !INDEX_MASK) | hashed.len() as u64);
-            }
-            if faces_list.len() < FACE_BUDGET && has_faces(kind) {
-                faces::faces_of(kind, xf, owners.len(), &mut faces_list);
-                owners.push((node, surface_of(scene, path), textured(scene, path)));
-            }
-            true
-        });
-        if !ok && count > BUDGET {
+        let ok = match split_point(scene, top) {
+            Some(mid) => walk.visit_split(tf, top, mid, quantum),
+            None => walk.visit(tf, top, quantum),
+        };
+        if !ok && walk.count > BUDGET {
             break;
         }
     }
+    let Walk {
+        hashed,
+        faces_list,
+        owners,
+        first_keyed,
+        ..
+    } = walk;
     let (keys, pairs) = duplicates(tf, hashed, quantum);
     let coincident = coincident_faces(scene, &faces_list, &owners, scale);
     Found {
@@ -130,6 +120,141 @@ pub(crate) fn gather(tf: &Transforms, scale: Scale) -> Found {
         faces: faces_list,
         owners,
         coincident,
+    }
+}
+
+/// Children of one aggregate from which `gather` walks it in two halves,
+/// the second on a thread of its own (a million spheres in one grid: the
+/// walk is most of lint's work).
+const SPLIT_CHILDREN: usize = 50_000;
+
+/// Where to split the walk of a World entry: the middle of a big non-CSG
+/// aggregate's children.
+fn split_point(scene: &Scene, top: NodeId) -> Option<usize> {
+    let agg = scene.nodes.get(top.0 as usize)?.kind.as_aggregate()?;
+    (!agg.kind.is_csg() && agg.children.len() >= SPLIT_CHILDREN).then_some(agg.children.len() / 2)
+}
+
+/// The state of `gather`'s walk.
+#[derive(Default)]
+struct Walk {
+    /// One word per sphere or box: the high bits of its key's hash above
+    /// the index of the key (in visiting order). The keys themselves are
+    /// only computed again for the few whose hashes collide
+    /// (`duplicates`): a million 56-byte keys cost more in memory traffic
+    /// than the search.
+    hashed: Vec<u64>,
+    faces_list: Vec<Face>,
+    owners: Vec<(NodeId, Option<SurfaceId>, bool)>,
+    /// Primitives visited.
+    count: usize,
+    cache: SimilarityCache,
+    first_keyed: Option<NodeId>,
+}
+
+impl Walk {
+    /// The closure the visit calls for each primitive.
+    fn step(
+        &mut self,
+        scene: &Scene,
+        node: NodeId,
+        xf: &Affine,
+        path: &[NodeId],
+        quantum: f64,
+    ) -> bool {
+        self.count += 1;
+        if self.count > BUDGET {
+            return false;
+        }
+        let kind = &scene.node(node).kind;
+        if let Some(key) = key_of(kind, xf, quantum, &mut self.cache) {
+            self.first_keyed.get_or_insert(node);
+            self.hashed
+                .push((hash_key(&key) & !INDEX_MASK) | self.hashed.len() as u64);
+        }
+        if self.faces_list.len() < FACE_BUDGET && has_faces(kind) {
+            faces::faces_of(kind, xf, self.owners.len(), &mut self.faces_list);
+            self.owners
+                .push((node, surface_of(scene, path), textured(scene, path)));
+        }
+        true
+    }
+
+    fn visit(&mut self, tf: &Transforms, top: NodeId, quantum: f64) -> bool {
+        tf.visit(top, true, &mut |node, xf, path| {
+            self.step(tf.scene, node, xf, path, quantum)
+        })
+    }
+
+    /// Walks the aggregate `top`'s children before `mid` here and the rest
+    /// on a second thread, then appends the second part as if walked in
+    /// order. Where the parts could differ from one walk in order (the
+    /// budgets reached), walks `top` again in one piece.
+    fn visit_split(&mut self, tf: &Transforms, top: NodeId, mid: usize, quantum: f64) -> bool {
+        let len = tf
+            .scene
+            .node(top)
+            .kind
+            .as_aggregate()
+            .map_or(0, |a| a.children.len());
+        let (first, second) = std::thread::scope(|threads| {
+            let second = threads.spawn(|| {
+                let mut part = Walk::default();
+                let ok = tf.visit_children(top, mid..len, true, &mut |node, xf, path| {
+                    part.step(tf.scene, node, xf, path, quantum)
+                });
+                (ok, part)
+            });
+            let before = (
+                self.count,
+                self.hashed.len(),
+                self.faces_list.len(),
+                self.owners.len(),
+                self.first_keyed,
+            );
+            let first = tf.visit_children(top, 0..mid, true, &mut |node, xf, path| {
+                self.step(tf.scene, node, xf, path, quantum)
+            });
+            let second = match second.join() {
+                Ok(second) => second,
+                Err(panic) => std::panic::resume_unwind(panic),
+            };
+            (first.map(|ok| (ok, before)), second)
+        });
+        // `visit_children` is `None` (for both parts, before any step) only
+        // for an animated aggregate: walk it as usual.
+        let (Some((first_ok, before)), (Some(second_ok), part)) = (first, second) else {
+            return self.visit(tf, top, quantum);
+        };
+        if !first_ok {
+            // The walk in order stops where the first part stopped.
+            return false;
+        }
+        if self.count + part.count > BUDGET
+            || self.faces_list.len() + part.faces_list.len() >= FACE_BUDGET
+        {
+            // Undo the first part and walk in one piece.
+            self.count = before.0;
+            self.hashed.truncate(before.1);
+            self.faces_list.truncate(before.2);
+            self.owners.truncate(before.3);
+            self.first_keyed = before.4;
+            return self.visit(tf, top, quantum);
+        }
+        self.count += part.count;
+        let keyed = self.hashed.len() as u64;
+        self.hashed.extend(part.hashed.iter().map(|w| w + keyed));
+        let owned = self.owners.len();
+        self.faces_list
+            .extend(part.faces_list.into_iter().map(|mut f| {
+                f.tag += owned;
+                f
+            }));
+        self.owners.extend(part.owners);
+        if self.first_keyed.is_none() {
+            self.first_keyed = part.first_keyed;
+        }
+        second_ok
     }
 }
 
@@ -239,8 +364,12 @@ fn key_of(
 }
 
 fn hash_key(k: &[i64; 7]) -> u64 {
+    // The words one by one: `Hash` for an array hashes its length and then
+    // its bytes in chunks, several times the instructions.
     let mut h = crate::lint::analysis::FastHasher::default();
-    k.hash(&mut h);
+    for &w in k {
+        h.write_i64(w);
+    }
     h.finish()
 }
 
@@ -521,5 +650,62 @@ fn same_size(scene: &Scene, a: NodeId, b: NodeId) -> bool {
             (x.min - y.min).length() <= size * 1e-6 && (x.max - y.max).length() <= size * 1e-6
         }
         _ => false,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The walk in two halves gives what the walk in one piece gives: the
+    /// same words (indices included), faces, owners and first keyed node.
+    #[test]
+    fn split_walk_matches_the_walk_in_order() {
+        let n = SPLIT_CHILDREN + 1_000;
+        let mut text = String::from("surface a diffuse 1 0 0\nsurface b diffuse 0 1 0\nlist\n");
+        for i in 0..n {
+            // Copies within the first half, within the second, and across.
+            let x = match i {
+                7 | 11 => 7,
+                40_000 | 50_600 | 50_900 => 40_000,
+                50_700 | 50_800 => 50_700,
+                _ => i,
+            };
+            text.push_str(&format!("sphere a 0.25 {x} 0 0\n"));
+            if i % 10_000 == 3 {
+                text.push_str(&format!("box b {i} 5 0 {} 6 1\n", i + 1));
+                text.push_str(&format!("poly a {i} 5 1 {} 5 1 {} 6 1\n", i + 1, i + 1));
+            }
+        }
+        text.push_str("  translate 1 2 3 scale 2 2 2\nend\n");
+        let path = std::env::temp_dir().join(format!("rs201-split-{}.ray", std::process::id()));
+        std::fs::write(&path, &text).unwrap();
+        let loaded = crate::load::load_scene(&path, &Default::default());
+        let _ = std::fs::remove_file(&path);
+        let loaded = loaded.unwrap();
+        let scene = &loaded.scene;
+        let an = Analysis::new(scene);
+        let tf = an.transforms();
+        let quantum = (an.size * 1e-9).max(1e-12);
+        let top = scene.world[0];
+        let mid = split_point(scene, top).expect("a big list is split");
+        let mut serial = Walk::default();
+        assert!(serial.visit(&tf, top, quantum));
+        let mut split = Walk::default();
+        assert!(split.visit_split(&tf, top, mid, quantum));
+        assert_eq!(split.count, serial.count);
+        assert_eq!(split.hashed, serial.hashed);
+        assert_eq!(split.owners, serial.owners);
+        assert_eq!(split.first_keyed, serial.first_keyed);
+        let tags = |w: &Walk| w.faces_list.iter().map(|f| f.tag).collect::<Vec<_>>();
+        assert_eq!(tags(&split), tags(&serial));
+        let found = gather(&tf, Scale::of(&an));
+        let firsts: Vec<NodeId> = found
+            .pairs
+            .iter()
+            .map(|&(a, _)| found.keys[a].node)
+            .collect();
+        assert_eq!(firsts.len(), 3, "three groups of copies");
+        assert_eq!(found.owners.len(), 2 * (n / 10_000 + 1), "boxes and polygons");
     }
 }
