@@ -706,6 +706,10 @@ mod tests {
             .map(|&(a, _)| found.keys[a].node)
             .collect();
         assert_eq!(firsts.len(), 3, "three groups of copies");
-        assert_eq!(found.owners.len(), 2 * (n / 10_000 + 1), "boxes and polygons");
+        assert_eq!(
+            found.owners.len(),
+            2 * (n / 10_000 + 1),
+            "boxes and polygons"
+        );
     }
 }
