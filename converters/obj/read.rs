@@ -396,9 +396,6 @@ impl<'a> Tokens<'a> {
     /// twice as many instructions per vertex. `None` (with `at` moved
     /// anywhere) when any token is not one.
     fn plain_decimals<const N: usize>(&mut self) -> Option<[f64; N]> {
-        const POW10: [f64; 16] = [
-            1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
-        ];
         let b = self.line.as_bytes();
         let mut i = self.at;
         let mut out = [0.0; N];
@@ -406,44 +403,12 @@ impl<'a> Tokens<'a> {
             while i < b.len() && is_space(b[i]) {
                 i += 1;
             }
-            let neg = match b.get(i)? {
-                b'-' => {
-                    i += 1;
-                    true
-                }
-                b'+' => {
-                    i += 1;
-                    false
-                }
-                _ => false,
-            };
-            let mut mantissa: u64 = 0;
-            let first = i;
-            while i < b.len() && b[i].is_ascii_digit() {
-                mantissa = mantissa
-                    .wrapping_mul(10)
-                    .wrapping_add(u64::from(b[i] - b'0'));
-                i += 1;
-            }
-            let whole = i - first;
-            let mut scale = 0;
-            if i < b.len() && b[i] == b'.' {
-                i += 1;
-                let start = i;
-                while i < b.len() && b[i].is_ascii_digit() {
-                    mantissa = mantissa
-                        .wrapping_mul(10)
-                        .wrapping_add(u64::from(b[i] - b'0'));
-                    i += 1;
-                }
-                scale = i - start;
-            }
-            let count = whole + scale;
-            if count == 0 || count > 15 || (i < b.len() && !is_space(b[i])) {
+            let (v, end) = scan_plain_decimal(b, i)?;
+            if end < b.len() && !is_space(b[end]) {
                 return None;
             }
-            let v = mantissa as f64 / POW10[scale];
-            *slot = if neg { -v } else { v };
+            *slot = v;
+            i = end;
         }
         self.at = i;
         Some(out)
@@ -486,42 +451,57 @@ pub(crate) fn number(s: &str) -> Option<f64> {
 /// rounds correctly (Clinger's fast path): the same value `str::parse`
 /// gives, several times faster.
 fn plain_decimal(b: &[u8]) -> Option<f64> {
+    let (v, end) = scan_plain_decimal(b, 0)?;
+    (end == b.len()).then_some(v)
+}
+
+/// The number of [`plain_decimal`]'s form that starts at `b[i]`: its value
+/// and the index after it, or `None` if there is none (no digits, or more
+/// than 15). What follows it is the caller's to check.
+#[inline]
+fn scan_plain_decimal(b: &[u8], mut i: usize) -> Option<(f64, usize)> {
     const POW10: [f64; 16] = [
         1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
     ];
-    let (neg, digits) = match b.first()? {
-        b'-' => (true, &b[1..]),
-        b'+' => (false, &b[1..]),
-        _ => (false, b),
+    let neg = match b.get(i)? {
+        b'-' => {
+            i += 1;
+            true
+        }
+        b'+' => {
+            i += 1;
+            false
+        }
+        _ => false,
     };
-    // Digits, then optionally a point and more digits; nothing else.
+    // Digits, then optionally a point and more digits.
     let mut mantissa: u64 = 0;
-    let mut i = 0;
-    while i < digits.len() && digits[i].is_ascii_digit() {
+    let first = i;
+    while i < b.len() && b[i].is_ascii_digit() {
         mantissa = mantissa
             .wrapping_mul(10)
-            .wrapping_add(u64::from(digits[i] - b'0'));
+            .wrapping_add(u64::from(b[i] - b'0'));
         i += 1;
     }
-    let whole = i;
+    let whole = i - first;
     let mut scale = 0;
-    if i < digits.len() && digits[i] == b'.' {
+    if i < b.len() && b[i] == b'.' {
         i += 1;
         let start = i;
-        while i < digits.len() && digits[i].is_ascii_digit() {
+        while i < b.len() && b[i].is_ascii_digit() {
             mantissa = mantissa
                 .wrapping_mul(10)
-                .wrapping_add(u64::from(digits[i] - b'0'));
+                .wrapping_add(u64::from(b[i] - b'0'));
             i += 1;
         }
         scale = i - start;
     }
     let count = whole + scale;
-    if i != digits.len() || count == 0 || count > 15 {
+    if count == 0 || count > 15 {
         return None;
     }
     let v = mantissa as f64 / POW10[scale];
-    Some(if neg { -v } else { v })
+    Some((if neg { -v } else { v }, i))
 }
 
 impl ObjReader {

@@ -132,20 +132,7 @@ impl MeshAppender {
     /// Appends one triangle of three new vertices, as [`Self::push`] of
     /// its one-triangle mesh would.
     pub fn push_triangle(&mut self, vertices: [(DVec3, DVec3, DVec2); 3], source: Provenance) {
-        let m = &mut self.mesh;
-        let next = m.sources.len() as u32;
-        let s = *self.index.entry(source).or_insert(next);
-        if s == next {
-            m.sources.push(source);
-        }
-        let base = m.positions.len() as u32;
-        for (p, n, uv) in vertices {
-            m.positions.push(p);
-            m.normals.push(n);
-            m.uvs.push(uv);
-        }
-        m.triangles.push([base, base + 1, base + 2]);
-        m.tri_source.push(s);
+        self.push_indexed(vertices, &[[0, 1, 2]], source);
     }
 
     pub fn is_empty(&self) -> bool {
