@@ -233,18 +233,9 @@ pub(super) fn eprint_safe(text: &str) {
 /// Runs `rayshade check`; returns the exit status.
 pub fn run(args: &CheckArgs, matches: &ArgMatches) -> u8 {
     let input = args.input.to_options(matches);
-    let min_severity = if args.quiet {
-        Severity::Warning
-    } else {
-        Severity::Hint
-    };
+    let min_severity = super::shown_severity(args.quiet);
     let color = args.format == Format::Human && args.color.for_stderr();
-    let human = HumanOptions {
-        color,
-        width: super::stderr_width(),
-        min_severity,
-        ..HumanOptions::plain()
-    };
+    let human = super::stderr_human(color, min_severity);
     let mut reporter = Reporter {
         format: args.format,
         dump: args.dump,

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 
 use clap::{ArgMatches, Args, ValueEnum};
 use rayshade::converters::{convert, ConvertOptions, Format, TextureFormat, Up};
-use rayshade::diagnostic::render::{render_human, HumanOptions};
+use rayshade::diagnostic::render::render_human;
 use rayshade::diagnostic::{codes, Diagnostic, Diagnostics, Severity};
 use rayshade::load::LoadOptions;
 use rayshade::proc::tessellate::{Chord, Tolerance};
@@ -126,17 +126,8 @@ fn eprint_safe(text: &str) {
 /// Runs `rayshade convert`; returns the exit status.
 pub fn run(args: &ConvertArgs, matches: &ArgMatches) -> u8 {
     let input = args.input_args.to_options(matches);
-    let min_severity = if args.quiet {
-        Severity::Warning
-    } else {
-        Severity::Hint
-    };
-    let human = HumanOptions {
-        color: args.color.for_stderr(),
-        width: super::stderr_width(),
-        min_severity,
-        ..HumanOptions::plain()
-    };
+    let min_severity = super::shown_severity(args.quiet);
+    let human = super::stderr_human(args.color.for_stderr(), min_severity);
     let mut usage = Diagnostics::new();
     let usage_error = input.has_errors();
     for d in input.diagnostics {

@@ -175,11 +175,7 @@ fn formatted(
 /// Runs `rayshade fmt`; returns the exit status.
 pub fn run(args: &FmtArgs, matches: &ArgMatches) -> u8 {
     let input = args.input_args.to_options(matches);
-    let human = HumanOptions {
-        color: args.color.for_stderr(),
-        width: super::stderr_width(),
-        ..HumanOptions::plain()
-    };
+    let human = super::stderr_human(args.color.for_stderr(), Severity::Hint);
     let mut diags = Diagnostics::new();
     let usage_error = input.has_errors();
     for d in input.diagnostics {

@@ -200,17 +200,11 @@ pub fn run(args: &LintArgs, matches: &ArgMatches) -> u8 {
         };
     }
     let input = args.input.to_options(matches);
-    let min_severity = if args.quiet {
-        Severity::Warning
-    } else {
-        Severity::Hint
-    };
-    let human = HumanOptions {
-        color: args.format == LintFormat::Human && args.color.for_stderr(),
-        width: super::stderr_width(),
+    let min_severity = super::shown_severity(args.quiet);
+    let human = super::stderr_human(
+        args.format == LintFormat::Human && args.color.for_stderr(),
         min_severity,
-        ..HumanOptions::plain()
-    };
+    );
     let usage = input.has_errors();
     for d in &input.diagnostics {
         eprint_safe(&render_diagnostic(&SourceMap::new(), d, &human));

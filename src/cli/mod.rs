@@ -22,6 +22,9 @@ use std::process::ExitCode;
 
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand, ValueEnum};
 
+use rayshade::diagnostic::render::HumanOptions;
+use rayshade::diagnostic::Severity;
+
 /// Exit status: no errors.
 pub const EXIT_OK: u8 = 0;
 /// Exit status: a scene has errors.
@@ -83,6 +86,26 @@ impl ColorChoice {
 
 /// The width to wrap diagnostics at: the terminal's, or 80 when standard
 /// error is not a terminal (files, pipes, tests: deterministic).
+/// The least severe diagnostic shown: `-q` leaves out infos and hints.
+pub fn shown_severity(quiet: bool) -> Severity {
+    if quiet {
+        Severity::Warning
+    } else {
+        Severity::Hint
+    }
+}
+
+/// How diagnostics are drawn on standard error: the terminal's width,
+/// colour as asked, nothing below `min_severity`.
+pub fn stderr_human(color: bool, min_severity: Severity) -> HumanOptions {
+    HumanOptions {
+        color,
+        width: stderr_width(),
+        min_severity,
+        ..HumanOptions::plain()
+    }
+}
+
 pub fn stderr_width() -> usize {
     if std::io::stderr().is_terminal() {
         if let Some((terminal_size::Width(w), _)) =

@@ -373,16 +373,7 @@ fn load_input(path: &Path, options: &LoadOptions) -> Result<Loaded, ReadError> {
 }
 
 fn run_mode(args: &RenderArgs, matches: &ArgMatches, dropin: bool) -> u8 {
-    let human = HumanOptions {
-        color: args.color.for_stderr(),
-        width: super::stderr_width(),
-        min_severity: if args.quiet {
-            Severity::Warning
-        } else {
-            Severity::Hint
-        },
-        ..HumanOptions::plain()
-    };
+    let human = super::stderr_human(args.color.for_stderr(), super::shown_severity(args.quiet));
     if let Some(n) = args.threads {
         // Only fails if a pool exists already; the default one is then used.
         let _ = rayon::ThreadPoolBuilder::new()

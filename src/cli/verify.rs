@@ -7,8 +7,7 @@ use std::path::{Path, PathBuf};
 
 use clap::{ArgMatches, Args};
 use rayshade::converters::{mesh_scene, ConvertOptions};
-use rayshade::diagnostic::render::{render_human, HumanOptions};
-use rayshade::diagnostic::Severity;
+use rayshade::diagnostic::render::render_human;
 use rayshade::proc::tessellate::{Chord, Tolerance};
 use rayshade::render::output::{encode, write_atomic, Format};
 use rayshade::render::verify::verify;
@@ -105,16 +104,7 @@ fn write_image(path: &Path, frame: &rayshade::render::Frame, gamma: f64) -> Resu
 
 /// Runs `rayshade verify`; returns the exit status.
 pub fn run(args: &VerifyArgs, matches: &ArgMatches) -> u8 {
-    let human = HumanOptions {
-        color: args.color.for_stderr(),
-        width: super::stderr_width(),
-        min_severity: if args.quiet {
-            Severity::Warning
-        } else {
-            Severity::Hint
-        },
-        ..HumanOptions::plain()
-    };
+    let human = super::stderr_human(args.color.for_stderr(), super::shown_severity(args.quiet));
     if !args.min_psnr.is_finite() && args.min_psnr != f64::INFINITY {
         eprint_safe("error: --min-psnr must be a number of dB\n");
         return EXIT_FAILURE;
