@@ -23,6 +23,7 @@ pub mod render;
 pub mod scene;
 pub mod span;
 pub mod syntax;
+pub mod text_diff;
 
 // `converters/` and `lint/` are top-level folders of the crate (the layout
 // is fixed: Cargo.toml, src, converters, lint, tests, docs) mounted as

@@ -250,7 +250,15 @@ pub fn run(args: &FmtArgs, matches: &ArgMatches) -> u8 {
         }
         if args.diff {
             if out != text {
-                let _ = stdout.write_all(unified_diff(&text, &out, &shown).as_bytes());
+                let _ = stdout.write_all(
+                    rayshade::text_diff::unified_diff(
+                        &format!("a/{shown}"),
+                        &format!("b/{shown}"),
+                        &text,
+                        &out,
+                    )
+                    .as_bytes(),
+                );
             }
         } else if args.check {
             if out != text {
@@ -293,112 +301,4 @@ pub fn run(args: &FmtArgs, matches: &ArgMatches) -> u8 {
     } else {
         EXIT_OK
     }
-}
-
-/// A unified diff of two texts (three lines of context), `a/` and `b/`
-/// headers as `diff -u` and git write them.
-pub fn unified_diff(old: &str, new: &str, name: &str) -> String {
-    let a: Vec<&str> = old.split_inclusive('\n').collect();
-    let b: Vec<&str> = new.split_inclusive('\n').collect();
-    let ops = diff_lines(&a, &b);
-    let mut out = format!("--- a/{name}\n+++ b/{name}\n");
-    const CONTEXT: usize = 3;
-    // ops: (kind, a index, b index); kind 0 same, 1 delete, 2 insert.
-    let mut i = 0;
-    while i < ops.len() {
-        if ops[i].0 == 0 {
-            i += 1;
-            continue;
-        }
-        let start = i.saturating_sub(CONTEXT);
-        let mut end = i;
-        // Extend while changes are within 2·CONTEXT of each other.
-        let mut last_change = i;
-        while end < ops.len() {
-            if ops[end].0 != 0 {
-                last_change = end;
-            } else if end - last_change > 2 * CONTEXT {
-                break;
-            }
-            end += 1;
-        }
-        let end = (last_change + CONTEXT + 1).min(ops.len());
-        let (a0, b0) = (ops[start].1, ops[start].2);
-        let a_len = ops[start..end].iter().filter(|o| o.0 != 2).count();
-        let b_len = ops[start..end].iter().filter(|o| o.0 != 1).count();
-        let _ = writeln!(
-            out,
-            "@@ -{},{} +{},{} @@",
-            a0 + usize::from(a_len > 0),
-            a_len,
-            b0 + usize::from(b_len > 0),
-            b_len
-        );
-        for op in &ops[start..end] {
-            let (sign, line) = match op.0 {
-                0 => (' ', a[op.1]),
-                1 => ('-', a[op.1]),
-                _ => ('+', b[op.2]),
-            };
-            out.push(sign);
-            out.push_str(line);
-            if !line.ends_with('\n') {
-                out.push_str("\n\\ No newline at end of file\n");
-            }
-        }
-        i = end;
-    }
-    out
-}
-
-use std::fmt::Write as _;
-
-/// Line edit script by longest common subsequence (common prefix and
-/// suffix first; a very large middle becomes one replacement).
-fn diff_lines(a: &[&str], b: &[&str]) -> Vec<(u8, usize, usize)> {
-    let mut pre = 0;
-    while pre < a.len() && pre < b.len() && a[pre] == b[pre] {
-        pre += 1;
-    }
-    let mut suf = 0;
-    while suf < a.len() - pre && suf < b.len() - pre && a[a.len() - 1 - suf] == b[b.len() - 1 - suf]
-    {
-        suf += 1;
-    }
-    let (am, bm) = (&a[pre..a.len() - suf], &b[pre..b.len() - suf]);
-    let mut ops: Vec<(u8, usize, usize)> = (0..pre).map(|i| (0, i, i)).collect();
-    if am.len().saturating_mul(bm.len()) > 16_000_000 {
-        ops.extend((0..am.len()).map(|i| (1, pre + i, pre)));
-        ops.extend((0..bm.len()).map(|j| (2, pre + am.len(), pre + j)));
-    } else {
-        let (n, m) = (am.len(), bm.len());
-        let mut l = vec![0u32; (n + 1) * (m + 1)];
-        for i in (0..n).rev() {
-            for j in (0..m).rev() {
-                l[i * (m + 1) + j] = if am[i] == bm[j] {
-                    l[(i + 1) * (m + 1) + j + 1] + 1
-                } else {
-                    l[(i + 1) * (m + 1) + j].max(l[i * (m + 1) + j + 1])
-                };
-            }
-        }
-        let (mut i, mut j) = (0, 0);
-        while i < n || j < m {
-            if i < n && j < m && am[i] == bm[j] {
-                ops.push((0, pre + i, pre + j));
-                i += 1;
-                j += 1;
-            } else if i < n && (j == m || l[(i + 1) * (m + 1) + j] >= l[i * (m + 1) + j + 1]) {
-                // Deletions before insertions, as `diff -u` writes them.
-                ops.push((1, pre + i, pre + j));
-                i += 1;
-            } else {
-                ops.push((2, pre + i, pre + j));
-                j += 1;
-            }
-        }
-    }
-    let (ae, be) = (a.len() - suf, b.len() - suf);
-    ops.extend((0..suf).map(|k| (0, ae + k, be + k)));
-    ops
 }
