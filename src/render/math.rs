@@ -129,6 +129,22 @@ pub struct Ray {
 }
 
 impl Ray {
+    /// The distance to the plane `n·p = d` with `tmin ≤ t ≤ tmax`, as the
+    /// reference's triangle, polygon and disc tests take it: none when the
+    /// ray runs within `EPS` of parallel to the plane.
+    #[inline(always)]
+    pub fn plane_hit(&self, n: DVec3, d: f64, tmin: f64, tmax: f64) -> Option<f64> {
+        let k = dot(n, self.d);
+        if k.abs() < EPS {
+            return None;
+        }
+        let t = (d - dot(n, self.o)) / k;
+        if t < tmin || t > tmax {
+            return None;
+        }
+        Some(t)
+    }
+
     /// `rayxform`: origin as a point, direction as a vector, direction
     /// normalized; returns the stretch (the direction's length before).
     #[inline]

@@ -37,14 +37,7 @@ impl Disc {
     /// Acceptance `tmin ≤ t ≤ tmax`.
     #[inline]
     pub fn intersect(&self, ray: &Ray, tmin: f64, tmax: f64) -> Option<f64> {
-        let k = dot(self.n, ray.d);
-        if k.abs() < EPS {
-            return None;
-        }
-        let t = (self.d - dot(self.n, ray.o)) / k;
-        if t < tmin || t > tmax {
-            return None;
-        }
+        let t = ray.plane_hit(self.n, self.d, tmin, tmax)?;
         let h = at(ray.o, t, ray.d) - self.q;
         (dot(h, h) <= self.rsq).then_some(t)
     }

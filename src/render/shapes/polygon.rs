@@ -245,14 +245,7 @@ impl PolyTest {
     #[inline(always)]
     pub fn candidate(&self, ray: &Ray, tmin: f64, tmax: f64) -> Option<(f64, [f64; 2])> {
         let n = DVec3::from_array(self.n);
-        let k = dot(n, ray.d);
-        if k.abs() < EPS {
-            return None;
-        }
-        let t = (self.d - dot(n, ray.o)) / k;
-        if t < tmin || t > tmax {
-            return None;
-        }
+        let t = ray.plane_hit(n, self.d, tmin, tmax)?;
         let (o, d) = (ray.o, ray.d);
         let c = match self.proj {
             Proj::X => [o.y + t * d.y, o.z + t * d.z],

@@ -108,14 +108,7 @@ impl Triangle {
     /// Acceptance `tmin ≤ t ≤ tmax`; returns the barycentric weights.
     #[inline]
     pub fn intersect(&self, ray: &Ray, tmin: f64, tmax: f64) -> Option<(f64, [f64; 3])> {
-        let k = dot(self.nrm, ray.d);
-        if k.abs() < EPS {
-            return None;
-        }
-        let t = (self.d - dot(self.nrm, ray.o)) / k;
-        if t < tmin || t > tmax {
-            return None;
-        }
+        let t = ray.plane_hit(self.nrm, self.d, tmin, tmax)?;
         let (o, d, e, p) = (ray.o, ray.d, &self.e, &self.p);
         let inr = |b: f64| (0.0..=1.0).contains(&b);
         let b = match self.axis {
@@ -280,14 +273,7 @@ impl TriTest {
     #[inline(always)]
     pub fn intersect(&self, ray: &Ray, tmin: f64, tmax: f64) -> Option<(f64, [f64; 3])> {
         let n = DVec3::from_array(self.n);
-        let k = dot(n, ray.d);
-        if k.abs() < EPS {
-            return None;
-        }
-        let t = (self.d - dot(n, ray.o)) / k;
-        if t < tmin || t > tmax {
-            return None;
-        }
+        let t = ray.plane_hit(n, self.d, tmin, tmax)?;
         let (o, d) = (ray.o.to_array(), ray.d.to_array());
         let (ia, ib) = ((self.ia as usize).min(2), (self.ib as usize).min(2));
         let qa = o[ia] + t * d[ia];
