@@ -373,43 +373,80 @@ fn hash_key(k: &[i64; 7]) -> u64 {
     h.finish()
 }
 
-/// Sorts words by their bits above `low` (least significant digit first,
-/// 11 bits a digit: the counts stay in the first-level cache). Sorting a
-/// million words with comparisons, or a hash map of a million entries,
-/// cost several times as much.
-fn sort_by_high_bits(words: &mut Vec<u64>, low: u32) {
-    if words.len() < 1 << 12 {
-        words.sort_unstable_by_key(|w| w >> low);
-        return;
+/// The indices (sorted) of the words whose bits above the index equal
+/// another word's: the keys whose hashes collide.
+///
+/// The words are spread by their top 8 bits into 256 buckets (a count and
+/// one scattering pass, 256 write streams), and each bucket (a few thousand
+/// words for a million, in the first- or second-level cache) goes through
+/// an open-addressing table of its own. The 11-bit radix sort this replaces
+/// made five passes over the words, four of them writing to 2,048 places
+/// megabytes apart (a page and a TLB miss each): 2-3x the time for a
+/// million spheres.
+fn colliding_indices(words: &[u64]) -> Vec<u32> {
+    const BUCKET_BITS: u32 = 8;
+    const BUCKETS: usize = 1 << BUCKET_BITS;
+    let bucket = |w: u64| (w >> (64 - BUCKET_BITS)) as usize;
+    let mut out: Vec<u32> = Vec::new();
+    if words.len() < 2 {
+        return out;
     }
-    const DIGIT: u32 = 11;
-    let digits: Vec<(u32, u64)> = (low..64)
-        .step_by(DIGIT as usize)
-        .map(|shift| (shift, (1u64 << DIGIT.min(64 - shift)) - 1))
-        .collect();
-    // The counts of every digit in one read of the words.
-    let mut counts = vec![[0usize; 1 << DIGIT]; digits.len()];
-    for &w in words.iter() {
-        for (count, &(shift, mask)) in counts.iter_mut().zip(&digits) {
-            count[((w >> shift) & mask) as usize] += 1;
+    let mut starts = [0usize; BUCKETS + 1];
+    for &w in words {
+        starts[bucket(w) + 1] += 1;
+    }
+    for b in 1..=BUCKETS {
+        starts[b] += starts[b - 1];
+    }
+    let mut next = starts;
+    let mut spread = vec![0u64; words.len()];
+    for &w in words {
+        let b = bucket(w);
+        spread[next[b]] = w;
+        next[b] += 1;
+    }
+    let mut table: Vec<u64> = Vec::new();
+    for b in 0..BUCKETS {
+        let words = &spread[starts[b]..starts[b + 1]];
+        if words.len() < 2 {
+            continue;
+        }
+        // At most half full, so that probe runs stay short.
+        let bits = (2 * words.len()).next_power_of_two().trailing_zeros();
+        let mask = (1usize << bits) - 1;
+        table.clear();
+        table.resize(1 << bits, EMPTY_SLOT);
+        for &w in words {
+            let high = w >> INDEX_BITS;
+            // The slot from all the hash bits (multiplied up into the top):
+            // the words of one bucket share their top bits.
+            let mut slot = (high.wrapping_mul(0x9e37_79b9_7f4a_7c15) >> (64 - bits)) as usize;
+            loop {
+                let t = table[slot];
+                if t == EMPTY_SLOT {
+                    table[slot] = w;
+                    break;
+                }
+                if t >> INDEX_BITS == high {
+                    // A group of three or more pushes its first word again
+                    // for each: removed by `dedup` below.
+                    out.push((t & INDEX_MASK) as u32);
+                    out.push((w & INDEX_MASK) as u32);
+                    break;
+                }
+                slot = (slot + 1) & mask;
+            }
         }
     }
-    let mut other = vec![0u64; words.len()];
-    for (count, &(shift, mask)) in counts.iter_mut().zip(&digits) {
-        let mut sum = 0;
-        for c in count.iter_mut() {
-            let n = *c;
-            *c = sum;
-            sum += n;
-        }
-        for &w in words.iter() {
-            let digit = ((w >> shift) & mask) as usize;
-            other[count[digit]] = w;
-            count[digit] += 1;
-        }
-        std::mem::swap(words, &mut other);
-    }
+    out.sort_unstable();
+    out.dedup();
+    out
 }
+
+/// An empty slot of `colliding_indices`' tables: no word has all index
+/// bits set (the budget is below that).
+const EMPTY_SLOT: u64 = u64::MAX;
+const _: () = assert!((BUDGET as u64) < INDEX_MASK);
 
 /// A sphere or box whose key's hash collides with another's.
 struct Candidate {
@@ -420,29 +457,16 @@ struct Candidate {
 
 fn duplicates(
     tf: &Transforms,
-    mut hashed: Vec<u64>,
+    hashed: Vec<u64>,
     quantum: f64,
 ) -> (Vec<Candidate>, Vec<(usize, usize)>) {
-    // Equal keys have equal hashes: sort the hashes, and compare the keys
-    // only of those whose hashes collide.
-    sort_by_high_bits(&mut hashed, INDEX_BITS);
-    let mut wanted: Vec<u32> = Vec::new();
-    let mut i = 0;
-    while i < hashed.len() {
-        let mut j = i + 1;
-        while j < hashed.len() && hashed[j] >> INDEX_BITS == hashed[i] >> INDEX_BITS {
-            j += 1;
-        }
-        if j - i > 1 {
-            wanted.extend(hashed[i..j].iter().map(|w| (w & INDEX_MASK) as u32));
-        }
-        i = j;
-    }
+    // Equal keys have equal hashes: compare the keys only of those whose
+    // hashes collide.
+    let wanted = colliding_indices(&hashed);
     drop(hashed);
     if wanted.is_empty() {
         return (Vec::new(), Vec::new());
     }
-    wanted.sort_unstable();
     let keys = candidates(tf, &wanted, quantum);
     let mut run: Vec<usize> = (0..keys.len()).collect();
     // Groups of equal keys, as (key index, its copy), in source order.
@@ -656,6 +680,41 @@ fn same_size(scene: &Scene, a: NodeId, b: NodeId) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The buckets and tables find exactly the words a sort finds.
+    #[test]
+    fn colliding_indices_match_a_sort() {
+        let mut x: u64 = 0x2545_f491_4f6c_dd1d;
+        let mut words: Vec<u64> = Vec::new();
+        for i in 0..100_000u64 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            // A few hashes repeated: pairs, a group of three, the top
+            // bits shared by many (one bucket), all-ones high bits.
+            let high = match i {
+                10 | 20_000 => 7 << INDEX_BITS,
+                30 | 31 | 99_999 => !INDEX_MASK,
+                _ if i % 1_000 == 5 => x & (0xff << 56),
+                _ if i % 7 == 0 => (0xab << 56) | (x >> 8 & !INDEX_MASK),
+                _ => x & !INDEX_MASK,
+            };
+            words.push(high | i);
+        }
+        let mut sorted = words.clone();
+        sorted.sort_unstable();
+        let mut expected: Vec<u32> = Vec::new();
+        for run in sorted.chunk_by(|a, b| a >> INDEX_BITS == b >> INDEX_BITS) {
+            if run.len() > 1 {
+                expected.extend(run.iter().map(|w| (w & INDEX_MASK) as u32));
+            }
+        }
+        expected.sort_unstable();
+        let found = colliding_indices(&words);
+        assert!(found.len() >= 5, "the planted collisions");
+        assert_eq!(found, expected);
+        assert_eq!(colliding_indices(&words[..1]), Vec::<u32>::new());
+    }
 
     /// The walk in two halves gives what the walk in one piece gives: the
     /// same words (indices included), faces, owners and first keyed node.
