@@ -12,10 +12,10 @@
 
 use std::collections::{HashMap, HashSet};
 
-use super::analysis::Analysis;
+use super::analysis::{Analysis, FastMap};
 use super::{code, rules, LintSettings};
 use crate::diagnostic::{Applicability, Code, Diagnostic, Edit, Fix, Locator};
-use crate::scene::{NodeId, NodeKind, Scene};
+use crate::scene::{Binding, Node, NodeId, NodeKind, ObjectId, Scene, TextureKind};
 use crate::span::{FileSpan, SourceMap, Span};
 use crate::syntax::ast;
 use crate::syntax::lexer::LexOptions;
@@ -31,6 +31,12 @@ pub(crate) struct Checker<'a> {
     out: Vec<Diagnostic>,
     /// Nodes reachable from the World or a named object.
     pub reachable: Vec<bool>,
+    /// Face members (see [`rules::is_face_member`]) of the reachable
+    /// aggregates that have some, by node index; the World's under
+    /// [`WORLD`].
+    face_members: FastMap<u32, u32>,
+    /// What the nodes of the arena use, noted in the checker's pass over it.
+    pub uses: Uses,
     /// Nodes below some CSG node (through instances).
     pub under_csg: Vec<bool>,
     /// For a CSG node that is (part of) an operand of another CSG node: that
@@ -52,29 +58,49 @@ impl<'a> Checker<'a> {
     ) -> Checker<'a> {
         let n = scene.nodes.len();
         let mut reachable = vec![false; n];
-        let mut stack: Vec<NodeId> = scene.world.clone();
-        stack.extend(scene.objects.iter().map(|o| o.root));
-        while let Some(id) = stack.pop() {
+        // The reachability walk reads every reachable node's kind anyway:
+        // it also notes the CSG nodes (for the marking below, without a
+        // pass over the arena) and counts each aggregate's face members
+        // (`RS202` looks at the members of an aggregate with two or more).
+        let mut csg_nodes: Vec<u32> = Vec::new();
+        let mut face_members: FastMap<u32, u32> = FastMap::default();
+        let mut stack: Vec<(NodeId, u32)> = scene.world.iter().map(|&c| (c, WORLD)).collect();
+        stack.extend(scene.objects.iter().map(|o| (o.root, NO_PARENT)));
+        while let Some((id, parent)) = stack.pop() {
             let i = id.0 as usize;
-            if i >= n || reachable[i] {
+            if i >= n {
+                continue;
+            }
+            let kind = &scene.node(id).kind;
+            if parent != NO_PARENT && rules::is_face_member(kind) {
+                *face_members.entry(parent).or_default() += 1;
+            }
+            if reachable[i] {
                 continue;
             }
             reachable[i] = true;
-            match &scene.node(id).kind {
-                NodeKind::Aggregate(agg) => stack.extend(agg.children.iter().copied()),
-                NodeKind::Instance { object } => stack.push(scene.object(*object).root),
+            match kind {
+                NodeKind::Aggregate(agg) => {
+                    if agg.kind.is_csg() {
+                        csg_nodes.push(id.0);
+                    }
+                    stack.extend(agg.children.iter().map(|&c| (c, id.0)))
+                }
+                NodeKind::Instance { object } => {
+                    stack.push((scene.object(*object).root, NO_PARENT))
+                }
                 _ => {}
             }
         }
+        // In arena order, as a pass over the arena would meet them: the
+        // first CSG node met is a nested CSG node's `csg_parent`.
+        csg_nodes.sort_unstable();
         let mut under_csg = vec![false; n];
         let mut csg_parent = HashMap::new();
-        for (i, node) in scene.nodes.iter().enumerate() {
-            let Some(agg) = node.kind.as_aggregate() else {
+        for &i in &csg_nodes {
+            let Some(agg) = scene.nodes[i as usize].kind.as_aggregate() else {
                 continue;
             };
-            if !agg.kind.is_csg() || !reachable[i] {
-                continue;
-            }
             for (k, &child) in agg.children.iter().enumerate() {
                 // Mark the operand's subtree; note CSG nodes met on the way.
                 let mut stack = vec![(child, true)];
@@ -91,7 +117,7 @@ impl<'a> Checker<'a> {
                     let kind = &scene.node(id).kind;
                     let is_csg = kind.as_aggregate().is_some_and(|a| a.kind.is_csg());
                     if is_csg && direct {
-                        csg_parent.entry(id).or_insert((NodeId(i as u32), k));
+                        csg_parent.entry(id).or_insert((NodeId(i), k));
                     }
                     if under_csg[j] && !is_csg {
                         continue;
@@ -126,11 +152,20 @@ impl<'a> Checker<'a> {
             settings,
             out: Vec::new(),
             reachable,
+            face_members,
+            uses: Uses::new(scene),
             under_csg,
             csg_parent,
             open_operands: HashSet::new(),
             coincident_csg: HashSet::new(),
         }
+    }
+
+    /// True if the aggregate (`None`: the World) has two or more face
+    /// members: fewer make no mesh.
+    pub fn has_face_members(&self, aggregate: Option<NodeId>) -> bool {
+        let key = aggregate.map_or(WORLD, |id| id.0);
+        self.face_members.get(&key).is_some_and(|&k| k >= 2)
     }
 
     /// True if the rule with this code runs.
@@ -311,6 +346,79 @@ fn code_number(code: &str) -> Option<usize> {
     }
 }
 
+/// Parent of the World's entries in the reachability walk.
+const WORLD: u32 = u32::MAX;
+/// Parent of the named objects' roots (instanced, not members).
+const NO_PARENT: u32 = u32::MAX - 1;
+
+/// What the nodes of the arena use, for `RS301`, `RS302` and `RS308`:
+/// noted in the checker's one pass over the arena (every node, reachable or
+/// not, as each rule's own pass did), not in a pass of each rule's own (a
+/// million-node arena is 128 MB: each pass cost 10-15 ms).
+pub(crate) struct Uses {
+    /// Objects instanced by some node (`RS301`).
+    pub instanced: Vec<bool>,
+    /// Surfaces bound to a node or used by a texture (`RS302`; copies of
+    /// surfaces are the rule's).
+    pub surfaces: Vec<bool>,
+    /// A height field without a surface (`RS308` looks further only then).
+    pub unbound_heightfield: bool,
+}
+
+impl Uses {
+    fn new(scene: &Scene) -> Uses {
+        Uses {
+            instanced: vec![false; scene.objects.len()],
+            surfaces: vec![false; scene.surfaces.len()],
+            unbound_heightfield: false,
+        }
+    }
+
+    fn surface(&mut self, id: crate::scene::SurfaceId) {
+        if let Some(u) = self.surfaces.get_mut(id.0 as usize) {
+            *u = true;
+        }
+    }
+
+    fn note(&mut self, node: &Node) {
+        match node.kind {
+            NodeKind::Instance { object } => {
+                if let Some(u) = self.instanced.get_mut(object.0 as usize) {
+                    *u = true;
+                }
+            }
+            NodeKind::Heightfield(_) if node.surface == Binding::None => {
+                self.unbound_heightfield = true
+            }
+            _ => {}
+        }
+        if let Binding::Explicit(s) | Binding::Applied(s) = node.surface {
+            self.surface(s);
+        }
+        for t in node.textures.iter() {
+            match &t.kind {
+                TextureKind::Checker { surface }
+                | TextureKind::Blotch { surface, .. }
+                | TextureKind::Stripe { surface, .. } => self.surface(*surface),
+                TextureKind::Image(img) => {
+                    if let Some(s) = img.textsurf {
+                        self.surface(s);
+                    }
+                }
+                _ => {}
+            }
+        }
+    }
+
+    /// True if some node instances the object.
+    pub fn is_instanced(&self, object: ObjectId) -> bool {
+        self.instanced
+            .get(object.0 as usize)
+            .copied()
+            .unwrap_or(false)
+    }
+}
+
 /// Runs the enabled rules; returns their findings.
 ///
 /// In a big scene the walk of `RS201` (every primitive the World renders,
@@ -334,7 +442,10 @@ pub(crate) fn run(scene: &Scene, enabled: &[bool], settings: &LintSettings) -> V
             threads.spawn(move || rules::coincident_surfaces::gather(&transforms, scale))
         });
         let mut cx = Checker::new(scene, an, enabled, settings);
+        // The one pass over the arena: what every node uses, and the hooks
+        // of the reachable ones.
         for (i, node) in scene.nodes.iter().enumerate() {
+            cx.uses.note(node);
             if !cx.reachable[i] {
                 continue;
             }

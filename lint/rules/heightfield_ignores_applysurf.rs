@@ -21,18 +21,13 @@
 
 use crate::lint::checker::Checker;
 use crate::lint::code;
-use crate::scene::{Binding, NodeKind};
 use crate::span::Span;
 use crate::syntax::ast;
 use crate::syntax::lexer::LexOptions;
 
 pub(crate) fn scene(cx: &mut Checker) {
-    let any = cx
-        .scene
-        .nodes
-        .iter()
-        .any(|n| matches!(n.kind, NodeKind::Heightfield(_)) && n.surface == Binding::None);
-    if !any {
+    // Noted in the checker's pass over the arena.
+    if !cx.uses.unbound_heightfield {
         return;
     }
     let mut diags = crate::diagnostic::Diagnostics::new();

@@ -52,15 +52,7 @@ const BUDGET: usize = 500_000;
 pub(crate) fn members(cx: &mut Checker, children: &[NodeId]) {
     let mut pieces = Vec::new();
     for &c in children {
-        let k = &cx.scene.node(c).kind;
-        if !matches!(
-            k,
-            NodeKind::Triangle(_)
-                | NodeKind::Poly(_)
-                | NodeKind::Disc { .. }
-                | NodeKind::Cylinder { .. }
-                | NodeKind::Cone { .. }
-        ) {
+        if !super::is_face_member(&cx.scene.node(c).kind) {
             continue;
         }
         let xf = match cx.an.local(c) {

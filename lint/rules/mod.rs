@@ -70,7 +70,9 @@ pub(crate) fn node_hooks(cx: &mut Checker, id: NodeId, node: &Node) {
                     single_object_grid::grid(cx, id, node, agg);
                 }
             }
-            if cx.enabled(&c::INCONSISTENT_WINDING) || cx.enabled(&c::INSIDE_OUT_MESH) {
+            if (cx.enabled(&c::INCONSISTENT_WINDING) || cx.enabled(&c::INSIDE_OUT_MESH))
+                && cx.has_face_members(Some(id))
+            {
                 inconsistent_winding::members(cx, &agg.children);
             }
         }
@@ -108,7 +110,9 @@ pub(crate) fn node_hooks(cx: &mut Checker, id: NodeId, node: &Node) {
 /// a thread of its own and reports it later).
 pub(crate) fn world_hooks(cx: &mut Checker, coincident_surfaces: bool) {
     let world = cx.scene.world.clone();
-    if cx.enabled(&c::INCONSISTENT_WINDING) || cx.enabled(&c::INSIDE_OUT_MESH) {
+    if (cx.enabled(&c::INCONSISTENT_WINDING) || cx.enabled(&c::INSIDE_OUT_MESH))
+        && cx.has_face_members(None)
+    {
         inconsistent_winding::members(cx, &world);
     }
     if coincident_surfaces && cx.enabled(&c::COINCIDENT_SURFACES) {
@@ -196,6 +200,19 @@ pub(crate) fn scene_hooks(cx: &mut Checker) {
     if cx.enabled(&c::MACRO_SPLITS_IDENTIFIER) {
         macro_splits_identifier::scene(cx);
     }
+}
+
+/// The kinds of primitive `RS202` and `RS203` build meshes and tubes of
+/// (`inconsistent_winding::members` skips the others).
+pub(crate) fn is_face_member(kind: &NodeKind) -> bool {
+    matches!(
+        kind,
+        NodeKind::Triangle(_)
+            | NodeKind::Poly(_)
+            | NodeKind::Disc { .. }
+            | NodeKind::Cylinder { .. }
+            | NodeKind::Cone { .. }
+    )
 }
 
 /// "left" / "right" for a CSG operand index.

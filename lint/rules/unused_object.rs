@@ -20,11 +20,9 @@
 //! ## Fix safety
 //! No fix.
 
-use std::collections::HashSet;
-
 use crate::lint::checker::Checker;
 use crate::lint::code;
-use crate::scene::{NodeKind, ObjectId};
+use crate::scene::ObjectId;
 
 /// Findings per file before they are summed up.
 const MAX_REPORTS: usize = 20;
@@ -33,18 +31,10 @@ pub(crate) fn scene(cx: &mut Checker) {
     if cx.scene.world.is_empty() {
         return;
     }
-    let used: HashSet<ObjectId> = cx
-        .scene
-        .nodes
-        .iter()
-        .filter_map(|n| match n.kind {
-            NodeKind::Instance { object } => Some(object),
-            _ => None,
-        })
-        .collect();
     let mut count = 0;
     for (i, o) in cx.scene.objects.iter().enumerate() {
-        if used.contains(&ObjectId(i as u32)) || !cx.in_main_file(o.name_span) {
+        // Instances anywhere in the arena, noted in the checker's pass.
+        if cx.uses.is_instanced(ObjectId(i as u32)) || !cx.in_main_file(o.name_span) {
             continue;
         }
         count += 1;

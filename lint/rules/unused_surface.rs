@@ -23,7 +23,7 @@
 
 use crate::lint::checker::Checker;
 use crate::lint::code;
-use crate::scene::{Binding, SurfaceOrigin, TextureKind};
+use crate::scene::SurfaceOrigin;
 
 const MAX_REPORTS: usize = 20;
 
@@ -32,30 +32,14 @@ pub(crate) fn scene(cx: &mut Checker) {
     if scene.world.is_empty() {
         return;
     }
-    let mut used = vec![false; scene.surfaces.len()];
+    // Bound to nodes or used by their textures (anywhere in the arena):
+    // noted in the checker's pass over it.
+    let mut used = cx.uses.surfaces.clone();
     let mut mark = |id: crate::scene::SurfaceId| {
         if let Some(u) = used.get_mut(id.0 as usize) {
             *u = true;
         }
     };
-    for n in &scene.nodes {
-        if let Binding::Explicit(s) | Binding::Applied(s) = n.surface {
-            mark(s);
-        }
-        for t in n.textures.iter() {
-            match &t.kind {
-                TextureKind::Checker { surface }
-                | TextureKind::Blotch { surface, .. }
-                | TextureKind::Stripe { surface, .. } => mark(*surface),
-                TextureKind::Image(img) => {
-                    if let Some(s) = img.textsurf {
-                        mark(s);
-                    }
-                }
-                _ => {}
-            }
-        }
-    }
     for s in &scene.surfaces {
         if let SurfaceOrigin::CopyOf(o) = s.origin {
             mark(o);
