@@ -427,13 +427,21 @@ impl Uses {
 /// here. Its findings are put where they would be without the thread (after
 /// the World's other hooks), so the output does not depend on it.
 pub(crate) fn run(scene: &Scene, enabled: &[bool], settings: &LintSettings) -> Vec<Diagnostic> {
-    let an = Analysis::new(scene);
-    let rs201 = super::RULES
-        .iter()
-        .zip(enabled)
-        .any(|(r, &on)| on && r.code.code == code::COINCIDENT_SURFACES.code);
-    let threaded = rs201 && scene.nodes.len() >= THREAD_NODES;
+    let on = |code: &Code| {
+        super::RULES
+            .iter()
+            .zip(enabled)
+            .any(|(r, &on)| on && r.code.code == code.code)
+    };
+    let threaded = on(&code::COINCIDENT_SURFACES) && scene.nodes.len() >= THREAD_NODES;
+    let text_on = rules::TEXT_RULES.map(|c| on(&c));
     std::thread::scope(|threads| {
+        // The scans of the text (tens of megabytes in a big scene) need
+        // nothing else: they run while the scene is analysed, which the
+        // other rules wait for.
+        let text = (scene.source.text.len() >= THREAD_TEXT)
+            .then(|| threads.spawn(move || rules::text_findings(scene, text_on)));
+        let an = Analysis::new(scene);
         // Started before the checker's own set-up (reachability, CSG
         // parents), which it does not need.
         let walk = threaded.then(|| {
@@ -455,12 +463,13 @@ pub(crate) fn run(scene: &Scene, enabled: &[bool], settings: &LintSettings) -> V
         rules::world_hooks(&mut cx, !threaded);
         let world_end = cx.out.len();
         rules::deep_hooks(&mut cx);
-        rules::scene_hooks(&mut cx);
+        let text = match text {
+            Some(text) => join(text),
+            None => rules::text_findings(scene, text_on),
+        };
+        rules::scene_hooks(&mut cx, text);
         if let Some(walk) = walk {
-            let found = match walk.join() {
-                Ok(found) => found,
-                Err(panic) => std::panic::resume_unwind(panic),
-            };
+            let found = join(walk);
             let later = cx.out.split_off(world_end);
             rules::coincident_surfaces::report(&mut cx, found);
             cx.out.extend(later);
@@ -468,6 +477,17 @@ pub(crate) fn run(scene: &Scene, enabled: &[bool], settings: &LintSettings) -> V
         cx.out
     })
 }
+
+/// A scoped thread's result; its panic goes on here (a bug either way).
+fn join<T>(handle: std::thread::ScopedJoinHandle<'_, T>) -> T {
+    match handle.join() {
+        Ok(t) => t,
+        Err(panic) => std::panic::resume_unwind(panic),
+    }
+}
+
+/// Bytes of text from which the text scans get a thread of their own.
+pub(crate) const THREAD_TEXT: usize = 1 << 20;
 
 /// Nodes from which `RS201`'s walk gets a thread of its own (a thread costs
 /// tens of microseconds; a small scene is linted in less).

@@ -274,7 +274,22 @@ pub fn lint_loaded(loaded: Loaded, settings: &LintSettings) -> LintResult {
         diagnostics,
     } = loaded;
     let enabled: Vec<bool> = RULES.iter().map(|r| settings.enabled(r)).collect();
-    let found = checker::run(&scene, &enabled, settings);
+    let (found, suppressions) = std::thread::scope(|threads| {
+        // The suppression comments are read from the files' text (tens of
+        // megabytes in a big scene, with none): alongside the rules.
+        let read = || suppress::Suppressions::read(&unit.map, &scene);
+        let text = unit.map.files.iter().map(|f| f.text.len()).sum::<usize>();
+        let suppressions = (text >= checker::THREAD_TEXT).then(|| threads.spawn(read));
+        let found = checker::run(&scene, &enabled, settings);
+        let suppressions = match suppressions {
+            Some(handle) => match handle.join() {
+                Ok(s) => s,
+                Err(panic) => std::panic::resume_unwind(panic),
+            },
+            None => read(),
+        };
+        (found, suppressions)
+    });
     // Front-end findings a rule reports better are left out while it runs.
     let superseded: Vec<&'static str> = RULES
         .iter()
@@ -306,7 +321,6 @@ pub fn lint_loaded(loaded: Loaded, settings: &LintSettings) -> LintResult {
     for d in found {
         all.push(settings.apply_rule(d));
     }
-    let suppressions = suppress::Suppressions::read(&unit.map, &scene);
     let mut kept = suppressions.apply(all, &unit.map);
     if enabled[rule_index(&code::UNUSED_SUPPRESSION).unwrap_or(0)] {
         for d in suppressions.unused(&unit.map, settings) {

@@ -22,12 +22,13 @@
 use std::collections::HashSet;
 
 use crate::diagnostic::Diagnostic;
-use crate::lint::checker::Checker;
 use crate::lint::code;
-use crate::span::FileSpan;
+use crate::span::{FileSpan, SourceMap};
 
-pub(crate) fn scene(cx: &mut Checker) {
-    let map = cx.map;
+/// The findings, from the files' text only, so that a big scene's tens of
+/// megabytes can be scanned on a thread of their own (`checker::run`).
+pub(crate) fn find(map: &SourceMap) -> Vec<Diagnostic> {
+    let mut out = Vec::new();
     let mut macros: HashSet<String> = HashSet::new();
     for f in &map.files {
         // Directive lines start with `#` after white space: look at each
@@ -54,7 +55,7 @@ pub(crate) fn scene(cx: &mut Checker) {
         }
     }
     if macros.is_empty() {
-        return;
+        return out;
     }
     let mut seen: HashSet<(u32, u32)> = HashSet::new();
     for (fi, f) in map.files.iter().enumerate() {
@@ -108,11 +109,12 @@ pub(crate) fn scene(cx: &mut Checker) {
                         "cpp splits rayshade names at `.` and `-` and expands macros in the parts; \
                          rename the macro (e.g. in capitals)",
                     );
-                    cx.push(d);
+                    out.push(d);
                 }
                 continue;
             }
             i += 1;
         }
     }
+    out
 }

@@ -155,9 +155,31 @@ pub(crate) fn deep_hooks(cx: &mut Checker) {
     }
 }
 
+/// What the rules on the text of the files find from the text alone
+/// (`None`: the rule is off); see [`text_findings`].
+pub(crate) struct TextFound {
+    numbers_run_together: Option<Vec<u32>>,
+    macro_splits_identifier: Option<Vec<crate::diagnostic::Diagnostic>>,
+}
+
+/// Runs the scans of `RS502` and `RS503` (`on`: whether each is enabled).
+/// They read only the text, so that the checker can run them on a thread
+/// of their own while the scene is analysed; [`scene_hooks`] reports them.
+pub(crate) fn text_findings(scene: &crate::scene::Scene, on: [bool; 2]) -> TextFound {
+    TextFound {
+        numbers_run_together: on[0].then(|| numbers_run_together::find(scene)),
+        macro_splits_identifier: on[1].then(|| macro_splits_identifier::find(&scene.source.map)),
+    }
+}
+
+/// The codes of the rules [`text_findings`] runs, in its order.
+pub(crate) const TEXT_RULES: [crate::diagnostic::Code; 2] =
+    [c::NUMBERS_RUN_TOGETHER, c::MACRO_SPLITS_IDENTIFIER];
+
 /// Hooks for everything that is not an object: camera, options, lights,
-/// atmosphere, names, the text of the files.
-pub(crate) fn scene_hooks(cx: &mut Checker) {
+/// atmosphere, names, the text of the files (`text`: what
+/// [`text_findings`] found).
+pub(crate) fn scene_hooks(cx: &mut Checker, text: TextFound) {
     if cx.enabled(&c::FOV_OUT_OF_RANGE) {
         fov_out_of_range::scene(cx);
     }
@@ -194,11 +216,11 @@ pub(crate) fn scene_hooks(cx: &mut Checker) {
     if cx.enabled(&c::SLASH_COMMENT) {
         slash_comment::scene(cx);
     }
-    if cx.enabled(&c::NUMBERS_RUN_TOGETHER) {
-        numbers_run_together::scene(cx);
+    if let Some(found) = text.numbers_run_together {
+        numbers_run_together::report(cx, &found);
     }
-    if cx.enabled(&c::MACRO_SPLITS_IDENTIFIER) {
-        macro_splits_identifier::scene(cx);
+    for d in text.macro_splits_identifier.into_iter().flatten() {
+        cx.push(d);
     }
 }
 

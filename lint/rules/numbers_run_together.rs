@@ -22,13 +22,18 @@
 use crate::diagnostic::Applicability;
 use crate::lint::checker::Checker;
 use crate::lint::code;
+use crate::scene::Scene;
 use crate::span::Span;
 
 const MAX_REPORTS: usize = 20;
 
-pub(crate) fn scene(cx: &mut Checker) {
-    let text = cx.scene.source.text.as_bytes();
-    let comments = &cx.scene.comments;
+/// The offsets of the signs that start a number run together with the one
+/// before: from the scene's text and comments only, so that a big scene's
+/// tens of megabytes can be scanned on a thread of their own
+/// (`checker::run`).
+pub(crate) fn find(scene: &Scene) -> Vec<u32> {
+    let text = scene.source.text.as_bytes();
+    let comments = &scene.comments;
     let n = text.len();
     let is_num = |b: u8| b.is_ascii_digit() || b == b'.';
     let is_word = |b: u8| b.is_ascii_alphanumeric() || b == b'.' || b == b'_' || b == b'-';
@@ -83,6 +88,11 @@ pub(crate) fn scene(cx: &mut Checker) {
             found.push(i as u32);
         }
     }
+    found
+}
+
+/// Reports what [`find`] found.
+pub(crate) fn report(cx: &mut Checker, found: &[u32]) {
     for (k, &at) in found.iter().enumerate() {
         if k >= MAX_REPORTS {
             let d = cx
