@@ -143,7 +143,7 @@ struct Walk {
     /// only computed again for the few whose hashes collide
     /// (`duplicates`): a million 56-byte keys cost more in memory traffic
     /// than the search.
-    hashed: Vec<u64>,
+    hashed: Hashed,
     faces_list: Vec<Face>,
     owners: Vec<(NodeId, Option<SurfaceId>, bool)>,
     /// Primitives visited.
@@ -169,8 +169,7 @@ impl Walk {
         let kind = &scene.node(node).kind;
         if let Some(key) = key_of(kind, xf, quantum, &mut self.cache) {
             self.first_keyed.get_or_insert(node);
-            self.hashed
-                .push((hash_key(&key) & !INDEX_MASK) | self.hashed.len() as u64);
+            self.hashed.push(hash_key(&key));
         }
         if self.faces_list.len() < FACE_BUDGET && has_faces(kind) {
             faces::faces_of(kind, xf, self.owners.len(), &mut self.faces_list);
@@ -197,9 +196,13 @@ impl Walk {
             .kind
             .as_aggregate()
             .map_or(0, |a| a.children.len());
+        // Room for a key per child, for the first part after the second is
+        // appended.
+        self.hashed.reserve(len);
         let (first, second) = std::thread::scope(|threads| {
             let second = threads.spawn(|| {
                 let mut part = Walk::default();
+                part.hashed.reserve(len - mid);
                 let ok = tf.visit_children(top, mid..len, true, &mut |node, xf, path| {
                     part.step(tf.scene, node, xf, path, quantum)
                 });
@@ -207,7 +210,7 @@ impl Walk {
             });
             let before = (
                 self.count,
-                self.hashed.len(),
+                self.hashed.len,
                 self.faces_list.len(),
                 self.owners.len(),
                 self.first_keyed,
@@ -242,8 +245,7 @@ impl Walk {
             return self.visit(tf, top, quantum);
         }
         self.count += part.count;
-        let keyed = self.hashed.len() as u64;
-        self.hashed.extend(part.hashed.iter().map(|w| w + keyed));
+        self.hashed.append(&part.hashed);
         let owned = self.owners.len();
         self.faces_list
             .extend(part.faces_list.into_iter().map(|mut f| {
@@ -373,41 +375,109 @@ fn hash_key(k: &[i64; 7]) -> u64 {
     h.finish()
 }
 
+/// Bits of a word that choose its bucket in [`Hashed`].
+const BUCKET_BITS: u32 = 8;
+const BUCKETS: usize = 1 << BUCKET_BITS;
+
+/// The hashed key words of a walk, spread by their top bits into 256
+/// buckets as they are made: each bucket (a few thousand words for a
+/// million spheres) then fits the first- or second-level cache for the
+/// search of collisions ([`colliding_indices`]). Sorting a million words
+/// instead (an 11-bit radix sort: five passes, four of them writing to
+/// 2,048 places megabytes apart, a TLB miss each) took 2-3x the time, and
+/// all of it after the walk.
+#[derive(Debug, PartialEq)]
+struct Hashed {
+    buckets: Vec<Vec<u64>>,
+    /// Words in all: the index the next one gets.
+    len: usize,
+}
+
+impl Default for Hashed {
+    fn default() -> Hashed {
+        Hashed {
+            buckets: vec![Vec::new(); BUCKETS],
+            len: 0,
+        }
+    }
+}
+
+impl Hashed {
+    fn bucket(word: u64) -> usize {
+        (word >> (64 - BUCKET_BITS)) as usize
+    }
+
+    /// Adds the word of a key's hash (its high bits) with the next index.
+    fn push(&mut self, hash: u64) {
+        let word = (hash & !INDEX_MASK) | self.len as u64;
+        self.buckets[Self::bucket(word)].push(word);
+        self.len += 1;
+    }
+
+    /// Room for about `words` more words: growing 256 buckets by doubling
+    /// cost a fifth of the walk's instructions in reallocations.
+    fn reserve(&mut self, words: usize) {
+        let each = words / BUCKETS;
+        for b in &mut self.buckets {
+            b.reserve(each + each / 4 + 8);
+        }
+    }
+
+    /// Keeps the first `len` words (each bucket is in index order).
+    fn truncate(&mut self, len: usize) {
+        for b in &mut self.buckets {
+            let keep = b.partition_point(|w| ((w & INDEX_MASK) as usize) < len);
+            b.truncate(keep);
+        }
+        self.len = self.len.min(len);
+    }
+
+    /// Appends the words of a walk that continues this one: their indices
+    /// follow this one's (the sum stays below the index bits: the budget).
+    fn append(&mut self, later: &Hashed) {
+        let shift = self.len as u64;
+        for (b, l) in self.buckets.iter_mut().zip(&later.buckets) {
+            b.extend(l.iter().map(|w| w + shift));
+        }
+        self.len += later.len;
+    }
+}
+
+/// Words from which [`colliding_indices`] searches the two halves of the
+/// buckets on two threads.
+const SPLIT_WORDS: usize = 1 << 16;
+
 /// The indices (sorted) of the words whose bits above the index equal
-/// another word's: the keys whose hashes collide.
-///
-/// The words are spread by their top 8 bits into 256 buckets (a count and
-/// one scattering pass, 256 write streams), and each bucket (a few thousand
-/// words for a million, in the first- or second-level cache) goes through
-/// an open-addressing table of its own. The 11-bit radix sort this replaces
-/// made five passes over the words, four of them writing to 2,048 places
-/// megabytes apart (a page and a TLB miss each): 2-3x the time for a
-/// million spheres.
-fn colliding_indices(words: &[u64]) -> Vec<u32> {
-    const BUCKET_BITS: u32 = 8;
-    const BUCKETS: usize = 1 << BUCKET_BITS;
-    let bucket = |w: u64| (w >> (64 - BUCKET_BITS)) as usize;
+/// another word's: the keys whose hashes collide. Each bucket goes through
+/// an open-addressing table of its own; in a big walk the second half of
+/// the buckets on a second thread (the walk's last step, which the other
+/// rules are often done before).
+fn colliding_indices(hashed: &Hashed) -> Vec<u32> {
+    let (low, high) = hashed.buckets.split_at(BUCKETS / 2);
+    let mut out = if hashed.len >= SPLIT_WORDS {
+        std::thread::scope(|threads| {
+            let second = threads.spawn(|| buckets_colliding(high));
+            let mut out = buckets_colliding(low);
+            match second.join() {
+                Ok(more) => out.extend(more),
+                Err(panic) => std::panic::resume_unwind(panic),
+            }
+            out
+        })
+    } else {
+        buckets_colliding(&hashed.buckets)
+    };
+    out.sort_unstable();
+    out.dedup();
+    out
+}
+
+/// The indices of the colliding words of some buckets, unsorted, with
+/// repeats.
+fn buckets_colliding(buckets: &[Vec<u64>]) -> Vec<u32> {
     let mut out: Vec<u32> = Vec::new();
-    if words.len() < 2 {
-        return out;
-    }
-    let mut starts = [0usize; BUCKETS + 1];
-    for &w in words {
-        starts[bucket(w) + 1] += 1;
-    }
-    for b in 1..=BUCKETS {
-        starts[b] += starts[b - 1];
-    }
-    let mut next = starts;
-    let mut spread = vec![0u64; words.len()];
-    for &w in words {
-        let b = bucket(w);
-        spread[next[b]] = w;
-        next[b] += 1;
-    }
     let mut table: Vec<u64> = Vec::new();
-    for b in 0..BUCKETS {
-        let words = &spread[starts[b]..starts[b + 1]];
+    for words in buckets {
         if words.len() < 2 {
             continue;
         }
@@ -429,7 +499,7 @@ fn colliding_indices(words: &[u64]) -> Vec<u32> {
                 }
                 if t >> INDEX_BITS == high {
                     // A group of three or more pushes its first word again
-                    // for each: removed by `dedup` below.
+                    // for each: removed by the caller's `dedup`.
                     out.push((t & INDEX_MASK) as u32);
                     out.push((w & INDEX_MASK) as u32);
                     break;
@@ -438,8 +508,6 @@ fn colliding_indices(words: &[u64]) -> Vec<u32> {
             }
         }
     }
-    out.sort_unstable();
-    out.dedup();
     out
 }
 
@@ -457,7 +525,7 @@ struct Candidate {
 
 fn duplicates(
     tf: &Transforms,
-    hashed: Vec<u64>,
+    hashed: Hashed,
     quantum: f64,
 ) -> (Vec<Candidate>, Vec<(usize, usize)>) {
     // Equal keys have equal hashes: compare the keys only of those whose
@@ -686,6 +754,7 @@ mod tests {
     fn colliding_indices_match_a_sort() {
         let mut x: u64 = 0x2545_f491_4f6c_dd1d;
         let mut words: Vec<u64> = Vec::new();
+        let mut hashed = Hashed::default();
         for i in 0..100_000u64 {
             x ^= x << 13;
             x ^= x >> 7;
@@ -700,6 +769,7 @@ mod tests {
                 _ => x & !INDEX_MASK,
             };
             words.push(high | i);
+            hashed.push(high);
         }
         let mut sorted = words.clone();
         sorted.sort_unstable();
@@ -710,10 +780,29 @@ mod tests {
             }
         }
         expected.sort_unstable();
-        let found = colliding_indices(&words);
+        let found = colliding_indices(&hashed);
         assert!(found.len() >= 5, "the planted collisions");
         assert_eq!(found, expected);
-        assert_eq!(colliding_indices(&words[..1]), Vec::<u32>::new());
+        // Below the split, and after a truncation.
+        hashed.truncate(SPLIT_WORDS - 1);
+        let kept = SPLIT_WORDS as u32 - 1;
+        let mut below = Vec::new();
+        for run in sorted
+            .iter()
+            .filter(|&&w| ((w & INDEX_MASK) as u32) < kept)
+            .collect::<Vec<_>>()
+            .chunk_by(|a, b| **a >> INDEX_BITS == **b >> INDEX_BITS)
+        {
+            if run.len() > 1 {
+                below.extend(run.iter().map(|w| (**w & INDEX_MASK) as u32));
+            }
+        }
+        below.sort_unstable();
+        assert!(!below.is_empty());
+        assert_eq!(colliding_indices(&hashed), below);
+        let mut one = Hashed::default();
+        one.push(5 << INDEX_BITS);
+        assert_eq!(colliding_indices(&one), Vec::<u32>::new());
     }
 
     /// The walk in two halves gives what the walk in one piece gives: the
