@@ -109,46 +109,52 @@ pub struct Analysis<'a> {
 impl<'a> Analysis<'a> {
     pub fn new(scene: &'a Scene) -> Analysis<'a> {
         let t0 = scene.animation.starttime.value;
-        let local = scene
-            .nodes
-            .iter()
-            .enumerate()
-            .filter(|(_, n)| !n.transforms.is_empty())
-            .map(|(i, n)| {
-                let l = if n.transforms.iter().any(|t| t.is_animated()) {
-                    Local::Animated
-                } else {
-                    match Xform::compose(&n.transforms, &scene.exprs, t0, 0.0) {
-                        Ok(x) => Local::Fixed(x.fwd),
-                        Err(_) => Local::Animated,
-                    }
-                };
-                (i as u32, l)
-            })
-            .collect();
-        let mut a = Analysis {
-            scene,
-            transforms: std::sync::Arc::new(Transforms { scene, local }),
-            bounds: FastMap::default(),
-            size: 1.0,
-            tol: 1e-5,
+        let evaluate = |nodes: &[Node], first: usize| -> Vec<(u32, Local)> {
+            nodes
+                .iter()
+                .enumerate()
+                .filter(|(_, n)| !n.transforms.is_empty())
+                .map(|(i, n)| ((first + i) as u32, evaluate_local(scene, n, t0)))
+                .collect()
         };
+        // Everything else waits for the transforms and the world's bounds:
+        // in a big scene each is two halves on two threads (the text scans
+        // run alongside, see `checker::run`).
+        let nodes = &scene.nodes[..];
+        let local: FastMap<u32, Local> = if nodes.len() >= 2 * SPLIT_CHILDREN {
+            let mid = nodes.len() / 2;
+            std::thread::scope(|threads| {
+                let second = threads.spawn(|| evaluate(&nodes[mid..], mid));
+                let mut local = evaluate(&nodes[..mid], 0);
+                local.extend(join(second));
+                local.into_iter().collect()
+            })
+        } else {
+            evaluate(nodes, 0).into_iter().collect()
+        };
+        let transforms = Transforms { scene, local };
+        let mut bounds = FastMap::default();
         let mut world = Aabb::EMPTY;
         for &id in &scene.world {
-            if let Some(b) = a.bounds(id) {
+            if let Some(b) = transforms.bounds_split(&mut bounds, id) {
                 if b.is_finite() {
                     world = world.union(&b);
                 }
             }
         }
         let size = world.diagonal();
-        a.size = if size.is_finite() && size > 0.0 {
+        let size = if size.is_finite() && size > 0.0 {
             size
         } else {
             1.0
         };
-        a.tol = (a.size * 1e-6).max(crate::scene::transform::EPSILON);
-        a
+        Analysis {
+            scene,
+            transforms: std::sync::Arc::new(transforms),
+            bounds,
+            size,
+            tol: (size * 1e-6).max(crate::scene::transform::EPSILON),
+        }
     }
 
     /// Smallest overlap area worth reporting: about a pixel of an image
@@ -172,78 +178,7 @@ impl<'a> Analysis<'a> {
 
     /// The node's bounds in its parent's frame.
     pub fn bounds(&mut self, id: NodeId) -> Option<Aabb> {
-        self.bounds_at(id, 0)
-    }
-
-    fn bounds_at(&mut self, id: NodeId, depth: usize) -> Option<Aabb> {
-        let scene = self.scene;
-        // A plain primitive first: it is never in the map, and most nodes of
-        // a big scene are plain primitives.
-        if let Some(node) = scene.nodes.get(id.0 as usize) {
-            if is_plain(node) {
-                return primitive_bounds(&node.kind);
-            }
-        }
-        if let Some(b) = self.bounds.get(&id.0) {
-            return *b;
-        }
-        let node = scene.node(id);
-        let inner = if depth > MAX_DEPTH {
-            None
-        } else {
-            match &node.kind {
-                NodeKind::Aggregate(agg) => match agg.kind {
-                    AggregateKind::Intersect => {
-                        // Within every operand: the smallest box known.
-                        let mut acc: Option<Aabb> = None;
-                        for &c in &agg.children {
-                            if let Some(b) = self.bounds_at(c, depth + 1) {
-                                acc = Some(match acc {
-                                    Some(a) => a.intersection(&b),
-                                    None => b,
-                                });
-                            }
-                        }
-                        acc
-                    }
-                    AggregateKind::Difference => agg
-                        .children
-                        .first()
-                        .and_then(|&c| self.bounds_at(c, depth + 1)),
-                    _ => {
-                        let mut acc = Aabb::EMPTY;
-                        let mut ok = true;
-                        for &c in &agg.children {
-                            // A plain primitive child here, without the
-                            // call: most children of a big aggregate.
-                            let b = match scene.nodes.get(c.0 as usize) {
-                                Some(n) if is_plain(n) => primitive_bounds(&n.kind),
-                                _ => self.bounds_at(c, depth + 1),
-                            };
-                            match b {
-                                Some(b) => acc = acc.union(&b),
-                                None => ok = false,
-                            }
-                        }
-                        ok.then_some(acc)
-                    }
-                },
-                NodeKind::Instance { object } => {
-                    let root = scene.object(*object).root;
-                    self.bounds_at(root, depth + 1)
-                }
-                kind => primitive_bounds(kind),
-            }
-        };
-        let b = match (inner, self.local(id)) {
-            (Some(b), Local::Identity) => Some(b),
-            (Some(b), Local::Fixed(a)) => Some(b.transformed(&a)),
-            _ => None,
-        };
-        if (id.0 as usize) < scene.nodes.len() {
-            self.bounds.insert(id.0, b);
-        }
-        b
+        self.transforms.bounds_at(&mut self.bounds, id, 0)
     }
 
     /// See [`Transforms::pieces`].
@@ -271,6 +206,138 @@ impl<'a> Transforms<'a> {
             Some(n) if n.transforms.is_empty() => Local::Identity,
             Some(_) => self.local.get(&id.0).copied().unwrap_or(Local::Identity),
         }
+    }
+
+    /// The node's bounds in its parent's frame, memoized in `memo` (see
+    /// [`Analysis::bounds`]).
+    fn bounds_at(
+        &self,
+        memo: &mut FastMap<u32, Option<Aabb>>,
+        id: NodeId,
+        depth: usize,
+    ) -> Option<Aabb> {
+        let scene = self.scene;
+        // A plain primitive first: it is never in the map, and most nodes of
+        // a big scene are plain primitives.
+        if let Some(node) = scene.nodes.get(id.0 as usize) {
+            if is_plain(node) {
+                return primitive_bounds(&node.kind);
+            }
+        }
+        if let Some(b) = memo.get(&id.0) {
+            return *b;
+        }
+        let node = scene.node(id);
+        let inner = if depth > MAX_DEPTH {
+            None
+        } else {
+            match &node.kind {
+                NodeKind::Aggregate(agg) => match agg.kind {
+                    AggregateKind::Intersect => {
+                        // Within every operand: the smallest box known.
+                        let mut acc: Option<Aabb> = None;
+                        for &c in &agg.children {
+                            if let Some(b) = self.bounds_at(memo, c, depth + 1) {
+                                acc = Some(match acc {
+                                    Some(a) => a.intersection(&b),
+                                    None => b,
+                                });
+                            }
+                        }
+                        acc
+                    }
+                    AggregateKind::Difference => agg
+                        .children
+                        .first()
+                        .and_then(|&c| self.bounds_at(memo, c, depth + 1)),
+                    _ => self.union_of(memo, &agg.children, depth + 1),
+                },
+                NodeKind::Instance { object } => {
+                    let root = scene.object(*object).root;
+                    self.bounds_at(memo, root, depth + 1)
+                }
+                kind => primitive_bounds(kind),
+            }
+        };
+        self.placed(memo, id, inner)
+    }
+
+    /// The bounds of the node `id` whose own contents are bounded by
+    /// `inner`: its transform applied, memoized.
+    fn placed(
+        &self,
+        memo: &mut FastMap<u32, Option<Aabb>>,
+        id: NodeId,
+        inner: Option<Aabb>,
+    ) -> Option<Aabb> {
+        let b = match (inner, self.local(id)) {
+            (Some(b), Local::Identity) => Some(b),
+            (Some(b), Local::Fixed(a)) => Some(b.transformed(&a)),
+            _ => None,
+        };
+        if (id.0 as usize) < self.scene.nodes.len() {
+            memo.insert(id.0, b);
+        }
+        b
+    }
+
+    /// The union of the bounds of a list or grid's children (`None` if one
+    /// is unbounded or unknown).
+    fn union_of(
+        &self,
+        memo: &mut FastMap<u32, Option<Aabb>>,
+        children: &[NodeId],
+        depth: usize,
+    ) -> Option<Aabb> {
+        let scene = self.scene;
+        let mut acc = Aabb::EMPTY;
+        let mut ok = true;
+        for &c in children {
+            // A plain primitive child here, without the call: most children
+            // of a big aggregate.
+            let b = match scene.nodes.get(c.0 as usize) {
+                Some(n) if is_plain(n) => primitive_bounds(&n.kind),
+                _ => self.bounds_at(memo, c, depth),
+            };
+            match b {
+                Some(b) => acc = acc.union(&b),
+                None => ok = false,
+            }
+        }
+        ok.then_some(acc)
+    }
+
+    /// [`Transforms::bounds_at`] of a World entry, with the children of a
+    /// list or grid of [`SPLIT_CHILDREN`] or more in two halves, the second
+    /// on a thread of its own (the union of boxes does not depend on the
+    /// order: the lowering keeps no NaN in a scene; the second half's memo
+    /// is merged).
+    fn bounds_split(&self, memo: &mut FastMap<u32, Option<Aabb>>, id: NodeId) -> Option<Aabb> {
+        let big = self
+            .scene
+            .nodes
+            .get(id.0 as usize)
+            .and_then(|n| n.kind.as_aggregate())
+            .filter(|a| !a.kind.is_csg() && a.children.len() >= SPLIT_CHILDREN);
+        let Some(agg) = big else {
+            return self.bounds_at(memo, id, 0);
+        };
+        if let Some(b) = memo.get(&id.0) {
+            return *b;
+        }
+        let (first, second) = agg.children.split_at(agg.children.len() / 2);
+        let inner = std::thread::scope(|threads| {
+            let second = threads.spawn(|| {
+                let mut memo = FastMap::default();
+                let b = self.union_of(&mut memo, second, 1);
+                (b, memo)
+            });
+            let a = self.union_of(memo, first, 1);
+            let (b, more) = join(second);
+            memo.extend(more);
+            a.zip(b).map(|(a, b)| a.union(&b))
+        });
+        self.placed(memo, id, inner)
     }
 
     /// The primitives under `id`, with their transforms into the frame `id`
@@ -397,6 +464,29 @@ impl<'a> Transforms<'a> {
         };
         path.pop();
         ok
+    }
+}
+
+/// Children of one aggregate from which the analyses walk it in two halves
+/// on two threads (a million spheres in one grid).
+pub const SPLIT_CHILDREN: usize = 50_000;
+
+/// A node's transform list at time `t0`.
+fn evaluate_local(scene: &Scene, n: &Node, t0: f64) -> Local {
+    if n.transforms.iter().any(|t| t.is_animated()) {
+        return Local::Animated;
+    }
+    match Xform::compose(&n.transforms, &scene.exprs, t0, 0.0) {
+        Ok(x) => Local::Fixed(x.fwd),
+        Err(_) => Local::Animated,
+    }
+}
+
+/// A scoped thread's result; its panic goes on here (a bug either way).
+fn join<T>(handle: std::thread::ScopedJoinHandle<'_, T>) -> T {
+    match handle.join() {
+        Ok(t) => t,
+        Err(panic) => std::panic::resume_unwind(panic),
     }
 }
 
@@ -534,6 +624,51 @@ pub fn resolve(scene: &Scene, mut id: NodeId) -> (NodeId, &NodeKind) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The transforms and the world's bounds in halves are those of one
+    /// pass in order.
+    #[test]
+    fn split_analysis_matches_the_pass_in_order() {
+        let n = 2 * SPLIT_CHILDREN + 1_000;
+        let mut text = String::from("grid 10 10 10\n");
+        for i in 0..n {
+            let x = (i % 1_000) as f64 * 0.37 - 100.0;
+            let y = (i / 1_000) as f64 * 0.53;
+            text.push_str(&format!("sphere 0.25 {x} {y} {}\n", i % 7));
+            if i % 20_000 == 11 {
+                text.push_str(&format!(
+                    "box 0 0 0 1 1 1 rotate 0 0 1 {i} translate {i} 0 0\n"
+                ));
+            }
+        }
+        text.push_str("end\nsphere 2 500 0 0 scale 2 1 1\n");
+        let path = std::env::temp_dir().join(format!("analysis-split-{}.ray", std::process::id()));
+        std::fs::write(&path, &text).unwrap();
+        let loaded = crate::load::load_scene(&path, &Default::default());
+        let _ = std::fs::remove_file(&path);
+        let loaded = loaded.unwrap();
+        let scene = &loaded.scene;
+        assert!(scene.nodes.len() >= 2 * SPLIT_CHILDREN);
+        let an = Analysis::new(scene);
+        let t0 = scene.animation.starttime.value;
+        let mut transformed = 0;
+        for (i, node) in scene.nodes.iter().enumerate() {
+            if !node.transforms.is_empty() {
+                transformed += 1;
+                assert_eq!(an.local(NodeId(i as u32)), evaluate_local(scene, node, t0));
+            }
+        }
+        assert_eq!(transformed, an.transforms.local.len());
+        assert!(transformed > 5);
+        let mut memo = FastMap::default();
+        let mut world = Aabb::EMPTY;
+        for &id in &scene.world {
+            let b = an.transforms.bounds_at(&mut memo, id, 0).unwrap();
+            world = world.union(&b);
+        }
+        assert_eq!(an.size, world.diagonal());
+        assert_eq!(memo, an.bounds);
+    }
 
     #[test]
     fn boxes() {

@@ -30,7 +30,7 @@ use crate::lint::analysis::faces::{self, Face};
 use std::hash::Hasher;
 
 use crate::lint::analysis::solid::axis_aligned;
-use crate::lint::analysis::{similarity_scale, Analysis, Transforms};
+use crate::lint::analysis::{similarity_scale, Analysis, Transforms, SPLIT_CHILDREN};
 use crate::lint::checker::Checker;
 use crate::lint::code;
 use crate::lint::rules::a_kind;
@@ -123,13 +123,9 @@ pub(crate) fn gather(tf: &Transforms, scale: Scale) -> Found {
     }
 }
 
-/// Children of one aggregate from which `gather` walks it in two halves,
-/// the second on a thread of its own (a million spheres in one grid: the
-/// walk is most of lint's work).
-const SPLIT_CHILDREN: usize = 50_000;
-
 /// Where to split the walk of a World entry: the middle of a big non-CSG
-/// aggregate's children.
+/// aggregate's children (the second half on a thread of its own: a million
+/// spheres in one grid, the walk is most of lint's work).
 fn split_point(scene: &Scene, top: NodeId) -> Option<usize> {
     let agg = scene.nodes.get(top.0 as usize)?.kind.as_aggregate()?;
     (!agg.kind.is_csg() && agg.children.len() >= SPLIT_CHILDREN).then_some(agg.children.len() / 2)
