@@ -47,11 +47,30 @@ fn raw(v: serde_json::Value) -> json::Extras {
     serde_json::value::to_raw_value(&v).ok()
 }
 
-/// Appends little-endian floats (a byte slice per value: `flat_map` over
-/// the bytes costs several times more).
-fn put_f32s(out: &mut Vec<u8>, values: &[f32]) {
-    for x in values {
-        out.extend_from_slice(&x.to_le_bytes());
+/// Appends `count` records of `N` little-endian floats, record `k` made
+/// by `record(k)`: the buffer grown once and written in place (a push per
+/// value, with its capacity check, costs several times more).
+fn put_f32_records<const N: usize>(
+    out: &mut Vec<u8>,
+    count: usize,
+    mut record: impl FnMut(usize) -> [f32; N],
+) {
+    let start = out.len();
+    out.resize(start + count * N * 4, 0);
+    for (k, bytes) in out[start..].chunks_exact_mut(N * 4).enumerate() {
+        for (to, x) in bytes.chunks_exact_mut(4).zip(record(k)) {
+            to.copy_from_slice(&x.to_le_bytes());
+        }
+    }
+}
+
+/// Appends indices as little-endian `u16` or `u32` (`W` bytes each), in
+/// place like [`put_f32_records`].
+fn put_indices<const W: usize>(out: &mut Vec<u8>, indices: &[u32]) {
+    let start = out.len();
+    out.resize(start + indices.len() * W, 0);
+    for (to, &i) in out[start..].chunks_exact_mut(W).zip(indices) {
+        to.copy_from_slice(&i.to_le_bytes()[..W]);
     }
 }
 
@@ -412,14 +431,14 @@ impl Backend for GltfWriter {
                 bin.align();
                 let at_pos = bin.data.len();
                 bin.data.reserve(n * 32 + indices.len() * 4 + 12);
-                for &v in &order {
-                    let p = f3(m.positions[v as usize]);
+                put_f32_records(&mut bin.data, n, |k| {
+                    let p = f3(m.positions[order[k] as usize]);
                     for k in 0..3 {
                         lo[k] = lo[k].min(p[k]);
                         hi[k] = hi[k].max(p[k]);
                     }
-                    put_f32s(&mut bin.data, &p);
-                }
+                    p
+                });
                 let vp = Self::view_from(
                     &mut root,
                     &bin,
@@ -436,15 +455,14 @@ impl Backend for GltfWriter {
                     Some(serde_json::json!(hi)),
                 );
                 let at_nrm = bin.data.len();
-                for &v in &order {
-                    let n = m.normals[v as usize].as_vec3();
-                    let n = if n.is_finite() && n.length_squared() > 0.0 {
-                        n.normalize()
+                put_f32_records(&mut bin.data, n, |k| {
+                    let n = m.normals[order[k] as usize].as_vec3();
+                    if n.is_finite() && n.length_squared() > 0.0 {
+                        n.normalize().to_array()
                     } else {
-                        glam::Vec3::Z
-                    };
-                    put_f32s(&mut bin.data, &n.to_array());
-                }
+                        glam::Vec3::Z.to_array()
+                    }
+                });
                 let vn = Self::view_from(
                     &mut root,
                     &bin,
@@ -461,16 +479,15 @@ impl Backend for GltfWriter {
                     None,
                 );
                 let at_uv = bin.data.len();
-                for &v in &order {
-                    let t = m.uvs[v as usize];
+                put_f32_records(&mut bin.data, n, |k| {
+                    let t = m.uvs[order[k] as usize];
                     let (u, w) = (t.x as f32, 1.0 - t.y as f32);
-                    let (u, w) = if u.is_finite() && w.is_finite() {
-                        (u, w)
+                    if u.is_finite() && w.is_finite() {
+                        [u, w]
                     } else {
-                        (0.0, 0.0)
-                    };
-                    bin.data.extend([u, w].iter().flat_map(|x| x.to_le_bytes()));
-                }
+                        [0.0, 0.0]
+                    }
+                });
                 let vt = Self::view_from(
                     &mut root,
                     &bin,
@@ -489,14 +506,10 @@ impl Backend for GltfWriter {
                 bin.align();
                 let at_idx = bin.data.len();
                 let ctype = if n <= u16::MAX as usize {
-                    for &i in &indices {
-                        bin.data.extend_from_slice(&(i as u16).to_le_bytes());
-                    }
+                    put_indices::<2>(&mut bin.data, &indices);
                     json::accessor::ComponentType::U16
                 } else {
-                    for &i in &indices {
-                        bin.data.extend_from_slice(&i.to_le_bytes());
-                    }
+                    put_indices::<4>(&mut bin.data, &indices);
                     json::accessor::ComponentType::U32
                 };
                 let vi = Self::view_from(

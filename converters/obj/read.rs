@@ -510,15 +510,20 @@ impl ObjReader {
         let mut cursor = 0usize;
         while cursor < bytes.len() {
             // Lines and comments by memchr: `str::split` and `find` cost
-            // more per (short) line than the rest of reading a vertex.
+            // more per (short) line than the rest of reading a vertex. One
+            // search finds the line's end or its comment, whichever comes
+            // first (most lines have none).
             let line_start = cursor;
-            let end = memchr::memchr(b'\n', &bytes[cursor..]).map_or(bytes.len(), |i| cursor + i);
-            cursor = end + 1;
-            let line = text[line_start..end].trim_end_matches('\r');
-            let line = match memchr::memchr(b'#', line.as_bytes()) {
-                Some(i) => &line[..i],
-                None => line,
+            let stop = memchr::memchr2(b'\n', b'#', &bytes[cursor..]).map(|i| cursor + i);
+            let (line, end) = match stop {
+                Some(i) if bytes[i] == b'#' => {
+                    let end = memchr::memchr(b'\n', &bytes[i..]).map_or(bytes.len(), |k| i + k);
+                    (&text[line_start..i], end)
+                }
+                Some(i) => (text[line_start..i].trim_end_matches('\r'), i),
+                None => (text[line_start..].trim_end_matches('\r'), bytes.len()),
             };
+            cursor = end + 1;
             let mut toks = Tokens {
                 line,
                 at: 0,
@@ -950,11 +955,26 @@ impl ObjReader {
         pending: &mut Pending,
         forward: &mut bool,
     ) -> Option<Corner> {
-        let mut parts = t.split('/');
-        let v = parts.next().unwrap_or("");
-        let vt = parts.next().filter(|x| !x.is_empty());
-        let vn = parts.next().filter(|x| !x.is_empty());
-        if parts.next().is_some() {
+        // Split at the slashes by hand: `str::split` costs more than the
+        // rest of reading a corner.
+        let mut parts: [&str; 3] = [""; 3];
+        let (mut count, mut from) = (0usize, 0usize);
+        for (i, &c) in t.as_bytes().iter().enumerate() {
+            if c == b'/' {
+                if count < 3 {
+                    parts[count] = &t[from..i];
+                }
+                count += 1;
+                from = i + 1;
+            }
+        }
+        if count < 3 {
+            parts[count] = &t[from..];
+        }
+        let [v, vt, vn] = parts;
+        let vt = (!vt.is_empty()).then_some(vt);
+        let vn = (!vn.is_empty()).then_some(vn);
+        if count > 2 {
             pending.push(
                 Diagnostic::new(
                     codes::MESH_SYNTAX,
@@ -1094,6 +1114,16 @@ fn bad_number(pending: &mut Pending, t: &str, s: Span, what: &str) {
     );
 }
 
+/// `t.parse::<i64>()`, with a fast path for the plain digits of most
+/// face indices.
+fn whole_number(t: &str) -> Option<i64> {
+    let b = t.as_bytes();
+    if !b.is_empty() && b.len() <= 18 && b.iter().all(u8::is_ascii_digit) {
+        return Some(b.iter().fold(0i64, |n, &c| n * 10 + i64::from(c - b'0')));
+    }
+    t.parse().ok()
+}
+
 /// A 1-based (or negative, relative) OBJ index → 0-based.
 /// A positive index past `count` is a forward reference: `Some` of it,
 /// unchecked, with `forward` set (the face is built once the whole file
@@ -1106,7 +1136,7 @@ fn resolve(
     pending: &mut Pending,
     forward: &mut bool,
 ) -> Option<u32> {
-    let Ok(i) = t.parse::<i64>() else {
+    let Some(i) = whole_number(t) else {
         pending.push(
             Diagnostic::new(codes::MESH_SYNTAX, format!("`{t}` is not a {what} index"))
                 .with_help("the face is left out"),

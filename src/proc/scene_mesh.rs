@@ -411,27 +411,57 @@ impl<K: CsgKernel> Builder<'_, K> {
     /// Analytic world bounds of all bounded primitives (for planes).
     fn world_bounds(&self) -> Aabb {
         let mut total = Aabb::EMPTY;
-        let mut stack: Vec<(NodeId, Xform, usize)> = self
-            .scene
-            .world
-            .iter()
-            .map(|&id| (id, Xform::IDENTITY, 0))
-            .collect();
+        // Only aggregates and instances go on the stack, with the index of
+        // their parent's transform in `xforms`: a primitive child is
+        // bounded where it is found, so a mesh of many faces costs no stack
+        // entry (and no 200-byte transform copy) per face.
+        let mut xforms: Vec<Xform> = vec![Xform::IDENTITY];
+        let mut stack: Vec<(NodeId, u32, usize)> =
+            self.scene.world.iter().map(|&id| (id, 0, 0)).collect();
         let mut visited = 0usize;
         while let Some((id, parent, depth)) = stack.pop() {
             visited += 1;
             if visited > self.opts.max_nodes || depth > 256 {
                 break;
             }
-            let x = self.xform(id).then(&parent);
+            let x = self.xform(id).then(&xforms[parent as usize]);
             match &self.scene.node(id).kind {
                 NodeKind::Aggregate(a) => {
+                    let here = xforms.len() as u32;
+                    xforms.push(x);
+                    // Exact: an identity map gives the box its own corners.
+                    let untransformed = x.fwd == Affine::IDENTITY;
                     for &c in &a.children {
-                        stack.push((c, x, depth + 1));
+                        let child = self.scene.node(c);
+                        match &child.kind {
+                            NodeKind::Aggregate(_) | NodeKind::Instance { .. } => {
+                                stack.push((c, here, depth + 1));
+                            }
+                            k => {
+                                visited += 1;
+                                if visited > self.opts.max_nodes {
+                                    break;
+                                }
+                                if let Some(b) = primitive_bounds(k) {
+                                    let b = if child.transforms.is_empty() {
+                                        if untransformed {
+                                            b
+                                        } else {
+                                            b.transformed(&x.fwd)
+                                        }
+                                    } else {
+                                        b.transformed(&self.xform(c).then(&x).fwd)
+                                    };
+                                    total = total.union(&b);
+                                }
+                            }
+                        }
                     }
                 }
                 NodeKind::Instance { object } => {
-                    stack.push((self.scene.object(*object).root, x, depth + 1));
+                    let here = xforms.len() as u32;
+                    xforms.push(x);
+                    stack.push((self.scene.object(*object).root, here, depth + 1));
                 }
                 k => {
                     if let Some(b) = primitive_bounds(k) {

@@ -4,6 +4,7 @@
 //! filtered with rayshade's non-zero winding rule.
 
 use glam::{DVec2, DVec3};
+use smallvec::SmallVec;
 use spade::{ConstrainedDelaunayTriangulation, Point2, Triangulation};
 
 use super::flat::coordsys;
@@ -50,8 +51,9 @@ fn winding(loop2: &[DVec2], p: DVec2) -> i32 {
 /// no reversal, turning once around): the same triangles up to diagonals
 /// as the constrained Delaunay path, without building a triangulation —
 /// most polygons of real meshes are quads and other convex faces, and the
-/// general path costs about ten times more. `None` for anything else.
-fn convex_fan(p: &[DVec2]) -> Option<Vec<[u32; 3]>> {
+/// general path costs about ten times more. Appends the triangles to
+/// `out` and says whether the loop was one (nothing appended otherwise).
+fn convex_fan(p: &[DVec2], out: &mut impl Extend<[u32; 3]>) -> bool {
     let n = p.len();
     let (mut x_changes, mut y_changes) = (0, 0);
     let (mut last_dx, mut last_dy) = (0.0f64, 0.0f64);
@@ -62,7 +64,7 @@ fn convex_fan(p: &[DVec2]) -> Option<Vec<[u32; 3]>> {
         let (e, f) = (b - a, c - b);
         let cross = e.perp_dot(f);
         if cross < 0.0 || (cross == 0.0 && e.dot(f) < 0.0) {
-            return None;
+            return false;
         }
         // A convex loop's edge directions change the sign of dx (and of dy)
         // exactly twice; a star's more often.
@@ -88,15 +90,14 @@ fn convex_fan(p: &[DVec2]) -> Option<Vec<[u32; 3]>> {
         y_changes += 1;
     }
     if x_changes > 2 || y_changes > 2 {
-        return None;
+        return false;
     }
-    let mut triangles = Vec::with_capacity(n - 2);
-    for i in 1..n - 1 {
-        if (p[i] - p[0]).perp_dot(p[i + 1] - p[0]) > 0.0 {
-            triangles.push([0, i as u32, i as u32 + 1]);
-        }
-    }
-    Some(triangles)
+    out.extend(
+        (1..n - 1)
+            .filter(|&i| (p[i] - p[0]).perp_dot(p[i + 1] - p[0]) > 0.0)
+            .map(|i| [0, i as u32, i as u32 + 1]),
+    );
+    true
 }
 
 /// Twice the signed area of the triangle `a b c` (positive when counter-
@@ -113,10 +114,10 @@ fn orient(a: DVec2, b: DVec2, c: DVec2) -> f64 {
 /// compared, which for real polygons is a few at a time.
 fn is_simple(p: &[DVec2], eps: f64) -> bool {
     let n = p.len();
-    let edge = |i: usize| (p[i], p[(i + 1) % n]);
+    let after = |i: usize| if i + 1 == n { 0 } else { i + 1 };
     for i in 0..n {
-        let (a, b) = edge(i);
-        let c = p[(i + 2) % n];
+        let (a, b) = (p[i], p[after(i)]);
+        let c = p[after(after(i))];
         if a == b {
             return false;
         }
@@ -125,42 +126,45 @@ fn is_simple(p: &[DVec2], eps: f64) -> bool {
             return false;
         }
     }
-    // Edges by their leftmost x (keys computed once, not per comparison).
-    let mut order: Vec<(f64, u32)> = (0..n)
+    /// An edge `a b` (from corner `i`) with its x extent.
+    struct Edge {
+        left: f64,
+        right: f64,
+        a: DVec2,
+        b: DVec2,
+        i: usize,
+    }
+    // Computed once, not per comparison, and sorted by their leftmost x.
+    let mut edges: Vec<Edge> = (0..n)
         .map(|i| {
-            let (a, b) = edge(i);
-            (a.x.min(b.x), i as u32)
+            let (a, b) = (p[i], p[after(i)]);
+            Edge {
+                left: a.x.min(b.x),
+                right: a.x.max(b.x),
+                a,
+                b,
+                i,
+            }
         })
         .collect();
-    order.sort_unstable_by(|x, y| x.0.total_cmp(&y.0));
-    let right: Vec<f64> = (0..n)
-        .map(|i| {
-            let (a, b) = edge(i);
-            a.x.max(b.x)
-        })
-        .collect();
+    edges.sort_unstable_by(|x, y| x.left.total_cmp(&y.left));
     // `eps` is an area; as a distance along x, relative to the size.
     let size = p
         .iter()
         .fold(0.0f64, |m, q| m.max(q.x.abs()).max(q.y.abs()))
         .max(1e-300);
     let slack = eps / size;
-    let mut active: Vec<u32> = Vec::new();
-    for &(left, i) in &order {
-        let (a, b) = edge(i as usize);
-        let x0 = left - slack;
-        active.retain(|&j| right[j as usize] >= x0);
-        for &j in &active {
-            let adjacent = (i as usize + 1) % n == j as usize || (j as usize + 1) % n == i as usize;
-            if adjacent {
-                continue;
-            }
-            let (c, d) = edge(j as usize);
-            if segments_touch(a, b, c, d, eps) {
+    let mut active: Vec<&Edge> = Vec::new();
+    for e in &edges {
+        let x0 = e.left - slack;
+        active.retain(|f| f.right >= x0);
+        for f in &active {
+            let adjacent = after(e.i) == f.i || after(f.i) == e.i;
+            if !adjacent && segments_touch(e.a, e.b, f.a, f.b, eps) {
                 return false;
             }
         }
-        active.push(i);
+        active.push(e);
     }
     true
 }
@@ -327,7 +331,9 @@ pub fn triangulate_polygon(v: &[DVec3]) -> Option<PolyTriangulation> {
         .iter()
         .map(|&p| DVec2::new((p - origin).dot(u), (p - origin).dot(w)))
         .collect();
-    if let Some(triangles) = convex_fan(&flat).or_else(|| ear_clip(&flat)) {
+    let mut fan = Vec::new();
+    let convex = convex_fan(&flat, &mut fan);
+    if let Some(triangles) = if convex { Some(fan) } else { ear_clip(&flat) } {
         return Some(PolyTriangulation {
             points: v.to_vec(),
             triangles,
@@ -424,6 +430,9 @@ pub(super) fn poly(v: &[DVec3], ctx: &Context) -> Result<(Mesh, Vec<TessNote>), 
 /// the exporter does for plain polygons, without a mesh for each); the
 /// note, if any.
 pub fn poly_into(v: &[DVec3], source: Provenance, out: &mut MeshAppender) -> Option<TessNote> {
+    if convex_into(v, source, out) {
+        return None;
+    }
     let Some(t) = triangulate_polygon(v) else {
         return Some(TessNote::DegeneratePolygon);
     };
@@ -435,6 +444,41 @@ pub fn poly_into(v: &[DVec3], source: Provenance, out: &mut MeshAppender) -> Opt
     );
     t.self_intersecting
         .then_some(TessNote::SelfIntersectingPolygon)
+}
+
+/// [`poly_into`] of a small convex polygon (the quads that make up most
+/// faces of imported meshes): the same triangles as
+/// [`triangulate_polygon`], appended without its allocations. Whether it
+/// was one (nothing appended otherwise).
+fn convex_into(v: &[DVec3], source: Provenance, out: &mut MeshAppender) -> bool {
+    const SMALL: usize = 8;
+    if v.len() < 3 || v.len() > SMALL {
+        return false;
+    }
+    let (n, len) = normalize_like_reference(newell_normal(v));
+    if len == 0.0 {
+        return false;
+    }
+    let mut triangles: SmallVec<[[u32; 3]; SMALL]> = SmallVec::new();
+    if v.len() == 3 {
+        triangles.push([0, 1, 2]);
+    } else {
+        let (u, w) = coordsys(n);
+        let origin = v[0];
+        let flat: SmallVec<[DVec2; SMALL]> = v
+            .iter()
+            .map(|&p| DVec2::new((p - origin).dot(u), (p - origin).dot(w)))
+            .collect();
+        if !convex_fan(&flat, &mut triangles) {
+            return false;
+        }
+    }
+    out.push_indexed(
+        v.iter().map(|&p| (p, n, DVec2::new(p.x, p.y))),
+        &triangles,
+        source,
+    );
+    true
 }
 
 #[cfg(test)]
@@ -561,7 +605,7 @@ mod convex_tests {
                         .iter()
                         .map(|&p| DVec2::new((p - face[0]).dot(u), (p - face[0]).dot(w)))
                         .collect();
-                    assert!(convex_fan(&flat).is_none());
+                    assert!(!convex_fan(&flat, &mut Vec::new()));
                     ears_match_the_cdt(&flat);
                 }
                 _ => {}
@@ -624,7 +668,9 @@ mod convex_tests {
             DVec2::new(1.0, 1.0),
             DVec2::new(0.0, 1.0),
         ];
-        assert_eq!(convex_fan(&square).map(|t| t.len()), Some(2));
+        let mut fan = Vec::new();
+        assert!(convex_fan(&square, &mut fan));
+        assert_eq!(fan.len(), 2);
         // A pentagram turns the same way at every corner but twice around.
         let star: Vec<DVec2> = (0..5)
             .map(|k| {
@@ -632,7 +678,7 @@ mod convex_tests {
                 DVec2::new(a.cos(), a.sin())
             })
             .collect();
-        assert!(convex_fan(&star).is_none());
+        assert!(!convex_fan(&star, &mut Vec::new()));
         // A concave L.
         let l = [
             DVec2::new(0.0, 0.0),
@@ -642,7 +688,7 @@ mod convex_tests {
             DVec2::new(1.0, 2.0),
             DVec2::new(0.0, 2.0),
         ];
-        assert!(convex_fan(&l).is_none());
+        assert!(!convex_fan(&l, &mut Vec::new()));
         let l3: Vec<DVec3> = l.iter().map(|p| DVec3::new(p.x, p.y, 0.0)).collect();
         let t = triangulate_polygon(&l3).expect("triangulates");
         assert!((area(&t) - 3.0).abs() < 1e-12);
@@ -656,5 +702,62 @@ mod convex_tests {
         let t = triangulate_polygon(&ring).expect("triangulates");
         assert_eq!(t.triangles.len(), 10);
         assert!((area(&t) - 3.0).abs() < 1e-12);
+    }
+
+    /// The allocation-free path for small convex polygons appends exactly
+    /// what the general one does, and leaves the others to it.
+    #[test]
+    fn small_convex_polygons_append_what_the_general_path_does() {
+        let source = Provenance {
+            node: crate::scene::NodeId(7),
+            material: 3,
+        };
+        let general = |v: &[DVec3]| {
+            let mut out = MeshAppender::new(Mesh::default());
+            let t = triangulate_polygon(v).expect("triangulates");
+            let n = t.normal;
+            out.push_indexed(
+                t.points.iter().map(|&p| (p, n, DVec2::new(p.x, p.y))),
+                &t.triangles,
+                source,
+            );
+            out.finish()
+        };
+        let tilted = |k: usize, r: f64| {
+            (0..k)
+                .map(|i| {
+                    let a = i as f64 * std::f64::consts::TAU / k as f64;
+                    DVec3::new(r * a.cos(), 0.3 * r * a.sin(), r * a.sin() + 0.7)
+                })
+                .collect::<Vec<_>>()
+        };
+        let mut cases = vec![
+            vec![DVec3::ZERO, DVec3::X, DVec3::Y],
+            vec![DVec3::ZERO, DVec3::X, DVec3::new(1.0, 1.0, 0.0), DVec3::Y],
+            // Clockwise seen from +Z: the Newell normal turns it round.
+            vec![DVec3::ZERO, DVec3::Y, DVec3::new(1.0, 1.0, 0.0), DVec3::X],
+        ];
+        cases.extend((3..=8).map(|k| tilted(k, 2.5)));
+        for v in &cases {
+            let mut out = MeshAppender::new(Mesh::default());
+            assert!(convex_into(v, source, &mut out), "{v:?}");
+            assert_eq!(out.finish(), general(v), "{v:?}");
+        }
+        // A concave L, a 9-gon and a degenerate polygon are left alone.
+        let l = [
+            (0.0, 0.0),
+            (2.0, 0.0),
+            (2.0, 1.0),
+            (1.0, 1.0),
+            (1.0, 2.0),
+            (0.0, 2.0),
+        ]
+        .map(|(x, y)| DVec3::new(x, y, 0.0));
+        let line = [DVec3::ZERO, DVec3::X, DVec3::X * 2.0, DVec3::X * 3.0];
+        for v in [&l[..], &tilted(9, 1.0), &line[..]] {
+            let mut out = MeshAppender::new(Mesh::default());
+            assert!(!convex_into(v, source, &mut out));
+            assert!(out.is_empty());
+        }
     }
 }
