@@ -694,12 +694,12 @@ pub fn apply_textures(
             kept.push(id);
             continue;
         };
-        if t.uvs.is_none() {
+        if !t.has_uvs() {
             *without_uv.entry(surface).or_default() += 1;
             kept.push(id);
             continue;
         }
-        let points = t.points;
+        let points = t.points();
         let slot = match textured.iter().position(|(s, _, _)| *s == surface) {
             Some(i) => i,
             None => {

@@ -343,8 +343,8 @@ fn polygons_are_kept_planar_or_triangulated_never_fanned() {
     assert_eq!(tris.len(), 2 + 4);
     // No Phong triangle covers the notch around (1.5, 1.5).
     let notch = glam::DVec3::new(1.5, 1.5, 0.0);
-    for t in tris.iter().filter(|t| t.normals.is_some()) {
-        let [a, b, c] = t.points;
+    for t in tris.iter().filter(|t| t.has_normals()) {
+        let [a, b, c] = t.points();
         let inside = [(a, b), (b, c), (c, a)]
             .iter()
             .all(|(p, q)| (*q - *p).cross(notch - *p).z >= 0.0);
@@ -359,7 +359,7 @@ fn convert_refuses_writing_nff_and_reads_y_up_obj_on_request() {
     std::fs::write(&obj, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").expect("write");
     let (scene, _) = import(&obj, Some(Up::Y));
     match &scene.nodes[0].kind {
-        NodeKind::Triangle(t) => assert_eq!(t.points[2], glam::DVec3::new(0.0, 0.0, 1.0)),
+        NodeKind::Triangle(t) => assert_eq!(t.points()[2], glam::DVec3::new(0.0, 0.0, 1.0)),
         k => panic!("{k:?}"),
     }
     let o = convert(
@@ -402,7 +402,7 @@ fn phong_triangles(scene: &Scene) -> Vec<rayshade::scene::geometry::Triangle> {
         .nodes
         .iter()
         .filter_map(|n| match &n.kind {
-            NodeKind::Triangle(t) if t.normals.is_some() => Some((**t).clone()),
+            NodeKind::Triangle(t) if t.has_normals() => Some(t.clone()),
             _ => None,
         })
         .collect()
@@ -410,8 +410,8 @@ fn phong_triangles(scene: &Scene) -> Vec<rayshade::scene::geometry::Triangle> {
 
 /// The vertex normal a triangle has at point `p`.
 fn normal_at(t: &rayshade::scene::geometry::Triangle, p: glam::DVec3) -> Option<glam::DVec3> {
-    let normals = t.normals?;
-    t.points
+    let normals = t.normals()?;
+    t.points()
         .iter()
         .position(|&q| q == p)
         .map(|i| normals[i].normalize())
@@ -448,7 +448,7 @@ fn smoothing_groups_average_vertex_normals_and_off_stays_flat() {
     // split into triangles (one corner of a quad is in two triangles,
     // another in one; an unweighted average over triangles would tilt).
     for t in &tris {
-        for (p, n) in t.points.iter().zip(t.normals.expect("phong")) {
+        for (p, n) in t.points().iter().zip(t.normals().expect("phong")) {
             let want = p.normalize();
             assert!(
                 (n.normalize() - want).length() < 1e-12,
@@ -509,11 +509,11 @@ fn smoothing_groups_average_vertex_normals_and_off_stays_flat() {
     let back = load_scene(&ray, &LoadOptions::default()).expect("read back");
     let mut a = tris
         .iter()
-        .map(|t| format!("{:?}", (t.points, t.normals)))
+        .map(|t| format!("{:?}", (t.points(), t.normals())))
         .collect::<Vec<_>>();
     let mut b = phong_triangles(&back.scene)
         .iter()
-        .map(|t| format!("{:?}", (t.points, t.normals)))
+        .map(|t| format!("{:?}", (t.points(), t.normals())))
         .collect::<Vec<_>>();
     a.sort();
     b.sort();
@@ -571,7 +571,7 @@ fn smoothing_groups_meeting_at_an_edge_keep_a_crease() {
     assert_eq!(tris.len(), 4);
     let kept = tris
         .iter()
-        .filter(|t| t.normals.expect("phong").iter().all(|n| *n == want))
+        .filter(|t| t.normals().expect("phong").iter().all(|n| *n == want))
         .count();
     assert_eq!(kept, 2);
 }
@@ -594,7 +594,7 @@ fn faces_before_their_vertices_are_resolved_at_the_end() {
     let late = scene
         .nodes
         .iter()
-        .find(|n| matches!(&n.kind, NodeKind::Triangle(t) if t.points[0].z == 1.0))
+        .find(|n| matches!(&n.kind, NodeKind::Triangle(t) if t.points()[0].z == 1.0))
         .expect("the forward face is built");
     let surface = late.surface.surface().expect("a surface");
     assert_eq!(

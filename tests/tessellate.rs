@@ -385,31 +385,17 @@ fn concave_and_self_intersecting_polygons() {
 #[test]
 fn triangles_follow_the_reference() {
     // A Phong triangle whose normals point against the winding turns.
-    let tri = Triangle {
-        points: [DVec3::ZERO, DVec3::X, DVec3::Y],
-        normals: Some([DVec3::NEG_Z; 3]),
-        uvs: None,
-    };
-    let t = tessellate(
-        &NodeKind::Triangle(Box::new(tri)),
-        &Tolerance::default(),
-        &ctx(),
-    )
-    .unwrap();
+    let tri = Triangle::new(
+        [DVec3::ZERO, DVec3::X, DVec3::Y],
+        Some([DVec3::NEG_Z; 3]),
+        None,
+    );
+    let t = tessellate(&NodeKind::Triangle(tri), &Tolerance::default(), &ctx()).unwrap();
     let [a, b, c] = t.mesh.triangles[0].map(|i| t.mesh.positions[i as usize]);
     assert!((b - a).cross(c - a).z < 0.0);
     // A flat one keeps its order and gets the reference's corner uvs.
-    let tri = Triangle {
-        points: [DVec3::ZERO, DVec3::X, DVec3::Y],
-        normals: None,
-        uvs: None,
-    };
-    let t = tessellate(
-        &NodeKind::Triangle(Box::new(tri)),
-        &Tolerance::default(),
-        &ctx(),
-    )
-    .unwrap();
+    let tri = Triangle::flat([DVec3::ZERO, DVec3::X, DVec3::Y]);
+    let t = tessellate(&NodeKind::Triangle(tri), &Tolerance::default(), &ctx()).unwrap();
     assert_eq!(t.mesh.uvs, vec![DVec2::ZERO, DVec2::X, DVec2::Y]);
     assert_eq!(t.mesh.normals[0], DVec3::Z);
 }

@@ -693,7 +693,7 @@ impl GltfReader<'_> {
         let mut stack = vec![root];
         while let Some(id) = stack.pop() {
             match &scene.node(id).kind {
-                NodeKind::Triangle(t) => t.points.iter().for_each(|&p| b.add(p)),
+                NodeKind::Triangle(t) => t.points().iter().for_each(|&p| b.add(p)),
                 NodeKind::Aggregate(a) => stack.extend(a.children.iter().copied()),
                 _ => {}
             }
@@ -844,11 +844,7 @@ impl GltfReader<'_> {
                 p.iter().for_each(|&q| bounds.add(q));
                 members.push(push_node(
                     scene,
-                    NodeKind::Triangle(Box::new(Triangle {
-                        points: p,
-                        normals,
-                        uvs,
-                    })),
+                    NodeKind::Triangle(Triangle::new(p, normals, uvs)),
                     Binding::Explicit(surface),
                     Span::default(),
                 ));

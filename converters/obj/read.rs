@@ -349,7 +349,7 @@ impl Smoothing {
             let NodeKind::Triangle(t) = &mut scene.nodes[node.0 as usize].kind else {
                 continue;
             };
-            let Some(normals) = t.normals.as_mut() else {
+            let Some(mut normals) = t.normals() else {
                 continue;
             };
             for (n, v) in normals.iter_mut().zip(corners) {
@@ -360,6 +360,7 @@ impl Smoothing {
                     *n = s;
                 }
             }
+            t.set_normals(normals);
         }
     }
 }
@@ -1196,17 +1197,13 @@ pub(crate) fn build_face(
     let triangle = |points: [DVec3; 3], corner: [usize; 3], n: DVec3| {
         if smooth {
             let a = corner.map(|i| attrs(i, n));
-            Triangle {
+            Triangle::new(
                 points,
-                normals: Some(a.map(|x| x.0)),
-                uvs: with_uvs.then(|| a.map(|x| x.1)),
-            }
+                Some(a.map(|x| x.0)),
+                with_uvs.then(|| a.map(|x| x.1)),
+            )
         } else {
-            Triangle {
-                points,
-                normals: None,
-                uvs: None,
-            }
+            Triangle::flat(points)
         }
     };
     if corners.len() == 3 {
@@ -1219,12 +1216,7 @@ pub(crate) fn build_face(
         if let Some(c) = corner_of.as_deref_mut() {
             c.push([0, 1, 2]);
         }
-        out.push(push_node(
-            scene,
-            NodeKind::Triangle(Box::new(tri)),
-            surface,
-            span,
-        ));
+        out.push(push_node(scene, NodeKind::Triangle(tri), surface, span));
         return None;
     }
     let newell = newell_normal(scratch);
@@ -1256,12 +1248,7 @@ pub(crate) fn build_face(
             let n = corners.len() as u32;
             c.push(tri.map(|i| if i < n { i } else { u32::MAX }));
         }
-        out.push(push_node(
-            scene,
-            NodeKind::Triangle(Box::new(kind)),
-            surface,
-            span,
-        ));
+        out.push(push_node(scene, NodeKind::Triangle(kind), surface, span));
     }
     if out.len() == before {
         return Some("the face gives no triangle with area".into());

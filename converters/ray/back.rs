@@ -1107,25 +1107,26 @@ impl<'a> Writer<'a> {
     }
 
     fn triangle(&mut self, t: &mut String, tri: &Triangle) {
-        let normals = match (tri.normals, tri.uvs) {
+        let (points, uvs) = (tri.points(), tri.uvs());
+        let normals = match (tri.normals(), uvs) {
             (None, Some(_)) => {
                 self.report(
                     codes::BINDING_APPROXIMATED,
                     "a triangle with uvs but no vertex normals is written as a `triangleuv` with its face normal".into(),
                     "",
                 );
-                let p = tri.points;
+                let p = points;
                 let n = (p[1] - p[0]).cross(p[2] - p[1]);
                 Some([n, n, n])
             }
             (n, _) => n,
         };
         for i in 0..3 {
-            self.vec(t, tri.points[i]);
+            self.vec(t, points[i]);
             if let Some(n) = normals {
                 self.vec(t, n[i]);
             }
-            if let Some(uv) = tri.uvs {
+            if let Some(uv) = uvs {
                 self.nums(t, &[uv[i].x, uv[i].y]);
             }
         }

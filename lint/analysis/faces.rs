@@ -143,7 +143,7 @@ pub fn faces_of(kind: &NodeKind, xf: &Affine, tag: usize, out: &mut Vec<Face>) {
             }
         }
         NodeKind::Triangle(t) => {
-            if let Some(f) = polygon_face(t.points.to_vec(), xf, Which::Triangle, tag) {
+            if let Some(f) = polygon_face(t.points().to_vec(), xf, Which::Triangle, tag) {
                 out.push(f);
             }
         }

@@ -488,7 +488,7 @@ pub fn primitive_bounds(kind: &NodeKind) -> Option<Aabb> {
                 max: *center + e,
             }
         }
-        NodeKind::Triangle(t) => Aabb::of_points(t.points),
+        NodeKind::Triangle(t) => Aabb::of_points(t.points()),
         NodeKind::Poly(v) => Aabb::of_points(v.iter().copied()),
         NodeKind::Plane { .. } | NodeKind::Heightfield(_) => return None,
         NodeKind::Aggregate(_) | NodeKind::Instance { .. } => return None,

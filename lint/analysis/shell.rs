@@ -197,10 +197,10 @@ pub fn analyse(scene: &Scene, pieces: &[Piece], tol: f64) -> Vec<Component> {
 pub fn face_points(scene: &Scene, piece: &Piece) -> Vec<DVec3> {
     let mut pts: Vec<DVec3> = match &scene.node(piece.node).kind {
         NodeKind::Triangle(t) => {
-            let mut p = t.points;
+            let mut p = t.points();
             // A Phong triangle faces where its first vertex normal points:
             // the reference reverses the geometric normal to match (§12.2).
-            if let Some(n) = &t.normals {
+            if let Some(n) = &t.normals() {
                 let g = (p[1] - p[0]).cross(p[2] - p[1]);
                 if g.dot(n[0]) < 0.0 {
                     p.swap(1, 2);
@@ -596,11 +596,7 @@ mod tests {
     }
 
     fn tri(a: DVec3, b: DVec3, c: DVec3) -> NodeKind {
-        NodeKind::Triangle(Box::new(Triangle {
-            points: [a, b, c],
-            normals: None,
-            uvs: None,
-        }))
+        NodeKind::Triangle(Triangle::flat([a, b, c]))
     }
 
     fn tetra(reverse_last: bool, all: bool) -> Vec<NodeKind> {

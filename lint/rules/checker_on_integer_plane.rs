@@ -35,8 +35,8 @@ pub(crate) fn node(cx: &mut Checker, id: NodeId, node: &Node) {
         NodeKind::Plane { point, normal } => (*point, *normal),
         NodeKind::Disc { center, normal, .. } => (*center, *normal),
         NodeKind::Poly(v) if v.len() >= 3 => (v[0], crate::lint::analysis::faces::newell(v)),
-        NodeKind::Triangle(t) if t.normals.is_none() => {
-            let q = &t.points;
+        NodeKind::Triangle(t) if !t.has_normals() => {
+            let q = t.points();
             (q[0], (q[1] - q[0]).cross(q[2] - q[1]))
         }
         _ => return,

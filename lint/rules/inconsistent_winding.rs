@@ -192,7 +192,7 @@ fn report_caps(cx: &mut Checker, t: &Tube, pieces: &[Piece]) {
 /// `None`) when not possible.
 pub(crate) fn reverse_edits(cx: &Checker, id: NodeId) -> Vec<Option<Edit>> {
     let node = cx.scene.node(id);
-    if matches!(&node.kind, NodeKind::Triangle(t) if t.normals.is_some()) {
+    if matches!(&node.kind, NodeKind::Triangle(t) if t.has_normals()) {
         return vec![None];
     }
     let Some(item) = cx.reparse(node.span) else {

@@ -28,8 +28,8 @@ pub(crate) fn node(cx: &mut Checker, node: &Node) {
     let NodeKind::Triangle(t) = &node.kind else {
         return;
     };
-    let Some(n) = &t.normals else { return };
-    let p = &t.points;
+    let Some(n) = t.normals() else { return };
+    let p = t.points();
     let mut g = (p[1] - p[0]).cross(p[2] - p[1]);
     if g.dot(n[0]) < 0.0 {
         g = -g;

@@ -678,11 +678,11 @@ impl Lowerer {
                 }
             }
         }
-        Ok(NodeKind::Triangle(Box::new(Triangle {
+        Ok(NodeKind::Triangle(Triangle::new(
             points,
-            normals: phong.then_some(normals),
-            uvs: with_uv.then_some(uvs),
-        })))
+            phong.then_some(normals),
+            with_uv.then_some(uvs),
+        )))
     }
 
     // ------------------------------------------------------------ object refs

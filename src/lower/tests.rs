@@ -575,7 +575,7 @@ fn triangle_advisories() {
     let NodeKind::Triangle(t) = &o.scene.node(o.scene.world[1]).kind else {
         panic!()
     };
-    assert!(t.normals.is_some() && t.uvs.is_some());
+    assert!(t.has_normals() && t.has_uvs());
     assert_eq!(o.scene.dropped.len(), 1);
 }
 

@@ -73,7 +73,7 @@ pub fn primitive_bounds(kind: &NodeKind) -> Option<Aabb> {
         }
         NodeKind::Plane { .. } => return None,
         NodeKind::Triangle(t) => {
-            for p in t.points {
+            for p in t.points() {
                 b.add(p);
             }
         }

@@ -271,8 +271,10 @@ fn prim(kind: &NodeKind, opts: &BuildOptions) -> Result<Option<Prim>, BuildError
             let mut n = *normal;
             (normalize(&mut n) != 0.0).then(|| Prim::Plane(plane::Plane::new(*point, *normal)))
         }
-        NodeKind::Triangle(t) => triangle::Triangle::new(t.points, t.normals, t.uvs, opts.flip)
-            .map(|t| Prim::Triangle(Box::new(t))),
+        NodeKind::Triangle(t) => {
+            triangle::Triangle::new(t.points(), t.normals(), t.uvs(), opts.flip)
+                .map(|t| Prim::Triangle(Box::new(t)))
+        }
         NodeKind::Poly(v) => {
             polygon::Polygon::new(v, opts.flip).map(|p| Prim::Polygon(Box::new(p)))
         }

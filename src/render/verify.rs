@@ -120,11 +120,7 @@ pub fn tessellated_scene(scene: &Scene, mesh: &MeshScene, cut_planes: bool) -> (
                         normal: n[0],
                     }
                 }
-                None => NodeKind::Triangle(Box::new(Triangle {
-                    points: p,
-                    normals,
-                    uvs: None,
-                })),
+                None => NodeKind::Triangle(Triangle::new(p, normals, None)),
             };
             let id = crate::scene::NodeId(s.nodes.len() as u32);
             s.nodes.push(Node {

@@ -71,15 +71,126 @@ pub struct Blob {
     pub balls: Vec<Metaball>,
 }
 
-/// A flat triangle (`normals` and `uvs` absent), a Phong triangle
-/// (`normals`), or a `triangleuv` (both). Points in written order.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+/// A flat triangle (no normals, no uvs), a Phong triangle (normals), or a
+/// `triangleuv` (both; importers may also give uvs alone). Points in
+/// written order.
+///
+/// Stored as one boxed run of numbers holding only what the triangle has
+/// (points, then normals, then uvs): an imported mesh is a million of them,
+/// mostly flat, and a flat one takes 72 bytes instead of the 208 of three
+/// inline arrays with two options.
+#[derive(Clone, PartialEq)]
 pub struct Triangle {
-    pub points: [DVec3; 3],
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub normals: Option<[DVec3; 3]>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub uvs: Option<[DVec2; 3]>,
+    /// 9 numbers (points), 15 (points, uvs), 18 (points, normals) or 24
+    /// (points, normals, uvs).
+    data: Box<[f64]>,
+}
+
+impl Triangle {
+    pub fn new(
+        points: [DVec3; 3],
+        normals: Option<[DVec3; 3]>,
+        uvs: Option<[DVec2; 3]>,
+    ) -> Triangle {
+        let len = 9 + normals.map_or(0, |_| 9) + uvs.map_or(0, |_| 6);
+        let mut data = Vec::with_capacity(len);
+        data.extend(points.iter().flat_map(|p| p.to_array()));
+        if let Some(n) = normals {
+            data.extend(n.iter().flat_map(|p| p.to_array()));
+        }
+        if let Some(t) = uvs {
+            data.extend(t.iter().flat_map(|p| p.to_array()));
+        }
+        Triangle {
+            data: data.into_boxed_slice(),
+        }
+    }
+
+    /// A flat triangle.
+    pub fn flat(points: [DVec3; 3]) -> Triangle {
+        Triangle::new(points, None, None)
+    }
+
+    fn vec3s(&self, at: usize) -> [DVec3; 3] {
+        let d = &self.data[at..at + 9];
+        [
+            DVec3::new(d[0], d[1], d[2]),
+            DVec3::new(d[3], d[4], d[5]),
+            DVec3::new(d[6], d[7], d[8]),
+        ]
+    }
+
+    pub fn points(&self) -> [DVec3; 3] {
+        self.vec3s(0)
+    }
+
+    /// The vertex normals of a Phong triangle.
+    pub fn normals(&self) -> Option<[DVec3; 3]> {
+        self.has_normals().then(|| self.vec3s(9))
+    }
+
+    pub fn has_normals(&self) -> bool {
+        self.data.len() >= 18
+    }
+
+    /// The vertex uvs of a `triangleuv`.
+    pub fn uvs(&self) -> Option<[DVec2; 3]> {
+        if !self.has_uvs() {
+            return None;
+        }
+        let d = &self.data[self.data.len() - 6..];
+        Some([
+            DVec2::new(d[0], d[1]),
+            DVec2::new(d[2], d[3]),
+            DVec2::new(d[4], d[5]),
+        ])
+    }
+
+    pub fn has_uvs(&self) -> bool {
+        matches!(self.data.len(), 15 | 24)
+    }
+
+    /// Replaces the vertex normals of a Phong triangle; `false` (and
+    /// nothing changed) for a triangle without them.
+    pub fn set_normals(&mut self, normals: [DVec3; 3]) -> bool {
+        if !self.has_normals() {
+            return false;
+        }
+        for (k, n) in normals.iter().enumerate() {
+            self.data[9 + 3 * k..12 + 3 * k].copy_from_slice(&n.to_array());
+        }
+        true
+    }
+}
+
+impl std::fmt::Debug for Triangle {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Triangle")
+            .field("points", &self.points())
+            .field("normals", &self.normals())
+            .field("uvs", &self.uvs())
+            .finish()
+    }
+}
+
+/// Serialized as it reads: `points`, and `normals` and `uvs` when present.
+impl Serialize for Triangle {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        #[derive(Serialize)]
+        struct Fields {
+            points: [DVec3; 3],
+            #[serde(skip_serializing_if = "Option::is_none")]
+            normals: Option<[DVec3; 3]>,
+            #[serde(skip_serializing_if = "Option::is_none")]
+            uvs: Option<[DVec2; 3]>,
+        }
+        Fields {
+            points: self.points(),
+            normals: self.normals(),
+            uvs: self.uvs(),
+        }
+        .serialize(s)
+    }
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -174,7 +285,7 @@ pub enum NodeKind {
         point: DVec3,
         normal: DVec3,
     },
-    Triangle(Box<Triangle>),
+    Triangle(Triangle),
     /// `poly`/`polygon`: at least three vertices, in written order.
     /// Serialized as `{"type": "poly", "vertices": [...]}` (an internally
     /// tagged variant cannot hold a bare sequence).
@@ -210,7 +321,7 @@ impl NodeKind {
             NodeKind::Cone { .. } => "cone",
             NodeKind::Disc { .. } => "disc",
             NodeKind::Plane { .. } => "plane",
-            NodeKind::Triangle(t) if t.uvs.is_some() => "triangleuv",
+            NodeKind::Triangle(t) if t.has_uvs() => "triangleuv",
             NodeKind::Triangle(_) => "triangle",
             NodeKind::Poly(_) => "poly",
             NodeKind::Heightfield(_) => "heightfield",
@@ -260,5 +371,28 @@ mod tests {
             "{}",
             std::mem::size_of::<Node>()
         );
+    }
+
+    #[test]
+    fn triangle_keeps_what_it_was_given() {
+        let p = [DVec3::X, DVec3::Y, DVec3::new(0.5, -1.0, 2.0)];
+        let n = [DVec3::Z, DVec3::new(0.0, 0.6, 0.8), -DVec3::Z];
+        let t = [DVec2::ZERO, DVec2::new(0.25, 1.5), DVec2::Y];
+        for normals in [None, Some(n)] {
+            for uvs in [None, Some(t)] {
+                let mut tri = Triangle::new(p, normals, uvs);
+                assert_eq!(tri.points(), p);
+                assert_eq!(tri.normals(), normals);
+                assert_eq!(tri.uvs(), uvs);
+                assert_eq!(tri.has_normals(), normals.is_some());
+                assert_eq!(tri.has_uvs(), uvs.is_some());
+                let flipped = n.map(|v| -v);
+                assert_eq!(tri.set_normals(flipped), normals.is_some());
+                assert_eq!(tri.normals(), normals.map(|_| flipped));
+                assert_eq!(tri.points(), p);
+                assert_eq!(tri.uvs(), uvs);
+            }
+        }
+        assert_eq!(std::mem::size_of_val(&*Triangle::flat(p).data), 72);
     }
 }

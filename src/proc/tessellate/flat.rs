@@ -130,16 +130,16 @@ pub(super) fn triangle(t: &Triangle, ctx: &Context) -> Mesh {
 /// The three vertices (position, normal, uv) of [`triangle`]'s mesh, in
 /// order: what the exporter appends without building a mesh per triangle.
 pub fn triangle_vertices(t: &Triangle) -> [(DVec3, DVec3, DVec2); 3] {
-    let [p1, p2, p3] = t.points;
+    let [p1, p2, p3] = t.points();
     let g = (p2 - p1).cross(p3 - p2);
     let gn = g.normalize_or_zero();
-    let mut normals = match t.normals {
+    let mut normals = match t.normals() {
         Some(ns) => ns.map(|n| normalize_like_reference(n).0),
         None => [gn; 3],
     };
-    let mut uvs = t.uvs.unwrap_or([DVec2::ZERO, DVec2::X, DVec2::Y]);
+    let mut uvs = t.uvs().unwrap_or([DVec2::ZERO, DVec2::X, DVec2::Y]);
     let mut pts = [p1, p2, p3];
-    if t.normals.is_some() && normals[0].dot(gn) < 0.0 {
+    if t.has_normals() && normals[0].dot(gn) < 0.0 {
         pts.swap(1, 2);
         normals.swap(1, 2);
         uvs.swap(1, 2);
