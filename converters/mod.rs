@@ -344,7 +344,7 @@ pub fn convert(
     let outcome = if to == Format::Ray {
         write_ray(&scene, output, options, &mut diags, images)
     } else {
-        convert_scene(&scene, output, to, options, &mut diags)
+        convert_scene(scene, output, to, options, &mut diags)
     };
     ConvertOutcome {
         diagnostics: diags,
@@ -373,15 +373,19 @@ pub fn mesh_scene(scene: &Scene, options: &ConvertOptions, diags: &mut Diagnosti
 }
 
 /// The part of [`convert`] after loading: mesh scene, back end, files.
+/// Takes the scene to free its object graph once the mesh scene is built:
+/// the back ends write from the mesh scene and the scene's settings, and
+/// a large mesh's graph would otherwise sit beside the mesh scene and the
+/// output file in memory.
 pub fn convert_scene(
-    scene: &Scene,
+    mut scene: Scene,
     output: &Path,
     to: Format,
     options: &ConvertOptions,
     diags: &mut Diagnostics,
 ) -> Option<ConvertStats> {
     if to == Format::Ray {
-        return write_ray(scene, output, options, diags, Vec::new());
+        return write_ray(&scene, output, options, diags, Vec::new());
     }
     let Some(back) = backend(to) else {
         fail(
@@ -391,11 +395,12 @@ pub fn convert_scene(
         );
         return None;
     };
-    let meshes = mesh_scene(scene, options, diags);
+    let meshes = mesh_scene(&scene, options, diags);
     if diags.has_errors() {
         return None;
     }
-    let files = match back.write(scene, &meshes, options, output, diags) {
+    scene.clear_object_graph();
+    let files = match back.write(&scene, &meshes, options, output, diags) {
         Ok(f) => f,
         Err(m) => {
             fail(diags, codes::IO_ERROR, m);

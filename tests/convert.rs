@@ -362,6 +362,17 @@ fn textures_bake_to_png() {
         .collect();
     assert_eq!(dropped.len(), 2, "{dropped:?}");
     assert!(dropped[0].contains("`marble`") && dropped[1].contains("`checker`"));
+    // The OBJ writer names them too: both back ends find the textures in
+    // the mesh scene, the scene's object graph being freed before writing.
+    let o = run(&input, &tmp("solids-plain.obj"));
+    let dropped: Vec<_> = o
+        .diagnostics
+        .iter()
+        .filter(|d| d.code == rayshade::diagnostic::codes::TEXTURE_DROPPED)
+        .map(|d| d.message.clone())
+        .collect();
+    assert_eq!(dropped.len(), 2, "{dropped:?}");
+    assert!(dropped[0].contains("`marble`") && dropped[1].contains("`checker`"));
 }
 
 #[test]

@@ -371,7 +371,7 @@ fn convert_refuses_writing_nff_and_reads_y_up_obj_on_request() {
     assert!(o.stats.is_none());
     let mut d = rayshade::diagnostic::Diagnostics::new();
     assert!(convert_scene(
-        &scene,
+        scene,
         &dir.join("t.ray"),
         Format::Ray,
         &ConvertOptions::default(),

@@ -295,11 +295,11 @@ impl Backend for GltfWriter {
                 });
             }
             for &tn in &mref.textured_by {
-                for t in scene.node(tn).textures.iter() {
+                for t in ms.textures_of(tn) {
                     texture_names.push(t.kind.name());
                 }
                 if base_texture.is_none() && reported_textures.insert(tn) {
-                    for t in scene.node(tn).textures.iter() {
+                    for t in ms.textures_of(tn) {
                         let why = match options.bake_textures {
                             Some(_) => "it cannot be baked: only checker, blotch, marble and fbm without colormaps, wood and the bump-like ones can, and every texture on the way up must",
                             None => "pass --bake-textures N to bake textures",

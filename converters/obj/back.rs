@@ -174,7 +174,7 @@ impl Backend for ObjWriter {
             }
             for &tn in &mref.textured_by {
                 if baked.is_none() && reported.insert(tn) {
-                    for t in scene.node(tn).textures.iter() {
+                    for t in ms.textures_of(tn) {
                         let d = Diagnostic::new(
                             codes::TEXTURE_DROPPED,
                             format!(

@@ -22,7 +22,7 @@
 //! into [`MeshScene::materials`] (a surface plus the textured nodes that
 //! modify it on the way up).
 
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 
 use glam::DVec3;
 
@@ -34,7 +34,7 @@ use super::tessellate::{
 use crate::csg::{check_operand, BoolOp, CsgKernel, OperandReport, Rejection};
 use crate::diagnostic::{codes, Diagnostic, Diagnostics, Locator};
 use crate::scene::transform::{Affine, Xform};
-use crate::scene::{AggregateKind, NodeId, NodeKind, Scene, SurfaceId};
+use crate::scene::{AggregateKind, NodeId, NodeKind, Scene, SurfaceId, Texture};
 use crate::span::Span;
 
 /// How to build the mesh scene.
@@ -138,6 +138,11 @@ pub struct MeshScene {
     pub csg: Vec<CsgRecord>,
     /// Baked texture images, indexed by [`MaterialRef::baked`].
     pub images: Vec<super::bake::BakedImage>,
+    /// The textures of every node in a [`MaterialRef::textured_by`]: what
+    /// the back ends name when they bake or drop them, kept here so that
+    /// they need no scene node (the converter frees the object graph
+    /// before writing).
+    pub textures: BTreeMap<NodeId, Box<[Texture]>>,
 }
 
 impl MeshScene {
@@ -153,6 +158,12 @@ impl MeshScene {
             stack.extend(&node.children);
         }
         total
+    }
+
+    /// The textures of a node a material is textured by (none for any
+    /// other node).
+    pub fn textures_of(&self, id: NodeId) -> &[Texture] {
+        self.textures.get(&id).map_or(&[], |t| t)
     }
 
     /// Triangles stored once per shared mesh.
@@ -338,6 +349,14 @@ pub fn build<K: CsgKernel>(
     let world = scene.world.clone();
     let roots = b.members(None, &world, &ctx, "World primitives");
     b.out.roots = roots;
+    for m in &b.out.materials {
+        for &id in &m.textured_by {
+            b.out
+                .textures
+                .entry(id)
+                .or_insert_with(|| scene.node(id).textures.clone());
+        }
+    }
     b.out
 }
 

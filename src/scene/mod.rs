@@ -171,6 +171,17 @@ impl Scene {
         &self.objects[id.0 as usize]
     }
 
+    /// Frees the object graph (nodes, world, named objects) and keeps the
+    /// rest (camera, options, lights, surfaces, source): for a consumer done
+    /// with the geometry, like the converter once the mesh scene is built,
+    /// since the graph of an imported mesh is most of the memory a
+    /// conversion takes. What is left is the scene without objects.
+    pub fn clear_object_graph(&mut self) {
+        self.nodes = Vec::new();
+        self.world = Vec::new();
+        self.objects = Vec::new();
+    }
+
     /// The text a span covers.
     pub fn text(&self, span: Span) -> &str {
         self.source.text.get(span.range()).unwrap_or("")
