@@ -7,7 +7,9 @@
 //! `.gltf`) and Wavefront OBJ (`.obj` + `.mtl`).
 //!
 //! The pipeline is `load or import → proc::scene_mesh::build (tessellation,
-//! CSG) → back end → files`. Back ends return their files in memory; [`convert`]
+//! CSG) → back end → files`, the scene's object graph freed before the back
+//! end runs (it writes from the mesh scene and the scene's settings). Back
+//! ends return their files in memory; [`convert`]
 //! writes each one to a temporary file beside the target and renames them
 //! all at the end, so a failed conversion leaves no partial output and the
 //! input is never overwritten.
