@@ -95,7 +95,7 @@ pub fn read_mesh(
 /// Reads a text file as UTF-8, or as Latin-1 when it is not (with a
 /// warning), so that byte offsets stay meaningful either way.
 pub fn read_text(path: &Path, diags: &mut Diagnostics) -> Result<String, std::io::Error> {
-    let bytes = std::fs::read(path)?;
+    let bytes = crate::huge_pages::read_file(path)?;
     Ok(match String::from_utf8(bytes) {
         Ok(s) => s,
         Err(e) => {

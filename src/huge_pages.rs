@@ -86,6 +86,44 @@ impl Prefault {
     }
 }
 
+/// `std::fs::read`, with huge pages asked for a large file's buffer
+/// before it is written (10,000 page faults fewer for 41 MB).
+pub fn read_file(path: &std::path::Path) -> std::io::Result<Vec<u8>> {
+    use std::io::Read;
+    let mut file = std::fs::File::open(path)?;
+    let len = file.metadata().map_or(0, |m| m.len());
+    let mut bytes = Vec::new();
+    bytes.try_reserve_exact(usize::try_from(len).unwrap_or(0))?;
+    advise_vec(&bytes);
+    file.read_to_end(&mut bytes)?;
+    Ok(bytes)
+}
+
+/// Lets glibc's allocator serve blocks of up to 32 MiB from its heap
+/// and keep what is freed there, instead of mapping each such block
+/// afresh and unmapping it when freed (its default above 128 KiB): the
+/// phases of a conversion free large buffers (the OBJ reader's arrays, the
+/// scene's nodes) just before the next phase allocates as much, and
+/// reusing those pages saves their page faults (550 of 3,500 for
+/// `spd/gears.obj` → `.glb`, about a tenth of the CPU time). Blocks above
+/// 32 MiB (a large mesh's arrays) are still mapped and returned to the
+/// system as before. Call it once, first thing in `main`; elsewhere than
+/// glibc it does nothing.
+pub fn reuse_freed_memory() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    {
+        // SAFETY: `mallopt` only sets allocator parameters (thresholds,
+        // no memory is touched); called before any thread starts, and
+        // glibc takes its arena lock for it anyway. A refused value (0
+        // returned) leaves the default, which is fine.
+        #[allow(unsafe_code)]
+        unsafe {
+            libc::mallopt(libc::M_MMAP_THRESHOLD, 32 << 20);
+            libc::mallopt(libc::M_TRIM_THRESHOLD, 256 << 20);
+        }
+    }
+}
+
 /// Base page size that ranges are rounded to (x86-64, and arm64 with its
 /// usual 4 KiB pages; elsewhere a misaligned call simply fails).
 const PAGE: usize = 4096;

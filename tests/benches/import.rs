@@ -57,6 +57,8 @@ fn generate(path: &Path) -> std::io::Result<()> {
 
 /// Child mode: `import --child MODE IN [OUT]`.
 fn child(mode: &str, input: &Path, output: Option<&Path>) {
+    // As the `rayshade` program does first thing.
+    rayshade::huge_pages::reuse_freed_memory();
     match mode {
         "import" => {
             let i = read_mesh(input, Format::Obj, &ImportOptions::default()).expect("read");

@@ -147,10 +147,6 @@ fn is_simple(p: &[DVec2], eps: f64) -> bool {
             }
         })
         .collect();
-    // Stable, because that sort finds and merges the runs the x order of
-    // a polygon's edges comes in (about two per turn around it): several
-    // times faster here than the unstable one. Ties keep either order
-    // without changing the answer.
     edges.sort_unstable_by(|x, y| x.left.total_cmp(&y.left));
     // `eps` is an area; as a distance along x, relative to the size.
     let size = p
@@ -243,7 +239,10 @@ fn ear_clip(p: &[DVec2]) -> Option<Vec<[u32; 3]>> {
         .filter(|&i| reflex[i as usize])
         .map(|i| (p[i as usize], i))
         .collect();
-    // Stable for the runs, as in `is_simple`.
+    // Stable: the x order of a polygon's corners comes in runs (about two
+    // per turn around it), which that sort finds and merges. Ties keep
+    // either order without changing the triangles: the ear test asks about
+    // all corners in the range.
     reflex_list.sort_by(|a, b| a.0.x.total_cmp(&b.0.x));
     let mut triangles = Vec::with_capacity(n - 2);
     let mut left = n;

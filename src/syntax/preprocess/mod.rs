@@ -174,16 +174,7 @@ pub struct FsLoader;
 
 impl FileLoader for FsLoader {
     fn load(&self, path: &Path) -> std::io::Result<Vec<u8>> {
-        // `std::fs::read`, with huge pages asked for a large file's buffer
-        // before it is written (10,000 page faults fewer for 41 MB).
-        use std::io::Read;
-        let mut file = std::fs::File::open(path)?;
-        let len = file.metadata().map_or(0, |m| m.len());
-        let mut bytes = Vec::new();
-        bytes.try_reserve_exact(usize::try_from(len).unwrap_or(0))?;
-        crate::huge_pages::advise_vec(&bytes);
-        file.read_to_end(&mut bytes)?;
-        Ok(bytes)
+        crate::huge_pages::read_file(path)
     }
 }
 
