@@ -100,15 +100,16 @@ pub fn read_file(path: &std::path::Path) -> std::io::Result<Vec<u8>> {
 }
 
 /// Lets glibc's allocator serve blocks of up to 32 MiB from its heap
-/// and keep what is freed there, instead of mapping each such block
-/// afresh and unmapping it when freed (its default above 128 KiB): the
-/// phases of a conversion free large buffers (the OBJ reader's arrays, the
-/// scene's nodes) just before the next phase allocates as much, and
-/// reusing those pages saves their page faults (550 of 3,500 for
-/// `spd/gears.obj` → `.glb`, about a tenth of the CPU time). Blocks above
-/// 32 MiB (a large mesh's arrays) are still mapped and returned to the
-/// system as before. Call it once, first thing in `main`; elsewhere than
-/// glibc it does nothing.
+/// and keep up to 32 MiB of what is freed there, instead of mapping each
+/// block above 128 KiB afresh and unmapping it when freed (its default):
+/// the phases of a conversion free large buffers (the OBJ reader's
+/// arrays, the scene's nodes) just before the next phase allocates as
+/// much, and reusing those pages saves their page faults (550 of 3,500 for
+/// `spd/gears.obj` → `.glb`, about a tenth of the CPU time). Larger blocks
+/// (a big mesh's arrays) are still mapped and returned as before, and at
+/// most 32 MiB more stays with the process (a 1,000,000-triangle
+/// conversion peaks 14 MB higher, at 504 MB). Call it once, first thing in
+/// `main`; elsewhere than glibc it does nothing.
 pub fn reuse_freed_memory() {
     #[cfg(all(target_os = "linux", target_env = "gnu"))]
     {
@@ -119,7 +120,7 @@ pub fn reuse_freed_memory() {
         #[allow(unsafe_code)]
         unsafe {
             libc::mallopt(libc::M_MMAP_THRESHOLD, 32 << 20);
-            libc::mallopt(libc::M_TRIM_THRESHOLD, 256 << 20);
+            libc::mallopt(libc::M_TRIM_THRESHOLD, 32 << 20);
         }
     }
 }

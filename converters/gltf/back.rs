@@ -431,7 +431,6 @@ impl Backend for GltfWriter {
                 bin.align();
                 let at_pos = bin.data.len();
                 bin.data.reserve(n * 32 + indices.len() * 4 + 12);
-                crate::huge_pages::advise_vec(&bin.data);
                 put_f32_records(&mut bin.data, n, |k| {
                     let p = f3(m.positions[order[k] as usize]);
                     for k in 0..3 {

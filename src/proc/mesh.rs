@@ -127,13 +127,6 @@ impl MeshAppender {
         m.uvs.reserve(vertices);
         m.triangles.reserve(triangles);
         m.tri_source.reserve(triangles);
-        // A large mesh's arrays are hundreds of MB filled once: huge pages
-        // save most of their page faults (nothing below 4 MiB).
-        crate::huge_pages::advise_vec(&m.positions);
-        crate::huge_pages::advise_vec(&m.normals);
-        crate::huge_pages::advise_vec(&m.uvs);
-        crate::huge_pages::advise_vec(&m.triangles);
-        crate::huge_pages::advise_vec(&m.tri_source);
     }
 
     /// Appends one triangle of three new vertices, as [`Self::push`] of
