@@ -22,7 +22,7 @@
 //! into [`MeshScene::materials`] (a surface plus the textured nodes that
 //! modify it on the way up).
 
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 
 use glam::DVec3;
 
@@ -34,7 +34,7 @@ use super::tessellate::{
 use crate::csg::{check_operand, BoolOp, CsgKernel, OperandReport, Rejection};
 use crate::diagnostic::{codes, Diagnostic, Diagnostics, Locator};
 use crate::scene::transform::{Affine, Xform};
-use crate::scene::{AggregateKind, NodeId, NodeKind, Scene, SurfaceId};
+use crate::scene::{AggregateKind, NodeId, NodeKind, Scene, SurfaceId, Texture};
 use crate::span::Span;
 
 /// How to build the mesh scene.
@@ -138,6 +138,11 @@ pub struct MeshScene {
     pub csg: Vec<CsgRecord>,
     /// Baked texture images, indexed by [`MaterialRef::baked`].
     pub images: Vec<super::bake::BakedImage>,
+    /// The textures of every node in a [`MaterialRef::textured_by`]: what
+    /// the back ends name when they bake or drop them, kept here so that
+    /// they need no scene node (the converter frees the object graph
+    /// before writing).
+    pub textures: BTreeMap<NodeId, Box<[Texture]>>,
 }
 
 impl MeshScene {
@@ -153,6 +158,12 @@ impl MeshScene {
             stack.extend(&node.children);
         }
         total
+    }
+
+    /// The textures of a node a material is textured by (none for any
+    /// other node).
+    pub fn textures_of(&self, id: NodeId) -> &[Texture] {
+        self.textures.get(&id).map_or(&[], |t| t)
     }
 
     /// Triangles stored once per shared mesh.
@@ -338,6 +349,14 @@ pub fn build<K: CsgKernel>(
     let world = scene.world.clone();
     let roots = b.members(None, &world, &ctx, "World primitives");
     b.out.roots = roots;
+    for m in &b.out.materials {
+        for &id in &m.textured_by {
+            b.out
+                .textures
+                .entry(id)
+                .or_insert_with(|| scene.node(id).textures.clone());
+        }
+    }
     b.out
 }
 
@@ -411,27 +430,57 @@ impl<K: CsgKernel> Builder<'_, K> {
     /// Analytic world bounds of all bounded primitives (for planes).
     fn world_bounds(&self) -> Aabb {
         let mut total = Aabb::EMPTY;
-        let mut stack: Vec<(NodeId, Xform, usize)> = self
-            .scene
-            .world
-            .iter()
-            .map(|&id| (id, Xform::IDENTITY, 0))
-            .collect();
+        // Only aggregates and instances go on the stack, with the index of
+        // their parent's transform in `xforms`: a primitive child is
+        // bounded where it is found, so a mesh of many faces costs no stack
+        // entry (and no 200-byte transform copy) per face.
+        let mut xforms: Vec<Xform> = vec![Xform::IDENTITY];
+        let mut stack: Vec<(NodeId, u32, usize)> =
+            self.scene.world.iter().map(|&id| (id, 0, 0)).collect();
         let mut visited = 0usize;
         while let Some((id, parent, depth)) = stack.pop() {
             visited += 1;
             if visited > self.opts.max_nodes || depth > 256 {
                 break;
             }
-            let x = self.xform(id).then(&parent);
+            let x = self.xform(id).then(&xforms[parent as usize]);
             match &self.scene.node(id).kind {
                 NodeKind::Aggregate(a) => {
+                    let here = xforms.len() as u32;
+                    xforms.push(x);
+                    // Exact: an identity map gives the box its own corners.
+                    let untransformed = x.fwd == Affine::IDENTITY;
                     for &c in &a.children {
-                        stack.push((c, x, depth + 1));
+                        let child = self.scene.node(c);
+                        match &child.kind {
+                            NodeKind::Aggregate(_) | NodeKind::Instance { .. } => {
+                                stack.push((c, here, depth + 1));
+                            }
+                            k => {
+                                visited += 1;
+                                if visited > self.opts.max_nodes {
+                                    break;
+                                }
+                                if let Some(b) = primitive_bounds(k) {
+                                    let b = if child.transforms.is_empty() {
+                                        if untransformed {
+                                            b
+                                        } else {
+                                            b.transformed(&x.fwd)
+                                        }
+                                    } else {
+                                        b.transformed(&self.xform(c).then(&x).fwd)
+                                    };
+                                    total = total.union(&b);
+                                }
+                            }
+                        }
                     }
                 }
                 NodeKind::Instance { object } => {
-                    stack.push((self.scene.object(*object).root, x, depth + 1));
+                    let here = xforms.len() as u32;
+                    xforms.push(x);
+                    stack.push((self.scene.object(*object).root, here, depth + 1));
                 }
                 k => {
                     if let Some(b) = primitive_bounds(k) {
