@@ -85,9 +85,13 @@ const MAX_DEPTH: usize = 64;
 /// on another thread while the others run (see `checker::run`).
 pub struct Transforms<'a> {
     pub scene: &'a Scene,
-    /// Evaluated transform lists of the nodes that have one (most nodes of
-    /// a big scene have none: a map keeps memory to the transformed ones).
+    /// Evaluated transform lists of the nodes that have one and that the
+    /// bounds of the World met (most nodes of a big scene have none: a map
+    /// keeps memory to the transformed ones); others are evaluated when
+    /// asked.
     local: FastMap<u32, Local>,
+    /// The time transforms are evaluated at (`starttime`).
+    t0: f64,
 }
 
 /// Per-run analyses of one scene.
@@ -98,7 +102,7 @@ pub struct Analysis<'a> {
     /// parent's frame (own transform applied); `None` = unbounded (planes)
     /// or unknown (height fields, animated). A plain primitive's bounds are
     /// computed again when asked: cheaper than a cache entry per node.
-    bounds: FastMap<u32, Option<Aabb>>,
+    bounds: Memo,
     /// Diagonal of the bounds of everything finite in the world.
     pub size: f64,
     /// Distance below which two surfaces count as coincident: relative to
@@ -108,32 +112,18 @@ pub struct Analysis<'a> {
 
 impl<'a> Analysis<'a> {
     pub fn new(scene: &'a Scene) -> Analysis<'a> {
-        let t0 = scene.animation.starttime.value;
-        let evaluate = |nodes: &[Node], first: usize| -> Vec<(u32, Local)> {
-            nodes
-                .iter()
-                .enumerate()
-                .filter(|(_, n)| !n.transforms.is_empty())
-                .map(|(i, n)| ((first + i) as u32, evaluate_local(scene, n, t0)))
-                .collect()
+        // Everything else waits for the world's bounds: in a big scene the
+        // children of a big list or grid in two halves on two threads (the
+        // text scans run alongside, see `checker::run`). The walk reads
+        // every node it meets anyway, so it evaluates their transforms too
+        // (a pass of its own over a million nodes cost a tenth of lint's
+        // time): they are the map of the transforms shared with the rules.
+        let mut transforms = Transforms {
+            scene,
+            local: FastMap::default(),
+            t0: scene.animation.starttime.value,
         };
-        // Everything else waits for the transforms and the world's bounds:
-        // in a big scene each is two halves on two threads (the text scans
-        // run alongside, see `checker::run`).
-        let nodes = &scene.nodes[..];
-        let local: FastMap<u32, Local> = if nodes.len() >= 2 * SPLIT_CHILDREN {
-            let mid = nodes.len() / 2;
-            std::thread::scope(|threads| {
-                let second = threads.spawn(|| evaluate(&nodes[mid..], mid));
-                let mut local = evaluate(&nodes[..mid], 0);
-                local.extend(join(second));
-                local.into_iter().collect()
-            })
-        } else {
-            evaluate(nodes, 0).into_iter().collect()
-        };
-        let transforms = Transforms { scene, local };
-        let mut bounds = FastMap::default();
+        let mut bounds = Memo::default();
         let mut world = Aabb::EMPTY;
         for &id in &scene.world {
             if let Some(b) = transforms.bounds_split(&mut bounds, id) {
@@ -148,6 +138,7 @@ impl<'a> Analysis<'a> {
         } else {
             1.0
         };
+        transforms.local = std::mem::take(&mut bounds.local);
         Analysis {
             scene,
             transforms: std::sync::Arc::new(transforms),
@@ -204,18 +195,16 @@ impl<'a> Transforms<'a> {
             None => Local::Animated,
             // No map lookup for the many nodes without a transform.
             Some(n) if n.transforms.is_empty() => Local::Identity,
-            Some(_) => self.local.get(&id.0).copied().unwrap_or(Local::Identity),
+            Some(n) => match self.local.get(&id.0) {
+                Some(&l) => l,
+                None => evaluate_local(self.scene, n, self.t0),
+            },
         }
     }
 
     /// The node's bounds in its parent's frame, memoized in `memo` (see
     /// [`Analysis::bounds`]).
-    fn bounds_at(
-        &self,
-        memo: &mut FastMap<u32, Option<Aabb>>,
-        id: NodeId,
-        depth: usize,
-    ) -> Option<Aabb> {
+    fn bounds_at(&self, memo: &mut Memo, id: NodeId, depth: usize) -> Option<Aabb> {
         let scene = self.scene;
         // A plain primitive first: it is never in the map, and most nodes of
         // a big scene are plain primitives.
@@ -224,7 +213,7 @@ impl<'a> Transforms<'a> {
                 return primitive_bounds(&node.kind);
             }
         }
-        if let Some(b) = memo.get(&id.0) {
+        if let Some(b) = memo.bounds.get(&id.0) {
             return *b;
         }
         let node = scene.node(id);
@@ -264,31 +253,28 @@ impl<'a> Transforms<'a> {
 
     /// The bounds of the node `id` whose own contents are bounded by
     /// `inner`: its transform applied, memoized.
-    fn placed(
-        &self,
-        memo: &mut FastMap<u32, Option<Aabb>>,
-        id: NodeId,
-        inner: Option<Aabb>,
-    ) -> Option<Aabb> {
-        let b = match (inner, self.local(id)) {
+    fn placed(&self, memo: &mut Memo, id: NodeId, inner: Option<Aabb>) -> Option<Aabb> {
+        let local = match self.scene.nodes.get(id.0 as usize) {
+            Some(n) if !n.transforms.is_empty() && !self.local.contains_key(&id.0) => *memo
+                .local
+                .entry(id.0)
+                .or_insert_with(|| evaluate_local(self.scene, n, self.t0)),
+            _ => self.local(id),
+        };
+        let b = match (inner, local) {
             (Some(b), Local::Identity) => Some(b),
             (Some(b), Local::Fixed(a)) => Some(b.transformed(&a)),
             _ => None,
         };
         if (id.0 as usize) < self.scene.nodes.len() {
-            memo.insert(id.0, b);
+            memo.bounds.insert(id.0, b);
         }
         b
     }
 
     /// The union of the bounds of a list or grid's children (`None` if one
     /// is unbounded or unknown).
-    fn union_of(
-        &self,
-        memo: &mut FastMap<u32, Option<Aabb>>,
-        children: &[NodeId],
-        depth: usize,
-    ) -> Option<Aabb> {
+    fn union_of(&self, memo: &mut Memo, children: &[NodeId], depth: usize) -> Option<Aabb> {
         let scene = self.scene;
         let mut acc = Aabb::EMPTY;
         let mut ok = true;
@@ -312,7 +298,7 @@ impl<'a> Transforms<'a> {
     /// on a thread of its own (the union of boxes does not depend on the
     /// order: the lowering keeps no NaN in a scene; the second half's memo
     /// is merged).
-    fn bounds_split(&self, memo: &mut FastMap<u32, Option<Aabb>>, id: NodeId) -> Option<Aabb> {
+    fn bounds_split(&self, memo: &mut Memo, id: NodeId) -> Option<Aabb> {
         let big = self
             .scene
             .nodes
@@ -322,19 +308,20 @@ impl<'a> Transforms<'a> {
         let Some(agg) = big else {
             return self.bounds_at(memo, id, 0);
         };
-        if let Some(b) = memo.get(&id.0) {
+        if let Some(b) = memo.bounds.get(&id.0) {
             return *b;
         }
         let (first, second) = agg.children.split_at(agg.children.len() / 2);
         let inner = std::thread::scope(|threads| {
             let second = threads.spawn(|| {
-                let mut memo = FastMap::default();
+                let mut memo = Memo::default();
                 let b = self.union_of(&mut memo, second, 1);
                 (b, memo)
             });
             let a = self.union_of(memo, first, 1);
             let (b, more) = join(second);
-            memo.extend(more);
+            memo.bounds.extend(more.bounds);
+            memo.local.extend(more.local);
             a.zip(b).map(|(a, b)| a.union(&b))
         });
         self.placed(memo, id, inner)
@@ -465,6 +452,14 @@ impl<'a> Transforms<'a> {
         path.pop();
         ok
     }
+}
+
+/// What the bounds of nodes memoize: the bounds of aggregates, instances
+/// and transformed nodes, and the transforms evaluated on the way.
+#[derive(Debug, Default, PartialEq)]
+struct Memo {
+    bounds: FastMap<u32, Option<Aabb>>,
+    local: FastMap<u32, Local>,
 }
 
 /// Children of one aggregate from which the analyses walk it in two halves
@@ -660,14 +655,14 @@ mod tests {
         }
         assert_eq!(transformed, an.transforms.local.len());
         assert!(transformed > 5);
-        let mut memo = FastMap::default();
+        let mut memo = Memo::default();
         let mut world = Aabb::EMPTY;
         for &id in &scene.world {
             let b = an.transforms.bounds_at(&mut memo, id, 0).unwrap();
             world = world.union(&b);
         }
         assert_eq!(an.size, world.diagonal());
-        assert_eq!(memo, an.bounds);
+        assert_eq!(memo.bounds, an.bounds.bounds);
     }
 
     #[test]
