@@ -84,7 +84,28 @@ impl<'a> Checker<'a> {
                     if agg.kind.is_csg() {
                         csg_nodes.push(id.0);
                     }
-                    stack.extend(agg.children.iter().map(|&c| (c, id.0)))
+                    // Primitive children are counted and marked here, as
+                    // their turn on the stack would: most of a big
+                    // aggregate, a million pushes and pops saved.
+                    let mut faces = 0;
+                    for &c in &agg.children {
+                        let j = c.0 as usize;
+                        let Some(child) = scene.nodes.get(j) else {
+                            continue;
+                        };
+                        if matches!(
+                            child.kind,
+                            NodeKind::Aggregate(_) | NodeKind::Instance { .. }
+                        ) {
+                            stack.push((c, id.0));
+                            continue;
+                        }
+                        faces += rules::is_face_member(&child.kind) as u32;
+                        reachable[j] = true;
+                    }
+                    if faces > 0 {
+                        *face_members.entry(id.0).or_default() += faces;
+                    }
                 }
                 NodeKind::Instance { object } => {
                     stack.push((scene.object(*object).root, NO_PARENT))
