@@ -914,16 +914,7 @@ impl ObjReader {
                     })
             });
             if let Some((k, i, what, count)) = out_of_range {
-                let plural = if what == "vertex" {
-                    "vertices".to_string()
-                } else {
-                    format!("{what}s")
-                };
-                let defined = match count {
-                    0 => format!("the file defines no {what}"),
-                    1 => format!("the file defines 1 {what}"),
-                    n => format!("the file defines {n} {plural}"),
-                };
+                let defined = format!("the file defines {}", how_many(count, what));
                 pending.push(
                     Diagnostic::new(
                         codes::MESH_INDEX,
@@ -1115,6 +1106,17 @@ fn bad_number(pending: &mut Pending, t: &str, s: Span, what: &str) {
     );
 }
 
+/// `count` elements of a kind in words: "no vertex", "1 normal",
+/// "3 vertices".
+fn how_many(count: usize, what: &str) -> String {
+    match (count, what) {
+        (0, _) => format!("no {what}"),
+        (1, _) => format!("1 {what}"),
+        (n, "vertex") => format!("{n} vertices"),
+        (n, _) => format!("{n} {what}s"),
+    }
+}
+
 /// `t.parse::<i64>()`, with a fast path for the plain digits of most
 /// face indices.
 fn whole_number(t: &str) -> Option<i64> {
@@ -1158,11 +1160,8 @@ fn resolve(
         return Some(index as u32);
     }
     if index < 0 || index >= count as i64 {
-        let defined = match count {
-            0 => format!("no {what} is defined before it"),
-            1 => format!("1 {what} is defined before it"),
-            n => format!("{n} {what}s are defined before it"),
-        };
+        let verb = if count <= 1 { "is" } else { "are" };
+        let defined = format!("{} {verb} defined before it", how_many(count, what));
         pending.push(
             Diagnostic::new(
                 codes::MESH_INDEX,
@@ -1918,6 +1917,16 @@ mod tests {
             let t = format!("-0.{k:06}");
             assert_eq!(number(&t), t.parse().ok(), "{t}");
         }
+    }
+
+    /// The counts in the out-of-range messages: "vertices", not "vertexs".
+    #[test]
+    fn element_counts_read_as_english() {
+        assert_eq!(how_many(0, "vertex"), "no vertex");
+        assert_eq!(how_many(1, "vertex"), "1 vertex");
+        assert_eq!(how_many(55_300, "vertex"), "55300 vertices");
+        assert_eq!(how_many(2, "normal"), "2 normals");
+        assert_eq!(how_many(3, "texture coordinate"), "3 texture coordinates");
     }
 
     /// The one-pass scanner of `v`/`vn` lines gives the values of the
