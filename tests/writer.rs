@@ -389,6 +389,19 @@ fn vec3() -> impl Strategy<Value = String> {
     })
 }
 
+/// A plane's normal: long enough not to be dropped as degenerate (a list
+/// holding only a dropped plane is an empty list, an error).
+fn normal() -> impl Strategy<Value = String> {
+    (-1e6f64..1e6, -1e6f64..1e6, -1e6f64..1e6)
+        .prop_filter("not degenerate", |(a, b, c)| {
+            a.abs().max(b.abs()).max(c.abs()) > 1e-3
+        })
+        .prop_map(|(a, b, c)| {
+            let f = rayshade::converters::ray::lexical::number;
+            format!("{} {} {}", f(a), f(b), f(c))
+        })
+}
+
 /// A random valid item: primitives with random numbers and surfaces,
 /// transforms with animated expressions, nested lists.
 fn item() -> impl Strategy<Value = String> {
@@ -403,7 +416,7 @@ fn item() -> impl Strategy<Value = String> {
             "box 0 0 0 1 1 1 translate {c} rotate 0 0 1 {} scale 2 2 2",
             f(a)
         )),
-        (vec3(), vec3()).prop_map(|(a, b)| format!("plane {a} {b} translate 0 0 1")),
+        (vec3(), normal()).prop_map(|(a, b)| format!("plane {a} {b} translate 0 0 1")),
         (num()).prop_map(move |a| format!(
             "sphere 1 0 0 0 texture checker red translate ({} + linear(0, 0, 1, time)) 0 0",
             f(a)
