@@ -109,7 +109,8 @@ fn orient(a: DVec2, b: DVec2, c: DVec2) -> f64 {
 /// Whether a loop is simple (no two edges touch except neighbours at
 /// their shared corner, no zero-length edge, no spike folding back on
 /// itself), judged conservatively: anything within `eps` (an area, in
-/// [`orient`]'s units) of touching counts as touching. A sweep over the
+/// [`orient`]'s units) of touching counts as touching. A star-shaped loop
+/// is simple by [`turns_once_around`]; the others by a sweep over the
 /// edges sorted by their leftmost x: only edges whose x ranges overlap are
 /// compared, which for real polygons is a few at a time.
 fn is_simple(p: &[DVec2], eps: f64) -> bool {
@@ -125,6 +126,12 @@ fn is_simple(p: &[DVec2], eps: f64) -> bool {
         if orient(a, b, c).abs() <= eps && (b - a).dot(c - b) < 0.0 {
             return false;
         }
+    }
+    // The faces of gears and the like: star-shaped around their corners'
+    // mean, told in one pass instead of the sweep's sort and comparisons.
+    let mean = p.iter().copied().sum::<DVec2>() / n as f64;
+    if turns_once_around(p, mean, eps) {
+        return true;
     }
     /// An edge `a b` (from corner `i`) with its x extent.
     struct Edge {
@@ -167,6 +174,27 @@ fn is_simple(p: &[DVec2], eps: f64) -> bool {
         active.push(e);
     }
     true
+}
+
+/// Whether every edge has `c` on its left by more than `margin` (an area,
+/// in [`orient`]'s units) and the loop turns once around `c`. Such a loop
+/// is simple: each edge then sweeps an angle in (0, π) around `c`, so the
+/// corners' angles increase all the way round, and every ray from `c`
+/// meets the loop once. One turn means one edge crossing the ray from `c`
+/// towards +x (upwards, as `c` is on its left).
+fn turns_once_around(p: &[DVec2], c: DVec2, margin: f64) -> bool {
+    let n = p.len();
+    let mut crossings = 0;
+    for i in 0..n {
+        let (a, b) = (p[i], p[if i + 1 == n { 0 } else { i + 1 }]);
+        if orient(a, b, c) <= margin {
+            return false;
+        }
+        if a.y <= c.y && b.y > c.y {
+            crossings += 1;
+        }
+    }
+    crossings == 1
 }
 
 /// Whether two segments touch or come within `eps` of it.
@@ -771,5 +799,64 @@ mod convex_tests {
             assert!(!convex_into(v, source, &mut out));
             assert!(out.is_empty());
         }
+    }
+
+    /// Star-shaped loops found by `turns_once_around` are simple by the
+    /// sweep too, and loops turning twice (a pentagram) or not around the
+    /// mean are left to the sweep.
+    #[test]
+    fn star_shaped_loops_are_simple_by_the_sweep_too() {
+        let mut state = 0x9E37_79B9_7F4A_7C15u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut stars = 0;
+        for _ in 0..500 {
+            let n = 3 + (next() * 200.0) as usize;
+            let mut angles: Vec<f64> = (0..n).map(|_| next() * std::f64::consts::TAU).collect();
+            angles.sort_by(f64::total_cmp);
+            let p: Vec<DVec2> = angles
+                .iter()
+                .map(|&a| {
+                    DVec2::new(a.cos(), a.sin()) * (1.0 + 0.3 * next()) + DVec2::new(3.0, -1.0)
+                })
+                .collect();
+            let size = p
+                .iter()
+                .fold(0.0f64, |m, q| m.max(q.x.abs()).max(q.y.abs()));
+            let eps = size * size * 1e-12;
+            let mean = p.iter().copied().sum::<DVec2>() / n as f64;
+            if turns_once_around(&p, mean, eps) {
+                stars += 1;
+                assert!(sweep_says_simple(&p, eps), "{p:?}");
+            }
+        }
+        assert!(stars > 50, "{stars}");
+        let pentagram: Vec<DVec2> = (0..5)
+            .map(|k| {
+                let a = (k as f64) * 4.0 * std::f64::consts::PI / 5.0;
+                DVec2::new(a.cos(), a.sin())
+            })
+            .collect();
+        assert!(!turns_once_around(&pentagram, DVec2::ZERO, 1e-12));
+        assert!(!is_simple(&pentagram, 1e-12));
+    }
+
+    /// What `is_simple` says without its star-shaped shortcut: every pair
+    /// of edges that are not neighbours compared, as the sweep does.
+    fn sweep_says_simple(p: &[DVec2], eps: f64) -> bool {
+        let n = p.len();
+        let after = |i: usize| (i + 1) % n;
+        (0..n).all(|i| {
+            (0..n).all(|j| {
+                i == j
+                    || after(i) == j
+                    || after(j) == i
+                    || !segments_touch(p[i], p[after(i)], p[j], p[after(j)], eps)
+            })
+        })
     }
 }
