@@ -78,6 +78,11 @@ fn child(mode: &str, input: &Path, output: Option<&Path>) {
     }
 }
 
+/// Conversions of `gears.obj` timed in one go: `time` counts hundredths
+/// of a second, so ten runs of 0.025 s each left a 4 % step between
+/// possible readings (and the ratio jumped with it).
+const GEARS_RUNS: usize = 30;
+
 /// Runs a command under `/usr/bin/time`; (wall seconds, CPU seconds, peak
 /// KiB), each the best of 3.
 fn measure(cmd: &[&str]) -> Option<(f64, f64, u64)> {
@@ -153,15 +158,15 @@ fn main() {
         m.map(|(_, c, k)| (c, k))
     };
     show(
-        "import gears.obj (mean of 10)",
-        measure_repeated(&[me, "--child", "import", gears_s], 10),
+        "import gears.obj (mean of 30)",
+        measure_repeated(&[me, "--child", "import", gears_s], GEARS_RUNS),
     );
     show(
         "import million.obj (1,000,000 triangles)",
         measure(&[me, "--child", "import", big_s]),
     );
     let ours = show(
-        "rayshade: gears.obj → .glb (mean of 10)",
+        "rayshade: gears.obj → .glb (mean of 30)",
         measure_repeated(
             &[
                 me,
@@ -170,11 +175,11 @@ fn main() {
                 gears_s,
                 ours_glb.to_str().expect("utf-8"),
             ],
-            10,
+            GEARS_RUNS,
         ),
     );
     let assimp = show(
-        "assimp export gears.obj gears.glb -fglb2 (10)",
+        "assimp export gears.obj gears.glb -fglb2 (30)",
         measure_repeated(
             &[
                 "assimp",
@@ -183,7 +188,7 @@ fn main() {
                 assimp_glb.to_str().expect("utf-8"),
                 "-fglb2",
             ],
-            10,
+            GEARS_RUNS,
         ),
     );
     if let (Some((s, k)), Some((as_, ak))) = (ours, assimp) {
