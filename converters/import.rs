@@ -18,7 +18,7 @@ use super::Format;
 use crate::diagnostic::{codes, Diagnostic, Diagnostics, Locator};
 use crate::proc::mesh::Aabb;
 use crate::scene::expr::{ANum, AVec3};
-use crate::scene::texture::{ImageComponent, ImageTexture, Mapping, Texture, TextureKind};
+use crate::scene::texture::{ImageComponent, ImageTexture, Texture, TextureKind};
 use crate::scene::{
     Aggregate, AggregateKind, Binding, FileRef, NamedObject, Node, NodeId, NodeKind, ObjectId,
     Scene, SurfaceId, Transform, TransformOp,
@@ -509,16 +509,7 @@ pub fn image_texture(
         }));
     }
     Texture {
-        kind: TextureKind::Image(Box::new(ImageTexture {
-            file,
-            component,
-            range_hi: 1.0,
-            range_lo: 0.0,
-            smooth: false,
-            textsurf: None,
-            tile: [0.0, 0.0],
-            mapping: Mapping::uv(),
-        })),
+        kind: TextureKind::Image(Box::new(ImageTexture::new(file, component))),
         transforms: transforms.into_boxed_slice(),
         span: Span::default(),
     }

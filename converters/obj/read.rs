@@ -978,28 +978,13 @@ impl ObjReader {
             return None;
         }
         let v = resolve(v, self.positions.len(), "vertex", s, pending, forward)?;
-        let vt = match vt {
-            Some(x) => Some(resolve(
-                x,
-                self.uvs.len(),
-                "texture coordinate",
-                s,
-                pending,
-                forward,
-            )?),
-            None => None,
+        // An index that is absent stays `None`; a bad one ends the corner.
+        let mut optional = |x: Option<&str>, count: usize, what: &str| match x {
+            Some(x) => resolve(x, count, what, s, pending, forward).map(Some),
+            None => Some(None),
         };
-        let vn = match vn {
-            Some(x) => Some(resolve(
-                x,
-                self.normals.len(),
-                "normal",
-                s,
-                pending,
-                forward,
-            )?),
-            None => None,
-        };
+        let vt = optional(vt, self.uvs.len(), "texture coordinate")?;
+        let vn = optional(vn, self.normals.len(), "normal")?;
         Some(Corner { v, vt, vn })
     }
 

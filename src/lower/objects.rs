@@ -1312,16 +1312,7 @@ impl Lowerer {
         options: &[ast::ImageOption],
     ) -> Option<TextureKind> {
         let (file_ref, channels) = self.image_file(file);
-        let mut tex = ImageTexture {
-            file: file_ref,
-            component: ImageComponent::Color,
-            range_hi: 1.0,
-            range_lo: 0.0,
-            smooth: false,
-            textsurf: None,
-            tile: [0.0, 0.0],
-            mapping: Mapping::uv(),
-        };
+        let mut tex = ImageTexture::new(file_ref, ImageComponent::Color);
         let mut ok = true;
         let mut component_span = None;
         for opt in options {

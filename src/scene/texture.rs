@@ -72,6 +72,24 @@ pub struct ImageTexture {
     pub mapping: Mapping,
 }
 
+impl ImageTexture {
+    /// An `image` texture of `file` with the reference's defaults for
+    /// everything else: range 1 0, not smoothed, no `textsurf`, tiled
+    /// forever, uv mapping.
+    pub fn new(file: FileRef, component: ImageComponent) -> ImageTexture {
+        ImageTexture {
+            file,
+            component,
+            range_hi: 1.0,
+            range_lo: 0.0,
+            smooth: false,
+            textsurf: None,
+            tile: [0.0, 0.0],
+            mapping: Mapping::uv(),
+        }
+    }
+}
+
 #[derive(Clone, Debug, PartialEq, Serialize)]
 #[serde(rename_all = "snake_case", tag = "type")]
 pub enum TextureKind {
