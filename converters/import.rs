@@ -81,22 +81,37 @@ pub fn read_mesh(
     format: Format,
     options: &ImportOptions,
 ) -> Result<Imported, std::io::Error> {
-    match format {
-        Format::Obj => super::obj::read::read_obj(path, options),
-        Format::Nff => super::nff::read::read_nff(path, options),
-        Format::Gltf | Format::Glb => super::gltf::read::read_gltf(path, options),
-        Format::Ray => Err(std::io::Error::new(
-            std::io::ErrorKind::InvalidInput,
-            "a .ray file is not a mesh",
-        )),
-    }
+    let bytes = crate::huge_pages::read_file(path)?;
+    read_mesh_bytes(path, bytes, format, options)
 }
 
-/// Reads a text file as UTF-8, or as Latin-1 when it is not (with a
+/// Reads a mesh file's bytes, already in memory (standard input), into a
+/// scene: `path` names it in diagnostics, and the files it refers to (MTL
+/// libraries, buffers, images) are looked up beside it. `Err` only for a
+/// format that is not a mesh's.
+pub fn read_mesh_bytes(
+    path: &Path,
+    bytes: Vec<u8>,
+    format: Format,
+    options: &ImportOptions,
+) -> Result<Imported, std::io::Error> {
+    Ok(match format {
+        Format::Obj => super::obj::read::read_obj(path, bytes, options),
+        Format::Nff => super::nff::read::read_nff(path, bytes, options),
+        Format::Gltf | Format::Glb => super::gltf::read::read_gltf(path, &bytes, options),
+        Format::Ray => {
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::InvalidInput,
+                "a .ray file is not a mesh",
+            ))
+        }
+    })
+}
+
+/// A text file's bytes as UTF-8, or as Latin-1 when they are not (with a
 /// warning), so that byte offsets stay meaningful either way.
-pub fn read_text(path: &Path, diags: &mut Diagnostics) -> Result<String, std::io::Error> {
-    let bytes = crate::huge_pages::read_file(path)?;
-    Ok(match String::from_utf8(bytes) {
+pub fn decode_text(path: &Path, bytes: Vec<u8>, diags: &mut Diagnostics) -> String {
+    match String::from_utf8(bytes) {
         Ok(s) => s,
         Err(e) => {
             diags.push(
@@ -108,7 +123,7 @@ pub fn read_text(path: &Path, diags: &mut Diagnostics) -> Result<String, std::io
             );
             e.into_bytes().into_iter().map(char::from).collect()
         }
-    })
+    }
 }
 
 /// Builds the source unit of an import: the main file first, then any

@@ -124,6 +124,9 @@ pub struct ConvertOptions {
     pub expand: bool,
     /// `.ray` output from a mesh: the files its texture images become.
     pub texture_format: TextureFormat,
+    /// The input's format when its extension does not say it (standard
+    /// input, `--from`); `None`: by extension.
+    pub from: Option<Format>,
 }
 
 /// A file a back end produced: its path and contents.
@@ -183,16 +186,24 @@ fn fail(diags: &mut Diagnostics, code: crate::diagnostic::Code, msg: String) {
     diags.push(Diagnostic::new(code, msg));
 }
 
-/// Why a pair of formats cannot be converted, if it cannot.
-pub fn check_pair(input: &Path, output: &Path) -> Result<(Format, Format), Box<Diagnostic>> {
-    let from = Format::from_path(input).ok_or_else(|| {
-        Box::new(Diagnostic::new(
-            codes::UNSUPPORTED_CONVERSION,
-            format!(
-                "cannot tell the format of `{}` from its extension (expected .ray, .obj, .gltf, .glb or .nff)",
-                input.display()
-            ),
-        ))
+/// Why a pair of formats cannot be converted, if it cannot. `from` is
+/// the input's format if known, else its extension tells.
+pub fn check_pair(
+    input: &Path,
+    from: Option<Format>,
+    output: &Path,
+) -> Result<(Format, Format), Box<Diagnostic>> {
+    let from = from.or_else(|| Format::from_path(input)).ok_or_else(|| {
+        Box::new(
+            Diagnostic::new(
+                codes::UNSUPPORTED_CONVERSION,
+                format!(
+                    "cannot tell the format of `{}` from its extension (expected .ray, .obj, .gltf, .glb or .nff)",
+                    input.display()
+                ),
+            )
+            .with_help("name the input's format with --from"),
+        )
     })?;
     let to = Format::from_path(output).ok_or_else(|| {
         Box::new(Diagnostic::new(
@@ -244,7 +255,9 @@ fn read_input_for(
             texture_format: options.texture_format,
             ..import::ImportOptions::default()
         };
-        return match import::read_mesh(input, from, &import_options) {
+        let read = crate::load::read_source(input, load)
+            .and_then(|bytes| import::read_mesh_bytes(input, bytes, from, &import_options));
+        return match read {
             Ok(i) => (Some(i.scene), i.diagnostics, i.files),
             Err(e) => {
                 let mut diags = Diagnostics::new();
@@ -286,7 +299,7 @@ pub fn convert(
     load: &LoadOptions,
 ) -> ConvertOutcome {
     let mut diags = Diagnostics::new();
-    let (from, to) = match check_pair(input, output) {
+    let (from, to) = match check_pair(input, options.from, output) {
         Ok(p) => p,
         Err(d) => {
             diags.push(*d);

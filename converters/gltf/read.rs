@@ -41,15 +41,15 @@ use crate::scene::{
 };
 use crate::span::Span;
 
-/// Reads a `.gltf` or `.glb` file into a scene.
-pub fn read_gltf(path: &Path, options: &ImportOptions) -> Result<Imported, std::io::Error> {
-    let bytes = std::fs::read(path)?;
+/// Reads the bytes of a `.gltf` or `.glb` file into a scene; `path` names
+/// it, and its external buffers and images are found beside it.
+pub fn read_gltf(path: &Path, bytes: &[u8], options: &ImportOptions) -> Imported {
     let mut diagnostics = Diagnostics::new();
     let mut pending = Pending::default();
     // The unit's text is the JSON: the whole `.gltf`, or a `.glb`'s JSON
     // chunk (its JSON is text too), so diagnostics show line and column.
     let (json, blob, glb) = if bytes.starts_with(b"glTF") {
-        match split_glb(&bytes) {
+        match split_glb(bytes) {
             Ok((layout, warnings)) => {
                 for w in warnings {
                     pending.push_unlocated(Diagnostic::new(codes::INVALID_MESH_FILE, w));
@@ -70,7 +70,7 @@ pub fn read_gltf(path: &Path, options: &ImportOptions) -> Result<Imported, std::
             }
         }
     } else {
-        (&bytes[..], None, None)
+        (bytes, None, None)
     };
     let text = String::from_utf8_lossy(json).into_owned();
     let unit = UnitBuilder::new(path, text);
@@ -117,11 +117,11 @@ pub fn read_gltf(path: &Path, options: &ImportOptions) -> Result<Imported, std::
     let unit = unit.finish();
     pending.flush(&unit.map, &mut diagnostics);
     scene.source = unit;
-    Ok(Imported {
+    Imported {
         scene,
         diagnostics,
         files,
-    })
+    }
 }
 
 /// Where the parts of a `.glb` are (file byte ranges of the chunks' data).

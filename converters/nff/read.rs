@@ -13,7 +13,7 @@ use std::path::Path;
 use glam::DVec3;
 
 use crate::converters::import::{
-    aggregate, frame_camera, push_node, read_text, ImportOptions, Imported, Pending, UnitBuilder,
+    aggregate, decode_text, frame_camera, push_node, ImportOptions, Imported, Pending, UnitBuilder,
 };
 use crate::converters::obj::read::{build_face, Corner};
 use crate::converters::Up;
@@ -24,11 +24,11 @@ use crate::scene::options::{Fov, Resolution};
 use crate::scene::{Binding, Color, NodeKind, Scene, Surface, SurfaceId};
 use crate::span::Span;
 
-/// Reads an NFF file into a scene.
-pub fn read_nff(path: &Path, options: &ImportOptions) -> Result<Imported, std::io::Error> {
+/// Reads the bytes of an NFF file into a scene.
+pub fn read_nff(path: &Path, bytes: Vec<u8>, options: &ImportOptions) -> Imported {
     let mut diagnostics = Diagnostics::new();
-    let text = read_text(path, &mut diagnostics)?;
-    Ok(read_nff_text(path, text, options, diagnostics))
+    let text = decode_text(path, bytes, &mut diagnostics);
+    read_nff_text(path, text, options, diagnostics)
 }
 
 /// The tokens of the text (comments skipped), with their spans.

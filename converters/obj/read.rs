@@ -30,9 +30,9 @@ use std::path::Path;
 use glam::{DVec2, DVec3};
 
 use crate::converters::import::{
-    aggregate, apply_textures, define_object, frame_camera, image_format, image_texture, push_node,
-    read_text, relative_name, ImageFiles, ImageFormat, ImportOptions, Imported, Namer, Pending,
-    SurfaceTextures, UnitBuilder,
+    aggregate, apply_textures, decode_text, define_object, frame_camera, image_format,
+    image_texture, push_node, relative_name, ImageFiles, ImageFormat, ImportOptions, Imported,
+    Namer, Pending, SurfaceTextures, UnitBuilder,
 };
 use crate::converters::Up;
 use crate::diagnostic::{codes, Diagnostic, Diagnostics};
@@ -46,12 +46,13 @@ use crate::scene::{
 };
 use crate::span::Span;
 
-/// Reads an OBJ file (and the MTL libraries it names) into a scene.
-pub fn read_obj(path: &Path, options: &ImportOptions) -> Result<Imported, std::io::Error> {
+/// Reads the bytes of an OBJ file (and the MTL libraries it names,
+/// beside it) into a scene.
+pub fn read_obj(path: &Path, bytes: Vec<u8>, options: &ImportOptions) -> Imported {
     let mut diagnostics = Diagnostics::new();
-    let text = read_text(path, &mut diagnostics)?;
+    let text = decode_text(path, bytes, &mut diagnostics);
     let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-    Ok(read_obj_text(path, text, &dir, options, diagnostics))
+    read_obj_text(path, text, &dir, options, diagnostics)
 }
 
 /// Reads OBJ text; `dir` is where `mtllib` names are looked up.

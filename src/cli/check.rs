@@ -12,7 +12,7 @@ use rayshade::load::{load_scene, LoadOptions};
 use rayshade::scene::dump::write_dump;
 use rayshade::span::SourceMap;
 
-use super::input::InputArgs;
+use super::input::{read_stdin, scene_path, InputArgs};
 use super::{ColorChoice, EXIT_ERRORS, EXIT_FAILURE, EXIT_OK};
 
 /// Output format of the diagnostics.
@@ -32,7 +32,8 @@ pub enum Format {
 /// that cannot be read.
 #[derive(Args, Debug)]
 pub struct CheckArgs {
-    /// Scene files, or folders to search for `*.ray` files.
+    /// Scene files, or folders to search for `*.ray` files; `-` reads a
+    /// scene from standard input.
     #[arg(required = true, value_name = "FILE_OR_DIR")]
     pub paths: Vec<PathBuf>,
 
@@ -262,14 +263,19 @@ pub fn run(args: &CheckArgs, matches: &ArgMatches) -> u8 {
         return EXIT_FAILURE;
     }
 
-    let options = LoadOptions {
+    let mut options = LoadOptions {
         preprocess: input.preprocess,
         max_errors: Some(args.max_errors as usize),
         ..LoadOptions::default()
     };
+    if let Err(diag) = read_stdin(args.paths.iter().map(PathBuf::as_path), &mut options) {
+        reporter.report_one(*diag, None);
+        reporter.finish();
+        return EXIT_FAILURE;
+    }
     for input in expand_paths(&args.paths) {
         let path = match input {
-            Input::File(path) => path,
+            Input::File(path) => scene_path(&path),
             Input::Failed(diag) => {
                 reporter.report_one(diag, None);
                 continue;

@@ -13,7 +13,7 @@ use rayshade::load::LoadOptions;
 use rayshade::proc::tessellate::{Chord, Tolerance};
 use rayshade::span::SourceMap;
 
-use super::input::InputArgs;
+use super::input::{is_stdin, read_stdin, scene_path, InputArgs};
 use super::{ColorChoice, EXIT_ERRORS, EXIT_FAILURE, EXIT_OK};
 
 /// Which axis is up in the output.
@@ -23,6 +23,33 @@ pub enum UpAxis {
     Y,
     /// Keep rayshade's +Z up.
     Z,
+}
+
+/// The format of the input, when its extension does not tell it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum InputFormat {
+    /// rayshade's scene language.
+    Ray,
+    /// Wavefront OBJ (its MTL libraries are looked up beside it).
+    Obj,
+    /// glTF 2.0 JSON.
+    Gltf,
+    /// glTF 2.0 binary.
+    Glb,
+    /// Neutral File Format.
+    Nff,
+}
+
+impl InputFormat {
+    fn format(self) -> Format {
+        match self {
+            InputFormat::Ray => Format::Ray,
+            InputFormat::Obj => Format::Obj,
+            InputFormat::Gltf => Format::Gltf,
+            InputFormat::Glb => Format::Glb,
+            InputFormat::Nff => Format::Nff,
+        }
+    }
 }
 
 /// The files a mesh's texture images become beside a `.ray`.
@@ -45,7 +72,9 @@ pub enum TextureFileFormat {
 /// read or written.
 #[derive(Args, Debug)]
 pub struct ConvertArgs {
-    /// The scene to read: .ray, or a mesh (.obj, .gltf, .glb, .nff).
+    /// The scene to read: .ray, or a mesh (.obj, .gltf, .glb, .nff); `-`
+    /// reads standard input (a .ray scene unless --from says otherwise;
+    /// files it names are found from the current folder).
     #[arg(value_name = "IN")]
     pub input: PathBuf,
 
@@ -101,6 +130,11 @@ pub struct ConvertArgs {
     /// (the original rayshade reads only mtv or Utah RLE), or keep PNGs.
     #[arg(long, value_enum, value_name = "FORMAT", default_value_t = TextureFileFormat::Mtv)]
     pub texture_format: TextureFileFormat,
+
+    /// The input's format, whatever its extension (default: by extension;
+    /// `ray` for standard input).
+    #[arg(long, value_enum, value_name = "FORMAT")]
+    pub from: Option<InputFormat>,
 
     /// When to colour diagnostics.
     #[arg(long, value_enum, value_name = "WHEN", default_value_t = ColorChoice::Auto)]
@@ -176,12 +210,22 @@ pub fn run(args: &ConvertArgs, matches: &ArgMatches) -> u8 {
             TextureFileFormat::Mtv => TextureFormat::Mtv,
             TextureFileFormat::Png => TextureFormat::Png,
         },
+        from: args
+            .from
+            .map(InputFormat::format)
+            .or(is_stdin(&args.input).then_some(Format::Ray)),
     };
-    let load = LoadOptions {
+    let mut load = LoadOptions {
         preprocess: input.preprocess,
         ..LoadOptions::default()
     };
-    let mut outcome = convert(&args.input, &args.output, &options, &load);
+    if let Err(d) = read_stdin([args.input.as_path()], &mut load) {
+        let mut failure = Diagnostics::new();
+        failure.push(*d);
+        eprint_safe(&render_human(&SourceMap::new(), &failure, &human));
+        return EXIT_FAILURE;
+    }
+    let mut outcome = convert(&scene_path(&args.input), &args.output, &options, &load);
     outcome.diagnostics.sort();
     let empty = SourceMap::new();
     let map = outcome.source.as_ref().map(|u| &u.map).unwrap_or(&empty);

@@ -2,7 +2,7 @@
 //! `docs/format.md`), or checks (`--check`) or shows (`--diff`) what would
 //! change. `-` reads standard input and writes standard output.
 
-use std::io::{self, Read, Write};
+use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 
 use clap::{ArgMatches, Args};
@@ -10,11 +10,10 @@ use rayshade::converters::ray::{format_text, write_scene_reporting, FormatOption
 use rayshade::converters::{write_atomically, OutputFile};
 use rayshade::diagnostic::render::{render_human, HumanOptions};
 use rayshade::diagnostic::{codes, Diagnostic, Diagnostics, Severity};
-use rayshade::load::{load_scene_with, LoadOptions};
+use rayshade::load::{load_scene, read_source, LoadOptions};
 use rayshade::span::SourceMap;
-use rayshade::syntax::preprocess::{FileLoader, FsLoader};
 
-use super::input::InputArgs;
+use super::input::{is_stdin, read_stdin, scene_path, InputArgs};
 use super::{ColorChoice, EXIT_ERRORS, EXIT_FAILURE, EXIT_OK};
 
 /// Format .ray files: one item per line, aggregates indented, spacing
@@ -93,21 +92,6 @@ fn collect(paths: &[PathBuf], diags: &mut Diagnostics) -> Vec<PathBuf> {
     out
 }
 
-/// Standard input as one in-memory file, for `--expand` of `-`.
-struct StdinLoader<'a> {
-    text: &'a str,
-}
-
-impl FileLoader for StdinLoader<'_> {
-    fn load(&self, path: &Path) -> io::Result<Vec<u8>> {
-        if path == Path::new("<stdin>") {
-            Ok(self.text.as_bytes().to_vec())
-        } else {
-            FsLoader.load(path)
-        }
-    }
-}
-
 /// The formatted text of one file, or `None` if it could not be made
 /// (diagnostics say why).
 fn formatted(
@@ -121,8 +105,7 @@ fn formatted(
     if !args.expand {
         return Some(format_text(text, &FormatOptions::default()));
     }
-    let loader = StdinLoader { text };
-    let loaded = match load_scene_with(path, &loader, load) {
+    let loaded = match load_scene(path, load) {
         Ok(l) => l,
         Err(e) => {
             diags.push(Diagnostic::new(
@@ -185,60 +168,46 @@ pub fn run(args: &FmtArgs, matches: &ArgMatches) -> u8 {
         let _ = io::stderr().write_all(render_human(&SourceMap::new(), &diags, &human).as_bytes());
         return EXIT_FAILURE;
     }
-    let load = LoadOptions {
+    let mut load = LoadOptions {
         preprocess: input.preprocess,
         ..LoadOptions::default()
     };
+    if let Err(d) = read_stdin(args.paths.iter().map(PathBuf::as_path), &mut load) {
+        diags.push(*d);
+        let _ = io::stderr().write_all(render_human(&SourceMap::new(), &diags, &human).as_bytes());
+        return EXIT_FAILURE;
+    }
     let files = collect(&args.paths, &mut diags);
     let mut changed: Vec<String> = Vec::new();
     let mut failed = false;
     let mut scene_errors = false;
     let mut stdout = io::stdout().lock();
     for path in &files {
-        let stdin = path.as_os_str() == "-";
-        let text = if stdin {
-            let mut s = String::new();
-            match io::stdin().read_to_string(&mut s) {
-                Ok(_) => s,
-                Err(e) => {
-                    diags.push(Diagnostic::new(
-                        codes::IO_ERROR,
-                        format!("cannot read standard input: {e}"),
-                    ));
+        let stdin = is_stdin(path);
+        let name = scene_path(path);
+        let text = match read_source(&name, &load) {
+            Ok(bytes) => match String::from_utf8(bytes) {
+                Ok(s) => s,
+                Err(_) => {
+                    diags.push(
+                        Diagnostic::new(
+                            codes::IO_ERROR,
+                            format!("`{}` is not UTF-8 text; left as it is", name.display()),
+                        )
+                        .with_help("rayshade files are plain ASCII text"),
+                    );
                     failed = true;
                     continue;
                 }
+            },
+            Err(e) => {
+                diags.push(Diagnostic::new(
+                    codes::IO_ERROR,
+                    format!("cannot read `{}`: {e}", path.display()),
+                ));
+                failed = true;
+                continue;
             }
-        } else {
-            match std::fs::read(path) {
-                Ok(bytes) => match String::from_utf8(bytes) {
-                    Ok(s) => s,
-                    Err(_) => {
-                        diags.push(
-                            Diagnostic::new(
-                                codes::IO_ERROR,
-                                format!("`{}` is not UTF-8 text; left as it is", path.display()),
-                            )
-                            .with_help("rayshade files are plain ASCII text"),
-                        );
-                        failed = true;
-                        continue;
-                    }
-                },
-                Err(e) => {
-                    diags.push(Diagnostic::new(
-                        codes::IO_ERROR,
-                        format!("cannot read `{}`: {e}", path.display()),
-                    ));
-                    failed = true;
-                    continue;
-                }
-            }
-        };
-        let name = if stdin {
-            PathBuf::from("<stdin>")
-        } else {
-            path.clone()
         };
         let Some(out) = formatted(&name, &text, args, &load, &mut diags, &human) else {
             scene_errors = true;

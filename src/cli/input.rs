@@ -4,11 +4,17 @@
 //! The same [`InputArgs`] is flattened into each subcommand so that
 //! `rayshade check`, `lint`, `convert` and `render` read a scene the same
 //! way. None of them takes `-D`: in rayshade that is the ray depth.
+//!
+//! A scene named `-` is standard input ([`read_stdin`], [`scene_path`]):
+//! read once, loaded as `<stdin>` (the name in diagnostics), its includes
+//! and data files found from the working directory.
 
-use std::path::PathBuf;
+use std::io::{IsTerminal, Read, Write};
+use std::path::{Path, PathBuf};
 
 use clap::{ArgMatches, Args};
 use rayshade::diagnostic::{codes, Diagnostic, Severity};
+use rayshade::load::{LoadOptions, STDIN_PATH};
 use rayshade::syntax::preprocess::{MacroOption, PreprocessOptions};
 
 /// How scene files are read.
@@ -186,6 +192,58 @@ impl InputArgs {
             diagnostics,
         }
     }
+}
+
+/// `-` on the command line: the scene on standard input.
+pub fn is_stdin(path: &Path) -> bool {
+    path.as_os_str() == "-"
+}
+
+/// The path a scene named on the command line is loaded as:
+/// [`STDIN_PATH`] for `-`, else the path itself.
+pub fn scene_path(path: &Path) -> PathBuf {
+    if is_stdin(path) {
+        PathBuf::from(STDIN_PATH)
+    } else {
+        path.to_path_buf()
+    }
+}
+
+/// Reads standard input into `options` when one of `paths` is `-`.
+/// Standard input can be read only once, so `-` named twice is a usage
+/// error, as is standard input that cannot be read (RS090, exit 2).
+pub fn read_stdin<'a>(
+    paths: impl IntoIterator<Item = &'a Path>,
+    options: &mut LoadOptions,
+) -> Result<(), Box<Diagnostic>> {
+    let dashes = paths.into_iter().filter(|p| is_stdin(p)).count();
+    if dashes == 0 {
+        return Ok(());
+    }
+    if dashes > 1 {
+        return Err(Box::new(
+            Diagnostic::new(
+                codes::IO_ERROR,
+                format!("`-` (standard input) is named {dashes} times; it can be read only once"),
+            )
+            .with_help("name `-` once, or save the scene to a file"),
+        ));
+    }
+    let stdin = std::io::stdin();
+    if stdin.is_terminal() && std::io::stderr().is_terminal() {
+        // Not a hang: the program waits for the user to type the scene.
+        let _ = std::io::stderr()
+            .write_all(b"reading the scene from standard input (Ctrl-D ends it)\n");
+    }
+    let mut bytes = Vec::new();
+    stdin.lock().read_to_end(&mut bytes).map_err(|e| {
+        Box::new(
+            Diagnostic::new(codes::IO_ERROR, format!("cannot read standard input: {e}"))
+                .with_help("give the scene as a file instead of `-`"),
+        )
+    })?;
+    options.stdin = Some(bytes.into());
+    Ok(())
 }
 
 /// Applies rayshade `-P` arguments with

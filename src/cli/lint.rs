@@ -21,12 +21,12 @@ use rayshade::diagnostic::render::{
 use rayshade::diagnostic::{codes, Diagnostic, Diagnostics, Severity};
 use rayshade::lint::config::{self, LintSettings, Overrides};
 use rayshade::lint::{fix, lint_loaded, output};
-use rayshade::load::{load_scene_with, LoadOptions};
+use rayshade::load::{load_scene_with, LoadOptions, STDIN_PATH};
 use rayshade::span::SourceMap;
 use rayshade::syntax::preprocess::FileLoader;
 
 use super::check::{eprint_safe, expand_paths, io_help, Input};
-use super::input::InputArgs;
+use super::input::{is_stdin, read_stdin, scene_path, InputArgs};
 use super::{ColorChoice, EXIT_ERRORS, EXIT_FAILURE, EXIT_OK};
 
 /// Output format of `lint`.
@@ -53,7 +53,9 @@ pub enum LintFormat {
 /// written.
 #[derive(Args, Debug)]
 pub struct LintArgs {
-    /// Scene files, or folders to search for `*.ray` files.
+    /// Scene files, or folders to search for `*.ray` files; `-` reads a
+    /// scene from standard input (with --fix, the fixed scene goes to
+    /// standard output).
     #[arg(value_name = "FILE_OR_DIR", required_unless_present = "explain")]
     pub paths: Vec<PathBuf>,
 
@@ -147,16 +149,19 @@ pub struct LintArgs {
     pub input: InputArgs,
 }
 
-/// Reads files from memory when a fix changed them, else from disk.
-struct Overlay {
+/// Reads files from memory when a fix changed them, else from disk (or,
+/// for `<stdin>`, from what standard input held).
+struct Overlay<'a> {
     files: HashMap<PathBuf, String>,
+    stdin: Option<&'a [u8]>,
 }
 
-impl FileLoader for Overlay {
+impl FileLoader for Overlay<'_> {
     fn load(&self, path: &Path) -> io::Result<Vec<u8>> {
-        match self.files.get(path) {
-            Some(t) => Ok(t.as_bytes().to_vec()),
-            None => std::fs::read(path),
+        match (self.files.get(path), self.stdin) {
+            (Some(t), _) => Ok(t.as_bytes().to_vec()),
+            (None, Some(stdin)) if path == Path::new(STDIN_PATH) => Ok(stdin.to_vec()),
+            (None, _) => std::fs::read(path),
         }
     }
 }
@@ -255,7 +260,7 @@ pub fn run(args: &LintArgs, matches: &ArgMatches) -> u8 {
         return EXIT_FAILURE;
     }
 
-    let options = LoadOptions {
+    let mut options = LoadOptions {
         preprocess: input.preprocess,
         max_errors: Some(args.max_errors as usize),
         ..LoadOptions::default()
@@ -267,6 +272,23 @@ pub fn run(args: &LintArgs, matches: &ArgMatches) -> u8 {
     } else {
         None
     };
+    // `-`: the fixed scene goes to standard output, which the output
+    // formats other than `human` already use.
+    let fixes_to_stdout = level.is_some() && !args.diff && args.paths.iter().any(|p| is_stdin(p));
+    if fixes_to_stdout && args.format != LintFormat::Human {
+        eprint_safe(
+            "error: `--fix` on standard input writes the fixed scene to standard output; \
+             use `--format human` (diagnostics on standard error) or `--diff`\n",
+        );
+        return EXIT_FAILURE;
+    }
+    if let Err(d) = read_stdin(args.paths.iter().map(PathBuf::as_path), &mut options) {
+        eprint_safe(&render_diagnostic(&SourceMap::new(), &d, &human));
+        return EXIT_FAILURE;
+    }
+    // Served by the overlay, below the fixes' text (see `Overlay`).
+    let stdin = options.stdin.take();
+    let mut fixed_stdin: Option<String> = None;
     let inputs = expand_paths(&args.paths);
     let total = inputs.len();
     let show_progress = args.progress || (total > 20 && io::stderr().is_terminal());
@@ -276,7 +298,7 @@ pub fn run(args: &LintArgs, matches: &ArgMatches) -> u8 {
     let mut diffs = String::new();
     for (n, item) in inputs.into_iter().enumerate() {
         let path = match item {
-            Input::File(p) => p,
+            Input::File(p) => scene_path(&p),
             Input::Failed(d) => {
                 report_one(
                     &mut totals,
@@ -315,6 +337,7 @@ pub fn run(args: &LintArgs, matches: &ArgMatches) -> u8 {
         };
         let mut overlay = Overlay {
             files: HashMap::new(),
+            stdin: stdin.as_deref(),
         };
         let mut originals: BTreeMap<PathBuf, String> = BTreeMap::new();
         let mut pass = 0;
@@ -371,7 +394,7 @@ pub fn run(args: &LintArgs, matches: &ArgMatches) -> u8 {
                 // Only text that is on disk byte for byte (not re-decoded
                 // from Latin-1) is edited.
                 if !overlay.files.contains_key(&file_path) {
-                    match std::fs::read(&file_path) {
+                    match overlay.load(&file_path) {
                         Ok(bytes) if bytes == current.as_bytes() => {}
                         _ => continue,
                     }
@@ -396,6 +419,8 @@ pub fn run(args: &LintArgs, matches: &ArgMatches) -> u8 {
             };
             if args.diff {
                 diffs.push_str(&fix::unified_diff(&p.display().to_string(), old, new));
+            } else if p == Path::new(STDIN_PATH) {
+                fixed_stdin = Some(new.clone());
             } else if let Err(e) = write_atomic(p, new) {
                 let d = Diagnostic::new(
                     codes::IO_ERROR,
@@ -458,6 +483,11 @@ pub fn run(args: &LintArgs, matches: &ArgMatches) -> u8 {
     }
     if !diffs.is_empty() {
         closed |= io_fail(stdout.write_all(diffs.as_bytes()));
+    }
+    if fixes_to_stdout {
+        // As `ruff check --fix -`: the scene, fixed or as it was.
+        let text = fixed_stdin.as_ref().map(String::as_bytes);
+        closed |= io_fail(stdout.write_all(text.or(stdin.as_deref()).unwrap_or_default()));
     }
     let _ = closed | io_fail(stdout.flush());
     if args.format == LintFormat::Human && !args.quiet {

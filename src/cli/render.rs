@@ -1,8 +1,9 @@
 //! `rayshade render`: the reference tracer on the command line, with
 //! rayshade's own options (LANGUAGE.md §18) and long forms, and the
-//! drop-in mode (`rayshade [options] scene.ray`, no subcommand) that
-//! behaves as the original program: the image on standard output in mtv
-//! format unless `-O` names a file, statistics on standard error.
+//! drop-in mode (`rayshade [options] [scene.ray]`, no subcommand) that
+//! behaves as the original program: the scene from standard input when
+//! none is named, the image on standard output in mtv format unless `-O`
+//! names a file, statistics on standard error.
 //!
 //! Values given here are "protected": they win over the scene file's
 //! (`-R` over `screen`, `-S` over `sample`, …). Toggles (`-j`, `-o`, `-s`,
@@ -13,7 +14,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 
 use clap::{ArgAction, ArgMatches, Args};
-use rayshade::diagnostic::render::{render_human, HumanOptions};
+use rayshade::diagnostic::render::{render_diagnostic, render_human, HumanOptions};
 use rayshade::diagnostic::{Diagnostics, Severity};
 use rayshade::load::{load_scene, LoadOptions, Loaded};
 use rayshade::render::camera::Eye;
@@ -21,7 +22,7 @@ use rayshade::render::output::{encode, numbered, write_atomic, Format};
 use rayshade::render::{render, Mode, Progress, RenderOptions};
 use rayshade::syntax::preprocess::ReadError;
 
-use super::input::InputArgs;
+use super::input::{is_stdin, read_stdin, scene_path, InputArgs};
 use super::{ColorChoice, EXIT_ERRORS, EXIT_FAILURE, EXIT_OK};
 
 /// Render a scene as the original rayshade 4.0.6 does, pixel for pixel.
@@ -33,7 +34,9 @@ use super::{ColorChoice, EXIT_ERRORS, EXIT_FAILURE, EXIT_OK};
 /// 2 bad usage or a file that cannot be read or written.
 #[derive(Args, Debug, Clone)]
 pub struct RenderArgs {
-    /// The scene file.
+    /// The scene file: .ray, or a mesh (.obj, .gltf, .glb, .nff); `-`
+    /// reads a .ray scene from standard input (then name the image with
+    /// -O).
     #[arg(value_name = "SCENE")]
     pub scene: PathBuf,
 
@@ -145,8 +148,8 @@ pub struct RenderArgs {
     #[arg(short = 'v', long)]
     pub verbose: bool,
 
-    /// Write the verbose report to FILE.
-    #[arg(long = "report-file", value_name = "FILE")]
+    /// Write the verbose report to FILE (the original's -V).
+    #[arg(short = 'V', long = "report-file", value_name = "FILE")]
     pub report_file: Option<PathBuf>,
 
     /// Print rayshade-style statistics on standard error.
@@ -267,44 +270,44 @@ pub fn run(args: &RenderArgs, matches: &ArgMatches) -> u8 {
     run_mode(args, matches, false)
 }
 
-/// The drop-in mode: if the first argument is not a subcommand (nor help
-/// or version), the command line is the original program's
-/// (`rayshade [options] scene.ray`) and is run as such. `is_subcommand`
-/// tells the names of the subcommands.
-pub fn dropin<I, T>(args: I, is_subcommand: &dyn Fn(&str) -> bool) -> Option<u8>
-where
-    I: IntoIterator<Item = T>,
-    T: Into<std::ffi::OsString> + Clone,
-{
-    let args: Vec<std::ffi::OsString> = args.into_iter().map(Into::into).collect();
-    let first = args.get(1)?.to_string_lossy().into_owned();
-    if is_subcommand(&first) || matches!(first.as_str(), "-h" | "--help" | "--version" | "help") {
-        return None;
-    }
+/// The drop-in mode: the command line is the original program's
+/// (`rayshade [options] [scene.ray]`, see `super::route`) and is run as
+/// such: no scene is standard input, `-V FILE` the verbose report file.
+pub fn dropin(args: &[std::ffi::OsString]) -> u8 {
     let cmd = <RenderArgs as Args>::augment_args(
         clap::Command::new("rayshade")
-            .about("rayshade 4.0.6 compatible: the image to standard output (mtv) unless -O")
+            .about(
+                "The drop-in renderer: rayshade 4.0.6's command line. The scene from \
+                 standard input when none is named; the image on standard output (mtv) \
+                 unless -O names a file; statistics on standard error.",
+            )
+            .after_help(
+                "Examples:\n  rayshade -R 256 256 balls.ray > balls.mtv\n  \
+                 rayshade -q -S 3 -O balls.png balls.ray\n  \
+                 rayshade -V report.txt < balls.ray > balls.mtv\n\n\
+                 The subcommands (check, lint, render, convert, verify, fmt): rayshade --help",
+            )
             .disable_version_flag(true),
-    );
-    let matches = match cmd.try_get_matches_from(&args) {
+    )
+    .mut_arg("scene", |a| a.required(false).default_value("-"));
+    let matches = match cmd.try_get_matches_from(args) {
         Ok(m) => m,
         Err(e) => {
             let _ = e.print();
-            return Some(if e.use_stderr() {
+            return if e.use_stderr() {
                 EXIT_FAILURE
             } else {
                 EXIT_OK
-            });
+            };
         }
     };
-    let parsed = match <RenderArgs as clap::FromArgMatches>::from_arg_matches(&matches) {
-        Ok(a) => a,
+    match <RenderArgs as clap::FromArgMatches>::from_arg_matches(&matches) {
+        Ok(parsed) => run_mode(&parsed, &matches, true),
         Err(e) => {
             let _ = e.print();
-            return Some(EXIT_FAILURE);
+            EXIT_FAILURE
         }
-    };
-    Some(run_mode(&parsed, &matches, true))
+    }
 }
 
 /// The command line's input options applied and the scene (or mesh) read
@@ -330,7 +333,11 @@ pub(super) fn load_for_tracing(
         ..LoadOptions::default()
     };
     options.lower.data_file_severity = Severity::Error;
-    let mut loaded = match load_input(scene, &options) {
+    if let Err(d) = read_stdin([scene], &mut options) {
+        eprint_safe(&render_diagnostic(&Default::default(), &d, human));
+        return Err(EXIT_FAILURE);
+    }
+    let mut loaded = match load_input(&scene_path(scene), &options) {
         Ok(l) => l,
         Err(e) => {
             eprint_safe(&format!(
@@ -406,6 +413,13 @@ fn run_mode(args: &RenderArgs, matches: &ArgMatches, dropin: bool) -> u8 {
         (Some(p), _) => Sink::File(p.clone()),
         (None, Some(p)) => Sink::File(p),
         (None, None) if dropin => Sink::Stdout,
+        (None, None) if is_stdin(&args.scene) => {
+            eprint_safe(
+                "error: the scene comes from standard input: name the image with -O FILE \
+                 (`-O -` writes mtv to standard output)\n",
+            );
+            return EXIT_FAILURE;
+        }
         (None, None) => {
             Sink::File(Path::new(args.scene.file_name().unwrap_or_default()).with_extension("png"))
         }
@@ -489,7 +503,7 @@ fn run_mode(args: &RenderArgs, matches: &ArgMatches, dropin: bool) -> u8 {
             }
         }
     }
-    if args.stats || args.verbose || dropin {
+    if args.stats || args.verbose || dropin || args.report_file.is_some() {
         let mut report = rendered.stats.report(rendered.seconds);
         if !rendered.exact {
             report.push_str("(--fast: the random stream is not the reference's)\n");

@@ -13,7 +13,7 @@ use rayshade::render::output::{encode, write_atomic, Format};
 use rayshade::render::verify::verify;
 use rayshade::render::{NoProgress, RenderOptions};
 
-use super::input::InputArgs;
+use super::input::{is_stdin, InputArgs};
 use super::{ColorChoice, EXIT_ERRORS, EXIT_FAILURE, EXIT_OK};
 
 /// Render a scene analytically and from its tessellated export, and
@@ -27,7 +27,8 @@ use super::{ColorChoice, EXIT_ERRORS, EXIT_FAILURE, EXIT_OK};
 /// errors), 2 bad usage or a file that cannot be read or written.
 #[derive(Args, Debug)]
 pub struct VerifyArgs {
-    /// The scene file (.ray).
+    /// The scene file (.ray); `-` reads it from standard input (then name
+    /// the heat map with -O).
     #[arg(value_name = "SCENE")]
     pub scene: PathBuf,
 
@@ -116,6 +117,10 @@ pub fn run(args: &VerifyArgs, matches: &ArgMatches) -> u8 {
     };
     if let Err(e) = tolerance.validate() {
         eprint_safe(&format!("error: {e}\n"));
+        return EXIT_FAILURE;
+    }
+    if args.output.is_none() && is_stdin(&args.scene) {
+        eprint_safe("error: the scene comes from standard input: name the heat map with -O FILE\n");
         return EXIT_FAILURE;
     }
     if let Some(n) = args.threads {
