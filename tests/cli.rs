@@ -3,7 +3,7 @@
 use std::path::Path;
 use std::process::{Command, Output};
 
-use crate::common::{assert_snapshot, corpus, root};
+use crate::common::{assert_snapshot, corpus, on_a_terminal, root};
 
 /// Runs `rayshade ARGS` in the crate root (so paths in messages are the
 /// relative ones given), with colour-related variables cleared.
@@ -427,22 +427,6 @@ fn no_cpp_rejects_directives() {
     let o = rayshade(&["check", "--color", "never", "-u", CPP]);
     assert_eq!(code(&o), 1, "{}", stderr(&o));
     assert!(stderr(&o).contains("RS009"), "{}", stderr(&o));
-}
-
-/// Runs `COMMAND` under a pseudo-terminal (util-linux `script`, part of
-/// every Debian system) and returns what it printed.
-fn on_a_terminal(command: &str, no_color: bool) -> String {
-    let mut cmd = Command::new("script");
-    cmd.args(["-qec", command, "/dev/null"])
-        .current_dir(root())
-        .env_remove("CLICOLOR_FORCE");
-    if no_color {
-        cmd.env("NO_COLOR", "1");
-    } else {
-        cmd.env_remove("NO_COLOR");
-    }
-    let o = cmd.output().expect("run `script` (util-linux)");
-    String::from_utf8_lossy(&o.stdout).into_owned()
 }
 
 #[test]

@@ -48,6 +48,8 @@ pub fn corpus() -> PathBuf {
 pub struct Run {
     pub status: i32,
     pub stdout: String,
+    /// Standard output as written (images are not text).
+    pub stdout_bytes: Vec<u8>,
     pub stderr: String,
     /// Wall time from spawning to exit.
     pub elapsed: std::time::Duration,
@@ -60,10 +62,19 @@ pub struct Run {
 /// test: a hang must not hang the suite.
 pub const KILL_AFTER: std::time::Duration = std::time::Duration::from_secs(20);
 
-/// Runs `rayshade ARGS` in `dir`, colour variables cleared, with a
-/// watchdog ([`KILL_AFTER`]) and its wall time measured.
+/// Runs `rayshade ARGS` in `dir`, colour variables cleared, standard input
+/// `/dev/null`, with a watchdog ([`KILL_AFTER`]) and its wall time measured.
 pub fn run_in(dir: &std::path::Path, args: &[&str]) -> Run {
-    use std::io::Read;
+    run_with(dir, args, None)
+}
+
+/// [`run_in`] with `input` on standard input, through a pipe.
+pub fn run_in_with_stdin(dir: &std::path::Path, args: &[&str], input: &[u8]) -> Run {
+    run_with(dir, args, Some(input))
+}
+
+fn run_with(dir: &std::path::Path, args: &[&str], input: Option<&[u8]>) -> Run {
+    use std::io::{Read, Write};
     use std::process::{Command, Stdio};
     use std::time::Instant;
 
@@ -73,11 +84,25 @@ pub fn run_in(dir: &std::path::Path, args: &[&str]) -> Run {
         .current_dir(dir)
         .env_remove("NO_COLOR")
         .env_remove("CLICOLOR_FORCE")
-        .stdin(Stdio::null())
+        .stdin(if input.is_some() {
+            Stdio::piped()
+        } else {
+            Stdio::null()
+        })
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
         .expect("run rayshade");
+    // Written on its own thread: a child that reads none of it, or reads
+    // it late, cannot block the test; closing the pipe ends its input.
+    let feeder = input.map(|bytes| {
+        let bytes = bytes.to_vec();
+        let mut pipe = child.stdin.take().expect("stdin pipe");
+        std::thread::spawn(move || {
+            // A child that exits without reading it all closes the pipe.
+            let _ = pipe.write_all(&bytes);
+        })
+    });
     // Read both pipes on their own threads so a large output cannot block
     // the child while we wait for it.
     let mut out = child.stdout.take().expect("stdout pipe");
@@ -118,13 +143,18 @@ pub fn run_in(dir: &std::path::Path, args: &[&str]) -> Run {
         std::thread::sleep(std::time::Duration::from_millis(2));
     };
     let elapsed = started.elapsed();
-    let stdout = String::from_utf8_lossy(&out.join().expect("stdout reader")).into_owned();
+    if let Some(feeder) = feeder {
+        feeder.join().expect("stdin writer");
+    }
+    let stdout_bytes = out.join().expect("stdout reader");
+    let stdout = String::from_utf8_lossy(&stdout_bytes).into_owned();
     let stderr = String::from_utf8_lossy(&err.join().expect("stderr reader")).into_owned();
     Run {
         status: status
             .code()
             .expect("rayshade exited with a status, not a signal"),
         stdout,
+        stdout_bytes,
         stderr,
         elapsed,
         cpu,
@@ -144,6 +174,24 @@ fn zombie_cpu_time(stat_path: &str) -> Option<std::time::Duration> {
     let ticks: u64 = fields.get(11)?.parse::<u64>().ok()? + fields.get(12)?.parse::<u64>().ok()?;
     // Linux reports these in USER_HZ, which is 100 on every architecture.
     Some(std::time::Duration::from_millis(ticks * 10))
+}
+
+/// Runs the shell `command` under a pseudo-terminal (util-linux `script`,
+/// part of every Debian system) in the crate root, with `NO_COLOR` set
+/// when `no_color`, and returns what it printed (standard output and
+/// error together, as a terminal shows them).
+pub fn on_a_terminal(command: &str, no_color: bool) -> String {
+    let mut cmd = std::process::Command::new("script");
+    cmd.args(["-qec", command, "/dev/null"])
+        .current_dir(root())
+        .env_remove("CLICOLOR_FORCE");
+    if no_color {
+        cmd.env("NO_COLOR", "1");
+    } else {
+        cmd.env_remove("NO_COLOR");
+    }
+    let o = cmd.output().expect("run `script` (util-linux)");
+    String::from_utf8_lossy(&o.stdout).into_owned()
 }
 
 /// A fresh, empty folder `tests/tmp/NAME` (removed first if it exists).

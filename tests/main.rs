@@ -2,6 +2,8 @@
 
 mod cli;
 mod cli_convert;
+mod cli_conventions;
+mod cli_stdin;
 mod common;
 mod convert;
 mod corpus;

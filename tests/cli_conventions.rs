@@ -1,0 +1,2 @@
+//! The conventions of command-line tools: mistyped subcommands, version,
+//! help with examples, shell completions, manual pages, colour.
