@@ -24,7 +24,11 @@ fn check_reads_stdin_and_names_it_with_line_and_column() {
     let run = run_in_with_stdin(&dir, &["check", "--color", "never", "-"], ERRORS);
     assert_eq!(run.status, 1, "{}", run.stderr);
     assert!(run.stderr.contains("[<stdin>:2:1]"), "{}", run.stderr);
-    assert!(run.stderr.contains("checked 1 file: 1 error"), "{}", run.stderr);
+    assert!(
+        run.stderr.contains("checked 1 file: 1 error"),
+        "{}",
+        run.stderr
+    );
 
     let run = run_in_with_stdin(&dir, &["check", "--format", "json", "-"], ERRORS);
     assert_eq!(run.status, 1);
@@ -32,7 +36,10 @@ fn check_reads_stdin_and_names_it_with_line_and_column() {
     let first = &list[0];
     assert_eq!(first["code"], "RS011");
     assert_eq!(first["file"], "<stdin>");
-    assert_eq!((first["line"].as_u64(), first["column"].as_u64()), (Some(2), Some(1)));
+    assert_eq!(
+        (first["line"].as_u64(), first["column"].as_u64()),
+        (Some(2), Some(1))
+    );
 
     // A clean scene: exit 0, and the same dump as from its file.
     let scene = examples().join("balls.ray");
@@ -71,7 +78,8 @@ fn stdin_is_read_only_once() {
         let run = run_in_with_stdin(&dir, &[sub, "-", "-"], ERRORS);
         assert_eq!(run.status, 2, "{sub}: {}", run.stderr);
         assert!(
-            run.stderr.contains("named 2 times; it can be read only once"),
+            run.stderr
+                .contains("named 2 times; it can be read only once"),
             "{sub}: {}",
             run.stderr
         );
@@ -92,7 +100,11 @@ fn lint_reads_stdin_and_fix_writes_the_fixed_scene_to_stdout() {
     let copy = dir.join("guide.ray");
     std::fs::write(&copy, &original).expect("copy");
     let in_place = run_in(&dir, &["lint", "--fix", "guide.ray"]);
-    assert!(in_place.stderr.contains("1 fix applied"), "{}", in_place.stderr);
+    assert!(
+        in_place.stderr.contains("1 fix applied"),
+        "{}",
+        in_place.stderr
+    );
     let fixed = read(&copy);
     assert_ne!(fixed, original, "the fixture has a safe fix");
     let piped = run_in_with_stdin(&dir, &["lint", "--fix", "-"], &original);
@@ -117,8 +129,16 @@ fn render_and_verify_read_stdin_and_need_an_output_name() {
     let scene = read(&examples().join("balls.ray"));
     let run = run_in_with_stdin(&dir, &["render", "-q", "-R", "8", "6", "-"], &scene);
     assert_eq!(run.status, 2, "{}", run.stderr);
-    assert!(run.stderr.contains("name the image with -O"), "{}", run.stderr);
-    assert_eq!(std::fs::read_dir(&dir).expect("dir").count(), 0, "nothing written");
+    assert!(
+        run.stderr.contains("name the image with -O"),
+        "{}",
+        run.stderr
+    );
+    assert_eq!(
+        std::fs::read_dir(&dir).expect("dir").count(),
+        0,
+        "nothing written"
+    );
 
     let run = run_in_with_stdin(
         &dir,
@@ -128,11 +148,24 @@ fn render_and_verify_read_stdin_and_need_an_output_name() {
     assert_eq!(run.status, 0, "{}", run.stderr);
     assert!(read(&dir.join("out.png")).starts_with(b"\x89PNG"));
     // The same pixels as from the file.
-    let piped = run_in_with_stdin(&dir, &["render", "-q", "-R", "8", "6", "-O", "-", "-"], &scene);
+    let piped = run_in_with_stdin(
+        &dir,
+        &["render", "-q", "-R", "8", "6", "-O", "-", "-"],
+        &scene,
+    );
     let file = examples().join("balls.ray");
     let direct = run_in(
         &dir,
-        &["render", "-q", "-R", "8", "6", "-O", "-", file.to_str().unwrap()],
+        &[
+            "render",
+            "-q",
+            "-R",
+            "8",
+            "6",
+            "-O",
+            "-",
+            file.to_str().unwrap(),
+        ],
     );
     assert_eq!(piped.status, 0, "{}", piped.stderr);
     assert!(piped.stdout_bytes.starts_with(b"8 6\n"));
@@ -140,7 +173,11 @@ fn render_and_verify_read_stdin_and_need_an_output_name() {
 
     let run = run_in_with_stdin(&dir, &["verify", "-q", "-R", "8", "8", "-"], &scene);
     assert_eq!(run.status, 2, "{}", run.stderr);
-    assert!(run.stderr.contains("name the heat map with -O"), "{}", run.stderr);
+    assert!(
+        run.stderr.contains("name the heat map with -O"),
+        "{}",
+        run.stderr
+    );
     let run = run_in_with_stdin(
         &dir,
         &["verify", "-q", "-R", "8", "8", "-O", "heat.png", "-"],
@@ -185,7 +222,10 @@ fn convert_reads_stdin_as_ray_or_as_the_format_from_says() {
     assert!(!dir.join("wrong.glb").exists());
     // --from also overrides an extension.
     std::fs::write(dir.join("cube.txt"), CUBE_OBJ).expect("write");
-    let run = run_in(&dir, &["convert", "-q", "--from", "obj", "cube.txt", "txt.glb"]);
+    let run = run_in(
+        &dir,
+        &["convert", "-q", "--from", "obj", "cube.txt", "txt.glb"],
+    );
     assert_eq!(run.status, 0, "{}", run.stderr);
 }
 
@@ -198,7 +238,11 @@ fn fmt_formats_stdin_to_stdout() {
     assert_eq!(run.stdout, "sphere 1 0 0 0\n");
     let run = run_in_with_stdin(&dir, &["fmt", "--check", "-"], messy);
     assert_eq!(run.status, 1);
-    assert!(run.stdout.contains("would reformat <stdin>"), "{}", run.stdout);
+    assert!(
+        run.stdout.contains("would reformat <stdin>"),
+        "{}",
+        run.stdout
+    );
     let run = run_in_with_stdin(&dir, &["fmt", "--check", "-"], b"sphere 1 0 0 0\n");
     assert_eq!(run.status, 0, "{}{}", run.stdout, run.stderr);
 }
@@ -219,7 +263,11 @@ fn the_dropin_reads_stdin_when_no_scene_is_named() {
     // resolution (the scene's `screen` here).
     let bare = run_in_with_stdin(&dir, &[], &scene);
     assert_eq!(bare.status, 0, "{}", bare.stderr);
-    assert!(bare.stdout_bytes.starts_with(b"256 256\n"), "{}", bare.stderr);
+    assert!(
+        bare.stdout_bytes.starts_with(b"256 256\n"),
+        "{}",
+        bare.stderr
+    );
     // No arguments and nothing piped in (standard input is /dev/null): help.
     let help = run_in(&dir, &[]);
     assert_eq!(help.status, 2);
@@ -267,7 +315,10 @@ fn dash_v_is_the_version_alone_and_the_report_file_otherwise() {
     let dir = fresh_dir("stdin-report");
     let version = run_in(&dir, &["-V"]);
     assert_eq!(version.status, 0);
-    assert_eq!(version.stdout, format!("rayshade {}\n", env!("CARGO_PKG_VERSION")));
+    assert_eq!(
+        version.stdout,
+        format!("rayshade {}\n", env!("CARGO_PKG_VERSION"))
+    );
     assert_eq!(run_in(&dir, &["--version"]).stdout, version.stdout);
 
     // The original's `-V FILE`: the verbose report goes to FILE, not to
@@ -281,7 +332,17 @@ fn dash_v_is_the_version_alone_and_the_report_file_otherwise() {
     assert!(!run.stderr.contains("Eye rays:"), "{}", run.stderr);
     let run = run_in_with_stdin(
         &dir,
-        &["render", "-R", "8", "6", "-O", "x.png", "-V", "render.txt", "-"],
+        &[
+            "render",
+            "-R",
+            "8",
+            "6",
+            "-O",
+            "x.png",
+            "-V",
+            "render.txt",
+            "-",
+        ],
         &scene,
     );
     assert_eq!(run.status, 0, "{}", run.stderr);

@@ -1,8 +1,8 @@
 //! The one test binary (`autotests = false`): every suite is a module.
 
 mod cli;
-mod cli_convert;
 mod cli_conventions;
+mod cli_convert;
 mod cli_stdin;
 mod common;
 mod convert;

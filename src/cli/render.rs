@@ -274,22 +274,31 @@ pub fn run(args: &RenderArgs, matches: &ArgMatches) -> u8 {
 /// (`rayshade [options] [scene.ray]`, see `super::route`) and is run as
 /// such: no scene is standard input, `-V FILE` the verbose report file.
 pub fn dropin(args: &[std::ffi::OsString]) -> u8 {
+    // After `augment_args`, which sets the about texts of `render`.
     let cmd = <RenderArgs as Args>::augment_args(
-        clap::Command::new("rayshade")
-            .about(
-                "The drop-in renderer: rayshade 4.0.6's command line. The scene from \
-                 standard input when none is named; the image on standard output (mtv) \
-                 unless -O names a file; statistics on standard error.",
-            )
-            .after_help(
-                "Examples:\n  rayshade -R 256 256 balls.ray > balls.mtv\n  \
-                 rayshade -q -S 3 -O balls.png balls.ray\n  \
-                 rayshade -V report.txt < balls.ray > balls.mtv\n\n\
-                 The subcommands (check, lint, render, convert, verify, fmt): rayshade --help",
-            )
-            .disable_version_flag(true),
+        clap::Command::new("rayshade").disable_version_flag(true),
     )
-    .mut_arg("scene", |a| a.required(false).default_value("-"));
+    .about("The drop-in renderer: rayshade 4.0.6's own command line")
+    .long_about(
+        "The drop-in renderer: rayshade 4.0.6's own command line, for what was written for \
+         the original program.\n\n\
+         The scene comes from standard input when none is named. The image goes to standard \
+         output in mtv format unless -O names a file, whose extension picks the format \
+         (.png, .ppm, .mtv). Statistics go to standard error, or with -V FILE to FILE. Exit \
+         status: 0 rendered, 1 errors in the scene, 2 bad usage or a file that cannot be read \
+         or written.",
+    )
+    .after_help(
+        "Examples:\n  rayshade -R 256 256 balls.ray > balls.mtv\n  \
+         rayshade -q -S 3 -O balls.png balls.ray\n  \
+         rayshade -V report.txt < balls.ray > balls.mtv\n\n\
+         The subcommands (check, lint, render, convert, verify, fmt …): rayshade --help",
+    )
+    .mut_arg("scene", |a| {
+        a.required(false)
+            .default_value("-")
+            .help("The scene file: .ray, or a mesh (.obj, .gltf, .glb, .nff); `-` or none: standard input")
+    });
     let matches = match cmd.try_get_matches_from(args) {
         Ok(m) => m,
         Err(e) => {
