@@ -349,3 +349,19 @@ fn dash_v_is_the_version_alone_and_the_report_file_otherwise() {
     let report = std::fs::read_to_string(dir.join("render.txt")).expect("report written");
     assert!(report.contains("Eye rays:"), "{report}");
 }
+
+#[test]
+fn a_terminal_on_stdin_is_told_that_the_scene_is_awaited() {
+    // On a terminal the program waits for the user to type a scene: it
+    // says so, instead of seeming to hang. (`script` ends the input.)
+    let bin = env!("CARGO_BIN_EXE_rayshade");
+    let shown = crate::common::on_a_terminal(&format!("'{bin}' check -"), true);
+    assert!(
+        shown.contains("reading the scene from standard input (Ctrl-D ends it)"),
+        "{shown}"
+    );
+    // Not when it is piped in.
+    let dir = fresh_dir("stdin-terminal");
+    let run = run_in_with_stdin(&dir, &["check", "-"], b"sphere 1 0 0 0\n");
+    assert!(!run.stderr.contains("reading the scene"), "{}", run.stderr);
+}
