@@ -1,7 +1,9 @@
 //! The one test binary (`autotests = false`): every suite is a module.
 
 mod cli;
+mod cli_conventions;
 mod cli_convert;
+mod cli_stdin;
 mod common;
 mod convert;
 mod corpus;
