@@ -10,15 +10,31 @@
 //!   `intersect`, `difference` one level deeper, `end` back out;
 //! * `texture` starts a continuation line one level deeper than its object;
 //! * one space between tokens, none inside parentheses or before a comma;
+//! * a comment on its own line stays on its own line, a comment at the end
+//!   of a line stays at the end of its line (what follows it goes on a
+//!   continuation line);
 //! * at most one blank line in a row, none at the start, one newline at
-//!   the end.
+//!   the end, in the file's own line ending (see [`LineEnding`]).
 //!
 //! Because no token is changed, joined or split, the scene cannot change.
 //! Tests check that anyway (the model before and after is the same).
+//!
+//! Which macro calls are items (`BALL(1)` where `BALL` expands to a
+//! `sphere`) the text does not say: [`format_source`] reads the file as
+//! rayshade does first, refuses a file that does not parse, and tells the
+//! layout where macro calls start items, open aggregates or end them
+//! ([`MacroItems`]).
 
+use std::path::Path;
+use std::sync::Arc;
+
+use crate::diagnostic::Diagnostics;
+use crate::span::{FileId, SourceMap, SourceUnit};
+use crate::syntax::ast::{AggregateHead, AggregateTail, Item};
 use crate::syntax::lexer::{LexOptions, Lexer};
+use crate::syntax::parser::{parse, PlainPrimitive, Sink};
+use crate::syntax::preprocess::{preprocess, FileLoader, PreprocessOptions, ReadError};
 use crate::syntax::token::{Keyword, TokenKind};
-
 /// How to indent.
 #[derive(Clone, Debug)]
 pub struct FormatOptions {
@@ -47,6 +63,8 @@ struct Spaced<'a> {
     newlines: usize,
     /// Any white space before the piece.
     spaced: bool,
+    /// Where the piece starts in the text.
+    offset: usize,
 }
 
 /// Splits the text into directives, comments and tokens.
@@ -98,6 +116,7 @@ fn pieces(text: &str) -> Vec<Spaced<'_>> {
                     piece: Piece::Directive(text[p..end].trim_end_matches(['\r', ' ', '\t'])),
                     newlines,
                     spaced: true,
+                    offset: p,
                 });
                 pos = end;
                 chunk_start = end;
@@ -175,6 +194,7 @@ fn lex_chunk<'a>(text: &'a str, start: usize, end: usize, out: &mut Vec<Spaced<'
             newlines: gap.matches('\n').count(),
             // A chunk after a directive starts after a newline.
             spaced: !gap.is_empty() || (last == 0 && start > 0),
+            offset: start + s,
         });
         last = e;
     }
@@ -244,157 +264,387 @@ fn is_aggregate(k: Keyword) -> bool {
     )
 }
 
-/// Formats `.ray` text; see the module documentation.
-pub fn format_text(text: &str, options: &FormatOptions) -> String {
-    let pieces = pieces(text);
-    let mut out = String::with_capacity(text.len() + text.len() / 8);
-    let mut depth: usize = 0;
-    // An aggregate head was read: its members go one level deeper.
-    let mut open_pending = false;
-    // The line being built is a continuation (texture) line.
-    let mut line_open = false;
-    let mut paren: usize = 0;
-    // The last two significant tokens, to see `name NAME <object>` and
-    // `filter box`.
-    let mut prev: Option<(&str, TokenKind)> = None;
-    let mut prev2: Option<(&str, TokenKind)> = None;
-    let mut blank_pending = false;
-    let mut at_start = true;
-    let mut after_line_comment = false;
-    // The last token was a sign (a unary `-` or `+`): the next is glued.
-    let mut after_sign = false;
-    let newline = |out: &mut String, blank: bool| {
-        while out.ends_with(' ') {
-            out.pop();
-        }
-        if !out.is_empty() && !out.ends_with('\n') {
-            out.push('\n');
-        }
-        if blank && !out.is_empty() && !out.ends_with("\n\n") {
-            out.push('\n');
-        }
-    };
-    let indent = |out: &mut String, depth: usize| {
-        for _ in 0..depth {
-            out.push_str(options.indent);
-        }
-    };
-    for sp in &pieces {
-        if sp.newlines >= 2 && !at_start {
-            blank_pending = true;
-        }
-        match &sp.piece {
-            Piece::Directive(d) => {
-                newline(&mut out, blank_pending);
-                blank_pending = false;
-                out.push_str(d);
-                out.push('\n');
-                line_open = false;
-                after_line_comment = false;
-                at_start = false;
-            }
-            Piece::Comment(c) => {
-                if sp.newlines > 0 || at_start || after_line_comment || !line_open {
-                    newline(&mut out, blank_pending);
-                    blank_pending = false;
-                    let d = if open_pending { depth + 1 } else { depth };
-                    indent(&mut out, d);
-                } else if !out.ends_with(' ') && !out.ends_with('(') {
-                    out.push(' ');
-                }
-                out.push_str(c);
-                // After a comment on its own line, what follows starts a
-                // line of its own (a continued item one level deeper).
-                line_open = sp.newlines == 0 && !at_start;
-                after_line_comment = c.starts_with("//");
-                if after_line_comment {
-                    out.push('\n');
-                    line_open = false;
-                }
-                at_start = false;
-            }
-            Piece::Token(t, kind) => {
-                let keyword = match kind {
-                    TokenKind::Keyword(k) => Some(*k),
-                    _ => None,
-                };
-                let continues_name = matches!(prev2, Some((_, TokenKind::Keyword(Keyword::Name))))
-                    && matches!(prev, Some((_, TokenKind::Ident)));
-                let after_filter = matches!(prev, Some((_, TokenKind::Keyword(Keyword::Filter))));
-                let new_item = paren == 0
-                    && keyword.is_some_and(starts_item)
-                    && !continues_name
-                    && !after_filter;
-                let texture = paren == 0 && keyword == Some(Keyword::Texture);
-                if new_item {
-                    if keyword == Some(Keyword::End) {
-                        if open_pending {
-                            open_pending = false;
-                        } else {
-                            depth = depth.saturating_sub(1);
-                        }
-                    } else if open_pending {
-                        depth += 1;
-                        open_pending = false;
-                    }
-                    newline(&mut out, blank_pending);
-                    blank_pending = false;
-                    indent(&mut out, depth);
-                    line_open = true;
-                } else if texture {
-                    newline(&mut out, false);
-                    blank_pending = false;
-                    indent(&mut out, depth + 1);
-                    line_open = true;
-                } else if !line_open || after_line_comment {
-                    // Something that is no item start at the start of a
-                    // line (arguments continued): keep it on its own line,
-                    // one level deeper.
-                    newline(&mut out, blank_pending);
-                    blank_pending = false;
-                    indent(&mut out, depth + usize::from(!at_start));
-                    line_open = true;
-                } else {
-                    let glue = (after_sign
-                        && !matches!(kind, TokenKind::Punct(b'-') | TokenKind::Punct(b'+')))
-                        || out.ends_with('(')
-                        || matches!(kind, TokenKind::Punct(b')') | TokenKind::Punct(b','))
-                        || (matches!(kind, TokenKind::Punct(b'('))
-                            && !sp.spaced
-                            && matches!(prev, Some((_, TokenKind::Ident))));
-                    if !glue && !out.ends_with(' ') {
-                        out.push(' ');
-                    }
-                    // A blank line inside an item is not kept.
-                    blank_pending = false;
-                }
-                out.push_str(t);
-                if keyword.is_some_and(is_aggregate) && paren == 0 {
-                    open_pending = true;
-                }
-                match kind {
-                    TokenKind::Punct(b'(') => paren += 1,
-                    TokenKind::Punct(b')') => paren = paren.saturating_sub(1),
-                    _ => {}
-                }
-                after_line_comment = false;
-                // Outside parentheses a `-` or `+` can only be a sign;
-                // inside, it is one unless it follows an operand.
-                after_sign = matches!(kind, TokenKind::Punct(b'-') | TokenKind::Punct(b'+'))
-                    && (paren == 0
-                        || !matches!(
-                            prev,
-                            Some((
-                                _,
-                                TokenKind::Number | TokenKind::Ident | TokenKind::Punct(b')')
-                            ))
-                        ));
-                prev2 = prev;
-                prev = Some((t, *kind));
-                at_start = false;
-            }
+/// The line ending a formatted file is written with, decided as rustfmt's
+/// `newline_style = "Auto"` decides: the ending of the file's first line.
+/// A file with mixed endings gets that one throughout (comments and
+/// directives included); a file without any line ending gets LF.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LineEnding {
+    Lf,
+    CrLf,
+}
+
+impl LineEnding {
+    /// The ending of `text`'s first line.
+    pub fn of(text: &str) -> LineEnding {
+        match text.find('\n') {
+            Some(i) if text[..i].ends_with('\r') => LineEnding::CrLf,
+            _ => LineEnding::Lf,
         }
     }
-    newline(&mut out, false);
-    out
+}
+
+/// Where macro calls take part in a file's layout, which its text alone
+/// does not show: byte offsets of the calls in the file, each list sorted.
+/// Found by reading the file as rayshade does ([`format_source`]).
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct MacroItems {
+    /// Calls whose expansion starts an item (`BALL(1)` for a `sphere`).
+    pub items: Vec<u32>,
+    /// Calls whose expansion holds an aggregate's keyword: the items after
+    /// it are its members, one level deeper.
+    pub opens: Vec<u32>,
+    /// Calls whose expansion holds an aggregate's `end`.
+    pub ends: Vec<u32>,
+}
+
+/// What [`format_source`] made of a file.
+pub struct FormatOutcome {
+    /// The file as read, for showing the diagnostics.
+    pub unit: Arc<SourceUnit>,
+    /// What preprocessing, lexing and parsing found (not lowering: an
+    /// undefined surface does not stop the formatter).
+    pub diagnostics: Diagnostics,
+    /// The formatted text, or `None` when the diagnostics have errors: a
+    /// file that does not parse is not formatted (as rustfmt refuses).
+    pub formatted: Option<String>,
+}
+
+/// Reads the file at `path` as rayshade does (preprocessed with `preprocess`,
+/// lexed, parsed; not lowered) and, if that finds no error, formats its text
+/// with the macro calls' roles known ([`MacroItems`]).
+pub fn format_source(
+    path: &Path,
+    loader: &dyn FileLoader,
+    preprocess_options: &PreprocessOptions,
+    options: &FormatOptions,
+) -> Result<FormatOutcome, ReadError> {
+    let mut diagnostics = Diagnostics::new();
+    let unit = Arc::new(preprocess(
+        path,
+        loader,
+        preprocess_options,
+        &mut diagnostics,
+    )?);
+    let lex = LexOptions {
+        cpp: preprocess_options.enabled,
+    };
+    let mut sink = MacroItemSink {
+        map: &unit.map,
+        found: MacroItems::default(),
+    };
+    parse(&unit, lex, &mut sink, &mut diagnostics);
+    let mut found = sink.found;
+    for list in [&mut found.items, &mut found.opens, &mut found.ends] {
+        list.sort_unstable();
+        list.dedup();
+    }
+    let formatted = (!diagnostics.has_errors())
+        .then(|| format_with(unit.map.file(MAIN_FILE).text.as_str(), &found, options));
+    Ok(FormatOutcome {
+        unit,
+        diagnostics,
+        formatted,
+    })
+}
+
+/// The file a unit was read from is the first of its source map.
+const MAIN_FILE: FileId = FileId(0);
+
+/// Collects the macro calls of the main file that items, aggregate heads
+/// and `end`s come from.
+struct MacroItemSink<'a> {
+    map: &'a SourceMap,
+    found: MacroItems,
+}
+
+impl MacroItemSink<'_> {
+    /// The offset in the main file of the outermost macro call that the
+    /// unit's byte `at` came from, if it came from one written there.
+    fn call_site(&self, at: u32) -> Option<u32> {
+        if self.map.expansions.is_empty() {
+            return None;
+        }
+        let location = self.map.locate(at)?;
+        let outermost = *self.map.expansion_chain(location.expansion).last()?;
+        let call = self.map.expansion(outermost).call_site;
+        (call.file == MAIN_FILE).then_some(call.start)
+    }
+
+    fn note_item(&mut self, at: u32) {
+        if let Some(call) = self.call_site(at) {
+            self.found.items.push(call);
+        }
+    }
+}
+
+impl Sink for MacroItemSink<'_> {
+    fn item(&mut self, item: Item) {
+        self.note_item(item.span.start);
+    }
+
+    fn begin_aggregate(&mut self, head: AggregateHead) {
+        self.note_item(head.span.start);
+        if let Some(call) = self.call_site(head.keyword_span.start) {
+            self.found.opens.push(call);
+        }
+    }
+
+    fn end_aggregate(&mut self, tail: AggregateTail) {
+        if let Some(call) = tail.end_span.and_then(|end| self.call_site(end.start)) {
+            self.found.ends.push(call);
+        }
+    }
+
+    fn plain_primitive(&mut self, primitive: &PlainPrimitive<'_>) {
+        self.note_item(primitive.span.start);
+    }
+}
+
+/// Formats `.ray` text on its own, without knowing which macro calls are
+/// items ([`format_source`] knows); see the module documentation.
+pub fn format_text(text: &str, options: &FormatOptions) -> String {
+    format_with(text, &MacroItems::default(), options)
+}
+
+/// Formats `.ray` text, with the roles of its macro calls given.
+pub fn format_with(text: &str, macros: &MacroItems, options: &FormatOptions) -> String {
+    let pieces = pieces(text);
+    let mut layout = Layout::new(text.len(), options.indent);
+    for (i, sp) in pieces.iter().enumerate() {
+        match &sp.piece {
+            Piece::Directive(d) => layout.directive(d, sp.newlines >= 2),
+            Piece::Comment(c) => {
+                let next_newlines = pieces.get(i + 1).map(|n| n.newlines);
+                layout.comment(c, sp, next_newlines);
+            }
+            Piece::Token(t, kind) => layout.token(t, *kind, sp, macros),
+        }
+    }
+    let out = layout.finish();
+    match LineEnding::of(text) {
+        LineEnding::Lf => out,
+        LineEnding::CrLf => out.replace('\n', "\r\n"),
+    }
+}
+
+/// What the last line written holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum LastLine {
+    Nothing,
+    Tokens,
+    Comment,
+    Directive,
+}
+
+/// The output being built, and what the pieces so far mean for the next.
+struct Layout<'o> {
+    out: String,
+    indent: &'o str,
+    /// Aggregates open.
+    depth: usize,
+    /// An aggregate head was read: the next item is its first member.
+    open_pending: bool,
+    /// The indentation level of the line the current item (or texture)
+    /// started on; its continuation lines are one deeper.
+    item_level: Option<usize>,
+    /// The next token starts a line: a comment ended the line before it, or
+    /// a directive, or nothing has been written yet.
+    break_forced: bool,
+    last_line: LastLine,
+    paren: usize,
+    /// The last two tokens' kinds, to see `name NAME <object>` and
+    /// `filter box`.
+    prev: Option<TokenKind>,
+    prev2: Option<TokenKind>,
+    /// The last token was a sign (a unary `-` or `+`): the next is glued.
+    after_sign: bool,
+    /// Comments on lines of their own, waiting for the indentation of the
+    /// line after them: the text of each line, and whether a blank line
+    /// came before it.
+    waiting: Vec<(String, bool)>,
+}
+
+impl<'o> Layout<'o> {
+    fn new(len: usize, indent: &'o str) -> Self {
+        Layout {
+            out: String::with_capacity(len + len / 8),
+            indent,
+            depth: 0,
+            open_pending: false,
+            item_level: None,
+            break_forced: true,
+            last_line: LastLine::Nothing,
+            paren: 0,
+            prev: None,
+            prev2: None,
+            after_sign: false,
+            waiting: Vec::new(),
+        }
+    }
+
+    /// Ends the line being written (blanks at its end dropped) and starts
+    /// one at `level`, after a blank line if `blank` (never at the start).
+    fn start_line(&mut self, blank: bool, level: usize) {
+        self.end_line();
+        if blank && !self.out.is_empty() && !self.out.ends_with("\n\n") {
+            self.out.push('\n');
+        }
+        for _ in 0..level {
+            self.out.push_str(self.indent);
+        }
+    }
+
+    fn end_line(&mut self) {
+        while self.out.ends_with([' ', '\t']) {
+            self.out.pop();
+        }
+        if !self.out.is_empty() && !self.out.ends_with('\n') {
+            self.out.push('\n');
+        }
+    }
+
+    /// The level of a new item's line.
+    fn item_start_level(&self) -> usize {
+        self.depth + usize::from(self.open_pending)
+    }
+
+    /// Writes the waiting own-line comments at `level`.
+    fn flush_comments(&mut self, level: usize) {
+        for (text, blank) in std::mem::take(&mut self.waiting) {
+            self.start_line(blank, level);
+            self.out.push_str(&text);
+            self.last_line = LastLine::Comment;
+        }
+    }
+
+    fn directive(&mut self, text: &str, blank: bool) {
+        self.flush_comments(self.item_start_level());
+        self.start_line(blank, 0);
+        self.out.push_str(&text.replace("\r\n", "\n"));
+        self.last_line = LastLine::Directive;
+        self.break_forced = true;
+    }
+
+    /// A comment: on a line of its own it waits for the indentation of what
+    /// follows; otherwise it goes on the current line, and if nothing came
+    /// after it on its line, nothing does now.
+    fn comment(&mut self, text: &str, sp: &Spaced, next_newlines: Option<usize>) {
+        let text = text.replace("\r\n", "\n");
+        let own_line = sp.newlines > 0 || self.break_forced || !self.waiting.is_empty();
+        if own_line {
+            match self.waiting.last_mut() {
+                Some((line, _)) if sp.newlines == 0 => {
+                    line.push(' ');
+                    line.push_str(&text);
+                }
+                _ => self.waiting.push((text, sp.newlines >= 2)),
+            }
+            self.break_forced = true;
+            return;
+        }
+        if !self.out.ends_with(' ') && !self.out.ends_with('(') {
+            self.out.push(' ');
+        }
+        self.out.push_str(&text);
+        if text.starts_with("//") || next_newlines.map_or(true, |n| n > 0) {
+            self.break_forced = true;
+        }
+    }
+
+    fn token(&mut self, text: &str, kind: TokenKind, sp: &Spaced, macros: &MacroItems) {
+        let keyword = match kind {
+            TokenKind::Keyword(k) => Some(k),
+            _ => None,
+        };
+        let at = u32::try_from(sp.offset).unwrap_or(u32::MAX);
+        let top = self.paren == 0;
+        let macro_item = top && macros.items.binary_search(&at).is_ok();
+        let macro_end = top && macros.ends.binary_search(&at).is_ok();
+        let continues_name = matches!(self.prev2, Some(TokenKind::Keyword(Keyword::Name)))
+            && matches!(self.prev, Some(TokenKind::Ident));
+        let after_filter = matches!(self.prev, Some(TokenKind::Keyword(Keyword::Filter)));
+        let starts =
+            top && ((keyword.is_some_and(starts_item) && !after_filter) || macro_item || macro_end);
+        let new_item = starts && !continues_name;
+        let is_end = keyword == Some(Keyword::End) || macro_end;
+        let texture = top && keyword == Some(Keyword::Texture);
+        let level = if new_item {
+            if is_end {
+                if self.open_pending {
+                    self.open_pending = false;
+                } else {
+                    self.depth = self.depth.saturating_sub(1);
+                }
+            } else if self.open_pending {
+                self.depth += 1;
+                self.open_pending = false;
+            }
+            Some(self.depth)
+        } else if texture {
+            Some(self.depth + 1)
+        } else if self.break_forced {
+            // The object after `name NAME` on a line of its own starts the
+            // item proper; anything else continues the item one deeper.
+            Some(if starts {
+                self.depth
+            } else {
+                self.item_level.map_or(self.depth, |l| l + 1)
+            })
+        } else {
+            None
+        };
+        match level {
+            Some(level) => {
+                // Comments before an `end` belong to the members.
+                self.flush_comments(if new_item && is_end { level + 1 } else { level });
+                let blank = sp.newlines >= 2 && (new_item || self.last_line != LastLine::Tokens);
+                self.start_line(blank, level);
+                if new_item || texture || starts {
+                    self.item_level = Some(level);
+                }
+                self.break_forced = false;
+            }
+            None => {
+                let glue = (self.after_sign
+                    && !matches!(kind, TokenKind::Punct(b'-') | TokenKind::Punct(b'+')))
+                    || self.out.ends_with('(')
+                    || matches!(kind, TokenKind::Punct(b')') | TokenKind::Punct(b','))
+                    || (matches!(kind, TokenKind::Punct(b'('))
+                        && !sp.spaced
+                        && matches!(self.prev, Some(TokenKind::Ident)));
+                if !glue && !self.out.ends_with(' ') {
+                    self.out.push(' ');
+                }
+            }
+        }
+        self.out.push_str(text);
+        self.last_line = LastLine::Tokens;
+        let opens =
+            keyword.is_some_and(is_aggregate) || (top && macros.opens.binary_search(&at).is_ok());
+        if opens && top {
+            self.open_pending = true;
+        }
+        match kind {
+            TokenKind::Punct(b'(') => self.paren += 1,
+            TokenKind::Punct(b')') => self.paren = self.paren.saturating_sub(1),
+            _ => {}
+        }
+        // Outside parentheses a `-` or `+` can only be a sign; inside, it is
+        // one unless it follows an operand.
+        self.after_sign = matches!(kind, TokenKind::Punct(b'-') | TokenKind::Punct(b'+'))
+            && (self.paren == 0
+                || !matches!(
+                    self.prev,
+                    Some(TokenKind::Number | TokenKind::Ident | TokenKind::Punct(b')'))
+                ));
+        self.prev2 = self.prev;
+        self.prev = Some(kind);
+    }
+
+    fn finish(mut self) -> String {
+        self.flush_comments(self.item_start_level());
+        self.end_line();
+        self.out
+    }
 }

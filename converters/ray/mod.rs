@@ -8,4 +8,6 @@ pub mod format;
 pub mod lexical;
 
 pub use back::{write_scene, write_scene_reporting, WriteOptions};
-pub use format::{format_text, FormatOptions};
+pub use format::{
+    format_source, format_text, format_with, FormatOptions, FormatOutcome, LineEnding, MacroItems,
+};

@@ -6,7 +6,9 @@ use std::io::{self, Read, Write};
 use std::path::{Path, PathBuf};
 
 use clap::{ArgMatches, Args};
-use rayshade::converters::ray::{format_text, write_scene_reporting, FormatOptions, WriteOptions};
+use rayshade::converters::ray::{
+    format_source, write_scene_reporting, FormatOptions, WriteOptions,
+};
 use rayshade::converters::{write_atomically, OutputFile};
 use rayshade::diagnostic::render::{render_human, HumanOptions};
 use rayshade::diagnostic::{codes, Diagnostic, Diagnostics, Severity};
@@ -20,11 +22,13 @@ use super::{ColorChoice, EXIT_ERRORS, EXIT_FAILURE, EXIT_OK};
 /// Format .ray files: one item per line, aggregates indented, spacing
 /// normalised; comments, `#` directives and macro uses are kept as written.
 ///
-/// Only white space changes, so the scene stays the same. PATHs are files
-/// or folders (searched for *.ray); `-` formats standard input to standard
-/// output. Exit status: 0 done (or, with --check, nothing to change), 1
-/// --check found files to change (or --expand found errors), 2 a file could
-/// not be read or written.
+/// Only white space changes, so the scene stays the same. A file that does
+/// not parse (a syntax, lexical or preprocessor error) is not formatted: its
+/// errors are shown and it is left as it is. PATHs are files or folders
+/// (searched for *.ray); `-` formats standard input to standard output.
+/// Exit status: 0 done (with --check or --diff: nothing would change), 1
+/// --check or --diff found files to change, or a file was left alone for
+/// its errors, 2 a file could not be read or written.
 #[derive(Args, Debug)]
 pub struct FmtArgs {
     /// Files or folders to format; `-` for standard input.
@@ -35,7 +39,8 @@ pub struct FmtArgs {
     #[arg(long)]
     pub check: bool,
 
-    /// Change nothing; print a unified diff of what would change.
+    /// Change nothing; print a unified diff of what would change (headers as
+    /// `lint --diff` writes them) and exit 1 if anything would.
     #[arg(long)]
     pub diff: bool,
 
@@ -93,19 +98,73 @@ fn collect(paths: &[PathBuf], diags: &mut Diagnostics) -> Vec<PathBuf> {
     out
 }
 
-/// Standard input as one in-memory file, for `--expand` of `-`.
-struct StdinLoader<'a> {
+/// The text already read (a file or standard input) as the main file, so
+/// that what is checked is what is formatted; includes from disk.
+struct MainText<'a> {
+    path: &'a Path,
     text: &'a str,
 }
 
-impl FileLoader for StdinLoader<'_> {
+impl FileLoader for MainText<'_> {
     fn load(&self, path: &Path) -> io::Result<Vec<u8>> {
-        if path == Path::new("<stdin>") {
+        if path == self.path {
             Ok(self.text.as_bytes().to_vec())
         } else {
             FsLoader.load(path)
         }
     }
+}
+
+/// Shows the errors among `diagnostics` on standard error, then `verdict`
+/// (what happens to the file because of them).
+fn show_errors(
+    map: &SourceMap,
+    diagnostics: Diagnostics,
+    verdict: Diagnostic,
+    human: &HumanOptions,
+) {
+    let mut errors = Diagnostics::new();
+    for d in diagnostics.into_vec() {
+        if d.severity == Severity::Error {
+            errors.push(d);
+        }
+    }
+    errors.push(verdict);
+    let _ = io::stderr().write_all(render_human(map, &errors, human).as_bytes());
+}
+
+fn cannot_read(path: &Path, error: &io::Error) -> Diagnostic {
+    Diagnostic::new(
+        codes::IO_ERROR,
+        format!("cannot read `{}`: {error}", path.display()),
+    )
+}
+
+/// The text of one file formatted, or `None` if it does not parse: then
+/// its errors are shown and the file is left as it is, as rustfmt does.
+fn formatted_text(
+    path: &Path,
+    loader: &MainText<'_>,
+    load: &LoadOptions,
+    diags: &mut Diagnostics,
+    human: &HumanOptions,
+) -> Option<String> {
+    let outcome = match format_source(path, loader, &load.preprocess, &FormatOptions::default()) {
+        Ok(o) => o,
+        Err(e) => {
+            diags.push(cannot_read(path, &e.error));
+            return None;
+        }
+    };
+    if outcome.formatted.is_none() {
+        let verdict = Diagnostic::new(
+            codes::FMT_UNPARSABLE,
+            format!("`{}` does not parse; it is left as it is", path.display()),
+        )
+        .with_help("fix the errors above, then run `rayshade fmt` again");
+        show_errors(&outcome.unit.map, outcome.diagnostics, verdict, human);
+    }
+    outcome.formatted
 }
 
 /// The formatted text of one file, or `None` if it could not be made
@@ -118,37 +177,27 @@ fn formatted(
     diags: &mut Diagnostics,
     human: &HumanOptions,
 ) -> Option<String> {
+    let loader = MainText { path, text };
     if !args.expand {
-        return Some(format_text(text, &FormatOptions::default()));
+        return formatted_text(path, &loader, load, diags, human);
     }
-    let loader = StdinLoader { text };
     let loaded = match load_scene_with(path, &loader, load) {
         Ok(l) => l,
         Err(e) => {
-            diags.push(Diagnostic::new(
-                codes::IO_ERROR,
-                format!("cannot read `{}`: {}", path.display(), e.error),
-            ));
+            diags.push(cannot_read(path, &e.error));
             return None;
         }
     };
     let mut scene_diags = loaded.diagnostics;
     if scene_diags.has_errors() {
-        let mut only_errors = Diagnostics::new();
-        for d in scene_diags.into_vec() {
-            if d.severity == Severity::Error {
-                only_errors.push(d);
-            }
-        }
-        let _ =
-            io::stderr().write_all(render_human(&loaded.unit.map, &only_errors, human).as_bytes());
-        diags.push(Diagnostic::new(
+        let verdict = Diagnostic::new(
             codes::FMT_UNPARSABLE,
             format!(
                 "`{}` has errors; --expand needs a scene that reads cleanly, the file is left as it is",
                 path.display()
             ),
-        ));
+        );
+        show_errors(&loaded.unit.map, scene_diags, verdict, human);
         return None;
     }
     let text = write_scene_reporting(
@@ -192,7 +241,7 @@ pub fn run(args: &FmtArgs, matches: &ArgMatches) -> u8 {
     let files = collect(&args.paths, &mut diags);
     let mut changed: Vec<String> = Vec::new();
     let mut failed = false;
-    let mut scene_errors = false;
+    let mut refused = 0usize;
     let mut stdout = io::stdout().lock();
     for path in &files {
         let stdin = path.as_os_str() == "-";
@@ -241,7 +290,7 @@ pub fn run(args: &FmtArgs, matches: &ArgMatches) -> u8 {
             path.clone()
         };
         let Some(out) = formatted(&name, &text, args, &load, &mut diags, &human) else {
-            scene_errors = true;
+            refused += 1;
             continue;
         };
         let shown = name.display().to_string();
@@ -249,17 +298,9 @@ pub fn run(args: &FmtArgs, matches: &ArgMatches) -> u8 {
             changed.push(shown.clone());
         }
         if args.diff {
-            if out != text {
-                let _ = stdout.write_all(
-                    rayshade::text_diff::unified_diff(
-                        &format!("a/{shown}"),
-                        &format!("b/{shown}"),
-                        &text,
-                        &out,
-                    )
-                    .as_bytes(),
-                );
-            }
+            // The headers lint --diff writes: the path as given, twice.
+            let diff = rayshade::text_diff::unified_diff(&shown, &shown, &text, &out);
+            let _ = stdout.write_all(diff.as_bytes());
         } else if args.check {
             if out != text {
                 let _ = writeln!(stdout, "would reformat {shown}");
@@ -280,23 +321,30 @@ pub fn run(args: &FmtArgs, matches: &ArgMatches) -> u8 {
     let _ = stdout.flush();
     let _ = io::stderr().write_all(render_human(&SourceMap::new(), &diags, &human).as_bytes());
     let only_stdin = args.paths.len() == 1 && args.paths[0].as_os_str() == "-";
-    if !(args.diff || only_stdin) {
-        let verb = if args.check {
+    if !only_stdin {
+        let verb = if args.check || args.diff {
             "would reformat"
         } else {
             "reformatted"
         };
+        let refused = if refused == 0 {
+            String::new()
+        } else {
+            format!("; {refused} not formatted (errors)")
+        };
         let _ = writeln!(
             io::stderr(),
-            "{verb} {} of {} file{}",
+            "{verb} {} of {} file{}{refused}",
             changed.len(),
             files.len(),
-            if files.len() == 1 { "" } else { "s" }
+            if files.len() == 1 { "" } else { "s" },
         );
     }
+    // --check and --diff fail when something would change, as ruff and
+    // rustfmt do; a file that could not be formatted fails every mode.
     if failed {
         EXIT_FAILURE
-    } else if scene_errors || (args.check && !changed.is_empty()) {
+    } else if refused > 0 || ((args.check || args.diff) && !changed.is_empty()) {
         EXIT_ERRORS
     } else {
         EXIT_OK

@@ -241,7 +241,7 @@ codes! {
     DROPPED_NOT_WRITTEN = "RS974", "dropped-not-written", Info,
         "degenerate objects the reference drops are not written by the model writer";
     FMT_UNPARSABLE = "RS975", "fmt-unparsable", Error,
-        "a file `rayshade fmt --expand` leaves alone because the scene has errors";
+        "a file `rayshade fmt` leaves alone because it does not parse (with `--expand`: because the scene has errors)";
 }
 
 /// Looks a code up by number (`RS012`) or name (`missing-arguments`).
