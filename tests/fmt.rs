@@ -643,3 +643,183 @@ fn diff_headers_are_the_same_as_lints() {
         fmt.stderr
     );
 }
+
+// ------------------------------------------------------------ properties
+
+/// Items of a generated scene, as tokens (a macro call or a parenthesised
+/// expression is one token).
+const ITEMS: &[&[&str]] = &[
+    &["sphere", "1", "0", "0", "0"],
+    &["sphere", "red", "1", "-2", "0", "0"],
+    &["box", "0", "0", "0", "1", "1", "1"],
+    &["sphere", "1", "0", "0", "0", "translate", "1", "-2", "3"],
+    &[
+        "sphere", "1", "0", "0", "0", "texture", "marble", "scale", "2", "2", "2",
+    ],
+    &["sphere", "1", "0", "0", "0", "EXPAND(2)"],
+    &["sphere", "R", "0", "0", "(R * -2)"],
+    &[
+        "surface", "s", "diffuse", "1", "0", "0", "specular", ".5", ".5", ".5",
+    ],
+    &["BALL(1)"],
+    &["A"],
+    &["name", "n", "sphere", "1", "0", "0", "0"],
+];
+
+/// Items that only the top level takes.
+const TOP_ITEMS: &[&[&str]] = &[
+    &["light", "1", "point", "0", "0", "5"],
+    &["eyep", "0", "-10", "0"],
+    &["screen", "64", "48"],
+    &["define", "k", "(1 + 2)"],
+];
+
+/// Aggregate heads and the `end`s that close them.
+const OPENS: &[(&[&str], &[&str])] = &[
+    (&["list"], &["end"]),
+    (
+        &["grid", "2", "2", "2"],
+        &["end", "translate", "1", "0", "0"],
+    ),
+    (&["GROUP"], &["DONE"]),
+    (&["name", "g", "list"], &["end"]),
+];
+
+/// What may stand between two tokens: white space, comments of each kind.
+const GAPS: &[&str] = &[
+    " ",
+    " ",
+    " ",
+    "  ",
+    "\t",
+    "\n",
+    "\n",
+    "\n\n",
+    "\n\n\n",
+    " /* c */ ",
+    "/* d */",
+    " /* e */\n",
+    "\n/* own */\n",
+    "\n  /* a */ /* b */\n",
+    " // line\n",
+    "\n// own line\n",
+    " /* two\n lines */ ",
+    "\n#if 1\n",
+];
+
+const PRELUDE: &str = "#define BALL(x) sphere 1 x 0 0
+#define A sphere 2 0 0 0
+#define R 1.5
+#define EXPAND(x) scale x x x
+#define GROUP list
+#define DONE end
+surface red diffuse 1 0 0
+";
+
+/// A scene made of [`ITEMS`] in nested [`OPENS`], every token separated by
+/// a random [`GAPS`] entry; an `#if 1` gap gets its `#endif` at the next
+/// item start. `ending` 1 makes it CRLF, 2 makes only the first line CRLF.
+fn scene(choices: &[(usize, usize)], ending: usize) -> String {
+    let mut tokens: Vec<&str> = Vec::new();
+    let mut open: Vec<&[&str]> = Vec::new();
+    for &(what, _) in choices {
+        match what % 4 {
+            0 if !open.is_empty() => {
+                tokens.push("\u{0}");
+                tokens.extend(open.pop().into_iter().flatten());
+            }
+            1 if open.len() < 3 => {
+                let (head, end) = OPENS[what / 4 % OPENS.len()];
+                tokens.push("\u{0}");
+                tokens.extend(head);
+                tokens.push("\u{0}");
+                tokens.extend(ITEMS[what % ITEMS.len()]);
+                open.push(end);
+            }
+            2 if open.is_empty() => {
+                tokens.push("\u{0}");
+                tokens.extend(TOP_ITEMS[what / 4 % TOP_ITEMS.len()]);
+            }
+            _ => {
+                tokens.push("\u{0}");
+                tokens.extend(ITEMS[what / 4 % ITEMS.len()]);
+            }
+        }
+    }
+    while let Some(end) = open.pop() {
+        tokens.push("\u{0}");
+        tokens.extend(end);
+    }
+    let mut text = PRELUDE.to_string();
+    let mut gaps = choices.iter().map(|c| c.1).cycle();
+    let mut in_if = false;
+    for t in tokens {
+        if t == "\u{0}" {
+            // An item starts: close an open `#if`.
+            if in_if {
+                text.push_str("\n#endif\n");
+                in_if = false;
+            }
+            continue;
+        }
+        text.push_str(t);
+        let gap = GAPS[gaps.next().unwrap_or(0) % GAPS.len()];
+        if gap == "\n#if 1\n" {
+            if in_if {
+                text.push(' ');
+                continue;
+            }
+            in_if = true;
+        }
+        text.push_str(gap);
+    }
+    if in_if {
+        text.push_str("\n#endif\n");
+    }
+    match ending {
+        1 => text.replace('\n', "\r\n"),
+        2 => text.replacen('\n', "\r\n", 1),
+        _ => text,
+    }
+}
+
+/// The model of `text` as `main.ray`, errors or not (only white space
+/// differs between the two texts compared, so their errors are the same).
+fn model_of(text: &str) -> serde_json::Value {
+    let path = Path::new("main.ray");
+    let loaded = load_scene_with(path, &overlay(path, Some(text)), &LoadOptions::default())
+        .expect("in memory");
+    normalized(&loaded.scene)
+}
+
+proptest::proptest! {
+    #![proptest_config(crate::properties::config(200))]
+
+    /// Any generated scene: fmt accepts it, its output is a fixed point,
+    /// reads to the same model, keeps every comment in place, and has the
+    /// first line's ending throughout.
+    #[test]
+    fn generated_scenes_keep_their_model_and_comments(
+        choices in proptest::collection::vec((0usize..1000, 0usize..1000), 1..40),
+        ending in 0usize..3,
+    ) {
+        let text = scene(&choices, ending);
+        let path = Path::new("main.ray");
+        let options = LoadOptions::default();
+        let once = fmt_source(path, &text, &options);
+        proptest::prop_assert!(once.is_some(), "refused:\n{text}");
+        let once = once.unwrap_or_default();
+        let twice = fmt_source(path, &once, &options).unwrap_or_default();
+        proptest::prop_assert_eq!(&once, &twice, "not idempotent:\n{}", text);
+        if let Some(d) = first_difference(&model_of(&text), &model_of(&once), "") {
+            proptest::prop_assert!(false, "the scene changed at {d}:\n{text}\n---\n{once}");
+        }
+        if let Some(problem) = comments_out_of_place(&text, &once) {
+            proptest::prop_assert!(false, "{problem}:\n{text}\n---\n{once}");
+        }
+        let crlf = ending == 1 || ending == 2;
+        let lone_lf = once.replace("\r\n", "").contains('\n');
+        proptest::prop_assert_eq!(lone_lf, !crlf, "line endings:\n{}", once);
+        proptest::prop_assert_eq!(once.contains("\r\n"), crlf, "line endings:\n{}", once);
+    }
+}

@@ -619,7 +619,7 @@ fn check_all(main: &[u8], inc: &[u8], cpp: bool) -> Result<(), TestCaseError> {
     run().map_err(|e| TestCaseError::fail(format!("cpp {cpp}: {e}")))
 }
 
-fn config(cases: u32) -> Config {
+pub fn config(cases: u32) -> Config {
     Config {
         // PROPTEST_CASES, if set, wins (Config::default reads it).
         cases: if std::env::var_os("PROPTEST_CASES").is_some() {
