@@ -23,6 +23,7 @@ pub mod obj;
 pub mod ray;
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use crate::diagnostic::{codes, Diagnostic, Diagnostics, Severity};
 use crate::load::{load_scene, LoadOptions};
@@ -102,6 +103,47 @@ pub enum TextureFormat {
     Png,
 }
 
+/// Where a conversion says how far it is (`rayshade convert`'s progress
+/// bar on standard error).
+pub trait ConvertProgress: Send + Sync {
+    /// A stage begins: `what` names it ("tessellating", "writing x.obj");
+    /// `total` is its units of work (triangles), 0 when not counted.
+    fn stage(&self, what: &str, total: u64);
+    /// `n` more units of the current stage are done.
+    fn advance(&self, n: u64);
+}
+
+/// A shared [`ConvertProgress`] in the options; the default reports
+/// nothing.
+#[derive(Clone, Default)]
+pub struct Progress(Option<Arc<dyn ConvertProgress>>);
+
+impl Progress {
+    pub fn new(progress: Arc<dyn ConvertProgress>) -> Progress {
+        Progress(Some(progress))
+    }
+    pub fn stage(&self, what: &str, total: u64) {
+        if let Some(p) = &self.0 {
+            p.stage(what, total);
+        }
+    }
+    pub fn advance(&self, n: u64) {
+        if let Some(p) = &self.0 {
+            p.advance(n);
+        }
+    }
+}
+
+impl std::fmt::Debug for Progress {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(if self.0.is_some() {
+            "Progress(reported)"
+        } else {
+            "Progress(none)"
+        })
+    }
+}
+
 /// What the user asked for.
 #[derive(Clone, Debug, Default)]
 pub struct ConvertOptions {
@@ -124,6 +166,8 @@ pub struct ConvertOptions {
     pub expand: bool,
     /// `.ray` output from a mesh: the files its texture images become.
     pub texture_format: TextureFormat,
+    /// Where the stages and the written triangles are reported.
+    pub progress: Progress,
 }
 
 /// A file a back end produced: its path and contents.
@@ -326,6 +370,9 @@ pub fn convert(
             .filter(|p| !p.as_os_str().is_empty())
             .unwrap_or(Path::new("."))
     });
+    options
+        .progress
+        .stage(&format!("reading {}", input.display()), 0);
     let (scene, read_diags, images) = read_input_for(input, from, options, load, ray_dir);
     diags.extend(read_diags);
     let Some(scene) = scene else {
@@ -397,11 +444,21 @@ pub fn convert_scene(
         );
         return None;
     };
+    options.progress.stage("tessellating", 0);
     let meshes = mesh_scene(&scene, options, diags);
     if diags.has_errors() {
         return None;
     }
     scene.clear_object_graph();
+    options.progress.stage(
+        &format!("writing {}", output.display()),
+        if to == Format::Obj {
+            // The OBJ writer counts the triangles it writes.
+            meshes.expanded_triangles() as u64
+        } else {
+            0
+        },
+    );
     let files = match back.write(&scene, &meshes, options, output, diags) {
         Ok(f) => f,
         Err(m) => {
@@ -412,6 +469,7 @@ pub fn convert_scene(
     if diags.has_errors() {
         return None;
     }
+    options.progress.stage(&saving(&files), 0);
     match write_atomically(&files) {
         Ok(bytes) => Some(ConvertStats {
             triangles: meshes.expanded_triangles(),
@@ -442,6 +500,9 @@ fn write_ray(
         expand: options.expand,
         ..ray::WriteOptions::default()
     };
+    options
+        .progress
+        .stage(&format!("writing {}", output.display()), 0);
     let text = ray::write_scene_reporting(scene, &opts, diags);
     if diags.has_errors() {
         return None;
@@ -463,6 +524,12 @@ fn write_ray(
             None
         }
     }
+}
+
+/// The progress stage of writing `files` to disk.
+fn saving(files: &[OutputFile]) -> String {
+    let bytes: usize = files.iter().map(|f| f.bytes.len()).sum();
+    format!("saving {} MB", bytes.div_ceil(1_000_000))
 }
 
 fn same_file(a: &Path, b: &Path) -> bool {

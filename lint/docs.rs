@@ -5,6 +5,7 @@
 //! are stale and rewrites them with `RAYSHADE_BLESS=1`.
 
 use super::{Rule, RULES};
+use crate::diagnostic::docs::{capitalize, link_docs};
 
 const GENERATED: &str = "<!-- Generated from the rule's doc comment by \
 `rayshade::lint::docs`. Do not edit: run `RAYSHADE_BLESS=1 cargo test docs` \
@@ -55,22 +56,18 @@ pub fn rule_page(rule: &Rule) -> String {
     out
 }
 
-/// Every file of `docs/rules/`: `(file name, contents)`.
+/// Every file of `docs/rules/`: `(file name, contents)`. The pages'
+/// citations of `docs/*.md` become links relative to `docs/rules/`.
 pub fn rule_pages() -> Vec<(String, String)> {
     let mut pages: Vec<(String, String)> = RULES
         .iter()
-        .map(|r| (format!("{}.md", r.code.code), rule_page(r)))
+        .map(|r| {
+            let page: Vec<String> = rule_page(r).lines().map(|l| link_docs(l, "../")).collect();
+            (format!("{}.md", r.code.code), page.join("\n") + "\n")
+        })
         .collect();
     pages.push(("index.md".into(), index()));
     pages
-}
-
-fn capitalize(s: &str) -> String {
-    let mut c = s.chars();
-    match c.next() {
-        Some(f) => f.to_uppercase().collect::<String>() + c.as_str(),
-        None => String::new(),
-    }
 }
 
 /// The index page: the code table.

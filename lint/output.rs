@@ -64,11 +64,17 @@ fn rule_descriptors() -> (Vec<Value>, Vec<&'static str>) {
     let mut out = Vec::new();
     for c in codes::ALL {
         ids.push(c.code);
+        let page = crate::diagnostic::docs::page(c);
         out.push(json!({
             "id": c.code,
             "name": c.name,
             "shortDescription": { "text": c.summary },
-            "helpUri": format!("docs/diagnostics.md#{}", c.code.to_ascii_lowercase()),
+            "fullDescription": { "text": section(&page, "What it means") },
+            "help": { "text": page, "markdown": page },
+            "helpUri": doc_uri(&format!(
+                "docs/diagnostics.md#{}",
+                crate::diagnostic::docs::anchor(c)
+            )),
             "defaultConfiguration": { "level": level(c.severity.as_str()) },
             "properties": { "tags": ["front-end"] },
         }));
@@ -81,9 +87,9 @@ fn rule_descriptors() -> (Vec<Value>, Vec<&'static str>) {
             "id": c.code,
             "name": c.name,
             "shortDescription": { "text": c.summary },
-            "fullDescription": { "text": first_paragraph(&doc) },
+            "fullDescription": { "text": section(&doc, "What it does") },
             "help": { "text": doc, "markdown": doc },
-            "helpUri": format!("docs/rules/{}.md", c.code),
+            "helpUri": doc_uri(&format!("docs/rules/{}.md", c.code)),
             "defaultConfiguration": {
                 "level": level(c.severity.as_str()),
                 "enabled": r.status == super::Status::Stable,
@@ -98,10 +104,23 @@ fn rule_descriptors() -> (Vec<Value>, Vec<&'static str>) {
     (out, ids)
 }
 
-/// The text under `## What it does`.
-fn first_paragraph(doc: &str) -> String {
+/// Where a file of this repository (`docs/rules/RS101.md`, `README.md`)
+/// is published: under the package's `repository` URL when Cargo.toml
+/// names one, else the path relative to the repository's root (which is
+/// where SARIF viewers resolve a scanned repository's files).
+pub fn doc_uri(path: &str) -> String {
+    let repository = env!("CARGO_PKG_REPOSITORY").trim_end_matches('/');
+    if repository.is_empty() {
+        path.to_string()
+    } else {
+        format!("{repository}/blob/main/{path}")
+    }
+}
+
+/// The text under a page's `## {heading}`, on one line.
+fn section(doc: &str, heading: &str) -> String {
     let body = doc
-        .split("## What it does")
+        .split(&format!("## {heading}"))
         .nth(1)
         .unwrap_or(doc)
         .split("\n## ")
@@ -186,7 +205,7 @@ pub fn sarif_log(results: &[JsonDiagnostic], version: &str) -> Value {
             "tool": {
                 "driver": {
                     "name": "rayshade",
-                    "informationUri": "https://github.com/cek/rayshade4",
+                    "informationUri": doc_uri("README.md"),
                     "version": version,
                     "semanticVersion": version,
                     "rules": rules,
@@ -262,12 +281,5 @@ pub fn explain(key: &str) -> Option<String> {
         return Some(text.replace("\n\n\n", "\n\n") + "\n");
     }
     let c = codes::find(key)?;
-    Some(format!(
-        "# {} `{}`\n\nDefault severity: {}. Reported by the front end (`rayshade check` reports it \
-         too).\n\n{}.\n\nSee docs/diagnostics.md.\n",
-        c.code,
-        c.name,
-        c.severity.as_str(),
-        c.summary
-    ))
+    Some(crate::diagnostic::docs::page(&c))
 }

@@ -122,6 +122,7 @@ impl Backend for ObjWriter {
                 let (b, c) = if flip { (c, b) } else { (b, c) };
                 let _ = writeln!(obj, "f {a}/{a}/{a} {b}/{b}/{b} {c}/{c}/{c}");
             }
+            options.progress.advance(m.triangles.len() as u64);
             nv += m.positions.len();
         });
         let mut mtl = String::new();

@@ -3,26 +3,19 @@
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 
-use clap::{ArgMatches, Args, ValueEnum};
+use clap::{ArgMatches, Args};
 use rayshade::diagnostic::render::{
     json_diagnostics, render_diagnostic, render_human, HumanOptions, JsonDiagnostic,
 };
 use rayshade::diagnostic::{codes, Diagnostic, Diagnostics, Severity};
+use rayshade::lint::output;
 use rayshade::load::{load_scene, LoadOptions};
 use rayshade::scene::dump::write_dump;
 use rayshade::span::SourceMap;
 
 use super::input::InputArgs;
+use super::report::DiagnosticFormat as Format;
 use super::{ColorChoice, EXIT_ERRORS, EXIT_FAILURE, EXIT_OK};
-
-/// Output format of the diagnostics.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum Format {
-    /// Rendered reports on standard error, with a summary line.
-    Human,
-    /// One JSON array of diagnostic objects on standard output.
-    Json,
-}
 
 /// Read scenes and report every problem.
 ///
@@ -33,11 +26,17 @@ pub enum Format {
 #[derive(Args, Debug)]
 pub struct CheckArgs {
     /// Scene files, or folders to search for `*.ray` files.
-    #[arg(required = true, value_name = "FILE_OR_DIR")]
+    #[arg(required_unless_present = "explain", value_name = "FILE_OR_DIR")]
     pub paths: Vec<PathBuf>,
 
-    /// How to write diagnostics: `human` to standard error, `json` (an array
-    /// of objects, see docs/diagnostics.md) to standard output.
+    /// Print the page of a diagnostic code (RS012, or its name
+    /// `missing-arguments`; lint rules too) and exit.
+    #[arg(long, value_name = "CODE")]
+    pub explain: Option<String>,
+
+    /// How to write diagnostics: `human` to standard error; `json` (an
+    /// array of objects, see docs/diagnostics.md), `sarif` (2.1.0) or
+    /// `github` (workflow commands) to standard output.
     #[arg(long, value_enum, default_value_t = Format::Human)]
     pub format: Format,
 
@@ -85,6 +84,8 @@ struct Reporter {
     stdout: io::BufWriter<io::Stdout>,
     /// Items already written into the JSON array on standard output.
     written: usize,
+    /// Every diagnostic of the run, for the one SARIF log at the end.
+    sarif: Vec<JsonDiagnostic>,
     files: usize,
     errors: usize,
     warnings: usize,
@@ -129,6 +130,13 @@ impl Reporter {
             let close: &[u8] = if self.written == 0 { b"]\n" } else { b"\n]\n" };
             self.out(|w| w.write_all(close));
         }
+        if self.format == Format::Sarif && !self.dump {
+            let log = output::sarif_log(&self.sarif, env!("CARGO_PKG_VERSION"));
+            self.out(|w| {
+                serde_json::to_writer_pretty(&mut *w, &log).map_err(io::Error::from)?;
+                w.write_all(b"\n")
+            });
+        }
         self.out(|w| w.flush());
     }
 
@@ -137,22 +145,30 @@ impl Reporter {
     fn report(&mut self, map: &SourceMap, diags: &Diagnostics, fallback_file: Option<&str>) {
         self.errors += diags.error_count();
         self.warnings += diags.warning_count();
+        if self.format == Format::Human || self.dump {
+            let text = render_human(map, diags, &self.human);
+            eprint_safe(&text);
+            return;
+        }
+        let mut list = json_diagnostics(map, diags, self.min_severity);
+        if let Some(file) = fallback_file {
+            for d in list.iter_mut().filter(|d| d.location.file.is_none()) {
+                d.location.file = Some(file.to_string());
+            }
+        }
         match self.format {
-            Format::Json if !self.dump => {
-                let mut list = json_diagnostics(map, diags, self.min_severity);
-                if let Some(file) = fallback_file {
-                    for d in list.iter_mut().filter(|d| d.location.file.is_none()) {
-                        d.location.file = Some(file.to_string());
-                    }
-                }
+            Format::Json => {
                 for d in list {
                     self.json_item(&d);
                 }
             }
-            _ => {
-                let text = render_human(map, diags, &self.human);
-                eprint_safe(&text);
+            Format::Sarif => self.sarif.extend(list),
+            Format::Github => {
+                let lines = output::github_lines(&list);
+                self.out(|w| w.write_all(lines.as_bytes()));
             }
+            // Written above.
+            Format::Human => {}
         }
     }
 
@@ -232,6 +248,9 @@ pub(super) fn eprint_safe(text: &str) {
 
 /// Runs `rayshade check`; returns the exit status.
 pub fn run(args: &CheckArgs, matches: &ArgMatches) -> u8 {
+    if let Some(key) = &args.explain {
+        return super::report::explain(key);
+    }
     let input = args.input.to_options(matches);
     let min_severity = super::shown_severity(args.quiet);
     let color = args.format == Format::Human && args.color.for_stderr();
@@ -244,6 +263,7 @@ pub fn run(args: &CheckArgs, matches: &ArgMatches) -> u8 {
         min_severity,
         stdout: io::BufWriter::new(io::stdout()),
         written: 0,
+        sarif: Vec::new(),
         files: 0,
         errors: 0,
         warnings: 0,

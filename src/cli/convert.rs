@@ -2,18 +2,21 @@
 //! picked by the output's extension (see docs/export.md); a mesh (OBJ,
 //! glTF, NFF) into a scene (docs/import.md).
 
-use std::io::{self, Write};
+use std::io::{self, IsTerminal};
 use std::path::PathBuf;
+use std::sync::Arc;
 
 use clap::{ArgMatches, Args, ValueEnum};
-use rayshade::converters::{convert, ConvertOptions, Format, TextureFormat, Up};
-use rayshade::diagnostic::render::render_human;
+use rayshade::converters::{
+    convert, ConvertOptions, ConvertProgress, ConvertStats, Format, Progress, TextureFormat, Up,
+};
 use rayshade::diagnostic::{codes, Diagnostic, Diagnostics, Severity};
 use rayshade::load::LoadOptions;
 use rayshade::proc::tessellate::{Chord, Tolerance};
 use rayshade::span::SourceMap;
 
 use super::input::InputArgs;
+use super::report::{RunOutput, SummaryFormat};
 use super::{ColorChoice, EXIT_ERRORS, EXIT_FAILURE, EXIT_OK};
 
 /// Which axis is up in the output.
@@ -106,12 +109,91 @@ pub struct ConvertArgs {
     #[arg(long, value_enum, value_name = "WHEN", default_value_t = ColorChoice::Auto)]
     pub color: ColorChoice,
 
-    /// Show only errors and warnings, and no summary line.
+    /// Show only errors and warnings, no progress bar and no summary line.
     #[arg(short, long)]
     pub quiet: bool,
 
+    /// How to write diagnostics and the summary: `human` to standard
+    /// error; `json` (one object, see docs/diagnostics.md) to standard
+    /// output.
+    #[arg(long, value_enum, default_value_t = SummaryFormat::Human)]
+    pub format: SummaryFormat,
+
+    /// Keep at most N errors of the scene; later ones are counted, not
+    /// shown.
+    #[arg(
+        long,
+        value_name = "N",
+        default_value_t = Diagnostics::DEFAULT_CAP as u32,
+        value_parser = clap::value_parser!(u32).range(1..)
+    )]
+    pub max_errors: u32,
+
     #[command(flatten)]
     pub input_args: InputArgs,
+}
+
+/// The summary of `--format json`: the files written and their figures
+/// (the triangle, mesh and material counts are 0 for `.ray` output).
+#[derive(serde::Serialize)]
+struct JsonSummary {
+    files: Vec<String>,
+    triangles: usize,
+    stored_triangles: usize,
+    nodes: usize,
+    meshes: usize,
+    materials: usize,
+    bytes: u64,
+}
+
+impl JsonSummary {
+    fn of(s: &ConvertStats) -> JsonSummary {
+        JsonSummary {
+            files: s.files.iter().map(|f| f.display().to_string()).collect(),
+            triangles: s.triangles,
+            stored_triangles: s.stored_triangles,
+            nodes: s.nodes,
+            meshes: s.meshes,
+            materials: s.materials,
+            bytes: s.bytes,
+        }
+    }
+}
+
+/// The progress bar on standard error: a spinner with the stage and the
+/// time taken, and a bar where the stage counts its work (the triangles
+/// of an OBJ file).
+struct Bar(indicatif::ProgressBar);
+
+impl Bar {
+    /// A bar when standard error is a terminal and `-q` was not given.
+    fn for_stderr(quiet: bool) -> Option<Arc<Bar>> {
+        if quiet || !io::stderr().is_terminal() {
+            return None;
+        }
+        let bar = indicatif::ProgressBar::new_spinner();
+        bar.enable_steady_tick(std::time::Duration::from_millis(120));
+        Some(Arc::new(Bar(bar)))
+    }
+}
+
+impl ConvertProgress for Bar {
+    fn stage(&self, what: &str, total: u64) {
+        let template = if total > 0 {
+            "{spinner} [{elapsed_precise}] {msg} {bar:40} {percent}% (ETA {eta})"
+        } else {
+            "{spinner} [{elapsed_precise}] {msg}"
+        };
+        if let Ok(style) = indicatif::ProgressStyle::with_template(template) {
+            self.0.set_style(style);
+        }
+        self.0.set_length(total);
+        self.0.set_position(0);
+        self.0.set_message(what.to_string());
+    }
+    fn advance(&self, n: u64) {
+        self.0.inc(n);
+    }
 }
 
 fn parse_chord(s: &str) -> Result<Chord, String> {
@@ -119,15 +201,12 @@ fn parse_chord(s: &str) -> Result<Chord, String> {
         .ok_or_else(|| format!("`{s}` is not a positive length or percentage (e.g. 0.01 or 0.5%)"))
 }
 
-fn eprint_safe(text: &str) {
-    let _ = io::stderr().lock().write_all(text.as_bytes());
-}
-
 /// Runs `rayshade convert`; returns the exit status.
 pub fn run(args: &ConvertArgs, matches: &ArgMatches) -> u8 {
     let input = args.input_args.to_options(matches);
     let min_severity = super::shown_severity(args.quiet);
     let human = super::stderr_human(args.color.for_stderr(), min_severity);
+    let mut out = RunOutput::new("convert", args.format, human);
     let mut usage = Diagnostics::new();
     let usage_error = input.has_errors();
     for d in input.diagnostics {
@@ -150,11 +229,11 @@ pub fn run(args: &ConvertArgs, matches: &ArgMatches) -> u8 {
     if let Err(m) = tolerance.validate() {
         usage.push(Diagnostic::new(codes::UNSUPPORTED_CONVERSION, m));
     }
+    out.diagnostics(&SourceMap::new(), &usage, None);
     if usage_error || usage.has_errors() {
-        eprint_safe(&render_human(&SourceMap::new(), &usage, &human));
-        return EXIT_FAILURE;
+        return out.finish::<JsonSummary>(EXIT_FAILURE, None);
     }
-    eprint_safe(&render_human(&SourceMap::new(), &usage, &human));
+    let bar = Bar::for_stderr(args.quiet);
     let options = ConvertOptions {
         tolerance,
         up: match args.up {
@@ -176,22 +255,32 @@ pub fn run(args: &ConvertArgs, matches: &ArgMatches) -> u8 {
             TextureFileFormat::Mtv => TextureFormat::Mtv,
             TextureFileFormat::Png => TextureFormat::Png,
         },
+        progress: match &bar {
+            Some(b) => Progress::new(b.clone()),
+            None => Progress::default(),
+        },
     };
     let load = LoadOptions {
         preprocess: input.preprocess,
+        max_errors: Some(args.max_errors as usize),
         ..LoadOptions::default()
     };
     let mut outcome = convert(&args.input, &args.output, &options, &load);
+    if let Some(b) = &bar {
+        b.0.finish_and_clear();
+    }
     outcome.diagnostics.sort();
     let empty = SourceMap::new();
     let map = outcome.source.as_ref().map(|u| &u.map).unwrap_or(&empty);
-    eprint_safe(&render_human(map, &outcome.diagnostics, &human));
-    match outcome.stats {
+    let file = args.input.display().to_string();
+    out.diagnostics(map, &outcome.diagnostics, Some(&file));
+    let code = exit_code(&outcome.stats, &outcome.diagnostics);
+    match &outcome.stats {
         Some(s) => {
             if !args.quiet && Format::from_path(&args.output) == Some(Format::Ray) {
                 // With the images an imported mesh embeds, written beside.
                 let files: Vec<String> = s.files.iter().map(|f| f.display().to_string()).collect();
-                eprint_safe(&format!(
+                out.note(&format!(
                     "wrote {}: {} nodes, {} bytes; {}\n",
                     files.join(", "),
                     s.nodes,
@@ -200,7 +289,7 @@ pub fn run(args: &ConvertArgs, matches: &ArgMatches) -> u8 {
                 ));
             } else if !args.quiet {
                 let files: Vec<String> = s.files.iter().map(|f| f.display().to_string()).collect();
-                eprint_safe(&format!(
+                out.note(&format!(
                     "wrote {}: {} triangles ({} stored), {} nodes, {} meshes, {} materials, {} bytes; {}\n",
                     files.join(", "),
                     s.triangles,
@@ -212,25 +301,33 @@ pub fn run(args: &ConvertArgs, matches: &ArgMatches) -> u8 {
                     counted(outcome.diagnostics.warning_count(), "warning")
                 ));
             }
-            EXIT_OK
         }
         None => {
-            let usage_or_io = outcome.diagnostics.iter().any(|d| {
-                d.severity == Severity::Error
-                    && (d.code == codes::UNSUPPORTED_CONVERSION || d.code == codes::IO_ERROR)
-            });
             if !args.quiet {
-                eprint_safe(&format!(
+                out.note(&format!(
                     "nothing written: {}\n",
                     counted(outcome.diagnostics.error_count(), "error")
                 ));
             }
-            if usage_or_io {
-                EXIT_FAILURE
-            } else {
-                EXIT_ERRORS
-            }
         }
+    }
+    out.finish(code, outcome.stats.as_ref().map(JsonSummary::of))
+}
+
+/// 0 written; 2 nothing written for a usage or I/O problem; 1 nothing
+/// written because the scene has errors.
+fn exit_code(stats: &Option<ConvertStats>, diags: &Diagnostics) -> u8 {
+    if stats.is_some() {
+        return EXIT_OK;
+    }
+    let usage_or_io = diags.iter().any(|d| {
+        d.severity == Severity::Error
+            && (d.code == codes::UNSUPPORTED_CONVERSION || d.code == codes::IO_ERROR)
+    });
+    if usage_or_io {
+        EXIT_FAILURE
+    } else {
+        EXIT_ERRORS
     }
 }
 

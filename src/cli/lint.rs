@@ -14,7 +14,7 @@ use std::collections::{BTreeMap, HashMap};
 use std::io::{self, IsTerminal, Write};
 use std::path::{Path, PathBuf};
 
-use clap::{ArgMatches, Args, ValueEnum};
+use clap::{ArgMatches, Args};
 use rayshade::diagnostic::render::{
     json_diagnostics, render_diagnostic, render_human, HumanOptions, JsonDiagnostic,
 };
@@ -29,18 +29,8 @@ use super::check::{eprint_safe, expand_paths, io_help, Input};
 use super::input::InputArgs;
 use super::{ColorChoice, EXIT_ERRORS, EXIT_FAILURE, EXIT_OK};
 
-/// Output format of `lint`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum LintFormat {
-    /// Rendered reports on standard error, with a summary line.
-    Human,
-    /// One JSON array of diagnostic objects on standard output.
-    Json,
-    /// One SARIF 2.1.0 log on standard output.
-    Sarif,
-    /// GitHub Actions workflow commands on standard output.
-    Github,
-}
+// Output format of `lint`: the same as `check`'s.
+use super::report::DiagnosticFormat as LintFormat;
 
 /// Find what makes scenes render wrong.
 ///
@@ -57,7 +47,8 @@ pub struct LintArgs {
     #[arg(value_name = "FILE_OR_DIR", required_unless_present = "explain")]
     pub paths: Vec<PathBuf>,
 
-    /// Print the documentation of a rule (RS101 or its name) and exit.
+    /// Print the page of a rule or diagnostic code (RS101, RS012, or a
+    /// name) and exit.
     #[arg(long, value_name = "CODE")]
     pub explain: Option<String>,
 
@@ -185,19 +176,7 @@ fn sev_index(s: Severity) -> usize {
 /// Runs `rayshade lint`; returns the exit status.
 pub fn run(args: &LintArgs, matches: &ArgMatches) -> u8 {
     if let Some(key) = &args.explain {
-        return match output::explain(key) {
-            Some(text) => {
-                let mut out = io::stdout().lock();
-                let _ = out.write_all(text.as_bytes());
-                EXIT_OK
-            }
-            None => {
-                eprint_safe(&format!(
-                    "error: `{key}` is not a lint rule or a diagnostic code (see docs/rules/index.md)\n"
-                ));
-                EXIT_FAILURE
-            }
-        };
+        return super::report::explain(key);
     }
     let input = args.input.to_options(matches);
     let min_severity = super::shown_severity(args.quiet);

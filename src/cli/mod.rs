@@ -15,6 +15,7 @@ mod fmt;
 mod input;
 mod lint;
 mod render;
+mod report;
 mod verify;
 
 use std::io::IsTerminal;

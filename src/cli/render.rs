@@ -13,8 +13,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 
 use clap::{ArgAction, ArgMatches, Args};
-use rayshade::diagnostic::render::{render_human, HumanOptions};
-use rayshade::diagnostic::{Diagnostics, Severity};
+use rayshade::diagnostic::{codes, Diagnostics, Severity};
 use rayshade::load::{load_scene, LoadOptions, Loaded};
 use rayshade::render::camera::Eye;
 use rayshade::render::output::{encode, numbered, write_atomic, Format};
@@ -22,6 +21,7 @@ use rayshade::render::{render, Mode, Progress, RenderOptions};
 use rayshade::syntax::preprocess::ReadError;
 
 use super::input::InputArgs;
+use super::report::{RunOutput, SummaryFormat};
 use super::{ColorChoice, EXIT_ERRORS, EXIT_FAILURE, EXIT_OK};
 
 /// Render a scene as the original rayshade 4.0.6 does, pixel for pixel.
@@ -186,18 +186,67 @@ pub struct RenderArgs {
     #[arg(long, value_enum, value_name = "WHEN", default_value_t = ColorChoice::Auto)]
     pub color: ColorChoice,
 
+    /// How to write diagnostics and the summary: `human` to standard
+    /// error; `json` (one object, see docs/diagnostics.md) to standard
+    /// output, which then cannot hold the image (name a file with -O).
+    #[arg(long, value_enum, default_value_t = SummaryFormat::Human)]
+    pub format: SummaryFormat,
+
+    /// Keep at most N errors of the scene; later ones are counted, not
+    /// shown.
+    #[arg(
+        long,
+        value_name = "N",
+        default_value_t = Diagnostics::DEFAULT_CAP as u32,
+        value_parser = clap::value_parser!(u32).range(1..)
+    )]
+    pub max_errors: u32,
+
     #[command(flatten)]
     pub input: InputArgs,
+}
+
+/// The summary of `--format json`: the files written and the run's
+/// figures.
+#[derive(serde::Serialize)]
+struct JsonSummary {
+    files: Vec<String>,
+    frames: usize,
+    width: usize,
+    height: usize,
+    seconds: f64,
+    /// Whether the reference's random stream was reproduced (not `--fast`).
+    exact: bool,
+    eye_rays: u64,
+    shadow_rays: u64,
+    reflected_rays: u64,
+    refracted_rays: u64,
+    supersampled_pixels: u64,
+}
+
+impl JsonSummary {
+    fn of(r: &rayshade::render::Rendered, files: Vec<String>) -> JsonSummary {
+        let first = r.frames.first();
+        JsonSummary {
+            files,
+            frames: r.frames.len(),
+            width: first.map_or(0, |f| f.width),
+            height: first.map_or(0, |f| f.height),
+            seconds: r.seconds,
+            exact: r.exact,
+            eye_rays: r.stats.eye_rays,
+            shadow_rays: r.stats.shadow_rays,
+            reflected_rays: r.stats.reflected_rays,
+            refracted_rays: r.stats.refracted_rays,
+            supersampled_pixels: r.stats.supersampled,
+        }
+    }
 }
 
 /// Where the image goes.
 enum Sink {
     Stdout,
     File(PathBuf),
-}
-
-fn eprint_safe(text: &str) {
-    let _ = io::stderr().lock().write_all(text.as_bytes());
 }
 
 /// A progress bar with ETA on standard error.
@@ -314,7 +363,8 @@ pub(super) fn load_for_tracing(
     input_args: &InputArgs,
     scene: &Path,
     matches: &ArgMatches,
-    human: &HumanOptions,
+    max_errors: u32,
+    out: &mut RunOutput,
 ) -> Result<Loaded, u8> {
     let input = input_args.to_options(matches);
     if input.has_errors() {
@@ -322,22 +372,22 @@ pub(super) fn load_for_tracing(
         for x in input.diagnostics {
             d.push(x);
         }
-        eprint_safe(&render_human(&Default::default(), &d, human));
+        out.diagnostics(&Default::default(), &d, None);
         return Err(EXIT_FAILURE);
     }
     let mut options = LoadOptions {
         preprocess: input.preprocess,
+        max_errors: Some(max_errors as usize),
         ..LoadOptions::default()
     };
     options.lower.data_file_severity = Severity::Error;
     let mut loaded = match load_input(scene, &options) {
         Ok(l) => l,
         Err(e) => {
-            eprint_safe(&format!(
-                "error: cannot read `{}`: {}\n",
-                e.path.display(),
-                e.error
-            ));
+            out.error(
+                codes::IO_ERROR,
+                format!("cannot read `{}`: {}", e.path.display(), e.error),
+            );
             return Err(EXIT_FAILURE);
         }
     };
@@ -374,23 +424,25 @@ fn load_input(path: &Path, options: &LoadOptions) -> Result<Loaded, ReadError> {
 
 fn run_mode(args: &RenderArgs, matches: &ArgMatches, dropin: bool) -> u8 {
     let human = super::stderr_human(args.color.for_stderr(), super::shown_severity(args.quiet));
+    let mut out = RunOutput::new("render", args.format, human);
     if let Some(n) = args.threads {
         // Only fails if a pool exists already; the default one is then used.
         let _ = rayon::ThreadPoolBuilder::new()
             .num_threads(n.max(1))
             .build_global();
     }
-    let loaded = match load_for_tracing(&args.input, &args.scene, matches, &human) {
-        Ok(l) => l,
-        Err(code) => return code,
-    };
-    let text = render_human(&loaded.unit.map, &loaded.diagnostics, &human);
+    let loaded =
+        match load_for_tracing(&args.input, &args.scene, matches, args.max_errors, &mut out) {
+            Ok(l) => l,
+            Err(code) => return out.finish::<JsonSummary>(code, None),
+        };
+    let scene_name = args.scene.display().to_string();
     if loaded.diagnostics.has_errors() {
-        eprint_safe(&text);
-        return EXIT_ERRORS;
+        out.diagnostics(&loaded.unit.map, &loaded.diagnostics, Some(&scene_name));
+        return out.finish::<JsonSummary>(EXIT_ERRORS, None);
     }
-    if !args.quiet {
-        eprint_safe(&text);
+    if !args.quiet || out.is_json() {
+        out.diagnostics(&loaded.unit.map, &loaded.diagnostics, Some(&scene_name));
     }
     let scene = &loaded.scene;
     // Output: -O, else the scene's `outfile`, else (render) SCENE.png or
@@ -413,14 +465,24 @@ fn run_mode(args: &RenderArgs, matches: &ArgMatches, dropin: bool) -> u8 {
     if let Sink::File(p) = &sink {
         if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
             if !dir.is_dir() {
-                eprint_safe(&format!(
-                    "error: cannot write `{}`: no folder `{}`\n",
-                    p.display(),
-                    dir.display()
-                ));
-                return EXIT_FAILURE;
+                out.error(
+                    codes::IO_ERROR,
+                    format!(
+                        "cannot write `{}`: no folder `{}`",
+                        p.display(),
+                        dir.display()
+                    ),
+                );
+                return out.finish::<JsonSummary>(EXIT_FAILURE, None);
             }
         }
+    } else if out.is_json() {
+        out.error(
+            codes::IO_ERROR,
+            "--format json writes its report to standard output, where the image would go; \
+             name the image file with -O",
+        );
+        return out.finish::<JsonSummary>(EXIT_FAILURE, None);
     }
     let opts = render_options(args);
     let show_bar = !args.quiet && io::stderr().is_terminal();
@@ -442,8 +504,8 @@ fn run_mode(args: &RenderArgs, matches: &ArgMatches, dropin: bool) -> u8 {
             if let Some(b) = &bar.bar {
                 b.abandon();
             }
-            eprint_safe(&format!("error: {e}\n"));
-            return EXIT_ERRORS;
+            out.error(codes::INVALID_OPTION, e.to_string());
+            return out.finish::<JsonSummary>(EXIT_ERRORS, None);
         }
     };
     if let Some(b) = &bar.bar {
@@ -455,37 +517,41 @@ fn run_mode(args: &RenderArgs, matches: &ArgMatches, dropin: bool) -> u8 {
         let bytes = encode(frame, fmt, gamma)?;
         write_atomic(path, &bytes).map_err(|e| format!("cannot write `{}`: {e}", path.display()))
     };
+    let mut written = Vec::new();
     match &sink {
         Sink::Stdout => {
-            let mut out = io::stdout().lock();
+            let mut stdout = io::stdout().lock();
             for f in &rendered.frames {
                 let bytes = match encode(f, Format::Mtv, gamma) {
                     Ok(b) => b,
                     Err(e) => {
-                        eprint_safe(&format!("error: {e}\n"));
-                        return EXIT_FAILURE;
+                        out.error(codes::IO_ERROR, e);
+                        return out.finish::<JsonSummary>(EXIT_FAILURE, None);
                     }
                 };
-                if out.write_all(&bytes).is_err() {
+                if stdout.write_all(&bytes).is_err() {
                     return EXIT_FAILURE;
                 }
             }
-            let _ = out.flush();
+            let _ = stdout.flush();
         }
         Sink::File(p) => {
             let frames = &rendered.frames;
             let result = if frames.len() == 1 || dropin {
                 // The original truncates its output file at every frame:
                 // only the last one remains.
+                written.push(p.display().to_string());
                 frames.last().map(|f| write(p, f)).unwrap_or(Ok(()))
             } else {
-                frames
-                    .iter()
-                    .try_for_each(|f| write(&numbered(p, f.number), f))
+                frames.iter().try_for_each(|f| {
+                    let path = numbered(p, f.number);
+                    written.push(path.display().to_string());
+                    write(&path, f)
+                })
             };
             if let Err(e) = result {
-                eprint_safe(&format!("error: {e}\n"));
-                return EXIT_FAILURE;
+                out.error(codes::IO_ERROR, e);
+                return out.finish::<JsonSummary>(EXIT_FAILURE, None);
             }
         }
     }
@@ -497,16 +563,19 @@ fn run_mode(args: &RenderArgs, matches: &ArgMatches, dropin: bool) -> u8 {
         match &args.report_file {
             Some(f) => {
                 if let Err(e) = std::fs::write(f, report) {
-                    eprint_safe(&format!("error: cannot write `{}`: {e}\n", f.display()));
-                    return EXIT_FAILURE;
+                    out.error(
+                        codes::IO_ERROR,
+                        format!("cannot write `{}`: {e}", f.display()),
+                    );
+                    return out.finish::<JsonSummary>(EXIT_FAILURE, None);
                 }
             }
             None => {
                 if !(dropin && args.quiet) || args.stats {
-                    eprint_safe(&report);
+                    out.note(&report);
                 }
             }
         }
     }
-    EXIT_OK
+    out.finish(EXIT_OK, Some(JsonSummary::of(&rendered, written)))
 }

@@ -2,18 +2,18 @@
 //! tessellation with the same camera; a difference heat map and the PSNR
 //! (see docs/render.md, "Verification").
 
-use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 
 use clap::{ArgMatches, Args};
 use rayshade::converters::{mesh_scene, ConvertOptions};
-use rayshade::diagnostic::render::render_human;
+use rayshade::diagnostic::{codes, Diagnostics};
 use rayshade::proc::tessellate::{Chord, Tolerance};
 use rayshade::render::output::{encode, write_atomic, Format};
 use rayshade::render::verify::verify;
 use rayshade::render::{NoProgress, RenderOptions};
 
 use super::input::InputArgs;
+use super::report::{RunOutput, SummaryFormat};
 use super::{ColorChoice, EXIT_ERRORS, EXIT_FAILURE, EXIT_OK};
 
 /// Render a scene analytically and from its tessellated export, and
@@ -83,6 +83,22 @@ pub struct VerifyArgs {
     #[arg(long, value_enum, value_name = "WHEN", default_value_t = ColorChoice::Auto)]
     pub color: ColorChoice,
 
+    /// How to write diagnostics and the result: `human` (the PSNR line on
+    /// standard output, the rest on standard error); `json` (one object,
+    /// see docs/diagnostics.md) to standard output.
+    #[arg(long, value_enum, default_value_t = SummaryFormat::Human)]
+    pub format: SummaryFormat,
+
+    /// Keep at most N errors of the scene; later ones are counted, not
+    /// shown.
+    #[arg(
+        long,
+        value_name = "N",
+        default_value_t = Diagnostics::DEFAULT_CAP as u32,
+        value_parser = clap::value_parser!(u32).range(1..)
+    )]
+    pub max_errors: u32,
+
     #[command(flatten)]
     pub input: InputArgs,
 }
@@ -92,8 +108,24 @@ fn parse_chord(s: &str) -> Result<Chord, String> {
         .ok_or_else(|| format!("`{s}` is not a positive length or percentage (e.g. 0.01 or 0.5%)"))
 }
 
-fn eprint_safe(text: &str) {
-    let _ = io::stderr().lock().write_all(text.as_bytes());
+/// The result of `--format json`.
+#[derive(serde::Serialize)]
+struct JsonSummary {
+    /// `null` when the two renders are identical (an infinite PSNR).
+    psnr: Option<f64>,
+    min_psnr: f64,
+    pass: bool,
+    pixels: usize,
+    differing_pixels: usize,
+    /// The largest channel difference, 0 to 255.
+    max_difference: u8,
+    triangles: usize,
+    /// Infinite planes kept analytic in the tessellated render.
+    analytic_planes: usize,
+    /// Objects whose textures were left out of both renders.
+    untextured_objects: usize,
+    /// The heat map, then `--analytic` and `--tessellated` if given.
+    files: Vec<String>,
 }
 
 /// Writes a frame as PNG (or by extension), atomically.
@@ -105,9 +137,10 @@ fn write_image(path: &Path, frame: &rayshade::render::Frame, gamma: f64) -> Resu
 /// Runs `rayshade verify`; returns the exit status.
 pub fn run(args: &VerifyArgs, matches: &ArgMatches) -> u8 {
     let human = super::stderr_human(args.color.for_stderr(), super::shown_severity(args.quiet));
+    let mut out = RunOutput::new("verify", args.format, human);
     if !args.min_psnr.is_finite() && args.min_psnr != f64::INFINITY {
-        eprint_safe("error: --min-psnr must be a number of dB\n");
-        return EXIT_FAILURE;
+        out.error(codes::INVALID_OPTION, "--min-psnr must be a number of dB");
+        return out.finish::<JsonSummary>(EXIT_FAILURE, None);
     }
     let tolerance = Tolerance {
         chord: args.tolerance,
@@ -115,22 +148,29 @@ pub fn run(args: &VerifyArgs, matches: &ArgMatches) -> u8 {
         ..Tolerance::default()
     };
     if let Err(e) = tolerance.validate() {
-        eprint_safe(&format!("error: {e}\n"));
-        return EXIT_FAILURE;
+        out.error(codes::INVALID_OPTION, e);
+        return out.finish::<JsonSummary>(EXIT_FAILURE, None);
     }
     if let Some(n) = args.threads {
         let _ = rayon::ThreadPoolBuilder::new()
             .num_threads(n.max(1))
             .build_global();
     }
-    let mut loaded =
-        match super::render::load_for_tracing(&args.input, &args.scene, matches, &human) {
-            Ok(l) => l,
-            Err(code) => return code,
-        };
+    let loaded = super::render::load_for_tracing(
+        &args.input,
+        &args.scene,
+        matches,
+        args.max_errors,
+        &mut out,
+    );
+    let mut loaded = match loaded {
+        Ok(l) => l,
+        Err(code) => return out.finish::<JsonSummary>(code, None),
+    };
+    let scene_name = args.scene.display().to_string();
     if loaded.diagnostics.has_errors() {
-        eprint_safe(&render_human(&loaded.unit.map, &loaded.diagnostics, &human));
-        return EXIT_ERRORS;
+        out.diagnostics(&loaded.unit.map, &loaded.diagnostics, Some(&scene_name));
+        return out.finish::<JsonSummary>(EXIT_ERRORS, None);
     }
     let output = args.output.clone().unwrap_or_else(|| {
         Path::new(args.scene.file_name().unwrap_or_default()).with_extension("verify.png")
@@ -145,12 +185,15 @@ pub fn run(args: &VerifyArgs, matches: &ArgMatches) -> u8 {
     {
         if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
             if !dir.is_dir() {
-                eprint_safe(&format!(
-                    "error: cannot write `{}`: no folder `{}`\n",
-                    p.display(),
-                    dir.display()
-                ));
-                return EXIT_FAILURE;
+                out.error(
+                    codes::IO_ERROR,
+                    format!(
+                        "cannot write `{}`: no folder `{}`",
+                        p.display(),
+                        dir.display()
+                    ),
+                );
+                return out.finish::<JsonSummary>(EXIT_FAILURE, None);
             }
         }
     }
@@ -160,9 +203,9 @@ pub fn run(args: &VerifyArgs, matches: &ArgMatches) -> u8 {
     };
     let mesh = mesh_scene(&loaded.scene, &convert, &mut loaded.diagnostics);
     loaded.diagnostics.sort();
-    eprint_safe(&render_human(&loaded.unit.map, &loaded.diagnostics, &human));
+    out.diagnostics(&loaded.unit.map, &loaded.diagnostics, Some(&scene_name));
     if loaded.diagnostics.has_errors() {
-        return EXIT_ERRORS;
+        return out.finish::<JsonSummary>(EXIT_ERRORS, None);
     }
     let opts = RenderOptions {
         resolution: args.resolution.as_ref().map(|v| (v[0], v[1])),
@@ -172,8 +215,8 @@ pub fn run(args: &VerifyArgs, matches: &ArgMatches) -> u8 {
     let v = match verify(&loaded.scene, &mesh, &opts, args.cut_planes, &NoProgress) {
         Ok(v) => v,
         Err(e) => {
-            eprint_safe(&format!("error: {e}\n"));
-            return EXIT_ERRORS;
+            out.error(codes::INVALID_OPTION, e.to_string());
+            return out.finish::<JsonSummary>(EXIT_ERRORS, None);
         }
     };
     let mut writes = vec![(output.clone(), v.heat_map(), 1.0)];
@@ -185,17 +228,36 @@ pub fn run(args: &VerifyArgs, matches: &ArgMatches) -> u8 {
     }
     for (p, f, g) in &writes {
         if let Err(e) = write_image(p, f, *g) {
-            eprint_safe(&format!("error: {e}\n"));
-            return EXIT_FAILURE;
+            out.error(codes::IO_ERROR, e);
+            return out.finish::<JsonSummary>(EXIT_FAILURE, None);
         }
     }
     let pixels = v.analytic.width * v.analytic.height;
+    let pass = v.psnr >= args.min_psnr;
+    let code = if pass { EXIT_OK } else { EXIT_ERRORS };
+    if out.is_json() {
+        let summary = JsonSummary {
+            psnr: v.psnr.is_finite().then_some(v.psnr),
+            min_psnr: args.min_psnr,
+            pass,
+            pixels,
+            differing_pixels: v.differing,
+            max_difference: v.max_error,
+            triangles: v.triangles,
+            analytic_planes: v.planes,
+            untextured_objects: v.textured_nodes,
+            files: writes
+                .iter()
+                .map(|(p, _, _)| p.display().to_string())
+                .collect(),
+        };
+        return out.finish(code, Some(summary));
+    }
     let db = if v.psnr.is_infinite() {
         "∞".to_string()
     } else {
         format!("{:.2}", v.psnr)
     };
-    let pass = v.psnr >= args.min_psnr;
     println!(
         "PSNR {db} dB ({} of {pixels} pixels differ, largest difference {}/255; {} triangles){}",
         v.differing,
@@ -205,22 +267,18 @@ pub fn run(args: &VerifyArgs, matches: &ArgMatches) -> u8 {
     );
     if !args.quiet {
         if v.planes > 0 {
-            eprint_safe(&format!(
+            out.note(&format!(
                 "note: {} infinite plane(s) kept analytic in the tessellated render (--cut-planes: as exported)\n",
                 v.planes
             ));
         }
         if v.textured_nodes > 0 {
-            eprint_safe(&format!(
+            out.note(&format!(
                 "note: textures of {} object(s) were left out of both renders\n",
                 v.textured_nodes
             ));
         }
-        eprint_safe(&format!("heat map written to `{}`\n", output.display()));
+        out.note(&format!("heat map written to `{}`\n", output.display()));
     }
-    if pass {
-        EXIT_OK
-    } else {
-        EXIT_ERRORS
-    }
+    code
 }

@@ -5,8 +5,9 @@
 
 use super::codes;
 
-/// The text of `docs/diagnostics.md`: every code of [`codes::ALL`] with its
-/// name, default severity and summary.
+/// The text of `docs/diagnostics.md`: the table of every code of
+/// [`codes::ALL`] with its name, default severity and summary, the output
+/// formats, and every code's page ([`page`]).
 pub fn diagnostics_markdown() -> String {
     let mut out = String::new();
     out.push_str("# Diagnostic codes\n\n");
@@ -20,11 +21,14 @@ pub fn diagnostics_markdown() -> String {
          in human output (`RS012(missing-arguments)`) and in the `code` and `name` \
          fields of `--format json`. A code never changes meaning. The severity is \
          the default: some stages report a code at another severity (for example \
-         a missing data file is a warning for `check` and an error for `render`).\n\n",
+         a missing data file is a warning for `check` and an error for `render`). \
+         `rayshade check --explain CODE` (or `lint --explain`) prints a code's \
+         page below.\n\n",
     );
     out.push_str(
         "`RS0xx` codes belong to the front end (input, preprocessor, parser, scene \
-         model); the linter's rules will use `RS1xx` and up.\n",
+         model); `RS9xx` to conversion, import and the `.ray` writer. The linter's \
+         rules use `RS1xx` to `RS5xx`: see [`rules/index.md`](rules/index.md).\n",
     );
     out.push_str(JSON_FORMAT);
     let mut group: Option<&str> = None;
@@ -37,14 +41,107 @@ pub fn diagnostics_markdown() -> String {
             ));
         }
         out.push_str(&format!(
-            "| {} | `{}` | {} | {} |\n",
+            "| [{}](#{}) | `{}` | {} | {} |\n",
             code.code,
+            anchor(code),
             code.name,
             code.severity.as_str(),
             code.summary.replace('|', "\\|"),
         ));
     }
+    out.push_str("\n## Pages\n");
+    for code in codes::ALL {
+        out.push_str(&format!("\n<a id=\"{}\"></a>\n\n", anchor(code)));
+        // One level down: the pages are sections of this file.
+        let page = page(code);
+        for line in page.lines() {
+            if line.starts_with('#') {
+                out.push_str("##");
+            }
+            out.push_str(&link_docs(line, ""));
+            out.push('\n');
+        }
+    }
     out
+}
+
+/// The anchor of a code's page in `docs/diagnostics.md` (`rs012`).
+pub fn anchor(code: &codes::Code) -> String {
+    code.code.to_ascii_lowercase()
+}
+
+/// The page of a front-end code, as `--explain` prints it: title, default
+/// severity, summary and the doc comment of its constant in `codes.rs`
+/// (with the test's command lines taken off the example fences).
+pub fn page(code: &codes::Code) -> String {
+    let mut out = format!(
+        "# {} `{}`\n\nDefault severity: {}.\n\n{}.\n\n",
+        code.code,
+        code.name,
+        code.severity.as_str(),
+        capitalize(code.summary)
+    );
+    for line in codes::doc_source(code.code).unwrap_or_default().lines() {
+        let line = line.strip_prefix(' ').unwrap_or(line);
+        match line.strip_prefix("```") {
+            Some(info) if !info.is_empty() => {
+                out.push_str("```");
+                out.push_str(info.split_whitespace().next().unwrap_or(""));
+            }
+            _ => out.push_str(line),
+        }
+        out.push('\n');
+    }
+    out
+}
+
+/// Turns the plain citations `docs/NAME.md#anchor` of a page into Markdown
+/// links for a generated file; `up` is the way from that file's folder to
+/// `docs/` (`""` for `docs/` itself, `"../"` for `docs/rules/`). Text in
+/// code spans or fences is left alone.
+pub fn link_docs(line: &str, up: &str) -> String {
+    if line.starts_with("```") || line.starts_with("    ") {
+        return line.to_string();
+    }
+    let mut out = String::new();
+    let mut rest = line;
+    let mut in_code = false;
+    while let Some(i) = rest.find(['`', 'd']) {
+        let (before, after) = rest.split_at(i);
+        out.push_str(before);
+        if after.starts_with('`') {
+            in_code = !in_code;
+            out.push('`');
+            rest = &after[1..];
+            continue;
+        }
+        if !in_code && after.starts_with("docs/") {
+            let end = after
+                .find(|c: char| !(c.is_ascii_alphanumeric() || "/._-#".contains(c)))
+                .unwrap_or(after.len());
+            // A sentence's full stop is not part of the link.
+            let target = after[..end].trim_end_matches('.');
+            if target.contains(".md") {
+                let path = &target["docs/".len()..];
+                out.push_str(&format!("[{target}]({up}{path})"));
+                rest = &after[target.len()..];
+                continue;
+            }
+        }
+        out.push('d');
+        rest = &after[1..];
+    }
+    out.push_str(rest);
+    out
+}
+
+/// `s` with its first letter in upper case.
+pub(crate) fn capitalize(s: &str) -> String {
+    let mut c = s.chars();
+    match c.next() {
+        Some(f) => f.to_uppercase().collect::<String>() + c.as_str(),
+        None => String::new(),
+    }
 }
 
 /// The section a code is listed under, by its number range.
