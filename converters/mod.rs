@@ -329,7 +329,7 @@ pub fn convert(
     options: &ConvertOptions,
     load: &LoadOptions,
 ) -> ConvertOutcome {
-    let mut diags = Diagnostics::new();
+    let mut diags = Diagnostics::with_cap(load.max_errors.unwrap_or(Diagnostics::DEFAULT_CAP));
     let (from, to) = match check_pair(input, output) {
         Ok(p) => p,
         Err(d) => {

@@ -66,7 +66,8 @@ pub fn rule_pages() -> Vec<(String, String)> {
             (format!("{}.md", r.code.code), page.join("\n") + "\n")
         })
         .collect();
-    pages.push(("index.md".into(), index()));
+    let index: Vec<String> = index().lines().map(|l| link_docs(l, "../")).collect();
+    pages.push(("index.md".into(), index.join("\n") + "\n"));
     pages
 }
 
@@ -114,7 +115,7 @@ and a default severity:
 
 Codes are grouped by hundreds: `RS1xx` CSG, `RS2xx` geometry, `RS3xx`
 names and structure, `RS4xx` view, options and the reference's quirks
-(LANGUAGE.md §20), `RS5xx` files and text. A code never changes meaning.
+(docs/language.md#guide-versus-program), `RS5xx` files and text. A code never changes meaning.
 
 ## Running it
 

@@ -11,6 +11,7 @@ mod deep;
 mod diagnostics_render;
 mod docs;
 mod fmt;
+mod help;
 mod import;
 mod language;
 mod lint;

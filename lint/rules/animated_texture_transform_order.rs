@@ -6,7 +6,7 @@
 //! Object transforms apply in the order written. For a texture whose list
 //! has a time-dependent step, the reference applies the list in *reverse*
 //! order of groups — each time-dependent step is a group, each run of
-//! constant steps another (LANGUAGE.md §14, a reference bug): `scale 2 2 2
+//! constant steps another (docs/language.md#transforms, a reference bug): `scale 2 2 2
 //! translate (linear(0,1,1,1)) 0 0` places the texture like `translate
 //! … scale 2 2 2`. Renderers that follow the written order show something
 //! else.
@@ -16,6 +16,11 @@
 //! sphere 1 0 0 0 texture checker red scale 2 2 2 translate (linear(0, 0, 1, 2)) 0 0
 //! ```
 //! Put the animated step on an enclosing object, or write a single step.
+//!
+//! ## What to do
+//! Write the steps of an animated texture in the order the reference applies
+//! them (reversed by groups), or avoid mixing constant and time-dependent
+//! steps in one texture: move the constant ones to the object.
 //!
 //! ## Fix safety
 //! No fix.

@@ -5,12 +5,12 @@
 //!
 //! ## Why is this bad?
 //! The checker picks the cell from ⌊x⌋ for x > 0 and ⌊1 − x⌋ for x ≤ 0 per
-//! axis (LANGUAGE.md §15.2). On an integer plane, rounding in each hit
+//! axis (docs/language.md#texture-kinds). On an integer plane, rounding in each hit
 //! point decides which side it is on: the texture flickers between both
 //! surfaces pixel by pixel. The classic case is a floor `plane 0 0 0 0 0 1`
 //! with a checker: z = 0 is a cell boundary. The texture space is the
 //! object's after its own transforms, then through the inverse of the
-//! texture's transforms (§15.1).
+//! texture's transforms (docs/language.md#texture-order).
 //!
 //! ## Example
 //! ```text

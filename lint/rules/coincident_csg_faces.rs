@@ -8,9 +8,8 @@
 //!
 //! ## Why is this bad?
 //! Where two surfaces coincide, the hits on both are at the same distance
-//! and floating-point noise decides which one CSG sees first (LANGUAGE.md
-//! §17.9: "coincident surfaces of the two operands give speckled
-//! results"). The guide's square cup — a box minus a smaller box whose top
+//! and floating-point noise decides which one CSG sees first (docs/language.md#csg-rules: coincident surfaces of the two operands
+//! render speckled). The guide's square cup — a box minus a smaller box whose top
 //! is level with the outer top — renders with a speckled film over the
 //! opening.
 //!
@@ -121,8 +120,8 @@ pub(crate) fn csg(cx: &mut Checker, id: NodeId, agg: &Aggregate) {
         );
         d = cx.label(d, cx.keyword_span(id), format!("in this `{op}`"));
         d = d.with_help(
-            "coincident surfaces of CSG operands render speckled (LANGUAGE.md §17.9); move one face \
-             a little so that one operand clearly pokes through the other",
+            "coincident surfaces of CSG operands render speckled (docs/language.md#csg-rules); \
+             move one face a little so that one operand clearly pokes through the other",
         );
         if agg.kind == AggregateKind::Difference {
             if let Some(fix) = nudge(cx, &pieces[fb.tag].1, fb, tol) {

@@ -22,6 +22,10 @@
 //! reports a left operand of genus 1, volume ≈ 9.87, and a result of genus
 //! 0 (half a torus), volume ≈ 4.93.
 //!
+//! ## What to do
+//! Nothing: read the figures to check that the CSG object is what was
+//! meant. Hide hints with `--quiet` or `--ignore RS107`.
+//!
 //! ## Fix safety
 //! No fix: nothing is wrong.
 

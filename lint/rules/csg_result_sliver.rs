@@ -11,8 +11,7 @@
 //! ## Why is this bad?
 //! Where two operands' surfaces (nearly) coincide, the reference finds both
 //! at the same distance and picks one by rounding: the surface renders
-//! speckled, or a paper-thin wall stays where a hole was meant (LANGUAGE.md
-//! §17.9). Exported meshes keep the sliver as degenerate triangles.
+//! speckled, or a paper-thin wall stays where a hole was meant (docs/language.md#csg-rules). Exported meshes keep the sliver as degenerate triangles.
 //!
 //! ## Example
 //! ```text

@@ -19,7 +19,7 @@
 //!
 //! ## Why is this bad?
 //! Rayshade fills polygons by the non-zero winding rule and shades them
-//! with the Newell normal of the vertex loop (LANGUAGE.md §12.2, §17.9): a
+//! with the Newell normal of the vertex loop (docs/language.md#primitives, docs/language.md#csg-rules): a
 //! crossing outline fills the wrong regions, and repeated or collinear
 //! vertices are traps for every tool that triangulates the polygon. A torus
 //! with minor ≥ major intersects itself: the hole closes and the inside of
@@ -32,6 +32,11 @@
 //! torus 1 1.5 0 0 0 0 0 1                   /* tube wider than the ring */
 //! blob 2 1 1 0 0 0                          /* strength 1 < threshold 2 */
 //! ```
+//!
+//! ## What to do
+//! Remove the repeated vertex, order the polygon's vertices around its
+//! outline, make the torus's minor radius smaller than its major one, or
+//! raise the blob's strengths above its threshold.
 //!
 //! ## Fix safety
 //! A repeated polygon vertex is removed; the fix is safe (the polygon is

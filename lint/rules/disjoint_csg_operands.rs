@@ -18,6 +18,11 @@
 //! end
 //! ```
 //!
+//! ## What to do
+//! Check the operands' positions and transforms: move the second operand
+//! where it overlaps the first, or, for a `difference` that removes nothing,
+//! leave the CSG out and keep the first operand alone.
+//!
 //! ## Fix safety
 //! No fix.
 

@@ -4,15 +4,19 @@
 //! ## Why is this bad?
 //! The reference compares the ray's vertical direction with the integer
 //! `abs`, so the effect is skipped for every ray that is not exactly
-//! vertical: a fog deck has no visible effect (LANGUAGE.md §17.8, EXACT.md).
-//! Our renderer implements the intended test, so the scene renders
-//! differently in the two.
+//! vertical: a fog deck has no visible effect (docs/language.md#atmosphere). `rayshade
+//! render` does as the reference; a renderer that implements the intended
+//! test shows a fog deck, so the scene renders differently there.
 //!
 //! ## Example
 //! ```text
 //! atmosphere fogdeck 1 .5 1 1 1 .5 4 .8 .8 .8 3 3 3
 //! ```
 //! Use `mist` for fog that thins with height.
+//!
+//! ## What to do
+//! Remove the `fogdeck` for the original program, or use `mist` (fog that
+//! thins with height) or `fog` instead.
 //!
 //! ## Fix safety
 //! No fix.

@@ -1,10 +1,10 @@
 //! ## What it does
 //! Checks that the horizontal and vertical fields of view are inside
 //! (0°, 180°), the vertical one also when it is derived from the screen's
-//! shape (`vfov = hfov · yres / xres`, LANGUAGE.md §6).
+//! shape (`vfov = hfov · yres / xres`, docs/language.md#viewing).
 //!
 //! ## Why is this bad?
-//! The image plane's half-width is `D · tan(fov / 2)` (§17.2): at 180° it
+//! The image plane's half-width is `D · tan(fov / 2)` (docs/language.md#camera): at 180° it
 //! is infinite, beyond it the image flips, at 0 or below it collapses. The
 //! reference accepts any number and renders garbage. The derived vertical
 //! angle is a linear ratio of angles, so a wide `fov` on a tall screen

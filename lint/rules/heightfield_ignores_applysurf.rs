@@ -4,7 +4,7 @@
 //!
 //! ## Why is this bad?
 //! Every primitive written without a surface takes the current `applysurf`
-//! surface — except a height field, which stays unbound (LANGUAGE.md §12.3,
+//! surface — except a height field, which stays unbound (docs/language.md#heightfield,
 //! a reference quirk). It then shows the surface of an enclosing object or
 //! the default white plastic, not the surface applied around it.
 //!

@@ -9,8 +9,8 @@
 //! ## Why is this bad?
 //! The vertex order says which side of a face is outside: the normal is
 //! `(p2 − p1) × (p3 − p2)`, counter-clockwise vertices face the viewer
-//! (LANGUAGE.md §12.2). Lighting is two-sided, so a reversed face looks
-//! right in a plain render, but CSG (§17.9: "entering" is decided by the
+//! (docs/language.md#primitives). Lighting is two-sided, so a reversed face looks
+//! right in a plain render, but CSG (docs/language.md#csg-rules: "entering" is decided by the
 //! normal), refraction (entering and leaving a transparent object) and
 //! every exporter that culls back faces see the face turned the wrong way.
 //! The rayshade guide's example is a pyramid of four triangles with one in

@@ -5,7 +5,7 @@
 //!
 //! ## Why is this bad?
 //! Every face is clockwise seen from outside, so the object is inside out:
-//! CSG treats its outside as its inside (LANGUAGE.md §17.9), a transparent
+//! CSG treats its outside as its inside (docs/language.md#csg-rules), a transparent
 //! object refracts as if the ray were leaving where it enters, and
 //! exporters that cull back faces show the far side. An edge-orientation
 //! check alone cannot see this — each edge is used once in each direction —
@@ -21,6 +21,10 @@
 //!     triangle 1 0 0  0 0 1  0 1 0
 //! end
 //! ```
+//!
+//! ## What to do
+//! Reverse the order of the vertices of every face (or let the exporter
+//! write counter-clockwise faces, seen from outside).
 //!
 //! ## Fix safety
 //! The fix reverses the vertex order of every face (keeping each first

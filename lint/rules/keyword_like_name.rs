@@ -6,10 +6,10 @@
 //! as a surface or object name.
 //!
 //! ## Why is this bad?
-//! Case matters and keywords are lower case (LANGUAGE.md §2.1): `Sphere`
+//! Case matters and keywords are lower case (docs/language.md#characters): `Sphere`
 //! is a name, not the primitive. The quick reference's `samples` and
-//! `rotd` do not exist (§4.3, §7). Surface, object and variable names live
-//! in separate namespaces (§4.6), so `surface pi …` is legal, but a reader
+//! `rotd` do not exist (docs/language.md#predefined-names, docs/language.md#sample). Surface, object and variable names live
+//! in separate namespaces (docs/language.md#namespaces), so `surface pi …` is legal, but a reader
 //! of `(pi)` or `object time` is easily misled.
 //!
 //! ## Example
@@ -17,6 +17,10 @@
 //! surface Sphere diffuse 1 0 0
 //! surface pi diffuse 0 0 1
 //! ```
+//!
+//! ## What to do
+//! Rename it to something that does not look like a keyword or a
+//! predefined name (`red-sphere`, `radius`).
 //!
 //! ## Fix safety
 //! No fix.

@@ -5,7 +5,7 @@
 //! ## Why is this bad?
 //! The C preprocessor tokenizes C-style: it splits `planet.map` into
 //! `planet`, `.`, `map` and `my-surf` into `my`, `-`, `surf`, and expands a
-//! macro named `map` or `surf` *inside* the rayshade name (LANGUAGE.md §3).
+//! macro named `map` or `surf` *inside* the rayshade name (docs/language.md#preprocessor).
 //! The file then names another file or surface than it says, depending on
 //! which macros are defined.
 //!

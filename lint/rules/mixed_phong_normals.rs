@@ -7,7 +7,7 @@
 //! The reference orients a Phong triangle by its first vertex normal
 //! (reversing the geometric normal if needed, with an advisory: the front
 //! end's `RS042`) and then interpolates the three normals across the face
-//! (LANGUAGE.md §12.2, §17.9). When they point to opposite sides, the
+//! (docs/language.md#primitives, docs/language.md#csg-rules). When they point to opposite sides, the
 //! interpolated normal passes through zero inside the triangle: the shading
 //! turns black along a line and flips across it. Usually one normal was
 //! exported with the wrong sign.
@@ -16,6 +16,10 @@
 //! ```text
 //! triangle 0 0 0  0 0 1   1 0 0  0 0 1   0 1 0  0 0 -1   /* last normal flipped */
 //! ```
+//!
+//! ## What to do
+//! Flip the vertex normal that points the other way (or export the mesh
+//! again with consistent normals).
 //!
 //! ## Fix safety
 //! No fix: which normal is wrong cannot be told from one triangle.

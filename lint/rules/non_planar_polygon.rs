@@ -5,7 +5,7 @@
 //!
 //! ## Why is this bad?
 //! Rayshade intersects a polygon as the flat face in the plane of its
-//! Newell normal (LANGUAGE.md §12.2: "planar polygon"), tests containment
+//! Newell normal (docs/language.md#primitives: "planar polygon"), tests containment
 //! in a projection, and shades it with that one normal. A warped
 //! quadrilateral therefore renders as a flat face that misses its own
 //! vertices, with gaps or overlaps against its neighbours. Split it into

@@ -5,7 +5,7 @@
 //! ## Why is this bad?
 //! Signs are not part of number tokens, and outside parentheses a number
 //! may be preceded by one sign: `3-2` is **two** numbers, 3 and −2
-//! (LANGUAGE.md §2.4). Written without spaces it reads like a subtraction,
+//! (docs/language.md#numbers). Written without spaces it reads like a subtraction,
 //! and it shifts every following number of the item by one: `sphere 1 0 0
 //! 3-2` has five numbers. Inside parentheses, `(3-2)` is 1.
 //!

@@ -4,7 +4,7 @@
 //! ## Why is this bad?
 //! Redefining an object is silent in the reference: later `object`
 //! references get the new definition, earlier ones keep the old
-//! (LANGUAGE.md §4.6). That is sometimes intended (generated scenes reuse
+//! (docs/language.md#namespaces). That is sometimes intended (generated scenes reuse
 //! names), so this is only info; but a copied block whose name was not
 //! changed replaces an object unnoticed.
 //!
@@ -13,6 +13,10 @@
 //! name leg box 0 0 0 .1 .1 1
 //! name leg box 1 0 0 1.1 .1 1     /* meant `leg2` */
 //! ```
+//!
+//! ## What to do
+//! Give the second object its own name, or remove the first definition if
+//! it is replaced on purpose.
 //!
 //! ## Fix safety
 //! No fix.

@@ -6,7 +6,7 @@
 //! ## Why is this bad?
 //! A `list` is not a union: every member keeps its whole surface, so where
 //! two members overlap, the inside of one holds the surface of the other
-//! (LANGUAGE.md §12.4). CSG takes those internal surfaces for boundaries of
+//! (docs/language.md#aggregates). CSG takes those internal surfaces for boundaries of
 //! the operand: in a `difference` the cut exposes them as walls and
 //! pockets, in an `intersect` they show up inside the result. The rayshade
 //! guide's own example subtracts a list of two overlapping spheres from a

@@ -6,7 +6,7 @@
 //!
 //! ## Why is this bad?
 //! Options may appear anywhere and repeat; normally the last occurrence
-//! wins (LANGUAGE.md §1), so an `eyep` near the top of a file can be
+//! wins (docs/language.md#reading-order), so an `eyep` near the top of a file can be
 //! silently replaced by one at the end — a classic when scenes are pasted
 //! together. (Options where the *first* one wins, `window` and `outfile`,
 //! are reported by the front end: `RS056`, `RS053`.)
@@ -17,6 +17,10 @@
 //! /* … */
 //! eyep 5 -5 5      /* this one is used */
 //! ```
+//!
+//! ## What to do
+//! Keep one occurrence: remove the earlier one, or move the setting you
+//! mean to the end of the file.
 //!
 //! ## Fix safety
 //! No fix.

@@ -5,7 +5,7 @@
 //!
 //! ## Why is this bad?
 //! A `grid` builds nx × ny × nz cells over its members' bounding box
-//! (LANGUAGE.md §12.4), each with a list of the members that overlap it:
+//! (docs/language.md#aggregates), each with a list of the members that overlap it:
 //! memory and set-up time grow with the voxel count whatever the content.
 //! `grid 1000 1000 1000` around twenty spheres allocates a billion cells
 //! for nothing. A grid should have about as many cells as objects.

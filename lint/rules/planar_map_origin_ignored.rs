@@ -4,7 +4,7 @@
 //!
 //! ## Why is this bad?
 //! The reference drops the translation part when it applies a planar
-//! mapping, so the origin has no effect (LANGUAGE.md §15.4, a reference
+//! mapping, so the origin has no effect (docs/language.md#mappings, a reference
 //! bug): the image stays where it would be for origin 0 0 0. Move the
 //! texture with a `translate` after it instead, which works in both.
 //!

@@ -16,7 +16,7 @@
 //!
 //! ## Why is this bad?
 //! The reference decides at each hit whether a ray enters or leaves an
-//! operand (LANGUAGE.md §17.9); for a surface that is not a closed, outward
+//! operand (docs/language.md#csg-rules); for a surface that is not a closed, outward
 //! solid the answer is a guess and the image has holes or stray walls. An
 //! exporter cannot evaluate the boolean at all: `convert` keeps such an
 //! object unevaluated (`RS903`).

@@ -3,7 +3,7 @@
 //!
 //! ## Why is this bad?
 //! `shadowtransp` does not switch transparent shadows off: it *toggles*
-//! them (LANGUAGE.md §7; the guide describes a plain switch). Written
+//! them (docs/language.md#shadowtransp; the guide describes a plain switch). Written
 //! twice, it switches them back on, which is never what repeating it
 //! means (the `-o` option toggles once more).
 //!
@@ -13,6 +13,10 @@
 //! /* … much later … */
 //! shadowtransp      /* transparent shadows are on again */
 //! ```
+//!
+//! ## What to do
+//! Write `shadowtransp` once, to turn transparent shadows off; remove the
+//! others.
 //!
 //! ## Fix safety
 //! The fix removes the keywords that cancel out: all of them for an even

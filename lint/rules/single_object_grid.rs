@@ -2,8 +2,7 @@
 //! Finds a `grid` that holds a single object.
 //!
 //! ## Why is this bad?
-//! A grid speeds up finding which of its members a ray hits (LANGUAGE.md
-//! §12.4); with one member there is nothing to choose from, and the voxels
+//! A grid speeds up finding which of its members a ray hits (docs/language.md#aggregates); with one member there is nothing to choose from, and the voxels
 //! only cost memory and time. A `list` renders the same.
 //!
 //! ## Example

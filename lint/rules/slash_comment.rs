@@ -4,7 +4,7 @@
 //! ## Why is this bad?
 //! Rayshade itself only knows `/* … */` comments. A `//` comment works only
 //! because a modern cpp strips it; without preprocessing (`-u`), or with a
-//! traditional cpp, the line is a syntax error (LANGUAGE.md §2.2). Without
+//! traditional cpp, the line is a syntax error (docs/language.md#comments). Without
 //! cpp the front end already reports it as an error (`RS005`).
 //!
 //! ## Example

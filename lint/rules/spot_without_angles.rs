@@ -6,8 +6,8 @@
 //! The guide says that without angles a spot light has no cone limit. The
 //! reference stores both angles as 0° instead, and its cut-off then rejects
 //! every point not exactly on the axis: the light gives no light at all
-//! (LANGUAGE.md §9, a reference bug; our renderer follows the guide by
-//! default). Scenes that rely on either reading render differently in the
+//! (docs/language.md#spot, a reference bug, which `rayshade render`
+//! reproduces). Scenes that rely on either reading render differently in the
 //! two.
 //!
 //! ## Example
@@ -21,7 +21,7 @@
 //!
 //! ## Fix safety
 //! The fix appends `180 180` after the exponent: the cut-off is skipped for
-//! an inner angle of 90° or more (§9), which is the guide's behaviour. It is
+//! an inner angle of 90° or more (docs/language.md#spot), which is the guide's behaviour. It is
 //! unsafe: the reference then renders light where it rendered none.
 
 use crate::diagnostic::Applicability;

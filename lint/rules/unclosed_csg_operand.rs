@@ -11,10 +11,10 @@
 //!
 //! ## Why is this bad?
 //! CSG decides at each hit whether the ray enters or leaves an operand
-//! (LANGUAGE.md §17.9). For an open surface there is no inside: the
+//! (docs/language.md#csg-rules). For an open surface there is no inside: the
 //! reference guesses from the surface normal, so the result has holes,
-//! missing walls or extra surfaces (§12.5: "results are then only meaningful
-//! if the open surfaces together bound a volume"). An error deep inside a
+//! missing walls or extra surfaces (docs/language.md#csg: results are then only meaningful
+//! if the open surfaces together bound a volume). An error deep inside a
 //! nested CSG tree spoils every level above it. The reference prints one
 //! advisory for an open primitive operand and says nothing about open
 //! aggregates; this rule replaces the front end's `RS043` in lint output.
@@ -167,8 +167,9 @@ fn describe(
                 t.piece,
                 format!("this `{kind}` is open: no `disc` closes {which}"),
                 format!(
-                    "cylinders and cones have no end caps (LANGUAGE.md §12.2); group the `{kind}` \
-                     with `disc`s of the same radius at its ends, normals pointing out, in a `list`"
+                    "cylinders and cones have no end caps (docs/language.md#primitives); group \
+                     the `{kind}` with `disc`s of the same radius at its ends, normals pointing \
+                     out, in a `list`"
                 ),
             )
         }

@@ -5,8 +5,7 @@
 //! linted alone) is not checked.
 //!
 //! ## Why is this bad?
-//! `name` stores an object *without* adding it to the scene (LANGUAGE.md
-//! §12.6): a named object nobody instances is not rendered. Usually an
+//! `name` stores an object *without* adding it to the scene (docs/language.md#named-objects): a named object nobody instances is not rendered. Usually an
 //! `object NAME` line was forgotten, or the name is misspelled where it is
 //! used (then the front end reports `RS021`), or a later `name` replaced
 //! this definition before any use.
@@ -16,6 +15,10 @@
 //! name table list box 0 0 0 2 1 .1  box 0 0 -1 .1 .1 0 end
 //! /* no `object table` anywhere: the table is not in the picture */
 //! ```
+//!
+//! ## What to do
+//! Add `object NAME` where it should appear, correct the name where it is
+//! used, or remove the definition.
 //!
 //! ## Fix safety
 //! No fix.

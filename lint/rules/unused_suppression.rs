@@ -23,6 +23,11 @@
 //! sphere 1 0 0 0      /* nothing to suppress here */
 //! ```
 //!
+//! ## What to do
+//! Remove the directive (`--fix --unsafe-fixes` does it, keeping the rest
+//! of the comment), or correct its code if it was meant for another
+//! finding.
+//!
 //! ## Fix safety
 //! The fix removes the unused codes, or the whole comment when none is
 //! left. It is safe.

@@ -9,7 +9,7 @@
 //! ## Why is this bad?
 //! An unused surface is dead text, and often a sign of a typo: the object
 //! meant to use it got another surface, or the default white plastic
-//! (LANGUAGE.md §10.2, §13). A surface redefined before any use is
+//! (docs/language.md#surface-defaults, docs/language.md#surface-binding). A surface redefined before any use is
 //! reported too (the front end's `RS024` reports the redefinition itself).
 //!
 //! ## Example
@@ -17,6 +17,10 @@
 //! surface gold ambient .2 .15 0 diffuse .7 .5 0
 //! sphere 1 0 0 0      /* meant `sphere gold 1 0 0 0` */
 //! ```
+//!
+//! ## What to do
+//! Use the surface where it was meant (`sphere gold 1 0 0 0`), or remove
+//! its definition.
 //!
 //! ## Fix safety
 //! No fix.

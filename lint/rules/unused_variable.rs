@@ -3,8 +3,7 @@
 //! later expression uses.
 //!
 //! ## Why is this bad?
-//! A variable is only ever read inside parentheses, `(r)` (LANGUAGE.md
-//! §4.1): written bare, `sphere r 0 0 0` takes `r` for a surface name. An
+//! A variable is only ever read inside parentheses, `(r)` (docs/language.md#number-positions): written bare, `sphere r 0 0 0` takes `r` for a surface name. An
 //! unused variable is often the sign of such a slip, or of a value that was
 //! meant to be used and was typed in again by hand.
 //!
@@ -13,6 +12,10 @@
 //! define radius 2
 //! sphere 1 0 0 0        /* meant `sphere (radius) 0 0 0` */
 //! ```
+//!
+//! ## What to do
+//! Use it in parentheses where it was meant, `sphere (radius) 0 0 0`, or
+//! remove the `define`.
 //!
 //! ## Fix safety
 //! No fix.

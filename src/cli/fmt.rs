@@ -49,6 +49,19 @@ pub struct FmtArgs {
     #[arg(long, value_enum, value_name = "WHEN", default_value_t = ColorChoice::Auto)]
     pub color: ColorChoice,
 
+    /// Show only errors and warnings, and no summary line.
+    #[arg(short, long)]
+    pub quiet: bool,
+
+    /// Keep at most N errors per file; later ones are counted, not shown.
+    #[arg(
+        long,
+        value_name = "N",
+        default_value_t = Diagnostics::DEFAULT_CAP as u32,
+        value_parser = clap::value_parser!(u32).range(1..)
+    )]
+    pub max_errors: u32,
+
     #[command(flatten)]
     pub input_args: InputArgs,
 }
@@ -175,7 +188,7 @@ fn formatted(
 /// Runs `rayshade fmt`; returns the exit status.
 pub fn run(args: &FmtArgs, matches: &ArgMatches) -> u8 {
     let input = args.input_args.to_options(matches);
-    let human = super::stderr_human(args.color.for_stderr(), Severity::Hint);
+    let human = super::stderr_human(args.color.for_stderr(), super::shown_severity(args.quiet));
     let mut diags = Diagnostics::new();
     let usage_error = input.has_errors();
     for d in input.diagnostics {
@@ -187,6 +200,7 @@ pub fn run(args: &FmtArgs, matches: &ArgMatches) -> u8 {
     }
     let load = LoadOptions {
         preprocess: input.preprocess,
+        max_errors: Some(args.max_errors as usize),
         ..LoadOptions::default()
     };
     let files = collect(&args.paths, &mut diags);
@@ -280,7 +294,7 @@ pub fn run(args: &FmtArgs, matches: &ArgMatches) -> u8 {
     let _ = stdout.flush();
     let _ = io::stderr().write_all(render_human(&SourceMap::new(), &diags, &human).as_bytes());
     let only_stdin = args.paths.len() == 1 && args.paths[0].as_os_str() == "-";
-    if !(args.diff || only_stdin) {
+    if !(args.diff || only_stdin || args.quiet) {
         let verb = if args.check {
             "would reformat"
         } else {

@@ -188,8 +188,7 @@ codes! {
     ///
     /// ## Example
     /// ```ray
-    /// sphere 1 0 0 0
-    /// light 1 point 0 0 x
+    /// sphere 1 0 0 0, 1
     /// ```
     ///
     /// ## What to do
@@ -1179,7 +1178,7 @@ codes! {
     ///
     /// ## Example
     /// ```ray convert IN out.obj
-    /// poly 0 0 0  1 1 0  1 0 0  0 1 0
+    /// poly 0 1 0  -0.588 -0.809 0  0.951 0.309 0  -0.951 0.309 0  0.588 -0.809 0
     /// ```
     ///
     /// ## What to do
@@ -1315,10 +1314,12 @@ codes! {
     /// ## What it means
     /// The evaluated CSG result has a piece of almost no thickness: the two
     /// operands have coincident surfaces. rayshade renders such places
-    /// speckled.
+    /// speckled. This is the library's deep CSG analysis
+    /// (`rayshade::csg::deep`); `rayshade lint --deep` reports the same
+    /// finding as its rule RS106.
     ///
     /// ## Example
-    /// ```ray lint --deep IN
+    /// ```text
     /// difference
     ///     box 0 0 0  2 2 2
     ///     box 1 0 0  3 2 2
