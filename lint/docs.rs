@@ -136,7 +136,8 @@ names and structure, `RS4xx` view, options and the reference's quirks
 * `--fix` applies safe fixes, `--unsafe-fixes` also those that change the
   image; `--diff` prints the changes instead of writing them. The files are
   re-linted after each pass until nothing is left to fix.
-* `--format human|json|sarif|github`; `--explain CODE` prints a rule's page.
+* `--format human|json|sarif|github`; `--explain CODE` prints a rule's or
+  a front-end code's page (`check --explain` too).
 * Surface redefinition (`RS024`, a warning in `check`) is info in lint:
   generated scenes redefine on purpose. See [`../lint.md`](../lint.md).
 * Inline suppressions: `/* rayshade: allow(RS101) */` before an item,

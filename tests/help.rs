@@ -185,7 +185,7 @@ fn rust_strings(dir: &Path, texts: &mut Vec<(String, String)>) {
             rust_strings(&path, texts);
             continue;
         }
-        if path.extension().is_none_or(|e| e != "rs") {
+        if path.extension().map_or(true, |e| e != "rs") {
             continue;
         }
         let text = std::fs::read_to_string(&path).expect("read a source");

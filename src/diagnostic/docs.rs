@@ -109,13 +109,14 @@ pub fn link_docs(line: &str, up: &str) -> String {
     while let Some(i) = rest.find(['`', 'd']) {
         let (before, after) = rest.split_at(i);
         out.push_str(before);
-        if after.starts_with('`') {
+        if let Some(next) = after.strip_prefix('`') {
             in_code = !in_code;
             out.push('`');
-            rest = &after[1..];
+            rest = next;
             continue;
         }
-        if !in_code && after.starts_with("docs/") {
+        let word_start = !out.ends_with(|c: char| c.is_ascii_alphanumeric());
+        if !in_code && word_start && after.starts_with("docs/") {
             let end = after
                 .find(|c: char| !(c.is_ascii_alphanumeric() || "/._-#".contains(c)))
                 .unwrap_or(after.len());
@@ -190,4 +191,34 @@ diagnostic, fields in this order:
 | `labels` | array of `{file, line, column, end_line, end_column, message, primary}`; the first is the primary one |
 | `notes` | array of `{message, file, line, column, end_line, end_column}`; positions `null` when the note has no place |
 | `fix` | `null`, or `{title, applicability, edits}` with `applicability` one of `"safe"`, `"unsafe"`, `"display-only"` and each edit `{file, line, column, end_line, end_column, replacement}` |
+
+`check` and `lint` also write `--format sarif` (one SARIF 2.1.0 log; every
+code is a rule whose `helpUri` is its page in this repository:
+`docs/rules/CODE.md` for lint rules, `docs/diagnostics.md#rs012` for the
+others; the tool's `informationUri` is the README) and `--format github`
+(GitHub Actions workflow commands, one line per diagnostic:
+`::error file=F,line=L,col=C,endLine=…,endColumn=…,title=RS012 (name)::message`).
+
+`convert`, `render` and `verify` take `--format json` too. They write one
+JSON object to standard output (nothing else goes there; `render` then
+needs `-O FILE`, since the image cannot share standard output):
+
+| field | value |
+|---|---|
+| `command` | `"convert"`, `"render"` or `"verify"` |
+| `exit_code` | the process's exit status (0, 1 or 2, as without `--format json`) |
+| `diagnostics` | the array of diagnostic objects above, with usage and I/O failures as `RS090`, `RS047` or `RS900` objects without a place |
+| `summary` | `null` when the command stopped before its work was done, else an object |
+
+The `summary` of `convert`: `files` (the files written), `triangles`
+(instances expanded), `stored_triangles`, `nodes`, `meshes`, `materials`
+(0 for `.ray` output), `bytes`. Of `render`: `files`, `frames`, `width`,
+`height`, `seconds`, `exact` (the reference's random stream was
+reproduced), `eye_rays`, `shadow_rays`, `reflected_rays`,
+`refracted_rays`, `supersampled_pixels`. Of `verify`: `psnr` (dB; `null`
+when the two renders are identical), `min_psnr`, `pass`, `pixels`,
+`differing_pixels`, `max_difference` (0 to 255), `triangles`,
+`analytic_planes`, `untextured_objects`, `files` (the heat map first).
+`-q` leaves infos and hints out of `diagnostics`, as it does for human
+output.
 "#;
