@@ -159,6 +159,9 @@ fn group_of(code: &str) -> &'static str {
         60..=69 => "Data files (RS060–RS069)",
         70..=89 => "Preprocessor (RS070–RS089)",
         90..=99 => "Input/output (RS090–RS099)",
+        900..=949 => "Export and conversion (RS900–RS949)",
+        950..=969 => "Import of meshes (RS950–RS969)",
+        970..=979 => "The `.ray` writer and `rayshade fmt` (RS970–RS979)",
         _ => "Other",
     }
 }
