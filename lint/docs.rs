@@ -5,6 +5,7 @@
 //! are stale and rewrites them with `RAYSHADE_BLESS=1`.
 
 use super::{Rule, RULES};
+use crate::diagnostic::docs::{capitalize, link_docs};
 
 const GENERATED: &str = "<!-- Generated from the rule's doc comment by \
 `rayshade::lint::docs`. Do not edit: run `RAYSHADE_BLESS=1 cargo test docs` \
@@ -55,22 +56,19 @@ pub fn rule_page(rule: &Rule) -> String {
     out
 }
 
-/// Every file of `docs/rules/`: `(file name, contents)`.
+/// Every file of `docs/rules/`: `(file name, contents)`. The pages'
+/// citations of `docs/*.md` become links relative to `docs/rules/`.
 pub fn rule_pages() -> Vec<(String, String)> {
     let mut pages: Vec<(String, String)> = RULES
         .iter()
-        .map(|r| (format!("{}.md", r.code.code), rule_page(r)))
+        .map(|r| {
+            let page: Vec<String> = rule_page(r).lines().map(|l| link_docs(l, "../")).collect();
+            (format!("{}.md", r.code.code), page.join("\n") + "\n")
+        })
         .collect();
-    pages.push(("index.md".into(), index()));
+    let index: Vec<String> = index().lines().map(|l| link_docs(l, "../")).collect();
+    pages.push(("index.md".into(), index.join("\n") + "\n"));
     pages
-}
-
-fn capitalize(s: &str) -> String {
-    let mut c = s.chars();
-    match c.next() {
-        Some(f) => f.to_uppercase().collect::<String>() + c.as_str(),
-        None => String::new(),
-    }
 }
 
 /// The index page: the code table.
@@ -117,7 +115,7 @@ and a default severity:
 
 Codes are grouped by hundreds: `RS1xx` CSG, `RS2xx` geometry, `RS3xx`
 names and structure, `RS4xx` view, options and the reference's quirks
-(LANGUAGE.md §20), `RS5xx` files and text. A code never changes meaning.
+(docs/language.md#guide-versus-program), `RS5xx` files and text. A code never changes meaning.
 
 ## Running it
 
@@ -138,7 +136,8 @@ names and structure, `RS4xx` view, options and the reference's quirks
 * `--fix` applies safe fixes, `--unsafe-fixes` also those that change the
   image; `--diff` prints the changes instead of writing them. The files are
   re-linted after each pass until nothing is left to fix.
-* `--format human|json|sarif|github`; `--explain CODE` prints a rule's page.
+* `--format human|json|sarif|github`; `--explain CODE` prints a rule's or
+  a front-end code's page (`check --explain` too).
 * Surface redefinition (`RS024`, a warning in `check`) is info in lint:
   generated scenes redefine on purpose. See [`../lint.md`](../lint.md).
 * Inline suppressions: `/* rayshade: allow(RS101) */` before an item,

@@ -401,6 +401,20 @@ fn man_pages_are_valid_roff_with_the_examples() {
     }
 }
 
+/// Whether `text` has an SGR sequence (`ESC [ … m`): colour or bold.
+/// Other escapes (a progress bar clearing its line) are not colour, and
+/// NO_COLOR does not forbid them.
+fn has_colour(text: &str) -> bool {
+    text.split('\u{1b}').skip(1).any(|rest| {
+        rest.strip_prefix('[').is_some_and(|params| {
+            let end = params
+                .find(|c: char| !(c.is_ascii_digit() || c == ';'))
+                .unwrap_or(params.len());
+            params[end..].starts_with('m')
+        })
+    })
+}
+
 #[test]
 fn color_follows_the_option_and_no_color_in_every_subcommand() {
     let dir = fresh_dir("conventions-color");
@@ -431,39 +445,33 @@ fn color_follows_the_option_and_no_color_in_every_subcommand() {
         };
         // Through a pipe: only `always` colours.
         let always = run_in(&dir, &with("always"));
-        assert!(always.stderr.contains('\u{1b}'), "{shown} --color always");
+        assert!(has_colour(&always.stderr), "{shown} --color always");
         let never = run_in(&dir, &with("never"));
         assert!(
-            !never.stderr.contains('\u{1b}') && never.stderr.contains("RS0"),
+            !has_colour(&never.stderr) && never.stderr.contains("RS0"),
             "{shown}"
         );
         let auto = run_in(&dir, &args);
-        assert!(
-            !auto.stderr.contains('\u{1b}'),
-            "{shown}: a pipe gets no colour"
-        );
+        assert!(!has_colour(&auto.stderr), "{shown}: a pipe gets no colour");
         // On a terminal: colour unless NO_COLOR or --color never; an
         // explicit --color always wins over NO_COLOR.
         let command = |a: &[&str]| format!("'{bin}' {}", a.join(" "));
         let tty = on_a_terminal(&command(&args), false);
         assert!(
-            tty.contains("RS0") && tty.contains('\u{1b}'),
+            tty.contains("RS0") && has_colour(&tty),
             "{shown} on a terminal"
         );
         let no_color = on_a_terminal(&command(&args), true);
         assert!(
-            no_color.contains("RS0") && !no_color.contains('\u{1b}'),
+            no_color.contains("RS0") && !has_colour(&no_color),
             "{shown} NO_COLOR"
         );
         let never = on_a_terminal(&command(&with("never")), false);
         assert!(
-            never.contains("RS0") && !never.contains('\u{1b}'),
+            never.contains("RS0") && !has_colour(&never),
             "{shown} never"
         );
         let forced = on_a_terminal(&command(&with("always")), true);
-        assert!(
-            forced.contains('\u{1b}'),
-            "{shown}: --color always over NO_COLOR"
-        );
+        assert!(has_colour(&forced), "{shown}: --color always over NO_COLOR");
     }
 }
