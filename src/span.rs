@@ -408,6 +408,12 @@ pub struct SourceMap {
     pub segments: Vec<Segment>,
     /// Length of the output text the segments cover.
     pub output_len: u32,
+    /// Output ranges standing for input the preprocessor already reported
+    /// as an error (the name of a macro call it could not expand; an empty
+    /// range where an expansion was dropped or an unterminated comment
+    /// swallowed the rest of a file), in order. The parser passes over
+    /// them without a diagnostic of its own: one problem, one error.
+    pub rejected: Vec<Span>,
 }
 
 impl SourceMap {

@@ -533,7 +533,7 @@ fn garbage_is_capped(_: &Case, run: &Run, list: &[Value]) {
 fn human_stays_small(case: &Case, _: &Run, _: &[Value]) {
     // The human report of a 3 MB line must not print the line: snippets of
     // long lines are cut to a window (also the line before a diagnostic on
-    // the next line, the RS030 at the end).
+    // the next line, the RS003 at the end).
     let dir = crate::common::root()
         .join("tests/tmp/malformed")
         .join(case.name);
@@ -673,12 +673,13 @@ fn cases() -> Vec<Case> {
         case("empty-file", "").expect(&["RS030 warning 1:1"]),
         case("only-comments", "/* a comment */\n/* and\n   another */\n")
             .expect(&["RS030 warning 4:1"]),
-        // A binary file is read as empty, so there is nothing to render too.
+        // A binary file is read as empty; "nothing to render" would only
+        // repeat that.
         case(
             "binary-garbage",
             b"sphere 1 0 0 0\n\x00\x00\x01\x02garbage\x00\n".to_vec(),
         )
-        .expect(&["RS007 error 1:1", "RS030 warning 1:1"]),
+        .expect(&["RS007 error 1:1"]),
         // Latin-1 in a comment: read as Latin-1, one warning at the first
         // byte that is not UTF-8 (column in characters).
         case(
@@ -738,11 +739,13 @@ fn cases() -> Vec<Case> {
             "surface wood diffuse 1 0 0\nsphere 1 0 0 0\n",
         )
         .expect(&["RS017 error 1:9"]),
-        // A keyword that starts an item is taken as the next item, i.e. the
-        // name is missing (that keeps `surface` + newline + `sphere …`
-        // readable): `light sphere …` then lacks its intensity.
+        // An item keyword on the same line, followed by an object, is meant
+        // as the name: one error. On the next line it is the next item, the
+        // name is missing (that keeps `name` + newline + `sphere …`
+        // readable).
         case("item-keyword-as-name", "name light sphere 1 0 0 0\n")
-            .expect(&["RS012 error 1:6", "RS012 error 1:6"]),
+            .expect(&["RS017 error 1:6"]),
+        case("name-missing", "name\nsphere 1 0 0 0\n").expect(&["RS012 error 2:1"]),
         // ---- names
         case("undefined-surface", "sphere shiny 1 0 0 0\n").expect(&["RS020 error 1:8"]),
         case("undefined-object", "object thing\n").expect(&["RS021 error 1:8"]),
@@ -829,13 +832,17 @@ fn cases() -> Vec<Case> {
             .many()
             .exit(1)
             .check(garbage_is_capped),
-        case("long-line-of-garbage-capped", garbage_line())
+        // The warning on the next line shows the long line as context.
+        case(
+            "long-line-of-garbage-capped",
+            [garbage_line(), b"sphere 1.5.3 0 0\n".to_vec()].concat(),
+        )
             .args(&["--max-errors", "3"])
             .expect(&[
                 "RS002 error 1:1",
                 "RS002 error 1:2",
                 "RS002 error 1:3",
-                "RS030 warning 2:1",
+                "RS003 warning 2:8",
                 "RS019 error -",
             ])
             .check(human_stays_small)
@@ -843,7 +850,7 @@ fn cases() -> Vec<Case> {
         // One 3 MB word: its messages quote it shortened, and the human
         // report shows the start of its label.
         case("long-word", format!("{}\n", "a".repeat(GARBAGE_LEN)))
-            .expect(&["RS011 error 1:1", "RS030 warning 2:1"])
+            .expect(&["RS011 error 1:1"])
             .check(long_word_stays_small),
         // A 3 MB expression: `1+1+…` is a left-deep tree, and dropping or
         // walking it recursed once per `+` until the stack overflowed.
@@ -914,6 +921,41 @@ fn cases() -> Vec<Case> {
             "#define R R 1\n#define A B\n#define B A\nsphere R 0 0 0\nsphere 1 A 0 0\n",
         )
         .expect(&["RS020 error 4:8", "RS012 error 5:1"]),
+        // A call the preprocessor rejects (reported) leaves its name in the
+        // text: the parser passes over it without "unknown keyword", and
+        // the item it stands in is dropped without "missing numbers".
+        case(
+            "macro-wrong-arity",
+            "#define B(x, y) sphere x y 0 0\nB(1)\nsphere 1 B(1, 2, 3) 0\nsphere 1 0 0 0\n",
+        )
+        .expect(&["RS077 error 2:1", "RS077 error 3:10"]),
+        case(
+            "macro-wrong-arity-nested",
+            "#define B(x, y) sphere x y 0 0\n#define S B(1)\nS\nsphere 1 0 0 0\n",
+        )
+        .expect(&["RS077 error 3:1"]),
+        case(
+            "macro-unterminated-arguments",
+            "#define F(a) a\nlist\n  sphere 1 0 0 0\n  F(\n",
+        )
+        .expect(&["RS077 error 4:3"]),
+        case("macro-blowup-in-item", macro_blowup().replace("M29\n", "sphere 2 0 0 M29\n"))
+            .expect(&["RS073 error 32:14"]),
+        // An unterminated comment swallows the rest of its file: in an
+        // include the scene goes on after it, without the sphere it cut
+        // short being reported too.
+        case(
+            "unterminated-comment-in-include",
+            "#include \"inc.ray\"\nsphere 2 0 0 0\n",
+        )
+        .file("inc.ray", "sphere 1 0 0 /* oops\n")
+        .expect(&["RS001 error inc.ray:1:14"]),
+        case(
+            "unterminated-comment-in-item-u",
+            "sphere 1 0 0 0\nsphere 1 0 0 /* oops\n",
+        )
+        .args(&["-u"])
+        .expect(&["RS001 error 2:14"]),
         case("unterminated-conditional", "#if 1\nsphere 1 0 0 0\n").expect(&["RS074 error 1:2"]),
         case("unmatched-endif", "sphere 1 0 0 0\n#endif\n").expect(&["RS075 error 2:2"]),
         case("error-directive", "#error stop here\nsphere 1 0 0 0\n").expect(&["RS079 error 1:2"]),

@@ -41,7 +41,7 @@ use crate::scene::{ExprId, Scene, SurfaceId};
 use crate::span::{SourceUnit, Span};
 use crate::syntax::ast::{AggregateHead, AggregateTail, Item, ItemKind, Namespace};
 use crate::syntax::lexer::LexOptions;
-use crate::syntax::parser::{PlainPrimitive, Sink};
+use crate::syntax::parser::{parse_unit, ParseOptions, PlainPrimitive, Sink};
 
 use names::{NameMap, ObjEntry, SurfEntry, VarEntry};
 use objects::Frame;
@@ -110,22 +110,40 @@ pub fn lower_unit(
 pub fn lower_unit_with(
     unit: Arc<SourceUnit>,
     lex: LexOptions,
-    options: &LowerOptions,
+    lower_options: &LowerOptions,
     diags: &mut Diagnostics,
     threads: Threads,
 ) -> Scene {
-    let mut lowerer = Lowerer::new(unit.clone(), options);
-    // The lowerer keeps as many as the caller's list does (`--max-errors`).
-    lowerer.diags = Diagnostics::with_cap(diags.cap());
-    let comments = if unit.text.len() >= threads.pipeline_min_bytes {
-        let prescan = unit.text.len() >= threads.prescan_min_bytes;
-        pipeline::parse_and_lower(&unit, lex, &mut lowerer, diags, prescan)
-    } else {
-        crate::syntax::parser::parse(&unit, lex, &mut lowerer, diags)
+    let parse_once = |options: ParseOptions| {
+        let mut lowerer = Lowerer::new(unit.clone(), lower_options);
+        // Both lists keep as many as the caller's does (`--max-errors`).
+        lowerer.diags = Diagnostics::with_cap(diags.cap());
+        let mut parse_diags = Diagnostics::with_cap(diags.cap());
+        let parsed = if unit.text.len() >= threads.pipeline_min_bytes {
+            let prescan = unit.text.len() >= threads.prescan_min_bytes;
+            pipeline::parse_and_lower(&unit, options, &mut lowerer, &mut parse_diags, prescan)
+        } else {
+            parse_unit(&unit, options, &mut lowerer, &mut parse_diags)
+        };
+        (lowerer, parse_diags, parsed)
     };
-    let (mut scene, lowered) = lowerer.finish();
-    scene.comments = comments;
-    // The parser holds `diags` while it feeds the lowerer, so the lowerer
+    let mut run = parse_once(ParseOptions::from(lex));
+    if run.2.unclosed > 0 {
+        // Aggregates left open: the file is read again, knowing how many
+        // `end`s are missing, so that they are placed where the layout
+        // shows them (see `ParseOptions::missing_ends`) and what follows
+        // is not read as their members. Only broken files pay for this.
+        run = parse_once(ParseOptions {
+            lex,
+            missing_ends: run.2.unclosed,
+        });
+    }
+    let (lowerer, parse_diags, parsed) = run;
+    let errors_before = diags.has_errors() || parse_diags.has_errors();
+    let (mut scene, lowered) = lowerer.finish_with(errors_before);
+    scene.comments = parsed.comments;
+    diags.extend(parse_diags);
+    // The parser holds its list while it feeds the lowerer, so the lowerer
     // collects its own findings and they are appended here.
     diags.extend(lowered);
     scene
@@ -201,7 +219,15 @@ impl Lowerer {
 
     /// Runs the post-parse checks and returns the scene and the lowering's
     /// diagnostics.
-    pub fn finish(mut self) -> (Scene, Diagnostics) {
+    pub fn finish(self) -> (Scene, Diagnostics) {
+        self.finish_with(false)
+    }
+
+    /// [`Lowerer::finish`] for a unit in which earlier stages (the
+    /// preprocessor, the parser) reported errors if `errors_before`: then
+    /// the checks that only repeat an error's consequences ("nothing to
+    /// render" when the objects were the broken items) stay quiet.
+    pub fn finish_with(mut self, errors_before: bool) -> (Scene, Diagnostics) {
         // The parser closes every aggregate it opens (with `end_span: None`
         // when the file ends first); frames still open here can only come
         // from a misbehaving sink user and are discarded quietly.
@@ -213,7 +239,8 @@ impl Lowerer {
         }
         if let Some(top) = self.frames.pop() {
             self.scene.world = top.children;
-            self.finish_checks(top.tainted);
+            let errors = errors_before || self.diags.has_errors();
+            self.finish_checks(top.tainted || errors);
         }
         (self.scene, self.diags)
     }
@@ -293,6 +320,28 @@ impl Lowerer {
         self.frame().tainted = true;
     }
 
+    /// Notes the words of a rejected item in [`Scene::names_in_errors`]:
+    /// `sphere red 1 0 0` does use the surface `red`.
+    fn note_names_in_error(&mut self, span: Span) {
+        /// Longer words are no names anyone defined.
+        const LONGEST: usize = 256;
+        let text = self.unit.text_of(span);
+        let mut lexer = crate::syntax::lexer::Lexer::new(text, LexOptions::default());
+        loop {
+            let t = lexer.next_token();
+            match t.kind {
+                crate::syntax::token::TokenKind::Eof => break,
+                crate::syntax::token::TokenKind::Ident if t.span.len() as usize <= LONGEST => {
+                    let word = text.get(t.span.range()).unwrap_or("");
+                    if !self.scene.names_in_errors.contains(word) {
+                        self.scene.names_in_errors.insert(word.into());
+                    }
+                }
+                _ => {}
+            }
+        }
+    }
+
     /// Registers the name an erroneous item was defining, so that later uses
     /// are not reported as undefined.
     fn poison_name(&mut self, namespace: Namespace, span: Span) {
@@ -335,6 +384,7 @@ impl Sink for Lowerer {
                 if let Some((namespace, name)) = defines {
                     self.poison_name(namespace, name.span);
                 }
+                self.note_names_in_error(span);
             }
             kind => self.option_item(kind, span),
         }

@@ -217,6 +217,13 @@ impl Lowerer {
         match name {
             Some(def) => {
                 let text: Box<str> = self.text(def.name.span).into();
+                // `name light sphere …`: the parser reported the keyword
+                // (RS017); no `object` can name it, so it is kept out.
+                let built = if Keyword::from_word(text.as_bytes()).is_some() {
+                    Built::Poisoned
+                } else {
+                    built
+                };
                 let entry = match built {
                     Built::Node(root, height) => {
                         let id = ObjectId(self.scene.objects.len() as u32);
@@ -760,6 +767,7 @@ impl Lowerer {
         );
         if let Some(s) = suggest(text, self.objects.keys().map(|k| &**k)) {
             d = d.with_help(format!("did you mean `{s}`?"));
+            self.scene.names_in_errors.insert(s.into());
         } else {
             d = d.with_help(format!("name an object first: `name {text} sphere …` (the reference stops with \"there is no object named\")"));
         }

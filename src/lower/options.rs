@@ -571,8 +571,10 @@ impl Lowerer {
 
     // ------------------------------------------------------------ after parsing
 
-    /// The reference's checks after the whole file is read.
-    pub(super) fn finish_checks(&mut self, world_tainted: bool) {
+    /// The reference's checks after the whole file is read. `after_errors`:
+    /// the unit had errors (or the top level lost items to one), so an
+    /// empty world only repeats them and is not reported.
+    pub(super) fn finish_checks(&mut self, after_errors: bool) {
         self.check_camera();
         self.check_window();
         let report = &self.scene.options.report;
@@ -589,7 +591,7 @@ impl Lowerer {
             }
         }
         if self.scene.world.is_empty()
-            && !world_tainted
+            && !after_errors
             && !self.mute(codes::NOTHING_TO_RENDER, Severity::Warning)
         {
             let mut d = crate::diagnostic::Diagnostic::new(

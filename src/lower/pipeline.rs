@@ -16,9 +16,9 @@ use crate::diagnostic::Diagnostics;
 use crate::huge_pages::Prefault;
 use crate::span::{SourceUnit, Span};
 use crate::syntax::ast::{AggregateHead, AggregateTail, Item, Name};
-use crate::syntax::lexer::LexOptions;
 use crate::syntax::parser::{
-    parse, parse_with_prescan, plain_split_point, read_plain_run, PlainPrimitive, PlainRun, Sink,
+    parse_unit, parse_with_prescan, plain_split_point, read_plain_run, ParseOptions, Parsed,
+    PlainPrimitive, PlainRun, Sink,
 };
 use crate::syntax::token::Keyword;
 
@@ -121,20 +121,23 @@ impl Sink for Batcher {
     }
 }
 
-/// Parses `unit` on a second thread, lowering its events here. Returns the
-/// comment spans; parser diagnostics go to `diags`.
+/// Parses `unit` on a second thread, lowering its events here; parser
+/// diagnostics go to `diags`. A repairing parse (`missing_ends`) reads no
+/// run ahead: it may close aggregates between any two items.
 pub(super) fn parse_and_lower(
     unit: &SourceUnit,
-    lex: LexOptions,
+    options: ParseOptions,
     lowerer: &mut Lowerer,
     diags: &mut Diagnostics,
     prescan: bool,
-) -> Vec<Span> {
+) -> Parsed {
+    let lex = options.lex;
+    let prescan = prescan && options.missing_ends == 0;
     let (tx, rx) = sync_channel::<Batch>(IN_FLIGHT);
     // Room for every batch there is, so that sending one back never blocks.
     let (give_back, recycled) = sync_channel::<Batch>(IN_FLIGHT + 2);
     let mut parse_diags = Diagnostics::with_cap(diags.cap());
-    let comments = std::thread::scope(|scope| {
+    let parsed = std::thread::scope(|scope| {
         // For very large units a third thread reads the second half's run
         // of plain primitives ahead, while the parser does the first half.
         let split = prescan
@@ -149,7 +152,7 @@ pub(super) fn parse_and_lower(
                 recycled,
                 closed: false,
             };
-            let comments = match prescan {
+            let parsed = match prescan {
                 Some((start, handle)) => {
                     let mut handle = Some(handle);
                     let mut read = || {
@@ -160,10 +163,10 @@ pub(super) fn parse_and_lower(
                     };
                     parse_with_prescan(unit, lex, &mut sink, &mut parse_diags, start, &mut read)
                 }
-                None => parse(unit, lex, &mut sink, &mut parse_diags),
+                None => parse_unit(unit, options, &mut sink, &mut parse_diags),
             };
             sink.flush();
-            comments
+            parsed
         });
         for mut batch in rx {
             for event in batch.events.drain(..) {
@@ -207,13 +210,13 @@ pub(super) fn parse_and_lower(
             let _ = give_back.try_send(batch);
         }
         match parser.join() {
-            Ok(comments) => comments,
+            Ok(parsed) => parsed,
             // A panic in the parser is a bug; let it surface as one.
             Err(panic) => std::panic::resume_unwind(panic),
         }
     });
     diags.extend(parse_diags);
-    comments
+    parsed
 }
 
 #[cfg(test)]
@@ -225,6 +228,60 @@ mod tests {
     use crate::scene::dump::write_dump;
     use crate::span::SourceUnit;
     use crate::syntax::lexer::LexOptions;
+
+    /// The dump of the scene, the diagnostics (code, message, primary
+    /// place) and the counts of errors and warnings.
+    type Lowered = (
+        Vec<u8>,
+        Vec<(&'static str, String, Option<u32>)>,
+        usize,
+        usize,
+    );
+
+    fn lower_as(text: &str, threads: Threads) -> Lowered {
+        let unit = Arc::new(SourceUnit::from_text("p.ray", text));
+        let mut diags = Diagnostics::new();
+        let scene = lower_unit_with(
+            unit,
+            LexOptions::default(),
+            &LowerOptions::default(),
+            &mut diags,
+            threads,
+        );
+        let mut out = Vec::new();
+        write_dump(&scene, &mut out).unwrap();
+        let codes: Vec<_> = diags
+            .iter()
+            .map(|d| (d.code.code, d.message.clone(), d.primary().map(|s| s.start)))
+            .collect();
+        (out, codes, diags.error_count(), diags.warning_count())
+    }
+
+    const PIPELINED: Threads = Threads {
+        pipeline_min_bytes: 0,
+        prescan_min_bytes: usize::MAX,
+    };
+    const PRESCANNED: Threads = Threads {
+        pipeline_min_bytes: 0,
+        prescan_min_bytes: 0,
+    };
+
+    #[test]
+    fn a_repaired_unit_is_the_same_on_every_thread_layout() {
+        // An aggregate left open (read again to place its `end`), then a
+        // plain run the read-ahead splits.
+        let mut text =
+            String::from("name n list\n  grid 2 2 2\n    sphere 1 0 0 0\n  sphere 1 0 0 1\nend\n");
+        for i in 0..3000 {
+            text.push_str(&format!("sphere 1 {i} 0 0\n"));
+        }
+        text.push_str("object n\neyep 0 -10 0\n");
+        let sequential = lower_as(&text, Threads::SEQUENTIAL);
+        let found: Vec<_> = sequential.1.iter().map(|d| (d.0, d.2)).collect();
+        assert_eq!(found, vec![("RS013", Some(14))]);
+        assert!(lower_as(&text, PIPELINED) == sequential);
+        assert!(lower_as(&text, PRESCANNED) == sequential);
+    }
 
     #[test]
     fn pipeline_gives_the_sequential_scene() {
@@ -257,33 +314,10 @@ mod tests {
         assert!(split
             .is_some_and(|s| text[s as usize..].starts_with("sphere s")
                 || text[s as usize..].starts_with("box")));
-        let run = |threads: Threads| {
-            let unit = Arc::new(SourceUnit::from_text("p.ray", &text));
-            let mut diags = Diagnostics::new();
-            let scene = lower_unit_with(
-                unit,
-                LexOptions::default(),
-                &LowerOptions::default(),
-                &mut diags,
-                threads,
-            );
-            let mut out = Vec::new();
-            write_dump(&scene, &mut out).unwrap();
-            let codes: Vec<_> = diags
-                .iter()
-                .map(|d| (d.code.code, d.message.clone()))
-                .collect();
-            (out, codes, diags.error_count(), diags.warning_count())
-        };
+        let run = |threads: Threads| lower_as(&text, threads);
         let sequential = run(Threads::SEQUENTIAL);
-        let pipelined = run(Threads {
-            pipeline_min_bytes: 0,
-            prescan_min_bytes: usize::MAX,
-        });
-        let prescanned = run(Threads {
-            pipeline_min_bytes: 0,
-            prescan_min_bytes: 0,
-        });
+        let pipelined = run(PIPELINED);
+        let prescanned = run(PRESCANNED);
         assert!(sequential.2 > 0 && sequential.3 > 0);
         assert_eq!(sequential, pipelined);
         assert_eq!(sequential, prescanned);

@@ -113,6 +113,7 @@ impl Lowerer {
             ));
         } else if let Some(s) = suggest(&text, self.surfaces.keys().map(|k| &**k)) {
             d = d.with_help(format!("did you mean `{s}`?"));
+            self.scene.names_in_errors.insert(s.into());
         } else {
             d = d.with_help(format!("define it first: `surface {text} diffuse …`"));
         }

@@ -1283,3 +1283,49 @@ fn polygons_dump_with_their_vertices() {
     assert_eq!(node["type"], "poly");
     assert_eq!(node["vertices"].as_array().map(Vec::len), Some(3));
 }
+
+#[test]
+fn a_missing_end_is_repaired_where_the_layout_shows_it() {
+    // Read as written, the `end` closes the grid and the list takes in
+    // `eyep`, `light` and `object tree` (three follow-on errors and a
+    // "nothing to render"). Read again knowing one `end` is missing, the
+    // grid ends before the cone: one error, and the scene as meant.
+    let o = lower(
+        "name tree list\n  grid 2 2 2\n    sphere 1 0 0 0\n    sphere 1 2 0 0\n  cone 1 0 0 0 .5 0 0 1\nend\n\
+         eyep 0 -10 0\nlight 1 point 0 0 10\nobject tree\n",
+    );
+    assert_eq!(o.found(), vec!["RS013@2:3"]);
+    assert_eq!(o.world_kinds(), vec!["object"]);
+    assert_eq!(o.scene.lights.len(), 1);
+    assert!(o.scene.camera.eye.span.is_some());
+}
+
+#[test]
+fn errors_are_not_repeated_by_their_consequences() {
+    // Every object broken: no "nothing to render" besides the errors.
+    let o = lower("sphere 1 0 0\nname x box 0 0 0 1 1\n");
+    assert_eq!(o.codes(), vec!["RS012", "RS012"]);
+    // An unknown keyword in a list: the list is not also "empty".
+    let o = lower("list\n  spher 1 0 0 0\nend\n");
+    assert_eq!(o.codes(), vec!["RS011"]);
+    // The words of rejected items and the names suggested for misspelt
+    // ones are noted, so that the linter does not call them unused.
+    let o = lower(
+        "surface red diffuse 1 0 0\nsurface blue diffuse 0 0 1\nname ball sphere 1 0 0 0\n\
+         sphere red 1 0 0\nsphere bleu 1 0 0 0\nobject bal\n",
+    );
+    assert_eq!(o.codes(), vec!["RS012", "RS020", "RS021"]);
+    for name in ["red", "blue", "ball", "sphere"] {
+        let noted = o.scene.names_in_errors.contains(name);
+        assert_eq!(
+            noted,
+            name != "sphere",
+            "{name}: {:?}",
+            o.scene.names_in_errors
+        );
+    }
+    // `name light sphere …` (RS017): the object is kept out of the scene.
+    let o = lower("name light sphere 1 0 0 0\nsphere 1 0 0 0\n");
+    assert_eq!(o.codes(), vec!["RS017"]);
+    assert!(o.scene.objects.is_empty());
+}

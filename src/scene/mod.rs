@@ -40,6 +40,7 @@ pub mod surface;
 pub mod texture;
 pub mod transform;
 
+use std::collections::HashSet;
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -134,6 +135,12 @@ pub struct Scene {
     /// Comment spans of the unit text, in order (for tools that rewrite text).
     #[serde(skip)]
     pub comments: Vec<Span>,
+    /// Names that the front end's errors involve: the words of the items
+    /// it rejected, and the names its "did you mean" suggestions offered.
+    /// A surface or object among them is not reported as unused: its use
+    /// is in the broken text, and the error already says so.
+    #[serde(skip)]
+    pub names_in_errors: HashSet<Box<str>>,
 }
 
 impl Scene {
@@ -156,6 +163,7 @@ impl Scene {
             prints: Vec::new(),
             dropped: Vec::new(),
             comments: Vec::new(),
+            names_in_errors: HashSet::new(),
         }
     }
 

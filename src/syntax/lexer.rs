@@ -36,7 +36,10 @@ pub enum Peeked {
 }
 
 pub struct Lexer<'a> {
+    /// The text lexed: all of `full`, or the part before a limit
+    /// ([`Lexer::set_limit`]).
     text: &'a [u8],
+    full: &'a [u8],
     pos: usize,
     options: LexOptions,
     /// Comment spans, in order.
@@ -54,6 +57,8 @@ pub struct Lexer<'a> {
     /// keyword (`sphere`) a million times, and recognising it again is one
     /// load and compare instead of a word scan and a table search.
     last_keyword: Option<(Keyword, u64, usize)>,
+    /// The start of a comment that runs to the end of the text.
+    unterminated: Option<Span>,
 }
 
 enum Pending {
@@ -97,6 +102,7 @@ impl<'a> Lexer<'a> {
     pub fn new(text: &'a str, options: LexOptions) -> Lexer<'a> {
         Lexer {
             text: text.as_bytes(),
+            full: text.as_bytes(),
             pos: 0,
             options,
             comments: Vec::new(),
@@ -104,6 +110,7 @@ impl<'a> Lexer<'a> {
             reported_cr: false,
             split_until: 0,
             last_keyword: None,
+            unterminated: None,
         }
     }
 
@@ -144,10 +151,9 @@ impl<'a> Lexer<'a> {
                         }
                         None => {
                             self.pos = self.text.len();
-                            self.pending.push(Pending::Unterminated(Span::new(
-                                start as u32,
-                                start as u32 + 2,
-                            )));
+                            let span = Span::new(start as u32, start as u32 + 2);
+                            self.unterminated = Some(span);
+                            self.pending.push(Pending::Unterminated(span));
                         }
                     }
                 }
@@ -452,6 +458,25 @@ impl<'a> Lexer<'a> {
             i = j;
         }
         self.pos = i;
+    }
+
+    /// Makes the text end at `end` for every path of the lexer (the fast
+    /// ones included): it reports the end of input there until the limit
+    /// is moved on. The parser stops at text already reported as an error
+    /// this way (see [`crate::span::SourceMap::rejected`]).
+    pub fn set_limit(&mut self, end: usize) {
+        self.text = &self.full[..end.min(self.full.len())];
+        self.pos = self.pos.min(self.text.len());
+    }
+
+    /// Where the text ends for the lexer now (see [`Lexer::set_limit`]).
+    pub fn limit(&self) -> usize {
+        self.text.len()
+    }
+
+    /// Where an unterminated comment started, if the text ended in one.
+    pub fn unterminated_comment(&self) -> Option<Span> {
+        self.unterminated
     }
 
     /// Byte offset of the next character to lex.

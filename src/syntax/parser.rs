@@ -162,9 +162,55 @@ pub fn parse(
     sink: &mut dyn Sink,
     diags: &mut Diagnostics,
 ) -> Vec<Span> {
-    let mut parser = Parser::new(&unit.text, &unit.map, options, diags);
-    parser.file(sink);
-    parser.finish()
+    parse_unit(unit, ParseOptions::from(options), sink, diags).comments
+}
+
+/// How to parse a unit.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ParseOptions {
+    pub lex: LexOptions,
+    /// The number of aggregates an earlier parse of the same unit found
+    /// open at the end ([`Parsed::unclosed`]). With it the parser closes
+    /// that many where the layout shows them ending (indentation, an item
+    /// that only the top level allows), so that the one error is reported
+    /// at the aggregate actually left open and what follows is read as
+    /// the author meant, without follow-on errors: rustc's use of
+    /// indentation for an unclosed delimiter.
+    pub missing_ends: usize,
+}
+
+impl From<LexOptions> for ParseOptions {
+    fn from(lex: LexOptions) -> Self {
+        ParseOptions {
+            lex,
+            missing_ends: 0,
+        }
+    }
+}
+
+/// What a parse found besides its items and diagnostics.
+#[derive(Debug, Default)]
+pub struct Parsed {
+    /// The comment spans, in order.
+    pub comments: Vec<Span>,
+    /// Aggregates still open at the end of the text (reported as RS013).
+    pub unclosed: usize,
+}
+
+/// Parses a unit, sending items to `sink`.
+pub fn parse_unit(
+    unit: &SourceUnit,
+    options: ParseOptions,
+    sink: &mut dyn Sink,
+    diags: &mut Diagnostics,
+) -> Parsed {
+    let mut parser = Parser::new(&unit.text, &unit.map, options.lex, diags);
+    parser.missing_ends = options.missing_ends;
+    let unclosed = parser.file(sink);
+    Parsed {
+        comments: parser.finish(),
+        unclosed,
+    }
 }
 
 /// Consecutive plain primitives (see [`Sink::plain_primitive`]) read ahead
@@ -234,7 +280,7 @@ impl Sink for PlainRun {
 pub fn read_plain_run(unit: &SourceUnit, options: LexOptions, start: u32) -> PlainRun {
     let mut diags = Diagnostics::new();
     let mut parser = Parser::new(&unit.text, &unit.map, options, &mut diags);
-    parser.lexer.reset(start as usize);
+    parser.reset_lexer(start as usize);
     parser.tok = parser.pull();
     let mut run = PlainRun {
         start,
@@ -306,11 +352,14 @@ pub fn parse_with_prescan(
     diags: &mut Diagnostics,
     start: u32,
     prescan: &mut dyn FnMut() -> PlainRun,
-) -> Vec<Span> {
+) -> Parsed {
     let mut parser = Parser::new(&unit.text, &unit.map, options, diags);
     parser.prescan = Some((start, prescan));
-    parser.file(sink);
-    parser.finish()
+    let unclosed = parser.file(sink);
+    Parsed {
+        comments: parser.finish(),
+        unclosed,
+    }
 }
 
 /// Parses a unit into a whole tree.
@@ -631,6 +680,12 @@ struct OpenAggregate {
     head_start: u32,
     keyword: Keyword,
     keyword_span: Span,
+    /// The column of the head, if it starts its line (only looked at when
+    /// repairing, see [`ParseOptions::missing_ends`]).
+    indent: Option<u32>,
+    /// Whether the members are indented deeper than the head: decided at
+    /// the first member that starts a line of its own.
+    members_indented: Option<bool>,
 }
 
 struct Parser<'a> {
@@ -656,11 +711,22 @@ struct Parser<'a> {
     expr_depth: usize,
     /// Binary operators read in the current top-level expression.
     expr_ops: usize,
+    /// The outermost `(` of the expression being read.
+    paren_open: Option<Span>,
     /// Use [`Parser::fast_primitive`] (off only in tests that compare both
     /// paths).
     fast_lane: bool,
     /// A run read ahead, and where it starts (see [`parse_with_prescan`]).
     prescan: Option<(u32, &'a mut dyn FnMut() -> PlainRun)>,
+    /// Text already reported (`SourceMap::rejected`) and the next range of
+    /// it ahead of the lexer, which is limited to the text before it.
+    rejected: &'a [Span],
+    next_rejected: usize,
+    /// The lexer's unterminated comment was passed on as a rejected token.
+    comment_rejected: bool,
+    /// Aggregates a first parse found open at the end of the file: this
+    /// parse may close that many where the layout shows them ending.
+    missing_ends: usize,
 }
 
 impl<'a> Parser<'a> {
@@ -691,11 +757,36 @@ impl<'a> Parser<'a> {
             open: Vec::new(),
             expr_depth: 0,
             expr_ops: 0,
+            paren_open: None,
             fast_lane: true,
             prescan: None,
+            rejected: &map.rejected,
+            next_rejected: 0,
+            comment_rejected: false,
+            missing_ends: 0,
         };
+        parser.set_window();
         parser.tok = parser.pull();
         parser
+    }
+
+    /// Limits the lexer to the text before the next rejected range at or
+    /// after its position.
+    fn set_window(&mut self) {
+        let at = self.lexer.position() as u32;
+        self.next_rejected = self.rejected.partition_point(|r| r.start < at);
+        let limit = self
+            .rejected
+            .get(self.next_rejected)
+            .map_or(usize::MAX, |r| r.start as usize);
+        self.lexer.set_limit(limit);
+    }
+
+    /// Moves the lexer to `position` (anywhere in the text).
+    fn reset_lexer(&mut self, position: usize) {
+        self.lexer.set_limit(usize::MAX);
+        self.lexer.reset(position);
+        self.set_window();
     }
 
     fn finish(mut self) -> Vec<Span> {
@@ -707,14 +798,47 @@ impl<'a> Parser<'a> {
 
     /// Pulls a token from the lexer, reporting and skipping invalid
     /// characters (so a stray `;` is one error, not a broken item).
+    /// Text reported before (a failed macro call, the rest of a file after
+    /// an unterminated comment) comes as one [`TokenKind::Rejected`].
     fn pull(&mut self) -> Token {
         loop {
             let t = self.lexer.next_token();
-            if let TokenKind::Invalid(c) = t.kind {
-                self.report_invalid(c, t.span);
-                continue;
+            match t.kind {
+                TokenKind::Invalid(c) => {
+                    self.report_invalid(c, t.span);
+                    continue;
+                }
+                TokenKind::Eof => {
+                    // The lexer stops at the start of the next range.
+                    if let Some(&range) = self.rejected.get(self.next_rejected) {
+                        self.next_rejected += 1;
+                        self.lexer.set_limit(usize::MAX);
+                        self.lexer.reset(range.end as usize);
+                        let limit = self
+                            .rejected
+                            .get(self.next_rejected)
+                            .map_or(usize::MAX, |r| r.start as usize);
+                        self.lexer.set_limit(limit);
+                        return Token {
+                            kind: TokenKind::Rejected,
+                            span: range,
+                            value: 0.0,
+                        };
+                    }
+                    if let (Some(comment), false) =
+                        (self.lexer.unterminated_comment(), self.comment_rejected)
+                    {
+                        self.comment_rejected = true;
+                        return Token {
+                            kind: TokenKind::Rejected,
+                            span: comment,
+                            value: 0.0,
+                        };
+                    }
+                    return t;
+                }
+                _ => return t,
             }
-            return t;
         }
     }
 
@@ -837,7 +961,13 @@ impl<'a> Parser<'a> {
     /// Reports "expected X, found Y" at the next token and returns `Abort`.
     fn expected(&mut self, what: &str) -> Abort {
         let found = self.peek();
-        if !self.wants(Severity::Error) {
+        if found.kind == TokenKind::Rejected || !self.wants(Severity::Error) {
+            return Abort;
+        }
+        if let (TokenKind::Eof, Some(open)) = (found.kind, self.paren_open) {
+            // What the expression still lacked follows from the `(` left
+            // open.
+            self.paren_never_closed(open);
             return Abort;
         }
         let found_desc = found.describe(self.text);
@@ -917,7 +1047,9 @@ impl<'a> Parser<'a> {
 
     // ------------------------------------------------------------ file
 
-    fn file(&mut self, sink: &mut dyn Sink) {
+    /// Parses the whole text; returns the number of aggregates still open
+    /// at its end.
+    fn file(&mut self, sink: &mut dyn Sink) -> usize {
         loop {
             self.lexer.flush_diagnostics(self.map, self.diags);
             if let Some((start, _)) = self.prescan {
@@ -926,6 +1058,9 @@ impl<'a> Parser<'a> {
                 }
             }
             let t = self.peek();
+            if self.missing_ends > 0 && !self.open.is_empty() {
+                self.close_by_layout(t, sink);
+            }
             match t.kind {
                 TokenKind::Eof => break,
                 TokenKind::Keyword(Keyword::End) => {
@@ -933,24 +1068,64 @@ impl<'a> Parser<'a> {
                     self.close_aggregate(t.span, sink);
                 }
                 TokenKind::Keyword(k) if starts_item(k) => self.item(k, sink),
+                TokenKind::Rejected => {
+                    // Reported by the preprocessor or the lexer: skip what
+                    // belongs to it quietly, and let the scope know it lost
+                    // something (no "empty list", no "nothing to render").
+                    self.bump();
+                    self.recover();
+                    self.error_item(t.span, None, sink);
+                }
                 _ => {
                     self.unexpected_at_item_start(t);
                     self.bump();
                     self.recover();
+                    self.error_item(t.span, None, sink);
                 }
             }
         }
-        // Close what is still open, innermost first.
+        self.close_at_end(sink)
+    }
+
+    /// The placeholder for an item that could not be read, from `start` to
+    /// the last token consumed.
+    fn error_item(&mut self, start: Span, defines: Option<(Namespace, Name)>, sink: &mut dyn Sink) {
+        let span = Span::new(start.start, self.prev_end.max(start.end));
+        sink.item(Item {
+            kind: ItemKind::Error { defines },
+            span,
+        });
+    }
+
+    /// Closes what is still open at the end of the file, innermost first,
+    /// and returns how many were left open (0 when they may have been
+    /// closed in text already reported).
+    fn close_at_end(&mut self, sink: &mut dyn Sink) -> usize {
         let unclosed = self.open.len();
+        // When the text ends in something already reported (a comment
+        // never closed, a macro call that failed), the `end`s may well be
+        // in it: not a problem of its own.
+        let swallowed = self.prev.is_some_and(|p| p.kind == TokenKind::Rejected);
+        // Labelled at the end of the last token: a label after the last
+        // newline would be on a line of its own that reports do not show.
+        let eof = Span::point(self.prev_end);
         let mut reported = 0;
         while let Some(open) = self.open.pop() {
-            if reported < 3 && self.wants(Severity::Error) {
+            if reported < 3 && !swallowed && self.wants(Severity::Error) {
+                let name = open.keyword.as_str();
                 let mut d = Diagnostic::new(
                     codes::UNCLOSED_AGGREGATE,
-                    format!("this `{}` is never closed", open.keyword.as_str()),
+                    format!("this `{name}` is never closed"),
                 )
-                .with_help("add `end` after its last member");
+                .with_help(format!("add `end` after the last member of the `{name}`"));
                 d = self.located(d, open.keyword_span, Some("opened here".into()));
+                if reported == 0 {
+                    d = self.located(
+                        d,
+                        eof,
+                        Some(format!("the file ends here, inside the `{name}`")),
+                    );
+                }
                 if reported == 0 && unclosed > 3 {
                     d = d.with_note(
                         format!("{} aggregates are open at the end of the file", unclosed),
@@ -968,6 +1143,124 @@ impl<'a> Parser<'a> {
                 span: Span::new(open.head_start, end),
             });
         }
+        if swallowed {
+            0
+        } else {
+            unclosed
+        }
+    }
+
+    /// When repairing ([`ParseOptions::missing_ends`]): closes the open
+    /// aggregates that the layout shows ending before `t`, each with its
+    /// RS013 there instead of at the end of the file. An aggregate whose
+    /// members are indented deeper than its head ends before the first
+    /// line that is not: an item at the head's column or left of it, or an
+    /// `end` left of it (one at the head's column is its own). An item
+    /// only allowed at the top level ends every open aggregate, if that
+    /// many are missing.
+    fn close_by_layout(&mut self, t: Token, sink: &mut dyn Sink) {
+        let keyword = match t.kind {
+            TokenKind::Keyword(k) => k,
+            _ => return,
+        };
+        if top_level_only(keyword) && self.missing_ends >= self.open.len() {
+            while self.missing_ends > 0 && !self.open.is_empty() {
+                let inside = self.open.last().map_or("list", |o| o.keyword.as_str());
+                let why = format!(
+                    "`{}` cannot be inside a `{inside}`: the `end` belongs before this",
+                    keyword.as_str()
+                );
+                self.close_missing(t, why, sink);
+            }
+            return;
+        }
+        if !(starts_item(keyword) || keyword == Keyword::End) {
+            return;
+        }
+        let Some(column) = self.line_column(t.span) else {
+            return;
+        };
+        while self.missing_ends > 0 {
+            let Some(top) = self.open.last_mut() else {
+                return;
+            };
+            let Some(indent) = top.indent else {
+                return;
+            };
+            let indented = match top.members_indented {
+                Some(indented) => indented,
+                None if keyword == Keyword::End => return,
+                None => {
+                    top.members_indented = Some(column > indent);
+                    return;
+                }
+            };
+            let outside = if keyword == Keyword::End {
+                column < indent
+            } else {
+                column <= indent
+            };
+            if !indented || !outside {
+                return;
+            }
+            let name = top.keyword.as_str();
+            let why = if keyword == Keyword::End {
+                format!("this `end` is left of the `{name}`, so it closes an outer aggregate")
+            } else {
+                format!("not indented deeper than the `{name}`: the `end` belongs before this")
+            };
+            self.close_missing(t, why, sink);
+        }
+    }
+
+    /// Closes the innermost aggregate before `t` (repairing): one RS013 at
+    /// its head, `why` at `t`.
+    fn close_missing(&mut self, t: Token, why: String, sink: &mut dyn Sink) {
+        let Some(open) = self.open.pop() else {
+            return;
+        };
+        self.missing_ends = self.missing_ends.saturating_sub(1);
+        if self.wants(Severity::Error) {
+            let name = open.keyword.as_str();
+            let mut d = Diagnostic::new(
+                codes::UNCLOSED_AGGREGATE,
+                format!("this `{name}` is never closed"),
+            )
+            .with_help(format!("add `end` after the last member of the `{name}`"));
+            d = self.located(
+                d,
+                open.keyword_span,
+                Some(format!("this `{name}` has no `end`")),
+            );
+            d = self.located(d, t.span, Some(why));
+            self.emit(d);
+        }
+        sink.end_aggregate(AggregateTail {
+            end_span: None,
+            transforms: Vec::new(),
+            textures: Vec::new(),
+            span: Span::new(open.head_start, self.prev_end),
+        });
+    }
+
+    /// The column (0-based, tabs to multiples of 8) of `span` if only
+    /// blanks come before it on its line.
+    fn line_column(&self, span: Span) -> Option<u32> {
+        let bytes = self.text.as_bytes();
+        let at = (span.start as usize).min(bytes.len());
+        let line_start = bytes[..at]
+            .iter()
+            .rposition(|&b| b == b'\n')
+            .map_or(0, |i| i + 1);
+        let mut column = 0u32;
+        for &b in &bytes[line_start..at] {
+            match b {
+                b' ' => column += 1,
+                b'\t' => column = (column / 8 + 1) * 8,
+                _ => return None,
+            }
+        }
+        Some(column)
     }
 
     /// Replays the run read ahead from the current position, then goes on
@@ -988,7 +1281,7 @@ impl<'a> Parser<'a> {
             span: Span::point(last_end),
             value: 0.0,
         });
-        self.lexer.reset(run_end as usize);
+        self.reset_lexer(run_end as usize);
         self.tok = self.pull();
     }
 
@@ -1136,11 +1429,7 @@ impl<'a> Parser<'a> {
             Err(Abort) => {
                 let defines = self.poisoned_name(k, start);
                 self.recover();
-                let span = Span::new(start.start, self.prev_end.max(start.end));
-                sink.item(Item {
-                    kind: ItemKind::Error { defines },
-                    span,
-                });
+                self.error_item(start, defines, sink);
             }
         }
     }
@@ -1397,6 +1686,7 @@ impl<'a> Parser<'a> {
                 self.bump();
                 let name = self.name("a surface name")?;
                 let surface = if self.at_surface_start() {
+                    self.misspelled_component()?;
                     Some(self.surface_spec()?)
                 } else {
                     None
@@ -1408,6 +1698,7 @@ impl<'a> Parser<'a> {
                 if !self.at_surface_start() {
                     return Err(self.expected("a surface"));
                 }
+                self.misspelled_component()?;
                 ItemKind::ApplySurf(self.surface_spec()?)
             }
             K::Define => {
@@ -1423,7 +1714,16 @@ impl<'a> Parser<'a> {
             K::Atmosphere => self.atmosphere()?,
             K::Name => {
                 let kw = self.bump();
-                let name = self.name("an object name")?;
+                let starts_object = |t: Token| {
+                    matches!(t.kind, TokenKind::Keyword(k) if is_primitive(k)
+                        || matches!(k, K::Object | K::List | K::Grid | K::Union | K::Intersect | K::Difference))
+                };
+                // `name light sphere …`: the keyword is meant as the name
+                // (lowering keeps such an object out, see `place`).
+                let name = match self.keyword_as_name("an object name", starts_object) {
+                    Some(name) => name,
+                    None => self.name("an object name")?,
+                };
                 let def = NameDef {
                     keyword_span: kw.span,
                     name,
@@ -1485,10 +1785,17 @@ impl<'a> Parser<'a> {
             keyword_span: kw.span,
             span: Span::new(head_start, self.prev_end),
         });
+        let indent = if self.missing_ends > 0 {
+            self.line_column(Span::point(head_start))
+        } else {
+            None
+        };
         self.open.push(OpenAggregate {
             head_start,
             keyword: k,
             keyword_span: kw.span,
+            indent,
+            members_indented: None,
         });
         Ok(())
     }
@@ -1549,6 +1856,21 @@ impl<'a> Parser<'a> {
         } else {
             None
         };
+        // `object sphere` at the end of a line: a keyword meant as the name.
+        let ends_reference = |p: &Parser, t: Token| match t.kind {
+            TokenKind::Eof => true,
+            TokenKind::Keyword(k) => {
+                is_transform(k) || k == Keyword::Texture || p.starts_line(t.span)
+            }
+            _ => p.starts_line(t.span),
+        };
+        let next = self.peek_n(1);
+        if ends_reference(self, next) && self.keyword_as_name("an object name", |_| true).is_some()
+        {
+            // Reported; no object can have that name, so the reference
+            // is dropped rather than reported as undefined too.
+            return Err(Abort);
+        }
         let name = self.name("an object name")?;
         Ok(Object::Reference {
             keyword_span: kw.span,
@@ -1902,7 +2224,9 @@ impl<'a> Parser<'a> {
         if numbers.iter().any(Expr::has_error) {
             return; // already reported inside an expression
         }
-        if !self.wants(Severity::Error) {
+        // What stopped the numbers was reported before (a macro call that
+        // failed may have been the missing numbers).
+        if self.peek().kind == TokenKind::Rejected || !self.wants(Severity::Error) {
             return;
         }
         let name = self.spelled(kw.span).to_string();
@@ -2081,7 +2405,10 @@ impl<'a> Parser<'a> {
             return self.skip_to_close(open);
         }
         self.expr_depth += 1;
+        let outer = self.paren_open;
+        self.paren_open = outer.or(Some(open.span));
         let inner = self.expr();
+        self.paren_open = outer;
         self.expr_depth -= 1;
         match inner {
             Ok(e) => {
@@ -2101,8 +2428,28 @@ impl<'a> Parser<'a> {
         }
     }
 
+    /// The file ends inside parentheses: one error, at the `(` left open,
+    /// and the end labelled after the last token (a label after the last
+    /// newline would be on a line reports do not show).
+    fn paren_never_closed(&mut self, open: Span) {
+        let d = Diagnostic::new(codes::UNBALANCED_PARENTHESES, "this `(` is never closed")
+            .with_help("close the expression with `)`");
+        let d = self.located(d, open, Some("opened here".into()));
+        let eof = Span::point(self.prev_end);
+        let d = self.located(
+            d,
+            eof,
+            Some("the file ends here, inside the parentheses".into()),
+        );
+        self.emit(d);
+    }
+
     fn unclosed_paren(&mut self, open: Token, found: Token) {
-        if !self.wants(Severity::Error) {
+        if found.kind == TokenKind::Rejected || !self.wants(Severity::Error) {
+            return;
+        }
+        if found.kind == TokenKind::Eof {
+            self.paren_never_closed(self.paren_open.unwrap_or(open.span));
             return;
         }
         let mut d = Diagnostic::new(
@@ -2358,6 +2705,40 @@ impl<'a> Parser<'a> {
 
     // ------------------------------------------------------------ names
 
+    /// An item keyword on the line of the word before it, where a name is
+    /// expected and `then` accepts the token after it, is a keyword meant
+    /// as a name: reported as that (RS017) and consumed as the name, where
+    /// [`Parser::name`] would take it for the next item, which then misses
+    /// its own arguments: two errors for one mistake.
+    fn keyword_as_name(&mut self, what: &str, then: impl Fn(Token) -> bool) -> Option<Name> {
+        let t = self.peek();
+        let TokenKind::Keyword(k) = t.kind else {
+            return None;
+        };
+        if !(starts_item(k) || k == Keyword::End)
+            || self.starts_line(t.span)
+            || !then(self.peek_n(1))
+        {
+            return None;
+        }
+        self.reserved_word(k, t.span, what);
+        self.bump();
+        Some(Name { span: t.span })
+    }
+
+    fn reserved_word(&mut self, k: Keyword, span: Span, what: &str) {
+        self.error_at(
+            codes::KEYWORD_AS_NAME,
+            format!("`{}` is a reserved word and cannot be {what}", k.as_str()),
+            span,
+            "reserved word",
+            Some(format!(
+                "rayshade's keywords can never be names; try `{}_1` or another word",
+                k.as_str()
+            )),
+        );
+    }
+
     fn name(&mut self, what: &str) -> PResult<Name> {
         let t = self.peek();
         match t.kind {
@@ -2366,16 +2747,7 @@ impl<'a> Parser<'a> {
                 Ok(Name { span: t.span })
             }
             TokenKind::Keyword(k) if !(starts_item(k) || k == Keyword::End) => {
-                self.error_at(
-                    codes::KEYWORD_AS_NAME,
-                    format!("`{}` is a reserved word and cannot be {what}", k.as_str()),
-                    t.span,
-                    "reserved word",
-                    Some(format!(
-                        "rayshade's keywords can never be names; try `{}_1` or another word",
-                        k.as_str()
-                    )),
-                );
+                self.reserved_word(k, t.span, what);
                 Err(Abort)
             }
             _ => Err(self.expected(what)),
@@ -2418,6 +2790,43 @@ impl<'a> Parser<'a> {
             TokenKind::Keyword(k) => is_component(k),
             _ => false,
         }
+    }
+
+    /// In a surface definition or `applysurf`, a name followed by a number
+    /// is not a base surface (a base is followed by components or nothing)
+    /// but a misspelt component: `surface red difuse 1 0 0`. Reported as
+    /// that, once, rather than as an undefined surface `difuse` and then an
+    /// unexpected number.
+    fn misspelled_component(&mut self) -> PResult<()> {
+        let t = self.peek();
+        if t.kind != TokenKind::Ident || !self.peek_n(1).starts_number() {
+            return Ok(());
+        }
+        if self.wants(Severity::Error) {
+            let word = self.spelled(t.span).to_string();
+            let components = Keyword::ALL.iter().filter(|k| is_component(**k));
+            let help = match suggest(&word, components.clone().map(|k| k.as_str())) {
+                Some(s) => format!("did you mean `{s}`?"),
+                None => format!(
+                    "a surface is made of components: {}",
+                    components
+                        .map(|k| format!("`{}`", k.as_str()))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            };
+            let d = Diagnostic::new(
+                codes::UNKNOWN_KEYWORD,
+                format!("unknown surface component `{word}`"),
+            )
+            .with_help(help);
+            let d = self.located(d, t.span, Some("not a surface component".into()));
+            self.emit(d);
+        }
+        // Consumed, so that recovery does not take it for a misspelt item
+        // keyword (a word at the start of a line) and report it again.
+        self.bump();
+        Err(Abort)
     }
 
     fn surface_spec(&mut self) -> PResult<SurfaceSpec> {
@@ -3116,7 +3525,7 @@ mod tests {
             };
             let mut diags = Diagnostics::new();
             let mut builder = TreeBuilder::default();
-            let comments = parse_with_prescan(
+            let parsed = parse_with_prescan(
                 &unit,
                 LexOptions::default(),
                 &mut builder,
@@ -3124,7 +3533,7 @@ mod tests {
                 start,
                 &mut read,
             );
-            let tree = builder.finish(comments);
+            let tree = builder.finish(parsed.comments);
             assert_eq!(tree, plain, "split at {start}");
             assert_eq!(describe(&diags), describe(&plain_diags), "split at {start}");
             if used.get() && !run.records.is_empty() {
@@ -3251,6 +3660,130 @@ mod tests {
                 ..
             }
         ));
+    }
+
+    /// Parses twice as lowering does: again with the number of aggregates
+    /// the first parse left open. The tree of the second parse, as nested
+    /// keywords, and the diagnostics (`CODE@offset` of the primary label).
+    fn parse_repaired(text: &str) -> (String, Vec<String>) {
+        fn shape(items: &[Item], out: &mut String) {
+            for item in items {
+                if let ItemKind::Instance(inst) = &item.kind {
+                    match &inst.object {
+                        Object::Aggregate(a) => {
+                            out.push_str(match a.head.kind {
+                                AggregateKind::List => "list[",
+                                AggregateKind::Grid(_) => "grid[",
+                                AggregateKind::Union => "union[",
+                                AggregateKind::Intersect => "intersect[",
+                                AggregateKind::Difference => "difference[",
+                            });
+                            shape(&a.items, out);
+                            out.push_str("] ");
+                        }
+                        Object::Primitive(p) => out.push_str(&format!("{} ", p.keyword.as_str())),
+                        Object::Reference { .. } => out.push_str("object "),
+                    }
+                } else if let ItemKind::Error { .. } = item.kind {
+                    out.push_str("error ");
+                } else {
+                    out.push_str("option ");
+                }
+            }
+        }
+        let unit = SourceUnit::from_text("t.ray", text);
+        let mut first = Diagnostics::new();
+        let parsed = parse_unit(
+            &unit,
+            ParseOptions::default(),
+            &mut TreeBuilder::default(),
+            &mut first,
+        );
+        let options = ParseOptions {
+            missing_ends: parsed.unclosed,
+            ..ParseOptions::default()
+        };
+        let mut diags = Diagnostics::new();
+        let mut builder = TreeBuilder::default();
+        let again = parse_unit(&unit, options, &mut builder, &mut diags);
+        let file = builder.finish(again.comments);
+        let mut out = String::new();
+        shape(&file.items, &mut out);
+        let found = diags
+            .iter()
+            .map(|d| format!("{}@{}", d.code.code, d.primary().map_or(0, |s| s.start)))
+            .collect();
+        (out.trim_end().replace(" ]", "]"), found)
+    }
+
+    #[test]
+    fn missing_ends_are_placed_by_the_layout() {
+        // The grid's members end before the line at its column.
+        let (tree, d) =
+            parse_repaired("list\n  grid 2 2 2\n    sphere 1 0 0 0\n  sphere 1 2 0 0\nend\n");
+        assert_eq!(tree, "list[grid[sphere] sphere]");
+        assert_eq!(d, ["RS013@7"]);
+        // An `end` left of the innermost head closes an outer one.
+        let (tree, d) = parse_repaired("list\n  list\n    sphere 1 0 0 0\nend\nsphere 1 0 0 0\n");
+        assert_eq!(tree, "list[list[sphere]] sphere");
+        assert_eq!(d, ["RS013@7"]);
+        // An item only the top level allows closes what is missing.
+        let (tree, d) = parse_repaired("list\nsphere 1 0 0 0\neyep 0 0 1\nsphere 1 0 0 0\n");
+        assert_eq!(tree, "list[sphere] option sphere");
+        assert_eq!(d, ["RS013@0"]);
+        // Without indentation to go by: at the end of the file, as before.
+        let (tree, d) = parse_repaired("list\nlist\nsphere 1 0 0 0\nend\nsphere 1 0 0 0\n");
+        assert_eq!(tree, "list[list[sphere] sphere]");
+        assert_eq!(d, ["RS013@0"]);
+        // An `end` at the head's column is the head's own; members on the
+        // head's line do not decide the indentation.
+        let (tree, d) = parse_repaired(
+            "list\n  union sphere 1 0 0 0\n    sphere 1 1 0 0\n  end\n  sphere 1 0 0 0\n",
+        );
+        assert_eq!(tree, "list[union[sphere sphere] sphere]");
+        assert_eq!(d, ["RS013@0"]);
+        // Two missing: each closed where its members end.
+        let (tree, d) = parse_repaired("list\n  grid 2 2 2\n    sphere 1 0 0 0\n  list\n    sphere 1 0 0 0\n  sphere 1 0 0 0\nend\n");
+        assert_eq!(tree, "list[grid[sphere] list[sphere] sphere]");
+        assert_eq!(d, ["RS013@7", "RS013@39"]);
+    }
+
+    #[test]
+    fn rejected_text_is_passed_over_quietly() {
+        let text = "sphere 1 0 0 BAD\nBAD translate 1 0 0\nlist\n  sphere 1 0 0 0\n  BAD\nend\nsphere (1 + BAD) 0 0 0\n";
+        let mut unit = SourceUnit::from_text("t.ray", text);
+        unit.map.rejected = text
+            .match_indices("BAD")
+            .map(|(i, _)| Span::new(i as u32, i as u32 + 3))
+            .collect();
+        let mut diags = Diagnostics::new();
+        let file = parse_tree(&unit, LexOptions::default(), &mut diags);
+        assert_eq!(codes_of(&diags), Vec::<&str>::new(), "{diags:#?}");
+        let kinds: Vec<bool> = file
+            .items
+            .iter()
+            .map(|i| matches!(i.kind, ItemKind::Error { .. }))
+            .collect();
+        // The first sphere (with the line after it, skipped as the rest of
+        // it) is an error; the list keeps its sphere and gets an error member
+        // (so that it is not "empty"); the last sphere has an error for its
+        // radius (which lowering leaves out quietly).
+        assert_eq!(kinds, [true, false, false]);
+        let ItemKind::Instance(Instance {
+            object: Object::Aggregate(list),
+            ..
+        }) = &file.items[1].kind
+        else {
+            panic!("{:?}", file.items[1]);
+        };
+        assert!(matches!(list.items[1].kind, ItemKind::Error { .. }));
+        // Without the marks, the same text has its ordinary errors.
+        let (_, d) = parse_str(text);
+        assert!(d.error_count() >= 3, "{d:#?}");
+        // A file ending in a comment never closed: the list's `end` may be
+        // in it, so it is not reported as unclosed.
+        let (_, d) = parse_str("list\n  sphere 1 0 0 0\n  /* never closed\nend\n");
+        assert_eq!(codes_of(&d), ["RS001"]);
     }
 
     #[test]

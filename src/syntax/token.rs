@@ -497,6 +497,10 @@ pub enum TokenKind {
     /// Any other character (the reference returns it as itself and the
     /// parser fails on it).
     Invalid(char),
+    /// Text already reported as an error by an earlier stage (see
+    /// [`crate::span::SourceMap::rejected`]): the parser passes over it
+    /// without a diagnostic of its own.
+    Rejected,
     /// End of input.
     Eof,
 }
@@ -540,6 +544,7 @@ impl Token {
             TokenKind::Keyword(k) => format!("keyword `{}`", k.as_str()),
             TokenKind::Punct(c) => format!("`{}`", c as char),
             TokenKind::Invalid(c) => format!("character {}", describe_char(c)),
+            TokenKind::Rejected => "text reported before".to_string(),
             TokenKind::Eof => "end of file".to_string(),
         }
     }

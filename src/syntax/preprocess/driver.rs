@@ -16,7 +16,7 @@ use super::print::LastEnd;
 use super::scan::Event;
 use super::{FileLoader, MacroOption, PreprocessOptions};
 use crate::diagnostic::{codes, Diagnostic, Diagnostics, Severity};
-use crate::span::{FileId, FileSpan, Segment, SharedText, SourceFile, SourceMap};
+use crate::span::{FileId, FileSpan, Segment, SharedText, SourceFile, SourceMap, Span};
 
 /// Most expanded text one top-level macro invocation may produce.
 pub(super) const MAX_RUN_OUTPUT: usize = 8 << 20;
@@ -212,6 +212,9 @@ impl<'a> Pp<'a> {
                 Event::Directive(hash) => self.directive(hash),
                 Event::Unterminated(at) => {
                     self.report_unterminated(at);
+                    // The rest of the file is in the comment: what the
+                    // parser finds missing there is this error's doing.
+                    self.reject_output(self.out.len());
                     self.end_frame();
                 }
             }
@@ -482,6 +485,17 @@ impl<'a> Pp<'a> {
     // ---- output
 
     /// Copies `text[from..to]` of `file` to the output as an exact segment.
+    /// Marks the output written since `from` (empty: the current point) as
+    /// standing for input already reported as an error, for the parser
+    /// (see [`SourceMap::rejected`]).
+    pub fn reject_output(&mut self, from: usize) {
+        let (start, end) = (from as u32, self.out.len() as u32);
+        if self.map.rejected.last().is_some_and(|r| r.end > start) {
+            return;
+        }
+        self.map.rejected.push(Span::new(start, end.max(start)));
+    }
+
     pub fn emit_verbatim(&mut self, file: FileId, text: &str, from: usize, to: usize) {
         if to <= from {
             return;

@@ -17,7 +17,9 @@ use std::rc::Rc;
 use std::sync::Arc;
 
 use super::driver::Pp;
-use super::lex::{self, lex_one, Kind, Texts, Tok, NO_EXPAND, PASTE_LEFT, PREV_WHITE, SRC_NULL};
+use super::lex::{
+    self, lex_one, Kind, Texts, Tok, NO_EXPAND, PASTE_LEFT, PREV_WHITE, REJECTED, SRC_NULL,
+};
 use super::macros::{Builtin, MacroKind};
 use super::scan::{skip_space, Event, Stop};
 use crate::diagnostic::{codes, Diagnostic};
@@ -230,7 +232,11 @@ impl Pp<'_> {
             // The expansion is rescanned from the next read on; the padding
             // stands for the name's white space.
             Entered::Yes => Some(Tok::padding(Some(&t), t.file)),
-            Entered::No | Entered::Dropped => Some(t),
+            Entered::No => Some(t),
+            Entered::Dropped => {
+                t.flags |= REJECTED;
+                Some(t)
+            }
         }
     }
 

@@ -104,6 +104,9 @@ pub(super) const NO_EXPAND: u8 = 2;
 pub(super) const PASTE_LEFT: u8 = 4;
 /// A padding token with no source token (GCC's `pfile->avoid_paste`).
 pub(super) const SRC_NULL: u8 = 8;
+/// The name of a macro call that failed (reported): printed as it is, and
+/// marked in [`crate::span::SourceMap::rejected`] for the parser.
+pub(super) const REJECTED: u8 = 16;
 
 /// A preprocessing token with its origin. Small and `Copy`: a spelling
 /// that is not file text lives in [`Texts`].

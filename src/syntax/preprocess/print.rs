@@ -6,7 +6,7 @@ use super::driver::{Pp, MAX_OUTPUT, MAX_RUN_OUTPUT, MAX_TOTAL_EXPANDED};
 use super::expand::{Entered, Run};
 use super::lex::{
     self, avoid_paste, is_blank, lex_one, prev_in_text, splice_at, Kind, Prev, Texts, Tok,
-    PREV_WHITE, SRC_NULL,
+    PREV_WHITE, REJECTED, SRC_NULL,
 };
 use super::macros::Macro;
 use crate::diagnostic::{codes, Diagnostic};
@@ -102,6 +102,7 @@ impl Pp<'_> {
             });
             self.out.push(' ');
         }
+        let token_start = self.out.len();
         self.map.push_segment(Segment {
             out_start: self.out.len() as u32,
             file: t.file,
@@ -114,6 +115,9 @@ impl Pp<'_> {
         p.prev = Some(Prev::new(t.kind, s.as_bytes()));
         p.avoid = false;
         p.source = None;
+        if t.flags & REJECTED != 0 {
+            self.reject_output(token_start);
+        }
         self.run.out_bytes += len;
         if self.run.out_bytes > MAX_RUN_OUTPUT {
             self.abort_run(format!(
@@ -126,6 +130,11 @@ impl Pp<'_> {
     /// Drops output written after `mark` (an aborted expansion).
     fn truncate_output(&mut self, mark: usize) {
         self.out.truncate(mark);
+        let kept = self
+            .map
+            .rejected
+            .partition_point(|r| (r.end as usize) <= mark);
+        self.map.rejected.truncate(kept);
         while self
             .map
             .segments
@@ -184,15 +193,22 @@ impl Pp<'_> {
                     }
                 }
             }
-            Entered::No | Entered::Dropped => {
+            entered @ (Entered::No | Entered::Dropped) => {
                 self.in_run = false;
                 self.pop_contexts_to(0);
+                let name_out = self.out.len();
                 self.emit_verbatim(file, text, name_start, name_end);
+                if entered == Entered::Dropped {
+                    // Reported (wrong arguments, a limit): the name stays
+                    // in the text, marked for the parser.
+                    self.reject_output(name_out);
+                }
                 return Some(self.frames.last().map_or(name_end, |f| f.pos.max(name_end)));
             }
         }
         if self.run.aborted {
             self.truncate_output(out_mark);
+            self.reject_output(out_mark);
             self.pop_contexts_to(0);
             printer = Printer {
                 prev,

@@ -1054,6 +1054,58 @@ fn no_cpp_directives_are_errors() {
 
 // ---- input problems
 
+/// The output text of each rejected range (`SourceMap::rejected`), and
+/// where it starts.
+fn rejected(unit: &SourceUnit) -> Vec<(u32, &str)> {
+    unit.map
+        .rejected
+        .iter()
+        .map(|r| (r.start, unit.text_of(*r)))
+        .collect()
+}
+
+#[test]
+fn rejected_text_is_marked_for_the_parser() {
+    // A call with the wrong arguments keeps its name in the text, marked
+    // (the `#define` line stays as an empty line).
+    let (unit, diags) = pp("#define B(x, y) x y\nB(1) 2\nB(1, 2, 3)\n");
+    assert_eq!(codes(&diags), ["RS077", "RS077"]);
+    assert_eq!(&*unit.text, "\nB 2\nB\n");
+    assert_eq!(rejected(&unit), [(1, "B"), (5, "B")]);
+    // Also inside another macro's expansion.
+    let (unit, diags) = pp("#define B(x, y) x y\n#define S a B(1)\nS\n");
+    assert_eq!(codes(&diags), ["RS077"]);
+    assert_eq!(&*unit.text, "\n\na B\n");
+    assert_eq!(rejected(&unit), [(4, "B")]);
+    // Arguments never closed: the call is rejected too.
+    let (unit, diags) = pp("#define F(a) a\nx F(\n");
+    assert_eq!(codes(&diags), ["RS077"]);
+    assert_eq!(
+        rejected(&unit).iter().map(|r| r.1).collect::<Vec<_>>(),
+        ["F"]
+    );
+    // A comment never closed: an empty range where the file's text stops.
+    let (unit, _) = pp("a\n/* x\nb\n");
+    assert_eq!(rejected(&unit), [(2, "")]);
+    assert_eq!(&*unit.text, "a\n");
+    // An expansion stopped at a limit: an empty range where it was.
+    let mut text = String::from("#define M0 x x\n");
+    for i in 1..30 {
+        text.push_str(&format!("#define M{i} M{} M{}\n", i - 1, i - 1));
+    }
+    text.push_str("a M29 b\n");
+    let (unit, diags) = pp(&text);
+    assert_eq!(codes(&diags), ["RS073"]);
+    let marks = rejected(&unit);
+    assert_eq!(marks.len(), 1);
+    let (before, after) = unit.text.split_at(marks[0].0 as usize);
+    assert_eq!((before.trim(), after.trim(), marks[0].1), ("a", "b", ""));
+    // A call that works, and a function-like name without arguments, are
+    // not rejected.
+    let (unit, diags) = pp("#define F(a) a\nF(1) F\n");
+    assert!(diags.as_slice().is_empty() && unit.map.rejected.is_empty());
+}
+
 #[test]
 fn unterminated_comment() {
     let (unit, diags) = pp("sphere 1 0 0 0\n/* never closed\nbox\n");
