@@ -16,6 +16,7 @@ mod language;
 mod lint;
 mod malformed;
 mod properties;
+mod recovery;
 mod render;
 mod tessellate;
 mod writer;

@@ -2,7 +2,9 @@
 //! Finds objects defined with `name` that no `object` ever instances. Only
 //! names defined in the file being linted count (an included file is a
 //! library for others), and a file that renders nothing (an include file
-//! linted alone) is not checked.
+//! linted alone) is not checked. Nor is an object whose use is in text the
+//! front end reported as an error (an item it rejected, a misspelt name
+//! whose "did you mean" offers this one): that error is the one problem.
 //!
 //! ## Why is this bad?
 //! `name` stores an object *without* adding it to the scene (LANGUAGE.md
@@ -34,7 +36,10 @@ pub(crate) fn scene(cx: &mut Checker) {
     let mut count = 0;
     for (i, o) in cx.scene.objects.iter().enumerate() {
         // Instances anywhere in the arena, noted in the checker's pass.
-        if cx.uses.is_instanced(ObjectId(i as u32)) || !cx.in_main_file(o.name_span) {
+        if cx.uses.is_instanced(ObjectId(i as u32))
+            || !cx.in_main_file(o.name_span)
+            || cx.scene.names_in_errors.contains(&*o.name)
+        {
             continue;
         }
         count += 1;

@@ -4,7 +4,9 @@
 //! `stripe`, `textsurf`) or other surface definition refers to them. Only
 //! surfaces defined in the file being linted count (a palette of surfaces
 //! in an included file is a library), and a file that renders nothing is
-//! not checked.
+//! not checked. Nor is a surface whose use is in text the front end
+//! reported as an error (`sphere red 1 0 0`, a misspelt name whose "did you
+//! mean" offers this one): that error is the one problem.
 //!
 //! ## Why is this bad?
 //! An unused surface is dead text, and often a sign of a typo: the object
@@ -48,7 +50,7 @@ pub(crate) fn scene(cx: &mut Checker) {
     let mut count = 0;
     for (i, s) in scene.surfaces.iter().enumerate() {
         let Some(name) = &s.name else { continue };
-        if used[i] || !cx.in_main_file(s.span) {
+        if used[i] || !cx.in_main_file(s.span) || scene.names_in_errors.contains(&**name) {
             continue;
         }
         count += 1;
