@@ -19,6 +19,7 @@ mod language;
 mod lint;
 mod malformed;
 mod properties;
+mod recovery;
 mod render;
 mod tessellate;
 mod writer;
