@@ -48,6 +48,32 @@ fn the_subcommands_are_listed() {
     }
 }
 
+/// `rayshade SUB --help` shows the subcommand's whole description, exit
+/// statuses included, not only the one line `rayshade --help` lists (a doc
+/// comment on the subcommand's variant used to replace it).
+#[test]
+fn every_subcommand_help_says_its_exit_statuses() {
+    for sub in ["check", "lint", "render", "convert", "verify", "fmt"] {
+        let long = run_in(&root(), &[sub, "--help"]);
+        assert_eq!(long.status, 0, "{sub} --help");
+        assert!(
+            long.stdout.contains("Exit status"),
+            "`rayshade {sub} --help` says its exit statuses:\n{}",
+            long.stdout
+        );
+        // The first words: the two texts wrap at different columns.
+        let short = run_in(&root(), &[sub, "-h"]).stdout;
+        let words: Vec<&str> = short.split_whitespace().take(5).collect();
+        let summary = words.join(" ");
+        let listing = run_in(&root(), &["--help"]).stdout;
+        let listing: Vec<&str> = listing.split_whitespace().collect();
+        assert!(
+            listing.join(" ").contains(&summary),
+            "`rayshade --help` lists {sub} with its summary `{summary}`"
+        );
+    }
+}
+
 #[test]
 fn a_mistyped_subcommand_gets_did_you_mean() {
     let dir = fresh_dir("conventions-typo");

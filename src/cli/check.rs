@@ -17,7 +17,7 @@ use super::input::{read_stdin, scene_path, InputArgs};
 use super::report::DiagnosticFormat as Format;
 use super::{ColorChoice, EXIT_ERRORS, EXIT_FAILURE, EXIT_OK};
 
-/// Read scenes and report every problem.
+/// Read scenes and report every problem: syntax, names, values, files.
 ///
 /// Each FILE is read as its own unit (with everything it includes); each DIR
 /// is searched recursively for `*.ray` files, in sorted order. Exit status:

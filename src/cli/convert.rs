@@ -65,7 +65,8 @@ pub enum TextureFileFormat {
     Png,
 }
 
-/// Convert a scene to meshes: glTF 2.0 (.glb, .gltf) or Wavefront OBJ.
+/// Convert a scene: to glTF 2.0 (.glb, .gltf), Wavefront OBJ or .ray;
+/// meshes (.obj, .gltf, .glb, .nff) to .ray.
 ///
 /// The output format is chosen by OUT's extension. Every primitive is
 /// tessellated, CSG is evaluated with the Manifold library, and whatever

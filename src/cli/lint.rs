@@ -32,7 +32,8 @@ use super::{ColorChoice, EXIT_ERRORS, EXIT_FAILURE, EXIT_OK};
 // Output format of `lint`: the same as `check`'s.
 use super::report::DiagnosticFormat as LintFormat;
 
-/// Find what makes scenes render wrong.
+/// Find what makes scenes render wrong: CSG, coincident surfaces,
+/// reversed normals, degenerate geometry, names, options (with fixes).
 ///
 /// Reports the front end's diagnostics (RS0xx) and the lint rules'
 /// (RS1xx CSG, RS2xx geometry, RS3xx names and structure, RS4xx view and

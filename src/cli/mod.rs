@@ -67,8 +67,10 @@ Examples:
   rayshade -R 256 256 < scene.ray > image.mtv";
 
 #[derive(Subcommand, Debug)]
+// The subcommands. Each one's `--help` text is the doc comment of its
+// arguments struct (summary, then details and exit statuses): a doc
+// comment on a variant here would replace it.
 enum Command {
-    /// Read scenes and report every problem: syntax, names, values, files.
     #[command(after_help = "\
 Examples:
   rayshade check scene.ray
@@ -76,8 +78,6 @@ Examples:
   rayshade check --define QUALITY=2 scene.ray
   rayshade check - < scene.ray")]
     Check(check::CheckArgs),
-    /// Find what makes scenes render wrong: CSG, coincident surfaces,
-    /// reversed normals, degenerate geometry, names, options (with fixes).
     #[command(after_help = "\
 Examples:
   rayshade lint scene.ray
@@ -86,7 +86,6 @@ Examples:
   rayshade lint --explain RS101
   rayshade lint --fix - < scene.ray > fixed.ray")]
     Lint(lint::LintArgs),
-    /// Render a scene as the original rayshade 4.0.6 does.
     #[command(after_help = "\
 Examples:
   rayshade render scene.ray
@@ -96,7 +95,6 @@ Examples:
 The same without `render` is the drop-in (mtv on standard output):
   rayshade -R 256 256 -V report.txt < scene.ray > image.mtv")]
     Render(Box<render::RenderArgs>),
-    /// Convert a scene: to glTF 2.0 (.glb, .gltf), Wavefront OBJ, or .ray.
     #[command(after_help = "\
 Examples:
   rayshade convert scene.ray scene.glb
@@ -105,16 +103,12 @@ Examples:
   rayshade convert - scene.glb < scene.ray
   rayshade convert --from obj - mesh.glb < mesh.obj")]
     Convert(convert::ConvertArgs),
-    /// Render a scene analytically and from its tessellation; heat map
-    /// and PSNR.
     #[command(after_help = "\
 Examples:
   rayshade verify scene.ray
   rayshade verify -R 128 128 --min-psnr 35 -O heat.png scene.ray
   rayshade verify -O heat.png - < scene.ray")]
     Verify(Box<verify::VerifyArgs>),
-    /// Format .ray files canonically (white space only: comments, `#`
-    /// directives and macros stay as written).
     #[command(after_help = "\
 Examples:
   rayshade fmt scene.ray
