@@ -99,10 +99,10 @@ pub fn read_mesh_bytes(
         Format::Obj => super::obj::read::read_obj(path, bytes, options),
         Format::Nff => super::nff::read::read_nff(path, bytes, options),
         Format::Gltf | Format::Glb => super::gltf::read::read_gltf(path, &bytes, options),
-        Format::Ray => {
+        Format::Ray | Format::Stl | Format::ThreeMf => {
             return Err(std::io::Error::new(
                 std::io::ErrorKind::InvalidInput,
-                "a .ray file is not a mesh",
+                format!("{} is not a mesh format that is read", format.name()),
             ))
         }
     })

@@ -4,15 +4,19 @@
 //! [`crate::scene`] model) and/or a back end (writing it), chosen by file
 //! extension ([`Format`]). In: `.ray`, and meshes through the importers
 //! ([`import`]: Wavefront OBJ + MTL, glTF 2.0, NFF). Out: glTF 2.0 (`.glb`,
-//! `.gltf`) and Wavefront OBJ (`.obj` + `.mtl`).
+//! `.gltf`), Wavefront OBJ (`.obj` + `.mtl`), and the closed solids alone
+//! for 3D printing ([`print`]: STL, 3MF).
 //!
 //! The pipeline is `load or import → proc::scene_mesh::build (tessellation,
 //! CSG) → back end → files`, the scene's object graph freed before the back
 //! end runs (it writes from the mesh scene and the scene's settings). Back
-//! ends return their files in memory; [`convert`]
-//! writes each one to a temporary file beside the target and renames them
-//! all at the end, so a failed conversion leaves no partial output and the
-//! input is never overwritten.
+//! ends return their files in memory, except a [`StreamingBackend`]'s main
+//! file (OBJ's, which expanding instances can make gigabytes), written as
+//! it is made; [`convert`] checks the output before the work and writes
+//! the files as one group through [`crate::safe_write`] (temporary files
+//! renamed at the end, the main file last: a failed conversion leaves no
+//! partial output), never onto an input of the run, and onto an existing
+//! `.ray` only with [`ConvertOptions::force`].
 
 pub mod gltf;
 pub mod import;
@@ -20,6 +24,7 @@ pub mod material;
 pub mod mtv;
 pub mod nff;
 pub mod obj;
+pub mod print;
 pub mod ray;
 
 use std::path::{Path, PathBuf};
@@ -27,8 +32,11 @@ use std::sync::Arc;
 
 use crate::diagnostic::{codes, Diagnostic, Diagnostics, Severity};
 use crate::load::{load_scene, LoadOptions};
+use crate::lower::ImageFiles;
 use crate::proc::scene_mesh::{build, BuildOptions, MeshScene};
 use crate::proc::tessellate::Tolerance;
+pub use crate::safe_write::OutputFile;
+use crate::safe_write::{self, Protection, SceneFiles};
 use crate::scene::Scene;
 
 /// A file format, known by its extension.
@@ -44,6 +52,11 @@ pub enum Format {
     Obj,
     /// Eric Haines' Neutral File Format (the SPD's own output); read only.
     Nff,
+    /// STL, binary or ASCII: the closed solids, for 3D printing; write only.
+    Stl,
+    /// 3MF Core: the closed solids with units and colours, for 3D
+    /// printing; write only.
+    ThreeMf,
 }
 
 impl Format {
@@ -56,6 +69,8 @@ impl Format {
             "gltf" => Format::Gltf,
             "obj" => Format::Obj,
             "nff" => Format::Nff,
+            "stl" => Format::Stl,
+            "3mf" => Format::ThreeMf,
             _ => return None,
         })
     }
@@ -67,17 +82,24 @@ impl Format {
             Format::Gltf => "glTF (.gltf)",
             Format::Obj => "Wavefront OBJ (.obj)",
             Format::Nff => "Neutral File Format (.nff)",
+            Format::Stl => "STL (.stl)",
+            Format::ThreeMf => "3MF (.3mf)",
         }
     }
 
     /// Whether it is a mesh format read by an importer.
     pub fn is_mesh(self) -> bool {
-        !matches!(self, Format::Ray)
+        matches!(self, Format::Glb | Format::Gltf | Format::Obj | Format::Nff)
     }
 
     /// Whether there is a back end writing this format.
     pub fn can_write(self) -> bool {
-        matches!(self, Format::Glb | Format::Gltf | Format::Obj | Format::Ray)
+        !matches!(self, Format::Nff)
+    }
+
+    /// Whether it is a 3D-printing format: only closed solids are written.
+    pub fn is_print(self) -> bool {
+        matches!(self, Format::Stl | Format::ThreeMf)
     }
 }
 
@@ -91,6 +113,24 @@ pub enum Up {
     /// Keep rayshade's +Z.
     Z,
 }
+
+/// Whose light units the glTF lights are written for (docs/export.md,
+/// "Lights"): the intensities differ by Blender's 683 lm/W.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum LightsFor {
+    /// glTF viewers that show luminance as it is (three.js, the Khronos
+    /// sample viewer, Blender's "Unitless" import): 1 cd/m² is a pixel
+    /// value of 1.
+    #[default]
+    Viewers,
+    /// Blender's default ("Standard") glTF import, which turns lux and
+    /// candela into W/m² and W at 683 lm/W: 683 cd/m² is a pixel value
+    /// of 1.
+    Blender,
+}
+
+/// The size of baked texture images unless the user gives one.
+pub const DEFAULT_BAKE_SIZE: u32 = 512;
 
 /// The files a mesh's texture images are written as beside a `.ray`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -145,7 +185,7 @@ impl std::fmt::Debug for Progress {
 }
 
 /// What the user asked for.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct ConvertOptions {
     pub tolerance: Tolerance,
     pub up: Up,
@@ -155,8 +195,10 @@ pub struct ConvertOptions {
     /// Bake procedural textures to square PNG images of this size (checker,
     /// blotch, marble, fbm, wood; bump-like ones change no colour); `None`,
     /// or a texture that cannot be baked: drop them with a diagnostic
-    /// naming each.
+    /// naming each. Default: [`DEFAULT_BAKE_SIZE`].
     pub bake_textures: Option<u32>,
+    /// glTF output: the light units (default: viewers').
+    pub lights_for: LightsFor,
     /// The time to freeze animation at (`None`: the scene's `starttime`).
     pub time: Option<f64>,
     /// Mesh input: the file's up axis when the user gave one (`None`: the
@@ -166,17 +208,39 @@ pub struct ConvertOptions {
     pub expand: bool,
     /// `.ray` output from a mesh: the files its texture images become.
     pub texture_format: TextureFormat,
+    /// Replace an existing `.ray` output (`--force`); other outputs are
+    /// replaced anyway.
+    pub force: bool,
     /// The input's format when its extension does not say it (standard
     /// input, `--from`); `None`: by extension.
     pub from: Option<Format>,
     /// Where the stages and the written triangles are reported.
     pub progress: Progress,
+    /// `.stl` output: ASCII instead of binary (`--ascii`).
+    pub stl_ascii: bool,
+    /// `.3mf` output: what one scene unit is (`--unit`).
+    pub unit: print::Unit,
 }
 
-/// A file a back end produced: its path and contents.
-pub struct OutputFile {
-    pub path: PathBuf,
-    pub bytes: Vec<u8>,
+impl Default for ConvertOptions {
+    fn default() -> ConvertOptions {
+        ConvertOptions {
+            tolerance: Tolerance::default(),
+            up: Up::default(),
+            embed: false,
+            bake_textures: Some(DEFAULT_BAKE_SIZE),
+            lights_for: LightsFor::default(),
+            time: None,
+            input_up: None,
+            expand: false,
+            texture_format: TextureFormat::default(),
+            force: false,
+            from: None,
+            progress: Progress::default(),
+            stl_ascii: false,
+            unit: print::Unit::default(),
+        }
+    }
 }
 
 /// A back end: writes the mesh scene as files (kept in memory).
@@ -191,6 +255,49 @@ pub trait Backend {
         target: &Path,
         diags: &mut Diagnostics,
     ) -> Result<Vec<OutputFile>, String>;
+
+    /// The back end as a [`StreamingBackend`], if its main file is written
+    /// as it is made (`None`: [`Backend::write`] is used).
+    fn streaming(&self) -> Option<&dyn StreamingBackend> {
+        None
+    }
+}
+
+/// A back end whose main file can be far larger than the mesh scene (OBJ
+/// expands instancing: 7,381 instanced spheres are gigabytes of text), so
+/// it writes that file through a stream as it makes it, in bounded
+/// memory; the other files are small and returned in memory.
+pub trait StreamingBackend {
+    /// Writes the target's contents to `out`; returns the other files.
+    fn write_main(
+        &self,
+        scene: &Scene,
+        meshes: &MeshScene,
+        options: &ConvertOptions,
+        target: &Path,
+        out: &mut dyn std::io::Write,
+        diags: &mut Diagnostics,
+    ) -> Result<Vec<OutputFile>, String>;
+
+    /// [`Self::write_main`] into memory: the target's file first, then
+    /// the others (what `Backend::write` returns for a streaming format).
+    fn write_buffered(
+        &self,
+        scene: &Scene,
+        meshes: &MeshScene,
+        options: &ConvertOptions,
+        target: &Path,
+        diags: &mut Diagnostics,
+    ) -> Result<Vec<OutputFile>, String> {
+        let mut main = Vec::new();
+        let rest = self.write_main(scene, meshes, options, target, &mut main, diags)?;
+        let mut files = vec![OutputFile {
+            path: target.to_path_buf(),
+            bytes: main,
+        }];
+        files.extend(rest);
+        Ok(files)
+    }
 }
 
 /// The back end of a format, if there is one.
@@ -198,6 +305,8 @@ pub fn backend(format: Format) -> Option<Box<dyn Backend>> {
     match format {
         Format::Glb | Format::Gltf => Some(Box::new(gltf::back::GltfWriter { format })),
         Format::Obj => Some(Box::new(obj::back::ObjWriter)),
+        Format::Stl => Some(Box::new(print::stl::StlWriter)),
+        Format::ThreeMf => Some(Box::new(print::three_mf::ThreeMfWriter)),
         Format::Ray | Format::Nff => None,
     }
 }
@@ -253,18 +362,30 @@ pub fn check_pair(
         Box::new(Diagnostic::new(
             codes::UNSUPPORTED_CONVERSION,
             format!(
-                "cannot tell the format of `{}` from its extension (expected .glb, .gltf, .obj or .ray)",
+                "cannot tell the format of `{}` from its extension (expected .glb, .gltf, .obj, .stl, .3mf or .ray)",
                 output.display()
             ),
         ))
     })?;
+    if from.is_print() {
+        return Err(Box::new(
+            Diagnostic::new(
+                codes::UNSUPPORTED_CONVERSION,
+                format!(
+                    "reading {} is not supported: it is written only",
+                    from.name()
+                ),
+            )
+            .with_help("convert from .ray, .obj, .gltf, .glb or .nff"),
+        ));
+    }
     if to == Format::Nff {
         return Err(Box::new(
             Diagnostic::new(
                 codes::UNSUPPORTED_CONVERSION,
                 "writing NFF is not supported: NFF is read only",
             )
-            .with_help("convert to .glb, .gltf or .obj"),
+            .with_help("convert to .glb, .gltf, .obj, .stl or .3mf"),
         ));
     }
     Ok((from, to))
@@ -315,9 +436,18 @@ fn read_input_for(
         };
     }
     let mut load = load.clone();
-    // A height field or image that cannot be read would silently change
-    // the export: make it an error.
+    // A height field that cannot be read would silently change the export:
+    // make it an error. A texture's image or colormap only drops the
+    // texture (baked textures need them; RS906 says which was dropped); a
+    // `.ray` keeps an image's name as written.
     load.lower.data_file_severity = Severity::Error;
+    load.lower.texture_file_severity = Some(Severity::Warning);
+    load.lower.image_files = ImageFiles::NotRead {
+        outcome: match ray_dir {
+            Some(_) => "`convert` goes on and writes the texture's file name as it is",
+            None => "`convert` goes on without this texture",
+        },
+    };
     match load_scene(input, &load) {
         Ok(l) => (Some(l.scene), l.diagnostics, Vec::new()),
         Err(e) => {
@@ -362,15 +492,9 @@ pub fn convert(
             source: None,
         };
     }
-    if same_file(input, output) {
-        fail(
-            &mut diags,
-            codes::IO_ERROR,
-            format!(
-                "the output `{}` is the input file; not overwriting it",
-                output.display()
-            ),
-        );
+    // Before any work: an output that cannot be written fails at once.
+    if let Err(e) = safe_write::check(output, &protection(to, options, [input])) {
+        diags.push(e.to_diagnostic());
         return ConvertOutcome {
             diagnostics: diags,
             stats: None,
@@ -403,6 +527,17 @@ pub fn convert(
             source,
         };
     }
+    // The scene's includes are inputs too: checked before the work.
+    let mut guard = scene_protection(&scene, to, options);
+    guard.add_input(input);
+    if let Err(e) = safe_write::check(output, &guard) {
+        diags.push(e.to_diagnostic());
+        return ConvertOutcome {
+            diagnostics: diags,
+            stats: None,
+            source,
+        };
+    }
     let outcome = if to == Format::Ray {
         write_ray(&scene, output, options, &mut diags, images)
     } else {
@@ -413,6 +548,32 @@ pub fn convert(
         stats: outcome,
         source,
     }
+}
+
+/// What the files of a conversion to `to` must not replace: the `inputs`;
+/// an existing `.ray` unless `force` (a mesh never goes onto one).
+fn protection<'a>(
+    to: Format,
+    options: &ConvertOptions,
+    inputs: impl IntoIterator<Item = &'a Path>,
+) -> Protection {
+    let scenes = if to == Format::Ray {
+        SceneFiles::NewUnlessForced {
+            force: options.force,
+        }
+    } else {
+        SceneFiles::Never
+    };
+    Protection::new(scenes).with_inputs(inputs)
+}
+
+/// [`protection`] with the files the scene was read from (its includes).
+fn scene_protection(scene: &Scene, to: Format, options: &ConvertOptions) -> Protection {
+    protection(
+        to,
+        options,
+        scene.source.map.files.iter().map(|f| f.path.as_path()),
+    )
 }
 
 /// Builds the mesh scene with the default CSG kernel.
@@ -462,39 +623,64 @@ pub fn convert_scene(
     if diags.has_errors() {
         return None;
     }
-    scene.clear_object_graph();
+    if !to.is_print() {
+        // The print back ends keep it: they point at the open surfaces
+        // they leave out by the scene nodes' spans.
+        scene.clear_object_graph();
+    }
     options.progress.stage(
         &format!("writing {}", output.display()),
-        if to == Format::Obj {
+        if to == Format::Obj || to == Format::Stl {
             // The OBJ writer counts the triangles it writes.
             meshes.expanded_triangles() as u64
         } else {
             0
         },
     );
-    let files = match back.write(&scene, &meshes, options, output, diags) {
-        Ok(f) => f,
-        Err(m) => {
-            fail(diags, codes::IO_ERROR, m);
-            return None;
-        }
+    let protection = scene_protection(&scene, to, options);
+    let mut files: Vec<PathBuf> = Vec::new();
+    let written = match back.streaming() {
+        // The main file streamed into its place as it is made, the files
+        // it names beside it (OBJ: the .mtl and baked images).
+        Some(streaming) => safe_write::write_streamed_group(output, &protection, |out| {
+            let others = streaming.write_main(&scene, &meshes, options, output, out, diags);
+            match others {
+                Ok(_) if diags.has_errors() => Err(None),
+                Ok(others) => {
+                    files.push(output.to_path_buf());
+                    files.extend(others.iter().map(|f| f.path.clone()));
+                    Ok(others)
+                }
+                Err(m) => Err(Some(m)),
+            }
+        }),
+        None => match back.write(&scene, &meshes, options, output, diags) {
+            Ok(_) if diags.has_errors() => Ok(Err(None)),
+            Ok(all) => {
+                options.progress.stage(&saving(&all), 0);
+                files = all.iter().map(|f| f.path.clone()).collect();
+                safe_write::write_group(&all, &protection).map(Ok)
+            }
+            Err(m) => Ok(Err(Some(m))),
+        },
     };
-    if diags.has_errors() {
-        return None;
-    }
-    options.progress.stage(&saving(&files), 0);
-    match write_atomically(&files) {
-        Ok(bytes) => Some(ConvertStats {
+    match written {
+        Ok(Err(None)) => None,
+        Ok(Err(Some(m))) => {
+            fail(diags, codes::IO_ERROR, m);
+            None
+        }
+        Ok(Ok(bytes)) => Some(ConvertStats {
             triangles: meshes.expanded_triangles(),
             stored_triangles: meshes.stored_triangles(),
             nodes: meshes.nodes.len(),
             meshes: meshes.meshes.len(),
             materials: meshes.materials.len(),
             bytes,
-            files: files.iter().map(|f| f.path.clone()).collect(),
+            files,
         }),
-        Err(m) => {
-            fail(diags, codes::IO_ERROR, m);
+        Err(e) => {
+            diags.push(e.to_diagnostic());
             None
         }
     }
@@ -525,17 +711,74 @@ fn write_ray(
         bytes: text.into_bytes(),
     }];
     files.extend(images);
-    match write_atomically(&files) {
+    let guard = scene_protection(scene, Format::Ray, options);
+    match safe_write::write_group(&files, &guard) {
         Ok(bytes) => Some(ConvertStats {
             nodes: scene.nodes.len(),
             bytes,
             files: files.iter().map(|f| f.path.clone()).collect(),
             ..ConvertStats::default()
         }),
-        Err(m) => {
-            fail(diags, codes::IO_ERROR, m);
+        Err(e) => {
+            diags.push(e.to_diagnostic());
             None
         }
+    }
+}
+
+/// Files at least this large, made at least twice as large by expanding
+/// instancing, get warning RS920.
+const EXPANSION_WARNING_BYTES: u64 = 16 << 20;
+
+/// What writing every use of each shared mesh out in full cost, for a
+/// format without instancing (OBJ, STL).
+pub(crate) struct Expansion {
+    /// Bytes of the whole file.
+    pub bytes: u64,
+    /// Bytes of the nodes that repeat a mesh already written.
+    pub repeated_bytes: u64,
+    /// Nodes that repeat a mesh, and the meshes they repeat.
+    pub repeats: usize,
+    pub repeated_meshes: usize,
+}
+
+impl Expansion {
+    /// Warning RS920 when expanding instances made the `format` file large.
+    pub fn warn(&self, ms: &MeshScene, format: &str, diags: &mut Diagnostics) {
+        let once = self.bytes - self.repeated_bytes;
+        if self.bytes < EXPANSION_WARNING_BYTES || self.repeated_bytes < once {
+            return;
+        }
+        let size = |b: u64| {
+            if b >= 1_000_000_000 {
+                format!("{:.2} GB", b as f64 / 1e9)
+            } else {
+                format!("{:.1} MB", b as f64 / 1e6)
+            }
+        };
+        let instead = if format == "OBJ" {
+            "convert to .glb, which stores"
+        } else {
+            "convert to .3mf (or .glb), which store"
+        };
+        diags.push(
+            Diagnostic::new(
+                codes::INSTANCING_EXPANDED,
+                format!(
+                    "{format} has no instancing: {} more copies of {} shared mesh{} are written out, {} triangles in {} ({} with each mesh once)",
+                    self.repeats,
+                    self.repeated_meshes,
+                    if self.repeated_meshes == 1 { "" } else { "es" },
+                    ms.expanded_triangles(),
+                    size(self.bytes),
+                    size(once),
+                ),
+            )
+            .with_help(format!(
+                "{instead} each shared mesh once ({} triangles), or loosen --tolerance",
+                ms.stored_triangles()
+            )),
+        );
     }
 }
 
@@ -543,50 +786,4 @@ fn write_ray(
 fn saving(files: &[OutputFile]) -> String {
     let bytes: usize = files.iter().map(|f| f.bytes.len()).sum();
     format!("saving {} MB", bytes.div_ceil(1_000_000))
-}
-
-fn same_file(a: &Path, b: &Path) -> bool {
-    match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
-        (Ok(x), Ok(y)) => x == y,
-        _ => false,
-    }
-}
-
-/// Writes every file to a temporary name in its directory, then renames
-/// them all; on any failure removes what it wrote. Returns the bytes.
-pub fn write_atomically(files: &[OutputFile]) -> Result<u64, String> {
-    let mut temps: Vec<(PathBuf, &Path)> = Vec::new();
-    let cleanup = |temps: &[(PathBuf, &Path)]| {
-        for (t, _) in temps {
-            let _ = std::fs::remove_file(t);
-        }
-    };
-    let mut total = 0u64;
-    for f in files {
-        let dir = f
-            .path
-            .parent()
-            .filter(|p| !p.as_os_str().is_empty())
-            .unwrap_or(Path::new("."));
-        let name = f
-            .path
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_else(|| "out".into());
-        let temp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
-        if let Err(e) = std::fs::write(&temp, &f.bytes) {
-            cleanup(&temps);
-            let _ = std::fs::remove_file(&temp);
-            return Err(format!("cannot write `{}`: {e}", f.path.display()));
-        }
-        total += f.bytes.len() as u64;
-        temps.push((temp, &f.path));
-    }
-    for (i, (t, target)) in temps.iter().enumerate() {
-        if let Err(e) = std::fs::rename(t, target) {
-            cleanup(&temps[i..]);
-            return Err(format!("cannot write `{}`: {e}", target.display()));
-        }
-    }
-    Ok(total)
 }

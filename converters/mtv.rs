@@ -29,6 +29,8 @@ pub fn from_png(png_bytes: &[u8]) -> Result<Converted, String> {
         let info = reader.info();
         (info.bit_depth, info.trns.is_some())
     };
+    let (w, h) = reader.info().size();
+    crate::limits::checked_image_len(w as usize, h as usize, 4)?;
     let size = reader
         .output_buffer_size()
         .ok_or("the image is too large")?;

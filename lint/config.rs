@@ -25,13 +25,17 @@
 //! unused-object = "info"
 //! ```
 
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
+use std::ops::Range;
 use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
+use toml::Spanned;
 
 use super::{find_code, Rule, Status};
-use crate::diagnostic::{Code, Diagnostic, Severity};
+use crate::diagnostic::{codes, Code, Diagnostic, Diagnostics, Severity};
+use crate::span::{FileId, FileSpan, SourceMap, SourceUnit};
+use crate::syntax::parser::suggest;
 
 /// The file name looked for in the linted file's folder and its parents.
 pub const CONFIG_FILE: &str = "rayshade.toml";
@@ -192,16 +196,20 @@ impl LintSettings {
     /// A front-end finding, or `None` if its code is not selected. Errors
     /// are always kept and keep their severity.
     pub fn apply_front_end(&self, mut d: Diagnostic) -> Option<Diagnostic> {
-        if d.severity == Severity::Error {
-            return Some(d);
+        d.severity = self.front_end_severity(&d.code, d.severity)?;
+        Some(d)
+    }
+
+    /// The severity lint gives a front-end finding the front end reported
+    /// with `severity`, or `None` if its code is not selected.
+    pub fn front_end_severity(&self, code: &Code, severity: Severity) -> Option<Severity> {
+        if severity == Severity::Error {
+            return Some(severity);
         }
-        if !self.selection.code_enabled(&d.code) {
+        if !self.selection.code_enabled(code) {
             return None;
         }
-        if let Some(&s) = self.severity.get(d.code.code) {
-            d.severity = s;
-        }
-        Some(d)
+        Some(self.severity.get(code.code).copied().unwrap_or(severity))
     }
 
     /// True if a finding of this severity fails the run.
@@ -213,23 +221,125 @@ impl LintSettings {
     }
 }
 
-/// The `[lint]` table of `rayshade.toml`, as written.
+/// The `[lint]` table of `rayshade.toml`, as written (strings with their
+/// places in the file, for the messages about them).
 #[derive(Clone, Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "kebab-case")]
 pub struct LintTable {
-    pub select: Option<Vec<String>>,
-    pub extend_select: Option<Vec<String>>,
-    pub ignore: Option<Vec<String>>,
+    pub select: Option<Vec<Spanned<String>>>,
+    pub extend_select: Option<Vec<Spanned<String>>>,
+    pub ignore: Option<Vec<Spanned<String>>>,
     pub preview: Option<bool>,
-    pub fail_on: Option<String>,
+    pub fail_on: Option<Spanned<String>>,
     pub max_warnings: Option<usize>,
-    pub severity: Option<HashMap<String, String>>,
+    pub severity: Option<BTreeMap<Spanned<String>, Spanned<String>>>,
     pub deep: Option<bool>,
 }
 
+/// The keys of [`LintTable`] as written in the file.
+const LINT_KEYS: &[&str] = &[
+    "select",
+    "extend-select",
+    "ignore",
+    "preview",
+    "fail-on",
+    "max-warnings",
+    "severity",
+    "deep",
+];
+
+/// The tables of `rayshade.toml`.
+const TABLES: &[&str] = &["lint"];
+
 #[derive(Clone, Debug, Default, Deserialize)]
-struct ConfigFile {
+#[serde(deny_unknown_fields)]
+struct Document {
     lint: Option<LintTable>,
+}
+
+/// A configuration file as read: its text (where problems are shown) and
+/// its `[lint]` table.
+#[derive(Clone, Debug)]
+pub struct ConfigFile {
+    pub path: PathBuf,
+    pub text: String,
+    pub table: LintTable,
+}
+
+/// A problem with a configuration file or a command-line option: a usage
+/// error. `span` is a byte range of the configuration file's text.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ConfigError {
+    pub message: String,
+    pub span: Option<Range<usize>>,
+    pub help: Option<String>,
+}
+
+impl ConfigError {
+    fn new(message: impl Into<String>, span: Option<Range<usize>>) -> ConfigError {
+        ConfigError {
+            message: message.into(),
+            span,
+            help: None,
+        }
+    }
+
+    fn with_help(mut self, help: impl Into<String>) -> ConfigError {
+        self.help = Some(help.into());
+        self
+    }
+}
+
+impl std::fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+/// A configuration file that cannot be used: why, and its text when it
+/// could be read.
+#[derive(Clone, Debug)]
+pub struct ConfigFailure {
+    pub path: PathBuf,
+    pub text: Option<String>,
+    pub errors: Vec<ConfigError>,
+}
+
+impl ConfigFailure {
+    /// The problems as diagnostics (RS091) located in the file, with the
+    /// map to render them with.
+    pub fn diagnostics(&self) -> (SourceMap, Diagnostics) {
+        config_diagnostics(&self.path, self.text.as_deref(), &self.errors)
+    }
+}
+
+/// Problems with a configuration file (or the command line, without a
+/// file) as RS091 diagnostics, with the map to render them with.
+pub fn config_diagnostics(
+    path: &Path,
+    text: Option<&str>,
+    errors: &[ConfigError],
+) -> (SourceMap, Diagnostics) {
+    let name = path.display().to_string();
+    let unit = SourceUnit::from_text(&name, text.unwrap_or(""));
+    let mut out = Diagnostics::new();
+    for e in errors {
+        let mut d = Diagnostic::new(codes::INVALID_CONFIG, e.message.clone());
+        match (&e.span, text) {
+            (Some(r), Some(_)) => {
+                d = d.with_file_label(
+                    FileSpan::new(FileId(0), r.start as u32, r.end.max(r.start) as u32),
+                    None,
+                );
+            }
+            _ => d = d.with_note(format!("in {name}"), None),
+        }
+        if let Some(h) = &e.help {
+            d = d.with_help(h.clone());
+        }
+        out.push(d);
+    }
+    (unit.map, out)
 }
 
 /// Options given on the command line, applied over the configuration file.
@@ -273,43 +383,184 @@ pub fn find_config(start: &Path) -> Option<PathBuf> {
     None
 }
 
-/// Reads the `[lint]` table of a configuration file.
-pub fn read_config(path: &Path) -> Result<LintTable, String> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("cannot read `{}`: {e}", path.display()))?;
-    let file: ConfigFile =
-        toml::from_str(&text).map_err(|e| format!("`{}`: {}", path.display(), e.message()))?;
-    Ok(file.lint.unwrap_or_default())
+/// Reads a configuration file: its tables and keys are checked against
+/// the known ones (with did-you-mean), and the values' types.
+pub fn read_config(path: &Path) -> Result<ConfigFile, ConfigFailure> {
+    let fail = |text: Option<String>, errors: Vec<ConfigError>| ConfigFailure {
+        path: path.to_path_buf(),
+        text,
+        errors,
+    };
+    let text = std::fs::read_to_string(path).map_err(|e| {
+        fail(
+            None,
+            vec![
+                ConfigError::new(format!("cannot read `{}`: {e}", path.display()), None)
+                    .with_help("check the path and the file's permissions"),
+            ],
+        )
+    })?;
+    if let Err(errors) = check_structure(&text) {
+        return Err(fail(Some(text), errors));
+    }
+    let document: Document = match toml::from_str(&text) {
+        Ok(d) => d,
+        Err(e) => {
+            let error = ConfigError::new(e.message().to_string(), e.span());
+            return Err(fail(Some(text), vec![error]));
+        }
+    };
+    Ok(ConfigFile {
+        path: path.to_path_buf(),
+        text,
+        table: document.lint.unwrap_or_default(),
+    })
 }
 
-fn selectors(list: &[String], errors: &mut Vec<String>, source: &str) -> Vec<Selector> {
-    list.iter()
-        .filter_map(|s| match Selector::parse(s) {
+/// Finds TOML syntax errors and unknown tables and keys, with their places.
+fn check_structure(text: &str) -> Result<(), Vec<ConfigError>> {
+    let document = toml::de::DeTable::parse(text).map_err(|e| {
+        vec![ConfigError::new(
+            format!("this is not valid TOML: {}", e.message()),
+            e.span(),
+        )]
+    })?;
+    let mut errors = Vec::new();
+    // "did you mean `x`? " before a sentence, and that sentence's first
+    // letter.
+    let unknown =
+        |word: &str, known: &[&'static str], then: &str| match suggest(word, known.iter().copied())
+        {
+            Some(s) => {
+                let mut rest = then.chars();
+                let first = rest.next().map(|c| c.to_ascii_uppercase());
+                format!(
+                    "did you mean `{s}`? {}{}",
+                    first.into_iter().collect::<String>(),
+                    rest.as_str()
+                )
+            }
+            None => then.to_string(),
+        };
+    for (key, value) in document.get_ref().iter() {
+        let name: &str = key.get_ref();
+        if TABLES.contains(&name) {
+            let toml::de::DeValue::Table(lint) = value.get_ref() else {
+                errors.push(
+                    ConfigError::new("`lint` must be a table", Some(value.span()))
+                        .with_help("write the settings under a `[lint]` line"),
+                );
+                continue;
+            };
+            for (key, _) in lint.iter() {
+                let k: &str = key.get_ref();
+                if !LINT_KEYS.contains(&k) {
+                    errors.push(
+                        ConfigError::new(
+                            format!("unknown key `{k}` in `[lint]`"),
+                            Some(key.span()),
+                        )
+                        .with_help(unknown(
+                            k,
+                            LINT_KEYS,
+                            &format!(
+                                "the keys of `[lint]` are {} (docs/lint.md)",
+                                LINT_KEYS.join(", ")
+                            ),
+                        )),
+                    );
+                }
+            }
+        } else if matches!(value.get_ref(), toml::de::DeValue::Table(_)) {
+            errors.push(
+                ConfigError::new(format!("unknown table `[{name}]`"), Some(key.span())).with_help(
+                    unknown(
+                        name,
+                        TABLES,
+                        "`rayshade.toml` has a `[lint]` table (docs/lint.md)",
+                    ),
+                ),
+            );
+        } else {
+            let help = if LINT_KEYS.contains(&name) {
+                format!("`{name}` belongs in the `[lint]` table: put a `[lint]` line above it")
+            } else {
+                "`rayshade.toml` has a `[lint]` table (docs/lint.md)".to_string()
+            };
+            errors.push(
+                ConfigError::new(format!("unknown key `{name}`"), Some(key.span())).with_help(help),
+            );
+        }
+    }
+    if errors.is_empty() {
+        Ok(())
+    } else {
+        Err(errors)
+    }
+}
+
+/// Parses selectors written in the file (with their places) or on the
+/// command line (`source` names the option).
+fn selectors<'a>(
+    list: impl IntoIterator<Item = (&'a str, Option<Range<usize>>)>,
+    errors: &mut Vec<ConfigError>,
+    source: &str,
+) -> Vec<Selector> {
+    list.into_iter()
+        .filter_map(|(s, span)| match Selector::parse(s) {
             Ok(sel) => Some(sel),
             Err(e) => {
-                errors.push(format!("{source}: {e}"));
+                errors.push(located(e, source, span));
                 None
             }
         })
         .collect()
 }
 
-fn severity_pairs(
-    pairs: impl Iterator<Item = (String, String)>,
+/// A message about a value: at its place in the file, or prefixed with
+/// the option it was given to.
+fn located(message: String, source: &str, span: Option<Range<usize>>) -> ConfigError {
+    match span {
+        Some(_) => ConfigError::new(message, span),
+        None => ConfigError::new(format!("{source}: {message}"), None),
+    }
+}
+
+fn spanned(list: &[Spanned<String>]) -> impl Iterator<Item = (&str, Option<Range<usize>>)> {
+    list.iter().map(|s| (s.get_ref().as_str(), Some(s.span())))
+}
+
+fn unspanned(list: &[String]) -> impl Iterator<Item = (&str, Option<Range<usize>>)> {
+    list.iter().map(|s| (s.as_str(), None))
+}
+
+/// A code or rule name and a severity, each with its place if written in
+/// the file.
+type SeverityPair<'a> = (
+    (&'a str, Option<Range<usize>>),
+    (&'a str, Option<Range<usize>>),
+);
+
+fn severity_pairs<'a>(
+    pairs: impl Iterator<Item = SeverityPair<'a>>,
     into: &mut HashMap<&'static str, Severity>,
-    errors: &mut Vec<String>,
+    errors: &mut Vec<ConfigError>,
     source: &str,
 ) {
-    for (key, level) in pairs {
+    for ((key, key_span), (level, level_span)) in pairs {
         let Some(code) = find_code(key.trim()) else {
-            errors.push(format!(
-                "{source}: `{key}` is not a known code or rule name"
+            errors.push(located(
+                format!("`{key}` is not a known code or rule name"),
+                source,
+                key_span,
             ));
             continue;
         };
         let Some(sev) = Severity::parse(level.trim()) else {
-            errors.push(format!(
-                "{source}: `{level}` is not a severity (error, warning, info, hint)"
+            errors.push(located(
+                format!("`{level}` is not a severity (error, warning, info, hint)"),
+                source,
+                level_span,
             ));
             continue;
         };
@@ -317,59 +568,74 @@ fn severity_pairs(
     }
 }
 
-/// Builds the settings from an optional configuration table and the
-/// command line. Problems are returned as messages (a usage error).
+fn fail_on(value: &str, source: &str, span: Option<Range<usize>>) -> Result<FailOn, ConfigError> {
+    FailOn::parse(value).ok_or_else(|| {
+        located(
+            format!("fail-on `{value}` is not one of error, warning, info, hint, never"),
+            source,
+            span,
+        )
+    })
+}
+
+/// Builds the settings from an optional configuration file and the
+/// command line. Problems are usage errors.
 pub fn build_settings(
-    table: Option<(&LintTable, &Path)>,
+    file: Option<&ConfigFile>,
     cli: &Overrides,
-) -> Result<LintSettings, Vec<String>> {
+) -> Result<LintSettings, Vec<ConfigError>> {
     let mut errors = Vec::new();
     let mut settings = LintSettings::default();
-    if let Some((t, path)) = table {
-        let src = path.display().to_string();
+    if let Some(file) = file {
+        let t = &file.table;
+        let src = file.path.display().to_string();
         if let Some(sel) = &t.select {
-            settings.selection.select = selectors(sel, &mut errors, &src);
+            settings.selection.select = selectors(spanned(sel), &mut errors, &src);
         }
         if let Some(ext) = &t.extend_select {
-            let more = selectors(ext, &mut errors, &src);
+            let more = selectors(spanned(ext), &mut errors, &src);
             settings.selection.select.extend(more);
         }
         if let Some(ign) = &t.ignore {
-            settings.selection.ignore = selectors(ign, &mut errors, &src);
+            settings.selection.ignore = selectors(spanned(ign), &mut errors, &src);
         }
         settings.selection.preview = t.preview.unwrap_or(false);
         if let Some(f) = &t.fail_on {
-            match FailOn::parse(f) {
-                Some(v) => settings.fail_on = v,
-                None => errors.push(format!(
-                    "{src}: fail-on `{f}` is not one of error, warning, info, hint, never"
-                )),
+            match fail_on(f.get_ref(), &src, Some(f.span())) {
+                Ok(v) => settings.fail_on = v,
+                Err(e) => errors.push(e),
             }
         }
         settings.max_warnings = t.max_warnings;
         settings.deep = t.deep.unwrap_or(false);
         if let Some(map) = &t.severity {
-            let mut pairs: Vec<_> = map.iter().map(|(k, v)| (k.clone(), v.clone())).collect();
-            pairs.sort();
-            severity_pairs(pairs.into_iter(), &mut settings.severity, &mut errors, &src);
+            let pairs = map.iter().map(|(k, v)| {
+                (
+                    (k.get_ref().as_str(), Some(k.span())),
+                    (v.get_ref().as_str(), Some(v.span())),
+                )
+            });
+            severity_pairs(pairs, &mut settings.severity, &mut errors, &src);
         }
-        settings.config_file = Some(path.to_path_buf());
+        settings.config_file = Some(file.path.clone());
     }
     if let Some(sel) = &cli.select {
-        settings.selection.select = selectors(sel, &mut errors, "--select");
+        settings.selection.select = selectors(unspanned(sel), &mut errors, "--select");
     }
-    let ext = selectors(&cli.extend_select, &mut errors, "--extend-select");
+    let ext = selectors(
+        unspanned(&cli.extend_select),
+        &mut errors,
+        "--extend-select",
+    );
     settings.selection.select.extend(ext);
-    let ign = selectors(&cli.ignore, &mut errors, "--ignore");
+    let ign = selectors(unspanned(&cli.ignore), &mut errors, "--ignore");
     settings.selection.ignore.extend(ign);
     settings.selection.preview |= cli.preview;
     settings.deep |= cli.deep;
     if let Some(f) = &cli.fail_on {
-        match FailOn::parse(f) {
-            Some(v) => settings.fail_on = v,
-            None => errors.push(format!(
-                "--fail-on: `{f}` is not one of error, warning, info, hint, never"
-            )),
+        match fail_on(f, "--fail-on", None) {
+            Ok(v) => settings.fail_on = v,
+            Err(e) => errors.push(e),
         }
     }
     if cli.max_warnings.is_some() {
@@ -378,8 +644,11 @@ pub fn build_settings(
     let mut pairs = Vec::new();
     for p in &cli.severity {
         match p.split_once('=') {
-            Some((k, v)) => pairs.push((k.to_string(), v.to_string())),
-            None => errors.push(format!("--severity: `{p}` is not CODE=LEVEL")),
+            Some((k, v)) => pairs.push(((k, None), (v, None))),
+            None => errors.push(ConfigError::new(
+                format!("--severity: `{p}` is not CODE=LEVEL"),
+                None,
+            )),
         }
     }
     severity_pairs(
@@ -432,22 +701,84 @@ mod tests {
         assert!(s.apply_front_end(warn).is_none());
     }
 
+    fn file(text: &str) -> ConfigFile {
+        let d: Document = toml::from_str(text).unwrap();
+        ConfigFile {
+            path: "rayshade.toml".into(),
+            text: text.into(),
+            table: d.lint.unwrap(),
+        }
+    }
+
     #[test]
     fn config_table_then_command_line() {
-        let t: ConfigFile = toml::from_str(
+        let f = file(
             "[lint]\nignore = [\"RS3\"]\nfail-on = \"error\"\n[lint.severity]\nRS101 = \"error\"\n",
-        )
-        .unwrap();
-        let table = t.lint.unwrap();
+        );
         let cli = Overrides {
             severity: vec!["RS101=hint".into()],
             ..Overrides::default()
         };
-        let s = build_settings(Some((&table, Path::new("rayshade.toml"))), &cli).unwrap();
+        let s = build_settings(Some(&f), &cli).unwrap();
         assert_eq!(s.fail_on, FailOn::Severity(Severity::Error));
         assert_eq!(s.severity.get("RS101"), Some(&Severity::Hint));
         assert!(!s.selection.code_enabled(&code::UNUSED_OBJECT));
-        let bad: Result<ConfigFile, _> = toml::from_str("[lint]\nselekt = []\n");
+        let bad: Result<Document, _> = toml::from_str("[lint]\nselekt = []\n");
         assert!(bad.is_err());
+    }
+
+    /// Every key `check_structure` knows is one serde reads, and the other
+    /// way round.
+    #[test]
+    fn known_keys_are_the_fields() {
+        for key in LINT_KEYS {
+            let value = match *key {
+                "preview" | "deep" => "true",
+                "max-warnings" => "1",
+                "severity" => "{}",
+                "fail-on" => "\"error\"",
+                _ => "[]",
+            };
+            let text = format!("[lint]\n{key} = {value}\n");
+            assert!(check_structure(&text).is_ok(), "{key}");
+            assert!(toml::from_str::<Document>(&text).is_ok(), "{key}");
+        }
+        assert!(toml::from_str::<Document>("[lint]\nbogus = 1\n").is_err());
+    }
+
+    /// Problems are located: unknown tables and keys (with did-you-mean),
+    /// bad values, TOML syntax.
+    #[test]
+    fn problems_have_places() {
+        let at = |text: &str, needle: &str| {
+            let i = text.find(needle).unwrap();
+            i..i + needle.len()
+        };
+        let text = "[lnt]\nselect = [\"ALL\"]\n";
+        let e = check_structure(text).unwrap_err();
+        assert_eq!(e[0].message, "unknown table `[lnt]`");
+        assert_eq!(e[0].span, Some(at(text, "lnt")));
+        assert!(e[0]
+            .help
+            .as_deref()
+            .unwrap()
+            .starts_with("did you mean `lint`?"));
+        let text = "[lint]\nselekt = [\"ALL\"]\n";
+        let e = check_structure(text).unwrap_err();
+        assert_eq!(e[0].span, Some(at(text, "selekt")));
+        assert!(e[0]
+            .help
+            .as_deref()
+            .unwrap()
+            .starts_with("did you mean `select`?"));
+        let text = "[lint]\nselect = [\"ALL\"\n";
+        let e = check_structure(text).unwrap_err();
+        assert!(e[0].message.starts_with("this is not valid TOML"), "{e:?}");
+        assert!(e[0].span.is_some());
+        let text = "[lint]\nselect = [\"RS999\"]\n[lint.severity]\nRS101 = \"fatal\"\n";
+        let e = build_settings(Some(&file(text)), &Overrides::default()).unwrap_err();
+        assert_eq!(e.len(), 2);
+        assert_eq!(e[0].span, Some(at(text, "\"RS999\"")));
+        assert_eq!(e[1].span, Some(at(text, "\"fatal\"")));
     }
 }

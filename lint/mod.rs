@@ -231,6 +231,9 @@ rules! {
     UNUSED_SUPPRESSION = "RS590", "unused-suppression", Warning, Stable, Always,
         "unused_suppression", [],
         "a `rayshade: allow(...)` comment that suppresses nothing";
+    INVALID_SUPPRESSION = "RS591", "invalid-suppression", Warning, Stable, None,
+        "invalid_suppression", [],
+        "a comment that looks like a suppression but is not one (`rayshade: alow(RS101)`)";
 }
 
 /// Front-end codes whose severity lint changes by default (a configuration
@@ -298,19 +301,9 @@ pub fn lint_loaded(loaded: Loaded, settings: &LintSettings) -> LintResult {
         .flat_map(|(r, _)| r.supersedes.iter().map(|c| c.code))
         .collect();
     let cap = diagnostics.cap();
-    // What the front end counted but did not keep, by severity.
-    let kept = |s: Severity| diagnostics.iter().filter(|d| d.severity == s).count();
-    let unkept_errors = diagnostics
-        .error_count()
-        .saturating_sub(kept(Severity::Error));
-    let unkept_warnings = diagnostics
-        .warning_count()
-        .saturating_sub(kept(Severity::Warning));
-    let unkept_others = diagnostics
-        .dropped()
-        .saturating_sub(unkept_errors + unkept_warnings);
+    let (front_end, unkept) = diagnostics.into_parts();
     let mut all: Vec<Diagnostic> = Vec::new();
-    for d in diagnostics.into_vec() {
+    for d in front_end {
         if superseded.contains(&d.code.code) {
             continue;
         }
@@ -327,17 +320,25 @@ pub fn lint_loaded(loaded: Loaded, settings: &LintSettings) -> LintResult {
             kept.push(settings.apply_rule(d));
         }
     }
+    if enabled[rule_index(&code::INVALID_SUPPRESSION).unwrap_or(0)] {
+        for d in suppressions.invalid() {
+            kept.push(settings.apply_rule(d));
+        }
+    }
     let mut out = Diagnostics::with_cap(cap);
     for d in kept {
         out.push(d);
     }
-    for (n, s) in [
-        (unkept_errors, Severity::Error),
-        (unkept_warnings, Severity::Warning),
-        (unkept_others, Severity::Info),
-    ] {
-        for _ in 0..n {
-            out.count_dropped(s);
+    // What the front end only counted is counted with the severity lint
+    // gives it (it has no place, so no suppression applies to it).
+    for u in unkept {
+        let severity = match u.code {
+            Some(c) if superseded.contains(&c.code) => None,
+            Some(c) => settings.front_end_severity(&c, u.severity),
+            None => Some(u.severity),
+        };
+        if let Some(severity) = severity {
+            out.count_unkept(u.code, severity, u.count);
         }
     }
     out.sort();

@@ -16,10 +16,12 @@
 pub mod csg;
 pub mod diagnostic;
 pub mod huge_pages;
+pub mod limits;
 pub mod load;
 pub mod lower;
 pub mod proc;
 pub mod render;
+pub mod safe_write;
 pub mod scene;
 pub mod span;
 pub mod syntax;

@@ -313,7 +313,10 @@ impl SourceFile {
         }
     }
 
-    /// Logical (name, 1-based line) of a 0-based physical line.
+    /// Logical (name, 1-based line) of a 0-based physical line. A marker
+    /// claims at most [`crate::limits::MAX_LINE_NUMBER`] and a file has
+    /// fewer physical lines than [`crate::limits::MAX_FILE_LEN`], so the sum
+    /// fits in a `u32`.
     pub fn logical_line(&self, physical: u32) -> (&Arc<str>, u32) {
         let mut name = &self.name;
         let mut logical = physical + 1;

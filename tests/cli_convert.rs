@@ -67,7 +67,7 @@ fn embed_writes_one_file() {
 #[test]
 fn refusals_exit_2_and_write_nothing() {
     let input = corpus().join("rayshade4-examples/coin.ray");
-    let path = tmp("coin.stl");
+    let path = tmp("coin.ply");
     let o = rayshade(&["convert", input.to_str().unwrap(), path.to_str().unwrap()]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");

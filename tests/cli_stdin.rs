@@ -348,6 +348,20 @@ fn dash_v_is_the_version_alone_and_the_report_file_otherwise() {
     assert_eq!(run.status, 0, "{}", run.stderr);
     let report = std::fs::read_to_string(dir.join("render.txt")).expect("report written");
     assert!(report.contains("Eye rays:"), "{report}");
+
+    // `-V x.ray` would put the report over a scene: refused before the
+    // work, in words about the report (not an image), the scene kept.
+    std::fs::write(dir.join("x.ray"), &scene).expect("write");
+    let run = run_in(&dir, &["-R", "8", "6", "-V", "x.ray", "x.ray"]);
+    assert_eq!(run.status, 2, "{}", run.stderr);
+    assert!(
+        run.stderr
+            .contains("not writing the statistics report onto the scene file `x.ray`")
+            && run.stderr.contains("-V stats.txt"),
+        "{}",
+        run.stderr
+    );
+    assert_eq!(read(&dir.join("x.ray")), scene);
 }
 
 #[test]

@@ -103,7 +103,9 @@ fn a_small_scene_converts_to_every_format() {
 #[test]
 fn unsupported_pairs_say_not_yet() {
     let input = corpus().join("rayshade4-examples/boxball.ray");
-    // .ray → .ray is the writer's (tests/writer.rs); it is no refusal.
+    // .ray → .ray is the writer's (tests/writer.rs); it is no refusal (a
+    // new file: an existing .ray needs `force`, tests/safe_write.rs).
+    let _ = std::fs::remove_file(tmp("again.ray"));
     let o = run(&input, &tmp("again.ray"));
     assert!(errors(&o).is_empty(), "{:?}", errors(&o));
     assert!(tmp("again.ray").exists());
@@ -151,6 +153,50 @@ fn validate(files: &[PathBuf]) -> Vec<(String, i64, i64, Vec<String>)> {
             )
         })
         .collect()
+}
+
+/// What `gltf-transform dedup` + `prune` (npm `@gltf-transform/cli`,
+/// through `tests/gltf_transform.js`) save on each file: a failure for
+/// each file where it is `limit` (a fraction) or more, that is, where the
+/// writer stored duplicates or unused data.
+pub fn dedup_prune_savings(files: &[PathBuf], limit: f64) -> Vec<String> {
+    let modules = validator_modules();
+    assert!(
+        modules.join("@gltf-transform/functions").exists(),
+        "gltf-transform is not installed: run `npm install --prefix tests/tmp/node @gltf-transform/cli` (.ci/run does)"
+    );
+    let out = Command::new("node")
+        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/gltf_transform.js"))
+        .arg(&modules)
+        .args(files)
+        .output()
+        .expect("node runs");
+    let lines: Vec<serde_json::Value> = String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .map(|l| serde_json::from_str(l).expect("gltf_transform.js JSON"))
+        .collect();
+    let mut failures = Vec::new();
+    if !out.status.success() || lines.len() != files.len() {
+        failures.push(format!(
+            "gltf_transform.js failed: {lines:?} {}",
+            String::from_utf8_lossy(&out.stderr)
+        ));
+    }
+    for v in lines {
+        let (bytes, after) = (
+            v["bytes"].as_f64().unwrap_or(0.0),
+            v["after"].as_f64().unwrap_or(0.0),
+        );
+        let saved = (bytes - after) / bytes.max(1.0);
+        if saved >= limit {
+            failures.push(format!(
+                "{}: gltf-transform dedup + prune save {:.1} % ({bytes} → {after} bytes)",
+                v["file"],
+                saved * 100.0
+            ));
+        }
+    }
+    failures
 }
 
 /// `assimp info` loads the file (exit 0, and it reports some meshes).
@@ -207,10 +253,13 @@ fn the_whole_corpus_converts_validates_and_loads() {
     }
     std::fs::write(tmp("corpus.tsv"), &table).expect("write table");
     for (file, e, w, messages) in validate(&glbs) {
-        if e != 0 || w != 0 {
+        // UNUSED_OBJECT is an info: a written accessor nothing reads.
+        let unused = messages.iter().any(|m| m.contains("UNUSED_OBJECT"));
+        if e != 0 || w != 0 || unused {
             failures.push(format!("{file}: {e} errors, {w} warnings: {messages:#?}"));
         }
     }
+    failures.extend(dedup_prune_savings(&glbs, 0.05));
     assert!(failures.is_empty(), "{failures:#?}");
 }
 
@@ -352,8 +401,17 @@ fn textures_bake_to_png() {
     let png = std::fs::read(tmp(png_name)).expect("the image");
     assert_eq!(&png[1..4], b"PNG");
     assert!(assimp_loads(&obj).is_ok());
-    // Without the option the same textures are dropped, each named.
-    let o = run(&input, &tmp("solids-plain.glb"));
+    // Without baking (--no-bake) the same textures are dropped, each named.
+    let plain = ConvertOptions {
+        bake_textures: None,
+        ..ConvertOptions::default()
+    };
+    let o = convert(
+        &input,
+        &tmp("solids-plain.glb"),
+        &plain,
+        &LoadOptions::default(),
+    );
     let dropped: Vec<_> = o
         .diagnostics
         .iter()
@@ -364,7 +422,12 @@ fn textures_bake_to_png() {
     assert!(dropped[0].contains("`marble`") && dropped[1].contains("`checker`"));
     // The OBJ writer names them too: both back ends find the textures in
     // the mesh scene, the scene's object graph being freed before writing.
-    let o = run(&input, &tmp("solids-plain.obj"));
+    let o = convert(
+        &input,
+        &tmp("solids-plain.obj"),
+        &plain,
+        &LoadOptions::default(),
+    );
     let dropped: Vec<_> = o
         .diagnostics
         .iter()
@@ -378,7 +441,8 @@ fn textures_bake_to_png() {
 #[test]
 fn checker_baking_shows_both_surfaces() {
     use rayshade::proc::bake::bake;
-    use rayshade::proc::texture_eval::SimpleTextures;
+    use rayshade::render::texture::bake::BakeTextures;
+    use rayshade::scene::transform::Xform;
     let scene_path = tmp("checker.ray");
     std::fs::write(
         &scene_path,
@@ -394,9 +458,12 @@ fn checker_baking_shows_both_surfaces() {
         &Tolerance::default(),
         &rayshade::proc::tessellate::Context {
             scale: 1.0,
-            plane_bounds: Some(rayshade::proc::mesh::Aabb {
-                min: glam::DVec3::splat(-2.0),
-                max: glam::DVec3::splat(2.0),
+            plane_cut: Some(rayshade::proc::tessellate::PlaneCut {
+                bounds: rayshade::proc::mesh::Aabb {
+                    min: glam::DVec3::splat(-2.0),
+                    max: glam::DVec3::splat(2.0),
+                },
+                eye: None,
             }),
             source: rayshade::proc::mesh::Provenance {
                 node: id,
@@ -406,15 +473,18 @@ fn checker_baking_shows_both_surfaces() {
     )
     .unwrap();
     let surface = scene.surface(scene.node(id).surface.surface().unwrap());
+    let mut textures = BakeTextures::new(scene);
+    textures.node_textures(scene, id).unwrap();
+    assert!(textures.prepare_primitive(scene, id));
     let img = bake(
         scene,
-        kind,
+        id,
         &mut t.mesh,
-        &rayshade::scene::transform::Affine::IDENTITY,
-        &[(id, rayshade::scene::transform::Affine::IDENTITY)],
+        &Xform::IDENTITY,
+        &[(id, Xform::IDENTITY)],
         surface,
         16,
-        &SimpleTextures::default(),
+        &textures,
         0.0,
     )
     .unwrap();
@@ -430,4 +500,31 @@ fn checker_baking_shows_both_surfaces() {
         .count();
     // A square of side ≈ 4.4 over unit checks: both colours, about equally.
     assert!(reds > 60 && blues > 60, "{reds} {blues}");
+}
+
+/// The summary counts in words a reader expects: `1 node`, `1 mesh`, never
+/// `1 nodes`.
+#[test]
+fn the_summary_counts_in_singular_and_plural() {
+    let dir = crate::common::fresh_dir("convert-summary");
+    std::fs::write(dir.join("one.ray"), "sphere 1 0 0 0\n").expect("write scene");
+    let r = crate::common::run_in(&dir, &["convert", "one.ray", "one.glb"]);
+    assert_eq!(r.status, 0, "{}", r.stderr);
+    assert!(
+        r.stderr.contains("1 node, 1 mesh, 1 material,"),
+        "summary: {}",
+        r.stderr
+    );
+    std::fs::write(
+        dir.join("two.ray"),
+        "surface a diffuse 1 0 0\nsurface b diffuse 0 1 0\nsphere a 1 0 0 0\nbox b 2 2 2 3 3 3\n",
+    )
+    .expect("write scene");
+    let r = crate::common::run_in(&dir, &["convert", "two.ray", "two.glb"]);
+    assert_eq!(r.status, 0, "{}", r.stderr);
+    assert!(
+        r.stderr.contains(" meshes, 2 materials,"),
+        "summary: {}",
+        r.stderr
+    );
 }

@@ -3,6 +3,7 @@
 //! volume of each top-level solid matches a Monte-Carlo estimate from
 //! point membership of the analytic primitives within 2 %.
 
+use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
 use glam::DVec3;
@@ -10,6 +11,8 @@ use rayshade::converters::{mesh_scene, ConvertOptions};
 use rayshade::csg::manifold::ManifoldKernel;
 use rayshade::csg::{check_operand, CsgKernel};
 use rayshade::diagnostic::{codes, Diagnostics};
+use rayshade::lint::config::{build_settings, Overrides};
+use rayshade::lint::lint_loaded;
 use rayshade::load::{load_scene, LoadOptions};
 use rayshade::proc::mesh::Aabb;
 use rayshade::proc::scene_mesh::MeshScene;
@@ -223,6 +226,103 @@ fn overlapping_list_operand_is_reported() {
         .collect();
     assert_eq!(hits.len(), 1, "only the `list` version");
     assert_eq!(hits[0].primary().map(|s| s.file.0), Some(0));
+}
+
+/// The two members a diagnostic names, as (file, byte offset) of each,
+/// from its labels `at` and `at + 1`.
+fn member_pair(d: &rayshade::diagnostic::Diagnostic, at: usize) -> MemberPair {
+    let place = |l: &rayshade::diagnostic::Label| (l.span.file.0, l.span.start);
+    (place(&d.labels[at]), place(&d.labels[at + 1]))
+}
+
+/// The pairs of members lint's RS102 names for `path` (its primary label
+/// and the next).
+fn lint_pairs(path: &Path) -> BTreeSet<MemberPair> {
+    let settings = build_settings(
+        None,
+        &Overrides {
+            select: Some(vec!["RS102".into()]),
+            ..Overrides::default()
+        },
+    )
+    .expect("RS102 exists");
+    let loaded = load_scene(path, &LoadOptions::default()).expect("readable");
+    lint_loaded(loaded, &settings)
+        .diagnostics
+        .iter()
+        .filter(|d| d.code.code == "RS102")
+        .map(|d| member_pair(d, 0))
+        .collect()
+}
+
+/// Convert's RS911 warnings for `path`.
+fn convert_overlaps(path: &Path) -> Vec<rayshade::diagnostic::Diagnostic> {
+    let loaded = load_scene(path, &LoadOptions::default()).expect("readable");
+    let mut diags = Diagnostics::new();
+    let _ = mesh_scene(&loaded.scene, &ConvertOptions::default(), &mut diags);
+    diags
+        .iter()
+        .filter(|d| d.code == codes::OVERLAPPING_OPERAND_PIECES)
+        .cloned()
+        .collect()
+}
+
+/// The pairs of members convert's RS911 names for `path` (after the
+/// operand's label).
+fn convert_pairs(path: &Path) -> BTreeSet<MemberPair> {
+    convert_overlaps(path)
+        .iter()
+        .map(|d| {
+            assert_eq!(d.labels.len(), 3, "operand and both members: {d:?}");
+            member_pair(d, 1)
+        })
+        .collect()
+}
+
+type MemberPair = ((u32, u32), (u32, u32));
+
+#[test]
+fn lint_and_convert_agree_on_overlapping_list_operands() {
+    // The examples' csg.ray: `s1`'s two cylinders overlap, but `s3`'s box
+    // subtracts the whole overlap; the reference shows no internal
+    // surface, so neither lint nor convert reports one.
+    let csg = example("../shared/corpus/rayshade4-examples/csg.ray");
+    let (lint, convert) = (lint_pairs(&csg), convert_overlaps(&csg));
+    assert!(lint.is_empty(), "{lint:?}");
+    assert!(convert.is_empty(), "{convert:?}");
+    // The guide's box minus a list of two spheres: both report the list
+    // version (second object), with the same two spheres.
+    let guide = example("tests/in/export/box-minus-union.ray");
+    let (lint, convert) = (lint_pairs(&guide), convert_pairs(&guide));
+    assert_eq!(lint.len(), 1);
+    assert_eq!(lint, convert);
+    // The rule's fixture: two that show, and overlaps the cutter never
+    // reaches or removes whole, which neither reports.
+    let fixture = example("tests/fixtures/lint/RS102.ray");
+    let (lint, convert) = (lint_pairs(&fixture), convert_pairs(&fixture));
+    assert_eq!(lint.len(), 2, "{lint:?}");
+    assert_eq!(lint, convert);
+}
+
+#[test]
+fn an_undecided_overlap_is_still_reported_by_convert() {
+    // Tori are not modelled by lint's analysis: lint stays silent rather
+    // than guess, convert says what it measured and that it is not decided.
+    let path = example("tests/in/export/overlap-undecided.ray");
+    let lint = lint_pairs(&path);
+    assert!(lint.is_empty(), "{lint:?}");
+    let hits = convert_overlaps(&path);
+    assert_eq!(hits.len(), 1, "{hits:?}");
+    assert!(
+        hits[0].message.contains("not decided"),
+        "{}",
+        hits[0].message
+    );
+    assert_eq!(
+        hits[0].labels.len(),
+        1,
+        "the operand only: no pair is known"
+    );
 }
 
 #[test]

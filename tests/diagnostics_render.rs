@@ -177,23 +177,47 @@ fn floods_collapse_and_cap_is_reported() {
     assert_snapshot("tests/out/diagnostics/flood.txt", &text);
 }
 
+/// The error cap (`--max-errors`) keeps errors only: every warning and
+/// note is kept whatever the cap (issue 12 §4: with a cap of 100 errors
+/// the SPD's lattice lost 5,282 of its 7,282 notes, and its summary and
+/// exit status changed with the cap). Only a flood past the guard is
+/// counted instead, and then RS019 is an info with the exact count.
 #[test]
-fn dropped_warnings_are_an_info_not_an_error() {
+fn warnings_and_notes_are_kept_whatever_the_error_cap() {
     let (unit, main, _) = unit();
-    // A cap of 1 error keeps 20 diagnostics in all.
+    let redefined = || {
+        Diagnostic::new(codes::SURFACE_REDEFINED, "surface `red` is defined again")
+            .with_file_label(span_of(MAIN, main, "red"), None)
+    };
     let mut diags = Diagnostics::with_cap(1);
     for _ in 0..25 {
-        diags.push(
-            Diagnostic::new(codes::SURFACE_REDEFINED, "surface `red` is defined again")
-                .with_file_label(span_of(MAIN, main, "red"), None),
-        );
+        diags.push(redefined());
     }
-    let text = render_human(&unit.map, &diags, &HumanOptions::plain());
-    assert!(
-        text.contains("☞ 5 more warnings and notes not shown"),
-        "{text}"
+    diags.push(redefined().with_severity(Severity::Info));
+    assert_eq!(diags.as_slice().len(), 26);
+    assert_eq!(diags.dropped(), 0);
+    assert_eq!(
+        (diags.count(Severity::Warning), diags.count(Severity::Info)),
+        (25, 1)
     );
     let json = json_diagnostics(&unit.map, &diags, Severity::Hint);
+    assert_eq!(json.len(), 26, "no RS019");
+
+    let mut flood = Diagnostics::with_cap(1);
+    let total = Diagnostics::KEEP_LIMIT + 5;
+    for _ in 0..total {
+        flood.push(redefined().with_severity(Severity::Info));
+    }
+    assert_eq!(flood.as_slice().len(), Diagnostics::KEEP_LIMIT);
+    assert_eq!(flood.count(Severity::Info), total);
+    let text = render_human(&unit.map, &flood, &HumanOptions::plain());
+    assert!(
+        text.contains("☞ 5 more warnings and notes not shown"),
+        "{}",
+        &text[text.len().saturating_sub(600)..]
+    );
+    let json = json_diagnostics(&unit.map, &flood, Severity::Hint);
+    assert_eq!(json.len(), Diagnostics::KEEP_LIMIT + 1);
     let last = json.last().expect("an RS019 object");
     assert_eq!((last.code, last.severity), ("RS019", "info"));
     assert_eq!(last.location.file.as_deref(), Some("scene.ray"));

@@ -415,7 +415,7 @@ fn convert_render_and_verify_write_one_json_report() {
     assert_eq!(verify["summary"]["pixels"], 64);
 
     // Failures are in the report too, with the exit status.
-    let r = run_in(&dir, &["convert", "--format", "json", "s.ray", "s.stl"]);
+    let r = run_in(&dir, &["convert", "--format", "json", "s.ray", "s.ply"]);
     assert_eq!(r.status, 2);
     let report: serde_json::Value = serde_json::from_str(&r.stdout).expect("JSON");
     assert_eq!(report["exit_code"], 2);

@@ -156,7 +156,9 @@ fn gltf_round_trip_keeps_instances_hierarchy_camera_and_lights() {
             "{instances} instances of {} objects",
             scene.objects.len()
         );
-        assert_eq!(scene.lights.len(), original.scene.lights.len().max(1));
+        // The default light the writer adds to a scene without lights is
+        // not read back: the scene has none again.
+        assert_eq!(scene.lights.len(), original.scene.lights.len());
         assert!(scene.camera.eye.is_set());
         let eye = scene.camera.eye.value;
         let want_eye = original.scene.camera.eye.value;

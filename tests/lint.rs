@@ -354,9 +354,12 @@ fn identical_primitives_in_a_big_scene() {
     // the first 20 reported on the later one of the pair.
     assert_eq!(copies.len(), 48);
     assert_eq!(json.len(), 21, "{json:#?}");
-    assert!(json
-        .iter()
-        .any(|d| d.message == "30 more pairs of identical primitives"));
+    assert!(
+        json.iter()
+            .any(|d| d.message == "30 more groups of identical primitives"),
+        "{:?}",
+        json.iter().map(|d| &d.message).collect::<Vec<_>>()
+    );
     let first_copy = SPHERES + 4;
     let pair_lines: Vec<u32> = json
         .iter()
@@ -489,7 +492,11 @@ fn the_command_as_users_drive_it() {
     .expect("write");
     let r = run_in(&dir, &["lint", "scenes/deeper/guide.ray"]);
     assert_eq!(r.status, 2, "a bad configuration is a usage error");
-    assert!(r.stderr.contains("unknown field `ignre`"), "{}", r.stderr);
+    assert!(
+        r.stderr.contains("unknown key `ignre` in `[lint]`"),
+        "{}",
+        r.stderr
+    );
     std::fs::write(
         dir.join("scenes/rayshade.toml"),
         "[lint]\nfail-on = \"never\"\ndeep = true\n",
@@ -567,4 +574,367 @@ fn the_command_as_users_drive_it() {
     );
     let r = run_in(&dir, &["lint", "--explain", "RS105"]);
     assert!(r.stdout.contains("--deep"), "{}", r.stdout);
+}
+
+/// The number of diagnostics in a JSON array or SARIF log.
+fn json_len(stdout: &str) -> usize {
+    let v: serde_json::Value = serde_json::from_str(stdout).expect("JSON");
+    v.as_array()
+        .or_else(|| v["runs"][0]["results"].as_array())
+        .map_or(0, Vec::len)
+}
+
+/// Issue 12 §4: the SPD's lattice has only notes (7,282 surface
+/// redefinitions, info in lint). The error cap kept 2,000 of them, counted
+/// the rest as warnings (their severity before lint's), failed the run and
+/// cut the JSON at 2,000. Counts, exit status and every machine format
+/// must be the same with any `--max-errors`; `check` too.
+#[test]
+fn counts_do_not_depend_on_the_error_cap() {
+    use crate::common::run_in;
+    let lattice = corpus().join("spd/lattice.ray");
+    let lattice = lattice.to_str().expect("UTF-8 path");
+    let dir = root();
+    for cap in ["100", "1", "100000"] {
+        let r = run_in(&dir, &["lint", "--max-errors", cap, lattice]);
+        assert_eq!(r.status, 0, "--max-errors {cap}: {}", r.stderr);
+        assert!(
+            r.stderr
+                .ends_with("linted 1 file: 0 errors, 0 warnings, 7282 notes\n"),
+            "--max-errors {cap}: {}",
+            &r.stderr[r.stderr.len().saturating_sub(300)..]
+        );
+        assert!(!r.stderr.contains("RS019"), "nothing was left out");
+        for format in ["json", "sarif"] {
+            let r = run_in(
+                &dir,
+                &["lint", "--max-errors", cap, "--format", format, lattice],
+            );
+            assert_eq!(r.status, 0);
+            assert_eq!(json_len(&r.stdout), 7282, "--format {format}");
+        }
+        let r = run_in(
+            &dir,
+            &["lint", "--max-errors", cap, "--format", "github", lattice],
+        );
+        assert_eq!(r.stdout.lines().count(), 7282);
+        let r = run_in(&dir, &["check", "--max-errors", cap, lattice]);
+        assert_eq!(r.status, 0);
+        assert!(r
+            .stderr
+            .ends_with("checked 1 file: 0 errors, 7282 warnings\n"));
+        let r = run_in(
+            &dir,
+            &["check", "--max-errors", cap, "--format", "json", lattice],
+        );
+        assert_eq!(json_len(&r.stdout), 7282, "check --max-errors {cap}");
+    }
+    // The human report shows 20 of a flood of one code, and says so.
+    let r = run_in(&dir, &["lint", "--color", "never", lattice]);
+    assert!(
+        r.stderr
+            .contains("… and 7262 more RS024 (surface-redefined)"),
+        "{}",
+        &r.stderr[r.stderr.len().saturating_sub(400)..]
+    );
+}
+
+/// What the front end counted but did not keep (a flood past the guard)
+/// gets lint's severity for its code, and is still counted.
+#[test]
+fn counted_front_end_findings_get_lint_severities() {
+    use rayshade::diagnostic::codes;
+    let path = root().join("tests/fixtures/lint/RS302.ray");
+    let mut loaded = load_scene(&path, &LoadOptions::default()).expect("readable");
+    let before = loaded.diagnostics.count(Severity::Info);
+    loaded
+        .diagnostics
+        .count_unkept(Some(codes::SURFACE_REDEFINED), Severity::Warning, 5);
+    let result = lint_loaded(loaded, &settings(&["RS0".into()]));
+    // RS024 is info in lint.
+    assert_eq!(result.diagnostics.count(Severity::Warning), 0);
+    assert_eq!(result.diagnostics.count(Severity::Info), before + 5);
+    let mut loaded = load_scene(&path, &LoadOptions::default()).expect("readable");
+    loaded
+        .diagnostics
+        .count_unkept(Some(codes::SURFACE_REDEFINED), Severity::Warning, 5);
+    let result = lint_loaded(loaded, &settings(&["RS3".into()]));
+    assert_eq!(result.diagnostics.dropped(), 0, "RS024 is not selected");
+}
+
+/// Issue 12 §5: two identical boxes with different surfaces gave seven
+/// findings (RS201 and six "lies on a face" copies with one span, none
+/// naming the face). One finding per pair, both places labelled, faces
+/// named, plurals right.
+#[test]
+fn one_finding_per_pair_of_primitives() {
+    let text = "surface red diffuse 1 0 0\nsurface blue diffuse 0 0 1\n\
+                box red 0 0 0 1 1 1\nbox blue 0 0 0 1 1 1\n\
+                box red 3 0 0 4 1 1\nbox blue 3 0 0 4 1 2\n\
+                sphere red 1 9 9 9\nsphere blue 1 9 9 9\nsphere red 1 9 9 9\n";
+    let loader = MemoryLoader::new().with("pair.ray", text);
+    let loaded =
+        load_scene_with(Path::new("pair.ray"), &loader, &LoadOptions::default()).expect("memory");
+    let result = lint_loaded(loaded, &settings(&["RS201".to_string()]));
+    let json = json_diagnostics(&result.unit.map, &result.diagnostics, Severity::Hint);
+    let found: Vec<(Option<u32>, &str)> = json
+        .iter()
+        .map(|d| (d.location.line, d.message.as_str()))
+        .collect();
+    assert_eq!(
+        found,
+        vec![
+            (Some(4), "two identical boxes"),
+            (
+                Some(6),
+                "the −x, +x, −y, +y and bottom (−z) faces of a `box` lie on the same faces of a \
+                 `box` with another surface"
+            ),
+            (Some(9), "3 identical spheres"),
+        ]
+    );
+    let lines = |i: usize| -> Vec<u32> {
+        let d = &result.diagnostics.as_slice()[i];
+        d.labels
+            .iter()
+            .map(|l| result.unit.map.files[0].position(l.span.start).line)
+            .collect()
+    };
+    assert_eq!(lines(0), vec![4, 3], "both boxes are labelled");
+    assert_eq!(lines(1), vec![6, 5]);
+    assert_eq!(lines(2), vec![9, 7, 8]);
+}
+
+/// Issue 12 §6: suppressions as users write them. `allow` before either
+/// item of a reported pair silences it; at the end of a line it is for
+/// that line (not the next item); a misspelled directive is a warning of
+/// its own; `--fix` never removes a suppression, and `--unsafe-fixes`
+/// removes only the directive of an unused one, keeping the comment's
+/// other text.
+#[test]
+fn suppressions_as_users_write_them() {
+    use crate::common::{fresh_dir, run_in};
+    let dir = fresh_dir("lint-suppressions");
+    let scene = "/* rayshade: allow(RS201) */\n\
+                 sphere 1 0 0 0\n\
+                 sphere 1 0 0 0\n\
+                 sphere 1 3 0 0\n\
+                 /* rayshade: allow(RS201) */\n\
+                 sphere 1 3 0 0\n\
+                 sphere 1 6 0 0\n\
+                 sphere 1 6 0 0  /* rayshade: allow(RS201) */\n\
+                 sphere 1 9 0 0  /* rayshade: allow(RS201) */\n\
+                 sphere 1 12 0 0\n\
+                 sphere 1 12 0 0\n\
+                 /* rayshade: alow(RS201) */\n\
+                 sphere 1 15 0 0\n\
+                 sphere 1 15 0 0\n\
+                 /* rayshade: allow(RS302) kept for the 1990 version */\n\
+                 sphere 1 18 0 0\n";
+    std::fs::write(dir.join("s.ray"), scene).expect("write");
+    let r = run_in(&dir, &["lint", "--format", "json", "s.ray"]);
+    let list: serde_json::Value = serde_json::from_str(&r.stdout).expect("JSON");
+    let found: Vec<(String, u64)> = list
+        .as_array()
+        .expect("array")
+        .iter()
+        .map(|d| {
+            (
+                d["code"].as_str().unwrap_or("").to_string(),
+                d["line"].as_u64().unwrap_or(0),
+            )
+        })
+        .collect();
+    let want: Vec<(String, u64)> = [
+        // The allow on line 9 is for line 9, not for the pair 10-11.
+        ("RS590", 9),
+        ("RS201", 11),
+        // The misspelled one is reported and suppresses nothing.
+        ("RS591", 12),
+        ("RS201", 14),
+        ("RS590", 15),
+    ]
+    .iter()
+    .map(|(c, l)| (c.to_string(), *l))
+    .collect();
+    assert_eq!(found, want, "{}", r.stdout);
+
+    // --fix: the unused suppressions are not removed (unsafe).
+    let r = run_in(&dir, &["lint", "--fix", "s.ray"]);
+    assert_eq!(r.status, 1);
+    assert_eq!(
+        std::fs::read_to_string(dir.join("s.ray")).expect("read"),
+        scene
+    );
+    assert!(
+        r.stderr.contains("2 more with --unsafe-fixes"),
+        "{}",
+        r.stderr
+    );
+    // --unsafe-fixes: directives go, the author's text stays.
+    run_in(&dir, &["lint", "--unsafe-fixes", "s.ray"]);
+    let fixed = std::fs::read_to_string(dir.join("s.ray")).expect("read");
+    assert!(fixed.contains("sphere 1 9 0 0\n"), "{fixed}");
+    assert!(
+        fixed.contains("\n/* kept for the 1990 version */\n"),
+        "{fixed}"
+    );
+    assert!(fixed.contains("/* rayshade: alow(RS201) */"), "{fixed}");
+    assert_eq!(fixed.matches("rayshade: allow(RS201)").count(), 3);
+}
+
+/// Issue 12 §6: a `rayshade.toml` that cannot be used. Unknown tables and
+/// keys (`[lnt]` was silently ignored) and TOML syntax errors are errors at
+/// file:line:col with a did-you-mean; the run stops with exit 2 before
+/// linting; a configuration shared by many files is reported once, and no
+/// "linted N files: 0 errors" follows.
+#[test]
+fn a_bad_configuration_is_located_and_reported_once() {
+    use crate::common::{fresh_dir, run_in};
+    let dir = fresh_dir("lint-config");
+    for name in ["a.ray", "b.ray", "c.ray"] {
+        std::fs::write(dir.join(name), "sphere 1 0 0 0\nsphere 1 0 0 0\n").expect("write");
+    }
+    let cases = [
+        (
+            "[lnt]\nselect = [\"ALL\"]\n",
+            "rayshade.toml:1:2]",
+            "unknown table `[lnt]`",
+            "did you mean `lint`?",
+        ),
+        (
+            "[lint]\nignore = [\"RS3\"]\nselekt = [\"ALL\"]\n",
+            "rayshade.toml:3:1]",
+            "unknown key `selekt` in `[lint]`",
+            "did you mean `select`?",
+        ),
+        (
+            "[lint]\nselect = [\"ALL\"\n",
+            "rayshade.toml:2:16]",
+            "this is not valid TOML: unclosed array",
+            "",
+        ),
+        (
+            "[lint]\nselect = [\"RS1\", \"RS999\"]\n",
+            "rayshade.toml:2:18]",
+            "`RS999` is not a known code",
+            "",
+        ),
+    ];
+    for (toml, place, message, help) in cases {
+        std::fs::write(dir.join("rayshade.toml"), toml).expect("write");
+        for format in ["human", "json"] {
+            let r = run_in(&dir, &["lint", "--color", "never", "--format", format, "."]);
+            assert_eq!(r.status, 2, "{toml}: {}", r.stderr);
+            assert_eq!(
+                r.stderr.matches("RS091(invalid-config)").count(),
+                1,
+                "{}",
+                r.stderr
+            );
+            assert!(r.stderr.contains(place), "{toml}: {}", r.stderr);
+            assert!(r.stderr.contains(message), "{toml}: {}", r.stderr);
+            assert!(r.stderr.contains(help), "{toml}: {}", r.stderr);
+            assert!(!r.stderr.contains("linted"), "{}", r.stderr);
+            assert!(
+                !r.stderr.contains("RS201"),
+                "nothing is linted: {}",
+                r.stderr
+            );
+            assert!(r.stdout.is_empty(), "{}", r.stdout);
+        }
+    }
+    std::fs::write(dir.join("rayshade.toml"), "[lint]\nignore = [\"RS2\"]\n").expect("write");
+    let r = run_in(&dir, &["lint", "."]);
+    assert_eq!(r.status, 0, "{}", r.stderr);
+}
+
+/// Issue 12 §8: a folder run checks a file that another file of the run
+/// `#include`s through its includer, even when it sorts first (the
+/// examples' `*.def.ray`, which only define objects, were reported as
+/// "nothing to render"); a file nobody includes is still checked on its
+/// own. The examples' folder has no finding left but the real ones: two
+/// image files that are not there (the reference stops on them) and the
+/// coincident faces of `mtv.ray`'s cut.
+#[test]
+fn folder_runs_check_included_files_through_their_includers() {
+    use crate::common::{fresh_dir, run_in};
+    let dir = fresh_dir("lint-folder-includes");
+    std::fs::write(
+        dir.join("a.def.ray"),
+        "name ball sphere 1 0 0 0\nname cube box 0 0 0 1 1 1\n",
+    )
+    .expect("write");
+    std::fs::write(
+        dir.join("b.ray"),
+        "#include \"a.def.ray\"\nobject ball\nobject cube\n",
+    )
+    .expect("write");
+    std::fs::write(
+        dir.join("lonely.def.ray"),
+        "name ring torus 1 .2 0 0 0 0 0 1\n",
+    )
+    .expect("write");
+    for command in ["lint", "check"] {
+        let r = run_in(&dir, &[command, "--color", "never", "."]);
+        assert_eq!(
+            r.stderr.matches("RS030(nothing-to-render)").count(),
+            1,
+            "{}",
+            r.stderr
+        );
+        assert!(r.stderr.contains("lonely.def.ray:1:6]"), "{}", r.stderr);
+        assert!(r.stderr.contains(" 3 files: "), "{}", r.stderr);
+    }
+    std::fs::remove_file(dir.join("lonely.def.ray")).expect("rm");
+    assert_eq!(run_in(&dir, &["lint", "."]).status, 0);
+    assert_eq!(run_in(&dir, &["check", "."]).status, 0);
+
+    let examples = corpus().join("rayshade4-examples");
+    let examples = examples.to_str().expect("UTF-8 path");
+    let r = run_in(&root(), &["lint", "--format", "json", examples]);
+    let list: serde_json::Value = serde_json::from_str(&r.stdout).expect("JSON");
+    let mut warnings: Vec<(String, String)> = list
+        .as_array()
+        .expect("array")
+        .iter()
+        .filter(|d| d["severity"] != "info" && d["severity"] != "hint")
+        .map(|d| {
+            let file = d["file"].as_str().unwrap_or("");
+            let name = Path::new(file)
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned());
+            (
+                name.unwrap_or_default(),
+                d["code"].as_str().unwrap_or("").to_string(),
+            )
+        })
+        .collect();
+    warnings.sort();
+    let want: Vec<(String, String)> = [
+        ("ashtray.ray", "RS060"),
+        ("mtv.ray", "RS103"),
+        ("stripe.ray", "RS060"),
+    ]
+    .iter()
+    .map(|(f, c)| (f.to_string(), c.to_string()))
+    .collect();
+    assert_eq!(warnings, want, "{}", r.stdout);
+    assert_eq!(r.status, 1, "the real findings fail the run");
+    let r = run_in(&root(), &["lint", "--ignore", "RS060,RS103", examples]);
+    assert_eq!(r.status, 0, "{}", r.stderr);
+    assert!(
+        r.stderr.contains("linted 14 files: 0 errors, 0 warnings"),
+        "{}",
+        r.stderr
+    );
+    let r = run_in(&root(), &["check", examples]);
+    assert_eq!(r.status, 0, "{}", r.stderr);
+    assert!(!r.stderr.contains("RS030"), "{}", r.stderr);
+    assert!(
+        r.stderr
+            .ends_with("checked 14 files: 0 errors, 2 warnings\n"),
+        "{}",
+        r.stderr
+    );
 }

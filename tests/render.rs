@@ -342,7 +342,7 @@ fn bad_input_fails_cleanly_without_output() {
         .expect("runs");
     assert_eq!(r.status.code(), Some(1));
     assert!(!out.exists());
-    // An unsupported sample count is reported, not a panic.
+    // An unsupported sample count is a usage error, not a panic.
     let good = shared().join("rayshade4-examples/balls.ray");
     let r = rayshade()
         .args(["render", "-q", "-S", "9", "-O"])
@@ -350,7 +350,7 @@ fn bad_input_fails_cleanly_without_output() {
         .arg(&good)
         .output()
         .expect("runs");
-    assert_eq!(r.status.code(), Some(1));
+    assert_eq!(r.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&r.stderr).contains("samples"));
     assert!(!out.exists());
     // No such scene.
@@ -524,5 +524,74 @@ fn render_reads_glb_and_obj_through_the_importers() {
         covered * 10 > all && covered < all,
         "{covered} of {all} pixels show the mesh"
     );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A height field as a big-endian workstation wrote it renders as its
+/// little-endian twin (both are read by `proc::heightfield`, whose byte
+/// order is the one whose N matches the file size), and the little-endian
+/// one as the original renders it. Before, `check` and `convert` accepted
+/// the big-endian file and `render` failed with `BadSize(268435456)`.
+#[test]
+fn a_big_endian_height_field_renders_as_its_little_endian_twin() {
+    let dir = scratch("heightfield-order");
+    let n = 16i32;
+    let samples: Vec<f32> = (0..n * n)
+        .map(|k| {
+            let (x, y) = ((k % n) as f32 / 15.0 - 0.5, (k / n) as f32 / 15.0 - 0.5);
+            // A bump with a hole of missing samples in one corner.
+            if x > 0.3 && y > 0.3 {
+                -1000.0
+            } else {
+                0.4 * (-8.0 * (x * x + y * y)).exp()
+            }
+        })
+        .collect();
+    for (name, big) in [("le.hf", false), ("be.hf", true)] {
+        let word = |b: [u8; 4]| if big { [b[3], b[2], b[1], b[0]] } else { b };
+        let mut bytes = word(n.to_le_bytes()).to_vec();
+        for s in &samples {
+            bytes.extend(word(s.to_le_bytes()));
+        }
+        std::fs::write(dir.join(name), bytes).expect("write the field");
+        let scene = format!(
+            "eyep 0.5 -1.5 1.5\nlookp 0.5 0.5 0\nlight 1 directional 1 -1 1\n\
+             heightfield {name}\n"
+        );
+        std::fs::write(dir.join(name.replace(".hf", ".ray")), scene).expect("write the scene");
+    }
+    let render_to = |scene: &str, out: &str| {
+        let run = rayshade()
+            .args(["render", "-q", "-R", "32", "32", "-O", out, scene])
+            .current_dir(&dir)
+            .output()
+            .expect("runs");
+        assert!(
+            run.status.success(),
+            "render {scene}: {}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        std::fs::read(dir.join(out)).expect("image written")
+    };
+    let little = render_to("le.ray", "le.mtv");
+    let big = render_to("be.ray", "be.mtv");
+    assert!(little == big, "the two byte orders render different images");
+    // Something of the field is in the picture, not only background.
+    let pixels: std::collections::HashSet<&[u8]> = little[6..].chunks(3).collect();
+    assert!(pixels.len() > 10, "{} colours", pixels.len());
+
+    let anchor = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/anchor/rayshade");
+    let cpp = std::process::Command::new("cpp").arg("--version").output();
+    if !(anchor.is_file() && cpp.is_ok_and(|o| o.status.success())) {
+        eprintln!("the original rayshade cannot run here (no ../shared/anchor or no cpp); skipped");
+    } else {
+        let original = std::process::Command::new(&anchor)
+            .args(["-q", "-R", "32", "32", "le.ray"])
+            .current_dir(&dir)
+            .output()
+            .expect("run the original");
+        assert!(original.status.success(), "the original failed");
+        assert!(original.stdout == little, "ours and the original's differ");
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }

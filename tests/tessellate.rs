@@ -45,7 +45,7 @@ impl Lcg {
 fn ctx() -> Context {
     Context {
         scale: 1.0,
-        plane_bounds: None,
+        plane_cut: None,
         source: Provenance {
             node: NodeId(0),
             material: 0,

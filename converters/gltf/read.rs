@@ -11,7 +11,14 @@
 //! * the first perspective camera → `eyep`/`lookp`/`up`/`fov`/`screen`;
 //! * KHR_lights_punctual → `light`s;
 //! * glTF's +Y up becomes rayshade's +Z (a `rotate 1 0 0 90` on every top
-//!   node), unless `--up z`.
+//!   node), unless `--up z` (or the file says it was written +Z up);
+//! * a file `rayshade convert` wrote gives its scene back: the exact camera,
+//!   lights, background, ambient and render settings from the `rayshade`
+//!   extras (`native.rs`, docs/export.md "Extras").
+
+mod native;
+
+use native::Native;
 
 use std::cell::OnceCell;
 use std::collections::HashMap;
@@ -20,6 +27,7 @@ use std::path::Path;
 use glam::{DMat4, DVec2, DVec3};
 use gltf::mesh::Mode;
 
+use crate::converters::gltf::back::SCENE_EXTRAS_SCHEMA;
 use crate::converters::gltf::spans::{offset_of, JsonSpans};
 use crate::converters::import::{
     aggregate, apply_textures, conversion_note, define_object, frame_camera, image_format,
@@ -28,13 +36,14 @@ use crate::converters::import::{
 };
 use crate::converters::{TextureFormat, Up};
 use crate::diagnostic::{codes, Diagnostic, Diagnostics};
+use crate::limits::MAX_GLTF_NODE_DEPTH;
 use crate::proc::mesh::Aabb;
 use crate::scene::expr::{ANum, AVec3};
 use crate::scene::geometry::Triangle;
 use crate::scene::light::{Light, LightKind, SpotAngles};
 use crate::scene::options::{Fov, Resolution};
 use crate::scene::texture::ImageComponent;
-use crate::scene::transform::normalize_like_reference;
+use crate::scene::transform::{normalize_like_reference, Affine};
 use crate::scene::{
     Aggregate, AggregateKind, Binding, Color, FileRef, NodeId, NodeKind, ObjectId, Scene, Surface,
     SurfaceId, Transform, TransformOp,
@@ -87,8 +96,17 @@ pub fn read_gltf(path: &Path, bytes: &[u8], options: &ImportOptions) -> Imported
             let buffers = load_buffers(&g, &dir, &places, &mut pending);
             let mut reader = GltfReader {
                 doc: &g.document,
+                nodes: g.document.nodes().collect(),
+                kids: Vec::new(),
+                visited: vec![false; g.document.nodes().len()],
                 places: &places,
                 up: options.up.unwrap_or(Up::Y),
+                up_given: options.up,
+                file_up: None,
+                native_schema_ok: true,
+                up_root: None,
+                csg_said: Default::default(),
+                light_units: 1.0,
                 grid_threshold: options.grid_threshold,
                 pending: &mut pending,
                 mesh_objects: HashMap::new(),
@@ -298,10 +316,31 @@ fn parse_document(
             return None;
         }
     };
-    let mut problems = Vec::new();
-    root.validate(&root, gltf::json::Path::new, &mut |p, e| {
-        problems.push((p(), e))
-    });
+    // gltf-json's own validation indexes the accessors of POSITION
+    // without a bounds check (it panicked): those indices first.
+    let mut problems: Vec<(gltf::json::Path, gltf::json::validation::Error)> = Vec::new();
+    for (m, mesh) in root.meshes.iter().enumerate() {
+        for (k, prim) in mesh.primitives.iter().enumerate() {
+            let position = gltf::json::validation::Checked::Valid(gltf::Semantic::Positions);
+            if let Some(a) = prim.attributes.get(&position) {
+                if a.value() >= root.accessors.len() {
+                    let p = gltf::json::Path::new()
+                        .field("meshes")
+                        .index(m)
+                        .field("primitives")
+                        .index(k)
+                        .field("attributes")
+                        .key("POSITION");
+                    problems.push((p, gltf::json::validation::Error::IndexOutOfBounds));
+                }
+            }
+        }
+    }
+    if problems.is_empty() {
+        root.validate(&root, gltf::json::Path::new, &mut |p, e| {
+            problems.push((p(), e))
+        });
+    }
     if problems.is_empty() {
         return Some(gltf::Gltf {
             document: gltf::Document::from_json_without_validation(root),
@@ -374,7 +413,7 @@ fn load_buffers(
                 } else {
                     let name = percent_decode(uri);
                     let file = dir.join(&name);
-                    std::fs::read(&file).map_err(|e| {
+                    read_buffer_file(&file, b.length()).map_err(|e| {
                         (
                             format!("cannot read buffer {i}'s file `{}`: {e}", file.display()),
                             at,
@@ -424,6 +463,49 @@ fn load_buffers(
     out
 }
 
+/// What an accessor used as `what` must be, when it is not: the types
+/// glTF 2.0 allows for each (§3.7.2.1), those the gltf crate can read.
+fn kind_problem(acc: &gltf::Accessor, what: &str) -> Option<&'static str> {
+    use gltf::accessor::{DataType as T, Dimensions as D};
+    let (t, d, normalized) = (acc.data_type(), acc.dimensions(), acc.normalized());
+    let ok = match what {
+        "POSITION" | "NORMAL" => (t, d) == (T::F32, D::Vec3),
+        "TEXCOORD_0" => {
+            d == D::Vec2 && (t == T::F32 || (normalized && matches!(t, T::U8 | T::U16)))
+        }
+        "indices" => d == D::Scalar && !normalized && matches!(t, T::U8 | T::U16 | T::U32),
+        _ => true,
+    };
+    (!ok).then_some(match what {
+        "POSITION" | "NORMAL" => "a VEC3 of floats (5126)",
+        "TEXCOORD_0" => "a VEC2 of floats, or of normalized unsigned bytes or shorts",
+        _ => "a SCALAR of unsigned bytes, shorts or ints (5121, 5123, 5125)",
+    })
+}
+
+/// A buffer's file: a regular file (not a device or a pipe, which could
+/// be read forever: `"uri": "/dev/zero"`), of which the `byteLength` the
+/// document declares is read, no more.
+fn read_buffer_file(file: &Path, length: usize) -> std::io::Result<Vec<u8>> {
+    use std::io::Read;
+    let not_regular = || std::io::Error::other("it is not a regular file");
+    if !std::fs::metadata(file)?.is_file() {
+        return Err(not_regular());
+    }
+    // Opened without blocking, should a pipe replace the file meanwhile.
+    let mut open = std::fs::OpenOptions::new();
+    open.read(true);
+    #[cfg(unix)]
+    std::os::unix::fs::OpenOptionsExt::custom_flags(&mut open, libc::O_NONBLOCK);
+    let f = open.open(file)?;
+    if !f.metadata()?.is_file() {
+        return Err(not_regular());
+    }
+    let mut data = Vec::new();
+    f.take(length as u64).read_to_end(&mut data)?;
+    Ok(data)
+}
+
 fn percent_decode(s: &str) -> String {
     let b = s.as_bytes();
     let mut out = Vec::with_capacity(b.len());
@@ -470,8 +552,29 @@ fn base64_decode(s: &str) -> Option<Vec<u8>> {
 
 struct GltfReader<'a> {
     doc: &'a gltf::Document,
+    /// Every node, by index.
+    nodes: Vec<gltf::Node<'a>>,
+    /// The children of each node that form a forest (`graph.rs`).
+    kids: Vec<Vec<usize>>,
+    /// The nodes read so far: each is read once.
+    visited: Vec<bool>,
     places: &'a Places<'a>,
+    /// The up axis the reader turns by: `--up`, else the file's own (its
+    /// extras), else glTF's +Y.
     up: Up,
+    up_given: Option<Up>,
+    /// The up axis the file was written with, when its extras say.
+    file_up: Option<Up>,
+    /// False when the extras' schema is newer than this reader's: then no
+    /// `rayshade` extras are used.
+    native_schema_ok: bool,
+    /// The writer's root node, when its turn and the reader's cancel.
+    up_root: Option<usize>,
+    /// Nodes below an unevaluated CSG node already reported (RS961).
+    csg_said: std::collections::HashSet<usize>,
+    /// What a light intensity of the file is per unit of glTF's (683 when
+    /// the extras say it was written for Blender's import).
+    light_units: f64,
     grid_threshold: usize,
     pending: &'a mut Pending,
     /// glTF mesh index → its named object (`None`: it gave no triangles).
@@ -533,29 +636,76 @@ fn matrix_op(m: &DMat4, span: Span) -> Transform {
 
 impl GltfReader<'_> {
     fn read(&mut self, scene: &mut Scene, buffers: &[Option<Vec<u8>>]) {
-        let roots: Vec<gltf::Node> = match self
+        let children: Vec<Vec<usize>> = self
+            .nodes
+            .iter()
+            .map(|n| n.children().map(|c| c.index()).collect())
+            .collect();
+        let (kids, problems) = super::graph::node_forest(&children);
+        for p in problems {
+            self.places.report(
+                self.pending,
+                Diagnostic::new(codes::INVALID_MESH_FILE, p.message).with_help(
+                    "glTF nodes form trees: each node is the child of at most one node, and never its own ancestor",
+                ),
+                &p.path,
+                p.label,
+            );
+        }
+        self.kids = kids;
+        let mut is_child = vec![false; self.nodes.len()];
+        for k in self.kids.iter().flatten() {
+            is_child[*k] = true;
+        }
+        let gltf_scene = self
             .doc
             .default_scene()
-            .or_else(|| self.doc.scenes().next())
-        {
-            Some(s) => s.nodes().collect(),
-            None => {
-                // No scene: every node that is nobody's child.
-                let mut child = vec![false; self.doc.nodes().len()];
-                for n in self.doc.nodes() {
-                    for c in n.children() {
-                        child[c.index()] = true;
-                    }
-                }
-                self.doc.nodes().filter(|n| !child[n.index()]).collect()
-            }
+            .or_else(|| self.doc.scenes().next());
+        let settings = gltf_scene.as_ref().and_then(|s| self.scene_native(s));
+        let listed: Vec<usize> = match gltf_scene {
+            Some(s) => s.nodes().map(|n| n.index()).collect(),
+            // No scene: every node that is nobody's child.
+            None => (0..self.nodes.len()).filter(|&i| !is_child[i]).collect(),
         };
+        // Each root once (a node is read once: where it is met first).
+        let mut seen = vec![false; self.nodes.len()];
+        let mut roots: Vec<gltf::Node> = Vec::new();
+        for i in listed {
+            if !std::mem::replace(&mut seen[i], true) {
+                roots.push(self.nodes[i].clone());
+            }
+        }
+        seen.fill(false);
         let up = up_matrix(self.up);
         let mut camera_done = false;
         let mut lights = Vec::new();
+        if let [root] = &roots[..] {
+            self.up_root = self.is_up_root(root).then_some(root.index());
+        }
+        let up_of = |this: &Self, n: &gltf::Node| match this.up_root == Some(n.index()) {
+            true => DMat4::IDENTITY,
+            false => up,
+        };
         for root in &roots {
-            if let Some(id) = self.node(scene, buffers, root, up, 0) {
-                if self.up == Up::Y {
+            // The writer's root stands for rayshade's World: when it adds no
+            // transform of its own, its children are the World's objects
+            // (a plane in a `list` would be clipped to the list's box).
+            let flat = self.up_root == Some(root.index())
+                || (root.mesh().is_none()
+                    && mat(root.transform().matrix()) == DMat4::IDENTITY
+                    && Native::of(root.extras(), "").is_some_and(|x| x.has("up")));
+            let tops: Vec<NodeId> = match flat {
+                true => root
+                    .children()
+                    .filter_map(|c| self.node(scene, buffers, &c, up_of(self, root), 1))
+                    .collect(),
+                false => self
+                    .node(scene, buffers, root, up_of(self, root), 0)
+                    .into_iter()
+                    .collect(),
+            };
+            for id in tops {
+                if self.up == Up::Y && self.up_root != Some(root.index()) {
                     let n = &mut scene.nodes[id.0 as usize];
                     let mut t = n.transforms.to_vec();
                     t.push(Transform {
@@ -571,26 +721,135 @@ impl GltfReader<'_> {
             }
         }
         // Cameras and lights, with world matrices.
-        let mut stack: Vec<(gltf::Node, DMat4)> = roots.iter().map(|n| (n.clone(), up)).collect();
+        let mut stack: Vec<(gltf::Node, DMat4)> =
+            roots.iter().map(|n| (n.clone(), up_of(self, n))).collect();
         while let Some((n, parent)) = stack.pop() {
-            let world = parent * mat(n.transform().matrix());
+            if std::mem::replace(&mut seen[n.index()], true) {
+                continue;
+            }
+            let world = parent * self.local_matrix(&n);
             if let (Some(cam), false) = (n.camera(), camera_done) {
-                camera_done = self.camera(scene, &cam, &world);
+                camera_done = self.camera(scene, &cam, n.index(), &world);
             }
             if let Some(l) = n.light() {
                 lights.push((l, world));
             }
-            for c in n.children() {
-                stack.push((c, world));
+            for &c in &self.kids[n.index()] {
+                stack.push((self.nodes[c].clone(), world));
             }
         }
+        // In the file's order (the writer's: the scene's order).
+        lights.sort_by_key(|(l, _): &(gltf::khr_lights_punctual::Light, DMat4)| l.index());
         for (l, world) in lights {
             self.light(scene, &l, &world);
+        }
+        if let Some(mut n) = settings {
+            native::settings(&mut n, scene);
+            self.report_native(n);
         }
         if !camera_done {
             let b = self.bounds;
             frame_camera(scene, &b);
         }
+    }
+
+    /// The glTF scene's `rayshade` extras, when its schema is one this
+    /// reader knows; sets the up axis the file was written with (and turns
+    /// by it, unless `--up` says otherwise).
+    fn scene_native(&mut self, s: &gltf::Scene) -> Option<Native> {
+        let mut n = Native::of(s.extras(), &format!("scenes[{}]", s.index()))?;
+        let schema = n.num("schema");
+        if let Some(v) = schema.filter(|&v| v > f64::from(SCENE_EXTRAS_SCHEMA)) {
+            self.native_schema_ok = false;
+            self.places.report(
+                self.pending,
+                Diagnostic::new(
+                    codes::NATIVE_VALUES_IGNORED,
+                    format!(
+                        "the file was written by a newer rayshade (extras schema {v}; this one reads schema {SCENE_EXTRAS_SCHEMA}): its `rayshade` extras are not used, the scene is read from standard glTF"
+                    ),
+                )
+                .with_help("convert the .ray scene with this version, or read the file with the newer one"),
+                &n.path("schema"),
+                "newer schema",
+            );
+            return None;
+        }
+        self.file_up = match n.text("up").as_deref() {
+            Some("y") => Some(Up::Y),
+            Some("z") => Some(Up::Z),
+            Some(_) => {
+                n.problems.push(native::Problem {
+                    path: n.path("up"),
+                    expected: "\"y\" or \"z\"",
+                });
+                None
+            }
+            None => None,
+        };
+        if let (None, Some(up)) = (self.up_given, self.file_up) {
+            self.up = up;
+        }
+        if n.text("lights_for").as_deref() == Some("blender") {
+            self.light_units = crate::converters::gltf::back::BLENDER_LUMENS_PER_WATT;
+        }
+        Some(n)
+    }
+
+    /// An element's `rayshade` extras (`at`: the element's path), unless
+    /// the file's schema is unknown.
+    fn native(&self, extras: &gltf::json::Extras, at: &str) -> Option<Native> {
+        Native::of(extras, at).filter(|_| self.native_schema_ok)
+    }
+
+    /// Where the extras' positions are in the reader's coordinates.
+    fn native_frame(&self) -> native::Frame {
+        native::Frame::new(self.file_up.unwrap_or(Up::Y), self.up)
+    }
+
+    /// Warning RS962 for each value of the wrong form.
+    fn report_native(&mut self, n: Native) {
+        for p in n.problems {
+            self.places.report(
+                self.pending,
+                Diagnostic::new(
+                    codes::NATIVE_VALUES_IGNORED,
+                    format!("`{}` is not {}; the standard glTF value is read instead", p.path, p.expected),
+                )
+                .with_help("the file's `rayshade` extras were edited or damaged; re-export the .ray scene for exact values"),
+                &p.path,
+                "not read",
+            );
+        }
+    }
+
+    /// Info RS962: an element moved since the export, so its exact values
+    /// are not used.
+    fn report_edited(&mut self, what: &str, path: &str) {
+        self.places.report(
+            self.pending,
+            Diagnostic::new(
+                codes::NATIVE_VALUES_IGNORED,
+                format!(
+                    "{what} is no longer where its `rayshade` extras say (it was changed after the export): it is read from standard glTF, not restored exactly"
+                ),
+            )
+            .with_severity(crate::diagnostic::Severity::Info),
+            path,
+            "edited",
+        );
+    }
+
+    /// How far two positions may differ and still be the same: glTF's f32
+    /// and the turn of the up axis round at about 1e-7 of the scene.
+    fn same_place(&self, a: DVec3, b: DVec3) -> bool {
+        let size = if self.bounds.is_empty() {
+            0.0
+        } else {
+            self.bounds.size().max_element()
+        };
+        let scale = size.max(a.length()).max(b.length()).max(1.0);
+        (a - b).length() <= 1e-4 * scale
     }
 
     /// The scene node of a glTF node (`None` when it holds no geometry).
@@ -603,22 +862,70 @@ impl GltfReader<'_> {
         parent: DMat4,
         depth: usize,
     ) -> Option<NodeId> {
-        if depth > 256 {
+        if depth > MAX_GLTF_NODE_DEPTH {
             self.places.report(
                 self.pending,
                 Diagnostic::new(
                     codes::INVALID_MESH_FILE,
-                    format!("the node hierarchy is more than 256 levels deep at node {} (a cycle?); the deeper nodes are left out", n.index()),
+                    format!("the node hierarchy is more than {MAX_GLTF_NODE_DEPTH} levels deep at node {}; the deeper nodes are left out", n.index()),
                 ),
                 &format!("nodes[{}].children", n.index()),
-                "children of a node 256 levels down",
+                "children this deep",
             );
             return None;
         }
-        let local = mat(n.transform().matrix());
+        if std::mem::replace(&mut self.visited[n.index()], true) {
+            return None;
+        }
+        let local = self.local_matrix(n);
         let world = parent * local;
+        let mut native = self.native(n.extras(), &format!("nodes[{}]", n.index()));
+        let primitive = native.as_mut().and_then(|x| {
+            self.csg_not_read_back(x, n);
+            native::primitive(x)
+        });
+        let primitive = primitive.filter(|(kind, to_node)| {
+            let same = n
+                .mesh()
+                .is_some_and(|m| mesh_is(&m, kind, to_node.as_ref()));
+            if !same {
+                self.report_edited(
+                    &format!("the mesh of node {}", n.index()),
+                    &format!("nodes[{}].mesh", n.index()),
+                );
+            }
+            same
+        });
+        if let Some(x) = native {
+            self.report_native(x);
+        }
         let mut parts = Vec::new();
-        if let Some(mesh) = n.mesh() {
+        if let (Some(mesh), Some((kind, to_node))) = (n.mesh(), primitive) {
+            // A sphere or plane the writer tessellated: put back as it was.
+            let material = mesh.primitives().next().map(|p| p.material());
+            if let Some(m) = material {
+                let surface = self.material(scene, m, buffers);
+                if let NodeKind::Sphere { radius, center } = kind {
+                    let box_corners = Aabb::of_points([center - radius, center + radius]);
+                    for c in box_corners.corners() {
+                        let c = to_node.map_or(c, |t| t.point(c));
+                        self.bounds.add(world.transform_point3(c));
+                    }
+                }
+                let id = push_node(scene, kind, Binding::Explicit(surface), Span::default());
+                if let Some(t) = to_node {
+                    let m = DMat4::from_cols_array_2d(&[
+                        [t.m[0][0], t.m[0][1], t.m[0][2], 0.0],
+                        [t.m[1][0], t.m[1][1], t.m[1][2], 0.0],
+                        [t.m[2][0], t.m[2][1], t.m[2][2], 0.0],
+                        [t.t[0], t.t[1], t.t[2], 1.0],
+                    ]);
+                    scene.nodes[id.0 as usize].transforms =
+                        vec![matrix_op(&m, Span::default())].into_boxed_slice();
+                }
+                parts.push(id);
+            }
+        } else if let Some(mesh) = n.mesh() {
             if let Some(object) = self.mesh_object(scene, buffers, &mesh) {
                 let root = scene.object(object).root;
                 let b = self.object_bounds(scene, root);
@@ -633,7 +940,8 @@ impl GltfReader<'_> {
                 ));
             }
         }
-        for c in n.children() {
+        for k in 0..self.kids[n.index()].len() {
+            let c = self.nodes[self.kids[n.index()][k]].clone();
             if let Some(id) = self.node(scene, buffers, &c, world, depth + 1) {
                 parts.push(id);
             }
@@ -686,6 +994,50 @@ impl GltfReader<'_> {
             node.transforms = t.into_boxed_slice();
         }
         Some(id)
+    }
+
+    /// Info RS961 for a CSG node the export left unevaluated.
+    fn csg_not_read_back(&mut self, native: &mut Native, n: &gltf::Node) {
+        if native.bool("csg_unevaluated") != Some(true) {
+            return;
+        }
+        // The writer flags the nodes below an unevaluated one too: said once.
+        self.csg_said.extend(n.children().map(|c| c.index()));
+        if !self.csg_said.contains(&n.index()) {
+            self.places.report(
+                self.pending,
+                Diagnostic::new(
+                    codes::NOT_READ_BACK,
+                    format!(
+                        "node {}{} is a CSG object the export could not evaluate (RS903): the file holds its operands as they were, so they come back as plain objects, each whole",
+                        n.index(),
+                        n.name().map(|s| format!(" `{s}`")).unwrap_or_default()
+                    ),
+                )
+                .with_help("fix the operand the export reported, or convert the .ray scene itself"),
+                &native.path("csg_unevaluated"),
+                "unevaluated",
+            );
+        }
+    }
+
+    /// A node's matrix; the identity for the root node of a file this
+    /// reader turns back as its writer turned it (its rotation and the
+    /// turn back cancel, so positions keep their digits).
+    fn local_matrix(&self, n: &gltf::Node) -> DMat4 {
+        match self.up_root == Some(n.index()) {
+            true => DMat4::IDENTITY,
+            false => mat(n.transform().matrix()),
+        }
+    }
+
+    /// Whether `n` is the writer's root node turning rayshade's +Z onto
+    /// glTF's +Y, and the reader turns it back.
+    fn is_up_root(&self, n: &gltf::Node) -> bool {
+        let h = std::f32::consts::FRAC_1_SQRT_2;
+        let turned = n.transform().decomposed() == ([0.0; 3], [-h, 0.0, 0.0, h], [1.0; 3]);
+        let ours = Native::of(n.extras(), "").is_some_and(|x| x.has("up"));
+        self.up == Up::Y && self.file_up == Some(Up::Y) && ours && turned
     }
 
     fn object_bounds(&self, scene: &Scene, root: NodeId) -> Aabb {
@@ -977,10 +1329,42 @@ impl GltfReader<'_> {
         if acc.count() == 0 {
             return problem(self, "it has no elements".into(), ".count", "zero");
         }
-        if acc.sparse().is_some() {
-            return true;
+        // The gltf crate reads each attribute as the specification types it
+        // (and panicked on other types): what it allows, checked first.
+        if let Some(allowed) = kind_problem(acc, what) {
+            return problem(
+                self,
+                format!("{what} must be {allowed}"),
+                ".componentType",
+                "not allowed here",
+            );
+        }
+        let size = acc.size();
+        if let Some(sparse) = acc.sparse() {
+            let n = sparse.count();
+            if n > acc.count() {
+                let m = format!("{n} sparse elements, more than its {}", acc.count());
+                return problem(self, m, ".sparse.count", "too many");
+            }
+            let (indices, values) = (sparse.indices(), sparse.values());
+            for (view, offset, elem, field) in [
+                (
+                    indices.view(),
+                    indices.offset(),
+                    indices.index_type().size(),
+                    ".sparse.indices",
+                ),
+                (values.view(), values.offset(), size, ".sparse.values"),
+            ] {
+                if let Err((m, label)) = self.fits(&view, offset, elem, elem, n, buffers) {
+                    return !m.is_empty() && problem(self, m, field, label);
+                }
+            }
         }
         let Some(view) = acc.view() else {
+            if acc.sparse().is_some() {
+                return true;
+            }
             return problem(
                 self,
                 "it has no bufferView (all zeros); rayshade would get nothing but degenerate faces"
@@ -989,41 +1373,71 @@ impl GltfReader<'_> {
                 "no bufferView",
             );
         };
+        let stride = view.stride().unwrap_or(size);
+        if stride < size {
+            let m = format!(
+                "bufferView {} has a byteStride of {stride}, less than the {size} bytes of an element",
+                view.index()
+            );
+            return problem(self, m, ".bufferView", "stride too small");
+        }
+        match self.fits(&view, acc.offset(), stride, size, acc.count(), buffers) {
+            Ok(()) => true,
+            Err((m, label)) => !m.is_empty() && problem(self, m, ".bufferView", label),
+        }
+    }
+
+    /// Whether `count` elements of `size` bytes, `stride` apart from
+    /// `offset`, lie in a view, and the view in its buffer's data. `Err`
+    /// with the message and label; also `Err` (with nothing to say) when
+    /// the buffer could not be loaded, which was reported already.
+    fn fits(
+        &self,
+        view: &gltf::buffer::View,
+        offset: usize,
+        stride: usize,
+        size: usize,
+        count: usize,
+        buffers: &[Option<Vec<u8>>],
+    ) -> Result<(), (String, &'static str)> {
         let buffer = view.buffer();
         let Some(Some(data)) = buffers.get(buffer.index()) else {
-            return false;
+            return Err((String::new(), ""));
         };
-        let size = acc.size();
-        let stride = view.stride().unwrap_or(size);
-        let need = acc.offset() + stride * (acc.count() - 1) + size;
-        if need > view.length() {
-            return problem(
-                self,
-                format!(
-                    "its {} elements need {need} bytes of bufferView {}, which has {}",
-                    acc.count(),
-                    view.index(),
-                    view.length()
-                ),
-                ".count",
-                "too many for the view",
-            );
+        if count == 0 {
+            return Ok(());
         }
-        let view_end = view.offset() + view.length();
+        let need = stride
+            .checked_mul(count - 1)
+            .and_then(|n| n.checked_add(offset))
+            .and_then(|n| n.checked_add(size));
+        match need {
+            Some(need) if need <= view.length() => {}
+            _ => {
+                return Err((
+                    format!(
+                        "its {count} elements need {} bytes of bufferView {}, which has {}",
+                        need.map_or("more".to_string(), |n| n.to_string()),
+                        view.index(),
+                        view.length()
+                    ),
+                    "too many for the view",
+                ))
+            }
+        }
+        let view_end = view.offset().saturating_add(view.length());
         if view_end > data.len() {
             let whole = self.places.buffer_bytes(&buffer, view.offset(), view_end);
-            return problem(
-                self,
+            return Err((
                 format!(
                     "its bufferView {} covers {whole}, which has {} bytes",
                     view.index(),
                     data.len()
                 ),
-                ".bufferView",
                 "view past the buffer's end",
-            );
+            ));
         }
-        true
+        Ok(())
     }
 
     /// An accessor that passed [`Self::readable`] and still gave no data.
@@ -1049,7 +1463,17 @@ impl GltfReader<'_> {
         if let Some(&s) = self.materials.get(&m.index()) {
             return s;
         }
-        let mut s = surface_from_material(&m);
+        let mut native = m
+            .index()
+            .and_then(|i| self.native(m.extras(), &format!("materials[{i}]")));
+        let mut s = native
+            .as_mut()
+            .and_then(native::surface)
+            .unwrap_or_else(|| surface_from_pbr(&m));
+        if let Some(mut n) = native {
+            self.textures_not_read_back(&mut n);
+            self.report_native(n);
+        }
         let wanted = m.name().unwrap_or("");
         let fallback = match m.index() {
             Some(i) => format!("material{i}"),
@@ -1061,6 +1485,50 @@ impl GltfReader<'_> {
         self.materials.insert(m.index(), id);
         self.material_textures(&m, id, buffers);
         id
+    }
+
+    /// Info RS961 for the textures the export dropped or baked.
+    fn textures_not_read_back(&mut self, n: &mut Native) {
+        let list = |names: &[String]| {
+            names
+                .iter()
+                .map(|t| format!("`{t}`"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        if let Some(dropped) = n.texts("textures_dropped").filter(|t| !t.is_empty()) {
+            self.places.report(
+                self.pending,
+                Diagnostic::new(
+                    codes::NOT_READ_BACK,
+                    format!(
+                        "the export dropped this material's {} texture{}: the file does not hold {}, so the surface comes back untextured",
+                        list(&dropped),
+                        if dropped.len() == 1 { "" } else { "s" },
+                        if dropped.len() == 1 { "it" } else { "them" },
+                    ),
+                )
+                .with_help("convert the .ray scene itself where the textures matter"),
+                &n.path("textures_dropped"),
+                "not in the file",
+            );
+        }
+        if let Some(baked) = n.texts("textures_baked").filter(|t| !t.is_empty()) {
+            self.places.report(
+                self.pending,
+                Diagnostic::new(
+                    codes::NOT_READ_BACK,
+                    format!(
+                        "the export baked this material's {} texture{} into its base colour image: {} back as an `image` texture of the diffuse colour, at the image's resolution and with its sRGB values",
+                        list(&baked),
+                        if baked.len() == 1 { "" } else { "s" },
+                        if baked.len() == 1 { "it comes" } else { "they come" },
+                    ),
+                ),
+                &n.path("textures_baked"),
+                "baked",
+            );
+        }
     }
 
     /// The base colour texture → an `image` texture of `diffuse` (glTF's
@@ -1178,6 +1646,24 @@ impl GltfReader<'_> {
             );
             None
         };
+        // gltf's `Image::source` unwraps what the validation leaves
+        // optional: a `uri` or a `bufferView`, with its `mimeType`.
+        let json = &self.doc.as_json().images[index];
+        let missing = match (&json.uri, &json.buffer_view, &json.mime_type) {
+            (None, None, _) => Some(("it has neither a `uri` nor a `bufferView`", at.clone())),
+            (_, Some(_), None) => Some((
+                "an image in a `bufferView` needs a `mimeType`",
+                format!("{at}.bufferView"),
+            )),
+            _ => None,
+        };
+        if let Some((why, place)) = missing {
+            let d = Diagnostic::new(codes::INVALID_MESH_FILE, format!("image {index}: {why}"))
+                .with_help("the material is imported without its texture");
+            let r = problem(self, d, &place, "this image");
+            self.image_refs.insert(index, None);
+            return r;
+        }
         let embedded: Option<Vec<u8>> = match image.source() {
             gltf::image::Source::Uri { uri, .. } if !uri.starts_with("data:") => {
                 let file = self.image_dir.join(percent_decode(uri));
@@ -1342,7 +1828,13 @@ impl GltfReader<'_> {
     }
 
     /// Sets the camera from a perspective camera; false for others.
-    fn camera(&mut self, scene: &mut Scene, cam: &gltf::Camera, world: &DMat4) -> bool {
+    fn camera(
+        &mut self,
+        scene: &mut Scene,
+        cam: &gltf::Camera,
+        node_index: usize,
+        world: &DMat4,
+    ) -> bool {
         let gltf::camera::Projection::Perspective(p) = cam.projection() else {
             self.places.report(
                 self.pending,
@@ -1392,33 +1884,115 @@ impl GltfReader<'_> {
             },
             span,
         );
+        let at = format!("cameras[{}]", cam.index());
+        if let Some(mut n) = self.native(cam.extras(), &at) {
+            let c = native::camera(&mut n, &self.native_frame());
+            if c.eye.is_some_and(|e| !self.same_place(e, eye)) {
+                self.report_edited("the camera", &format!("nodes[{}]", node_index));
+            } else {
+                restore_camera(scene, c);
+            }
+            self.report_native(n);
+        }
         true
     }
 
     fn light(&mut self, scene: &mut Scene, l: &gltf::khr_lights_punctual::Light, world: &DMat4) {
-        use gltf::khr_lights_punctual::Kind;
         let position = world.transform_point3(DVec3::ZERO);
         let forward = world.transform_vector3(-DVec3::Z).normalize_or_zero();
+        let at = format!("extensions.KHR_lights_punctual.lights[{}]", l.index());
+        let mut native = self.native(l.extras(), &at);
+        let light = match native.as_mut() {
+            Some(n) => self.native_light(n, position, forward, &at),
+            None => Err(()),
+        };
+        let light = match light {
+            Ok(Some(light)) => Some(light),
+            // The reference's default light, written for a scene without
+            // lights: the scene read back has none either.
+            Ok(None) => None,
+            Err(()) => {
+                let mut light = self.standard_light(l, position, forward);
+                if let Some(n) = native.as_mut() {
+                    if let Some(c) = n.color("color") {
+                        light.color = c;
+                    }
+                    light.noshadow = n.bool("noshadow").unwrap_or(false);
+                }
+                Some(light)
+            }
+        };
+        scene.lights.extend(light);
+        if let Some(n) = native {
+            self.report_native(n);
+        }
+    }
+
+    /// A light from its extras: `Ok(None)` for the default light the
+    /// writer adds to a scene without any; `Err` when the extras do not
+    /// hold the light (files from before schema 1 hold only its colour)
+    /// or it was moved since.
+    fn native_light(
+        &mut self,
+        n: &mut Native,
+        position: DVec3,
+        forward: DVec3,
+        at: &str,
+    ) -> Result<Option<Light>, ()> {
+        let default = n.bool("default").unwrap_or(false);
+        let kind = native::light_kind(n, &self.native_frame());
+        if default {
+            // Written from (1, −1, 1), turned like the scene.
+            let d = self
+                .native_frame()
+                .map(DVec3::new(1.0, -1.0, 1.0).normalize());
+            return match same_direction(d, -forward) {
+                true => Ok(None),
+                false => {
+                    self.report_edited("the default light", at);
+                    Err(())
+                }
+            };
+        }
+        let kind = kind.ok_or(())?;
+        let (anchor, is_direction) = native::anchor(&kind);
+        let moved = match is_direction {
+            true => !same_direction(anchor, -forward),
+            false => !self.same_place(anchor, position),
+        };
+        if moved {
+            self.report_edited("this light", at);
+            return Err(());
+        }
+        let color = n.color("color").ok_or(())?;
+        Ok(Some(Light {
+            color,
+            kind,
+            noshadow: n.bool("noshadow").unwrap_or(false),
+            span: Span::default(),
+        }))
+    }
+
+    /// A light from KHR_lights_punctual alone, the writer's mapping
+    /// inverted (docs/export.md, "Lights"): a viewer shows a diffuse
+    /// surface lit by I lux as ρ·I·cos/π, rayshade as kd·C·cos, so C = I/π;
+    /// a point or spot light of I candela gives I/d², taken at the scene's
+    /// centre, as rayshade's lights do not fall off.
+    fn standard_light(
+        &self,
+        l: &gltf::khr_lights_punctual::Light,
+        position: DVec3,
+        forward: DVec3,
+    ) -> Light {
+        use gltf::khr_lights_punctual::Kind;
         let [r, g, b] = l.color().map(f64::from);
-        let intensity = f64::from(l.intensity());
-        // rayshade's lights do not fall off with distance: a punctual
-        // light gets the strength it has at the scene's centre (the
-        // exporter's rule, inverted).
+        let intensity = f64::from(l.intensity()) / self.light_units / std::f64::consts::PI;
         let center = if self.bounds.is_empty() {
             DVec3::ZERO
         } else {
             self.bounds.center()
         };
         let at_center = |k: f64| k / (position - center).length_squared().max(1e-12);
-        let exact = rayshade_extras(l.extras()).and_then(|x| x.get("color").cloned());
-        let exact_color = exact.and_then(|c| {
-            let a = c.as_array()?;
-            Some(Color::new(
-                a.first()?.as_f64()?,
-                a.get(1)?.as_f64()?,
-                a.get(2)?.as_f64()?,
-            ))
-        });
         let (kind, strength) = match l.kind() {
             Kind::Directional => (
                 LightKind::Directional {
@@ -1443,13 +2017,88 @@ impl GltfReader<'_> {
                 at_center(intensity),
             ),
         };
-        let color = exact_color.unwrap_or(Color::new(r * strength, g * strength, b * strength));
-        scene.lights.push(Light {
-            color,
+        Light {
+            color: Color::new(r * strength, g * strength, b * strength),
             kind,
             noshadow: false,
             span: Span::default(),
-        });
+        }
+    }
+}
+
+/// Whether two unit vectors are one direction: glTF's f32 rotations round
+/// at about 1e-7, whatever the scene's size (unlike positions,
+/// `GltfReader::same_place`).
+fn same_direction(a: DVec3, b: DVec3) -> bool {
+    (a - b).length() <= 1e-4
+}
+
+/// Whether a mesh is still the sphere or plane its node's extras say it
+/// was tessellated from (and not edited since), by its accessors' bounds
+/// (which glTF requires): a sphere's box within 2 % of its radius (the
+/// tessellation lies inside it by at most the tolerance), a plane's box
+/// centred on the plane.
+fn mesh_is(mesh: &gltf::Mesh, kind: &NodeKind, to_node: Option<&Affine>) -> bool {
+    let mut b = Aabb::default();
+    for p in mesh.primitives() {
+        let bb = p.bounding_box();
+        b.add(DVec3::from(bb.min.map(f64::from)));
+        b.add(DVec3::from(bb.max.map(f64::from)));
+    }
+    if b.is_empty() {
+        return false;
+    }
+    // The primitive's frame in the node's.
+    let map = |p: DVec3| to_node.map_or(p, |t| t.point(p));
+    match *kind {
+        NodeKind::Sphere { radius, center } => {
+            let mut want = Aabb::default();
+            for c in Aabb::of_points([center - radius, center + radius]).corners() {
+                want.add(map(c));
+            }
+            let tol = 0.02 * want.size().max_element();
+            (b.min - want.min).abs().max_element() <= tol
+                && (b.max - want.max).abs().max_element() <= tol
+        }
+        NodeKind::Plane { point, normal } => {
+            // The mapped plane's normal, from two directions in it.
+            let u = normal.any_orthonormal_vector();
+            let v = normal.cross(u);
+            let along = |d: DVec3| to_node.map_or(d, |t| t.vector(d));
+            let (p, n) = (map(point), along(u).cross(along(v)).normalize_or_zero());
+            (b.center() - p).dot(n).abs() <= 1e-3 * b.size().max_element().max(1e-12)
+        }
+        _ => false,
+    }
+}
+
+/// The camera as the extras hold it, over what glTF gave.
+fn restore_camera(scene: &mut Scene, c: native::Camera) {
+    let span = Span::default();
+    let cam = &mut scene.camera;
+    if let Some(v) = c.eye {
+        cam.eye.set(v, span);
+    }
+    if let Some(v) = c.look {
+        cam.look.set(v, span);
+    }
+    if let Some(v) = c.up {
+        cam.up.set(v, span);
+    }
+    if let Some(v) = c.fov {
+        cam.fov.set(v, span);
+    }
+    if let Some(v) = c.screen {
+        scene.options.screen.set(v, span);
+    }
+    if let Some(v) = c.aperture.filter(|&a| a != 0.0) {
+        cam.aperture.set(v, span);
+    }
+    if let Some(Some(v)) = c.focaldist {
+        cam.focaldist.set(Some(v), span);
+    }
+    if let Some(Some(v)) = c.eyesep {
+        cam.eyesep.set(Some(v), span);
     }
 }
 
@@ -1493,97 +2142,34 @@ fn unreadable_format(name: &str, format: &str) -> Diagnostic {
     .with_help("convert the image to PNG to keep it; the material keeps its colours")
 }
 
-/// The `rayshade` object of an element's extras, if any.
-fn rayshade_extras(extras: &gltf::json::Extras) -> Option<serde_json::Value> {
-    let raw = extras.as_ref()?;
-    let v: serde_json::Value = serde_json::from_str(raw.get()).ok()?;
-    v.get("rayshade").cloned()
-}
-
-/// A surface from a glTF material: exact from the extras `rayshade
-/// convert` writes, else the inverse of `converters/material.rs`.
-fn surface_from_material(m: &gltf::Material) -> Surface {
-    let mut s = Surface::new_surface(Span::default());
-    if let Some(x) = rayshade_extras(m.extras()) {
-        let color = |k: &str| -> Option<Color> {
-            let a = x.get(k)?.as_array()?;
-            Some(Color::new(
-                a.first()?.as_f64()?,
-                a.get(1)?.as_f64()?,
-                a.get(2)?.as_f64()?,
-            ))
-        };
-        let num = |k: &str| x.get(k).and_then(|v| v.as_f64());
-        if let (Some(a), Some(d), Some(sp)) =
-            (color("ambient"), color("diffuse"), color("specular"))
-        {
-            s.ambient = a;
-            s.diffuse = d;
-            s.specular = sp;
-            s.specpow = num("specpow").unwrap_or(s.specpow);
-            s.reflect = num("reflect").unwrap_or(0.0);
-            s.transp = num("transp").unwrap_or(0.0);
-            s.index = num("index").unwrap_or(1.0);
-            s.body = color("body").unwrap_or(Color::gray(1.0));
-            s.extinct = num("extinct").unwrap_or(1.0);
-            if let Some(t) = x.get("translu").and_then(|t| t.as_array()) {
-                if let (Some(k), Some(c), Some(e)) = (
-                    t.first().and_then(|v| v.as_f64()),
-                    t.get(1).and_then(|v| v.as_array()),
-                    t.get(2).and_then(|v| v.as_f64()),
-                ) {
-                    s.translucency = k;
-                    let c: Vec<f64> = c.iter().filter_map(|v| v.as_f64()).collect();
-                    if c.len() == 3 {
-                        s.translu_color = Color::new(c[0], c[1], c[2]);
-                    }
-                    s.translu_exponent = e;
-                }
-            }
-            s.noshadow = x.get("noshadow").and_then(|v| v.as_bool()).unwrap_or(false);
-            return s;
-        }
-    }
+/// A surface from a glTF material's PBR values: the inverse of
+/// `converters/material.rs` (docs/import.md, "Materials"), with the
+/// emissive factor as `ambient` (a glowing surface shows its colour lit or
+/// not, as rayshade's ambient term does).
+fn surface_from_pbr(m: &gltf::Material) -> Surface {
     let pbr = m.pbr_metallic_roughness();
-    let [br, bg, bb, _] = pbr.base_color_factor().map(f64::from);
-    let metallic = f64::from(pbr.metallic_factor()).clamp(0.0, 1.0);
-    let roughness = f64::from(pbr.roughness_factor()).clamp(0.0, 1.0);
-    let transmission = m
-        .transmission()
-        .map(|t| f64::from(t.transmission_factor()))
-        .unwrap_or(0.0)
-        .clamp(0.0, 1.0);
-    // Diffuse: the base colour minus what metal and transmission take.
-    let keep = (1.0 - metallic) * (1.0 - transmission);
-    s.diffuse = Color::new(br * keep, bg * keep, bb * keep);
-    // Specular: KHR_materials_specular's colour × factor; metal reflects
-    // its base colour; a dielectric's highlight is about 4 % grey
-    // otherwise, which rayshade's Phong term shows as a faint one.
-    let (sf, sc) = match m.specular() {
-        Some(sp) => (
-            f64::from(sp.specular_factor()),
-            sp.specular_color_factor().map(f64::from),
-        ),
-        None => (1.0, [1.0; 3]),
+    let p = crate::converters::material::Pbr {
+        base_color: pbr.base_color_factor().map(f64::from),
+        metallic: f64::from(pbr.metallic_factor()),
+        roughness: f64::from(pbr.roughness_factor()),
+        specular: m.specular().map(|sp| {
+            (
+                f64::from(sp.specular_factor()),
+                sp.specular_color_factor().map(f64::from),
+            )
+        }),
+        ior: m.ior().map(f64::from),
+        transmission: m.transmission().map(|t| f64::from(t.transmission_factor())),
+        volume: m.volume().map(|v| {
+            (
+                v.attenuation_color().map(f64::from),
+                f64::from(v.attenuation_distance()),
+            )
+        }),
+        translucency: None,
+        approximations: Vec::new(),
     };
-    let dielectric = 0.04 * sf;
-    s.specular = Color::new(
-        (sc[0] * dielectric) * (1.0 - metallic) + br * metallic,
-        (sc[1] * dielectric) * (1.0 - metallic) + bg * metallic,
-        (sc[2] * dielectric) * (1.0 - metallic) + bb * metallic,
-    );
-    if m.specular().is_some() {
-        s.specular = Color::new(sc[0] * sf, sc[1] * sf, sc[2] * sf);
-    }
-    // roughness = √α, α = √(2/(n+2)) (the exporter's equivalence).
-    let alpha = (roughness * roughness).max(1e-4);
-    s.specpow = (2.0 / (alpha * alpha) - 2.0).clamp(1.0, 1e4);
-    s.reflect = metallic;
-    s.transp = transmission;
-    if transmission > 0.0 {
-        s.body = Color::new(br, bg, bb);
-        s.index = m.ior().map(f64::from).unwrap_or(1.5);
-    }
+    let mut s = crate::converters::material::surface_from_pbr(&p);
     let [er, eg, eb] = m.emissive_factor().map(f64::from);
     s.ambient = Color::new(er, eg, eb);
     s

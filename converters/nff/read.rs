@@ -15,7 +15,7 @@ use glam::DVec3;
 use crate::converters::import::{
     aggregate, decode_text, frame_camera, push_node, ImportOptions, Imported, Pending, UnitBuilder,
 };
-use crate::converters::obj::read::{build_face, Corner};
+use crate::converters::obj::read::{approximated_face, build_face, Corner};
 use crate::converters::Up;
 use crate::diagnostic::{codes, Diagnostic, Diagnostics};
 use crate::proc::mesh::Aabb;
@@ -346,7 +346,7 @@ pub fn read_nff_text(
                             vn: patch.then_some(k as u32),
                         });
                     }
-                    if let Some(reason) = build_face(
+                    match build_face(
                         &corners,
                         &positions,
                         &normals,
@@ -359,14 +359,18 @@ pub fn read_nff_text(
                         false,
                         None,
                     ) {
-                        pending.push(
+                        Err(reason) => pending.push(
                             Diagnostic::new(
                                 codes::DEGENERATE_FACE,
                                 format!("{reason}; the face is left out"),
                             ),
                             span,
                             "this face",
-                        );
+                        ),
+                        Ok(b) if b.approximate => {
+                            pending.push(approximated_face(), span, "this face")
+                        }
+                        Ok(_) => {}
                     }
                 }
                 _ => {

@@ -66,8 +66,20 @@ pub fn read_obj_text(
     let mut unit = UnitBuilder::new(path, text);
     let mut scene = Scene::new(Default::default());
     let mut pending = Pending::default();
+    let header = Header::read(unit.main_text());
+    if let Some(span) = header.by_rayshade {
+        pending.push(
+            Diagnostic::new(
+                codes::NOT_READ_BACK,
+                "this OBJ file was written by `rayshade convert`: OBJ holds the meshes and their materials, not the scene's camera, lights, background or render settings, so the scene read back has rayshade's defaults and a camera framed on the mesh",
+            )
+            .with_help("convert the .ray scene to .glb for a file that keeps them"),
+            span,
+            "written by rayshade",
+        );
+    }
     let mut reader = ObjReader {
-        up: options.up,
+        up: options.up.or(header.up),
         positions: Vec::new(),
         uvs: Vec::new(),
         normals: Vec::new(),
@@ -218,6 +230,50 @@ pub fn read_obj_text(
         scene,
         diagnostics,
         files: images.files,
+    }
+}
+
+/// What the leading comment lines of a file `rayshade convert` wrote say
+/// (docs/export.md, "OBJ"): the `# rayshade …` line that marks it, and the
+/// up axis it was written with (`# rayshade up: y`).
+struct Header {
+    by_rayshade: Option<Span>,
+    up: Option<Up>,
+}
+
+impl Header {
+    fn read(text: &str) -> Header {
+        let mut h = Header {
+            by_rayshade: None,
+            up: None,
+        };
+        let mut offset = 0u32;
+        for raw in text.split_inclusive('\n') {
+            let line = raw.trim_end_matches(['\n', '\r']);
+            let start = offset;
+            offset += raw.len() as u32;
+            if line.trim().is_empty() {
+                continue;
+            }
+            let Some(comment) = line.strip_prefix("# rayshade ") else {
+                // The header is the comments before the first statement.
+                if line.starts_with('#') {
+                    continue;
+                }
+                break;
+            };
+            if h.by_rayshade.is_none() {
+                h.by_rayshade = Some(Span::new(start, start + line.len() as u32));
+            }
+            if let Some(axis) = comment.strip_prefix("up: ") {
+                h.up = match axis.split_whitespace().next() {
+                    Some("y") => Some(Up::Y),
+                    Some("z") => Some(Up::Z),
+                    _ => h.up,
+                };
+            }
+        }
+        h
     }
 }
 
@@ -808,7 +864,7 @@ impl ObjReader {
         let smoothed = group != 0 && self.corners.iter().any(|c| c.vn.is_none());
         let mut corner_of = std::mem::take(&mut self.smoothing.corner_of);
         corner_of.clear();
-        let dropped = build_face(
+        let built = build_face(
             &self.corners,
             &self.positions,
             &self.normals,
@@ -821,7 +877,7 @@ impl ObjReader {
             smoothed,
             smoothed.then_some(&mut corner_of),
         );
-        if group != 0 && dropped.is_none() {
+        if group != 0 && built.is_ok() {
             self.smoothing
                 .add_face(&self.corners, &self.scratch, &self.positions);
             for (&node, tri) in members.iter().zip(&corner_of) {
@@ -833,15 +889,17 @@ impl ObjReader {
             }
         }
         self.smoothing.corner_of = corner_of;
-        if let Some(reason) = dropped {
-            pending.push(
+        match built {
+            Err(reason) => pending.push(
                 Diagnostic::new(
                     codes::DEGENERATE_FACE,
                     format!("{reason}; the face is left out"),
                 ),
                 line_span,
                 "this face",
-            );
+            ),
+            Ok(b) if b.approximate => pending.push(approximated_face(), line_span, "this face"),
+            Ok(_) => {}
         }
         let group = match self.current_group {
             Some(g) => &mut self.groups[g],
@@ -1097,9 +1155,7 @@ fn bad_number(pending: &mut Pending, t: &str, s: Span, what: &str) {
 fn how_many(count: usize, what: &str) -> String {
     match (count, what) {
         (0, _) => format!("no {what}"),
-        (1, _) => format!("1 {what}"),
-        (n, "vertex") => format!("{n} vertices"),
-        (n, _) => format!("{n} {what}s"),
+        (n, _) => crate::diagnostic::counted(n, what),
     }
 }
 
@@ -1162,7 +1218,23 @@ fn resolve(
     Some(index as u32)
 }
 
-/// Builds the nodes of one face into `out`; `Some(reason)` when it gives
+/// RS915 for a face whose triangles only approximate it.
+pub(crate) fn approximated_face() -> Diagnostic {
+    Diagnostic::new(
+        codes::POLYGON_APPROXIMATED,
+        "the edges of this face cross too often or too nearly at one point to be triangulated exactly; its triangles only approximate it",
+    )
+}
+
+/// A face built by [`build_face`].
+#[derive(Default)]
+pub(crate) struct Built {
+    /// Its triangles only approximate it (a polygon too tangled to
+    /// triangulate exactly, RS915).
+    pub approximate: bool,
+}
+
+/// Builds the nodes of one face into `out`; `Err(reason)` when it gives
 /// nothing. `smoothed`: the face is in a smoothing group, so it becomes
 /// Phong triangles (never a `poly`) whose normals the caller replaces, and
 /// `corner_of` gets, for each triangle pushed, the face corners its points
@@ -1180,7 +1252,7 @@ pub(crate) fn build_face(
     out: &mut Vec<NodeId>,
     smoothed: bool,
     mut corner_of: Option<&mut Vec<[u32; 3]>>,
-) -> Option<String> {
+) -> Result<Built, String> {
     let with_normals = corners.iter().all(|c| c.vn.is_some());
     let with_uvs = corners.iter().all(|c| c.vt.is_some());
     scratch.clear();
@@ -1225,19 +1297,19 @@ pub(crate) fn build_face(
         let p = [scratch[0], scratch[1], scratch[2]];
         let (n, len) = normalize_like_reference((p[1] - p[0]).cross(p[2] - p[1]));
         if len == 0.0 {
-            return Some("the face's three points are collinear".into());
+            return Err("the face's three points are collinear".into());
         }
         let tri = triangle(p, [0, 1, 2], n);
         if let Some(c) = corner_of.as_deref_mut() {
             c.push([0, 1, 2]);
         }
         out.push(push_node(scene, NodeKind::Triangle(tri), surface, span));
-        return None;
+        return Ok(Built::default());
     }
     let newell = newell_normal(scratch);
     let (n, len) = normalize_like_reference(newell);
     if len == 0.0 {
-        return Some("the face's vertices do not span a plane (no area)".into());
+        return Err("the face's vertices do not span a plane (no area)".into());
     }
     if !smooth && is_planar(scratch, n) {
         out.push(push_node(
@@ -1246,10 +1318,10 @@ pub(crate) fn build_face(
             surface,
             span,
         ));
-        return None;
+        return Ok(Built::default());
     }
     let Some(t) = triangulate_polygon(scratch) else {
-        return Some("the face cannot be triangulated".into());
+        return Err("the face cannot be triangulated".into());
     };
     let before = out.len();
     for tri in &t.triangles {
@@ -1266,9 +1338,11 @@ pub(crate) fn build_face(
         out.push(push_node(scene, NodeKind::Triangle(kind), surface, span));
     }
     if out.len() == before {
-        return Some("the face gives no triangle with area".into());
+        return Err("the face gives no triangle with area".into());
     }
-    None
+    Ok(Built {
+        approximate: t.approximate.is_some(),
+    })
 }
 
 /// Whether every vertex lies in the plane through the first with normal
@@ -1300,10 +1374,24 @@ fn read_mtl(
             m.apply(&mut scene.surfaces[i]);
         }
     };
+    // A library `rayshade convert` wrote: its comments hold the surfaces'
+    // names and exact values.
+    let by_rayshade = text.starts_with("# rayshade");
     for raw in text.split_inclusive('\n') {
         let line_start = offset;
         offset += raw.len();
         let line = raw.trim_end_matches(['\n', '\r']);
+        if by_rayshade && line.starts_with('#') {
+            if let Some((i, m)) = current.as_mut() {
+                let toks = Tokens {
+                    line,
+                    at: 1,
+                    base: base + line_start as u32,
+                };
+                native_comment(toks, &mut scene.surfaces[*i], m, sink, pending);
+            }
+            continue;
+        }
         let line = match line.find('#') {
             Some(i) => &line[..i],
             None => line,
@@ -1455,6 +1543,120 @@ fn read_mtl(
         }
     }
     finish(scene, current.take());
+}
+
+/// The rayshade surface keywords of a `# rayshade:` comment, with how
+/// many numbers each takes.
+const NATIVE_COMPONENTS: [(&str, usize); 11] = [
+    ("ambient", 3),
+    ("diffuse", 3),
+    ("specular", 3),
+    ("specpow", 1),
+    ("reflect", 1),
+    ("transp", 1),
+    ("body", 3),
+    ("index", 1),
+    ("extinct", 1),
+    ("translu", 5),
+    ("noshadow", 0),
+];
+
+/// A whole-line comment of a library `rayshade convert` wrote (`toks`
+/// after the `#`): `# surface NAME` names the surface as the scene did,
+/// `# rayshade: …` gives its exact values, `# rayshade textures dropped:`
+/// or `baked:` what the export could not keep (RS961).
+fn native_comment(
+    mut toks: Tokens,
+    surface: &mut Surface,
+    m: &mut Mtl,
+    sink: &mut MtlSink,
+    pending: &mut Pending,
+) {
+    let Some((first, first_span)) = toks.next_token() else {
+        return;
+    };
+    match first {
+        "surface" => {
+            if let Some((name, _)) = toks.rest() {
+                surface.name = Some(sink.namer.name(name, "material").into());
+            }
+        }
+        "rayshade:" => {
+            let mut values = Vec::new();
+            while let Some((keyword, span)) = toks.next_token() {
+                let Some(&(k, count)) = NATIVE_COMPONENTS.iter().find(|(k, _)| *k == keyword)
+                else {
+                    return native_problem(
+                        pending,
+                        span,
+                        &format!("`{keyword}` is not a surface component"),
+                    );
+                };
+                let mut v = Vec::with_capacity(count);
+                for _ in 0..count {
+                    match toks.next_token() {
+                        Some((t, s)) => match number(t) {
+                            Some(x) => v.push(x),
+                            None => {
+                                return native_problem(
+                                    pending,
+                                    s,
+                                    &format!("`{t}` is not a number"),
+                                )
+                            }
+                        },
+                        None => {
+                            return native_problem(
+                                pending,
+                                span,
+                                &format!("`{keyword}` needs {count} numbers"),
+                            )
+                        }
+                    }
+                }
+                values.push((k, v));
+            }
+            m.native = values;
+        }
+        "rayshade" => {
+            let (Some(("textures", _)), Some((what, _)), Some((names, _))) =
+                (toks.next_token(), toks.next_token(), toks.rest())
+            else {
+                return;
+            };
+            let how = match what {
+                "dropped:" => "the export dropped them: the file does not hold them, so the surface comes back untextured",
+                "baked:" => "the export baked them into the `map_Kd` image: they come back as an `image` texture of the diffuse colour",
+                _ => return,
+            };
+            pending.push(
+                Diagnostic::new(
+                    codes::NOT_READ_BACK,
+                    format!("the scene's textures on this surface ({names}): {how}"),
+                )
+                .with_help("convert the .ray scene itself where the textures matter"),
+                Span::new(first_span.start, toks.base + toks.line.len() as u32),
+                "not read back",
+            );
+        }
+        _ => {}
+    }
+}
+
+/// Warning RS962 at a `# rayshade:` comment that cannot be read; the MTL
+/// statements are used.
+fn native_problem(pending: &mut Pending, span: Span, what: &str) {
+    pending.push(
+        Diagnostic::new(
+            codes::NATIVE_VALUES_IGNORED,
+            format!(
+                "{what}; this material's `# rayshade:` values are not used, its MTL statements are"
+            ),
+        )
+        .with_help("the comment was edited or damaged; re-export the .ray scene for exact values"),
+        span,
+        "here",
+    );
 }
 
 /// Where an MTL library's materials go: the surface names used, the
@@ -1797,6 +1999,9 @@ fn display_dir(dir: &Path) -> String {
 /// The MTL statements of one material, as read.
 #[derive(Default)]
 struct Mtl {
+    /// The exact values of a `# rayshade:` comment (rayshade's surface
+    /// keywords and their numbers), over the MTL statements.
+    native: Vec<(&'static str, Vec<f64>)>,
     ka: Option<Color>,
     kd: Option<Color>,
     ks: Option<Color>,
@@ -1844,6 +2049,27 @@ impl Mtl {
                 .max(s.specular.g)
                 .max(s.specular.b)
                 .clamp(0.0, 1.0);
+        }
+        for (keyword, v) in &self.native {
+            let c = || Color::new(v[0], v[1], v[2]);
+            match *keyword {
+                "ambient" => s.ambient = c(),
+                "diffuse" => s.diffuse = c(),
+                "specular" => s.specular = c(),
+                "specpow" => s.specpow = v[0],
+                "reflect" => s.reflect = v[0],
+                "transp" => s.transp = v[0],
+                "body" => s.body = c(),
+                "index" => s.index = v[0],
+                "extinct" => s.extinct = v[0],
+                "translu" => {
+                    s.translucency = v[0];
+                    s.translu_color = Color::new(v[1], v[2], v[3]);
+                    s.translu_exponent = v[4];
+                }
+                "noshadow" => s.noshadow = true,
+                _ => {}
+            }
         }
     }
 }

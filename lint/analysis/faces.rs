@@ -31,6 +31,47 @@ pub enum Which {
     Plane,
 }
 
+impl Which {
+    /// Box faces in the order −x, +x, −y, +y, −z, +z; other faces after.
+    pub fn order(self) -> u8 {
+        match self {
+            Which::BoxFace(i) => i,
+            _ => 6,
+        }
+    }
+
+    /// A box face's name (`−x`, …, `top (+z)`); `None` for a primitive that
+    /// is a single face.
+    pub fn box_face(self) -> Option<&'static str> {
+        match self {
+            Which::BoxFace(0) => Some("−x"),
+            Which::BoxFace(1) => Some("+x"),
+            Which::BoxFace(2) => Some("−y"),
+            Which::BoxFace(3) => Some("+y"),
+            Which::BoxFace(4) => Some("bottom (−z)"),
+            Which::BoxFace(_) => Some("top (+z)"),
+            _ => None,
+        }
+    }
+}
+
+/// True if the faces are several box faces (a verb after them is plural).
+pub fn are_several(faces: &[Which]) -> bool {
+    faces.iter().filter(|w| w.box_face().is_some()).count() > 1
+}
+
+/// Some faces of one primitive, `of` naming it: "the +x face of a `box`",
+/// "the −y and +y faces of this `box`"; a primitive that is a single face
+/// is just `of` ("a `poly`").
+pub fn describe_of(faces: &[Which], of: &str) -> String {
+    let names: Vec<&str> = faces.iter().filter_map(|w| w.box_face()).collect();
+    match names.as_slice() {
+        [] => of.to_string(),
+        [one] => format!("the {one} face of {of}"),
+        [first @ .., last] => format!("the {} and {last} faces of {of}", first.join(", ")),
+    }
+}
+
 /// A planar face in some common frame.
 #[derive(Clone, Debug)]
 pub struct Face {

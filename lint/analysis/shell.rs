@@ -237,20 +237,27 @@ impl Welder {
         }
     }
 
+    /// The cell of a coordinate. Cells are numbered within ±2^52 (whole
+    /// numbers in an `f64`, with room for the neighbours `k ± 1`): points
+    /// farther out (huge coordinates, far beyond the scene's size from
+    /// which the tolerance comes) share the outermost cells, where the
+    /// distance test still decides; NaN is cell 0 and welds to nothing.
+    fn cell_of(&self, v: f64) -> i64 {
+        const MAX_CELL: f64 = (1u64 << 52) as f64;
+        (v / self.cell).floor().clamp(-MAX_CELL, MAX_CELL) as i64
+    }
+
     fn key(&self, p: DVec3) -> (i64, i64, i64) {
-        let q = |v: f64| (v / self.cell).floor() as i64;
-        (q(p.x), q(p.y), q(p.z))
+        (self.cell_of(p.x), self.cell_of(p.y), self.cell_of(p.z))
     }
 
     fn id(&mut self, p: DVec3) -> u32 {
         let (kx, ky, kz) = self.key(p);
         // Neighbour cells only on the sides where p is within tol of a wall.
         let range = |v: f64, k: i64| -> (i64, i64) {
-            let lo = (v - self.tol) / self.cell;
-            let hi = (v + self.tol) / self.cell;
             (
-                (lo.floor() as i64).clamp(k - 1, k),
-                (hi.floor() as i64).clamp(k, k + 1),
+                self.cell_of(v - self.tol).clamp(k - 1, k),
+                self.cell_of(v + self.tol).clamp(k, k + 1),
             )
         };
         let (x0, x1) = range(p.x, kx);

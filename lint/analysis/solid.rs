@@ -152,14 +152,27 @@ fn cylinder_axis(a: DVec3, b: DVec3) -> Option<usize> {
     (0..3).find(|&i| d.to_array()[i].abs() > 1.0 - 1e-12)
 }
 
-/// If the two solids definitely overlap with a positive volume: a box
-/// around the overlap.
-pub fn overlap(x: &Solid, y: &Solid, tol: f64) -> Option<Aabb> {
+/// Whether two solids overlap with a positive volume.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Overlap {
+    /// They do; a box around the overlap.
+    Region(Aabb),
+    /// They do not (they may touch).
+    Apart,
+    /// Not decided: a shape or a placement the tests do not model.
+    Unknown,
+}
+
+/// Decides whether the two solids overlap with a positive volume, exactly
+/// for spheres, boxes and cylinders (parallel cylinders, and cylinders
+/// along an axis against boxes); other pairs are apart only when their
+/// bounds are.
+pub fn overlap(x: &Solid, y: &Solid, tol: f64) -> Overlap {
     use Solid as S;
-    let region = || {
-        let (a, b) = (x.bounds()?, y.bounds()?);
-        Some(a.intersection(&b))
-    };
+    let bounds = x.bounds().zip(y.bounds());
+    if bounds.is_some_and(|(a, b)| !a.overlaps_volume(&b, tol)) {
+        return Overlap::Apart;
+    }
     let yes = match (x, y) {
         (
             S::Sphere {
@@ -196,11 +209,12 @@ pub fn overlap(x: &Solid, y: &Solid, tol: f64) -> Option<Aabb> {
             let (d1, d2) = (*b1 - *a1, *b2 - *a2);
             let (l1, l2) = (d1.length(), d2.length());
             if l1 == 0.0 || l2 == 0.0 {
-                return None;
+                // No volume.
+                return Overlap::Apart;
             }
             let u = d1 / l1;
             if u.cross(d2 / l2).length() > 1e-9 {
-                return None;
+                return Overlap::Unknown;
             }
             let off = *a2 - *a1;
             let dist = (off - u * off.dot(u)).length();
@@ -209,11 +223,13 @@ pub fn overlap(x: &Solid, y: &Solid, tol: f64) -> Option<Aabb> {
             dist < r1 + r2 - tol && hi - lo > tol
         }
         (S::Box(bx), S::Cylinder { a, b, radius }) | (S::Cylinder { a, b, radius }, S::Box(bx)) => {
-            let axis = cylinder_axis(*a, *b)?;
+            let Some(axis) = cylinder_axis(*a, *b) else {
+                return Overlap::Unknown;
+            };
             let (lo, hi) = (a.min(*b).to_array()[axis], a.max(*b).to_array()[axis]);
             let (bl, bh) = (bx.min.to_array()[axis], bx.max.to_array()[axis]);
             if hi.min(bh) - lo.max(bl) <= tol {
-                return None;
+                return Overlap::Apart;
             }
             let drop = |v: DVec3| super::faces::project(v, axis);
             let c: DVec2 = drop(*a);
@@ -221,12 +237,12 @@ pub fn overlap(x: &Solid, y: &Solid, tol: f64) -> Option<Aabb> {
             let d = (rmin - c).max(c - rmax).max(DVec2::ZERO).length();
             d < radius - tol
         }
-        _ => false,
+        _ => return Overlap::Unknown,
     };
-    if yes {
-        region()
-    } else {
-        None
+    match bounds {
+        _ if !yes => Overlap::Apart,
+        Some((a, b)) => Overlap::Region(a.intersection(&b)),
+        None => Overlap::Unknown,
     }
 }
 
@@ -337,6 +353,142 @@ impl Analysis<'_> {
     }
 }
 
+/// Pieces of an operand looked at before giving up.
+const LIST_BUDGET: usize = 20_000;
+
+/// Two members of a `list` or `grid` operand of a `difference` or
+/// `intersect` whose solids overlap where the other operand reaches: the
+/// list's own surfaces inside each other, which CSG takes for boundaries.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ListOverlap {
+    /// The `list` or `grid` (the operand, followed through instances).
+    pub root: NodeId,
+    /// The primitives of the first such pair.
+    pub first: NodeId,
+    pub second: NodeId,
+    /// Such pairs in the operand.
+    pub pairs: usize,
+}
+
+/// What [`visible_list_overlap`] found.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OperandOverlap {
+    /// Members overlap where the CSG shows it.
+    Shows(ListOverlap),
+    /// No overlap shows: none, or only where the other operand does not
+    /// reach, or only what a `difference` removes; or the CSG is a
+    /// `union`, or the operand is not a `list` or `grid`.
+    Hidden,
+    /// Some members might overlap where it shows, but their shapes or
+    /// placements are not modelled (see [`overlap`]), or the operand is
+    /// animated or too big to look at.
+    Unknown,
+}
+
+/// Whether operand `k` of the CSG node `id` is a `list` or `grid` of
+/// overlapping solids whose overlap shows in the result: one the other
+/// operand reaches, and, in a `difference`, one it does not remove
+/// completely. Rayshade renders a `union` of such a list as the list's
+/// union (its hits are walked in order) and an overlap the other operand
+/// never reaches stays inside the solid, so neither shows. This is
+/// lint's RS102 and what `convert` asks before it says its export (the
+/// operand's union) differs from what rayshade shows (RS911): one
+/// analysis, one answer. Only spheres, axis-aligned boxes and capped
+/// cylinders are decided exactly; a pair of other members whose bounds
+/// meet where the CSG reaches makes the answer [`OperandOverlap::Unknown`]
+/// unless another pair shows.
+pub fn visible_list_overlap(an: &mut Analysis, id: NodeId, k: usize) -> OperandOverlap {
+    let scene = an.scene;
+    let Some(agg) = scene.node(id).kind.as_aggregate() else {
+        return OperandOverlap::Hidden;
+    };
+    if !matches!(
+        agg.kind,
+        AggregateKind::Difference | AggregateKind::Intersect
+    ) {
+        return OperandOverlap::Hidden;
+    }
+    let tol = an.tol;
+    let (Some(&child), Some(&other)) = (agg.children.get(k), agg.children.get(1 - k)) else {
+        return OperandOverlap::Hidden;
+    };
+    let (root, kind) = super::resolve(scene, child);
+    if !kind
+        .as_aggregate()
+        .is_some_and(|inner| matches!(inner.kind, AggregateKind::List | AggregateKind::Grid { .. }))
+    {
+        return OperandOverlap::Hidden;
+    }
+    let Some(pieces) = an.pieces(child, LIST_BUDGET, true) else {
+        return OperandOverlap::Unknown;
+    };
+    let comps = shell::analyse(scene, &pieces, tol);
+    // Open members too: they bound no volume of their own, but what they
+    // do inside another member is not decided either.
+    let solids: Vec<Solid> = comps
+        .iter()
+        .map(|c| of_component(scene, c, &pieces))
+        .collect();
+    let other_bounds = an.bounds(other);
+    let an = &*an;
+    // Where an overlap shows in the result.
+    let shows = |region: &Aabb| {
+        let reached = match other_bounds {
+            // Unbounded or unknown: the other operand may reach it.
+            None => true,
+            Some(ob) => !region.apart(&ob, tol),
+        };
+        reached
+            && !(agg.kind == AggregateKind::Difference
+                && k == 0
+                && contains(an, other, Affine::IDENTITY, region, tol, 0))
+    };
+    let mut unknown = false;
+    // Sweep over the solids' boxes along x.
+    let mut order: Vec<(usize, Aabb)> = Vec::with_capacity(solids.len());
+    for (i, s) in solids.iter().enumerate() {
+        match s.bounds() {
+            Some(b) => order.push((i, b)),
+            // Unbounded: it may meet anything.
+            None => unknown |= solids.len() > 1,
+        }
+    }
+    order.sort_by(|a, b| a.1.min.x.total_cmp(&b.1.min.x));
+    let mut found: Option<(usize, usize)> = None;
+    let mut count = 0usize;
+    for x in 0..order.len() {
+        let (i, bi) = order[x];
+        for &(j, bj) in &order[x + 1..] {
+            if bj.min.x >= bi.max.x - tol {
+                break;
+            }
+            match overlap(&solids[i], &solids[j], tol) {
+                Overlap::Apart => {}
+                Overlap::Region(region) => {
+                    if shows(&region) {
+                        count += 1;
+                        found.get_or_insert((i, j));
+                    }
+                }
+                Overlap::Unknown => unknown |= shows(&bi.intersection(&bj)),
+            }
+        }
+    }
+    match found {
+        Some((i, j)) => {
+            let node_of = |s: usize| pieces[comps[s].pieces()[0]].node;
+            OperandOverlap::Shows(ListOverlap {
+                root,
+                first: node_of(i),
+                second: node_of(j),
+                pairs: count,
+            })
+        }
+        None if unknown => OperandOverlap::Unknown,
+        None => OperandOverlap::Hidden,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -355,8 +507,8 @@ mod tests {
             center: DVec3::X * 2.0,
             radius: 1.0,
         };
-        assert!(overlap(&s1, &s2, 1e-9).is_some());
-        assert!(overlap(&s1, &s3, 1e-9).is_none(), "tangent");
+        assert!(matches!(overlap(&s1, &s2, 1e-9), Overlap::Region(_)));
+        assert_eq!(overlap(&s1, &s3, 1e-9), Overlap::Apart, "tangent");
         let c1 = Solid::Cylinder {
             a: DVec3::new(-0.3875, 0.3875, -1.0),
             b: DVec3::new(-0.3875, 0.3875, 1.0),
@@ -367,11 +519,27 @@ mod tests {
             b: DVec3::new(0.3875, -0.3875, 1.0),
             radius: 0.6125,
         };
-        assert!(overlap(&c1, &c2, 1e-9).is_some());
+        assert!(matches!(overlap(&c1, &c2, 1e-9), Overlap::Region(_)));
         let b = Solid::Box(Aabb {
             min: DVec3::new(2.0, -1.0, -1.0),
             max: DVec3::new(3.0, 1.0, 1.0),
         });
-        assert!(overlap(&c1, &b, 1e-9).is_none());
+        assert_eq!(overlap(&c1, &b, 1e-9), Overlap::Apart);
+        let tilted = Solid::Cylinder {
+            a: DVec3::new(-1.0, 0.0, 0.0),
+            b: DVec3::new(1.0, 0.2, 0.0),
+            radius: 0.5,
+        };
+        assert_eq!(
+            overlap(&c1, &tilted, 1e-9),
+            Overlap::Unknown,
+            "not parallel"
+        );
+        let other = Solid::Other(Some(Aabb {
+            min: DVec3::splat(5.0),
+            max: DVec3::splat(6.0),
+        }));
+        assert_eq!(overlap(&c1, &other, 1e-9), Overlap::Apart, "bounds apart");
+        assert_eq!(overlap(&s1, &Solid::Other(None), 1e-9), Overlap::Unknown);
     }
 }

@@ -5,6 +5,7 @@
 //! within a tolerance relative to the scene's size.
 //! In a `union` only faces that look the same way and carry different
 //! surfaces are reported (elsewhere a shared plane is invisible there).
+//! Each pair of primitives is one finding, naming the faces.
 //!
 //! ## Why is this bad?
 //! Where two surfaces coincide, the hits on both are at the same distance
@@ -34,13 +35,13 @@
 //! step (1% of the box, at least 100 times the tolerance). It is unsafe:
 //! the geometry changes, if only by a little.
 
-use crate::diagnostic::Applicability;
+use crate::diagnostic::{counted, Applicability};
 use crate::lint::analysis::faces::{self, Face, Which};
 use crate::lint::analysis::solid::axis_aligned;
 use crate::lint::analysis::{Local, Piece};
 use crate::lint::checker::Checker;
 use crate::lint::code;
-use crate::lint::rules::{a_kind, number_text, side};
+use crate::lint::rules::{a_kind, number_text};
 use crate::scene::{Aggregate, AggregateKind, Binding, NodeId, NodeKind, SurfaceId};
 
 const BUDGET: usize = 50_000;
@@ -85,37 +86,84 @@ pub(crate) fn csg(cx: &mut Checker, id: NodeId, agg: &Aggregate) {
             true
         }
     });
-    let op = agg.kind.keyword();
-    for pair in pairs.iter().take(MAX_REPORTS) {
-        // `a` from the left operand.
+    // One finding per pair of primitives (left, right), naming its faces.
+    struct FacePair<'f> {
+        left: usize,
+        right: usize,
+        faces_left: Vec<Which>,
+        faces_right: Vec<&'f Face>,
+        same_side: usize,
+        back_to_back: usize,
+    }
+    let mut grouped: Vec<FacePair> = Vec::new();
+    for pair in &pairs {
+        // `fa` from the left operand.
         let (fa, fb) = if pieces[list[pair.a].tag].0 == 0 {
             (&list[pair.a], &list[pair.b])
         } else {
             (&list[pair.b], &list[pair.a])
         };
-        let (na, nb) = (pieces[fa.tag].1.node, pieces[fb.tag].1.node);
-        let how = if pair.same_side {
-            "facing the same way"
+        let at = match grouped
+            .iter()
+            .position(|g| g.left == fa.tag && g.right == fb.tag)
+        {
+            Some(i) => i,
+            None => {
+                grouped.push(FacePair {
+                    left: fa.tag,
+                    right: fb.tag,
+                    faces_left: Vec::new(),
+                    faces_right: Vec::new(),
+                    same_side: 0,
+                    back_to_back: 0,
+                });
+                grouped.len() - 1
+            }
+        };
+        let g = &mut grouped[at];
+        if !g.faces_left.contains(&fa.which) {
+            g.faces_left.push(fa.which);
+        }
+        if !g.faces_right.iter().any(|f| f.which == fb.which) {
+            g.faces_right.push(fb);
+        }
+        if pair.same_side {
+            g.same_side += 1;
         } else {
-            "back to back"
+            g.back_to_back += 1;
+        }
+    }
+    let op = agg.kind.keyword();
+    for g in grouped.iter_mut().take(MAX_REPORTS) {
+        g.faces_left.sort_by_key(|w| w.order());
+        g.faces_right.sort_by_key(|f| f.which.order());
+        let right_which: Vec<Which> = g.faces_right.iter().map(|f| f.which).collect();
+        let (na, nb) = (pieces[g.left].1.node, pieces[g.right].1.node);
+        let how = match (g.same_side, g.back_to_back) {
+            (_, 0) => "facing the same way",
+            (0, _) => "back to back",
+            _ => "some facing the same way, some back to back",
+        };
+        let verb = if faces::are_several(&right_which) {
+            "lie"
+        } else {
+            "lies"
         };
         let mut d = cx.diag(
             code::COINCIDENT_CSG_FACES,
             format!("the operands of this `{op}` have coincident faces ({how})"),
             cx.scene.node(nb).span,
             format!(
-                "{} of {} in the right operand…",
-                describe(fb),
-                a_kind(cx.scene.node(nb).kind.name())
+                "{} in the right operand…",
+                faces::describe_of(&right_which, &a_kind(cx.scene.node(nb).kind.name()))
             ),
         );
         d = cx.label(
             d,
             cx.scene.node(na).span,
             format!(
-                "…lies in the plane of {} of {} in the left operand",
-                describe(fa),
-                a_kind(cx.scene.node(na).kind.name())
+                "…{verb} in the plane of {} in the left operand",
+                faces::describe_of(&g.faces_left, &a_kind(cx.scene.node(na).kind.name()))
             ),
         );
         d = cx.label(d, cx.keyword_span(id), format!("in this `{op}`"));
@@ -124,21 +172,25 @@ pub(crate) fn csg(cx: &mut Checker, id: NodeId, agg: &Aggregate) {
              move one face a little so that one operand clearly pokes through the other",
         );
         if agg.kind == AggregateKind::Difference {
-            if let Some(fix) = nudge(cx, &pieces[fb.tag].1, fb, tol) {
+            let fixes: Vec<_> = g
+                .faces_right
+                .iter()
+                .filter_map(|f| nudge(cx, &pieces[g.right].1, f, tol))
+                .collect();
+            if let Some(fix) = merge_fixes(fixes) {
                 d = d.with_fix(fix);
             }
         }
         cx.push(d);
         cx.coincident_csg.insert(id);
-        let _ = side;
     }
-    if pairs.len() > MAX_REPORTS {
+    if grouped.len() > MAX_REPORTS {
         let d = cx
             .diag(
                 code::COINCIDENT_CSG_FACES,
                 format!(
-                    "{} more coincident faces between the operands of this `{op}`",
-                    pairs.len() - MAX_REPORTS
+                    "{} of primitives with coincident faces between the operands of this `{op}`",
+                    counted(grouped.len() - MAX_REPORTS, "more pair")
                 ),
                 cx.keyword_span(id),
                 "in this CSG object",
@@ -150,25 +202,25 @@ pub(crate) fn csg(cx: &mut Checker, id: NodeId, agg: &Aggregate) {
     }
 }
 
+/// One fix of the nudges of several faces of a box.
+fn merge_fixes(mut fixes: Vec<crate::diagnostic::Fix>) -> Option<crate::diagnostic::Fix> {
+    let mut fix = fixes.pop()?;
+    if !fixes.is_empty() {
+        fix.title = "Move the faces so that they poke out".into();
+        for f in fixes {
+            fix.edits.extend(f.edits);
+        }
+        fix.edits.sort_by_key(|e| e.span.start);
+    }
+    Some(fix)
+}
+
 /// True if the path goes through the right operand of a `difference`.
 fn subtracted(cx: &Checker, path: &[NodeId]) -> bool {
     path.windows(2).any(|w| {
         matches!(&cx.scene.node(w[0]).kind, NodeKind::Aggregate(a)
             if a.kind == AggregateKind::Difference && a.children.get(1) == Some(&w[1]))
     })
-}
-
-fn describe(f: &Face) -> &'static str {
-    match f.which {
-        Which::BoxFace(0) => "the −x face",
-        Which::BoxFace(1) => "the +x face",
-        Which::BoxFace(2) => "the −y face",
-        Which::BoxFace(3) => "the +y face",
-        Which::BoxFace(4) => "the bottom (−z) face",
-        Which::BoxFace(_) => "the top (+z) face",
-        Which::Plane => "the plane",
-        _ => "the face",
-    }
 }
 
 /// The surface a primitive shows (the innermost binding on its path) and

@@ -6,7 +6,10 @@
 //! one plane, overlap, and carry different surfaces — two solids whose
 //! faces are flush and face the same way, or a polygon, triangle, disc or
 //! plane lying on another face. Distances are compared with a tolerance
-//! relative to the scene's size; both places are labelled.
+//! relative to the scene's size. Each group of identical primitives and
+//! each pair of primitives with coincident faces is one finding, with both
+//! places labelled and the faces named (identical boxes are not reported
+//! again for their six faces).
 //!
 //! ## Why is this bad?
 //! Where two surfaces coincide, which one a ray hits first is decided by
@@ -26,8 +29,11 @@
 //! ## Fix safety
 //! No fix: which surface should win is a choice.
 
-use crate::lint::analysis::faces::{self, Face};
+use std::collections::{HashMap, HashSet};
 use std::hash::Hasher;
+
+use crate::diagnostic::{counted, plural};
+use crate::lint::analysis::faces::{self, Face, Which};
 
 use crate::lint::analysis::solid::axis_aligned;
 use crate::lint::analysis::{similarity_scale, Analysis, Transforms, SPLIT_CHILDREN};
@@ -50,9 +56,9 @@ const MAX_REPORTS: usize = 20;
 pub(crate) struct Found {
     /// Spheres and boxes whose keys' hashes collide with another's.
     keys: Vec<Candidate>,
-    /// Identical primitives: indices into `keys` (the first, its copy), in
-    /// source order of the first.
-    pairs: Vec<(usize, usize)>,
+    /// Identical primitives: groups of indices into `keys` (distinct
+    /// nodes, in source order), in source order of their first.
+    groups: Vec<Vec<usize>>,
     /// The first sphere or box met: where a summary of many pairs points.
     first_keyed: Option<NodeId>,
     faces: Vec<Face>,
@@ -111,11 +117,11 @@ pub(crate) fn gather(tf: &Transforms, scale: Scale) -> Found {
         first_keyed,
         ..
     } = walk;
-    let (keys, pairs) = duplicates(tf, hashed, quantum);
+    let (keys, groups) = duplicates(tf, hashed, quantum);
     let coincident = coincident_faces(scene, &faces_list, &owners, scale);
     Found {
         keys,
-        pairs,
+        groups,
         first_keyed,
         faces: faces_list,
         owners,
@@ -256,10 +262,34 @@ impl Walk {
     }
 }
 
-/// Reports what [`gather`] found.
+/// Reports what [`gather`] found: one finding per group of identical
+/// primitives, and one per pair of primitives with coincident faces that
+/// are not identical (their faces coincide because they do).
 pub(crate) fn report(cx: &mut Checker, found: Found) {
-    report_duplicates(cx, &found.keys, &found.pairs, found.first_keyed);
-    report_faces(cx, &found.faces, &found.owners, &found.coincident);
+    report_duplicates(cx, &found.keys, &found.groups, found.first_keyed);
+    let mut identical: HashSet<(NodeId, NodeId)> = HashSet::new();
+    for g in &found.groups {
+        for (i, &x) in g.iter().enumerate() {
+            for &y in &g[i + 1..] {
+                identical.insert(ordered(found.keys[x].node, found.keys[y].node));
+            }
+        }
+    }
+    report_faces(
+        cx,
+        &found.faces,
+        &found.owners,
+        &found.coincident,
+        &identical,
+    );
+}
+
+fn ordered(a: NodeId, b: NodeId) -> (NodeId, NodeId) {
+    if a < b {
+        (a, b)
+    } else {
+        (b, a)
+    }
 }
 
 /// The primitives `faces::faces_of` finds planar faces on.
@@ -519,11 +549,7 @@ struct Candidate {
     surface: Option<SurfaceId>,
 }
 
-fn duplicates(
-    tf: &Transforms,
-    hashed: Hashed,
-    quantum: f64,
-) -> (Vec<Candidate>, Vec<(usize, usize)>) {
+fn duplicates(tf: &Transforms, hashed: Hashed, quantum: f64) -> (Vec<Candidate>, Vec<Vec<usize>>) {
     // Equal keys have equal hashes: compare the keys only of those whose
     // hashes collide.
     let wanted = colliding_indices(&hashed);
@@ -533,14 +559,14 @@ fn duplicates(
     }
     let keys = candidates(tf, &wanted, quantum);
     let mut run: Vec<usize> = (0..keys.len()).collect();
-    // Groups of equal keys, as (key index, its copy), in source order.
+    // Groups of equal keys, each in source order.
     run.sort_unstable_by(|&a, &b| {
         keys[a]
             .key
             .cmp(&keys[b].key)
             .then(keys[a].node.cmp(&keys[b].node))
     });
-    let mut pairs: Vec<(usize, usize)> = Vec::new();
+    let mut groups: Vec<Vec<usize>> = Vec::new();
     let mut a = 0;
     while a < run.len() {
         let mut b = a + 1;
@@ -549,60 +575,61 @@ fn duplicates(
         }
         // Instances of one node are the same node, not a copy.
         let first = keys[run[a]].node;
-        if let Some(&dup) = run[a + 1..b]
-            .iter()
-            .find(|&&k| keys[k].node != first && same_size(tf.scene, first, keys[k].node))
-        {
-            pairs.push((run[a], dup));
+        let mut group = vec![run[a]];
+        for &k in &run[a + 1..b] {
+            let node = keys[k].node;
+            if group.iter().all(|&g| keys[g].node != node) && same_size(tf.scene, first, node) {
+                group.push(k);
+            }
+        }
+        if group.len() > 1 {
+            groups.push(group);
         }
         a = b;
     }
-    pairs.sort_unstable_by_key(|&(a, _)| keys[a].node);
-    (keys, pairs)
+    groups.sort_unstable_by_key(|g| keys[g[0]].node);
+    (keys, groups)
 }
 
 fn report_duplicates(
     cx: &mut Checker,
     keys: &[Candidate],
-    pairs: &[(usize, usize)],
+    groups: &[Vec<usize>],
     first_keyed: Option<NodeId>,
 ) {
-    let mut reported = 0usize;
-    let mut more = 0usize;
-    for &(ka, kd) in pairs {
-        let first = keys[ka].node;
-        let dup = &keys[kd];
-        if reported < MAX_REPORTS {
-            reported += 1;
-            let kind = cx.scene.node(first).kind.name();
-            let (a, b) = if first < dup.node {
-                (first, dup.node)
-            } else {
-                (dup.node, first)
-            };
-            let differ = keys[ka].surface != dup.surface;
-            let mut d = cx.diag(
-                code::COINCIDENT_SURFACES,
-                format!("two identical {}s", kind),
-                cx.scene.node(b).span,
-                format!("this `{kind}` is in the same place as…"),
-            );
-            d = cx.label(d, cx.scene.node(a).span, format!("…this `{kind}`"));
-            d = d.with_help(if differ {
-                "the two have different surfaces and render as a speckled mix; remove one"
-            } else {
-                "the copy adds nothing but cost; remove one"
-            });
-            cx.push(d);
-        } else {
-            more += 1;
+    for group in groups.iter().take(MAX_REPORTS) {
+        let nodes: Vec<NodeId> = group.iter().map(|&k| keys[k].node).collect();
+        let kind = cx.scene.node(nodes[0]).kind.name();
+        let last = nodes[nodes.len() - 1];
+        let how_many = match nodes.len() {
+            2 => format!("two identical {}", plural(kind)),
+            n => format!("{n} identical {}", plural(kind)),
+        };
+        let mut d = cx.diag(
+            code::COINCIDENT_SURFACES,
+            how_many,
+            cx.scene.node(last).span,
+            format!("this `{kind}` is in the same place as…"),
+        );
+        for &n in &nodes[..nodes.len() - 1] {
+            d = cx.label(d, cx.scene.node(n).span, format!("…this `{kind}`"));
         }
+        let surface = keys[group[0]].surface;
+        let differ = group.iter().any(|&k| keys[k].surface != surface);
+        d = d.with_help(match (differ, nodes.len()) {
+            (true, 2) => "the two have different surfaces and render as a speckled mix; remove one",
+            (true, _) => "they have different surfaces and render as a speckled mix; keep one",
+            (false, 2) => "the copy adds nothing but cost; remove one",
+            (false, _) => "the copies add nothing but cost; keep one",
+        });
+        cx.push(d);
     }
+    let more = groups.len().saturating_sub(MAX_REPORTS);
     if let (true, Some(first)) = (more > 0, first_keyed) {
         let d = cx
             .diag(
                 code::COINCIDENT_SURFACES,
-                format!("{more} more pairs of identical primitives"),
+                format!("{} of identical primitives", counted(more, "more group")),
                 cx.keyword_span(first),
                 "in this scene",
             )
@@ -666,31 +693,99 @@ fn coincident_faces(
     })
 }
 
+/// The coincident faces of one pair of primitives.
+struct FacePair {
+    /// The primitive written first and the other.
+    a: NodeId,
+    b: NodeId,
+    faces_a: Vec<Which>,
+    faces_b: Vec<Which>,
+    area: f64,
+}
+
 fn report_faces(
     cx: &mut Checker,
     list: &[Face],
     owners: &[(NodeId, Option<SurfaceId>, bool)],
-    pairs: &[faces::Coincidence],
+    coincident: &[faces::Coincidence],
+    identical: &HashSet<(NodeId, NodeId)>,
 ) {
-    for p in pairs.iter().take(MAX_REPORTS) {
-        let (na, nb) = (owners[list[p.a].tag].0, owners[list[p.b].tag].0);
-        let (a, b) = if na < nb { (na, nb) } else { (nb, na) };
-        let (ka, kb) = (cx.scene.node(a).kind.name(), cx.scene.node(b).kind.name());
+    // One finding per pair of primitives, naming its faces.
+    let mut pairs: Vec<FacePair> = Vec::new();
+    let mut index: HashMap<(NodeId, NodeId), usize> = HashMap::new();
+    for c in coincident {
+        let (fa, fb) = (&list[c.a], &list[c.b]);
+        let (na, nb) = (owners[fa.tag].0, owners[fb.tag].0);
+        let key = ordered(na, nb);
+        if identical.contains(&key) {
+            continue;
+        }
+        let (fa, fb) = if na == key.0 { (fa, fb) } else { (fb, fa) };
+        let i = *index.entry(key).or_insert_with(|| {
+            pairs.push(FacePair {
+                a: key.0,
+                b: key.1,
+                faces_a: Vec::new(),
+                faces_b: Vec::new(),
+                area: 0.0,
+            });
+            pairs.len() - 1
+        });
+        let p = &mut pairs[i];
+        for (faces, which) in [(&mut p.faces_a, fa.which), (&mut p.faces_b, fb.which)] {
+            if !faces.contains(&which) {
+                faces.push(which);
+            }
+        }
+        p.area += c.area;
+    }
+    for p in pairs.iter_mut().take(MAX_REPORTS) {
+        // The one that lies on the other: a polygon, triangle, disc or
+        // plane on a box, else the one written later.
+        let single = |n: NodeId| !matches!(cx.scene.node(n).kind, NodeKind::Box { .. });
+        let ((on, on_faces), (under, under_faces)) = if single(p.a) && !single(p.b) {
+            ((p.a, &mut p.faces_a), (p.b, &mut p.faces_b))
+        } else {
+            ((p.b, &mut p.faces_b), (p.a, &mut p.faces_a))
+        };
+        on_faces.sort_by_key(|w| w.order());
+        under_faces.sort_by_key(|w| w.order());
+        let (k_on, k_under) = (
+            cx.scene.node(on).kind.name(),
+            cx.scene.node(under).kind.name(),
+        );
+        let verb = if faces::are_several(on_faces) {
+            "lie"
+        } else {
+            "lies"
+        };
+        let same = on_faces == under_faces && faces::are_several(on_faces);
+        let under_text = |of: &str| {
+            if same {
+                format!("the same faces of {of}")
+            } else {
+                faces::describe_of(under_faces, of)
+            }
+        };
         let mut d = cx.diag(
             code::COINCIDENT_SURFACES,
             format!(
-                "{} lies on a face of {} with another surface",
-                a_kind(kb),
-                a_kind(ka)
+                "{} {verb} on {} with another surface",
+                faces::describe_of(on_faces, &a_kind(k_on)),
+                under_text(&a_kind(k_under)),
             ),
-            cx.scene.node(b).span,
-            "this face…",
+            cx.scene.node(on).span,
+            format!(
+                "{}…",
+                faces::describe_of(on_faces, &format!("this `{k_on}`"))
+            ),
         );
         d = cx.label(
             d,
-            cx.scene.node(a).span,
+            cx.scene.node(under).span,
             format!(
-                "…coincides with a face of this one over an area of {}",
+                "…{verb} on {} over an area of {}",
+                under_text(&format!("this `{k_under}`")),
                 area_text(p.area)
             ),
         );
@@ -701,13 +796,13 @@ fn report_faces(
         cx.push(d);
     }
     if pairs.len() > MAX_REPORTS {
-        let first = owners[list[pairs[MAX_REPORTS].a].tag].0;
+        let first = pairs[MAX_REPORTS].b;
         let d = cx
             .diag(
                 code::COINCIDENT_SURFACES,
                 format!(
-                    "{} more coincident faces with different surfaces",
-                    pairs.len() - MAX_REPORTS
+                    "{} of primitives with coincident faces and different surfaces",
+                    counted(pairs.len() - MAX_REPORTS, "more pair")
                 ),
                 cx.keyword_span(first),
                 "the first of them",
@@ -844,11 +939,7 @@ mod tests {
         let tags = |w: &Walk| w.faces_list.iter().map(|f| f.tag).collect::<Vec<_>>();
         assert_eq!(tags(&split), tags(&serial));
         let found = gather(&tf, Scale::of(&an));
-        let firsts: Vec<NodeId> = found
-            .pairs
-            .iter()
-            .map(|&(a, _)| found.keys[a].node)
-            .collect();
+        let firsts: Vec<NodeId> = found.groups.iter().map(|g| found.keys[g[0]].node).collect();
         assert_eq!(firsts.len(), 3, "three groups of copies");
         assert_eq!(
             found.owners.len(),

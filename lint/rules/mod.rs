@@ -19,6 +19,7 @@ pub(crate) mod fov_out_of_range;
 pub(crate) mod heightfield_ignores_applysurf;
 pub(crate) mod inconsistent_winding;
 pub(crate) mod inside_out_mesh;
+pub(crate) mod invalid_suppression;
 pub(crate) mod keyword_like_name;
 pub(crate) mod macro_splits_identifier;
 pub(crate) mod mixed_phong_normals;

@@ -19,6 +19,7 @@
 //! The fix inserts a space before the sign, which says what the reference
 //! reads (`10 -2`). It is safe: the meaning does not change.
 
+use crate::diagnostic::counted;
 use crate::diagnostic::Applicability;
 use crate::lint::checker::Checker;
 use crate::lint::code;
@@ -42,10 +43,21 @@ pub(crate) fn find(scene: &Scene) -> Vec<u32> {
         let k = comments.partition_point(|c| c.start as usize <= i);
         k > 0 && (comments[k - 1].end as usize) > i
     };
-    // A line marker (`# N "file"`) is not scene text.
-    let in_marker = |i: usize| {
-        let line = memchr::memrchr(b'\n', &text[..i]).map_or(0, |k| k + 1);
-        text[line] == b'#'
+    // A line marker (`# N "file"`) is not scene text. The positions asked
+    // about only grow (the signs in order, and the parentheses between
+    // them), so the start of the current line is kept and looked for only
+    // in the text since the last question: one pass over the text, however
+    // long its lines.
+    let mut line_start = 0usize;
+    let mut asked_to = 0usize;
+    let mut in_marker = |i: usize| {
+        if i > asked_to {
+            if let Some(k) = memchr::memrchr(b'\n', &text[asked_to..i]) {
+                line_start = asked_to + k + 1;
+            }
+            asked_to = i;
+        }
+        text[line_start] == b'#'
     };
     // The text is scanned for signs right after a digit or a point only (a
     // big scene has tens of megabytes of text, and a sign in every line);
@@ -54,6 +66,10 @@ pub(crate) fn find(scene: &Scene) -> Vec<u32> {
     let mut depth: i32 = 0;
     let mut depth_at = 0usize;
     let mut found: Vec<u32> = Vec::new();
+    // The word the last sign looked at: (sign, word start, a letter in the
+    // word before the sign). A run `1-3-3-3…` is one word: each sign
+    // continues it from the last instead of scanning it again.
+    let mut last: Option<(usize, usize, bool)> = None;
     for i in signs_after_numbers(text) {
         if i + 1 >= n || !is_num(text[i + 1]) {
             continue;
@@ -73,18 +89,27 @@ pub(crate) fn find(scene: &Scene) -> Vec<u32> {
             }
         }
         depth_at = i;
+        // The token the sign follows: a word unless it starts with a digit
+        // or a point.
+        let floor = last.map_or(0, |l| l.0);
+        let mut s = i;
+        while s > floor && is_word(text[s - 1]) {
+            s -= 1;
+        }
+        let mut alpha = text[s..i].iter().any(|c| c.is_ascii_alphabetic());
+        if let Some((at, start, had_alpha)) = last {
+            if s == at && is_word(text[at]) {
+                s = start;
+                alpha |= had_alpha;
+            }
+        }
+        last = Some((i, s, alpha));
         if depth > 0 {
             continue;
         }
-        // The token the sign follows: a word unless it starts with a digit
-        // or a point.
-        let mut s = i;
-        while s > 0 && is_word(text[s - 1]) {
-            s -= 1;
-        }
         let starts_number = is_num(text[s]);
         let exponent = matches!(text[i - 1], b'e' | b'E');
-        if starts_number && !exponent && !text[s..i].iter().any(|c| c.is_ascii_alphabetic()) {
+        if starts_number && !exponent && !alpha {
             found.push(i as u32);
         }
     }
@@ -99,8 +124,8 @@ pub(crate) fn report(cx: &mut Checker, found: &[u32]) {
                 .diag(
                     code::NUMBERS_RUN_TOGETHER,
                     format!(
-                        "{} more numbers run together with a sign",
-                        found.len() - MAX_REPORTS
+                        "{} run together with a sign",
+                        counted(found.len() - MAX_REPORTS, "more number")
                     ),
                     Span::new(at, at + 1),
                     "the next one",

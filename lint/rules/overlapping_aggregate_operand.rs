@@ -12,7 +12,8 @@
 //! guide's own example subtracts a list of two overlapping spheres from a
 //! box and gets extraneous surfaces; `union` is the fix. Overlaps the other
 //! operand never reaches are invisible and not reported; so are overlaps a
-//! `difference` removes completely.
+//! `difference` removes completely. `rayshade convert` asks the same
+//! question (`analysis::solid::visible_list_overlap`) before its RS911.
 //!
 //! ## Example
 //! ```text
@@ -42,81 +43,28 @@
 //! other use of it.
 
 use crate::diagnostic::Applicability;
-use crate::lint::analysis::shell;
-use crate::lint::analysis::solid::{self, Solid};
-use crate::lint::analysis::{resolve, Aabb};
+use crate::lint::analysis::resolve;
+use crate::lint::analysis::solid::{self, ListOverlap, OperandOverlap};
 use crate::lint::checker::Checker;
 use crate::lint::code;
 use crate::lint::rules::{a_kind, side};
-use crate::scene::transform::Affine;
 use crate::scene::{Aggregate, AggregateKind, NodeId, NodeKind};
 
-const BUDGET: usize = 20_000;
-
 pub(crate) fn csg(cx: &mut Checker, id: NodeId, agg: &Aggregate) {
-    if !matches!(
-        agg.kind,
-        AggregateKind::Difference | AggregateKind::Intersect
-    ) {
-        return;
-    }
-    let tol = cx.an.tol;
-    for (k, &child) in agg.children.iter().enumerate() {
-        let (root, kind) = resolve(cx.scene, child);
-        let Some(inner) = kind.as_aggregate() else {
+    for k in 0..agg.children.len() {
+        // Undecided overlaps stay silent rather than guess.
+        let OperandOverlap::Shows(ListOverlap {
+            root,
+            first: pa,
+            second: pb,
+            pairs: count,
+        }) = solid::visible_list_overlap(&mut cx.an, id, k)
+        else {
             continue;
         };
-        if !matches!(inner.kind, AggregateKind::List | AggregateKind::Grid { .. }) {
-            continue;
-        }
-        let other = agg.children[1 - k];
-        let Some(pieces) = cx.an.pieces(child, BUDGET, true) else {
+        let NodeKind::Aggregate(inner) = resolve(cx.scene, agg.children[k]).1 else {
             continue;
         };
-        let comps = shell::analyse(cx.scene, &pieces, tol);
-        let solids: Vec<(usize, Solid)> = comps
-            .iter()
-            .enumerate()
-            .filter(|(_, c)| c.is_closed(tol))
-            .map(|(i, c)| (i, solid::of_component(cx.scene, c, &pieces)))
-            .collect();
-        let other_bounds = cx.an.bounds(other);
-        // Sweep over the solids' boxes along x.
-        let mut order: Vec<(usize, Aabb)> = solids
-            .iter()
-            .enumerate()
-            .filter_map(|(i, (_, s))| s.bounds().map(|b| (i, b)))
-            .collect();
-        order.sort_by(|a, b| a.1.min.x.total_cmp(&b.1.min.x));
-        let mut found: Option<(usize, usize)> = None;
-        let mut count = 0usize;
-        for x in 0..order.len() {
-            let (i, bi) = order[x];
-            for &(j, bj) in &order[x + 1..] {
-                if bj.min.x >= bi.max.x - tol {
-                    break;
-                }
-                let Some(region) = solid::overlap(&solids[i].1, &solids[j].1, tol) else {
-                    continue;
-                };
-                let visible = match other_bounds {
-                    // Unbounded or unknown: the other operand may reach it.
-                    None => true,
-                    Some(ob) => !region.apart(&ob, tol),
-                } && !(agg.kind == AggregateKind::Difference
-                    && k == 0
-                    && solid::contains(&cx.an, other, Affine::IDENTITY, &region, tol, 0));
-                if visible {
-                    count += 1;
-                    if found.is_none() {
-                        found = Some((i, j));
-                    }
-                }
-            }
-        }
-        let Some((i, j)) = found else { continue };
-        let piece_of = |s: usize| comps[solids[s].0].pieces()[0];
-        let (pa, pb) = (pieces[piece_of(i)].node, pieces[piece_of(j)].node);
         let what = inner.kind.keyword();
         let op = agg.kind.keyword();
         let mut d = cx.diag(

@@ -30,8 +30,10 @@ pub(crate) fn grid(cx: &mut Checker, id: NodeId, _node: &Node, agg: &Aggregate) 
     let AggregateKind::Grid { nx, ny, nz } = agg.kind else {
         return;
     };
-    let voxels = nx as i64 * ny as i64 * nz as i64;
-    let members = agg.children.len() as i64;
+    // Each size is at least 1 and at most `i32::MAX`: the product fits in
+    // a u128, not in an i64.
+    let voxels = nx as u128 * ny as u128 * nz as u128;
+    let members = agg.children.len() as u128;
     if voxels <= 16_777_216 && (voxels <= 1_000_000 || voxels <= 64 * members) {
         return;
     }

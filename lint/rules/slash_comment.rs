@@ -17,6 +17,7 @@
 //! The fix turns the comment into `/* … */` (unless its text contains
 //! `*/`). It is safe.
 
+use crate::diagnostic::counted;
 use crate::diagnostic::Applicability;
 use crate::lint::checker::Checker;
 use crate::lint::code;
@@ -39,7 +40,7 @@ pub(crate) fn scene(cx: &mut Checker) {
             let d = cx
                 .diag(
                     code::SLASH_COMMENT,
-                    format!("{} more `//` comments", comments.len() - MAX_REPORTS),
+                    counted(comments.len() - MAX_REPORTS, "more `//` comment"),
                     span,
                     "the next one",
                 )

@@ -41,6 +41,7 @@
 //! ## Fix safety
 //! No fix: what closes a surface depends on the intent.
 
+use crate::diagnostic::counted;
 use crate::lint::analysis::shell::{self, Component, OpenWhy};
 use crate::lint::checker::Checker;
 use crate::lint::code;
@@ -114,9 +115,8 @@ pub(crate) fn csg(cx: &mut Checker, id: NodeId, agg: &Aggregate) {
         if open.len() > 1 {
             d = d.with_note(
                 format!(
-                    "{} more open piece{} in this operand besides this {culprit_kind}",
-                    open.len() - 1,
-                    if open.len() == 2 { "" } else { "s" }
+                    "{} in this operand besides this {culprit_kind}",
+                    counted(open.len() - 1, "more open piece")
                 ),
                 None,
             );

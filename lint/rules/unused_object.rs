@@ -25,6 +25,7 @@
 //! ## Fix safety
 //! No fix.
 
+use crate::diagnostic::counted;
 use crate::lint::checker::Checker;
 use crate::lint::code;
 use crate::scene::ObjectId;
@@ -73,7 +74,7 @@ pub(crate) fn scene(cx: &mut Checker) {
         let d = cx
             .diag(
                 code::UNUSED_OBJECT,
-                format!("{} more unused objects", count - MAX_REPORTS),
+                counted(count - MAX_REPORTS, "more unused object"),
                 span,
                 "the first named object",
             )

@@ -9,6 +9,7 @@
 //! * `/* rayshade: allow(RS101, unused-object) */` suppresses those codes
 //!   (or rule names) for the next item: the object, light, surface or
 //!   option that starts after the comment, with everything inside it;
+//!   after something on its line, it is for that line;
 //! * `/* rayshade: allow-file(RS302) */` anywhere in a file suppresses them
 //!   in the whole file.
 //!
@@ -29,5 +30,8 @@
 //! finding.
 //!
 //! ## Fix safety
-//! The fix removes the unused codes, or the whole comment when none is
-//! left. It is safe.
+//! The fix removes the unused codes from the list, or the directive when
+//! none is left; the rest of the comment (a reason, a note) stays, and
+//! the comment goes only when nothing else is in it. It is unsafe: the
+//! code may be for a finding of another run (`--deep`, another selection
+//! or configuration) or for one the next edit brings back.

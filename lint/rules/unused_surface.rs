@@ -27,6 +27,7 @@
 //! ## Fix safety
 //! No fix.
 
+use crate::diagnostic::counted;
 use crate::lint::checker::Checker;
 use crate::lint::code;
 use crate::scene::SurfaceOrigin;
@@ -82,7 +83,7 @@ pub(crate) fn scene(cx: &mut Checker) {
         if let Some(span) = span {
             let d = cx.diag(
                 code::UNUSED_SURFACE,
-                format!("{} more unused surfaces", count - MAX_REPORTS),
+                counted(count - MAX_REPORTS, "more unused surface"),
                 span,
                 "the first named surface",
             );

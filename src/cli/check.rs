@@ -7,7 +7,7 @@ use clap::{ArgMatches, Args};
 use rayshade::diagnostic::render::{
     json_diagnostics, render_diagnostic, render_human, HumanOptions, JsonDiagnostic,
 };
-use rayshade::diagnostic::{codes, Diagnostic, Diagnostics, Severity};
+use rayshade::diagnostic::{codes, counted, Diagnostic, Diagnostics, Severity};
 use rayshade::lint::output;
 use rayshade::load::{load_scene, LoadOptions};
 use rayshade::scene::dump::write_dump;
@@ -20,7 +20,9 @@ use super::{ColorChoice, EXIT_ERRORS, EXIT_FAILURE, EXIT_OK};
 /// Read scenes and report every problem: syntax, names, values, files.
 ///
 /// Each FILE is read as its own unit (with everything it includes); each DIR
-/// is searched recursively for `*.ray` files, in sorted order. Exit status:
+/// is searched recursively for `*.ray` files, in sorted order. A file that
+/// another file of the run `#include`s is checked through its includer.
+/// Exit status:
 /// 0 when no scene has an error, 1 when one has, 2 for bad usage or a file
 /// that cannot be read.
 #[derive(Args, Debug)]
@@ -52,6 +54,8 @@ pub struct CheckArgs {
     pub color: ColorChoice,
 
     /// Keep at most N errors per file; later ones are counted, not shown.
+    /// Warnings and notes are all kept; counts and the exit status cover
+    /// everything.
     #[arg(
         long,
         value_name = "N",
@@ -226,18 +230,11 @@ impl Reporter {
     }
 
     fn summary(&self) {
-        let plural = |n: usize, word: &str| {
-            if n == 1 {
-                format!("{n} {word}")
-            } else {
-                format!("{n} {word}s")
-            }
-        };
         eprint_safe(&format!(
             "checked {}: {}, {}\n",
-            plural(self.files, "file"),
-            plural(self.errors, "error"),
-            plural(self.warnings, "warning"),
+            counted(self.files, "file"),
+            counted(self.errors, "error"),
+            counted(self.warnings, "warning"),
         ));
     }
 }
@@ -293,7 +290,8 @@ pub fn run(args: &CheckArgs, matches: &ArgMatches) -> u8 {
         reporter.finish();
         return EXIT_FAILURE;
     }
-    for input in expand_paths(&args.paths) {
+    let mut schedule = Schedule::new(expand_paths(&args.paths), &options.preprocess.include_dirs);
+    while let Some(input) = schedule.next() {
         let path = match input {
             Input::File(path) => scene_path(&path),
             Input::Failed(diag) => {
@@ -305,6 +303,7 @@ pub fn run(args: &CheckArgs, matches: &ArgMatches) -> u8 {
         let name = path.display().to_string();
         match load_scene(&path, &options) {
             Ok(mut loaded) => {
+                schedule.read(&loaded.unit.map);
                 loaded.diagnostics.sort();
                 if args.dump {
                     reporter.dump(&loaded.scene, &name);
@@ -324,6 +323,8 @@ pub fn run(args: &CheckArgs, matches: &ArgMatches) -> u8 {
             break;
         }
     }
+    // Files checked through their includers were checked.
+    reporter.files += schedule.through_includer;
     reporter.finish();
     if args.format == Format::Human && !args.quiet {
         reporter.summary();
@@ -344,6 +345,134 @@ pub(super) fn io_help(e: &io::Error) -> &'static str {
         io::ErrorKind::PermissionDenied => "check the file's permissions",
         _ => "check that the path names a readable file",
     }
+}
+
+/// The files of a run in the order they are read. A file that another
+/// file of the run `#include`s (the examples' `*.def.ray`, which only
+/// define objects) is checked through its includer, whose diagnostics
+/// cover it: it is put after the others, and left out if a unit read
+/// before it included it. Which files are included is first guessed from
+/// the `#include` lines (so that an includer sorted after its include file
+/// still comes first), then taken from what the units really included.
+pub(super) struct Schedule {
+    queue: std::collections::VecDeque<Input>,
+    deferred: std::collections::VecDeque<PathBuf>,
+    /// Canonical paths of the files the units read so far included.
+    included: std::collections::HashSet<PathBuf>,
+    /// Files of the run left out because a unit included them.
+    pub(super) through_includer: usize,
+}
+
+impl Schedule {
+    pub(super) fn new(inputs: Vec<Input>, include_dirs: &[PathBuf]) -> Schedule {
+        let canonical = |p: &Path| std::fs::canonicalize(p).ok();
+        let files: std::collections::HashSet<PathBuf> = inputs
+            .iter()
+            .filter_map(|i| match i {
+                Input::File(p) => canonical(p),
+                Input::Failed(_) => None,
+            })
+            .collect();
+        let mut named: std::collections::HashSet<PathBuf> = std::collections::HashSet::new();
+        if files.len() > 1 {
+            for input in &inputs {
+                let Input::File(p) = input else { continue };
+                let Ok(bytes) = std::fs::read(p) else {
+                    continue;
+                };
+                let dir = p.parent().unwrap_or(Path::new(""));
+                for name in include_names(&bytes) {
+                    let name = Path::new(&name);
+                    let found = std::iter::once(dir.join(name))
+                        .chain(include_dirs.iter().map(|d| d.join(name)))
+                        .filter_map(|c| canonical(&c))
+                        .find(|c| files.contains(c));
+                    if let Some(c) = found.filter(|c| Some(c) != canonical(p).as_ref()) {
+                        named.insert(c);
+                    }
+                }
+            }
+        }
+        let mut queue = std::collections::VecDeque::new();
+        let mut deferred = std::collections::VecDeque::new();
+        for input in inputs {
+            match input {
+                Input::File(p) if canonical(&p).is_some_and(|c| named.contains(&c)) => {
+                    deferred.push_back(p)
+                }
+                other => queue.push_back(other),
+            }
+        }
+        Schedule {
+            queue,
+            deferred,
+            included: std::collections::HashSet::new(),
+            through_includer: 0,
+        }
+    }
+
+    /// The next file to read, or a path that gave none.
+    pub(super) fn next(&mut self) -> Option<Input> {
+        if let Some(i) = self.queue.pop_front() {
+            return Some(i);
+        }
+        while let Some(p) = self.deferred.pop_front() {
+            let covered = std::fs::canonicalize(&p).is_ok_and(|c| self.included.contains(&c));
+            if covered {
+                self.through_includer += 1;
+            } else {
+                return Some(Input::File(p));
+            }
+        }
+        None
+    }
+
+    /// Notes the files a unit that was read includes.
+    pub(super) fn read(&mut self, map: &SourceMap) {
+        for f in map.files.iter().skip(1) {
+            if let Ok(c) = std::fs::canonicalize(&f.path) {
+                self.included.insert(c);
+            }
+        }
+    }
+}
+
+/// The file names of a text's `#include "…"` and `#include <…>` lines.
+fn include_names(text: &[u8]) -> Vec<String> {
+    let mut out = Vec::new();
+    for hash in memchr::memchr_iter(b'#', text) {
+        let line_start = memchr::memrchr(b'\n', &text[..hash]).map_or(0, |k| k + 1);
+        if !text[line_start..hash]
+            .iter()
+            .all(|b| matches!(b, b' ' | b'\t'))
+        {
+            continue;
+        }
+        let rest = &text[hash + 1..];
+        let rest = &rest[rest
+            .iter()
+            .take_while(|b| matches!(b, b' ' | b'\t'))
+            .count()..];
+        let Some(rest) = rest.strip_prefix(b"include") else {
+            continue;
+        };
+        let rest = &rest[rest
+            .iter()
+            .take_while(|b| matches!(b, b' ' | b'\t'))
+            .count()..];
+        let close = match rest.first() {
+            Some(b'"') => b'"',
+            Some(b'<') => b'>',
+            _ => continue,
+        };
+        let name = &rest[1..];
+        if let Some(end) = name.iter().position(|&b| b == close || b == b'\n') {
+            if name[end] == close {
+                out.push(String::from_utf8_lossy(&name[..end]).into_owned());
+            }
+        }
+    }
+    out
 }
 
 /// The files to check, in command-line order; folders expand to their

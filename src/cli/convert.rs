@@ -7,10 +7,12 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use clap::{ArgMatches, Args, ValueEnum};
+use rayshade::converters::print::Unit;
 use rayshade::converters::{
-    convert, ConvertOptions, ConvertProgress, ConvertStats, Format, Progress, TextureFormat, Up,
+    convert, ConvertOptions, ConvertProgress, ConvertStats, Format, LightsFor, Progress,
+    TextureFormat, Up, DEFAULT_BAKE_SIZE,
 };
-use rayshade::diagnostic::{codes, Diagnostic, Diagnostics, Severity};
+use rayshade::diagnostic::{codes, counted, Diagnostic, Diagnostics, Severity};
 use rayshade::load::LoadOptions;
 use rayshade::proc::tessellate::{Chord, Tolerance};
 use rayshade::span::SourceMap;
@@ -26,6 +28,47 @@ pub enum UpAxis {
     Y,
     /// Keep rayshade's +Z up.
     Z,
+}
+
+/// What one scene unit is in a 3MF file.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum UnitArg {
+    /// Micrometres.
+    Um,
+    /// Millimetres.
+    Mm,
+    /// Centimetres.
+    Cm,
+    /// Metres.
+    M,
+    /// Inches.
+    #[value(name = "in")]
+    Inch,
+    /// Feet.
+    Ft,
+}
+
+impl UnitArg {
+    fn unit(self) -> Unit {
+        match self {
+            UnitArg::Um => Unit::Micron,
+            UnitArg::Mm => Unit::Millimeter,
+            UnitArg::Cm => Unit::Centimeter,
+            UnitArg::M => Unit::Meter,
+            UnitArg::Inch => Unit::Inch,
+            UnitArg::Ft => Unit::Foot,
+        }
+    }
+}
+
+/// The client whose light units the glTF lights are written in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum LightsForArg {
+    /// glTF viewers that show luminance as it is: three.js, the Khronos
+    /// sample viewer, Blender's "Unitless" glTF import.
+    Viewers,
+    /// Blender's default ("Standard") glTF import (683 lm/W).
+    Blender,
 }
 
 /// The format of the input, when its extension does not tell it.
@@ -65,15 +108,19 @@ pub enum TextureFileFormat {
     Png,
 }
 
-/// Convert a scene: to glTF 2.0 (.glb, .gltf), Wavefront OBJ or .ray;
-/// meshes (.obj, .gltf, .glb, .nff) to .ray.
+/// Convert a scene: to glTF 2.0 (.glb, .gltf), Wavefront OBJ, STL, 3MF or
+/// .ray; meshes (.obj, .gltf, .glb, .nff) to .ray.
 ///
 /// The output format is chosen by OUT's extension. Every primitive is
 /// tessellated, CSG is evaluated with the Manifold library, and whatever
-/// cannot be carried over is reported. Nothing is written when the
-/// conversion fails, and the input is never overwritten. Exit status: 0
-/// written, 1 the scene has errors, 2 bad usage or a file that cannot be
-/// read or written.
+/// cannot be carried over is reported (image textures are not exported,
+/// so a missing image file is only a warning). Nothing is written when the
+/// conversion fails, and no input of the run is ever overwritten. An
+/// existing .ray is replaced only with --force; other outputs (.glb, .gltf,
+/// .bin, .obj, .mtl, images) are replaced. OUT is checked before the work.
+///
+/// Exit status: 0 written, 1 the scene has errors, 2 bad usage or a file
+/// that cannot be read or written.
 #[derive(Args, Debug)]
 pub struct ConvertArgs {
     /// The scene to read: .ray, or a mesh (.obj, .gltf, .glb, .nff); `-`
@@ -82,10 +129,17 @@ pub struct ConvertArgs {
     #[arg(value_name = "IN")]
     pub input: PathBuf,
 
-    /// The file to write: .glb, .gltf (with a .bin beside it, or --embed)
-    /// or .obj (with a .mtl beside it).
+    /// The file to write: .glb, .gltf (with a .bin beside it, or --embed),
+    /// .obj (with a .mtl beside it), .stl or .3mf (the closed solids only,
+    /// for 3D printing) or .ray. Existing files are replaced, an existing
+    /// .ray only with --force; an input of the run never.
     #[arg(value_name = "OUT")]
     pub output: PathBuf,
+
+    /// Replace OUT if it is an existing .ray file (a scene is never
+    /// replaced without it).
+    #[arg(long)]
+    pub force: bool,
 
     /// Largest distance between mesh and surface: a length in scene units
     /// (`0.01`) or a percentage of each object's size (`0.5%`).
@@ -99,7 +153,7 @@ pub struct ConvertArgs {
 
     /// Most triangles one object may become; an object that would need
     /// more is left out with an error.
-    #[arg(long, value_name = "N", default_value_t = 1_000_000,
+    #[arg(long, value_name = "N", default_value_t = rayshade::limits::MAX_TRIANGLES as u64,
           value_parser = clap::value_parser!(u64).range(1..))]
     pub max_triangles: u64,
 
@@ -114,11 +168,33 @@ pub struct ConvertArgs {
     #[arg(long)]
     pub embed: bool,
 
-    /// Bake textures into N×N PNG images (checker, blotch, marble, fbm,
-    /// wood; others are reported and dropped). Without it every texture is
-    /// reported and dropped.
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=16384))]
-    pub bake_textures: Option<u32>,
+    /// .stl only: write ASCII STL (one `solid` per top-level solid)
+    /// instead of binary.
+    #[arg(long)]
+    pub ascii: bool,
+
+    /// .3mf only: what one scene unit is (the file's unit; nothing is
+    /// scaled).
+    #[arg(long, value_enum, value_name = "UNIT", default_value_t = UnitArg::Mm)]
+    pub unit: UnitArg,
+
+    /// The size N of the N×N PNG image textures are baked into, with the
+    /// renderer's own textures, for an object as large as the scene
+    /// (smaller ones get fewer texels, at least 16). Cloud and sky, which
+    /// make surfaces transparent, are reported and dropped.
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_BAKE_SIZE,
+          value_parser = clap::value_parser!(u32).range(1..=16384))]
+    pub bake_textures: u32,
+
+    /// Do not bake textures: every texture is reported and dropped.
+    #[arg(long, conflicts_with = "bake_textures")]
+    pub no_bake: bool,
+
+    /// glTF output: whose light units to write the light intensities in.
+    /// Only the intensities differ: Blender's Standard import divides them
+    /// by 683 lm/W (docs/export.md, "Lights").
+    #[arg(long, value_enum, value_name = "CLIENT", default_value_t = LightsForArg::Viewers)]
+    pub lights_for: LightsForArg,
 
     /// The time at which animated transforms are evaluated (default: the
     /// scene's starttime).
@@ -256,6 +332,9 @@ pub fn run(args: &ConvertArgs, matches: &ArgMatches) -> u8 {
             .with_severity(Severity::Warning),
         );
     }
+    for d in print_usage(args, matches) {
+        usage.push(d);
+    }
     let tolerance = Tolerance {
         chord: args.tolerance,
         angle_degrees: args.angle,
@@ -276,7 +355,11 @@ pub fn run(args: &ConvertArgs, matches: &ArgMatches) -> u8 {
             UpAxis::Z => Up::Z,
         },
         embed: args.embed,
-        bake_textures: args.bake_textures,
+        bake_textures: (!args.no_bake).then_some(args.bake_textures),
+        lights_for: match args.lights_for {
+            LightsForArg::Viewers => LightsFor::Viewers,
+            LightsForArg::Blender => LightsFor::Blender,
+        },
         time: args.time,
         // A mesh file's own convention unless the user said which axis is
         // up (glTF +Y; OBJ and NFF as written).
@@ -290,6 +373,9 @@ pub fn run(args: &ConvertArgs, matches: &ArgMatches) -> u8 {
             TextureFileFormat::Mtv => TextureFormat::Mtv,
             TextureFileFormat::Png => TextureFormat::Png,
         },
+        force: args.force,
+        stl_ascii: args.ascii,
+        unit: args.unit.unit(),
         from: args
             .from
             .map(InputFormat::format)
@@ -310,7 +396,13 @@ pub fn run(args: &ConvertArgs, matches: &ArgMatches) -> u8 {
         out.diagnostics(&SourceMap::new(), &failure, None);
         return out.finish::<JsonSummary>(EXIT_FAILURE, None);
     }
-    let mut outcome = convert(&scene_path(&args.input), &args.output, &options, &load);
+    let in_path = scene_path(&args.input);
+    super::interrupt::doing(format!(
+        "converting {} to {}",
+        in_path.display(),
+        args.output.display()
+    ));
+    let mut outcome = convert(&in_path, &args.output, &options, &load);
     if let Some(b) = &bar {
         b.0.finish_and_clear();
     }
@@ -326,22 +418,22 @@ pub fn run(args: &ConvertArgs, matches: &ArgMatches) -> u8 {
                 // With the images an imported mesh embeds, written beside.
                 let files: Vec<String> = s.files.iter().map(|f| f.display().to_string()).collect();
                 out.note(&format!(
-                    "wrote {}: {} nodes, {} bytes; {}\n",
+                    "wrote {}: {}, {} bytes; {}\n",
                     files.join(", "),
-                    s.nodes,
+                    counted(s.nodes, "node"),
                     s.bytes,
                     counted(outcome.diagnostics.warning_count(), "warning")
                 ));
             } else if !args.quiet {
                 let files: Vec<String> = s.files.iter().map(|f| f.display().to_string()).collect();
                 out.note(&format!(
-                    "wrote {}: {} triangles ({} stored), {} nodes, {} meshes, {} materials, {} bytes; {}\n",
+                    "wrote {}: {} ({} stored), {}, {}, {}, {} bytes; {}\n",
                     files.join(", "),
-                    s.triangles,
+                    counted(s.triangles, "triangle"),
                     s.stored_triangles,
-                    s.nodes,
-                    s.meshes,
-                    s.materials,
+                    counted(s.nodes, "node"),
+                    counted(s.meshes, "mesh"),
+                    counted(s.materials, "material"),
                     s.bytes,
                     counted(outcome.diagnostics.warning_count(), "warning")
                 ));
@@ -359,6 +451,44 @@ pub fn run(args: &ConvertArgs, matches: &ArgMatches) -> u8 {
     out.finish(code, outcome.stats.as_ref().map(JsonSummary::of))
 }
 
+/// The usage errors of the 3D-printing options: `--ascii` applies to
+/// .stl only, `--unit` to .3mf only; `--up` to neither (a warning: STL
+/// and 3MF keep the scene's +Z up).
+fn print_usage(args: &ConvertArgs, matches: &ArgMatches) -> Vec<Diagnostic> {
+    let to = Format::from_path(&args.output);
+    let given = |id: &str| matches.value_source(id) == Some(clap::parser::ValueSource::CommandLine);
+    let mut found = Vec::new();
+    let out = args.output.display();
+    if args.ascii && to != Some(Format::Stl) {
+        found.push(
+            Diagnostic::new(
+                codes::UNSUPPORTED_CONVERSION,
+                format!("--ascii only applies to .stl output, not to `{out}`"),
+            )
+            .with_help("leave out --ascii, or write a .stl file"),
+        );
+    }
+    if given("unit") && to != Some(Format::ThreeMf) {
+        found.push(
+            Diagnostic::new(
+                codes::UNSUPPORTED_CONVERSION,
+                format!("--unit only applies to .3mf output, not to `{out}` (STL has no units; the other formats keep scene units)"),
+            )
+            .with_help("leave out --unit, or write a .3mf file"),
+        );
+    }
+    if given("up") && to.is_some_and(Format::is_print) {
+        found.push(
+            Diagnostic::new(
+                codes::UNSUPPORTED_CONVERSION,
+                "--up does not apply to .stl and .3mf output: they keep the scene's +Z up, as slicers expect; ignored",
+            )
+            .with_severity(Severity::Warning),
+        );
+    }
+    found
+}
+
 /// 0 written; 2 nothing written for a usage or I/O problem; 1 nothing
 /// written because the scene has errors.
 fn exit_code(stats: &Option<ConvertStats>, diags: &Diagnostics) -> u8 {
@@ -373,14 +503,5 @@ fn exit_code(stats: &Option<ConvertStats>, diags: &Diagnostics) -> u8 {
         EXIT_FAILURE
     } else {
         EXIT_ERRORS
-    }
-}
-
-/// `1 warning`, `2 warnings`.
-fn counted(n: usize, noun: &str) -> String {
-    if n == 1 {
-        format!("1 {noun}")
-    } else {
-        format!("{n} {noun}s")
     }
 }

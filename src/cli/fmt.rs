@@ -9,10 +9,10 @@ use clap::{ArgMatches, Args};
 use rayshade::converters::ray::{
     format_source, write_scene_reporting, FormatOptions, WriteOptions,
 };
-use rayshade::converters::{write_atomically, OutputFile};
 use rayshade::diagnostic::render::{render_human, HumanOptions};
 use rayshade::diagnostic::{codes, Diagnostic, Diagnostics, Severity};
 use rayshade::load::{load_scene_with, read_source, LoadOptions};
+use rayshade::safe_write::{self, Protection};
 use rayshade::span::SourceMap;
 use rayshade::syntax::preprocess::{FileLoader, FsLoader};
 
@@ -308,12 +308,10 @@ pub fn run(args: &FmtArgs, matches: &ArgMatches) -> u8 {
         } else if stdin {
             let _ = stdout.write_all(out.as_bytes());
         } else if out != text {
-            let file = OutputFile {
-                path: path.clone(),
-                bytes: out.into_bytes(),
-            };
-            if let Err(m) = write_atomically(&[file]) {
-                diags.push(Diagnostic::new(codes::IO_ERROR, m));
+            super::interrupt::doing(format!("formatting {shown}"));
+            // In place: the file keeps its mode, a link stays a link.
+            if let Err(e) = safe_write::write(path, out.as_bytes(), &Protection::default()) {
+                diags.push(e.to_diagnostic());
                 failed = true;
             }
         }

@@ -18,14 +18,15 @@ use clap::{ArgMatches, Args};
 use rayshade::diagnostic::render::{
     json_diagnostics, render_diagnostic, render_human, HumanOptions, JsonDiagnostic,
 };
-use rayshade::diagnostic::{codes, Diagnostic, Diagnostics, Severity};
+use rayshade::diagnostic::{codes, counted, Diagnostic, Diagnostics, Severity};
 use rayshade::lint::config::{self, LintSettings, Overrides};
 use rayshade::lint::{fix, lint_loaded, output};
 use rayshade::load::{load_scene_with, LoadOptions, STDIN_PATH};
+use rayshade::safe_write::{self, Protection};
 use rayshade::span::SourceMap;
 use rayshade::syntax::preprocess::FileLoader;
 
-use super::check::{eprint_safe, expand_paths, io_help, Input};
+use super::check::{eprint_safe, expand_paths, io_help, Input, Schedule};
 use super::input::{is_stdin, read_stdin, scene_path, InputArgs};
 use super::{ColorChoice, EXIT_ERRORS, EXIT_FAILURE, EXIT_OK};
 
@@ -46,7 +47,8 @@ use super::report::DiagnosticFormat as LintFormat;
 pub struct LintArgs {
     /// Scene files, or folders to search for `*.ray` files; `-` reads a
     /// scene from standard input (with --fix, the fixed scene goes to
-    /// standard output).
+    /// standard output). A file that another file of the run `#include`s
+    /// is linted through its includer.
     #[arg(value_name = "FILE_OR_DIR", required_unless_present = "explain")]
     pub paths: Vec<PathBuf>,
 
@@ -120,6 +122,8 @@ pub struct LintArgs {
     pub color: ColorChoice,
 
     /// Keep at most N errors per file; later ones are counted, not shown.
+    /// Warnings and notes are all kept; counts and the exit status cover
+    /// everything.
     #[arg(
         long,
         value_name = "N",
@@ -209,34 +213,48 @@ pub fn run(args: &LintArgs, matches: &ArgMatches) -> u8 {
         config: args.config.clone(),
         deep: args.deep,
     };
-    let cpp = input.preprocess.enabled;
-    // Settings per configuration file (None: no file).
-    let mut cache: HashMap<Option<PathBuf>, LintSettings> = HashMap::new();
-    let mut settings_for = |path: &Path| -> Result<LintSettings, Vec<String>> {
-        let file = if args.isolated {
-            None
-        } else if let Some(c) = &args.config {
-            Some(c.clone())
-        } else {
-            config::find_config(path)
-        };
-        if let Some(s) = cache.get(&file) {
-            return Ok(s.clone());
-        }
-        let table = match &file {
-            Some(f) => Some(config::read_config(f).map_err(|e| vec![e])?),
-            None => None,
-        };
-        let mut s = config::build_settings(table.as_ref().zip(file.as_deref()), &overrides)?;
-        s.cpp = cpp;
-        cache.insert(file, s.clone());
-        Ok(s)
-    };
     // Command-line mistakes are usage errors even before any file.
     if let Err(errors) = config::build_settings(None, &overrides) {
         for e in errors {
             eprint_safe(&format!("error: {e}\n"));
         }
+        return EXIT_FAILURE;
+    }
+    let inputs = expand_paths(&args.paths);
+    // The settings of every file, before any is linted: a configuration
+    // that cannot be used is a usage error of the run (exit 2, nothing
+    // linted), reported once however many files it governs.
+    let config_of = |path: &Path| -> Option<PathBuf> {
+        if args.isolated {
+            None
+        } else if let Some(c) = &args.config {
+            Some(c.clone())
+        } else {
+            config::find_config(path)
+        }
+    };
+    let mut configs: HashMap<Option<PathBuf>, LintSettings> = HashMap::new();
+    let mut bad_configs: Vec<PathBuf> = Vec::new();
+    let wanted = inputs.iter().filter_map(|i| match i {
+        Input::File(p) => Some(config_of(p)),
+        Input::Failed(_) => None,
+    });
+    for file in wanted.chain(args.config.clone().map(Some)) {
+        if configs.contains_key(&file) || file.as_ref().is_some_and(|f| bad_configs.contains(f)) {
+            continue;
+        }
+        match settings_from(file.as_deref(), &overrides, input.preprocess.enabled) {
+            Ok(s) => {
+                configs.insert(file, s);
+            }
+            Err(bad) => {
+                let (map, diags) = *bad;
+                eprint_safe(&render_human(&map, &diags, &human));
+                bad_configs.extend(file);
+            }
+        }
+    }
+    if !bad_configs.is_empty() {
         return EXIT_FAILURE;
     }
 
@@ -269,14 +287,16 @@ pub fn run(args: &LintArgs, matches: &ArgMatches) -> u8 {
     // Served by the overlay, below the fixes' text (see `Overlay`).
     let stdin = options.stdin.take();
     let mut fixed_stdin: Option<String> = None;
-    let inputs = expand_paths(&args.paths);
     let total = inputs.len();
+    let mut schedule = Schedule::new(inputs, &options.preprocess.include_dirs);
     let show_progress = args.progress || (total > 20 && io::stderr().is_terminal());
     let mut totals = Totals::default();
     let mut json: Vec<JsonDiagnostic> = Vec::new();
     let mut stdout = io::BufWriter::new(io::stdout());
     let mut diffs = String::new();
-    for (n, item) in inputs.into_iter().enumerate() {
+    let mut n = 0;
+    while let Some(item) = schedule.next() {
+        n += 1;
         let path = match item {
             Input::File(p) => scene_path(&p),
             Input::Failed(d) => {
@@ -292,28 +312,18 @@ pub fn run(args: &LintArgs, matches: &ArgMatches) -> u8 {
                 continue;
             }
         };
-        if show_progress && (args.progress || n % (total / 50).max(1) == 0) {
+        if show_progress && (args.progress || (n - 1) % (total / 50).max(1) == 0) {
             if args.progress {
-                eprint_safe(&format!("lint: [{}/{total}] {}\n", n + 1, path.display()));
+                eprint_safe(&format!("lint: [{n}/{total}] {}\n", path.display()));
             } else {
-                eprint_safe(&format!(
-                    "\r\x1b[Klinting [{}/{total}] {}",
-                    n + 1,
-                    path.display()
-                ));
+                eprint_safe(&format!("\r\x1b[Klinting [{n}/{total}] {}", path.display()));
             }
         }
         totals.files += 1;
         let name = path.display().to_string();
-        let settings = match settings_for(&path) {
-            Ok(s) => s,
-            Err(errors) => {
-                for e in errors {
-                    eprint_safe(&format!("error: {e}\n"));
-                }
-                totals.failed = true;
-                continue;
-            }
+        let Some(settings) = configs.get(&config_of(&path)).cloned() else {
+            // Every file's settings were made above.
+            continue;
         };
         let mut overlay = Overlay {
             files: HashMap::new(),
@@ -342,6 +352,7 @@ pub fn run(args: &LintArgs, matches: &ArgMatches) -> u8 {
                     break None;
                 }
             };
+            schedule.read(&loaded.unit.map);
             let result = lint_loaded(loaded, &settings);
             let Some(level) = level else {
                 break Some(result);
@@ -401,12 +412,8 @@ pub fn run(args: &LintArgs, matches: &ArgMatches) -> u8 {
                 diffs.push_str(&fix::unified_diff(&p.display().to_string(), old, new));
             } else if p == Path::new(STDIN_PATH) {
                 fixed_stdin = Some(new.clone());
-            } else if let Err(e) = write_atomic(p, new) {
-                let d = Diagnostic::new(
-                    codes::IO_ERROR,
-                    format!("cannot write the fixes to `{}`: {e}", p.display()),
-                )
-                .with_help("check the file's permissions");
+            } else if let Err(e) = safe_write::write(p, new.as_bytes(), &Protection::default()) {
+                let d = e.to_diagnostic();
                 report_one(
                     &mut totals,
                     d,
@@ -439,6 +446,8 @@ pub fn run(args: &LintArgs, matches: &ArgMatches) -> u8 {
             &mut stdout,
         );
     }
+    // Files linted through their includers were linted.
+    totals.files += schedule.through_includer;
     if show_progress && !args.progress {
         eprint_safe("\r\x1b[K");
     }
@@ -475,7 +484,7 @@ pub fn run(args: &LintArgs, matches: &ArgMatches) -> u8 {
     }
     let max_warnings_hit = args
         .max_warnings
-        .or_else(|| cache.values().find_map(|s| s.max_warnings))
+        .or_else(|| configs.values().find_map(|s| s.max_warnings))
         .is_some_and(|m| totals.by_severity[1] > m);
     if totals.failed {
         EXIT_FAILURE
@@ -486,51 +495,42 @@ pub fn run(args: &LintArgs, matches: &ArgMatches) -> u8 {
     }
 }
 
-/// Writes through a temporary file in the same folder, then renames: a
-/// failure leaves the original untouched.
-fn write_atomic(path: &Path, text: &str) -> io::Result<()> {
-    let dir = path.parent().filter(|d| !d.as_os_str().is_empty());
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "scene".into());
-    let tmp = match dir {
-        Some(d) => d.join(format!(".{name}.rayshade-fix")),
-        None => PathBuf::from(format!(".{name}.rayshade-fix")),
+/// The settings from a configuration file (`None`: none) and the command
+/// line, or the file's problems as diagnostics to render.
+fn settings_from(
+    file: Option<&Path>,
+    overrides: &Overrides,
+    cpp: bool,
+) -> Result<LintSettings, Box<(SourceMap, Diagnostics)>> {
+    let config = match file {
+        Some(f) => Some(config::read_config(f).map_err(|e| Box::new(e.diagnostics()))?),
+        None => None,
     };
-    std::fs::write(&tmp, text)?;
-    if let Ok(meta) = std::fs::metadata(path) {
-        let _ = std::fs::set_permissions(&tmp, meta.permissions());
-    }
-    std::fs::rename(&tmp, path).inspect_err(|_| {
-        let _ = std::fs::remove_file(&tmp);
-    })
+    let mut s = config::build_settings(config.as_ref(), overrides).map_err(|errors| {
+        Box::new(match &config {
+            Some(c) => config::config_diagnostics(&c.path, Some(&c.text), &errors),
+            None => config::config_diagnostics(Path::new("the command line"), None, &errors),
+        })
+    })?;
+    s.cpp = cpp;
+    Ok(s)
 }
 
+/// Adds a file's findings to the totals: every one reported, kept or only
+/// counted, so that neither the summary nor the exit status depends on
+/// what was kept.
 fn count(totals: &mut Totals, diags: &Diagnostics, settings: &LintSettings) {
-    for d in diags.iter() {
-        totals.by_severity[sev_index(d.severity)] += 1;
-        if settings.fails(d.severity) {
+    for severity in [
+        Severity::Error,
+        Severity::Warning,
+        Severity::Info,
+        Severity::Hint,
+    ] {
+        let n = diags.count(severity);
+        totals.by_severity[sev_index(severity)] += n;
+        if n > 0 && settings.fails(severity) {
             totals.fails = true;
         }
-    }
-    // Counted but not kept (over the cap): errors and warnings.
-    let kept_errors = diags
-        .iter()
-        .filter(|d| d.severity == Severity::Error)
-        .count();
-    let kept_warnings = diags
-        .iter()
-        .filter(|d| d.severity == Severity::Warning)
-        .count();
-    let more_errors = diags.error_count().saturating_sub(kept_errors);
-    let more_warnings = diags.warning_count().saturating_sub(kept_warnings);
-    totals.by_severity[0] += more_errors;
-    totals.by_severity[1] += more_warnings;
-    if (more_errors > 0 && settings.fails(Severity::Error))
-        || (more_warnings > 0 && settings.fails(Severity::Warning))
-    {
-        totals.fails = true;
     }
 }
 
@@ -598,23 +598,18 @@ fn report_one(
 }
 
 fn summary(t: &Totals, level: Option<fix::Level>, diff: bool) {
-    let plural = |n: usize, word: &str| match (n, word) {
-        (1, _) => format!("{n} {word}"),
-        (_, "fix") => format!("{n} fixes"),
-        _ => format!("{n} {word}s"),
-    };
     let [e, w, i, h] = t.by_severity;
     let mut line = format!(
         "linted {}: {}, {}, {}",
-        plural(t.files, "file"),
-        plural(e, "error"),
-        plural(w, "warning"),
-        plural(i + h, "note"),
+        counted(t.files, "file"),
+        counted(e, "error"),
+        counted(w, "warning"),
+        counted(i + h, "note"),
     );
     if t.fixed > 0 {
         line.push_str(&format!(
             "; {} {}",
-            plural(t.fixed, "fix"),
+            counted(t.fixed, "fix"),
             if diff { "shown" } else { "applied" }
         ));
     }
@@ -622,7 +617,7 @@ fn summary(t: &Totals, level: Option<fix::Level>, diff: bool) {
     if safe_hint {
         line.push_str(&format!(
             "; {} with --fix",
-            plural(t.fixable_safe, "fixable finding")
+            counted(t.fixable_safe, "fixable finding")
         ));
     }
     if level != Some(fix::Level::Unsafe) && t.fixable_unsafe > 0 {

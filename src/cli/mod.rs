@@ -17,6 +17,7 @@ mod check;
 mod convert;
 mod fmt;
 mod input;
+mod interrupt;
 mod lint;
 mod render;
 mod report;
@@ -222,6 +223,7 @@ where
     T: Into<std::ffi::OsString> + Clone,
 {
     let args: Vec<std::ffi::OsString> = args.into_iter().map(Into::into).collect();
+    interrupt::install();
     let command = Cli::command();
     let names: Vec<String> = command
         .get_subcommands()

@@ -5,20 +5,26 @@
 //! none is named, the image on standard output in mtv format unless `-O`
 //! names a file, statistics on standard error.
 //!
+//! Every message goes through [`RunOutput`], so that `--format json` holds
+//! every diagnostic, the refusals of [`rayshade::safe_write`] too.
+//!
 //! Values given here are "protected": they win over the scene file's
 //! (`-R` over `screen`, `-S` over `sample`, …). Toggles (`-j`, `-o`, `-s`,
 //! `-g`) flip the setting each time they are given, as in rayshade.
 
-use std::io::{self, IsTerminal, Write};
+use std::io::{self, IsTerminal};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::Instant;
 
 use clap::{ArgAction, ArgMatches, Args};
-use rayshade::diagnostic::{codes, Diagnostics, Severity};
+use rayshade::diagnostic::{codes, Diagnostic, Diagnostics, Severity};
 use rayshade::load::{load_scene, LoadOptions, Loaded};
+use rayshade::lower::ImageFiles;
 use rayshade::render::camera::Eye;
-use rayshade::render::output::{encode, numbered, write_atomic, Format};
-use rayshade::render::{render, Mode, Progress, RenderOptions};
+use rayshade::render::output::{encode, numbered, Format};
+use rayshade::render::{frame_count, render, Mode, Progress, RenderOptions};
+use rayshade::safe_write::{self, OutputFile, Protection, SceneFiles};
 use rayshade::syntax::preprocess::ReadError;
 
 use super::input::{is_stdin, read_stdin, scene_path, InputArgs};
@@ -29,9 +35,14 @@ use super::{ColorChoice, EXIT_ERRORS, EXIT_FAILURE, EXIT_OK};
 ///
 /// The image format follows the output file's extension: `.png` (8 bits
 /// per channel, `--png16` for 16), `.ppm`, or `.mtv` (the original's
-/// format). Several frames (`-N`, `frames`) go to numbered files
-/// (`out.0000.png` …). Exit status: 0 rendered, 1 errors in the scene,
-/// 2 bad usage or a file that cannot be read or written.
+/// format, also for a name without extension); any other extension is
+/// refused before rendering. Several frames (`-N`, `frames`) go to
+/// numbered files (`out.0000.png` …). The image never replaces a .ray file
+/// or an input of the run; a file is written to a temporary name and
+/// renamed (keeping its permissions; a symbolic link stays a link), a pipe
+/// or device is written as it is. Exit status: 0 rendered, 1 errors in
+/// the scene, 2 bad usage (an option out of range, a window outside the
+/// screen) or a file that cannot be read or written.
 #[derive(Args, Debug, Clone)]
 pub struct RenderArgs {
     /// The scene file: .ray, or a mesh (.obj, .gltf, .glb, .nff); `-`
@@ -40,17 +51,21 @@ pub struct RenderArgs {
     #[arg(value_name = "SCENE")]
     pub scene: PathBuf,
 
-    /// Output file (`-` = standard output, mtv format). Default: the
-    /// scene's `outfile`, else SCENE with the extension `.png`.
+    /// Output file (`-` = standard output, mtv format). The format follows
+    /// the extension: .png, .ppm, .mtv (none: mtv); others are refused. Never
+    /// a .ray file or a file the scene is read from; an existing file is
+    /// replaced keeping its permissions, a link's target is written.
+    /// Default: the scene's `outfile`, else SCENE with the extension `.png`
+    /// in the current folder.
     #[arg(short = 'O', long = "output", value_name = "FILE")]
     pub output: Option<PathBuf>,
 
-    /// Resolution (protected over `screen`).
-    #[arg(short = 'R', long, num_args = 2, value_names = ["X", "Y"])]
+    /// Resolution, at least 1 by 1 (protected over `screen`).
+    #[arg(short = 'R', long, num_args = 2, value_names = ["X", "Y"], value_parser = parse_size)]
     pub resolution: Option<Vec<i32>>,
 
     /// Samples per pixel side, 1 to 8 (protected over `sample`).
-    #[arg(short = 'S', long, value_name = "N")]
+    #[arg(short = 'S', long, value_name = "N", value_parser = clap::value_parser!(i32).range(1..=8))]
     pub samples: Option<i32>,
 
     /// Toggle jitter (protected over `sample … jitter|nojitter`).
@@ -69,7 +84,8 @@ pub struct RenderArgs {
     #[arg(short = 'T', long, num_args = 3, value_names = ["R", "G", "B"], allow_negative_numbers = true)]
     pub contrast: Option<Vec<f64>>,
 
-    /// Window: columns x0…x1, rows y0…y1 counted from the top (protected).
+    /// Window: columns x0…x1, rows y0…y1 counted from the top, within the
+    /// screen (protected).
     #[arg(short = 'W', long, num_args = 4, value_names = ["X0", "X1", "Y0", "Y1"], allow_negative_numbers = true)]
     pub window: Option<Vec<i32>>,
 
@@ -81,8 +97,9 @@ pub struct RenderArgs {
     #[arg(short = 'F', long = "report-freq", value_name = "N")]
     pub freq: Option<i32>,
 
-    /// Gamma: each channel is raised to 1/G before quantisation.
-    #[arg(short = 'G', long, value_name = "G", allow_negative_numbers = true)]
+    /// Gamma, a positive number: each channel is raised to 1/G before
+    /// quantisation.
+    #[arg(short = 'G', long, value_name = "G", allow_negative_numbers = true, value_parser = parse_gamma)]
     pub gamma: Option<f64>,
 
     /// Number of frames (protected over `frames`).
@@ -170,6 +187,11 @@ pub struct RenderArgs {
     #[arg(long)]
     pub png16: bool,
 
+    /// For the benches (tests/benches/render.rs): print the seconds of
+    /// each phase (load, build, trace, encode, write) on standard error.
+    #[arg(long, hide = true)]
+    pub phase_times: bool,
+
     /// Number of threads (default: all cores).
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
@@ -209,11 +231,17 @@ pub struct RenderArgs {
     pub input: InputArgs,
 }
 
-/// The summary of `--format json`: the files written and the run's
-/// figures.
+/// The summary of `--format json`: the files written, how they were named,
+/// and the run's figures.
 #[derive(serde::Serialize)]
 struct JsonSummary {
     files: Vec<String>,
+    /// Who named the image's file: `option` (-O), `outfile` (the
+    /// scene's), `scene` (no -O: named after the scene, in the current
+    /// folder).
+    named_by: &'static str,
+    /// The image format (`PNG`, `PPM`, `mtv`).
+    image_format: &'static str,
     frames: usize,
     width: usize,
     height: usize,
@@ -228,10 +256,17 @@ struct JsonSummary {
 }
 
 impl JsonSummary {
-    fn of(r: &rayshade::render::Rendered, files: Vec<String>) -> JsonSummary {
+    fn of(
+        r: &rayshade::render::Rendered,
+        files: &[(PathBuf, usize)],
+        named: Named,
+        format: Format,
+    ) -> JsonSummary {
         let first = r.frames.first();
         JsonSummary {
-            files,
+            files: files.iter().map(|(p, _)| p.display().to_string()).collect(),
+            named_by: named.json_name(),
+            image_format: format.name(),
             frames: r.frames.len(),
             width: first.map_or(0, |f| f.width),
             height: first.map_or(0, |f| f.height),
@@ -244,12 +279,6 @@ impl JsonSummary {
             supersampled_pixels: r.stats.supersampled,
         }
     }
-}
-
-/// Where the image goes.
-enum Sink {
-    Stdout,
-    File(PathBuf),
 }
 
 /// A progress bar with ETA on standard error.
@@ -269,6 +298,26 @@ impl Progress for Bar {
         if let Some(b) = &self.bar {
             b.inc(n);
         }
+    }
+}
+
+/// `-R`: a number of pixels, at least 1.
+pub(super) fn parse_size(s: &str) -> Result<i32, String> {
+    match s.parse::<i32>() {
+        Ok(n) if n >= 1 => Ok(n),
+        Ok(_) => Err("a resolution is at least 1 pixel".into()),
+        Err(_) => Err(format!("`{s}` is not a whole number of pixels")),
+    }
+}
+
+/// `-G`: a positive, finite number.
+fn parse_gamma(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(g) if g > 0.0 && g.is_finite() => Ok(g),
+        Ok(_) => Err(format!(
+            "the gamma must be a positive number (1 leaves the colours as computed), not `{s}`"
+        )),
+        Err(_) => Err(format!("`{s}` is not a number")),
     }
 }
 
@@ -369,14 +418,16 @@ pub fn dropin(args: &[std::ffi::OsString]) -> u8 {
 }
 
 /// The command line's input options applied and the scene (or mesh) read
-/// for tracing, data files required; diagnostics sorted. `Err` is the exit
-/// status after the failure was printed (bad options, unreadable file).
+/// for tracing, data files required (image files as `image_files` says);
+/// diagnostics sorted. `Err` is the exit status after the failure was
+/// printed (bad options, unreadable file).
 pub(super) fn load_for_tracing(
     input_args: &InputArgs,
     scene: &Path,
     matches: &ArgMatches,
     max_errors: u32,
     out: &mut RunOutput,
+    image_files: ImageFiles,
 ) -> Result<Loaded, u8> {
     let input = input_args.to_options(matches);
     if input.has_errors() {
@@ -393,6 +444,7 @@ pub(super) fn load_for_tracing(
         ..LoadOptions::default()
     };
     options.lower.data_file_severity = Severity::Error;
+    options.lower.image_files = image_files;
     if let Err(d) = read_stdin([scene], &mut options) {
         let mut failure = Diagnostics::new();
         failure.push(*d);
@@ -440,20 +492,212 @@ fn load_input(path: &Path, options: &LoadOptions) -> Result<Loaded, ReadError> {
     }
 }
 
+/// Who named the image's file, for the summary.
+#[derive(Clone, Copy)]
+enum Named {
+    ByOption,
+    ByOutfile,
+    AfterScene,
+}
+
+impl Named {
+    /// Its name in the JSON summary.
+    fn json_name(self) -> &'static str {
+        match self {
+            Named::ByOption => "option",
+            Named::ByOutfile => "outfile",
+            Named::AfterScene => "scene",
+        }
+    }
+
+    /// Its words in the summary line.
+    fn why(self) -> &'static str {
+        match self {
+            Named::ByOption => "",
+            Named::ByOutfile => "; named by the scene's `outfile`",
+            Named::AfterScene => "; no -O given: named after the scene, in the current folder",
+        }
+    }
+}
+
+/// Where the image goes.
+enum Sink {
+    Stdout,
+    File(PathBuf, Named),
+}
+
+/// The files the frames go to, in order, with the frames they hold: one
+/// file for one frame, and in the drop-in mode (which keeps the last
+/// frame, as the original truncates its file at every frame); else one
+/// numbered file per frame (`out.0003.png`).
+fn frame_files(path: &Path, first: i32, count: i32, dropin: bool) -> Vec<(PathBuf, usize)> {
+    if count == 1 || dropin {
+        vec![(path.to_path_buf(), count.max(1) as usize - 1)]
+    } else {
+        (0..count)
+            .map(|i| (numbered(path, first + i), i as usize))
+            .collect()
+    }
+}
+
+/// The image format of `path` by its extension; reports why not (a usage
+/// error: the exit status).
+pub(super) fn image_format(path: &Path, sixteen: bool, out: &mut RunOutput) -> Result<Format, u8> {
+    Format::from_path(path, sixteen).ok_or_else(|| {
+        out.diagnostic(
+            Diagnostic::new(
+                codes::INVALID_OPTION,
+                format!(
+                    "`{}` does not name an image format by its extension; nothing rendered",
+                    path.display()
+                ),
+            )
+            .with_help(format!(
+                "use {} (e.g. `{}`)",
+                Format::EXTENSIONS,
+                path.with_extension("png").display()
+            )),
+        );
+        EXIT_FAILURE
+    })
+}
+
+/// Checks that every path can be written under `protection`, before the
+/// work; reports the first problem (then the exit status is 2).
+pub(super) fn check_outputs<'a>(
+    paths: impl IntoIterator<Item = &'a Path>,
+    protection: &Protection,
+    out: &mut RunOutput,
+) -> Result<(), u8> {
+    for p in paths {
+        if let Err(e) = safe_write::check(p, protection) {
+            out.diagnostic(e.to_diagnostic());
+            return Err(EXIT_FAILURE);
+        }
+    }
+    Ok(())
+}
+
+/// What an image must not be written onto: a `.ray`, the run's inputs.
+pub(super) fn image_protection(loaded: &Loaded) -> Protection {
+    Protection::new(SceneFiles::Never)
+        .with_inputs(loaded.unit.map.files.iter().map(|f| f.path.as_path()))
+}
+
+/// The `-O` file, the scene's `outfile`, SCENE.png (render) or standard
+/// output (drop-in); `None` for a scene from standard input that nothing
+/// names an image for (it has no name to give one).
+fn sink(args: &RenderArgs, loaded: &Loaded, dropin: bool) -> Option<Sink> {
+    let outfile = loaded.scene.options.outfile.value.as_ref();
+    Some(match (&args.output, outfile) {
+        (Some(p), _) if p.as_os_str() == "-" => Sink::Stdout,
+        (Some(p), _) => Sink::File(p.clone(), Named::ByOption),
+        (None, Some(f)) => Sink::File(PathBuf::from(&*f.written), Named::ByOutfile),
+        (None, None) if dropin => Sink::Stdout,
+        (None, None) if is_stdin(&args.scene) => return None,
+        (None, None) => Sink::File(
+            Path::new(args.scene.file_name().unwrap_or_default()).with_extension("png"),
+            Named::AfterScene,
+        ),
+    })
+}
+
+/// The checks before the scene is read: the `-O` file (its place and its
+/// format) and the report file; standard output cannot hold both the image
+/// and the JSON report.
+fn check_before_loading(args: &RenderArgs, out: &mut RunOutput) -> Result<(), u8> {
+    let early = Protection::new(SceneFiles::Never).with_inputs([args.scene.as_path()]);
+    match args.output.as_deref() {
+        Some(p) if p.as_os_str() != "-" => {
+            check_outputs([p], &early, out)?;
+            image_format(p, args.png16, out)?;
+        }
+        // `-O -`.
+        Some(_) if out.is_json() => {
+            refuse_stdout_image(out);
+            return Err(EXIT_FAILURE);
+        }
+        _ => {}
+    }
+    let early = early.writing(safe_write::Output::Report);
+    check_outputs(args.report_file.iter().map(|p| p.as_path()), &early, out)
+}
+
+/// `--format json` with the image on standard output.
+pub(super) fn refuse_stdout_image(out: &mut RunOutput) {
+    out.diagnostic(
+        Diagnostic::new(
+            codes::IO_ERROR,
+            "--format json writes its report to standard output, where the image would go",
+        )
+        .with_help("name the image file with -O"),
+    );
+}
+
+/// Seconds per phase of one run, for `--phase-times`.
+struct PhaseTimes {
+    last: Instant,
+    line: String,
+}
+
+impl PhaseTimes {
+    fn new() -> PhaseTimes {
+        PhaseTimes {
+            last: Instant::now(),
+            line: String::from("phases:"),
+        }
+    }
+
+    /// Ends the phase `name` now; `part` of it (seconds) is reported
+    /// first, as the phase `part_name`.
+    fn mark_parts(&mut self, part_name: &str, part: f64, name: &str) {
+        let now = Instant::now();
+        let s = now.duration_since(self.last).as_secs_f64();
+        self.last = now;
+        if !part_name.is_empty() {
+            self.record(part_name, part);
+        }
+        self.record(name, s - part);
+    }
+
+    /// Ends the phase `name` now.
+    fn mark(&mut self, name: &str) {
+        self.mark_parts("", 0.0, name);
+    }
+
+    fn record(&mut self, name: &str, seconds: f64) {
+        self.line.push_str(&format!(" {name} {seconds:.6}"));
+    }
+}
+
 fn run_mode(args: &RenderArgs, matches: &ArgMatches, dropin: bool) -> u8 {
+    let mut phases = PhaseTimes::new();
     let human = super::stderr_human(args.color.for_stderr(), super::shown_severity(args.quiet));
     let mut out = RunOutput::new("render", args.format, human);
+    super::interrupt::doing(format!("rendering {}", scene_path(&args.scene).display()));
     if let Some(n) = args.threads {
         // Only fails if a pool exists already; the default one is then used.
         let _ = rayon::ThreadPoolBuilder::new()
             .num_threads(n.max(1))
             .build_global();
     }
-    let loaded =
-        match load_for_tracing(&args.input, &args.scene, matches, args.max_errors, &mut out) {
-            Ok(l) => l,
-            Err(code) => return out.finish::<JsonSummary>(code, None),
-        };
+    // Before reading the scene: an -O that cannot be written fails at once.
+    if let Err(code) = check_before_loading(args, &mut out) {
+        return out.finish::<JsonSummary>(code, None);
+    }
+    // The reference stops on an image it cannot open: so does render.
+    let loaded = match load_for_tracing(
+        &args.input,
+        &args.scene,
+        matches,
+        args.max_errors,
+        &mut out,
+        ImageFiles::Read,
+    ) {
+        Ok(l) => l,
+        Err(code) => return out.finish::<JsonSummary>(code, None),
+    };
+    phases.mark("load");
     let scene_name = args.scene.display().to_string();
     if loaded.diagnostics.has_errors() {
         out.diagnostics(&loaded.unit.map, &loaded.diagnostics, Some(&scene_name));
@@ -463,54 +707,37 @@ fn run_mode(args: &RenderArgs, matches: &ArgMatches, dropin: bool) -> u8 {
         out.diagnostics(&loaded.unit.map, &loaded.diagnostics, Some(&scene_name));
     }
     let scene = &loaded.scene;
-    // Output: -O, else the scene's `outfile`, else (render) SCENE.png or
-    // (drop-in) standard output.
-    let file_out = scene
-        .options
-        .outfile
-        .value
-        .as_ref()
-        .map(|f| PathBuf::from(&*f.written));
-    let sink = match (&args.output, file_out) {
-        (Some(p), _) if p.as_os_str() == "-" => Sink::Stdout,
-        (Some(p), _) => Sink::File(p.clone()),
-        (None, Some(p)) => Sink::File(p),
-        (None, None) if dropin => Sink::Stdout,
-        (None, None) if is_stdin(&args.scene) => {
-            out.error(
-                codes::INVALID_OPTION,
-                "the scene comes from standard input: name the image with -O FILE \
-                 (`-O -` writes mtv to standard output)",
-            );
-            return out.finish::<JsonSummary>(EXIT_FAILURE, None);
-        }
-        (None, None) => {
-            Sink::File(Path::new(args.scene.file_name().unwrap_or_default()).with_extension("png"))
-        }
-    };
-    if let Sink::File(p) = &sink {
-        if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
-            if !dir.is_dir() {
-                out.error(
-                    codes::IO_ERROR,
-                    format!(
-                        "cannot write `{}`: no folder `{}`",
-                        p.display(),
-                        dir.display()
-                    ),
-                );
-                return out.finish::<JsonSummary>(EXIT_FAILURE, None);
-            }
-        }
-    } else if out.is_json() {
+    let protection = image_protection(&loaded);
+    let opts = render_options(args);
+    let Some(sink) = sink(args, &loaded, dropin) else {
         out.error(
-            codes::IO_ERROR,
-            "--format json writes its report to standard output, where the image would go; \
-             name the image file with -O",
+            codes::INVALID_OPTION,
+            "the scene comes from standard input: name the image with -O FILE \
+             (`-O -` writes mtv to standard output)",
         );
         return out.finish::<JsonSummary>(EXIT_FAILURE, None);
-    }
-    let opts = render_options(args);
+    };
+    // The files and their format, checked before the render.
+    let (files, format) = match &sink {
+        Sink::Stdout if out.is_json() => {
+            refuse_stdout_image(&mut out);
+            return out.finish::<JsonSummary>(EXIT_FAILURE, None);
+        }
+        Sink::Stdout => (Vec::new(), Format::Mtv),
+        Sink::File(p, _) => {
+            let format = match image_format(p, args.png16, &mut out) {
+                Ok(f) => f,
+                Err(code) => return out.finish::<JsonSummary>(code, None),
+            };
+            let files = frame_files(p, opts.first_frame, frame_count(scene, &opts), dropin);
+            if let Err(code) =
+                check_outputs(files.iter().map(|f| f.0.as_path()), &protection, &mut out)
+            {
+                return out.finish::<JsonSummary>(code, None);
+            }
+            (files, format)
+        }
+    };
     let show_bar = !args.quiet && io::stderr().is_terminal();
     let bar = Bar {
         bar: show_bar.then(|| {
@@ -531,55 +758,34 @@ fn run_mode(args: &RenderArgs, matches: &ArgMatches, dropin: bool) -> u8 {
                 b.abandon();
             }
             out.error(codes::INVALID_OPTION, e.to_string());
-            return out.finish::<JsonSummary>(EXIT_ERRORS, None);
+            let code = if e.usage { EXIT_FAILURE } else { EXIT_ERRORS };
+            return out.finish::<JsonSummary>(code, None);
         }
     };
     if let Some(b) = &bar.bar {
         b.finish_and_clear();
     }
-    let gamma = rendered.gamma;
-    let write = |path: &Path, frame: &rayshade::render::Frame| -> Result<(), String> {
-        let fmt = Format::from_path(path, args.png16);
-        let bytes = encode(frame, fmt, gamma)?;
-        write_atomic(path, &bytes).map_err(|e| format!("cannot write `{}`: {e}", path.display()))
+    phases.mark_parts("build", rendered.build_seconds, "trace");
+    let outputs = match &sink {
+        // Every frame, one after another.
+        Sink::Stdout => vec![(PathBuf::from("-"), (0..rendered.frames.len()).collect())],
+        Sink::File(..) => files.iter().map(|(p, i)| (p.clone(), vec![*i])).collect(),
     };
-    let mut written = Vec::new();
-    match &sink {
-        Sink::Stdout => {
-            let mut stdout = io::stdout().lock();
-            for f in &rendered.frames {
-                let bytes = match encode(f, Format::Mtv, gamma) {
-                    Ok(b) => b,
-                    Err(e) => {
-                        out.error(codes::IO_ERROR, e);
-                        return out.finish::<JsonSummary>(EXIT_FAILURE, None);
-                    }
-                };
-                if stdout.write_all(&bytes).is_err() {
-                    return EXIT_FAILURE;
-                }
-            }
-            let _ = stdout.flush();
-        }
-        Sink::File(p) => {
-            let frames = &rendered.frames;
-            let result = if frames.len() == 1 || dropin {
-                // The original truncates its output file at every frame:
-                // only the last one remains.
-                written.push(p.display().to_string());
-                frames.last().map(|f| write(p, f)).unwrap_or(Ok(()))
-            } else {
-                frames.iter().try_for_each(|f| {
-                    let path = numbered(p, f.number);
-                    written.push(path.display().to_string());
-                    write(&path, f)
-                })
-            };
-            if let Err(e) = result {
-                out.error(codes::IO_ERROR, e);
-                return out.finish::<JsonSummary>(EXIT_FAILURE, None);
-            }
-        }
+    if let Err(code) = write_frames(
+        &rendered,
+        &outputs,
+        format,
+        &protection,
+        &mut out,
+        &mut phases,
+    ) {
+        return out.finish::<JsonSummary>(code, None);
+    }
+    if args.phase_times {
+        eprintln!("{}", phases.line);
+    }
+    if let (Sink::File(_, named), false, false) = (&sink, dropin, args.quiet) {
+        out.note(&summary(&files, &rendered, format, *named));
     }
     if args.stats || args.verbose || dropin || args.report_file.is_some() {
         let mut report = rendered.stats.report(rendered.seconds);
@@ -588,11 +794,9 @@ fn run_mode(args: &RenderArgs, matches: &ArgMatches, dropin: bool) -> u8 {
         }
         match &args.report_file {
             Some(f) => {
-                if let Err(e) = std::fs::write(f, report) {
-                    out.error(
-                        codes::IO_ERROR,
-                        format!("cannot write `{}`: {e}", f.display()),
-                    );
+                let protection = protection.clone().writing(safe_write::Output::Report);
+                if let Err(e) = safe_write::write(f, report.as_bytes(), &protection) {
+                    out.diagnostic(e.to_diagnostic());
                     return out.finish::<JsonSummary>(EXIT_FAILURE, None);
                 }
             }
@@ -603,5 +807,74 @@ fn run_mode(args: &RenderArgs, matches: &ArgMatches, dropin: bool) -> u8 {
             }
         }
     }
-    out.finish(EXIT_OK, Some(JsonSummary::of(&rendered, written)))
+    // The image is on standard output only without --format json.
+    let json = match &sink {
+        Sink::File(_, named) => Some(JsonSummary::of(&rendered, &files, *named, format)),
+        Sink::Stdout => None,
+    };
+    out.finish(EXIT_OK, json)
+}
+
+/// Encodes the frames and writes them as one group: each output with the
+/// frames (by index) it holds, one after another.
+fn write_frames(
+    rendered: &rayshade::render::Rendered,
+    outputs: &[(PathBuf, Vec<usize>)],
+    format: Format,
+    protection: &Protection,
+    out: &mut RunOutput,
+    phases: &mut PhaseTimes,
+) -> Result<(), u8> {
+    let mut files = Vec::with_capacity(outputs.len());
+    for (path, frames) in outputs {
+        let mut bytes = Vec::new();
+        for &i in frames {
+            let Some(frame) = rendered.frames.get(i) else {
+                continue;
+            };
+            match encode(frame, format, rendered.gamma) {
+                Ok(b) => bytes.extend(b),
+                Err(e) => {
+                    out.error(codes::IO_ERROR, format!("cannot encode the image: {e}"));
+                    return Err(EXIT_FAILURE);
+                }
+            }
+        }
+        files.push(OutputFile {
+            path: path.clone(),
+            bytes,
+        });
+    }
+    phases.mark("encode");
+    safe_write::write_group(&files, protection).map_err(|e| {
+        out.diagnostic(e.to_diagnostic());
+        EXIT_FAILURE
+    })?;
+    phases.mark("write");
+    Ok(())
+}
+
+/// `wrote balls.png (256×256 PNG; …)`: where the image went.
+fn summary(
+    files: &[(PathBuf, usize)],
+    rendered: &rayshade::render::Rendered,
+    format: Format,
+    named: Named,
+) -> String {
+    let (w, h) = rendered
+        .frames
+        .first()
+        .map(|f| (f.width, f.height))
+        .unwrap_or_default();
+    let names = match files {
+        [] => String::new(),
+        [one] => one.0.display().to_string(),
+        [first, .., last] => format!(
+            "{} frames, {} to {}",
+            files.len(),
+            first.0.display(),
+            last.0.display()
+        ),
+    };
+    format!("wrote {names} ({w}×{h} {}{})\n", format.name(), named.why())
 }

@@ -154,6 +154,18 @@ impl RunOutput {
         }
     }
 
+    /// Reports one diagnostic that has no place in a scene but says what
+    /// to do (a refusal of `safe_write`, an image format the extension
+    /// does not name): rendered with its help, or in the JSON report.
+    pub fn diagnostic(&mut self, diagnostic: Diagnostic) {
+        let mut diags = Diagnostics::new();
+        diags.push(diagnostic);
+        match &mut self.json {
+            Some(j) => j.add(&SourceMap::new(), &diags, Severity::Hint, None),
+            None => eprint_safe(&render_human(&SourceMap::new(), &diags, &self.human)),
+        }
+    }
+
     /// A line of human output (a note, the summary) on standard error;
     /// nothing with `--format json`, whose summary says it.
     pub fn note(&self, text: &str) {

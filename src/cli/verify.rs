@@ -7,12 +7,14 @@ use std::path::{Path, PathBuf};
 use clap::{ArgMatches, Args};
 use rayshade::converters::{mesh_scene, ConvertOptions};
 use rayshade::diagnostic::{codes, Diagnostics};
+use rayshade::lower::ImageFiles;
 use rayshade::proc::tessellate::{Chord, Tolerance};
-use rayshade::render::output::{encode, write_atomic, Format};
+use rayshade::render::output::{encode, Format};
 use rayshade::render::verify::verify;
 use rayshade::render::{NoProgress, RenderOptions};
+use rayshade::safe_write::{self, OutputFile, Protection, SceneFiles};
 
-use super::input::{is_stdin, InputArgs};
+use super::input::{is_stdin, scene_path, InputArgs};
 use super::report::{RunOutput, SummaryFormat};
 use super::{ColorChoice, EXIT_ERRORS, EXIT_FAILURE, EXIT_OK};
 
@@ -21,10 +23,12 @@ use super::{ColorChoice, EXIT_ERRORS, EXIT_FAILURE, EXIT_OK};
 ///
 /// The tessellation is the one `rayshade convert` writes (same tolerance
 /// options, CSG evaluated). Both renders use the scene's camera, lights,
-/// surfaces and options; textures are left out of both, and infinite
-/// planes stay infinite unless --cut-planes. Exit status: 0
-/// the PSNR is at least --min-psnr, 1 it is below (or the scene has
-/// errors), 2 bad usage or a file that cannot be read or written.
+/// surfaces and options; textures are left out of both (so a missing
+/// image file is only a warning), and infinite planes stay infinite
+/// unless --cut-planes.
+///
+/// Exit status: 0 the PSNR is at least --min-psnr, 1 it is below (or the
+/// scene has errors), 2 bad usage or a file that cannot be read or written.
 #[derive(Args, Debug)]
 pub struct VerifyArgs {
     /// The scene file (.ray); `-` reads it from standard input (then name
@@ -32,8 +36,9 @@ pub struct VerifyArgs {
     #[arg(value_name = "SCENE")]
     pub scene: PathBuf,
 
-    /// The heat map to write (PNG). Default: SCENE with the extension
-    /// `.verify.png`, in the current folder.
+    /// The heat map to write (PNG; the format follows the extension as for
+    /// `render -O`, never onto a .ray file or an input). Default: SCENE
+    /// with the extension `.verify.png`, in the current folder.
     #[arg(short = 'O', long = "output", value_name = "FILE")]
     pub output: Option<PathBuf>,
 
@@ -46,11 +51,12 @@ pub struct VerifyArgs {
     pub tessellated: Option<PathBuf>,
 
     /// Resolution of both renders (default: the scene's `screen`).
-    #[arg(short = 'R', long, num_args = 2, value_names = ["X", "Y"])]
+    #[arg(short = 'R', long, num_args = 2, value_names = ["X", "Y"],
+          value_parser = super::render::parse_size)]
     pub resolution: Option<Vec<i32>>,
 
     /// Samples per pixel side, 1 to 8 (default: the scene's `sample`).
-    #[arg(short = 'S', long, value_name = "N")]
+    #[arg(short = 'S', long, value_name = "N", value_parser = clap::value_parser!(i32).range(1..=8))]
     pub samples: Option<i32>,
 
     /// Fail (exit status 1) when the PSNR is below DB.
@@ -129,10 +135,25 @@ struct JsonSummary {
     files: Vec<String>,
 }
 
-/// Writes a frame as PNG (or by extension), atomically.
-fn write_image(path: &Path, frame: &rayshade::render::Frame, gamma: f64) -> Result<(), String> {
-    let bytes = encode(frame, Format::from_path(path, false), gamma)?;
-    write_atomic(path, &bytes).map_err(|e| format!("cannot write `{}`: {e}", path.display()))
+/// Checks the images' paths and formats before the scene is read (the
+/// scene itself is an input); reports the first problem. Standard output
+/// cannot hold an image and the JSON report.
+fn check_images(
+    outputs: &[&PathBuf],
+    scene: &Path,
+    out: &mut RunOutput,
+) -> Result<Vec<Format>, u8> {
+    let early = Protection::new(SceneFiles::Never).with_inputs([scene]);
+    let mut formats = Vec::with_capacity(outputs.len());
+    for p in outputs {
+        if out.is_json() && p.as_os_str() == "-" {
+            super::render::refuse_stdout_image(out);
+            return Err(EXIT_FAILURE);
+        }
+        super::render::check_outputs([p.as_path()], &early, out)?;
+        formats.push(super::render::image_format(p, false, out)?);
+    }
+    Ok(formats)
 }
 
 /// Runs `rayshade verify`; returns the exit status.
@@ -164,12 +185,32 @@ pub fn run(args: &VerifyArgs, matches: &ArgMatches) -> u8 {
             .num_threads(n.max(1))
             .build_global();
     }
+    super::interrupt::doing(format!("verifying {}", scene_path(&args.scene).display()));
+    let output = args.output.clone().unwrap_or_else(|| {
+        Path::new(args.scene.file_name().unwrap_or_default()).with_extension("verify.png")
+    });
+    let outputs: Vec<&PathBuf> = [
+        Some(&output),
+        args.analytic.as_ref(),
+        args.tessellated.as_ref(),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    // Before reading the scene: formats and places.
+    let formats = match check_images(&outputs, &args.scene, &mut out) {
+        Ok(f) => f,
+        Err(code) => return out.finish::<JsonSummary>(code, None),
+    };
     let loaded = super::render::load_for_tracing(
         &args.input,
         &args.scene,
         matches,
         args.max_errors,
         &mut out,
+        ImageFiles::NotRead {
+            outcome: "`verify` goes on: it leaves textures out of both renders",
+        },
     );
     let mut loaded = match loaded {
         Ok(l) => l,
@@ -180,30 +221,12 @@ pub fn run(args: &VerifyArgs, matches: &ArgMatches) -> u8 {
         out.diagnostics(&loaded.unit.map, &loaded.diagnostics, Some(&scene_name));
         return out.finish::<JsonSummary>(EXIT_ERRORS, None);
     }
-    let output = args.output.clone().unwrap_or_else(|| {
-        Path::new(args.scene.file_name().unwrap_or_default()).with_extension("verify.png")
-    });
-    for p in [
-        Some(&output),
-        args.analytic.as_ref(),
-        args.tessellated.as_ref(),
-    ]
-    .into_iter()
-    .flatten()
+    // The scene's includes are inputs too.
+    let protection = super::render::image_protection(&loaded);
+    if let Err(code) =
+        super::render::check_outputs(outputs.iter().map(|p| p.as_path()), &protection, &mut out)
     {
-        if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
-            if !dir.is_dir() {
-                out.error(
-                    codes::IO_ERROR,
-                    format!(
-                        "cannot write `{}`: no folder `{}`",
-                        p.display(),
-                        dir.display()
-                    ),
-                );
-                return out.finish::<JsonSummary>(EXIT_FAILURE, None);
-            }
-        }
+        return out.finish::<JsonSummary>(code, None);
     }
     let convert = ConvertOptions {
         tolerance,
@@ -224,21 +247,33 @@ pub fn run(args: &VerifyArgs, matches: &ArgMatches) -> u8 {
         Ok(v) => v,
         Err(e) => {
             out.error(codes::INVALID_OPTION, e.to_string());
-            return out.finish::<JsonSummary>(EXIT_ERRORS, None);
+            let code = if e.usage { EXIT_FAILURE } else { EXIT_ERRORS };
+            return out.finish::<JsonSummary>(code, None);
         }
     };
-    let mut writes = vec![(output.clone(), v.heat_map(), 1.0)];
-    if let Some(p) = &args.analytic {
-        writes.push((p.clone(), v.analytic.clone(), v.gamma));
+    let mut images = vec![(v.heat_map(), 1.0)];
+    if args.analytic.is_some() {
+        images.push((v.analytic.clone(), v.gamma));
     }
-    if let Some(p) = &args.tessellated {
-        writes.push((p.clone(), v.tessellated.clone(), v.gamma));
+    if args.tessellated.is_some() {
+        images.push((v.tessellated.clone(), v.gamma));
     }
-    for (p, f, g) in &writes {
-        if let Err(e) = write_image(p, f, *g) {
-            out.error(codes::IO_ERROR, e);
-            return out.finish::<JsonSummary>(EXIT_FAILURE, None);
+    let mut files = Vec::with_capacity(images.len());
+    for ((path, format), (frame, gamma)) in outputs.iter().zip(&formats).zip(&images) {
+        match encode(frame, *format, *gamma) {
+            Ok(bytes) => files.push(OutputFile {
+                path: path.to_path_buf(),
+                bytes,
+            }),
+            Err(e) => {
+                out.error(codes::IO_ERROR, format!("cannot encode the image: {e}"));
+                return out.finish::<JsonSummary>(EXIT_FAILURE, None);
+            }
         }
+    }
+    if let Err(e) = safe_write::write_group(&files, &protection) {
+        out.diagnostic(e.to_diagnostic());
+        return out.finish::<JsonSummary>(EXIT_FAILURE, None);
     }
     let pixels = v.analytic.width * v.analytic.height;
     let pass = v.psnr >= args.min_psnr;
@@ -254,10 +289,7 @@ pub fn run(args: &VerifyArgs, matches: &ArgMatches) -> u8 {
             triangles: v.triangles,
             analytic_planes: v.planes,
             untextured_objects: v.textured_nodes,
-            files: writes
-                .iter()
-                .map(|(p, _, _)| p.display().to_string())
-                .collect(),
+            files: outputs.iter().map(|p| p.display().to_string()).collect(),
         };
         return out.finish(code, Some(summary));
     }

@@ -29,7 +29,7 @@ impl Default for DeepOptions {
             tolerance: Tolerance {
                 chord: Chord::Relative(0.01),
                 angle_degrees: 30.0,
-                max_triangles: 200_000,
+                max_triangles: crate::limits::DEEP_MAX_TRIANGLES,
             },
             time: None,
         }

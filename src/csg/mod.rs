@@ -147,6 +147,33 @@ pub fn check_operand<K: CsgKernel>(k: &K, mesh: &Mesh) -> (Option<K::Solid>, Ope
     (Some(solid), report)
 }
 
+/// The weld tolerance for operands, relative to the operand's size: far
+/// above the rounding of seams computed along two paths (1e-16 of the
+/// size), far below any feature a tessellation makes (the finest, a blob
+/// at its finest grid, keeps vertices 1e-9 of its size apart).
+pub const WELD_RELATIVE: f64 = 1e-10;
+
+/// Welds an operand before the kernel sees it: vertices within
+/// [`WELD_RELATIVE`] of the operand's size (and at least a few rounding
+/// steps of its coordinates) become one, and the triangles that collapse
+/// are dropped. Pieces of a `list` meet at rims that their primitives
+/// compute in different frames (a cylinder under a cone), so their seams
+/// are equal only to rounding; Manifold, which joins bit-identical
+/// positions only, would see open edges. Returns how many vertices moved.
+pub fn weld_operand(mesh: &mut Mesh) -> usize {
+    let b = mesh.bounds();
+    if b.is_empty() {
+        return 0;
+    }
+    let magnitude = b.min.abs().max(b.max.abs()).max_element();
+    let tol = (b.size().max_element() * WELD_RELATIVE).max(magnitude * 8.0 * f64::EPSILON);
+    let moved = mesh.snap_close_vertices(tol);
+    if moved > 0 {
+        mesh.drop_degenerate_triangles();
+    }
+    moved
+}
+
 /// Gives several meshes one shared source table (so provenance tags mean
 /// the same in all of them); returns the table.
 pub fn unify_sources(meshes: &mut [&mut Mesh]) -> Vec<Provenance> {
@@ -183,8 +210,10 @@ pub struct BooleanOutcome {
     pub genus: i32,
 }
 
-/// Evaluates `a op b`.
+/// Evaluates `a op b`, the operands welded first ([`weld_operand`]).
 pub fn boolean<K: CsgKernel>(k: &K, a: &mut Mesh, b: &mut Mesh, op: BoolOp) -> BooleanOutcome {
+    weld_operand(a);
+    weld_operand(b);
     let table = unify_sources(&mut [a, b]);
     let (sa, ra) = check_operand(k, a);
     let (sb, rb) = check_operand(k, b);

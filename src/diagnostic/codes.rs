@@ -858,8 +858,11 @@ codes! {
     /// An image, height field or colormap file named in the scene cannot be
     /// read. The reference opens these relative to the current working
     /// directory (not the scene's folder); this toolchain looks there first and
-    /// then beside the scene. `check` and `lint` warn; `render` and `convert`
-    /// stop, since the image would be wrong.
+    /// then beside the scene. `check` and `lint` warn; `render` stops, as
+    /// the reference does, and so does `convert` for a height field or a
+    /// colormap, since the export would be wrong. Image textures are not
+    /// exported and `verify` leaves textures out, so for a missing image
+    /// `convert` and `verify` warn and go on without the texture.
     ///
     /// ## Example
     /// ```ray
@@ -868,7 +871,8 @@ codes! {
     ///
     /// ## What to do
     /// Check the name, and run from the folder the scene expects (or copy the
-    /// file there). See docs/language.md#file-names.
+    /// file there). A name from a macro (the examples' `IMAGEFILE`) is given
+    /// with `--define NAME=PATH`. See docs/language.md#file-names.
     DATA_FILE_MISSING = "RS060", "data-file-missing", Warning,
         "an image, height field or colormap file that cannot be read";
     /// ## What it means
@@ -1104,6 +1108,23 @@ codes! {
     /// and the file's permissions.
     IO_ERROR = "RS090", "io-error", Error,
         "a file that cannot be read";
+    /// ## What it means
+    /// A `rayshade.toml` (or `--config` file) that `lint` cannot use: TOML
+    /// syntax, a table or key it does not know (with a did-you-mean), or a
+    /// value of the wrong kind or an unknown rule code. It is reported once,
+    /// at its file:line:col, and the run stops with exit status 2.
+    ///
+    /// ## Example
+    /// ```toml
+    /// [lnt]
+    /// select = ["RS1"]
+    /// ```
+    ///
+    /// ## What to do
+    /// Correct the table or key the message points at (`[lint]` here); the
+    /// settings are listed in docs/lint.md, "Configuration".
+    INVALID_CONFIG = "RS091", "invalid-config", Error,
+        "a `rayshade.toml` that cannot be used: TOML syntax, an unknown table or key, a bad value";
 
     // ---- export and conversion (`rayshade convert`): RS900-RS949
     /// ## What it means
@@ -1199,24 +1220,30 @@ codes! {
     HEIGHTFIELD_EXPORT = "RS905", "heightfield-export", Error,
         "a height field that cannot be exported (file missing or invalid)";
     /// ## What it means
-    /// A procedural texture (`wood`, `marble`, `bump` …) has no equivalent in
-    /// the output format and is left out: the surface's own colours are used.
+    /// A procedural texture has no equivalent in the output format and is
+    /// left out: the surface's own colours are used. Colour textures are
+    /// baked into images by default (checker, blotch, marble, fbm and wood
+    /// can be); the others (`stripe`, `cloud`, `sky`, `windy`, `mount`,
+    /// colormaps), and every texture with `--no-bake`, are dropped.
     ///
     /// ## Example
-    /// ```ray convert IN out.obj
+    /// ```ray convert IN out.obj --no-bake
     /// sphere 1 0 0 0 texture wood
     /// ```
     ///
     /// ## What to do
-    /// Bake colour textures into images with `--bake-textures 512` (checker,
-    /// blotch, marble, fbm and wood can be baked). See docs/export.md.
+    /// Leave baking on (`--bake-textures N` sets the images' size) for the
+    /// textures that can be baked. See docs/export.md.
     TEXTURE_DROPPED = "RS906", "texture-dropped", Warning,
         "a procedural texture that is not carried over to the export";
     /// ## What it means
     /// A light is exported as an approximation: glTF has no extended or area
-    /// lights and no spot falloff like rayshade's, and rayshade's lights do not
-    /// fall off with distance while glTF's do (their intensity is matched at
-    /// the scene's centre).
+    /// lights, no spot falloff like rayshade's and no `noshadow`, and
+    /// rayshade's lights do not fall off with distance while glTF's point
+    /// and spot lights do (their intensity gives what the camera sees the
+    /// light rayshade gives it on average; when far surfaces would need a
+    /// base colour above 1 they are raised, and the message says by how
+    /// much).
     ///
     /// ## Example
     /// ```ray convert IN out.glb
@@ -1227,7 +1254,7 @@ codes! {
     /// ## What to do
     /// Nothing; adjust the lights in the viewer if needed. See docs/export.md.
     LIGHT_APPROXIMATED = "RS907", "light-approximated", Info,
-        "a light exported as an approximation (extended, area, spot falloff, no distance falloff)";
+        "a light exported as an approximation (extended, area, spot falloff, no distance falloff, noshadow)";
     /// ## What it means
     /// The scene has animated transforms (using `time`, `frame` or `linear`);
     /// the export holds one moment, the scene's `starttime` or `--time T`.
@@ -1243,7 +1270,8 @@ codes! {
         "animated transforms exported at the start time";
     /// ## What it means
     /// A feature of the scene that the output format cannot express (fog and
-    /// other atmospheric effects, translucency, depth of field, missing height
+    /// other atmospheric effects, rayshade's ambient term, which glTF gets as
+    /// the scene's `environment` in extras, depth of field, missing height
     /// field samples); it is kept in the file's extras where the format has
     /// them, or left out.
     ///
@@ -1275,9 +1303,14 @@ codes! {
         "a primitive that gives no triangles (degenerate polygon, blob below its threshold)";
     /// ## What it means
     /// A CSG operand is a `list` or `grid` of pieces that overlap. rayshade's
-    /// CSG treats the list as a collection of separate surfaces, so it shows the
-    /// pieces' internal surfaces inside the result; the export uses their
-    /// union, so the two differ.
+    /// CSG treats the list as a collection of separate surfaces, so where the
+    /// other operand reaches the overlap (and a `difference` does not remove
+    /// it whole) it shows the pieces' internal surfaces inside the result;
+    /// the export uses their union, so the two differ there. Whether the
+    /// overlap shows is decided by the analysis behind lint's RS102, so
+    /// `convert` and `lint` agree; for pieces it does not model (only
+    /// spheres, boxes and capped cylinders are), the warning says the
+    /// overlap was measured and that whether it shows is not decided.
     ///
     /// ## Example
     /// ```ray convert IN out.obj
@@ -1294,7 +1327,7 @@ codes! {
     /// Use `union` instead of `list` for overlapping solids inside CSG. See
     /// docs/language.md#csg and rule RS102.
     OVERLAPPING_OPERAND_PIECES = "RS911", "overlapping-operand-pieces", Warning,
-        "a CSG operand made of overlapping pieces (rayshade shows their internal surfaces)";
+        "a `list` operand of a `difference` or `intersect` whose pieces overlap where the other operand reaches (rayshade shows their internal surfaces there; lint's RS102)";
     /// ## What it means
     /// Instancing (`object` of named objects that themselves instance others)
     /// expands to more nodes than the export allows; the rest is left out.
@@ -1353,6 +1386,102 @@ codes! {
     /// `0 0 -1` here). See docs/language.md#csg-rules.
     DISC_CAP_REVERSED = "RS914", "disc-cap-reversed", Info,
         "a disc capping a cylinder or cone in a CSG operand faces inward";
+    /// A polygon's edges cross or overlap in a way its triangulation could
+    /// not resolve exactly: more crossings or pairs of edges than the limits
+    /// allow (`MAX_POLYGON_CROSSINGS`, `MAX_POLYGON_EDGE_PAIRS`, see Limits
+    /// below), or edges meeting so nearly at one point that cutting them on
+    /// the grid of the triangulation (about 1e-12 of the polygon's size)
+    /// keeps making new crossings. Its triangles were then cut by ear
+    /// clipping, which ignores the crossings: they cover about the polygon's
+    /// area, not exactly what rayshade fills by the non-zero winding rule.
+    /// Both conversion (a `poly`, a face of a mesh) and import (an OBJ or NFF
+    /// face) say it.
+    ///
+    /// ## Example
+    /// ```text
+    /// poly  0 0 0  1 1e-13 0  2 0 0  3 1e-13 0 …   hundreds of edges along
+    ///                                               one line, crossing
+    /// ```
+    ///
+    /// ## What to do
+    /// Split the polygon into simple ones (edges that do not cross), or
+    /// order its vertices around its outline. See docs/export.md.
+    POLYGON_APPROXIMATED = "RS915", "polygon-approximated", Warning,
+        "a polygon too tangled to triangulate exactly; its triangles only approximate it";
+    /// ## What it means
+    /// A 3D printer needs closed solids, so STL and 3MF hold only the closed,
+    /// outward-facing parts of the scene. This surface bounds no volume (a
+    /// plane, a lone triangle or polygon, a cylinder or cone without caps that
+    /// meet it, a height field) or its faces point inward, and it is left out
+    /// of the file; the solids are written.
+    ///
+    /// ## Example
+    /// ```ray convert IN out.stl
+    /// plane 0 0 0  0 0 1
+    /// sphere 1 0 0 1
+    /// ```
+    ///
+    /// ## What to do
+    /// Nothing, if the surface is scenery (a floor). To print it, make it a
+    /// solid: a `box` instead of a plane, a cylinder closed by two `disc` caps
+    /// that face out. See docs/export.md#stl-and-3mf.
+    OPEN_SURFACE_LEFT_OUT = "RS916", "open-surface-left-out", Warning,
+        "an open surface left out of an STL or 3MF file";
+    /// ## What it means
+    /// The scene has no closed solid to print: everything in it is an open
+    /// surface (RS916), so an STL or 3MF file would be empty. Nothing is
+    /// written.
+    ///
+    /// ## Example
+    /// ```ray convert IN out.3mf
+    /// plane 0 0 0  0 0 1
+    /// ```
+    ///
+    /// ## What to do
+    /// Give the scene a solid (sphere, box, torus, a closed mesh, CSG of
+    /// them), or convert to .glb or .obj, which keep open surfaces. See
+    /// docs/export.md#stl-and-3mf.
+    NO_SOLID = "RS917", "no-solid", Error,
+        "a scene with no closed solid converted to STL or 3MF";
+    /// ## What it means
+    /// OBJ has no instancing, so every use of a shared mesh (a named object
+    /// instanced many times, the one unit sphere of thousands of spheres) is
+    /// written out in full; here that made the file large. The message gives
+    /// the size, and the size with each mesh written once.
+    ///
+    /// ## Example
+    /// ```sh
+    /// rayshade convert spd/balls.ray balls.obj   # 7,381 spheres: 2.02 GB
+    /// ```
+    ///
+    /// ## What to do
+    /// Convert to `.glb`, which keeps each shared mesh once, or loosen
+    /// `--tolerance`. See docs/export.md.
+    INSTANCING_EXPANDED = "RS920", "instancing-expanded", Warning,
+        "an OBJ export made large by writing out every instance of shared meshes";
+    /// ## What it means
+    /// glTF's PBR material cannot hold this rayshade surface exactly, and
+    /// the message says what the mapping changed: a mirror whose colour
+    /// differs in hue from the diffuse colour (one metallic factor mixes
+    /// them), diffuse plus mirror or transmission above 1 (clamped), a
+    /// highlight broader than any PBR lobe, a sharp mirror whose highlight
+    /// becomes a point (glTF has one roughness), a faint mirror blurred into
+    /// the highlight, an index of refraction below 1 or of 1 with a mirror,
+    /// an extinct that is no attenuation, colours outside 0–1,
+    /// translucency, `noshadow`, or a diffuse colour fitted to rayshade's
+    /// shading where ambient and diffuse differ. The surface's own values
+    /// are kept in the material's `extras.rayshade`.
+    ///
+    /// ## Example
+    /// ```text
+    /// surface red diffuse .8 0 0 specular .5 .5 .5 reflect 1   # a white mirror on red
+    /// ```
+    ///
+    /// ## What to do
+    /// Nothing, if the look is close enough; docs/export.md ("Materials")
+    /// has the mapping table and what each line approximates.
+    MATERIAL_APPROXIMATED = "RS921", "material-approximated", Info,
+        "a surface that glTF's PBR material approximates, with what changed";
 
     // ---- import (`rayshade convert` from OBJ, glTF, NFF): RS950-RS969
     /// ## What it means
@@ -1520,6 +1649,52 @@ codes! {
     /// png` when rendering with this toolchain only. See docs/import.md.
     TEXTURE_CONVERTED = "RS960", "texture-converted", Info,
         "a PNG texture written as an mtv image for the original rayshade, which keeps neither its alpha channel nor 16-bit samples";
+    /// ## What it means
+    /// The file was written by `rayshade convert`, and the export could not
+    /// put this part of the original scene into it, so reading it back
+    /// cannot restore it: a procedural texture that was dropped (or baked
+    /// into an image, which comes back as an `image` texture), a CSG object
+    /// the export left unevaluated (both operands come back), the camera,
+    /// lights, background and render settings of an OBJ file (OBJ has no
+    /// place for them).
+    ///
+    /// ## Example
+    /// ```obj convert IN out.ray
+    /// # rayshade 0.1.0 convert: 1 triangles, instances expanded
+    /// # rayshade up: z (the scene's +Z is this file's +Z)
+    /// v 0 0 0
+    /// v 1 0 0
+    /// v 0 1 0
+    /// f 1 2 3
+    /// ```
+    ///
+    /// ## What to do
+    /// Convert the original `.ray` scene rather than the export when you
+    /// need it whole; `.glb` keeps more of it than `.obj` (docs/import.md,
+    /// "Round trips").
+    NOT_READ_BACK = "RS961", "not-read-back", Info,
+        "a part of the original scene that a file written by `rayshade convert` does not hold, so it is not read back";
+    /// ## What it means
+    /// The `rayshade` values a file written by `rayshade convert` carries
+    /// (glTF `extras.rayshade`, the `# rayshade` comments of OBJ and MTL
+    /// files) are not used here: a value has the wrong form, the file was
+    /// written with a newer extras schema, or the element was changed
+    /// after the export (a camera or light moved in another program) so
+    /// that the exact values no longer describe it. The standard value of
+    /// the format is read instead.
+    ///
+    /// ## Example
+    /// ```sh
+    /// rayshade convert scene.ray scene.gltf
+    /// # edit scene.gltf: the camera's "extras": {"rayshade": {"fov": "wide", …}}
+    /// rayshade convert scene.gltf back.ray   # RS962 at cameras[0].extras.rayshade.fov
+    /// ```
+    ///
+    /// ## What to do
+    /// Nothing, if the element was edited on purpose. Otherwise re-export
+    /// from the `.ray` scene (docs/export.md, "Extras").
+    NATIVE_VALUES_IGNORED = "RS962", "native-values-ignored", Warning,
+        "rayshade's own values in a file it wrote that cannot be used (malformed, a newer schema, or edited since); the format's standard value is read instead";
 
     // ---- the `.ray` writer and `rayshade fmt`: RS970-RS979
     /// ## What it means

@@ -49,6 +49,7 @@ pub fn diagnostics_markdown() -> String {
             code.summary.replace('|', "\\|"),
         ));
     }
+    out.push_str(&limits_markdown());
     out.push_str("\n## Pages\n");
     for code in codes::ALL {
         out.push_str(&format!("\n<a id=\"{}\"></a>\n\n", anchor(code)));
@@ -61,6 +62,43 @@ pub fn diagnostics_markdown() -> String {
             out.push_str(&link_docs(line, ""));
             out.push('\n');
         }
+    }
+    out
+}
+
+/// The "Limits" section: every limit of [`crate::limits::ALL`] with its
+/// value, the code it gives and its documentation.
+fn limits_markdown() -> String {
+    let mut out = String::from(
+        "\n## Limits\n\nWhat the toolchain accepts at most, each limit written once \
+         (`src/limits.rs`) and reported with its code when an input reaches it. Each \
+         is far above what a real scene needs.\n\n\
+         | limit | value | code | what it bounds |\n|---|---|---|---|\n",
+    );
+    for l in crate::limits::ALL {
+        let doc = l.doc.split_whitespace().collect::<Vec<_>>().join(" ");
+        out.push_str(&format!(
+            "| `{}` | {} {} | [{}](#{}) | {} |\n",
+            l.name,
+            group_digits(l.value),
+            l.unit,
+            l.code.code,
+            anchor(&l.code),
+            doc.replace('|', "\\|"),
+        ));
+    }
+    out
+}
+
+/// `1234567` as `1 234 567`.
+fn group_digits(v: u64) -> String {
+    let s = v.to_string();
+    let mut out = String::new();
+    for (i, c) in s.chars().enumerate() {
+        if i > 0 && (s.len() - i) % 3 == 0 {
+            out.push('\u{202f}');
+        }
+        out.push(c);
     }
     out
 }
@@ -175,8 +213,12 @@ code and name, the file, logical line and column (`#line` markers applied),
 the labelled source lines, related notes ("first defined here", "in
 expansion of macro `X`, defined here", "included from …") with their own
 files, and help. After 20 diagnostics of one code in a file the rest are
-collapsed into one line; diagnostics beyond the error cap (`--max-errors`)
-are counted and reported as one RS019.
+collapsed into one line (in human output only). Errors beyond the error cap
+(`--max-errors`, 100 by default: a file of garbage has an error per byte)
+are counted and reported as one RS019; warnings and notes are all kept
+(up to a guard of 100,000 per file against floods). Counts, the summary
+line and the exit status cover everything reported, kept or not, and do
+not depend on the cap.
 
 `--format json` writes one JSON array to standard output, one object per
 diagnostic, fields in this order:
@@ -203,19 +245,23 @@ others; the tool's `informationUri` is the README) and `--format github`
 `::error file=F,line=L,col=C,endLine=…,endColumn=…,title=RS012 (name)::message`).
 
 `convert`, `render` and `verify` take `--format json` too. They write one
-JSON object to standard output (nothing else goes there; `render` then
-needs `-O FILE`, since the image cannot share standard output):
+JSON object to standard output (nothing else goes there, so an image
+cannot: `render -O -`, `verify -O -` and the drop-in mode without `-O` are
+refused with exit status 2):
 
 | field | value |
 |---|---|
 | `command` | `"convert"`, `"render"` or `"verify"` |
 | `exit_code` | the process's exit status (0, 1 or 2, as without `--format json`) |
-| `diagnostics` | the array of diagnostic objects above, with usage and I/O failures as `RS090`, `RS047` or `RS900` objects without a place |
+| `diagnostics` | the array of diagnostic objects above, with usage and I/O failures as `RS090`, `RS047` or `RS900` objects without a place (an output refused before the work, such as an image onto a scene, a missing folder or an existing `.ray` without `--force`, is an `RS090` with its `help`) |
 | `summary` | `null` when the command stopped before its work was done, else an object |
 
 The `summary` of `convert`: `files` (the files written), `triangles`
 (instances expanded), `stored_triangles`, `nodes`, `meshes`, `materials`
-(0 for `.ray` output), `bytes`. Of `render`: `files`, `frames`, `width`,
+(0 for `.ray` output), `bytes`. Of `render`: `files`, `named_by` (who
+named the image: `"option"` for `-O`, `"outfile"` for the scene's
+`outfile`, `"scene"` for SCENE.png in the current folder),
+`image_format` (`"PNG"`, `"16-bit PNG"`, `"PPM"`, `"mtv"`), `frames`, `width`,
 `height`, `seconds`, `exact` (the reference's random stream was
 reproduced), `eye_rays`, `shadow_rays`, `reflected_rays`,
 `refracted_rays`, `supersampled_pixels`. Of `verify`: `psnr` (dB; `null`

@@ -83,6 +83,29 @@ fn shorten_quotes(message: String) -> String {
     out
 }
 
+/// The plural of a noun of the messages: `boxes`, `vertices`, `tori`,
+/// `spheres`, `fixable findings` (the last word of a phrase).
+pub fn plural(noun: &str) -> String {
+    match noun {
+        "vertex" => "vertices".into(),
+        "index" => "indices".into(),
+        "torus" => "tori".into(),
+        _ if noun.ends_with(['s', 'x', 'z']) || noun.ends_with("ch") || noun.ends_with("sh") => {
+            format!("{noun}es")
+        }
+        _ => format!("{noun}s"),
+    }
+}
+
+/// A count and its noun: `1 box`, `0 errors`, `3 vertices`.
+pub fn counted(n: usize, noun: &str) -> String {
+    if n == 1 {
+        format!("1 {noun}")
+    } else {
+        format!("{n} {}", plural(noun))
+    }
+}
+
 /// A labelled range of a file.
 #[derive(Clone, Debug)]
 pub struct Label {
@@ -276,15 +299,30 @@ impl<'a> Locator<'a> {
     }
 }
 
-/// The list every stage reports into. Keeps counts per severity and stops
-/// storing (but keeps counting) after `cap` errors, so a file of garbage
-/// cannot produce millions of diagnostics.
+/// Diagnostics counted but not kept, of one code and severity.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Unkept {
+    /// `None` for errors that were not even built past the cap
+    /// ([`Diagnostics::count_dropped`]).
+    pub code: Option<Code>,
+    pub severity: Severity,
+    pub count: usize,
+}
+
+/// The list every stage reports into. Keeps counts per severity of
+/// everything reported, and stores every warning and note (up to
+/// [`Diagnostics::KEEP_LIMIT`], a guard against floods) but only `cap`
+/// errors (`--max-errors`): a file of garbage has an error per byte, and
+/// past the first ones they say nothing new. What is not kept is counted by
+/// code and severity, so that counts, exit statuses and severity changes
+/// (lint's `--severity`) never depend on what was kept.
 #[derive(Debug)]
 pub struct Diagnostics {
     list: Vec<Diagnostic>,
+    /// Errors and warnings reported, kept or not.
     errors: usize,
     warnings: usize,
-    dropped: usize,
+    unkept: Vec<Unkept>,
     cap: usize,
 }
 
@@ -298,6 +336,11 @@ impl Diagnostics {
     /// Default number of errors kept per unit.
     pub const DEFAULT_CAP: usize = 100;
 
+    /// Warnings and notes kept per unit. Far above what a scene gives (the
+    /// SPD's lattice has 7,282), it only stops a flood from taking
+    /// gigabytes (a kept diagnostic is about a kilobyte).
+    pub const KEEP_LIMIT: usize = 100_000;
+
     pub fn new() -> Diagnostics {
         Diagnostics::with_cap(Self::DEFAULT_CAP)
     }
@@ -307,28 +350,57 @@ impl Diagnostics {
             list: Vec::new(),
             errors: 0,
             warnings: 0,
-            dropped: 0,
+            unkept: Vec::new(),
             cap,
         }
     }
 
-    pub fn push(&mut self, diag: Diagnostic) {
-        match diag.severity {
-            Severity::Error => self.errors += 1,
-            Severity::Warning => self.warnings += 1,
+    fn count_reported(&mut self, severity: Severity, n: usize) {
+        match severity {
+            Severity::Error => self.errors += n,
+            Severity::Warning => self.warnings += n,
             _ => {}
         }
-        // Errors beyond the cap are counted, not kept; so are warnings and
-        // notes once the list is very long.
-        let over = match diag.severity {
-            Severity::Error => self.errors > self.cap,
-            _ => self.list.len() >= self.list_cap(),
-        };
-        if over {
-            self.dropped += 1;
-        } else {
-            self.list.push(diag);
+    }
+
+    fn add_unkept(&mut self, code: Option<Code>, severity: Severity, count: usize) {
+        if count == 0 {
+            return;
         }
+        match self
+            .unkept
+            .iter_mut()
+            .find(|u| u.code == code && u.severity == severity)
+        {
+            Some(u) => u.count += count,
+            None => self.unkept.push(Unkept {
+                code,
+                severity,
+                count,
+            }),
+        }
+    }
+
+    pub fn push(&mut self, diag: Diagnostic) {
+        if self.keeps(diag.severity) {
+            self.count_reported(diag.severity, 1);
+            self.list.push(diag);
+        } else {
+            self.count_unkept(Some(diag.code), diag.severity, 1);
+        }
+    }
+
+    /// Whether a diagnostic of this severity pushed now would be kept (not
+    /// only counted): a stage need not build one that would not be.
+    pub fn keeps(&self, severity: Severity) -> bool {
+        match severity {
+            Severity::Error => self.errors_kept() < self.cap,
+            _ => self.list.len() < Self::KEEP_LIMIT,
+        }
+    }
+
+    fn errors_kept(&self) -> usize {
+        self.errors - self.unkept_errors()
     }
 
     /// The number of errors kept before counting only.
@@ -336,15 +408,17 @@ impl Diagnostics {
         self.cap
     }
 
-    /// Counts a diagnostic that was not even built because the cap is
-    /// reached (cheap path for floods of errors).
+    /// Counts an error that was not even built because the cap is reached
+    /// (cheap path for floods of errors).
     pub fn count_dropped(&mut self, severity: Severity) {
-        match severity {
-            Severity::Error => self.errors += 1,
-            Severity::Warning => self.warnings += 1,
-            _ => {}
-        }
-        self.dropped += 1;
+        self.count_unkept(None, severity, 1);
+    }
+
+    /// Counts `n` diagnostics that are not kept (a consumer passing on
+    /// what another list counted).
+    pub fn count_unkept(&mut self, code: Option<Code>, severity: Severity, n: usize) {
+        self.count_reported(severity, n);
+        self.add_unkept(code, severity, n);
     }
 
     /// The last diagnostic kept, to refine it (e.g. a better help text).
@@ -352,27 +426,54 @@ impl Diagnostics {
         self.list.last_mut()
     }
 
+    /// Errors reported, kept or not.
     pub fn error_count(&self) -> usize {
         self.errors
     }
 
+    /// Warnings reported, kept or not.
     pub fn warning_count(&self) -> usize {
         self.warnings
+    }
+
+    /// Diagnostics of this severity reported, kept or not.
+    pub fn count(&self, severity: Severity) -> usize {
+        match severity {
+            Severity::Error => self.errors,
+            Severity::Warning => self.warnings,
+            _ => {
+                self.list.iter().filter(|d| d.severity == severity).count()
+                    + self
+                        .unkept
+                        .iter()
+                        .filter(|u| u.severity == severity)
+                        .map(|u| u.count)
+                        .sum::<usize>()
+            }
+        }
     }
 
     pub fn has_errors(&self) -> bool {
         self.errors > 0
     }
 
-    /// The number of diagnostics of any severity kept: warnings and notes
-    /// beyond it are counted, not kept.
-    pub fn list_cap(&self) -> usize {
-        self.cap.saturating_mul(20)
+    /// What was counted but not kept, by code and severity.
+    pub fn unkept(&self) -> &[Unkept] {
+        &self.unkept
     }
 
-    /// Number of diagnostics counted but not kept because of the cap.
+    /// Number of diagnostics counted but not kept.
     pub fn dropped(&self) -> usize {
-        self.dropped
+        self.unkept.iter().map(|u| u.count).sum()
+    }
+
+    /// Number of errors counted but not kept.
+    pub fn unkept_errors(&self) -> usize {
+        self.unkept
+            .iter()
+            .filter(|u| u.severity == Severity::Error)
+            .map(|u| u.count)
+            .sum()
     }
 
     /// True once enough errors were seen that further work is pointless.
@@ -392,20 +493,21 @@ impl Diagnostics {
         self.list
     }
 
+    /// Takes the list apart: what was kept and what was only counted.
+    pub fn into_parts(self) -> (Vec<Diagnostic>, Vec<Unkept>) {
+        (self.list, self.unkept)
+    }
+
     /// Appends another list. What `other` kept goes through this list's
     /// cap; what it only counted stays counted.
     pub fn extend(&mut self, other: Diagnostics) {
-        let kept =
-            |severity: Severity| other.list.iter().filter(|d| d.severity == severity).count();
-        let unkept_errors = other.errors.saturating_sub(kept(Severity::Error));
-        let unkept_warnings = other.warnings.saturating_sub(kept(Severity::Warning));
-        // Push first: the cap must see only the errors kept so far.
-        for diag in other.list {
+        let (list, unkept) = other.into_parts();
+        for diag in list {
             self.push(diag);
         }
-        self.errors += unkept_errors;
-        self.warnings += unkept_warnings;
-        self.dropped += other.dropped;
+        for u in unkept {
+            self.count_unkept(u.code, u.severity, u.count);
+        }
     }
 
     /// Sorts by file, then position, keeping the order of equal places.

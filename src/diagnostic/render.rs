@@ -527,19 +527,16 @@ fn unit_name(map: &SourceMap) -> Option<&str> {
     map.files.first().map(|f| &*f.name)
 }
 
-/// An RS019 diagnostic saying how many diagnostics the cap dropped, unless
-/// none were or a stage already reported it. It is an error only when
-/// errors were dropped; dropped warnings and notes make it an info.
+/// An RS019 diagnostic saying how many diagnostics were counted but not
+/// kept, unless none were or a stage already reported it. It is an error
+/// only when errors were not kept; warnings and notes beyond the flood
+/// guard make it an info.
 pub fn dropped_diagnostic(diags: &Diagnostics) -> Option<Diagnostic> {
     let dropped = diags.dropped();
     if dropped == 0 || diags.iter().any(|d| d.code == codes::TOO_MANY_ERRORS) {
         return None;
     }
-    let kept_errors = diags
-        .iter()
-        .filter(|d| d.severity == Severity::Error)
-        .count();
-    let errors = diags.error_count().saturating_sub(kept_errors).min(dropped);
+    let errors = diags.unkept_errors();
     let others = dropped - errors;
     let count =
         |n: usize, one: &str, many: &str| format!("{n} {}", if n == 1 { one } else { many });
@@ -564,15 +561,24 @@ pub fn dropped_diagnostic(diags: &Diagnostics) -> Option<Diagnostic> {
             Severity::Error,
         ),
     };
+    let help = if others == 0 {
+        format!(
+            "at most {} errors are kept per file (they are all counted); raise the limit with \
+             `--max-errors`",
+            diags.cap()
+        )
+    } else {
+        format!(
+            "at most {} errors and {} warnings and notes are kept per file (they are all \
+             counted); `--max-errors` raises the first limit",
+            diags.cap(),
+            Diagnostics::KEEP_LIMIT
+        )
+    };
     Some(
         Diagnostic::new(codes::TOO_MANY_ERRORS, message)
             .with_severity(severity)
-            .with_help(format!(
-                "at most {} errors (and {} diagnostics in all) are kept per file; raise the \
-                 limit with `--max-errors`",
-                diags.cap(),
-                diags.list_cap()
-            )),
+            .with_help(help),
     )
 }
 

@@ -10,8 +10,9 @@
 use std::io::Read;
 use std::path::{Path, PathBuf};
 
-use super::Lowerer;
-use crate::diagnostic::codes;
+use super::{ImageFiles, Lowerer};
+use crate::diagnostic::{codes, Severity};
+use crate::limits::checked_image_len;
 use crate::scene::FileRef;
 use crate::span::Span;
 use crate::syntax::ast::FileName;
@@ -24,6 +25,11 @@ pub(super) enum DataKind {
 }
 
 impl DataKind {
+    /// Whether a texture reads it (an image or a colormap).
+    fn textures(self) -> bool {
+        matches!(self, DataKind::Image | DataKind::Colormap)
+    }
+
     fn what(self) -> &'static str {
         match self {
             DataKind::Heightfield => "height field",
@@ -89,17 +95,52 @@ impl Lowerer {
         }
     }
 
+    /// The severity of a data file problem, and what becomes of the
+    /// texture when the command goes on without the file.
+    fn data_severity(&self, kind: DataKind) -> (Severity, Option<&'static str>) {
+        match (kind, self.options.image_files) {
+            (DataKind::Image, ImageFiles::NotRead { outcome }) => {
+                (Severity::Warning, Some(outcome))
+            }
+            _ => match self.options.texture_file_severity {
+                Some(s) if kind.textures() => (s, None),
+                _ => (self.options.data_file_severity, None),
+            },
+        }
+    }
+
     fn file_missing(&mut self, written: &str, span: Span, kind: DataKind) {
-        let severity = self.options.data_file_severity;
+        let (severity, outcome) = self.data_severity(kind);
         if self.mute(codes::DATA_FILE_MISSING, severity) {
             return;
         }
-        let cwd = std::env::current_dir()
-            .map(|p| p.display().to_string())
-            .unwrap_or_else(|_| ".".into());
-        let mut places = format!("looked in the working directory ({cwd})");
-        if let Some(dir) = &self.options.scene_dir {
-            places.push_str(&format!(" and in the scene's folder ({})", dir.display()));
+        let (mut help, there) = if Path::new(written).is_absolute() {
+            ("nothing is at this absolute path".to_string(), "there")
+        } else {
+            let cwd = folder_name(Path::new("."));
+            match self.options.scene_dir.as_deref().map(folder_name) {
+                Some(dir) if dir != cwd => (
+                    format!("looked in the working directory ({cwd}), where the reference looks, and in the scene's folder ({dir})"),
+                    "in one of them",
+                ),
+                Some(_) => (
+                    format!("looked in the working directory ({cwd}, the scene's folder), where the reference looks"),
+                    "there",
+                ),
+                None => (
+                    format!("looked in the working directory ({cwd}), where the reference looks"),
+                    "there",
+                ),
+            }
+        };
+        help.push_str(&match self.outermost_macro(span) {
+            Some(name) => format!(
+                "; the name comes from the macro `{name}`: point it at the file with `--define {name}=PATH`"
+            ),
+            None => format!("; put the file {there} or correct the name"),
+        });
+        if let Some(outcome) = outcome {
+            help.push_str(&format!("; {outcome}"));
         }
         let d = self
             .diag(
@@ -109,14 +150,20 @@ impl Lowerer {
                 "not found",
             )
             .with_severity(severity)
-            .with_help(format!(
-                "{places}; the reference opens data files relative to the directory it runs in"
-            ));
+            .with_help(help);
         self.emit(d);
     }
 
+    /// The macro whose call in the scene's text produced `span`, if any.
+    fn outermost_macro(&self, span: Span) -> Option<std::sync::Arc<str>> {
+        let map = &self.unit.map;
+        let start = map.locate(span.start)?;
+        let outer = *map.expansion_chain(start.expansion).last()?;
+        Some(map.expansion(outer).macro_name.clone())
+    }
+
     fn file_invalid(&mut self, written: &str, span: Span, kind: DataKind, problem: &str) {
-        let severity = self.options.data_file_severity;
+        let (severity, outcome) = self.data_severity(kind);
         if self.mute(codes::DATA_FILE_INVALID, severity) {
             return;
         }
@@ -128,10 +175,16 @@ impl Lowerer {
                 problem.to_string(),
             )
             .with_severity(severity)
-            .with_help(match kind {
-                DataKind::Heightfield => "a height field is a 32-bit integer N ≥ 2 followed by N·N 32-bit floats (4 + 4·N² bytes)",
-                DataKind::Colormap => "a colormap has up to 256 lines, each starting with three integers 0–255 (red green blue)",
-                DataKind::Image => "images are read in the \"mtv\" format (a line `width height`, then 3·width·height bytes of RGB) or as PNG",
+            .with_help({
+                let what = match kind {
+                    DataKind::Heightfield => "a height field is a 32-bit integer N ≥ 2 followed by N·N 32-bit floats (4 + 4·N² bytes)",
+                    DataKind::Colormap => "a colormap has up to 256 lines, each starting with three integers 0–255 (red green blue)",
+                    DataKind::Image => "images are read in the \"mtv\" format (a line `width height`, then 3·width·height bytes of RGB) or as PNG",
+                };
+                match outcome {
+                    Some(outcome) => format!("{what}; {outcome}"),
+                    None => what.to_string(),
+                }
             });
         self.emit(d);
     }
@@ -139,7 +192,7 @@ impl Lowerer {
     /// A one-channel component (`reflect`, `transp`, `specpow`, `index`,
     /// `bump`) of a three-channel image: an error in the reference.
     pub(super) fn image_channels(&mut self, file: &FileRef, component: Span) {
-        let severity = self.options.data_file_severity;
+        let (severity, _) = self.data_severity(DataKind::Image);
         if self.mute(codes::DATA_FILE_INVALID, severity) {
             return;
         }
@@ -155,6 +208,20 @@ impl Lowerer {
         let d = self.label(d, file.span, "a three-channel image");
         self.emit(d);
     }
+}
+
+/// A folder as the help names it: `.` for the empty parent of a bare
+/// file name, the absolute path where it can be made.
+fn folder_name(dir: &Path) -> String {
+    let dir = if dir.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        dir
+    };
+    std::path::absolute(dir)
+        .unwrap_or_else(|_| dir.to_path_buf())
+        .display()
+        .to_string()
 }
 
 /// Reads at most `limit` bytes of the start of a file.
@@ -173,7 +240,9 @@ fn check_contents(path: &Path, kind: DataKind) -> Result<Option<u8>, String> {
     match kind {
         DataKind::Heightfield => {
             let h = head(path, 4).map_err(|e| e.to_string())?;
-            check_heightfield(&h, size).map(|_| None)
+            crate::proc::heightfield::layout(&h, size)
+                .map(|_| None)
+                .map_err(|e| e.to_string())
         }
         DataKind::Colormap => {
             // Up to 256 lines are read; a colormap is small, but do not read
@@ -185,28 +254,6 @@ fn check_contents(path: &Path, kind: DataKind) -> Result<Option<u8>, String> {
             let h = head(path, 64).map_err(|e| e.to_string())?;
             check_image(&h, size).map(Some)
         }
-    }
-}
-
-/// A height field is 4 + 4·N² bytes with N ≥ 2 (either byte order).
-fn check_heightfield(h: &[u8], size: u64) -> Result<(), String> {
-    let Some(first) = h.get(0..4) else {
-        return Err(format!("only {size} bytes long"));
-    };
-    let bytes = [first[0], first[1], first[2], first[3]];
-    let fits = |n: i32| n >= 2 && 4 + 4 * (n as u64) * (n as u64) == size;
-    let (le, be) = (i32::from_le_bytes(bytes), i32::from_be_bytes(bytes));
-    if fits(le) || fits(be) {
-        Ok(())
-    } else if le >= 2 && (le as u64) < 1 << 20 {
-        Err(format!(
-            "size {le} needs {} bytes, the file has {size}",
-            4 + 4 * (le as u64) * (le as u64)
-        ))
-    } else {
-        Err(format!(
-            "the size field does not match the file's {size} bytes"
-        ))
     }
 }
 
@@ -264,7 +311,13 @@ fn check_colormap(text: &[u8]) -> Result<(), String> {
 fn check_image(h: &[u8], size: u64) -> Result<u8, String> {
     const PNG: [u8; 8] = [0x89, b'P', b'N', b'G', 0x0d, 0x0a, 0x1a, 0x0a];
     if h.starts_with(&PNG) {
-        // IHDR colour type: 0 grey, 4 grey + alpha; the others have colour.
+        // IHDR: width and height (big-endian), then depth and colour type.
+        let dim = |at: usize| {
+            h.get(at..at + 4)
+                .map_or(0, |b| u32::from_be_bytes([b[0], b[1], b[2], b[3]]) as usize)
+        };
+        checked_image_len(dim(16), dim(20), 3)?;
+        // Colour type: 0 grey, 4 grey + alpha; the others have colour.
         return Ok(match h.get(25) {
             Some(0) | Some(4) => 1,
             _ => 3,
@@ -278,7 +331,7 @@ fn check_image(h: &[u8], size: u64) -> Result<u8, String> {
         return Err(bad());
     }
     let header = (h.len() - rest.len() + 1) as u64;
-    let need = 3 * (w as u64) * (hh as u64);
+    let need = checked_image_len(w as usize, hh as usize, 3)? as u64;
     if size < header + need {
         return Err(format!(
             "a {w}×{hh} mtv image needs {need} bytes of pixels, the file has {}",
@@ -291,15 +344,6 @@ fn check_image(h: &[u8], size: u64) -> Result<u8, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn heightfield_sizes() {
-        assert!(check_heightfield(&32i32.to_le_bytes(), 4100).is_ok());
-        assert!(check_heightfield(&32i32.to_be_bytes(), 4100).is_ok());
-        assert!(check_heightfield(&32i32.to_le_bytes(), 4000).is_err());
-        assert!(check_heightfield(&1i32.to_le_bytes(), 8).is_err());
-        assert!(check_heightfield(&[1, 2], 2).is_err());
-    }
 
     #[test]
     fn colormaps() {

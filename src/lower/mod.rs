@@ -52,6 +52,14 @@ pub struct LowerOptions {
     /// be read: a warning for `check` and `lint`, an error for `render` and
     /// `convert`.
     pub data_file_severity: Severity,
+    /// Whether the command reads image textures' files; when it does not,
+    /// an image file that cannot be read is a warning whatever
+    /// `data_file_severity` says.
+    pub image_files: ImageFiles,
+    /// Severity for an image or colormap that a texture reads, when it
+    /// differs from `data_file_severity` (`convert`: a warning, since the
+    /// texture is then dropped with its own diagnostic, RS906).
+    pub texture_file_severity: Option<Severity>,
     /// Directory of the scene file: data files not found in the working
     /// directory (where the reference looks) are looked for here.
     pub scene_dir: Option<PathBuf>,
@@ -61,9 +69,26 @@ impl Default for LowerOptions {
     fn default() -> Self {
         LowerOptions {
             data_file_severity: Severity::Warning,
+            image_files: ImageFiles::Read,
+            texture_file_severity: None,
             scene_dir: None,
         }
     }
+}
+
+/// What the command does with the files of image textures.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ImageFiles {
+    /// It reads them (`render`, as the reference, which stops when one
+    /// cannot be opened) or reports on them (`check`, `lint`): a file that
+    /// cannot be read has `data_file_severity`.
+    Read,
+    /// It goes on without them (`verify` leaves textures out of both
+    /// renders, `convert` drops a texture whose image it cannot read, or
+    /// writes a `.ray` with the name as it is): a file that cannot be read
+    /// is a warning, whose help ends with `outcome` (what becomes of the
+    /// texture, e.g. "`convert` goes on without this texture").
+    NotRead { outcome: &'static str },
 }
 
 /// When to use more threads for a unit (large scenes are the ones that
@@ -255,10 +280,7 @@ impl Lowerer {
     /// True when a diagnostic of this severity would only be counted, not
     /// kept (see [`Diagnostics::push`]): then it is not worth building.
     fn muted(&self, severity: Severity) -> bool {
-        match severity {
-            Severity::Error => self.diags.is_full(),
-            _ => self.diags.as_slice().len() >= self.diags.list_cap(),
-        }
+        !self.diags.keeps(severity)
     }
 
     /// Starts a diagnostic with a primary label.

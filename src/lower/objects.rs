@@ -21,10 +21,7 @@ use crate::syntax::ast::{self, AggregateHead, AggregateTail, NameDef, Object, Sh
 use crate::syntax::parser::PlainPrimitive;
 use crate::syntax::token::Keyword;
 
-/// The reference's hit path holds 32 nodes: World, every aggregate and
-/// `object` instance on the way, and the primitive (LANGUAGE.md §12.4). A
-/// member of the World may therefore be at most 31 nodes high.
-pub(super) const MAX_HEIGHT: u32 = 31;
+pub(super) use crate::limits::MAX_NESTING_HEIGHT as MAX_HEIGHT;
 
 /// An open scope: the top level or an aggregate being read.
 pub(super) struct Frame {

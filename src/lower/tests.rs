@@ -958,6 +958,31 @@ fn data_files() {
     };
     let o = lower_with("heightfield missing.hf\n", &options);
     assert_eq!(o.errors().len(), 1);
+    // A command that does not read image textures: a missing or invalid
+    // image is a warning that says what becomes of the texture; other data
+    // files keep their severity.
+    let options = LowerOptions {
+        image_files: crate::lower::ImageFiles::NotRead {
+            outcome: "the texture is left out",
+        },
+        ..options
+    };
+    let o = lower_with(
+        "sphere 1 0 0 0 texture image missing.mtv\n\
+         sphere 1 0 0 0 texture image pic.mtv component reflect\n\
+         heightfield missing.hf\n",
+        &options,
+    );
+    assert_eq!(o.found(), vec!["RS060@1:30", "RS061@2:48", "RS060@3:13"]);
+    let severities: Vec<Severity> = o.diags.iter().map(|d| d.severity).collect();
+    assert_eq!(
+        severities,
+        vec![Severity::Warning, Severity::Warning, Severity::Error]
+    );
+    assert!(o.diags[0]
+        .help
+        .as_deref()
+        .is_some_and(|h| h.ends_with("; the texture is left out")));
     let _ = std::fs::remove_dir_all(&dir);
 }
 

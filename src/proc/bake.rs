@@ -1,9 +1,10 @@
 //! Baking solid textures into an image over a primitive's mesh.
 //!
 //! Each texel of an N×N image is mapped back to the point of the mesh that
-//! shows it (through the mesh's uv layout), carried to every textured
-//! node's space, evaluated by a [`TextureEval`], and the resulting diffuse
-//! colour stored (sRGB-encoded, as glTF's base colour textures are).
+//! shows it (through the mesh's uv layout), the renderer's textures are
+//! applied there as `rayshade render` applies them
+//! ([`BakeTextures::surface_at`]), and the resulting PBR base colour is
+//! stored (sRGB-encoded, as glTF's base colour textures are).
 //! Meshes whose rayshade uvs give a usable layout (sphere, torus, cylinder,
 //! cone, polygon, plane, triangle, height field) keep it, normalised to the
 //! unit square; the others (box, blob, disc) get one atlas cell per
@@ -12,12 +13,12 @@
 use glam::{DVec2, DVec3};
 
 use super::mesh::Mesh;
-use super::texture_eval::TextureEval;
-use crate::scene::transform::{Affine, Xform};
+use crate::render::texture::bake::{BakeTextures, MeshPoint, PrimToFrame};
+use crate::scene::transform::Xform;
 use crate::scene::{NodeId, NodeKind, Scene, Surface};
 
 /// An RGBA8 image, row 0 at the top (v = 0 in glTF's convention).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
 pub struct BakedImage {
     pub size: u32,
     pub rgba: Vec<u8>,
@@ -82,29 +83,32 @@ fn native_layout(kind: &NodeKind) -> bool {
     )
 }
 
-/// One textured node on the way from the primitive up: its node, the map
-/// from world coordinates into its texture space's frame (its parent's
-/// coordinates), in application order.
-pub type TextureFrame = (NodeId, Affine);
+/// One textured node on the way from the primitive up: its node and the
+/// map from world coordinates into its texture space's frame (its
+/// parent's coordinates), in application order.
+pub type TextureFrame = (NodeId, Xform);
 
-/// Bakes the textures of `frames` (innermost node first) over `mesh` (in
-/// the primitive's coordinates; `to_world` places it). Rewrites the mesh's
-/// uvs to the bake layout. `None` if the mesh has no triangles.
+/// Bakes the textures of `frames` (innermost node first) over `mesh`, the
+/// mesh of primitive `node` in its own coordinates (`to_world` places it).
+/// Rewrites the mesh's uvs to the bake layout. `None` if the mesh has no
+/// triangles. `textures` must have compiled the textures of `frames` and
+/// prepared the primitive.
 #[allow(clippy::too_many_arguments)]
 pub fn bake(
     scene: &Scene,
-    kind: &NodeKind,
+    node: NodeId,
     mesh: &mut Mesh,
-    to_world: &Affine,
+    to_world: &Xform,
     frames: &[TextureFrame],
     surface: &Surface,
     size: u32,
-    eval: &dyn TextureEval,
+    textures: &BakeTextures,
     time: f64,
 ) -> Option<BakedImage> {
     if mesh.triangles.is_empty() {
         return None;
     }
+    let kind = &scene.node(node).kind;
     let mut lo = DVec2::splat(f64::INFINITY);
     let mut hi = DVec2::splat(f64::NEG_INFINITY);
     for uv in &mesh.uvs {
@@ -119,29 +123,20 @@ pub fn bake(
     } else {
         atlas(mesh);
     }
-    // Each texture's inverse transforms, composed once.
-    let tex_inv: Vec<Vec<(Affine, &crate::scene::texture::TextureKind)>> = frames
+    let chain: Vec<PrimToFrame> = frames
         .iter()
-        .map(|(node, _)| {
-            scene
-                .node(*node)
-                .textures
-                .iter()
-                .map(|t| {
-                    let x = Xform::compose(&t.transforms, &scene.exprs, time, 0.0)
-                        .unwrap_or(Xform::IDENTITY);
-                    (x.inv, &t.kind)
-                })
-                .collect()
+        .map(|(textured, frame)| PrimToFrame {
+            node: *textured,
+            map: to_world.then(frame),
         })
         .collect();
     let n = size as usize;
     let mut rgba = vec![0u8; n * n * 4];
     let mut set = vec![false; n * n];
-    let ambient = scene.ambient.value;
     for t in &mesh.triangles {
         let [a, b, c] = t.map(|i| mesh.uvs[i as usize] * n as f64);
         let [pa, pb, pc] = t.map(|i| mesh.positions[i as usize]);
+        let [na, nb, nc] = t.map(|i| mesh.normals[i as usize]);
         let area = (b - a).perp_dot(c - a);
         if area.abs() < 1e-18 {
             continue;
@@ -158,21 +153,16 @@ pub fn bake(
                     continue;
                 }
                 let p = pa * w1 + pb * w2 + pc * w3;
-                let world: DVec3 = to_world.point(p);
-                let mut s = surface.clone();
-                for ((_, frame), texs) in frames.iter().zip(&tex_inv) {
-                    let pn = frame.point(world);
-                    for (inv, kind) in texs {
-                        eval.apply(scene, kind, inv.point(pn), &mut s);
-                    }
-                }
-                let pb = crate::converters::material::pbr(&s, ambient);
+                let normal: DVec3 = na * w1 + nb * w2 + nc * w3;
+                let at = MeshPoint { p, normal };
+                let s = textures.surface_at(scene, node, &chain, at, surface, time);
+                let material = crate::converters::material::pbr(&s);
                 // glTF's v runs down the image: row = (1 − v)·N.
                 let row = n - 1 - y;
                 let k = (row * n + x) * 4;
-                rgba[k] = srgb(pb.base_color[0]);
-                rgba[k + 1] = srgb(pb.base_color[1]);
-                rgba[k + 2] = srgb(pb.base_color[2]);
+                rgba[k] = srgb(material.base_color[0]);
+                rgba[k + 1] = srgb(material.base_color[1]);
+                rgba[k + 2] = srgb(material.base_color[2]);
                 rgba[k + 3] = 255;
                 set[row * n + x] = true;
             }

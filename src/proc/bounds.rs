@@ -2,8 +2,9 @@
 
 use glam::{DMat3, DQuat, DVec3};
 
+use super::heightfield::{self, HeightField};
 use super::mesh::Aabb;
-use super::tessellate::{canonical_frame, read_heightfield, HeightField};
+use super::tessellate::canonical_frame;
 use crate::scene::transform::{normalize_like_reference, Affine};
 use crate::scene::NodeKind;
 
@@ -87,7 +88,7 @@ pub fn primitive_bounds(kind: &NodeKind) -> Option<Aabb> {
                 .file
                 .resolved
                 .as_ref()
-                .and_then(|p| read_heightfield(p).ok())
+                .and_then(|p| heightfield::read(p).ok())
                 .map(|f| z_range(&f))
                 .unwrap_or((0.0, 0.0));
             b.add(DVec3::new(0.0, 0.0, lo));
@@ -101,15 +102,20 @@ pub fn primitive_bounds(kind: &NodeKind) -> Option<Aabb> {
 /// The height range of a height field, with 0 included as the reference
 /// does in practice (EXACT.md §7.12).
 pub fn z_range(f: &HeightField) -> (f64, f64) {
-    let mut lo = 0.0f64;
-    let mut hi = 0.0f64;
+    // In f32 and with `<`/`>`, as the reference's loop: NaN samples and
+    // the sign of a zero change nothing (the renderer's bounds use this).
+    let (mut lo, mut hi) = (0.0f32, 0.0f32);
     for &h in &f.data {
         if !HeightField::missing(h) {
-            lo = lo.min(h as f64);
-            hi = hi.max(h as f64);
+            if h < lo {
+                lo = h;
+            }
+            if h > hi {
+                hi = h;
+            }
         }
     }
-    (lo, hi)
+    (lo as f64, hi as f64)
 }
 
 /// Translation, rotation and scale (column-vector convention: T·R·S).

@@ -452,6 +452,75 @@ impl Mesh {
             .collect()
     }
 
+    /// Moves every vertex lying within `tol` of an earlier one onto that
+    /// one's position, so that [`Mesh::weld`] joins them; returns how many
+    /// moved. For meshes whose seams were computed along two paths (a
+    /// cylinder's top rim and the cone standing on it differ by 1e-14):
+    /// the tessellators' own seams are bit-identical already. A vertex is
+    /// only snapped onto a vertex that was not snapped itself, so a chain
+    /// of close vertices cannot drift by more than `tol`.
+    pub fn snap_close_vertices(&mut self, tol: f64) -> usize {
+        if !(tol > 0.0 && tol.is_finite()) {
+            return 0;
+        }
+        let cell = |p: DVec3| (p / tol).floor().as_i64vec3().to_array();
+        // Representatives by grid cell of side `tol`: a point within `tol`
+        // of one is in the same or a neighbouring cell.
+        let mut grid: HashMap<[i64; 3], Vec<u32>> = HashMap::with_capacity(self.positions.len());
+        let mut moved = 0;
+        for i in 0..self.positions.len() {
+            let p = self.positions[i];
+            let c = cell(p);
+            let mut nearest: Option<(f64, u32)> = None;
+            for dx in -1..=1 {
+                for dy in -1..=1 {
+                    for dz in -1..=1 {
+                        let Some(reps) = grid.get(&[c[0] + dx, c[1] + dy, c[2] + dz]) else {
+                            continue;
+                        };
+                        for &r in reps {
+                            let d = self.positions[r as usize].distance(p);
+                            if d <= tol && nearest.map_or(true, |(best, _)| d < best) {
+                                nearest = Some((d, r));
+                            }
+                        }
+                    }
+                }
+            }
+            match nearest {
+                Some((_, r)) => {
+                    let q = self.positions[r as usize];
+                    if q != p {
+                        self.positions[i] = q;
+                        moved += 1;
+                    }
+                }
+                None => grid.entry(c).or_default().push(i as u32),
+            }
+        }
+        moved
+    }
+
+    /// Removes the triangles with two corners at the same position (what
+    /// snapping can leave of a sliver); returns how many.
+    pub fn drop_degenerate_triangles(&mut self) -> usize {
+        let weld = self.weld();
+        let before = self.triangles.len();
+        let (triangles, tri_source) = self
+            .triangles
+            .iter()
+            .zip(&self.tri_source)
+            .filter(|(t, _)| {
+                let w = t.map(|i| weld[i as usize]);
+                w[0] != w[1] && w[1] != w[2] && w[0] != w[2]
+            })
+            .map(|(t, s)| (*t, *s))
+            .unzip();
+        self.triangles = triangles;
+        self.tri_source = tri_source;
+        before - self.triangles.len()
+    }
+
     /// The edge structure of the welded mesh.
     pub fn edge_report(&self) -> EdgeReport {
         let weld = self.weld();

@@ -4,9 +4,9 @@
 
 pub mod bake;
 pub mod bounds;
+pub mod heightfield;
 pub mod mesh;
 pub mod scene_mesh;
 pub mod tessellate;
-pub mod texture_eval;
 
 pub use mesh::{Aabb, Mesh, Provenance};

@@ -29,13 +29,36 @@ use glam::DVec3;
 use super::bounds::{decompose_trs, primitive_bounds};
 use super::mesh::{Aabb, Mesh, MeshAppender, Provenance};
 use super::tessellate::{
-    self, max_stretch, triangle_vertices, Context, TessError, TessNote, Tolerance,
+    self, max_stretch, triangle_vertices, Context, PlaneCut, TessError, TessNote, Tolerance,
 };
 use crate::csg::{check_operand, BoolOp, CsgKernel, OperandReport, Rejection};
 use crate::diagnostic::{codes, Diagnostic, Diagnostics, Locator};
+use crate::render::texture::bake::{normal_only, BakeTextures};
 use crate::scene::transform::{Affine, Xform};
 use crate::scene::{AggregateKind, NodeId, NodeKind, Scene, SurfaceId, Texture};
 use crate::span::Span;
+
+/// The fewest texels per side of a baked image.
+pub const MIN_BAKE_SIZE: u32 = 16;
+
+/// The side of the image baked for a primitive of `extent` (its largest
+/// side in the world) in a scene of `scene` (the bounded geometry's): `n`
+/// for one as large as the scene, proportionally fewer texels for smaller
+/// ones (a power of two, at least [`MIN_BAKE_SIZE`], at most `n`), so that
+/// texels are about the same size everywhere.
+pub fn bake_size(n: u32, extent: f64, scene: f64) -> u32 {
+    let share = if scene > 0.0 && extent.is_finite() {
+        (extent / scene).clamp(0.0, 1.0)
+    } else {
+        1.0
+    };
+    let texels = (n as f64 * share).ceil().max(1.0) as u32;
+    texels.next_power_of_two().clamp(MIN_BAKE_SIZE.min(n), n)
+}
+
+/// How far an infinite plane reaches around the eye, in eye heights above
+/// it (the square's edge is then 1/20 rad below the horizon).
+pub const PLANE_REACH: f64 = 20.0;
 
 /// How to build the mesh scene.
 #[derive(Clone, Debug)]
@@ -62,7 +85,7 @@ impl Default for BuildOptions {
             tolerance: Tolerance::default(),
             time: None,
             frame: 0.0,
-            max_nodes: 2_000_000,
+            max_nodes: crate::limits::MAX_EXPORT_NODES,
             csg_only: false,
             bake_textures: None,
         }
@@ -105,6 +128,30 @@ pub struct MeshNode {
     pub source: Option<NodeId>,
     /// A CSG node whose operands were written as they are.
     pub csg_unevaluated: bool,
+    /// For a sphere's or a plane's node: the primitive its mesh stands
+    /// for, so that a writer can record it for readers.
+    pub analytic: Option<Analytic>,
+}
+
+/// A primitive a mesh node's mesh was tessellated from, in the
+/// primitive's coordinates, and the map from those to the node's.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Analytic {
+    pub primitive: AnalyticKind,
+    pub to_node: Affine,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum AnalyticKind {
+    Sphere {
+        radius: f64,
+        center: DVec3,
+    },
+    /// An infinite plane (its mesh is a square cut around the scene).
+    Plane {
+        point: DVec3,
+        normal: DVec3,
+    },
 }
 
 /// What the kernel said about one CSG node (for `lint --deep`).
@@ -143,6 +190,9 @@ pub struct MeshScene {
     /// they need no scene node (the converter frees the object graph
     /// before writing).
     pub textures: BTreeMap<NodeId, Box<[Texture]>>,
+    /// Textured nodes whose textures cannot be baked, and why (naming the
+    /// texture).
+    pub not_baked: BTreeMap<NodeId, String>,
 }
 
 impl MeshScene {
@@ -166,9 +216,49 @@ impl MeshScene {
         self.textures.get(&id).map_or(&[], |t| t)
     }
 
+    /// The names of a material's textures, as (baked, dropped): all are
+    /// dropped unless `baked` says its image holds them; an image texture
+    /// whose file was not found is dropped either way.
+    pub fn texture_names(
+        &self,
+        m: &MaterialRef,
+        baked: bool,
+    ) -> (Vec<&'static str>, Vec<&'static str>) {
+        let (mut kept, mut dropped) = (Vec::new(), Vec::new());
+        for t in m.textured_by.iter().flat_map(|&tn| self.textures_of(tn)) {
+            match baked && !t.image_not_found() {
+                true => kept.push(t.kind.name()),
+                false => dropped.push(t.kind.name()),
+            }
+        }
+        (kept, dropped)
+    }
+
     /// Triangles stored once per shared mesh.
     pub fn stored_triangles(&self) -> usize {
         self.meshes.iter().map(|m| m.mesh.triangle_count()).sum()
+    }
+
+    /// The object each node belongs to, for writers that name objects
+    /// (OBJ's `o`, STL's `solid`): for the nodes of a named object's
+    /// instance, the instance (the nearest named node above); `None` for
+    /// the others.
+    pub fn named_owners(&self) -> Vec<Option<u32>> {
+        let mut owner: Vec<Option<u32>> = vec![None; self.nodes.len()];
+        let mut stack: Vec<(u32, Option<u32>)> = self.roots.iter().map(|&r| (r, None)).collect();
+        while let Some((n, inherited)) = stack.pop() {
+            let node = &self.nodes[n as usize];
+            let own = if node.name.is_some() {
+                Some(n)
+            } else {
+                inherited
+            };
+            owner[n as usize] = own;
+            for &c in &node.children {
+                stack.push((c, own));
+            }
+        }
+        owner
     }
 
     /// Visits every node with its local → world map (row-vector).
@@ -224,6 +314,14 @@ struct Builder<'a, K: CsgKernel> {
     canonical_surface: Vec<SurfaceId>,
     /// What infinite planes are cut to (world coordinates).
     plane_bounds: Aabb,
+    /// Lint's analysis of the scene, made when an operand's pieces overlap:
+    /// whether that shows in rayshade's image is its question (RS102).
+    analysis: Option<crate::lint::analysis::Analysis<'a>>,
+    /// The renderer's textures, for baking (when baking is on).
+    bake_textures: Option<BakeTextures>,
+    /// The baked images of [`MeshScene::images`] by a hash of their
+    /// pixels.
+    baked_images: HashMap<u64, Vec<u32>>,
 }
 
 /// The optical values of a surface, bit for bit (name and span aside).
@@ -294,6 +392,9 @@ pub fn build<K: CsgKernel>(
         reported_tess: Default::default(),
         too_large: false,
         plane_bounds: Aabb::EMPTY,
+        analysis: None,
+        bake_textures: opts.bake_textures.map(|_| BakeTextures::new(scene)),
+        baked_images: HashMap::new(),
         canonical_surface: {
             let mut first: HashMap<Vec<u64>, SurfaceId> = HashMap::new();
             scene
@@ -387,11 +488,31 @@ impl<K: CsgKernel> Builder<'_, K> {
             .get(surface.0 as usize)
             .copied()
             .unwrap_or(surface);
-        let key = MaterialRef {
+        self.material_index(MaterialRef {
             surface,
             textured_by: textures.to_vec(),
             baked: None,
-        };
+        })
+    }
+
+    /// The index of a baked image in [`MeshScene::images`]: equal bakes
+    /// (symmetric parts under one planar map) are one image.
+    fn baked_image(&mut self, img: super::bake::BakedImage) -> u32 {
+        use std::hash::{Hash, Hasher};
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        img.hash(&mut h);
+        let same = self.baked_images.entry(h.finish()).or_default();
+        if let Some(&i) = same.iter().find(|&&i| self.out.images[i as usize] == img) {
+            return i;
+        }
+        self.out.images.push(img);
+        let i = (self.out.images.len() - 1) as u32;
+        same.push(i);
+        i
+    }
+
+    /// The index of a material, added when new.
+    fn material_index(&mut self, key: MaterialRef) -> u32 {
         if let Some(&i) = self.materials.get(&key) {
             return i;
         }
@@ -408,7 +529,11 @@ impl<K: CsgKernel> Builder<'_, K> {
         let mut frames = ctx.frames.clone();
         if !node.textures.is_empty() {
             textures.insert(0, id);
-            frames.insert(0, (id, ctx.world.inv));
+            let to_frame = Xform {
+                fwd: ctx.world.inv,
+                inv: ctx.world.fwd,
+            };
+            frames.insert(0, (id, to_frame));
         }
         Ctx {
             outer: node.surface.surface().or(ctx.outer),
@@ -542,8 +667,10 @@ impl<K: CsgKernel> Builder<'_, K> {
                 break;
             }
             let node = self.scene.node(c);
-            let batchable =
-                node.kind.is_primitive() && !matches!(node.kind, NodeKind::Sphere { .. });
+            // Spheres and planes get nodes of their own, which say what
+            // they are (`MeshNode::analytic`).
+            let batchable = node.kind.is_primitive()
+                && !matches!(node.kind, NodeKind::Sphere { .. } | NodeKind::Plane { .. });
             if self.opts.csg_only && node.kind.is_primitive() {
                 continue;
             }
@@ -635,6 +762,7 @@ impl<K: CsgKernel> Builder<'_, K> {
                 mesh: Some(m),
                 source: owner,
                 csg_unevaluated: false,
+                analytic: None,
             }));
         }
         if self.too_large && !self.diags.iter().any(|d| d.code == codes::EXPORT_TOO_LARGE) {
@@ -706,6 +834,7 @@ impl<K: CsgKernel> Builder<'_, K> {
             mesh: Some(m),
             source: Some(source),
             csg_unevaluated: false,
+            analytic: None,
         }))
     }
 
@@ -716,7 +845,7 @@ impl<K: CsgKernel> Builder<'_, K> {
         let own = self.xform(id);
         let local = own.then(&ctx.bake);
         let cctx = self.child_ctx(id, ctx, &own);
-        let bake_here = self.wants_bake(&cctx);
+        let bake_here = self.wants_bake(id, &cctx);
         match &node.kind {
             NodeKind::Sphere { radius, center } if !bake_here => {
                 // The unit sphere placed by the node: one mesh for every
@@ -755,7 +884,7 @@ impl<K: CsgKernel> Builder<'_, K> {
                     };
                     let ctx = Context {
                         scale,
-                        plane_bounds: None,
+                        plane_cut: None,
                         source,
                     };
                     match tessellate::tessellate(&unit, &tol, &ctx) {
@@ -773,6 +902,13 @@ impl<K: CsgKernel> Builder<'_, K> {
                 })?;
                 // Spheres keep their surface per node in provenance; shared
                 // meshes were made for the first one, same material.
+                self.out.nodes[n as usize].analytic = Some(Analytic {
+                    primitive: AnalyticKind::Sphere {
+                        radius: 1.0,
+                        center: DVec3::ZERO,
+                    },
+                    to_node: if trs { Affine::IDENTITY } else { place.fwd },
+                });
                 Some(n)
             }
             NodeKind::Aggregate(agg) => {
@@ -799,6 +935,7 @@ impl<K: CsgKernel> Builder<'_, K> {
                         mesh: None,
                         source: Some(id),
                         csg_unevaluated: false,
+                        analytic: None,
                     });
                     let mut evaluated = true;
                     let leaf = self.shared_mesh_node(key, Affine::IDENTITY, &label, id, |b| {
@@ -829,6 +966,7 @@ impl<K: CsgKernel> Builder<'_, K> {
                     mesh: None,
                     source: Some(id),
                     csg_unevaluated: false,
+                    analytic: None,
                 }))
             }
             NodeKind::Instance { object } => {
@@ -846,6 +984,7 @@ impl<K: CsgKernel> Builder<'_, K> {
                     mesh: None,
                     source: Some(id),
                     csg_unevaluated: false,
+                    analytic: None,
                 }))
             }
             _ if self.opts.csg_only => None,
@@ -861,29 +1000,47 @@ impl<K: CsgKernel> Builder<'_, K> {
                     detail: 0,
                 };
                 let label = node.kind.name();
-                self.shared_mesh_node(key, node_local, label, id, |b| {
+                let n = self.shared_mesh_node(key, node_local, label, id, |b| {
                     let mut m = b.primitive_mesh(id, &cctx, None)?;
                     m.transform(&bake.fwd, &bake.inv);
                     Some(m)
-                })
+                })?;
+                if let NodeKind::Plane { point, normal } = node.kind {
+                    self.out.nodes[n as usize].analytic = Some(Analytic {
+                        primitive: AnalyticKind::Plane { point, normal },
+                        to_node: bake.fwd,
+                    });
+                }
+                Some(n)
             }
         }
     }
 
-    /// Whether a primitive under this context gets its textures baked.
-    fn wants_bake(&self, cctx: &Ctx) -> bool {
-        use super::texture_eval::TextureEval;
-        if self.opts.bake_textures.is_none() || cctx.textures.is_empty() {
+    /// Whether primitive `id` under this context gets its textures baked:
+    /// some texture on the way up changes its colour, every one can be
+    /// baked (their files read), and the renderer has the primitive. Why
+    /// a node's textures cannot be is kept in [`MeshScene::not_baked`].
+    fn wants_bake(&mut self, id: NodeId, cctx: &Ctx) -> bool {
+        let Some(textures) = &mut self.bake_textures else {
+            return false;
+        };
+        let scene = self.scene;
+        let colours = cctx
+            .textures
+            .iter()
+            .flat_map(|&t| scene.node(t).textures.iter())
+            .any(|t| !normal_only(&t.kind) && !t.image_not_found());
+        if !colours {
             return false;
         }
-        let eval = super::texture_eval::SimpleTextures::default();
-        cctx.textures.iter().all(|&t| {
-            self.scene
-                .node(t)
-                .textures
-                .iter()
-                .all(|tex| eval.supports(&tex.kind))
-        })
+        let mut all = true;
+        for &t in &cctx.textures {
+            if let Err(why) = textures.node_textures(scene, t) {
+                self.out.not_baked.entry(t).or_insert(why);
+                all = false;
+            }
+        }
+        all && textures.prepare_primitive(scene, id)
     }
 
     fn tess_error(&mut self, id: NodeId, e: &TessError) {
@@ -915,19 +1072,35 @@ impl<K: CsgKernel> Builder<'_, K> {
     /// Tessellates a primitive in its own coordinates, with its material.
     /// `material` overrides the one from the context.
     fn primitive_mesh(&mut self, id: NodeId, cctx: &Ctx, material: Option<u32>) -> Option<Mesh> {
-        let node = self.scene.node(id);
         let material = match material {
             Some(m) => m,
             None => self.material(cctx.outer.unwrap_or(SurfaceId::DEFAULT), &cctx.textures),
         };
-        let plane_bounds = if matches!(node.kind, NodeKind::Plane { .. }) {
-            Some(self.plane_bounds.transformed(&cctx.world.inv))
-        } else {
-            None
+        let baking = self.wants_bake(id, cctx);
+        let node = self.scene.node(id);
+        let plane_cut = match node.kind {
+            NodeKind::Plane { point, normal } => {
+                // Far enough that, seen from the eye, the square's edge is
+                // near the horizon of rayshade's infinite plane: PLANE_REACH
+                // eye heights away.
+                let mut bounds = self.plane_bounds.transformed(&cctx.world.inv);
+                let eye = cctx.world.inv.point(self.scene.camera.eye.value);
+                let height = (eye - point).dot(normal.normalize_or_zero()).abs();
+                let reach = DVec3::splat(PLANE_REACH * height);
+                if reach.is_finite() {
+                    bounds.add(eye - reach);
+                    bounds.add(eye + reach);
+                }
+                Some(PlaneCut {
+                    bounds,
+                    eye: baking.then_some(eye),
+                })
+            }
+            _ => None,
         };
         let ctx = Context {
             scale: max_stretch(&cctx.world.fwd),
-            plane_bounds,
+            plane_cut,
             source: Provenance { node: id, material },
         };
         match tessellate::tessellate(&node.kind, &self.opts.tolerance, &ctx) {
@@ -935,31 +1108,44 @@ impl<K: CsgKernel> Builder<'_, K> {
                 for note in &t.notes {
                     self.tess_note(id, note);
                 }
-                if let (Some(size), true) = (self.opts.bake_textures, self.wants_bake(cctx)) {
+                let size = match (self.opts.bake_textures, &node.kind) {
+                    (Some(n), NodeKind::Plane { .. }) => Some(n),
+                    (Some(n), _) => {
+                        let extent = t.mesh.bounds().transformed(&cctx.world.fwd).size();
+                        Some(bake_size(
+                            n,
+                            extent.max_element(),
+                            self.out.world_bounds.size().max_element(),
+                        ))
+                    }
+                    (None, _) => None,
+                };
+                if let (Some(size), true, Some(textures)) = (size, baking, &self.bake_textures) {
                     let sid = cctx.outer.unwrap_or(SurfaceId::DEFAULT);
-                    let eval = super::texture_eval::SimpleTextures::default();
                     if let Some(img) = super::bake::bake(
                         self.scene,
-                        &node.kind,
+                        id,
                         &mut t.mesh,
-                        &cctx.world.fwd,
+                        &cctx.world,
                         &cctx.frames,
                         self.scene.surface(sid),
                         size,
-                        &eval,
+                        textures,
                         self.time,
                     ) {
-                        self.out.images.push(img);
-                        let m = self.out.materials.len() as u32;
-                        self.out.materials.push(MaterialRef {
+                        // Equal bakes (symmetric parts under one planar
+                        // map) are one image and one material.
+                        let image = self.baked_image(img);
+                        let key = MaterialRef {
                             surface: self
                                 .canonical_surface
                                 .get(sid.0 as usize)
                                 .copied()
                                 .unwrap_or(sid),
                             textured_by: cctx.textures.clone(),
-                            baked: Some((self.out.images.len() - 1) as u32),
-                        });
+                            baked: Some(image),
+                        };
+                        let m = self.material_index(key);
                         t.mesh.set_source(Provenance {
                             node: id,
                             material: m,
@@ -984,6 +1170,10 @@ impl<K: CsgKernel> Builder<'_, K> {
             TessNote::SelfIntersectingPolygon => Diagnostic::new(
                 codes::SELF_INTERSECTING_POLYGON,
                 "the edges of this polygon cross; it is exported filled by the non-zero winding rule, as rayshade fills it",
+            ),
+            TessNote::ApproximatePolygon => Diagnostic::new(
+                codes::POLYGON_APPROXIMATED,
+                "the edges of this polygon cross too often or too nearly at one point to be triangulated exactly; its triangles only approximate it",
             ),
             TessNote::DegeneratePolygon => Diagnostic::new(
                 codes::NOTHING_EXPORTED,
@@ -1143,6 +1333,8 @@ impl<K: CsgKernel> Builder<'_, K> {
         let (ia, ib) = (agg.children[0], agg.children[1]);
         let mut a = self.operand_mesh(ia, cctx, 1);
         let mut b = self.operand_mesh(ib, cctx, 1);
+        crate::csg::weld_operand(&mut a);
+        crate::csg::weld_operand(&mut b);
         let span = node.span;
         let Some(k) = self.kernel else {
             self.report(
@@ -1161,8 +1353,8 @@ impl<K: CsgKernel> Builder<'_, K> {
             return (Some(both), false);
         };
         let table = crate::csg::unify_sources(&mut [&mut a, &mut b]);
-        let ra = self.operand_solid(k, &a, ia);
-        let rb = self.operand_solid(k, &b, ib);
+        let ra = self.operand_solid(k, &a, id, 0);
+        let rb = self.operand_solid(k, &b, id, 1);
         let mut record = CsgRecord {
             node: id,
             op,
@@ -1219,13 +1411,15 @@ impl<K: CsgKernel> Builder<'_, K> {
         result
     }
 
-    /// Checks an operand; several shells are united first (a list of
-    /// separate solids), with a warning when they overlap.
+    /// Checks operand `index` of the CSG node `csg`; several shells are
+    /// united first (a list of separate solids), with a warning when they
+    /// overlap where rayshade shows it.
     fn operand_solid(
         &mut self,
         k: &K,
         mesh: &Mesh,
-        operand: NodeId,
+        csg: NodeId,
+        index: usize,
     ) -> (Option<K::Solid>, OperandReport) {
         let (ids, count) = mesh.shells();
         if count <= 1 {
@@ -1265,20 +1459,61 @@ impl<K: CsgKernel> Builder<'_, K> {
         rep.triangles = mesh.triangle_count();
         rep.edges = mesh.edge_report();
         if united < sum * (1.0 - 1e-6) {
-            let span = self.scene.node(operand).span;
-            self.report(
-                Diagnostic::new(
-                    codes::OVERLAPPING_OPERAND_PIECES,
-                    format!(
-                        "this CSG operand has {count} pieces that overlap (volumes add up to {sum:.6}, their union is {united:.6}); rayshade shows their internal surfaces, the export uses their union"
-                    ),
-                )
-                .with_help("use `union` instead of `list` for overlapping solids inside CSG"),
-                span,
-                None,
-            );
+            self.report_overlap(csg, index, count, sum, united);
         }
         (Some(solid), rep)
+    }
+
+    /// Warns that the pieces of operand `index` of `csg` overlap (their
+    /// volumes add up to `sum`, their union is `united`) when that shows in
+    /// rayshade's image. Whether it shows is lint's question (RS102): the
+    /// pieces' internal surfaces show only where the CSG reaches the
+    /// overlap (the examples' csg.ray subtracts the whole overlap of `s1`,
+    /// and the reference renders it as the export does), so `convert` and
+    /// `lint` give one answer. Where lint cannot decide, the warning says
+    /// so rather than stay silent about what it measured.
+    fn report_overlap(&mut self, csg: NodeId, index: usize, count: usize, sum: f64, united: f64) {
+        use crate::lint::analysis::{solid, Analysis};
+        let scene = self.scene;
+        let an = self.analysis.get_or_insert_with(|| Analysis::new(scene));
+        let found = match solid::visible_list_overlap(an, csg, index) {
+            solid::OperandOverlap::Hidden => return,
+            solid::OperandOverlap::Shows(found) => Some(found),
+            solid::OperandOverlap::Unknown => None,
+        };
+        let operand = scene
+            .node(csg)
+            .kind
+            .as_aggregate()
+            .map_or(csg, |a| a.children[index]);
+        let volumes = format!("volumes add up to {sum:.6}, their union is {united:.6}");
+        let message = match found {
+            Some(_) => format!(
+                "this CSG operand has {count} pieces that overlap where the other operand reaches ({volumes}); rayshade shows their internal surfaces there, the export uses their union"
+            ),
+            None => format!(
+                "this CSG operand has {count} pieces that overlap ({volumes}); where the other operand reaches the overlap, rayshade shows their internal surfaces and the export uses their union (whether it does here is not decided: only spheres, boxes and capped cylinders are)"
+            ),
+        };
+        let map = &scene.source.map;
+        let mut d = Diagnostic::new(codes::OVERLAPPING_OPERAND_PIECES, message).with_help(
+            "use `union` instead of `list` for overlapping solids inside CSG (`rayshade lint --explain RS102` says why)",
+        );
+        d = Locator::new(map).label(d, scene.node(operand).span, None);
+        if let Some(found) = found {
+            let name = |n: NodeId| scene.node(n).kind.name();
+            d = Locator::new(map).label(
+                d,
+                scene.node(found.first).span,
+                Some(format!("this `{}` overlaps…", name(found.first))),
+            );
+            d = Locator::new(map).label(
+                d,
+                scene.node(found.second).span,
+                Some(format!("…this `{}`", name(found.second))),
+            );
+        }
+        self.diags.push(d);
     }
 }
 

@@ -38,7 +38,9 @@ impl std::fmt::Display for BuildError {
     }
 }
 
-struct Files {
+/// The image and colormap files of a scene, each read once.
+#[derive(Default)]
+pub(crate) struct Files {
     images: HashMap<PathBuf, Arc<Image>>,
     maps: HashMap<PathBuf, Colormap>,
 }
@@ -79,7 +81,9 @@ fn fbm_omega(h: f64, lambda: f64) -> (f64, f64) {
     (beta, lambda.powf(-0.5 * beta))
 }
 
-fn texture(
+/// Compiles a scene texture (reading its image or colormap through
+/// `files`).
+pub(crate) fn texture(
     t: &crate::scene::Texture,
     scene: &Scene,
     surfs: &[Surf],
@@ -230,7 +234,9 @@ fn texture(
     Ok(Tex { kind, xform })
 }
 
-fn prim(kind: &NodeKind, opts: &BuildOptions) -> Result<Option<Prim>, BuildError> {
+/// The renderer's primitive for a node (`None` for aggregates, instances
+/// and primitives the reference drops).
+pub(crate) fn prim(kind: &NodeKind, opts: &BuildOptions) -> Result<Option<Prim>, BuildError> {
     Ok(match kind {
         NodeKind::Sphere { radius, center } => {
             (*radius >= EPS).then(|| Prim::Sphere(sphere::Sphere::new(*center, *radius)))
@@ -280,11 +286,11 @@ fn prim(kind: &NodeKind, opts: &BuildOptions) -> Result<Option<Prim>, BuildError
         }
         NodeKind::Heightfield(h) => {
             let p = resolved(&h.file, "height field")?;
-            let bytes = std::fs::read(&p)
+            let field = crate::proc::heightfield::read(&p)
                 .map_err(|e| BuildError(format!("height field `{}`: {e}", h.file.written)))?;
-            let hf = heightfield::Heightfield::from_bytes(&bytes)
-                .map_err(|e| BuildError(format!("height field `{}`: {e:?}", h.file.written)))?;
-            Some(Prim::Heightfield(Box::new(hf)))
+            Some(Prim::Heightfield(Box::new(heightfield::Heightfield::new(
+                &field,
+            ))))
         }
         NodeKind::Aggregate(_) | NodeKind::Instance { .. } => None,
     })
@@ -295,10 +301,7 @@ fn prim(kind: &NodeKind, opts: &BuildOptions) -> Result<Option<Prim>, BuildError
 pub fn build(scene: &Scene, opts: &BuildOptions, rng: &mut Drand48) -> Result<World, BuildError> {
     let noise = Noise::new(rng);
     let surfaces: Vec<Surf> = scene.surfaces.iter().map(Surf::from_scene).collect();
-    let mut files = Files {
-        images: HashMap::new(),
-        maps: HashMap::new(),
-    };
+    let mut files = Files::default();
     let mut nodes: Vec<RNode> = Vec::with_capacity(scene.nodes.len() + 1);
     let mut anim_slots = 0u32;
     let mut has_csg = false;
@@ -704,6 +707,10 @@ fn own_bounds(w: &mut World, id: u32, s: &mut Setup) -> (Option<Bounds>, bool) {
                     Kind::Prim(Prim::Polygon(p)) if node.plain => {
                         agg.polys.push(p.test_data());
                         Fast::Polygon(agg.polys.len() as u32 - 1)
+                    }
+                    Kind::Prim(Prim::Sphere(sp)) if node.plain => {
+                        agg.spheres.push(sp.clone());
+                        Fast::Sphere(agg.spheres.len() as u32 - 1)
                     }
                     _ => Fast::Node,
                 };

@@ -435,37 +435,40 @@ pub fn render_rows_parallel(
 ) -> (Vec<Rgb>, super::stats::Stats) {
     let (w, h) = (f.window.w, f.window.h);
     let k = draws_per_sample(f);
-    let rows: Vec<(Vec<Rgb>, super::stats::Stats)> = (0..h)
-        .into_par_iter()
-        .map(|l| {
+    // One buffer written in place by the rows (no per-row vectors to copy
+    // together), on huge pages where the system gives them: a 512² image
+    // is 6 MiB, 1,500 page faults in 4 KiB pages.
+    let mut img: Vec<Rgb> = Vec::with_capacity(w * h);
+    crate::huge_pages::advise_vec(&img);
+    img.resize(w * h, [0.0; 3]);
+    let stats = img
+        .par_chunks_mut(w.max(1))
+        .enumerate()
+        .map(|(l, row)| {
             let offset = if l == 0 {
                 0
             } else {
                 w as u64 * k + (l as u64 - 1) * w as u64 * (1 + k)
             };
             let mut ctx = make_ctx(base.skipped(offset));
-            let mut out = Vec::with_capacity(w);
-            for x in 0..w {
-                if l == 0 {
+            for (x, px) in row.iter_mut().enumerate() {
+                *px = if l == 0 {
                     let mut p = Px {
                         c: [0.0; 3],
                         s: State::Unsampled,
                     };
                     f.full(&mut p, x, 0, &mut ctx);
-                    out.push(p.c);
+                    p.c
                 } else {
-                    out.push(f.single(x, l as i32, &mut ctx).c);
-                }
+                    f.single(x, l as i32, &mut ctx).c
+                };
             }
             progress(1);
-            (out, ctx.stats)
+            ctx.stats
         })
-        .collect();
-    let mut stats = super::stats::Stats::default();
-    let mut img = Vec::with_capacity(w * h);
-    for (r, s) in rows {
-        img.extend(r);
-        stats.add(&s);
-    }
+        .reduce(super::stats::Stats::default, |mut a, b| {
+            a.add(&b);
+            a
+        });
     (img, stats)
 }

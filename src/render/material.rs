@@ -41,6 +41,28 @@ impl Surf {
         }
     }
 
+    /// The scene surface `base` with this one's values (its name and span
+    /// kept).
+    pub fn to_scene(&self, base: &Surface) -> Surface {
+        let color = |c: Rgb| crate::scene::Color::new(c[0], c[1], c[2]);
+        Surface {
+            ambient: color(self.amb),
+            diffuse: color(self.diff),
+            specular: color(self.spec),
+            translu_color: color(self.translu_color),
+            body: color(self.body),
+            specpow: self.specpow,
+            translu_exponent: self.stexp,
+            reflect: self.reflect,
+            transp: self.transp,
+            translucency: self.translucency,
+            extinct: self.extinct,
+            index: self.index,
+            noshadow: self.noshadow,
+            ..base.clone()
+        }
+    }
+
     /// `blend(self, other, p1, p2)`.
     pub fn blend(&mut self, o: &Surf, p1: f64, p2: f64) {
         if p2 < EPS {

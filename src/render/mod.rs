@@ -105,12 +105,37 @@ pub struct RenderOptions {
     pub mode: Mode,
 }
 
+/// Why a scene cannot be rendered.
 #[derive(Debug, Clone, PartialEq)]
-pub struct RenderError(pub String);
+pub struct RenderError {
+    pub message: String,
+    /// The command line's settings are at fault (a `-W` window outside the
+    /// screen, `-l` without an eye separation), not the scene: a usage
+    /// error.
+    pub usage: bool,
+}
+
+impl RenderError {
+    /// A problem of the scene.
+    pub fn scene(message: impl Into<String>) -> RenderError {
+        RenderError {
+            message: message.into(),
+            usage: false,
+        }
+    }
+
+    /// A problem of the command line's settings.
+    pub fn usage(message: impl Into<String>) -> RenderError {
+        RenderError {
+            message: message.into(),
+            usage: true,
+        }
+    }
+}
 
 impl std::fmt::Display for RenderError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.0)
+        f.write_str(&self.message)
     }
 }
 
@@ -121,6 +146,9 @@ pub struct Rendered {
     pub frames: Vec<Frame>,
     pub stats: Stats,
     pub seconds: f64,
+    /// Of `seconds`, the part spent building the world (the scene graph
+    /// and its acceleration structures) before the first ray.
+    pub build_seconds: f64,
     /// Whether the stream was reproduced exactly.
     pub exact: bool,
     /// Gamma to quantise with.
@@ -160,7 +188,12 @@ fn settings(scene: &Scene, o: &RenderOptions) -> Result<Settings, RenderError> {
         .resolution
         .unwrap_or((so.screen.value.x, so.screen.value.y));
     if xres < 1 || yres < 1 {
-        return Err(RenderError(format!("invalid resolution {xres}×{yres}")));
+        let message = format!("invalid resolution {xres}×{yres}");
+        return Err(if o.resolution.is_some() {
+            RenderError::usage(message)
+        } else {
+            RenderError::scene(message)
+        });
     }
     let mut n = o.samples.unwrap_or(so.samples.value);
     let mut jitter = if o.jitter_toggles > 0 {
@@ -177,9 +210,12 @@ fn settings(scene: &Scene, o: &RenderOptions) -> Result<Settings, RenderError> {
         jitter = true;
     }
     if !(1..=8).contains(&n) {
-        return Err(RenderError(format!(
-            "{n} samples per side is not supported: use 1 to 8"
-        )));
+        let message = format!("{n} samples per side is not supported: use 1 to 8");
+        return Err(if o.samples.is_some() {
+            RenderError::usage(message)
+        } else {
+            RenderError::scene(message)
+        });
     }
     let mut filter = so.filter.value;
     if !so.filter.is_set() && o.gauss_toggles % 2 == 1 {
@@ -206,7 +242,17 @@ fn settings(scene: &Scene, o: &RenderOptions) -> Result<Settings, RenderError> {
     let miny = (wy0 as f64 + crop[2] * yw as f64) as i32;
     let maxy = (wy0 as f64 + crop[3] * yw as f64) as i32;
     if minx < 0 || miny < 0 || maxx >= xres || maxy >= yres || maxx < minx || maxy < miny {
-        return Err(RenderError("the window lies outside the screen".into()));
+        let message = format!(
+            "the window (columns {wx0} to {wx1}, rows {wy0} to {wy1}) lies outside the {xres}×{yres} screen"
+        );
+        // The command line's -W, or its -R against the file's window.
+        return Err(if o.window.is_some() || o.resolution.is_some() {
+            RenderError::usage(format!(
+                "{message}: -W counts columns and rows from 0, below the resolution"
+            ))
+        } else {
+            RenderError::scene(message)
+        });
     }
     let c = |c: crate::scene::Color| [c.r, c.g, c.b];
     Ok(Settings {
@@ -231,6 +277,11 @@ fn settings(scene: &Scene, o: &RenderOptions) -> Result<Settings, RenderError> {
     })
 }
 
+/// How many frames [`render`] makes: `-N`, else the scene's `frames`.
+pub fn frame_count(scene: &Scene, o: &RenderOptions) -> i32 {
+    o.frames.unwrap_or(scene.animation.frames.value).max(1)
+}
+
 /// Renders every frame of a scene.
 pub fn render(
     scene: &Scene,
@@ -242,7 +293,8 @@ pub fn render(
     // One stream for the whole run, seeded once (EXACT.md §1.2).
     let mut rng = Drand48::new(1);
     let mut world = build::build(scene, &build::BuildOptions { flip: o.flip }, &mut rng)
-        .map_err(|e| RenderError(e.0))?;
+        .map_err(|e| RenderError::scene(e.0))?;
+    let build_seconds = start.elapsed().as_secs_f64();
     let cam = &scene.camera;
     let camera = Camera::new(&CameraInput {
         eye: cam.eye.value,
@@ -257,18 +309,19 @@ pub fn render(
         eyesep: o.eyesep.or(cam.eyesep.value),
         stereo: o.eye,
     })
-    .map_err(|e| {
-        RenderError(match e {
-            camera::CameraError::ViewUpParallel => "view and up directions are identical".into(),
-            camera::CameraError::NoEyesep => {
-                "stereo rendering needs an eye separation (eyesep or -E)".into()
-            }
-        })
+    .map_err(|e| match e {
+        camera::CameraError::ViewUpParallel => {
+            RenderError::scene("view and up directions are identical")
+        }
+        // Only -l and -r ask for stereo.
+        camera::CameraError::NoEyesep => {
+            RenderError::usage("stereo rendering needs an eye separation (eyesep or -E)")
+        }
     })?;
     let sampling = Sampling::new(st.n, st.jitter, st.filter, st.fw);
     let anim = &scene.animation;
     let shutter = anim.shutter.value;
-    let frames = o.frames.unwrap_or(anim.frames.value).max(1);
+    let frames = frame_count(scene, o);
     let shade_opts = ShadeOptions {
         maxdepth: st.maxdepth,
         cutoff: st.cutoff,
@@ -364,6 +417,7 @@ pub fn render(
         frames: out,
         stats,
         seconds: start.elapsed().as_secs_f64(),
+        build_seconds,
         exact: all_exact,
         gamma: o.gamma.unwrap_or(1.0),
     })

@@ -1,7 +1,6 @@
 //! Quantisation (EXACT.md §2.8) and image files: PNG (8 or 16 bit), PPM
-//! and the reference's mtv format, written to a temporary file and renamed.
+//! and the reference's mtv format (written through [`crate::safe_write`]).
 
-use std::io::Write;
 use std::path::Path;
 
 use super::math::Rgb;
@@ -84,18 +83,32 @@ pub enum Format {
 }
 
 impl Format {
-    /// By file extension (`.png`, `.ppm`, `.mtv`/`.pic`), PNG otherwise.
-    pub fn from_path(p: &Path, sixteen: bool) -> Format {
-        match p
-            .extension()
-            .and_then(|e| e.to_str())
-            .map(|e| e.to_ascii_lowercase())
-            .as_deref()
-        {
-            Some("ppm") | Some("pnm") => Format::Ppm,
-            Some("mtv") | Some("pic") | Some("raw") => Format::Mtv,
-            _ if sixteen => Format::Png16,
-            _ => Format::Png,
+    /// The extensions [`Format::from_path`] knows, for messages.
+    pub const EXTENSIONS: &'static str = ".png, .ppm or .mtv";
+
+    /// By file extension: `.png` (16 bits if `sixteen`), `.ppm`/`.pnm`,
+    /// `.mtv`/`.pic`/`.raw`; without an extension the original's mtv (as
+    /// on standard output, `/dev/stdout`, a pipe). `None`: an extension that
+    /// is no image format this program writes (`.jpg`, `.ray`).
+    pub fn from_path(p: &Path, sixteen: bool) -> Option<Format> {
+        let Some(ext) = p.extension() else {
+            return Some(Format::Mtv);
+        };
+        match ext.to_str().map(|e| e.to_ascii_lowercase()).as_deref() {
+            Some("ppm") | Some("pnm") => Some(Format::Ppm),
+            Some("mtv") | Some("pic") | Some("raw") => Some(Format::Mtv),
+            Some("png") if sixteen => Some(Format::Png16),
+            Some("png") => Some(Format::Png),
+            _ => None,
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Format::Png => "PNG",
+            Format::Png16 => "16-bit PNG",
+            Format::Ppm => "PPM",
+            Format::Mtv => "mtv",
         }
     }
 }
@@ -137,30 +150,6 @@ pub fn encode(frame: &Frame, format: Format, gamma: f64) -> Result<Vec<u8>, Stri
         }
     }
     Ok(out)
-}
-
-/// Writes bytes to `path` through a temporary file in the same folder and
-/// a rename, so that a failed run never leaves a half-written image.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let dir = path
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "out".into());
-    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
-    let res = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all().ok();
-        std::fs::rename(&tmp, path)
-    })();
-    if res.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    res
 }
 
 /// `frame.png` → `frame.0007.png` for frame 7 of an animation.
@@ -225,6 +214,18 @@ mod tests {
         assert_eq!(quantize(7.0, 1.0), 255);
         assert_eq!(quantize(f64::NAN, 1.0), 0);
         assert_eq!(gamma_exponent(0.0), 1e14);
+    }
+
+    #[test]
+    fn formats_by_extension() {
+        let f = |p: &str, sixteen| Format::from_path(Path::new(p), sixteen);
+        assert_eq!(f("a.png", false), Some(Format::Png));
+        assert_eq!(f("a.PNG", true), Some(Format::Png16));
+        assert_eq!(f("a.ppm", true), Some(Format::Ppm));
+        assert_eq!(f("a.pic", false), Some(Format::Mtv));
+        assert_eq!(f("dir/a", false), Some(Format::Mtv));
+        assert_eq!(f("a.jpg", false), None);
+        assert_eq!(f("scene.ray", false), None);
     }
 
     #[test]

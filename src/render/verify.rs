@@ -157,7 +157,7 @@ pub fn verify(
     let b = render(&meshed_scene, &opts, progress)?;
     let gamma = a.gamma;
     let (Some(fa), Some(fb)) = (a.frames.into_iter().next(), b.frames.into_iter().next()) else {
-        return Err(RenderError("nothing was rendered".into()));
+        return Err(RenderError::scene("nothing was rendered"));
     };
     let (ia, ib) = (fa.to_rgb8(gamma), fb.to_rgb8(gamma));
     let (p, differing) = psnr(&ia, &ib);

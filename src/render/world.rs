@@ -8,6 +8,7 @@ use super::light::Light;
 use super::material::Surf;
 use super::math::*;
 use super::shapes::polygon::PolyTest;
+use super::shapes::sphere::Sphere;
 use super::shapes::triangle::TriTest;
 use super::shapes::Prim;
 use super::texture::noise::Noise;
@@ -59,6 +60,7 @@ pub struct Agg {
     pub fast: Vec<Fast>,
     pub tris: Vec<TriTest>,
     pub polys: Vec<PolyTest>,
+    pub spheres: Vec<Sphere>,
 }
 
 /// The test of a bounded member (see [`Agg::fast`]).
@@ -70,6 +72,9 @@ pub enum Fast {
     Triangle(u32),
     /// A plain polygon: `Agg::polys[i]`, then the polygon's winding test.
     Polygon(u32),
+    /// A plain sphere: `Agg::spheres[i]` (its node's own data, copied so
+    /// that a leaf's spheres are side by side in memory).
+    Sphere(u32),
 }
 
 #[derive(Clone, Debug)]

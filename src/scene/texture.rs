@@ -200,3 +200,23 @@ pub struct Texture {
     pub transforms: Box<[Transform]>,
     pub span: Span,
 }
+
+impl Texture {
+    /// An image texture whose file was not found: the front end said so
+    /// (RS060) and what becomes of the texture, so writers that drop image
+    /// textures do not say it again.
+    pub fn image_not_found(&self) -> bool {
+        matches!(&self.kind, TextureKind::Image(i) if i.file.resolved.is_none())
+    }
+}
+
+/// Whether a point lies in an odd cell of the `checker` texture's unit
+/// checkerboard (LANGUAGE.md §15.2): the reference sums the three
+/// coordinates' cells as C `int`s, `x > 0 ? (int)x : (int)(1 - x)`. The
+/// renderer and the baking of textures for export both ask here. Out of
+/// `int`'s range the conversion saturates (C leaves it undefined) and the
+/// sum wraps, as the reference's does: no coordinate makes it overflow.
+pub fn checker_is_odd(p: DVec3) -> bool {
+    let cell = |x: f64| (if x > 0.0 { x } else { 1.0 - x }) as i32;
+    cell(p.x).wrapping_add(cell(p.y)).wrapping_add(cell(p.z)) % 2 != 0
+}

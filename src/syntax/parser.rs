@@ -18,6 +18,7 @@
 //! on, so one run reports every error of a file.
 
 use crate::diagnostic::{codes, Code, Diagnostic, Diagnostics, Locator, Severity};
+use crate::limits::{MAX_EXPR_DEPTH, MAX_EXPR_OPERATORS};
 use crate::span::{SourceMap, SourceUnit, Span};
 use crate::syntax::ast::*;
 use crate::syntax::lexer::{LexOptions, Lexer, Peeked};
@@ -446,16 +447,6 @@ impl Sink for TreeBuilder {
 struct Abort;
 
 type PResult<T> = Result<T, Abort>;
-
-/// Deepest parenthesis/unary nesting accepted in one expression.
-const MAX_EXPR_DEPTH: usize = 200;
-
-/// Binary operators in one parenthesized expression. A chain `1+1+…` is a
-/// loop here but a left-deep tree in the AST, and dropping or walking that
-/// tree recurses once per operator: a 3 MB line of `+1` overflowed the
-/// stack. Together with [`MAX_EXPR_DEPTH`] this bounds the depth of every
-/// expression tree. No real scene comes near it.
-const MAX_EXPR_OPERATORS: usize = 1000;
 
 /// Can this keyword start an item (at top level or in an aggregate)?
 fn starts_item(k: Keyword) -> bool {

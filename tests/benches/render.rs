@@ -1,168 +1,250 @@
-//! Tracer benchmark: `spd/balls`, `teapot`, `tetra` and `gears` at
-//! 512×512 (their own resolution), all cores, with a same-run baseline.
+//! The `render` command as users run it, side by side with the original.
 //!
-//! Run with `cargo bench --bench render`. Each measurement runs in a child
-//! process (this binary re-invoked) so that its peak memory (VmHWM) is its
-//! own. The baseline, measured in the same run on the same machine load,
-//! is our own tracer on one thread. The original rayshade's figures
-//! (`shared/corpus/spd/reference/README.md`, each scene wrapped in
-//! `grid 22 22 22`, its best case): balls 4.1 s at 512×512 (1.39 M rays,
-//! 0.34 Mrays/s, from the issue); at 256×256 gears 0.72 s, teapot 0.19 s,
-//! tetra 0.07 s, four times that is used as the 512×512 estimate.
+//! `cargo bench --bench render [-- --quick] [--runs N] [--ours PATH]` runs our CLI
+//! binary (`rayshade render -q -R W H [-S 3] -O out.png SCENE`) and the
+//! original rayshade 4.0.6 (`../shared/anchor/rayshade`, given its best
+//! case: a copy of the scene with everything from the first `surface` on
+//! wrapped in one `grid 22 22 22 … end`, written to `target/bench-data/`,
+//! and `-u` since the SPD scenes need no preprocessor) as child processes,
+//! one after the other, for `spd/` balls, teapot, tetra, gears, mount and
+//! rings at 512² and at 1024² with `-S 3`. Each child's wall time, CPU time
+//! (user + system, from `wait4`) and peak memory (`ru_maxrss`) are taken;
+//! the best of N runs by wall time is kept, and the ratio original/ours is
+//! of figures measured in the same run, alternating the two programs, so
+//! the load of the shared machine touches both alike.
+//!
+//! Our run is split into phases by its hidden `--phase-times` flag: load
+//! (read, preprocess, parse, lower), build (the world and its BVHs), trace
+//! (tracing and shading every pixel), encode (PNG), write (the safe write:
+//! temporary file, fsync, rename); "rest" is the wall time not in a phase
+//! (exec, dynamic linking, thread start, exit).
+//!
+//! The output is a Markdown table (the tracer section of
+//! docs/benchmarks.md is this output pasted), with the machine and its
+//! load average before and after.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::process::{Command, Stdio};
 use std::time::Instant;
 
-use rayshade::diagnostic::Severity;
-use rayshade::load::{load_scene, LoadOptions};
-use rayshade::render::{render, NoProgress, RenderOptions};
+/// One child's figures.
+#[derive(Clone, Copy)]
+struct Measure {
+    wall: f64,
+    cpu: f64,
+    /// Peak resident memory, KiB.
+    maxrss: i64,
+}
 
-fn peak_rss_kib() -> u64 {
-    std::fs::read_to_string("/proc/self/status")
+/// Runs `cmd` to the end with its output discarded (standard error kept
+/// when `keep_stderr`), and measures it. `None` if it did not exit 0.
+fn measure(mut cmd: Command, keep_stderr: bool) -> Option<(Measure, String)> {
+    cmd.stdout(Stdio::null()).stdin(Stdio::null());
+    cmd.stderr(if keep_stderr {
+        Stdio::piped()
+    } else {
+        Stdio::null()
+    });
+    let start = Instant::now();
+    let mut child = cmd.spawn().ok()?;
+    let mut err = String::new();
+    if let Some(mut e) = child.stderr.take() {
+        use std::io::Read;
+        let _ = e.read_to_string(&mut err);
+    }
+    let pid = child.id() as libc::pid_t;
+    let mut status: libc::c_int = 0;
+    // SAFETY: an all-zero `rusage` is a valid value of this plain C struct.
+    let mut ru: libc::rusage = unsafe { std::mem::zeroed() };
+    // SAFETY: `pid` is our own child, not yet waited for (`Child` is
+    // dropped without `wait`); `status` and `ru` are valid for writes.
+    let got = unsafe { libc::wait4(pid, &mut status, 0, &mut ru) };
+    let wall = start.elapsed().as_secs_f64();
+    if got != pid || !libc::WIFEXITED(status) || libc::WEXITSTATUS(status) != 0 {
+        return None;
+    }
+    let secs = |t: libc::timeval| t.tv_sec as f64 + t.tv_usec as f64 * 1e-6;
+    Some((
+        Measure {
+            wall,
+            cpu: secs(ru.ru_utime) + secs(ru.ru_stime),
+            maxrss: ru.ru_maxrss,
+        },
+        err,
+    ))
+}
+
+/// The scene with everything from the first `surface` on in one grid: the
+/// original's best case (../shared/anchor/README.md).
+fn grid_copy(scene: &Path, dir: &Path) -> PathBuf {
+    let text = std::fs::read_to_string(scene).expect("scene readable");
+    let wrapped = match text.find("\nsurface") {
+        Some(i) => format!("{}\ngrid 22 22 22{}\nend\n", &text[..i], &text[i..]),
+        None => text,
+    };
+    let out = dir.join(scene.file_name().expect("scene file name"));
+    std::fs::write(&out, wrapped).expect("write the grid copy");
+    out
+}
+
+/// `phases: load 0.01 build 0.002 …` from our stderr.
+fn phases(stderr: &str) -> Vec<(String, f64)> {
+    let Some(line) = stderr.lines().find(|l| l.starts_with("phases:")) else {
+        return Vec::new();
+    };
+    let f: Vec<&str> = line["phases:".len()..].split_whitespace().collect();
+    f.chunks(2)
+        .filter_map(|c| Some((c.first()?.to_string(), c.get(1)?.parse().ok()?)))
+        .collect()
+}
+
+fn uptime() -> String {
+    std::fs::read_to_string("/proc/loadavg")
+        .map(|s| s.split_whitespace().take(3).collect::<Vec<_>>().join(" "))
+        .unwrap_or_default()
+}
+
+fn cpu_model() -> String {
+    std::fs::read_to_string("/proc/cpuinfo")
         .ok()
         .and_then(|s| {
             s.lines()
-                .find(|l| l.starts_with("VmHWM:"))
-                .and_then(|l| l.split_whitespace().nth(1))
-                .and_then(|v| v.parse().ok())
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split(':').nth(1))
+                .map(|m| m.trim().to_string())
         })
-        .unwrap_or(0)
+        .unwrap_or_else(|| "unknown CPU".into())
 }
 
-/// CPU time (user + system, all threads) of this process so far, from
-/// `/proc/self/stat` (in clock ticks of 1/100 s, Linux's `USER_HZ`).
-fn cpu_seconds() -> f64 {
-    std::fs::read_to_string("/proc/self/stat")
-        .ok()
-        .and_then(|s| {
-            // Fields after the command name (which may hold spaces):
-            // state is field 3, utime 14, stime 15.
-            let rest = &s[s.rfind(')')? + 2..];
-            let f: Vec<&str> = rest.split_whitespace().collect();
-            let user: f64 = f.get(11)?.parse().ok()?;
-            let sys: f64 = f.get(12)?.parse().ok()?;
-            Some((user + sys) / 100.0)
-        })
-        .unwrap_or(f64::NAN)
+struct Config {
+    size: u32,
+    samples: Option<u32>,
 }
 
-/// Child mode: `render --child THREADS FILE` prints
-/// `wall_s render_s rays peak_kib cpu_s`.
-fn child(threads: usize, file: &Path) {
-    let start = Instant::now();
-    if threads > 0 {
-        let _ = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build_global();
-    }
-    let mut lo = LoadOptions::default();
-    lo.lower.data_file_severity = Severity::Error;
-    let Ok(loaded) = load_scene(file, &lo) else {
-        println!("NaN NaN 0 0 NaN");
-        return;
-    };
-    let opts = RenderOptions {
-        resolution: Some((512, 512)),
-        ..Default::default()
-    };
-    match render(&loaded.scene, &opts, &NoProgress) {
-        Ok(r) => println!(
-            "{} {} {} {} {}",
-            start.elapsed().as_secs_f64(),
-            r.seconds,
-            r.stats.total_rays(),
-            peak_rss_kib(),
-            cpu_seconds()
-        ),
-        Err(_) => println!("NaN NaN 0 0 NaN"),
-    }
-}
-
-struct Run {
-    wall: f64,
-    rays: u64,
-    kib: u64,
-    cpu: f64,
-}
-
-fn run(threads: usize, file: &Path, repeats: usize) -> Run {
-    let exe = std::env::current_exe().expect("current exe");
-    let mut best = Run {
-        wall: f64::INFINITY,
-        rays: 0,
-        kib: 0,
-        cpu: f64::NAN,
-    };
-    for _ in 0..repeats {
-        let out = Command::new(&exe)
-            .args(["--child", &threads.to_string()])
-            .arg(file)
-            .output()
-            .expect("run child");
-        let text = String::from_utf8_lossy(&out.stdout);
-        let v: Vec<&str> = text.split_whitespace().collect();
-        let wall: f64 = v.first().and_then(|s| s.parse().ok()).unwrap_or(f64::NAN);
-        if wall < best.wall {
-            best = Run {
-                wall,
-                rays: v.get(2).and_then(|s| s.parse().ok()).unwrap_or(0),
-                kib: v.get(3).and_then(|s| s.parse().ok()).unwrap_or(0),
-                cpu: v.get(4).and_then(|s| s.parse().ok()).unwrap_or(f64::NAN),
-            };
+impl Config {
+    fn label(&self) -> String {
+        match self.samples {
+            Some(s) => format!("{}² -S {s}", self.size),
+            None => format!("{}²", self.size),
         }
     }
-    best
 }
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    if args.len() >= 4 && args[1] == "--child" {
-        child(args[2].parse().unwrap_or(0), Path::new(&args[3]));
-        return;
-    }
-    let spd = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/corpus/spd");
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    println!("tracer benchmark: 512×512, {cores} cores; best of 3, wall time including loading");
-    println!(
-        "  {:8} {:>9} {:>7} {:>8} {:>9} {:>8} | {:>9} {:>7} | {:>9} {:>7}",
-        "scene",
-        "wall s",
-        "CPU s",
-        "Mrays",
-        "Mrays/s",
-        "MiB",
-        "1 thread",
-        "scale",
-        "original",
-        "faster"
-    );
-    for (name, original) in [
-        ("balls", 4.1),
-        ("teapot", 0.19 * 4.0),
-        ("tetra", 0.07 * 4.0),
-        ("gears", 0.72 * 4.0),
-    ] {
-        let file = spd.join(format!("{name}.ray"));
-        if !file.exists() {
-            println!("  {name}: missing ({})", file.display());
-            continue;
-        }
-        let all = run(0, &file, 3);
-        let one = run(1, &file, 1);
-        println!(
-            "  {name:8} {:9.3} {:7.2} {:8.2} {:9.2} {:8.1} | {:9.3} {:6.2}x | {:9.2} {:6.1}x",
-            all.wall,
-            all.cpu,
-            all.rays as f64 / 1e6,
-            all.rays as f64 / all.wall / 1e6,
-            all.kib as f64 / 1024.0,
-            one.wall,
-            one.wall / all.wall,
-            original,
-            original / all.wall
+    let quick = args.iter().any(|a| a == "--quick");
+    let runs: usize = args
+        .iter()
+        .position(|a| a == "--runs")
+        .and_then(|i| args.get(i + 1))
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(if quick { 2 } else { 3 });
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    // `--ours PATH`: another build of ours (e.g. the release binary, or an
+    // older one for a same-run comparison).
+    let ours = args
+        .iter()
+        .position(|a| a == "--ours")
+        .and_then(|i| args.get(i + 1))
+        .map_or_else(
+            || PathBuf::from(env!("CARGO_BIN_EXE_rayshade")),
+            PathBuf::from,
         );
+    let original = root.join("../shared/anchor/rayshade");
+    let spd = root.join("../shared/corpus/spd");
+    let data = root.join("target/bench-data/render");
+    std::fs::create_dir_all(&data).expect("bench data folder");
+    let scenes: &[&str] = if quick {
+        &["teapot", "tetra", "mount"]
+    } else {
+        &["balls", "teapot", "tetra", "gears", "mount", "rings"]
+    };
+    let mut configs = vec![Config {
+        size: 512,
+        samples: None,
+    }];
+    if !quick {
+        configs.push(Config {
+            size: 1024,
+            samples: Some(3),
+        });
     }
-    println!("  (original: rayshade 4.0.6 with the scene in grid 22 22 22; balls measured at 512×512, the others 4× their 256×256 time)");
-    println!("  (CPU s: user + system time of the best run, all threads, 10 ms resolution)");
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let load_before = uptime();
+    println!(
+        "`cargo bench --bench render{}`: {} ({cores} cores), load average before {load_before}; best of {runs} runs by wall time, ours and the original alternating.",
+        if quick { " -- --quick" } else { "" },
+        cpu_model(),
+    );
+    println!();
+    println!("| scene | size | original wall s | CPU s | MiB | ours wall s | CPU s | MiB | wall × | CPU × | ours: load | build | trace | encode | write | rest |");
+    println!("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    for cfg in &configs {
+        for name in scenes {
+            let scene = spd.join(format!("{name}.ray"));
+            let grid = grid_copy(&scene, &data);
+            let size = cfg.size.to_string();
+            let mut best_orig: Option<Measure> = None;
+            let mut best_ours: Option<(Measure, String)> = None;
+            for _ in 0..runs {
+                let mut c = Command::new(&original);
+                c.args(["-u", "-q", "-R", &size, &size]);
+                if let Some(s) = cfg.samples {
+                    c.args(["-S", &s.to_string()]);
+                }
+                c.arg("-O").arg(data.join(format!("{name}.orig.mtv")));
+                c.arg(&grid).current_dir(&data);
+                if let Some((m, _)) = measure(c, false) {
+                    if best_orig.map_or(true, |b| m.wall < b.wall) {
+                        best_orig = Some(m);
+                    }
+                }
+                let mut c = Command::new(&ours);
+                c.args(["render", "-q", "--phase-times", "-R", &size, &size]);
+                if let Some(s) = cfg.samples {
+                    c.args(["-S", &s.to_string()]);
+                }
+                c.arg("-O").arg(data.join(format!("{name}.ours.png")));
+                c.arg(&scene);
+                if let Some((m, err)) = measure(c, true) {
+                    if best_ours.as_ref().map_or(true, |b| m.wall < b.0.wall) {
+                        best_ours = Some((m, err));
+                    }
+                }
+            }
+            let (Some(o), Some((u, err))) = (best_orig, best_ours) else {
+                println!(
+                    "| {name} | {} | failed | | | | | | | | | | | | | |",
+                    cfg.label()
+                );
+                continue;
+            };
+            let ph = phases(&err);
+            let get = |k: &str| ph.iter().find(|p| p.0 == k).map_or(f64::NAN, |p| p.1);
+            let inside: f64 = ph.iter().map(|p| p.1).sum();
+            println!(
+                "| {name} | {} | {:.3} | {:.3} | {:.1} | {:.3} | {:.3} | {:.1} | **{:.2}** | **{:.2}** | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |",
+                cfg.label(),
+                o.wall,
+                o.cpu,
+                o.maxrss as f64 / 1024.0,
+                u.wall,
+                u.cpu,
+                u.maxrss as f64 / 1024.0,
+                o.wall / u.wall,
+                o.cpu / u.cpu,
+                get("load"),
+                get("build"),
+                get("trace"),
+                get("encode"),
+                get("write"),
+                u.wall - inside,
+            );
+        }
+    }
+    println!();
+    println!(
+        "Load average after: {}. × = original / ours (higher is better for us). Phases are our wall seconds in the best run; rest = wall − phases (exec, linking, thread start, exit).",
+        uptime()
+    );
 }

@@ -7,11 +7,11 @@
 //! watertight and 2-manifold by construction; vertices on a grid edge are
 //! shared through a map keyed by the edge.
 
-use std::collections::HashMap;
-
 use glam::{DVec2, DVec3};
+use rustc_hash::{FxHashMap, FxHashSet};
 
 use super::{check_cap, local_chord, Context, TessError, Tolerance};
+use crate::limits::{BLOB_GRID_POINTS_PER_TRIANGLE, MAX_BLOB_GRID_POINTS};
 use crate::proc::mesh::Mesh;
 use crate::scene::geometry::Blob;
 
@@ -79,6 +79,29 @@ fn tet_orientation(tet: [usize; 4]) -> bool {
     det > 0
 }
 
+/// The field's values on the grid's points, by point id.
+enum Field {
+    Dense(Vec<f64>),
+    /// Only the points of the balls' boxes (zero elsewhere).
+    Sparse(FxHashMap<u64, f64>),
+}
+
+impl Field {
+    fn add(&mut self, id: u64, v: f64) {
+        match self {
+            Field::Dense(f) => f[id as usize] += v,
+            Field::Sparse(f) => *f.entry(id).or_insert(0.0) += v,
+        }
+    }
+
+    fn get(&self, id: u64) -> f64 {
+        match self {
+            Field::Dense(f) => f[id as usize],
+            Field::Sparse(f) => f.get(&id).copied().unwrap_or(0.0),
+        }
+    }
+}
+
 pub(super) fn blob(b: &Blob, tol: &Tolerance, ctx: &Context) -> Result<Mesh, TessError> {
     let t = b.threshold;
     if t.is_nan() || t <= 0.0 || b.balls.is_empty() {
@@ -121,36 +144,67 @@ pub(super) fn blob(b: &Blob, tol: &Tolerance, ctx: &Context) -> Result<Mesh, Tes
     let hi = hi + DVec3::splat(h);
     let dims = ((hi - lo) / h).ceil().as_uvec3() + glam::UVec3::ONE;
     let (nx, ny, nz) = (dims.x as usize, dims.y as usize, dims.z as usize);
-    let points = nx as u64 * ny as u64 * nz as u64;
-    if points > 64_000_000 {
-        return Err(TessError::TooManyTriangles {
-            needed: estimate.max(points / 4),
-            cap: tol.max_triangles,
-        });
+    let too_many = |points: u64| TessError::TooManyTriangles {
+        needed: estimate.max(points / 4),
+        cap: tol.max_triangles,
+    };
+    // The field is zero outside the balls' boxes, so only the cells that
+    // touch a box can hold surface: a blob of small balls far apart (or one
+    // huge-strength ball among tiny ones) costs its boxes, not the box
+    // around them all. Their points are bounded by the triangle cap.
+    let boxes: Vec<[[usize; 3]; 2]> = b
+        .balls
+        .iter()
+        .map(|ball| {
+            let a = ((ball.center - DVec3::splat(ball.radius) - lo) / h)
+                .floor()
+                .max(DVec3::ZERO);
+            let c = ((ball.center + DVec3::splat(ball.radius) - lo) / h).ceil();
+            [
+                [a.x as usize, a.y as usize, a.z as usize],
+                [
+                    (c.x as usize).min(nx - 1),
+                    (c.y as usize).min(ny - 1),
+                    (c.z as usize).min(nz - 1),
+                ],
+            ]
+        })
+        .collect();
+    let box_points = boxes.iter().fold(0u64, |sum, [a, c]| {
+        let side = |k: usize| (c[k] + 1).saturating_sub(a[k]) as u64;
+        sum.saturating_add(side(0).saturating_mul(side(1)).saturating_mul(side(2)))
+    });
+    let max_points = (tol.max_triangles as u64)
+        .saturating_mul(BLOB_GRID_POINTS_PER_TRIANGLE)
+        .min(MAX_BLOB_GRID_POINTS);
+    if box_points > max_points {
+        return Err(too_many(box_points));
     }
-    let gid = |x: usize, y: usize, z: usize| (z * ny + y) * nx + x;
+    // Point ids must fit a u64 (and the grid's size a usize).
+    let points = (nx as u128) * (ny as u128) * (nz as u128);
+    if points > 1u128 << 62 {
+        return Err(too_many(u64::MAX));
+    }
+    let points = points as u64;
+    let gid = |x: usize, y: usize, z: usize| ((z * ny + y) * nx + x) as u64;
     let pos = |x: usize, y: usize, z: usize| lo + DVec3::new(x as f64, y as f64, z as f64) * h;
-    // The field on the grid, ball by ball over each ball's own box.
-    let mut field = vec![0.0f64; nx * ny * nz];
-    for ball in &b.balls {
+    // The field on the grid, ball by ball over each ball's own box: a
+    // dense array when the whole grid is within the bound, else only the
+    // points of the boxes.
+    let mut field = if points <= max_points {
+        Field::Dense(vec![0.0f64; points as usize])
+    } else {
+        Field::Sparse(FxHashMap::default())
+    };
+    for (ball, [a, c]) in b.balls.iter().zip(&boxes) {
         let rs = ball.radius * ball.radius;
-        let a = ((ball.center - DVec3::splat(ball.radius) - lo) / h)
-            .floor()
-            .max(DVec3::ZERO);
-        let c = ((ball.center + DVec3::splat(ball.radius) - lo) / h).ceil();
-        let (x0, y0, z0) = (a.x as usize, a.y as usize, a.z as usize);
-        let (x1, y1, z1) = (
-            (c.x as usize).min(nx - 1),
-            (c.y as usize).min(ny - 1),
-            (c.z as usize).min(nz - 1),
-        );
-        for z in z0..=z1 {
-            for y in y0..=y1 {
-                for x in x0..=x1 {
+        for z in a[2]..=c[2] {
+            for y in a[1]..=c[1] {
+                for x in a[0]..=c[0] {
                     let r2 = (pos(x, y, z) - ball.center).length_squared();
                     if r2 < rs {
                         let k = 1.0 - r2 / rs;
-                        field[gid(x, y, z)] += ball.strength * k * k;
+                        field.add(gid(x, y, z), ball.strength * k * k);
                     }
                 }
             }
@@ -158,13 +212,9 @@ pub(super) fn blob(b: &Blob, tol: &Tolerance, ctx: &Context) -> Result<Mesh, Tes
     }
     let orient = TETS.map(tet_orientation);
     let mut mesh = Mesh::with_source(ctx.source);
-    let mut edges: HashMap<(u32, u32), u32> = HashMap::new();
-    let mut vertex_on = |mesh: &mut Mesh, a: (usize, DVec3, f64), c: (usize, DVec3, f64)| {
-        let key = if a.0 < c.0 {
-            (a.0 as u32, c.0 as u32)
-        } else {
-            (c.0 as u32, a.0 as u32)
-        };
+    let mut edges: FxHashMap<(u64, u64), u32> = FxHashMap::default();
+    let mut vertex_on = |mesh: &mut Mesh, a: (u64, DVec3, f64), c: (u64, DVec3, f64)| {
+        let key = if a.0 < c.0 { (a.0, c.0) } else { (c.0, a.0) };
         *edges.entry(key).or_insert_with(|| {
             // Kept off the grid points so no two edge vertices coincide.
             let s = ((t - a.2) / (c.2 - a.2)).clamp(1e-4, 1.0 - 1e-4);
@@ -173,69 +223,91 @@ pub(super) fn blob(b: &Blob, tol: &Tolerance, ctx: &Context) -> Result<Mesh, Tes
             mesh.vertex(p, n, DVec2::ZERO)
         })
     };
-    for z in 0..nz - 1 {
-        for y in 0..ny - 1 {
-            for x in 0..nx - 1 {
-                let corner = |k: usize| {
-                    let (cx, cy, cz) = (x + (k & 1), y + ((k >> 1) & 1), z + ((k >> 2) & 1));
-                    let g = gid(cx, cy, cz);
-                    (g, pos(cx, cy, cz), field[g])
-                };
-                let cube: [(usize, DVec3, f64); 8] = std::array::from_fn(corner);
-                let inside_count = cube.iter().filter(|c| c.2 > t).count();
-                if inside_count == 0 || inside_count == 8 {
-                    continue;
-                }
-                for (tet, &positive) in TETS.iter().zip(&orient) {
-                    let v = tet.map(|k| cube[k]);
-                    let inside: Vec<usize> = (0..4).filter(|&k| v[k].2 > t).collect();
-                    let mut out: Vec<[u32; 3]> = Vec::with_capacity(2);
-                    match inside.len() {
-                        1 | 3 => {
-                            // The lone vertex (inside or outside), first in
-                            // an even permutation of the tetrahedron.
-                            let lone = if inside.len() == 1 {
-                                inside[0]
-                            } else {
-                                (0..4).find(|k| !inside.contains(k)).unwrap_or(0)
-                            };
-                            let p = EVEN_FIRST[lone];
-                            let tri = [
-                                vertex_on(&mut mesh, v[p[0]], v[p[1]]),
-                                vertex_on(&mut mesh, v[p[0]], v[p[2]]),
-                                vertex_on(&mut mesh, v[p[0]], v[p[3]]),
-                            ];
-                            // Faces away from an inside lone vertex.
-                            out.push(if inside.len() == 1 {
-                                tri
-                            } else {
-                                [tri[0], tri[2], tri[1]]
-                            });
-                        }
-                        2 => {
-                            let p = EVEN_PAIR[pair_index(inside[0], inside[1])];
-                            let e02 = vertex_on(&mut mesh, v[p[0]], v[p[2]]);
-                            let e03 = vertex_on(&mut mesh, v[p[0]], v[p[3]]);
-                            let e13 = vertex_on(&mut mesh, v[p[1]], v[p[3]]);
-                            let e12 = vertex_on(&mut mesh, v[p[1]], v[p[2]]);
-                            out.push([e02, e03, e13]);
-                            out.push([e02, e13, e12]);
-                        }
-                        _ => {}
-                    }
-                    for tri in out {
-                        if positive {
-                            mesh.tri(tri[0], tri[1], tri[2]);
-                        } else {
-                            mesh.tri(tri[0], tri[2], tri[1]);
-                        }
-                    }
-                }
-                if mesh.triangles.len() > tol.max_triangles {
-                    return Err(TessError::TooManyTriangles {
-                        needed: mesh.triangles.len() as u64,
-                        cap: tol.max_triangles,
+    let dense = matches!(field, Field::Dense(_));
+    // Marches one cell (its corner with the smallest coordinates).
+    let mut march = |x: usize, y: usize, z: usize, mesh: &mut Mesh| -> Result<(), TessError> {
+        let corner = |k: usize| {
+            let (cx, cy, cz) = (x + (k & 1), y + ((k >> 1) & 1), z + ((k >> 2) & 1));
+            let g = gid(cx, cy, cz);
+            (g, pos(cx, cy, cz), field.get(g))
+        };
+        let cube: [(u64, DVec3, f64); 8] = std::array::from_fn(corner);
+        let inside_count = cube.iter().filter(|c| c.2 > t).count();
+        if inside_count == 0 || inside_count == 8 {
+            return Ok(());
+        }
+        for (tet, &positive) in TETS.iter().zip(&orient) {
+            let v = tet.map(|k| cube[k]);
+            let inside: Vec<usize> = (0..4).filter(|&k| v[k].2 > t).collect();
+            let mut out: Vec<[u32; 3]> = Vec::with_capacity(2);
+            match inside.len() {
+                1 | 3 => {
+                    // The lone vertex (inside or outside), first in
+                    // an even permutation of the tetrahedron.
+                    let lone = if inside.len() == 1 {
+                        inside[0]
+                    } else {
+                        (0..4).find(|k| !inside.contains(k)).unwrap_or(0)
+                    };
+                    let p = EVEN_FIRST[lone];
+                    let tri = [
+                        vertex_on(mesh, v[p[0]], v[p[1]]),
+                        vertex_on(mesh, v[p[0]], v[p[2]]),
+                        vertex_on(mesh, v[p[0]], v[p[3]]),
+                    ];
+                    // Faces away from an inside lone vertex.
+                    out.push(if inside.len() == 1 {
+                        tri
+                    } else {
+                        [tri[0], tri[2], tri[1]]
                     });
+                }
+                2 => {
+                    let p = EVEN_PAIR[pair_index(inside[0], inside[1])];
+                    let e02 = vertex_on(mesh, v[p[0]], v[p[2]]);
+                    let e03 = vertex_on(mesh, v[p[0]], v[p[3]]);
+                    let e13 = vertex_on(mesh, v[p[1]], v[p[3]]);
+                    let e12 = vertex_on(mesh, v[p[1]], v[p[2]]);
+                    out.push([e02, e03, e13]);
+                    out.push([e02, e13, e12]);
+                }
+                _ => {}
+            }
+            for tri in out {
+                if positive {
+                    mesh.tri(tri[0], tri[1], tri[2]);
+                } else {
+                    mesh.tri(tri[0], tri[2], tri[1]);
+                }
+            }
+        }
+        if mesh.triangles.len() > tol.max_triangles {
+            return Err(TessError::TooManyTriangles {
+                needed: mesh.triangles.len() as u64,
+                cap: tol.max_triangles,
+            });
+        }
+        Ok(())
+    };
+    if dense {
+        for z in 0..nz - 1 {
+            for y in 0..ny - 1 {
+                for x in 0..nx - 1 {
+                    march(x, y, z, &mut mesh)?;
+                }
+            }
+        }
+    } else {
+        // The cells touching each box, each once.
+        let mut done: FxHashSet<u64> = FxHashSet::default();
+        for [a, c] in &boxes {
+            for z in a[2].saturating_sub(1)..(c[2] + 1).min(nz - 1) {
+                for y in a[1].saturating_sub(1)..(c[1] + 1).min(ny - 1) {
+                    for x in a[0].saturating_sub(1)..(c[0] + 1).min(nx - 1) {
+                        if done.insert(gid(x, y, z)) {
+                            march(x, y, z, &mut mesh)?;
+                        }
+                    }
                 }
             }
         }

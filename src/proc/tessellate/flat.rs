@@ -79,40 +79,77 @@ pub fn disc_from_ring(center: DVec3, n: DVec3, radius: f64, ring: &[DVec3], ctx:
     mesh
 }
 
+/// Grid steps per side of a plane laid out for baking.
+const PLANE_GRID: usize = 32;
+
 /// An infinite plane as a square around the part of the scene it can be
 /// seen with; returns the mesh and the square's half-size.
 pub(super) fn plane(point: DVec3, normal: DVec3, ctx: &Context) -> (Mesh, f64) {
     let n = normalize_like_reference(normal).0;
     let (u, v) = coordsys(n);
-    let (center, half) = match ctx.plane_bounds.filter(|b| !b.is_empty()) {
-        Some(b) => {
-            let c = b.center();
-            let c = c - n * (c - point).dot(n);
+    let cut = ctx.plane_cut.filter(|c| !c.bounds.is_empty());
+    // The grid is centred on the eye's foot, the plain square on the
+    // bounds' centre.
+    let eye = cut
+        .and_then(|c| c.eye)
+        .map(|e| (e - n * (e - point).dot(n), (e - point).dot(n).abs()));
+    let (center, half) = match cut {
+        Some(c) => {
+            let b = c.bounds;
+            let center = match eye {
+                Some((foot, _)) => foot,
+                None => b.center() - n * (b.center() - point).dot(n),
+            };
             let half = b
                 .corners()
                 .iter()
                 .map(|&k| {
-                    let d = k - c;
+                    let d = k - center;
                     d.dot(u).abs().max(d.dot(v).abs())
                 })
                 .fold(0.0f64, f64::max);
             // A margin, and never a point-sized plane.
-            (c, (half * 1.1).max(b.size().length() * 0.05).max(1e-3))
+            (center, (half * 1.1).max(b.size().length() * 0.05).max(1e-3))
         }
         None => (point, 100.0),
     };
     let mut mesh = Mesh::with_source(ctx.source);
-    let corners = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)];
-    let idx: Vec<u32> = corners
-        .iter()
-        .map(|&(a, b)| {
-            let p = center + u * (a * half) + v * (b * half);
-            let w = p - point;
-            mesh.vertex(p, n, DVec2::new(w.dot(u), w.dot(v)))
-        })
-        .collect();
-    mesh.tri(idx[0], idx[1], idx[2]);
-    mesh.tri(idx[0], idx[2], idx[3]);
+    // Offsets along u and v from the centre: equal angles seen from the
+    // eye at height h (h·tan θ), or just the two corners.
+    let steps: Vec<f64> = match eye {
+        Some((_, h)) if h > half * 1e-6 => {
+            let max = (half / h).atan();
+            (0..=PLANE_GRID)
+                .map(|i| h * (max * (2.0 * i as f64 / PLANE_GRID as f64 - 1.0)).tan())
+                .collect()
+        }
+        Some(_) => (0..=PLANE_GRID)
+            .map(|i| half * (2.0 * i as f64 / PLANE_GRID as f64 - 1.0))
+            .collect(),
+        None => vec![-half, half],
+    };
+    let grid = eye.is_some();
+    let k = steps.len();
+    let mut idx = Vec::with_capacity(k * k);
+    for (j, &b) in steps.iter().enumerate() {
+        for (i, &a) in steps.iter().enumerate() {
+            let p = center + u * a + v * b;
+            let uv = if grid {
+                DVec2::new(i as f64, j as f64) / (k - 1) as f64
+            } else {
+                let w = p - point;
+                DVec2::new(w.dot(u), w.dot(v))
+            };
+            idx.push(mesh.vertex(p, n, uv));
+        }
+    }
+    for j in 0..k - 1 {
+        for i in 0..k - 1 {
+            let c = [(i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1)].map(|(x, y)| idx[y * k + x]);
+            mesh.tri(c[0], c[1], c[2]);
+            mesh.tri(c[0], c[2], c[3]);
+        }
+    }
     (mesh, half)
 }
 

@@ -2,71 +2,11 @@
 //! displaced in z, two flat triangles per cell, cells with a missing
 //! sample (≤ −1000) left out.
 
-use std::path::Path;
-
 use glam::{DVec2, DVec3};
 
 use super::{check_cap, Context, TessError, TessNote, Tolerance};
+use crate::proc::heightfield::HeightField;
 use crate::proc::mesh::Mesh;
-
-/// The samples of a height field file.
-#[derive(Clone, Debug, PartialEq)]
-pub struct HeightField {
-    /// Samples per side (≥ 2).
-    pub n: usize,
-    /// Row by row: `data[y * n + x]`.
-    pub data: Vec<f32>,
-}
-
-impl HeightField {
-    pub fn missing(h: f32) -> bool {
-        h <= -1000.0
-    }
-
-    pub fn at(&self, x: usize, y: usize) -> f32 {
-        self.data[y * self.n + x]
-    }
-}
-
-/// Reads the binary file: one 32-bit integer N, then N·N 32-bit floats.
-/// The byte order is the one whose N matches the file size.
-pub fn read_heightfield(path: &Path) -> Result<HeightField, String> {
-    let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    parse_heightfield(&bytes)
-}
-
-/// [`read_heightfield`] on bytes in memory.
-pub fn parse_heightfield(bytes: &[u8]) -> Result<HeightField, String> {
-    if bytes.len() < 4 {
-        return Err("the file is shorter than its size field".into());
-    }
-    let head = [bytes[0], bytes[1], bytes[2], bytes[3]];
-    let fits = |n: i64| n >= 2 && 4 + 4 * (n as u128) * (n as u128) == bytes.len() as u128;
-    let le = i32::from_le_bytes(head) as i64;
-    let be = i32::from_be_bytes(head) as i64;
-    let (n, little) = if fits(le) {
-        (le as usize, true)
-    } else if fits(be) {
-        (be as usize, false)
-    } else {
-        return Err(format!(
-            "{} bytes do not hold N×N samples for N = {le} (little-endian) or {be} (big-endian)",
-            bytes.len()
-        ));
-    };
-    let data = bytes[4..]
-        .chunks_exact(4)
-        .map(|c| {
-            let a = [c[0], c[1], c[2], c[3]];
-            if little {
-                f32::from_le_bytes(a)
-            } else {
-                f32::from_be_bytes(a)
-            }
-        })
-        .collect();
-    Ok(HeightField { n, data })
-}
 
 pub(super) fn mesh(
     f: &HeightField,
@@ -109,37 +49,4 @@ pub(super) fn mesh(
         cells: skipped,
     });
     Ok((mesh, note))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn file(n: i32, data: &[f32], little: bool) -> Vec<u8> {
-        let mut b = if little {
-            n.to_le_bytes()
-        } else {
-            n.to_be_bytes()
-        }
-        .to_vec();
-        for d in data {
-            b.extend(if little {
-                d.to_le_bytes()
-            } else {
-                d.to_be_bytes()
-            });
-        }
-        b
-    }
-
-    #[test]
-    fn reads_both_byte_orders() {
-        let d = [0.0, 1.0, 2.0, 3.0];
-        for little in [true, false] {
-            let h = parse_heightfield(&file(2, &d, little)).unwrap();
-            assert_eq!(h.n, 2);
-            assert_eq!(h.at(1, 1), 3.0);
-        }
-        assert!(parse_heightfield(&file(3, &d, true)).is_err());
-    }
 }

@@ -12,6 +12,7 @@
 //! outward; normals are the analytic ones and uvs follow rayshade's inverse
 //! mapping (§17.11), so textures line up.
 
+mod arrangement;
 mod blob;
 mod flat;
 mod heightfield;
@@ -27,7 +28,6 @@ use crate::scene::NodeKind;
 
 pub use blob::blob_field;
 pub use flat::triangle_vertices;
-pub use heightfield::{read_heightfield, HeightField};
 pub use poly::{poly_into, triangulate_polygon};
 pub use quadric::canonical_frame;
 
@@ -56,7 +56,7 @@ impl Default for Tolerance {
         Tolerance {
             chord: Chord::Relative(0.002),
             angle_degrees: 15.0,
-            max_triangles: 1_000_000,
+            max_triangles: crate::limits::MAX_TRIANGLES,
         }
     }
 }
@@ -107,11 +107,25 @@ pub struct Context {
     /// World units per local unit (the largest stretch of the transforms
     /// above the primitive), so an absolute tolerance holds in the world.
     pub scale: f64,
-    /// Bounds, in the primitive's own coordinates, that an infinite plane
-    /// is cut to (the scene's bounded geometry seen from the plane's frame).
-    pub plane_bounds: Option<Aabb>,
+    /// What an infinite plane is cut to.
+    pub plane_cut: Option<PlaneCut>,
     /// Provenance given to every triangle.
     pub source: Provenance,
+}
+
+/// How an infinite plane becomes a square, in the primitive's own
+/// coordinates.
+#[derive(Clone, Copy, Debug)]
+pub struct PlaneCut {
+    /// What the square covers (the scene's bounded geometry, and the eye
+    /// with room around it).
+    pub bounds: Aabb,
+    /// With the eye: the square is a grid around the eye's foot on the
+    /// plane, in equal steps of the angle seen from the eye, its uvs the
+    /// grid's parameters, so that a texture baked over it has its texels
+    /// where the camera sees detail (near the eye) rather than spread
+    /// evenly up to the horizon. Without: two triangles.
+    pub eye: Option<DVec3>,
 }
 
 /// Why a primitive was not tessellated.
@@ -145,6 +159,9 @@ pub enum TessNote {
     SelfIntersectingPolygon,
     /// A polygon with repeated or collinear vertices only.
     DegeneratePolygon,
+    /// A polygon whose crossings could not be resolved exactly: its
+    /// triangles were cut by ear clipping and only approximate it.
+    ApproximatePolygon,
     /// Height field samples marked missing (≤ −1000), and the cells left out.
     MissingSamples { samples: usize, cells: usize },
     /// An infinite plane cut to a square of this half-size.
@@ -214,7 +231,8 @@ pub fn tessellate(
             let path = h.file.resolved.as_ref().ok_or_else(|| {
                 TessError::HeightField(format!("file `{}` not found", h.file.written))
             })?;
-            let field = read_heightfield(path).map_err(TessError::HeightField)?;
+            let field = crate::proc::heightfield::read(path)
+                .map_err(|e| TessError::HeightField(e.to_string()))?;
             let (m, note) = heightfield::mesh(&field, tol, ctx)?;
             notes.extend(note);
             (m, false)

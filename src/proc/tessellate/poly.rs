@@ -1,14 +1,18 @@
 //! Polygons, concave ones included: convex ones as a fan, simple concave
 //! ones by ear clipping, anything harder (self-intersecting, repeated or
-//! near-touching vertices) by spade's constrained Delaunay triangulation
-//! filtered with rayshade's non-zero winding rule.
+//! near-touching vertices) by the constrained Delaunay triangulation of
+//! their arrangement filtered with rayshade's non-zero winding rule
+//! (`arrangement.rs`); what that refuses (past its limits, or too tangled
+//! to resolve on its grid) by ear clipping that never fails, reported as
+//! approximate.
 
 use glam::{DVec2, DVec3};
 use smallvec::SmallVec;
-use spade::{ConstrainedDelaunayTriangulation, Point2, Triangulation};
 
+use super::arrangement::{triangulate_arrangement, Refusal};
 use super::flat::coordsys;
 use super::{Context, TessError, TessNote};
+use crate::limits::MAX_POLYGON_EDGE_PAIRS;
 use crate::proc::mesh::{Mesh, MeshAppender, Provenance};
 use crate::scene::transform::normalize_like_reference;
 
@@ -26,25 +30,6 @@ pub fn newell_normal(v: &[DVec3]) -> DVec3 {
         prev = cur;
     }
     n
-}
-
-/// The winding number of a closed 2-D loop around a point.
-fn winding(loop2: &[DVec2], p: DVec2) -> i32 {
-    let mut w = 0;
-    let n = loop2.len();
-    for i in 0..n {
-        let a = loop2[i];
-        let b = loop2[(i + 1) % n];
-        let cross = (b - a).perp_dot(p - a);
-        if a.y <= p.y {
-            if b.y > p.y && cross > 0.0 {
-                w += 1;
-            }
-        } else if b.y <= p.y && cross < 0.0 {
-            w -= 1;
-        }
-    }
-    w
 }
 
 /// The fan of a strictly convex, counter-clockwise loop (no reflex corner,
@@ -341,20 +326,26 @@ fn ear_clip(p: &[DVec2]) -> Option<Vec<[u32; 3]>> {
 
 /// The result of triangulating a polygon in its plane.
 pub struct PolyTriangulation {
-    /// 3-D points: the polygon's vertices, then any points added where
-    /// edges cross.
+    /// 3-D points: the polygon's vertices (index `i` is vertex `i`), then
+    /// any points added where edges cross.
     pub points: Vec<DVec3>,
     /// Counter-clockwise seen from `normal`.
     pub triangles: Vec<[u32; 3]>,
     pub normal: DVec3,
     pub self_intersecting: bool,
+    /// The triangles only approximate the polygon's area: its arrangement
+    /// could not be triangulated exactly (see [`Refusal`]), so ears were
+    /// clipped regardless of crossings.
+    pub approximate: Option<Refusal>,
 }
 
 /// Triangulates a planar polygon (non-zero winding rule). `None` for a
 /// degenerate one (no area).
 pub fn triangulate_polygon(v: &[DVec3]) -> Option<PolyTriangulation> {
     let (n, len) = normalize_like_reference(newell_normal(v));
-    if len == 0.0 || v.len() < 3 {
+    // A vertex not finite (an OBJ may say `nan`), or so huge that the
+    // normal overflows: no plane, no area.
+    if !(len > 0.0 && n.is_finite()) || v.len() < 3 || !v.iter().all(|p| p.is_finite()) {
         return None;
     }
     if v.len() == 3 {
@@ -363,6 +354,7 @@ pub fn triangulate_polygon(v: &[DVec3]) -> Option<PolyTriangulation> {
             triangles: vec![[0, 1, 2]],
             normal: n,
             self_intersecting: false,
+            approximate: None,
         });
     }
     let (u, w) = coordsys(n);
@@ -379,80 +371,116 @@ pub fn triangulate_polygon(v: &[DVec3]) -> Option<PolyTriangulation> {
             triangles,
             normal: n,
             self_intersecting: false,
+            approximate: None,
         });
     }
-    cdt_triangulation(v, &flat, origin, (u, w), n)
+    match cdt_triangulation(v, &flat, origin, (u, w), n) {
+        Ok(t) => Some(t),
+        Err(Refusal::Degenerate) => None,
+        Err(why) => Some(PolyTriangulation {
+            points: v.to_vec(),
+            triangles: ear_clip_forced(&flat),
+            normal: n,
+            self_intersecting: true,
+            approximate: Some(why),
+        }),
+    }
 }
 
-/// The general path: spade's constrained Delaunay triangulation of the
-/// loop `flat` (the polygon `v` in the frame `origin`, `u`, `w`), its
-/// triangles kept by the non-zero winding rule.
+/// The general path: the constrained Delaunay triangulation of the loop
+/// `flat`'s arrangement (the polygon `v` in the frame `origin`, `u`, `w`),
+/// its triangles kept by the non-zero winding rule.
 fn cdt_triangulation(
     v: &[DVec3],
     flat: &[DVec2],
     origin: DVec3,
     (u, w): (DVec3, DVec3),
     n: DVec3,
-) -> Option<PolyTriangulation> {
-    let mut cdt = ConstrainedDelaunayTriangulation::<Point2<f64>>::new();
-    let mut handles = Vec::with_capacity(v.len());
-    for q in flat {
-        match cdt.insert(Point2::new(q.x, q.y)) {
-            Ok(h) => handles.push(h),
-            // Not finite or too large for the exact predicates.
-            Err(_) => return None,
-        }
-    }
-    let unique = cdt.num_vertices();
-    for i in 0..handles.len() {
-        let (a, b) = (handles[i], handles[(i + 1) % handles.len()]);
-        if a != b {
-            cdt.add_constraint_and_split(a, b, |p| p);
-        }
-    }
-    let self_intersecting = cdt.num_vertices() > unique;
-    // spade numbers vertices in insertion order; repeated points map to the
-    // first one, added crossing points come after.
-    let mut points: Vec<DVec3> = Vec::with_capacity(cdt.num_vertices());
-    let mut first_of = vec![usize::MAX; cdt.num_vertices()];
-    for (i, h) in handles.iter().enumerate() {
-        if first_of[h.index()] == usize::MAX {
-            first_of[h.index()] = i;
-        }
-    }
-    for vh in cdt.vertices() {
-        let i = vh.fix().index();
-        points.push(match first_of.get(i) {
-            Some(&k) if k != usize::MAX => v[k],
-            _ => {
-                let p = vh.position();
-                origin + u * p.x + w * p.y
+) -> Result<PolyTriangulation, Refusal> {
+    let a = triangulate_arrangement(flat)?;
+    // The polygon's vertices keep their indices (a repeated vertex maps to
+    // its first), the crossings come after them.
+    let mut points = v.to_vec();
+    let index: Vec<u32> = a
+        .points
+        .iter()
+        .map(|&(p, corner)| match corner {
+            Some(k) => k as u32,
+            None => {
+                points.push(origin + u * p.x + w * p.y);
+                points.len() as u32 - 1
             }
-        });
-    }
-    let mut triangles = Vec::new();
-    for f in cdt.inner_faces() {
-        let vs = f.vertices();
-        let q = vs.map(|x| {
-            let p = x.position();
-            DVec2::new(p.x, p.y)
-        });
-        let centroid = (q[0] + q[1] + q[2]) / 3.0;
-        if winding(flat, centroid) == 0 {
-            continue;
-        }
-        let mut t = vs.map(|x| x.fix().index() as u32);
-        if (q[1] - q[0]).perp_dot(q[2] - q[0]) < 0.0 {
-            t.swap(1, 2);
-        }
-        triangles.push(t);
-    }
-    Some(PolyTriangulation {
+        })
+        .collect();
+    let triangles = a
+        .triangles
+        .iter()
+        .map(|t| t.map(|i| index[i as usize]))
+        .collect();
+    Ok(PolyTriangulation {
         points,
         triangles,
         normal: n,
-        self_intersecting,
+        self_intersecting: a.crossings > 0,
+        approximate: None,
     })
+}
+
+/// Ear clipping for the loops the arrangement refused: it never fails.
+/// Ears are cut as [`ear_clip`] cuts them (a convex corner whose triangle
+/// holds no other corner); when none is left, or after
+/// [`MAX_POLYGON_EDGE_PAIRS`] corner tests, the rest of the loop is cut as
+/// a fan. Each triangle is turned counter-clockwise. Where edges cross,
+/// triangles overlap or leave gaps: the result is approximate.
+fn ear_clip_forced(p: &[DVec2]) -> Vec<[u32; 3]> {
+    let n = p.len();
+    let mut next: Vec<usize> = (1..=n).collect();
+    next[n - 1] = 0;
+    let mut prev: Vec<usize> = (0..n).map(|i| (i + n - 1) % n).collect();
+    let mut triangles = Vec::with_capacity(n.saturating_sub(2));
+    let mut push = |t: [usize; 3]| {
+        let [a, b, c] = t;
+        let t = if orient(p[a], p[b], p[c]) < 0.0 {
+            [a, c, b]
+        } else {
+            t
+        };
+        triangles.push(t.map(|i| i as u32));
+    };
+    let (mut left, mut i, mut idle, mut work) = (n, 0usize, 0usize, 0usize);
+    while left > 3 {
+        if idle > left || work > MAX_POLYGON_EDGE_PAIRS {
+            break;
+        }
+        let (a, c) = (prev[i], next[i]);
+        let (pa, pb, pc) = (p[a], p[i], p[c]);
+        let mut ear = orient(pa, pb, pc) > 0.0;
+        let mut k = next[c];
+        while ear && k != a {
+            work += 1;
+            let q = p[k];
+            ear = !(orient(pa, pb, q) > 0.0 && orient(pb, pc, q) > 0.0 && orient(pc, pa, q) > 0.0);
+            k = next[k];
+        }
+        if !ear {
+            i = c;
+            idle += 1;
+            continue;
+        }
+        push([a, i, c]);
+        next[a] = c;
+        prev[c] = a;
+        left -= 1;
+        idle = 0;
+        i = a;
+    }
+    // What is left, as a fan from the current corner.
+    let mut k = next[i];
+    while next[k] != i {
+        push([i, k, next[k]]);
+        k = next[k];
+    }
+    triangles
 }
 
 /// A polygon mesh: flat, Newell normal, uv = (x, y) as rayshade maps it.
@@ -482,6 +510,9 @@ pub fn poly_into(v: &[DVec3], source: Provenance, out: &mut MeshAppender) -> Opt
         &t.triangles,
         source,
     );
+    if t.approximate.is_some() {
+        return Some(TessNote::ApproximatePolygon);
+    }
     t.self_intersecting
         .then_some(TessNote::SelfIntersectingPolygon)
 }
@@ -496,7 +527,7 @@ fn convex_into(v: &[DVec3], source: Provenance, out: &mut MeshAppender) -> bool 
         return false;
     }
     let (n, len) = normalize_like_reference(newell_normal(v));
-    if len == 0.0 {
+    if !(len > 0.0 && n.is_finite()) {
         return false;
     }
     let mut triangles: SmallVec<[[u32; 3]; SMALL]> = SmallVec::new();
@@ -524,6 +555,25 @@ fn convex_into(v: &[DVec3], source: Provenance, out: &mut MeshAppender) -> bool 
 #[cfg(test)]
 mod convex_tests {
     use super::*;
+
+    /// The winding number of a closed loop around a point.
+    fn winding(loop2: &[DVec2], p: DVec2) -> i32 {
+        let mut w = 0;
+        let n = loop2.len();
+        for i in 0..n {
+            let a = loop2[i];
+            let b = loop2[(i + 1) % n];
+            let cross = (b - a).perp_dot(p - a);
+            if a.y <= p.y {
+                if b.y > p.y && cross > 0.0 {
+                    w += 1;
+                }
+            } else if b.y <= p.y && cross < 0.0 {
+                w -= 1;
+            }
+        }
+        w
+    }
 
     /// Checks an ear clipping of `p` against the constrained Delaunay
     /// path: every triangle counter-clockwise and inside the polygon, and

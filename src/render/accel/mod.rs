@@ -68,6 +68,7 @@ impl Hit {
 }
 
 /// Statistics indices of the packed kinds (`Prim::kind_index`).
+const SPHERE: usize = 0;
 const TRIANGLE: usize = 8;
 const POLYGON: usize = 9;
 
@@ -418,6 +419,14 @@ impl World {
                 };
                 ctx.stats.prim_hits[TRIANGLE] += 1;
                 Some((t, st, false))
+            }
+            Fast::Sphere(j) => {
+                ctx.stats.prim_tests[SPHERE] += 1;
+                let Some(t) = a.spheres[j as usize].intersect(ray, tmin, *cur) else {
+                    return false;
+                };
+                ctx.stats.prim_hits[SPHERE] += 1;
+                Some((t, [0.0; 3], true))
             }
             Fast::Polygon(j) => {
                 ctx.stats.prim_tests[POLYGON] += 1;

@@ -4,6 +4,7 @@
 use glam::DVec3;
 
 use super::{Geometry, Uv};
+use crate::proc::heightfield::HeightField;
 use crate::render::math::*;
 
 const BLOCK: i32 = 16;
@@ -37,46 +38,18 @@ struct State {
     zmax: f64,
 }
 
-#[derive(Debug)]
-pub enum HfError {
-    Short,
-    BadSize(i32),
-}
-
 impl Heightfield {
-    /// Reads the reference's raw format: a native `int` n, then n·n native
-    /// `f32` (little-endian here), row by row.
-    pub fn from_bytes(bytes: &[u8]) -> Result<Heightfield, HfError> {
-        if bytes.len() < 4 {
-            return Err(HfError::Short);
-        }
-        let n = i32::from_le_bytes([bytes[0], bytes[1], bytes[2], bytes[3]]);
-        if !(2..=65536).contains(&n) {
-            return Err(HfError::BadSize(n));
-        }
-        let n = n as usize;
-        let need = 4 + n * n * 4;
-        if bytes.len() < need {
-            return Err(HfError::Short);
-        }
-        let mut data = Vec::with_capacity(n * n);
-        let (mut minz, mut maxz) = (0.0f32, 0.0f32);
-        for i in 0..n * n {
-            let o = 4 + 4 * i;
-            let mut v = f32::from_le_bytes([bytes[o], bytes[o + 1], bytes[o + 2], bytes[o + 3]]);
-            if v <= -1000.0 {
-                v = -1000.0;
-            } else {
-                if v < minz {
-                    minz = v;
-                }
-                if v > maxz {
-                    maxz = v;
-                }
-            }
-            data.push(v);
-        }
-        Ok(Heightfield::build(n, data, minz as f64, maxz as f64))
+    /// The traversal structure of a field read by
+    /// [`crate::proc::heightfield`]. Missing samples (≤ −1000) become
+    /// exactly −1000, as the reference stores them.
+    pub fn new(field: &HeightField) -> Heightfield {
+        let (minz, maxz) = crate::proc::bounds::z_range(field);
+        let data = field
+            .data
+            .iter()
+            .map(|&v| if HeightField::missing(v) { -1000.0 } else { v })
+            .collect();
+        Heightfield::build(field.n, data, minz, maxz)
     }
 
     fn build(n: usize, data: Vec<f32>, minz: f64, maxz: f64) -> Heightfield {

@@ -3,6 +3,8 @@
 
 use std::path::Path;
 
+use crate::limits::checked_image_len;
+
 /// An 8-bit image, rows top to bottom.
 #[derive(Clone, Debug)]
 pub struct Image {
@@ -45,8 +47,9 @@ pub fn parse_mtv(bytes: &[u8]) -> Result<Image, String> {
     if w == 0 || h == 0 {
         return Err("empty image".into());
     }
+    let len = checked_image_len(w, h, 3)?;
     let data = &bytes[nl + 1..];
-    if data.len() < w * h * 3 {
+    if data.len() < len {
         return Err(format!(
             "short image data: {} bytes for {w}×{h}",
             data.len()
@@ -56,7 +59,7 @@ pub fn parse_mtv(bytes: &[u8]) -> Result<Image, String> {
         w,
         h,
         channels: 3,
-        data: data[..w * h * 3].to_vec(),
+        data: data[..len].to_vec(),
     })
 }
 
@@ -64,6 +67,8 @@ fn load_png(bytes: &[u8]) -> Result<Image, String> {
     let mut dec = png::Decoder::new(std::io::Cursor::new(bytes));
     dec.set_transformations(png::Transformations::normalize_to_color8());
     let mut reader = dec.read_info().map_err(|e| e.to_string())?;
+    let (w, h) = reader.info().size();
+    checked_image_len(w as usize, h as usize, 4)?;
     let size = reader.output_buffer_size().ok_or("image too large")?;
     let mut buf = vec![0; size];
     let info = reader.next_frame(&mut buf).map_err(|e| e.to_string())?;

@@ -1,5 +1,6 @@
 //! Textures (EXACT.md §6.5–§6.10), compiled from the scene model.
 
+pub mod bake;
 pub mod image;
 pub mod noise;
 
@@ -285,9 +286,7 @@ impl Tex {
         let noise = env.noise;
         match &self.kind {
             TexKind::Checker(s2) => {
-                let f = |x: f64| (if x > 0.0 { x } else { 1.0 - x }) as i32;
-                let (ix, iy, iz) = (f(p.x), f(p.y), f(p.z));
-                if (ix.wrapping_add(iy).wrapping_add(iz)) % 2 != 0 {
+                if crate::scene::texture::checker_is_odd(p) {
                     *surf = *s2;
                 }
             }

@@ -4,9 +4,7 @@
 use super::driver::Pp;
 use super::lex::{self, Kind, Texts, Tok};
 use crate::diagnostic::{codes, Diagnostic};
-
-/// Nesting limit for parentheses and unary operators.
-const MAX_DEPTH: u32 = 256;
+use crate::limits::MAX_CONDITION_DEPTH as MAX_DEPTH;
 
 /// An evaluation error: message and the index of the token it is about.
 type Error = (String, Option<usize>);

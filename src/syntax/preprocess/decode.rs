@@ -1,13 +1,11 @@
 //! Turning a file's bytes into text: UTF-8, else Latin-1, and binary
 //! detection.
 
+use crate::limits::MAX_FILE_LEN;
 use crate::span::SharedText;
 
 /// How much of the start of a file is inspected for binary content.
 const SNIFF_LEN: usize = 8 * 1024;
-
-/// Files longer than this cannot be addressed by the `u32` offsets of spans.
-pub(super) const MAX_FILE_LEN: usize = u32::MAX as usize / 2;
 
 /// A decoded file.
 #[derive(Clone, Debug)]

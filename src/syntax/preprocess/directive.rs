@@ -8,10 +8,11 @@ use std::sync::Arc;
 use memchr::memmem;
 
 use super::decode::decode;
-use super::driver::{decode_diagnostic, normalize, Cond, Pp, MAX_INCLUDES, MAX_INCLUDE_DEPTH};
+use super::driver::{decode_diagnostic, normalize, Cond, Pp};
 use super::lex::{self, is_blank, lex_one, Kind, Texts, Tok, PASTE_LEFT, PREV_WHITE};
 use super::macros::{same_definition, Macro, MacroKind};
 use crate::diagnostic::{codes, Diagnostic, Severity};
+use crate::limits::{MAX_INCLUDES, MAX_INCLUDE_DEPTH, MAX_LINE_NUMBER};
 use crate::span::{FileId, FileSpan, LineDirective, SharedText, SourceFile};
 
 /// A directive line, lexed.
@@ -680,11 +681,22 @@ impl Pp<'_> {
             return self.report_tok(d, dir, None);
         };
         let digits = self.spell(num);
-        let line = if num.kind == Kind::Number && digits.bytes().all(|c| c.is_ascii_digit()) {
-            digits.parse::<u32>().ok()
+        let is_digits = num.kind == Kind::Number && digits.bytes().all(|c| c.is_ascii_digit());
+        let line = if is_digits {
+            digits.parse::<u32>().ok().filter(|&n| n <= MAX_LINE_NUMBER)
         } else {
             None
         };
+        if line.is_none() && is_digits {
+            let d = Diagnostic::new(
+                codes::INVALID_DIRECTIVE,
+                format!("line number {digits} out of range in {what}; the marker is ignored"),
+            )
+            .with_help(format!(
+                "a line marker may claim lines 0 to {MAX_LINE_NUMBER}"
+            ));
+            return self.report_tok(d, num, None);
+        }
         let Some(line) = line else {
             let d = Diagnostic::new(
                 codes::INVALID_DIRECTIVE,

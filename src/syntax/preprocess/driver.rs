@@ -16,18 +16,11 @@ use super::print::LastEnd;
 use super::scan::Event;
 use super::{FileLoader, MacroOption, PreprocessOptions};
 use crate::diagnostic::{codes, Diagnostic, Diagnostics, Severity};
+use crate::limits::{
+    EXPANDED_PER_BYTE, MAX_FILE_LEN, MAX_TOTAL_EXPANDED, MAX_UNIT_TEXT, MAX_UNIT_WORK,
+    UNIT_WORK_PER_BYTE,
+};
 use crate::span::{FileId, FileSpan, Segment, SharedText, SourceFile, SourceMap, Span};
-
-/// Most expanded text one top-level macro invocation may produce.
-pub(super) const MAX_RUN_OUTPUT: usize = 8 << 20;
-/// Most expanded text the whole unit may produce.
-pub(super) const MAX_TOTAL_EXPANDED: usize = 64 << 20;
-/// Most text the unit may have at all (offsets are `u32`).
-pub(super) const MAX_OUTPUT: usize = 2 << 30;
-/// Include nesting limit (GCC's).
-pub(super) const MAX_INCLUDE_DEPTH: usize = 200;
-/// Most `#include`s one unit may perform (guards against include bombs).
-pub(super) const MAX_INCLUDES: usize = 1 << 16;
 
 /// One open file.
 pub(super) struct Frame {
@@ -108,6 +101,10 @@ pub(super) struct Pp<'a> {
     pub counter: u64,
     pub includes: usize,
     pub expanded_total: usize,
+    /// Token steps of every macro expansion so far (see `Pp::charge`).
+    pub unit_work: usize,
+    /// Bytes of every file read so far (the unit's budgets grow with it).
+    pub source_bytes: usize,
     /// Set after the unit's expansion budget is spent: macros are no
     /// longer expanded.
     pub expansion_off: bool,
@@ -152,6 +149,8 @@ impl<'a> Pp<'a> {
             counter: 0,
             includes: 0,
             expanded_total: 0,
+            unit_work: 0,
+            source_bytes: 0,
             expansion_off: false,
             halted: false,
             ctx: Vec::new(),
@@ -228,6 +227,7 @@ impl<'a> Pp<'a> {
 
     pub fn push_frame(&mut self, file: FileId, path: PathBuf) {
         let text = self.texts.file(file).cloned().unwrap_or_else(|| "".into());
+        self.source_bytes = self.source_bytes.saturating_add(text.len());
         self.frames.push(Frame {
             file,
             text,
@@ -517,8 +517,20 @@ impl<'a> Pp<'a> {
         self.out.push_file_text(file == self.main, from, s);
     }
 
+    /// The token steps the unit's macro expansions may take: linear in
+    /// the bytes read, so no small file expands for long.
+    pub fn work_budget(&self) -> usize {
+        MAX_UNIT_WORK.saturating_add(UNIT_WORK_PER_BYTE.saturating_mul(self.source_bytes))
+    }
+
+    /// The text the unit's macro expansions may produce, linear in the
+    /// bytes read.
+    pub fn expansion_budget(&self) -> usize {
+        MAX_TOTAL_EXPANDED.saturating_add(EXPANDED_PER_BYTE.saturating_mul(self.source_bytes))
+    }
+
     pub fn room_for(&mut self, n: usize) -> bool {
-        if self.out.len() + n <= MAX_OUTPUT {
+        if self.out.len() + n <= MAX_UNIT_TEXT {
             return true;
         }
         if !self.halted {
@@ -576,7 +588,7 @@ pub(super) fn decode_diagnostic(problem: DecodeProblem, file: FileId) -> Diagnos
         }
         DecodeProblem::TooLarge { len } => Diagnostic::new(
             codes::IO_ERROR,
-            format!("the file is too large ({len} bytes; the limit is 2 GiB)"),
+            format!("the file is too large ({len} bytes; the limit is {MAX_FILE_LEN})"),
         )
         .with_file_label(FileSpan::new(file, 0, 0), None),
     }

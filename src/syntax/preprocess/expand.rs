@@ -23,12 +23,13 @@ use super::lex::{
 use super::macros::{Builtin, MacroKind};
 use super::scan::{skip_space, Event, Stop};
 use crate::diagnostic::{codes, Diagnostic};
+use crate::limits::{MAX_ARG_DEPTH, MAX_RUN_WORK, MAX_UNIT_WORK, UNIT_WORK_PER_BYTE};
 use crate::span::{Expansion, ExpansionId, FileSpan};
 
-/// Most token operations one top-level invocation may perform.
-const MAX_RUN_WORK: usize = 1 << 21;
-/// Nesting limit of macro calls inside macro arguments.
-const MAX_ARG_DEPTH: usize = 200;
+/// What one macro call's record (its `Expansion`, the segments that
+/// point to it) counts against [`MAX_UNIT_WORK`]: a file of nested
+/// object-like macros made 16 million records, 1.4 GB, from 35 KB.
+const STEPS_PER_EXPANSION: usize = 8;
 
 /// The tokens of one context.
 enum Source {
@@ -138,16 +139,59 @@ fn is_punct(texts: &Texts, t: &Tok, s: &str) -> bool {
 }
 
 impl Pp<'_> {
-    /// Counts work against the run's budget; false once it is exhausted.
+    /// Counts work against the run's budget and the unit's; false once
+    /// either is exhausted. The unit's counts the runs stopped at a limit
+    /// too (their output is dropped, their time is not given back): past
+    /// it, macros are no longer expanded, so the preprocessor's time stays
+    /// bounded by the unit's size whatever its macros do.
     pub(super) fn charge(&mut self, n: usize) -> bool {
         self.run.work += n;
-        if self.run.work > MAX_RUN_WORK && !self.run.aborted {
+        self.unit_work += n;
+        if self.run.aborted {
+            return false;
+        }
+        if self.run.work > MAX_RUN_WORK {
             self.abort_run(format!(
                 "the expansion takes more than {} million token steps",
                 MAX_RUN_WORK >> 20
             ));
+        } else if self.unit_work > self.work_budget() && !self.expansion_off {
+            self.expansion_off = true;
+            let why = self.unit_work_exhausted();
+            self.abort_run(why);
         }
         !self.run.aborted
+    }
+
+    /// Counts work against the unit's budget alone: what no run accounts
+    /// for (the record of every expansion, which the inert bodies printed
+    /// without a run make too). Past the budget, macros are no longer
+    /// expanded.
+    fn charge_unit(&mut self, n: usize, at: &Tok) {
+        self.unit_work += n;
+        if self.unit_work > self.work_budget() && !self.expansion_off {
+            self.expansion_off = true;
+            if self.in_run {
+                // Inside a run: it stops, and its output is dropped, as at
+                // the run's own limits.
+                let why = self.unit_work_exhausted();
+                self.abort_run(why);
+                return;
+            }
+            let d = Diagnostic::new(codes::MACRO_EXPANSION_LIMIT, self.unit_work_exhausted());
+            self.report_tok(d, at, Some("the limit was reached here".into()));
+        }
+    }
+
+    /// The message of the unit's work budget, once spent.
+    fn unit_work_exhausted(&self) -> String {
+        format!(
+            "the file's macro expansions take more than {} token steps ({} plus {} per byte of its {} bytes); later macros are not expanded",
+            self.work_budget(),
+            MAX_UNIT_WORK,
+            UNIT_WORK_PER_BYTE,
+            self.source_bytes
+        )
     }
 
     /// Stops the current run with RS073.
@@ -319,6 +363,7 @@ impl Pp<'_> {
             Some(mac) => (mac.name.clone(), mac.definition),
             None => (Arc::from(lex::spelling(&self.texts, name)), None),
         };
+        self.charge_unit(STEPS_PER_EXPANSION, name);
         self.map.add_expansion(Expansion {
             macro_name,
             definition,
@@ -537,6 +582,9 @@ impl Pp<'_> {
                         out.push(Tok::padding(Some(bt), bt.file));
                     }
                     if paste_before || paste_after {
+                        if !self.charge(arg.len()) {
+                            return Vec::new();
+                        }
                         let start = out.len();
                         out.extend(arg.iter().filter(|t| t.kind != Kind::Padding).map(adopt));
                         if out.len() == start {
@@ -558,6 +606,10 @@ impl Pp<'_> {
                             if let Some(slot) = expanded.get_mut(i) {
                                 *slot = Some(e);
                             }
+                        }
+                        let copied = expanded.get(i).and_then(Option::as_ref).map_or(0, Vec::len);
+                        if !self.charge(copied) {
+                            return Vec::new();
                         }
                         if let Some(Some(e)) = expanded.get(i) {
                             out.extend(e.iter().map(adopt));

@@ -2,7 +2,7 @@
 //! the printer that spaces its tokens exactly as GCC's cpp does (padding
 //! tokens, `avoid_paste`), mapping each token to its spelling.
 
-use super::driver::{Pp, MAX_OUTPUT, MAX_RUN_OUTPUT, MAX_TOTAL_EXPANDED};
+use super::driver::Pp;
 use super::expand::{Entered, Run};
 use super::lex::{
     self, avoid_paste, is_blank, lex_one, prev_in_text, splice_at, Kind, Prev, Texts, Tok,
@@ -10,6 +10,9 @@ use super::lex::{
 };
 use super::macros::Macro;
 use crate::diagnostic::{codes, Diagnostic};
+use crate::limits::{
+    EXPANDED_PER_BYTE, MAX_RUN_OUTPUT, MAX_TOTAL_EXPANDED, MAX_UNIT_TEXT as MAX_OUTPUT,
+};
 use crate::span::{ExpansionId, FileId, FileSpan, Segment};
 
 /// The printer's state between tokens of one expansion (GCC's
@@ -233,13 +236,16 @@ impl Pp<'_> {
     /// past the limit, macros are no longer expanded (RS073).
     fn count_expanded(&mut self, out_mark: usize, name: &Tok) {
         self.expanded_total += self.out.len().saturating_sub(out_mark);
-        if self.expanded_total > MAX_TOTAL_EXPANDED && !self.expansion_off {
+        if self.expanded_total > self.expansion_budget() && !self.expansion_off {
             self.expansion_off = true;
             let d = Diagnostic::new(
                 codes::MACRO_EXPANSION_LIMIT,
                 format!(
-                    "macro expansions produced more than {} MiB of text; later macros are not expanded",
-                    MAX_TOTAL_EXPANDED >> 20
+                    "macro expansions produced more than {} bytes of text ({} plus {} per byte of the file's {}); later macros are not expanded",
+                    self.expansion_budget(),
+                    MAX_TOTAL_EXPANDED,
+                    EXPANDED_PER_BYTE,
+                    self.source_bytes
                 ),
             );
             self.report_tok(d, name, Some("the limit was reached here".into()));

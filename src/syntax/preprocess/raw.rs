@@ -14,6 +14,7 @@ use std::sync::Arc;
 use memchr::{memchr, memchr2, memmem};
 
 use crate::diagnostic::{codes, Diagnostic, Diagnostics};
+use crate::limits::MAX_LINE_NUMBER;
 use crate::span::{FileId, FileSpan, LineDirective, Segment, SharedText, SourceMap};
 
 /// What a first-column `#` line is.
@@ -21,6 +22,9 @@ use crate::span::{FileId, FileSpan, LineDirective, Segment, SharedText, SourceMa
 enum HashLine {
     /// A line marker: the next line is `line`, maybe in file `name`.
     Marker { line: u32, name: Option<Arc<str>> },
+    /// A line marker claiming a line past [`MAX_LINE_NUMBER`]; the range
+    /// of its number.
+    OutOfRange { number: (usize, usize) },
     /// `#` and blanks.
     Blank,
     /// Anything else; the range of the word after `#` (for the label).
@@ -64,6 +68,20 @@ pub(super) fn run(map: &mut SourceMap, file: FileId, diags: &mut Diagnostics) ->
                     logical_line: line,
                     name,
                 });
+            }
+            HashLine::OutOfRange { number } => {
+                let digits = text.get(start + number.0..start + number.1).unwrap_or("");
+                diags.push(
+                    Diagnostic::new(
+                        codes::INVALID_DIRECTIVE,
+                        format!("line number {digits} out of range in line marker; the marker is ignored"),
+                    )
+                    .with_file_label(
+                        FileSpan::new(file, (start + number.0) as u32, (start + number.1) as u32),
+                        None,
+                    )
+                    .with_help(format!("a line marker may claim lines 0 to {MAX_LINE_NUMBER}")),
+                );
             }
             HashLine::Blank => {}
             HashLine::Unknown { word } => {
@@ -172,10 +190,18 @@ fn classify(line: &str) -> HashLine {
     if digits == 0 {
         return unknown;
     }
-    // atoi: the digits, saturating instead of overflowing.
-    let line_no = numbered[..digits].bytes().fold(0u32, |n, d| {
-        n.saturating_mul(10).saturating_add(u32::from(d - b'0'))
-    });
+    // The reference's atoi overflows past `int`; a claim past
+    // MAX_LINE_NUMBER is reported and the marker ignored.
+    let at = line.len() - numbered.len();
+    let Some(line_no) = numbered[..digits]
+        .parse::<u32>()
+        .ok()
+        .filter(|&n| n <= MAX_LINE_NUMBER)
+    else {
+        return HashLine::OutOfRange {
+            number: (at, at + digits),
+        };
+    };
     let after = &numbered[digits..];
     let tail = after.trim_start_matches(is_blank);
     if tail.is_empty() {
