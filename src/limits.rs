@@ -107,6 +107,10 @@ limits! {
     /// Pixels of an image read (an `image` texture, a PNG converted to
     /// `.mtv`): 3 bytes each, 384 MiB at most.
     MAX_IMAGE_PIXELS: usize = 1 << 27, "pixels", codes::DATA_FILE_INVALID;
+    /// The longest header line of an mtv image, its newline included
+    /// (`W H` takes a few bytes; the original reads the line into a
+    /// buffer).
+    MAX_MTV_HEADER_LINE: usize = 4096, "bytes", codes::DATA_FILE_INVALID;
     /// Levels of a glTF node hierarchy read (deeper nodes are left out):
     /// the reader recurses once per level.
     MAX_GLTF_NODE_DEPTH: usize = 256, "levels", codes::INVALID_MESH_FILE;

@@ -875,6 +875,12 @@ fn every_limit_gives_its_code() {
             &["check"],
         ),
         (
+            "MAX_MTV_HEADER_LINE",
+            "a.ray",
+            "sphere 1 0 0 0 texture image longhead.mtv\n".into(),
+            &["check"],
+        ),
+        (
             "MAX_BLOB_GRID_POINTS",
             "a.ray",
             "blob 0.5 1 1 0 0 0 1 1 0.5 0 0\n".into(),
@@ -903,6 +909,11 @@ fn every_limit_gives_its_code() {
         ),
     ];
     std::fs::write(dir.join("huge.mtv"), "16384 16384\n").expect("write");
+    std::fs::write(
+        dir.join("longhead.mtv"),
+        format!("1 1{}\n\0\0\0", " ".repeat(5000)),
+    )
+    .expect("write");
     let mut reached: Vec<&str> = Vec::new();
     for (name, file, text, args) in &cases {
         std::fs::write(dir.join(file), text).expect("write");

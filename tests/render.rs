@@ -595,3 +595,93 @@ fn a_big_endian_height_field_renders_as_its_little_endian_twin() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The header of an mtv image texture is read as the original reads it
+/// (a line with two integers; the rest of the line ignored; the pixels
+/// right after the newline even where they are white space or digits):
+/// rendered by both programs, each variant gives the same image, and a
+/// header the original refuses is refused by `render` (RS061) and warned
+/// about by `check`.
+#[test]
+fn mtv_texture_headers_read_as_the_original_reads_them() {
+    let dir = crate::common::fresh_dir("render_mtv_headers");
+    let cases: [(&str, &[u8], &[u8], bool); 10] = [
+        ("plain", b"2 1\n", b"\x40\x40\x40", true),
+        ("space_pixel", b"2 1\n", b"\x20\x20\x20", true),
+        ("newline_pixel", b"2 1\n", b"\x0a\x0a\x0a", true),
+        ("digit_pixel", b"2 1\n", b"\x35\x35\x35", true),
+        ("tab_space_newline_pixel", b"2 1\n", b"\x09\x20\x0a", true),
+        ("trailing_space", b"2 1 \n", b"\x40\x40\x40", true),
+        ("crlf", b"2 1\r\n", b"\x40\x40\x40", true),
+        ("leading_space_and_tab", b" 2\t1\n", b"\x40\x40\x40", true),
+        ("words_after", b"2 1 rgb image\n", b"\x40\x40\x40", true),
+        ("two_lines", b"2\n1\n", b"\x40\x40\x40", false),
+    ];
+    let anchor = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/anchor/rayshade");
+    let cpp = std::process::Command::new("cpp").arg("--version").output();
+    let oracle = anchor.is_file() && cpp.is_ok_and(|o| o.status.success());
+    if !oracle {
+        eprintln!("the original rayshade cannot run here (no ../shared/anchor or no cpp); only our side is checked");
+    }
+    for (name, header, first_pixel, valid) in cases {
+        let mut image = header.to_vec();
+        image.extend_from_slice(first_pixel);
+        image.extend_from_slice(b"\xc8\x00\x00");
+        std::fs::write(dir.join(format!("{name}.mtv")), &image).expect("write");
+        let scene = format!(
+            "screen 8 8\neyep 0.5 0.5 5\nlookp 0.5 0.5 0\nup 0 1 0\nfov 10\nlight 1 ambient\n\
+             surface s ambient 1 1 1 diffuse 0 0 0 specular 0 0 0\n\
+             plane s 0 0 0 0 0 1 texture image {name}.mtv map planar\n"
+        );
+        let ray = format!("{name}.ray");
+        std::fs::write(dir.join(&ray), scene).expect("write");
+        let ours = crate::common::run_in(&dir, &["render", "-q", "-O", "-", &ray]);
+        let check = crate::common::run_in(&dir, &["check", &ray]);
+        assert_eq!(ours.status == 0, valid, "{name}: render: {}", ours.stderr);
+        // `check` warns (RS061 is a warning: the file is the renderer's
+        // business), `render` refuses.
+        assert_eq!(
+            check.stderr.contains("RS061"),
+            !valid,
+            "{name}: check: {}",
+            check.stderr
+        );
+        if !valid {
+            assert!(ours.stderr.contains("RS061"), "{name}: {}", ours.stderr);
+        } else {
+            // The first pixel is in the picture: the texture was read from
+            // the byte after the newline.
+            let at = ours
+                .stdout_bytes
+                .iter()
+                .position(|&b| b == b'\n')
+                .expect("an mtv header")
+                + 1;
+            let px: Vec<&[u8]> = ours.stdout_bytes[at..].chunks(3).collect();
+            assert!(px.contains(&first_pixel), "{name}: first pixel not seen");
+        }
+        if oracle {
+            let original = std::process::Command::new(&anchor)
+                .args(["-q", &ray])
+                .current_dir(&dir)
+                .output()
+                .expect("run the original");
+            // The original reports a bad header on stderr and, like us,
+            // writes no image (exit 1 here, 0 or 1 by version): compare
+            // what each accepted.
+            let original_ok =
+                !String::from_utf8_lossy(&original.stderr).contains("Cannot read header");
+            assert_eq!(
+                original_ok, valid,
+                "{name}: the original disagrees with the table"
+            );
+            if valid {
+                assert!(
+                    original.stdout == ours.stdout_bytes,
+                    "{name}: ours and the original's images differ"
+                );
+            }
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -251,7 +251,8 @@ fn check_contents(path: &Path, kind: DataKind) -> Result<Option<u8>, String> {
             check_colormap(&h).map(|_| None)
         }
         DataKind::Image => {
-            let h = head(path, 64).map_err(|e| e.to_string())?;
+            let h =
+                head(path, crate::limits::MAX_MTV_HEADER_LINE as u64).map_err(|e| e.to_string())?;
             check_image(&h, size).map(Some)
         }
     }
@@ -323,19 +324,16 @@ fn check_image(h: &[u8], size: u64) -> Result<u8, String> {
             _ => 3,
         });
     }
-    let bad =
-        || "neither an mtv image (a line `width height`, then RGB bytes) nor a PNG".to_string();
-    let (w, rest) = scan_int(h).ok_or_else(bad)?;
-    let (hh, rest) = scan_int(rest).ok_or_else(bad)?;
-    if rest.first() != Some(&b'\n') || w < 1 || hh < 1 {
-        return Err(bad());
-    }
-    let header = (h.len() - rest.len() + 1) as u64;
-    let need = checked_image_len(w as usize, hh as usize, 3)? as u64;
-    if size < header + need {
+    let header = crate::render::texture::image::mtv_header(h).map_err(|why| {
+        format!("neither an mtv image (a line `width height`, then RGB bytes: {why}) nor a PNG")
+    })?;
+    let (w, hh) = (header.width, header.height);
+    let need = checked_image_len(w, hh, 3)? as u64;
+    let pixels_at = header.pixels_at as u64;
+    if size < pixels_at + need {
         return Err(format!(
             "a {w}×{hh} mtv image needs {need} bytes of pixels, the file has {}",
-            size.saturating_sub(header)
+            size.saturating_sub(pixels_at)
         ));
     }
     Ok(3)

@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use crate::limits::checked_image_len;
+use crate::limits::{checked_image_len, MAX_MTV_HEADER_LINE};
 
 /// An 8-bit image, rows top to bottom.
 #[derive(Clone, Debug)]
@@ -34,21 +34,70 @@ pub fn load_image(path: &Path) -> Result<Image, String> {
     parse_mtv(&bytes)
 }
 
-/// The mtv format: an ASCII line with two integers, then `w·h` pixels.
-pub fn parse_mtv(bytes: &[u8]) -> Result<Image, String> {
-    let nl = bytes
-        .iter()
-        .position(|&b| b == b'\n')
-        .ok_or("no header line")?;
-    let head = std::str::from_utf8(&bytes[..nl]).map_err(|_| "bad header")?;
-    let mut it = head.split_whitespace();
-    let w: usize = it.next().and_then(|s| s.parse().ok()).ok_or("bad width")?;
-    let h: usize = it.next().and_then(|s| s.parse().ok()).ok_or("bad height")?;
-    if w == 0 || h == 0 {
-        return Err("empty image".into());
+/// Where an mtv file's pixels are, read from its header as the original
+/// reads it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct MtvHeader {
+    pub width: usize,
+    pub height: usize,
+    /// The offset of the first pixel byte: just after the header's newline.
+    pub pixels_at: usize,
+}
+
+/// The header of an mtv file as the original 4.0.6 reads it (checked
+/// against `../shared/anchor/rayshade`, tests/hardening.rs): the first
+/// line, up to its newline, holds two integers as C's `sscanf("%d %d")`
+/// scans them (white space before each, an optional sign, digits), and
+/// the rest of the line is ignored, so `2 1 \n`, `2 1\r\n` and `2\t1\n`
+/// are headers and `2\n1\n` is not. The pixels start right after the
+/// newline, even where their first bytes are white space or digits.
+pub fn mtv_header(bytes: &[u8]) -> Result<MtvHeader, String> {
+    let within = &bytes[..bytes.len().min(MAX_MTV_HEADER_LINE)];
+    let nl = memchr::memchr(b'\n', within).ok_or("no header line")?;
+    let line = &bytes[..nl];
+    let (width, rest) = scan_c_int(line).ok_or("the header does not start with the width")?;
+    let (height, _) = scan_c_int(rest).ok_or("the header has no height after the width")?;
+    if width < 1 || height < 1 {
+        return Err(format!("a {width}×{height} image is empty"));
     }
+    Ok(MtvHeader {
+        width: usize::try_from(width).map_err(|_| "width too large")?,
+        height: usize::try_from(height).map_err(|_| "height too large")?,
+        pixels_at: nl + 1,
+    })
+}
+
+/// One integer as C's `%d` scans it, within a line: white space, an
+/// optional sign, one or more digits. `None` without digits or when the
+/// value does not fit an `i64` (C's would be undefined there).
+fn scan_c_int(s: &[u8]) -> Option<(i64, &[u8])> {
+    let start = s
+        .iter()
+        .position(|b| !matches!(b, b' ' | b'\t' | b'\r' | 0x0b | 0x0c))?;
+    let mut end = start;
+    if matches!(s[end], b'+' | b'-') {
+        end += 1;
+    }
+    let digits = end;
+    while end < s.len() && s[end].is_ascii_digit() {
+        end += 1;
+    }
+    if end == digits {
+        return None;
+    }
+    let value = std::str::from_utf8(&s[start..end]).ok()?.parse().ok()?;
+    Some((value, &s[end..]))
+}
+
+/// The mtv format: a header line (see [`mtv_header`]), then `w·h` pixels.
+pub fn parse_mtv(bytes: &[u8]) -> Result<Image, String> {
+    let MtvHeader {
+        width: w,
+        height: h,
+        pixels_at,
+    } = mtv_header(bytes)?;
     let len = checked_image_len(w, h, 3)?;
-    let data = &bytes[nl + 1..];
+    let data = &bytes[pixels_at..];
     if data.len() < len {
         return Err(format!(
             "short image data: {} bytes for {w}×{h}",
