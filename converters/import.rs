@@ -433,22 +433,41 @@ impl Pending {
 /// [`apply_textures`]).
 pub type SurfaceTextures = HashMap<SurfaceId, Vec<Texture>>;
 
-/// The image formats rayshade's `image` texture reads here: PNG and the
-/// reference's mtv; anything else is named for the diagnostic.
+/// The image formats rayshade's `image` texture reads here: PNG, JPEG
+/// and the reference's mtv; anything else is named for the diagnostic.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ImageFormat {
     Png,
+    Jpeg,
     Mtv,
     Other(&'static str),
 }
 
+impl ImageFormat {
+    /// PNG and JPEG: what becomes an mtv file for the original rayshade,
+    /// which reads only mtv.
+    pub fn converts_to_mtv(self) -> bool {
+        matches!(self, ImageFormat::Png | ImageFormat::Jpeg)
+    }
+
+    /// The file extension an image of this format is written with.
+    pub fn extension(self) -> &'static str {
+        match self {
+            ImageFormat::Jpeg => "jpg",
+            ImageFormat::Mtv => "mtv",
+            _ => "png",
+        }
+    }
+}
+
 /// The format of an image's bytes, by signature.
 pub fn image_format(b: &[u8]) -> ImageFormat {
-    if b.starts_with(b"\x89PNG\r\n\x1a\n") {
+    use crate::render::texture::image::{mtv_header, JPEG_SIGNATURE, PNG_SIGNATURE};
+    if b.starts_with(PNG_SIGNATURE) {
         return ImageFormat::Png;
     }
-    if b.starts_with(&[0xff, 0xd8, 0xff]) {
-        return ImageFormat::Other("JPEG");
+    if b.starts_with(JPEG_SIGNATURE) {
+        return ImageFormat::Jpeg;
     }
     for (sig, name) in [
         (&b"GIF8"[..], "GIF"),
@@ -469,18 +488,10 @@ pub fn image_format(b: &[u8]) -> ImageFormat {
         return ImageFormat::Other("TGA");
     }
     // mtv: "W H\n" then W·H·3 bytes.
-    if let Some(nl) = b.iter().take(32).position(|&c| c == b'\n') {
-        let head = std::str::from_utf8(&b[..nl]).unwrap_or("");
-        let nums: Vec<usize> = head
-            .split_whitespace()
-            .filter_map(|t| t.parse().ok())
-            .collect();
-        if nums.len() == 2 && nums[0] > 0 && nums[1] > 0 {
-            if let Some(n) = nums[0].checked_mul(nums[1]).and_then(|n| n.checked_mul(3)) {
-                if b.len() - nl > n {
-                    return ImageFormat::Mtv;
-                }
-            }
+    if let Ok(h) = mtv_header(b) {
+        let pixels = h.width.checked_mul(h.height).and_then(|n| n.checked_mul(3));
+        if pixels.is_some_and(|n| b.len() - h.pixels_at >= n) {
+            return ImageFormat::Mtv;
         }
     }
     ImageFormat::Other("an unknown format")
@@ -617,11 +628,11 @@ impl ImageFiles {
         }
     }
 
-    /// Adds a texture image (PNG or mtv bytes) to write into `out_dir` in
-    /// `format`: a PNG becomes `prefix_stem.mtv` for [`TextureFormat::Mtv`],
-    /// anything else is copied as it is. `source`, the file the bytes were
+    /// Adds a texture image (PNG, JPEG or mtv bytes) to write into
+    /// `out_dir` in `format`: a PNG or JPEG becomes `prefix_stem.mtv` for
+    /// [`TextureFormat::Mtv`], anything else is copied as it is. `source`, the file the bytes were
     /// read from, makes a second use of it return the first file. `Err`:
-    /// the PNG cannot be decoded.
+    /// the PNG or JPEG cannot be decoded.
     ///
     /// [`TextureFormat::Mtv`]: super::TextureFormat::Mtv
     pub fn add_texture(
@@ -641,12 +652,11 @@ impl ImageFiles {
         }
         let kind = image_format(&bytes);
         let (ext, bytes, notes) = match (kind, format) {
-            (ImageFormat::Png, super::TextureFormat::Mtv) => {
-                let c = super::mtv::from_png(&bytes)?;
+            (ImageFormat::Png | ImageFormat::Jpeg, super::TextureFormat::Mtv) => {
+                let c = super::mtv::from_image(&bytes)?;
                 ("mtv", c.bytes, c.notes)
             }
-            (ImageFormat::Mtv, _) => ("mtv", bytes, Vec::new()),
-            _ => ("png", bytes, Vec::new()),
+            _ => (kind.extension(), bytes, Vec::new()),
         };
         let file = self.add(out_dir, prefix, stem, ext, bytes);
         if let Some(s) = source {

@@ -139,7 +139,8 @@ pub enum TextureFormat {
     /// rayshade 4.0 reads: PNGs are converted, mtv files kept.
     #[default]
     Mtv,
-    /// The images as they are (PNG, which only this renderer reads).
+    /// The images as they are (PNG or JPEG, which only this renderer
+    /// reads).
     Png,
 }
 

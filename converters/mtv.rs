@@ -17,6 +17,36 @@ pub struct Converted {
     pub notes: Vec<String>,
 }
 
+/// Decodes a PNG or JPEG and writes it as an mtv file.
+pub fn from_image(bytes: &[u8]) -> Result<Converted, String> {
+    if bytes.starts_with(crate::render::texture::image::JPEG_SIGNATURE) {
+        from_jpeg(bytes)
+    } else {
+        from_png(bytes)
+    }
+}
+
+/// Decodes a JPEG and writes it as an mtv file; a grey JPEG becomes grey
+/// RGB. Nothing is lost that the renderer would show: it decodes the same
+/// JPEG to the same bytes.
+pub fn from_jpeg(jpeg_bytes: &[u8]) -> Result<Converted, String> {
+    let image = crate::render::texture::image::decode_image(jpeg_bytes)?;
+    let mut bytes = format!("{} {}\n", image.w, image.h).into_bytes();
+    bytes.reserve(image.w * image.h * 3);
+    for px in image.data.chunks_exact(image.channels) {
+        match image.channels {
+            1 => bytes.extend([px[0]; 3]),
+            _ => bytes.extend(&px[..3]),
+        }
+    }
+    Ok(Converted {
+        width: image.w as u32,
+        height: image.h as u32,
+        bytes,
+        notes: Vec::new(),
+    })
+}
+
 /// Decodes a PNG and writes it as an mtv file. Grey and palette images
 /// are expanded to RGB (mtv has three channels); 16-bit samples keep
 /// their high byte and an alpha channel is dropped, as our renderer reads

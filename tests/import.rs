@@ -797,10 +797,10 @@ fn quadrant_png() -> Vec<u8> {
     out
 }
 
-/// Renders `ray` (run in `cwd`) at 64×64 and checks the quadrant texture
-/// is seen upright: red left of green above blue, white right of blue.
+/// Checks `ray` (run in `cwd`) cleanly, renders it at 64×64 and checks
+/// the quadrant texture is seen upright: red left of green above blue,
+/// white right of blue.
 fn assert_quadrants_upright(cwd: &Path, ray: &str, what: &str) {
-    let out = format!("{ray}.png");
     let r = crate::common::run_in(cwd, &["check", ray]);
     assert_eq!(r.status, 0, "{what}: check: {}", r.stderr);
     assert!(
@@ -808,6 +808,13 @@ fn assert_quadrants_upright(cwd: &Path, ray: &str, what: &str) {
         "{what}: {}",
         r.stderr
     );
+    assert_rendered_quadrants_upright(cwd, ray, what);
+}
+
+/// [`assert_quadrants_upright`] without the check (`check` reads `.ray`
+/// scenes only).
+fn assert_rendered_quadrants_upright(cwd: &Path, ray: &str, what: &str) {
+    let out = format!("{ray}.png");
     let r = crate::common::run_in(cwd, &["render", "-q", "-R", "64", "64", "-O", &out, ray]);
     assert_eq!(r.status, 0, "{what}: render: {}", r.stderr);
     let (w, _, px) = rayshade::render::output::read_png_rgb8(&cwd.join(&out)).expect("png");
@@ -923,7 +930,15 @@ fn mtl_texture_maps_render_upright_as(format: TextureFormat) {
         .map(|d| d.message.clone())
         .collect();
     assert!(infos.iter().any(|m| m.contains("map_Bump")), "{infos:?}");
-    assert!(infos.iter().any(|m| m.contains("JPEG")), "{infos:?}");
+    // map_Ks is a JPEG now read, but this one is six bytes: it cannot be
+    // decoded, and the material keeps its colours.
+    assert!(
+        diags
+            .iter()
+            .any(|d| d.message.contains("photo.jpg") && d.message.contains("cannot be decoded")),
+        "{:?}",
+        diags.iter().map(|d| &d.message).collect::<Vec<_>>()
+    );
     assert!(
         !diags.iter().any(|d| d.code.code == "RS960"),
         "an exact picture needs no note"
@@ -1192,14 +1207,170 @@ fn gltf_base_color_textures_render_as(format: TextureFormat) {
     let got = located(&scene, &diags);
     assert!(got.contains(&("RS955".to_string(), 7, 20)), "{got:?}");
     assert_eq!(scene.primitive_counts(), vec![("triangleuv", 2)]);
-    // Reading alone (no .ray to write beside): the embedded image is named
-    // as left out.
-    let (_, diags) = import(&dir.join("quad.glb"), None);
+    // Reading alone (no .ray to write beside, as `render quad.glb`): the
+    // scene keeps the embedded image's bytes, and its texture names them.
+    let (scene, diags) = import(&dir.join("quad.glb"), None);
     assert!(
-        diags
-            .iter()
-            .any(|d| d.message.contains("only when converting to .ray")),
+        !diags.iter().any(|d| d.message.contains("embedded image")),
         "{:?}",
         errors_and_warnings(&diags)
     );
+    assert_eq!(scene.embedded_files.0.len(), 1);
+    let key = scene.embedded_files.0.keys().next().expect("one image");
+    assert!(
+        key.to_string_lossy().ends_with("quad.glb#images[0]"),
+        "{key:?}"
+    );
+    assert_rendered_quadrants_upright(&dir, "quad.glb", "embedded, rendered from the .glb");
+}
+
+/// A 64×64 JPEG of the quadrant picture (red, green / blue, white), each
+/// quadrant flat, so that its middle decodes to nearly the colour.
+fn quadrant_jpeg() -> Vec<u8> {
+    let mut rgb = Vec::with_capacity(64 * 64 * 3);
+    for y in 0..64 {
+        for x in 0..64 {
+            rgb.extend_from_slice(match (x < 32, y < 32) {
+                (true, true) => &[255, 0, 0],
+                (false, true) => &[0, 255, 0],
+                (true, false) => &[0, 0, 255],
+                (false, false) => &[255, 255, 255],
+            });
+        }
+    }
+    let mut out = Vec::new();
+    image::codecs::jpeg::JpegEncoder::new_with_quality(&mut out, 95)
+        .encode(&rgb, 64, 64, image::ExtendedColorType::Rgb8)
+        .expect("encode a JPEG");
+    out
+}
+
+/// JPEG textures (issue 14 §4): an MTL `map_Kd` JPEG is converted to an
+/// mtv file for the original (or kept as it is with `--texture-format
+/// png`), renders upright either way, and rendering the OBJ itself gives
+/// the same picture as rendering its `.ray`; a `.ray` names a JPEG in
+/// `texture image` and `check` reads its size and channels.
+#[test]
+fn jpeg_textures_are_decoded_from_mtl_and_ray_scenes() {
+    let dir = fresh_dir("import-jpeg-texture");
+    std::fs::write(dir.join("tex.jpg"), quadrant_jpeg()).expect("write");
+    let quad = "v -1 0 -1\nv 1 0 -1\nv 1 0 1\nv -1 0 1\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n\
+                usemtl tex\nf 1/1 2/2 3/3 4/4\n";
+    std::fs::write(dir.join("quad.obj"), format!("mtllib quad.mtl\n{quad}")).expect("write");
+    std::fs::write(
+        dir.join("quad.mtl"),
+        "newmtl tex\nKd 1 1 1\nmap_Kd tex.jpg\n",
+    )
+    .expect("write");
+    for (format, ray, image) in [
+        (TextureFormat::Mtv, "quad_mtv.ray", "tex.mtv"),
+        (TextureFormat::Png, "quad_native.ray", "tex.jpg"),
+    ] {
+        let options = ConvertOptions {
+            texture_format: format,
+            ..ConvertOptions::default()
+        };
+        let o = convert(
+            &dir.join("quad.obj"),
+            &dir.join(ray),
+            &options,
+            &LoadOptions::default(),
+        );
+        assert!(o.stats.is_some(), "{ray}: {:?}", o.diagnostics);
+        assert!(
+            !o.diagnostics
+                .iter()
+                .any(|d| d.message.contains("tex.jpg") || d.message.contains("texture")),
+            "{ray}: {:?}",
+            o.diagnostics.iter().map(|d| &d.message).collect::<Vec<_>>()
+        );
+        let text = std::fs::read_to_string(dir.join(ray)).expect("read .ray");
+        assert!(
+            text.contains(&format!("texture image {image} component diffuse")),
+            "{text}"
+        );
+        assert_quadrants_upright(&dir, ray, &format!("{format:?}"));
+    }
+    let mtv = std::fs::read(dir.join("tex.mtv")).expect("the mtv made from the JPEG");
+    assert!(mtv.starts_with(b"64 64\n") && mtv.len() == 6 + 64 * 64 * 3);
+    // The OBJ rendered directly decodes the JPEG itself: the same picture
+    // as the .ray with the mtv made from it, and with the JPEG.
+    let render = |scene: &str| {
+        let out = format!("{scene}.direct.png");
+        let r = crate::common::run_in(&dir, &["render", "-q", "-R", "48", "48", "-O", &out, scene]);
+        assert_eq!(r.status, 0, "{scene}: {}", r.stderr);
+        rayshade::render::output::read_png_rgb8(&dir.join(out))
+            .expect("png")
+            .2
+    };
+    let direct = render("quad.obj");
+    assert!(
+        direct == render("quad_mtv.ray"),
+        "OBJ and its .ray (mtv) differ"
+    );
+    assert!(
+        direct == render("quad_native.ray"),
+        "OBJ and its .ray (JPEG) differ"
+    );
+    // A grey JPEG is one channel: `component reflect` takes it, as a grey
+    // PNG; a colour JPEG is refused there, as a colour PNG is.
+    let mut grey = Vec::new();
+    image::codecs::jpeg::JpegEncoder::new_with_quality(&mut grey, 90)
+        .encode(&[128u8; 16 * 16], 16, 16, image::ExtendedColorType::L8)
+        .expect("encode");
+    std::fs::write(dir.join("grey.jpg"), grey).expect("write");
+    for (image, ok) in [("grey.jpg", true), ("tex.jpg", false)] {
+        std::fs::write(
+            dir.join("c.ray"),
+            format!("sphere 1 0 0 0 texture image {image} component reflect\n"),
+        )
+        .expect("write");
+        let r = crate::common::run_in(&dir, &["check", "c.ray"]);
+        assert_eq!(r.stderr.contains("RS061"), !ok, "{image}: {}", r.stderr);
+    }
+}
+
+/// `render model.glb` uses the images the file embeds (issue 14 §4): the
+/// export of glass.ray (its checker baked into an embedded PNG) renders
+/// the same, pixel for pixel, as the `.ray` converted from that `.glb`,
+/// which writes the image beside it; nothing is said to be dropped.
+#[test]
+fn a_glb_renders_with_its_embedded_images() {
+    let dir = fresh_dir("import-glb-embedded-render");
+    let glass = corpus().join("rayshade4-examples/glass.ray");
+    let o = convert(
+        &glass,
+        &dir.join("glass.glb"),
+        &ConvertOptions::default(),
+        &LoadOptions::default(),
+    );
+    assert!(o.stats.is_some(), "{:?}", o.diagnostics);
+    std::fs::create_dir_all(dir.join("back")).expect("mkdir");
+    let o = convert(
+        &dir.join("glass.glb"),
+        &dir.join("back/glass.ray"),
+        &ConvertOptions::default(),
+        &LoadOptions::default(),
+    );
+    assert!(o.stats.is_some(), "{:?}", o.diagnostics);
+    let render = |cwd: &Path, scene: &str, out: &str| {
+        let r = crate::common::run_in(cwd, &["render", "-R", "40", "40", "-O", out, scene]);
+        assert_eq!(r.status, 0, "{scene}: {}", r.stderr);
+        (
+            r.stderr,
+            rayshade::render::output::read_png_rgb8(&cwd.join(out))
+                .expect("png")
+                .2,
+        )
+    };
+    let (said, from_glb) = render(&dir, "glass.glb", "glb.png");
+    assert!(!said.contains("embedded image"), "{said}");
+    let (_, from_ray) = render(&dir.join("back"), "glass.ray", "ray.png");
+    assert!(
+        from_glb == from_ray,
+        "the .glb and its .ray render differently"
+    );
+    // The checker is in the picture: more than a handful of colours.
+    let colours: std::collections::HashSet<&[u8]> = from_glb.chunks(3).collect();
+    assert!(colours.len() > 50, "{} colours", colours.len());
 }

@@ -22,7 +22,7 @@ use native::Native;
 
 use std::cell::OnceCell;
 use std::collections::HashMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use glam::{DMat4, DVec2, DVec3};
 use gltf::mesh::Mode;
@@ -117,6 +117,8 @@ pub fn read_gltf(path: &Path, bytes: &[u8], options: &ImportOptions) -> Imported
                 dropped_modes: Vec::new(),
                 textures: SurfaceTextures::new(),
                 images: ImageFiles::default(),
+                embedded_files: Default::default(),
+                file: path,
                 image_refs: HashMap::new(),
                 image_dir: &dir,
                 output_dir: options.output_dir.as_deref(),
@@ -129,6 +131,7 @@ pub fn read_gltf(path: &Path, bytes: &[u8], options: &ImportOptions) -> Imported
             };
             reader.read(&mut scene, &buffers);
             files = reader.images.files;
+            scene.embedded_files = reader.embedded_files;
         }
     }
     crate::converters::import::canonical_order(&mut scene);
@@ -590,6 +593,11 @@ struct GltfReader<'a> {
     textures: SurfaceTextures,
     /// Embedded images to write beside the `.ray`.
     images: ImageFiles,
+    /// Embedded images kept in the scene when not converting to `.ray`
+    /// (`render model.glb`): the renderer reads them from there.
+    embedded_files: crate::scene::EmbeddedFiles,
+    /// The file being read (embedded images are named after it).
+    file: &'a Path,
     /// glTF image index → its file (`None`: it cannot be used).
     image_refs: HashMap<usize, Option<FileRef>>,
     /// The glTF file's folder (image URIs are relative to it).
@@ -1691,7 +1699,7 @@ impl GltfReader<'_> {
                 let written = relative_name(&resolved, self.output_dir.unwrap_or(self.image_dir));
                 let unwritable = !crate::converters::ray::lexical::is_file_name(&written);
                 let to_mtv = self.texture_format == TextureFormat::Mtv
-                    && image_format(&head) == ImageFormat::Png;
+                    && image_format(&head).converts_to_mtv();
                 let r = match self.output_dir {
                     Some(out) if unwritable || to_mtv => {
                         let stem = resolved
@@ -1732,7 +1740,7 @@ impl GltfReader<'_> {
                             Err(e) => {
                                 let d = Diagnostic::new(
                                     codes::MISSING_TEXTURE,
-                                    format!("texture image `{uri}` cannot be read as PNG: {e}"),
+                                    format!("texture image `{uri}` cannot be decoded: {e}"),
                                 )
                                 .with_help(
                                     "the material is imported without it; re-save the image as PNG",
@@ -1769,7 +1777,7 @@ impl GltfReader<'_> {
                 problem(self, d, &at, "this image")
             }
             (Some(bytes), Some(out)) => match image_format(&bytes) {
-                ImageFormat::Png => {
+                ImageFormat::Png | ImageFormat::Jpeg => {
                     let prefix = self.image_prefix.clone();
                     match self.images.add_texture(
                         out,
@@ -1786,7 +1794,7 @@ impl GltfReader<'_> {
                         Err(e) => {
                             let d = Diagnostic::new(
                                 codes::INVALID_MESH_FILE,
-                                format!("the embedded PNG image {index} cannot be decoded: {e}"),
+                                format!("the embedded image {index} cannot be decoded: {e}"),
                             )
                             .with_help("the material is imported without its texture");
                             problem(self, d, &at, "this image")
@@ -1802,14 +1810,27 @@ impl GltfReader<'_> {
                     problem(self, d, &at, "embedded image")
                 }
             },
-            (Some(_), None) => {
-                let d = Diagnostic::new(
-                    codes::MESH_ELEMENT_DROPPED,
-                    format!("the embedded image {index} is carried over only when converting to .ray (it is written beside the .ray file as PNG)"),
-                )
-                .with_help("run `rayshade convert FILE.gltf FILE.ray` to keep the texture");
-                problem(self, d, &at, "embedded image")
-            }
+            (Some(bytes), None) => match image_format(&bytes) {
+                // Rendered (or baked) straight from the file: the scene
+                // keeps the image's bytes under a name of its own.
+                ImageFormat::Png | ImageFormat::Jpeg => {
+                    let key = PathBuf::from(format!("{}#images[{index}]", self.file.display()));
+                    self.embedded_files.0.insert(key.clone(), bytes.into());
+                    Some(FileRef {
+                        written: format!("images[{index}]").into(),
+                        resolved: Some(key),
+                        span: Span::default(),
+                    })
+                }
+                ImageFormat::Mtv => {
+                    let d = unreadable_format(&name, "an mtv");
+                    problem(self, d, &at, "embedded image")
+                }
+                ImageFormat::Other(format) => {
+                    let d = unreadable_format(&name, format);
+                    problem(self, d, &at, "embedded image")
+                }
+            },
         };
         self.image_refs.insert(index, r.clone());
         r
@@ -2137,9 +2158,9 @@ fn unreadable_format(name: &str, format: &str) -> Diagnostic {
     let article = if format.starts_with("a") { "" } else { "a " };
     Diagnostic::new(
         codes::MESH_ELEMENT_DROPPED,
-        format!("texture image `{name}` is {article}{format} image; rayshade's image texture here reads PNG (and mtv files by name), so it is left out"),
+        format!("texture image `{name}` is {article}{format} image; rayshade's image texture here reads PNG and JPEG (and mtv files by name), so it is left out"),
     )
-    .with_help("convert the image to PNG to keep it; the material keeps its colours")
+    .with_help("convert the image to PNG or JPEG to keep it; the material keeps its colours")
 }
 
 /// A surface from a glTF material's PBR values: the inverse of

@@ -1780,9 +1780,9 @@ fn map_statement(
         pending.push(
             Diagnostic::new(
                 codes::MESH_ELEMENT_DROPPED,
-                format!("texture `{file}` is {}{format} image; rayshade's image texture reads PNG and mtv only, so it is left out", if format.starts_with("an ") { "" } else { "a " }),
+                format!("texture `{file}` is {}{format} image; rayshade's image texture reads PNG, JPEG and mtv only, so it is left out", if format.starts_with("an ") { "" } else { "a " }),
             )
-            .with_help("convert it to PNG (and the `map` statement to its name) to keep it; the material keeps its colours"),
+            .with_help("convert it to PNG or JPEG (and the `map` statement to its name) to keep it; the material keeps its colours"),
             file_span,
             "not PNG",
         );
@@ -1803,11 +1803,26 @@ fn map_statement(
             "options",
         );
     }
+    if image_format(&bytes) == ImageFormat::Jpeg {
+        // Kept as it is or converted, it must decode: its headers say.
+        if let Err(e) = crate::render::texture::image::jpeg_info(&bytes) {
+            pending.push(
+                Diagnostic::new(
+                    codes::MISSING_TEXTURE,
+                    format!("texture `{file}` cannot be decoded: {e}"),
+                )
+                .with_help("the material is imported without it; re-save the image as PNG"),
+                file_span,
+                "named here",
+            );
+            return;
+        }
+    }
     let resolved = std::fs::canonicalize(&found).unwrap_or(found);
     let mut written = relative_name(&resolved, sink.output_dir);
     let unwritable = !crate::converters::ray::lexical::is_file_name(&written);
     let to_mtv = sink.texture_format == crate::converters::TextureFormat::Mtv
-        && image_format(&bytes) == ImageFormat::Png;
+        && image_format(&bytes).converts_to_mtv();
     let mut resolved = Some(resolved);
     if sink.copy && (unwritable || to_mtv) {
         let stem = Path::new(file.rsplit(['/', '\\']).next().unwrap_or(file))
@@ -1828,7 +1843,7 @@ fn map_statement(
                 pending.push(
                     Diagnostic::new(
                         codes::MISSING_TEXTURE,
-                        format!("texture `{file}` cannot be read as PNG: {e}"),
+                        format!("texture `{file}` cannot be decoded: {e}"),
                     )
                     .with_help("the material is imported without it; re-save the image as PNG"),
                     file_span,

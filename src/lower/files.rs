@@ -179,7 +179,7 @@ impl Lowerer {
                 let what = match kind {
                     DataKind::Heightfield => "a height field is a 32-bit integer N ≥ 2 followed by N·N 32-bit floats (4 + 4·N² bytes)",
                     DataKind::Colormap => "a colormap has up to 256 lines, each starting with three integers 0–255 (red green blue)",
-                    DataKind::Image => "images are read in the \"mtv\" format (a line `width height`, then 3·width·height bytes of RGB) or as PNG",
+                    DataKind::Image => "images are read in the \"mtv\" format (a line `width height`, then 3·width·height bytes of RGB) or as PNG or JPEG",
                 };
                 match outcome {
                     Some(outcome) => format!("{what}; {outcome}"),
@@ -253,6 +253,13 @@ fn check_contents(path: &Path, kind: DataKind) -> Result<Option<u8>, String> {
         DataKind::Image => {
             let h =
                 head(path, crate::limits::MAX_MTV_HEADER_LINE as u64).map_err(|e| e.to_string())?;
+            if h.starts_with(crate::render::texture::image::JPEG_SIGNATURE) {
+                // A JPEG's size is in a frame header that may follow
+                // any amount of metadata: read it whole.
+                let whole = std::fs::read(path).map_err(|e| e.to_string())?;
+                let (_, _, channels) = crate::render::texture::image::jpeg_info(&whole)?;
+                return Ok(Some(channels as u8));
+            }
             check_image(&h, size).map(Some)
         }
     }
@@ -325,7 +332,9 @@ fn check_image(h: &[u8], size: u64) -> Result<u8, String> {
         });
     }
     let header = crate::render::texture::image::mtv_header(h).map_err(|why| {
-        format!("neither an mtv image (a line `width height`, then RGB bytes: {why}) nor a PNG")
+        format!(
+            "neither an mtv image (a line `width height`, then RGB bytes: {why}) nor a PNG or JPEG"
+        )
     })?;
     let (w, hh) = (header.width, header.height);
     let need = checked_image_len(w, hh, 3)? as u64;

@@ -11,7 +11,7 @@ use super::material::Surf;
 use super::math::*;
 use super::rng::Drand48;
 use super::shapes::*;
-use super::texture::image::{load_image, Image};
+use super::texture::image::{decode_image, load_image, Image};
 use super::texture::noise::Noise;
 use super::texture::{
     elements, load_colormap, Colormap, Elem, ImageTex, Mapping, Tex, TexKind, TexXform,
@@ -38,11 +38,13 @@ impl std::fmt::Display for BuildError {
     }
 }
 
-/// The image and colormap files of a scene, each read once.
+/// The image and colormap files of a scene, each read once: from the
+/// scene's source when it embeds them (a `.glb`'s images), else from disk.
 #[derive(Default)]
 pub(crate) struct Files {
     images: HashMap<PathBuf, Arc<Image>>,
     maps: HashMap<PathBuf, Colormap>,
+    embedded: crate::scene::EmbeddedFiles,
 }
 
 fn resolved(f: &FileRef, what: &str) -> Result<PathBuf, BuildError> {
@@ -52,14 +54,24 @@ fn resolved(f: &FileRef, what: &str) -> Result<PathBuf, BuildError> {
 }
 
 impl Files {
+    /// The files of `scene`, with the images its source embeds.
+    pub(crate) fn for_scene(scene: &Scene) -> Files {
+        Files {
+            embedded: scene.embedded_files.clone(),
+            ..Files::default()
+        }
+    }
+
     fn image(&mut self, f: &FileRef) -> Result<Arc<Image>, BuildError> {
         let p = resolved(f, "image")?;
         if let Some(i) = self.images.get(&p) {
             return Ok(i.clone());
         }
-        let img = Arc::new(
-            load_image(&p).map_err(|e| BuildError(format!("image `{}`: {e}", f.written)))?,
-        );
+        let decoded = match self.embedded.get(&p) {
+            Some(bytes) => decode_image(bytes),
+            None => load_image(&p),
+        };
+        let img = Arc::new(decoded.map_err(|e| BuildError(format!("image `{}`: {e}", f.written)))?);
         self.images.insert(p, img.clone());
         Ok(img)
     }
@@ -301,7 +313,7 @@ pub(crate) fn prim(kind: &NodeKind, opts: &BuildOptions) -> Result<Option<Prim>,
 pub fn build(scene: &Scene, opts: &BuildOptions, rng: &mut Drand48) -> Result<World, BuildError> {
     let noise = Noise::new(rng);
     let surfaces: Vec<Surf> = scene.surfaces.iter().map(Surf::from_scene).collect();
-    let mut files = Files::default();
+    let mut files = Files::for_scene(scene);
     let mut nodes: Vec<RNode> = Vec::with_capacity(scene.nodes.len() + 1);
     let mut anim_slots = 0u32;
     let mut has_csg = false;

@@ -141,6 +141,31 @@ pub struct Scene {
     /// is in the broken text, and the error already says so.
     #[serde(skip)]
     pub names_in_errors: HashSet<Box<str>>,
+    /// Image files the scene's source holds itself (a `.glb`'s images),
+    /// by the path their [`FileRef::resolved`] names: the renderer and
+    /// the exporter's baker read them from here, not from disk.
+    #[serde(skip)]
+    pub embedded_files: EmbeddedFiles,
+}
+
+/// Files a scene's source embeds, by the (not necessarily existing) path
+/// its file references resolve to, such as `model.glb#images[0]`.
+#[derive(Clone, Default)]
+pub struct EmbeddedFiles(pub std::collections::HashMap<PathBuf, Arc<[u8]>>);
+
+impl EmbeddedFiles {
+    /// The bytes of the file `path` names, when the source embeds it.
+    pub fn get(&self, path: &std::path::Path) -> Option<&Arc<[u8]>> {
+        self.0.get(path)
+    }
+}
+
+impl std::fmt::Debug for EmbeddedFiles {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_list()
+            .entries(self.0.iter().map(|(p, b)| (p, b.len())))
+            .finish()
+    }
 }
 
 impl Scene {
@@ -164,6 +189,7 @@ impl Scene {
             dropped: Vec::new(),
             comments: Vec::new(),
             names_in_errors: HashSet::new(),
+            embedded_files: EmbeddedFiles::default(),
         }
     }
 

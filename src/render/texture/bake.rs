@@ -85,7 +85,7 @@ impl BakeTextures {
         BakeTextures {
             noise: Noise::new(&mut Drand48::new(1)),
             surfs: scene.surfaces.iter().map(Surf::from_scene).collect(),
-            files: Files::default(),
+            files: Files::for_scene(scene),
             nodes: HashMap::new(),
             prims: HashMap::new(),
         }

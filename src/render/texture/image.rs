@@ -1,5 +1,5 @@
 //! Image files for the `image` texture: the reference's mtv format, and
-//! PNG (EXACT.md §6.9). Row 0 is the top row of the picture.
+//! PNG and JPEG (EXACT.md §6.9). Row 0 is the top row of the picture.
 
 use std::path::Path;
 
@@ -25,13 +25,73 @@ impl Image {
     }
 }
 
-/// Reads an mtv (`W H\n` then RGB bytes) or PNG image.
+/// Reads an mtv (`W H\n` then RGB bytes), PNG or JPEG image file.
 pub fn load_image(path: &Path) -> Result<Image, String> {
     let bytes = std::fs::read(path).map_err(|e| e.to_string())?;
-    if bytes.starts_with(b"\x89PNG") {
-        return load_png(&bytes);
+    decode_image(&bytes)
+}
+
+/// The PNG signature.
+pub const PNG_SIGNATURE: &[u8] = b"\x89PNG\r\n\x1a\n";
+/// The start of every JPEG file (SOI, then a marker).
+pub const JPEG_SIGNATURE: &[u8] = &[0xff, 0xd8, 0xff];
+
+/// Decodes an image file's bytes: PNG and JPEG by their signatures,
+/// anything else as mtv.
+pub fn decode_image(bytes: &[u8]) -> Result<Image, String> {
+    if bytes.starts_with(PNG_SIGNATURE) {
+        return load_png(bytes);
     }
-    parse_mtv(&bytes)
+    if bytes.starts_with(JPEG_SIGNATURE) {
+        return load_jpeg(bytes);
+    }
+    parse_mtv(bytes)
+}
+
+/// The size and channels (1 grey, 3 colour) of a JPEG, from its headers
+/// only; `Err` when they cannot be read or the image is too large.
+pub fn jpeg_info(bytes: &[u8]) -> Result<(usize, usize, usize), String> {
+    use image::ImageDecoder;
+    let decoder = image::codecs::jpeg::JpegDecoder::new(std::io::Cursor::new(bytes))
+        .map_err(|e| e.to_string())?;
+    let (w, h) = decoder.dimensions();
+    let channels = jpeg_channels(decoder.color_type());
+    checked_image_len(w as usize, h as usize, channels)?;
+    Ok((w as usize, h as usize, channels))
+}
+
+fn jpeg_channels(color: image::ColorType) -> usize {
+    if color.has_color() {
+        3
+    } else {
+        1
+    }
+}
+
+/// A JPEG as 8-bit grey or RGB (CMYK files are converted to RGB by the
+/// decoder).
+fn load_jpeg(bytes: &[u8]) -> Result<Image, String> {
+    let (w, h, channels) = jpeg_info(bytes)?;
+    let decoder = image::codecs::jpeg::JpegDecoder::new(std::io::Cursor::new(bytes))
+        .map_err(|e| e.to_string())?;
+    let picture = image::DynamicImage::from_decoder(decoder).map_err(|e| e.to_string())?;
+    let data = if channels == 1 {
+        picture.into_luma8().into_raw()
+    } else {
+        picture.into_rgb8().into_raw()
+    };
+    if data.len() != w * h * channels {
+        return Err(format!(
+            "the JPEG decoded to {} bytes for {w}×{h}",
+            data.len()
+        ));
+    }
+    Ok(Image {
+        w,
+        h,
+        channels,
+        data,
+    })
 }
 
 /// Where an mtv file's pixels are, read from its header as the original
