@@ -323,8 +323,8 @@ fn corpus_has_no_lint_errors() {
 
 /// `RS201`'s search for identical primitives on a scene big enough for
 /// its radix sort: exact copies anywhere in the file, a copy within the
-/// tolerance, boxes, and instances of one object (not copies) are told
-/// apart; after 20 pairs one finding counts the rest.
+/// tolerance, boxes, and two instances of one object in one place (a
+/// copy too) are found; after 20 pairs one finding counts the rest.
 #[test]
 fn identical_primitives_in_a_big_scene() {
     // More nodes than the checker's threshold for a thread of its own.
@@ -342,21 +342,24 @@ fn identical_primitives_in_a_big_scene() {
     text.push_str(&copies.concat());
     // Within the tolerance of the first sphere; a box and its copy.
     text.push_str("sphere red 0.25 1e-13 0 0\nbox 5 5 5 6 6 6\nbox 5 5 5 6 6 6\n");
-    // Two instances of one object are one node, not copies.
-    text.push_str("name ball sphere 0.5 0 0 9\nobject ball\nobject ball\n");
+    // Two instances of one object in one place are a copy; a third one
+    // elsewhere is not.
+    text.push_str(
+        "name ball sphere 0.5 0 0 9\nobject ball\nobject ball\nobject ball translate 0 0 3\n",
+    );
     let loader = MemoryLoader::new().with("big.ray", text.clone());
     let loaded =
         load_scene_with(Path::new("big.ray"), &loader, &LoadOptions::default()).expect("in memory");
     let result = lint_loaded(loaded, &settings(&["RS201".to_string()]));
     let json = json_diagnostics(&result.unit.map, &result.diagnostics, Severity::Hint);
-    // 48 sphere copies, the near copy and the box: 50 pairs, ordered by
+    // 48 sphere copies, the near copy, the box and the instance: 51 pairs, ordered by
     // the first of each pair (the near copy's is the very first sphere),
     // the first 20 reported on the later one of the pair.
     assert_eq!(copies.len(), 48);
     assert_eq!(json.len(), 21, "{json:#?}");
     assert!(
         json.iter()
-            .any(|d| d.message == "30 more groups of identical primitives"),
+            .any(|d| d.message == "31 more groups of identical primitives"),
         "{:?}",
         json.iter().map(|d| &d.message).collect::<Vec<_>>()
     );

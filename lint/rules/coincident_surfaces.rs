@@ -2,7 +2,9 @@
 //! Looks at everything the World renders outside CSG objects (named objects
 //! followed into every instance, transforms applied) for two kinds of
 //! coincident surfaces: identical primitives (spheres with the same centre
-//! and radius, boxes with the same corners), and planar faces that lie in
+//! and radius, boxes with the same corners, compared where their
+//! transforms put them: a copy moved or scaled onto another, or one named
+//! object instanced twice in one place, is a copy), and planar faces that lie in
 //! one plane, overlap, and carry different surfaces — two solids whose
 //! faces are flush and face the same way, or a polygon, triangle, disc or
 //! plane lying on another face. Distances are compared with a tolerance
@@ -31,6 +33,8 @@
 
 use std::collections::{HashMap, HashSet};
 use std::hash::Hasher;
+
+use glam::DVec3;
 
 use crate::diagnostic::{counted, plural};
 use crate::lint::analysis::faces::{self, Face, Which};
@@ -546,7 +550,14 @@ const _: () = assert!((BUDGET as u64) < INDEX_MASK);
 struct Candidate {
     key: [i64; 7],
     node: NodeId,
+    /// Where the copy is written: the primitive, or for one reached
+    /// through instances the innermost `object` statement (two instances
+    /// of one named object in the same place are copies too).
+    place: NodeId,
     surface: Option<SurfaceId>,
+    /// The primitive's extent in world coordinates (its transforms
+    /// applied), for [`same_size`].
+    extent: (DVec3, DVec3),
 }
 
 fn duplicates(tf: &Transforms, hashed: Hashed, quantum: f64) -> (Vec<Candidate>, Vec<Vec<usize>>) {
@@ -573,12 +584,16 @@ fn duplicates(tf: &Transforms, hashed: Hashed, quantum: f64) -> (Vec<Candidate>,
         while b < run.len() && keys[run[b]].key == keys[run[a]].key {
             b += 1;
         }
-        // Instances of one node are the same node, not a copy.
-        let first = keys[run[a]].node;
+        // A copy is another primitive, or another instance of the same
+        // one, in the same place at its own scale.
+        let first = &keys[run[a]];
         let mut group = vec![run[a]];
         for &k in &run[a + 1..b] {
-            let node = keys[k].node;
-            if group.iter().all(|&g| keys[g].node != node) && same_size(tf.scene, first, node) {
+            let c = &keys[k];
+            let another = group
+                .iter()
+                .all(|&g| (keys[g].node, keys[g].place) != (c.node, c.place));
+            if another && same_size(first.extent, c.extent) {
                 group.push(k);
             }
         }
@@ -598,8 +613,20 @@ fn report_duplicates(
     first_keyed: Option<NodeId>,
 ) {
     for group in groups.iter().take(MAX_REPORTS) {
-        let nodes: Vec<NodeId> = group.iter().map(|&k| keys[k].node).collect();
-        let kind = cx.scene.node(nodes[0]).kind.name();
+        let kind = cx.scene.node(keys[group[0]].node).kind.name();
+        // Label the primitives, or the instances where one primitive is
+        // copied by instancing.
+        let one_node = group.iter().all(|&k| keys[k].node == keys[group[0]].node);
+        let nodes: Vec<NodeId> = group
+            .iter()
+            .map(|&k| {
+                if one_node {
+                    keys[k].place
+                } else {
+                    keys[k].node
+                }
+            })
+            .collect();
         let last = nodes[nodes.len() - 1];
         let how_many = match nodes.len() {
             2 => format!("two identical {}", plural(kind)),
@@ -609,10 +636,19 @@ fn report_duplicates(
             code::COINCIDENT_SURFACES,
             how_many,
             cx.scene.node(last).span,
-            format!("this `{kind}` is in the same place as…"),
+            if one_node {
+                format!("this instance of the `{kind}` is in the same place as…")
+            } else {
+                format!("this `{kind}` is in the same place as…")
+            },
         );
         for &n in &nodes[..nodes.len() - 1] {
-            d = cx.label(d, cx.scene.node(n).span, format!("…this `{kind}`"));
+            let what = if one_node { "…this one" } else { "…this" };
+            d = cx.label(
+                d,
+                cx.scene.node(n).span,
+                format!("{what} `{kind}`").replace("one `", "instance of the `"),
+            );
         }
         let surface = keys[group[0]].surface;
         let differ = group.iter().any(|&k| keys[k].surface != surface);
@@ -653,12 +689,21 @@ fn candidates(tf: &Transforms, wanted: &[u32], quantum: f64) -> Vec<Candidate> {
             if count > BUDGET || out.len() == wanted.len() {
                 return false;
             }
-            if let Some(key) = key_of(&scene.node(node).kind, xf, quantum, &mut cache) {
+            let kind = &scene.node(node).kind;
+            if let Some(key) = key_of(kind, xf, quantum, &mut cache) {
                 if wanted[out.len()] == index {
+                    let place = path
+                        .iter()
+                        .rev()
+                        .find(|&&n| matches!(scene.node(n).kind, NodeKind::Instance { .. }))
+                        .copied()
+                        .unwrap_or(node);
                     out.push(Candidate {
                         key,
                         node,
+                        place,
                         surface: surface_of(scene, path),
+                        extent: world_extent(kind, xf, &mut cache).unwrap_or_default(),
                     });
                 }
                 index += 1;
@@ -823,16 +868,32 @@ fn area_text(a: f64) -> String {
 
 /// True if two primitives with equal quantized keys are also equal relative
 /// to their own size (tiny objects in a big scene are not copies just
-/// because both are small).
-fn same_size(scene: &Scene, a: NodeId, b: NodeId) -> bool {
-    let ba = crate::lint::analysis::primitive_bounds(&scene.node(a).kind);
-    let bb = crate::lint::analysis::primitive_bounds(&scene.node(b).kind);
-    match (ba, bb) {
-        (Some(x), Some(y)) => {
-            let size = x.diagonal().max(y.diagonal());
-            (x.min - y.min).length() <= size * 1e-6 && (x.max - y.max).length() <= size * 1e-6
+/// because both are small), in world coordinates: a copy moved, turned
+/// or scaled into place by its transforms is a copy.
+fn same_size(a: (DVec3, DVec3), b: (DVec3, DVec3)) -> bool {
+    let size = (a.1 - a.0).length().max((b.1 - b.0).length());
+    size > 0.0 && (a.0 - b.0).length() <= size * 1e-6 && (a.1 - b.1).length() <= size * 1e-6
+}
+
+/// The world-space extent of a sphere or axis-aligned box under `xf`, as
+/// [`key_of`] sees it (`None` where it makes no key).
+fn world_extent(
+    kind: &NodeKind,
+    xf: &Affine,
+    cache: &mut SimilarityCache,
+) -> Option<(DVec3, DVec3)> {
+    match kind {
+        NodeKind::Sphere { radius, center } => {
+            let (s, _) = cache.scale(xf);
+            let r = radius.abs() * s?;
+            let c = xf.point(*center);
+            Some((c - DVec3::splat(r), c + DVec3::splat(r)))
         }
-        _ => false,
+        NodeKind::Box { corner1, corner2 } if axis_aligned(xf) => {
+            let (a, b) = (xf.point(*corner1), xf.point(*corner2));
+            Some((a.min(b), a.max(b)))
+        }
+        _ => None,
     }
 }
 
