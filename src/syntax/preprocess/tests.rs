@@ -1322,14 +1322,20 @@ mod props {
 
 // ---- differential check against the system's GNU cpp
 
-/// Compares the output with `cpp -P` on random macro programs. Opt-in
-/// (`cargo test -- --ignored differential`), and skipped when no `cpp` is
-/// installed. Both outputs are compared with comments replaced by a space
+/// Compares the output with `cpp -P` on random macro programs. Skipped,
+/// with a line on stderr, when no `cpp` is installed, except under CI
+/// (`CI` set), where that fails. Both outputs are compared with comments replaced by a space
 /// and white space runs collapsed, so a missing or extra space between two
 /// tokens still shows.
 mod differential {
     use super::*;
     use std::process::Command;
+
+    /// Whether this runs under CI (`CI` set to anything but `0`/`false`,
+    /// as CI services and .ci/run's caller set it).
+    fn in_ci() -> bool {
+        std::env::var("CI").is_ok_and(|v| !v.is_empty() && v != "0" && v != "false")
+    }
 
     /// A small deterministic generator (xorshift64*).
     struct Rng(u64);
@@ -1600,7 +1606,19 @@ mod differential {
     #[test]
     fn differential_against_gnu_cpp() {
         if Command::new("cpp").arg("--version").output().is_err() {
-            eprintln!("no cpp installed: skipped");
+            // CI installs cpp (build-essential): there a missing one is a
+            // broken set-up, not a reason to pass.
+            assert!(
+                !in_ci(),
+                "no `cpp` on PATH under CI: install build-essential (.ci/run does)"
+            );
+            // Written to stderr itself, not through `eprintln!`, which the
+            // test harness captures and hides for a passing test.
+            use std::io::Write;
+            let _ = writeln!(
+                std::io::stderr(),
+                "SKIPPED differential_against_gnu_cpp: no `cpp` on PATH (CI fails here)"
+            );
             return;
         }
         let cases: usize = std::env::var("PP_DIFF_CASES")
@@ -1639,6 +1657,11 @@ mod differential {
             }
         }
         eprintln!("compared {compared} programs, {} differ", failures.len());
+        // Not vacuous: most random programs are ones cpp accepts.
+        assert!(
+            compared >= cases / 4,
+            "only {compared} of {cases} programs compared: is `cpp -P` working?"
+        );
         for f in &failures {
             eprintln!("  {}", f.lines().next().unwrap_or(""));
         }
