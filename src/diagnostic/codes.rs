@@ -1125,6 +1125,23 @@ codes! {
     /// settings are listed in docs/lint.md, "Configuration".
     INVALID_CONFIG = "RS091", "invalid-config", Error,
         "a `rayshade.toml` that cannot be used: TOML syntax, an unknown table or key, a bad value";
+    /// ## What it means
+    /// A bug in rayshade that it caught and recovered from: a helper thread
+    /// panicked (today only the thread that reads the second half of a very
+    /// large file ahead of the parser). The work it would have done was done
+    /// again on the main thread, so the result is complete; the message
+    /// says what panicked.
+    ///
+    /// ## Example
+    /// ```text
+    /// warning[RS099]: internal error: the read-ahead of the second half panicked: …
+    /// ```
+    ///
+    /// ## What to do
+    /// Nothing is wrong with the scene. Please report the bug with the file
+    /// and the message.
+    INTERNAL_ERROR = "RS099", "internal-error", Warning,
+        "a bug in rayshade that it recovered from (a helper thread panicked); the result is complete";
 
     // ---- export and conversion (`rayshade convert`): RS900-RS949
     /// ## What it means

@@ -12,10 +12,11 @@
 use std::sync::mpsc::{sync_channel, Receiver, SyncSender};
 
 use super::Lowerer;
-use crate::diagnostic::Diagnostics;
+use crate::diagnostic::{codes, Diagnostic, Diagnostics, Locator};
 use crate::huge_pages::Prefault;
 use crate::span::{SourceUnit, Span};
 use crate::syntax::ast::{AggregateHead, AggregateTail, Item, Name};
+use crate::syntax::lexer::LexOptions;
 use crate::syntax::parser::{
     parse_unit, parse_with_prescan, plain_split_point, read_plain_run, ParseOptions, Parsed,
     PlainPrimitive, PlainRun, Sink,
@@ -143,8 +144,7 @@ pub(super) fn parse_and_lower(
         let split = prescan
             .then(|| plain_split_point(&unit.text, unit.text.len() / 2, 1 << 20))
             .flatten();
-        let prescan =
-            split.map(|start| (start, scope.spawn(move || read_plain_run(unit, lex, start))));
+        let prescan = split.map(|start| (start, scope.spawn(move || read_ahead(unit, lex, start))));
         let parser = scope.spawn(|| {
             let mut sink = Batcher {
                 batch: Batch::default(),
@@ -155,13 +155,30 @@ pub(super) fn parse_and_lower(
             let parsed = match prescan {
                 Some((start, handle)) => {
                     let mut handle = Some(handle);
-                    let mut read = || {
-                        handle
-                            .take()
-                            .and_then(|h| h.join().ok())
-                            .unwrap_or_default()
+                    let mut panicked = None;
+                    // An empty run makes the parser read that half itself:
+                    // the scene is whole either way, but a panic is a bug
+                    // and is said (RS099), not swallowed.
+                    let mut read = || match handle.take().map(|h| h.join()) {
+                        Some(Ok(run)) => run,
+                        Some(Err(panic)) => {
+                            panicked = Some(panic_message(panic.as_ref()));
+                            PlainRun::default()
+                        }
+                        None => PlainRun::default(),
                     };
-                    parse_with_prescan(unit, lex, &mut sink, &mut parse_diags, start, &mut read)
+                    let parsed = parse_with_prescan(
+                        unit,
+                        lex,
+                        &mut sink,
+                        &mut parse_diags,
+                        start,
+                        &mut read,
+                    );
+                    if let Some(message) = panicked {
+                        parse_diags.push(prescan_panic(unit, start, &message));
+                    }
+                    parsed
                 }
                 None => parse_unit(unit, options, &mut sink, &mut parse_diags),
             };
@@ -219,6 +236,51 @@ pub(super) fn parse_and_lower(
     parsed
 }
 
+/// The text of a panic's payload (`panic!` with a literal or a format).
+fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "(no message)".to_string())
+}
+
+/// The internal-error diagnostic for a panicked read-ahead thread, at the
+/// place it started reading.
+fn prescan_panic(unit: &SourceUnit, start: u32, message: &str) -> Diagnostic {
+    Locator::new(&unit.map).label(
+        Diagnostic::new(
+            codes::INTERNAL_ERROR,
+            format!("internal error: the read-ahead of the second half panicked: {message}"),
+        )
+        .with_help(
+            "this is a bug in rayshade; the file was read again on one thread, so the \
+             result is complete. Please report it with the file",
+        ),
+        Span::point(start),
+        Some("the read-ahead started here".to_string()),
+    )
+}
+
+/// Under test, a unit named [`INJECT_PRESCAN_PANIC`] makes the read-ahead
+/// thread panic (a hook for the test of the diagnostic above).
+#[cfg(test)]
+pub(crate) const INJECT_PRESCAN_PANIC: &str = "<inject-prescan-panic>";
+
+/// [`read_plain_run`], with the test hook.
+fn read_ahead(unit: &SourceUnit, lex: LexOptions, start: u32) -> PlainRun {
+    #[cfg(test)]
+    if unit
+        .map
+        .files
+        .first()
+        .is_some_and(|f| &*f.name == INJECT_PRESCAN_PANIC)
+    {
+        panic!("injected for the test");
+    }
+    read_plain_run(unit, lex, start)
+}
+
 #[cfg(test)]
 mod tests {
     use std::sync::Arc;
@@ -239,7 +301,11 @@ mod tests {
     );
 
     fn lower_as(text: &str, threads: Threads) -> Lowered {
-        let unit = Arc::new(SourceUnit::from_text("p.ray", text));
+        lower_named("p.ray", text, threads)
+    }
+
+    fn lower_named(name: &str, text: &str, threads: Threads) -> Lowered {
+        let unit = Arc::new(SourceUnit::from_text(name, text));
         let mut diags = Diagnostics::new();
         let scene = lower_unit_with(
             unit,
@@ -281,6 +347,29 @@ mod tests {
         assert_eq!(found, vec![("RS013", Some(14))]);
         assert!(lower_as(&text, PIPELINED) == sequential);
         assert!(lower_as(&text, PRESCANNED) == sequential);
+    }
+
+    #[test]
+    fn a_panicking_read_ahead_is_an_internal_error_and_the_scene_is_whole() {
+        let mut text = String::from("surface s diffuse 1 0 0\n");
+        for i in 0..3000 {
+            text.push_str(&format!("sphere s 1 {i} 0 0\n"));
+        }
+        let name = super::INJECT_PRESCAN_PANIC;
+        let sequential = lower_named(name, &text, Threads::SEQUENTIAL);
+        assert!(sequential.1.is_empty(), "{:?}", sequential.1);
+        let (dump, diags, errors, warnings) = lower_named(name, &text, PRESCANNED);
+        assert_eq!(dump, sequential.0);
+        assert_eq!((errors, warnings), (0, 1));
+        assert_eq!(diags.len(), 1);
+        assert_eq!(diags[0].0, "RS099");
+        assert!(
+            diags[0].1.contains("injected for the test"),
+            "{}",
+            diags[0].1
+        );
+        // Without the hook the same text reads ahead quietly.
+        assert_eq!(lower_as(&text, PRESCANNED).1, Vec::new());
     }
 
     #[test]
