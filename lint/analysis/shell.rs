@@ -22,7 +22,7 @@ use glam::DVec3;
 
 use super::{mirrors, similarity_scale, Piece};
 use crate::scene::transform::Affine;
-use crate::scene::{NodeId, NodeKind, Scene};
+use crate::scene::{NodeKind, Scene};
 
 /// What a group of pieces amounts to.
 #[derive(Clone, Debug, PartialEq)]
@@ -568,16 +568,11 @@ pub fn inverse_transpose(xf: &Affine, n: DVec3) -> DVec3 {
     }
 }
 
-/// The node ids of the pieces, for labels.
-pub fn piece_nodes(pieces: &[Piece], idx: &[usize]) -> Vec<NodeId> {
-    idx.iter().map(|&i| pieces[i].node).collect()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::scene::geometry::Triangle;
-    use crate::scene::{Binding, Node};
+    use crate::scene::{Binding, Node, NodeId};
     use crate::span::{SourceUnit, Span};
     use std::sync::Arc;
 

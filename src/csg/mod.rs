@@ -65,12 +65,6 @@ pub trait CsgKernel {
     fn to_mesh(&self, s: &Self::Solid, sources: &[Provenance]) -> Mesh;
 }
 
-/// The default kernel, if one is compiled in.
-#[cfg(feature = "csg")]
-pub fn default_kernel() -> Option<manifold::ManifoldKernel> {
-    Some(manifold::ManifoldKernel)
-}
-
 /// Why an operand cannot take part in a boolean.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Rejection {

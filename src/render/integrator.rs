@@ -8,7 +8,6 @@ use super::ctx::{CacheEntry, Ctx};
 use super::light::{Light, LightKind};
 use super::material::Surf;
 use super::math::*;
-use super::shapes::Prim;
 use super::texture::{TexEnv, TexIn};
 use super::world::*;
 
@@ -644,9 +643,4 @@ fn refract(i: DVec3, n: DVec3, k: f64, n1: f64, n2: f64) -> Option<DVec3> {
         eta * i.y + t * n.y,
         eta * i.z + t * n.z,
     ))
-}
-
-/// Unused kind helper kept for statistics by primitive.
-pub fn prim_name(p: &Prim) -> &'static str {
-    p.name()
 }
