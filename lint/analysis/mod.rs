@@ -210,7 +210,7 @@ impl<'a> Transforms<'a> {
         // a big scene are plain primitives.
         if let Some(node) = scene.nodes.get(id.0 as usize) {
             if is_plain(node) {
-                return primitive_bounds(&node.kind);
+                return analytic_bounds(&node.kind);
             }
         }
         if let Some(b) = memo.bounds.get(&id.0) {
@@ -245,7 +245,7 @@ impl<'a> Transforms<'a> {
                     let root = scene.object(*object).root;
                     self.bounds_at(memo, root, depth + 1)
                 }
-                kind => primitive_bounds(kind),
+                kind => analytic_bounds(kind),
             }
         };
         self.placed(memo, id, inner)
@@ -282,7 +282,7 @@ impl<'a> Transforms<'a> {
             // A plain primitive child here, without the call: most children
             // of a big aggregate.
             let b = match scene.nodes.get(c.0 as usize) {
-                Some(n) if is_plain(n) => primitive_bounds(&n.kind),
+                Some(n) if is_plain(n) => analytic_bounds(&n.kind),
                 _ => self.bounds_at(memo, c, depth),
             };
             match b {
@@ -504,81 +504,10 @@ pub struct Piece {
     pub path: Box<[NodeId]>,
 }
 
-/// Bounds of a primitive in its own coordinates; `None` when unbounded
-/// (plane) or unknown (height field: its heights are in a file).
-pub fn primitive_bounds(kind: &NodeKind) -> Option<Aabb> {
-    // Half-extent per axis of a circle of radius r around `axis`.
-    fn circle(r: f64, axis: DVec3) -> DVec3 {
-        let a = axis.normalize_or_zero();
-        DVec3::new(
-            r * (1.0 - a.x * a.x).max(0.0).sqrt(),
-            r * (1.0 - a.y * a.y).max(0.0).sqrt(),
-            r * (1.0 - a.z * a.z).max(0.0).sqrt(),
-        )
-    }
-    Some(match kind {
-        NodeKind::Sphere { radius, center } => Aabb {
-            min: *center - DVec3::splat(radius.abs()),
-            max: *center + DVec3::splat(radius.abs()),
-        },
-        NodeKind::Box { corner1, corner2 } => Aabb {
-            min: corner1.min(*corner2),
-            max: corner1.max(*corner2),
-        },
-        NodeKind::Torus {
-            major,
-            minor,
-            center,
-            axis,
-        } => {
-            let e = circle(major.abs(), *axis) + DVec3::splat(minor.abs());
-            Aabb {
-                min: *center - e,
-                max: *center + e,
-            }
-        }
-        NodeKind::Blob(blob) => {
-            let mut b = Aabb::EMPTY;
-            for m in &blob.balls {
-                b = b.union(&Aabb {
-                    min: m.center - DVec3::splat(m.radius.abs()),
-                    max: m.center + DVec3::splat(m.radius.abs()),
-                });
-            }
-            b
-        }
-        NodeKind::Cylinder { radius, base, top } => {
-            let e = circle(radius.abs(), *top - *base);
-            Aabb::of_points([*base - e, *base + e, *top - e, *top + e])
-        }
-        NodeKind::Cone {
-            base_radius,
-            base,
-            top_radius,
-            top,
-        } => {
-            let a = *top - *base;
-            let eb = circle(base_radius.abs(), a);
-            let et = circle(top_radius.abs(), a);
-            Aabb::of_points([*base - eb, *base + eb, *top - et, *top + et])
-        }
-        NodeKind::Disc {
-            radius,
-            center,
-            normal,
-        } => {
-            let e = circle(radius.abs(), *normal);
-            Aabb {
-                min: *center - e,
-                max: *center + e,
-            }
-        }
-        NodeKind::Triangle(t) => Aabb::of_points(t.points()),
-        NodeKind::Poly(v) => Aabb::of_points(v.iter().copied()),
-        NodeKind::Plane { .. } | NodeKind::Heightfield(_) => return None,
-        NodeKind::Aggregate(_) | NodeKind::Instance { .. } => return None,
-    })
-}
+/// A primitive's bounds from its parameters: the one function in
+/// `src/proc/bounds.rs` (height fields are `None` here: lint reads no
+/// file for a box).
+pub use crate::proc::bounds::analytic_bounds;
 
 /// The factor an affine map scales lengths by, if it is a similarity
 /// (rotation, mirror, uniform scale, translation); `None` otherwise.
@@ -696,25 +625,5 @@ mod tests {
         assert!(mirrors(
             &Xform::scale(DVec3::new(-1.0, 1.0, 1.0)).unwrap().fwd
         ));
-    }
-
-    #[test]
-    fn torus_and_cylinder_bounds_are_tight() {
-        let t = NodeKind::Torus {
-            major: 2.0,
-            minor: 0.5,
-            center: DVec3::ZERO,
-            axis: DVec3::Z,
-        };
-        let b = primitive_bounds(&t).unwrap();
-        assert_eq!(b.max, DVec3::new(2.5, 2.5, 0.5));
-        let c = NodeKind::Cylinder {
-            radius: 1.0,
-            base: DVec3::ZERO,
-            top: DVec3::new(0.0, 0.0, 3.0),
-        };
-        let b = primitive_bounds(&c).unwrap();
-        assert_eq!(b.min, DVec3::new(-1.0, -1.0, 0.0));
-        assert_eq!(b.max, DVec3::new(1.0, 1.0, 3.0));
     }
 }

@@ -40,7 +40,7 @@ impl Solid {
             }),
             Solid::Box(b) => Some(*b),
             Solid::Cylinder { a, b, radius } => {
-                let k = super::primitive_bounds(&NodeKind::Cylinder {
+                let k = super::analytic_bounds(&NodeKind::Cylinder {
                     radius: *radius,
                     base: *a,
                     top: *b,
@@ -111,7 +111,7 @@ pub fn of_component(scene: &Scene, c: &Component, pieces: &[Piece]) -> Solid {
 }
 
 fn bounds_of(scene: &Scene, p: &Piece) -> Option<Aabb> {
-    super::primitive_bounds(&scene.node(p.node).kind).map(|b| b.transformed(&p.xf))
+    super::analytic_bounds(&scene.node(p.node).kind).map(|b| b.transformed(&p.xf))
 }
 
 /// Distance from a point to an axis-aligned box (0 inside).
@@ -340,7 +340,7 @@ impl Analysis<'_> {
     /// Bounds of a node placed with `outer` (after its own transform).
     pub fn bounds_of_node_in(&self, id: NodeId, outer: &Affine) -> Option<Aabb> {
         let mut b = Aabb::EMPTY;
-        let ok = self.visit(id, false, &mut |n, xf, _| match super::primitive_bounds(
+        let ok = self.visit(id, false, &mut |n, xf, _| match super::analytic_bounds(
             &self.scene.node(n).kind,
         ) {
             Some(x) => {

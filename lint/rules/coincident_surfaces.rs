@@ -825,8 +825,8 @@ fn area_text(a: f64) -> String {
 /// to their own size (tiny objects in a big scene are not copies just
 /// because both are small).
 fn same_size(scene: &Scene, a: NodeId, b: NodeId) -> bool {
-    let ba = crate::lint::analysis::primitive_bounds(&scene.node(a).kind);
-    let bb = crate::lint::analysis::primitive_bounds(&scene.node(b).kind);
+    let ba = crate::lint::analysis::analytic_bounds(&scene.node(a).kind);
+    let bb = crate::lint::analysis::analytic_bounds(&scene.node(b).kind);
     match (ba, bb) {
         (Some(x), Some(y)) => {
             let size = x.diagonal().max(y.diagonal());

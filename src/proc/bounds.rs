@@ -4,85 +4,15 @@ use glam::{DMat3, DQuat, DVec3};
 
 use super::heightfield::{self, HeightField};
 use super::mesh::Aabb;
-use super::tessellate::canonical_frame;
-use crate::scene::transform::{normalize_like_reference, Affine};
+use crate::scene::transform::Affine;
 use crate::scene::NodeKind;
 
 /// A primitive's bounds in its own coordinates; `None` for the unbounded
-/// plane (and for aggregates and instances, which are not primitives).
+/// plane (and for aggregates and instances, which are not primitives). A
+/// height field's heights are read from its file (a field that cannot be
+/// read counts as flat); [`analytic_bounds`] reads no file.
 pub fn primitive_bounds(kind: &NodeKind) -> Option<Aabb> {
-    let mut b = Aabb::EMPTY;
     match kind {
-        NodeKind::Sphere { radius, center } => {
-            b.add(*center - DVec3::splat(*radius));
-            b.add(*center + DVec3::splat(*radius));
-        }
-        NodeKind::Box { corner1, corner2 } => {
-            b.add(*corner1);
-            b.add(*corner2);
-        }
-        NodeKind::Torus {
-            major,
-            minor,
-            center,
-            axis,
-        } => {
-            let f = canonical_frame(*center, *axis, 1.0, 1.0);
-            let r = major + minor;
-            let local = Aabb {
-                min: DVec3::new(-r, -r, -minor),
-                max: DVec3::new(r, r, *minor),
-            };
-            b = local.transformed(&f);
-        }
-        NodeKind::Blob(blob) => {
-            for m in &blob.balls {
-                b.add(m.center - DVec3::splat(m.radius));
-                b.add(m.center + DVec3::splat(m.radius));
-            }
-        }
-        NodeKind::Cylinder { radius, base, top } => {
-            for p in [*base, *top] {
-                b.add(p - DVec3::splat(*radius));
-                b.add(p + DVec3::splat(*radius));
-            }
-        }
-        NodeKind::Cone {
-            base_radius,
-            base,
-            top_radius,
-            top,
-        } => {
-            b.add(*base - DVec3::splat(*base_radius));
-            b.add(*base + DVec3::splat(*base_radius));
-            b.add(*top - DVec3::splat(*top_radius));
-            b.add(*top + DVec3::splat(*top_radius));
-        }
-        NodeKind::Disc {
-            radius,
-            center,
-            normal,
-        } => {
-            let n = normalize_like_reference(*normal).0;
-            let e = DVec3::new(
-                (1.0 - n.x * n.x).max(0.0).sqrt(),
-                (1.0 - n.y * n.y).max(0.0).sqrt(),
-                (1.0 - n.z * n.z).max(0.0).sqrt(),
-            ) * *radius;
-            b.add(*center - e);
-            b.add(*center + e);
-        }
-        NodeKind::Plane { .. } => return None,
-        NodeKind::Triangle(t) => {
-            for p in t.points() {
-                b.add(p);
-            }
-        }
-        NodeKind::Poly(v) => {
-            for &p in v.iter() {
-                b.add(p);
-            }
-        }
         NodeKind::Heightfield(h) => {
             let (lo, hi) = h
                 .file
@@ -91,12 +21,88 @@ pub fn primitive_bounds(kind: &NodeKind) -> Option<Aabb> {
                 .and_then(|p| heightfield::read(p).ok())
                 .map(|f| z_range(&f))
                 .unwrap_or((0.0, 0.0));
-            b.add(DVec3::new(0.0, 0.0, lo));
-            b.add(DVec3::new(1.0, 1.0, hi));
+            Some(Aabb {
+                min: DVec3::new(0.0, 0.0, lo),
+                max: DVec3::new(1.0, 1.0, hi),
+            })
         }
-        NodeKind::Aggregate(_) | NodeKind::Instance { .. } => return None,
+        kind => analytic_bounds(kind),
     }
-    Some(b)
+}
+
+/// The smallest box around a primitive in its own coordinates, from its
+/// parameters alone: the box that touches the primitive on all six sides
+/// (a circle of radius r around a unit axis `a` reaches `r·√(1 − aᵢ²)`
+/// along axis i). `None` when unbounded (plane), when the bounds are in a
+/// file (height field: see [`primitive_bounds`]) and for aggregates and
+/// instances. Lint, export and `lint --deep` use this one function.
+pub fn analytic_bounds(kind: &NodeKind) -> Option<Aabb> {
+    // Half-extent per axis of a circle of radius r around `axis`.
+    fn circle(r: f64, axis: DVec3) -> DVec3 {
+        let a = axis.normalize_or_zero();
+        DVec3::new(
+            r * (1.0 - a.x * a.x).max(0.0).sqrt(),
+            r * (1.0 - a.y * a.y).max(0.0).sqrt(),
+            r * (1.0 - a.z * a.z).max(0.0).sqrt(),
+        )
+    }
+    let ball = |center: DVec3, radius: f64| Aabb {
+        min: center - DVec3::splat(radius.abs()),
+        max: center + DVec3::splat(radius.abs()),
+    };
+    Some(match kind {
+        NodeKind::Sphere { radius, center } => ball(*center, *radius),
+        NodeKind::Box { corner1, corner2 } => Aabb {
+            min: corner1.min(*corner2),
+            max: corner1.max(*corner2),
+        },
+        NodeKind::Torus {
+            major,
+            minor,
+            center,
+            axis,
+        } => {
+            let e = circle(major.abs(), *axis) + DVec3::splat(minor.abs());
+            Aabb {
+                min: *center - e,
+                max: *center + e,
+            }
+        }
+        NodeKind::Blob(blob) => blob
+            .balls
+            .iter()
+            .fold(Aabb::EMPTY, |b, m| b.union(&ball(m.center, m.radius))),
+        NodeKind::Cylinder { radius, base, top } => {
+            let e = circle(radius.abs(), *top - *base);
+            Aabb::of_points([*base - e, *base + e, *top - e, *top + e])
+        }
+        NodeKind::Cone {
+            base_radius,
+            base,
+            top_radius,
+            top,
+        } => {
+            let a = *top - *base;
+            let eb = circle(base_radius.abs(), a);
+            let et = circle(top_radius.abs(), a);
+            Aabb::of_points([*base - eb, *base + eb, *top - et, *top + et])
+        }
+        NodeKind::Disc {
+            radius,
+            center,
+            normal,
+        } => {
+            let e = circle(radius.abs(), *normal);
+            Aabb {
+                min: *center - e,
+                max: *center + e,
+            }
+        }
+        NodeKind::Triangle(t) => Aabb::of_points(t.points()),
+        NodeKind::Poly(v) => Aabb::of_points(v.iter().copied()),
+        NodeKind::Plane { .. } | NodeKind::Heightfield(_) => return None,
+        NodeKind::Aggregate(_) | NodeKind::Instance { .. } => return None,
+    })
 }
 
 /// The height range of a height field, with 0 included as the reference
@@ -161,6 +167,91 @@ pub fn decompose_trs(a: &Affine) -> Option<Trs> {
 mod tests {
     use super::*;
     use crate::scene::transform::Xform;
+
+    /// The bounds touch the primitive: every vertex of a fine tessellation
+    /// is inside, and the tessellation reaches each side to within its
+    /// chord tolerance. Tilted axes are where loose boxes (a cube of the
+    /// radius around each end, the box of a rotated box) used to differ.
+    #[test]
+    fn bounds_are_the_smallest_box_around_the_primitive() {
+        use crate::proc::tessellate::{tessellate, Chord, Context, Tolerance};
+        let tilted = DVec3::new(1.0, 2.0, 0.5);
+        let kinds = [
+            NodeKind::Sphere {
+                radius: -1.5,
+                center: DVec3::new(1.0, 2.0, 3.0),
+            },
+            NodeKind::Torus {
+                major: 2.0,
+                minor: 0.5,
+                center: DVec3::new(0.0, 1.0, 0.0),
+                axis: tilted,
+            },
+            NodeKind::Cylinder {
+                radius: 1.0,
+                base: DVec3::ZERO,
+                top: DVec3::new(3.0, 0.0, 0.0),
+            },
+            NodeKind::Cylinder {
+                radius: 0.7,
+                base: DVec3::new(-1.0, 0.0, 2.0),
+                top: DVec3::new(1.0, 3.0, 0.0),
+            },
+            NodeKind::Cone {
+                base_radius: 1.0,
+                base: DVec3::ZERO,
+                top_radius: 0.25,
+                top: tilted * 2.0,
+            },
+            NodeKind::Disc {
+                radius: 2.0,
+                center: DVec3::new(0.0, 0.0, 1.0),
+                normal: tilted,
+            },
+        ];
+        let tol = Tolerance {
+            chord: Chord::Relative(1e-4),
+            ..Tolerance::default()
+        };
+        let ctx = Context {
+            scale: 1.0,
+            plane_cut: None,
+            source: crate::proc::mesh::Provenance {
+                node: crate::scene::NodeId(0),
+                material: 0,
+            },
+        };
+        for kind in &kinds {
+            let b = analytic_bounds(kind).expect("bounded");
+            assert_eq!(primitive_bounds(kind), Some(b));
+            let mesh = tessellate(kind, &tol, &ctx).expect("tessellates").mesh;
+            let m = mesh.bounds();
+            let size = b.size().max_element();
+            for axis in 0..3 {
+                assert!(
+                    m.min[axis] >= b.min[axis] - 1e-9,
+                    "{kind:?}: {m:?} in {b:?}"
+                );
+                assert!(
+                    m.max[axis] <= b.max[axis] + 1e-9,
+                    "{kind:?}: {m:?} in {b:?}"
+                );
+                assert!(
+                    m.min[axis] - b.min[axis] < 1e-3 * size,
+                    "{kind:?}: {m:?} ~ {b:?}"
+                );
+                assert!(
+                    b.max[axis] - m.max[axis] < 1e-3 * size,
+                    "{kind:?}: {m:?} ~ {b:?}"
+                );
+            }
+        }
+        let plane = NodeKind::Plane {
+            point: DVec3::ZERO,
+            normal: DVec3::Z,
+        };
+        assert_eq!(primitive_bounds(&plane), None);
+    }
 
     #[test]
     fn trs_round_trip() {
