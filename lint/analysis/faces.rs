@@ -16,7 +16,7 @@
 
 use glam::{DVec2, DVec3};
 
-use super::{mirrors, Aabb};
+use super::mirrors;
 use crate::scene::transform::Affine;
 use crate::scene::NodeKind;
 
@@ -100,18 +100,8 @@ impl Face {
 }
 
 /// The Newell normal of a polygon, not normalized (its length is twice the
-/// area for a planar polygon).
-pub fn newell(points: &[DVec3]) -> DVec3 {
-    let mut n = DVec3::ZERO;
-    for i in 0..points.len() {
-        let a = points[i];
-        let b = points[(i + 1) % points.len()];
-        n.x += (a.y - b.y) * (a.z + b.z);
-        n.y += (a.z - b.z) * (a.x + b.x);
-        n.z += (a.x - b.x) * (a.y + b.y);
-    }
-    n
-}
+/// area for a planar polygon): the one in `src/proc`.
+pub use crate::proc::newell_normal as newell;
 
 fn polygon_face(points: Vec<DVec3>, xf: &Affine, which: Which, tag: usize) -> Option<Face> {
     let pts: Vec<DVec3> = points.iter().map(|&p| xf.point(p)).collect();
@@ -624,17 +614,6 @@ impl Outline {
 /// Area of the intersection of two simple polygons.
 pub fn overlap_area(a: &[DVec2], b: &[DVec2]) -> f64 {
     Outline::new(a).overlap(&Outline::new(b))
-}
-
-/// The box around a face's outline (infinite for a plane).
-pub fn face_bounds(f: &Face) -> Aabb {
-    if f.is_infinite() {
-        return Aabb {
-            min: DVec3::splat(f64::NEG_INFINITY),
-            max: DVec3::splat(f64::INFINITY),
-        };
-    }
-    Aabb::of_points(f.points.iter().copied())
 }
 
 #[cfg(test)]

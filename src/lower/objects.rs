@@ -615,7 +615,7 @@ impl Lowerer {
                         points.len()
                     )));
                 }
-                if is_zero(newell(&points)) {
+                if is_zero(crate::proc::newell_normal(&points)) {
                     return Err(degenerate(
                         "the vertices do not span a plane (zero Newell normal)",
                     ));
@@ -1450,20 +1450,6 @@ fn cylinder(r: f64, base: DVec3, top: DVec3, note: &str) -> Result<NodeKind, Fai
         base,
         top,
     })
-}
-
-/// The Newell normal of a vertex loop (EXACT.md §7.13).
-fn newell(points: &[DVec3]) -> DVec3 {
-    let mut n = DVec3::ZERO;
-    let Some(&last) = points.last() else { return n };
-    let mut prev = last;
-    for &cur in points {
-        n.x += (prev.y - cur.y) * (prev.z + cur.z);
-        n.y += (prev.z - cur.z) * (prev.x + cur.x);
-        n.z += (prev.x - cur.x) * (prev.y + cur.y);
-        prev = cur;
-    }
-    n
 }
 
 /// The primitive keyword's name (aliases folded).

@@ -10,3 +10,4 @@ pub mod scene_mesh;
 pub mod tessellate;
 
 pub use mesh::{Aabb, Mesh, Provenance};
+pub use tessellate::poly::newell_normal;

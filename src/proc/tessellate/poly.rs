@@ -16,7 +16,12 @@ use crate::limits::MAX_POLYGON_EDGE_PAIRS;
 use crate::proc::mesh::{Mesh, MeshAppender, Provenance};
 use crate::scene::transform::normalize_like_reference;
 
-/// The Newell normal of a vertex loop, as the reference computes it.
+/// The Newell normal of a vertex loop, as the reference computes it
+/// (EXACT.md §7.13: from the last vertex round, in this order, so that
+/// lowering, lint, export and render get the same bits): not normalized,
+/// its length twice the area of a planar loop. The one copy; lint's
+/// `faces::newell`, lowering's degenerate check and the renderer's
+/// polygon use it.
 pub fn newell_normal(v: &[DVec3]) -> DVec3 {
     let mut n = DVec3::ZERO;
     let Some(&last) = v.last() else {
@@ -555,6 +560,43 @@ fn convex_into(v: &[DVec3], source: Provenance, out: &mut MeshAppender) -> bool 
 #[cfg(test)]
 mod convex_tests {
     use super::*;
+
+    /// Its direction is the loop's normal by the right-hand rule and its
+    /// length twice the area, whatever the plane; the bits are those of the
+    /// reference's order (last vertex first), which lowering, lint and
+    /// render rely on alike.
+    #[test]
+    fn newell_normal_is_twice_the_area_along_the_normal() {
+        let square = [
+            DVec3::new(0.0, 0.0, 1.0),
+            DVec3::new(2.0, 0.0, 1.0),
+            DVec3::new(2.0, 2.0, 1.0),
+            DVec3::new(0.0, 2.0, 1.0),
+        ];
+        assert_eq!(newell_normal(&square), DVec3::new(0.0, 0.0, 8.0));
+        let reversed: Vec<_> = square.iter().rev().copied().collect();
+        assert_eq!(newell_normal(&reversed), DVec3::new(0.0, 0.0, -8.0));
+        // A tilted triangle: (b − a) × (c − a), the same up to rounding.
+        let t = [
+            DVec3::new(0.3, -1.0, 2.0),
+            DVec3::new(1.7, 0.4, -0.5),
+            DVec3::new(-0.2, 2.2, 0.9),
+        ];
+        let cross = (t[1] - t[0]).cross(t[2] - t[0]);
+        assert!((newell_normal(&t) - cross).length() < 1e-12);
+        assert_eq!(newell_normal(&t[..2]).length(), 0.0);
+        assert_eq!(newell_normal(&[]), DVec3::ZERO);
+        // The order of the sum is the reference's: from the last vertex.
+        let mut n = DVec3::ZERO;
+        let mut prev = t[2];
+        for &cur in &t {
+            n.x += (prev.y - cur.y) * (prev.z + cur.z);
+            n.y += (prev.z - cur.z) * (prev.x + cur.x);
+            n.z += (prev.x - cur.x) * (prev.y + cur.y);
+            prev = cur;
+        }
+        assert_eq!(newell_normal(&t).to_array(), n.to_array());
+    }
 
     /// The winding number of a closed loop around a point.
     fn winding(loop2: &[DVec2], p: DVec2) -> i32 {

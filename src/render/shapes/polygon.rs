@@ -110,14 +110,7 @@ impl Polygon {
         if v.len() < 3 {
             return None;
         }
-        let mut n = DVec3::ZERO;
-        let mut prev = v[v.len() - 1];
-        for &cur in v {
-            n.x += (prev.y - cur.y) * (prev.z + cur.z);
-            n.y += (prev.z - cur.z) * (prev.x + cur.x);
-            n.z += (prev.x - cur.x) * (prev.y + cur.y);
-            prev = cur;
-        }
+        let mut n = crate::proc::newell_normal(v);
         if normalize(&mut n) == 0.0 {
             return None;
         }
