@@ -4,13 +4,15 @@
 //! whole or not at all. Within one pass, fixes are taken in file order and
 //! one whose edits overlap an edit already taken waits for the next pass
 //! (the caller re-lints and asks again, until nothing is left to apply:
-//! [`MAX_PASSES`]). Edits replace byte ranges of the files as written, so
+//! [`MAX_PASSES`]; [`until_converged`] is that loop, for the command line
+//! and the tests alike). Edits replace byte ranges of the files as written, so
 //! comments, spacing and line ends around them are kept. [`unified_diff`]
 //! shows the result without writing it.
 
 use std::collections::BTreeMap;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
+use super::LintResult;
 use crate::diagnostic::{Applicability, Diagnostic, Fix};
 use crate::span::SourceMap;
 
@@ -125,6 +127,68 @@ pub fn apply(text: &str, edits: &FileEdits) -> String {
     }
     out.push_str(&text[at..]);
     out
+}
+
+/// What [`until_converged`] drives: the linter on the files as they now
+/// stand, and the files' keeper (the command line's overlay over the
+/// disk, a test's memory).
+pub trait FixTarget {
+    /// Lints the files as they now stand; `None` stops the loop (why was
+    /// reported by the target).
+    fn lint(&mut self) -> Option<LintResult>;
+    /// Gives the file at `path` its fixed text (`current`, as the last lint
+    /// read it, with `fixes` fixes applied is `new`). Returns false when
+    /// the file is not to be edited (it is left as it is).
+    fn edit(&mut self, path: &Path, current: &str, new: String, fixes: usize) -> bool;
+}
+
+/// The end of [`until_converged`].
+pub struct Converged {
+    /// The last lint: of the fixed text.
+    pub result: LintResult,
+    /// Passes whose fixes were applied.
+    pub passes: usize,
+    /// False when fixes were still planned after [`MAX_PASSES`] passes
+    /// (the last plan is not applied).
+    pub converged: bool,
+}
+
+/// Lint, plan, apply, again, until a lint plans no fix or changes
+/// nothing, or [`MAX_PASSES`] passes were applied: what `lint --fix` and
+/// the fix tests both do.
+pub fn until_converged(level: Level, target: &mut dyn FixTarget) -> Option<Converged> {
+    let mut passes = 0;
+    loop {
+        let result = target.lint()?;
+        let planned = plan(result.diagnostics.as_slice(), &result.unit.map, level);
+        if planned.is_empty() || passes == MAX_PASSES {
+            let converged = planned.is_empty();
+            return Some(Converged {
+                result,
+                passes,
+                converged,
+            });
+        }
+        passes += 1;
+        let mut changed = false;
+        for (path, edits) in planned {
+            let Some(file) = result.unit.map.files.iter().find(|f| f.path == path) else {
+                continue;
+            };
+            let current = file.text.to_string();
+            let new = apply(&current, &edits);
+            if new != current && target.edit(&path, &current, new, edits.fixes) {
+                changed = true;
+            }
+        }
+        if !changed {
+            return Some(Converged {
+                result,
+                passes,
+                converged: true,
+            });
+        }
+    }
 }
 
 /// A unified diff of two versions of a file (three lines of context),

@@ -121,37 +121,55 @@ fn fixture(code: &str) {
     converges(code, &rel, &text, &s);
 }
 
-/// Applies the fixes until none is left: at most `MAX_PASSES` passes, and
-/// the result still parses without errors.
+/// Applies the fixes until none is left, as `lint --fix` does
+/// ([`fix::until_converged`]: at most `MAX_PASSES` passes), and the result
+/// still parses without errors after every pass.
 fn converges(code: &str, rel: &str, text: &str, s: &LintSettings) {
-    let mut current = text.to_string();
-    let hf = std::fs::read(root().join(FIXTURES).join("flat.hf")).unwrap_or_default();
-    for pass in 0..=fix::MAX_PASSES {
-        let loader = MemoryLoader::new()
-            .with(rel, current.clone())
-            .with(format!("{FIXTURES}/flat.hf"), hf.clone());
-        let loaded =
-            load_scene_with(Path::new(rel), &loader, &LoadOptions::default()).expect("in memory");
-        assert!(
-            !loaded.diagnostics.has_errors(),
-            "{code}: after {pass} fix passes the file has errors:\n{current}"
-        );
-        let result = lint_loaded(loaded, s);
-        let plan = fix::plan(
-            result.diagnostics.as_slice(),
-            &result.unit.map,
-            fix::Level::Unsafe,
-        );
-        let Some(edits) = plan.values().next() else {
-            return;
-        };
-        let next = fix::apply(&current, edits);
-        if next == current {
-            return;
-        }
-        current = next;
+    struct InMemory<'a> {
+        code: &'a str,
+        rel: &'a str,
+        current: String,
+        hf: Vec<u8>,
+        settings: &'a LintSettings,
+        passes: usize,
     }
-    panic!(
+    impl fix::FixTarget for InMemory<'_> {
+        fn lint(&mut self) -> Option<LintResult> {
+            let loader = MemoryLoader::new()
+                .with(self.rel, self.current.clone())
+                .with(format!("{FIXTURES}/flat.hf"), self.hf.clone());
+            let loaded = load_scene_with(Path::new(self.rel), &loader, &LoadOptions::default())
+                .expect("in memory");
+            assert!(
+                !loaded.diagnostics.has_errors(),
+                "{}: after {} fix passes the file has errors:\n{}",
+                self.code,
+                self.passes,
+                self.current
+            );
+            Some(lint_loaded(loaded, self.settings))
+        }
+        fn edit(&mut self, path: &Path, _current: &str, new: String, _fixes: usize) -> bool {
+            // Only the fixture is edited (not the height field beside it).
+            if path != Path::new(self.rel) {
+                return false;
+            }
+            self.passes += 1;
+            self.current = new;
+            true
+        }
+    }
+    let mut target = InMemory {
+        code,
+        rel,
+        current: text.to_string(),
+        hf: std::fs::read(root().join(FIXTURES).join("flat.hf")).unwrap_or_default(),
+        settings: s,
+        passes: 0,
+    };
+    let end = fix::until_converged(fix::Level::Unsafe, &mut target).expect("in memory");
+    assert!(
+        end.converged,
         "{code}: fixes did not converge in {} passes",
         fix::MAX_PASSES
     );

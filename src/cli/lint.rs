@@ -162,6 +162,58 @@ impl FileLoader for Overlay<'_> {
     }
 }
 
+/// One file's lint-and-fix loop ([`fix::until_converged`]): it lints
+/// through the overlay, and edits only text that is on disk byte for byte
+/// (not re-decoded from Latin-1), keeping the original for the diff or the
+/// write after the loop.
+struct FileFixer<'a, 's> {
+    path: &'a Path,
+    overlay: Overlay<'s>,
+    options: &'a LoadOptions,
+    settings: &'a LintSettings,
+    schedule: &'a mut Schedule,
+    originals: BTreeMap<PathBuf, String>,
+    /// Fixes applied.
+    fixed: usize,
+    /// Why the file could not be read, to report after the loop.
+    unreadable: Option<Diagnostic>,
+}
+
+impl fix::FixTarget for FileFixer<'_, '_> {
+    fn lint(&mut self) -> Option<rayshade::lint::LintResult> {
+        match load_scene_with(self.path, &self.overlay, self.options) {
+            Ok(loaded) => {
+                self.schedule.read(&loaded.unit.map);
+                Some(lint_loaded(loaded, self.settings))
+            }
+            Err(e) => {
+                self.unreadable = Some(
+                    Diagnostic::new(
+                        codes::IO_ERROR,
+                        format!("cannot read `{}`: {}", e.path.display(), e.error),
+                    )
+                    .with_help(io_help(&e.error)),
+                );
+                None
+            }
+        }
+    }
+
+    fn edit(&mut self, path: &Path, current: &str, new: String, fixes: usize) -> bool {
+        if !self.overlay.files.contains_key(path) {
+            match self.overlay.load(path) {
+                Ok(bytes) if bytes == current.as_bytes() => {}
+                _ => return false,
+            }
+            self.originals
+                .insert(path.to_path_buf(), current.to_string());
+        }
+        self.fixed += fixes;
+        self.overlay.files.insert(path.to_path_buf(), new);
+        true
+    }
+}
+
 /// Counts over the run.
 #[derive(Default)]
 struct Totals {
@@ -325,83 +377,52 @@ pub fn run(args: &LintArgs, matches: &ArgMatches) -> u8 {
             // Every file's settings were made above.
             continue;
         };
-        let mut overlay = Overlay {
+        let overlay = Overlay {
             files: HashMap::new(),
             stdin: stdin.as_deref(),
         };
-        let mut originals: BTreeMap<PathBuf, String> = BTreeMap::new();
-        let mut pass = 0;
-        let result = loop {
-            let loaded = match load_scene_with(&path, &overlay, &options) {
-                Ok(l) => l,
-                Err(e) => {
-                    let d = Diagnostic::new(
-                        codes::IO_ERROR,
-                        format!("cannot read `{}`: {}", e.path.display(), e.error),
-                    )
-                    .with_help(io_help(&e.error));
-                    report_one(
-                        &mut totals,
-                        d,
-                        Some(&name),
-                        args.format,
-                        &human,
-                        &mut json,
-                        &mut stdout,
-                    );
-                    break None;
-                }
-            };
-            schedule.read(&loaded.unit.map);
-            let result = lint_loaded(loaded, &settings);
-            let Some(level) = level else {
-                break Some(result);
-            };
-            let plan = fix::plan(result.diagnostics.as_slice(), &result.unit.map, level);
-            if plan.is_empty() {
-                break Some(result);
-            }
-            pass += 1;
-            if pass > fix::MAX_PASSES {
-                eprint_safe(&format!(
-                    "warning: the fixes for `{name}` did not converge after {} passes; the last \
-                     pass is not applied\n",
-                    fix::MAX_PASSES
-                ));
-                break Some(result);
-            }
-            let mut changed = false;
-            for (file_path, edits) in plan {
-                let Some(current) = result
-                    .unit
-                    .map
-                    .files
-                    .iter()
-                    .find(|f| f.path == file_path)
-                    .map(|f| f.text.to_string())
-                else {
-                    continue;
-                };
-                // Only text that is on disk byte for byte (not re-decoded
-                // from Latin-1) is edited.
-                if !overlay.files.contains_key(&file_path) {
-                    match overlay.load(&file_path) {
-                        Ok(bytes) if bytes == current.as_bytes() => {}
-                        _ => continue,
-                    }
-                    originals.insert(file_path.clone(), current.clone());
-                }
-                let new = fix::apply(&current, &edits);
-                if new != current {
-                    changed = true;
-                    totals.fixed += edits.fixes;
-                    overlay.files.insert(file_path, new);
-                }
-            }
-            if !changed {
-                break Some(result);
-            }
+        let mut fixer = FileFixer {
+            path: &path,
+            overlay,
+            options: &options,
+            settings: &settings,
+            schedule: &mut schedule,
+            originals: BTreeMap::new(),
+            fixed: 0,
+            unreadable: None,
         };
+        let result = match level {
+            None => fix::FixTarget::lint(&mut fixer),
+            Some(level) => fix::until_converged(level, &mut fixer).map(|end| {
+                if !end.converged {
+                    eprint_safe(&format!(
+                        "warning: the fixes for `{name}` did not converge after {} passes; the \
+                         last pass is not applied\n",
+                        fix::MAX_PASSES
+                    ));
+                }
+                end.result
+            }),
+        };
+        let FileFixer {
+            overlay,
+            originals,
+            fixed,
+            unreadable,
+            ..
+        } = fixer;
+        totals.fixed += fixed;
+        if let Some(d) = unreadable {
+            report_one(
+                &mut totals,
+                d,
+                Some(&name),
+                args.format,
+                &human,
+                &mut json,
+                &mut stdout,
+            );
+        }
         let Some(result) = result else { continue };
         // Write or show what the fixes changed.
         for (p, old) in &originals {
