@@ -69,9 +69,9 @@ impl<'a> Lexer<'a> {
     fn number(&mut self) -> Result<(f64, Span), Option<(&'a str, Span)>> {
         let save = self.at;
         match self.next_token() {
-            Some((t, s)) => match t.parse::<f64>() {
-                Ok(v) if v.is_finite() => Ok((v, s)),
-                _ => {
+            Some((t, s)) => match crate::syntax::number::parse_field(t) {
+                Some(v) => Ok((v, s)),
+                None => {
                     self.at = save;
                     Err(Some((t, s)))
                 }

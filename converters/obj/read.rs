@@ -449,7 +449,7 @@ impl<'a> Tokens<'a> {
     }
 
     /// The next `N` tokens when all are plain decimals (see
-    /// [`plain_decimal`]), scanned and converted in one pass over the
+    /// [`crate::syntax::number::scan_plain`]), scanned and converted in one pass over the
     /// bytes: splitting the tokens first and parsing them after cost
     /// twice as many instructions per vertex. `None` (with `at` moved
     /// anywhere) when any token is not one.
@@ -461,7 +461,7 @@ impl<'a> Tokens<'a> {
             while i < b.len() && is_space(b[i]) {
                 i += 1;
             }
-            let (v, end) = scan_plain_decimal(b, i)?;
+            let (v, end) = crate::syntax::number::scan_plain(b, i)?;
             if end < b.len() && !is_space(b[end]) {
                 return None;
             }
@@ -494,73 +494,9 @@ fn is_space(c: u8) -> bool {
     c <= b' ' && (MASK >> c) & 1 == 1
 }
 
-/// Parses a number as OBJ writers write them (`1`, `-0.5`, `1e-3`).
-pub(crate) fn number(s: &str) -> Option<f64> {
-    if let Some(v) = plain_decimal(s.as_bytes()) {
-        return Some(v);
-    }
-    let v: f64 = s.parse().ok()?;
-    v.is_finite().then_some(v)
-}
-
-/// The common case of [`number`] without the general parser: an optional
-/// sign, at most 15 digits with an optional point, no exponent. Then the
-/// digits are an exact integer and 10^k an exact power, and one division
-/// rounds correctly (Clinger's fast path): the same value `str::parse`
-/// gives, several times faster.
-fn plain_decimal(b: &[u8]) -> Option<f64> {
-    let (v, end) = scan_plain_decimal(b, 0)?;
-    (end == b.len()).then_some(v)
-}
-
-/// The number of [`plain_decimal`]'s form that starts at `b[i]`: its value
-/// and the index after it, or `None` if there is none (no digits, or more
-/// than 15). What follows it is the caller's to check.
-#[inline]
-fn scan_plain_decimal(b: &[u8], mut i: usize) -> Option<(f64, usize)> {
-    const POW10: [f64; 16] = [
-        1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
-    ];
-    let neg = match b.get(i)? {
-        b'-' => {
-            i += 1;
-            true
-        }
-        b'+' => {
-            i += 1;
-            false
-        }
-        _ => false,
-    };
-    // Digits, then optionally a point and more digits.
-    let mut mantissa: u64 = 0;
-    let first = i;
-    while i < b.len() && b[i].is_ascii_digit() {
-        mantissa = mantissa
-            .wrapping_mul(10)
-            .wrapping_add(u64::from(b[i] - b'0'));
-        i += 1;
-    }
-    let whole = i - first;
-    let mut scale = 0;
-    if i < b.len() && b[i] == b'.' {
-        i += 1;
-        let start = i;
-        while i < b.len() && b[i].is_ascii_digit() {
-            mantissa = mantissa
-                .wrapping_mul(10)
-                .wrapping_add(u64::from(b[i] - b'0'));
-            i += 1;
-        }
-        scale = i - start;
-    }
-    let count = whole + scale;
-    if count == 0 || count > 15 {
-        return None;
-    }
-    let v = mantissa as f64 / POW10[scale];
-    Some((if neg { -v } else { v }, i))
-}
+/// Parses a number as OBJ and MTL writers write them (`1`, `-0.5`,
+/// `1e-3`): the one decimal scanner's field parser.
+pub(crate) use crate::syntax::number::parse_field as number;
 
 impl ObjReader {
     fn parse(&mut self, text: &str, scene: &mut Scene, pending: &mut Pending) {
@@ -2095,6 +2031,11 @@ mod tests {
         assert_eq!(MapArgs::parse("-bm 2").file, None);
     }
 
+    /// A whole field the fast path takes.
+    fn is_plain_decimal(t: &str) -> bool {
+        crate::syntax::number::scan_plain(t.as_bytes(), 0).is_some_and(|(_, end)| end == t.len())
+    }
+
     #[test]
     fn fast_numbers_equal_the_general_parser() {
         for t in [
@@ -2199,10 +2140,7 @@ mod tests {
                         }
                         // Declining is fine only where a plain decimal is missing.
                         None => assert!(
-                            general.is_none()
-                                || [a, b, c]
-                                    .iter()
-                                    .any(|t| plain_decimal(t.as_bytes()).is_none()),
+                            general.is_none() || [a, b, c].iter().any(|t| !is_plain_decimal(t)),
                             "{line:?}"
                         ),
                     }

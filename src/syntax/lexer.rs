@@ -10,6 +10,7 @@
 
 use crate::diagnostic::{codes, Diagnostic, Diagnostics, Locator, Severity};
 use crate::span::{SourceMap, Span};
+use crate::syntax::number;
 use crate::syntax::token::{Keyword, Token, TokenKind};
 
 /// Lexer settings that depend on how the unit was read.
@@ -271,52 +272,15 @@ impl<'a> Lexer<'a> {
         best
     }
 
-    /// A number: `d+`, `d+.d*[E]`, `d*.d+[E]`, `d+E`, E = `[eE][+-]?d+`.
+    /// A number: `d+`, `d+.d*[E]`, `d*.d+[E]`, `d+E`, E = `[eE][+-]?d+`
+    /// ([`number::scan_token`]). Called where a digit, or a point and a
+    /// digit, starts.
     fn number(&mut self, start: usize) -> Token {
         let t = self.text;
         let len = t.len();
-        // One pass: find the end and, for plain decimals, the value.
-        let mut i = start;
-        let mut mantissa: u64 = 0;
-        let mut digits = 0u32;
-        while i < len && t[i].is_ascii_digit() {
-            mantissa = mantissa.wrapping_mul(10).wrapping_add((t[i] - b'0') as u64);
-            digits += 1;
-            i += 1;
-        }
-        let mut frac_digits = 0u32;
-        if i < len && t[i] == b'.' {
-            i += 1;
-            while i < len && t[i].is_ascii_digit() {
-                mantissa = mantissa.wrapping_mul(10).wrapping_add((t[i] - b'0') as u64);
-                digits += 1;
-                frac_digits += 1;
-                i += 1;
-            }
-        }
-        let mut exponent = false;
-        if i < len && (t[i] | 0x20) == b'e' {
-            let mut j = i + 1;
-            if j < len && (t[j] == b'+' || t[j] == b'-') {
-                j += 1;
-            }
-            if j < len && t[j].is_ascii_digit() {
-                while j < len && t[j].is_ascii_digit() {
-                    j += 1;
-                }
-                i = j;
-                exponent = true;
-            }
-        }
+        let (i, value) = number::scan_token(t, start).unwrap_or((start + 1, f64::NAN));
         self.pos = i;
         let span = Span::new(start as u32, i as u32);
-        let value = if !exponent && digits <= 15 {
-            // Clinger's fast path: both operands are exact doubles, so the
-            // one division is correctly rounded, as strtod's result is.
-            mantissa as f64 / POW10[frac_digits as usize]
-        } else {
-            parse_number_bytes(&t[start..i])
-        };
         if value.is_infinite() {
             self.pending.push(Pending::OutOfRange(span));
         }
@@ -354,59 +318,20 @@ impl<'a> Lexer<'a> {
             i += 1;
         }
         let start = i;
-        let negative = match t.get(i) {
-            Some(b'-') => {
-                i += 1;
-                true
-            }
-            Some(b'+') => {
-                i += 1;
-                false
-            }
-            _ => false,
-        };
-        // Mantissas of up to 15 digits fit an i64, whose conversion to f64
-        // is one instruction (u64's is not).
-        let (int_digits, int_value) = digit_run(t, i);
-        i += int_digits;
-        let mut mantissa = int_value as i64;
-        let mut digits = int_digits;
-        let mut frac_digits = 0;
-        if t.get(i) == Some(&b'.') {
-            i += 1;
-            let (n, frac_value) = digit_run(t, i);
-            i += n;
-            frac_digits = n;
-            digits += n;
-            if digits <= 15 {
-                mantissa = mantissa
-                    .wrapping_mul(POW10_INT[n])
-                    .wrapping_add(frac_value as i64);
-            }
-        }
-        if digits == 0 || digits > 15 {
-            return None;
-        }
-        if let Some(b) = t.get(i) {
+        let (value, end) = number::scan_plain(t, start)?;
+        if let Some(b) = t.get(end) {
             if !matches!(b, b' ' | b'\t' | b'\n') {
                 return None;
             }
         }
-        self.pos = i;
-        let value = mantissa as f64 / POW10[frac_digits];
-        Some((
-            if negative { -value } else { value },
-            Span::new(start as u32, i as u32),
-        ))
+        self.pos = end;
+        Some((value, Span::new(start as u32, end as u32)))
     }
 
     /// [`Lexer::fast_number`] in a loop: appends plain numbers to `out`
     /// until `max` are there or the next one is not plain. One tight loop
-    /// (no call or `Option` per number): this is where large scenes spend
-    /// their time. Digits are read one byte at a time on purpose: reading
-    /// them eight at a time ([`digit_run`]) took about 50 instructions per
-    /// digit run against about 9 per digit here, a loss on the short runs
-    /// of coordinates (`-12.3456`: runs of 2 and 4).
+    /// (no call per number: [`number::scan_plain`] is inlined): this is
+    /// where large scenes spend their time.
     pub fn fast_numbers_into(&mut self, out: &mut Vec<(f64, Span)>, max: usize) {
         let t = self.text;
         let len = t.len();
@@ -417,44 +342,14 @@ impl<'a> Lexer<'a> {
                 j += 1;
             }
             let start = j;
-            let negative = j < len && t[j] == b'-';
-            if j < len && (t[j] == b'-' || t[j] == b'+') {
-                j += 1;
-            }
-            let mut mantissa: i64 = 0;
-            let int_start = j;
-            while j < len {
-                let d = t[j].wrapping_sub(b'0');
-                if d > 9 {
-                    break;
-                }
-                mantissa = mantissa.wrapping_mul(10).wrapping_add(d as i64);
-                j += 1;
-            }
-            let mut digits = j - int_start;
-            let mut frac_digits = 0;
-            if j < len && t[j] == b'.' {
-                j += 1;
-                let frac_start = j;
-                while j < len {
-                    let d = t[j].wrapping_sub(b'0');
-                    if d > 9 {
-                        break;
-                    }
-                    mantissa = mantissa.wrapping_mul(10).wrapping_add(d as i64);
-                    j += 1;
-                }
-                frac_digits = j - frac_start;
-                digits += frac_digits;
-            }
-            if digits == 0 || digits > 15 || (j < len && !matches!(t[j], b' ' | b'\t' | b'\n')) {
+            let Some((value, end)) = number::scan_plain(t, start) else {
+                break;
+            };
+            if end < len && !matches!(t[end], b' ' | b'\t' | b'\n') {
                 break;
             }
-            let value = mantissa as f64 / POW10[frac_digits];
-            out.push((
-                if negative { -value } else { value },
-                Span::new(start as u32, j as u32),
-            ));
+            out.push((value, Span::new(start as u32, end as u32)));
+            j = end;
             i = j;
         }
         self.pos = i;
@@ -633,139 +528,7 @@ impl<'a> Lexer<'a> {
     }
 }
 
-/// Powers of ten as integers, for combining digit runs.
-const POW10_INT: [i64; 16] = [
-    1,
-    10,
-    100,
-    1_000,
-    10_000,
-    100_000,
-    1_000_000,
-    10_000_000,
-    100_000_000,
-    1_000_000_000,
-    10_000_000_000,
-    100_000_000_000,
-    1_000_000_000_000,
-    10_000_000_000_000,
-    100_000_000_000_000,
-    1_000_000_000_000_000,
-];
-
-/// The run of ASCII digits at `i`: its length and (for up to 15 digits) its
-/// value. Eight bytes at a time where the text allows (SWAR: one load, a
-/// mask for the digit bytes, three multiplications to combine them), byte
-/// by byte at the end of the text. Longer runs report their length and a
-/// value that callers must not use (they need at most 15 digits).
-#[inline]
-fn digit_run(t: &[u8], mut i: usize) -> (usize, u64) {
-    let start = i;
-    let mut value: u64 = 0;
-    while let Some(chunk) = t.get(i..i + 8) {
-        let mut bytes = [0u8; 8];
-        bytes.copy_from_slice(chunk);
-        let word = u64::from_le_bytes(bytes);
-        let n = leading_digit_bytes(word);
-        if n == 0 {
-            return (i - start, value);
-        }
-        // Keep the n digit bytes (the first is the lowest byte) and shift
-        // them to the top, so that the word reads as an 8-digit number with
-        // leading zeros.
-        let digits = word.wrapping_sub(0x3030_3030_3030_3030) << (8 * (8 - n));
-        value = value
-            .wrapping_mul(POW10_INT[n] as u64)
-            .wrapping_add(eight_digits(digits));
-        i += n;
-        if n < 8 {
-            return (i - start, value);
-        }
-    }
-    while let Some(&b) = t.get(i) {
-        let d = b.wrapping_sub(b'0');
-        if d > 9 {
-            break;
-        }
-        value = value.wrapping_mul(10).wrapping_add(d as u64);
-        i += 1;
-    }
-    (i - start, value)
-}
-
-/// How many of the eight bytes of `word` (lowest first) are ASCII digits
-/// before the first byte that is not.
-#[inline]
-fn leading_digit_bytes(word: u64) -> usize {
-    const HIGH: u64 = 0xF0F0_F0F0_F0F0_F0F0;
-    // A byte is a digit iff its high nibble is 3 both as is and after adding
-    // 6 (which pushes ':'..'?' to 4). Carries only leave non-digit bytes,
-    // and only bytes after the first non-digit are affected.
-    let a = (word & HIGH) ^ 0x3030_3030_3030_3030;
-    let b = (word.wrapping_add(0x0606_0606_0606_0606) & HIGH) ^ 0x3030_3030_3030_3030;
-    let m = a | b; // per byte: 0x00 for a digit, 0x10..0xF0 otherwise
-    let flags = (m.wrapping_add(0x7F7F_7F7F_7F7F_7F7F) | m) & 0x8080_8080_8080_8080;
-    (flags.trailing_zeros() / 8) as usize
-}
-
-/// The value of eight digit values (0–9 per byte, first digit in the lowest
-/// byte).
-#[inline]
-fn eight_digits(v: u64) -> u64 {
-    let v = (v & 0x0F0F_0F0F_0F0F_0F0F).wrapping_mul(2561) >> 8;
-    let v = (v & 0x00FF_00FF_00FF_00FF).wrapping_mul(6_553_601) >> 16;
-    (v & 0x0000_FFFF_0000_FFFF).wrapping_mul(42_949_672_960_001) >> 32
-}
-
-/// Powers of ten that are exact doubles.
-const POW10: [f64; 16] = [
-    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
-];
-
-/// Parses an unsigned decimal number. Exact (correctly rounded) like C's
-/// `strtod`; short numbers take a fast path.
-pub fn parse_number(s: &str) -> f64 {
-    parse_number_bytes(s.as_bytes())
-}
-
-/// [`parse_number`] on the bytes of a number token.
-pub fn parse_number_bytes(bytes: &[u8]) -> f64 {
-    // Fast path: up to 15 significant digits, no exponent: the integer and
-    // the power of ten are exact doubles, so one division is correctly
-    // rounded (Clinger's fast path).
-    if bytes.len() <= 16 {
-        let mut mantissa: u64 = 0;
-        let mut digits = 0u32;
-        let mut frac_digits = 0u32;
-        let mut seen_dot = false;
-        let mut ok = true;
-        for &b in bytes {
-            match b {
-                b'0'..=b'9' => {
-                    mantissa = mantissa * 10 + (b - b'0') as u64;
-                    digits += 1;
-                    if seen_dot {
-                        frac_digits += 1;
-                    }
-                }
-                b'.' if !seen_dot => seen_dot = true,
-                _ => {
-                    ok = false;
-                    break;
-                }
-            }
-        }
-        if ok && digits > 0 && digits <= 15 {
-            return mantissa as f64 / POW10[frac_digits as usize];
-        }
-    }
-    // Number tokens are ASCII digits, '.', 'e', signs: valid UTF-8 and
-    // valid for Rust's parser, which rounds correctly like glibc's strtod.
-    std::str::from_utf8(bytes)
-        .ok()
-        .and_then(|s| s.parse::<f64>().ok())
-        .unwrap_or(f64::NAN)
-}
+pub use super::number::{parse_number, parse_number_bytes};
 
 fn find(haystack: &[u8], needle: &[u8]) -> Option<usize> {
     haystack.windows(needle.len()).position(|w| w == needle)
@@ -857,38 +620,6 @@ mod tests {
             "1.e5",
         ] {
             assert_eq!(parse_number(s), s.parse::<f64>().unwrap(), "{s}");
-        }
-    }
-
-    #[test]
-    fn digit_runs_match_a_plain_loop() {
-        let mut state: u64 = 1;
-        for _ in 0..20_000 {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            let len = (state >> 60) as usize + 1;
-            let mut text: Vec<u8> = (0..len)
-                .map(|k| {
-                    let r = (state >> (k * 3 % 56)) as u8;
-                    if r % 7 == 0 {
-                        b"x./ :9"[(r as usize) % 6]
-                    } else {
-                        b'0' + r % 10
-                    }
-                })
-                .collect();
-            text.extend_from_slice(b" 123456789");
-            let (n, v) = digit_run(&text, 0);
-            let expect_n = text.iter().take_while(|b| b.is_ascii_digit()).count();
-            assert_eq!(n, expect_n, "{:?}", String::from_utf8_lossy(&text));
-            if n <= 15 {
-                let expect: u64 = std::str::from_utf8(&text[..n])
-                    .unwrap()
-                    .parse()
-                    .unwrap_or(0);
-                assert_eq!(v, expect, "{:?}", String::from_utf8_lossy(&text));
-            }
         }
     }
 

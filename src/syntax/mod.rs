@@ -2,6 +2,7 @@
 
 pub mod ast;
 pub mod lexer;
+pub mod number;
 pub mod parser;
 pub mod preprocess;
 pub mod token;
