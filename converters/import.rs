@@ -16,6 +16,7 @@ use glam::DVec3;
 
 use super::Format;
 use crate::diagnostic::{codes, Diagnostic, Diagnostics, Locator};
+use crate::names::{clean_name, NameTarget};
 use crate::proc::mesh::Aabb;
 use crate::scene::expr::{ANum, AVec3};
 use crate::scene::texture::{ImageComponent, ImageTexture, Texture, TextureKind};
@@ -24,7 +25,6 @@ use crate::scene::{
     Scene, SurfaceId, Transform, TransformOp,
 };
 use crate::span::{FileId, Segment, SourceFile, SourceMap, SourceUnit, Span};
-use crate::syntax::token::Keyword;
 
 /// What the user asked of an import.
 #[derive(Clone, Debug)]
@@ -214,25 +214,13 @@ impl Namer {
     /// A fresh name made from `wanted` (`fallback` when it has no usable
     /// characters).
     pub fn name(&mut self, wanted: &str, fallback: &str) -> String {
-        let mut base: String = wanted
-            .chars()
-            .map(|c| {
-                if c.is_ascii_alphanumeric() || matches!(c, '.' | '_' | '-') {
-                    c
-                } else {
-                    '_'
-                }
-            })
-            .collect();
-        if base.trim_matches('_').is_empty() {
-            base = fallback.to_string();
-        }
-        if !base.starts_with(|c: char| c.is_ascii_alphabetic()) {
-            base.insert(0, 'n');
-        }
-        if Keyword::from_word(base.as_bytes()).is_some() || PREDEFINED.contains(&base.as_str()) {
-            base.push('_');
-        }
+        // Nothing of the wanted name left but `_`: the fallback instead.
+        let source = if wanted.chars().any(|c| c != '_' && NameTarget::Ray.keeps(c)) {
+            wanted
+        } else {
+            fallback
+        };
+        let base = clean_name(source, NameTarget::Ray);
         let mut name = base.clone();
         let mut k = 2;
         while !self.used.insert(name.clone()) {
@@ -242,12 +230,6 @@ impl Namer {
         name
     }
 }
-
-/// Words the expression language predefines (not usable as names).
-const PREDEFINED: &[&str] = &[
-    "pi", "dtor", "rtod", "time", "frame", "sin", "cos", "tan", "asin", "acos", "atan", "sqrt",
-    "hypot", "linear",
-];
 
 /// Adds a node to the arena.
 pub fn push_node(scene: &mut Scene, kind: NodeKind, surface: Binding, span: Span) -> NodeId {
@@ -595,7 +577,7 @@ impl ImageFiles {
         } else {
             format!("{prefix}_{stem}")
         };
-        let mut base = crate::converters::ray::lexical::sanitize_name(&joined);
+        let mut base = clean_name(&joined, NameTarget::Ray);
         if base.is_empty() {
             base = "image".into();
         }

@@ -35,23 +35,10 @@ use crate::scene::Scene;
 
 pub struct ObjWriter;
 
-/// A name safe for OBJ/MTL statements (no white space).
+/// A name safe for OBJ/MTL/STL statements (no white space): the one name
+/// cleaning, `src/names.rs`.
 pub(crate) fn clean(name: &str) -> String {
-    let s: String = name
-        .chars()
-        .map(|c| {
-            if c.is_whitespace() || c.is_control() {
-                '_'
-            } else {
-                c
-            }
-        })
-        .collect();
-    if s.is_empty() {
-        "unnamed".into()
-    } else {
-        s
-    }
+    crate::names::clean_name(name, crate::names::NameTarget::Statement)
 }
 
 /// The bits of a vector, with −0.0 read as 0.0 (the same point or

@@ -26,8 +26,9 @@
 use std::collections::HashMap;
 use std::fmt::Write as _;
 
-use super::lexical::{self, is_file_name, is_name, sanitize_name};
+use super::lexical::{self, is_file_name, is_name};
 use crate::diagnostic::{codes, Diagnostic, Diagnostics};
+use crate::names::{clean_name, NameTarget};
 use crate::scene::expr::{AnimExpr, Func1, Op2};
 use crate::scene::geometry::Triangle;
 use crate::scene::light::SpotAngles;
@@ -182,7 +183,7 @@ impl<'a> Writer<'a> {
             if let Some(n) = renamed.get(&format!("{kind}:{name}")) {
                 return n.clone();
             }
-            let new = sanitize_name(name);
+            let new = clean_name(name, NameTarget::Ray);
             w.report(
                 codes::NAME_RENAMED,
                 format!("the {kind} name `{name}` cannot be written in rayshade; written as `{new}`"),
@@ -202,7 +203,7 @@ impl<'a> Writer<'a> {
             self.object_names.push(n);
         }
         for v in &scene.variables {
-            let bad = lexical::PREDEFINED.contains(&&*v.name);
+            let bad = crate::names::is_predefined(&v.name);
             let n = fix(self, "variable", &v.name, bad);
             self.variable_names.push(n);
         }

@@ -41,12 +41,6 @@ pub fn is_name(s: &str) -> bool {
     is_word(s) && Keyword::from_word(s.as_bytes()).is_none()
 }
 
-/// Names that cannot be variables: the predefined values and functions.
-pub const PREDEFINED: &[&str] = &[
-    "pi", "dtor", "rtod", "time", "frame", "sin", "cos", "tan", "asin", "acos", "atan", "sqrt",
-    "hypot", "linear",
-];
-
 /// Whether `s` lexes as one file-name token: a word, or a path
 /// `[/][/]{(.|..|word)/}word` (LANGUAGE.md §2.6).
 pub fn is_file_name(s: &str) -> bool {
@@ -60,29 +54,6 @@ pub fn is_file_name(s: &str) -> bool {
         return false;
     };
     is_word(last) && dirs.iter().all(|d| *d == "." || *d == ".." || is_word(d))
-}
-
-/// A name made writable: characters outside the word set become `_`, a
-/// leading non-letter gets an `n` in front, a keyword or predefined name
-/// gets a `_` after it.
-pub fn sanitize_name(s: &str) -> String {
-    let mut out: String = s
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || matches!(c, '.' | '_' | '-') {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect();
-    if !out.starts_with(|c: char| c.is_ascii_alphabetic()) {
-        out.insert(0, 'n');
-    }
-    if Keyword::from_word(out.as_bytes()).is_some() || PREDEFINED.contains(&out.as_str()) {
-        out.push('_');
-    }
-    out
 }
 
 #[cfg(test)]
@@ -136,9 +107,10 @@ mod tests {
         assert!(is_file_name("./planet.map"));
         assert!(!is_file_name("maps/3d.map"));
         assert!(!is_file_name("my file.map"));
-        assert_eq!(sanitize_name("my mesh"), "my_mesh");
-        assert_eq!(sanitize_name("3d"), "n3d");
-        assert_eq!(sanitize_name("sphere"), "sphere_");
-        assert_eq!(sanitize_name("time"), "time_");
+        // What the writer makes of a name is one (src/names.rs).
+        for raw in ["my mesh", "3d", "sphere", "time", "", "été"] {
+            let clean = crate::names::clean_name(raw, crate::names::NameTarget::Ray);
+            assert!(is_name(&clean), "{raw} -> {clean}");
+        }
     }
 }

@@ -30,11 +30,6 @@ use crate::lint::code;
 use crate::span::Span;
 use crate::syntax::token::Keyword;
 
-/// Predefined constants and functions (LANGUAGE.md §4.3).
-const PREDEFINED: &[&str] = &[
-    "pi", "dtor", "rtod", "time", "frame", "sin", "cos", "tan", "asin", "acos", "atan", "sqrt",
-    "hypot", "linear",
-];
 /// Spellings the documentation uses that the program does not know.
 const DOC_ONLY: &[(&str, &str)] = &[
     ("samples", "the keyword is `sample`"),
@@ -51,7 +46,7 @@ fn why(name: &str, namespace: &str) -> Option<String> {
     if let Some((_, hint)) = DOC_ONLY.iter().find(|(w, _)| *w == name) {
         return Some(format!("`{name}` is not a keyword: {hint}"));
     }
-    if namespace != "variable" && PREDEFINED.contains(&name) {
+    if namespace != "variable" && crate::names::is_predefined(name) {
         return Some(format!(
             "`{name}` is also a predefined symbol (inside parentheses it means that, not this {namespace})"
         ));

@@ -12,7 +12,7 @@
 use glam::DVec3;
 
 use super::names::{
-    suggest, Predefined, VarEntry, VarValue, PREDEFINED_FUNCTIONS, PREDEFINED_VALUES,
+    suggest, suggest_name, Predefined, VarEntry, VarValue, PREDEFINED_FUNCTIONS, PREDEFINED_VALUES,
 };
 use super::Lowerer;
 use crate::diagnostic::{codes, Severity};
@@ -300,10 +300,7 @@ impl Lowerer {
         let suggestion = if called {
             suggest(&text, PREDEFINED_FUNCTIONS)
         } else {
-            suggest(
-                &text,
-                self.vars.keys().map(|k| &**k).chain(PREDEFINED_VALUES),
-            )
+            suggest_name(&text, self.vars.keys().map(|k| &**k), PREDEFINED_VALUES)
         };
         if let Some(s) = suggestion {
             d = d.with_help(format!("did you mean `{s}`?"));

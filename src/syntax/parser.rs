@@ -636,36 +636,9 @@ fn usage(k: Keyword) -> Option<&'static str> {
     })
 }
 
-/// Levenshtein distance, for "did you mean" suggestions.
-pub fn edit_distance(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut prev: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut cur = vec![i + 1; b.len() + 1];
-        for (j, &cb) in b.iter().enumerate() {
-            let cost = usize::from(ca != cb);
-            cur[j + 1] = (prev[j] + cost).min(prev[j + 1] + 1).min(cur[j] + 1);
-        }
-        prev = cur;
-    }
-    prev[b.len()]
-}
-
-/// The closest candidate within a small distance, if any.
-pub fn suggest<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
-    let len = word.chars().count();
-    let limit = (len / 3).clamp(1, 3);
-    candidates
-        .into_iter()
-        // The distance is at least the difference in length: skipping those
-        // keeps a 3 MB word from costing 108 full edit distances (that took
-        // 16 s of CPU time for one `unknown keyword`).
-        .filter(|c| c.chars().count().abs_diff(len) <= limit)
-        .map(|c| (edit_distance(word, c), c))
-        .filter(|&(d, _)| d <= limit)
-        .min_by_key(|&(d, c)| (d, c.len()))
-        .map(|(_, c)| c)
-}
+/// "Did you mean": the one policy of `src/names.rs` (kept here by name for
+/// the callers that import it from the parser).
+pub use crate::names::{edit_distance, suggest};
 
 struct OpenAggregate {
     head_start: u32,
