@@ -15,6 +15,7 @@ use std::collections::{HashMap, HashSet};
 use super::analysis::{Analysis, FastMap};
 use super::{code, rules, LintSettings};
 use crate::diagnostic::{Applicability, Code, Diagnostic, Edit, Fix, Locator};
+use crate::parallel::{self, worth_splitting, Work};
 use crate::scene::{Binding, Node, NodeId, NodeKind, ObjectId, Scene, TextureKind};
 use crate::span::{FileSpan, SourceMap, Span};
 use crate::syntax::ast;
@@ -454,65 +455,68 @@ pub(crate) fn run(scene: &Scene, enabled: &[bool], settings: &LintSettings) -> V
             .zip(enabled)
             .any(|(r, &on)| on && r.code.code == code.code)
     };
-    let threaded = on(&code::COINCIDENT_SURFACES) && scene.nodes.len() >= THREAD_NODES;
+    let threaded =
+        on(&code::COINCIDENT_SURFACES) && worth_splitting(Work::Nodes(scene.nodes.len()));
     let text_on = rules::TEXT_RULES.map(|c| on(&c));
-    std::thread::scope(|threads| {
-        // The scans of the text (tens of megabytes in a big scene) need
-        // nothing else: they run while the scene is analysed, which the
-        // other rules wait for.
-        let text = (scene.source.text.len() >= THREAD_TEXT)
-            .then(|| threads.spawn(move || rules::text_findings(scene, text_on)));
+    // The scans of the text (tens of megabytes in a big scene) need nothing
+    // else: they run while the scene is analysed, which the other rules
+    // wait for.
+    let text_apart = worth_splitting(Work::TextBytes(scene.source.text.len()));
+    let text = || rules::text_findings(scene, text_on);
+    let (text, (walk, cx)) = parallel::join(text_apart, text, || {
         let an = Analysis::new(scene);
         // Started before the checker's own set-up (reachability, CSG
         // parents), which it does not need.
         let walk = threaded.then(|| {
             let transforms = an.transforms();
             let scale = rules::coincident_surfaces::Scale::of(&an);
-            threads.spawn(move || rules::coincident_surfaces::gather(&transforms, scale))
+            move || rules::coincident_surfaces::gather(&transforms, scale)
         });
-        let mut cx = Checker::new(scene, an, enabled, settings);
-        // The one pass over the arena: what every node uses, and the hooks
-        // of the reachable ones.
-        for (i, node) in scene.nodes.iter().enumerate() {
-            cx.uses.note(node);
-            if !cx.reachable[i] {
-                continue;
+        let rules = || rules_on_this_thread(scene, an, enabled, settings, threaded);
+        match walk {
+            Some(walk) => {
+                let (walk, cx) = parallel::join(true, walk, rules);
+                (Some(walk), cx)
             }
-            let id = NodeId(i as u32);
-            rules::node_hooks(&mut cx, id, node);
+            None => (None, rules()),
         }
-        rules::world_hooks(&mut cx, !threaded);
-        let world_end = cx.out.len();
-        rules::deep_hooks(&mut cx);
-        let text = match text {
-            Some(text) => join(text),
-            None => rules::text_findings(scene, text_on),
-        };
-        rules::scene_hooks(&mut cx, text);
-        if let Some(walk) = walk {
-            let found = join(walk);
-            let later = cx.out.split_off(world_end);
-            rules::coincident_surfaces::report(&mut cx, found);
-            cx.out.extend(later);
-        }
-        cx.out
-    })
-}
-
-/// A scoped thread's result; its panic goes on here (a bug either way).
-fn join<T>(handle: std::thread::ScopedJoinHandle<'_, T>) -> T {
-    match handle.join() {
-        Ok(t) => t,
-        Err(panic) => std::panic::resume_unwind(panic),
+    });
+    let (mut cx, world_end) = cx;
+    rules::scene_hooks(&mut cx, text);
+    if let Some(found) = walk {
+        let later = cx.out.split_off(world_end);
+        rules::coincident_surfaces::report(&mut cx, found);
+        cx.out.extend(later);
     }
+    cx.out
 }
 
-/// Bytes of text from which the text scans get a thread of their own.
-pub(crate) const THREAD_TEXT: usize = 1 << 20;
-
-/// Nodes from which `RS201`'s walk gets a thread of its own (a thread costs
-/// tens of microseconds; a small scene is linted in less).
-const THREAD_NODES: usize = 10_000;
+/// The rules' pass over the arena and their World and deep hooks: all but
+/// the scene hooks, which need the text findings. Returns the checker and
+/// where the World hooks' findings end.
+fn rules_on_this_thread<'s>(
+    scene: &'s Scene,
+    an: Analysis<'s>,
+    enabled: &'s [bool],
+    settings: &'s LintSettings,
+    threaded: bool,
+) -> (Checker<'s>, usize) {
+    let mut cx = Checker::new(scene, an, enabled, settings);
+    // The one pass over the arena: what every node uses, and the hooks of
+    // the reachable ones.
+    for (i, node) in scene.nodes.iter().enumerate() {
+        cx.uses.note(node);
+        if !cx.reachable[i] {
+            continue;
+        }
+        let id = NodeId(i as u32);
+        rules::node_hooks(&mut cx, id, node);
+    }
+    rules::world_hooks(&mut cx, !threaded);
+    let world_end = cx.out.len();
+    rules::deep_hooks(&mut cx);
+    (cx, world_end)
+}
 
 // ---------------------------------------------------------------------------
 // Moving the spans of a re-parsed item back into the unit.

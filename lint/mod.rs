@@ -28,6 +28,7 @@ pub mod suppress;
 
 use crate::diagnostic::{codes, Code, Diagnostic, Diagnostics, Severity};
 use crate::load::Loaded;
+use crate::parallel::{self, Work};
 
 pub use config::{LintSettings, Selection};
 
@@ -277,22 +278,14 @@ pub fn lint_loaded(loaded: Loaded, settings: &LintSettings) -> LintResult {
         diagnostics,
     } = loaded;
     let enabled: Vec<bool> = RULES.iter().map(|r| settings.enabled(r)).collect();
-    let (found, suppressions) = std::thread::scope(|threads| {
-        // The suppression comments are read from the files' text (tens of
-        // megabytes in a big scene, with none): alongside the rules.
-        let read = || suppress::Suppressions::read(&unit.map, &scene);
-        let text = unit.map.files.iter().map(|f| f.text.len()).sum::<usize>();
-        let suppressions = (text >= checker::THREAD_TEXT).then(|| threads.spawn(read));
-        let found = checker::run(&scene, &enabled, settings);
-        let suppressions = match suppressions {
-            Some(handle) => match handle.join() {
-                Ok(s) => s,
-                Err(panic) => std::panic::resume_unwind(panic),
-            },
-            None => read(),
-        };
-        (found, suppressions)
-    });
+    // The suppression comments are read from the files' text (tens of
+    // megabytes in a big scene, with none): alongside the rules.
+    let text = unit.map.files.iter().map(|f| f.text.len()).sum::<usize>();
+    let (found, suppressions) = parallel::join(
+        parallel::worth_splitting(Work::TextBytes(text)),
+        || checker::run(&scene, &enabled, settings),
+        || suppress::Suppressions::read(&unit.map, &scene),
+    );
     // Front-end findings a rule reports better are left out while it runs.
     let superseded: Vec<&'static str> = RULES
         .iter()

@@ -20,6 +20,7 @@ pub mod limits;
 pub mod load;
 pub mod lower;
 pub mod names;
+pub mod parallel;
 pub mod proc;
 pub mod render;
 pub mod safe_write;

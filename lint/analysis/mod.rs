@@ -51,6 +51,7 @@ pub type FastMap<K, V> = std::collections::HashMap<K, V, std::hash::BuildHasherD
 
 use glam::DVec3;
 
+use crate::parallel::{self, worth_splitting, Work};
 use crate::scene::transform::{Affine, Xform};
 use crate::scene::{AggregateKind, Node, NodeId, NodeKind, Scene};
 
@@ -294,7 +295,7 @@ impl<'a> Transforms<'a> {
     }
 
     /// [`Transforms::bounds_at`] of a World entry, with the children of a
-    /// list or grid of [`SPLIT_CHILDREN`] or more in two halves, the second
+    /// list or grid big enough ([`crate::parallel::worth_splitting`]) in two halves, the second
     /// on a thread of its own (the union of boxes does not depend on the
     /// order: the lowering keeps no NaN in a scene; the second half's memo
     /// is merged).
@@ -304,7 +305,7 @@ impl<'a> Transforms<'a> {
             .nodes
             .get(id.0 as usize)
             .and_then(|n| n.kind.as_aggregate())
-            .filter(|a| !a.kind.is_csg() && a.children.len() >= SPLIT_CHILDREN);
+            .filter(|a| !a.kind.is_csg() && worth_splitting(Work::Items(a.children.len())));
         let Some(agg) = big else {
             return self.bounds_at(memo, id, 0);
         };
@@ -312,18 +313,18 @@ impl<'a> Transforms<'a> {
             return *b;
         }
         let (first, second) = agg.children.split_at(agg.children.len() / 2);
-        let inner = std::thread::scope(|threads| {
-            let second = threads.spawn(|| {
+        let (a, (b, more)) = parallel::join(
+            true,
+            || self.union_of(memo, first, 1),
+            || {
                 let mut memo = Memo::default();
                 let b = self.union_of(&mut memo, second, 1);
                 (b, memo)
-            });
-            let a = self.union_of(memo, first, 1);
-            let (b, more) = join(second);
-            memo.bounds.extend(more.bounds);
-            memo.local.extend(more.local);
-            a.zip(b).map(|(a, b)| a.union(&b))
-        });
+            },
+        );
+        memo.bounds.extend(more.bounds);
+        memo.local.extend(more.local);
+        let inner = a.zip(b).map(|(a, b)| a.union(&b));
         self.placed(memo, id, inner)
     }
 
@@ -462,10 +463,6 @@ struct Memo {
     local: FastMap<u32, Local>,
 }
 
-/// Children of one aggregate from which the analyses walk it in two halves
-/// on two threads (a million spheres in one grid).
-pub const SPLIT_CHILDREN: usize = 50_000;
-
 /// A node's transform list at time `t0`.
 fn evaluate_local(scene: &Scene, n: &Node, t0: f64) -> Local {
     if n.transforms.iter().any(|t| t.is_animated()) {
@@ -474,14 +471,6 @@ fn evaluate_local(scene: &Scene, n: &Node, t0: f64) -> Local {
     match Xform::compose(&n.transforms, &scene.exprs, t0, 0.0) {
         Ok(x) => Local::Fixed(x.fwd),
         Err(_) => Local::Animated,
-    }
-}
-
-/// A scoped thread's result; its panic goes on here (a bug either way).
-fn join<T>(handle: std::thread::ScopedJoinHandle<'_, T>) -> T {
-    match handle.join() {
-        Ok(t) => t,
-        Err(panic) => std::panic::resume_unwind(panic),
     }
 }
 
@@ -548,12 +537,13 @@ pub fn resolve(scene: &Scene, mut id: NodeId) -> (NodeId, &NodeKind) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::parallel::SPLIT_FROM;
 
     /// The transforms and the world's bounds in halves are those of one
     /// pass in order.
     #[test]
     fn split_analysis_matches_the_pass_in_order() {
-        let n = 2 * SPLIT_CHILDREN + 1_000;
+        let n = 2 * SPLIT_FROM + 1_000;
         let mut text = String::from("grid 10 10 10\n");
         for i in 0..n {
             let x = (i % 1_000) as f64 * 0.37 - 100.0;
@@ -572,7 +562,7 @@ mod tests {
         let _ = std::fs::remove_file(&path);
         let loaded = loaded.unwrap();
         let scene = &loaded.scene;
-        assert!(scene.nodes.len() >= 2 * SPLIT_CHILDREN);
+        assert!(scene.nodes.len() >= 2 * SPLIT_FROM);
         let an = Analysis::new(scene);
         let t0 = scene.animation.starttime.value;
         let mut transformed = 0;

@@ -36,10 +36,11 @@ use crate::diagnostic::{counted, plural};
 use crate::lint::analysis::faces::{self, Face, Which};
 
 use crate::lint::analysis::solid::axis_aligned;
-use crate::lint::analysis::{similarity_scale, Analysis, Transforms, SPLIT_CHILDREN};
+use crate::lint::analysis::{similarity_scale, Analysis, Transforms};
 use crate::lint::checker::Checker;
 use crate::lint::code;
 use crate::lint::rules::a_kind;
+use crate::parallel::{self, worth_splitting, Work};
 use crate::scene::transform::Affine;
 use crate::scene::{Binding, NodeId, NodeKind, Scene, SurfaceId};
 
@@ -134,7 +135,8 @@ pub(crate) fn gather(tf: &Transforms, scale: Scale) -> Found {
 /// spheres in one grid, the walk is most of lint's work).
 fn split_point(scene: &Scene, top: NodeId) -> Option<usize> {
     let agg = scene.nodes.get(top.0 as usize)?.kind.as_aggregate()?;
-    (!agg.kind.is_csg() && agg.children.len() >= SPLIT_CHILDREN).then_some(agg.children.len() / 2)
+    let big = worth_splitting(Work::Items(agg.children.len()));
+    (!agg.kind.is_csg() && big).then_some(agg.children.len() / 2)
 }
 
 /// The state of `gather`'s walk.
@@ -201,31 +203,30 @@ impl Walk {
         // Room for a key per child, for the first part after the second is
         // appended.
         self.hashed.reserve(len);
-        let (first, second) = std::thread::scope(|threads| {
-            let second = threads.spawn(|| {
+        let before = (
+            self.count,
+            self.hashed.len,
+            self.faces_list.len(),
+            self.owners.len(),
+            self.first_keyed,
+        );
+        let (first, second) = parallel::join(
+            true,
+            || {
+                tf.visit_children(top, 0..mid, true, &mut |node, xf, path| {
+                    self.step(tf.scene, node, xf, path, quantum)
+                })
+            },
+            || {
                 let mut part = Walk::default();
                 part.hashed.reserve(len - mid);
                 let ok = tf.visit_children(top, mid..len, true, &mut |node, xf, path| {
                     part.step(tf.scene, node, xf, path, quantum)
                 });
                 (ok, part)
-            });
-            let before = (
-                self.count,
-                self.hashed.len,
-                self.faces_list.len(),
-                self.owners.len(),
-                self.first_keyed,
-            );
-            let first = tf.visit_children(top, 0..mid, true, &mut |node, xf, path| {
-                self.step(tf.scene, node, xf, path, quantum)
-            });
-            let second = match second.join() {
-                Ok(second) => second,
-                Err(panic) => std::panic::resume_unwind(panic),
-            };
-            (first.map(|ok| (ok, before)), second)
-        });
+            },
+        );
+        let first = first.map(|ok| (ok, before));
         // `visit_children` is `None` (for both parts, before any step) only
         // for an animated aggregate: walk it as usual.
         let (Some((first_ok, before)), (Some(second_ok), part)) = (first, second) else {
@@ -469,10 +470,6 @@ impl Hashed {
     }
 }
 
-/// Words from which [`colliding_indices`] searches the two halves of the
-/// buckets on two threads.
-const SPLIT_WORDS: usize = 1 << 16;
-
 /// The indices (sorted) of the words whose bits above the index equal
 /// another word's: the keys whose hashes collide. Each bucket goes through
 /// an open-addressing table of its own; in a big walk the second half of
@@ -480,19 +477,12 @@ const SPLIT_WORDS: usize = 1 << 16;
 /// rules are often done before).
 fn colliding_indices(hashed: &Hashed) -> Vec<u32> {
     let (low, high) = hashed.buckets.split_at(BUCKETS / 2);
-    let mut out = if hashed.len >= SPLIT_WORDS {
-        std::thread::scope(|threads| {
-            let second = threads.spawn(|| buckets_colliding(high));
-            let mut out = buckets_colliding(low);
-            match second.join() {
-                Ok(more) => out.extend(more),
-                Err(panic) => std::panic::resume_unwind(panic),
-            }
-            out
-        })
-    } else {
-        buckets_colliding(&hashed.buckets)
-    };
+    let (mut out, more) = parallel::join(
+        worth_splitting(Work::Items(hashed.len)),
+        || buckets_colliding(low),
+        || buckets_colliding(high),
+    );
+    out.extend(more);
     out.sort_unstable();
     out.dedup();
     out
@@ -839,6 +829,7 @@ fn same_size(scene: &Scene, a: NodeId, b: NodeId) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::parallel::SPLIT_FROM;
 
     /// The buckets and tables find exactly the words a sort finds.
     #[test]
@@ -875,8 +866,8 @@ mod tests {
         assert!(found.len() >= 5, "the planted collisions");
         assert_eq!(found, expected);
         // Below the split, and after a truncation.
-        hashed.truncate(SPLIT_WORDS - 1);
-        let kept = SPLIT_WORDS as u32 - 1;
+        hashed.truncate(SPLIT_FROM - 1);
+        let kept = SPLIT_FROM as u32 - 1;
         let mut below = Vec::new();
         for run in sorted
             .iter()
@@ -900,7 +891,7 @@ mod tests {
     /// same words (indices included), faces, owners and first keyed node.
     #[test]
     fn split_walk_matches_the_walk_in_order() {
-        let n = SPLIT_CHILDREN + 1_000;
+        let n = SPLIT_FROM + 1_000;
         let mut text = String::from("surface a diffuse 1 0 0\nsurface b diffuse 0 1 0\nlist\n");
         for i in 0..n {
             // Copies within the first half, within the second, and across.
