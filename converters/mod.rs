@@ -268,6 +268,9 @@ pub trait Backend {
 /// it writes that file through a stream as it makes it, in bounded
 /// memory; the other files are small and returned in memory.
 pub trait StreamingBackend {
+    /// The format it writes.
+    fn writes(&self) -> Format;
+
     /// Writes the target's contents to `out`; returns the other files.
     fn write_main(
         &self,
@@ -297,6 +300,31 @@ pub trait StreamingBackend {
         }];
         files.extend(rest);
         Ok(files)
+    }
+}
+
+/// A streaming back end is a back end: [`Backend::write`] is its
+/// [`StreamingBackend::write_buffered`].
+impl<T: StreamingBackend> Backend for T {
+    fn format(&self) -> Format {
+        self.writes()
+    }
+
+    /// The whole main file in memory (what [`convert`] does not do: it
+    /// streams it through [`StreamingBackend::write_main`]).
+    fn write(
+        &self,
+        scene: &Scene,
+        meshes: &MeshScene,
+        options: &ConvertOptions,
+        target: &Path,
+        diags: &mut Diagnostics,
+    ) -> Result<Vec<OutputFile>, String> {
+        self.write_buffered(scene, meshes, options, target, diags)
+    }
+
+    fn streaming(&self) -> Option<&dyn StreamingBackend> {
+        Some(self)
     }
 }
 

@@ -25,7 +25,7 @@ use std::path::Path;
 use glam::{DVec2, DVec3};
 
 use crate::converters::{
-    Backend, ConvertOptions, Expansion, Format, OutputFile, Progress, StreamingBackend, Up,
+    ConvertOptions, Expansion, Format, OutputFile, Progress, StreamingBackend, Up,
 };
 use crate::diagnostic::{codes, Diagnostic, Diagnostics, Locator};
 use crate::proc::mesh::{normal_xform, Mesh};
@@ -423,6 +423,10 @@ fn write_mtl(
 }
 
 impl StreamingBackend for ObjWriter {
+    fn writes(&self) -> Format {
+        Format::Obj
+    }
+
     fn write_main(
         &self,
         scene: &Scene,
@@ -453,28 +457,5 @@ impl StreamingBackend for ObjWriter {
         }];
         files.extend(images);
         Ok(files)
-    }
-}
-
-impl Backend for ObjWriter {
-    fn format(&self) -> Format {
-        Format::Obj
-    }
-
-    /// The whole `.obj` in memory (what [`convert`](crate::converters::convert)
-    /// does not do: it streams it through [`StreamingBackend::write_main`]).
-    fn write(
-        &self,
-        scene: &Scene,
-        ms: &MeshScene,
-        options: &ConvertOptions,
-        target: &Path,
-        diags: &mut Diagnostics,
-    ) -> Result<Vec<OutputFile>, String> {
-        self.write_buffered(scene, ms, options, target, diags)
-    }
-
-    fn streaming(&self) -> Option<&dyn StreamingBackend> {
-        Some(self)
     }
 }

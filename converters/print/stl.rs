@@ -15,7 +15,7 @@ use glam::DVec3;
 
 use super::{facet_normal, world_triangles, Solids};
 use crate::converters::obj::back::{clean, written, Counting};
-use crate::converters::{Backend, ConvertOptions, Expansion, Format, OutputFile, StreamingBackend};
+use crate::converters::{ConvertOptions, Expansion, Format, OutputFile, StreamingBackend};
 use crate::diagnostic::Diagnostics;
 use crate::proc::scene_mesh::MeshScene;
 use crate::scene::Scene;
@@ -167,6 +167,10 @@ fn write_stl(
 }
 
 impl StreamingBackend for StlWriter {
+    fn writes(&self) -> Format {
+        Format::Stl
+    }
+
     fn write_main(
         &self,
         scene: &Scene,
@@ -184,28 +188,5 @@ impl StreamingBackend for StlWriter {
             .map_err(|e| format!("cannot write `{}`: {e}", target.display()))?;
         expansion.warn(ms, "STL", diags);
         Ok(Vec::new())
-    }
-}
-
-impl Backend for StlWriter {
-    fn format(&self) -> Format {
-        Format::Stl
-    }
-
-    /// The whole `.stl` in memory (what [`convert`](crate::converters::convert)
-    /// does not do: it streams it through [`StreamingBackend::write_main`]).
-    fn write(
-        &self,
-        scene: &Scene,
-        ms: &MeshScene,
-        options: &ConvertOptions,
-        target: &Path,
-        diags: &mut Diagnostics,
-    ) -> Result<Vec<OutputFile>, String> {
-        self.write_buffered(scene, ms, options, target, diags)
-    }
-
-    fn streaming(&self) -> Option<&dyn StreamingBackend> {
-        Some(self)
     }
 }
