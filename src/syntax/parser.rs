@@ -451,45 +451,12 @@ type PResult<T> = Result<T, Abort>;
 /// Can this keyword start an item (at top level or in an aggregate)?
 fn starts_item(k: Keyword) -> bool {
     use Keyword::*;
-    matches!(
-        k,
-        Eyep | Lookp
-            | Up
-            | Fov
-            | Aperture
-            | Focaldist
-            | Eyesep
-            | Screen
-            | Resolution
-            | Window
-            | Crop
-            | Sample
-            | Filter
-            | Contrast
-            | Cutoff
-            | Maxdepth
-            | Background
-            | Outfile
-            | Report
-            | Shadowtransp
-            | Frames
-            | Starttime
-            | Shutter
-            | Framelength
-            | Light
-            | Surface
-            | Applysurf
-            | Name
-            | Define
-            | Print
-            | Atmosphere
-            | Object
-            | List
-            | Grid
-            | Union
-            | Intersect
-            | Difference
-    ) || is_primitive(k)
+    top_level_only(k)
+        || is_primitive(k)
+        || matches!(
+            k,
+            Surface | Applysurf | Name | Object | List | Grid | Union | Intersect | Difference
+        )
 }
 
 fn is_primitive(k: Keyword) -> bool {
@@ -2142,6 +2109,17 @@ impl<'a> Parser<'a> {
                 }
             }
         }
+        self.exactly(kw, numbers, what)
+    }
+
+    /// The `N` numbers read for `kw` as an array, or the arity error (the
+    /// scratch vector goes back for reuse either way).
+    fn exactly<const N: usize>(
+        &mut self,
+        kw: Token,
+        mut numbers: Vec<Expr>,
+        what: &str,
+    ) -> PResult<[Expr; N]> {
         if numbers.len() != N {
             self.arity_error(kw, &numbers, &format!("{N} numbers ({what})"));
             self.scratch = numbers;
@@ -2882,16 +2860,7 @@ impl<'a> Parser<'a> {
                 }
             }
         }
-        if numbers.len() != N {
-            self.arity_error(kw, &numbers, &format!("{N} numbers ({what})"));
-            self.scratch = numbers;
-            return Err(Abort);
-        }
-        let mut it = numbers.drain(..);
-        let out = std::array::from_fn(|_| it.next().unwrap_or_else(|| Expr::error(kw.span)));
-        drop(it);
-        self.scratch = numbers;
-        Ok(out)
+        self.exactly(kw, numbers, what)
     }
 
     // ------------------------------------------------------------ lights
