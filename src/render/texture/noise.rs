@@ -30,6 +30,38 @@ fn crc_table() -> [u16; 256] {
     t
 }
 
+/// The lattice cell around a point, as Noise3 and DNoise3 both set it up
+/// (EXACT.md §6.2): the corners `i` and `j = i + 1`, the smoothed weights
+/// `s` and `t = 1 − s`, and the point's offsets from both corners.
+struct Cell {
+    i: [i32; 3],
+    j: [i32; 3],
+    s: [f64; 3],
+    t: [f64; 3],
+    oi: [f64; 3],
+    oj: [f64; 3],
+}
+
+impl Cell {
+    #[inline(always)]
+    fn at(p: DVec3) -> Cell {
+        let shifted = [p.x, p.y, p.z].map(|c| c - (-1000000.0));
+        let i = shifted.map(|c| c as i32);
+        let j = i.map(|c| c + 1);
+        let oi: [f64; 3] = std::array::from_fn(|k| shifted[k] - i[k] as f64);
+        let oj: [f64; 3] = std::array::from_fn(|k| shifted[k] - j[k] as f64);
+        let s = oi.map(|f| f * f * (3.0 - 2.0 * f));
+        Cell {
+            i,
+            j,
+            s,
+            t: s.map(|c| 1.0 - c),
+            oi,
+            oj,
+        }
+    }
+}
+
 impl Noise {
     /// Builds the tables, making the 4095 start-up draws from `rng`.
     pub fn new(rng: &mut Drand48) -> Noise {
@@ -67,25 +99,18 @@ impl Noise {
 
     /// Noise3 (EXACT.md §6.2).
     pub fn noise3(&self, p: DVec3) -> f64 {
-        let x = p.x - (-1000000.0);
-        let y = p.y - (-1000000.0);
-        let z = p.z - (-1000000.0);
-        let (ix, iy, iz) = (x as i32, y as i32, z as i32);
-        let (jx, jy, jz) = (ix + 1, iy + 1, iz + 1);
-        let fx = x - ix as f64;
-        let fy = y - iy as f64;
-        let fz = z - iz as f64;
-        let sx = fx * fx * (3.0 - 2.0 * fx);
-        let sy = fy * fy * (3.0 - 2.0 * fy);
-        let sz = fz * fz * (3.0 - 2.0 * fz);
-        let (tx, ty, tz) = (1.0 - sx, 1.0 - sy, 1.0 - sz);
+        let Cell {
+            i: [ix, iy, iz],
+            j: [jx, jy, jz],
+            s: [sx, sy, sz],
+            t: [tx, ty, tz],
+            oi: [xi, yi, zi],
+            oj: [xj, yj, zj],
+        } = Cell::at(p);
         let rt = &self.rt;
         let term = |m: usize, w: f64, ox: f64, oy: f64, oz: f64| {
             w * (rt[m] * 0.5 + rt[m + 1] * ox + rt[m + 2] * oy + rt[m + 3] * oz)
         };
-        let (xi, xj) = (x - ix as f64, x - jx as f64);
-        let (yi, yj) = (y - iy as f64, y - jy as f64);
-        let (zi, zj) = (z - iz as f64, z - jz as f64);
         let mut s = term(self.h(ix, iy, iz), tx * ty * tz, xi, yi, zi);
         s += term(self.h(jx, iy, iz), sx * ty * tz, xj, yi, zi);
         s += term(self.h(ix, jy, iz), tx * sy * tz, xi, yj, zi);
@@ -99,22 +124,15 @@ impl Noise {
 
     /// DNoise3 (EXACT.md §6.3), with its own corner order.
     pub fn dnoise3(&self, p: DVec3) -> DVec3 {
-        let x = p.x - (-1000000.0);
-        let y = p.y - (-1000000.0);
-        let z = p.z - (-1000000.0);
-        let (ix, iy, iz) = (x as i32, y as i32, z as i32);
-        let (jx, jy, jz) = (ix + 1, iy + 1, iz + 1);
-        let fx = x - ix as f64;
-        let fy = y - iy as f64;
-        let fz = z - iz as f64;
-        let sx = fx * fx * (3.0 - 2.0 * fx);
-        let sy = fy * fy * (3.0 - 2.0 * fy);
-        let sz = fz * fz * (3.0 - 2.0 * fz);
-        let (tx, ty, tz) = (1.0 - sx, 1.0 - sy, 1.0 - sz);
+        let Cell {
+            i: [ix, iy, iz],
+            j: [jx, jy, jz],
+            s: [sx, sy, sz],
+            t: [tx, ty, tz],
+            oi: [xi, yi, zi],
+            oj: [xj, yj, zj],
+        } = Cell::at(p);
         let rt = &self.rt;
-        let (xi, xj) = (x - ix as f64, x - jx as f64);
-        let (yi, yj) = (y - iy as f64, y - jy as f64);
-        let (zi, zj) = (z - iz as f64, z - jz as f64);
         let mut out = [0.0f64; 3];
         let mut first = true;
         let mut corner = |m: usize, w: f64, ox: f64, oy: f64, oz: f64| {
