@@ -76,22 +76,36 @@ pub fn scan_plain(t: &[u8], mut i: usize) -> Option<(f64, usize)> {
 /// there. The value may be infinite (`1e999`): the caller reports that.
 #[inline]
 pub fn scan_token(t: &[u8], start: usize) -> Option<(usize, f64)> {
+    // One pass: the end and, for the fast path, the digits' value.
     let len = t.len();
     let mut i = start;
-    while i < len && t[i].is_ascii_digit() {
+    let mut mantissa: i64 = 0;
+    while i < len {
+        let d = t[i].wrapping_sub(b'0');
+        if d > 9 {
+            break;
+        }
+        mantissa = mantissa.wrapping_mul(10).wrapping_add(d as i64);
         i += 1;
     }
     let mut digits = i - start;
+    let mut frac_digits = 0;
     if i < len && t[i] == b'.' {
-        let mut j = i + 1;
-        while j < len && t[j].is_ascii_digit() {
+        let frac_start = i + 1;
+        let mut j = frac_start;
+        while j < len {
+            let d = t[j].wrapping_sub(b'0');
+            if d > 9 {
+                break;
+            }
+            mantissa = mantissa.wrapping_mul(10).wrapping_add(d as i64);
             j += 1;
         }
-        let frac = j - i - 1;
-        if digits == 0 && frac == 0 {
+        frac_digits = j - frac_start;
+        if digits == 0 && frac_digits == 0 {
             return None;
         }
-        digits += frac;
+        digits += frac_digits;
         i = j;
     } else if digits == 0 {
         return None;
@@ -111,10 +125,7 @@ pub fn scan_token(t: &[u8], start: usize) -> Option<(usize, f64)> {
         }
     }
     let value = if !exponent && digits <= FAST_DIGITS {
-        match scan_plain(t, start) {
-            Some((v, _)) => v,
-            None => parse_number_bytes(&t[start..i]),
-        }
+        mantissa as f64 / POW10[frac_digits]
     } else {
         parse_number_bytes(&t[start..i])
     };
