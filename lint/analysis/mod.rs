@@ -51,6 +51,7 @@ pub type FastMap<K, V> = std::collections::HashMap<K, V, std::hash::BuildHasherD
 
 use glam::DVec3;
 
+use crate::parallel::{self, worth_splitting, Work};
 use crate::scene::transform::{Affine, Xform};
 use crate::scene::{AggregateKind, Node, NodeId, NodeKind, Scene};
 
@@ -210,7 +211,7 @@ impl<'a> Transforms<'a> {
         // a big scene are plain primitives.
         if let Some(node) = scene.nodes.get(id.0 as usize) {
             if is_plain(node) {
-                return primitive_bounds(&node.kind);
+                return analytic_bounds(&node.kind);
             }
         }
         if let Some(b) = memo.bounds.get(&id.0) {
@@ -245,7 +246,7 @@ impl<'a> Transforms<'a> {
                     let root = scene.object(*object).root;
                     self.bounds_at(memo, root, depth + 1)
                 }
-                kind => primitive_bounds(kind),
+                kind => analytic_bounds(kind),
             }
         };
         self.placed(memo, id, inner)
@@ -282,7 +283,7 @@ impl<'a> Transforms<'a> {
             // A plain primitive child here, without the call: most children
             // of a big aggregate.
             let b = match scene.nodes.get(c.0 as usize) {
-                Some(n) if is_plain(n) => primitive_bounds(&n.kind),
+                Some(n) if is_plain(n) => analytic_bounds(&n.kind),
                 _ => self.bounds_at(memo, c, depth),
             };
             match b {
@@ -294,7 +295,7 @@ impl<'a> Transforms<'a> {
     }
 
     /// [`Transforms::bounds_at`] of a World entry, with the children of a
-    /// list or grid of [`SPLIT_CHILDREN`] or more in two halves, the second
+    /// list or grid big enough ([`crate::parallel::worth_splitting`]) in two halves, the second
     /// on a thread of its own (the union of boxes does not depend on the
     /// order: the lowering keeps no NaN in a scene; the second half's memo
     /// is merged).
@@ -304,7 +305,7 @@ impl<'a> Transforms<'a> {
             .nodes
             .get(id.0 as usize)
             .and_then(|n| n.kind.as_aggregate())
-            .filter(|a| !a.kind.is_csg() && a.children.len() >= SPLIT_CHILDREN);
+            .filter(|a| !a.kind.is_csg() && worth_splitting(Work::Items(a.children.len())));
         let Some(agg) = big else {
             return self.bounds_at(memo, id, 0);
         };
@@ -312,18 +313,18 @@ impl<'a> Transforms<'a> {
             return *b;
         }
         let (first, second) = agg.children.split_at(agg.children.len() / 2);
-        let inner = std::thread::scope(|threads| {
-            let second = threads.spawn(|| {
+        let (a, (b, more)) = parallel::join(
+            true,
+            || self.union_of(memo, first, 1),
+            || {
                 let mut memo = Memo::default();
                 let b = self.union_of(&mut memo, second, 1);
                 (b, memo)
-            });
-            let a = self.union_of(memo, first, 1);
-            let (b, more) = join(second);
-            memo.bounds.extend(more.bounds);
-            memo.local.extend(more.local);
-            a.zip(b).map(|(a, b)| a.union(&b))
-        });
+            },
+        );
+        memo.bounds.extend(more.bounds);
+        memo.local.extend(more.local);
+        let inner = a.zip(b).map(|(a, b)| a.union(&b));
         self.placed(memo, id, inner)
     }
 
@@ -462,10 +463,6 @@ struct Memo {
     local: FastMap<u32, Local>,
 }
 
-/// Children of one aggregate from which the analyses walk it in two halves
-/// on two threads (a million spheres in one grid).
-pub const SPLIT_CHILDREN: usize = 50_000;
-
 /// A node's transform list at time `t0`.
 fn evaluate_local(scene: &Scene, n: &Node, t0: f64) -> Local {
     if n.transforms.iter().any(|t| t.is_animated()) {
@@ -474,14 +471,6 @@ fn evaluate_local(scene: &Scene, n: &Node, t0: f64) -> Local {
     match Xform::compose(&n.transforms, &scene.exprs, t0, 0.0) {
         Ok(x) => Local::Fixed(x.fwd),
         Err(_) => Local::Animated,
-    }
-}
-
-/// A scoped thread's result; its panic goes on here (a bug either way).
-fn join<T>(handle: std::thread::ScopedJoinHandle<'_, T>) -> T {
-    match handle.join() {
-        Ok(t) => t,
-        Err(panic) => std::panic::resume_unwind(panic),
     }
 }
 
@@ -504,81 +493,10 @@ pub struct Piece {
     pub path: Box<[NodeId]>,
 }
 
-/// Bounds of a primitive in its own coordinates; `None` when unbounded
-/// (plane) or unknown (height field: its heights are in a file).
-pub fn primitive_bounds(kind: &NodeKind) -> Option<Aabb> {
-    // Half-extent per axis of a circle of radius r around `axis`.
-    fn circle(r: f64, axis: DVec3) -> DVec3 {
-        let a = axis.normalize_or_zero();
-        DVec3::new(
-            r * (1.0 - a.x * a.x).max(0.0).sqrt(),
-            r * (1.0 - a.y * a.y).max(0.0).sqrt(),
-            r * (1.0 - a.z * a.z).max(0.0).sqrt(),
-        )
-    }
-    Some(match kind {
-        NodeKind::Sphere { radius, center } => Aabb {
-            min: *center - DVec3::splat(radius.abs()),
-            max: *center + DVec3::splat(radius.abs()),
-        },
-        NodeKind::Box { corner1, corner2 } => Aabb {
-            min: corner1.min(*corner2),
-            max: corner1.max(*corner2),
-        },
-        NodeKind::Torus {
-            major,
-            minor,
-            center,
-            axis,
-        } => {
-            let e = circle(major.abs(), *axis) + DVec3::splat(minor.abs());
-            Aabb {
-                min: *center - e,
-                max: *center + e,
-            }
-        }
-        NodeKind::Blob(blob) => {
-            let mut b = Aabb::EMPTY;
-            for m in &blob.balls {
-                b = b.union(&Aabb {
-                    min: m.center - DVec3::splat(m.radius.abs()),
-                    max: m.center + DVec3::splat(m.radius.abs()),
-                });
-            }
-            b
-        }
-        NodeKind::Cylinder { radius, base, top } => {
-            let e = circle(radius.abs(), *top - *base);
-            Aabb::of_points([*base - e, *base + e, *top - e, *top + e])
-        }
-        NodeKind::Cone {
-            base_radius,
-            base,
-            top_radius,
-            top,
-        } => {
-            let a = *top - *base;
-            let eb = circle(base_radius.abs(), a);
-            let et = circle(top_radius.abs(), a);
-            Aabb::of_points([*base - eb, *base + eb, *top - et, *top + et])
-        }
-        NodeKind::Disc {
-            radius,
-            center,
-            normal,
-        } => {
-            let e = circle(radius.abs(), *normal);
-            Aabb {
-                min: *center - e,
-                max: *center + e,
-            }
-        }
-        NodeKind::Triangle(t) => Aabb::of_points(t.points()),
-        NodeKind::Poly(v) => Aabb::of_points(v.iter().copied()),
-        NodeKind::Plane { .. } | NodeKind::Heightfield(_) => return None,
-        NodeKind::Aggregate(_) | NodeKind::Instance { .. } => return None,
-    })
-}
+/// A primitive's bounds from its parameters: the one function in
+/// `src/proc/bounds.rs` (height fields are `None` here: lint reads no
+/// file for a box).
+pub use crate::proc::bounds::analytic_bounds;
 
 /// The factor an affine map scales lengths by, if it is a similarity
 /// (rotation, mirror, uniform scale, translation); `None` otherwise.
@@ -619,12 +537,13 @@ pub fn resolve(scene: &Scene, mut id: NodeId) -> (NodeId, &NodeKind) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::parallel::SPLIT_FROM;
 
     /// The transforms and the world's bounds in halves are those of one
     /// pass in order.
     #[test]
     fn split_analysis_matches_the_pass_in_order() {
-        let n = 2 * SPLIT_CHILDREN + 1_000;
+        let n = 2 * SPLIT_FROM + 1_000;
         let mut text = String::from("grid 10 10 10\n");
         for i in 0..n {
             let x = (i % 1_000) as f64 * 0.37 - 100.0;
@@ -643,7 +562,7 @@ mod tests {
         let _ = std::fs::remove_file(&path);
         let loaded = loaded.unwrap();
         let scene = &loaded.scene;
-        assert!(scene.nodes.len() >= 2 * SPLIT_CHILDREN);
+        assert!(scene.nodes.len() >= 2 * SPLIT_FROM);
         let an = Analysis::new(scene);
         let t0 = scene.animation.starttime.value;
         let mut transformed = 0;
@@ -696,25 +615,5 @@ mod tests {
         assert!(mirrors(
             &Xform::scale(DVec3::new(-1.0, 1.0, 1.0)).unwrap().fwd
         ));
-    }
-
-    #[test]
-    fn torus_and_cylinder_bounds_are_tight() {
-        let t = NodeKind::Torus {
-            major: 2.0,
-            minor: 0.5,
-            center: DVec3::ZERO,
-            axis: DVec3::Z,
-        };
-        let b = primitive_bounds(&t).unwrap();
-        assert_eq!(b.max, DVec3::new(2.5, 2.5, 0.5));
-        let c = NodeKind::Cylinder {
-            radius: 1.0,
-            base: DVec3::ZERO,
-            top: DVec3::new(0.0, 0.0, 3.0),
-        };
-        let b = primitive_bounds(&c).unwrap();
-        assert_eq!(b.min, DVec3::new(-1.0, -1.0, 0.0));
-        assert_eq!(b.max, DVec3::new(1.0, 1.0, 3.0));
     }
 }

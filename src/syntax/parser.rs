@@ -451,45 +451,12 @@ type PResult<T> = Result<T, Abort>;
 /// Can this keyword start an item (at top level or in an aggregate)?
 fn starts_item(k: Keyword) -> bool {
     use Keyword::*;
-    matches!(
-        k,
-        Eyep | Lookp
-            | Up
-            | Fov
-            | Aperture
-            | Focaldist
-            | Eyesep
-            | Screen
-            | Resolution
-            | Window
-            | Crop
-            | Sample
-            | Filter
-            | Contrast
-            | Cutoff
-            | Maxdepth
-            | Background
-            | Outfile
-            | Report
-            | Shadowtransp
-            | Frames
-            | Starttime
-            | Shutter
-            | Framelength
-            | Light
-            | Surface
-            | Applysurf
-            | Name
-            | Define
-            | Print
-            | Atmosphere
-            | Object
-            | List
-            | Grid
-            | Union
-            | Intersect
-            | Difference
-    ) || is_primitive(k)
+    top_level_only(k)
+        || is_primitive(k)
+        || matches!(
+            k,
+            Surface | Applysurf | Name | Object | List | Grid | Union | Intersect | Difference
+        )
 }
 
 fn is_primitive(k: Keyword) -> bool {
@@ -636,36 +603,9 @@ fn usage(k: Keyword) -> Option<&'static str> {
     })
 }
 
-/// Levenshtein distance, for "did you mean" suggestions.
-pub fn edit_distance(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut prev: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut cur = vec![i + 1; b.len() + 1];
-        for (j, &cb) in b.iter().enumerate() {
-            let cost = usize::from(ca != cb);
-            cur[j + 1] = (prev[j] + cost).min(prev[j + 1] + 1).min(cur[j] + 1);
-        }
-        prev = cur;
-    }
-    prev[b.len()]
-}
-
-/// The closest candidate within a small distance, if any.
-pub fn suggest<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
-    let len = word.chars().count();
-    let limit = (len / 3).clamp(1, 3);
-    candidates
-        .into_iter()
-        // The distance is at least the difference in length: skipping those
-        // keeps a 3 MB word from costing 108 full edit distances (that took
-        // 16 s of CPU time for one `unknown keyword`).
-        .filter(|c| c.chars().count().abs_diff(len) <= limit)
-        .map(|c| (edit_distance(word, c), c))
-        .filter(|&(d, _)| d <= limit)
-        .min_by_key(|&(d, c)| (d, c.len()))
-        .map(|(_, c)| c)
-}
+/// "Did you mean": the one policy of `src/names.rs` (kept here by name for
+/// the callers that import it from the parser).
+pub use crate::names::{edit_distance, suggest};
 
 struct OpenAggregate {
     head_start: u32,
@@ -2169,6 +2109,17 @@ impl<'a> Parser<'a> {
                 }
             }
         }
+        self.exactly(kw, numbers, what)
+    }
+
+    /// The `N` numbers read for `kw` as an array, or the arity error (the
+    /// scratch vector goes back for reuse either way).
+    fn exactly<const N: usize>(
+        &mut self,
+        kw: Token,
+        mut numbers: Vec<Expr>,
+        what: &str,
+    ) -> PResult<[Expr; N]> {
         if numbers.len() != N {
             self.arity_error(kw, &numbers, &format!("{N} numbers ({what})"));
             self.scratch = numbers;
@@ -2909,16 +2860,7 @@ impl<'a> Parser<'a> {
                 }
             }
         }
-        if numbers.len() != N {
-            self.arity_error(kw, &numbers, &format!("{N} numbers ({what})"));
-            self.scratch = numbers;
-            return Err(Abort);
-        }
-        let mut it = numbers.drain(..);
-        let out = std::array::from_fn(|_| it.next().unwrap_or_else(|| Expr::error(kw.span)));
-        drop(it);
-        self.scratch = numbers;
-        Ok(out)
+        self.exactly(kw, numbers, what)
     }
 
     // ------------------------------------------------------------ lights
