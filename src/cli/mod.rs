@@ -1,6 +1,6 @@
 //! The `rayshade` command line: subcommands, shared options, exit codes.
 //!
-//! Subcommands `check`, `lint`, `convert`, `render`, `verify` and `fmt` are
+//! Subcommands `check`, `lint`, `convert`, `render`, `verify`, `assemble` and `fmt` are
 //! variants of [`Command`], each flattening the same
 //! [`input::InputArgs`]. Options shared by every subcommand must not use
 //! rayshade's own single-letter options with other meanings (`-D` is the
@@ -13,6 +13,7 @@
 //!
 //! Exit codes: 0 no errors, 1 errors in a scene, 2 usage or I/O failure.
 
+mod assemble;
 mod check;
 mod convert;
 mod fmt;
@@ -110,6 +111,13 @@ Examples:
   rayshade verify -R 128 128 --min-psnr 35 -O heat.png scene.ray
   rayshade verify -O heat.png - < scene.ray")]
     Verify(Box<verify::VerifyArgs>),
+    #[command(after_help = "\
+Examples:
+  parallel rayshade render scene.ray --tile {}/4 -O t{}.png ::: 1 2 3 4
+  rayshade assemble t1.png t2.png t3.png t4.png -O image.png
+  rayshade assemble t*.png -O image.png
+Recipes for Slurm, Kubernetes and GNU parallel across hosts: docs/distributed.md")]
+    Assemble(assemble::AssembleArgs),
     #[command(after_help = "\
 Examples:
   rayshade fmt scene.ray
@@ -267,6 +275,7 @@ where
         (Command::Render(args), Some((_, sub))) => render::run(args, sub),
         (Command::Convert(args), Some((_, sub))) => convert::run(args, sub),
         (Command::Verify(args), Some((_, sub))) => verify::run(args, sub),
+        (Command::Assemble(args), _) => assemble::run(args),
         (Command::Fmt(args), Some((_, sub))) => fmt::run(args, sub),
         (Command::Completions(args), _) => completions(args.shell),
         (Command::Man(args), _) => man(args.subcommand.as_deref()),

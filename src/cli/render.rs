@@ -22,7 +22,8 @@ use rayshade::diagnostic::{codes, Diagnostic, Diagnostics, Severity};
 use rayshade::load::{load_scene, LoadOptions, Loaded};
 use rayshade::lower::ImageFiles;
 use rayshade::render::camera::Eye;
-use rayshade::render::output::{encode, numbered, Format};
+use rayshade::render::output::{encode_with_text, numbered, Format};
+use rayshade::render::tile::{self, Band, TileInfo};
 use rayshade::render::{frame_count, render, Mode, Progress, RenderOptions};
 use rayshade::safe_write::{self, OutputFile, Protection, SceneFiles};
 use rayshade::syntax::preprocess::ReadError;
@@ -187,6 +188,14 @@ pub struct RenderArgs {
     #[arg(long)]
     pub png16: bool,
 
+    /// Render band I of N of the image's rows (1 at the top), each pixel
+    /// as the whole render has it, into a PNG that describes the tile;
+    /// `rayshade assemble` stitches the N tiles into the image
+    /// (docs/distributed.md). With `sample` 2 to 8, or something that
+    /// draws random numbers while tracing, add --fast or --exact (RS093).
+    #[arg(long, value_name = "I/N", value_parser = Band::parse)]
+    pub tile: Option<Band>,
+
     /// For the benches (tests/benches/render.rs): print the seconds of
     /// each phase (load, build, trace, encode, write) on standard error.
     #[arg(long, hide = true)]
@@ -248,6 +257,12 @@ struct JsonSummary {
     seconds: f64,
     /// Whether the reference's random stream was reproduced (not `--fast`).
     exact: bool,
+    /// With `--tile I/N`: `I/N`, and the rows of the image it holds
+    /// (`first..end`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    tile: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    rows: Option<[usize; 2]>,
     eye_rays: u64,
     shadow_rays: u64,
     reflected_rays: u64,
@@ -261,6 +276,7 @@ impl JsonSummary {
         files: &[(PathBuf, usize)],
         named: Named,
         format: Format,
+        band: Option<Band>,
     ) -> JsonSummary {
         let first = r.frames.first();
         JsonSummary {
@@ -272,6 +288,8 @@ impl JsonSummary {
             height: first.map_or(0, |f| f.height),
             seconds: r.seconds,
             exact: r.exact,
+            tile: band.map(|b| b.to_string()),
+            rows: band.map(|_| [r.rows.start, r.rows.end]),
             eye_rays: r.stats.eye_rays,
             shadow_rays: r.stats.shadow_rays,
             reflected_rays: r.stats.reflected_rays,
@@ -353,6 +371,7 @@ fn render_options(a: &RenderArgs) -> RenderOptions {
         eyesep: a.eyesep,
         frames: a.frames,
         first_frame: a.first_frame,
+        tile: a.tile,
         mode: if a.exact {
             Mode::Exact
         } else if a.fast {
@@ -607,6 +626,23 @@ fn sink(args: &RenderArgs, loaded: &Loaded, dropin: bool) -> Option<Sink> {
 /// and the JSON report.
 fn check_before_loading(args: &RenderArgs, out: &mut RunOutput) -> Result<(), u8> {
     let early = Protection::new(SceneFiles::Never).with_inputs([args.scene.as_path()]);
+    if let Some(band) = args.tile {
+        let png = args.output.as_deref().is_some_and(|p| {
+            p.as_os_str() != "-" && matches!(Format::from_path(p, false), Some(Format::Png))
+        });
+        if !png {
+            out.diagnostic(
+                Diagnostic::new(
+                    codes::INVALID_OPTION,
+                    format!(
+                        "--tile {band} writes a PNG file that describes the tile; nothing rendered"
+                    ),
+                )
+                .with_help(format!("name it with -O, e.g. `-O tile{}.png`", band.index)),
+            );
+            return Err(EXIT_FAILURE);
+        }
+    }
     match args.output.as_deref() {
         Some(p) if p.as_os_str() != "-" => {
             check_outputs([p], &early, out)?;
@@ -757,7 +793,11 @@ fn run_mode(args: &RenderArgs, matches: &ArgMatches, dropin: bool) -> u8 {
             if let Some(b) = &bar.bar {
                 b.abandon();
             }
-            out.error(codes::INVALID_OPTION, e.to_string());
+            let mut d = Diagnostic::new(e.code.unwrap_or(codes::INVALID_OPTION), e.message.clone());
+            if let Some(help) = &e.help {
+                d = d.with_help(help.clone());
+            }
+            out.diagnostic(d);
             let code = if e.usage { EXIT_FAILURE } else { EXIT_ERRORS };
             return out.finish::<JsonSummary>(code, None);
         }
@@ -771,10 +811,18 @@ fn run_mode(args: &RenderArgs, matches: &ArgMatches, dropin: bool) -> u8 {
         Sink::Stdout => vec![(PathBuf::from("-"), (0..rendered.frames.len()).collect())],
         Sink::File(..) => files.iter().map(|(p, i)| (p.clone(), vec![*i])).collect(),
     };
+    let describe = args.tile.map(|band| TileDescriber {
+        band,
+        scene_name: args.scene.display().to_string(),
+        scene: scene_digest(&loaded, &scene_path(&args.scene)),
+        settings: pixel_settings(&opts),
+        depth: if format == Format::Png16 { 16 } else { 8 },
+    });
     if let Err(code) = write_frames(
         &rendered,
         &outputs,
         format,
+        describe.as_ref(),
         &protection,
         &mut out,
         &mut phases,
@@ -809,7 +857,9 @@ fn run_mode(args: &RenderArgs, matches: &ArgMatches, dropin: bool) -> u8 {
     }
     // The image is on standard output only without --format json.
     let json = match &sink {
-        Sink::File(_, named) => Some(JsonSummary::of(&rendered, &files, *named, format)),
+        Sink::File(_, named) => Some(JsonSummary::of(
+            &rendered, &files, *named, format, args.tile,
+        )),
         Sink::Stdout => None,
     };
     out.finish(EXIT_OK, json)
@@ -821,6 +871,7 @@ fn write_frames(
     rendered: &rayshade::render::Rendered,
     outputs: &[(PathBuf, Vec<usize>)],
     format: Format,
+    describe: Option<&TileDescriber>,
     protection: &Protection,
     out: &mut RunOutput,
     phases: &mut PhaseTimes,
@@ -832,7 +883,11 @@ fn write_frames(
             let Some(frame) = rendered.frames.get(i) else {
                 continue;
             };
-            match encode(frame, format, rendered.gamma) {
+            let text: Vec<(String, String)> = describe
+                .map(|d| d.info(rendered, frame.number).text_chunk())
+                .into_iter()
+                .collect();
+            match encode_with_text(frame, format, rendered.gamma, &text) {
                 Ok(b) => bytes.extend(b),
                 Err(e) => {
                     out.error(codes::IO_ERROR, format!("cannot encode the image: {e}"));
@@ -852,6 +907,85 @@ fn write_frames(
     })?;
     phases.mark("write");
     Ok(())
+}
+
+/// What a tile's PNG says about it ([`tile::TileInfo`]), but the frame.
+struct TileDescriber {
+    band: Band,
+    scene_name: String,
+    scene: String,
+    settings: String,
+    depth: u8,
+}
+
+impl TileDescriber {
+    fn info(&self, rendered: &rayshade::render::Rendered, frame: i32) -> TileInfo {
+        TileInfo {
+            layout: tile::LAYOUT,
+            rayshade: env!("CARGO_PKG_VERSION").to_string(),
+            scene_name: self.scene_name.clone(),
+            scene: self.scene.clone(),
+            settings: self.settings.clone(),
+            width: rendered.window.0,
+            height: rendered.window.1,
+            band: self.band.index,
+            bands: self.band.count,
+            rows: [rendered.rows.start, rendered.rows.end],
+            frame,
+            stream: if rendered.exact { "exact" } else { "fast" }.to_string(),
+            depth: self.depth,
+        }
+    }
+}
+
+/// The scene as rendered, for a tile's description: its text after
+/// preprocessing (includes, macros and `-P`/`--define` applied), and a
+/// mesh file's own bytes (its importer's text may not hold them all).
+/// Data files (height fields, image textures) are not in it.
+fn scene_digest(loaded: &Loaded, path: &Path) -> String {
+    use rayshade::converters::Format as SceneFormat;
+    let mesh = match SceneFormat::from_path(path) {
+        Some(f) if f.is_mesh() => std::fs::read(path).unwrap_or_default(),
+        _ => Vec::new(),
+    };
+    tile::digest([loaded.unit.text.as_bytes(), mesh.as_slice()])
+}
+
+/// The settings that decide a tile's pixels, one per line, as text: the
+/// library options (every field, so that a new one counts too) without
+/// what only picks the rows or the frames. The stream (`--exact`/`--fast`)
+/// is the tile's `stream`: the two exact procedures give the same pixels.
+fn pixel_settings(opts: &RenderOptions) -> String {
+    let mut o = opts.clone();
+    o.tile = None;
+    o.frames = None;
+    o.mode = Mode::Auto;
+    // `RenderOptions { a: x, b: Some((1, 2)) }` → `a: x` and `b: Some((1, 2))`
+    // on lines of their own: the fields split at the commas outside brackets.
+    let debug = format!("{o:?}");
+    let inner = debug
+        .split_once("{ ")
+        .and_then(|(_, rest)| rest.strip_suffix(" }"))
+        .unwrap_or(&debug);
+    let mut fields = vec![String::new()];
+    let mut depth = 0i32;
+    let mut chars = inner.chars().peekable();
+    while let Some(c) = chars.next() {
+        match c {
+            '(' | '[' | '{' => depth += 1,
+            ')' | ']' | '}' => depth -= 1,
+            ',' if depth == 0 && chars.peek() == Some(&' ') => {
+                chars.next();
+                fields.push(String::new());
+                continue;
+            }
+            _ => {}
+        }
+        if let Some(last) = fields.last_mut() {
+            last.push(c);
+        }
+    }
+    fields.join("\n")
 }
 
 /// `wrote balls.png (256×256 PNG; …)`: where the image went.

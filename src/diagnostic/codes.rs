@@ -1125,6 +1125,88 @@ codes! {
     /// settings are listed in docs/lint.md, "Configuration".
     INVALID_CONFIG = "RS091", "invalid-config", Error,
         "a `rayshade.toml` that cannot be used: TOML syntax, an unknown table or key, a bad value";
+    /// ## What it means
+    /// `render --tile I/N` cannot render band I alone with the reference's
+    /// random stream. The reference draws its random numbers from one stream in
+    /// pixel order, and with adaptive supersampling (`sample` 2 to 8) or with
+    /// something that draws while tracing (`gloss`, an area light, an extended
+    /// light that casts shadows) how many numbers a row takes depends on the
+    /// image above it: a band's first number is known only once every row
+    /// above it has been rendered. See docs/distributed.md, "The random
+    /// stream".
+    ///
+    /// ## Example
+    /// ```sh
+    /// rayshade render -S 3 --tile 2/4 -O t2.png scene.ray
+    /// ```
+    ///
+    /// ## What to do
+    /// Add `--fast`: each tile renders only its rows, with `--fast`'s stream
+    /// (the same sampling, other noise), and the assembled image is the one
+    /// `rayshade render --fast` gives. Or add `--exact`: each tile is the
+    /// reference's, but renders every row above it too (no time saved). Or
+    /// render with `-S 1` and no drawing textures or lights, where tiles are
+    /// exact and independent.
+    TILE_STREAM_NOT_SPLIT = "RS093", "tile-stream-not-split", Error,
+        "`render --tile` on a scene whose exact random stream cannot be split into bands";
+    /// ## What it means
+    /// A file given to `rayshade assemble` is not a tile: not a PNG, a PNG
+    /// without the `rayshade-tile` description that `render --tile` writes
+    /// (a whole image, or a tile whose metadata a tool stripped), or a tile
+    /// whose pixels do not fit its description.
+    ///
+    /// ## Example
+    /// ```sh
+    /// rayshade assemble image.png t2.png -O out.png
+    /// ```
+    ///
+    /// ## What to do
+    /// Pass the PNG files written by `rayshade render … --tile I/N -O FILE.png`,
+    /// unchanged.
+    NOT_A_TILE = "RS094", "not-a-tile", Error,
+        "a file given to `assemble` that is not a tile written by `render --tile`";
+    /// ## What it means
+    /// Two tiles given to `rayshade assemble` belong to different images: another
+    /// scene (or included file), other options, another number of bands,
+    /// another frame, another random stream or another rayshade version. The
+    /// message names the first thing that differs and shows both values.
+    ///
+    /// ## Example
+    /// ```sh
+    /// rayshade assemble t1.png other-scene-t2.png -O out.png
+    /// ```
+    ///
+    /// ## What to do
+    /// Render every tile of an image from the same scene files with the same
+    /// options, only `--tile`'s I changing; assemble one frame at a time.
+    TILE_MISMATCH = "RS095", "tile-mismatch", Error,
+        "tiles given to `assemble` that belong to different images";
+    /// ## What it means
+    /// Two files given to `rayshade assemble` hold the same band of the image.
+    ///
+    /// ## Example
+    /// ```sh
+    /// rayshade assemble t1.png t1-copy.png t2.png -O out.png
+    /// ```
+    ///
+    /// ## What to do
+    /// Pass each band once.
+    TILE_OVERLAP = "RS096", "tile-overlap", Error,
+        "two tiles given to `assemble` hold the same band";
+    /// ## What it means
+    /// The tiles given to `rayshade assemble` do not cover the image: a band of
+    /// the N is missing (its job failed, or its file was not passed).
+    ///
+    /// ## Example
+    /// ```sh
+    /// rayshade assemble t1.png t2.png t4.png -O out.png
+    /// ```
+    ///
+    /// ## What to do
+    /// Render the missing bands with `rayshade render … --tile I/N` and the
+    /// same options as the others, and pass every tile.
+    TILE_MISSING = "RS097", "tile-missing", Error,
+        "the tiles given to `assemble` miss a band of the image";
 
     // ---- export and conversion (`rayshade convert`): RS900-RS949
     /// ## What it means

@@ -171,7 +171,21 @@ fn contrast(rows: &[Vec<Px>], x: usize, y: usize, thr: &Rgb) -> bool {
 /// The reference's driver (§2.6), one frame, in one thread. Returns the
 /// window's pixels, rows top to bottom.
 pub fn render_sequential(f: &FrameSetup, ctx: &mut Ctx, progress: &dyn Fn(usize)) -> Vec<Rgb> {
-    render_driver(f, ctx, None, progress)
+    render_driver(f, ctx, None, f.window.h, progress)
+}
+
+/// The reference's driver, stopped as soon as the first `needed` rows are
+/// final (a tile's: row y−1 is final once row y is refined, §2.6), on all
+/// cores where `par` is given. Returns those rows; the stream is left where
+/// the driver stopped, so only the last frame of a run may stop early.
+pub fn render_sequential_until(
+    f: &FrameSetup,
+    ctx: &mut Ctx,
+    par: Option<&RowParallel>,
+    needed: usize,
+    progress: &dyn Fn(usize),
+) -> Vec<Rgb> {
+    render_driver(f, ctx, par, needed, progress)
 }
 
 /// Tracing in parallel the parts of the driver whose stream positions are
@@ -191,7 +205,7 @@ pub fn render_sequential_par(
     par: &RowParallel,
     progress: &dyn Fn(usize),
 ) -> Vec<Rgb> {
-    render_driver(f, ctx, Some(par), progress)
+    render_driver(f, ctx, Some(par), f.window.h, progress)
 }
 
 /// Pixels `0..w` of one row traced in parallel, pixel `x` starting at
@@ -226,10 +240,13 @@ fn par_row(
     out
 }
 
+/// The driver of §2.6; stops once the first `needed` rows are final
+/// (all `h` rows: the whole frame).
 fn render_driver(
     f: &FrameSetup,
     ctx: &mut Ctx,
     par: Option<&RowParallel>,
+    needed: usize,
     progress: &dyn Fn(usize),
 ) -> Vec<Rgb> {
     let (w, h) = (f.window.w, f.window.h);
@@ -301,6 +318,11 @@ fn render_driver(
             }
         }
         progress(y);
+        if y == needed && needed < h {
+            // Rows 0…y−1 are final; step 4 touches only row h−1.
+            rows.truncate(needed);
+            return rows.into_iter().flatten().map(|p| p.c).collect();
+        }
     }
     if w >= 2 {
         for x in 1..w - 1 {
@@ -425,15 +447,19 @@ pub fn frame_draws_n1(f: &FrameSetup) -> u64 {
 }
 
 /// `n = 1`, no draws while tracing: every row's stream position is known
-/// in advance, so rows render in parallel with the exact numbers. The
-/// caller advances its stream by [`frame_draws_n1`] afterwards.
+/// in advance, so rows render in parallel with the exact numbers; `only`
+/// picks the rows of the window rendered (a tile's band), each exactly as
+/// in the whole frame. The caller advances its stream by
+/// [`frame_draws_n1`] afterwards.
 pub fn render_rows_parallel(
     f: &FrameSetup,
+    only: std::ops::Range<usize>,
     base: &Drand48,
     make_ctx: &(dyn Fn(Drand48) -> Ctx + Sync),
     progress: &(dyn Fn(usize) + Sync),
 ) -> (Vec<Rgb>, super::stats::Stats) {
-    let (w, h) = (f.window.w, f.window.h);
+    let w = f.window.w;
+    let h = only.len();
     let k = draws_per_sample(f);
     // One buffer written in place by the rows (no per-row vectors to copy
     // together), on huge pages where the system gives them: a 512² image
@@ -444,7 +470,8 @@ pub fn render_rows_parallel(
     let stats = img
         .par_chunks_mut(w.max(1))
         .enumerate()
-        .map(|(l, row)| {
+        .map(|(i, row)| {
+            let l = only.start + i;
             let offset = if l == 0 {
                 0
             } else {

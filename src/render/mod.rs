@@ -38,6 +38,7 @@ pub mod sampling;
 pub mod shapes;
 pub mod stats;
 pub mod texture;
+pub mod tile;
 pub mod verify;
 pub mod world;
 
@@ -103,6 +104,9 @@ pub struct RenderOptions {
     pub frames: Option<i32>,
     pub first_frame: i32,
     pub mode: Mode,
+    /// `--tile I/N`: only band I of N of the window's rows, each pixel as
+    /// the whole render gives it.
+    pub tile: Option<tile::Band>,
 }
 
 /// Why a scene cannot be rendered.
@@ -113,6 +117,10 @@ pub struct RenderError {
     /// screen, `-l` without an eye separation), not the scene: a usage
     /// error.
     pub usage: bool,
+    /// The diagnostic code, where it is not the generic invalid option,
+    /// and what to do.
+    pub code: Option<crate::diagnostic::codes::Code>,
+    pub help: Option<String>,
 }
 
 impl RenderError {
@@ -121,6 +129,8 @@ impl RenderError {
         RenderError {
             message: message.into(),
             usage: false,
+            code: None,
+            help: None,
         }
     }
 
@@ -129,6 +139,8 @@ impl RenderError {
         RenderError {
             message: message.into(),
             usage: true,
+            code: None,
+            help: None,
         }
     }
 }
@@ -153,6 +165,10 @@ pub struct Rendered {
     pub exact: bool,
     /// Gamma to quantise with.
     pub gamma: f64,
+    /// The whole image (the window) in pixels, width and height; the frames
+    /// hold the rows `rows` of it (all of them but with `--tile`).
+    pub window: (usize, usize),
+    pub rows: std::ops::Range<usize>,
 }
 
 /// Progress callbacks: total rows, then one call per finished row.
@@ -290,6 +306,16 @@ pub fn render(
 ) -> Result<Rendered, RenderError> {
     let start = Instant::now();
     let st = settings(scene, o)?;
+    let rows = match o.tile {
+        Some(band) if band.count > st.window.h => {
+            return Err(RenderError::usage(format!(
+                "--tile {band}: the image has {} rows, fewer than {} bands: use at most {} bands",
+                st.window.h, band.count, st.window.h
+            )))
+        }
+        Some(band) => band.rows(st.window.h),
+        None => 0..st.window.h,
+    };
     // One stream for the whole run, seeded once (EXACT.md §1.2).
     let mut rng = Drand48::new(1);
     let mut world = build::build(scene, &build::BuildOptions { flip: o.flip }, &mut rng)
@@ -334,7 +360,12 @@ pub fn render(
     };
     let nl = world.lights.len();
     let md = st.maxdepth as usize;
-    progress.start(frames as u64 * st.window.h as u64);
+    // Every row's stream position is known in advance (docs/render.md).
+    let parallel_exact = !world.dynamic_draws && st.n == 1;
+    if let (Some(band), Mode::Auto, false) = (o.tile, o.mode, parallel_exact) {
+        return Err(tile_stream_not_split(band, st.n));
+    }
+    progress.start(frames as u64 * rows.len() as u64);
     let mut out = Vec::new();
     let mut stats = Stats::default();
     let mut prev_times = vec![0.0; world.anim_slots];
@@ -360,7 +391,6 @@ pub fn render(
             shutter,
         };
         let static_stream = !w.dynamic_draws;
-        let parallel_exact = static_stream && st.n == 1;
         let make_ctx = |r: Drand48| {
             let mut c = Ctx::new(r, anim_state.clone(), nl, md);
             c.frame = frame as f64;
@@ -368,13 +398,15 @@ pub fn render(
         };
         let pixels = if parallel_exact && o.mode != Mode::Exact {
             let (px, s) =
-                driver::render_rows_parallel(&setup, &rng, &make_ctx, &|n| progress.rows(n as u64));
+                driver::render_rows_parallel(&setup, rows.clone(), &rng, &make_ctx, &|n| {
+                    progress.rows(n as u64)
+                });
             rng.skip(driver::frame_draws_n1(&setup));
             stats.add(&s);
             px
         } else if o.mode == Mode::Fast {
             all_exact = false;
-            let (px, s) = render_bands(&setup, &rng, &make_ctx, progress);
+            let (px, s) = render_bands(&setup, rows.clone(), &rng, &make_ctx, progress);
             // Keep later frames' draws distinct.
             rng.skip(1 << 32);
             stats.add(&s);
@@ -387,18 +419,23 @@ pub fn render(
                 last.set(y);
                 progress.rows(d as u64);
             };
-            let px = if static_stream && o.mode != Mode::Exact {
-                // Workers start from the main context's animation state.
-                let worker = |r: Drand48, main: &Ctx| {
-                    let mut c = Ctx::new(r, main.anim.clone(), nl, md);
-                    c.frame = main.frame;
-                    c
-                };
-                let par = driver::RowParallel { make_ctx: &worker };
-                driver::render_sequential_par(&setup, &mut ctx, &par, &report)
-            } else {
-                driver::render_sequential(&setup, &mut ctx, &report)
+            // Workers start from the main context's animation state.
+            let worker = |r: Drand48, main: &Ctx| {
+                let mut c = Ctx::new(r, main.anim.clone(), nl, md);
+                c.frame = main.frame;
+                c
             };
+            let par = driver::RowParallel { make_ctx: &worker };
+            let par = (static_stream && o.mode != Mode::Exact).then_some(&par);
+            // A tile's last frame stops once its rows are final; earlier
+            // frames run to the end, where the next one's stream starts.
+            let needed = if fi == frames - 1 {
+                rows.end
+            } else {
+                st.window.h
+            };
+            let px = driver::render_sequential_until(&setup, &mut ctx, par, needed, &report);
+            let px = px[rows.start * st.window.w..rows.end * st.window.w].to_vec();
             rng = ctx.rng;
             for (slot, a) in ctx.anim.iter().enumerate() {
                 prev_times[slot] = a.time;
@@ -409,7 +446,7 @@ pub fn render(
         out.push(Frame {
             number: frame,
             width: st.window.w,
-            height: st.window.h,
+            height: rows.len(),
             pixels,
         });
     }
@@ -420,21 +457,57 @@ pub fn render(
         build_seconds,
         exact: all_exact,
         gamma: o.gamma.unwrap_or(1.0),
+        window: (st.window.w, st.window.h),
+        rows,
     })
+}
+
+/// RS093: a tile of a scene whose exact stream is one sequence through
+/// the whole image.
+fn tile_stream_not_split(band: tile::Band, n: usize) -> RenderError {
+    let why = if n > 1 {
+        format!(
+            "with {n}×{n} adaptive supersampling the random numbers a row takes depend on \
+             the image above it"
+        )
+    } else {
+        "something in the scene draws random numbers while tracing (gloss, an area light, \
+         an extended light casting shadows)"
+            .to_string()
+    };
+    RenderError {
+        message: format!(
+            "--tile {band}: the reference's random stream cannot be split into bands here: \
+             {why}, so a band's first number is known only once every row above it is rendered"
+        ),
+        usage: true,
+        code: Some(crate::diagnostic::codes::TILE_STREAM_NOT_SPLIT),
+        help: Some(
+            "add --fast (each tile renders only its rows, with --fast's stream: the assembled \
+             image is `render --fast`'s) or --exact (the reference's stream: each tile also \
+             renders the rows above it, no time saved); see docs/distributed.md"
+                .to_string(),
+        ),
+    }
 }
 
 /// The fast, inexact path: bands of rows rendered by the sequential driver
 /// in parallel, each band with its own stream position.
+///
+/// Each band depends only on its place, so `only` (a tile's rows) renders
+/// the bands that hold them and keeps those rows, as the whole frame has
+/// them.
 fn render_bands(
     f: &FrameSetup,
+    only: std::ops::Range<usize>,
     base: &Drand48,
     make_ctx: &(dyn Fn(Drand48) -> Ctx + Sync),
     progress: &dyn Progress,
 ) -> (Vec<Rgb>, Stats) {
     use rayon::prelude::*;
     let h = f.window.h;
-    let band = 16usize;
-    let bands: Vec<usize> = (0..h.div_ceil(band)).collect();
+    let band = FAST_BAND_ROWS;
+    let bands: Vec<usize> = (only.start / band..only.end.div_ceil(band)).collect();
     let parts: Vec<(Vec<Rgb>, Stats)> = bands
         .par_iter()
         .map(|&b| {
@@ -464,10 +537,18 @@ fn render_bands(
         })
         .collect();
     let mut stats = Stats::default();
-    let mut img = Vec::with_capacity(f.window.w * h);
+    let mut img = Vec::with_capacity(f.window.w * only.len());
     for (p, s) in parts {
         img.extend(p);
         stats.add(&s);
     }
+    // The rendered bands start at row `bands[0]·band`.
+    let w = f.window.w;
+    let first = only.start - bands.first().map_or(0, |b| b * band);
+    img.drain(..first * w);
+    img.truncate(only.len() * w);
     (img, stats)
 }
+
+/// The rows of one band of `--fast`.
+const FAST_BAND_ROWS: usize = 16;

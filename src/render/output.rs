@@ -115,38 +115,94 @@ impl Format {
 
 /// Encodes a frame.
 pub fn encode(frame: &Frame, format: Format, gamma: f64) -> Result<Vec<u8>, String> {
-    let (w, h) = (frame.width, frame.height);
+    encode_with_text(frame, format, gamma, &[])
+}
+
+/// Encodes a frame; a PNG gets the `(keyword, text)` pairs as tEXt chunks
+/// (a tile's description, [`super::tile`]).
+pub fn encode_with_text(
+    frame: &Frame,
+    format: Format,
+    gamma: f64,
+    text: &[(String, String)],
+) -> Result<Vec<u8>, String> {
+    let samples = if format == Format::Png16 {
+        Samples::Sixteen(frame.to_rgb16(gamma))
+    } else {
+        Samples::Eight(frame.to_rgb8(gamma))
+    };
+    encode_samples(frame.width, frame.height, &samples, format, text)
+}
+
+/// Quantised RGB samples, rows top to bottom.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Samples {
+    Eight(Vec<u8>),
+    Sixteen(Vec<u16>),
+}
+
+impl Samples {
+    /// Bits per channel.
+    pub fn depth(&self) -> u8 {
+        match self {
+            Samples::Eight(_) => 8,
+            Samples::Sixteen(_) => 16,
+        }
+    }
+}
+
+/// Encodes quantised samples: 16-bit ones only as a 16-bit PNG, 8-bit
+/// ones in any format but that one.
+pub fn encode_samples(
+    w: usize,
+    h: usize,
+    samples: &Samples,
+    format: Format,
+    text: &[(String, String)],
+) -> Result<Vec<u8>, String> {
     let mut out = Vec::new();
-    match format {
-        Format::Mtv => {
+    match (format, samples) {
+        (Format::Mtv, Samples::Eight(rgb)) => {
             out.extend_from_slice(format!("{w} {h}\n").as_bytes());
-            out.extend(frame.to_rgb8(gamma));
+            out.extend_from_slice(rgb);
         }
-        Format::Ppm => {
+        (Format::Ppm, Samples::Eight(rgb)) => {
             out.extend_from_slice(format!("P6\n{w} {h}\n255\n").as_bytes());
-            out.extend(frame.to_rgb8(gamma));
+            out.extend_from_slice(rgb);
         }
-        Format::Png | Format::Png16 => {
+        (Format::Png, Samples::Eight(_)) | (Format::Png16, Samples::Sixteen(_)) => {
             let mut enc = png::Encoder::new(&mut out, w as u32, h as u32);
             enc.set_color(png::ColorType::Rgb);
             // fdeflate: several times faster than the default zlib level
             // (the encoder was a tenth of a small render's time, all of it
             // serial), files a little larger.
             enc.set_compression(png::Compression::Fast);
-            let data: Vec<u8> = if format == Format::Png16 {
-                enc.set_depth(png::BitDepth::Sixteen);
-                frame
-                    .to_rgb16(gamma)
-                    .iter()
-                    .flat_map(|v| v.to_be_bytes())
-                    .collect()
-            } else {
-                enc.set_depth(png::BitDepth::Eight);
-                frame.to_rgb8(gamma)
+            for (keyword, value) in text {
+                enc.add_text_chunk(keyword.clone(), value.clone())
+                    .map_err(|e| e.to_string())?;
+            }
+            let be: Vec<u8>;
+            let data: &[u8] = match samples {
+                Samples::Sixteen(v) => {
+                    enc.set_depth(png::BitDepth::Sixteen);
+                    be = v.iter().flat_map(|v| v.to_be_bytes()).collect();
+                    &be
+                }
+                Samples::Eight(v) => {
+                    enc.set_depth(png::BitDepth::Eight);
+                    v
+                }
             };
             let mut wr = enc.write_header().map_err(|e| e.to_string())?;
-            wr.write_image_data(&data).map_err(|e| e.to_string())?;
+            wr.write_image_data(data).map_err(|e| e.to_string())?;
             wr.finish().map_err(|e| e.to_string())?;
+        }
+        (format, samples) => {
+            return Err(format!(
+                "{}-bit samples cannot be written as {}",
+                samples.depth(),
+                format.name()
+            ))
         }
     }
     Ok(out)
