@@ -10,6 +10,7 @@ mod corpus;
 mod csg;
 mod csg_volume;
 mod deep;
+mod farm;
 mod diagnostics_render;
 mod docs;
 mod fmt;
