@@ -37,6 +37,7 @@ fn the_subcommands_are_listed() {
         "render",
         "convert",
         "verify",
+        "assemble",
         "fmt",
         "completions",
         "man",
@@ -53,7 +54,9 @@ fn the_subcommands_are_listed() {
 /// comment on the subcommand's variant used to replace it).
 #[test]
 fn every_subcommand_help_says_its_exit_statuses() {
-    for sub in ["check", "lint", "render", "convert", "verify", "fmt"] {
+    for sub in [
+        "check", "lint", "render", "convert", "verify", "assemble", "fmt",
+    ] {
         let long = run_in(&root(), &[sub, "--help"]);
         assert_eq!(long.status, 0, "{sub} --help");
         assert!(

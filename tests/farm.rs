@@ -103,12 +103,11 @@ fn tiles_match_single(name: &str, scene: &Path, opts: &[&str], single: &[&str], 
         rows += th;
     }
     assert_eq!(rows, h, "{name}: the bands cover the image once");
-    let differ = a
-        .chunks(3)
-        .zip(b.chunks(3))
-        .filter(|(x, y)| x != y)
-        .count();
-    assert_eq!(differ, 0, "{name}: {differ} pixels differ from the single render");
+    let differ = a.chunks(3).zip(b.chunks(3)).filter(|(x, y)| x != y).count();
+    assert_eq!(
+        differ, 0,
+        "{name}: {differ} pixels differ from the single render"
+    );
     // Not a uniform picture: the scene is there.
     assert!(
         a.chunks(3).any(|p| p != &a[..3]),
@@ -129,7 +128,13 @@ fn tiles_of_an_unsupersampled_scene_are_the_single_render() {
 #[test]
 fn tiles_with_jitter_and_depth_of_field_are_the_single_render() {
     let scene = examples().join("boxball.ray");
-    tiles_match_single("boxball", &scene, &["-R", "48", "40"], &["-R", "48", "40"], 4);
+    tiles_match_single(
+        "boxball",
+        &scene,
+        &["-R", "48", "40"],
+        &["-R", "48", "40"],
+        4,
+    );
     let out = super::common::fresh_dir("farm-dof-scene");
     let dof = out.join("dof.ray");
     std::fs::write(
@@ -239,7 +244,10 @@ fn assemble_refuses_incomplete_or_foreign_tiles() {
     // A band missing.
     let (status, err) = assemble(&[&t[0], &t[1], &t[3]]);
     assert_eq!(status, 2);
-    assert!(err.contains("RS097") && err.contains("band 3 of 4"), "{err}");
+    assert!(
+        err.contains("RS097") && err.contains("band 3 of 4"),
+        "{err}"
+    );
     // A band twice.
     let (status, err) = assemble(&[&t[0], &t[1], &t[1], &t[2], &t[3]]);
     assert_eq!(status, 2);
@@ -264,7 +272,10 @@ fn assemble_refuses_incomplete_or_foreign_tiles() {
     assert_eq!(rayshade(&dir, &args).0, 0);
     let (status, err) = assemble(&[&t[0], &t[1], &five, &t[3]]);
     assert_eq!(status, 2);
-    assert!(err.contains("RS095") && err.contains("number of bands"), "{err}");
+    assert!(
+        err.contains("RS095") && err.contains("number of bands"),
+        "{err}"
+    );
     // Other options (gamma).
     let gamma = out.join("gamma.png").display().to_string();
     let mut args = vec!["render", "-q", &scene_s, "-G", "2.2"];
@@ -305,18 +316,25 @@ fn assemble_refuses_incomplete_or_foreign_tiles() {
     let tile_s = tile.display().to_string();
     let (status, err) = rayshade(
         &dir,
-        &["render", "-q", &balls, "-R", "16", "16", "--tile", "2/4", "-O", &tile_s],
+        &[
+            "render", "-q", &balls, "-R", "16", "16", "--tile", "2/4", "-O", &tile_s,
+        ],
     );
     assert_eq!(status, 2);
     assert!(err.contains("RS093") && err.contains("--fast"), "{err}");
     assert!(!tile.exists());
     // A tile is a PNG file; more bands than rows.
     let mtv = out.join("t.mtv").display().to_string();
-    let (status, err) = rayshade(&dir, &["render", "-q", &scene_s, "--tile", "1/2", "-O", &mtv]);
+    let (status, err) = rayshade(
+        &dir,
+        &["render", "-q", &scene_s, "--tile", "1/2", "-O", &mtv],
+    );
     assert_eq!(status, 2, "{err}");
     let (status, err) = rayshade(
         &dir,
-        &["render", "-q", &scene_s, "-R", "8", "4", "--tile", "1/5", "-O", &tile_s],
+        &[
+            "render", "-q", &scene_s, "-R", "8", "4", "--tile", "1/5", "-O", &tile_s,
+        ],
     );
     assert_eq!(status, 2);
     assert!(err.contains("at most 4 bands"), "{err}");
@@ -327,4 +345,62 @@ fn assemble_ok(dir: &Path, tiles: &[String], image: &str) -> (i32, String) {
     args.extend(tiles.iter().map(String::as_str));
     args.extend(["-O", image]);
     rayshade(dir, &args)
+}
+
+/// The original rayshade, where it runs here (it needs `cpp`).
+fn anchor() -> Option<PathBuf> {
+    let anchor = super::common::root().join("../shared/anchor/rayshade");
+    let cpp = Command::new("cpp").arg("--version").output();
+    (anchor.is_file() && cpp.is_ok_and(|o| o.status.success())).then_some(anchor)
+}
+
+/// `-A first` and the frames' times are the original's: the drop-in's
+/// frames on standard output (coin, 32 frames from frame 5) are its bytes;
+/// its `-N`, whatever the count, renders the one frame `-A` names, and so
+/// does the drop-in's; `render -A 5 -N 2` writes frames 5 and 6 as the
+/// original's first two frames from 5.
+#[test]
+fn first_frame_and_frame_count_are_the_originals() {
+    let Some(anchor) = anchor() else {
+        eprintln!("the original rayshade cannot run here (no ../shared/anchor or no cpp); skipped");
+        return;
+    };
+    let dir = examples();
+    let run = |program: &Path, args: &[&str]| {
+        let o = Command::new(program)
+            .args(args)
+            .current_dir(&dir)
+            .output()
+            .expect("runs");
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        o.stdout
+    };
+    let frame_bytes = 16 * 16 * 3 + "16 16\n".len();
+    for args in [
+        &["-q", "-R", "16", "16", "-A", "5", "coin.ray"][..],
+        &["-q", "-R", "16", "16", "-A", "5", "-N", "3", "coin.ray"],
+        &["-q", "-R", "16", "16", "-N", "7", "coin.ray"],
+    ] {
+        let original = run(&anchor, args);
+        let ours = run(Path::new(bin()), args);
+        assert_eq!(ours.len(), original.len(), "{args:?}: frames");
+        assert!(ours == original, "{args:?}: the original's bytes");
+        if args.contains(&"-N") {
+            assert_eq!(original.len(), frame_bytes, "{args:?}: one frame");
+        } else {
+            assert_eq!(original.len(), 32 * frame_bytes);
+        }
+    }
+    let from5 = run(&anchor, &["-q", "-R", "16", "16", "-A", "5", "coin.ray"]);
+    let out = super::common::fresh_dir("farm-frames");
+    let png = out.join("c.mtv").display().to_string();
+    run(
+        Path::new(bin()),
+        &[
+            "render", "-q", "-R", "16", "16", "-A", "5", "-N", "2", "coin.ray", "-O", &png,
+        ],
+    );
+    let mut ours = std::fs::read(out.join("c.0005.mtv")).expect("frame 5");
+    ours.extend(std::fs::read(out.join("c.0006.mtv")).expect("frame 6"));
+    assert!(ours == from5[..2 * frame_bytes], "frames 5 and 6");
 }

@@ -428,7 +428,16 @@ pub fn dropin(args: &[std::ffi::OsString]) -> u8 {
         }
     };
     match <RenderArgs as clap::FromArgMatches>::from_arg_matches(&matches) {
-        Ok(parsed) => run_mode(&parsed, &matches, true),
+        Ok(mut parsed) => {
+            // The original's -N, whatever its value, renders one frame,
+            // frame -A ("Rendering 0 frames" with -v; tests/farm.rs
+            // compares): the drop-in does as it does. `render -N` renders
+            // the N frames LANGUAGE.md §8 describes.
+            if parsed.frames.is_some() {
+                parsed.frames = Some(1);
+            }
+            run_mode(&parsed, &matches, true)
+        }
         Err(e) => {
             let _ = e.print();
             EXIT_FAILURE
