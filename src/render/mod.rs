@@ -435,7 +435,11 @@ pub fn render(
                 st.window.h
             };
             let px = driver::render_sequential_until(&setup, &mut ctx, par, needed, &report);
-            let px = px[rows.start * st.window.w..rows.end * st.window.w].to_vec();
+            let px = if rows.len() == st.window.h {
+                px
+            } else {
+                px[rows.start * st.window.w..rows.end * st.window.w].to_vec()
+            };
             rng = ctx.rng;
             for (slot, a) in ctx.anim.iter().enumerate() {
                 prev_times[slot] = a.time;
