@@ -12,6 +12,7 @@ mod csg_volume;
 mod deep;
 mod diagnostics_render;
 mod docs;
+mod farm;
 mod fmt;
 mod gltf_looks;
 mod hardening;
