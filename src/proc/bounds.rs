@@ -5,8 +5,8 @@ use glam::{DMat3, DQuat, DVec3};
 use super::heightfield::{self, HeightField};
 use super::mesh::Aabb;
 use super::tessellate::canonical_frame;
-use crate::scene::transform::{normalize_like_reference, Affine};
-use crate::scene::NodeKind;
+use crate::scene::transform::{normalize_like_reference, Affine, Xform};
+use crate::scene::{NodeId, NodeKind, Scene};
 
 /// A primitive's bounds in its own coordinates; `None` for the unbounded
 /// plane (and for aggregates and instances, which are not primitives).
@@ -97,6 +97,82 @@ pub fn primitive_bounds(kind: &NodeKind) -> Option<Aabb> {
         NodeKind::Aggregate(_) | NodeKind::Instance { .. } => return None,
     }
     Some(b)
+}
+
+/// The analytic bounds, in world coordinates, of every bounded primitive
+/// reachable from the World (instances followed), with transforms at
+/// `time` and `frame`; the plane, unbounded, adds nothing. At most
+/// `max_nodes` nodes are visited, 256 levels deep. What the exporter cuts
+/// planes to and what `rayshade info` reports.
+pub fn world_bounds(scene: &Scene, time: f64, frame: f64, max_nodes: usize) -> Aabb {
+    let xform = |id: NodeId| {
+        let node = scene.node(id);
+        if node.transforms.is_empty() {
+            return Xform::IDENTITY;
+        }
+        // Lowering already reported transforms that cannot be built.
+        Xform::compose(&node.transforms, &scene.exprs, time, frame).unwrap_or(Xform::IDENTITY)
+    };
+    let mut total = Aabb::EMPTY;
+    // Only aggregates and instances go on the stack, with the index of
+    // their parent's transform in `xforms`: a primitive child is bounded
+    // where it is found, so a mesh of many faces costs no stack entry (and
+    // no 200-byte transform copy) per face.
+    let mut xforms: Vec<Xform> = vec![Xform::IDENTITY];
+    let mut stack: Vec<(NodeId, u32, usize)> = scene.world.iter().map(|&id| (id, 0, 0)).collect();
+    let mut visited = 0usize;
+    while let Some((id, parent, depth)) = stack.pop() {
+        visited += 1;
+        if visited > max_nodes || depth > 256 {
+            break;
+        }
+        let x = xform(id).then(&xforms[parent as usize]);
+        match &scene.node(id).kind {
+            NodeKind::Aggregate(a) => {
+                let here = xforms.len() as u32;
+                xforms.push(x);
+                // Exact: an identity map gives the box its own corners.
+                let untransformed = x.fwd == Affine::IDENTITY;
+                for &c in &a.children {
+                    let child = scene.node(c);
+                    match &child.kind {
+                        NodeKind::Aggregate(_) | NodeKind::Instance { .. } => {
+                            stack.push((c, here, depth + 1));
+                        }
+                        k => {
+                            visited += 1;
+                            if visited > max_nodes {
+                                break;
+                            }
+                            if let Some(b) = primitive_bounds(k) {
+                                let b = if child.transforms.is_empty() {
+                                    if untransformed {
+                                        b
+                                    } else {
+                                        b.transformed(&x.fwd)
+                                    }
+                                } else {
+                                    b.transformed(&xform(c).then(&x).fwd)
+                                };
+                                total = total.union(&b);
+                            }
+                        }
+                    }
+                }
+            }
+            NodeKind::Instance { object } => {
+                let here = xforms.len() as u32;
+                xforms.push(x);
+                stack.push((scene.object(*object).root, here, depth + 1));
+            }
+            k => {
+                if let Some(b) = primitive_bounds(k) {
+                    total = total.union(&b.transformed(&x.fwd));
+                }
+            }
+        }
+    }
+    total
 }
 
 /// The height range of a height field, with 0 included as the reference

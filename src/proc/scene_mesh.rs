@@ -26,7 +26,7 @@ use std::collections::{BTreeMap, HashMap};
 
 use glam::DVec3;
 
-use super::bounds::{decompose_trs, primitive_bounds};
+use super::bounds::{decompose_trs, world_bounds};
 use super::mesh::{Aabb, Mesh, MeshAppender, Provenance};
 use super::tessellate::{
     self, max_stretch, triangle_vertices, Context, PlaneCut, TessError, TessNote, Tolerance,
@@ -405,7 +405,7 @@ pub fn build<K: CsgKernel>(
                 .collect()
         },
     };
-    b.out.world_bounds = b.world_bounds();
+    b.out.world_bounds = world_bounds(scene, time, opts.frame, opts.max_nodes);
     // Planes are cut to the bounded geometry and the eye, with room to
     // spare: seen from the camera they should reach well past the scene.
     let mut view = b.out.world_bounds;
@@ -550,71 +550,6 @@ impl<K: CsgKernel> Builder<'_, K> {
         }
         self.out.nodes.push(node);
         (self.out.nodes.len() - 1) as u32
-    }
-
-    /// Analytic world bounds of all bounded primitives (for planes).
-    fn world_bounds(&self) -> Aabb {
-        let mut total = Aabb::EMPTY;
-        // Only aggregates and instances go on the stack, with the index of
-        // their parent's transform in `xforms`: a primitive child is
-        // bounded where it is found, so a mesh of many faces costs no stack
-        // entry (and no 200-byte transform copy) per face.
-        let mut xforms: Vec<Xform> = vec![Xform::IDENTITY];
-        let mut stack: Vec<(NodeId, u32, usize)> =
-            self.scene.world.iter().map(|&id| (id, 0, 0)).collect();
-        let mut visited = 0usize;
-        while let Some((id, parent, depth)) = stack.pop() {
-            visited += 1;
-            if visited > self.opts.max_nodes || depth > 256 {
-                break;
-            }
-            let x = self.xform(id).then(&xforms[parent as usize]);
-            match &self.scene.node(id).kind {
-                NodeKind::Aggregate(a) => {
-                    let here = xforms.len() as u32;
-                    xforms.push(x);
-                    // Exact: an identity map gives the box its own corners.
-                    let untransformed = x.fwd == Affine::IDENTITY;
-                    for &c in &a.children {
-                        let child = self.scene.node(c);
-                        match &child.kind {
-                            NodeKind::Aggregate(_) | NodeKind::Instance { .. } => {
-                                stack.push((c, here, depth + 1));
-                            }
-                            k => {
-                                visited += 1;
-                                if visited > self.opts.max_nodes {
-                                    break;
-                                }
-                                if let Some(b) = primitive_bounds(k) {
-                                    let b = if child.transforms.is_empty() {
-                                        if untransformed {
-                                            b
-                                        } else {
-                                            b.transformed(&x.fwd)
-                                        }
-                                    } else {
-                                        b.transformed(&self.xform(c).then(&x).fwd)
-                                    };
-                                    total = total.union(&b);
-                                }
-                            }
-                        }
-                    }
-                }
-                NodeKind::Instance { object } => {
-                    let here = xforms.len() as u32;
-                    xforms.push(x);
-                    stack.push((self.scene.object(*object).root, here, depth + 1));
-                }
-                k => {
-                    if let Some(b) = primitive_bounds(k) {
-                        total = total.union(&b.transformed(&x.fwd));
-                    }
-                }
-            }
-        }
-        total
     }
 
     /// The members of an aggregate (or of the World): spheres, aggregates

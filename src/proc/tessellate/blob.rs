@@ -103,6 +103,25 @@ impl Field {
 }
 
 pub(super) fn blob(b: &Blob, tol: &Tolerance, ctx: &Context) -> Result<Mesh, TessError> {
+    let mut mesh = Mesh::with_source(ctx.source);
+    march_blob(b, tol, ctx, Some(&mut mesh))?;
+    Ok(mesh)
+}
+
+/// The triangles of [`blob`]'s mesh: the same march over the same field,
+/// counting the triangles each tetrahedron gives instead of making them.
+pub(super) fn blob_count(b: &Blob, tol: &Tolerance, ctx: &Context) -> Result<u64, TessError> {
+    march_blob(b, tol, ctx, None)
+}
+
+/// Marches the blob's field into `mesh` (or only counts, with `None`);
+/// returns the number of triangles.
+fn march_blob(
+    b: &Blob,
+    tol: &Tolerance,
+    ctx: &Context,
+    mut mesh: Option<&mut Mesh>,
+) -> Result<u64, TessError> {
     let t = b.threshold;
     if t.is_nan() || t <= 0.0 || b.balls.is_empty() {
         return Err(TessError::Empty(format!(
@@ -211,7 +230,7 @@ pub(super) fn blob(b: &Blob, tol: &Tolerance, ctx: &Context) -> Result<Mesh, Tes
         }
     }
     let orient = TETS.map(tet_orientation);
-    let mut mesh = Mesh::with_source(ctx.source);
+    let mut triangles = 0u64;
     let mut edges: FxHashMap<(u64, u64), u32> = FxHashMap::default();
     let mut vertex_on = |mesh: &mut Mesh, a: (u64, DVec3, f64), c: (u64, DVec3, f64)| {
         let key = if a.0 < c.0 { (a.0, c.0) } else { (c.0, a.0) };
@@ -225,7 +244,7 @@ pub(super) fn blob(b: &Blob, tol: &Tolerance, ctx: &Context) -> Result<Mesh, Tes
     };
     let dense = matches!(field, Field::Dense(_));
     // Marches one cell (its corner with the smallest coordinates).
-    let mut march = |x: usize, y: usize, z: usize, mesh: &mut Mesh| -> Result<(), TessError> {
+    let mut march = |x: usize, y: usize, z: usize| -> Result<(), TessError> {
         let corner = |k: usize| {
             let (cx, cy, cz) = (x + (k & 1), y + ((k >> 1) & 1), z + ((k >> 2) & 1));
             let g = gid(cx, cy, cz);
@@ -239,6 +258,14 @@ pub(super) fn blob(b: &Blob, tol: &Tolerance, ctx: &Context) -> Result<Mesh, Tes
         for (tet, &positive) in TETS.iter().zip(&orient) {
             let v = tet.map(|k| cube[k]);
             let inside: Vec<usize> = (0..4).filter(|&k| v[k].2 > t).collect();
+            let Some(mesh) = mesh.as_deref_mut() else {
+                triangles += match inside.len() {
+                    1 | 3 => 1,
+                    2 => 2,
+                    _ => 0,
+                };
+                continue;
+            };
             let mut out: Vec<[u32; 3]> = Vec::with_capacity(2);
             match inside.len() {
                 1 | 3 => {
@@ -274,6 +301,7 @@ pub(super) fn blob(b: &Blob, tol: &Tolerance, ctx: &Context) -> Result<Mesh, Tes
                 _ => {}
             }
             for tri in out {
+                triangles += 1;
                 if positive {
                     mesh.tri(tri[0], tri[1], tri[2]);
                 } else {
@@ -281,9 +309,9 @@ pub(super) fn blob(b: &Blob, tol: &Tolerance, ctx: &Context) -> Result<Mesh, Tes
                 }
             }
         }
-        if mesh.triangles.len() > tol.max_triangles {
+        if triangles > tol.max_triangles as u64 {
             return Err(TessError::TooManyTriangles {
-                needed: mesh.triangles.len() as u64,
+                needed: triangles,
                 cap: tol.max_triangles,
             });
         }
@@ -293,7 +321,7 @@ pub(super) fn blob(b: &Blob, tol: &Tolerance, ctx: &Context) -> Result<Mesh, Tes
         for z in 0..nz - 1 {
             for y in 0..ny - 1 {
                 for x in 0..nx - 1 {
-                    march(x, y, z, &mut mesh)?;
+                    march(x, y, z)?;
                 }
             }
         }
@@ -305,17 +333,17 @@ pub(super) fn blob(b: &Blob, tol: &Tolerance, ctx: &Context) -> Result<Mesh, Tes
                 for y in a[1].saturating_sub(1)..(c[1] + 1).min(ny - 1) {
                     for x in a[0].saturating_sub(1)..(c[0] + 1).min(nx - 1) {
                         if done.insert(gid(x, y, z)) {
-                            march(x, y, z, &mut mesh)?;
+                            march(x, y, z)?;
                         }
                     }
                 }
             }
         }
     }
-    if mesh.triangles.is_empty() {
+    if triangles == 0 {
         return Err(TessError::Empty(
             "the blob never reaches its threshold".into(),
         ));
     }
-    Ok(mesh)
+    Ok(triangles)
 }

@@ -50,9 +50,7 @@ pub(super) fn disc(
     ctx: &Context,
 ) -> Result<Mesh, TessError> {
     let n = normalize_like_reference(normal).0;
-    let e = local_chord(tol, ctx, 2.0 * radius);
-    let segs = circle_segments(radius, e, tol).max(6);
-    check_cap(segs, tol)?;
+    let segs = disc_segments(radius, tol, ctx)?;
     let (u, v) = coordsys(n);
     let ring: Vec<DVec3> = (0..segs)
         .map(|i| {
@@ -61,6 +59,15 @@ pub(super) fn disc(
         })
         .collect();
     Ok(disc_from_ring(center, n, radius, &ring, ctx))
+}
+
+/// The segments of a disc's rim, one triangle each (refused above the
+/// cap): [`disc`]'s triangle count.
+pub(super) fn disc_segments(radius: f64, tol: &Tolerance, ctx: &Context) -> Result<u64, TessError> {
+    let e = local_chord(tol, ctx, 2.0 * radius);
+    let segs = circle_segments(radius, e, tol).max(6);
+    check_cap(segs, tol)?;
+    Ok(segs)
 }
 
 /// A disc fan over a given rim (used to cap a cylinder with exactly its
@@ -84,6 +91,19 @@ const PLANE_GRID: usize = 32;
 
 /// An infinite plane as a square around the part of the scene it can be
 /// seen with; returns the mesh and the square's half-size.
+/// The triangles of [`plane`]'s mesh: a grid when it is laid out for
+/// baking (a cut with an eye), else two.
+pub(super) fn plane_count(ctx: &Context) -> u64 {
+    let baked = ctx
+        .plane_cut
+        .is_some_and(|c| !c.bounds.is_empty() && c.eye.is_some());
+    if baked {
+        2 * (PLANE_GRID * PLANE_GRID) as u64
+    } else {
+        2
+    }
+}
+
 pub(super) fn plane(point: DVec3, normal: DVec3, ctx: &Context) -> (Mesh, f64) {
     let n = normalize_like_reference(normal).0;
     let (u, v) = coordsys(n);

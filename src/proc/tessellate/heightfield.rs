@@ -50,3 +50,21 @@ pub(super) fn mesh(
     });
     Ok((mesh, note))
 }
+
+/// The triangles of [`mesh`] for this field, without making it: two per
+/// cell, less those with a missing corner.
+pub(super) fn count(f: &HeightField, tol: &Tolerance) -> Result<u64, TessError> {
+    let n = f.n;
+    let cells = (n - 1) as u64 * (n - 1) as u64;
+    check_cap(2 * cells, tol)?;
+    let missing = |x: usize, y: usize| HeightField::missing(f.at(x, y));
+    let mut triangles = 0u64;
+    for y in 0..n - 1 {
+        for x in 0..n - 1 {
+            let shared = missing(x + 1, y) || missing(x, y + 1);
+            triangles += u64::from(!(shared || missing(x, y)));
+            triangles += u64::from(!(shared || missing(x + 1, y + 1)));
+        }
+    }
+    Ok(triangles)
+}

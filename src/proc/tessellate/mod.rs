@@ -248,6 +248,44 @@ pub fn tessellate(
     })
 }
 
+/// The number of triangles [`tessellate`] gives a primitive, without
+/// making its mesh: the same segment counts and the same cap (the same
+/// `Err` when it would refuse). A polygon is triangulated (its index
+/// triangles only), a height field read and a blob's field marched;
+/// nothing is allocated per triangle.
+pub fn triangle_count(kind: &NodeKind, tol: &Tolerance, ctx: &Context) -> Result<u64, TessError> {
+    Ok(match kind {
+        NodeKind::Sphere { radius, .. } => sphere::sphere_count(*radius, tol, ctx)?,
+        NodeKind::Box { .. } => 12,
+        NodeKind::Torus { major, minor, .. } => sphere::torus_count(*major, *minor, tol, ctx)?,
+        NodeKind::Blob(b) => blob::blob_count(b, tol, ctx)?,
+        NodeKind::Cylinder { radius, base, top } => {
+            quadric::cone_count(*radius, *base, *radius, *top, tol, ctx)?
+        }
+        NodeKind::Cone {
+            base_radius,
+            base,
+            top_radius,
+            top,
+        } => quadric::cone_count(*base_radius, *base, *top_radius, *top, tol, ctx)?,
+        NodeKind::Disc { radius, .. } => flat::disc_segments(*radius, tol, ctx)?,
+        NodeKind::Plane { .. } => flat::plane_count(ctx),
+        NodeKind::Triangle(_) => 1,
+        NodeKind::Poly(v) => poly::triangulate_polygon(v).map_or(0, |t| t.triangles.len() as u64),
+        NodeKind::Heightfield(h) => {
+            let path = h.file.resolved.as_ref().ok_or_else(|| {
+                TessError::HeightField(format!("file `{}` not found", h.file.written))
+            })?;
+            let field = crate::proc::heightfield::read(path)
+                .map_err(|e| TessError::HeightField(e.to_string()))?;
+            heightfield::count(&field, tol)?
+        }
+        NodeKind::Aggregate(_) | NodeKind::Instance { .. } => {
+            return Err(TessError::Empty("not a primitive".into()))
+        }
+    })
+}
+
 /// The chord error allowed for an object of the given local size.
 pub(crate) fn local_chord(tol: &Tolerance, ctx: &Context, size: f64) -> f64 {
     let e = match tol.chord {

@@ -47,11 +47,7 @@ pub(super) fn cone(
         (r0, p0, r1, p1)
     };
     let (axis, len) = normalize_like_reference(ap - b);
-    let rmax = ra.max(rb);
-    let e = local_chord(tol, ctx, (2.0 * rmax).max(len));
-    let n = circle_segments(rmax, e, tol).max(6);
-    check_cap(2 * n, tol)?;
-    let n = n as usize;
+    let n = cone_segments(r0, r1, len, tol, ctx)? as usize;
     let cylinder = (ra - rb).abs() < EPSILON;
     // Canonical shape: rings at z0 (small end) and z1 = 1 with radii.
     let (frame, z0, rho0) = if cylinder {
@@ -115,4 +111,33 @@ pub(super) fn cone(
         }
     }
     Ok(mesh)
+}
+
+/// The triangles of [`cone`]'s mesh (two per segment), without making it.
+pub(super) fn cone_count(
+    r0: f64,
+    p0: DVec3,
+    r1: f64,
+    p1: DVec3,
+    tol: &Tolerance,
+    ctx: &Context,
+) -> Result<u64, TessError> {
+    let len = normalize_like_reference(p1 - p0).1;
+    Ok(2 * cone_segments(r0, r1, len, tol, ctx)?)
+}
+
+/// The segments around a cone or cylinder of end radii `r0`, `r1` and
+/// axis length `len` (refused above the cap).
+fn cone_segments(
+    r0: f64,
+    r1: f64,
+    len: f64,
+    tol: &Tolerance,
+    ctx: &Context,
+) -> Result<u64, TessError> {
+    let rmax = r0.max(r1);
+    let e = local_chord(tol, ctx, (2.0 * rmax).max(len));
+    let n = circle_segments(rmax, e, tol).max(6);
+    check_cap(2 * n, tol)?;
+    Ok(n)
 }

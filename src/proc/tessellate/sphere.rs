@@ -16,6 +16,21 @@ pub(super) fn sphere(
     tol: &Tolerance,
     ctx: &Context,
 ) -> Result<Mesh, TessError> {
+    let (n, m) = sphere_grid(radius, tol, ctx)?;
+    Ok(unit_grid_sphere(
+        n as usize, m as usize, radius, center, ctx,
+    ))
+}
+
+/// The triangles of [`sphere`]'s mesh, without making it.
+pub(super) fn sphere_count(radius: f64, tol: &Tolerance, ctx: &Context) -> Result<u64, TessError> {
+    let (n, m) = sphere_grid(radius, tol, ctx)?;
+    Ok(2 * n * (m - 1))
+}
+
+/// The segments around and the rings of a sphere's grid (refused above
+/// the cap).
+fn sphere_grid(radius: f64, tol: &Tolerance, ctx: &Context) -> Result<(u64, u64), TessError> {
     let e = local_chord(tol, ctx, 2.0 * radius);
     // The worst chord is a cell diagonal, at most √2 times the angular
     // step θ: r·(1 − cos(θ/√2)) ≤ e bounds its sagitta.
@@ -30,9 +45,7 @@ pub(super) fn sphere(
         .clamp(6.0, 1e12) as u64;
     let m = n.div_ceil(2).max(3);
     check_cap(2 * n * (m - 1), tol)?;
-    Ok(unit_grid_sphere(
-        n as usize, m as usize, radius, center, ctx,
-    ))
+    Ok((n, m))
 }
 
 fn unit_grid_sphere(n: usize, m: usize, r: f64, c: DVec3, ctx: &Context) -> Mesh {
@@ -98,10 +111,7 @@ pub(super) fn torus(
     tol: &Tolerance,
     ctx: &Context,
 ) -> Result<Mesh, TessError> {
-    let e = local_chord(tol, ctx, 2.0 * (major + minor));
-    let n = circle_segments(major + minor, e * 0.45, tol).max(6);
-    let k = circle_segments(minor, e * 0.45, tol).max(4);
-    check_cap(2 * n * k, tol)?;
+    let (n, k) = torus_grid(major, minor, tol, ctx)?;
     let (n, k) = (n as usize, k as usize);
     let tau = std::f64::consts::TAU;
     let mut mesh = Mesh::with_source(ctx.source);
@@ -149,4 +159,30 @@ pub(super) fn torus(
         *nn = nn.normalize_or_zero();
     }
     Ok(mesh)
+}
+
+/// The triangles of [`torus`]'s mesh, without making it.
+pub(super) fn torus_count(
+    major: f64,
+    minor: f64,
+    tol: &Tolerance,
+    ctx: &Context,
+) -> Result<u64, TessError> {
+    let (n, k) = torus_grid(major, minor, tol, ctx)?;
+    Ok(2 * n * k)
+}
+
+/// The segments around the axis and around the tube of a torus's grid
+/// (refused above the cap).
+fn torus_grid(
+    major: f64,
+    minor: f64,
+    tol: &Tolerance,
+    ctx: &Context,
+) -> Result<(u64, u64), TessError> {
+    let e = local_chord(tol, ctx, 2.0 * (major + minor));
+    let n = circle_segments(major + minor, e * 0.45, tol).max(6);
+    let k = circle_segments(minor, e * 0.45, tol).max(4);
+    check_cap(2 * n * k, tol)?;
+    Ok((n, k))
 }
