@@ -33,6 +33,7 @@ use std::sync::Arc;
 use crate::diagnostic::{codes, Diagnostic, Diagnostics, Severity};
 use crate::load::{load_scene, LoadOptions};
 use crate::lower::ImageFiles;
+use crate::proc::count::{scene_triangles, TriangleCount};
 use crate::proc::scene_mesh::{build, BuildOptions, MeshScene};
 use crate::proc::tessellate::Tolerance;
 pub use crate::safe_write::OutputFile;
@@ -576,14 +577,34 @@ fn scene_protection(scene: &Scene, to: Format, options: &ConvertOptions) -> Prot
     )
 }
 
-/// Builds the mesh scene with the default CSG kernel.
-pub fn mesh_scene(scene: &Scene, options: &ConvertOptions, diags: &mut Diagnostics) -> MeshScene {
-    let bo = BuildOptions {
+/// What the mesh builder is asked for a conversion with `options`.
+fn build_options(options: &ConvertOptions) -> BuildOptions {
+    BuildOptions {
         tolerance: options.tolerance,
         time: options.time,
         bake_textures: options.bake_textures,
         ..BuildOptions::default()
-    };
+    }
+}
+
+/// The triangles [`mesh_scene`] would make (instances expanded), counted
+/// without making them; CSG nodes are evaluated with the default kernel.
+pub fn count_triangles(scene: &Scene, options: &ConvertOptions) -> TriangleCount {
+    let bo = build_options(options);
+    #[cfg(feature = "csg")]
+    {
+        let k = crate::csg::manifold::ManifoldKernel;
+        scene_triangles(scene, &bo, Some(&k))
+    }
+    #[cfg(not(feature = "csg"))]
+    {
+        scene_triangles::<crate::csg::NoKernel>(scene, &bo, None)
+    }
+}
+
+/// Builds the mesh scene with the default CSG kernel.
+pub fn mesh_scene(scene: &Scene, options: &ConvertOptions, diags: &mut Diagnostics) -> MeshScene {
+    let bo = build_options(options);
     #[cfg(feature = "csg")]
     {
         let k = crate::csg::manifold::ManifoldKernel;

@@ -387,6 +387,15 @@ pub(crate) struct Uses {
 }
 
 impl Uses {
+    /// What every node of the arena uses.
+    pub(crate) fn of(scene: &Scene) -> Uses {
+        let mut uses = Uses::new(scene);
+        for node in &scene.nodes {
+            uses.note(node);
+        }
+        uses
+    }
+
     fn new(scene: &Scene) -> Uses {
         Uses {
             instanced: vec![false; scene.objects.len()],

@@ -18,7 +18,7 @@
 //!   Fixes are text edits on the original files ([`fix`]).
 
 pub mod analysis;
-mod checker;
+pub(crate) mod checker;
 pub mod config;
 pub mod docs;
 pub mod fix;

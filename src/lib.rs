@@ -16,6 +16,7 @@
 pub mod csg;
 pub mod diagnostic;
 pub mod huge_pages;
+pub mod info;
 pub mod limits;
 pub mod load;
 pub mod lower;

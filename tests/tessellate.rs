@@ -399,3 +399,110 @@ fn triangles_follow_the_reference() {
     assert_eq!(t.mesh.uvs, vec![DVec2::ZERO, DVec2::X, DVec2::Y]);
     assert_eq!(t.mesh.normals[0], DVec3::Z);
 }
+
+/// The count path gives what the mesh path makes, triangle for triangle,
+/// and refuses what it refuses: random primitives of every kind the count
+/// computes by formula (cones to a point and cylinders included), blobs
+/// and polygons, at relative and absolute tolerances and several scales.
+#[test]
+fn triangle_counts_equal_the_meshes() {
+    use rayshade::proc::tessellate::triangle_count;
+    let mut rng = Lcg(0x5eed_c0de);
+    let mut kinds: Vec<NodeKind> = Vec::new();
+    for _ in 0..12 {
+        let c = rng.vec(5.0);
+        let r = rng.range(0.01, 4.0);
+        kinds.push(NodeKind::Sphere {
+            radius: r,
+            center: c,
+        });
+        kinds.push(NodeKind::Torus {
+            major: r + 0.5,
+            minor: rng.range(0.05, 0.5),
+            center: c,
+            axis: rng.unit(),
+        });
+        let top = c + rng.unit() * rng.range(0.1, 6.0);
+        kinds.push(NodeKind::Cylinder {
+            radius: r,
+            base: c,
+            top,
+        });
+        kinds.push(NodeKind::Cone {
+            base_radius: r,
+            base: c,
+            top_radius: rng.range(0.0, 2.0),
+            top,
+        });
+        // To a point, either end.
+        kinds.push(NodeKind::Cone {
+            base_radius: 0.0,
+            base: c,
+            top_radius: r,
+            top,
+        });
+        kinds.push(NodeKind::Disc {
+            radius: r,
+            center: c,
+            normal: rng.unit(),
+        });
+        kinds.push(NodeKind::Box {
+            corner1: c,
+            corner2: c + rng.vec(2.0),
+        });
+        let n = 3 + (rng.next() * 9.0) as usize;
+        let poly: Vec<DVec3> = (0..n)
+            .map(|i| {
+                let a = std::f64::consts::TAU * i as f64 / n as f64;
+                // A star every other time: concave.
+                let s = if i % 2 == 1 && n > 5 { 0.4 } else { 1.0 };
+                DVec3::new(a.cos() * s, a.sin() * s, 0.0) * r + c
+            })
+            .collect();
+        kinds.push(NodeKind::Poly(poly.into_boxed_slice()));
+        kinds.push(NodeKind::Blob(Box::new(Blob {
+            threshold: rng.range(0.2, 0.8),
+            balls: (0..3)
+                .map(|_| Metaball {
+                    strength: rng.range(0.8, 2.0),
+                    radius: rng.range(0.5, 1.5),
+                    center: c + rng.vec(1.0),
+                })
+                .collect(),
+        })));
+    }
+    kinds.push(NodeKind::Plane {
+        point: DVec3::ZERO,
+        normal: DVec3::Z,
+    });
+    let mut compared = 0;
+    for chord in [
+        Chord::Relative(0.002),
+        Chord::Relative(0.05),
+        Chord::Absolute(0.01),
+    ] {
+        for scale in [1.0, 7.5] {
+            let t = Tolerance {
+                max_triangles: 200_000,
+                ..tol(chord)
+            };
+            let c = Context { scale, ..ctx() };
+            for kind in &kinds {
+                let counted = triangle_count(kind, &t, &c);
+                match tessellate(kind, &t, &c) {
+                    Ok(m) => {
+                        assert_eq!(
+                            counted,
+                            Ok(m.mesh.triangle_count() as u64),
+                            "{} at {chord:?}, scale {scale}",
+                            kind.name()
+                        );
+                        compared += 1;
+                    }
+                    Err(e) => assert_eq!(counted, Err(e), "{}", kind.name()),
+                }
+            }
+        }
+    }
+    assert!(compared > 500, "{compared}");
+}

@@ -17,6 +17,9 @@ use super::input::{read_stdin, scene_path, InputArgs};
 use super::report::DiagnosticFormat as Format;
 use super::{ColorChoice, EXIT_ERRORS, EXIT_FAILURE, EXIT_OK};
 
+/// The command's name in `--watch` status lines.
+const NAME: &str = "check";
+
 /// Read scenes and report every problem: syntax, names, values, files.
 ///
 /// Each FILE is read as its own unit (with everything it includes); each DIR
@@ -67,6 +70,11 @@ pub struct CheckArgs {
     /// Show only errors and warnings, and no summary line.
     #[arg(short, long)]
     pub quiet: bool,
+
+    /// Run again on every change of a scene or of a file it includes,
+    /// until Ctrl-C (one status line per run on standard error).
+    #[arg(long, conflicts_with = "explain")]
+    pub watch: bool,
 
     #[command(flatten)]
     pub input: InputArgs,
@@ -246,6 +254,15 @@ pub(super) fn eprint_safe(text: &str) {
 
 /// Runs `rayshade check`; returns the exit status.
 pub fn run(args: &CheckArgs, matches: &ArgMatches) -> u8 {
+    if args.watch {
+        let preprocess = args.input.to_options(matches).preprocess;
+        return super::watch::watch(NAME, &args.paths, &preprocess, || run_once(args, matches));
+    }
+    run_once(args, matches)
+}
+
+/// One run of the command (what `--watch` repeats).
+fn run_once(args: &CheckArgs, matches: &ArgMatches) -> u8 {
     if let Some(key) = &args.explain {
         return super::report::explain(key);
     }

@@ -87,7 +87,7 @@ pub enum InputFormat {
 }
 
 impl InputFormat {
-    fn format(self) -> Format {
+    pub(super) fn format(self) -> Format {
         match self {
             InputFormat::Ray => Format::Ray,
             InputFormat::Obj => Format::Obj,
@@ -307,7 +307,7 @@ impl ConvertProgress for Bar {
     }
 }
 
-fn parse_chord(s: &str) -> Result<Chord, String> {
+pub(super) fn parse_chord(s: &str) -> Result<Chord, String> {
     Tolerance::parse_chord(s)
         .ok_or_else(|| format!("`{s}` is not a positive length or percentage (e.g. 0.01 or 0.5%)"))
 }

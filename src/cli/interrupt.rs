@@ -14,6 +14,16 @@ use signal_hook::iterator::Signals;
 /// What the run is doing, for the line (`rendering scene.ray`).
 static DOING: Mutex<Option<String>> = Mutex::new(None);
 
+/// Set by [`watching`]: Ctrl-C is then how the run is meant to end.
+static WATCHING: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Says that the run watches files (`--watch`) from now on: an interrupt
+/// says it stopped `what`, rather than that it was cut short.
+pub fn watching(what: impl Into<String>) {
+    WATCHING.store(true, std::sync::atomic::Ordering::SeqCst);
+    doing(what);
+}
+
 /// Says what the run is doing from now on.
 pub fn doing(what: impl Into<String>) {
     *DOING.lock().unwrap_or_else(|e| e.into_inner()) = Some(what.into());
@@ -50,7 +60,15 @@ fn interrupted(signal: i32) {
             .collect::<Vec<_>>()
             .join(", ")
     };
+    let watching = WATCHING.load(std::sync::atomic::Ordering::SeqCst);
+    if watching {
+        line = String::from("stopped");
+        if let Some(what) = &doing {
+            line.push_str(&format!(" {what}"));
+        }
+    }
     match abandoned.written.as_slice() {
+        [] if watching => {}
         [] if doing.is_some() => line.push_str("; no file written"),
         [] => {}
         written => line.push_str(&format!("; written before: {}", names(written))),

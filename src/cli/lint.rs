@@ -33,6 +33,9 @@ use super::{ColorChoice, EXIT_ERRORS, EXIT_FAILURE, EXIT_OK};
 // Output format of `lint`: the same as `check`'s.
 use super::report::DiagnosticFormat as LintFormat;
 
+/// The command's name in `--watch` status lines.
+const NAME: &str = "lint";
+
 /// Find what makes scenes render wrong: CSG, coincident surfaces,
 /// reversed normals, degenerate geometry, names, options (with fixes).
 ///
@@ -141,6 +144,11 @@ pub struct LintArgs {
     #[arg(long)]
     pub progress: bool,
 
+    /// Run again on every change of a scene or of a file it includes,
+    /// until Ctrl-C (one status line per run on standard error).
+    #[arg(long, conflicts_with = "explain")]
+    pub watch: bool,
+
     #[command(flatten)]
     pub input: InputArgs,
 }
@@ -185,6 +193,15 @@ fn sev_index(s: Severity) -> usize {
 
 /// Runs `rayshade lint`; returns the exit status.
 pub fn run(args: &LintArgs, matches: &ArgMatches) -> u8 {
+    if args.watch {
+        let preprocess = args.input.to_options(matches).preprocess;
+        return super::watch::watch(NAME, &args.paths, &preprocess, || run_once(args, matches));
+    }
+    run_once(args, matches)
+}
+
+/// One run of the command (what `--watch` repeats).
+fn run_once(args: &LintArgs, matches: &ArgMatches) -> u8 {
     if let Some(key) = &args.explain {
         return super::report::explain(key);
     }

@@ -16,12 +16,14 @@
 mod check;
 mod convert;
 mod fmt;
+mod info;
 mod input;
 mod interrupt;
 mod lint;
 mod render;
 mod report;
 mod verify;
+mod watch;
 
 use std::io::IsTerminal;
 use std::process::ExitCode;
@@ -77,6 +79,7 @@ Examples:
   rayshade check scene.ray
   rayshade check --format json scenes/
   rayshade check --define QUALITY=2 scene.ray
+  rayshade check --watch scene.ray
   rayshade check - < scene.ray")]
     Check(check::CheckArgs),
     #[command(after_help = "\
@@ -85,6 +88,7 @@ Examples:
   rayshade lint --fix scenes/
   rayshade lint --diff --unsafe-fixes scene.ray
   rayshade lint --explain RS101
+  rayshade lint --watch scene.ray
   rayshade lint --fix - < scene.ray > fixed.ray")]
     Lint(lint::LintArgs),
     #[command(after_help = "\
@@ -92,6 +96,7 @@ Examples:
   rayshade render scene.ray
   rayshade render -R 512 512 -S 3 -O image.png scene.ray
   rayshade render -O - scene.ray > image.mtv
+  rayshade render --watch -O preview.png scene.ray
   rayshade render -O image.png - < scene.ray
 The same without `render` is the drop-in (mtv on standard output):
   rayshade -R 256 256 -V report.txt < scene.ray > image.mtv")]
@@ -117,6 +122,13 @@ Examples:
   rayshade fmt --diff scene.ray
   rayshade fmt - < scene.ray > formatted.ray")]
     Fmt(fmt::FmtArgs),
+    #[command(after_help = "\
+Examples:
+  rayshade info scene.ray
+  rayshade info --format json scene.ray | jq .triangles.count
+  rayshade info --tolerance 0.5% teapot.obj
+  rayshade info - < scene.ray")]
+    Info(info::InfoArgs),
     /// Print a shell completion script for rayshade.
     #[command(after_help = "\
 Examples:
@@ -268,6 +280,7 @@ where
         (Command::Convert(args), Some((_, sub))) => convert::run(args, sub),
         (Command::Verify(args), Some((_, sub))) => verify::run(args, sub),
         (Command::Fmt(args), Some((_, sub))) => fmt::run(args, sub),
+        (Command::Info(args), Some((_, sub))) => info::run(args, sub),
         (Command::Completions(args), _) => completions(args.shell),
         (Command::Man(args), _) => man(args.subcommand.as_deref()),
         // clap guarantees the subcommand matches exist; be safe anyway.

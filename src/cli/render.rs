@@ -227,6 +227,12 @@ pub struct RenderArgs {
     )]
     pub max_errors: u32,
 
+    /// Render again, and rewrite the image, on every change of the scene
+    /// or of a file it includes, until Ctrl-C (one status line per run on
+    /// standard error). Needs an image file, not standard output.
+    #[arg(long)]
+    pub watch: bool,
+
     #[command(flatten)]
     pub input: InputArgs,
 }
@@ -365,7 +371,22 @@ fn render_options(a: &RenderArgs) -> RenderOptions {
 
 /// `rayshade render`.
 pub fn run(args: &RenderArgs, matches: &ArgMatches) -> u8 {
-    run_mode(args, matches, false)
+    if !args.watch {
+        return run_mode(args, matches, false);
+    }
+    if args.output.as_deref().is_some_and(is_stdin) {
+        super::check::eprint_safe(
+            "error: render --watch rewrites an image file: name one with -O, not `-`\n",
+        );
+        return EXIT_FAILURE;
+    }
+    let preprocess = args.input.to_options(matches).preprocess;
+    super::watch::watch(
+        "render",
+        std::slice::from_ref(&args.scene),
+        &preprocess,
+        || run_mode(args, matches, false),
+    )
 }
 
 /// The drop-in mode: the command line is the original program's
@@ -392,6 +413,7 @@ pub fn dropin(args: &[std::ffi::OsString]) -> u8 {
          rayshade -V report.txt < balls.ray > balls.mtv\n\n\
          The subcommands (check, lint, render, convert, verify, fmt …): rayshade --help",
     )
+    .mut_arg("watch", |a| a.hide(true))
     .mut_arg("scene", |a| {
         a.required(false)
             .default_value("-")

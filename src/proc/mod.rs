@@ -4,6 +4,7 @@
 
 pub mod bake;
 pub mod bounds;
+pub mod count;
 pub mod heightfield;
 pub mod mesh;
 pub mod scene_mesh;

@@ -280,6 +280,35 @@ impl MeshScene {
     }
 }
 
+/// Whether primitive `id`, under the textured nodes `textured_by`
+/// (innermost first), gets its textures baked: some texture on the way up
+/// changes its colour, every one can be baked (their files read), and the
+/// renderer has the primitive. Why a node's textures cannot be is kept in
+/// `not_baked`.
+pub(crate) fn bakes(
+    textures: &mut BakeTextures,
+    scene: &Scene,
+    id: NodeId,
+    textured_by: &[NodeId],
+    not_baked: &mut BTreeMap<NodeId, String>,
+) -> bool {
+    let colours = textured_by
+        .iter()
+        .flat_map(|&t| scene.node(t).textures.iter())
+        .any(|t| !normal_only(&t.kind) && !t.image_not_found());
+    if !colours {
+        return false;
+    }
+    let mut all = true;
+    for &t in textured_by {
+        if let Err(why) = textures.node_textures(scene, t) {
+            not_baked.entry(t).or_insert(why);
+            all = false;
+        }
+    }
+    all && textures.prepare_primitive(scene, id)
+}
+
 /// The walk's state below a node.
 #[derive(Clone)]
 struct Ctx {
@@ -355,7 +384,7 @@ struct MeshKey {
     detail: u64,
 }
 
-fn affine_bits(a: &Affine) -> [u64; 12] {
+pub(crate) fn affine_bits(a: &Affine) -> [u64; 12] {
     let mut b = [0u64; 12];
     for i in 0..3 {
         for j in 0..3 {
@@ -951,31 +980,19 @@ impl<K: CsgKernel> Builder<'_, K> {
         }
     }
 
-    /// Whether primitive `id` under this context gets its textures baked:
-    /// some texture on the way up changes its colour, every one can be
-    /// baked (their files read), and the renderer has the primitive. Why
-    /// a node's textures cannot be is kept in [`MeshScene::not_baked`].
+    /// Whether primitive `id` under this context gets its textures baked
+    /// ([`bakes`]).
     fn wants_bake(&mut self, id: NodeId, cctx: &Ctx) -> bool {
         let Some(textures) = &mut self.bake_textures else {
             return false;
         };
-        let scene = self.scene;
-        let colours = cctx
-            .textures
-            .iter()
-            .flat_map(|&t| scene.node(t).textures.iter())
-            .any(|t| !normal_only(&t.kind) && !t.image_not_found());
-        if !colours {
-            return false;
-        }
-        let mut all = true;
-        for &t in &cctx.textures {
-            if let Err(why) = textures.node_textures(scene, t) {
-                self.out.not_baked.entry(t).or_insert(why);
-                all = false;
-            }
-        }
-        all && textures.prepare_primitive(scene, id)
+        bakes(
+            textures,
+            self.scene,
+            id,
+            &cctx.textures,
+            &mut self.out.not_baked,
+        )
     }
 
     fn tess_error(&mut self, id: NodeId, e: &TessError) {

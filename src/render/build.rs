@@ -20,7 +20,7 @@ use super::world::*;
 use crate::scene::{AggregateKind, FileRef, NodeKind, Scene, TextureKind};
 
 /// Aggregates with more bounded members than this get a BVH.
-const BVH_MIN: usize = 6;
+pub(crate) const BVH_MIN: usize = 6;
 
 /// Options that change the scene itself.
 #[derive(Clone, Debug, Default)]

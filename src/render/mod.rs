@@ -28,6 +28,7 @@ pub mod build;
 pub mod camera;
 pub mod ctx;
 pub mod driver;
+pub mod footprint;
 pub mod integrator;
 pub mod light;
 pub mod material;

@@ -53,12 +53,9 @@ pub(super) fn cone(
     let (frame, z0, rho0) = if cylinder {
         (canonical_frame(b, axis, ra, len), 0.0, 1.0)
     } else {
-        let tan = (ra - rb) / len;
-        let lp = rb / tan;
+        let (lp, start) = apex_distance(ra, rb, len);
         let apex = b - axis * lp;
-        let tl = lp + len;
-        let start = lp / tl;
-        (canonical_frame(apex, axis, ra, tl), start, start)
+        (canonical_frame(apex, axis, ra, lp + len), start, start)
     };
     let inv = frame.inverse().unwrap_or(Affine::IDENTITY);
     let tau = std::f64::consts::TAU;
@@ -123,7 +120,21 @@ pub(super) fn cone_count(
     ctx: &Context,
 ) -> Result<u64, TessError> {
     let len = normalize_like_reference(p1 - p0).1;
-    Ok(2 * cone_segments(r0, r1, len, tol, ctx)?)
+    let n = cone_segments(r0, r1, len, tol, ctx)?;
+    let (rb, ra) = if r1 < r0 { (r1, r0) } else { (r0, r1) };
+    let cylinder = (ra - rb).abs() < EPSILON;
+    // A cone that comes to a point is a fan from its apex.
+    let apex_fan = !cylinder && apex_distance(ra, rb, len).1 <= 0.0;
+    Ok(if apex_fan { n } else { 2 * n })
+}
+
+/// A cone's distance from its apex to the small end (radius `rb`, the
+/// large one `ra` at `len` further), and that distance as a fraction of
+/// the apex's distance to the large end.
+fn apex_distance(ra: f64, rb: f64, len: f64) -> (f64, f64) {
+    let tan = (ra - rb) / len;
+    let lp = rb / tan;
+    (lp, lp / (lp + len))
 }
 
 /// The segments around a cone or cylinder of end radii `r0`, `r1` and

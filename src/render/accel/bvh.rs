@@ -14,7 +14,7 @@ use glam::{DVec3, Vec4};
 use crate::render::math::{Bounds, Ray};
 
 /// Members per leaf at most.
-const LEAF: usize = 4;
+pub(crate) const LEAF: usize = 4;
 const BINS: usize = 12;
 
 #[derive(Clone, Copy, Debug)]
@@ -281,6 +281,10 @@ impl RayInv {
         tn <= tf && tf >= 0.0 && tn <= tmax
     }
 }
+
+/// The bytes of one member while a BVH is built (for the memory
+/// estimate of `rayshade info`).
+pub(crate) const ITEM_BYTES: usize = std::mem::size_of::<Item>();
 
 struct Item {
     b: Bounds,
