@@ -271,7 +271,7 @@ pub fn scene_info(scene: &Scene, file: &str, format: &str, tolerance: (&str, f64
         let r = reach_of(i);
         for t in node.textures.iter() {
             textures
-                .entry(t.kind.name().to_string())
+                .entry(t.kind.name())
                 .or_default()
                 .add(r);
         }
@@ -290,7 +290,7 @@ pub fn scene_info(scene: &Scene, file: &str, format: &str, tolerance: (&str, f64
             }
             kind => {
                 primitives
-                    .entry(kind.name().to_string())
+                    .entry(kind.name())
                     .or_default()
                     .add(r);
                 if let Some(Some(o)) = owner[i] {

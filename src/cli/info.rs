@@ -78,6 +78,10 @@ pub struct InfoArgs {
     #[arg(long, value_enum, value_name = "WHEN", default_value_t = ColorChoice::Auto)]
     pub color: ColorChoice,
 
+    /// Show only the scene's errors, not its warnings.
+    #[arg(short, long)]
+    pub quiet: bool,
+
     #[command(flatten)]
     pub input: InputArgs,
 }
@@ -85,7 +89,12 @@ pub struct InfoArgs {
 /// Runs `rayshade info`; returns the exit status.
 pub fn run(args: &InfoArgs, matches: &ArgMatches) -> u8 {
     let input = args.input.to_options(matches);
-    let human = super::stderr_human(args.color.for_stderr(), Severity::Warning);
+    let shown = if args.quiet {
+        Severity::Error
+    } else {
+        Severity::Warning
+    };
+    let human = super::stderr_human(args.color.for_stderr(), shown);
     let usage_error = input.has_errors();
     let mut usage = Diagnostics::new();
     for d in input.diagnostics {
