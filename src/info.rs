@@ -253,7 +253,18 @@ impl SceneInfo {
 /// ([`SceneInfo::set_triangles`]) at `tolerance` (as written, and the
 /// angle).
 pub fn scene_info(scene: &Scene, file: &str, format: &str, tolerance: (&str, f64)) -> SceneInfo {
-    let (uses, owner) = reach(scene);
+    // Bounds and memory on one thread, the counts on another: each is a
+    // pass over the whole arena.
+    let ((b, parts), (uses, owner)) = rayon::join(
+        || {
+            let time = scene.animation.starttime.value;
+            (
+                world_bounds(scene, time, 0.0, crate::limits::MAX_EXPORT_NODES),
+                footprint::estimate(scene),
+            )
+        },
+        || reach(scene),
+    );
     let reach_of = |i: usize| match owner[i] {
         Some(None) => 1,
         Some(Some(o)) => uses[o as usize],
@@ -270,10 +281,7 @@ pub fn scene_info(scene: &Scene, file: &str, format: &str, tolerance: (&str, f64
     for (i, node) in scene.nodes.iter().enumerate() {
         let r = reach_of(i);
         for t in node.textures.iter() {
-            textures
-                .entry(t.kind.name())
-                .or_default()
-                .add(r);
+            textures.entry(t.kind.name()).or_default().add(r);
         }
         match &node.kind {
             NodeKind::Aggregate(a) => {
@@ -289,10 +297,7 @@ pub fn scene_info(scene: &Scene, file: &str, format: &str, tolerance: (&str, f64
                 }
             }
             kind => {
-                primitives
-                    .entry(kind.name())
-                    .or_default()
-                    .add(r);
+                primitives.entry(kind.name()).or_default().add(r);
                 if let Some(Some(o)) = owner[i] {
                     own_primitives[o as usize] += 1;
                 }
@@ -337,14 +342,11 @@ pub fn scene_info(scene: &Scene, file: &str, format: &str, tolerance: (&str, f64
         instances,
         textures: Count::sum(textures.values()),
     };
-    let time = scene.animation.starttime.value;
-    let b = world_bounds(scene, time, 0.0, crate::limits::MAX_EXPORT_NODES);
     let bounds = (!b.is_empty()).then(|| BoundsInfo {
         min: b.min.to_array(),
         max: b.max.to_array(),
         size: b.size().to_array(),
     });
-    let parts = footprint::estimate(scene);
     let owned = |m: BTreeMap<&'static str, Count>| -> BTreeMap<String, Count> {
         m.into_iter().map(|(k, v)| (k.to_string(), v)).collect()
     };

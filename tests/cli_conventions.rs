@@ -54,7 +54,9 @@ fn the_subcommands_are_listed() {
 /// comment on the subcommand's variant used to replace it).
 #[test]
 fn every_subcommand_help_says_its_exit_statuses() {
-    for sub in ["check", "lint", "render", "convert", "verify", "fmt", "info"] {
+    for sub in [
+        "check", "lint", "render", "convert", "verify", "fmt", "info",
+    ] {
         let long = run_in(&root(), &[sub, "--help"]);
         assert_eq!(long.status, 0, "{sub} --help");
         assert!(

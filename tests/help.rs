@@ -442,7 +442,9 @@ fn convert_render_and_verify_write_one_json_report() {
 #[test]
 fn every_subcommand_takes_quiet() {
     let dir = fresh_dir("help-quiet");
-    for sub in ["check", "lint", "convert", "render", "verify", "fmt", "info"] {
+    for sub in [
+        "check", "lint", "convert", "render", "verify", "fmt", "info",
+    ] {
         let r = run_in(&dir, &[sub, "--help"]);
         assert!(
             r.stdout.contains("-q, --quiet"),

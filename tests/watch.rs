@@ -72,11 +72,11 @@ impl Watching {
     /// that ended the process.
     fn interrupt(&mut self) -> Option<i32> {
         use std::os::unix::process::ExitStatusExt;
-        let sent = Command::new("kill")
-            .args(["-INT", &self.child.id().to_string()])
-            .status()
-            .expect("run kill");
-        assert!(sent.success(), "kill -INT failed");
+        let pid = libc::pid_t::try_from(self.child.id()).expect("a pid");
+        // SAFETY: kill(2) with a signal number on our own child, which has
+        // not been waited for yet (its pid cannot have been reused).
+        let sent = unsafe { libc::kill(pid, libc::SIGINT) };
+        assert_eq!(sent, 0, "kill(SIGINT) failed");
         let deadline = Instant::now() + WAIT;
         loop {
             if let Some(status) = self.child.try_wait().expect("wait") {

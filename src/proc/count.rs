@@ -242,7 +242,9 @@ impl Counter<'_> {
         world: &Xform,
         textured_by: &[NodeId],
     ) -> Sub {
-        let stretch = max_stretch(&world.fwd);
+        // Not needed for a sphere at a relative tolerance (the common
+        // case of a million spheres): computed when asked.
+        let stretch = || max_stretch(&world.fwd);
         let source = Provenance {
             node: id,
             material: 0,
@@ -250,10 +252,12 @@ impl Counter<'_> {
         let counted = match kind {
             // The builder tessellates one unit sphere, scaled.
             NodeKind::Sphere { radius, .. } => {
-                let scale = stretch * radius;
-                let key = match self.opts.tolerance.chord {
-                    Chord::Absolute(_) => scale.to_bits(),
-                    Chord::Relative(_) => 0,
+                let (scale, key) = match self.opts.tolerance.chord {
+                    Chord::Absolute(_) => {
+                        let scale = stretch() * radius;
+                        (scale, scale.to_bits())
+                    }
+                    Chord::Relative(_) => (1.0, 0),
                 };
                 let tol = self.opts.tolerance;
                 self.spheres
@@ -287,7 +291,7 @@ impl Counter<'_> {
                     bounds.add(eye + reach);
                 }
                 let ctx = Context {
-                    scale: stretch,
+                    scale: stretch(),
                     plane_cut: Some(PlaneCut {
                         bounds,
                         eye: baking.then_some(eye),
@@ -298,7 +302,7 @@ impl Counter<'_> {
             }
             _ => {
                 let ctx = Context {
-                    scale: stretch,
+                    scale: stretch(),
                     plane_cut: None,
                     source,
                 };
