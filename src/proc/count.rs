@@ -81,22 +81,23 @@ pub fn scene_triangles<K: CsgKernel>(
             }
         }
     }
-    let plane_bounds = scene
+    let has_planes = scene
         .nodes
         .iter()
-        .any(|n| matches!(n.kind, NodeKind::Plane { .. }))
-        .then(|| {
-            // As the builder cuts planes: the bounded geometry and the
-            // eye, with half its size around.
-            let mut view = world_bounds(scene, time, opts.frame, opts.max_nodes);
-            view.add(scene.camera.eye.value);
-            let margin = view.size() * 0.5;
-            Aabb {
-                min: view.min - margin,
-                max: view.max + margin,
-            }
-        })
-        .unwrap_or(Aabb::EMPTY);
+        .any(|n| matches!(n.kind, NodeKind::Plane { .. }));
+    let plane_bounds = if has_planes {
+        // As the builder cuts planes: the bounded geometry and the eye,
+        // with half its size around.
+        let mut view = world_bounds(scene, time, opts.frame, opts.max_nodes);
+        view.add(scene.camera.eye.value);
+        let margin = view.size() * 0.5;
+        Aabb {
+            min: view.min - margin,
+            max: view.max + margin,
+        }
+    } else {
+        Aabb::EMPTY
+    };
     let mut counter = Counter {
         scene,
         opts,
