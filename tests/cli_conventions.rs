@@ -39,6 +39,7 @@ fn the_subcommands_are_listed() {
         "verify",
         "assemble",
         "fmt",
+        "info",
         "completions",
         "man",
     ] {
@@ -55,7 +56,7 @@ fn the_subcommands_are_listed() {
 #[test]
 fn every_subcommand_help_says_its_exit_statuses() {
     for sub in [
-        "check", "lint", "render", "convert", "verify", "assemble", "fmt",
+        "check", "lint", "render", "convert", "verify", "assemble", "fmt", "info",
     ] {
         let long = run_in(&root(), &[sub, "--help"]);
         assert_eq!(long.status, 0, "{sub} --help");

@@ -443,7 +443,7 @@ fn convert_render_and_verify_write_one_json_report() {
 fn every_subcommand_takes_quiet() {
     let dir = fresh_dir("help-quiet");
     for sub in [
-        "check", "lint", "convert", "render", "verify", "assemble", "fmt",
+        "check", "lint", "convert", "render", "verify", "assemble", "fmt", "info",
     ] {
         let r = run_in(&dir, &[sub, "--help"]);
         assert!(
