@@ -578,6 +578,27 @@ fn fail_on(value: &str, source: &str, span: Option<Range<usize>>) -> Result<Fail
     })
 }
 
+/// The settings from a configuration file (`None`: none) and the command
+/// line, or the file's problems as diagnostics to render.
+pub fn settings_from(
+    file: Option<&Path>,
+    overrides: &Overrides,
+    cpp: bool,
+) -> Result<LintSettings, Box<(SourceMap, Diagnostics)>> {
+    let config = match file {
+        Some(f) => Some(read_config(f).map_err(|e| Box::new(e.diagnostics()))?),
+        None => None,
+    };
+    let mut s = build_settings(config.as_ref(), overrides).map_err(|errors| {
+        Box::new(match &config {
+            Some(c) => config_diagnostics(&c.path, Some(&c.text), &errors),
+            None => config_diagnostics(Path::new("the command line"), None, &errors),
+        })
+    })?;
+    s.cpp = cpp;
+    Ok(s)
+}
+
 /// Builds the settings from an optional configuration file and the
 /// command line. Problems are usage errors.
 pub fn build_settings(

@@ -271,6 +271,15 @@ pub struct LintResult {
 /// Lints a loaded scene: runs the enabled rules and merges their findings
 /// with the front end's diagnostics.
 pub fn lint_loaded(loaded: Loaded, settings: &LintSettings) -> LintResult {
+    lint_loaded_keeping_scene(loaded, settings).0
+}
+
+/// [`lint_loaded`], giving the scene back too (the language server keeps
+/// it for hovers and completions).
+pub fn lint_loaded_keeping_scene(
+    loaded: Loaded,
+    settings: &LintSettings,
+) -> (LintResult, crate::scene::Scene) {
     let Loaded {
         unit,
         scene,
@@ -342,8 +351,9 @@ pub fn lint_loaded(loaded: Loaded, settings: &LintSettings) -> LintResult {
         }
     }
     out.sort();
-    LintResult {
+    let result = LintResult {
         unit,
         diagnostics: out,
-    }
+    };
+    (result, scene)
 }

@@ -19,6 +19,7 @@ pub mod huge_pages;
 pub mod limits;
 pub mod load;
 pub mod lower;
+pub mod lsp;
 pub mod proc;
 pub mod render;
 pub mod safe_write;

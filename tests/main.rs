@@ -19,6 +19,7 @@ mod help;
 mod import;
 mod language;
 mod lint;
+mod lsp;
 mod malformed;
 mod missing_images;
 mod printing;

@@ -243,7 +243,7 @@ pub fn run(args: &LintArgs, matches: &ArgMatches) -> u8 {
         if configs.contains_key(&file) || file.as_ref().is_some_and(|f| bad_configs.contains(f)) {
             continue;
         }
-        match settings_from(file.as_deref(), &overrides, input.preprocess.enabled) {
+        match config::settings_from(file.as_deref(), &overrides, input.preprocess.enabled) {
             Ok(s) => {
                 configs.insert(file, s);
             }
@@ -493,27 +493,6 @@ pub fn run(args: &LintArgs, matches: &ArgMatches) -> u8 {
     } else {
         EXIT_OK
     }
-}
-
-/// The settings from a configuration file (`None`: none) and the command
-/// line, or the file's problems as diagnostics to render.
-fn settings_from(
-    file: Option<&Path>,
-    overrides: &Overrides,
-    cpp: bool,
-) -> Result<LintSettings, Box<(SourceMap, Diagnostics)>> {
-    let config = match file {
-        Some(f) => Some(config::read_config(f).map_err(|e| Box::new(e.diagnostics()))?),
-        None => None,
-    };
-    let mut s = config::build_settings(config.as_ref(), overrides).map_err(|errors| {
-        Box::new(match &config {
-            Some(c) => config::config_diagnostics(&c.path, Some(&c.text), &errors),
-            None => config::config_diagnostics(Path::new("the command line"), None, &errors),
-        })
-    })?;
-    s.cpp = cpp;
-    Ok(s)
 }
 
 /// Adds a file's findings to the totals: every one reported, kept or only

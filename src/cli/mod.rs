@@ -117,6 +117,10 @@ Examples:
   rayshade fmt --diff scene.ray
   rayshade fmt - < scene.ray > formatted.ray")]
     Fmt(fmt::FmtArgs),
+    #[command(after_help = "\
+Examples:
+  rayshade lsp            (started by the editor; see docs/editors.md)")]
+    Lsp(LspArgs),
     /// Print a shell completion script for rayshade.
     #[command(after_help = "\
 Examples:
@@ -131,6 +135,23 @@ Examples:
   rayshade man | man -l -
   rayshade man check > rayshade-check.1")]
     Man(ManArgs),
+}
+
+/// Run the language server: LSP over standard input and output.
+///
+/// An editor starts it (docs/editors.md has the set-up for Neovim, Helix
+/// and VS Code). It reports the diagnostics of `check` and `lint` as the
+/// documents are edited (with the settings of the nearest rayshade.toml),
+/// and answers hover, go to definition, find references, document
+/// symbols, completion, formatting (`fmt`) and code actions (lint fixes,
+/// suppression comments). Exit status: 0 when the client ended the
+/// session, 2 when the protocol failed.
+#[derive(clap::Args, Debug)]
+struct LspArgs {
+    /// Accepted for editors that pass it; standard input and output are
+    /// the only transport.
+    #[arg(long)]
+    stdio: bool,
 }
 
 /// Print a shell completion script on standard output.
@@ -268,6 +289,7 @@ where
         (Command::Convert(args), Some((_, sub))) => convert::run(args, sub),
         (Command::Verify(args), Some((_, sub))) => verify::run(args, sub),
         (Command::Fmt(args), Some((_, sub))) => fmt::run(args, sub),
+        (Command::Lsp(_), _) => rayshade::lsp::run(),
         (Command::Completions(args), _) => completions(args.shell),
         (Command::Man(args), _) => man(args.subcommand.as_deref()),
         // clap guarantees the subcommand matches exist; be safe anyway.

@@ -1,0 +1,223 @@
+//! Reading a document as `rayshade lint` reads a file, and its findings
+//! as LSP diagnostics.
+//!
+//! The reading is the library's: [`load_scene_with`] (what `check` runs)
+//! then [`lint_loaded_keeping_scene`] (what `lint` runs, which merges the
+//! front end's diagnostics with the rules' and applies the settings of the
+//! nearest `rayshade.toml` and the suppression comments). Nothing here
+//! decides what is a problem; it only says where each one is in LSP terms.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, OnceLock};
+
+use lsp_types::{
+    DiagnosticRelatedInformation, DiagnosticSeverity, DiagnosticTag, Location, NumberOrString,
+    Range,
+};
+
+use crate::diagnostic::render::dropped_diagnostic;
+use crate::diagnostic::{codes, Diagnostic, Diagnostics, Severity};
+use crate::lint::config::{self, LintSettings, Overrides};
+use crate::lint::{code as rule, lint_loaded_keeping_scene};
+use crate::load::{load_scene_with, LoadOptions};
+use crate::scene::Scene;
+use crate::span::{FileSpan, SourceMap, SourceUnit};
+use crate::syntax::preprocess::FileLoader;
+
+use super::documents::{file_range, normal_path, uri_of};
+use super::symbols::Index;
+
+/// What reading one document (with everything it includes) found.
+pub struct Analysis {
+    /// The document read as the unit's main file.
+    pub root: PathBuf,
+    pub unit: Arc<SourceUnit>,
+    /// `None` when the file could not be read at all.
+    pub scene: Option<Scene>,
+    /// Sorted by place, after the settings and suppressions.
+    pub diagnostics: Diagnostics,
+    /// The settings the diagnostics were made with.
+    pub settings: LintSettings,
+    /// A `rayshade.toml` that could not be used, and its problems.
+    pub config_problems: Option<(PathBuf, SourceMap, Diagnostics)>,
+    /// The version of each open document the analysis read.
+    pub versions: BTreeMap<PathBuf, i32>,
+    /// Names and places, built on the first request that needs them.
+    index: OnceLock<Index>,
+}
+
+impl Analysis {
+    /// The names, definitions and uses of the unit (built once).
+    pub fn index(&self) -> &Index {
+        self.index.get_or_init(|| Index::build(&self.unit))
+    }
+
+    /// The normalised paths of the unit's files (main file first).
+    pub fn files(&self) -> Vec<PathBuf> {
+        let mut out: Vec<PathBuf> = Vec::new();
+        for f in &self.unit.map.files {
+            let p = normal_path(&f.path);
+            if !out.contains(&p) {
+                out.push(p);
+            }
+        }
+        if out.is_empty() {
+            out.push(self.root.clone());
+        }
+        out
+    }
+}
+
+/// Reads `root` (from the open documents or the disk, through `loader`)
+/// and lints it with the settings of the nearest `rayshade.toml`.
+pub fn analyze(root: &Path, loader: &dyn FileLoader, versions: BTreeMap<PathBuf, i32>) -> Analysis {
+    let mut config_problems = None;
+    let config_file = config::find_config(root);
+    let settings = match config::settings_from(config_file.as_deref(), &Overrides::default(), true)
+    {
+        Ok(s) => s,
+        Err(bad) => {
+            let (map, diags) = *bad;
+            if let Some(file) = &config_file {
+                config_problems = Some((normal_path(file), map, diags));
+            }
+            LintSettings::default()
+        }
+    };
+    let options = LoadOptions::default();
+    let (unit, scene, diagnostics) = match load_scene_with(root, loader, &options) {
+        Ok(loaded) => {
+            let (result, scene) = lint_loaded_keeping_scene(loaded, &settings);
+            (result.unit, Some(scene), result.diagnostics)
+        }
+        Err(e) => {
+            let mut diags = Diagnostics::new();
+            diags.push(
+                Diagnostic::new(
+                    codes::IO_ERROR,
+                    format!("cannot read `{}`: {}", e.path.display(), e.error),
+                )
+                .with_help("check that the file exists and can be read"),
+            );
+            let name = root.display().to_string();
+            (Arc::new(SourceUnit::from_text(&name, "")), None, diags)
+        }
+    };
+    Analysis {
+        root: root.to_path_buf(),
+        unit,
+        scene,
+        diagnostics,
+        settings,
+        config_problems,
+        versions,
+        index: OnceLock::new(),
+    }
+}
+
+/// The LSP diagnostics of an analysis, by file (every file of the unit
+/// has an entry, empty when clean, so that old findings are cleared).
+pub fn by_file(analysis: &Analysis) -> BTreeMap<PathBuf, Vec<lsp_types::Diagnostic>> {
+    let mut out: BTreeMap<PathBuf, Vec<lsp_types::Diagnostic>> = BTreeMap::new();
+    for f in analysis.files() {
+        out.entry(f).or_default();
+    }
+    let map = &analysis.unit.map;
+    let dropped = dropped_diagnostic(&analysis.diagnostics);
+    for d in analysis.diagnostics.iter().chain(dropped.as_ref()) {
+        let (path, diag) = convert(map, d, &analysis.root);
+        out.entry(path).or_default().push(diag);
+    }
+    if let Some((path, map, diags)) = &analysis.config_problems {
+        let list = out.entry(path.clone()).or_default();
+        for d in diags.iter() {
+            list.push(convert(map, d, path).1);
+        }
+    }
+    out
+}
+
+/// The file and range of a file span of the unit.
+pub fn place(map: &SourceMap, span: FileSpan) -> Option<(PathBuf, Range)> {
+    let file = map.files.get(span.file.0 as usize)?;
+    Some((
+        normal_path(&file.path),
+        file_range(file, span.start, span.end),
+    ))
+}
+
+/// The LSP location of a file span of the unit.
+pub fn location(map: &SourceMap, span: FileSpan) -> Option<Location> {
+    let (path, range) = place(map, span)?;
+    Some(Location::new(uri_of(&path)?, range))
+}
+
+pub fn severity(s: Severity) -> DiagnosticSeverity {
+    match s {
+        Severity::Error => DiagnosticSeverity::ERROR,
+        Severity::Warning => DiagnosticSeverity::WARNING,
+        Severity::Info => DiagnosticSeverity::INFORMATION,
+        Severity::Hint => DiagnosticSeverity::HINT,
+    }
+}
+
+/// One diagnostic in LSP terms, and the file it belongs to: the primary
+/// label's (`root` when it has no place). The message is the one `check`
+/// prints, with its help; the other labels and the notes with a place
+/// are the related information, the notes without one are added to the
+/// message.
+pub fn convert(map: &SourceMap, d: &Diagnostic, root: &Path) -> (PathBuf, lsp_types::Diagnostic) {
+    let (path, range) = d
+        .primary()
+        .and_then(|s| place(map, s))
+        .unwrap_or_else(|| (root.to_path_buf(), Range::default()));
+    let mut message = d.message.clone();
+    let mut related = Vec::new();
+    for label in d.labels.iter().skip(1) {
+        if let Some(location) = location(map, label.span) {
+            let text = label.message.clone().unwrap_or_else(|| "here".to_string());
+            related.push(DiagnosticRelatedInformation {
+                location,
+                message: text,
+            });
+        }
+    }
+    for note in &d.notes {
+        match note.span.and_then(|s| location(map, s)) {
+            Some(location) => related.push(DiagnosticRelatedInformation {
+                location,
+                message: note.message.clone(),
+            }),
+            None => {
+                message.push_str("\nnote: ");
+                message.push_str(&note.message);
+            }
+        }
+    }
+    if let Some(help) = &d.help {
+        message.push_str("\nhelp: ");
+        message.push_str(help);
+    }
+    // Editors grey out what is never used.
+    let unused = [
+        rule::UNUSED_OBJECT.code,
+        rule::UNUSED_SURFACE.code,
+        rule::UNUSED_VARIABLE.code,
+    ];
+    let tags = unused
+        .contains(&d.code.code)
+        .then(|| vec![DiagnosticTag::UNNECESSARY]);
+    let diag = lsp_types::Diagnostic {
+        range,
+        severity: Some(severity(d.severity)),
+        code: Some(NumberOrString::String(d.code.code.to_string())),
+        code_description: None,
+        source: Some("rayshade".to_string()),
+        message,
+        related_information: (!related.is_empty()).then_some(related),
+        tags,
+        data: None,
+    };
+    (path, diag)
+}

@@ -1,0 +1,148 @@
+//! Language-server benchmark: how long `rayshade lsp` takes to publish
+//! the first diagnostics of the generated 1,000,000-sphere scene
+//! (`tests/benches/frontend.rs` makes it), against `rayshade check` of
+//! the same file, and how long after a one-line edit the next ones come.
+//!
+//! Run with `cargo bench --bench lsp`. Target (issue 17): the first
+//! diagnostics within 2x `check`'s time (the server is sent the whole
+//! text over its standard input, as an editor sends it). The figures are
+//! recorded in docs/editors.md.
+
+use std::io::{BufRead, BufReader, Read, Write};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::Instant;
+
+#[allow(dead_code)]
+#[path = "frontend.rs"]
+mod frontend;
+
+const BIN: &str = env!("CARGO_BIN_EXE_rayshade");
+
+fn send(w: &mut impl Write, message: &serde_json::Value) {
+    let body = serde_json::to_vec(message).expect("serialize");
+    write!(w, "Content-Length: {}\r\n\r\n", body.len()).expect("write");
+    w.write_all(&body).expect("write");
+    w.flush().expect("flush");
+}
+
+fn read(r: &mut impl BufRead) -> serde_json::Value {
+    let mut length = 0;
+    loop {
+        let mut line = String::new();
+        if r.read_line(&mut line).expect("read") == 0 {
+            panic!("rayshade lsp closed its output");
+        }
+        let line = line.trim_end();
+        if line.is_empty() {
+            break;
+        }
+        if let Some(v) = line.strip_prefix("Content-Length:") {
+            length = v.trim().parse().expect("length");
+        }
+    }
+    let mut body = vec![0; length];
+    r.read_exact(&mut body).expect("read body");
+    serde_json::from_slice(&body).expect("json")
+}
+
+/// Seconds from didOpen to the first diagnostics of the file, and from a
+/// one-line edit to the diagnostics of the new version.
+fn lsp_times(file: &Path) -> (f64, f64) {
+    let text = std::fs::read_to_string(file).expect("read scene");
+    let uri = format!("file://{}", file.display());
+    let mut child = Command::new(BIN)
+        .arg("lsp")
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("start rayshade lsp");
+    let mut stdin = child.stdin.take().expect("stdin");
+    let mut stdout = BufReader::new(child.stdout.take().expect("stdout"));
+    use serde_json::json;
+    send(
+        &mut stdin,
+        &json!({"jsonrpc": "2.0", "id": 1, "method": "initialize", "params": {"capabilities": {}}}),
+    );
+    read(&mut stdout);
+    send(
+        &mut stdin,
+        &json!({"jsonrpc": "2.0", "method": "initialized", "params": {}}),
+    );
+    let wait_for = |stdout: &mut BufReader<_>, version: i64| loop {
+        let m = read(stdout);
+        if m["method"] == "textDocument/publishDiagnostics"
+            && m["params"]["uri"] == uri.as_str()
+            && m["params"]["version"] == version
+        {
+            return;
+        }
+    };
+    let start = Instant::now();
+    send(
+        &mut stdin,
+        &json!({"jsonrpc": "2.0", "method": "textDocument/didOpen", "params": {"textDocument": {
+            "uri": uri, "languageId": "rayshade", "version": 1, "text": text}}}),
+    );
+    wait_for(&mut stdout, 1);
+    let first = start.elapsed().as_secs_f64();
+    let start = Instant::now();
+    send(
+        &mut stdin,
+        &json!({"jsonrpc": "2.0", "method": "textDocument/didChange", "params": {
+            "textDocument": {"uri": uri, "version": 2},
+            "contentChanges": [{"range": {"start": {"line": 6, "character": 0}, "end": {"line": 6, "character": 0}}, "text": "sphere s 1 0 0 0\n"}]}}),
+    );
+    wait_for(&mut stdout, 2);
+    // The debounce is part of what the user waits for.
+    let edit = start.elapsed().as_secs_f64();
+    send(
+        &mut stdin,
+        &json!({"jsonrpc": "2.0", "id": 2, "method": "shutdown", "params": null}),
+    );
+    send(
+        &mut stdin,
+        &json!({"jsonrpc": "2.0", "method": "exit", "params": null}),
+    );
+    drop(stdin);
+    let _ = child.wait();
+    (first, edit)
+}
+
+fn check_time(file: &Path) -> f64 {
+    let start = Instant::now();
+    let status = Command::new(BIN)
+        .args(["check", "-q"])
+        .arg(file)
+        .stderr(Stdio::null())
+        .status()
+        .expect("run check");
+    assert!(status.success(), "check failed on the bench scene");
+    start.elapsed().as_secs_f64()
+}
+
+fn main() {
+    let target = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/bench-data");
+    let spheres = target.join("spheres_1000000_v2.ray");
+    frontend::generate(&spheres, 1_000_000).expect("generate bench scene");
+    let spheres = std::fs::canonicalize(&spheres).expect("canonical path");
+    let best = |f: &dyn Fn() -> f64| (0..3).map(|_| f()).fold(f64::INFINITY, f64::min);
+    let check = best(&|| check_time(&spheres));
+    let mut first = f64::INFINITY;
+    let mut edit = f64::INFINITY;
+    for _ in 0..3 {
+        let (a, b) = lsp_times(&spheres);
+        first = first.min(a);
+        edit = edit.min(b);
+    }
+    println!("lsp benchmark: {}", spheres.display());
+    println!("  check:                      {check:.3} s");
+    println!(
+        "  lsp, open to diagnostics:   {first:.3} s ({:.2}x check; target 2x)",
+        first / check
+    );
+    println!(
+        "  lsp, edit to diagnostics:   {edit:.3} s (with the {} ms debounce)",
+        rayshade::lsp::server::DEBOUNCE.as_millis()
+    );
+}
