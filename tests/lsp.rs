@@ -215,6 +215,14 @@ fn fixture(name: &str) -> std::path::PathBuf {
     dir
 }
 
+/// Whether published diagnostics are the complete ones (lint's RS201 for
+/// the two identical spheres of [`SCENE`] is among them).
+fn has_lint(params: &Value) -> bool {
+    params["diagnostics"]
+        .as_array()
+        .is_some_and(|l| l.iter().any(|d| d["code"] == "RS201"))
+}
+
 fn position(uri: &str, line: u32, character: u32) -> Value {
     json!({"textDocument": {"uri": uri}, "position": {"line": line, "character": character}})
 }
@@ -246,7 +254,11 @@ fn diagnostics_are_lints_in_every_file() {
     let parts = uri(&dir.join("parts.ray"));
     let mut server = Server::start(&dir);
     server.open(&scene, SCENE);
-    let in_scene = server.diagnostics(&scene, |_| true);
+    // The front end's findings come first, then everything with lint's.
+    let early = server.diagnostics(&scene, |_| true);
+    let early: BTreeSet<&str> = early.iter().map(|d| d["code"].as_str().unwrap()).collect();
+    assert!(early.contains("RS021"), "{early:?}");
+    let in_scene = server.diagnostics(&scene, has_lint);
     let in_parts = server.diagnostics(&parts, |_| true);
 
     let out = Command::new(env!("CARGO_BIN_EXE_rayshade"))
@@ -319,7 +331,7 @@ fn edits_and_rayshade_toml_are_followed() {
             "contentChanges": [{"range": {"start": {"line": 9, "character": 10}, "end": {"line": 9, "character": 10}}, "text": "l"}],
         }),
     );
-    let second = server.diagnostics(&scene, |p| p["version"] == 2);
+    let second = server.diagnostics(&scene, |p| p["version"] == 2 && has_lint(p));
     let codes: Vec<&str> = second.iter().map(|d| d["code"].as_str().unwrap()).collect();
     assert!(
         !codes.contains(&"RS021"),
@@ -350,7 +362,7 @@ fn every_request_is_answered() {
     let parts = uri(&dir.join("parts.ray"));
     let mut server = Server::start(&dir);
     server.open(&scene, SCENE);
-    server.diagnostics(&scene, |_| true);
+    server.diagnostics(&scene, has_lint);
 
     // Hover: a keyword from docs/language.md, a named object's bounds, a
     // code's page.

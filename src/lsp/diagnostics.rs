@@ -69,9 +69,22 @@ impl Analysis {
     }
 }
 
+/// The LSP diagnostics of one unit, by file: every file of the unit has
+/// an entry (empty when clean, so that old findings are cleared).
+pub type ByFile = BTreeMap<PathBuf, Vec<lsp_types::Diagnostic>>;
+
 /// Reads `root` (from the open documents or the disk, through `loader`)
-/// and lints it with the settings of the nearest `rayshade.toml`.
-pub fn analyze(root: &Path, loader: &dyn FileLoader, versions: BTreeMap<PathBuf, i32>) -> Analysis {
+/// and lints it with the settings of the nearest `rayshade.toml`. As soon
+/// as the scene is read, `early` gets the front end's findings (what
+/// `check` reports, with the settings' selection and severities): lint
+/// takes about as long again on a big scene, and the first diagnostics
+/// should not wait for it.
+pub fn analyze(
+    root: &Path,
+    loader: &dyn FileLoader,
+    versions: BTreeMap<PathBuf, i32>,
+    early: &mut dyn FnMut(ByFile),
+) -> Analysis {
     let mut config_problems = None;
     let config_file = config::find_config(root);
     let settings = match config::settings_from(config_file.as_deref(), &Overrides::default(), true)
@@ -88,6 +101,11 @@ pub fn analyze(root: &Path, loader: &dyn FileLoader, versions: BTreeMap<PathBuf,
     let options = LoadOptions::default();
     let (unit, scene, diagnostics) = match load_scene_with(root, loader, &options) {
         Ok(loaded) => {
+            let front_end = loaded
+                .diagnostics
+                .iter()
+                .filter_map(|d| settings.apply_front_end(d.clone()));
+            early(lists(&loaded.unit.map, front_end, root, None));
             let (result, scene) = lint_loaded_keeping_scene(loaded, &settings);
             (result.unit, Some(scene), result.diagnostics)
         }
@@ -116,19 +134,33 @@ pub fn analyze(root: &Path, loader: &dyn FileLoader, versions: BTreeMap<PathBuf,
     }
 }
 
-/// The LSP diagnostics of an analysis, by file (every file of the unit
-/// has an entry, empty when clean, so that old findings are cleared).
-pub fn by_file(analysis: &Analysis) -> BTreeMap<PathBuf, Vec<lsp_types::Diagnostic>> {
-    let mut out: BTreeMap<PathBuf, Vec<lsp_types::Diagnostic>> = BTreeMap::new();
-    for f in analysis.files() {
+/// The LSP diagnostics of a unit's findings, by file; `files` are the
+/// unit's files when known (else they are read from the map).
+fn lists(
+    map: &SourceMap,
+    diagnostics: impl Iterator<Item = Diagnostic>,
+    root: &Path,
+    files: Option<Vec<PathBuf>>,
+) -> ByFile {
+    let mut out = ByFile::new();
+    let files = files.unwrap_or_else(|| map.files.iter().map(|f| normal_path(&f.path)).collect());
+    for f in files {
         out.entry(f).or_default();
     }
-    let map = &analysis.unit.map;
-    let dropped = dropped_diagnostic(&analysis.diagnostics);
-    for d in analysis.diagnostics.iter().chain(dropped.as_ref()) {
-        let (path, diag) = convert(map, d, &analysis.root);
+    out.entry(root.to_path_buf()).or_default();
+    for d in diagnostics {
+        let (path, diag) = convert(map, &d, root);
         out.entry(path).or_default().push(diag);
     }
+    out
+}
+
+/// The LSP diagnostics of an analysis, by file.
+pub fn by_file(analysis: &Analysis) -> ByFile {
+    let map = &analysis.unit.map;
+    let dropped = dropped_diagnostic(&analysis.diagnostics);
+    let all = analysis.diagnostics.iter().chain(dropped.as_ref()).cloned();
+    let mut out = lists(map, all, &analysis.root, Some(analysis.files()));
     if let Some((path, map, diags)) = &analysis.config_problems {
         let list = out.entry(path.clone()).or_default();
         for d in diags.iter() {

@@ -25,7 +25,7 @@ use serde_json::Value;
 
 use super::actions::{self, NotFormatted};
 use super::completion;
-use super::diagnostics::{analyze, by_file, Analysis};
+use super::diagnostics::{analyze, by_file, Analysis, ByFile};
 use super::documents::{self, path_of, uri_of, Documents, Snapshot};
 use super::hover;
 
@@ -102,7 +102,7 @@ fn serve(connection: &Connection) -> Result<(), Failure> {
     });
     connection.initialize_finish(id, result)?;
     let (jobs, job_queue) = crossbeam_channel::unbounded::<Job>();
-    let (finished, done) = crossbeam_channel::unbounded::<Vec<Analysis>>();
+    let (finished, done) = crossbeam_channel::unbounded::<Outcome>();
     let worker = std::thread::Builder::new()
         .name("rayshade-lsp-analysis".into())
         .spawn(move || work(job_queue, finished))?;
@@ -115,9 +115,10 @@ fn serve(connection: &Connection) -> Result<(), Failure> {
         deadline: None,
         busy: false,
         jobs,
+        done,
         snippets,
     };
-    let outcome = server.main_loop(&done);
+    let outcome = server.main_loop();
     drop(server);
     let _ = worker.join();
     outcome
@@ -129,7 +130,19 @@ struct Job {
     snapshot: Snapshot,
 }
 
-fn work(jobs: Receiver<Job>, finished: Sender<Vec<Analysis>>) {
+/// What the worker sends back.
+enum Outcome {
+    /// The front end's findings of a unit, before lint's.
+    Early {
+        root: PathBuf,
+        lists: ByFile,
+        versions: BTreeMap<PathBuf, i32>,
+    },
+    /// The job's analyses, complete.
+    Done(Vec<Analysis>),
+}
+
+fn work(jobs: Receiver<Job>, finished: Sender<Outcome>) {
     for job in jobs {
         let versions: BTreeMap<PathBuf, i32> = job
             .snapshot
@@ -137,12 +150,18 @@ fn work(jobs: Receiver<Job>, finished: Sender<Vec<Analysis>>) {
             .iter()
             .map(|(p, (_, v))| (p.clone(), *v))
             .collect();
-        let results = job
-            .roots
-            .iter()
-            .map(|root| analyze(root, &job.snapshot, versions.clone()))
-            .collect();
-        if finished.send(results).is_err() {
+        let mut results = Vec::new();
+        for root in &job.roots {
+            let mut early = |lists: ByFile| {
+                let _ = finished.send(Outcome::Early {
+                    root: root.clone(),
+                    lists,
+                    versions: versions.clone(),
+                });
+            };
+            results.push(analyze(root, &job.snapshot, versions.clone(), &mut early));
+        }
+        if finished.send(Outcome::Done(results)).is_err() {
             return;
         }
     }
@@ -162,11 +181,13 @@ struct Server<'a> {
     /// An analysis is running.
     busy: bool,
     jobs: Sender<Job>,
+    done: Receiver<Outcome>,
     snippets: bool,
 }
 
 impl Server<'_> {
-    fn main_loop(&mut self, done: &Receiver<Vec<Analysis>>) -> Result<(), Failure> {
+    fn main_loop(&mut self) -> Result<(), Failure> {
+        let done = self.done.clone();
         loop {
             let wait = match self.deadline {
                 Some(d) if !self.busy => d.saturating_duration_since(Instant::now()),
@@ -189,16 +210,30 @@ impl Server<'_> {
                     }
                     Ok(Message::Response(_)) => {}
                 },
-                recv(done) -> results => {
-                    self.busy = false;
-                    if let Ok(results) = results {
-                        self.finished(results)?;
-                    }
-                }
+                recv(done) -> outcome => self.outcome(outcome.ok())?,
                 default(wait) => {}
             }
             if !self.busy && self.deadline.is_some_and(|d| d <= Instant::now()) {
                 self.start_analysis();
+            }
+        }
+    }
+
+    /// Handles what the worker sent (`None`: it is gone).
+    fn outcome(&mut self, outcome: Option<Outcome>) -> Result<(), Failure> {
+        match outcome {
+            Some(Outcome::Early {
+                root,
+                lists,
+                versions,
+            }) => self.publish_early(&root, lists, &versions),
+            Some(Outcome::Done(results)) => {
+                self.busy = false;
+                self.finished(results)
+            }
+            None => {
+                self.busy = false;
+                Ok(())
             }
         }
     }
@@ -266,6 +301,27 @@ impl Server<'_> {
             }
             self.analyses.insert(root.clone(), analysis.clone());
             self.publish(&root, &analysis)?;
+        }
+        Ok(())
+    }
+
+    /// Publishes the front end's findings of a unit, unless a unit that
+    /// includes this one covers its files.
+    fn publish_early(
+        &mut self,
+        root: &Path,
+        lists: ByFile,
+        versions: &BTreeMap<PathBuf, i32>,
+    ) -> Result<(), Failure> {
+        let included = self
+            .analyses
+            .iter()
+            .any(|(r, a)| r != root && a.files().iter().any(|f| f == root));
+        if included || self.docs.get(root).is_none() {
+            return Ok(());
+        }
+        for (path, list) in lists {
+            self.send_diagnostics(&path, list, versions.get(&path).copied())?;
         }
         Ok(())
     }
@@ -377,6 +433,16 @@ impl Server<'_> {
     /// it; made now if there is none yet (a request before the first
     /// diagnostics).
     fn analysis_for(&mut self, path: &Path) -> Option<Arc<Analysis>> {
+        if !self.analyses.contains_key(path) && self.busy {
+            // The first analysis is running: wait for it rather than read
+            // the scene a second time.
+            while self.busy {
+                let outcome = self.done.recv().ok();
+                if self.outcome(outcome).is_err() {
+                    break;
+                }
+            }
+        }
         if let Some(a) = self.analyses.get(path) {
             return Some(a.clone());
         }
@@ -394,7 +460,7 @@ impl Server<'_> {
             .iter()
             .map(|(p, (_, v))| (p.clone(), *v))
             .collect();
-        let analysis = Arc::new(analyze(path, &snapshot, versions));
+        let analysis = Arc::new(analyze(path, &snapshot, versions, &mut |_| {}));
         self.analyses.insert(path.to_path_buf(), analysis.clone());
         Some(analysis)
     }

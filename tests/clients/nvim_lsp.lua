@@ -46,11 +46,20 @@ local ok, err = pcall(function()
   end
   vim.lsp.buf_attach_client(bufnr, client_id)
 
-  local got = vim.wait(60000, function()
-    return #vim.diagnostic.get(bufnr) > 0
-  end, 20)
+  -- The front end's findings come first, lint's after them: wait for
+  -- RS201 (the scene's two identical spheres), a lint rule's.
+  local function has_lint()
+    for _, d in ipairs(vim.diagnostic.get(bufnr)) do
+      local lsp = (d.user_data or {}).lsp or {}
+      if (lsp.code or d.code) == "RS201" then
+        return true
+      end
+    end
+    return false
+  end
+  local got = vim.wait(60000, has_lint, 20)
   if not got then
-    problem("no diagnostics within 60 s")
+    problem("no lint diagnostics within 60 s")
   end
   result.diagnostics = {}
   for _, d in ipairs(vim.diagnostic.get(bufnr)) do
