@@ -235,8 +235,7 @@ fn object_doc(scene: &Scene, name: &str, at: u32) -> Option<String> {
     let objects = scene.objects.iter().filter(|o| &*o.name == name);
     let object = objects
         .clone()
-        .filter(|o| o.name_span.start <= at)
-        .last()
+        .rfind(|o| o.name_span.start <= at)
         .or_else(|| objects.clone().next())?;
     let root = object.root;
     let kind = scene.nodes.get(root.0 as usize)?.kind.name();

@@ -292,7 +292,7 @@ impl Index {
             .definitions
             .iter()
             .filter(|d| d.written.kind == kind)
-            .filter(|d| before.is_none_or(|b| d.written.unit_start < b))
+            .filter(|d| before.map_or(true, |b| d.written.unit_start < b))
             .map(|d| self.name(d.written.name))
             .collect();
         out.sort_unstable();

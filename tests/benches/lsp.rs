@@ -8,7 +8,7 @@
 //! text over its standard input, as an editor sends it). The figures are
 //! recorded in docs/editors.md.
 
-use std::io::{BufRead, BufReader, Read, Write};
+use std::io::{BufRead, BufReader, Write};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::Instant;
