@@ -46,9 +46,10 @@ fn read(r: &mut impl BufRead) -> serde_json::Value {
     serde_json::from_slice(&body).expect("json")
 }
 
-/// Seconds from didOpen to the first diagnostics of the file, and from a
-/// one-line edit to the diagnostics of the new version.
-fn lsp_times(file: &Path) -> (f64, f64) {
+/// Seconds from didOpen to the first diagnostics of the file (the front
+/// end's) and to the complete ones (with lint's), and from a one-line
+/// edit to the complete diagnostics of the new version.
+fn lsp_times(file: &Path) -> (f64, f64, f64) {
     let text = std::fs::read_to_string(file).expect("read scene");
     let uri = format!("file://{}", file.display());
     let mut child = Command::new(BIN)
@@ -86,6 +87,9 @@ fn lsp_times(file: &Path) -> (f64, f64) {
     );
     wait_for(&mut stdout, 1);
     let first = start.elapsed().as_secs_f64();
+    // Then the complete set, with lint's findings.
+    wait_for(&mut stdout, 1);
+    let complete = start.elapsed().as_secs_f64();
     let start = Instant::now();
     send(
         &mut stdin,
@@ -93,6 +97,7 @@ fn lsp_times(file: &Path) -> (f64, f64) {
             "textDocument": {"uri": uri, "version": 2},
             "contentChanges": [{"range": {"start": {"line": 6, "character": 0}, "end": {"line": 6, "character": 0}}, "text": "sphere s 1 0 0 0\n"}]}}),
     );
+    wait_for(&mut stdout, 2);
     wait_for(&mut stdout, 2);
     // The debounce is part of what the user waits for.
     let edit = start.elapsed().as_secs_f64();
@@ -106,7 +111,7 @@ fn lsp_times(file: &Path) -> (f64, f64) {
     );
     drop(stdin);
     let _ = child.wait();
-    (first, edit)
+    (first, complete, edit)
 }
 
 fn check_time(file: &Path) -> f64 {
@@ -129,17 +134,23 @@ fn main() {
     let best = |f: &dyn Fn() -> f64| (0..3).map(|_| f()).fold(f64::INFINITY, f64::min);
     let check = best(&|| check_time(&spheres));
     let mut first = f64::INFINITY;
+    let mut complete = f64::INFINITY;
     let mut edit = f64::INFINITY;
     for _ in 0..3 {
-        let (a, b) = lsp_times(&spheres);
+        let (a, b, c) = lsp_times(&spheres);
         first = first.min(a);
-        edit = edit.min(b);
+        complete = complete.min(b);
+        edit = edit.min(c);
     }
     println!("lsp benchmark: {}", spheres.display());
     println!("  check:                      {check:.3} s");
     println!(
         "  lsp, open to diagnostics:   {first:.3} s ({:.2}x check; target 2x)",
         first / check
+    );
+    println!(
+        "  lsp, open to complete ones: {complete:.3} s ({:.2}x check)",
+        complete / check
     );
     println!(
         "  lsp, edit to diagnostics:   {edit:.3} s (with the {} ms debounce)",
