@@ -53,7 +53,7 @@ pub fn keyword_doc(word: &str) -> Option<String> {
         let section = section_text(anchor, word);
         if !section.is_empty() {
             out.push_str(&format!(
-                "\n*{label}* (docs/language.md#{anchor})\n\n{section}\n"
+                "\n*{label}* (`#{anchor}` in docs/language.md)\n\n{section}\n"
             ));
         }
     }
