@@ -20,6 +20,7 @@ pub mod info;
 pub mod limits;
 pub mod load;
 pub mod lower;
+pub mod lsp;
 pub mod names;
 pub mod parallel;
 pub mod proc;

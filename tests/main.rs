@@ -21,6 +21,7 @@ mod import;
 mod info;
 mod language;
 mod lint;
+mod lsp;
 mod malformed;
 mod missing_images;
 mod printing;
