@@ -1,0 +1,239 @@
+//! The in-process runner of the fuzz targets, for `.ci/run` and for
+//! reproducing a finding without AFL++:
+//!
+//! * `rayshade-fuzz replay [TARGET]`: every seed under `fuzz/corpus/TARGET/`
+//!   once (all targets when none is named);
+//! * `rayshade-fuzz run TARGET SECONDS [SEED]`: mutants of the seeds
+//!   (`src/mutate.rs`) for that long;
+//! * `rayshade-fuzz one TARGET FILE...`: the files given.
+//!
+//! Each input runs under `catch_unwind`, a watchdog (an input taking over
+//! [`hang_limit`] is a hang) and the 1 GiB memory limit of
+//! [`rayshade_fuzz::guard`]. A panic or a hang writes the input to
+//! `fuzz/out/findings/` and the exit status is 1.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use rayshade_fuzz::mutate::{mutate, parse_dictionary, Rng};
+use rayshade_fuzz::{find_target, Target, TARGETS};
+
+#[global_allocator]
+static ALLOC: rayshade_fuzz::guard::Counting = rayshade_fuzz::guard::Counting;
+
+/// The largest mutant, in bytes (AFL's default limit is 1 MB; most
+/// findings of the first campaign were under 1 KB).
+const MAX_INPUT: usize = 64 << 10;
+
+/// Per-input time limit: `RAYSHADE_FUZZ_HANG_MS` or 2 s, the issue's
+/// "hang" (the machine is shared: raise it rather than ignore a finding).
+fn hang_limit() -> Duration {
+    let ms = std::env::var("RAYSHADE_FUZZ_HANG_MS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(2_000);
+    Duration::from_millis(ms)
+}
+
+fn fuzz_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).to_path_buf()
+}
+
+/// The seed files of a target, sorted by name.
+fn seeds(target: &Target) -> Vec<(PathBuf, Vec<u8>)> {
+    let dir = fuzz_dir().join("corpus").join(target.corpus);
+    let mut paths: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .map(|d| d.filter_map(|e| e.ok()).map(|e| e.path()).collect())
+        .unwrap_or_default();
+    paths.retain(|p| p.is_file());
+    paths.sort();
+    paths
+        .into_iter()
+        .filter_map(|p| std::fs::read(&p).ok().map(|b| (p, b)))
+        .collect()
+}
+
+/// What the watchdog knows of the input running now.
+struct Running {
+    target: &'static str,
+    input: Mutex<Vec<u8>>,
+    /// Milliseconds since `epoch` at which the input began; 0 between inputs.
+    since: AtomicU64,
+    epoch: Instant,
+}
+
+fn save_finding(target: &str, kind: &str, input: &[u8]) -> PathBuf {
+    let dir = fuzz_dir().join("out").join("findings");
+    let _ = std::fs::create_dir_all(&dir);
+    let hash = input.iter().fold(0xcbf2_9ce4_8422_2325_u64, |h, &b| {
+        (h ^ b as u64).wrapping_mul(0x100_0000_01b3)
+    });
+    let path = dir.join(format!("{target}-{kind}-{hash:016x}"));
+    let _ = std::fs::write(&path, input);
+    path
+}
+
+fn start_watchdog(running: Arc<Running>) {
+    let limit = hang_limit();
+    std::thread::spawn(move || loop {
+        std::thread::sleep(Duration::from_millis(100));
+        let since = running.since.load(Ordering::Relaxed);
+        if since == 0 {
+            continue;
+        }
+        let now = running.epoch.elapsed().as_millis() as u64;
+        if now.saturating_sub(since) > limit.as_millis() as u64 {
+            let input = running.input.lock().map(|i| i.clone()).unwrap_or_default();
+            let path = save_finding(running.target, "hang", &input);
+            eprintln!(
+                "rayshade-fuzz: {}: an input ran over {} ms: {}",
+                running.target,
+                limit.as_millis(),
+                path.display()
+            );
+            std::process::exit(1);
+        }
+    });
+}
+
+/// Runs one input; `false` if it panicked (the input is saved).
+fn run_one(target: &Target, running: &Running, input: &[u8]) -> bool {
+    if let Ok(mut current) = running.input.lock() {
+        current.clear();
+        current.extend_from_slice(input);
+    }
+    let start = running.epoch.elapsed().as_millis() as u64;
+    running.since.store(start.max(1), Ordering::Relaxed);
+    let outcome = std::panic::catch_unwind(|| (target.run)(input));
+    running.since.store(0, Ordering::Relaxed);
+    if outcome.is_err() {
+        let path = save_finding(target.name, "panic", input);
+        eprintln!(
+            "rayshade-fuzz: {}: a panic: {}",
+            target.name,
+            path.display()
+        );
+        return false;
+    }
+    true
+}
+
+fn running(target: &'static Target) -> Arc<Running> {
+    let running = Arc::new(Running {
+        target: target.name,
+        input: Mutex::new(Vec::new()),
+        since: AtomicU64::new(0),
+        epoch: Instant::now(),
+    });
+    start_watchdog(running.clone());
+    running
+}
+
+fn replay(targets: &[&'static Target]) -> bool {
+    let mut ok = true;
+    for &target in targets {
+        let r = running(target);
+        let seeds = seeds(target);
+        let started = Instant::now();
+        let failed = seeds
+            .iter()
+            .filter(|(_, s)| !run_one(target, &r, s))
+            .count();
+        println!(
+            "replay {:<12} {:>5} inputs, {failed} failed, {:.1} s",
+            target.name,
+            seeds.len(),
+            started.elapsed().as_secs_f64()
+        );
+        ok &= failed == 0;
+    }
+    ok
+}
+
+fn campaign(target: &'static Target, seconds: f64, seed: u64) -> bool {
+    let r = running(target);
+    let seeds = seeds(target);
+    let dict = std::fs::read_to_string(fuzz_dir().join("dict").join(target.dict))
+        .map(|t| parse_dictionary(&t))
+        .unwrap_or_default();
+    let mut rng = Rng::new(seed);
+    let started = Instant::now();
+    let mut execs = 0u64;
+    let mut failed = 0u64;
+    let empty = (PathBuf::new(), Vec::new());
+    while started.elapsed().as_secs_f64() < seconds {
+        let base = seeds.get(rng.below(seeds.len())).unwrap_or(&empty);
+        let other = seeds.get(rng.below(seeds.len())).unwrap_or(&empty);
+        let input = mutate(&mut rng, &base.1, &other.1, &dict, MAX_INPUT);
+        if !run_one(target, &r, &input) {
+            failed += 1;
+        }
+        execs += 1;
+    }
+    let secs = started.elapsed().as_secs_f64();
+    println!(
+        "run    {:<12} {execs:>8} execs in {secs:.1} s ({:.0}/s), {failed} failed, {} seeds, {} tokens",
+        target.name,
+        execs as f64 / secs.max(1e-9),
+        seeds.len(),
+        dict.len()
+    );
+    failed == 0
+}
+
+fn usage() -> ! {
+    let names: Vec<&str> = TARGETS.iter().map(|t| t.name).collect();
+    eprintln!(
+        "usage: rayshade-fuzz replay [TARGET] | run TARGET|all SECONDS [SEED] | one TARGET FILE...\n\
+         targets: {}",
+        names.join(", ")
+    );
+    std::process::exit(2)
+}
+
+fn targets_named(name: Option<&String>) -> Vec<&'static Target> {
+    match name.map(String::as_str) {
+        None | Some("all") => TARGETS.iter().collect(),
+        Some(n) => vec![find_target(n).unwrap_or_else(|| usage())],
+    }
+}
+
+fn main() {
+    // Panics are reported by the runner, with the input's file.
+    std::panic::set_hook(Box::new(|info| eprintln!("rayshade-fuzz: {info}")));
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let ok = match args.first().map(String::as_str) {
+        Some("replay") => replay(&targets_named(args.get(1))),
+        Some("run") => {
+            let seconds: f64 = args
+                .get(2)
+                .and_then(|s| s.parse().ok())
+                .unwrap_or_else(|| usage());
+            let seed = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(1);
+            let mut ok = true;
+            for target in targets_named(args.get(1)) {
+                ok &= campaign(target, seconds, seed);
+            }
+            ok
+        }
+        Some("one") if args.len() > 2 => {
+            let target = targets_named(args.get(1))[0];
+            let r = running(target);
+            let mut ok = true;
+            for file in &args[2..] {
+                let input = std::fs::read(file).unwrap_or_else(|e| {
+                    eprintln!("rayshade-fuzz: cannot read {file}: {e}");
+                    std::process::exit(2)
+                });
+                let started = Instant::now();
+                ok &= run_one(target, &r, &input);
+                println!("{file}: {:.3} s", started.elapsed().as_secs_f64());
+            }
+            ok
+        }
+        _ => usage(),
+    };
+    std::process::exit(if ok { 0 } else { 1 });
+}
