@@ -11,6 +11,7 @@ mod csg;
 mod csg_volume;
 mod deep;
 mod diagnostics_render;
+mod differential;
 mod docs;
 mod fmt;
 mod gltf_looks;

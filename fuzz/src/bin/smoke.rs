@@ -5,7 +5,8 @@
 //!   once (all targets when none is named);
 //! * `rayshade-fuzz run TARGET SECONDS [SEED]`: mutants of the seeds
 //!   (`src/mutate.rs`) for that long;
-//! * `rayshade-fuzz one TARGET FILE...`: the files given.
+//! * `rayshade-fuzz one TARGET FILE...`: the files given;
+//! * `rayshade-fuzz list`: each target with its seeds and dictionary.
 //!
 //! Each input runs under `catch_unwind`, a watchdog (an input taking over
 //! [`hang_limit`] is a hang) and the 1 GiB memory limit of
@@ -186,7 +187,7 @@ fn campaign(target: &'static Target, seconds: f64, seed: u64) -> bool {
 fn usage() -> ! {
     let names: Vec<&str> = TARGETS.iter().map(|t| t.name).collect();
     eprintln!(
-        "usage: rayshade-fuzz replay [TARGET] | run TARGET|all SECONDS [SEED] | one TARGET FILE...\n\
+        "usage: rayshade-fuzz replay [TARGET] | run TARGET|all SECONDS [SEED] | one TARGET FILE... | list\n\
          targets: {}",
         names.join(", ")
     );
@@ -206,6 +207,13 @@ fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let ok = match args.first().map(String::as_str) {
         Some("replay") => replay(&targets_named(args.get(1))),
+        Some("list") => {
+            // For fuzz/campaign.sh: each target's seed folder and dictionary.
+            for t in TARGETS {
+                println!("{} {} {}", t.name, t.corpus, t.dict);
+            }
+            true
+        }
         Some("run") => {
             let seconds: f64 = args
                 .get(2)

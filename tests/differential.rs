@@ -1,0 +1,280 @@
+//! Differential tests against the original rayshade 4.0.6
+//! (`../shared/anchor/rayshade`, issue 14 §3), on scenes made by
+//! `differential/generate.rs` with a fixed seed:
+//!
+//! * **acceptance**: the original renders a scene (exit 0) if and only if
+//!   our `check` reports no error;
+//! * **pixels**: at 32×32 both render the same pixels (the decoded mtv
+//!   images are compared);
+//! * **round trips**: `.ray → .ray` gives the same model (`check --dump`
+//!   without places), and `.ray → .glb → .ray` renders the same image.
+//!
+//! Every disagreement must be in the tables of `docs/differential.md`
+//! (mirrored by the `KNOWN_*` lists below, with their reasons); any other
+//! fails the test with the scenes that show it, saved under
+//! `tests/tmp/differential/`. `RAYSHADE_DIFF_CASES` and
+//! `RAYSHADE_DIFF_SEED` run a longer or another campaign (docs/differential.md).
+
+#[path = "differential/generate.rs"]
+mod generate;
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use generate::{almost_valid, spheres, valid, Generated, Kinds, Rng};
+use serde_json::Value;
+
+use crate::common::{fresh_dir, root, run_in};
+
+/// The original program; the suite runs where `../shared` is (`.ci/run`
+/// checks), and its `cpp` comes with build-essential.
+fn anchor() -> PathBuf {
+    let path = root().join("../shared/anchor/rayshade");
+    assert!(path.is_file(), "{} is missing", path.display());
+    path
+}
+
+fn cases(default: usize) -> usize {
+    std::env::var("RAYSHADE_DIFF_CASES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(default)
+}
+
+fn seed(test: u64) -> u64 {
+    let base: u64 = std::env::var("RAYSHADE_DIFF_SEED")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(14);
+    base.wrapping_mul(1000).wrapping_add(test)
+}
+
+/// The original, in `dir`, with a watchdog: its exit status (`None` when
+/// killed by a signal, as when it crashes, or after 30 s).
+fn original(dir: &Path, args: &[&str]) -> Option<i32> {
+    let mut child = Command::new(anchor())
+        .args(args)
+        .current_dir(dir)
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("run the original rayshade");
+    let started = Instant::now();
+    loop {
+        if let Some(status) = child.try_wait().expect("wait") {
+            return status.code();
+        }
+        if started.elapsed() > Duration::from_secs(30) {
+            let _ = child.kill();
+            let _ = child.wait();
+            return None;
+        }
+        std::thread::sleep(Duration::from_millis(2));
+    }
+}
+
+/// Keeps a scene that disagreed, for the report and for reproducing it.
+fn keep(test: &str, i: usize, g: &Generated) -> PathBuf {
+    let dir = root().join("tests/tmp/differential").join(test);
+    std::fs::create_dir_all(&dir).expect("folder");
+    let path = dir.join(format!("{i:05}.ray"));
+    std::fs::write(&path, &g.text).expect("write");
+    path
+}
+
+/// A table of counts by key, printed with the test's output.
+fn print_table(title: &str, rows: &BTreeMap<String, (usize, usize)>) {
+    println!("{title}\n| case | scenes | disagreeing |\n|---|---|---|");
+    for (k, (n, bad)) in rows {
+        println!("| {k} | {n} | {bad} |");
+    }
+}
+
+/// Mistakes where the original and `check` disagree, each a documented
+/// bug of the original (docs/language.md#cpp-errors, docs/differential.md):
+/// it ignores cpp's exit status, so a scene whose preprocessing fails
+/// still renders; here it is an error.
+const KNOWN_ACCEPTANCE: &[&str] = &["unterminated if", "error directive", "missing include"];
+
+#[test]
+fn acceptance_matches_the_original() {
+    let dir = fresh_dir("differential-acceptance");
+    let mut rng = Rng::new(seed(1));
+    let kinds = Kinds { textures: true, cpp: true };
+    let mut rows: BTreeMap<String, (usize, usize)> = BTreeMap::new();
+    let mut unexplained = Vec::new();
+    let n = cases(300);
+    for i in 0..n {
+        let g = if i % 2 == 0 { valid(&mut rng, kinds) } else { almost_valid(&mut rng, kinds) };
+        std::fs::write(dir.join("scene.ray"), &g.text).expect("write");
+        let theirs = original(&dir, &["-q", "-R", "4", "4", "-O", "out.mtv", "scene.ray"]);
+        let ours = run_in(&dir, &["check", "-q", "scene.ray"]);
+        assert!(ours.status == 0 || ours.status == 1, "check: {}", ours.stderr);
+        let (they_render, we_accept) = (theirs == Some(0), ours.status == 0);
+        let key = g.mistake.unwrap_or("valid").to_string();
+        let row = rows.entry(key.clone()).or_default();
+        row.0 += 1;
+        if they_render != we_accept {
+            row.1 += 1;
+            if !KNOWN_ACCEPTANCE.contains(&key.as_str()) {
+                let path = keep("acceptance", i, &g);
+                unexplained.push(format!(
+                    "{}: {key}: the original {}, check {}\n{}",
+                    path.display(),
+                    match theirs {
+                        Some(0) => "renders it".to_string(),
+                        Some(c) => format!("exits {c}"),
+                        None => "crashes".to_string(),
+                    },
+                    if we_accept { "accepts it" } else { "reports errors" },
+                    ours.stderr
+                ));
+            }
+        }
+    }
+    print_table(&format!("acceptance, {n} scenes, seed {}", seed(1)), &rows);
+    assert!(
+        unexplained.is_empty(),
+        "{} disagreements:\n{}",
+        unexplained.len(),
+        unexplained.join("\n")
+    );
+}
+
+/// The pixels of an mtv file.
+fn pixels(path: &Path) -> Option<Vec<u8>> {
+    let bytes = std::fs::read(path).ok()?;
+    rayshade::render::texture::image::parse_mtv(&bytes).ok().map(|i| i.data)
+}
+
+/// Features whose renders are known to differ, with the reason in
+/// docs/differential.md ("Pixels"): the original finds the hits in a
+/// `grid` voxel by voxel, and this renderer with its BVH; rays grazing a
+/// member at a voxel's side (shadow rays most) come out differently in a
+/// pixel or two, and a random sample drawn in one program and not the
+/// other (gloss, jitter) then shifts the rest of the image's samples.
+const KNOWN_PIXELS: &[&str] = &["grid"];
+
+/// Renders `scene.ray` in `dir` at 32² with both programs; the number of
+/// pixels that differ (`None`: one of them did not render).
+fn compare_render(dir: &Path, scene: &str) -> Option<usize> {
+    let theirs = original(dir, &["-q", "-R", "32", "32", "-O", "theirs.mtv", scene]);
+    let ours = run_in(dir, &["render", "-q", "-R", "32", "32", "-O", "ours.mtv", scene]);
+    if theirs != Some(0) || ours.status != 0 {
+        return None;
+    }
+    let (a, b) = (pixels(&dir.join("theirs.mtv"))?, pixels(&dir.join("ours.mtv"))?);
+    if a.len() != b.len() {
+        return Some(usize::MAX);
+    }
+    Some(a.chunks(3).zip(b.chunks(3)).filter(|(p, q)| p != q).count())
+}
+
+#[test]
+fn pixels_match_the_original() {
+    let dir = fresh_dir("differential-pixels");
+    let mut rng = Rng::new(seed(2));
+    let kinds = Kinds { textures: true, cpp: true };
+    let mut rows: BTreeMap<String, (usize, usize)> = BTreeMap::new();
+    let mut unexplained = Vec::new();
+    let mut rendered = 0;
+    let n = cases(150);
+    for i in 0..n {
+        let g = valid(&mut rng, kinds);
+        std::fs::write(dir.join("scene.ray"), &g.text).expect("write");
+        let Some(differ) = compare_render(&dir, "scene.ray") else {
+            unexplained.push(format!("{}: not rendered by both", keep("pixels", i, &g).display()));
+            continue;
+        };
+        rendered += 1;
+        for f in &g.features {
+            let row = rows.entry(f.to_string()).or_default();
+            row.0 += 1;
+            row.1 += usize::from(differ > 0);
+        }
+        if differ > 0 && !g.features.iter().any(|f| KNOWN_PIXELS.contains(f)) {
+            let path = keep("pixels", i, &g);
+            unexplained.push(format!("{}: {differ} pixels differ ({:?})", path.display(), g.features));
+        }
+    }
+    print_table(&format!("pixels, {rendered} of {n} scenes rendered, seed {}", seed(2)), &rows);
+    assert!(rendered > n / 2, "only {rendered} of {n} rendered");
+    assert!(
+        unexplained.is_empty(),
+        "{} disagreements:\n{}",
+        unexplained.len(),
+        unexplained.join("\n")
+    );
+}
+
+/// A dump without its places (spans, file names), which a round trip
+/// cannot keep.
+fn model(dir: &Path, scene: &str) -> Value {
+    let run = run_in(dir, &["check", "-q", "--dump", scene]);
+    assert_eq!(run.status, 0, "{scene}: {}", run.stderr);
+    let mut v: Value = serde_json::from_str(&run.stdout).expect("dump JSON");
+    strip_places(&mut v);
+    v
+}
+
+fn strip_places(v: &mut Value) {
+    match v {
+        Value::Object(map) => {
+            // `span`, `end_span`, …: places in the file read.
+            map.retain(|key, _| key != "file" && !key.ends_with("span"));
+            map.values_mut().for_each(strip_places);
+        }
+        Value::Array(items) => items.iter_mut().for_each(strip_places),
+        _ => {}
+    }
+}
+
+#[test]
+fn round_trips_keep_the_model_and_the_render() {
+    let dir = fresh_dir("differential-round-trips");
+    let mut rng = Rng::new(seed(3));
+    let mut unexplained = Vec::new();
+    let n = cases(100);
+    for i in 0..n {
+        let g = valid(&mut rng, Kinds { textures: true, cpp: true });
+        std::fs::write(dir.join("a.ray"), &g.text).expect("write");
+        let to_ray = run_in(&dir, &["convert", "-q", "--force", "a.ray", "b.ray"]);
+        assert_eq!(to_ray.status, 0, "convert a.ray b.ray: {}", to_ray.stderr);
+        if model(&dir, "a.ray") != model(&dir, "b.ray") {
+            let path = keep("round-trip-ray", i, &g);
+            unexplained.push(format!("{}: .ray → .ray changed the model", path.display()));
+        }
+    }
+    // .ray → .glb → .ray on what a glTF file carries exactly: the same
+    // pixels as the scene it came from.
+    for i in 0..n {
+        let g = spheres(&mut rng);
+        std::fs::write(dir.join("a.ray"), &g.text).expect("write");
+        for (from, to) in [("a.ray", "a.glb"), ("a.glb", "c.ray")] {
+            let run = run_in(&dir, &["convert", "-q", "--force", from, to]);
+            assert_eq!(run.status, 0, "convert {from} {to}: {}", run.stderr);
+        }
+        for (scene, image) in [("a.ray", "a.mtv"), ("c.ray", "c.mtv")] {
+            let run = run_in(&dir, &["render", "-q", "-R", "32", "32", "-O", image, scene]);
+            assert_eq!(run.status, 0, "render {scene}: {}", run.stderr);
+        }
+        let (a, c) = (pixels(&dir.join("a.mtv")), pixels(&dir.join("c.mtv")));
+        if a.is_none() || a != c {
+            let path = keep("round-trip-glb", i, &g);
+            let differ = match (a, c) {
+                (Some(a), Some(c)) => a.chunks(3).zip(c.chunks(3)).filter(|(p, q)| p != q).count(),
+                _ => usize::MAX,
+            };
+            unexplained.push(format!("{}: .ray → .glb → .ray: {differ} pixels differ", path.display()));
+        }
+    }
+    assert!(
+        unexplained.is_empty(),
+        "{} disagreements:\n{}",
+        unexplained.len(),
+        unexplained.join("\n")
+    );
+}
