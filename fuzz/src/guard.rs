@@ -6,25 +6,47 @@
 //! may be called anywhere.
 
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 /// 1 GiB: the "no allocation over 1 GB".
 pub const LIMIT: usize = 1 << 30;
 
 static LIVE: AtomicUsize = AtomicUsize::new(0);
 
+/// What to call before aborting (the smoke runner saves the input), as a
+/// `fn()` address; 0 for nothing.
+static HOOK: AtomicUsize = AtomicUsize::new(0);
+
+/// Set while the hook runs: its allocations are not counted.
+static IN_HOOK: AtomicBool = AtomicBool::new(false);
+
 pub struct Counting;
+
+/// Calls `hook` when the limit is passed, just before the abort.
+pub fn on_limit(hook: fn()) {
+    HOOK.store(hook as usize, Ordering::SeqCst);
+}
 
 fn over() -> ! {
     use std::io::Write;
     // Standard error is unbuffered: this writes without allocating.
     let _ = std::io::stderr().write_all(b"rayshade-fuzz: memory limit (1 GiB live) passed\n");
+    let hook = HOOK.load(Ordering::SeqCst);
+    if hook != 0 && !IN_HOOK.swap(true, Ordering::SeqCst) {
+        // SAFETY: HOOK only ever holds 0 or a `fn()` stored by `on_limit`.
+        let hook: fn() = unsafe { std::mem::transmute::<usize, fn()>(hook) };
+        hook();
+    }
     std::process::abort()
 }
 
-#[allow(unsafe_code)]
+// SAFETY: every call is passed on to the system allocator unchanged; only
+// the count of live bytes is kept beside it.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        if IN_HOOK.load(Ordering::Relaxed) {
+            return System.alloc(layout);
+        }
         let live = LIVE.fetch_add(layout.size(), Ordering::Relaxed) + layout.size();
         if live > LIMIT {
             over();

@@ -90,6 +90,9 @@ const INTERESTING: &[&[u8]] = &[
     b"999999999999",
 ];
 
+/// Bytes that end or start tokens, lines, comments and strings.
+const SPECIAL_BYTES: &[u8] = b"\0\n \t#\"(){}[],:-.0123456789e/*\\\xff\x7f";
+
 /// One mutant of `base`: 1 to 8 stacked edits, some from `other` (another
 /// seed, for splicing) and `dict`. At most `max_len` bytes.
 pub fn mutate(
@@ -110,9 +113,7 @@ pub fn mutate(
             }
             1 if len > 0 => {
                 let i = rng.below(len);
-                data[i] = *b"\0\n \t#\"(){}-.0123456789e/*\\\xff\x7f"
-                    .get(rng.below(27))
-                    .unwrap_or(&b'0');
+                data[i] = SPECIAL_BYTES[rng.below(SPECIAL_BYTES.len())];
             }
             2 | 3 if !dict.is_empty() => {
                 let token = &dict[rng.below(dict.len())];

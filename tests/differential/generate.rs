@@ -83,11 +83,21 @@ impl Builder<'_> {
     }
 
     fn vec3(&mut self, r: f64) -> String {
-        format!("{} {} {}", self.rng.num(-r, r), self.rng.num(-r, r), self.rng.num(-r, r))
+        format!(
+            "{} {} {}",
+            self.rng.num(-r, r),
+            self.rng.num(-r, r),
+            self.rng.num(-r, r)
+        )
     }
 
     fn colour(&mut self) -> String {
-        format!("{} {} {}", self.rng.num(0.0, 1.0), self.rng.num(0.0, 1.0), self.rng.num(0.0, 1.0))
+        format!(
+            "{} {} {}",
+            self.rng.num(0.0, 1.0),
+            self.rng.num(0.0, 1.0),
+            self.rng.num(0.0, 1.0)
+        )
     }
 
     fn surface_def(&mut self, name: &str) -> String {
@@ -96,7 +106,11 @@ impl Builder<'_> {
         s += &format!(" diffuse {}", self.colour());
         if self.rng.one_in(2) {
             self.feature("specular");
-            s += &format!(" specular {} specpow {}", self.colour(), self.rng.num(1.0, 60.0));
+            s += &format!(
+                " specular {} specpow {}",
+                self.colour(),
+                self.rng.num(1.0, 60.0)
+            );
         }
         if self.rng.one_in(4) {
             self.feature("reflect");
@@ -104,7 +118,11 @@ impl Builder<'_> {
         }
         if self.rng.one_in(5) {
             self.feature("transparent");
-            s += &format!(" transp {} index {}", self.rng.num(0.0, 1.0), self.rng.num(1.0, 2.0));
+            s += &format!(
+                " transp {} index {}",
+                self.rng.num(0.0, 1.0),
+                self.rng.num(1.0, 2.0)
+            );
         }
         if self.rng.one_in(8) {
             self.feature("translucent");
@@ -131,7 +149,9 @@ impl Builder<'_> {
         let kinds: &[&str] = if closed_only {
             CLOSED
         } else {
-            &["sphere", "box", "torus", "cylinder", "cone", "disc", "triangle", "poly", "plane"]
+            &[
+                "sphere", "box", "torus", "cylinder", "cone", "disc", "triangle", "poly", "plane",
+            ]
         };
         let kind = self.rng.pick(kinds);
         let surf = self.surf();
@@ -143,13 +163,22 @@ impl Builder<'_> {
             }
             "box" => {
                 self.feature("box");
-                let d = format!("{} {} {}", self.rng.num(0.2, 1.2), self.rng.num(0.2, 1.2), self.rng.num(0.2, 1.2));
+                let d = format!(
+                    "{} {} {}",
+                    self.rng.num(0.2, 1.2),
+                    self.rng.num(0.2, 1.2),
+                    self.rng.num(0.2, 1.2)
+                );
                 format!("box{surf} {c} {}", add(&c, &d))
             }
             "torus" => {
                 self.feature("torus");
                 let axis = self.axis();
-                format!("torus{surf} {} {} {c} {axis}", self.rng.num(0.8, 1.5), self.rng.num(0.1, 0.5))
+                format!(
+                    "torus{surf} {} {} {c} {axis}",
+                    self.rng.num(0.8, 1.5),
+                    self.rng.num(0.1, 0.5)
+                )
             }
             "cylinder" => {
                 self.feature("cylinder");
@@ -159,7 +188,11 @@ impl Builder<'_> {
             "cone" => {
                 self.feature("cone");
                 let top = self.vec3(2.0);
-                format!("cone{surf} {} {c} {} {top}", self.rng.num(0.1, 0.8), self.rng.num(0.0, 0.5))
+                format!(
+                    "cone{surf} {} {c} {} {top}",
+                    self.rng.num(0.1, 0.8),
+                    self.rng.num(0.0, 0.5)
+                )
             }
             "disc" => {
                 self.feature("disc");
@@ -188,7 +221,9 @@ impl Builder<'_> {
     }
 
     fn axis(&mut self) -> String {
-        let a = self.rng.pick(&["0 0 1", "0 1 0", "1 0 0", "1 1 0", "0.3 0.2 1"]);
+        let a = self
+            .rng
+            .pick(&["0 0 1", "0 1 0", "1 0 0", "1 1 0", "0.3 0.2 1"]);
         a.to_string()
     }
 
@@ -229,7 +264,9 @@ impl Builder<'_> {
     }
 
     fn texture(&mut self) -> String {
-        let kind = self.rng.pick(&["checker", "marble", "wood", "bump", "fbm", "blotch", "fbmbump", "gloss"]);
+        let kind = self.rng.pick(&[
+            "checker", "marble", "wood", "bump", "fbm", "blotch", "fbmbump", "gloss",
+        ]);
         let t = match kind {
             "checker" | "blotch" if self.surfaces.is_empty() => {
                 self.feature("texture wood");
@@ -243,7 +280,11 @@ impl Builder<'_> {
             "blotch" => {
                 self.feature("texture blotch");
                 let i = self.rng.below(self.surfaces.len());
-                format!(" texture blotch {} {}", self.rng.num(0.1, 0.9), self.surfaces[i])
+                format!(
+                    " texture blotch {} {}",
+                    self.rng.num(0.1, 0.9),
+                    self.surfaces[i]
+                )
             }
             "marble" => {
                 self.feature("texture marble");
@@ -272,7 +313,12 @@ impl Builder<'_> {
         };
         if self.rng.one_in(2) {
             self.feature("texture transform");
-            t + &format!(" scale {} {} {}", self.rng.num(0.2, 2.0), self.rng.num(0.2, 2.0), self.rng.num(0.2, 2.0))
+            t + &format!(
+                " scale {} {} {}",
+                self.rng.num(0.2, 2.0),
+                self.rng.num(0.2, 2.0),
+                self.rng.num(0.2, 2.0)
+            )
         } else {
             t
         }
@@ -329,6 +375,9 @@ impl Builder<'_> {
         });
         let a = self.solid(depth + 1);
         let b = self.solid(depth + 1);
+        if a.contains("torus") || b.contains("torus") {
+            self.feature("csg with torus");
+        }
         // No surface after the keyword: an aggregate takes none (RS011).
         format!("{op} {a} {b} end{}", self.modifiers())
     }
@@ -360,7 +409,10 @@ pub fn valid(rng: &mut Rng, kinds: Kinds) -> Generated {
     if kinds.cpp && b.rng.one_in(3) {
         b.feature("cpp");
         radius = "R".to_string();
-        b.out += &format!("#define R {}\n#define OFFSET(x) ((x) + 0.5)\n", b.rng.num(0.3, 1.0));
+        b.out += &format!(
+            "#define R {}\n#define OFFSET(x) ((x) + 0.5)\n",
+            b.rng.num(0.3, 1.0)
+        );
         if b.rng.one_in(2) {
             b.out += "#if 0\nthis is not rayshade\n#endif\n";
         }
@@ -368,7 +420,12 @@ pub fn valid(rng: &mut Rng, kinds: Kinds) -> Generated {
             b.out += "#ifdef R\n/* R is defined */\n#else\nnot reached\n#endif\n";
         }
     }
-    b.out += &format!("eyep {} {} {}\n", b.rng.num(-3.0, 3.0), b.rng.num(-12.0, -7.0), b.rng.num(1.0, 5.0));
+    b.out += &format!(
+        "eyep {} {} {}\n",
+        b.rng.num(-3.0, 3.0),
+        b.rng.num(-12.0, -7.0),
+        b.rng.num(1.0, 5.0)
+    );
     let look = b.vec3(0.5);
     b.out += &format!("lookp {look}\n");
     let fov = b.rng.num(35.0, 60.0);
@@ -382,11 +439,20 @@ pub fn valid(rng: &mut Rng, kinds: Kinds) -> Generated {
         let light = match b.rng.below(4) {
             0 => {
                 b.feature("light directional");
-                format!("light {} directional {}", b.rng.num(0.3, 1.0), b.vec3(1.0).replace("0 0 0", "1 1 1"))
+                format!(
+                    "light {} directional {}",
+                    b.rng.num(0.3, 1.0),
+                    b.vec3(1.0).replace("0 0 0", "1 1 1")
+                )
             }
             1 => {
                 b.feature("light spot");
-                format!("light {} spot {} 0 0 0 {} 20 40", b.rng.num(0.5, 1.0), b.vec3(8.0).replace("0 0 0", "5 5 5"), b.rng.num(1.0, 10.0))
+                format!(
+                    "light {} spot {} 0 0 0 {} 20 40",
+                    b.rng.num(0.5, 1.0),
+                    b.vec3(8.0).replace("0 0 0", "5 5 5"),
+                    b.rng.num(1.0, 10.0)
+                )
             }
             _ => {
                 b.feature("light point");
@@ -422,7 +488,11 @@ pub fn valid(rng: &mut Rng, kinds: Kinds) -> Generated {
     }
     let mut features = b.features;
     features.sort_unstable();
-    Generated { text: b.out, features, mistake: None }
+    Generated {
+        text: b.out,
+        features,
+        mistake: None,
+    }
 }
 
 /// The mistakes of almost-valid scenes, each a small edit of a valid
@@ -465,7 +535,9 @@ pub fn almost_valid(rng: &mut Rng, kinds: Kinds) -> Generated {
         "zero scale" => "sphere 0.5 1 1 1 scale 0 1 1\n",
         "csg of one" => "union sphere 1 0 0 0 end\n",
         "empty list" => "list end\n",
-        "surface redefined" => "surface dup diffuse 1 0 0\nsurface dup diffuse 0 1 0\nsphere dup 0.3 2 0 0\n",
+        "surface redefined" => {
+            "surface dup diffuse 1 0 0\nsurface dup diffuse 0 1 0\nsphere dup 0.3 2 0 0\n"
+        }
         "zero rotation axis" => "sphere 0.5 1 1 1 rotate 0 0 0 30\n",
         "flat triangle" => "triangle 0 0 0 1 1 1 2 2 2\n",
         "undefined macro" => "sphere UNDEFINED 0 0 0\n",
@@ -491,9 +563,16 @@ pub fn spheres(rng: &mut Rng) -> Generated {
         features: vec!["sphere"],
         surfaces: Vec::new(),
         names: Vec::new(),
-        kinds: Kinds { textures: false, cpp: false },
+        kinds: Kinds {
+            textures: false,
+            cpp: false,
+        },
     };
-    b.out += &format!("eyep {} -9 {}\nlookp 0 0 0\nfov 45\n", b.rng.num(-3.0, 3.0), b.rng.num(1.0, 5.0));
+    b.out += &format!(
+        "eyep {} -9 {}\nlookp 0 0 0\nfov 45\n",
+        b.rng.num(-3.0, 3.0),
+        b.rng.num(1.0, 5.0)
+    );
     let light = b.vec3(10.0);
     b.out += &format!("light {} point {light}\n", b.rng.num(0.5, 1.0));
     for i in 0..1 + b.rng.below(3) {
@@ -532,5 +611,9 @@ pub fn spheres(rng: &mut Rng) -> Generated {
     }
     let mut features = b.features;
     features.sort_unstable();
-    Generated { text: b.out, features, mistake: None }
+    Generated {
+        text: b.out,
+        features,
+        mistake: None,
+    }
 }

@@ -58,7 +58,7 @@ fn seeds(target: &Target) -> Vec<(PathBuf, Vec<u8>)> {
 
 /// What the watchdog knows of the input running now.
 struct Running {
-    target: &'static str,
+    target: Mutex<&'static str>,
     input: Mutex<Vec<u8>>,
     /// Milliseconds since `epoch` at which the input began; 0 between inputs.
     since: AtomicU64,
@@ -76,6 +76,26 @@ fn save_finding(target: &str, kind: &str, input: &[u8]) -> PathBuf {
     path
 }
 
+/// The one record of the input running, shared with the watchdog and
+/// the memory guard's hook.
+static RUNNING: std::sync::OnceLock<Arc<Running>> = std::sync::OnceLock::new();
+
+impl Running {
+    fn target(&self) -> &'static str {
+        self.target.try_lock().map(|t| *t).unwrap_or("unknown")
+    }
+}
+
+/// Saves the input running when the memory limit is passed.
+fn save_current() {
+    if let Some(running) = RUNNING.get() {
+        if let Ok(input) = running.input.try_lock() {
+            let path = save_finding(running.target(), "memory", &input);
+            eprintln!("rayshade-fuzz: {}", path.display());
+        }
+    }
+}
+
 fn start_watchdog(running: Arc<Running>) {
     let limit = hang_limit();
     std::thread::spawn(move || loop {
@@ -87,10 +107,10 @@ fn start_watchdog(running: Arc<Running>) {
         let now = running.epoch.elapsed().as_millis() as u64;
         if now.saturating_sub(since) > limit.as_millis() as u64 {
             let input = running.input.lock().map(|i| i.clone()).unwrap_or_default();
-            let path = save_finding(running.target, "hang", &input);
+            let path = save_finding(running.target(), "hang", &input);
             eprintln!(
                 "rayshade-fuzz: {}: an input ran over {} ms: {}",
-                running.target,
+                running.target(),
                 limit.as_millis(),
                 path.display()
             );
@@ -121,15 +141,23 @@ fn run_one(target: &Target, running: &Running, input: &[u8]) -> bool {
     true
 }
 
+/// The shared record, now for `target`.
 fn running(target: &'static Target) -> Arc<Running> {
-    let running = Arc::new(Running {
-        target: target.name,
-        input: Mutex::new(Vec::new()),
-        since: AtomicU64::new(0),
-        epoch: Instant::now(),
+    let running = RUNNING.get_or_init(|| {
+        let running = Arc::new(Running {
+            target: Mutex::new(target.name),
+            input: Mutex::new(Vec::new()),
+            since: AtomicU64::new(0),
+            epoch: Instant::now(),
+        });
+        start_watchdog(running.clone());
+        rayshade_fuzz::guard::on_limit(save_current);
+        running
     });
-    start_watchdog(running.clone());
-    running
+    if let Ok(mut t) = running.target.lock() {
+        *t = target.name;
+    }
+    running.clone()
 }
 
 fn replay(targets: &[&'static Target]) -> bool {
