@@ -16,7 +16,7 @@ command -v cargo-afl >/dev/null || cargo install cargo-afl --locked --version 0.
 # Builds AFL++ and its runtime for this rustc once (an error when built).
 cargo afl config --build >/dev/null 2>&1 || true
 # Its own target folder: other RUSTFLAGS would rebuild target/release.
-cargo afl build --release -p rayshade-fuzz --features afl --target-dir target/afl
+cargo afl build --release -p rayshade-fuzz --no-default-features --features afl --target-dir target/afl
 cargo build --release -p rayshade-fuzz --bin rayshade-fuzz
 
 export AFL_SKIP_CPUFREQ=1 AFL_I_DONT_CARE_ABOUT_MISSING_CRASHES=1 AFL_NO_UI=1

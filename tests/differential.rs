@@ -76,6 +76,13 @@ fn original(dir: &Path, args: &[&str]) -> Option<i32> {
     }
 }
 
+/// Empties the folder of the scenes a test keeps, before it runs.
+fn clear_kept(tests: &[&str]) {
+    for t in tests {
+        let _ = std::fs::remove_dir_all(root().join("tests/tmp/differential").join(t));
+    }
+}
+
 /// Keeps a scene that disagreed, for the report and for reproducing it.
 fn keep(test: &str, i: usize, g: &Generated) -> PathBuf {
     let dir = root().join("tests/tmp/differential").join(test);
@@ -102,6 +109,7 @@ const KNOWN_ACCEPTANCE: &[&str] = &["unterminated if", "error directive", "missi
 #[test]
 fn acceptance_matches_the_original() {
     let dir = fresh_dir("differential-acceptance");
+    clear_kept(&["acceptance"]);
     let mut rng = Rng::new(seed(1));
     let kinds = Kinds {
         textures: true,
@@ -204,6 +212,7 @@ fn compare_render(dir: &Path, scene: &str) -> Option<usize> {
 #[test]
 fn pixels_match_the_original() {
     let dir = fresh_dir("differential-pixels");
+    clear_kept(&["pixels"]);
     let mut rng = Rng::new(seed(2));
     let kinds = Kinds {
         textures: true,
@@ -282,6 +291,7 @@ fn strip_places(v: &mut Value) {
 #[test]
 fn round_trips_keep_the_model_and_the_render() {
     let dir = fresh_dir("differential-round-trips");
+    clear_kept(&["round-trip-ray", "round-trip-glb"]);
     let mut rng = Rng::new(seed(3));
     let mut unexplained = Vec::new();
     let n = cases(100);

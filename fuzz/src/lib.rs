@@ -289,9 +289,11 @@ pub fn config(data: &[u8]) {
 /// `rayshade lint --unsafe-fixes`: the rules on a parsed scene, then the
 /// fixes applied and the result read again, to at most the CLI's passes.
 pub fn lint(data: &[u8]) {
-    let mut settings = LintSettings::default();
-    // The first byte's low bit turns on the deep checks (tessellation).
-    settings.deep = data.first().is_some_and(|b| b & 1 == 1);
+    let settings = LintSettings {
+        // The first byte's low bit turns on the deep checks (tessellation).
+        deep: data.first().is_some_and(|b| b & 1 == 1),
+        ..LintSettings::default()
+    };
     let mut text = String::from_utf8_lossy(data).into_owned();
     for _ in 0..=fix::MAX_PASSES {
         let Some(loaded) = load(text.as_bytes(), true) else {

@@ -10,7 +10,7 @@ impl Rng {
     pub fn new(seed: u64) -> Rng {
         Rng(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1)
     }
-    pub fn next(&mut self) -> u64 {
+    pub fn next_u64(&mut self) -> u64 {
         self.0 ^= self.0 >> 12;
         self.0 ^= self.0 << 25;
         self.0 ^= self.0 >> 27;
@@ -21,7 +21,7 @@ impl Rng {
         if n == 0 {
             0
         } else {
-            (self.next() % n as u64) as usize
+            (self.next_u64() % n as u64) as usize
         }
     }
 }
@@ -41,7 +41,7 @@ pub fn parse_dictionary(text: &str) -> Vec<Vec<u8>> {
         if close <= open {
             continue;
         }
-        let body = line[open + 1..close].as_bytes();
+        let body = &line.as_bytes()[open + 1..close];
         let mut token = Vec::new();
         let mut i = 0;
         while i < body.len() {

@@ -28,14 +28,34 @@ static ALLOC: rayshade_fuzz::guard::Counting = rayshade_fuzz::guard::Counting;
 /// findings of the first campaign were under 1 KB).
 const MAX_INPUT: usize = 64 << 10;
 
-/// Per-input time limit: `RAYSHADE_FUZZ_HANG_MS` or 2 s, the issue's
-/// "hang" (the machine is shared: raise it rather than ignore a finding).
+/// Per-input time limit, in CPU time of the whole process (every thread):
+/// `RAYSHADE_FUZZ_HANG_MS` or 2 s, the "hang". CPU time, not wall
+/// time, because the machines are shared: a starved input would pass 2 s
+/// of wall time without doing more work. [`WALL_LIMIT`] catches an input
+/// that blocks.
 fn hang_limit() -> Duration {
     let ms = std::env::var("RAYSHADE_FUZZ_HANG_MS")
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(2_000);
     Duration::from_millis(ms)
+}
+
+/// An input still running after this much wall time is a hang too.
+const WALL_LIMIT: Duration = Duration::from_secs(30);
+
+/// The CPU time this process has used (user and system, all threads),
+/// from `/proc/self/stat`; `None` where there is no such file.
+fn process_cpu() -> Option<Duration> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // The fields after the command name, which is in parentheses.
+    let rest = &stat[stat.rfind(')')? + 2..];
+    let mut fields = rest.split(' ');
+    // utime and stime are fields 14 and 15 of the line, 12 and 13 here.
+    let utime: u64 = fields.nth(11)?.parse().ok()?;
+    let stime: u64 = fields.next()?.parse().ok()?;
+    // Clock ticks: 100 a second on Linux (USER_HZ).
+    Some(Duration::from_millis((utime + stime) * 10))
 }
 
 fn fuzz_dir() -> PathBuf {
@@ -62,6 +82,8 @@ struct Running {
     input: Mutex<Vec<u8>>,
     /// Milliseconds since `epoch` at which the input began; 0 between inputs.
     since: AtomicU64,
+    /// The process's CPU time, in milliseconds, when the input began.
+    cpu_at_start: AtomicU64,
     epoch: Instant,
 }
 
@@ -104,14 +126,28 @@ fn start_watchdog(running: Arc<Running>) {
         if since == 0 {
             continue;
         }
-        let now = running.epoch.elapsed().as_millis() as u64;
-        if now.saturating_sub(since) > limit.as_millis() as u64 {
+        let wall = Duration::from_millis(
+            (running.epoch.elapsed().as_millis() as u64).saturating_sub(since),
+        );
+        let cpu = process_cpu().map(|now| {
+            now.saturating_sub(Duration::from_millis(
+                running.cpu_at_start.load(Ordering::Relaxed),
+            ))
+        });
+        let over = match cpu {
+            Some(cpu) => cpu > limit || wall > WALL_LIMIT,
+            None => wall > limit,
+        };
+        // The input may have ended since `since` was read.
+        if over && running.since.load(Ordering::Relaxed) == since {
             let input = running.input.lock().map(|i| i.clone()).unwrap_or_default();
             let path = save_finding(running.target(), "hang", &input);
             eprintln!(
-                "rayshade-fuzz: {}: an input ran over {} ms: {}",
+                "rayshade-fuzz: {}: an input ran over {} ms of CPU time ({:?}, {} ms wall): {}",
                 running.target(),
                 limit.as_millis(),
+                cpu,
+                wall.as_millis(),
                 path.display()
             );
             std::process::exit(1);
@@ -125,6 +161,8 @@ fn run_one(target: &Target, running: &Running, input: &[u8]) -> bool {
         current.clear();
         current.extend_from_slice(input);
     }
+    let cpu = process_cpu().unwrap_or_default().as_millis() as u64;
+    running.cpu_at_start.store(cpu, Ordering::Relaxed);
     let start = running.epoch.elapsed().as_millis() as u64;
     running.since.store(start.max(1), Ordering::Relaxed);
     let outcome = std::panic::catch_unwind(|| (target.run)(input));
@@ -148,6 +186,7 @@ fn running(target: &'static Target) -> Arc<Running> {
             target: Mutex::new(target.name),
             input: Mutex::new(Vec::new()),
             since: AtomicU64::new(0),
+            cpu_at_start: AtomicU64::new(0),
             epoch: Instant::now(),
         });
         start_watchdog(running.clone());
