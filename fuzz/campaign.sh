@@ -20,8 +20,12 @@ cargo afl build --release -p rayshade-fuzz --no-default-features --features afl 
 cargo build --release -p rayshade-fuzz --bin rayshade-fuzz
 
 export AFL_SKIP_CPUFREQ=1 AFL_I_DONT_CARE_ABOUT_MISSING_CRASHES=1 AFL_NO_UI=1
-export AFL_NO_AFFINITY=1 AFL_SKIP_BIN_CHECK=0
-mkdir -p fuzz/out
+export AFL_NO_AFFINITY=1
+# The coverage map the instrumented binary needs (about 208 K edges).
+# (it exits 255 after printing it).
+AFL_MAP_SIZE=$(AFL_DUMP_MAP_SIZE=1 target/afl/release/rayshade-fuzz-afl ray </dev/null || true)
+export AFL_MAP_SIZE
+mkdir -p fuzz/out/afl
 ./target/release/rayshade-fuzz list | while read -r name corpus dict; do
     if [ "$#" -gt 0 ] && [[ " $* " != *" $name "* ]]; then
         continue
