@@ -287,11 +287,14 @@ fn main() {
                 .and_then(|s| s.parse().ok())
                 .unwrap_or_else(|| usage());
             let seed = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(1);
-            let mut ok = true;
-            for target in targets_named(args.get(1)) {
-                ok &= campaign(target, seconds, seed);
-            }
-            ok
+            let targets = targets_named(args.get(1));
+            let passed = targets
+                .iter()
+                .filter(|t| campaign(t, seconds, seed))
+                .count();
+            // The plain closing line CI reads, one "test" per target.
+            println!("fuzz: {passed} passed, {} failed", targets.len() - passed);
+            passed == targets.len()
         }
         Some("one") if args.len() > 2 => {
             let target = targets_named(args.get(1))[0];
