@@ -4,8 +4,7 @@ use glam::{DMat3, DQuat, DVec3};
 
 use super::heightfield::{self, HeightField};
 use super::mesh::Aabb;
-use super::tessellate::canonical_frame;
-use crate::scene::transform::{normalize_like_reference, Affine, Xform};
+use crate::scene::transform::{Affine, Xform};
 use crate::scene::{NodeId, NodeKind, Scene};
 
 /// A primitive's bounds in its own coordinates; `None` for the unbounded
