@@ -987,6 +987,10 @@ fn gltf_documents_the_crates_trusted() {
             "byteStride of 4, less than the 12 bytes",
         ),
         ("sparse_bad.gltf", "elements need 12 bytes of bufferView 1"),
+        // Found by the fuzzer (`gltf` target): a `%` followed by a
+        // character of several bytes in a buffer URI cut it in two in the
+        // percent decoding, a panic.
+        ("uri_percent_cut.gltf", "cannot read buffer 0's file"),
     ];
     let dir = fresh_dir("hardening_gltf");
     for (name, expected) in cases {

@@ -514,9 +514,14 @@ fn percent_decode(s: &str) -> String {
     let mut out = Vec::with_capacity(b.len());
     let mut i = 0;
     while i < b.len() {
+        // Two hex digits after `%`, looked at as bytes: the text after a
+        // `%` may be any UTF-8 (a fuzzed URI cut a character in two), and
+        // `from_str_radix` would take a sign.
         if b[i] == b'%' && i + 2 < b.len() {
-            if let Ok(v) = u8::from_str_radix(&s[i + 1..i + 3], 16) {
-                out.push(v);
+            let (hi, lo) = (b[i + 1], b[i + 2]);
+            if hi.is_ascii_hexdigit() && lo.is_ascii_hexdigit() {
+                let digit = |c: u8| (c as char).to_digit(16).unwrap_or(0) as u8;
+                out.push(digit(hi) * 16 + digit(lo));
                 i += 3;
                 continue;
             }
