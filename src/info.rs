@@ -278,6 +278,8 @@ pub fn scene_info(scene: &Scene, file: &str, format: &str, tolerance: (&str, f64
     // Primitives in one instance of each object, without nested instances.
     let mut own_primitives = vec![0u64; scene.objects.len()];
     let mut nested: Vec<Vec<u32>> = vec![Vec::new(); scene.objects.len()];
+    // `object NAME` nodes naming each definition, reachable or not.
+    let mut references = vec![0u64; scene.objects.len()];
     for (i, node) in scene.nodes.iter().enumerate() {
         let r = reach_of(i);
         for t in node.textures.iter() {
@@ -292,6 +294,7 @@ pub fn scene_info(scene: &Scene, file: &str, format: &str, tolerance: (&str, f64
             }
             NodeKind::Instance { object } => {
                 instances.add(r);
+                references[object.0 as usize] += 1;
                 if let Some(Some(o)) = owner[i] {
                     nested[o as usize].push(object.0);
                 }
@@ -312,12 +315,6 @@ pub fn scene_info(scene: &Scene, file: &str, format: &str, tolerance: (&str, f64
             .map(|&t| per_instance[t as usize])
             .fold(0u64, u64::saturating_add);
         per_instance[o] = own_primitives[o].saturating_add(inner);
-    }
-    let mut references = vec![0u64; scene.objects.len()];
-    for node in &scene.nodes {
-        if let NodeKind::Instance { object } = node.kind {
-            references[object.0 as usize] += 1;
-        }
     }
     let map = &scene.source.map;
     let objects = scene
