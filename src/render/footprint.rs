@@ -62,27 +62,20 @@ pub fn estimate(scene: &Scene) -> Footprint {
         nodes: (scene.nodes.len() as u64 + 1) * size_of::<RNode>() as u64,
         ..Footprint::default()
     };
+    // The most members of a list, grid or the World: its BVH build is the peak.
+    let mut largest = scene.world.len();
     for node in &scene.nodes {
         f.primitives += (node.textures.len() * size_of::<Tex>()) as u64;
         f.primitives += primitive_bytes(&node.kind);
         if let NodeKind::Aggregate(a) = &node.kind {
             if !a.kind.is_csg() {
                 aggregate_bytes(scene, &a.children, &mut f);
+                largest = largest.max(a.children.len());
             }
         }
     }
     aggregate_bytes(scene, &scene.world, &mut f);
     f.total = f.nodes + f.primitives + f.aggregates + f.bvh;
-    let largest = scene
-        .nodes
-        .iter()
-        .filter_map(|n| match &n.kind {
-            NodeKind::Aggregate(a) if !a.kind.is_csg() => Some(a.children.len()),
-            _ => None,
-        })
-        .chain(std::iter::once(scene.world.len()))
-        .max()
-        .unwrap_or(0);
     let building = if largest > BVH_MIN {
         largest * (ITEM_BYTES + size_of::<Bounds>() + 8)
             + (2 * largest / LEAF + 1) * size_of::<BvhNode>()
