@@ -292,11 +292,13 @@ fn table(out: &mut String, heading: &str, titles: &[&str], rows: &[Vec<String>])
     out.push('\n');
 }
 
+/// A row of a count: its name, defined and instanced.
+fn count_row(name: &str, c: &Count) -> Vec<String> {
+    vec![name.to_string(), grouped(c.defined), grouped(c.instanced)]
+}
+
 fn count_rows<'a>(counts: impl IntoIterator<Item = (&'a String, &'a Count)>) -> Vec<Vec<String>> {
-    counts
-        .into_iter()
-        .map(|(k, c)| vec![k.clone(), grouped(c.defined), grouped(c.instanced)])
-        .collect()
+    counts.into_iter().map(|(k, c)| count_row(k, c)).collect()
 }
 
 /// The human report: one table per part, as `gltf-transform inspect`.
@@ -305,31 +307,11 @@ fn tables(info: &SceneInfo) -> String {
     let _ = writeln!(out, "{} ({})\n", info.file, info.format);
     let t = &info.totals;
     let overview = vec![
-        vec![
-            "primitives".into(),
-            grouped(t.primitives.defined),
-            grouped(t.primitives.instanced),
-        ],
-        vec![
-            "aggregates".into(),
-            grouped(t.aggregates.defined),
-            grouped(t.aggregates.instanced),
-        ],
-        vec![
-            "csg".into(),
-            grouped(info.csg.defined),
-            grouped(info.csg.instanced),
-        ],
-        vec![
-            "instances".into(),
-            grouped(t.instances.defined),
-            grouped(t.instances.instanced),
-        ],
-        vec![
-            "textures".into(),
-            grouped(t.textures.defined),
-            grouped(t.textures.instanced),
-        ],
+        count_row("primitives", &t.primitives),
+        count_row("aggregates", &t.aggregates),
+        count_row("csg", &info.csg),
+        count_row("instances", &t.instances),
+        count_row("textures", &t.textures),
         vec![
             "named objects".into(),
             grouped(info.objects.len() as u64),
