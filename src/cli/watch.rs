@@ -62,14 +62,7 @@ pub fn watch(
             ))
         };
         match wait_for_change(&files, ready) {
-            Ok(changed) => eprint_safe(&format!(
-                "[watch] changed: {}\n",
-                changed
-                    .iter()
-                    .map(|p| p.display().to_string())
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            )),
+            Ok(changed) => eprint_safe(&format!("[watch] changed: {}\n", names(&changed))),
             Err(e) => {
                 eprint_safe(&format!("error: cannot watch the scene's files: {e}\n"));
                 return EXIT_FAILURE;
@@ -78,6 +71,7 @@ pub fn watch(
     }
 }
 
+/// The paths, comma-separated, for a status line.
 fn names(paths: &[PathBuf]) -> String {
     paths
         .iter()
