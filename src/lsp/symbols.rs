@@ -197,14 +197,7 @@ impl Index {
     /// What is at byte `offset` of the file at `path`.
     pub fn at(&self, map: &SourceMap, path: &Path, offset: u32) -> Option<Target> {
         let ids = file_ids(map, path);
-        let inside = |s: &FileSpan| ids.contains(&s.file) && s.start <= offset && offset <= s.end;
-        let written = self
-            .definitions
-            .iter()
-            .map(|d| &d.written)
-            .chain(&self.uses)
-            .find(|w| inside(&w.span));
-        if let Some(w) = written {
+        if let Some(w) = self.written_in(&ids, offset) {
             return Some(Target::Name {
                 kind: w.kind,
                 name: w.name,
@@ -212,19 +205,22 @@ impl Index {
         }
         self.includes
             .iter()
-            .find(|i| inside(&i.directive))
+            .find(|i| covers(&ids, &i.directive, offset))
             .map(|i| Target::Include(i.target.clone()))
     }
 
     /// The written name at the cursor, if any (definition or use).
     pub fn written_at(&self, map: &SourceMap, path: &Path, offset: u32) -> Option<Written> {
-        let ids = file_ids(map, path);
-        let inside = |s: &FileSpan| ids.contains(&s.file) && s.start <= offset && offset <= s.end;
+        self.written_in(&file_ids(map, path), offset)
+    }
+
+    /// The written name at byte `offset` of the file with `ids`.
+    fn written_in(&self, ids: &[FileId], offset: u32) -> Option<Written> {
         self.definitions
             .iter()
             .map(|d| d.written)
             .chain(self.uses.iter().copied())
-            .find(|w| inside(&w.span))
+            .find(|w| covers(ids, &w.span, offset))
     }
 
     /// Where the target is defined.
@@ -309,6 +305,12 @@ pub fn file_ids(map: &SourceMap, path: &Path) -> Vec<FileId> {
         .filter(|(_, f)| normal_path(&f.path) == path)
         .map(|(i, _)| FileId(i as u32))
         .collect()
+}
+
+/// Whether `span` is in the file with `ids` and holds byte `offset`
+/// (either end included: a cursor just after a name is on it).
+fn covers(ids: &[FileId], span: &FileSpan, offset: u32) -> bool {
+    ids.contains(&span.file) && span.start <= offset && offset <= span.end
 }
 
 /// The unit offset of byte `offset` of a file, where the file's text is
@@ -582,7 +584,6 @@ impl Collector<'_> {
 
 impl Sink for Collector<'_> {
     fn item(&mut self, item: Item) {
-        let keyword = |k: &str| k.to_string();
         match &item.kind {
             ItemKind::Instance(instance) => self.instance(instance, item.span),
             ItemKind::SurfaceDef { name, surface } => {
@@ -610,7 +611,8 @@ impl Sink for Collector<'_> {
                     .split_whitespace()
                     .next()
                     .unwrap_or("");
-                if let Some(e) = self.plain_entry(keyword(name), SymbolKind::PROPERTY, item.span) {
+                if let Some(e) = self.plain_entry(name.to_string(), SymbolKind::PROPERTY, item.span)
+                {
                     self.camera.push(e);
                 }
             }
