@@ -184,12 +184,7 @@ pub fn position_in(text: &str, line_starts: &[u32], offset: u32) -> Position {
 
 /// The LSP range of a byte range of a source file.
 pub fn file_range(file: &SourceFile, start: u32, end: u32) -> Range {
-    let text = file.text.as_str();
-    let starts = file.line_starts();
-    Range::new(
-        position_in(text, starts, start),
-        position_in(text, starts, end.max(start)),
-    )
+    text_range(file.text.as_str(), file.line_starts(), start, end)
 }
 
 /// The byte offsets of the line starts of a text.
