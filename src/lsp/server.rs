@@ -473,6 +473,13 @@ impl Server<'_> {
         std::fs::read_to_string(path).ok().map(Arc::new)
     }
 
+    /// [`Self::text_of`] for a request: a file that cannot be read is a
+    /// bad request.
+    fn request_text(&self, path: &Path) -> Result<Arc<String>, Reply> {
+        self.text_of(path)
+            .ok_or_else(|| Reply::Bad(format!("cannot read `{}`", path.display())))
+    }
+
     fn request(&mut self, req: Request) -> Result<(), Failure> {
         let id = req.id.clone();
         let result = match req.method.as_str() {
@@ -497,11 +504,8 @@ impl Server<'_> {
 
     /// The document, its path, text and the byte offset of a position.
     fn locate(&mut self, p: &lsp::TextDocumentPositionParams) -> Result<Place, Reply> {
-        let path = path_of(&p.text_document.uri)
-            .ok_or_else(|| Reply::Bad("not a file: URI".to_string()))?;
-        let text = self
-            .text_of(&path)
-            .ok_or_else(|| Reply::Bad(format!("cannot read `{}`", path.display())))?;
+        let path = request_path(&p.text_document.uri)?;
+        let text = self.request_text(&path)?;
         let offset = documents::offset_at(&text, p.position) as u32;
         let analysis = self.analysis_for(&path);
         Ok(Place {
@@ -569,8 +573,7 @@ impl Server<'_> {
 
     fn symbols(&mut self, params: Value) -> Result<Value, Reply> {
         let p: lsp::DocumentSymbolParams = parse(params)?;
-        let path =
-            path_of(&p.text_document.uri).ok_or_else(|| Reply::Bad("not a file: URI".into()))?;
+        let path = request_path(&p.text_document.uri)?;
         let Some(a) = self.analysis_for(&path) else {
             return Ok(Value::Null);
         };
@@ -597,11 +600,8 @@ impl Server<'_> {
 
     fn formatting(&mut self, params: Value) -> Result<Value, Reply> {
         let p: lsp::DocumentFormattingParams = parse(params)?;
-        let path =
-            path_of(&p.text_document.uri).ok_or_else(|| Reply::Bad("not a file: URI".into()))?;
-        let text = self
-            .text_of(&path)
-            .ok_or_else(|| Reply::Bad(format!("cannot read `{}`", path.display())))?;
+        let path = request_path(&p.text_document.uri)?;
+        let text = self.request_text(&path)?;
         match actions::format(&path, &text, &self.docs.snapshot()) {
             Ok(edits) => Ok(json(edits)),
             Err(NotFormatted::DoesNotParse(errors)) => Err(Reply::Error(
@@ -618,8 +618,7 @@ impl Server<'_> {
 
     fn code_action(&mut self, params: Value) -> Result<Value, Reply> {
         let p: lsp::CodeActionParams = parse(params)?;
-        let path =
-            path_of(&p.text_document.uri).ok_or_else(|| Reply::Bad("not a file: URI".into()))?;
+        let path = request_path(&p.text_document.uri)?;
         let Some(a) = self.analysis_for(&path) else {
             return Ok(Value::Null);
         };
@@ -639,6 +638,12 @@ struct Place {
 enum Reply {
     Error(i32, String),
     Bad(String),
+}
+
+/// The path of a request's document; a URI that is not `file:` is a bad
+/// request.
+fn request_path(uri: &lsp::Url) -> Result<PathBuf, Reply> {
+    path_of(uri).ok_or_else(|| Reply::Bad("not a file: URI".to_string()))
 }
 
 fn parse<T: serde::de::DeserializeOwned>(params: Value) -> Result<T, Reply> {
