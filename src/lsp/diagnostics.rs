@@ -43,6 +43,9 @@ pub struct Analysis {
     pub config_problems: Option<(PathBuf, SourceMap, Diagnostics)>,
     /// The version of each open document the analysis read.
     pub versions: BTreeMap<PathBuf, i32>,
+    /// The normalised paths of the unit's files (main file first): asked
+    /// for on every request and change, normalised once.
+    files: Vec<PathBuf>,
     /// Names and places, built on the first request that needs them.
     index: OnceLock<Index>,
 }
@@ -54,19 +57,25 @@ impl Analysis {
     }
 
     /// The normalised paths of the unit's files (main file first).
-    pub fn files(&self) -> Vec<PathBuf> {
-        let mut out: Vec<PathBuf> = Vec::new();
-        for f in &self.unit.map.files {
-            let p = normal_path(&f.path);
-            if !out.contains(&p) {
-                out.push(p);
-            }
-        }
-        if out.is_empty() {
-            out.push(self.root.clone());
-        }
-        out
+    pub fn files(&self) -> &[PathBuf] {
+        &self.files
     }
+}
+
+/// The normalised paths of a unit's files, each once, main file first
+/// (`root` when the map has none).
+fn unit_files(map: &SourceMap, root: &Path) -> Vec<PathBuf> {
+    let mut out: Vec<PathBuf> = Vec::new();
+    for f in &map.files {
+        let p = normal_path(&f.path);
+        if !out.contains(&p) {
+            out.push(p);
+        }
+    }
+    if out.is_empty() {
+        out.push(root.to_path_buf());
+    }
+    out
 }
 
 /// The LSP diagnostics of one unit, by file: every file of the unit has
@@ -99,15 +108,16 @@ pub fn analyze(
         }
     };
     let options = LoadOptions::default();
-    let (unit, scene, diagnostics) = match load_scene_with(root, loader, &options) {
+    let (unit, files, scene, diagnostics) = match load_scene_with(root, loader, &options) {
         Ok(loaded) => {
+            let files = unit_files(&loaded.unit.map, root);
             let front_end = loaded
                 .diagnostics
                 .iter()
                 .filter_map(|d| settings.apply_front_end(d.clone()));
-            early(lists(&loaded.unit.map, front_end, root, None));
+            early(lists(&loaded.unit.map, front_end, root, &files));
             let (result, scene) = lint_loaded_keeping_scene(loaded, &settings);
-            (result.unit, Some(scene), result.diagnostics)
+            (result.unit, files, Some(scene), result.diagnostics)
         }
         Err(e) => {
             let mut diags = Diagnostics::new();
@@ -119,7 +129,9 @@ pub fn analyze(
                 .with_help("check that the file exists and can be read"),
             );
             let name = root.display().to_string();
-            (Arc::new(SourceUnit::from_text(&name, "")), None, diags)
+            let unit = Arc::new(SourceUnit::from_text(&name, ""));
+            let files = unit_files(&unit.map, root);
+            (unit, files, None, diags)
         }
     };
     Analysis {
@@ -130,22 +142,22 @@ pub fn analyze(
         settings,
         config_problems,
         versions,
+        files,
         index: OnceLock::new(),
     }
 }
 
 /// The LSP diagnostics of a unit's findings, by file; `files` are the
-/// unit's files when known (else they are read from the map).
+/// unit's files.
 fn lists(
     map: &SourceMap,
     diagnostics: impl Iterator<Item = Diagnostic>,
     root: &Path,
-    files: Option<Vec<PathBuf>>,
+    files: &[PathBuf],
 ) -> ByFile {
     let mut out = ByFile::new();
-    let files = files.unwrap_or_else(|| map.files.iter().map(|f| normal_path(&f.path)).collect());
     for f in files {
-        out.entry(f).or_default();
+        out.entry(f.clone()).or_default();
     }
     out.entry(root.to_path_buf()).or_default();
     for d in diagnostics {
@@ -160,7 +172,7 @@ pub fn by_file(analysis: &Analysis) -> ByFile {
     let map = &analysis.unit.map;
     let dropped = dropped_diagnostic(&analysis.diagnostics);
     let all = analysis.diagnostics.iter().chain(dropped.as_ref()).cloned();
-    let mut out = lists(map, all, &analysis.root, Some(analysis.files()));
+    let mut out = lists(map, all, &analysis.root, analysis.files());
     if let Some((path, map, diags)) = &analysis.config_problems {
         let list = out.entry(path.clone()).or_default();
         for d in diags.iter() {
