@@ -2,12 +2,14 @@
 //! one's arguments made from docs/language.md's grammar, and the surface
 //! and object names defined before the cursor.
 
+use std::sync::OnceLock;
+
 use lsp_types::{CompletionItem, CompletionItemKind, InsertTextFormat};
 
 use crate::syntax::token::Keyword;
 
 use super::diagnostics::Analysis;
-use super::hover::LANGUAGE_MD;
+use super::hover::grammar;
 use super::symbols::{file_ids, unit_offset, NameKind};
 
 /// Keywords after which a surface name may come.
@@ -81,13 +83,13 @@ pub fn complete(
     } else {
         "1"
     };
-    for k in Keyword::ALL {
+    for (k, (detail, snippet)) in Keyword::ALL.iter().zip(keyword_arguments()) {
         let word = k.as_str();
-        let snippet = snippets.then(|| snippet(word)).flatten();
+        let snippet = snippet.clone().filter(|_| snippets);
         items.push(CompletionItem {
             label: word.to_string(),
             kind: Some(CompletionItemKind::KEYWORD),
-            detail: argument_line(word),
+            detail: detail.clone(),
             sort_text: Some(format!("{rank}{word}")),
             insert_text_format: snippet.as_ref().map(|_| InsertTextFormat::SNIPPET),
             insert_text: snippet,
@@ -97,13 +99,23 @@ pub fn complete(
     items
 }
 
+/// The argument line and the snippet of each keyword of
+/// [`Keyword::ALL`], in its order: read from the grammar once, not on
+/// every completion.
+fn keyword_arguments() -> &'static [(Option<String>, Option<String>)] {
+    static ARGUMENTS: OnceLock<Vec<(Option<String>, Option<String>)>> = OnceLock::new();
+    ARGUMENTS.get_or_init(|| {
+        Keyword::ALL
+            .iter()
+            .map(|k| (argument_line(k.as_str()), snippet(k.as_str())))
+            .collect()
+    })
+}
+
 /// The words after `"word"` in its first production of "Grammar at a
 /// glance", up to the end of its alternative.
 fn argument_words(word: &str) -> Option<Vec<&'static str>> {
-    let start = LANGUAGE_MD.find("## Grammar at a glance")?;
-    let block = &LANGUAGE_MD[start..];
-    let block = &block[block.find("```\n")? + 4..];
-    let block = &block[..block.find("```")?];
+    let block = grammar()?;
     let quoted = format!("\"{word}\"");
     let at = block.find(&quoted)?;
     let mut out = Vec::new();

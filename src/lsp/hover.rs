@@ -7,6 +7,8 @@
 //! keyword's productions from "Grammar at a glance" and, from each linked
 //! section, the table rows about it (or the section's first paragraph).
 
+use std::sync::OnceLock;
+
 use lsp_types::{Hover, HoverContents, MarkupContent, MarkupKind};
 
 use crate::lint::analysis::Analysis as SceneAnalysis;
@@ -34,14 +36,9 @@ pub fn markdown(text: String) -> Hover {
     }
 }
 
-/// The keyword spelled `word`, if it is one.
-pub fn keyword(word: &str) -> Option<Keyword> {
-    Keyword::ALL.into_iter().find(|k| k.as_str() == word)
-}
-
 /// The hover text of a keyword, from docs/language.md.
 pub fn keyword_doc(word: &str) -> Option<String> {
-    keyword(word)?;
+    Keyword::from_word(word.as_bytes())?;
     let mut out = format!("**`{word}`** (keyword)\n");
     let productions = grammar_productions(word);
     if !productions.is_empty() {
@@ -85,17 +82,23 @@ fn index_entries(word: &str) -> Vec<(&'static str, &'static str)> {
     out
 }
 
+/// The code block of docs/language.md's "Grammar at a glance", found
+/// once.
+pub fn grammar() -> Option<&'static str> {
+    static GRAMMAR: OnceLock<Option<&'static str>> = OnceLock::new();
+    *GRAMMAR.get_or_init(|| {
+        let start = LANGUAGE_MD.find("## Grammar at a glance")?;
+        let block = &LANGUAGE_MD[start..];
+        let block = &block[block.find("```\n")? + 4..];
+        Some(&block[..block.find("```")?])
+    })
+}
+
 /// The productions of "Grammar at a glance" that mention `"word"`.
 fn grammar_productions(word: &str) -> Vec<String> {
-    let Some(start) = LANGUAGE_MD.find("## Grammar at a glance") else {
+    let Some(block) = grammar() else {
         return Vec::new();
     };
-    let block = &LANGUAGE_MD[start..];
-    let Some(open) = block.find("```\n") else {
-        return Vec::new();
-    };
-    let block = &block[open + 4..];
-    let block = &block[..block.find("```").unwrap_or(block.len())];
     let quoted = format!("\"{word}\"");
     let mut out = Vec::new();
     let mut current = String::new();
