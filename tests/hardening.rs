@@ -52,6 +52,15 @@ fn messages(run: &Run) -> Vec<String> {
         .collect()
 }
 
+/// The messages of the diagnostics of code `code`, in order.
+fn messages_with_code(run: &Run, code: &str) -> Vec<String> {
+    diagnostics(run)
+        .iter()
+        .filter(|d| d["code"] == code)
+        .map(|d| d["message"].as_str().unwrap_or_default().to_string())
+        .collect()
+}
+
 fn assert_no_panic(run: &Run) {
     assert!(
         run.status != 101 && !run.stderr.contains("panicked"),
@@ -433,12 +442,7 @@ fn numbers_run_together_in_a_long_word() {
         &["lint", "--format", "json", "--select", "RS502", "run.ray"],
     );
     assert_no_panic(&run);
-    let rs502: Vec<String> = messages(&run)
-        .into_iter()
-        .zip(codes(&run))
-        .filter(|(_, c)| c == "RS502")
-        .map(|(m, _)| m)
-        .collect();
+    let rs502: Vec<String> = messages_with_code(&run, "RS502");
     assert_eq!(rs502.len(), 21, "{}", run.stdout);
     assert!(
         rs502[20].starts_with(&format!("{} more numbers", signs - 20)),
@@ -461,12 +465,7 @@ fn macro_work_is_bounded_per_file() {
     let run = run_in(&dir, &["check", "--format", "json", "m.ray"]);
     assert_no_panic(&run);
     assert_eq!(run.status, 1);
-    let limits: Vec<String> = messages(&run)
-        .into_iter()
-        .zip(codes(&run))
-        .filter(|(_, c)| c == "RS073")
-        .map(|(m, _)| m)
-        .collect();
+    let limits: Vec<String> = messages_with_code(&run, "RS073");
     assert!(
         limits
             .iter()
@@ -509,12 +508,7 @@ fn macro_calls_count_against_the_file() {
     std::fs::write(dir.join("m.ray"), text).expect("write");
     let run = run_in(&dir, &["check", "--format", "json", "m.ray"]);
     assert_no_panic(&run);
-    let limit: Vec<String> = messages(&run)
-        .into_iter()
-        .zip(codes(&run))
-        .filter(|(_, c)| c == "RS073")
-        .map(|(m, _)| m)
-        .collect();
+    let limit: Vec<String> = messages_with_code(&run, "RS073");
     assert_eq!(limit.len(), 1, "{limit:?}");
     assert!(
         limit[0].contains("token steps (4194304 plus 32 per byte")
@@ -634,12 +628,7 @@ fn expanded_text_grows_with_the_file() {
     std::fs::write(dir.join("e.ray"), &text).expect("write");
     let run = run_in(&dir, &["check", "--format", "json", "e.ray"]);
     assert_no_panic(&run);
-    let limit: Vec<String> = messages(&run)
-        .into_iter()
-        .zip(codes(&run))
-        .filter(|(_, c)| c == "RS073")
-        .map(|(m, _)| m)
-        .collect();
+    let limit: Vec<String> = messages_with_code(&run, "RS073");
     assert_eq!(limit.len(), 1, "{limit:?}");
     let budget = (8 << 20) + 64 * text.len();
     assert!(
