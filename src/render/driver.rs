@@ -171,21 +171,7 @@ fn contrast(rows: &[Vec<Px>], x: usize, y: usize, thr: &Rgb) -> bool {
 /// The reference's driver (§2.6), one frame, in one thread. Returns the
 /// window's pixels, rows top to bottom.
 pub fn render_sequential(f: &FrameSetup, ctx: &mut Ctx, progress: &dyn Fn(usize)) -> Vec<Rgb> {
-    render_driver(f, ctx, None, f.window.h, progress)
-}
-
-/// The reference's driver, stopped as soon as the first `needed` rows are
-/// final (a tile's: row y−1 is final once row y is refined, §2.6), on all
-/// cores where `par` is given. Returns those rows; the stream is left where
-/// the driver stopped, so only the last frame of a run may stop early.
-pub fn render_sequential_until(
-    f: &FrameSetup,
-    ctx: &mut Ctx,
-    par: Option<&RowParallel>,
-    needed: usize,
-    progress: &dyn Fn(usize),
-) -> Vec<Rgb> {
-    render_driver(f, ctx, par, needed, progress)
+    render_sequential_until(f, ctx, None, f.window.h, progress)
 }
 
 /// Tracing in parallel the parts of the driver whose stream positions are
@@ -195,17 +181,6 @@ pub fn render_sequential_until(
 /// pixel's position; the refinement stays sequential.
 pub struct RowParallel<'a> {
     pub make_ctx: &'a (dyn Fn(Drand48, &Ctx) -> Ctx + Sync),
-}
-
-/// The reference's driver with the known-position parts traced on all
-/// cores (exact when nothing draws while tracing).
-pub fn render_sequential_par(
-    f: &FrameSetup,
-    ctx: &mut Ctx,
-    par: &RowParallel,
-    progress: &dyn Fn(usize),
-) -> Vec<Rgb> {
-    render_driver(f, ctx, Some(par), f.window.h, progress)
 }
 
 /// Pixels `0..w` of one row traced in parallel, pixel `x` starting at
@@ -240,9 +215,12 @@ fn par_row(
     out
 }
 
-/// The driver of §2.6; stops once the first `needed` rows are final
-/// (all `h` rows: the whole frame).
-fn render_driver(
+/// The reference's driver, stopped as soon as the first `needed` rows are
+/// final (a tile's: row y−1 is final once row y is refined, §2.6), on all
+/// cores where `par` is given. Returns those rows; the stream is left where
+/// the driver stopped, so only the last frame of a run may stop early
+/// (`needed` the window's height: the whole frame).
+pub fn render_sequential_until(
     f: &FrameSetup,
     ctx: &mut Ctx,
     par: Option<&RowParallel>,
