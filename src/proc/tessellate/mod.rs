@@ -228,11 +228,7 @@ pub fn tessellate(
             (m, false)
         }
         NodeKind::Heightfield(h) => {
-            let path = h.file.resolved.as_ref().ok_or_else(|| {
-                TessError::HeightField(format!("file `{}` not found", h.file.written))
-            })?;
-            let field = crate::proc::heightfield::read(path)
-                .map_err(|e| TessError::HeightField(e.to_string()))?;
+            let field = read_height_field(h)?;
             let (m, note) = heightfield::mesh(&field, tol, ctx)?;
             notes.extend(note);
             (m, false)
@@ -273,17 +269,24 @@ pub fn triangle_count(kind: &NodeKind, tol: &Tolerance, ctx: &Context) -> Result
         NodeKind::Triangle(_) => 1,
         NodeKind::Poly(v) => poly::triangulate_polygon(v).map_or(0, |t| t.triangles.len() as u64),
         NodeKind::Heightfield(h) => {
-            let path = h.file.resolved.as_ref().ok_or_else(|| {
-                TessError::HeightField(format!("file `{}` not found", h.file.written))
-            })?;
-            let field = crate::proc::heightfield::read(path)
-                .map_err(|e| TessError::HeightField(e.to_string()))?;
+            let field = read_height_field(h)?;
             heightfield::count(&field, tol)?
         }
         NodeKind::Aggregate(_) | NodeKind::Instance { .. } => {
             return Err(TessError::Empty("not a primitive".into()))
         }
     })
+}
+
+/// The samples of a height field's file, read for [`tessellate`] and
+/// [`triangle_count`].
+fn read_height_field(
+    h: &crate::scene::geometry::Heightfield,
+) -> Result<crate::proc::heightfield::HeightField, TessError> {
+    let path = h.file.resolved.as_ref().ok_or_else(|| {
+        TessError::HeightField(format!("file `{}` not found", h.file.written))
+    })?;
+    crate::proc::heightfield::read(path).map_err(|e| TessError::HeightField(e.to_string()))
 }
 
 /// The chord error allowed for an object of the given local size.
