@@ -40,12 +40,7 @@ pub(super) fn cone(
     tol: &Tolerance,
     ctx: &Context,
 ) -> Result<Mesh, TessError> {
-    // The reference puts the smaller end first.
-    let (rb, b, ra, ap) = if r1 < r0 {
-        (r1, p1, r0, p0)
-    } else {
-        (r0, p0, r1, p1)
-    };
+    let (rb, b, ra, ap) = small_end_first(r0, p0, r1, p1);
     let (axis, len) = normalize_like_reference(ap - b);
     let n = cone_segments(r0, r1, len, tol, ctx)? as usize;
     let cylinder = (ra - rb).abs() < EPSILON;
@@ -119,13 +114,23 @@ pub(super) fn cone_count(
     tol: &Tolerance,
     ctx: &Context,
 ) -> Result<u64, TessError> {
-    let len = normalize_like_reference(p1 - p0).1;
+    let (rb, b, ra, ap) = small_end_first(r0, p0, r1, p1);
+    let len = normalize_like_reference(ap - b).1;
     let n = cone_segments(r0, r1, len, tol, ctx)?;
-    let (rb, ra) = if r1 < r0 { (r1, r0) } else { (r0, r1) };
     let cylinder = (ra - rb).abs() < EPSILON;
     // A cone that comes to a point is a fan from its apex.
     let apex_fan = !cylinder && apex_distance(ra, rb, len).1 <= 0.0;
     Ok(if apex_fan { n } else { 2 * n })
+}
+
+/// A cone's ends as the reference orders them, the smaller first:
+/// `(small radius, its centre, large radius, its centre)`.
+fn small_end_first(r0: f64, p0: DVec3, r1: f64, p1: DVec3) -> (f64, DVec3, f64, DVec3) {
+    if r1 < r0 {
+        (r1, p1, r0, p0)
+    } else {
+        (r0, p0, r1, p1)
+    }
 }
 
 /// A cone's distance from its apex to the small end (radius `rb`, the
