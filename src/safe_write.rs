@@ -556,10 +556,11 @@ pub fn write_streamed_group<E>(
     write_parts_after(Some((streamed, bytes)), &parts, protection).map(Ok)
 }
 
-/// Counts the bytes that go through it.
-struct Counting<'a> {
-    out: &'a mut dyn Write,
-    bytes: u64,
+/// Counts the bytes that go through it; crate-wide, so that the back ends
+/// streaming their files (OBJ, STL) count with this one rather than a copy.
+pub(crate) struct Counting<'a> {
+    pub out: &'a mut dyn Write,
+    pub bytes: u64,
 }
 
 impl Write for Counting<'_> {
