@@ -111,14 +111,7 @@ pub fn analytic_bounds(kind: &NodeKind) -> Option<Aabb> {
 /// `max_nodes` nodes are visited, 256 levels deep. What the exporter cuts
 /// planes to and what `rayshade info` reports.
 pub fn world_bounds(scene: &Scene, time: f64, frame: f64, max_nodes: usize) -> Aabb {
-    let xform = |id: NodeId| {
-        let node = scene.node(id);
-        if node.transforms.is_empty() {
-            return Xform::IDENTITY;
-        }
-        // Lowering already reported transforms that cannot be built.
-        Xform::compose(&node.transforms, &scene.exprs, time, frame).unwrap_or(Xform::IDENTITY)
-    };
+    let xform = |id: NodeId| scene.node_xform(id, time, frame);
     let mut total = Aabb::EMPTY;
     // Only aggregates and instances go on the stack, with the index of
     // their parent's transform in `xforms`: a primitive child is bounded

@@ -497,18 +497,7 @@ impl<K: CsgKernel> Builder<'_, K> {
     }
 
     fn xform(&self, id: NodeId) -> Xform {
-        let node = self.scene.node(id);
-        if node.transforms.is_empty() {
-            return Xform::IDENTITY;
-        }
-        // Lowering already reported transforms that cannot be built.
-        Xform::compose(
-            &node.transforms,
-            &self.scene.exprs,
-            self.time,
-            self.opts.frame,
-        )
-        .unwrap_or(Xform::IDENTITY)
+        self.scene.node_xform(id, self.time, self.opts.frame)
     }
 
     fn material(&mut self, surface: SurfaceId, textures: &[NodeId]) -> u32 {

@@ -197,6 +197,18 @@ impl Scene {
         &self.nodes[id.0 as usize]
     }
 
+    /// Node `id`'s own transforms composed at `time` and `frame`: the
+    /// identity where it has none, and where they cannot be built
+    /// (lowering reported those).
+    pub fn node_xform(&self, id: NodeId, time: f64, frame: f64) -> transform::Xform {
+        let node = self.node(id);
+        if node.transforms.is_empty() {
+            return transform::Xform::IDENTITY;
+        }
+        transform::Xform::compose(&node.transforms, &self.exprs, time, frame)
+            .unwrap_or(transform::Xform::IDENTITY)
+    }
+
     pub fn surface(&self, id: SurfaceId) -> &Surface {
         &self.surfaces[id.0 as usize]
     }
