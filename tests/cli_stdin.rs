@@ -275,8 +275,9 @@ fn the_dropin_reads_stdin_when_no_scene_is_named() {
 }
 
 /// The original program, if it can run here (it reads scenes through the
-/// system's `cpp`).
-fn anchor() -> Option<PathBuf> {
+/// system's `cpp`); the suites that compare with it where it can call
+/// this one.
+pub(crate) fn anchor() -> Option<PathBuf> {
     let anchor = crate::common::root().join("../shared/anchor/rayshade");
     let cpp = Command::new("cpp").arg("--version").output();
     (anchor.is_file() && cpp.is_ok_and(|o| o.status.success())).then_some(anchor)

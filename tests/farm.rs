@@ -9,6 +9,8 @@ use std::process::Command;
 
 use rayshade::render::output::read_png_rgb8;
 
+use crate::cli_stdin::anchor;
+
 fn examples() -> PathBuf {
     super::common::corpus().join("rayshade4-examples")
 }
@@ -345,13 +347,6 @@ fn assemble_ok(dir: &Path, tiles: &[String], image: &str) -> (i32, String) {
     args.extend(tiles.iter().map(String::as_str));
     args.extend(["-O", image]);
     rayshade(dir, &args)
-}
-
-/// The original rayshade, where it runs here (it needs `cpp`).
-fn anchor() -> Option<PathBuf> {
-    let anchor = super::common::root().join("../shared/anchor/rayshade");
-    let cpp = Command::new("cpp").arg("--version").output();
-    (anchor.is_file() && cpp.is_ok_and(|o| o.status.success())).then_some(anchor)
 }
 
 /// `-A first` and the frames' times are the original's: the drop-in's

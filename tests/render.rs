@@ -580,11 +580,7 @@ fn a_big_endian_height_field_renders_as_its_little_endian_twin() {
     let pixels: std::collections::HashSet<&[u8]> = little[6..].chunks(3).collect();
     assert!(pixels.len() > 10, "{} colours", pixels.len());
 
-    let anchor = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/anchor/rayshade");
-    let cpp = std::process::Command::new("cpp").arg("--version").output();
-    if !(anchor.is_file() && cpp.is_ok_and(|o| o.status.success())) {
-        eprintln!("the original rayshade cannot run here (no ../shared/anchor or no cpp); skipped");
-    } else {
+    if let Some(anchor) = crate::cli_stdin::anchor() {
         let original = std::process::Command::new(&anchor)
             .args(["-q", "-R", "32", "32", "le.ray"])
             .current_dir(&dir)
@@ -592,6 +588,8 @@ fn a_big_endian_height_field_renders_as_its_little_endian_twin() {
             .expect("run the original");
         assert!(original.status.success(), "the original failed");
         assert!(original.stdout == little, "ours and the original's differ");
+    } else {
+        eprintln!("the original rayshade cannot run here (no ../shared/anchor or no cpp); skipped");
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -617,10 +615,8 @@ fn mtv_texture_headers_read_as_the_original_reads_them() {
         ("words_after", b"2 1 rgb image\n", b"\x40\x40\x40", true),
         ("two_lines", b"2\n1\n", b"\x40\x40\x40", false),
     ];
-    let anchor = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/anchor/rayshade");
-    let cpp = std::process::Command::new("cpp").arg("--version").output();
-    let oracle = anchor.is_file() && cpp.is_ok_and(|o| o.status.success());
-    if !oracle {
+    let oracle = crate::cli_stdin::anchor();
+    if oracle.is_none() {
         eprintln!("the original rayshade cannot run here (no ../shared/anchor or no cpp); only our side is checked");
     }
     for (name, header, first_pixel, valid) in cases {
@@ -660,8 +656,8 @@ fn mtv_texture_headers_read_as_the_original_reads_them() {
             let px: Vec<&[u8]> = ours.stdout_bytes[at..].chunks(3).collect();
             assert!(px.contains(&first_pixel), "{name}: first pixel not seen");
         }
-        if oracle {
-            let original = std::process::Command::new(&anchor)
+        if let Some(anchor) = &oracle {
+            let original = std::process::Command::new(anchor)
                 .args(["-q", &ray])
                 .current_dir(&dir)
                 .output()
