@@ -76,6 +76,17 @@ struct Builder<'r> {
 const CLOSED: &[&str] = &["sphere", "box", "torus"];
 
 impl Builder<'_> {
+    /// The scene made, its features sorted.
+    fn finish(self) -> Generated {
+        let mut features = self.features;
+        features.sort_unstable();
+        Generated {
+            text: self.out,
+            features,
+            mistake: None,
+        }
+    }
+
     fn feature(&mut self, f: &'static str) {
         if !self.features.contains(&f) {
             self.features.push(f);
@@ -486,13 +497,7 @@ pub fn valid(rng: &mut Rng, kinds: Kinds) -> Generated {
         b.out += &o;
         b.out += "\n";
     }
-    let mut features = b.features;
-    features.sort_unstable();
-    Generated {
-        text: b.out,
-        features,
-        mistake: None,
-    }
+    b.finish()
 }
 
 /// The mistakes of almost-valid scenes, each a small edit of a valid
@@ -609,11 +614,5 @@ pub fn spheres(rng: &mut Rng) -> Generated {
         b.out += &o;
         b.out += "\n";
     }
-    let mut features = b.features;
-    features.sort_unstable();
-    Generated {
-        text: b.out,
-        features,
-        mistake: None,
-    }
+    b.finish()
 }
