@@ -48,11 +48,13 @@ pub fn install() {
 fn interrupted(signal: i32) {
     let abandoned = rayshade::safe_write::abandon();
     let doing = DOING.lock().unwrap_or_else(|e| e.into_inner()).clone();
-    let mut line = String::from("interrupted");
-    if let Some(what) = &doing {
-        line.push_str(": ");
-        line.push_str(what);
-    }
+    let watching = WATCHING.load(std::sync::atomic::Ordering::SeqCst);
+    let mut line = match (&doing, watching) {
+        (Some(what), true) => format!("stopped {what}"),
+        (None, true) => String::from("stopped"),
+        (Some(what), false) => format!("interrupted: {what}"),
+        (None, false) => String::from("interrupted"),
+    };
     let names = |files: &[std::path::PathBuf]| {
         files
             .iter()
@@ -60,13 +62,6 @@ fn interrupted(signal: i32) {
             .collect::<Vec<_>>()
             .join(", ")
     };
-    let watching = WATCHING.load(std::sync::atomic::Ordering::SeqCst);
-    if watching {
-        line = String::from("stopped");
-        if let Some(what) = &doing {
-            line.push_str(&format!(" {what}"));
-        }
-    }
     match abandoned.written.as_slice() {
         [] if watching => {}
         [] if doing.is_some() => line.push_str("; no file written"),
