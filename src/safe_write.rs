@@ -526,9 +526,7 @@ pub fn write_streamed_group<E>(
     let streamed = (|| {
         let file = file.into_inner().map_err(|e| e.into_error())?;
         if exists {
-            let old = fs::metadata(&real)?;
-            keep_owner(&file, &old);
-            file.set_permissions(old.permissions())?;
+            take_mode_and_owner(&file, &real)?;
         }
         file.sync_all()?;
         fs::metadata(&path).map(|m| m.len())
@@ -684,10 +682,7 @@ fn stage(real: &Path, exists: bool, bytes: &[u8]) -> Result<PathBuf, Problem> {
     let result = (|| {
         let mut file = temp.file;
         if exists {
-            let old = fs::metadata(real)?;
-            keep_owner(&file, &old);
-            // After the owner: changing it may clear set-id bits.
-            file.set_permissions(old.permissions())?;
+            take_mode_and_owner(&file, real)?;
         }
         file.write_all(bytes)?;
         // When a file is replaced, its data is on disk before the name
@@ -707,6 +702,15 @@ fn stage(real: &Path, exists: bool, bytes: &[u8]) -> Result<PathBuf, Problem> {
             Err(Problem::Io(e))
         }
     }
+}
+
+/// Gives a temporary file the owner (see [`keep_owner`]) and permissions
+/// of the file at `real` that it replaces.
+fn take_mode_and_owner(file: &File, real: &Path) -> io::Result<()> {
+    let old = fs::metadata(real)?;
+    keep_owner(file, &old);
+    // After the owner: changing it may clear set-id bits.
+    file.set_permissions(old.permissions())
 }
 
 /// Gives the new file the old one's owner and group where the system lets
