@@ -283,9 +283,10 @@ pub fn triangle_count(kind: &NodeKind, tol: &Tolerance, ctx: &Context) -> Result
 fn read_height_field(
     h: &crate::scene::geometry::Heightfield,
 ) -> Result<crate::proc::heightfield::HeightField, TessError> {
-    let path = h.file.resolved.as_ref().ok_or_else(|| {
-        TessError::HeightField(format!("file `{}` not found", h.file.written))
-    })?;
+    let path =
+        h.file.resolved.as_ref().ok_or_else(|| {
+            TessError::HeightField(format!("file `{}` not found", h.file.written))
+        })?;
     crate::proc::heightfield::read(path).map_err(|e| TessError::HeightField(e.to_string()))
 }
 
