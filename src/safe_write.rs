@@ -526,9 +526,7 @@ pub fn write_streamed_group<E>(
     let streamed = (|| {
         let file = file.into_inner().map_err(|e| e.into_error())?;
         if exists {
-            let old = fs::metadata(&real)?;
-            keep_owner(&file, &old);
-            file.set_permissions(old.permissions())?;
+            take_mode_and_owner(&file, &real)?;
         }
         file.sync_all()?;
         fs::metadata(&path).map(|m| m.len())
@@ -556,10 +554,11 @@ pub fn write_streamed_group<E>(
     write_parts_after(Some((streamed, bytes)), &parts, protection).map(Ok)
 }
 
-/// Counts the bytes that go through it.
-struct Counting<'a> {
-    out: &'a mut dyn Write,
-    bytes: u64,
+/// Counts the bytes that go through it; crate-wide, so that the back ends
+/// streaming their files (OBJ, STL) count with this one rather than a copy.
+pub(crate) struct Counting<'a> {
+    pub out: &'a mut dyn Write,
+    pub bytes: u64,
 }
 
 impl Write for Counting<'_> {
@@ -683,10 +682,7 @@ fn stage(real: &Path, exists: bool, bytes: &[u8]) -> Result<PathBuf, Problem> {
     let result = (|| {
         let mut file = temp.file;
         if exists {
-            let old = fs::metadata(real)?;
-            keep_owner(&file, &old);
-            // After the owner: changing it may clear set-id bits.
-            file.set_permissions(old.permissions())?;
+            take_mode_and_owner(&file, real)?;
         }
         file.write_all(bytes)?;
         // When a file is replaced, its data is on disk before the name
@@ -706,6 +702,15 @@ fn stage(real: &Path, exists: bool, bytes: &[u8]) -> Result<PathBuf, Problem> {
             Err(Problem::Io(e))
         }
     }
+}
+
+/// Gives a temporary file the owner (see [`keep_owner`]) and permissions
+/// of the file at `real` that it replaces.
+fn take_mode_and_owner(file: &File, real: &Path) -> io::Result<()> {
+    let old = fs::metadata(real)?;
+    keep_owner(file, &old);
+    // After the owner: changing it may clear set-id bits.
+    file.set_permissions(old.permissions())
 }
 
 /// Gives the new file the old one's owner and group where the system lets
