@@ -25,6 +25,21 @@ const POW10: [f64; 16] = [
 /// The most significant digits the fast path takes.
 const FAST_DIGITS: usize = 15;
 
+/// The digits at `t[i..]` folded into `mantissa` (wrapping: the caller
+/// only trusts it for at most 15 digits) and the index after them.
+#[inline(always)]
+fn scan_digits(t: &[u8], mut i: usize, mut mantissa: i64) -> (usize, i64) {
+    while i < t.len() {
+        let d = t[i].wrapping_sub(b'0');
+        if d > 9 {
+            break;
+        }
+        mantissa = mantissa.wrapping_mul(10).wrapping_add(d as i64);
+        i += 1;
+    }
+    (i, mantissa)
+}
+
 /// The plain decimal at `t[i]`: an optional sign, digits with an optional
 /// point (`12`, `-0.5`, `+3.`, `.25`), at most 15 digits, no exponent. Its
 /// value (sign applied, correctly rounded) and the index after it; `None`
@@ -38,29 +53,14 @@ pub fn scan_plain(t: &[u8], mut i: usize) -> Option<(f64, usize)> {
     if i < len && (t[i] == b'-' || t[i] == b'+') {
         i += 1;
     }
-    let mut mantissa: i64 = 0;
     let int_start = i;
-    while i < len {
-        let d = t[i].wrapping_sub(b'0');
-        if d > 9 {
-            break;
-        }
-        mantissa = mantissa.wrapping_mul(10).wrapping_add(d as i64);
-        i += 1;
-    }
+    let mut mantissa;
+    (i, mantissa) = scan_digits(t, int_start, 0);
     let mut digits = i - int_start;
     let mut frac_digits = 0;
     if i < len && t[i] == b'.' {
-        i += 1;
-        let frac_start = i;
-        while i < len {
-            let d = t[i].wrapping_sub(b'0');
-            if d > 9 {
-                break;
-            }
-            mantissa = mantissa.wrapping_mul(10).wrapping_add(d as i64);
-            i += 1;
-        }
+        let frac_start = i + 1;
+        (i, mantissa) = scan_digits(t, frac_start, mantissa);
         frac_digits = i - frac_start;
         digits += frac_digits;
     }
@@ -78,35 +78,17 @@ pub fn scan_plain(t: &[u8], mut i: usize) -> Option<(f64, usize)> {
 pub fn scan_token(t: &[u8], start: usize) -> Option<(usize, f64)> {
     // One pass: the end and, for the fast path, the digits' value.
     let len = t.len();
-    let mut i = start;
-    let mut mantissa: i64 = 0;
-    while i < len {
-        let d = t[i].wrapping_sub(b'0');
-        if d > 9 {
-            break;
-        }
-        mantissa = mantissa.wrapping_mul(10).wrapping_add(d as i64);
-        i += 1;
-    }
+    let (mut i, mut mantissa) = scan_digits(t, start, 0);
     let mut digits = i - start;
     let mut frac_digits = 0;
     if i < len && t[i] == b'.' {
         let frac_start = i + 1;
-        let mut j = frac_start;
-        while j < len {
-            let d = t[j].wrapping_sub(b'0');
-            if d > 9 {
-                break;
-            }
-            mantissa = mantissa.wrapping_mul(10).wrapping_add(d as i64);
-            j += 1;
-        }
-        frac_digits = j - frac_start;
+        (i, mantissa) = scan_digits(t, frac_start, mantissa);
+        frac_digits = i - frac_start;
         if digits == 0 && frac_digits == 0 {
             return None;
         }
         digits += frac_digits;
-        i = j;
     } else if digits == 0 {
         return None;
     }
