@@ -373,7 +373,9 @@ pub(super) fn io_help(e: &io::Error) -> &'static str {
 /// still comes first), then taken from what the units really included.
 pub(super) struct Schedule {
     queue: std::collections::VecDeque<Input>,
-    deferred: std::collections::VecDeque<PathBuf>,
+    /// Files some other file of the run names in an `#include` line, with
+    /// their canonical paths.
+    deferred: std::collections::VecDeque<(PathBuf, PathBuf)>,
     /// Canonical paths of the files the units read so far included.
     included: std::collections::HashSet<PathBuf>,
     /// Files of the run left out because a unit included them.
@@ -383,16 +385,22 @@ pub(super) struct Schedule {
 impl Schedule {
     pub(super) fn new(inputs: Vec<Input>, include_dirs: &[PathBuf]) -> Schedule {
         let canonical = |p: &Path| std::fs::canonicalize(p).ok();
-        let files: std::collections::HashSet<PathBuf> = inputs
-            .iter()
-            .filter_map(|i| match i {
-                Input::File(p) => canonical(p),
-                Input::Failed(_) => None,
+        // Each file's canonical path, looked up once.
+        let inputs: Vec<(Input, Option<PathBuf>)> = inputs
+            .into_iter()
+            .map(|i| {
+                let c = match &i {
+                    Input::File(p) => canonical(p),
+                    Input::Failed(_) => None,
+                };
+                (i, c)
             })
             .collect();
+        let files: std::collections::HashSet<&PathBuf> =
+            inputs.iter().filter_map(|(_, c)| c.as_ref()).collect();
         let mut named: std::collections::HashSet<PathBuf> = std::collections::HashSet::new();
         if files.len() > 1 {
-            for input in &inputs {
+            for (input, own) in &inputs {
                 let Input::File(p) = input else { continue };
                 let Ok(bytes) = std::fs::read(p) else {
                     continue;
@@ -404,7 +412,7 @@ impl Schedule {
                         .chain(include_dirs.iter().map(|d| d.join(name)))
                         .filter_map(|c| canonical(&c))
                         .find(|c| files.contains(c));
-                    if let Some(c) = found.filter(|c| Some(c) != canonical(p).as_ref()) {
+                    if let Some(c) = found.filter(|c| Some(c) != own.as_ref()) {
                         named.insert(c);
                     }
                 }
@@ -412,11 +420,12 @@ impl Schedule {
         }
         let mut queue = std::collections::VecDeque::new();
         let mut deferred = std::collections::VecDeque::new();
-        for input in inputs {
+        for (input, c) in inputs {
             match input {
-                Input::File(p) if canonical(&p).is_some_and(|c| named.contains(&c)) => {
-                    deferred.push_back(p)
-                }
+                Input::File(p) => match c.filter(|c| named.contains(c)) {
+                    Some(c) => deferred.push_back((p, c)),
+                    None => queue.push_back(Input::File(p)),
+                },
                 other => queue.push_back(other),
             }
         }
@@ -433,9 +442,8 @@ impl Schedule {
         if let Some(i) = self.queue.pop_front() {
             return Some(i);
         }
-        while let Some(p) = self.deferred.pop_front() {
-            let covered = std::fs::canonicalize(&p).is_ok_and(|c| self.included.contains(&c));
-            if covered {
+        while let Some((p, c)) = self.deferred.pop_front() {
+            if self.included.contains(&c) {
                 self.through_includer += 1;
             } else {
                 return Some(Input::File(p));
