@@ -464,27 +464,19 @@ impl Schedule {
 
 /// The file names of a text's `#include "…"` and `#include <…>` lines.
 fn include_names(text: &[u8]) -> Vec<String> {
+    let is_blank = |b: &u8| matches!(b, b' ' | b'\t');
+    let skip_blanks = |s: &'_ [u8]| -> usize { s.iter().take_while(|b| is_blank(b)).count() };
     let mut out = Vec::new();
     for hash in memchr::memchr_iter(b'#', text) {
         let line_start = memchr::memrchr(b'\n', &text[..hash]).map_or(0, |k| k + 1);
-        if !text[line_start..hash]
-            .iter()
-            .all(|b| matches!(b, b' ' | b'\t'))
-        {
+        if !text[line_start..hash].iter().all(is_blank) {
             continue;
         }
         let rest = &text[hash + 1..];
-        let rest = &rest[rest
-            .iter()
-            .take_while(|b| matches!(b, b' ' | b'\t'))
-            .count()..];
-        let Some(rest) = rest.strip_prefix(b"include") else {
+        let Some(rest) = rest[skip_blanks(rest)..].strip_prefix(b"include") else {
             continue;
         };
-        let rest = &rest[rest
-            .iter()
-            .take_while(|b| matches!(b, b' ' | b'\t'))
-            .count()..];
+        let rest = &rest[skip_blanks(rest)..];
         let close = match rest.first() {
             Some(b'"') => b'"',
             Some(b'<') => b'>',
