@@ -360,8 +360,12 @@ fn run_once(args: &LintArgs, matches: &ArgMatches) -> u8 {
     let mut schedule = Schedule::new(inputs, &options.preprocess.include_dirs);
     let show_progress = args.progress || (total > 20 && io::stderr().is_terminal());
     let mut totals = Totals::default();
-    let mut json: Vec<JsonDiagnostic> = Vec::new();
-    let mut stdout = io::BufWriter::new(io::stdout());
+    let mut sink = Sink {
+        format: args.format,
+        human: &human,
+        json: Vec::new(),
+        stdout: io::BufWriter::new(io::stdout()),
+    };
     let mut diffs = String::new();
     let mut n = 0;
     while let Some(item) = schedule.next() {
@@ -369,15 +373,7 @@ fn run_once(args: &LintArgs, matches: &ArgMatches) -> u8 {
         let path = match item {
             Input::File(p) => scene_path(&p),
             Input::Failed(d) => {
-                report_one(
-                    &mut totals,
-                    d,
-                    None,
-                    args.format,
-                    &human,
-                    &mut json,
-                    &mut stdout,
-                );
+                sink.report_one(&mut totals, d, None);
                 continue;
             }
         };
@@ -430,15 +426,7 @@ fn run_once(args: &LintArgs, matches: &ArgMatches) -> u8 {
         } = fixer;
         totals.fixed += fixed;
         if let Some(d) = unreadable {
-            report_one(
-                &mut totals,
-                d,
-                Some(&name),
-                args.format,
-                &human,
-                &mut json,
-                &mut stdout,
-            );
+            sink.report_one(&mut totals, d, Some(&name));
         }
         let Some(result) = result else { continue };
         // Write or show what the fixes changed.
@@ -452,15 +440,7 @@ fn run_once(args: &LintArgs, matches: &ArgMatches) -> u8 {
                 fixed_stdin = Some(new.clone());
             } else if let Err(e) = safe_write::write(p, new.as_bytes(), &Protection::default()) {
                 let d = e.to_diagnostic();
-                report_one(
-                    &mut totals,
-                    d,
-                    Some(&name),
-                    args.format,
-                    &human,
-                    &mut json,
-                    &mut stdout,
-                );
+                sink.report_one(&mut totals, d, Some(&name));
             }
         }
         for d in result.diagnostics.iter() {
@@ -473,19 +453,18 @@ fn run_once(args: &LintArgs, matches: &ArgMatches) -> u8 {
             }
         }
         count(&mut totals, &result.diagnostics, &settings);
-        emit(
+        sink.emit(
             &result.unit.map,
             &result.diagnostics,
             Some(&name),
-            args.format,
-            &human,
             min_severity,
-            &mut json,
-            &mut stdout,
         );
     }
     // Files linted through their includers were linted.
     totals.files += schedule.through_includer;
+    let Sink {
+        json, mut stdout, ..
+    } = sink;
     if show_progress && !args.progress {
         eprint_safe("\r\x1b[K");
     }
@@ -551,29 +530,50 @@ fn count(totals: &mut Totals, diags: &Diagnostics, settings: &LintSettings) {
     }
 }
 
-#[allow(clippy::too_many_arguments)]
-fn emit(
-    map: &SourceMap,
-    diags: &Diagnostics,
-    fallback: Option<&str>,
+/// Where the diagnostics of the run go, in the chosen format: human to
+/// standard error, GitHub lines to standard output as they come, JSON and
+/// SARIF gathered for the end.
+struct Sink<'a> {
     format: LintFormat,
-    human: &HumanOptions,
-    min_severity: Severity,
-    json: &mut Vec<JsonDiagnostic>,
-    stdout: &mut impl Write,
-) {
-    match format {
-        LintFormat::Human => eprint_safe(&render_human(map, diags, human)),
-        LintFormat::Github => {
-            let list = fill_file(json_diagnostics(map, diags, min_severity), fallback);
-            let _ = stdout.write_all(output::github_lines(&list).as_bytes());
+    human: &'a HumanOptions,
+    json: Vec<JsonDiagnostic>,
+    stdout: io::BufWriter<io::Stdout>,
+}
+
+impl Sink<'_> {
+    fn emit(
+        &mut self,
+        map: &SourceMap,
+        diags: &Diagnostics,
+        fallback: Option<&str>,
+        min_severity: Severity,
+    ) {
+        match self.format {
+            LintFormat::Human => eprint_safe(&render_human(map, diags, self.human)),
+            LintFormat::Github => {
+                let list = fill_file(json_diagnostics(map, diags, min_severity), fallback);
+                let _ = self
+                    .stdout
+                    .write_all(output::github_lines(&list).as_bytes());
+            }
+            LintFormat::Json | LintFormat::Sarif => {
+                self.json.extend(fill_file(
+                    json_diagnostics(map, diags, min_severity),
+                    fallback,
+                ));
+            }
         }
-        LintFormat::Json | LintFormat::Sarif => {
-            json.extend(fill_file(
-                json_diagnostics(map, diags, min_severity),
-                fallback,
-            ));
+    }
+
+    /// A diagnostic about a path or the command line.
+    fn report_one(&mut self, totals: &mut Totals, d: Diagnostic, file: Option<&str>) {
+        if d.severity == Severity::Error {
+            totals.failed = true;
         }
+        totals.by_severity[sev_index(d.severity)] += 1;
+        let mut diags = Diagnostics::new();
+        diags.push(d);
+        self.emit(&SourceMap::new(), &diags, file, Severity::Hint);
     }
 }
 
@@ -584,34 +584,6 @@ fn fill_file(mut list: Vec<JsonDiagnostic>, file: Option<&str>) -> Vec<JsonDiagn
         }
     }
     list
-}
-
-/// A diagnostic about a path or the command line.
-fn report_one(
-    totals: &mut Totals,
-    d: Diagnostic,
-    file: Option<&str>,
-    format: LintFormat,
-    human: &HumanOptions,
-    json: &mut Vec<JsonDiagnostic>,
-    stdout: &mut impl Write,
-) {
-    if d.severity == Severity::Error {
-        totals.failed = true;
-    }
-    totals.by_severity[sev_index(d.severity)] += 1;
-    let mut diags = Diagnostics::new();
-    diags.push(d);
-    emit(
-        &SourceMap::new(),
-        &diags,
-        file,
-        format,
-        human,
-        Severity::Hint,
-        json,
-        stdout,
-    );
 }
 
 fn summary(t: &Totals, level: Option<fix::Level>, diff: bool) {
