@@ -27,7 +27,7 @@ use super::{code, find_code, LintSettings};
 use crate::diagnostic::{Applicability, Diagnostic, Edit, Fix, Severity};
 use crate::scene::Scene;
 use crate::span::{FileId, FileSpan, SourceMap, Span};
-use crate::syntax::parser::{edit_distance, suggest};
+use crate::names::{edit_distance, suggest};
 
 /// One code in a suppression comment.
 #[derive(Debug)]
