@@ -1633,7 +1633,9 @@ impl GltfReader<'_> {
 
     /// The file an image texture names: an image file beside the glTF
     /// file (by its path from the `.ray`), or an embedded image written
-    /// beside the `.ray`. `None` (reported) when it cannot be used.
+    /// beside the `.ray`. `None` (reported) when it cannot be used. An
+    /// image is looked at once: the textures using it again get the same
+    /// answer.
     fn image_file(
         &mut self,
         texture: &gltf::Texture,
@@ -1645,20 +1647,24 @@ impl GltfReader<'_> {
         if let Some(r) = self.image_refs.get(&index) {
             return r.clone();
         }
+        let r = self.read_image_file(&image, path, buffers);
+        self.image_refs.insert(index, r.clone());
+        r
+    }
+
+    /// [`Self::image_file`] the first time `image` is used (by `path`).
+    fn read_image_file(
+        &mut self,
+        image: &gltf::Image,
+        path: &str,
+        buffers: &[Option<Vec<u8>>],
+    ) -> Option<FileRef> {
+        let index = image.index();
         let at = format!("images[{index}]");
         let name = image
             .name()
             .map(str::to_owned)
             .unwrap_or_else(|| format!("image{index}"));
-        let problem = |this: &mut Self, d: Diagnostic, where_: &str, label: &str| {
-            this.places.report(
-                this.pending,
-                d.with_note(format!("used by `{path}`"), None),
-                where_,
-                label,
-            );
-            None
-        };
         // gltf's `Image::source` unwraps what the validation leaves
         // optional: a `uri` or a `bufferView`, with its `mimeType`.
         let json = &self.doc.as_json().images[index];
@@ -1673,95 +1679,11 @@ impl GltfReader<'_> {
         if let Some((why, place)) = missing {
             let d = Diagnostic::new(codes::INVALID_MESH_FILE, format!("image {index}: {why}"))
                 .with_help("the material is imported without its texture");
-            let r = problem(self, d, &place, "this image");
-            self.image_refs.insert(index, None);
-            return r;
+            return self.image_problem(d, path, &place, "this image");
         }
         let embedded: Option<Vec<u8>> = match image.source() {
             gltf::image::Source::Uri { uri, .. } if !uri.starts_with("data:") => {
-                let file = self.image_dir.join(percent_decode(uri));
-                if !file.is_file() {
-                    let d = Diagnostic::new(
-                        codes::MISSING_TEXTURE,
-                        format!("texture image `{uri}` not found"),
-                    )
-                    .with_help(format!(
-                        "looked in `{}`; the material is imported without it",
-                        self.image_dir.display()
-                    ));
-                    let r = problem(self, d, &format!("{at}.uri"), "named here");
-                    self.image_refs.insert(index, None);
-                    return r;
-                }
-                let head = read_head(&file);
-                if let ImageFormat::Other(format) = image_format(&head) {
-                    let d = unreadable_format(uri, format);
-                    let r = problem(self, d, &format!("{at}.uri"), "not PNG");
-                    self.image_refs.insert(index, None);
-                    return r;
-                }
-                let resolved = std::fs::canonicalize(&file).unwrap_or(file);
-                let written = relative_name(&resolved, self.output_dir.unwrap_or(self.image_dir));
-                let unwritable = !crate::converters::ray::lexical::is_file_name(&written);
-                let to_mtv = self.texture_format == TextureFormat::Mtv
-                    && image_format(&head).converts_to_mtv();
-                let r = match self.output_dir {
-                    Some(out) if unwritable || to_mtv => {
-                        let stem = resolved
-                            .file_stem()
-                            .map(|s| s.to_string_lossy().into_owned())
-                            .unwrap_or_else(|| name.clone());
-                        let added = std::fs::read(&resolved)
-                            .map_err(|e| e.to_string())
-                            .and_then(|bytes| {
-                                self.images.add_texture(
-                                    out,
-                                    "",
-                                    &stem,
-                                    bytes,
-                                    Some(&resolved),
-                                    self.texture_format,
-                                )
-                            });
-                        match added {
-                            Ok(added) => {
-                                if unwritable {
-                                    self.places.report(
-                                        self.pending,
-                                        Diagnostic::new(
-                                            codes::MESH_ELEMENT_DROPPED,
-                                            format!(
-                                                "rayshade cannot write the file name `{written}` (names are words and paths of words); the image is copied beside the .ray as `{}`",
-                                                added.file.written
-                                            ),
-                                        ),
-                                        &format!("{at}.uri"),
-                                        "copied",
-                                    );
-                                }
-                                self.conversion_note(&at, uri, &added);
-                                Some(added.file)
-                            }
-                            Err(e) => {
-                                let d = Diagnostic::new(
-                                    codes::MISSING_TEXTURE,
-                                    format!("texture image `{uri}` cannot be decoded: {e}"),
-                                )
-                                .with_help(
-                                    "the material is imported without it; re-save the image as PNG",
-                                );
-                                problem(self, d, &format!("{at}.uri"), "named here")
-                            }
-                        }
-                    }
-                    _ => Some(FileRef {
-                        written: written.into(),
-                        resolved: Some(resolved),
-                        span: Span::default(),
-                    }),
-                };
-                self.image_refs.insert(index, r.clone());
-                return r;
+                return self.external_image(uri, &name, &at, path);
             }
             gltf::image::Source::Uri { uri, .. } => uri
                 .split_once(";base64,")
@@ -1772,73 +1694,146 @@ impl GltfReader<'_> {
                 .and_then(|b| b.get(view.offset()..view.offset() + view.length()))
                 .map(<[u8]>::to_vec),
         };
-        let r = match (embedded, self.output_dir) {
-            (None, _) => {
+        let Some(bytes) = embedded else {
+            let d = Diagnostic::new(
+                codes::INVALID_MESH_FILE,
+                format!("the data of image {index} cannot be read"),
+            )
+            .with_help("the material is imported without its texture");
+            return self.image_problem(d, path, &at, "this image");
+        };
+        let unreadable = match image_format(&bytes) {
+            ImageFormat::Png | ImageFormat::Jpeg => None,
+            ImageFormat::Mtv => Some("an mtv"),
+            ImageFormat::Other(format) => Some(format),
+        };
+        if let Some(format) = unreadable {
+            let d = unreadable_format(&name, format);
+            return self.image_problem(d, path, &at, "embedded image");
+        }
+        let Some(out) = self.output_dir else {
+            // Rendered (or baked) straight from the file: the scene keeps
+            // the image's bytes under a name of its own.
+            let key = PathBuf::from(format!("{}#images[{index}]", self.file.display()));
+            self.embedded_files.0.insert(key.clone(), bytes.into());
+            return Some(FileRef {
+                written: format!("images[{index}]").into(),
+                resolved: Some(key),
+                span: Span::default(),
+            });
+        };
+        let prefix = self.image_prefix.clone();
+        match self
+            .images
+            .add_texture(out, &prefix, &name, bytes, None, self.texture_format)
+        {
+            Ok(added) => {
+                self.conversion_note(&at, &name, &added);
+                Some(added.file)
+            }
+            Err(e) => {
                 let d = Diagnostic::new(
                     codes::INVALID_MESH_FILE,
-                    format!("the data of image {index} cannot be read"),
+                    format!("the embedded image {index} cannot be decoded: {e}"),
                 )
                 .with_help("the material is imported without its texture");
-                problem(self, d, &at, "this image")
+                self.image_problem(d, path, &at, "this image")
             }
-            (Some(bytes), Some(out)) => match image_format(&bytes) {
-                ImageFormat::Png | ImageFormat::Jpeg => {
-                    let prefix = self.image_prefix.clone();
-                    match self.images.add_texture(
-                        out,
-                        &prefix,
-                        &name,
-                        bytes,
-                        None,
-                        self.texture_format,
-                    ) {
-                        Ok(added) => {
-                            self.conversion_note(&at, &name, &added);
-                            Some(added.file)
-                        }
-                        Err(e) => {
-                            let d = Diagnostic::new(
-                                codes::INVALID_MESH_FILE,
-                                format!("the embedded image {index} cannot be decoded: {e}"),
-                            )
-                            .with_help("the material is imported without its texture");
-                            problem(self, d, &at, "this image")
-                        }
-                    }
-                }
-                ImageFormat::Mtv => {
-                    let d = unreadable_format(&name, "an mtv");
-                    problem(self, d, &at, "embedded image")
-                }
-                ImageFormat::Other(format) => {
-                    let d = unreadable_format(&name, format);
-                    problem(self, d, &at, "embedded image")
-                }
-            },
-            (Some(bytes), None) => match image_format(&bytes) {
-                // Rendered (or baked) straight from the file: the scene
-                // keeps the image's bytes under a name of its own.
-                ImageFormat::Png | ImageFormat::Jpeg => {
-                    let key = PathBuf::from(format!("{}#images[{index}]", self.file.display()));
-                    self.embedded_files.0.insert(key.clone(), bytes.into());
-                    Some(FileRef {
-                        written: format!("images[{index}]").into(),
-                        resolved: Some(key),
-                        span: Span::default(),
-                    })
-                }
-                ImageFormat::Mtv => {
-                    let d = unreadable_format(&name, "an mtv");
-                    problem(self, d, &at, "embedded image")
-                }
-                ImageFormat::Other(format) => {
-                    let d = unreadable_format(&name, format);
-                    problem(self, d, &at, "embedded image")
-                }
-            },
+        }
+    }
+
+    /// An image file beside the glTF file, named by `uri` in image `at`
+    /// (`name`): by its path from the `.ray`, or copied beside the `.ray`
+    /// when rayshade cannot write that path or it becomes an mtv file.
+    fn external_image(&mut self, uri: &str, name: &str, at: &str, path: &str) -> Option<FileRef> {
+        let file = self.image_dir.join(percent_decode(uri));
+        if !file.is_file() {
+            let d = Diagnostic::new(
+                codes::MISSING_TEXTURE,
+                format!("texture image `{uri}` not found"),
+            )
+            .with_help(format!(
+                "looked in `{}`; the material is imported without it",
+                self.image_dir.display()
+            ));
+            return self.image_problem(d, path, &format!("{at}.uri"), "named here");
+        }
+        let head = read_head(&file);
+        if let ImageFormat::Other(format) = image_format(&head) {
+            let d = unreadable_format(uri, format);
+            return self.image_problem(d, path, &format!("{at}.uri"), "not PNG");
+        }
+        let resolved = std::fs::canonicalize(&file).unwrap_or(file);
+        let written = relative_name(&resolved, self.output_dir.unwrap_or(self.image_dir));
+        let unwritable = !crate::converters::ray::lexical::is_file_name(&written);
+        let to_mtv =
+            self.texture_format == TextureFormat::Mtv && image_format(&head).converts_to_mtv();
+        let out = match self.output_dir {
+            Some(out) if unwritable || to_mtv => out,
+            _ => {
+                return Some(FileRef {
+                    written: written.into(),
+                    resolved: Some(resolved),
+                    span: Span::default(),
+                })
+            }
         };
-        self.image_refs.insert(index, r.clone());
-        r
+        let stem = resolved
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| name.to_owned());
+        let added = std::fs::read(&resolved)
+            .map_err(|e| e.to_string())
+            .and_then(|bytes| {
+                self.images
+                    .add_texture(out, "", &stem, bytes, Some(&resolved), self.texture_format)
+            });
+        match added {
+            Ok(added) => {
+                if unwritable {
+                    self.places.report(
+                        self.pending,
+                        Diagnostic::new(
+                            codes::MESH_ELEMENT_DROPPED,
+                            format!(
+                                "rayshade cannot write the file name `{written}` (names are words and paths of words); the image is copied beside the .ray as `{}`",
+                                added.file.written
+                            ),
+                        ),
+                        &format!("{at}.uri"),
+                        "copied",
+                    );
+                }
+                self.conversion_note(at, uri, &added);
+                Some(added.file)
+            }
+            Err(e) => {
+                let d = Diagnostic::new(
+                    codes::MISSING_TEXTURE,
+                    format!("texture image `{uri}` cannot be decoded: {e}"),
+                )
+                .with_help("the material is imported without it; re-save the image as PNG");
+                self.image_problem(d, path, &format!("{at}.uri"), "named here")
+            }
+        }
+    }
+
+    /// Reports why an image cannot be used by the texture at `path`, at
+    /// `where_` in the file: `None`, the texture's file.
+    fn image_problem(
+        &mut self,
+        d: Diagnostic,
+        path: &str,
+        where_: &str,
+        label: &str,
+    ) -> Option<FileRef> {
+        self.places.report(
+            self.pending,
+            d.with_note(format!("used by `{path}`"), None),
+            where_,
+            label,
+        );
+        None
     }
 
     /// The RS960 note of an image whose conversion to mtv lost something.
