@@ -1677,19 +1677,10 @@ fn map_statement(
         "map_Ka" => ImageComponent::Ambient,
         "map_Ks" => ImageComponent::Specular,
         _ => {
-            let why = match keyword {
-                "bump" | "map_Bump" | "map_bump" => "bump maps are not carried over: rayshade's image bump tilts normals by pixel differences scaled by the uv derivatives, not by a height, so the result would not resemble the map",
-                "norm" => "normal maps are not carried over: rayshade has none",
-                "disp" => "displacement maps are not carried over: rayshade has none",
-                "refl" => "reflection maps are not carried over: rayshade traces reflections instead",
-                "map_d" => "opacity maps are not carried over: rayshade's `transp` component scales the transparency, which cannot give 1 − d × map",
-                "decal" => "decal maps are not carried over",
-                _ => "this texture map is not carried over: only `map_Kd`, `map_Ka` and `map_Ks` have rayshade equivalents",
-            };
             pending.push(
                 Diagnostic::new(
                     codes::MESH_ELEMENT_DROPPED,
-                    format!("`{keyword} {file}`: {why}"),
+                    format!("`{keyword} {file}`: {}", why_map_dropped(keyword)),
                 ),
                 kw_span,
                 "not carried over",
@@ -1712,7 +1703,8 @@ fn map_statement(
             return;
         }
     };
-    if let ImageFormat::Other(format) = image_format(&bytes) {
+    let kind = image_format(&bytes);
+    if let ImageFormat::Other(format) = kind {
         pending.push(
             Diagnostic::new(
                 codes::MESH_ELEMENT_DROPPED,
@@ -1739,26 +1731,18 @@ fn map_statement(
             "options",
         );
     }
-    if image_format(&bytes) == ImageFormat::Jpeg {
+    if kind == ImageFormat::Jpeg {
         // Kept as it is or converted, it must decode: its headers say.
         if let Err(e) = crate::render::texture::image::jpeg_info(&bytes) {
-            pending.push(
-                Diagnostic::new(
-                    codes::MISSING_TEXTURE,
-                    format!("texture `{file}` cannot be decoded: {e}"),
-                )
-                .with_help("the material is imported without it; re-save the image as PNG"),
-                file_span,
-                "named here",
-            );
+            pending.push(undecodable(file, &e), file_span, "named here");
             return;
         }
     }
     let resolved = std::fs::canonicalize(&found).unwrap_or(found);
     let mut written = relative_name(&resolved, sink.output_dir);
     let unwritable = !crate::converters::ray::lexical::is_file_name(&written);
-    let to_mtv = sink.texture_format == crate::converters::TextureFormat::Mtv
-        && image_format(&bytes).converts_to_mtv();
+    let to_mtv =
+        sink.texture_format == crate::converters::TextureFormat::Mtv && kind.converts_to_mtv();
     let mut resolved = Some(resolved);
     if sink.copy && (unwritable || to_mtv) {
         let stem = Path::new(file.rsplit(['/', '\\']).next().unwrap_or(file))
@@ -1776,15 +1760,7 @@ fn map_statement(
         ) {
             Ok(a) => a,
             Err(e) => {
-                pending.push(
-                    Diagnostic::new(
-                        codes::MISSING_TEXTURE,
-                        format!("texture `{file}` cannot be decoded: {e}"),
-                    )
-                    .with_help("the material is imported without it; re-save the image as PNG"),
-                    file_span,
-                    "named here",
-                );
+                pending.push(undecodable(file, &e), file_span, "named here");
                 return;
             }
         };
@@ -1827,6 +1803,29 @@ fn map_statement(
         !matches!(&t.kind, crate::scene::texture::TextureKind::Image(i) if i.component == component)
     });
     list.push(texture);
+}
+
+/// Why the map statement `keyword` (other than `map_Kd`, `map_Ka` and
+/// `map_Ks`) is not carried over.
+fn why_map_dropped(keyword: &str) -> &'static str {
+    match keyword {
+        "bump" | "map_Bump" | "map_bump" => "bump maps are not carried over: rayshade's image bump tilts normals by pixel differences scaled by the uv derivatives, not by a height, so the result would not resemble the map",
+        "norm" => "normal maps are not carried over: rayshade has none",
+        "disp" => "displacement maps are not carried over: rayshade has none",
+        "refl" => "reflection maps are not carried over: rayshade traces reflections instead",
+        "map_d" => "opacity maps are not carried over: rayshade's `transp` component scales the transparency, which cannot give 1 − d × map",
+        "decal" => "decal maps are not carried over",
+        _ => "this texture map is not carried over: only `map_Kd`, `map_Ka` and `map_Ks` have rayshade equivalents",
+    }
+}
+
+/// The texture `file` was found but its image cannot be decoded (`e`).
+fn undecodable(file: &str, e: &str) -> Diagnostic {
+    Diagnostic::new(
+        codes::MISSING_TEXTURE,
+        format!("texture `{file}` cannot be decoded: {e}"),
+    )
+    .with_help("the material is imported without it; re-save the image as PNG")
 }
 
 /// The arguments of a texture map statement: options, then the file name
