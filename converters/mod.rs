@@ -283,10 +283,19 @@ pub trait StreamingBackend {
         out: &mut dyn std::io::Write,
         diags: &mut Diagnostics,
     ) -> Result<Vec<OutputFile>, String>;
+}
 
-    /// [`Self::write_main`] into memory: the target's file first, then
-    /// the others (what `Backend::write` returns for a streaming format).
-    fn write_buffered(
+/// A streaming back end is a back end: [`Backend::write`] is its
+/// [`StreamingBackend::write_main`] into memory.
+impl<T: StreamingBackend> Backend for T {
+    fn format(&self) -> Format {
+        self.writes()
+    }
+
+    /// The whole main file in memory, first, then the others (what
+    /// [`convert`] does not do: it streams the main file through
+    /// [`StreamingBackend::write_main`]).
+    fn write(
         &self,
         scene: &Scene,
         meshes: &MeshScene,
@@ -302,27 +311,6 @@ pub trait StreamingBackend {
         }];
         files.extend(rest);
         Ok(files)
-    }
-}
-
-/// A streaming back end is a back end: [`Backend::write`] is its
-/// [`StreamingBackend::write_buffered`].
-impl<T: StreamingBackend> Backend for T {
-    fn format(&self) -> Format {
-        self.writes()
-    }
-
-    /// The whole main file in memory (what [`convert`] does not do: it
-    /// streams it through [`StreamingBackend::write_main`]).
-    fn write(
-        &self,
-        scene: &Scene,
-        meshes: &MeshScene,
-        options: &ConvertOptions,
-        target: &Path,
-        diags: &mut Diagnostics,
-    ) -> Result<Vec<OutputFile>, String> {
-        self.write_buffered(scene, meshes, options, target, diags)
     }
 
     fn streaming(&self) -> Option<&dyn StreamingBackend> {
