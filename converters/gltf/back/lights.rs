@@ -17,7 +17,9 @@ use gltf_json as json;
 use json::extensions::scene::khr_lights_punctual as klp;
 use json::validation::Checked;
 
-use super::view::{mean_inverse_square, Illuminant, Toward, ViewSample};
+use super::view::{
+    field_of_view, mean_inverse_square, FieldOfView, Illuminant, Toward, ViewSample,
+};
 use super::{f3, quat, raw, Doc};
 use crate::converters::LightsFor;
 use crate::diagnostic::{codes, Diagnostic, Diagnostics, Locator};
@@ -67,24 +69,13 @@ pub(super) fn write_camera(
     let cam = &scene.camera;
     let (eye, look, up) = (cam.eye.value, cam.look.value, cam.up.value);
     let res = scene.options.screen.value;
-    let hfov = cam.fov.value.horizontal;
-    let vfov = cam
-        .fov
-        .value
-        .vertical
-        .unwrap_or(hfov * res.y as f64 / res.x.max(1) as f64);
-    let (th, tv) = (
-        (hfov.to_radians() / 2.0).tan(),
-        (vfov.to_radians() / 2.0).tan(),
-    );
+    let FieldOfView { hfov, vfov, th, tv } =
+        field_of_view(scene).filter(|_| (look - eye).length() > 0.0)?;
     let size = ms
         .world_bounds
         .size()
         .max_element()
         .max((look - eye).length());
-    if !(th.is_finite() && tv.is_finite() && th > 0.0 && tv > 0.0 && (look - eye).length() > 0.0) {
-        return None;
-    }
     let c = doc.root.push(json::Camera {
         name: Some("rayshade camera".into()),
         orthographic: None,

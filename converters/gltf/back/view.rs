@@ -55,14 +55,20 @@ impl Frame {
     }
 }
 
-fn frame(scene: &Scene) -> Option<Frame> {
+/// The camera's fields of view, in degrees, and the tangents of their
+/// halves.
+pub(super) struct FieldOfView {
+    pub hfov: f64,
+    /// The scene's, or the horizontal one at the screen's aspect.
+    pub vfov: f64,
+    pub th: f64,
+    pub tv: f64,
+}
+
+/// The scene camera's [`FieldOfView`]; `None` when a half tangent is not
+/// a positive number.
+pub(super) fn field_of_view(scene: &Scene) -> Option<FieldOfView> {
     let cam = &scene.camera;
-    let (eye, look) = (cam.eye.value, cam.look.value);
-    let f = (look - eye).normalize_or_zero();
-    let r = f.cross(cam.up.value).normalize_or_zero();
-    if f == DVec3::ZERO || r == DVec3::ZERO {
-        return None;
-    }
     let res = scene.options.screen.value;
     let hfov = cam.fov.value.horizontal;
     let vfov = cam
@@ -72,7 +78,24 @@ fn frame(scene: &Scene) -> Option<Frame> {
         .unwrap_or(hfov * res.y as f64 / res.x.max(1) as f64);
     let th = (hfov.to_radians() / 2.0).tan();
     let tv = (vfov.to_radians() / 2.0).tan();
-    (th.is_finite() && tv.is_finite() && th > 0.0 && tv > 0.0).then_some(Frame {
+    (th.is_finite() && tv.is_finite() && th > 0.0 && tv > 0.0).then_some(FieldOfView {
+        hfov,
+        vfov,
+        th,
+        tv,
+    })
+}
+
+fn frame(scene: &Scene) -> Option<Frame> {
+    let cam = &scene.camera;
+    let (eye, look) = (cam.eye.value, cam.look.value);
+    let f = (look - eye).normalize_or_zero();
+    let r = f.cross(cam.up.value).normalize_or_zero();
+    if f == DVec3::ZERO || r == DVec3::ZERO {
+        return None;
+    }
+    let FieldOfView { th, tv, .. } = field_of_view(scene)?;
+    Some(Frame {
         eye,
         f,
         r,
