@@ -635,7 +635,11 @@ impl ImageFiles {
         let kind = image_format(&bytes);
         let (ext, bytes, notes) = match (kind, format) {
             (ImageFormat::Png | ImageFormat::Jpeg, super::TextureFormat::Mtv) => {
-                let c = super::mtv::from_image(&bytes)?;
+                // By `kind`, read from the signature once above.
+                let c = match kind {
+                    ImageFormat::Jpeg => super::mtv::from_jpeg(&bytes)?,
+                    _ => super::mtv::from_png(&bytes)?,
+                };
                 ("mtv", c.bytes, c.notes)
             }
             _ => (kind.extension(), bytes, Vec::new()),

@@ -17,15 +17,6 @@ pub struct Converted {
     pub notes: Vec<String>,
 }
 
-/// Decodes a PNG or JPEG and writes it as an mtv file.
-pub fn from_image(bytes: &[u8]) -> Result<Converted, String> {
-    if bytes.starts_with(crate::render::texture::image::JPEG_SIGNATURE) {
-        from_jpeg(bytes)
-    } else {
-        from_png(bytes)
-    }
-}
-
 /// Decodes a JPEG and writes it as an mtv file; a grey JPEG becomes grey
 /// RGB. Nothing is lost that the renderer would show: it decodes the same
 /// JPEG to the same bytes.
