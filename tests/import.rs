@@ -61,7 +61,8 @@ fn errors_and_warnings(d: &Diagnostics) -> Vec<String> {
         .collect()
 }
 
-fn import(path: &Path, up: Option<Up>) -> (Scene, Diagnostics) {
+/// Imports a mesh file (`up`: its up axis, `None` the format's).
+pub(crate) fn import(path: &Path, up: Option<Up>) -> (Scene, Diagnostics) {
     let format = Format::from_path(path).expect("a known extension");
     let o = ImportOptions {
         up,

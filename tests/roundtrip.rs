@@ -7,14 +7,13 @@
 
 use std::path::{Path, PathBuf};
 
-use rayshade::converters::import::{read_mesh, ImportOptions};
-use rayshade::converters::{Format, Up};
 use rayshade::diagnostic::Diagnostics;
 use rayshade::render::output::{psnr, read_png_rgb8};
 use rayshade::scene::{LightKind, NodeKind, Scene};
 use serde_json::Value;
 
 use crate::common::{corpus, fresh_dir, run_in};
+use crate::import::import;
 
 /// `rayshade ARGS` in `dir`, which must succeed.
 fn ok(dir: &Path, args: &[&str]) -> String {
@@ -415,16 +414,6 @@ fn glb_round_trip_restores_settings_lights_and_primitives() {
     let db = psnr(&original, &again).0;
     eprintln!("primitives .ray → .glb → .ray: {db:.2} dB");
     assert!(db >= 25.0, "{db:.2} dB");
-}
-
-fn import(path: &Path, up: Option<Up>) -> (Scene, Diagnostics) {
-    let format = Format::from_path(path).expect("a known extension");
-    let o = ImportOptions {
-        up,
-        ..ImportOptions::default()
-    };
-    let i = read_mesh(path, format, &o).expect("readable");
-    (i.scene, i.diagnostics)
 }
 
 /// (code, the text of its first label) of every diagnostic; the message
