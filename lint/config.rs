@@ -34,8 +34,8 @@ use toml::Spanned;
 
 use super::{find_code, Rule, Status};
 use crate::diagnostic::{codes, Code, Diagnostic, Diagnostics, Severity};
-use crate::span::{FileId, FileSpan, SourceMap, SourceUnit};
 use crate::names::suggest;
+use crate::span::{FileId, FileSpan, SourceMap, SourceUnit};
 
 /// The file name looked for in the linted file's folder and its parents.
 pub const CONFIG_FILE: &str = "rayshade.toml";

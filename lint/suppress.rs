@@ -25,9 +25,9 @@ use std::collections::HashMap;
 
 use super::{code, find_code, LintSettings};
 use crate::diagnostic::{Applicability, Diagnostic, Edit, Fix, Severity};
+use crate::names::{edit_distance, suggest};
 use crate::scene::Scene;
 use crate::span::{FileId, FileSpan, SourceMap, Span};
-use crate::names::{edit_distance, suggest};
 
 /// One code in a suppression comment.
 #[derive(Debug)]
