@@ -184,7 +184,7 @@ pub fn run(args: &InfoArgs, matches: &ArgMatches) -> u8 {
         InfoFormat::Json => match serde_json::to_string_pretty(&info) {
             Ok(t) => t + "\n",
             Err(e) => {
-                super::check::eprint_safe(&format!("error: cannot write the report: {e}\n"));
+                super::report::eprint_safe(&format!("error: cannot write the report: {e}\n"));
                 return EXIT_FAILURE;
             }
         },
@@ -195,7 +195,7 @@ pub fn run(args: &InfoArgs, matches: &ArgMatches) -> u8 {
         Ok(()) => EXIT_OK,
         Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => EXIT_OK,
         Err(e) => {
-            super::check::eprint_safe(&format!("error: cannot write to standard output: {e}\n"));
+            super::report::eprint_safe(&format!("error: cannot write to standard output: {e}\n"));
             EXIT_FAILURE
         }
     }
@@ -207,7 +207,7 @@ fn print_diagnostics(
     human: &rayshade::diagnostic::render::HumanOptions,
 ) {
     if diags.iter().next().is_some() {
-        super::check::eprint_safe(&rayshade::diagnostic::render::render_human(
+        super::report::eprint_safe(&rayshade::diagnostic::render::render_human(
             map, diags, human,
         ));
     }

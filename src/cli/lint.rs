@@ -26,8 +26,9 @@ use rayshade::safe_write::{self, Protection};
 use rayshade::span::SourceMap;
 use rayshade::syntax::preprocess::FileLoader;
 
-use super::check::{eprint_safe, expand_paths, io_help, Input, Schedule};
 use super::input::{is_stdin, read_stdin, scene_path, InputArgs};
+use super::paths::{expand_paths, io_help, Input, Schedule};
+use super::report::eprint_safe;
 use super::{ColorChoice, EXIT_ERRORS, EXIT_FAILURE, EXIT_OK};
 
 // Output format of `lint`: the same as `check`'s.

@@ -21,6 +21,7 @@ mod info;
 mod input;
 mod interrupt;
 mod lint;
+mod paths;
 mod render;
 mod report;
 mod verify;
@@ -288,7 +289,7 @@ where
                 meant.as_deref(),
                 &names,
             );
-            check::eprint_safe(
+            report::eprint_safe(
                 "  note: `rayshade [options] SCENE` renders SCENE as the original rayshade does\n",
             );
             return ExitCode::from(EXIT_FAILURE);
@@ -402,7 +403,7 @@ fn unknown_subcommand(message: &str, meant: Option<&str>, subcommands: &[String]
         "  note: the subcommands are {}\n",
         list.join(", ")
     ));
-    check::eprint_safe(&text);
+    report::eprint_safe(&text);
 }
 
 /// `rayshade completions SHELL`.
@@ -439,7 +440,7 @@ fn man(subcommand: Option<&str>) -> u8 {
     };
     let mut roff = Vec::new();
     if let Err(e) = clap_mangen::Man::new(page).render(&mut roff) {
-        check::eprint_safe(&format!("error: cannot write the manual page: {e}\n"));
+        report::eprint_safe(&format!("error: cannot write the manual page: {e}\n"));
         return EXIT_FAILURE;
     }
     write_stdout(&roff)
@@ -453,7 +454,7 @@ fn write_stdout(bytes: &[u8]) -> u8 {
         Ok(()) => EXIT_OK,
         Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => EXIT_OK,
         Err(e) => {
-            check::eprint_safe(&format!("error: cannot write to standard output: {e}\n"));
+            report::eprint_safe(&format!("error: cannot write to standard output: {e}\n"));
             EXIT_FAILURE
         }
     }

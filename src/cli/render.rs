@@ -394,7 +394,7 @@ pub fn run(args: &RenderArgs, matches: &ArgMatches) -> u8 {
         return run_mode(args, matches, false);
     }
     if args.output.as_deref().is_some_and(is_stdin) {
-        super::check::eprint_safe(
+        super::report::eprint_safe(
             "error: render --watch rewrites an image file: name one with -O, not `-`\n",
         );
         return EXIT_FAILURE;

@@ -12,7 +12,6 @@ use rayshade::lint::output;
 use rayshade::span::SourceMap;
 use serde::Serialize;
 
-use super::check::eprint_safe;
 use super::{EXIT_FAILURE, EXIT_OK};
 
 /// How `check` and `lint` write diagnostics.
@@ -203,4 +202,9 @@ pub fn explain(key: &str) -> u8 {
             EXIT_FAILURE
         }
     }
+}
+
+/// Writes to standard error, ignoring failure (nowhere left to report it).
+pub fn eprint_safe(text: &str) {
+    let _ = io::stderr().lock().write_all(text.as_bytes());
 }

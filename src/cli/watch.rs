@@ -23,8 +23,8 @@ use notify_debouncer_mini::{new_debouncer, DebounceEventResult};
 use rayshade::diagnostic::Diagnostics;
 use rayshade::syntax::preprocess::{preprocess, FsLoader, PreprocessOptions};
 
-use super::check::eprint_safe;
 use super::input::is_stdin;
+use super::report::eprint_safe;
 use super::EXIT_FAILURE;
 
 /// How long a burst of file events is gathered before a run.
@@ -85,8 +85,8 @@ fn names(paths: &[PathBuf]) -> String {
 /// so that creating it runs again).
 fn include_set(paths: &[PathBuf], options: &PreprocessOptions) -> BTreeSet<PathBuf> {
     let mut files = BTreeSet::new();
-    for input in super::check::expand_paths(paths) {
-        let super::check::Input::File(scene) = input else {
+    for input in super::paths::expand_paths(paths) {
+        let super::paths::Input::File(scene) = input else {
             continue;
         };
         files.insert(absolute(&scene));
