@@ -253,7 +253,9 @@ pub fn run(args: &LintArgs, matches: &ArgMatches) -> u8 {
     run_once(args, matches)
 }
 
-/// One run of the command (what `--watch` repeats).
+/// One run of the command (what `--watch` repeats): the settings of every
+/// file, then each file linted (and fixed), then what goes to standard
+/// output at the end.
 fn run_once(args: &LintArgs, matches: &ArgMatches) -> u8 {
     if let Some(key) = &args.explain {
         return super::report::explain(key);
@@ -271,75 +273,17 @@ fn run_once(args: &LintArgs, matches: &ArgMatches) -> u8 {
     if usage {
         return EXIT_FAILURE;
     }
-    let overrides = Overrides {
-        select: args.select.clone(),
-        extend_select: args.extend_select.clone(),
-        ignore: args.ignore.clone(),
-        preview: args.preview,
-        fail_on: args.fail_on.clone(),
-        max_warnings: args.max_warnings,
-        severity: args.severity.clone(),
-        isolated: args.isolated,
-        config: args.config.clone(),
-        deep: args.deep,
-    };
-    // Command-line mistakes are usage errors even before any file.
-    if let Err(errors) = config::build_settings(None, &overrides) {
-        for e in errors {
-            eprint_safe(&format!("error: {e}\n"));
-        }
-        return EXIT_FAILURE;
-    }
     let inputs = expand_paths(&args.paths);
-    // The settings of every file, before any is linted: a configuration
-    // that cannot be used is a usage error of the run (exit 2, nothing
-    // linted), reported once however many files it governs.
-    let config_of = |path: &Path| -> Option<PathBuf> {
-        if args.isolated {
-            None
-        } else if let Some(c) = &args.config {
-            Some(c.clone())
-        } else {
-            config::find_config(path)
-        }
+    let settings = match RunSettings::load(args, &inputs, input.preprocess.enabled, &human) {
+        Ok(s) => s,
+        Err(status) => return status,
     };
-    let mut configs: HashMap<Option<PathBuf>, LintSettings> = HashMap::new();
-    let mut bad_configs: Vec<PathBuf> = Vec::new();
-    let wanted = inputs.iter().filter_map(|i| match i {
-        Input::File(p) => Some(config_of(p)),
-        Input::Failed(_) => None,
-    });
-    for file in wanted.chain(args.config.clone().map(Some)) {
-        if configs.contains_key(&file) || file.as_ref().is_some_and(|f| bad_configs.contains(f)) {
-            continue;
-        }
-        match config::settings_from(file.as_deref(), &overrides, input.preprocess.enabled) {
-            Ok(s) => {
-                configs.insert(file, s);
-            }
-            Err(bad) => {
-                let (map, diags) = *bad;
-                eprint_safe(&render_human(&map, &diags, &human));
-                bad_configs.extend(file);
-            }
-        }
-    }
-    if !bad_configs.is_empty() {
-        return EXIT_FAILURE;
-    }
-
     let mut options = LoadOptions {
         preprocess: input.preprocess,
         max_errors: Some(args.max_errors as usize),
         ..LoadOptions::default()
     };
-    let level = if args.unsafe_fixes {
-        Some(fix::Level::Unsafe)
-    } else if args.fix || args.diff {
-        Some(fix::Level::Safe)
-    } else {
-        None
-    };
+    let level = fix_level(args);
     // `-`: the fixed scene goes to standard output, which the output
     // formats other than `human` already use.
     let fixes_to_stdout = level.is_some() && !args.diff && args.paths.iter().any(|p| is_stdin(p));
@@ -356,56 +300,229 @@ fn run_once(args: &LintArgs, matches: &ArgMatches) -> u8 {
     }
     // Served by the overlay, below the fixes' text (see `Overlay`).
     let stdin = options.stdin.take();
-    let mut fixed_stdin: Option<String> = None;
+    let mut run = LintRun {
+        args,
+        options: &options,
+        level,
+        stdin: stdin.as_deref(),
+        min_severity,
+        sink: Sink {
+            format: args.format,
+            human: &human,
+            json: Vec::new(),
+            stdout: io::BufWriter::new(io::stdout()),
+        },
+        totals: Totals::default(),
+        diffs: String::new(),
+        fixed_stdin: None,
+    };
     let total = inputs.len();
     let mut schedule = Schedule::new(inputs, &options.preprocess.include_dirs);
-    let show_progress = args.progress || (total > 20 && io::stderr().is_terminal());
-    let mut totals = Totals::default();
-    let mut sink = Sink {
-        format: args.format,
-        human: &human,
-        json: Vec::new(),
-        stdout: io::BufWriter::new(io::stdout()),
-    };
-    let mut diffs = String::new();
+    let progress = Progress::new(args.progress, total);
     let mut n = 0;
     while let Some(item) = schedule.next() {
         n += 1;
         let path = match item {
             Input::File(p) => scene_path(&p),
             Input::Failed(d) => {
-                sink.report_one(&mut totals, d, None);
+                run.sink.report_one(&mut run.totals, d, None);
                 continue;
             }
         };
-        if show_progress && (args.progress || (n - 1) % (total / 50).max(1) == 0) {
-            if args.progress {
+        progress.file(n, &path);
+        run.totals.files += 1;
+        // Every file's settings were made by `RunSettings::load`.
+        if let Some(file_settings) = settings.of(&path) {
+            run.lint_file(&path, file_settings, &mut schedule);
+        }
+    }
+    // Files linted through their includers were linted.
+    run.totals.files += schedule.through_includer;
+    progress.end();
+    run.finish(fixes_to_stdout, &settings)
+}
+
+/// The fix level that `--fix`, `--unsafe-fixes` and `--diff` ask for.
+fn fix_level(args: &LintArgs) -> Option<fix::Level> {
+    if args.unsafe_fixes {
+        Some(fix::Level::Unsafe)
+    } else if args.fix || args.diff {
+        Some(fix::Level::Safe)
+    } else {
+        None
+    }
+}
+
+/// The lint settings of every file of a run, by the configuration file
+/// that governs it (`None`: no `rayshade.toml`, or `--isolated`).
+struct RunSettings {
+    isolated: bool,
+    config: Option<PathBuf>,
+    by_config: HashMap<Option<PathBuf>, LintSettings>,
+}
+
+impl RunSettings {
+    /// Makes the settings of every file before any is linted: a
+    /// configuration that cannot be used is a usage error of the run
+    /// (exit 2, nothing linted), reported once however many files it
+    /// governs.
+    fn load(
+        args: &LintArgs,
+        inputs: &[Input],
+        preprocess_enabled: bool,
+        human: &HumanOptions,
+    ) -> Result<RunSettings, u8> {
+        let overrides = Overrides {
+            select: args.select.clone(),
+            extend_select: args.extend_select.clone(),
+            ignore: args.ignore.clone(),
+            preview: args.preview,
+            fail_on: args.fail_on.clone(),
+            max_warnings: args.max_warnings,
+            severity: args.severity.clone(),
+            isolated: args.isolated,
+            config: args.config.clone(),
+            deep: args.deep,
+        };
+        // Command-line mistakes are usage errors even before any file.
+        if let Err(errors) = config::build_settings(None, &overrides) {
+            for e in errors {
+                eprint_safe(&format!("error: {e}\n"));
+            }
+            return Err(EXIT_FAILURE);
+        }
+        let mut settings = RunSettings {
+            isolated: args.isolated,
+            config: args.config.clone(),
+            by_config: HashMap::new(),
+        };
+        let mut bad_configs: Vec<PathBuf> = Vec::new();
+        let wanted = inputs.iter().filter_map(|i| match i {
+            Input::File(p) => Some(settings.config_of(p)),
+            Input::Failed(_) => None,
+        });
+        let wanted: Vec<Option<PathBuf>> = wanted.chain(args.config.clone().map(Some)).collect();
+        for file in wanted {
+            if settings.by_config.contains_key(&file)
+                || file.as_ref().is_some_and(|f| bad_configs.contains(f))
+            {
+                continue;
+            }
+            match config::settings_from(file.as_deref(), &overrides, preprocess_enabled) {
+                Ok(s) => {
+                    settings.by_config.insert(file, s);
+                }
+                Err(bad) => {
+                    let (map, diags) = *bad;
+                    eprint_safe(&render_human(&map, &diags, human));
+                    bad_configs.extend(file);
+                }
+            }
+        }
+        if bad_configs.is_empty() {
+            Ok(settings)
+        } else {
+            Err(EXIT_FAILURE)
+        }
+    }
+
+    /// The configuration file that governs `path`.
+    fn config_of(&self, path: &Path) -> Option<PathBuf> {
+        if self.isolated {
+            None
+        } else if let Some(c) = &self.config {
+            Some(c.clone())
+        } else {
+            config::find_config(path)
+        }
+    }
+
+    fn of(&self, path: &Path) -> Option<&LintSettings> {
+        self.by_config.get(&self.config_of(path))
+    }
+
+    /// `--max-warnings`, or the first configuration's `max-warnings`.
+    fn max_warnings(&self, args: &LintArgs) -> Option<usize> {
+        args.max_warnings
+            .or_else(|| self.by_config.values().find_map(|s| s.max_warnings))
+    }
+}
+
+/// The `--progress` lines, or the progress line of a long run on a
+/// terminal.
+struct Progress {
+    /// `--progress`: one line per file.
+    lines: bool,
+    /// A line rewritten in place (more than 20 files, standard error a
+    /// terminal).
+    shown: bool,
+    total: usize,
+}
+
+impl Progress {
+    fn new(lines: bool, total: usize) -> Progress {
+        Progress {
+            lines,
+            shown: lines || (total > 20 && io::stderr().is_terminal()),
+            total,
+        }
+    }
+
+    /// Notes that the `n`th file (from 1) is being linted.
+    fn file(&self, n: usize, path: &Path) {
+        let total = self.total;
+        if self.shown && (self.lines || (n - 1) % (total / 50).max(1) == 0) {
+            if self.lines {
                 eprint_safe(&format!("lint: [{n}/{total}] {}\n", path.display()));
             } else {
                 eprint_safe(&format!("\r\x1b[Klinting [{n}/{total}] {}", path.display()));
             }
         }
-        totals.files += 1;
+    }
+
+    /// Clears the line rewritten in place.
+    fn end(&self) {
+        if self.shown && !self.lines {
+            eprint_safe("\r\x1b[K");
+        }
+    }
+}
+
+/// What one run gathers as it lints file after file.
+struct LintRun<'a> {
+    args: &'a LintArgs,
+    options: &'a LoadOptions,
+    level: Option<fix::Level>,
+    /// What standard input held, for `-`.
+    stdin: Option<&'a [u8]>,
+    min_severity: Severity,
+    sink: Sink<'a>,
+    totals: Totals,
+    /// The `--diff` output.
+    diffs: String,
+    /// The fixed scene of `-`, for standard output.
+    fixed_stdin: Option<String>,
+}
+
+impl LintRun<'_> {
+    /// Lints one file (fixing it until the fixes converge, with a fix
+    /// level), writes or shows its fixes, and reports its findings.
+    fn lint_file(&mut self, path: &Path, settings: &LintSettings, schedule: &mut Schedule) {
         let name = path.display().to_string();
-        let Some(settings) = configs.get(&config_of(&path)).cloned() else {
-            // Every file's settings were made above.
-            continue;
-        };
-        let overlay = Overlay {
-            files: HashMap::new(),
-            stdin: stdin.as_deref(),
-        };
         let mut fixer = FileFixer {
-            path: &path,
-            overlay,
-            options: &options,
-            settings: &settings,
-            schedule: &mut schedule,
+            path,
+            overlay: Overlay {
+                files: HashMap::new(),
+                stdin: self.stdin,
+            },
+            options: self.options,
+            settings,
+            schedule,
             originals: BTreeMap::new(),
             fixed: 0,
             unreadable: None,
         };
-        let result = match level {
+        let result = match self.level {
             None => fix::FixTarget::lint(&mut fixer),
             Some(level) => fix::until_converged(level, &mut fixer).map(|end| {
                 if !end.converged {
@@ -425,91 +542,114 @@ fn run_once(args: &LintArgs, matches: &ArgMatches) -> u8 {
             unreadable,
             ..
         } = fixer;
-        totals.fixed += fixed;
+        self.totals.fixed += fixed;
         if let Some(d) = unreadable {
-            sink.report_one(&mut totals, d, Some(&name));
+            self.sink.report_one(&mut self.totals, d, Some(&name));
         }
-        let Some(result) = result else { continue };
-        // Write or show what the fixes changed.
-        for (p, old) in &originals {
-            let Some(new) = overlay.files.get(p) else {
-                continue;
-            };
-            if args.diff {
-                diffs.push_str(&fix::unified_diff(&p.display().to_string(), old, new));
-            } else if p == Path::new(STDIN_PATH) {
-                fixed_stdin = Some(new.clone());
-            } else if let Err(e) = safe_write::write(p, new.as_bytes(), &Protection::default()) {
-                let d = e.to_diagnostic();
-                sink.report_one(&mut totals, d, Some(&name));
-            }
-        }
+        let Some(result) = result else { return };
+        self.apply_fixes(&overlay, &originals, &name);
         for d in result.diagnostics.iter() {
             if let Some(f) = &d.fix {
                 match f.applicability {
-                    rayshade::diagnostic::Applicability::Safe => totals.fixable_safe += 1,
-                    rayshade::diagnostic::Applicability::Unsafe => totals.fixable_unsafe += 1,
+                    rayshade::diagnostic::Applicability::Safe => self.totals.fixable_safe += 1,
+                    rayshade::diagnostic::Applicability::Unsafe => self.totals.fixable_unsafe += 1,
                     _ => {}
                 }
             }
         }
-        count(&mut totals, &result.diagnostics, &settings);
-        sink.emit(
+        count(&mut self.totals, &result.diagnostics, settings);
+        self.sink.emit(
             &result.unit.map,
             &result.diagnostics,
             Some(&name),
-            min_severity,
+            self.min_severity,
         );
     }
-    // Files linted through their includers were linted.
-    totals.files += schedule.through_includer;
-    let Sink {
-        json, mut stdout, ..
-    } = sink;
-    if show_progress && !args.progress {
-        eprint_safe("\r\x1b[K");
-    }
-    let io_fail = |r: io::Result<()>| r.is_err();
-    let mut closed = false;
-    match args.format {
-        LintFormat::Json => {
-            closed |=
-                io_fail(serde_json::to_writer_pretty(&mut stdout, &json).map_err(io::Error::other));
-            closed |= io_fail(stdout.write_all(b"\n"));
+
+    /// Writes or shows what the fixes of one file changed (`originals`:
+    /// the files they edited, as they were).
+    fn apply_fixes(
+        &mut self,
+        overlay: &Overlay,
+        originals: &BTreeMap<PathBuf, String>,
+        name: &str,
+    ) {
+        for (p, old) in originals {
+            let Some(new) = overlay.files.get(p) else {
+                continue;
+            };
+            if self.args.diff {
+                self.diffs
+                    .push_str(&fix::unified_diff(&p.display().to_string(), old, new));
+            } else if p == Path::new(STDIN_PATH) {
+                self.fixed_stdin = Some(new.clone());
+            } else if let Err(e) = safe_write::write(p, new.as_bytes(), &Protection::default()) {
+                let d = e.to_diagnostic();
+                self.sink.report_one(&mut self.totals, d, Some(name));
+            }
         }
-        LintFormat::Sarif => {
-            let log = output::sarif_log(&json, env!("CARGO_PKG_VERSION"));
-            closed |=
-                io_fail(serde_json::to_writer_pretty(&mut stdout, &log).map_err(io::Error::other));
-            closed |= io_fail(stdout.write_all(b"\n"));
+    }
+
+    /// Writes what goes to standard output at the end (the JSON or SARIF
+    /// log, the diffs, the fixed scene of `-`) and the summary; returns
+    /// the exit status.
+    fn finish(self, fixes_to_stdout: bool, settings: &RunSettings) -> u8 {
+        let LintRun {
+            args,
+            level,
+            stdin,
+            sink,
+            totals,
+            diffs,
+            fixed_stdin,
+            ..
+        } = self;
+        let Sink {
+            json, mut stdout, ..
+        } = sink;
+        let io_fail = |r: io::Result<()>| r.is_err();
+        let mut closed = false;
+        match args.format {
+            LintFormat::Json => {
+                closed |= io_fail(
+                    serde_json::to_writer_pretty(&mut stdout, &json).map_err(io::Error::other),
+                );
+                closed |= io_fail(stdout.write_all(b"\n"));
+            }
+            LintFormat::Sarif => {
+                let log = output::sarif_log(&json, env!("CARGO_PKG_VERSION"));
+                closed |= io_fail(
+                    serde_json::to_writer_pretty(&mut stdout, &log).map_err(io::Error::other),
+                );
+                closed |= io_fail(stdout.write_all(b"\n"));
+            }
+            LintFormat::Github => {
+                closed |= io_fail(stdout.write_all(output::github_lines(&json).as_bytes()));
+            }
+            LintFormat::Human => {}
         }
-        LintFormat::Github => {
-            closed |= io_fail(stdout.write_all(output::github_lines(&json).as_bytes()));
+        if !diffs.is_empty() {
+            closed |= io_fail(stdout.write_all(diffs.as_bytes()));
         }
-        LintFormat::Human => {}
-    }
-    if !diffs.is_empty() {
-        closed |= io_fail(stdout.write_all(diffs.as_bytes()));
-    }
-    if fixes_to_stdout {
-        // As `ruff check --fix -`: the scene, fixed or as it was.
-        let text = fixed_stdin.as_ref().map(String::as_bytes);
-        closed |= io_fail(stdout.write_all(text.or(stdin.as_deref()).unwrap_or_default()));
-    }
-    let _ = closed | io_fail(stdout.flush());
-    if args.format == LintFormat::Human && !args.quiet {
-        summary(&totals, level, args.diff);
-    }
-    let max_warnings_hit = args
-        .max_warnings
-        .or_else(|| configs.values().find_map(|s| s.max_warnings))
-        .is_some_and(|m| totals.by_severity[1] > m);
-    if totals.failed {
-        EXIT_FAILURE
-    } else if totals.fails || max_warnings_hit || (args.diff && !diffs.is_empty()) {
-        EXIT_ERRORS
-    } else {
-        EXIT_OK
+        if fixes_to_stdout {
+            // As `ruff check --fix -`: the scene, fixed or as it was.
+            let text = fixed_stdin.as_ref().map(String::as_bytes);
+            closed |= io_fail(stdout.write_all(text.or(stdin).unwrap_or_default()));
+        }
+        let _ = closed | io_fail(stdout.flush());
+        if args.format == LintFormat::Human && !args.quiet {
+            summary(&totals, level, args.diff);
+        }
+        let max_warnings_hit = settings
+            .max_warnings(args)
+            .is_some_and(|m| totals.by_severity[1] > m);
+        if totals.failed {
+            EXIT_FAILURE
+        } else if totals.fails || max_warnings_hit || (args.diff && !diffs.is_empty()) {
+            EXIT_ERRORS
+        } else {
+            EXIT_OK
+        }
     }
 }
 
