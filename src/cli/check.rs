@@ -13,7 +13,7 @@ use rayshade::load::{load_scene, LoadOptions};
 use rayshade::scene::dump::write_dump;
 use rayshade::span::SourceMap;
 
-use super::input::{read_stdin, scene_path, InputArgs};
+use super::input::{read_stdin, scene_path, ErrorCapArgs, InputArgs};
 use super::paths::{expand_paths, io_help, Input, Schedule};
 use super::report::eprint_safe;
 use super::report::DiagnosticFormat as Format;
@@ -58,16 +58,8 @@ pub struct CheckArgs {
     #[arg(long, value_enum, value_name = "WHEN", default_value_t = ColorChoice::Auto)]
     pub color: ColorChoice,
 
-    /// Keep at most N errors per file; later ones are counted, not shown.
-    /// Warnings and notes are all kept; counts and the exit status cover
-    /// everything.
-    #[arg(
-        long,
-        value_name = "N",
-        default_value_t = Diagnostics::DEFAULT_CAP as u32,
-        value_parser = clap::value_parser!(u32).range(1..)
-    )]
-    pub max_errors: u32,
+    #[command(flatten)]
+    pub errors: ErrorCapArgs,
 
     /// Show only errors and warnings, and no summary line.
     #[arg(short, long)]
@@ -290,7 +282,7 @@ fn run_once(args: &CheckArgs, matches: &ArgMatches) -> u8 {
 
     let mut options = LoadOptions {
         preprocess: input.preprocess,
-        max_errors: Some(args.max_errors as usize),
+        max_errors: args.errors.cap(),
         ..LoadOptions::default()
     };
     if let Err(diag) = read_stdin(args.paths.iter().map(PathBuf::as_path), &mut options) {

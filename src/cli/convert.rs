@@ -17,7 +17,7 @@ use rayshade::load::LoadOptions;
 use rayshade::proc::tessellate::{Chord, Tolerance};
 use rayshade::span::SourceMap;
 
-use super::input::{is_stdin, read_stdin, scene_path, InputArgs};
+use super::input::{is_stdin, read_stdin, scene_path, ErrorCapArgs, InputArgs};
 use super::report::{RunOutput, SummaryFormat};
 use super::{ColorChoice, EXIT_ERRORS, EXIT_FAILURE, EXIT_OK};
 
@@ -230,15 +230,8 @@ pub struct ConvertArgs {
     #[arg(long, value_enum, default_value_t = SummaryFormat::Human)]
     pub format: SummaryFormat,
 
-    /// Keep at most N errors of the scene; later ones are counted, not
-    /// shown.
-    #[arg(
-        long,
-        value_name = "N",
-        default_value_t = Diagnostics::DEFAULT_CAP as u32,
-        value_parser = clap::value_parser!(u32).range(1..)
-    )]
-    pub max_errors: u32,
+    #[command(flatten)]
+    pub errors: ErrorCapArgs,
 
     #[command(flatten)]
     pub input_args: InputArgs,
@@ -387,7 +380,7 @@ pub fn run(args: &ConvertArgs, matches: &ArgMatches) -> u8 {
     };
     let mut load = LoadOptions {
         preprocess: input.preprocess,
-        max_errors: Some(args.max_errors as usize),
+        max_errors: args.errors.cap(),
         ..LoadOptions::default()
     };
     if let Err(d) = read_stdin([args.input.as_path()], &mut load) {

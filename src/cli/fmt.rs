@@ -16,7 +16,7 @@ use rayshade::safe_write::{self, Protection};
 use rayshade::span::SourceMap;
 use rayshade::syntax::preprocess::{FileLoader, FsLoader};
 
-use super::input::{is_stdin, read_stdin, scene_path, InputArgs};
+use super::input::{is_stdin, read_stdin, scene_path, ErrorCapArgs, InputArgs};
 use super::{ColorChoice, EXIT_ERRORS, EXIT_FAILURE, EXIT_OK};
 
 /// Format .ray files: one item per line, aggregates indented, spacing
@@ -58,14 +58,8 @@ pub struct FmtArgs {
     #[arg(short, long)]
     pub quiet: bool,
 
-    /// Keep at most N errors per file; later ones are counted, not shown.
-    #[arg(
-        long,
-        value_name = "N",
-        default_value_t = Diagnostics::DEFAULT_CAP as u32,
-        value_parser = clap::value_parser!(u32).range(1..)
-    )]
-    pub max_errors: u32,
+    #[command(flatten)]
+    pub errors: ErrorCapArgs,
 
     #[command(flatten)]
     pub input_args: InputArgs,
@@ -249,7 +243,7 @@ pub fn run(args: &FmtArgs, matches: &ArgMatches) -> u8 {
     }
     let mut load = LoadOptions {
         preprocess: input.preprocess,
-        max_errors: Some(args.max_errors as usize),
+        max_errors: args.errors.cap(),
         ..LoadOptions::default()
     };
     if let Err(d) = read_stdin(args.paths.iter().map(PathBuf::as_path), &mut load) {

@@ -13,7 +13,7 @@ use std::io::{IsTerminal, Read, Write};
 use std::path::{Path, PathBuf};
 
 use clap::{ArgMatches, Args};
-use rayshade::diagnostic::{codes, Diagnostic, Severity};
+use rayshade::diagnostic::{codes, Diagnostic, Diagnostics, Severity};
 use rayshade::load::{LoadOptions, STDIN_PATH};
 use rayshade::syntax::preprocess::{MacroOption, PreprocessOptions};
 
@@ -52,6 +52,29 @@ pub struct InputArgs {
     /// line is then an error; line markers are still understood).
     #[arg(short = 'u', long = "no-cpp")]
     pub no_cpp: bool,
+}
+
+/// How many errors of a scene are kept, for every subcommand that reads
+/// scenes (the cap of `LoadOptions::max_errors`).
+#[derive(Args, Clone, Debug)]
+pub struct ErrorCapArgs {
+    /// Keep at most N errors per file; later ones are counted, not shown.
+    /// Warnings and notes are all kept; counts and the exit status cover
+    /// everything.
+    #[arg(
+        long,
+        value_name = "N",
+        default_value_t = Diagnostics::DEFAULT_CAP as u32,
+        value_parser = clap::value_parser!(u32).range(1..)
+    )]
+    pub max_errors: u32,
+}
+
+impl ErrorCapArgs {
+    /// The cap for [`LoadOptions::max_errors`].
+    pub fn cap(&self) -> Option<usize> {
+        Some(self.max_errors as usize)
+    }
 }
 
 /// The preprocessor options the input arguments ask for, plus diagnostics

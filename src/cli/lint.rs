@@ -26,7 +26,7 @@ use rayshade::safe_write::{self, Protection};
 use rayshade::span::SourceMap;
 use rayshade::syntax::preprocess::FileLoader;
 
-use super::input::{is_stdin, read_stdin, scene_path, InputArgs};
+use super::input::{is_stdin, read_stdin, scene_path, ErrorCapArgs, InputArgs};
 use super::paths::{expand_paths, io_help, Input, Schedule};
 use super::report::eprint_safe;
 use super::{ColorChoice, EXIT_ERRORS, EXIT_FAILURE, EXIT_OK};
@@ -125,16 +125,8 @@ pub struct LintArgs {
     #[arg(long, value_enum, value_name = "WHEN", default_value_t = ColorChoice::Auto)]
     pub color: ColorChoice,
 
-    /// Keep at most N errors per file; later ones are counted, not shown.
-    /// Warnings and notes are all kept; counts and the exit status cover
-    /// everything.
-    #[arg(
-        long,
-        value_name = "N",
-        default_value_t = Diagnostics::DEFAULT_CAP as u32,
-        value_parser = clap::value_parser!(u32).range(1..)
-    )]
-    pub max_errors: u32,
+    #[command(flatten)]
+    pub errors: ErrorCapArgs,
 
     /// Show only errors and warnings, and no summary line.
     #[arg(short, long)]
@@ -280,7 +272,7 @@ fn run_once(args: &LintArgs, matches: &ArgMatches) -> u8 {
     };
     let mut options = LoadOptions {
         preprocess: input.preprocess,
-        max_errors: Some(args.max_errors as usize),
+        max_errors: args.errors.cap(),
         ..LoadOptions::default()
     };
     let level = fix_level(args);

@@ -28,7 +28,7 @@ use rayshade::render::{frame_count, render, Mode, Progress, RenderOptions};
 use rayshade::safe_write::{self, OutputFile, Protection, SceneFiles};
 use rayshade::syntax::preprocess::ReadError;
 
-use super::input::{is_stdin, read_stdin, scene_path, InputArgs};
+use super::input::{is_stdin, read_stdin, scene_path, ErrorCapArgs, InputArgs};
 use super::report::{RunOutput, SummaryFormat};
 use super::{ColorChoice, EXIT_ERRORS, EXIT_FAILURE, EXIT_OK};
 
@@ -226,15 +226,8 @@ pub struct RenderArgs {
     #[arg(long, value_enum, default_value_t = SummaryFormat::Human)]
     pub format: SummaryFormat,
 
-    /// Keep at most N errors of the scene; later ones are counted, not
-    /// shown.
-    #[arg(
-        long,
-        value_name = "N",
-        default_value_t = Diagnostics::DEFAULT_CAP as u32,
-        value_parser = clap::value_parser!(u32).range(1..)
-    )]
-    pub max_errors: u32,
+    #[command(flatten)]
+    pub errors: ErrorCapArgs,
 
     /// Render again, and rewrite the image, on every change of the scene
     /// or of a file it includes, until Ctrl-C (one status line per run on
@@ -757,7 +750,7 @@ fn run_mode(args: &RenderArgs, matches: &ArgMatches, dropin: bool) -> u8 {
         &args.input,
         &args.scene,
         matches,
-        args.max_errors,
+        args.errors.max_errors,
         &mut out,
         ImageFiles::Read,
     ) {

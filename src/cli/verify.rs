@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use clap::{ArgMatches, Args};
 use rayshade::converters::{mesh_scene, ConvertOptions};
-use rayshade::diagnostic::{codes, Diagnostics};
+use rayshade::diagnostic::codes;
 use rayshade::lower::ImageFiles;
 use rayshade::proc::tessellate::{Chord, Tolerance};
 use rayshade::render::output::{encode, Format};
@@ -14,7 +14,7 @@ use rayshade::render::verify::verify;
 use rayshade::render::{NoProgress, RenderOptions};
 use rayshade::safe_write::{self, OutputFile, Protection, SceneFiles};
 
-use super::input::{is_stdin, scene_path, InputArgs};
+use super::input::{is_stdin, scene_path, ErrorCapArgs, InputArgs};
 use super::report::{RunOutput, SummaryFormat};
 use super::{ColorChoice, EXIT_ERRORS, EXIT_FAILURE, EXIT_OK};
 
@@ -96,15 +96,8 @@ pub struct VerifyArgs {
     #[arg(long, value_enum, default_value_t = SummaryFormat::Human)]
     pub format: SummaryFormat,
 
-    /// Keep at most N errors of the scene; later ones are counted, not
-    /// shown.
-    #[arg(
-        long,
-        value_name = "N",
-        default_value_t = Diagnostics::DEFAULT_CAP as u32,
-        value_parser = clap::value_parser!(u32).range(1..)
-    )]
-    pub max_errors: u32,
+    #[command(flatten)]
+    pub errors: ErrorCapArgs,
 
     #[command(flatten)]
     pub input: InputArgs,
@@ -206,7 +199,7 @@ pub fn run(args: &VerifyArgs, matches: &ArgMatches) -> u8 {
         &args.input,
         &args.scene,
         matches,
-        args.max_errors,
+        args.errors.max_errors,
         &mut out,
         ImageFiles::NotRead {
             outcome: "`verify` goes on: it leaves textures out of both renders",
