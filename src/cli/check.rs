@@ -15,8 +15,8 @@ use rayshade::span::SourceMap;
 
 use super::input::{read_stdin, scene_path, ErrorCapArgs, InputArgs};
 use super::paths::{expand_paths, io_help, Input, Schedule};
-use super::report::eprint_safe;
 use super::report::DiagnosticFormat as Format;
+use super::report::{eprint_safe, DiagnosticRunArgs};
 use super::{ColorChoice, EXIT_ERRORS, EXIT_FAILURE, EXIT_OK};
 
 /// The command's name in `--watch` status lines.
@@ -32,21 +32,8 @@ const NAME: &str = "check";
 /// that cannot be read.
 #[derive(Args, Debug)]
 pub struct CheckArgs {
-    /// Scene files, or folders to search for `*.ray` files; `-` reads a
-    /// scene from standard input.
-    #[arg(required_unless_present = "explain", value_name = "FILE_OR_DIR")]
-    pub paths: Vec<PathBuf>,
-
-    /// Print the page of a diagnostic code (RS012, or its name
-    /// `missing-arguments`; lint rules too) and exit.
-    #[arg(long, value_name = "CODE")]
-    pub explain: Option<String>,
-
-    /// How to write diagnostics: `human` to standard error; `json` (an
-    /// array of objects, see docs/diagnostics.md), `sarif` (2.1.0) or
-    /// `github` (workflow commands) to standard output.
-    #[arg(long, value_enum, default_value_t = Format::Human)]
-    pub format: Format,
+    #[command(flatten)]
+    pub run: DiagnosticRunArgs,
 
     /// Print the scene model as JSON (docs/dump-format.md) to standard output
     /// instead of the diagnostics, which still go to standard error. With
@@ -239,24 +226,26 @@ impl Reporter {
 pub fn run(args: &CheckArgs, matches: &ArgMatches) -> u8 {
     if args.watch {
         let preprocess = args.input.to_options(matches).preprocess;
-        return super::watch::watch(NAME, &args.paths, &preprocess, || run_once(args, matches));
+        return super::watch::watch(NAME, &args.run.paths, &preprocess, || {
+            run_once(args, matches)
+        });
     }
     run_once(args, matches)
 }
 
 /// One run of the command (what `--watch` repeats).
 fn run_once(args: &CheckArgs, matches: &ArgMatches) -> u8 {
-    if let Some(key) = &args.explain {
-        return super::report::explain(key);
+    if let Some(status) = args.run.explain_page() {
+        return status;
     }
     let input = args.input.to_options(matches);
     let min_severity = super::shown_severity(args.quiet);
-    let color = args.format == Format::Human && args.color.for_stderr();
+    let color = args.run.format == Format::Human && args.color.for_stderr();
     let human = super::stderr_human(color, min_severity);
     let mut reporter = Reporter {
-        format: args.format,
+        format: args.run.format,
         dump: args.dump,
-        dump_array: args.paths.len() > 1 || args.paths.iter().any(|p| p.is_dir()),
+        dump_array: args.run.paths.len() > 1 || args.run.paths.iter().any(|p| p.is_dir()),
         human,
         min_severity,
         stdout: io::BufWriter::new(io::stdout()),
@@ -285,12 +274,15 @@ fn run_once(args: &CheckArgs, matches: &ArgMatches) -> u8 {
         max_errors: args.errors.cap(),
         ..LoadOptions::default()
     };
-    if let Err(diag) = read_stdin(args.paths.iter().map(PathBuf::as_path), &mut options) {
+    if let Err(diag) = read_stdin(args.run.paths.iter().map(PathBuf::as_path), &mut options) {
         reporter.report_one(*diag, None);
         reporter.finish();
         return EXIT_FAILURE;
     }
-    let mut schedule = Schedule::new(expand_paths(&args.paths), &options.preprocess.include_dirs);
+    let mut schedule = Schedule::new(
+        expand_paths(&args.run.paths),
+        &options.preprocess.include_dirs,
+    );
     while let Some(input) = schedule.next() {
         let path = match input {
             Input::File(path) => scene_path(&path),
@@ -326,7 +318,7 @@ fn run_once(args: &CheckArgs, matches: &ArgMatches) -> u8 {
     // Files checked through their includers were checked.
     reporter.files += schedule.through_includer;
     reporter.finish();
-    if args.format == Format::Human && !args.quiet {
+    if args.run.format == Format::Human && !args.quiet {
         reporter.summary();
     }
     if reporter.failed {

@@ -109,44 +109,37 @@ impl InputArgs {
     /// matches: their indices restore the command-line order of defines,
     /// undefines, include directories and `-P` arguments, which clap keeps
     /// in separate lists.
-    pub fn to_options(&self, matches: &ArgMatches) -> InputOptions {
+    pub fn to_options<'a>(&'a self, matches: &ArgMatches) -> InputOptions {
         let mut events: Vec<(usize, Event<'_>)> = Vec::new();
-        let indices = |id: &str| -> Vec<usize> {
-            matches
+        // Each list's items with their places on the command line, for
+        // the option whose clap id is `id`. An index that is missing
+        // (options built in code rather than parsed) falls back to the
+        // list order: still deterministic.
+        let mut placed = |id: &str, items: Vec<Event<'a>>| {
+            let at: Vec<usize> = matches
                 .indices_of(id)
                 .map(|i| i.collect())
-                .unwrap_or_default()
+                .unwrap_or_default();
+            events.extend(items.into_iter().enumerate().map(|(i, event)| {
+                let place = at.get(i).copied().unwrap_or(usize::MAX);
+                (place, event)
+            }));
         };
-        // Fall back to the list order when an index is missing (options
-        // built in code rather than parsed): still deterministic.
-        let at = |list: &[usize], i: usize| list.get(i).copied().unwrap_or(usize::MAX);
-        let di = indices("define");
-        events.extend(
-            self.define
-                .iter()
-                .enumerate()
-                .map(|(i, d)| (at(&di, i), Event::Define(d))),
+        placed(
+            "define",
+            self.define.iter().map(|d| Event::Define(d)).collect(),
         );
-        let ui = indices("undefine");
-        events.extend(
-            self.undefine
-                .iter()
-                .enumerate()
-                .map(|(i, u)| (at(&ui, i), Event::Undefine(u))),
+        placed(
+            "undefine",
+            self.undefine.iter().map(|u| Event::Undefine(u)).collect(),
         );
-        let ii = indices("include_dir");
-        events.extend(
-            self.include_dir
-                .iter()
-                .enumerate()
-                .map(|(i, d)| (at(&ii, i), Event::IncludeDir(d))),
+        placed(
+            "include_dir",
+            self.include_dir.iter().map(Event::IncludeDir).collect(),
         );
-        let pi = indices("cpp_args");
-        events.extend(
-            self.cpp_args
-                .iter()
-                .enumerate()
-                .map(|(i, p)| (at(&pi, i), Event::CppArgs(p))),
+        placed(
+            "cpp_args",
+            self.cpp_args.iter().map(|p| Event::CppArgs(p)).collect(),
         );
         events.sort_by_key(|(i, _)| *i);
 

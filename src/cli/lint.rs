@@ -28,7 +28,7 @@ use rayshade::syntax::preprocess::FileLoader;
 
 use super::input::{is_stdin, read_stdin, scene_path, ErrorCapArgs, InputArgs};
 use super::paths::{expand_paths, io_help, Input, Schedule};
-use super::report::eprint_safe;
+use super::report::{eprint_safe, DiagnosticRunArgs};
 use super::{ColorChoice, EXIT_ERRORS, EXIT_FAILURE, EXIT_OK};
 
 // Output format of `lint`: the same as `check`'s.
@@ -49,22 +49,8 @@ const NAME: &str = "lint";
 /// written.
 #[derive(Args, Debug)]
 pub struct LintArgs {
-    /// Scene files, or folders to search for `*.ray` files; `-` reads a
-    /// scene from standard input (with --fix, the fixed scene goes to
-    /// standard output). A file that another file of the run `#include`s
-    /// is linted through its includer.
-    #[arg(value_name = "FILE_OR_DIR", required_unless_present = "explain")]
-    pub paths: Vec<PathBuf>,
-
-    /// Print the page of a rule or diagnostic code (RS101, RS012, or a
-    /// name) and exit.
-    #[arg(long, value_name = "CODE")]
-    pub explain: Option<String>,
-
-    /// How to write diagnostics: `human` to standard error; `json`,
-    /// `sarif` (2.1.0) or `github` (workflow commands) to standard output.
-    #[arg(long, value_enum, default_value_t = LintFormat::Human)]
-    pub format: LintFormat,
+    #[command(flatten)]
+    pub run: DiagnosticRunArgs,
 
     /// Codes, code prefixes (RS1) or rule names to report, instead of all.
     #[arg(long, value_delimiter = ',', value_name = "CODES")]
@@ -240,7 +226,9 @@ fn sev_index(s: Severity) -> usize {
 pub fn run(args: &LintArgs, matches: &ArgMatches) -> u8 {
     if args.watch {
         let preprocess = args.input.to_options(matches).preprocess;
-        return super::watch::watch(NAME, &args.paths, &preprocess, || run_once(args, matches));
+        return super::watch::watch(NAME, &args.run.paths, &preprocess, || {
+            run_once(args, matches)
+        });
     }
     run_once(args, matches)
 }
@@ -249,13 +237,13 @@ pub fn run(args: &LintArgs, matches: &ArgMatches) -> u8 {
 /// file, then each file linted (and fixed), then what goes to standard
 /// output at the end.
 fn run_once(args: &LintArgs, matches: &ArgMatches) -> u8 {
-    if let Some(key) = &args.explain {
-        return super::report::explain(key);
+    if let Some(status) = args.run.explain_page() {
+        return status;
     }
     let input = args.input.to_options(matches);
     let min_severity = super::shown_severity(args.quiet);
     let human = super::stderr_human(
-        args.format == LintFormat::Human && args.color.for_stderr(),
+        args.run.format == LintFormat::Human && args.color.for_stderr(),
         min_severity,
     );
     let usage = input.has_errors();
@@ -265,7 +253,7 @@ fn run_once(args: &LintArgs, matches: &ArgMatches) -> u8 {
     if usage {
         return EXIT_FAILURE;
     }
-    let inputs = expand_paths(&args.paths);
+    let inputs = expand_paths(&args.run.paths);
     let settings = match RunSettings::load(args, &inputs, input.preprocess.enabled, &human) {
         Ok(s) => s,
         Err(status) => return status,
@@ -278,15 +266,16 @@ fn run_once(args: &LintArgs, matches: &ArgMatches) -> u8 {
     let level = fix_level(args);
     // `-`: the fixed scene goes to standard output, which the output
     // formats other than `human` already use.
-    let fixes_to_stdout = level.is_some() && !args.diff && args.paths.iter().any(|p| is_stdin(p));
-    if fixes_to_stdout && args.format != LintFormat::Human {
+    let fixes_to_stdout =
+        level.is_some() && !args.diff && args.run.paths.iter().any(|p| is_stdin(p));
+    if fixes_to_stdout && args.run.format != LintFormat::Human {
         eprint_safe(
             "error: `--fix` on standard input writes the fixed scene to standard output; \
              use `--format human` (diagnostics on standard error) or `--diff`\n",
         );
         return EXIT_FAILURE;
     }
-    if let Err(d) = read_stdin(args.paths.iter().map(PathBuf::as_path), &mut options) {
+    if let Err(d) = read_stdin(args.run.paths.iter().map(PathBuf::as_path), &mut options) {
         eprint_safe(&render_diagnostic(&SourceMap::new(), &d, &human));
         return EXIT_FAILURE;
     }
@@ -299,7 +288,7 @@ fn run_once(args: &LintArgs, matches: &ArgMatches) -> u8 {
         stdin: stdin.as_deref(),
         min_severity,
         sink: Sink {
-            format: args.format,
+            format: args.run.format,
             human: &human,
             json: Vec::new(),
             stdout: io::BufWriter::new(io::stdout()),
@@ -601,7 +590,7 @@ impl LintRun<'_> {
         } = sink;
         let io_fail = |r: io::Result<()>| r.is_err();
         let mut closed = false;
-        match args.format {
+        match args.run.format {
             LintFormat::Json => {
                 closed |= io_fail(
                     serde_json::to_writer_pretty(&mut stdout, &json).map_err(io::Error::other),
@@ -629,7 +618,7 @@ impl LintRun<'_> {
             closed |= io_fail(stdout.write_all(text.or(stdin).unwrap_or_default()));
         }
         let _ = closed | io_fail(stdout.flush());
-        if args.format == LintFormat::Human && !args.quiet {
+        if args.run.format == LintFormat::Human && !args.quiet {
             summary(&totals, level, args.diff);
         }
         let max_warnings_hit = settings

@@ -4,8 +4,9 @@
 //! `verify` (docs/diagnostics.md, "Output"), and `--explain`.
 
 use std::io::{self, Write};
+use std::path::PathBuf;
 
-use clap::ValueEnum;
+use clap::{Args, ValueEnum};
 use rayshade::diagnostic::render::{json_diagnostics, render_human, HumanOptions, JsonDiagnostic};
 use rayshade::diagnostic::{Code, Diagnostic, Diagnostics, Severity};
 use rayshade::lint::output;
@@ -181,6 +182,36 @@ impl RunOutput {
             Some(j) => j.finish(self.command, exit_code, summary),
             None => exit_code,
         }
+    }
+}
+
+/// The options `check` and `lint` begin with, alike: what to read,
+/// `--explain`, and how to write the diagnostics.
+#[derive(Args, Debug)]
+pub struct DiagnosticRunArgs {
+    /// Scene files, or folders to search for `*.ray` files; `-` reads a
+    /// scene from standard input (with `lint --fix`, the fixed scene goes
+    /// to standard output). A file that another file of the run
+    /// `#include`s is read through its includer.
+    #[arg(required_unless_present = "explain", value_name = "FILE_OR_DIR")]
+    pub paths: Vec<PathBuf>,
+
+    /// Print the page of a diagnostic code or lint rule (RS012, RS101, or
+    /// a name such as `missing-arguments`) and exit.
+    #[arg(long, value_name = "CODE")]
+    pub explain: Option<String>,
+
+    /// How to write diagnostics: `human` to standard error; `json` (an
+    /// array of objects, see docs/diagnostics.md), `sarif` (2.1.0) or
+    /// `github` (workflow commands) to standard output.
+    #[arg(long, value_enum, default_value_t = DiagnosticFormat::Human)]
+    pub format: DiagnosticFormat,
+}
+
+impl DiagnosticRunArgs {
+    /// With `--explain`: prints the page and gives the exit status.
+    pub fn explain_page(&self) -> Option<u8> {
+        self.explain.as_deref().map(explain)
     }
 }
 
