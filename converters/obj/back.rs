@@ -100,23 +100,9 @@ impl Layout {
     }
 }
 
-/// Counts what goes through it.
-pub(crate) struct Counting<'a> {
-    pub out: &'a mut dyn Write,
-    pub bytes: u64,
-}
-
-impl Write for Counting<'_> {
-    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
-        let n = self.out.write(buf)?;
-        self.bytes += n as u64;
-        Ok(n)
-    }
-
-    fn flush(&mut self) -> io::Result<()> {
-        self.out.flush()
-    }
-}
+/// The byte counter of [`crate::safe_write`], named here for the STL
+/// writer, which streams through it as this one does.
+pub(crate) use crate::safe_write::Counting;
 
 /// What writing the `.obj` found out.
 struct ObjSummary {
