@@ -232,6 +232,30 @@ impl Bounds {
     }
 }
 
+/// One axis of [`slab_test`] for a ray not parallel to its slab: `exit`
+/// and `entry` are the planes the ray leaves and enters it by (`lo` and
+/// `hi` swap with the sign of `di`); narrows the interval `(a, bb)`, or
+/// `None` when it is empty. The exit distance is computed first and the
+/// entry only when needed, in the reference's order.
+#[inline(always)]
+fn clip_to_slab(exit: f64, entry: f64, oi: f64, di: f64, a: &mut f64, bb: &mut f64) -> Option<()> {
+    let t = (exit - oi) / di;
+    if t < *a {
+        return None;
+    }
+    if t <= *bb {
+        *bb = t;
+    }
+    let t = (entry - oi) / di;
+    if t >= *a {
+        if t > *bb {
+            return None;
+        }
+        *a = t;
+    }
+    Some(())
+}
+
 /// EXACT.md §7.2, literally.
 #[inline]
 pub fn slab_test(b: &Bounds, ray: &Ray, tmin: f64, tmax: f64) -> Option<f64> {
@@ -244,35 +268,9 @@ pub fn slab_test(b: &Bounds, ray: &Ray, tmin: f64, tmax: f64) -> Option<f64> {
     for i in 0..3 {
         let (di, oi) = (d[i], o[i]);
         if di < 0.0 {
-            let t = (lo[i] - oi) / di;
-            if t < a {
-                return None;
-            }
-            if t <= bb {
-                bb = t;
-            }
-            let t = (hi[i] - oi) / di;
-            if t >= a {
-                if t > bb {
-                    return None;
-                }
-                a = t;
-            }
+            clip_to_slab(lo[i], hi[i], oi, di, &mut a, &mut bb)?;
         } else if di > 0.0 {
-            let t = (hi[i] - oi) / di;
-            if t < a {
-                return None;
-            }
-            if t <= bb {
-                bb = t;
-            }
-            let t = (lo[i] - oi) / di;
-            if t >= a {
-                if t > bb {
-                    return None;
-                }
-                a = t;
-            }
+            clip_to_slab(hi[i], lo[i], oi, di, &mut a, &mut bb)?;
         } else if oi < lo[i] || oi > hi[i] {
             return None;
         }

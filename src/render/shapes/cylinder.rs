@@ -3,7 +3,7 @@
 
 use glam::DVec3;
 
-use super::canon::{canon, canon_bounds};
+use super::canon::{canon, canon_bounds, tube_hit};
 use super::{Geometry, Uv};
 use crate::render::math::*;
 
@@ -44,27 +44,7 @@ impl Cylinder {
         }
         let b = d.x * o.x + d.y * o.y;
         let c = o.x * o.x + o.y * o.y - 1.0;
-        let disc = b * b - a * c;
-        if disc < 0.0 {
-            return None;
-        }
-        let disc = disc.sqrt();
-        let t1 = (-b + disc) / a;
-        let t2 = (-b - disc) / a;
-        if t1 < tm && t2 < tm {
-            return None;
-        }
-        let z1 = o.z + t1 * d.z;
-        let z2 = o.z + t2 * d.z;
-        let v1 = !(t1 < tm || z1 < 0.0 || z1 > 1.0);
-        let v2 = !(t2 < tm || z2 < 0.0 || z2 > 1.0);
-        let t = match (v1, v2) {
-            (false, true) => t2 / f,
-            (true, false) => t1 / f,
-            (true, true) => (if t1 < t2 { t1 } else { t2 }) / f,
-            (false, false) => return None,
-        };
-        (t <= tmax).then_some(t)
+        tube_hit((a, b, c), o.z, d.z, 0.0, tm, f, tmax)
     }
 
     pub fn normal(&self, p: DVec3) -> Geometry {

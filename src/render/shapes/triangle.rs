@@ -111,58 +111,35 @@ impl Triangle {
         let t = ray.plane_hit(self.nrm, self.d, tmin, tmax)?;
         let (o, d, e, p) = (ray.o, ray.d, &self.e, &self.p);
         let inr = |b: f64| (0.0..=1.0).contains(&b);
+        // The weights in the plane of the coordinates `u`, `v` other than
+        // the dominant axis: weight k is `e[j].u·(q_v − p[j].v) −
+        // e[j].v·(q_u − p[j].u)` with j = (k + 1) mod 3, where q is the hit
+        // point; each is checked as soon as it is known. A macro, so that
+        // each axis keeps its own straight-line code.
+        macro_rules! weights {
+            ($u:ident, $v:ident) => {{
+                let qu = o.$u + t * d.$u;
+                let qv = o.$v + t * d.$v;
+                let weight = |j: usize| e[j].$u * (qv - p[j].$v) - e[j].$v * (qu - p[j].$u);
+                let b0 = weight(1);
+                if !inr(b0) {
+                    return None;
+                }
+                let b1 = weight(2);
+                if !inr(b1) {
+                    return None;
+                }
+                let b2 = weight(0);
+                if !inr(b2) {
+                    return None;
+                }
+                [b0, b1, b2]
+            }};
+        }
         let b = match self.axis {
-            Axis::X => {
-                let q1 = o.y + t * d.y;
-                let q2 = o.z + t * d.z;
-                let b0 = e[1].y * (q2 - p[1].z) - e[1].z * (q1 - p[1].y);
-                if !inr(b0) {
-                    return None;
-                }
-                let b1 = e[2].y * (q2 - p[2].z) - e[2].z * (q1 - p[2].y);
-                if !inr(b1) {
-                    return None;
-                }
-                let b2 = e[0].y * (q2 - p[0].z) - e[0].z * (q1 - p[0].y);
-                if !inr(b2) {
-                    return None;
-                }
-                [b0, b1, b2]
-            }
-            Axis::Y => {
-                let q1 = o.x + t * d.x;
-                let q2 = o.z + t * d.z;
-                let b0 = e[1].z * (q1 - p[1].x) - e[1].x * (q2 - p[1].z);
-                if !inr(b0) {
-                    return None;
-                }
-                let b1 = e[2].z * (q1 - p[2].x) - e[2].x * (q2 - p[2].z);
-                if !inr(b1) {
-                    return None;
-                }
-                let b2 = e[0].z * (q1 - p[0].x) - e[0].x * (q2 - p[0].z);
-                if !inr(b2) {
-                    return None;
-                }
-                [b0, b1, b2]
-            }
-            Axis::Z => {
-                let q1 = o.x + t * d.x;
-                let q2 = o.y + t * d.y;
-                let b0 = e[1].x * (q2 - p[1].y) - e[1].y * (q1 - p[1].x);
-                if !inr(b0) {
-                    return None;
-                }
-                let b1 = e[2].x * (q2 - p[2].y) - e[2].y * (q1 - p[2].x);
-                if !inr(b1) {
-                    return None;
-                }
-                let b2 = e[0].x * (q2 - p[0].y) - e[0].y * (q1 - p[0].x);
-                if !inr(b2) {
-                    return None;
-                }
-                [b0, b1, b2]
-            }
+            Axis::X => weights!(y, z),
+            Axis::Y => weights!(z, x),
+            Axis::Z => weights!(x, y),
         };
         Some((t, b))
     }

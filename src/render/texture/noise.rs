@@ -7,6 +7,14 @@ use glam::DVec3;
 use crate::render::math::EPS;
 use crate::render::rng::Drand48;
 
+/// A corner's term with the value table `rt` at `m + 4k`: `k = 0` for
+/// Noise3, the component for DNoise3.
+#[inline(always)]
+fn term(rt: &[f64; 267], (m, w, [ox, oy, oz]): (usize, f64, [f64; 3]), k: usize) -> f64 {
+    let q = m + 4 * k;
+    w * (rt[q] * 0.5 + rt[q + 1] * ox + rt[q + 2] * oy + rt[q + 3] * oz)
+}
+
 /// The noise tables.
 #[derive(Clone)]
 pub struct Noise {
@@ -31,15 +39,13 @@ fn crc_table() -> [u16; 256] {
 }
 
 /// The lattice cell around a point, as Noise3 and DNoise3 both set it up
-/// (EXACT.md §6.2): the corners `i` and `j = i + 1`, the smoothed weights
-/// `s` and `t = 1 − s`, and the point's offsets from both corners.
+/// (EXACT.md §6.2). Per axis, index 0 is the corner `i` and 1 the corner
+/// `j = i + 1`: their lattice coordinates, their smoothed weights (`t =
+/// 1 − s` for `i`, `s` for `j`) and the point's offsets from them.
 struct Cell {
-    i: [i32; 3],
-    j: [i32; 3],
-    s: [f64; 3],
-    t: [f64; 3],
-    oi: [f64; 3],
-    oj: [f64; 3],
+    lattice: [[i32; 3]; 2],
+    weight: [[f64; 3]; 2],
+    offset: [[f64; 3]; 2],
 }
 
 impl Cell {
@@ -52,13 +58,23 @@ impl Cell {
         let oj: [f64; 3] = std::array::from_fn(|k| shifted[k] - j[k] as f64);
         let s = oi.map(|f| f * f * (3.0 - 2.0 * f));
         Cell {
-            i,
-            j,
-            s,
-            t: s.map(|c| 1.0 - c),
-            oi,
-            oj,
+            lattice: [i, j],
+            weight: [s.map(|c| 1.0 - c), s],
+            offset: [oi, oj],
         }
+    }
+
+    /// One corner of the cell, `c[axis]` being 0 for `i` and 1 for `j`:
+    /// its hash, its weight (the product x · y · z) and the point's
+    /// offsets from it.
+    #[inline(always)]
+    fn corner(&self, noise: &Noise, c: [usize; 3]) -> (usize, f64, [f64; 3]) {
+        let (l, w, o) = (&self.lattice, &self.weight, &self.offset);
+        (
+            noise.h(l[c[0]][0], l[c[1]][1], l[c[2]][2]),
+            w[c[0]][0] * w[c[1]][1] * w[c[2]][2],
+            [o[c[0]][0], o[c[1]][1], o[c[2]][2]],
+        )
     }
 }
 
@@ -99,62 +115,45 @@ impl Noise {
 
     /// Noise3 (EXACT.md §6.2).
     pub fn noise3(&self, p: DVec3) -> f64 {
-        let Cell {
-            i: [ix, iy, iz],
-            j: [jx, jy, jz],
-            s: [sx, sy, sz],
-            t: [tx, ty, tz],
-            oi: [xi, yi, zi],
-            oj: [xj, yj, zj],
-        } = Cell::at(p);
-        let rt = &self.rt;
-        let term = |m: usize, w: f64, ox: f64, oy: f64, oz: f64| {
-            w * (rt[m] * 0.5 + rt[m + 1] * ox + rt[m + 2] * oy + rt[m + 3] * oz)
-        };
-        let mut s = term(self.h(ix, iy, iz), tx * ty * tz, xi, yi, zi);
-        s += term(self.h(jx, iy, iz), sx * ty * tz, xj, yi, zi);
-        s += term(self.h(ix, jy, iz), tx * sy * tz, xi, yj, zi);
-        s += term(self.h(jx, jy, iz), sx * sy * tz, xj, yj, zi);
-        s += term(self.h(ix, iy, jz), tx * ty * sz, xi, yi, zj);
-        s += term(self.h(jx, iy, jz), sx * ty * sz, xj, yi, zj);
-        s += term(self.h(ix, jy, jz), tx * sy * sz, xi, yj, zj);
-        s += term(self.h(jx, jy, jz), sx * sy * sz, xj, yj, zj);
+        let cell = Cell::at(p);
+        let rt = &*self.rt;
+        let term = |c: [usize; 3]| term(rt, cell.corner(self, c), 0);
+        let mut s = term([0, 0, 0]);
+        s += term([1, 0, 0]);
+        s += term([0, 1, 0]);
+        s += term([1, 1, 0]);
+        s += term([0, 0, 1]);
+        s += term([1, 0, 1]);
+        s += term([0, 1, 1]);
+        s += term([1, 1, 1]);
         s
     }
 
     /// DNoise3 (EXACT.md §6.3), with its own corner order.
     pub fn dnoise3(&self, p: DVec3) -> DVec3 {
-        let Cell {
-            i: [ix, iy, iz],
-            j: [jx, jy, jz],
-            s: [sx, sy, sz],
-            t: [tx, ty, tz],
-            oi: [xi, yi, zi],
-            oj: [xj, yj, zj],
-        } = Cell::at(p);
-        let rt = &self.rt;
+        let cell = Cell::at(p);
+        let rt = &*self.rt;
         let mut out = [0.0f64; 3];
-        let mut first = true;
-        let mut corner = |m: usize, w: f64, ox: f64, oy: f64, oz: f64| {
-            for (k, o) in out.iter_mut().enumerate() {
-                let q = m + 4 * k;
-                let v = w * (rt[q] * 0.5 + rt[q + 1] * ox + rt[q + 2] * oy + rt[q + 3] * oz);
-                if first {
-                    *o = v;
-                } else {
-                    *o += v;
+        // `corner!(= c)` sets the sums to corner c's terms, `corner!(+= c)`
+        // adds them. A macro rather than a closure: each corner's code stays
+        // in line (a closure called eight times was not, and took twice as
+        // long).
+        macro_rules! corner {
+            ($op:tt $c:expr) => {
+                let corner = cell.corner(self, $c);
+                for (k, o) in out.iter_mut().enumerate() {
+                    *o $op term(rt, corner, k);
                 }
-            }
-            first = false;
-        };
-        corner(self.h(ix, iy, iz), tx * ty * tz, xi, yi, zi);
-        corner(self.h(jx, iy, iz), sx * ty * tz, xj, yi, zi);
-        corner(self.h(jx, jy, iz), sx * sy * tz, xj, yj, zi);
-        corner(self.h(ix, jy, iz), tx * sy * tz, xi, yj, zi);
-        corner(self.h(ix, jy, jz), tx * sy * sz, xi, yj, zj);
-        corner(self.h(jx, jy, jz), sx * sy * sz, xj, yj, zj);
-        corner(self.h(jx, iy, jz), sx * ty * sz, xj, yi, zj);
-        corner(self.h(ix, iy, jz), tx * ty * sz, xi, yi, zj);
+            };
+        }
+        corner!(= [0, 0, 0]);
+        corner!(+= [1, 0, 0]);
+        corner!(+= [1, 1, 0]);
+        corner!(+= [0, 1, 0]);
+        corner!(+= [0, 1, 1]);
+        corner!(+= [1, 1, 1]);
+        corner!(+= [1, 0, 1]);
+        corner!(+= [0, 0, 1]);
         DVec3::from_array(out)
     }
 
