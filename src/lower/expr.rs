@@ -510,6 +510,11 @@ impl Lowerer {
         }
     }
 
+    /// A Number or an Integer, as the caller's type asks ([`Lowered`]).
+    pub(super) fn value<T: Lowered>(&mut self, e: &Expr) -> Option<T> {
+        T::lower(self, e)
+    }
+
     /// An Integer position: a Number truncated toward zero (C cast).
     pub(super) fn int(&mut self, e: &Expr) -> Option<i32> {
         let v = self.num(e)?;
@@ -657,5 +662,24 @@ fn signature(p: Predefined) -> String {
                 .into()
         }
         _ => "usage: `f(x)` (one argument, in radians for the trigonometric functions)".into(),
+    }
+}
+
+/// What [`Lowerer::value`] can lower an expression to.
+pub(super) trait Lowered: Sized {
+    fn lower(l: &mut Lowerer, e: &Expr) -> Option<Self>;
+}
+
+/// A Number.
+impl Lowered for f64 {
+    fn lower(l: &mut Lowerer, e: &Expr) -> Option<f64> {
+        l.num(e)
+    }
+}
+
+/// An Integer: a Number truncated toward zero.
+impl Lowered for i32 {
+    fn lower(l: &mut Lowerer, e: &Expr) -> Option<i32> {
+        l.int(e)
     }
 }

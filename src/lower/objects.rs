@@ -1128,6 +1128,16 @@ impl Lowerer {
 
     fn texture_kind(&mut self, kind: &ast::TextureKind) -> Option<TextureKind> {
         use ast::TextureKind as T;
+        // `lowered!(self, Kind: field, …)`: each number lowered in the order
+        // written (as a Number or an Integer, as the field's type asks), so
+        // that every mistake in them is reported, then the texture if none
+        // failed.
+        macro_rules! lowered {
+            ($lowerer:expr, $kind:ident: $($field:ident),* $(,)?) => {{
+                $(let $field = $lowerer.value($field);)*
+                TextureKind::$kind { $($field: $field?),* }
+            }};
+        }
         Some(match kind {
             T::Checker(spec) => TextureKind::Checker {
                 surface: self.surface_id(spec)?,
@@ -1182,22 +1192,7 @@ impl Lowerer {
                 h,
                 lambda,
                 octaves,
-            } => {
-                let v = [
-                    self.num(offset),
-                    self.num(scale),
-                    self.num(h),
-                    self.num(lambda),
-                ];
-                let oct = self.int(octaves);
-                TextureKind::Fbmbump {
-                    offset: v[0]?,
-                    scale: v[1]?,
-                    h: v[2]?,
-                    lambda: v[3]?,
-                    octaves: oct?,
-                }
-            }
+            } => lowered!(self, Fbmbump: offset, scale, h, lambda, octaves),
             T::Wood => TextureKind::Wood,
             T::Gloss(e) => TextureKind::Gloss {
                 glossiness: self.num(e)?,
@@ -1210,20 +1205,7 @@ impl Lowerer {
                 cthresh,
                 lthresh,
                 transcale,
-            } => {
-                let v = [self.num(scale), self.num(h), self.num(lambda)];
-                let oct = self.int(octaves);
-                let w = [self.num(cthresh), self.num(lthresh), self.num(transcale)];
-                TextureKind::Cloud {
-                    scale: v[0]?,
-                    h: v[1]?,
-                    lambda: v[2]?,
-                    octaves: oct?,
-                    cthresh: w[0]?,
-                    lthresh: w[1]?,
-                    transcale: w[2]?,
-                }
-            }
+            } => lowered!(self, Cloud: scale, h, lambda, octaves, cthresh, lthresh, transcale),
             T::Sky {
                 scale,
                 h,
@@ -1231,19 +1213,7 @@ impl Lowerer {
                 octaves,
                 cthresh,
                 lthresh,
-            } => {
-                let v = [self.num(scale), self.num(h), self.num(lambda)];
-                let oct = self.int(octaves);
-                let w = [self.num(cthresh), self.num(lthresh)];
-                TextureKind::Sky {
-                    scale: v[0]?,
-                    h: v[1]?,
-                    lambda: v[2]?,
-                    octaves: oct?,
-                    cthresh: w[0]?,
-                    lthresh: w[1]?,
-                }
-            }
+            } => lowered!(self, Sky: scale, h, lambda, octaves, cthresh, lthresh),
             T::Stripe {
                 surface,
                 width,
@@ -1274,24 +1244,7 @@ impl Lowerer {
                 hscale,
                 offset,
             } => {
-                let v = [
-                    self.num(scale),
-                    self.num(windscale),
-                    self.num(chaoscale),
-                    self.num(bumpscale),
-                ];
-                let oct = self.int(octaves);
-                let w = [self.num(tscale), self.num(hscale), self.num(offset)];
-                TextureKind::Windy {
-                    scale: v[0]?,
-                    windscale: v[1]?,
-                    chaoscale: v[2]?,
-                    bumpscale: v[3]?,
-                    octaves: oct?,
-                    tscale: w[0]?,
-                    hscale: w[1]?,
-                    offset: w[2]?,
-                }
+                lowered!(self, Windy: scale, windscale, chaoscale, bumpscale, octaves, tscale, hscale, offset)
             }
             T::Mount {
                 colormap,

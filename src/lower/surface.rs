@@ -124,53 +124,23 @@ impl Lowerer {
     /// Applies surface components in order (repeats overwrite). A component
     /// whose numbers could not be computed is skipped.
     fn apply_components(&mut self, s: &mut Surface, components: &[Component]) {
+        // A value that could not be computed leaves the field as it was.
+        fn set<T>(field: &mut T, value: Option<T>) {
+            if let Some(v) = value {
+                *field = v;
+            }
+        }
         for c in components {
             match &c.kind {
-                ComponentKind::Ambient(v) => {
-                    if let Some(c) = self.color(v) {
-                        s.ambient = c;
-                    }
-                }
-                ComponentKind::Diffuse(v) => {
-                    if let Some(c) = self.color(v) {
-                        s.diffuse = c;
-                    }
-                }
-                ComponentKind::Specular(v) => {
-                    if let Some(c) = self.color(v) {
-                        s.specular = c;
-                    }
-                }
-                ComponentKind::Body(v) => {
-                    if let Some(c) = self.color(v) {
-                        s.body = c;
-                    }
-                }
-                ComponentKind::Specpow(e) => {
-                    if let Some(v) = self.num(e) {
-                        s.specpow = v;
-                    }
-                }
-                ComponentKind::Extinct(e) => {
-                    if let Some(v) = self.num(e) {
-                        s.extinct = v;
-                    }
-                }
-                ComponentKind::Reflect(e) => {
-                    if let Some(v) = self.num(e) {
-                        s.reflect = v;
-                    }
-                }
-                ComponentKind::Transp(e) => {
-                    if let Some(v) = self.num(e) {
-                        s.transp = v;
-                    }
-                }
-                ComponentKind::Index(e) => {
-                    if let Some(v) = self.num(e) {
-                        s.index = v;
-                    }
-                }
+                ComponentKind::Ambient(v) => set(&mut s.ambient, self.color(v)),
+                ComponentKind::Diffuse(v) => set(&mut s.diffuse, self.color(v)),
+                ComponentKind::Specular(v) => set(&mut s.specular, self.color(v)),
+                ComponentKind::Body(v) => set(&mut s.body, self.color(v)),
+                ComponentKind::Specpow(e) => set(&mut s.specpow, self.num(e)),
+                ComponentKind::Extinct(e) => set(&mut s.extinct, self.num(e)),
+                ComponentKind::Reflect(e) => set(&mut s.reflect, self.num(e)),
+                ComponentKind::Transp(e) => set(&mut s.transp, self.num(e)),
+                ComponentKind::Index(e) => set(&mut s.index, self.num(e)),
                 ComponentKind::Translu {
                     strength,
                     color,
