@@ -746,37 +746,27 @@ mod convex_tests {
         assert_eq!(big, 128);
         // Crossing edges, a vertex touching an edge, a repeated vertex,
         // clockwise: not for ear clipping.
-        let bowtie = [
-            DVec2::new(0.0, 0.0),
-            DVec2::new(1.0, 1.0),
-            DVec2::new(1.0, 0.0),
-            DVec2::new(0.0, 1.0),
-        ];
-        assert!(ear_clip(&bowtie).is_none());
-        let touching = [
-            DVec2::new(0.0, 0.0),
-            DVec2::new(2.0, 0.0),
-            DVec2::new(2.0, 2.0),
-            DVec2::new(1.0, 0.0),
-            DVec2::new(0.0, 2.0),
-        ];
-        assert!(ear_clip(&touching).is_none());
-        let repeated = [
-            DVec2::new(0.0, 0.0),
-            DVec2::new(2.0, 0.0),
-            DVec2::new(1.0, 1.0),
-            DVec2::new(2.0, 2.0),
-            DVec2::new(0.0, 2.0),
-            DVec2::new(1.0, 1.0),
-        ];
-        assert!(ear_clip(&repeated).is_none());
-        let clockwise = [
-            DVec2::new(0.0, 0.0),
-            DVec2::new(0.0, 1.0),
-            DVec2::new(1.0, 1.0),
-            DVec2::new(1.0, 0.0),
-        ];
-        assert!(ear_clip(&clockwise).is_none());
+        let points =
+            |xy: &[[f64; 2]]| -> Vec<DVec2> { xy.iter().map(|&p| DVec2::from(p)).collect() };
+        let bowtie = points(&[[0.0, 0.0], [1.0, 1.0], [1.0, 0.0], [0.0, 1.0]]);
+        let touching = points(&[[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [1.0, 0.0], [0.0, 2.0]]);
+        let repeated = points(&[
+            [0.0, 0.0],
+            [2.0, 0.0],
+            [1.0, 1.0],
+            [2.0, 2.0],
+            [0.0, 2.0],
+            [1.0, 1.0],
+        ]);
+        let clockwise = points(&[[0.0, 0.0], [0.0, 1.0], [1.0, 1.0], [1.0, 0.0]]);
+        for (name, polygon) in [
+            ("bowtie", &bowtie),
+            ("touching", &touching),
+            ("repeated", &repeated),
+            ("clockwise", &clockwise),
+        ] {
+            assert!(ear_clip(polygon).is_none(), "{name}");
+        }
         // The polygon path still fills them by the winding rule.
         let v: Vec<DVec3> = touching.iter().map(|q| DVec3::new(q.x, q.y, 0.0)).collect();
         assert!(triangulate_polygon(&v).is_some());
