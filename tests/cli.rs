@@ -166,20 +166,7 @@ fn json_format_has_the_fields() {
     let list = v.as_array().expect("an array");
     assert!(!list.is_empty());
     for d in list {
-        for field in [
-            "code",
-            "name",
-            "severity",
-            "message",
-            "file",
-            "line",
-            "column",
-            "end_line",
-            "end_column",
-            "help",
-            "labels",
-            "notes",
-        ] {
+        for field in crate::common::JSON_DIAGNOSTIC_FIELDS {
             assert!(d.get(field).is_some(), "{field} missing in {d}");
         }
         assert!(

@@ -1,5 +1,6 @@
 //! `rayshade convert` through the binary: exit codes, files, messages.
 
+use std::path::Path;
 use std::process::{Command, Output};
 
 use crate::common::corpus;
@@ -12,8 +13,20 @@ fn rayshade(args: &[&str]) -> Output {
         .expect("the binary runs")
 }
 
+/// `rayshade convert INPUT OUTPUT OPTIONS…`: its exit status and what it
+/// wrote on standard error.
+fn convert(input: &Path, output: &Path, options: &[&str]) -> (Option<i32>, String) {
+    let mut args = vec!["convert", input.to_str().unwrap(), output.to_str().unwrap()];
+    args.extend_from_slice(options);
+    let o = rayshade(&args);
+    (
+        o.status.code(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
 fn tmp(name: &str) -> std::path::PathBuf {
-    let d = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/tmp/cli-convert");
+    let d = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/tmp/cli-convert");
     std::fs::create_dir_all(&d).expect("tests/tmp is writable");
     d.join(name)
 }
@@ -23,17 +36,8 @@ fn converts_and_summarises() {
     let input = corpus().join("rayshade4-examples/csg.ray");
     let out = tmp("csg.gltf");
     let _ = std::fs::remove_file(&out);
-    let o = rayshade(&[
-        "convert",
-        input.to_str().unwrap(),
-        out.to_str().unwrap(),
-        "--tolerance",
-        "1%",
-        "--up",
-        "z",
-    ]);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(0), "{err}");
+    let (status, err) = convert(&input, &out, &["--tolerance", "1%", "--up", "z"]);
+    assert_eq!(status, Some(0), "{err}");
     assert!(err.contains("wrote ") && err.contains("csg.bin"), "{err}");
     assert!(err.contains("RS901"), "the planes are reported: {err}");
     let text = std::fs::read_to_string(&out).expect("written");
@@ -48,18 +52,8 @@ fn converts_and_summarises() {
 fn embed_writes_one_file() {
     let input = corpus().join("rayshade4-examples/coin.ray");
     let out = tmp("coin.gltf");
-    let o = rayshade(&[
-        "convert",
-        input.to_str().unwrap(),
-        out.to_str().unwrap(),
-        "--embed",
-    ]);
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    let (status, err) = convert(&input, &out, &["--embed"]);
+    assert_eq!(status, Some(0), "{err}");
     let text = std::fs::read_to_string(&out).expect("written");
     assert!(text.contains("data:application/octet-stream;base64,"));
 }
@@ -68,19 +62,12 @@ fn embed_writes_one_file() {
 fn refusals_exit_2_and_write_nothing() {
     let input = corpus().join("rayshade4-examples/coin.ray");
     let path = tmp("coin.ply");
-    let o = rayshade(&["convert", input.to_str().unwrap(), path.to_str().unwrap()]);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{err}");
+    let (status, err) = convert(&input, &path, &[]);
+    assert_eq!(status, Some(2), "{err}");
     assert!(err.contains("RS900") && err.contains("extension"), "{err}");
     assert!(!path.exists());
-    let o = rayshade(&[
-        "convert",
-        input.to_str().unwrap(),
-        "x.glb",
-        "--tolerance",
-        "-1",
-    ]);
-    assert_eq!(o.status.code(), Some(2));
+    let (status, err) = convert(&input, Path::new("x.glb"), &["--tolerance", "-1"]);
+    assert_eq!(status, Some(2), "{err}");
 }
 
 #[test]
@@ -89,9 +76,8 @@ fn a_scene_with_errors_exits_1_and_writes_nothing() {
     std::fs::write(&bad, "sphere 1 0 0 0\nheightfield nosuchfile.hf\n").unwrap();
     let out = tmp("bad.glb");
     let _ = std::fs::remove_file(&out);
-    let o = rayshade(&["convert", bad.to_str().unwrap(), out.to_str().unwrap()]);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(1), "{err}");
+    let (status, err) = convert(&bad, &out, &[]);
+    assert_eq!(status, Some(1), "{err}");
     assert!(err.contains("nothing written"), "{err}");
     assert!(!out.exists());
     // No temporary file is left behind either.
@@ -107,16 +93,11 @@ fn a_scene_with_errors_exits_1_and_writes_nothing() {
 fn the_triangle_cap_is_an_error() {
     let input = corpus().join("rayshade4-examples/coin.ray");
     let out = tmp("capped.glb");
-    let o = rayshade(&[
-        "convert",
-        input.to_str().unwrap(),
-        out.to_str().unwrap(),
-        "--tolerance",
-        "0.000001",
-        "--max-triangles",
-        "1000",
-    ]);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(1), "{err}");
+    let (status, err) = convert(
+        &input,
+        &out,
+        &["--tolerance", "0.000001", "--max-triangles", "1000"],
+    );
+    assert_eq!(status, Some(1), "{err}");
     assert!(err.contains("RS902"), "{err}");
 }

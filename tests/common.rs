@@ -201,3 +201,21 @@ pub fn fresh_dir(name: &str) -> PathBuf {
     std::fs::create_dir_all(&dir).expect("create temp folder");
     dir
 }
+
+/// The fields of a `--format json` diagnostic, in the documented order
+/// (docs/diagnostics.md, "Output").
+pub const JSON_DIAGNOSTIC_FIELDS: [&str; 13] = [
+    "code",
+    "name",
+    "severity",
+    "message",
+    "file",
+    "line",
+    "column",
+    "end_line",
+    "end_column",
+    "help",
+    "labels",
+    "notes",
+    "fix",
+];

@@ -3,7 +3,7 @@
 //! pairs; atomic output.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::process::{Command, Output};
 
 use rayshade::converters::{convert, ConvertOptions, ConvertOutcome};
 use rayshade::diagnostic::Severity;
@@ -121,19 +121,31 @@ fn validator_modules() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/tmp/node/node_modules")
 }
 
-/// The validator's verdict per file: (file, errors, warnings, messages).
-fn validate(files: &[PathBuf]) -> Vec<(String, i64, i64, Vec<String>)> {
+/// Runs `tests/SCRIPT` under node on `files`, with the node modules of
+/// [`validator_modules`]; fails with `missing` unless `package` is there.
+fn node_script(script: &str, package: &str, missing: &str, files: &[PathBuf]) -> Output {
     let modules = validator_modules();
-    assert!(
-        modules.join("gltf-validator").exists(),
-        "the glTF validator is not installed: run `npm install --prefix tests/tmp/node gltf-validator` (.ci/run does)"
-    );
-    let out = Command::new("node")
-        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/gltf_validate.js"))
+    assert!(modules.join(package).exists(), "{missing}");
+    Command::new("node")
+        .arg(
+            Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("tests")
+                .join(script),
+        )
         .arg(&modules)
         .args(files)
         .output()
-        .expect("node runs");
+        .expect("node runs")
+}
+
+/// The validator's verdict per file: (file, errors, warnings, messages).
+fn validate(files: &[PathBuf]) -> Vec<(String, i64, i64, Vec<String>)> {
+    let out = node_script(
+        "gltf_validate.js",
+        "gltf-validator",
+        "the glTF validator is not installed: run `npm install --prefix tests/tmp/node gltf-validator` (.ci/run does)",
+        files,
+    );
     String::from_utf8_lossy(&out.stdout)
         .lines()
         .map(|l| {
@@ -160,17 +172,12 @@ fn validate(files: &[PathBuf]) -> Vec<(String, i64, i64, Vec<String>)> {
 /// each file where it is `limit` (a fraction) or more, that is, where the
 /// writer stored duplicates or unused data.
 pub fn dedup_prune_savings(files: &[PathBuf], limit: f64) -> Vec<String> {
-    let modules = validator_modules();
-    assert!(
-        modules.join("@gltf-transform/functions").exists(),
-        "gltf-transform is not installed: run `npm install --prefix tests/tmp/node @gltf-transform/cli` (.ci/run does)"
+    let out = node_script(
+        "gltf_transform.js",
+        "@gltf-transform/functions",
+        "gltf-transform is not installed: run `npm install --prefix tests/tmp/node @gltf-transform/cli` (.ci/run does)",
+        files,
     );
-    let out = Command::new("node")
-        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/gltf_transform.js"))
-        .arg(&modules)
-        .args(files)
-        .output()
-        .expect("node runs");
     let lines: Vec<serde_json::Value> = String::from_utf8_lossy(&out.stdout)
         .lines()
         .map(|l| serde_json::from_str(l).expect("gltf_transform.js JSON"))
@@ -406,36 +413,22 @@ fn textures_bake_to_png() {
         bake_textures: None,
         ..ConvertOptions::default()
     };
-    let o = convert(
-        &input,
-        &tmp("solids-plain.glb"),
-        &plain,
-        &LoadOptions::default(),
-    );
-    let dropped: Vec<_> = o
-        .diagnostics
-        .iter()
-        .filter(|d| d.code == rayshade::diagnostic::codes::TEXTURE_DROPPED)
-        .map(|d| d.message.clone())
-        .collect();
-    assert_eq!(dropped.len(), 2, "{dropped:?}");
-    assert!(dropped[0].contains("`marble`") && dropped[1].contains("`checker`"));
-    // The OBJ writer names them too: both back ends find the textures in
+    // The glTF and the OBJ writers name them: both back ends find the textures in
     // the mesh scene, the scene's object graph being freed before writing.
-    let o = convert(
-        &input,
-        &tmp("solids-plain.obj"),
-        &plain,
-        &LoadOptions::default(),
-    );
-    let dropped: Vec<_> = o
-        .diagnostics
-        .iter()
-        .filter(|d| d.code == rayshade::diagnostic::codes::TEXTURE_DROPPED)
-        .map(|d| d.message.clone())
-        .collect();
-    assert_eq!(dropped.len(), 2, "{dropped:?}");
-    assert!(dropped[0].contains("`marble`") && dropped[1].contains("`checker`"));
+    for output in ["solids-plain.glb", "solids-plain.obj"] {
+        let o = convert(&input, &tmp(output), &plain, &LoadOptions::default());
+        let dropped: Vec<_> = o
+            .diagnostics
+            .iter()
+            .filter(|d| d.code == rayshade::diagnostic::codes::TEXTURE_DROPPED)
+            .map(|d| d.message.clone())
+            .collect();
+        assert_eq!(dropped.len(), 2, "{output}: {dropped:?}");
+        assert!(
+            dropped[0].contains("`marble`") && dropped[1].contains("`checker`"),
+            "{output}: {dropped:?}"
+        );
+    }
 }
 
 #[test]

@@ -311,21 +311,7 @@ fn json_fields_and_positions() {
     // Field order is part of the format: check it on the text, since
     // `serde_json::Value` sorts keys.
     let text = serde_json::to_string(&list[0]).expect("serializes");
-    let fields = [
-        "code",
-        "name",
-        "severity",
-        "message",
-        "file",
-        "line",
-        "column",
-        "end_line",
-        "end_column",
-        "help",
-        "labels",
-        "notes",
-        "fix",
-    ];
+    let fields = crate::common::JSON_DIAGNOSTIC_FIELDS;
     let at: Vec<usize> = fields
         .iter()
         .map(|f| text.find(&format!("\"{f}\":")).expect("field present"))

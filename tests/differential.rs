@@ -92,6 +92,31 @@ fn keep(test: &str, i: usize, g: &Generated) -> PathBuf {
     path
 }
 
+/// What every scene of the acceptance and pixel tests may hold.
+const EVERY_KIND: Kinds = Kinds {
+    textures: true,
+    cpp: true,
+};
+
+/// The start of a differential test: its fresh folder, its kept scenes
+/// of an earlier run (under the names `kept`) cleared, and its generator
+/// seeded with seed `k`.
+fn start(folder: &str, kept: &[&str], k: u64) -> (PathBuf, Rng) {
+    let dir = fresh_dir(folder);
+    clear_kept(kept);
+    (dir, Rng::new(seed(k)))
+}
+
+/// Fails with every disagreement that no known bug explains.
+fn assert_explained(unexplained: &[String]) {
+    assert!(
+        unexplained.is_empty(),
+        "{} disagreements:\n{}",
+        unexplained.len(),
+        unexplained.join("\n")
+    );
+}
+
 /// A table of counts by key, printed with the test's output.
 fn print_table(title: &str, rows: &BTreeMap<String, (usize, usize)>) {
     println!("{title}\n| case | scenes | disagreeing |\n|---|---|---|");
@@ -108,13 +133,8 @@ const KNOWN_ACCEPTANCE: &[&str] = &["unterminated if", "error directive", "missi
 
 #[test]
 fn acceptance_matches_the_original() {
-    let dir = fresh_dir("differential-acceptance");
-    clear_kept(&["acceptance"]);
-    let mut rng = Rng::new(seed(1));
-    let kinds = Kinds {
-        textures: true,
-        cpp: true,
-    };
+    let (dir, mut rng) = start("differential-acceptance", &["acceptance"], 1);
+    let kinds = EVERY_KIND;
     let mut rows: BTreeMap<String, (usize, usize)> = BTreeMap::new();
     let mut unexplained = Vec::new();
     let n = cases(300);
@@ -159,12 +179,7 @@ fn acceptance_matches_the_original() {
         }
     }
     print_table(&format!("acceptance, {n} scenes, seed {}", seed(1)), &rows);
-    assert!(
-        unexplained.is_empty(),
-        "{} disagreements:\n{}",
-        unexplained.len(),
-        unexplained.join("\n")
-    );
+    assert_explained(&unexplained);
 }
 
 /// The pixels of an mtv file.
@@ -211,13 +226,8 @@ fn compare_render(dir: &Path, scene: &str) -> Option<usize> {
 
 #[test]
 fn pixels_match_the_original() {
-    let dir = fresh_dir("differential-pixels");
-    clear_kept(&["pixels"]);
-    let mut rng = Rng::new(seed(2));
-    let kinds = Kinds {
-        textures: true,
-        cpp: true,
-    };
+    let (dir, mut rng) = start("differential-pixels", &["pixels"], 2);
+    let kinds = EVERY_KIND;
     let mut rows: BTreeMap<String, (usize, usize)> = BTreeMap::new();
     let mut unexplained = Vec::new();
     let mut rendered = 0;
@@ -258,12 +268,7 @@ fn pixels_match_the_original() {
         &rows,
     );
     assert!(rendered > n / 2, "only {rendered} of {n} rendered");
-    assert!(
-        unexplained.is_empty(),
-        "{} disagreements:\n{}",
-        unexplained.len(),
-        unexplained.join("\n")
-    );
+    assert_explained(&unexplained);
 }
 
 /// A dump without its places (spans, file names), which a round trip
@@ -290,9 +295,11 @@ fn strip_places(v: &mut Value) {
 
 #[test]
 fn round_trips_keep_the_model_and_the_render() {
-    let dir = fresh_dir("differential-round-trips");
-    clear_kept(&["round-trip-ray", "round-trip-glb"]);
-    let mut rng = Rng::new(seed(3));
+    let (dir, mut rng) = start(
+        "differential-round-trips",
+        &["round-trip-ray", "round-trip-glb"],
+        3,
+    );
     let mut unexplained = Vec::new();
     let n = cases(100);
     for i in 0..n {
@@ -340,10 +347,5 @@ fn round_trips_keep_the_model_and_the_render() {
             ));
         }
     }
-    assert!(
-        unexplained.is_empty(),
-        "{} disagreements:\n{}",
-        unexplained.len(),
-        unexplained.join("\n")
-    );
+    assert_explained(&unexplained);
 }

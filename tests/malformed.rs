@@ -22,21 +22,7 @@ const MAIN: &str = "main.ray";
 const LIMIT: Duration = Duration::from_secs(1);
 
 /// The fields of a `--format json` diagnostic, in the documented order.
-const FIELDS: [&str; 13] = [
-    "code",
-    "name",
-    "severity",
-    "message",
-    "file",
-    "line",
-    "column",
-    "end_line",
-    "end_column",
-    "help",
-    "labels",
-    "notes",
-    "fix",
-];
+const FIELDS: [&str; 13] = crate::common::JSON_DIAGNOSTIC_FIELDS;
 
 type Check = fn(&Case, &Run, &[Value]);
 

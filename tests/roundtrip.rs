@@ -22,6 +22,15 @@ fn ok(dir: &Path, args: &[&str]) -> String {
     r.stderr
 }
 
+/// `rayshade convert -q --up z FROM TO` in `dir`, which must succeed: the
+/// file's coordinates kept, +Z up.
+fn convert_up_z(dir: &Path, from: &str, to: &Path) {
+    ok(
+        dir,
+        &["convert", "-q", "--up", "z", from, &to.to_string_lossy()],
+    );
+}
+
 /// The folder of a corpus scene and the options it converts and renders
 /// with (ashtray and stripe name their image by a macro, as their
 /// reference renders did).
@@ -730,29 +739,9 @@ fn obj_round_trip_keeps_the_up_axis_and_the_surfaces() {
     // The scene's bounds, as `rayshade convert --up z` writes them.
     let (dir, _) = scene_args("spd/teapot");
     let original = out.join("original.obj");
-    ok(
-        &dir,
-        &[
-            "convert",
-            "-q",
-            "--up",
-            "z",
-            "teapot.ray",
-            &original.to_string_lossy(),
-        ],
-    );
+    convert_up_z(&dir, "teapot.ray", &original);
     let again = out.join("again.obj");
-    ok(
-        &out,
-        &[
-            "convert",
-            "-q",
-            "--up",
-            "z",
-            &back.to_string_lossy(),
-            &again.to_string_lossy(),
-        ],
-    );
+    convert_up_z(&out, &back.to_string_lossy(), &again);
     let (a, b) = (obj_bounds(&original), obj_bounds(&again));
     for i in 0..3 {
         assert!(
@@ -764,29 +753,9 @@ fn obj_round_trip_keeps_the_up_axis_and_the_surfaces() {
     assert!(b.0[2].abs() < 1e-6 && b.1[2] > 3.0, "{b:?}");
     // `--up z` keeps the file's coordinates: then +Y is up.
     let turned = out.join("turned.ray");
-    ok(
-        &out,
-        &[
-            "convert",
-            "-q",
-            "--up",
-            "z",
-            "teapot.obj",
-            &turned.to_string_lossy(),
-        ],
-    );
+    convert_up_z(&out, "teapot.obj", &turned);
     let turned_obj = out.join("turned.obj");
-    ok(
-        &out,
-        &[
-            "convert",
-            "-q",
-            "--up",
-            "z",
-            "turned.ray",
-            &turned_obj.to_string_lossy(),
-        ],
-    );
+    convert_up_z(&out, "turned.ray", &turned_obj);
     let t = obj_bounds(&turned_obj);
     assert!(t.1[1] > 3.0 && t.0[1].abs() < 1e-6, "{t:?}");
     // OBJ holds no camera or lights: with the scene's own settings put

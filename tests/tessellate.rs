@@ -221,19 +221,18 @@ fn cones_and_cylinders() {
                 1 => 0.0,
                 _ => rng.range(0.05, 2.0),
             };
-            let kind = if rb == rt {
-                NodeKind::Cylinder {
+            let kind = match i % 3 {
+                0 => NodeKind::Cylinder {
                     radius: rb,
                     base,
                     top,
-                }
-            } else {
-                NodeKind::Cone {
+                },
+                _ => NodeKind::Cone {
                     base_radius: rb,
                     base,
                     top_radius: rt,
                     top,
-                }
+                },
             };
             let t = tessellate(&kind, &tol(chord), &ctx()).expect("cone");
             assert!(!t.closed);
