@@ -13,17 +13,16 @@
 //! Run with `cargo bench --bench preprocess`. Times are the best of five
 //! runs in this process.
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use rayshade::diagnostic::Diagnostics;
+use rayshade::syntax::preprocess::{preprocess, FsLoader, MacroOption, PreprocessOptions};
 
 // The scene generator is the front-end benchmark's.
 #[allow(dead_code)]
 #[path = "frontend.rs"]
 mod frontend;
-use rayshade::syntax::preprocess::{preprocess, FsLoader, MacroOption, PreprocessOptions};
 
 /// The bench scene, plain or with `S` for `sphere s` on every line: the
 /// front-end benchmark's generator, with 3 decimals.
