@@ -25,6 +25,7 @@ use crate::scene::{
     Scene, SurfaceId, Transform, TransformOp,
 };
 use crate::span::{FileId, Segment, SourceFile, SourceMap, SourceUnit, Span};
+use crate::syntax::preprocess::{FileLoader, ReadError};
 
 /// What the user asked of an import.
 #[derive(Clone, Debug)]
@@ -65,7 +66,8 @@ pub const GRID_THRESHOLD: usize = 64;
 /// cells up front).
 const GRID_MAX_AXIS: f64 = 128.0;
 
-/// The outcome of reading a mesh file.
+/// The outcome of reading a scene file through a front end (a mesh's, or
+/// the `.ray` one's).
 pub struct Imported {
     pub scene: Scene,
     pub diagnostics: Diagnostics,
@@ -74,38 +76,45 @@ pub struct Imported {
     pub files: Vec<super::OutputFile>,
 }
 
-/// Reads a mesh file (format by extension) into a scene. `Err` only when
-/// the file itself cannot be read; everything else is a diagnostic.
+/// Reads a mesh file from disk into a scene through its format's front
+/// end. `Err` when the file itself cannot be read or `format` is no mesh
+/// format; everything else is a diagnostic.
 pub fn read_mesh(
     path: &Path,
     format: Format,
     options: &ImportOptions,
 ) -> Result<Imported, std::io::Error> {
-    let bytes = crate::huge_pages::read_file(path)?;
-    read_mesh_bytes(path, bytes, format, options)
+    if !format.is_mesh() {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            format!("{} is not a mesh format that is read", format.name()),
+        ));
+    }
+    let options = super::ReadOptions {
+        import: options.clone(),
+        ..super::ReadOptions::default()
+    };
+    super::read_scene(path, format, &options).map_err(|e| e.error)
 }
 
-/// Reads a mesh file's bytes, already in memory (standard input), into a
-/// scene: `path` names it in diagnostics, and the files it refers to (MTL
-/// libraries, buffers, images) are looked up beside it. `Err` only for a
-/// format that is not a mesh's.
-pub fn read_mesh_bytes(
-    path: &Path,
-    bytes: Vec<u8>,
-    format: Format,
-    options: &ImportOptions,
-) -> Result<Imported, std::io::Error> {
-    Ok(match format {
-        Format::Obj => super::obj::read::read_obj(path, bytes, options),
-        Format::Nff => super::nff::read::read_nff(path, bytes, options),
-        Format::Gltf | Format::Glb => super::gltf::read::read_gltf(path, &bytes, options),
-        Format::Ray | Format::Stl | Format::ThreeMf => {
-            return Err(std::io::Error::new(
-                std::io::ErrorKind::InvalidInput,
-                format!("{} is not a mesh format that is read", format.name()),
-            ))
-        }
-    })
+/// The front end of a mesh format: its reader, given the main file's
+/// bytes (it reads its side files, MTL libraries, buffers, images, beside
+/// the file).
+pub struct MeshReader(pub fn(&Path, Vec<u8>, &ImportOptions) -> Imported);
+
+impl super::Frontend for MeshReader {
+    fn read(
+        &self,
+        path: &Path,
+        files: &dyn FileLoader,
+        options: &super::ReadOptions,
+    ) -> Result<Imported, ReadError> {
+        let bytes = files.load(path).map_err(|error| ReadError {
+            path: path.to_path_buf(),
+            error,
+        })?;
+        Ok((self.0)(path, bytes, &options.import))
+    }
 }
 
 /// A text file's bytes as UTF-8, or as Latin-1 when they are not (with a

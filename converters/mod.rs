@@ -18,6 +18,7 @@
 //! partial output), never onto an input of the run, and onto an existing
 //! `.ray` only with [`ConvertOptions::force`].
 
+pub mod formats;
 pub mod gltf;
 pub mod import;
 pub mod material;
@@ -31,7 +32,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use crate::diagnostic::{codes, Diagnostic, Diagnostics, Severity};
-use crate::load::{load_scene, LoadOptions};
+use crate::load::{LoadOptions, Loaded, WithStdin};
 use crate::lower::ImageFiles;
 use crate::proc::count::{scene_triangles, TriangleCount};
 use crate::proc::scene_mesh::{build, BuildOptions, MeshScene};
@@ -39,70 +40,10 @@ use crate::proc::tessellate::Tolerance;
 pub use crate::safe_write::OutputFile;
 use crate::safe_write::{self, Protection, SceneFiles};
 use crate::scene::Scene;
+use crate::syntax::preprocess::{FileLoader, FsLoader, ReadError};
 
-/// A file format, known by its extension.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Format {
-    /// rayshade's own `.ray`.
-    Ray,
-    /// glTF 2.0 binary (`.glb`).
-    Glb,
-    /// glTF 2.0 JSON (`.gltf`, with an external `.bin` or embedded data).
-    Gltf,
-    /// Wavefront OBJ with an MTL material library.
-    Obj,
-    /// Eric Haines' Neutral File Format (the SPD's own output); read only.
-    Nff,
-    /// STL, binary or ASCII: the closed solids, for 3D printing; write only.
-    Stl,
-    /// 3MF Core: the closed solids with units and colours, for 3D
-    /// printing; write only.
-    ThreeMf,
-}
-
-impl Format {
-    /// The format of a path, by extension (case-insensitive).
-    pub fn from_path(path: &Path) -> Option<Format> {
-        let ext = path.extension()?.to_str()?.to_ascii_lowercase();
-        Some(match ext.as_str() {
-            "ray" => Format::Ray,
-            "glb" => Format::Glb,
-            "gltf" => Format::Gltf,
-            "obj" => Format::Obj,
-            "nff" => Format::Nff,
-            "stl" => Format::Stl,
-            "3mf" => Format::ThreeMf,
-            _ => return None,
-        })
-    }
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Format::Ray => "rayshade (.ray)",
-            Format::Glb => "glTF binary (.glb)",
-            Format::Gltf => "glTF (.gltf)",
-            Format::Obj => "Wavefront OBJ (.obj)",
-            Format::Nff => "Neutral File Format (.nff)",
-            Format::Stl => "STL (.stl)",
-            Format::ThreeMf => "3MF (.3mf)",
-        }
-    }
-
-    /// Whether it is a mesh format read by an importer.
-    pub fn is_mesh(self) -> bool {
-        matches!(self, Format::Glb | Format::Gltf | Format::Obj | Format::Nff)
-    }
-
-    /// Whether there is a back end writing this format.
-    pub fn can_write(self) -> bool {
-        !matches!(self, Format::Nff)
-    }
-
-    /// Whether it is a 3D-printing format: only closed solids are written.
-    pub fn is_print(self) -> bool {
-        matches!(self, Format::Stl | Format::ThreeMf)
-    }
-}
+pub use formats::{Format, FormatEntry, FORMATS};
+pub use import::Imported;
 
 /// Which axis is up in the output.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -245,10 +186,55 @@ impl Default for ConvertOptions {
     }
 }
 
-/// A back end: writes the mesh scene as files (kept in memory).
-pub trait Backend {
+/// What a front end is asked for besides the file: the options of both
+/// kinds of reader (each takes its own).
+#[derive(Clone, Debug, Default)]
+pub struct ReadOptions {
+    /// A `.ray`'s: the preprocessor (includes, `cpp`), lowering (data
+    /// files), the error cap; and what standard input held.
+    pub load: LoadOptions,
+    /// A mesh's: its up axis, grids, where its images go.
+    pub import: import::ImportOptions,
+}
+
+/// A front end: reads a file of its format into the one scene model.
+pub trait Frontend: Sync {
+    /// Reads the scene in `path`, whose bytes `files` serves (the file
+    /// system, standard input, memory), with the files it refers to: a
+    /// `.ray`'s includes (through the preprocessor, which `options.load`
+    /// sets up), a mesh's side files (MTL libraries, buffers, images),
+    /// looked up beside it. `Err` only when `path` itself cannot be read;
+    /// every other problem is a diagnostic in the outcome.
+    fn read(
+        &self,
+        path: &Path,
+        files: &dyn FileLoader,
+        options: &ReadOptions,
+    ) -> Result<Imported, ReadError>;
+}
+
+/// What a back end writes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BackendInput {
+    /// The mesh scene and the scene's settings: the object graph is freed
+    /// once the meshes are built.
+    Meshes,
+    /// The mesh scene, pointing back at the scene's nodes (their spans).
+    MeshesAndGraph,
+    /// The scene model itself; no meshes are built (the `.ray` writer).
+    Scene,
+}
+
+/// A back end: writes the mesh scene (or the scene) as files (kept in
+/// memory).
+pub trait Backend: Sync {
     fn format(&self) -> Format;
+    /// What it writes from (default: the meshes alone).
+    fn input(&self) -> BackendInput {
+        BackendInput::Meshes
+    }
     /// The files to write for `target`: the first is the target itself.
+    /// `meshes` is empty when [`Backend::input`] is [`BackendInput::Scene`].
     fn write(
         &self,
         scene: &Scene,
@@ -269,7 +255,7 @@ pub trait Backend {
 /// expands instancing: 7,381 instanced spheres are gigabytes of text), so
 /// it writes that file through a stream as it makes it, in bounded
 /// memory; the other files are small and returned in memory.
-pub trait StreamingBackend {
+pub trait StreamingBackend: Sync {
     /// The format it writes.
     fn writes(&self) -> Format;
 
@@ -319,14 +305,70 @@ impl<T: StreamingBackend> Backend for T {
 }
 
 /// The back end of a format, if there is one.
-pub fn backend(format: Format) -> Option<Box<dyn Backend>> {
-    match format {
-        Format::Glb | Format::Gltf => Some(Box::new(gltf::back::GltfWriter { format })),
-        Format::Obj => Some(Box::new(obj::back::ObjWriter)),
-        Format::Stl => Some(Box::new(print::stl::StlWriter)),
-        Format::ThreeMf => Some(Box::new(print::three_mf::ThreeMfWriter)),
-        Format::Ray | Format::Nff => None,
+pub fn backend(format: Format) -> Option<&'static dyn Backend> {
+    format.backend()
+}
+
+/// Reads a scene file of `format` through its front end, from the file
+/// system, or from memory for [`crate::load::STDIN_PATH`] when `options.load.stdin`
+/// holds it. `Err` when the file cannot be read, or nothing reads the
+/// format.
+pub fn read_scene(
+    path: &Path,
+    format: Format,
+    options: &ReadOptions,
+) -> Result<Imported, ReadError> {
+    let Some(frontend) = format.frontend() else {
+        return Err(ReadError {
+            path: path.to_path_buf(),
+            error: std::io::Error::new(
+                std::io::ErrorKind::InvalidInput,
+                format!("{} is written only, not read", format.name()),
+            ),
+        });
+    };
+    match &options.load.stdin {
+        Some(stdin) => frontend.read(
+            path,
+            &WithStdin {
+                stdin,
+                files: &FsLoader,
+            },
+            options,
+        ),
+        None => frontend.read(path, &FsLoader, options),
     }
+}
+
+/// Reads a scene file of any format for the commands that read a scene as
+/// they read a `.ray` (`render`): the format by extension, `.ray` when the
+/// extension names none that is read; a mesh with the importers' defaults.
+pub fn load_any(path: &Path, load: &LoadOptions) -> Result<Loaded, ReadError> {
+    let format = Format::from_path(path)
+        .filter(|f| f.can_read())
+        .unwrap_or(Format::Ray);
+    let options = ReadOptions {
+        load: load.clone(),
+        import: import::ImportOptions::default(),
+    };
+    read_scene(path, format, &options).map(|read| Loaded {
+        unit: read.scene.source.clone(),
+        scene: read.scene,
+        diagnostics: read.diagnostics,
+    })
+}
+
+/// The error for an input whose format its extension does not tell.
+pub fn unknown_input_format(input: &Path) -> Diagnostic {
+    Diagnostic::new(
+        codes::UNSUPPORTED_CONVERSION,
+        format!(
+            "cannot tell the format of `{}` from its extension (expected {})",
+            input.display(),
+            formats::extensions_list(true)
+        ),
+    )
+    .with_help("name the input's format with --from")
 }
 
 /// Figures of a finished conversion.
@@ -364,28 +406,20 @@ pub fn check_pair(
     from: Option<Format>,
     output: &Path,
 ) -> Result<(Format, Format), Box<Diagnostic>> {
-    let from = from.or_else(|| Format::from_path(input)).ok_or_else(|| {
-        Box::new(
-            Diagnostic::new(
-                codes::UNSUPPORTED_CONVERSION,
-                format!(
-                    "cannot tell the format of `{}` from its extension (expected .ray, .obj, .gltf, .glb or .nff)",
-                    input.display()
-                ),
-            )
-            .with_help("name the input's format with --from"),
-        )
-    })?;
+    let from = from
+        .or_else(|| Format::from_path(input))
+        .ok_or_else(|| Box::new(unknown_input_format(input)))?;
     let to = Format::from_path(output).ok_or_else(|| {
         Box::new(Diagnostic::new(
             codes::UNSUPPORTED_CONVERSION,
             format!(
-                "cannot tell the format of `{}` from its extension (expected .glb, .gltf, .obj, .stl, .3mf or .ray)",
-                output.display()
+                "cannot tell the format of `{}` from its extension (expected {})",
+                output.display(),
+                formats::extensions_list(false)
             ),
         ))
     })?;
-    if from.is_print() {
+    if !from.can_read() {
         return Err(Box::new(
             Diagnostic::new(
                 codes::UNSUPPORTED_CONVERSION,
@@ -394,23 +428,23 @@ pub fn check_pair(
                     from.name()
                 ),
             )
-            .with_help("convert from .ray, .obj, .gltf, .glb or .nff"),
+            .with_help(format!("convert from {}", formats::extensions_list(true))),
         ));
     }
-    if to == Format::Nff {
+    if !to.can_write() {
         return Err(Box::new(
             Diagnostic::new(
                 codes::UNSUPPORTED_CONVERSION,
-                "writing NFF is not supported: NFF is read only",
+                format!("writing {} is not supported: it is read only", to.name()),
             )
-            .with_help("convert to .glb, .gltf, .obj, .stl or .3mf"),
+            .with_help(format!("convert to {}", formats::extensions_list(false))),
         ));
     }
     Ok((from, to))
 }
 
-/// Reads the input: a `.ray` scene through the front end, a mesh through
-/// its importer. `Err` holds the diagnostics when nothing could be read.
+/// Reads the input through its format's front end. `None` (with the
+/// diagnostics) when nothing could be read.
 pub fn read_input(
     input: &Path,
     from: Format,
@@ -431,28 +465,6 @@ fn read_input_for(
     load: &LoadOptions,
     ray_dir: Option<&Path>,
 ) -> (Option<Scene>, Diagnostics, Vec<OutputFile>) {
-    if from.is_mesh() {
-        let import_options = import::ImportOptions {
-            up: options.input_up,
-            output_dir: ray_dir.map(Path::to_path_buf),
-            texture_format: options.texture_format,
-            ..import::ImportOptions::default()
-        };
-        let read = crate::load::read_source(input, load)
-            .and_then(|bytes| import::read_mesh_bytes(input, bytes, from, &import_options));
-        return match read {
-            Ok(i) => (Some(i.scene), i.diagnostics, i.files),
-            Err(e) => {
-                let mut diags = Diagnostics::new();
-                fail(
-                    &mut diags,
-                    codes::IO_ERROR,
-                    format!("cannot read `{}`: {e}", input.display()),
-                );
-                (None, diags, Vec::new())
-            }
-        };
-    }
     let mut load = load.clone();
     // A height field that cannot be read would silently change the export:
     // make it an error. A texture's image or colormap only drops the
@@ -466,8 +478,17 @@ fn read_input_for(
             None => "`convert` goes on without this texture",
         },
     };
-    match load_scene(input, &load) {
-        Ok(l) => (Some(l.scene), l.diagnostics, Vec::new()),
+    let read = ReadOptions {
+        load,
+        import: import::ImportOptions {
+            up: options.input_up,
+            output_dir: ray_dir.map(Path::to_path_buf),
+            texture_format: options.texture_format,
+            ..import::ImportOptions::default()
+        },
+    };
+    match read_scene(input, from, &read) {
+        Ok(r) => (Some(r.scene), r.diagnostics, r.files),
         Err(e) => {
             let mut diags = Diagnostics::new();
             fail(
@@ -556,11 +577,7 @@ pub fn convert(
             source,
         };
     }
-    let outcome = if to == Format::Ray {
-        write_ray(&scene, output, options, &mut diags, images)
-    } else {
-        convert_scene(scene, output, to, options, &mut diags)
-    };
+    let outcome = write_scene(scene, output, to, options, &mut diags, images);
     ConvertOutcome {
         diagnostics: diags,
         stats: outcome,
@@ -639,15 +656,25 @@ pub fn mesh_scene(scene: &Scene, options: &ConvertOptions, diags: &mut Diagnosti
 /// a large mesh's graph would otherwise sit beside the mesh scene and the
 /// output file in memory.
 pub fn convert_scene(
-    mut scene: Scene,
+    scene: Scene,
     output: &Path,
     to: Format,
     options: &ConvertOptions,
     diags: &mut Diagnostics,
 ) -> Option<ConvertStats> {
-    if to == Format::Ray {
-        return write_ray(&scene, output, options, diags, Vec::new());
-    }
+    write_scene(scene, output, to, options, diags, Vec::new())
+}
+
+/// [`convert_scene`] writing `extra` files with the output: the images an
+/// imported mesh's `.ray` names beside it.
+fn write_scene(
+    mut scene: Scene,
+    output: &Path,
+    to: Format,
+    options: &ConvertOptions,
+    diags: &mut Diagnostics,
+    extra: Vec<OutputFile>,
+) -> Option<ConvertStats> {
     let Some(back) = backend(to) else {
         fail(
             diags,
@@ -656,14 +683,18 @@ pub fn convert_scene(
         );
         return None;
     };
-    options.progress.stage("tessellating", 0);
-    let meshes = mesh_scene(&scene, options, diags);
-    if diags.has_errors() {
-        return None;
-    }
-    if !to.is_print() {
-        // The print back ends keep it: they point at the open surfaces
-        // they leave out by the scene nodes' spans.
+    let input = back.input();
+    let meshes = if input == BackendInput::Scene {
+        MeshScene::default()
+    } else {
+        options.progress.stage("tessellating", 0);
+        let meshes = mesh_scene(&scene, options, diags);
+        if diags.has_errors() {
+            return None;
+        }
+        meshes
+    };
+    if input == BackendInput::Meshes {
         scene.clear_object_graph();
     }
     options.progress.stage(
@@ -684,7 +715,8 @@ pub fn convert_scene(
             let others = streaming.write_main(&scene, &meshes, options, output, out, diags);
             match others {
                 Ok(_) if diags.has_errors() => Err(None),
-                Ok(others) => {
+                Ok(mut others) => {
+                    others.extend(extra);
                     files.push(output.to_path_buf());
                     files.extend(others.iter().map(|f| f.path.clone()));
                     Ok(others)
@@ -694,7 +726,8 @@ pub fn convert_scene(
         }),
         None => match back.write(&scene, &meshes, options, output, diags) {
             Ok(_) if diags.has_errors() => Ok(Err(None)),
-            Ok(all) => {
+            Ok(mut all) => {
+                all.extend(extra);
                 options.progress.stage(&saving(&all), 0);
                 files = all.iter().map(|f| f.path.clone()).collect();
                 safe_write::write_group(&all, &protection).map(Ok)
@@ -711,51 +744,14 @@ pub fn convert_scene(
         Ok(Ok(bytes)) => Some(ConvertStats {
             triangles: meshes.expanded_triangles(),
             stored_triangles: meshes.stored_triangles(),
-            nodes: meshes.nodes.len(),
+            nodes: match input {
+                BackendInput::Scene => scene.nodes.len(),
+                _ => meshes.nodes.len(),
+            },
             meshes: meshes.meshes.len(),
             materials: meshes.materials.len(),
             bytes,
             files,
-        }),
-        Err(e) => {
-            diags.push(e.to_diagnostic());
-            None
-        }
-    }
-}
-
-/// The `.ray` back end: the scene model written as text, no meshes;
-/// `images` (an imported mesh's embedded textures) are written with it.
-fn write_ray(
-    scene: &Scene,
-    output: &Path,
-    options: &ConvertOptions,
-    diags: &mut Diagnostics,
-    images: Vec<OutputFile>,
-) -> Option<ConvertStats> {
-    let opts = ray::WriteOptions {
-        expand: options.expand,
-        ..ray::WriteOptions::default()
-    };
-    options
-        .progress
-        .stage(&format!("writing {}", output.display()), 0);
-    let text = ray::write_scene_reporting(scene, &opts, diags);
-    if diags.has_errors() {
-        return None;
-    }
-    let mut files = vec![OutputFile {
-        path: output.to_path_buf(),
-        bytes: text.into_bytes(),
-    }];
-    files.extend(images);
-    let guard = scene_protection(scene, Format::Ray, options);
-    match safe_write::write_group(&files, &guard) {
-        Ok(bytes) => Some(ConvertStats {
-            nodes: scene.nodes.len(),
-            bytes,
-            files: files.iter().map(|f| f.path.clone()).collect(),
-            ..ConvertStats::default()
         }),
         Err(e) => {
             diags.push(e.to_diagnostic());

@@ -114,18 +114,9 @@ pub fn run(args: &InfoArgs, matches: &ArgMatches) -> u8 {
         .or(is_stdin(&args.scene).then_some(Format::Ray))
         .or_else(|| Format::from_path(&args.scene));
     let from = match from {
-        Some(f) if !f.is_print() => Some(f),
+        Some(f) if f.can_read() => Some(f),
         _ => {
-            usage.push(
-                Diagnostic::new(
-                    codes::UNSUPPORTED_CONVERSION,
-                    format!(
-                        "cannot tell the format of `{}` from its extension (expected .ray, .obj, .gltf, .glb or .nff)",
-                        args.scene.display()
-                    ),
-                )
-                .with_help("name the input's format with --from"),
-            );
+            usage.push(rayshade::converters::unknown_input_format(&args.scene));
             None
         }
     };
@@ -164,15 +155,7 @@ pub fn run(args: &InfoArgs, matches: &ArgMatches) -> u8 {
         Chord::Absolute(a) => format!("{a}"),
         Chord::Relative(r) => format!("{}%", r * 100.0),
     };
-    let format_name = match from {
-        Format::Ray => "ray",
-        Format::Obj => "obj",
-        Format::Gltf => "gltf",
-        Format::Glb => "glb",
-        Format::Nff => "nff",
-        Format::Stl => "stl",
-        Format::ThreeMf => "3mf",
-    };
+    let format_name = from.extension();
     let file = args.scene.display().to_string();
     // The triangles on one thread, the rest on another.
     let (triangles, mut info) = rayon::join(

@@ -19,7 +19,7 @@ use std::time::Instant;
 
 use clap::{ArgAction, ArgMatches, Args};
 use rayshade::diagnostic::{codes, Diagnostic, Diagnostics, Severity};
-use rayshade::load::{load_scene, LoadOptions, Loaded};
+use rayshade::load::{LoadOptions, Loaded};
 use rayshade::lower::ImageFiles;
 use rayshade::render::camera::Eye;
 use rayshade::render::output::{encode_with_text, numbered, Format};
@@ -523,23 +523,7 @@ pub(super) fn load_for_tracing(
 /// on the mesh when the file has none (and without lights the reference's
 /// default light applies).
 fn load_input(path: &Path, options: &LoadOptions) -> Result<Loaded, ReadError> {
-    use rayshade::converters::{import, Format as SceneFormat};
-    match SceneFormat::from_path(path) {
-        Some(format) if format.is_mesh() => {
-            match import::read_mesh(path, format, &import::ImportOptions::default()) {
-                Ok(imported) => Ok(Loaded {
-                    unit: imported.scene.source.clone(),
-                    scene: imported.scene,
-                    diagnostics: imported.diagnostics,
-                }),
-                Err(error) => Err(ReadError {
-                    path: path.to_path_buf(),
-                    error,
-                }),
-            }
-        }
-        _ => load_scene(path, options),
-    }
+    rayshade::converters::load_any(path, options)
 }
 
 /// Who named the image's file, for the summary.

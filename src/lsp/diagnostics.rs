@@ -12,8 +12,7 @@ use std::path::{Path, PathBuf};
 use std::sync::{Arc, OnceLock};
 
 use lsp_types::{
-    DiagnosticRelatedInformation, DiagnosticSeverity, DiagnosticTag, Location, NumberOrString,
-    Range,
+    DiagnosticRelatedInformation, DiagnosticSeverity, DiagnosticTag, NumberOrString, Range,
 };
 
 use crate::diagnostic::render::dropped_diagnostic;
@@ -22,10 +21,11 @@ use crate::lint::config::{self, LintSettings, Overrides};
 use crate::lint::{code as rule, lint_loaded_keeping_scene};
 use crate::load::{load_scene_with, LoadOptions};
 use crate::scene::Scene;
-use crate::span::{FileSpan, SourceMap, SourceUnit};
+use crate::span::{SourceMap, SourceUnit};
 use crate::syntax::preprocess::FileLoader;
 
-use super::documents::{file_range, normal_path, uri_of};
+use super::documents::normal_path;
+pub use super::places::{location, place};
 use super::symbols::Index;
 
 /// What reading one document (with everything it includes) found.
@@ -180,21 +180,6 @@ pub fn by_file(analysis: &Analysis) -> ByFile {
         }
     }
     out
-}
-
-/// The file and range of a file span of the unit.
-pub fn place(map: &SourceMap, span: FileSpan) -> Option<(PathBuf, Range)> {
-    let file = map.files.get(span.file.0 as usize)?;
-    Some((
-        normal_path(&file.path),
-        file_range(file, span.start, span.end),
-    ))
-}
-
-/// The LSP location of a file span of the unit.
-pub fn location(map: &SourceMap, span: FileSpan) -> Option<Location> {
-    let (path, range) = place(map, span)?;
-    Some(Location::new(uri_of(&path)?, range))
 }
 
 pub fn severity(s: Severity) -> DiagnosticSeverity {

@@ -20,6 +20,7 @@ pub mod completion;
 pub mod diagnostics;
 pub mod documents;
 pub mod hover;
+pub mod places;
 pub mod server;
 pub mod symbols;
 

@@ -20,8 +20,8 @@ use crate::syntax::ast::*;
 use crate::syntax::lexer::LexOptions;
 use crate::syntax::parser::{parse, PlainPrimitive, Sink};
 
-use super::diagnostics::{location, place};
 use super::documents::normal_path;
+use super::places::{location, place};
 
 /// The namespaces a name can be looked up in.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use super::accel::bvh::Bvh;
+use super::ctx::AnimState;
 use super::light::{build_lights, LightKind};
 use super::material::Surf;
 use super::math::*;
@@ -465,34 +466,6 @@ fn max_depth(scene: &Scene) -> usize {
     let mut m = 0;
     scene.walk(|_, _, d| m = m.max(d + 1));
     m
-}
-
-/// Resolved transforms of an animated node (per-thread cache slot).
-#[derive(Clone, Debug)]
-pub struct AnimState {
-    /// Time of the last ray that reached the node.
-    pub time: f64,
-    pub elems: Vec<Xform>,
-    pub total: Xform,
-}
-
-impl AnimState {
-    pub fn resolve(&mut self, elems: &[Elem], w: &World, time: f64, frame: f64) {
-        self.elems.clear();
-        for e in elems {
-            self.elems.push(e.resolve(&w.exprs, time, frame));
-        }
-        self.total = compose(&self.elems);
-    }
-}
-
-/// The composition of elements in written order.
-pub fn compose(elems: &[Xform]) -> Xform {
-    let mut t = Xform::IDENTITY;
-    for (i, e) in elems.iter().enumerate() {
-        t = if i == 0 { *e } else { t.then(e) };
-    }
-    t
 }
 
 /// What the frame set-up needs to know.

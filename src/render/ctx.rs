@@ -2,10 +2,11 @@
 //! keeps in shared objects (resolved animated transforms, the shadow
 //! cache), statistics.
 
-use super::build::AnimState;
-use super::math::Affine;
+use super::math::{Affine, Xform};
 use super::rng::Drand48;
 use super::stats::Stats;
+use super::texture::Elem;
+use super::world::World;
 
 /// A shadow-cache slot: the last opaque occluder of a light at a depth,
 /// and the matrix into its frame (EXACT.md §5.8).
@@ -64,4 +65,32 @@ impl Ctx {
             stack: Vec::with_capacity(64),
         }
     }
+}
+
+/// Resolved transforms of an animated node (per-thread cache slot).
+#[derive(Clone, Debug)]
+pub struct AnimState {
+    /// Time of the last ray that reached the node.
+    pub time: f64,
+    pub elems: Vec<Xform>,
+    pub total: Xform,
+}
+
+impl AnimState {
+    pub fn resolve(&mut self, elems: &[Elem], w: &World, time: f64, frame: f64) {
+        self.elems.clear();
+        for e in elems {
+            self.elems.push(e.resolve(&w.exprs, time, frame));
+        }
+        self.total = compose(&self.elems);
+    }
+}
+
+/// The composition of elements in written order.
+pub fn compose(elems: &[Xform]) -> Xform {
+    let mut t = Xform::IDENTITY;
+    for (i, e) in elems.iter().enumerate() {
+        t = if i == 0 { *e } else { t.then(e) };
+    }
+    t
 }

@@ -1,8 +1,8 @@
 //! `#if` expressions: C integer constant expressions in `intmax_t` and
 //! `uintmax_t` (64 bits), as GCC evaluates them.
 
-use super::driver::Pp;
 use super::lex::{self, Kind, Texts, Tok};
+use super::state::Pp;
 use crate::diagnostic::{codes, Diagnostic};
 use crate::limits::MAX_CONDITION_DEPTH as MAX_DEPTH;
 

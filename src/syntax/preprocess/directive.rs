@@ -8,9 +8,10 @@ use std::sync::Arc;
 use memchr::memmem;
 
 use super::decode::decode;
-use super::driver::{decode_diagnostic, normalize, Cond, Pp};
+use super::driver::{decode_diagnostic, normalize};
 use super::lex::{self, is_blank, lex_one, Kind, Texts, Tok, PASTE_LEFT, PREV_WHITE};
 use super::macros::{same_definition, Macro, MacroKind};
+use super::state::{Cond, Pp};
 use crate::diagnostic::{codes, Diagnostic, Severity};
 use crate::limits::{MAX_INCLUDES, MAX_INCLUDE_DEPTH, MAX_LINE_NUMBER};
 use crate::span::{FileId, FileSpan, LineDirective, SharedText, SourceFile};

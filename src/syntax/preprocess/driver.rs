@@ -8,12 +8,11 @@ use std::collections::{HashMap, HashSet};
 use std::path::{Component, Path, PathBuf};
 
 use super::decode::DecodeProblem;
-use super::expand::{Context, Run};
 use super::lex::{class, ident_end, Texts, Tok, IDENT};
 use super::macros::{Builtin, Macro, MacroKind, MacroTable};
 use super::output::Output;
-use super::print::LastEnd;
 use super::scan::Event;
+use super::state::{Cond, Frame, Pp, Run};
 use super::{FileLoader, MacroOption, PreprocessOptions};
 use crate::diagnostic::{codes, Diagnostic, Diagnostics, Severity};
 use crate::limits::{
@@ -21,41 +20,6 @@ use crate::limits::{
     UNIT_WORK_PER_BYTE,
 };
 use crate::span::{FileId, FileSpan, Segment, SharedText, SourceFile, SourceMap, Span};
-
-/// One open file.
-pub(super) struct Frame {
-    pub file: FileId,
-    pub text: SharedText,
-    /// The path it was read from (includes are resolved from its directory).
-    pub path: PathBuf,
-    /// `path` normalized, to recognize the same file on the include stack.
-    pub key: PathBuf,
-    pub pos: usize,
-    /// Only white space and comments since the last newline.
-    pub at_bol: bool,
-    pub line_start: usize,
-    /// Where the last block comment ended (a comment is white space).
-    pub comment_end: usize,
-    /// Conditionals below this index belong to the files that include it.
-    pub cond_base: usize,
-    counted_pos: usize,
-    counted_lines: u32,
-}
-
-/// An open `#if` group.
-#[derive(Clone, Debug)]
-pub(super) struct Cond {
-    /// The directive name of the `#if`/`#ifdef`/`#ifndef`.
-    pub at: FileSpan,
-    pub directive: &'static str,
-    /// The current branch is not output.
-    pub skipping: bool,
-    /// The whole group is inside a skipped branch.
-    pub outer: bool,
-    /// Some branch was (or, when `outer`, counts as) taken.
-    pub taken: bool,
-    pub else_at: Option<FileSpan>,
-}
 
 /// Lexically normalized path: `.` removed, `a/..` folded.
 pub(super) fn normalize(path: &Path) -> PathBuf {
@@ -74,53 +38,6 @@ pub(super) fn normalize(path: &Path) -> PathBuf {
         }
     }
     out
-}
-
-/// The preprocessor's whole state for one unit.
-pub(super) struct Pp<'a> {
-    pub loader: &'a dyn FileLoader,
-    pub options: &'a PreprocessOptions,
-    pub diags: &'a mut Diagnostics,
-    pub map: SourceMap,
-    /// The text of every file, by id (the same `Arc`s as in `map`), and
-    /// the spellings made by expansion.
-    pub texts: Texts,
-    pub out: Output,
-    pub macros: MacroTable,
-    pub conds: Vec<Cond>,
-    pub frames: Vec<Frame>,
-    /// Decoded files by normalized path, and whether their decoding
-    /// problem was reported.
-    pub cache: HashMap<PathBuf, (SharedText, Option<DecodeProblem>)>,
-    /// Files that said `#pragma once`.
-    pub once: HashSet<PathBuf>,
-    /// Files found to include themselves: every later `#include` of them is
-    /// refused at once. Without this, n self-includes in one file re-read
-    /// the file n times at each of two levels (n² work and errors).
-    pub cyclic: HashSet<PathBuf>,
-    pub counter: u64,
-    pub includes: usize,
-    pub expanded_total: usize,
-    /// Token steps of every macro expansion so far (see `Pp::charge`).
-    pub unit_work: usize,
-    /// Bytes of every file read so far (the unit's budgets grow with it).
-    pub source_bytes: usize,
-    /// Set after the unit's expansion budget is spent: macros are no
-    /// longer expanded.
-    pub expansion_off: bool,
-    /// Set when the output reached its hard limit: processing stops.
-    halted: bool,
-    pub ctx: Vec<Context>,
-    pub run: Run,
-    /// A top-level invocation is being expanded (directives met while
-    /// collecting its arguments are processed, but write nothing).
-    pub in_run: bool,
-    pub last_end: Option<LastEnd>,
-    pub main: FileId,
-    /// Definitions from the command line are being read.
-    pub defining_cmdline: bool,
-    /// Offset of the `#` of the directive being processed (for `__LINE__`).
-    pub directive_pos: Option<usize>,
 }
 
 impl<'a> Pp<'a> {

@@ -13,15 +13,14 @@
 //! that produced it; an argument token keeps the expansion it got while
 //! the argument was pre-expanded.
 
-use std::rc::Rc;
 use std::sync::Arc;
 
-use super::driver::Pp;
 use super::lex::{
     self, lex_one, Kind, Texts, Tok, NO_EXPAND, PASTE_LEFT, PREV_WHITE, REJECTED, SRC_NULL,
 };
 use super::macros::{Builtin, MacroKind};
 use super::scan::{skip_space, Event, Stop};
+use super::state::{Context, Pp, Source};
 use crate::diagnostic::{codes, Diagnostic};
 use crate::limits::{MAX_ARG_DEPTH, MAX_RUN_WORK, MAX_UNIT_WORK, UNIT_WORK_PER_BYTE};
 use crate::span::{Expansion, ExpansionId, FileSpan};
@@ -30,88 +29,6 @@ use crate::span::{Expansion, ExpansionId, FileSpan};
 /// point to it) counts against [`MAX_UNIT_WORK`]: a file of nested
 /// object-like macros made 16 million records, 1.4 GB, from 35 KB.
 const STEPS_PER_EXPANSION: usize = 8;
-
-/// The tokens of one context.
-enum Source {
-    /// An object-like macro's body, shared with the definition; tokens get
-    /// `expansion` as they are read.
-    Body {
-        toks: Rc<[Tok]>,
-        expansion: ExpansionId,
-    },
-    Owned(Vec<Tok>),
-}
-
-/// A list of tokens being rescanned.
-pub(super) struct Context {
-    source: Source,
-    pos: usize,
-    /// The macro disabled while this context is active.
-    macro_index: Option<usize>,
-    /// Reading stops at the end instead of going on below (a macro
-    /// argument being pre-expanded, or a directive line).
-    barrier: bool,
-}
-
-impl Context {
-    fn owned(toks: Vec<Tok>, macro_index: Option<usize>, barrier: bool) -> Context {
-        Context {
-            source: Source::Owned(toks),
-            pos: 0,
-            macro_index,
-            barrier,
-        }
-    }
-
-    fn peek(&self) -> Option<&Tok> {
-        match &self.source {
-            Source::Body { toks, .. } => toks.get(self.pos),
-            Source::Owned(v) => v.get(self.pos),
-        }
-    }
-
-    fn take(&mut self) -> Option<Tok> {
-        let t = match &self.source {
-            Source::Body { toks, expansion } => toks.get(self.pos).map(|&t| Tok {
-                expansion: Some(*expansion),
-                ..t
-            }),
-            Source::Owned(v) => v.get(self.pos).copied(),
-        };
-        if t.is_some() {
-            self.pos += 1;
-        }
-        t
-    }
-}
-
-/// Budget and mode of one expansion run: a top-level invocation in running
-/// text, or the tokens of a directive line.
-#[derive(Default)]
-pub(super) struct Run {
-    /// Arguments may be read from the innermost file.
-    pub reads_file: bool,
-    /// Inside `#if`: `defined` is an operator.
-    pub in_if: bool,
-    /// `defined` was misused (the condition is then false).
-    pub if_error: bool,
-    pub work: usize,
-    pub out_bytes: usize,
-    pub aborted: bool,
-    pub depth: usize,
-    /// Where limit diagnostics point.
-    pub origin: Option<Tok>,
-}
-
-impl Run {
-    pub fn top(name: Tok) -> Run {
-        Run {
-            reads_file: true,
-            origin: Some(name),
-            ..Run::default()
-        }
-    }
-}
 
 /// A macro's kind as [`Pp::enter_macro`] needs it.
 #[derive(Clone, Copy)]

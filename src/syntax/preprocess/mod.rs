@@ -37,6 +37,7 @@ mod output;
 mod print;
 mod raw;
 mod scan;
+mod state;
 #[cfg(test)]
 mod tests;
 
@@ -266,7 +267,7 @@ pub fn preprocess(
     if options.macros.is_empty() && scan::is_plain(&text) {
         return Ok(whole_file(map, main, text));
     }
-    let (text, map) = driver::Pp::new(loader, options, diags, map, main).run();
+    let (text, map) = state::Pp::new(loader, options, diags, map, main).run();
     Ok(SourceUnit { text, map })
 }
 

@@ -2,39 +2,18 @@
 //! the printer that spaces its tokens exactly as GCC's cpp does (padding
 //! tokens, `avoid_paste`), mapping each token to its spelling.
 
-use super::driver::Pp;
-use super::expand::{Entered, Run};
+use super::expand::Entered;
 use super::lex::{
     self, avoid_paste, is_blank, lex_one, prev_in_text, splice_at, Kind, Prev, Texts, Tok,
     PREV_WHITE, REJECTED, SRC_NULL,
 };
 use super::macros::Macro;
+use super::state::{LastEnd, Pp, Printer, Run};
 use crate::diagnostic::{codes, Diagnostic};
 use crate::limits::{
     EXPANDED_PER_BYTE, MAX_RUN_OUTPUT, MAX_TOTAL_EXPANDED, MAX_UNIT_TEXT as MAX_OUTPUT,
 };
 use crate::span::{ExpansionId, FileId, FileSpan, Segment};
-
-/// The printer's state between tokens of one expansion (GCC's
-/// `scan_translation_unit` logic).
-#[derive(Clone, Copy)]
-pub(super) struct Printer {
-    pub prev: Option<Prev>,
-    /// A macro boundary (padding) came since the last token.
-    avoid: bool,
-    /// The white space of the token the pending padding stands for
-    /// (GCC's `print.source`; `None` is its NULL).
-    source: Option<bool>,
-}
-
-/// The end of the last top-level expansion, when the token after it in the
-/// file is a macro whose expansion must be checked against it instead.
-pub(super) struct LastEnd {
-    out_len: usize,
-    file: FileId,
-    pos: usize,
-    printer: Printer,
-}
 
 impl Pp<'_> {
     /// Writes one space mapped (non-exactly) to `span`.

@@ -9,11 +9,11 @@
 
 use memchr::{memchr, memchr2, memchr3, memmem};
 
-use super::driver::{Frame, Pp};
 use super::lex::{
     self, class, ident_end, is_blank, lex_one, literal_end, splice_at, BACKSLASH, BLANK, HASH,
     NEWLINE, SLASH,
 };
+use super::state::{Frame, Pp};
 
 /// What stopped a scanner.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
