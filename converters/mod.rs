@@ -1,15 +1,18 @@
 //! Converters between `.ray` and other scene formats.
 //!
-//! A format is a folder with a front end (reading into the one
-//! [`crate::scene`] model) and/or a back end (writing it), chosen by file
-//! extension ([`Format`]). In: `.ray`, and meshes through the importers
+//! A format is a folder with a front end ([`Frontend`], reading into the
+//! one [`crate::scene`] model) and/or a back end ([`Backend`], writing it),
+//! and one line in the format table ([`FORMATS`], in [`formats`]) that
+//! names its extensions and both ends; a file's format is its extension's
+//! ([`Format::from_path`]). In: `.ray`, and meshes through the importers
 //! ([`import`]: Wavefront OBJ + MTL, glTF 2.0, NFF). Out: glTF 2.0 (`.glb`,
 //! `.gltf`), Wavefront OBJ (`.obj` + `.mtl`), and the closed solids alone
 //! for 3D printing ([`print`]: STL, 3MF).
 //!
-//! The pipeline is `load or import → proc::scene_mesh::build (tessellation,
+//! The pipeline is `front end → proc::scene_mesh::build (tessellation,
 //! CSG) → back end → files`, the scene's object graph freed before the back
-//! end runs (it writes from the mesh scene and the scene's settings). Back
+//! end runs when it writes from the mesh scene and the scene's settings
+//! alone ([`BackendInput`]; the `.ray` writer builds no meshes). Back
 //! ends return their files in memory, except a [`StreamingBackend`]'s main
 //! file (OBJ's, which expanding instances can make gigabytes), written as
 //! it is made; [`convert`] checks the output before the work and writes
@@ -254,7 +257,9 @@ pub trait Backend: Sync {
 /// A back end whose main file can be far larger than the mesh scene (OBJ
 /// expands instancing: 7,381 instanced spheres are gigabytes of text), so
 /// it writes that file through a stream as it makes it, in bounded
-/// memory; the other files are small and returned in memory.
+/// memory; the other files are small and returned in memory. It reports
+/// each triangle it writes to the options' [`Progress`] (the stage's total
+/// is the expanded triangles).
 pub trait StreamingBackend: Sync {
     /// The format it writes.
     fn writes(&self) -> Format;
@@ -699,8 +704,8 @@ fn write_scene(
     }
     options.progress.stage(
         &format!("writing {}", output.display()),
-        if to == Format::Obj || to == Format::Stl {
-            // The OBJ writer counts the triangles it writes.
+        if back.streaming().is_some() {
+            // A streaming back end counts the triangles it writes.
             meshes.expanded_triangles() as u64
         } else {
             0

@@ -70,51 +70,52 @@ fn stable_text(path: &Path, dirs: &[&Path]) -> String {
     text
 }
 
+/// Converts every scene to `.{ext}` and compares the files written, by
+/// their extensions, with their snapshots (`{scene}.{snapshot}`); `check`
+/// is asked first about the main file's text.
+fn compare_writer(ext: &str, written: &[(&str, &str)], check: impl Fn(&str, &str)) {
+    let dir = out_dir(ext);
+    for name in SCENES {
+        convert_scene(name, &dir.join(format!("{name}.{ext}")));
+        for (i, (file_ext, snapshot)) in written.iter().enumerate() {
+            let text = stable_text(&dir.join(format!("{name}.{file_ext}")), &[&dir, &corpus()]);
+            if i == 0 {
+                check(name, &text);
+            }
+            assert_snapshot(&format!("tests/golden/{name}.{snapshot}"), &text);
+        }
+    }
+}
+
 #[test]
 fn golden_gltf_json() {
-    let dir = out_dir("gltf");
-    for name in SCENES {
-        let out = dir.join(format!("{name}.gltf"));
-        convert_scene(name, &out);
-        let json = stable_text(&out, &[&dir, &corpus()]);
+    compare_writer("gltf", &[("gltf", "gltf.json")], |name, json| {
         // The buffer is beside it (not embedded): the JSON alone is
         // compared, and it is JSON.
-        let value: serde_json::Value = serde_json::from_str(&json).expect("the .gltf is JSON");
+        let value: serde_json::Value = serde_json::from_str(json).expect("the .gltf is JSON");
         assert_eq!(
             value["buffers"][0]["uri"],
             format!("{name}.bin"),
             "{name}: the binary data is in the .bin beside it"
         );
-        assert_snapshot(&format!("tests/golden/{name}.gltf.json"), &json);
-    }
+    });
 }
 
 #[test]
 fn golden_obj_and_mtl() {
-    let dir = out_dir("obj");
-    for name in SCENES {
-        let out = dir.join(format!("{name}.obj"));
-        convert_scene(name, &out);
-        let obj = stable_text(&out, &[&dir, &corpus()]);
+    compare_writer("obj", &[("obj", "obj"), ("mtl", "mtl")], |name, obj| {
         assert!(
             obj.lines().any(|l| l == format!("mtllib {name}.mtl")),
             "{name}: the OBJ names its MTL"
         );
-        assert_snapshot(&format!("tests/golden/{name}.obj"), &obj);
-        let mtl = stable_text(&dir.join(format!("{name}.mtl")), &[&dir, &corpus()]);
-        assert_snapshot(&format!("tests/golden/{name}.mtl"), &mtl);
-    }
+    });
 }
 
 #[test]
 fn golden_ray_writer() {
-    let dir = out_dir("ray");
-    for name in SCENES {
-        let out = dir.join(format!("{name}.ray"));
-        convert_scene(name, &out);
-        let ray = stable_text(&out, &[&dir, &corpus()]);
-        assert_snapshot(&format!("tests/golden/{name}.ray"), &ray);
-    }
+    compare_writer("ray", &[("ray", "ray")], |name, ray| {
+        assert!(!ray.is_empty(), "{name}: an empty .ray");
+    });
 }
 
 /// The snapshots are there and each is small enough to review in a diff.
