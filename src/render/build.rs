@@ -671,9 +671,13 @@ fn own_bounds(w: &mut World, id: u32, s: &mut Setup) -> (Option<Bounds>, bool) {
                 if matches!(w.nodes[m as usize].kind, Kind::Empty) {
                     continue;
                 }
+                // The reference tells an unbounded member by its box
+                // (`lo.x > hi.x`), so an empty box (a CSG `intersect` of
+                // operands apart on x) makes an unbounded member too: it is
+                // tested by every ray and left out of the aggregate's box.
                 match node_bounds(w, m, s) {
-                    None => unb.push(m),
-                    Some(b) => bnd.push((m, b, w.nodes[m as usize].leaky)),
+                    Some(b) if !b.is_unbounded() => bnd.push((m, b, w.nodes[m as usize].leaky)),
+                    _ => unb.push(m),
                 }
             }
             // Bounded members in test order: reverse of writing for lists
