@@ -183,10 +183,8 @@ fn pixels(path: &Path) -> Option<Vec<u8>> {
 ///   rays most) come out differently in a pixel or two, and a random
 ///   sample drawn in one program and not the other (gloss) then shifts
 ///   the rest of the image's samples (as rings, balls and shells of the
-///   corpus, docs/render.md);
-/// * a CSG object with a torus operand seen through refraction: rays
-///   starting inside the CSG object are not found alike (unresolved).
-const KNOWN_PIXELS: &[&[&str]] = &[&["grid"], &["csg with torus", "transparent"]];
+///   corpus, docs/render.md).
+const KNOWN_PIXELS: &[&[&str]] = &[&["grid"]];
 
 /// Renders `scene.ray` in `dir` at 32² with both programs; the number of
 /// pixels that differ (`None`: one of them did not render).
@@ -264,6 +262,51 @@ fn pixels_match_the_original() {
         unexplained.len(),
         unexplained.join("\n")
     );
+}
+
+/// Scenes the long campaigns found disagreeing, reduced; each was a bug
+/// of ours, now fixed (docs/differential.md, "Pixels").
+const REDUCED_DISAGREEMENTS: &[(&str, &str)] = &[
+    (
+        // The intersect's box is empty (its operands lie apart on x): the
+        // original makes it an unbounded member of World, out of World's
+        // box, which clips the list's plane.
+        "an empty CSG intersect beside a list holding a plane",
+        "intersect box -0.78 -1.72 1.98 0.11 -1.39 2.71 transform 0.66 0 0 0 1.41 0 0 0 1.03 \
+         -0.46 0.1 -0.39 box 0.21 -1.83 -1.77 0.87 -1.26 -1.41 translate 1.43 -0.41 -1.37 end\n\
+         list\n cylinder 0.39 1.92 1.6 -1.71 1.49 -0.78 0.88\n plane 0 0 -2.73 0 0 1\nend\n",
+    ),
+    (
+        // A shadow-cache hit on the union blocks light that the walk
+        // through its transparent sphere lets pass: the cache carries
+        // over from row to row, so rows cannot start with an empty one.
+        "a union of a transformed transparent sphere and a box",
+        "surface s0 diffuse 0.33 0.21 0.49 specpow 19.14 transp 0.48 index 1.8\n\
+         surface s1 specpow 10.33\n\
+         list\n  union sphere s0 0.91 0.96 -0.22 -1.83 transform 1.13 0 0 0 0.94 0 0 0 0.81 \
+         -0.34 -0.45 0.1 box s1 1.61 -0.78 -1.05 2.37 -0.45 0.11 end\nend\n",
+    ),
+    (
+        "a union of a transparent sphere and a torus, rotated",
+        "surface s1 transp 0.88 index 1.94\n\
+         union sphere s1 1.25 -0.42 -0.94 -1.9 torus 0.98 0.11 -1.92 -0.74 -0.56 1 1 0 end \
+         rotate 1 1 0 -68.31\n",
+    ),
+];
+
+#[test]
+fn reduced_disagreements_render_as_the_original() {
+    let dir = fresh_dir("differential-reduced");
+    let mut wrong = Vec::new();
+    for (what, text) in REDUCED_DISAGREEMENTS {
+        std::fs::write(dir.join("scene.ray"), text).expect("write");
+        match compare_render(&dir, "scene.ray") {
+            Some(0) => {}
+            Some(n) => wrong.push(format!("{what}: {n} pixels differ")),
+            None => wrong.push(format!("{what}: not rendered by both")),
+        }
+    }
+    assert!(wrong.is_empty(), "{}", wrong.join("\n"));
 }
 
 /// A dump without its places (spans, file names), which a round trip

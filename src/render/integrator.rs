@@ -24,6 +24,11 @@ pub struct ShadeOptions {
     pub shadow_cache: bool,
     /// `shutter > 0` (the cache then looks for animated nodes).
     pub motion: bool,
+    /// What the shadow cache holds shows in the image
+    /// ([`World::cache_state_shows`]): shadow searches find the nearest
+    /// occluder, as the reference's walk does, so that the cache is filled
+    /// with the reference's object.
+    pub cache_state_shows: bool,
     pub n: usize,
     pub spacing: f64,
 }
@@ -415,7 +420,7 @@ impl<'a> Shader<'a> {
         // then the nearest. (The cache may then hold another occluder than
         // the reference's; it only ever answers "blocked".)
         let every_hit_blocks = !self.o.shadow_transp || self.w.opaque;
-        let opaque_exit = !every_hit_blocks && !self.w.dynamic_draws;
+        let opaque_exit = !every_hit_blocks && !self.w.dynamic_draws && !self.o.cache_state_shows;
         let trace = |hit: &mut Hit, from: f64, ctx: &mut Ctx| {
             ctx.any_hit = every_hit_blocks;
             ctx.opaque_only = opaque_exit;

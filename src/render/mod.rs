@@ -349,6 +349,8 @@ pub fn render(
     let anim = &scene.animation;
     let shutter = anim.shutter.value;
     let frames = frame_count(scene, o);
+    let cache_state_shows =
+        st.cache && st.shadow_transp && !st.no_shadows && world.cache_state_shows(shutter > 0.0);
     let shade_opts = ShadeOptions {
         maxdepth: st.maxdepth,
         cutoff: st.cutoff,
@@ -356,15 +358,19 @@ pub fn render(
         shadow_transp: st.shadow_transp,
         shadow_cache: st.cache,
         motion: shutter > 0.0,
+        cache_state_shows,
         n: st.n,
         spacing: sampling.spacing,
     };
     let nl = world.lights.len();
     let md = st.maxdepth as usize;
     // Every row's stream position is known in advance (docs/render.md).
-    let parallel_exact = !world.dynamic_draws && st.n == 1;
+    // Rows render apart only if each can start from its own stream
+    // position with an empty shadow cache.
+    let rows_apart = !world.dynamic_draws && !cache_state_shows;
+    let parallel_exact = rows_apart && st.n == 1;
     if let (Some(band), Mode::Auto, false) = (o.tile, o.mode, parallel_exact) {
-        return Err(tile_stream_not_split(band, st.n));
+        return Err(tile_stream_not_split(band, st.n, cache_state_shows));
     }
     progress.start(frames as u64 * rows.len() as u64);
     let mut out = Vec::new();
@@ -391,7 +397,6 @@ pub fn render(
             framestart,
             shutter,
         };
-        let static_stream = !w.dynamic_draws;
         let make_ctx = |r: Drand48| {
             let mut c = Ctx::new(r, anim_state.clone(), nl, md);
             c.frame = frame as f64;
@@ -427,7 +432,7 @@ pub fn render(
                 c
             };
             let par = driver::RowParallel { make_ctx: &worker };
-            let par = (static_stream && o.mode != Mode::Exact).then_some(&par);
+            let par = (rows_apart && o.mode != Mode::Exact).then_some(&par);
             // A tile's last frame stops once its rows are final; earlier
             // frames run to the end, where the next one's stream starts.
             let needed = if fi == frames - 1 {
@@ -469,8 +474,12 @@ pub fn render(
 
 /// RS093: a tile of a scene whose exact stream is one sequence through
 /// the whole image.
-fn tile_stream_not_split(band: tile::Band, n: usize) -> RenderError {
-    let why = if n > 1 {
+fn tile_stream_not_split(band: tile::Band, n: usize, cache_state_shows: bool) -> RenderError {
+    let why = if cache_state_shows {
+        "a CSG object with transparent and opaque parts makes the reference's shadow cache \
+         carry over from row to row"
+            .to_string()
+    } else if n > 1 {
         format!(
             "with {n}×{n} adaptive supersampling the random numbers a row takes depend on \
              the image above it"

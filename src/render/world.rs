@@ -211,3 +211,100 @@ pub struct World {
     /// written order); the World's last.
     pub members: Vec<Option<(crate::scene::AggregateKind, Vec<u32>)>>,
 }
+
+impl World {
+    /// Whether a shadow-cache hit can answer "blocked" where the full
+    /// search would let light through: the cache may hold a compound
+    /// object (the outermost CSG object on the occluder's path, or with
+    /// motion blur an animated node, EXACT.md §5.8.6), and its test
+    /// blocks on any hit, a transparent part's too, while the full search
+    /// walks through that part. That happens only when such an object has
+    /// both opaque parts (which fill the cache) and transparent ones. The
+    /// image then depends on what the cache holds when a row starts, so
+    /// rows cannot be rendered apart, each from an empty cache.
+    pub fn cache_state_shows(&self, motion: bool) -> bool {
+        let roots = self
+            .nodes
+            .iter()
+            .enumerate()
+            .filter(|(_, n)| (self.has_csg && n.is_csg()) || (motion && n.is_animated()));
+        let mut seen = std::collections::HashSet::new();
+        for (id, node) in roots {
+            // Surfaces bound above the root are not known here: a part
+            // without one inside may be opaque (the default surface) or,
+            // if any surface is, transparent.
+            let above = match node.surface {
+                Some(s) => Inherited::Surface(s),
+                None => Inherited::Unknown,
+            };
+            let mut own = Parts::default();
+            self.scan_parts(id as u32, above, &mut seen, &mut own);
+            if own.opaque && own.transparent {
+                return true;
+            }
+        }
+        false
+    }
+
+    /// Walks the subtree of `id` (members, CSG operands, instanced
+    /// objects), noting whether its primitives' surfaces are opaque or
+    /// transparent. `seen` keeps (node, inherited surface) pairs already
+    /// walked: an object instanced many times is walked once.
+    fn scan_parts(
+        &self,
+        id: u32,
+        inherited: Inherited,
+        seen: &mut std::collections::HashSet<(u32, Inherited)>,
+        parts: &mut Parts,
+    ) {
+        if (parts.opaque && parts.transparent) || !seen.insert((id, inherited)) {
+            return;
+        }
+        let node = &self.nodes[id as usize];
+        let inherited = node.surface.map_or(inherited, Inherited::Surface);
+        match &node.kind {
+            Kind::Prim(_) => match inherited {
+                Inherited::Surface(s) => {
+                    if self.surfaces[s as usize].transp < EPS {
+                        parts.opaque = true;
+                    } else {
+                        parts.transparent = true;
+                    }
+                }
+                Inherited::Unknown => {
+                    parts.opaque = true;
+                    parts.transparent |= !self.opaque;
+                }
+            },
+            Kind::Csg(_, ab) => {
+                for &c in ab {
+                    self.scan_parts(c, inherited, seen, parts);
+                }
+            }
+            Kind::Instance(t) => self.scan_parts(*t, inherited, seen, parts),
+            Kind::Agg(_) => {
+                if let Some((_, members)) = &self.members[id as usize] {
+                    for &m in members {
+                        self.scan_parts(m, inherited, seen, parts);
+                    }
+                }
+            }
+            Kind::Empty => {}
+        }
+    }
+}
+
+/// The surface a part gets from above, as far as a subtree walk knows.
+#[derive(Clone, Copy, PartialEq, Eq, Hash)]
+enum Inherited {
+    Surface(u32),
+    /// From above the walk's root: not known.
+    Unknown,
+}
+
+/// What a subtree's primitives are made of.
+#[derive(Default)]
+struct Parts {
+    opaque: bool,
+    transparent: bool,
+}
