@@ -287,6 +287,14 @@ const REDUCED_DISAGREEMENTS: &[(&str, &str)] = &[
          -0.34 -0.45 0.1 box s1 1.61 -0.78 -1.05 2.37 -0.45 0.11 end\nend\n",
     ),
     (
+        // The list's box clips its plane in the full search; from the
+        // shadow cache the plane is tested whole: the cache's contents
+        // show, as in the case above.
+        "a plane clipped by its list's box, above another plane",
+        "light 1 point 0 -3 6\nlist\n  plane 0 0 -1 0 0 1\n  sphere 0.6 0 0 0\nend\n\
+         plane 0 0 -1.01 0 0 1\n",
+    ),
+    (
         "a union of a transparent sphere and a torus, rotated",
         "surface s1 transp 0.88 index 1.94\n\
          union sphere s1 1.25 -0.42 -0.94 -1.9 torus 0.98 0.11 -1.92 -0.74 -0.56 1 1 0 end \

@@ -325,6 +325,28 @@ fn assemble_refuses_incomplete_or_foreign_tiles() {
     assert_eq!(status, 2);
     assert!(err.contains("RS093") && err.contains("--fast"), "{err}");
     assert!(!tile.exists());
+    // One sample, but a CSG object of transparent and opaque parts: the
+    // shadow cache carries over from row to row, so no split either.
+    let glass = dir.join("glass_union.ray");
+    std::fs::write(
+        &glass,
+        "surface s0 transp 0.9 index 1.5\nsurface s1 diffuse 0.8 0.2 0.2\n\
+         union sphere s0 1 0 0 0 box s1 0.5 -0.5 -0.5 2 0.5 0.5 end\n",
+    )
+    .expect("write");
+    let glass_s = glass.display().to_string();
+    let (status, err) = rayshade(
+        &dir,
+        &[
+            "render", "-q", &glass_s, "-S", "1", "-R", "16", "16", "--tile", "2/4", "-O", &tile_s,
+        ],
+    );
+    assert_eq!(status, 2, "{err}");
+    assert!(
+        err.contains("RS093") && err.contains("shadow cache"),
+        "{err}"
+    );
+    assert!(!tile.exists());
     // A tile is a PNG file; more bands than rows.
     let mtv = out.join("t.mtv").display().to_string();
     let (status, err) = rayshade(

@@ -350,7 +350,7 @@ pub fn render(
     let shutter = anim.shutter.value;
     let frames = frame_count(scene, o);
     let cache_state_shows =
-        st.cache && st.shadow_transp && !st.no_shadows && world.cache_state_shows(shutter > 0.0);
+        st.cache && !st.no_shadows && world.cache_state_shows(shutter > 0.0, st.shadow_transp);
     let shade_opts = ShadeOptions {
         maxdepth: st.maxdepth,
         cutoff: st.cutoff,
@@ -476,8 +476,8 @@ pub fn render(
 /// the whole image.
 fn tile_stream_not_split(band: tile::Band, n: usize, cache_state_shows: bool) -> RenderError {
     let why = if cache_state_shows {
-        "a CSG object with transparent and opaque parts makes the reference's shadow cache \
-         carry over from row to row"
+        "what the reference's shadow cache holds carries over from row to row (it can hold a \
+         plane that a list's box clips, or a CSG object of transparent and opaque parts, whole)"
             .to_string()
     } else if n > 1 {
         format!(

@@ -214,15 +214,62 @@ pub struct World {
 
 impl World {
     /// Whether a shadow-cache hit can answer "blocked" where the full
-    /// search would let light through: the cache may hold a compound
-    /// object (the outermost CSG object on the occluder's path, or with
-    /// motion blur an animated node, EXACT.md §5.8.6), and its test
-    /// blocks on any hit, a transparent part's too, while the full search
-    /// walks through that part. That happens only when such an object has
-    /// both opaque parts (which fill the cache) and transparent ones. The
-    /// image then depends on what the cache holds when a row starts, so
-    /// rows cannot be rendered apart, each from an empty cache.
-    pub fn cache_state_shows(&self, motion: bool) -> bool {
+    /// search would not, so that the image depends on what the cache
+    /// holds when a row starts and rows cannot be rendered apart, each
+    /// from an empty cache. Two cases:
+    /// * a plane clipped by its aggregate's box in the full search, tested
+    ///   whole from the cache;
+    /// * with shadow transparency, an object the cache holds whole (the
+    ///   outermost CSG object on the occluder's path, or with motion blur
+    ///   an animated node, EXACT.md §5.8.6) made of opaque parts (which
+    ///   fill the cache) and transparent ones: its test blocks on any hit,
+    ///   a transparent part's too, where the full search walks through.
+    pub fn cache_state_shows(&self, motion: bool, shadow_transp: bool) -> bool {
+        self.clips_a_plane() || (shadow_transp && self.caches_mixed_parts(motion))
+    }
+
+    /// Whether a plane is clipped: an aggregate (not World) holds a plane
+    /// and a bounded member, so its box clips the plane in the full search
+    /// (EXACT.md §4.1), while a cached plane is tested whole and blocks
+    /// beyond that box.
+    fn clips_a_plane(&self) -> bool {
+        // Whether a member is unbounded because of planes: a plane, or an
+        // aggregate or instance of nothing but planes.
+        fn plane_like(w: &World, id: u32, depth: u32) -> bool {
+            match &w.nodes[id as usize].kind {
+                Kind::Prim(p) => matches!(p, super::shapes::Prim::Plane(_)),
+                Kind::Instance(t) => depth < 64 && plane_like(w, *t, depth + 1),
+                Kind::Agg(_) => match &w.members[id as usize] {
+                    Some((_, members)) => {
+                        depth < 64
+                            && members.iter().all(|&m| {
+                                matches!(w.nodes[m as usize].kind, Kind::Empty)
+                                    || plane_like(w, m, depth + 1)
+                            })
+                    }
+                    None => false,
+                },
+                Kind::Csg(..) | Kind::Empty => false,
+            }
+        }
+        self.members.iter().enumerate().any(|(id, members)| {
+            let Some((_, members)) = members else {
+                return false;
+            };
+            let live = || {
+                members
+                    .iter()
+                    .filter(|&&m| !matches!(self.nodes[m as usize].kind, Kind::Empty))
+            };
+            id as u32 != self.root
+                && live().any(|&m| plane_like(self, m, 0))
+                && live().any(|&m| !plane_like(self, m, 0))
+        })
+    }
+
+    /// Whether the cache can hold an object of transparent and opaque
+    /// parts whole (see [`World::cache_state_shows`]).
+    fn caches_mixed_parts(&self, motion: bool) -> bool {
         let roots = self
             .nodes
             .iter()
