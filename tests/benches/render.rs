@@ -1,6 +1,6 @@
 //! The `render` command as users run it, side by side with the original.
 //!
-//! `cargo bench --bench render [-- --quick] [--runs N] [--ours PATH]` runs our CLI
+//! `cargo bench --bench render [-- --quick] [--front-end] [--runs N] [--ours PATH]` runs our CLI
 //! binary (`rayshade render -q -R W H [-S 3] -O out.png SCENE`) and the
 //! original rayshade 4.0.6 (`../shared/anchor/rayshade`, given its best
 //! case: a copy of the scene with everything from the first `surface` on
@@ -19,13 +19,22 @@
 //! temporary file, fsync, rename); "rest" is the wall time not in a phase
 //! (exec, dynamic linking, thread start, exit).
 //!
-//! The output is a Markdown table (the tracer section of
+//! Then the front end as users run it: `rayshade check` (and `check -u`)
+//! of the generated 1,000,000-sphere scene (`frontend.rs` makes it, 41 MB,
+//! in one `grid 100 100 100`) against the original's parse of it (`-u -R 1
+//! 1`: its parse, its grid and one pixel), the same way.
+//!
+//! The output is Markdown tables (the tracer section of
 //! docs/benchmarks.md is this output pasted), with the machine and its
 //! load average before and after.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::Instant;
+
+#[allow(dead_code)]
+#[path = "frontend.rs"]
+mod frontend;
 
 /// One child's figures.
 #[derive(Clone, Copy)]
@@ -154,7 +163,11 @@ fn main() {
     let spd = root.join("../shared/corpus/spd");
     let data = root.join("target/bench-data/render");
     std::fs::create_dir_all(&data).expect("bench data folder");
-    let scenes: &[&str] = if quick {
+    // `--front-end`: only the front-end table.
+    let front_end_only = args.iter().any(|a| a == "--front-end");
+    let scenes: &[&str] = if front_end_only {
+        &[]
+    } else if quick {
         &["teapot", "tetra", "mount"]
     } else {
         &["balls", "teapot", "tetra", "gears", "mount", "rings"]
@@ -243,8 +256,79 @@ fn main() {
         }
     }
     println!();
+    front_end(&original, &ours, &root, runs);
+    println!();
     println!(
         "Load average after: {}. × = original / ours (higher is better for us). Phases are our wall seconds in the best run; rest = wall − phases (exec, linking, thread start, exit).",
         uptime()
     );
+}
+
+/// The best of `runs` by wall time of each command, alternating them.
+fn best_of(runs: usize, commands: &[&dyn Fn() -> Command]) -> Vec<Option<Measure>> {
+    let mut best: Vec<Option<Measure>> = vec![None; commands.len()];
+    for _ in 0..runs {
+        for (slot, make) in best.iter_mut().zip(commands) {
+            if let Some((m, _)) = measure(make(), false) {
+                if slot.map_or(true, |b| m.wall < b.wall) {
+                    *slot = Some(m);
+                }
+            }
+        }
+    }
+    best
+}
+
+/// `check` of 1,000,000 spheres against the original's parse of them.
+fn front_end(original: &Path, ours: &Path, root: &Path, runs: usize) {
+    let spheres = root.join("target/bench-data/spheres_1000000_v2.ray");
+    frontend::generate(&spheres, 1_000_000).expect("generate the 1M-sphere scene");
+    let mb = std::fs::metadata(&spheres).map_or(0.0, |m| m.len() as f64 / 1e6);
+    let dir = spheres.parent().expect("bench data folder").to_path_buf();
+    let theirs = || {
+        let mut c = Command::new(original);
+        c.args(["-u", "-q", "-R", "1", "1", "-O", "front.orig.mtv"]);
+        c.arg(&spheres).current_dir(&dir);
+        c
+    };
+    let check = |extra: &'static [&'static str]| {
+        let spheres = &spheres;
+        move || {
+            let mut c = Command::new(ours);
+            c.arg("check").args(extra).arg("-q").arg(spheres);
+            c
+        }
+    };
+    let (check_cpp, check_u) = (check(&[]), check(&["-u"]));
+    let best = best_of(runs, &[&theirs, &check_cpp, &check_u]);
+    println!("| front end, 1,000,000 spheres ({mb:.0} MB) | wall s | CPU s | MiB | wall × | CPU × | memory × |");
+    println!("|---|---:|---:|---:|---:|---:|---:|");
+    let Some(o) = best[0] else {
+        println!("| the original `-u -R 1 1` | failed | | | | | |");
+        return;
+    };
+    println!(
+        "| the original `-u -R 1 1` | {:.3} | {:.3} | {:.1} | | | |",
+        o.wall,
+        o.cpu,
+        o.maxrss as f64 / 1024.0
+    );
+    for (label, m) in [
+        ("`rayshade check`", best[1]),
+        ("`rayshade check -u`", best[2]),
+    ] {
+        match m {
+            Some(u) => println!(
+                "| {label} | {:.3} | {:.3} | {:.1} | **{:.2}** | **{:.2}** | {:.2} |",
+                u.wall,
+                u.cpu,
+                u.maxrss as f64 / 1024.0,
+                o.wall / u.wall,
+                o.cpu / u.cpu,
+                u.maxrss as f64 / o.maxrss as f64,
+            ),
+            None => println!("| {label} | failed | | | | | |"),
+        }
+    }
+    println!("\n× = original / ours; memory × = our peak / the original's (at most 1 asked).");
 }
