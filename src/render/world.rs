@@ -211,3 +211,147 @@ pub struct World {
     /// written order); the World's last.
     pub members: Vec<Option<(crate::scene::AggregateKind, Vec<u32>)>>,
 }
+
+impl World {
+    /// Whether a shadow-cache hit can answer "blocked" where the full
+    /// search would not, so that the image depends on what the cache
+    /// holds when a row starts and rows cannot be rendered apart, each
+    /// from an empty cache. Two cases:
+    /// * a plane clipped by its aggregate's box in the full search, tested
+    ///   whole from the cache;
+    /// * with shadow transparency, an object the cache holds whole (the
+    ///   outermost CSG object on the occluder's path, or with motion blur
+    ///   an animated node, EXACT.md §5.8.6) made of opaque parts (which
+    ///   fill the cache) and transparent ones: its test blocks on any hit,
+    ///   a transparent part's too, where the full search walks through.
+    pub fn cache_state_shows(&self, motion: bool, shadow_transp: bool) -> bool {
+        self.clips_a_plane() || (shadow_transp && self.caches_mixed_parts(motion))
+    }
+
+    /// Whether a plane is clipped: an aggregate (not World) holds a plane
+    /// and a bounded member, so its box clips the plane in the full search
+    /// (EXACT.md §4.1), while a cached plane is tested whole and blocks
+    /// beyond that box.
+    fn clips_a_plane(&self) -> bool {
+        // Whether a member is unbounded because of planes: a plane, or an
+        // aggregate or instance of nothing but planes.
+        fn plane_like(w: &World, id: u32, depth: u32) -> bool {
+            match &w.nodes[id as usize].kind {
+                Kind::Prim(p) => matches!(p, super::shapes::Prim::Plane(_)),
+                Kind::Instance(t) => depth < 64 && plane_like(w, *t, depth + 1),
+                Kind::Agg(_) => match &w.members[id as usize] {
+                    Some((_, members)) => {
+                        depth < 64
+                            && members.iter().all(|&m| {
+                                matches!(w.nodes[m as usize].kind, Kind::Empty)
+                                    || plane_like(w, m, depth + 1)
+                            })
+                    }
+                    None => false,
+                },
+                Kind::Csg(..) | Kind::Empty => false,
+            }
+        }
+        self.members.iter().enumerate().any(|(id, members)| {
+            let Some((_, members)) = members else {
+                return false;
+            };
+            let live = || {
+                members
+                    .iter()
+                    .filter(|&&m| !matches!(self.nodes[m as usize].kind, Kind::Empty))
+            };
+            id as u32 != self.root
+                && live().any(|&m| plane_like(self, m, 0))
+                && live().any(|&m| !plane_like(self, m, 0))
+        })
+    }
+
+    /// Whether the cache can hold an object of transparent and opaque
+    /// parts whole (see [`World::cache_state_shows`]).
+    fn caches_mixed_parts(&self, motion: bool) -> bool {
+        let roots = self
+            .nodes
+            .iter()
+            .enumerate()
+            .filter(|(_, n)| (self.has_csg && n.is_csg()) || (motion && n.is_animated()));
+        let mut seen = std::collections::HashSet::new();
+        for (id, node) in roots {
+            // Surfaces bound above the root are not known here: a part
+            // without one inside may be opaque (the default surface) or,
+            // if any surface is, transparent.
+            let above = match node.surface {
+                Some(s) => Inherited::Surface(s),
+                None => Inherited::Unknown,
+            };
+            let mut own = Parts::default();
+            self.scan_parts(id as u32, above, &mut seen, &mut own);
+            if own.opaque && own.transparent {
+                return true;
+            }
+        }
+        false
+    }
+
+    /// Walks the subtree of `id` (members, CSG operands, instanced
+    /// objects), noting whether its primitives' surfaces are opaque or
+    /// transparent. `seen` keeps (node, inherited surface) pairs already
+    /// walked: an object instanced many times is walked once.
+    fn scan_parts(
+        &self,
+        id: u32,
+        inherited: Inherited,
+        seen: &mut std::collections::HashSet<(u32, Inherited)>,
+        parts: &mut Parts,
+    ) {
+        if (parts.opaque && parts.transparent) || !seen.insert((id, inherited)) {
+            return;
+        }
+        let node = &self.nodes[id as usize];
+        let inherited = node.surface.map_or(inherited, Inherited::Surface);
+        match &node.kind {
+            Kind::Prim(_) => match inherited {
+                Inherited::Surface(s) => {
+                    if self.surfaces[s as usize].transp < EPS {
+                        parts.opaque = true;
+                    } else {
+                        parts.transparent = true;
+                    }
+                }
+                Inherited::Unknown => {
+                    parts.opaque = true;
+                    parts.transparent |= !self.opaque;
+                }
+            },
+            Kind::Csg(_, ab) => {
+                for &c in ab {
+                    self.scan_parts(c, inherited, seen, parts);
+                }
+            }
+            Kind::Instance(t) => self.scan_parts(*t, inherited, seen, parts),
+            Kind::Agg(_) => {
+                if let Some((_, members)) = &self.members[id as usize] {
+                    for &m in members {
+                        self.scan_parts(m, inherited, seen, parts);
+                    }
+                }
+            }
+            Kind::Empty => {}
+        }
+    }
+}
+
+/// The surface a part gets from above, as far as a subtree walk knows.
+#[derive(Clone, Copy, PartialEq, Eq, Hash)]
+enum Inherited {
+    Surface(u32),
+    /// From above the walk's root: not known.
+    Unknown,
+}
+
+/// What a subtree's primitives are made of.
+#[derive(Default)]
+struct Parts {
+    opaque: bool,
+    transparent: bool,
+}
