@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use super::accel::bvh::Bvh;
+use super::ctx::AnimState;
 use super::light::{build_lights, LightKind};
 use super::material::Surf;
 use super::math::*;
@@ -467,34 +468,6 @@ fn max_depth(scene: &Scene) -> usize {
     m
 }
 
-/// Resolved transforms of an animated node (per-thread cache slot).
-#[derive(Clone, Debug)]
-pub struct AnimState {
-    /// Time of the last ray that reached the node.
-    pub time: f64,
-    pub elems: Vec<Xform>,
-    pub total: Xform,
-}
-
-impl AnimState {
-    pub fn resolve(&mut self, elems: &[Elem], w: &World, time: f64, frame: f64) {
-        self.elems.clear();
-        for e in elems {
-            self.elems.push(e.resolve(&w.exprs, time, frame));
-        }
-        self.total = compose(&self.elems);
-    }
-}
-
-/// The composition of elements in written order.
-pub fn compose(elems: &[Xform]) -> Xform {
-    let mut t = Xform::IDENTITY;
-    for (i, e) in elems.iter().enumerate() {
-        t = if i == 0 { *e } else { t.then(e) };
-    }
-    t
-}
-
 /// What the frame set-up needs to know.
 pub struct FrameTimes {
     pub framestart: f64,
@@ -671,9 +644,13 @@ fn own_bounds(w: &mut World, id: u32, s: &mut Setup) -> (Option<Bounds>, bool) {
                 if matches!(w.nodes[m as usize].kind, Kind::Empty) {
                     continue;
                 }
+                // The reference tells an unbounded member by its box
+                // (`lo.x > hi.x`), so an empty box (a CSG `intersect` of
+                // operands apart on x) makes an unbounded member too: it is
+                // tested by every ray and left out of the aggregate's box.
                 match node_bounds(w, m, s) {
-                    None => unb.push(m),
-                    Some(b) => bnd.push((m, b, w.nodes[m as usize].leaky)),
+                    Some(b) if !b.is_unbounded() => bnd.push((m, b, w.nodes[m as usize].leaky)),
+                    _ => unb.push(m),
                 }
             }
             // Bounded members in test order: reverse of writing for lists
