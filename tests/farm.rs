@@ -327,7 +327,7 @@ fn assemble_refuses_incomplete_or_foreign_tiles() {
     assert!(!tile.exists());
     // One sample, but a CSG object of transparent and opaque parts: the
     // shadow cache carries over from row to row, so no split either.
-    let glass = dir.join("glass_union.ray");
+    let glass = out.join("glass_union.ray");
     std::fs::write(
         &glass,
         "surface s0 transp 0.9 index 1.5\nsurface s1 diffuse 0.8 0.2 0.2\n\
