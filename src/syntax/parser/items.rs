@@ -98,146 +98,6 @@ impl<'a> Parser<'a> {
     ) -> PResult<Option<ItemKind>> {
         use Keyword as K;
         let kind = match k {
-            K::Eyep => {
-                self.bump();
-                let point = self.vec3("the eye position")?;
-                let transforms = self.transforms()?;
-                ItemKind::Eyep { point, transforms }
-            }
-            K::Lookp => {
-                self.bump();
-                ItemKind::Lookp(self.vec3("the look-at point")?)
-            }
-            K::Up => {
-                self.bump();
-                ItemKind::Up(self.vec3("the up vector")?)
-            }
-            K::Fov => {
-                let kw = self.bump();
-                let mut n = self.numbers_between(kw, 1, 2, "field of view angles")?;
-                let vertical = if n.len() == 2 { n.pop() } else { None };
-                let horizontal = n.pop().ok_or(Abort)?;
-                ItemKind::Fov {
-                    horizontal,
-                    vertical,
-                }
-            }
-            K::Aperture => {
-                self.bump();
-                ItemKind::Aperture(self.number("the aperture")?)
-            }
-            K::Focaldist => {
-                self.bump();
-                ItemKind::Focaldist(self.number("the focal distance")?)
-            }
-            K::Eyesep => {
-                self.bump();
-                ItemKind::Eyesep(self.number("the eye separation")?)
-            }
-            K::Screen | K::Resolution => {
-                let kw = self.bump();
-                let [x, y] = self.numbers_exact::<2>(kw, "x and y resolution")?;
-                ItemKind::Screen { x, y }
-            }
-            K::Window => {
-                let kw = self.bump();
-                ItemKind::Window(self.numbers_exact::<4>(kw, "minx maxx miny maxy")?)
-            }
-            K::Crop => {
-                let kw = self.bump();
-                ItemKind::Crop(self.numbers_exact::<4>(kw, "left right bottom top")?)
-            }
-            K::Sample => {
-                self.bump();
-                let count = self.number("the number of samples")?;
-                let jitter = if let Some(s) = self.eat_keyword(K::Jitter) {
-                    Some((true, s))
-                } else {
-                    self.eat_keyword(K::Nojitter).map(|s| (false, s))
-                };
-                ItemKind::Sample { count, jitter }
-            }
-            K::Filter => {
-                self.bump();
-                let t = self.peek();
-                let gauss = match t.kind {
-                    TokenKind::Keyword(K::Box) => false,
-                    TokenKind::Keyword(K::Gauss) => true,
-                    _ => return Err(self.expected("`box` or `gauss`")),
-                };
-                self.bump();
-                let width = if self.peek().starts_number() {
-                    Some(self.number("the filter width")?)
-                } else {
-                    None
-                };
-                ItemKind::Filter {
-                    gauss,
-                    keyword_span: t.span,
-                    width,
-                }
-            }
-            K::Contrast => {
-                self.bump();
-                ItemKind::Contrast(self.vec3("the contrast thresholds")?)
-            }
-            K::Cutoff => {
-                let kw = self.bump();
-                ItemKind::Cutoff(self.intensity(kw, "cutoff")?)
-            }
-            K::Maxdepth => {
-                self.bump();
-                ItemKind::Maxdepth(self.number("the maximum ray depth")?)
-            }
-            K::Background => {
-                self.bump();
-                ItemKind::Background(self.vec3("the background colour")?)
-            }
-            K::Outfile => {
-                self.bump();
-                ItemKind::Outfile(self.file_name("an output file name")?)
-            }
-            K::Report => {
-                self.bump();
-                let verbose = self.eat_keyword(K::Verbose);
-                let quiet = self.eat_keyword(K::Quiet);
-                let frequency = if self.peek().starts_number() {
-                    Some(self.number("the report frequency")?)
-                } else {
-                    None
-                };
-                let file = if matches!(self.peek().kind, TokenKind::Ident | TokenKind::Path) {
-                    Some(self.file_name("a report file name")?)
-                } else {
-                    None
-                };
-                ItemKind::Report {
-                    verbose,
-                    quiet,
-                    frequency,
-                    file,
-                }
-            }
-            K::Shadowtransp => {
-                self.bump();
-                ItemKind::Shadowtransp
-            }
-            K::Frames => {
-                self.bump();
-                ItemKind::Frames(self.number("the number of frames")?)
-            }
-            K::Starttime => {
-                self.bump();
-                ItemKind::Starttime(self.number("the start time")?)
-            }
-            K::Shutter => {
-                self.bump();
-                ItemKind::Shutter(self.number("the shutter time")?)
-            }
-            K::Framelength => {
-                self.bump();
-                ItemKind::Framelength(self.number("the frame length")?)
-            }
             K::Light => ItemKind::Light(self.light()?),
             K::Surface => {
                 self.bump();
@@ -269,47 +129,53 @@ impl<'a> Parser<'a> {
                 ItemKind::Print(self.number("a value to print")?)
             }
             K::Atmosphere => self.atmosphere()?,
-            K::Name => {
-                let kw = self.bump();
-                let starts_object = |t: Token| {
-                    matches!(t.kind, TokenKind::Keyword(k) if is_primitive(k)
-                        || matches!(k, K::Object | K::List | K::Grid | K::Union | K::Intersect | K::Difference))
-                };
-                // `name light sphere …`: the keyword is meant as the name
-                // (lowering keeps such an object out, see `place`).
-                let name = match self.keyword_as_name("an object name", starts_object) {
-                    Some(name) => name,
-                    None => self.name("an object name")?,
-                };
-                let def = NameDef {
-                    keyword_span: kw.span,
-                    name,
-                };
-                let t = self.peek();
-                match t.kind {
-                    TokenKind::Keyword(k2) if is_primitive(k2) || k2 == K::Object => {
-                        self.item_keyword = Some((k2, t.span));
-                        let instance = self.instance(Some(def), k2)?;
-                        ItemKind::Instance(instance)
-                    }
-                    TokenKind::Keyword(
-                        k2 @ (K::List | K::Grid | K::Union | K::Intersect | K::Difference),
-                    ) => {
-                        self.item_keyword = Some((k2, t.span));
-                        self.open_aggregate(Some(def), kw.span.start, k2, sink)?;
-                        return Ok(None);
-                    }
-                    _ => return Err(self.expected("an object after the name")),
-                }
-            }
+            K::Name => return self.named_item(sink),
             K::List | K::Grid | K::Union | K::Intersect | K::Difference => {
                 let start = self.peek().span.start;
                 self.open_aggregate(None, start, k, sink)?;
                 return Ok(None);
             }
             k if is_primitive(k) || k == K::Object => ItemKind::Instance(self.instance(None, k)?),
+            k if top_level_only(k) => self.option(k)?,
             _ => return Err(self.expected("an item")),
         };
         Ok(Some(kind))
+    }
+
+    /// `name NAME object`: a named instance or aggregate. `Ok(None)` when
+    /// an aggregate was opened.
+    fn named_item(&mut self, sink: &mut dyn Sink) -> PResult<Option<ItemKind>> {
+        use Keyword as K;
+        let kw = self.bump();
+        let starts_object = |t: Token| {
+            matches!(t.kind, TokenKind::Keyword(k) if is_primitive(k)
+                    || matches!(k, K::Object | K::List | K::Grid | K::Union | K::Intersect | K::Difference))
+        };
+        // `name light sphere …`: the keyword is meant as the name
+        // (lowering keeps such an object out, see `place`).
+        let name = match self.keyword_as_name("an object name", starts_object) {
+            Some(name) => name,
+            None => self.name("an object name")?,
+        };
+        let def = NameDef {
+            keyword_span: kw.span,
+            name,
+        };
+        let t = self.peek();
+        match t.kind {
+            TokenKind::Keyword(k2) if is_primitive(k2) || k2 == K::Object => {
+                self.item_keyword = Some((k2, t.span));
+                let instance = self.instance(Some(def), k2)?;
+                Ok(Some(ItemKind::Instance(instance)))
+            }
+            TokenKind::Keyword(
+                k2 @ (K::List | K::Grid | K::Union | K::Intersect | K::Difference),
+            ) => {
+                self.item_keyword = Some((k2, t.span));
+                self.open_aggregate(Some(def), kw.span.start, k2, sink)?;
+                Ok(None)
+            }
+            _ => Err(self.expected("an object after the name")),
+        }
     }
 }

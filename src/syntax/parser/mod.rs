@@ -27,6 +27,7 @@ mod lights;
 mod names;
 mod numbers;
 mod objects;
+mod options;
 mod plain;
 mod report;
 mod surfaces;

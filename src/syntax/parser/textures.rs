@@ -56,22 +56,14 @@ impl<'a> Parser<'a> {
             }
             K::Marble => {
                 self.bump();
-                let colormap = if matches!(self.peek().kind, TokenKind::Ident | TokenKind::Path) {
-                    Some(self.file_name("a colormap file")?)
-                } else {
-                    None
-                };
+                let colormap = self.optional_colormap()?;
                 TextureKind::Marble(colormap)
             }
             K::Fbm => {
                 let kw = self.bump();
                 let [offset, scale, h, lambda, octaves, threshold] =
                     self.numbers_exact::<6>(kw, "offset scale H lambda octaves threshold")?;
-                let colormap = if matches!(self.peek().kind, TokenKind::Ident | TokenKind::Path) {
-                    Some(self.file_name("a colormap file")?)
-                } else {
-                    None
-                };
+                let colormap = self.optional_colormap()?;
                 TextureKind::Fbm {
                     offset,
                     scale,
@@ -130,25 +122,7 @@ impl<'a> Parser<'a> {
                     lthresh,
                 }
             }
-            K::Stripe => {
-                let kw = self.bump();
-                if !self.at_surface_start() {
-                    return Err(self.expected("the stripe surface"));
-                }
-                let surface = self.surface_spec()?;
-                let [width, bump] = self.numbers_exact::<2>(kw, "width and bump")?;
-                let mapping = if self.at_keyword(K::Map) {
-                    Some(self.mapping()?)
-                } else {
-                    None
-                };
-                TextureKind::Stripe {
-                    surface,
-                    width,
-                    bump,
-                    mapping,
-                }
-            }
+            K::Stripe => self.stripe_texture()?,
             K::Windy => {
                 let kw = self.bump();
                 let [scale, windscale, chaoscale, bumpscale, octaves, tscale, hscale, offset] =
@@ -177,68 +151,7 @@ impl<'a> Parser<'a> {
                     slope,
                 }
             }
-            K::Image => {
-                self.bump();
-                let file = self.file_name("an image file name")?;
-                let mut options = Vec::new();
-                loop {
-                    let o = self.peek();
-                    let opt = match o.kind {
-                        TokenKind::Keyword(K::Component) => {
-                            self.bump();
-                            let c = self.peek();
-                            match c.kind {
-                                TokenKind::Keyword(
-                                    ck @ (K::Ambient
-                                    | K::Diffuse
-                                    | K::Specular
-                                    | K::Body
-                                    | K::Reflect
-                                    | K::Reflective
-                                    | K::Transp
-                                    | K::Transparent
-                                    | K::Specpow
-                                    | K::Bump
-                                    | K::Index),
-                                ) => {
-                                    self.bump();
-                                    ImageOption::Component(ck, c.span)
-                                }
-                                _ => {
-                                    return Err(self.expected(
-                                        "a component (ambient, diffuse, specular, body, reflect, transp, specpow, index or bump)",
-                                    ))
-                                }
-                            }
-                        }
-                        TokenKind::Keyword(K::Tile) => {
-                            let kw = self.bump();
-                            let [u, v] = self.numbers_exact::<2>(kw, "u and v tiling")?;
-                            ImageOption::Tile(u, v)
-                        }
-                        TokenKind::Keyword(K::Textsurf) => {
-                            self.bump();
-                            if !self.at_surface_start() {
-                                return Err(self.expected("a surface"));
-                            }
-                            ImageOption::Textsurf(self.surface_spec()?)
-                        }
-                        TokenKind::Keyword(K::Range) => {
-                            let kw = self.bump();
-                            let [hi, lo] = self.numbers_exact::<2>(kw, "high and low")?;
-                            ImageOption::Range(hi, lo)
-                        }
-                        TokenKind::Keyword(K::Smooth) => {
-                            self.bump();
-                            ImageOption::Smooth(o.span)
-                        }
-                        TokenKind::Keyword(K::Map) => ImageOption::Map(self.mapping()?),
-                        _ => break,
-                    };
-                    options.push(opt);
-                }
-                TextureKind::Image { file, options }
-            }
+            K::Image => self.image_texture()?,
             _ => return Err(self.texture_kind_expected()),
         };
         Ok(kind)
@@ -290,5 +203,107 @@ impl<'a> Parser<'a> {
             vectors,
             span: Span::new(map_kw.span.start, self.prev_end),
         })
+    }
+
+    /// `image FILE` and its options.
+    fn image_texture(&mut self) -> PResult<TextureKind> {
+        self.bump();
+        let file = self.file_name("an image file name")?;
+        let mut options = Vec::new();
+        while let Some(option) = self.image_option()? {
+            options.push(option);
+        }
+        Ok(TextureKind::Image { file, options })
+    }
+
+    /// The next option of an `image` texture, if one follows.
+    fn image_option(&mut self) -> PResult<Option<ImageOption>> {
+        use Keyword as K;
+        let o = self.peek();
+        Ok(Some(match o.kind {
+            TokenKind::Keyword(K::Component) => {
+                self.bump();
+                let c = self.peek();
+                match c.kind {
+                    TokenKind::Keyword(
+                        ck @ (K::Ambient
+                        | K::Diffuse
+                        | K::Specular
+                        | K::Body
+                        | K::Reflect
+                        | K::Reflective
+                        | K::Transp
+                        | K::Transparent
+                        | K::Specpow
+                        | K::Bump
+                        | K::Index),
+                    ) => {
+                        self.bump();
+                        ImageOption::Component(ck, c.span)
+                    }
+                    _ => {
+                        return Err(self.expected(
+                            "a component (ambient, diffuse, specular, body, reflect, transp, specpow, index or bump)",
+                        ))
+                    }
+                }
+            }
+            TokenKind::Keyword(K::Tile) => {
+                let kw = self.bump();
+                let [u, v] = self.numbers_exact::<2>(kw, "u and v tiling")?;
+                ImageOption::Tile(u, v)
+            }
+            TokenKind::Keyword(K::Textsurf) => {
+                self.bump();
+                if !self.at_surface_start() {
+                    return Err(self.expected("a surface"));
+                }
+                ImageOption::Textsurf(self.surface_spec()?)
+            }
+            TokenKind::Keyword(K::Range) => {
+                let kw = self.bump();
+                let [hi, lo] = self.numbers_exact::<2>(kw, "high and low")?;
+                ImageOption::Range(hi, lo)
+            }
+            TokenKind::Keyword(K::Smooth) => {
+                self.bump();
+                ImageOption::Smooth(o.span)
+            }
+            TokenKind::Keyword(K::Map) => ImageOption::Map(self.mapping()?),
+            _ => return Ok(None),
+        }))
+    }
+
+    /// `stripe SURFACE width bump [map …]`.
+    fn stripe_texture(&mut self) -> PResult<TextureKind> {
+        use Keyword as K;
+        let kw = self.bump();
+        if !self.at_surface_start() {
+            return Err(self.expected("the stripe surface"));
+        }
+        let surface = self.surface_spec()?;
+        let [width, bump] = self.numbers_exact::<2>(kw, "width and bump")?;
+        let mapping = if self.at_keyword(K::Map) {
+            Some(self.mapping()?)
+        } else {
+            None
+        };
+        Ok(TextureKind::Stripe {
+            surface,
+            width,
+            bump,
+            mapping,
+        })
+    }
+
+    /// The colormap file that may follow `marble` or `fbm`.
+    fn optional_colormap(&mut self) -> PResult<Option<FileName>> {
+        Ok(
+            if matches!(self.peek().kind, TokenKind::Ident | TokenKind::Path) {
+                Some(self.file_name("a colormap file")?)
+            } else {
+                None
+            },
+        )
     }
 }
