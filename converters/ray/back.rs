@@ -31,7 +31,7 @@ use crate::diagnostic::{codes, Diagnostic, Diagnostics};
 use crate::names::{clean_name, NameTarget};
 use crate::scene::expr::{AnimExpr, Func1, Op2};
 use crate::scene::geometry::Triangle;
-use crate::scene::light::SpotAngles;
+use crate::scene::light::{Light, SpotAngles};
 use crate::scene::options::FilterKind;
 use crate::scene::texture::{ImageComponent, MapKind, Mapping};
 use crate::scene::{
@@ -450,292 +450,296 @@ impl<'a> Writer<'a> {
 
     fn entry(&mut self, e: Entry) {
         let s = self.scene;
-        let mut t = String::new();
-        match e {
-            Entry::Camera(i) => {
-                let c = &s.camera;
-                match i {
-                    0 => {
-                        t.push_str("eyep");
-                        self.vec(&mut t, c.eye.value);
-                    }
-                    1 => {
-                        t.push_str("lookp");
-                        self.vec(&mut t, c.look.value);
-                    }
-                    2 => {
-                        t.push_str("up");
-                        self.vec(&mut t, c.up.value);
-                    }
-                    3 => {
-                        t.push_str("fov");
-                        self.nums(&mut t, &[c.fov.value.horizontal]);
-                        if let Some(v) = c.fov.value.vertical {
-                            self.nums(&mut t, &[v]);
-                        }
-                    }
-                    4 => {
-                        t.push_str("aperture");
-                        self.nums(&mut t, &[c.aperture.value]);
-                    }
-                    5 => match c.focaldist.value {
-                        Some(v) => {
-                            t.push_str("focaldist");
-                            self.nums(&mut t, &[v]);
-                        }
-                        // `focaldist -1` means "the look distance".
-                        None if c.focaldist.is_set() => t.push_str("focaldist -1"),
-                        None => return,
-                    },
-                    _ => match c.eyesep.value {
-                        Some(v) => {
-                            t.push_str("eyesep");
-                            self.nums(&mut t, &[v]);
-                        }
-                        None => return,
-                    },
-                }
-            }
-            Entry::Option(i) => {
-                let o = &s.options;
-                match i {
-                    0 => {
-                        t.push_str("screen");
-                        self.int(&mut t, o.screen.value.x);
-                        self.int(&mut t, o.screen.value.y);
-                    }
-                    1 => match o.window.value {
-                        Some(w) => {
-                            t.push_str("window");
-                            for v in w {
-                                self.int(&mut t, v);
-                            }
-                        }
-                        None => return,
-                    },
-                    2 => {
-                        t.push_str("crop");
-                        self.nums(&mut t, &o.crop.value);
-                    }
-                    3 => {
-                        t.push_str("sample");
-                        self.int(&mut t, o.samples.value);
-                        if o.jitter.is_set() || self.opts.expand {
-                            t.push_str(if o.jitter.value {
-                                " jitter"
-                            } else {
-                                " nojitter"
-                            });
-                        }
-                    }
-                    4 => {
-                        let f = o.filter.value;
-                        t.push_str(match f.kind {
-                            FilterKind::Box => "filter box",
-                            FilterKind::Gauss => "filter gauss",
-                        });
-                        if let Some(w) = f.width {
-                            self.nums(&mut t, &[w]);
-                        }
-                    }
-                    5 => {
-                        t.push_str("contrast");
-                        self.color(&mut t, o.contrast.value);
-                    }
-                    6 => {
-                        t.push_str("cutoff");
-                        self.intensity(&mut t, o.cutoff.value);
-                    }
-                    7 => {
-                        t.push_str("maxdepth");
-                        self.int(&mut t, o.maxdepth.value);
-                    }
-                    8 => {
-                        t.push_str("background");
-                        self.color(&mut t, o.background.value);
-                    }
-                    9 => match &o.outfile.value {
-                        Some(f) => {
-                            t.push_str("outfile");
-                            self.file(&mut t, f);
-                        }
-                        None => return,
-                    },
-                    _ => {
-                        let r = &o.report.value;
-                        t.push_str("report");
-                        if r.verbose {
-                            t.push_str(" verbose");
-                        }
-                        if r.quiet {
-                            t.push_str(" quiet");
-                        }
-                        if r.frequency != 10 || self.opts.expand {
-                            self.int(&mut t, r.frequency);
-                        }
-                        if let Some(f) = &r.file {
-                            self.file(&mut t, f);
-                        }
-                    }
-                }
-            }
-            Entry::Shadowtransp(_) => t.push_str("shadowtransp"),
-            Entry::Animation(i) => {
-                let a = &s.animation;
-                match i {
-                    0 => {
-                        t.push_str("frames");
-                        self.int(&mut t, a.frames.value);
-                    }
-                    1 => {
-                        t.push_str("starttime");
-                        self.nums(&mut t, &[a.starttime.value]);
-                    }
-                    2 => {
-                        t.push_str("shutter");
-                        self.nums(&mut t, &[a.shutter.value]);
-                    }
-                    _ => {
-                        t.push_str("framelength");
-                        self.nums(&mut t, &[a.framelength.value]);
-                    }
-                }
-            }
+        let line = match e {
+            Entry::Camera(i) => self.camera_line(i),
+            Entry::Option(i) => self.option_line(i),
+            Entry::Shadowtransp(_) => Some("shadowtransp".to_string()),
+            Entry::Animation(i) => Some(self.animation_line(i)),
             Entry::Ambient => {
-                t.push_str("light");
+                let mut t = String::from("light");
                 self.intensity(&mut t, s.ambient.value);
                 t.push_str(" ambient");
+                Some(t)
             }
-            Entry::Light(i) => {
-                let l = &s.lights[i as usize];
-                t.push_str("light");
-                self.intensity(&mut t, l.color);
-                t.push(' ');
-                t.push_str(l.kind.name());
-                match &l.kind {
-                    LightKind::Point { position } => self.vec(&mut t, *position),
-                    LightKind::Directional { direction } => self.vec(&mut t, *direction),
-                    LightKind::Extended { radius, position } => {
-                        self.nums(&mut t, &[*radius]);
-                        self.vec(&mut t, *position);
-                    }
-                    LightKind::Spot {
-                        position,
-                        at,
-                        coef,
-                        angles,
-                    } => {
-                        self.vec(&mut t, *position);
-                        self.vec(&mut t, *at);
-                        self.nums(&mut t, &[*coef]);
-                        if let Some(SpotAngles { inner, outer }) = angles {
-                            self.nums(&mut t, &[*inner, *outer]);
-                        }
-                    }
-                    LightKind::Area {
-                        corner,
-                        u_end,
-                        u_samples,
-                        v_end,
-                        v_samples,
-                    } => {
-                        self.vec(&mut t, *corner);
-                        self.vec(&mut t, *u_end);
-                        self.int(&mut t, *u_samples);
-                        self.vec(&mut t, *v_end);
-                        self.int(&mut t, *v_samples);
-                    }
-                }
-                if l.noshadow {
-                    t.push_str(" noshadow");
-                }
-            }
-            Entry::Atmosphere => {
-                let a = &s.atmosphere.value;
-                t.push_str("atmosphere");
-                if let Some(v) = a.written_index {
-                    self.nums(&mut t, &[v]);
-                }
-                for e in &a.effects {
-                    match &e.kind {
-                        EffectKind::Fog { color, thinness } => {
-                            t.push_str(" fog");
-                            self.color(&mut t, *color);
-                            self.color(&mut t, *thinness);
-                        }
-                        EffectKind::Mist {
-                            color,
-                            thinness,
-                            zero,
-                            scale,
-                        } => {
-                            t.push_str(" mist");
-                            self.color(&mut t, *color);
-                            self.color(&mut t, *thinness);
-                            self.nums(&mut t, &[*zero, *scale]);
-                        }
-                        EffectKind::Fogdeck {
-                            altitude,
-                            offset,
-                            scale,
-                            chaoscale,
-                            octaves,
-                            color,
-                            thinness,
-                        } => {
-                            t.push_str(" fogdeck");
-                            self.nums(&mut t, &[*altitude, *offset]);
-                            self.vec(&mut t, *scale);
-                            self.nums(&mut t, &[*chaoscale]);
-                            self.int(&mut t, *octaves);
-                            self.color(&mut t, *color);
-                            self.color(&mut t, *thinness);
-                        }
-                    }
-                }
-            }
+            Entry::Light(i) => Some(self.light_line(&s.lights[i as usize])),
+            Entry::Atmosphere => Some(self.atmosphere_line()),
             Entry::SurfaceDef(i) => {
                 let id = SurfaceId(i);
                 let surf = &s.surfaces[i as usize];
-                t.push_str("surface ");
+                let mut t = String::from("surface ");
                 t.push_str(&self.surface_names[&id].clone());
                 let spec = self.spec(surf, true);
                 t.push_str(&spec);
+                Some(t)
             }
             Entry::ApplyDef(i) => {
                 let surf = &s.surfaces[i as usize];
-                t.push_str("applysurf");
+                let mut t = String::from("applysurf");
                 let spec = self.spec(surf, false);
                 t.push_str(&spec);
                 self.scope().applied = Some(SurfaceId(i));
+                Some(t)
             }
-            Entry::Define(i) => {
-                let v = &s.variables[i as usize];
-                t.push_str("define ");
-                t.push_str(&self.variable_names[i as usize].clone());
-                let value = self.anum(v.value);
-                t.push(' ');
-                t.push_str(&value);
-                if let ANum::Anim(id) = v.value {
-                    self.expr_vars.entry(id).or_insert(i as usize);
-                }
-            }
+            Entry::Define(i) => Some(self.define_line(i)),
             Entry::Print(i) => {
-                t.push_str("print");
+                let mut t = String::from("print");
                 self.nums(&mut t, &[s.prints[i as usize].value]);
+                Some(t)
             }
             Entry::Named(i) => {
                 let o = &s.objects[i as usize];
                 let prefix = format!("name {} ", self.object_names[i as usize]);
                 self.node(o.root, &prefix);
-                return;
+                None
             }
             Entry::World(i) => {
                 self.node(NodeId(i), "");
-                return;
+                None
+            }
+        };
+        if let Some(t) = line {
+            self.line(&t);
+        }
+    }
+
+    /// `keyword` followed by the numbers `values`.
+    fn keyword_nums(&mut self, keyword: &str, values: &[f64]) -> String {
+        let mut t = keyword.to_string();
+        self.nums(&mut t, values);
+        t
+    }
+
+    /// The camera's setting `i` (in [`Entry::Camera`]'s order); `None` when
+    /// it is not written.
+    fn camera_line(&mut self, i: u8) -> Option<String> {
+        let s = self.scene;
+        let c = &s.camera;
+        Some(match i {
+            0 => self.keyword_nums("eyep", &c.eye.value.to_array()),
+            1 => self.keyword_nums("lookp", &c.look.value.to_array()),
+            2 => self.keyword_nums("up", &c.up.value.to_array()),
+            3 => {
+                let mut t = self.keyword_nums("fov", &[c.fov.value.horizontal]);
+                if let Some(v) = c.fov.value.vertical {
+                    self.nums(&mut t, &[v]);
+                }
+                t
+            }
+            4 => self.keyword_nums("aperture", &[c.aperture.value]),
+            5 => match c.focaldist.value {
+                Some(v) => self.keyword_nums("focaldist", &[v]),
+                // `focaldist -1` means "the look distance".
+                None if c.focaldist.is_set() => "focaldist -1".to_string(),
+                None => return None,
+            },
+            _ => self.keyword_nums("eyesep", &[c.eyesep.value?]),
+        })
+    }
+
+    /// The rendering option `i` (in [`Entry::Option`]'s order); `None` when
+    /// it is not written.
+    fn option_line(&mut self, i: u8) -> Option<String> {
+        let s = self.scene;
+        let o = &s.options;
+        let mut t = String::new();
+        match i {
+            0 => {
+                t.push_str("screen");
+                self.int(&mut t, o.screen.value.x);
+                self.int(&mut t, o.screen.value.y);
+            }
+            1 => {
+                let w = o.window.value?;
+                t.push_str("window");
+                for v in w {
+                    self.int(&mut t, v);
+                }
+            }
+            2 => t = self.keyword_nums("crop", &o.crop.value),
+            3 => {
+                t.push_str("sample");
+                self.int(&mut t, o.samples.value);
+                if o.jitter.is_set() || self.opts.expand {
+                    t.push_str(if o.jitter.value {
+                        " jitter"
+                    } else {
+                        " nojitter"
+                    });
+                }
+            }
+            4 => {
+                let f = o.filter.value;
+                t.push_str(match f.kind {
+                    FilterKind::Box => "filter box",
+                    FilterKind::Gauss => "filter gauss",
+                });
+                if let Some(w) = f.width {
+                    self.nums(&mut t, &[w]);
+                }
+            }
+            5 => {
+                t.push_str("contrast");
+                self.color(&mut t, o.contrast.value);
+            }
+            6 => {
+                t.push_str("cutoff");
+                self.intensity(&mut t, o.cutoff.value);
+            }
+            7 => {
+                t.push_str("maxdepth");
+                self.int(&mut t, o.maxdepth.value);
+            }
+            8 => {
+                t.push_str("background");
+                self.color(&mut t, o.background.value);
+            }
+            9 => {
+                let f = o.outfile.value.as_ref()?;
+                t.push_str("outfile");
+                self.file(&mut t, f);
+            }
+            _ => {
+                let r = &o.report.value;
+                t.push_str("report");
+                if r.verbose {
+                    t.push_str(" verbose");
+                }
+                if r.quiet {
+                    t.push_str(" quiet");
+                }
+                if r.frequency != 10 || self.opts.expand {
+                    self.int(&mut t, r.frequency);
+                }
+                if let Some(f) = &r.file {
+                    self.file(&mut t, f);
+                }
             }
         }
-        self.line(&t);
+        Some(t)
+    }
+
+    /// The animation setting `i` (in [`Entry::Animation`]'s order).
+    fn animation_line(&mut self, i: u8) -> String {
+        let s = self.scene;
+        let a = &s.animation;
+        match i {
+            0 => {
+                let mut t = String::from("frames");
+                self.int(&mut t, a.frames.value);
+                t
+            }
+            1 => self.keyword_nums("starttime", &[a.starttime.value]),
+            2 => self.keyword_nums("shutter", &[a.shutter.value]),
+            _ => self.keyword_nums("framelength", &[a.framelength.value]),
+        }
+    }
+
+    fn light_line(&mut self, l: &Light) -> String {
+        let mut t = String::from("light");
+        self.intensity(&mut t, l.color);
+        t.push(' ');
+        t.push_str(l.kind.name());
+        match &l.kind {
+            LightKind::Point { position } => self.vec(&mut t, *position),
+            LightKind::Directional { direction } => self.vec(&mut t, *direction),
+            LightKind::Extended { radius, position } => {
+                self.nums(&mut t, &[*radius]);
+                self.vec(&mut t, *position);
+            }
+            LightKind::Spot {
+                position,
+                at,
+                coef,
+                angles,
+            } => {
+                self.vec(&mut t, *position);
+                self.vec(&mut t, *at);
+                self.nums(&mut t, &[*coef]);
+                if let Some(SpotAngles { inner, outer }) = angles {
+                    self.nums(&mut t, &[*inner, *outer]);
+                }
+            }
+            LightKind::Area {
+                corner,
+                u_end,
+                u_samples,
+                v_end,
+                v_samples,
+            } => {
+                self.vec(&mut t, *corner);
+                self.vec(&mut t, *u_end);
+                self.int(&mut t, *u_samples);
+                self.vec(&mut t, *v_end);
+                self.int(&mut t, *v_samples);
+            }
+        }
+        if l.noshadow {
+            t.push_str(" noshadow");
+        }
+        t
+    }
+
+    fn atmosphere_line(&mut self) -> String {
+        let s = self.scene;
+        let a = &s.atmosphere.value;
+        let mut t = String::from("atmosphere");
+        if let Some(v) = a.written_index {
+            self.nums(&mut t, &[v]);
+        }
+        for e in &a.effects {
+            match &e.kind {
+                EffectKind::Fog { color, thinness } => {
+                    t.push_str(" fog");
+                    self.color(&mut t, *color);
+                    self.color(&mut t, *thinness);
+                }
+                EffectKind::Mist {
+                    color,
+                    thinness,
+                    zero,
+                    scale,
+                } => {
+                    t.push_str(" mist");
+                    self.color(&mut t, *color);
+                    self.color(&mut t, *thinness);
+                    self.nums(&mut t, &[*zero, *scale]);
+                }
+                EffectKind::Fogdeck {
+                    altitude,
+                    offset,
+                    scale,
+                    chaoscale,
+                    octaves,
+                    color,
+                    thinness,
+                } => {
+                    t.push_str(" fogdeck");
+                    self.nums(&mut t, &[*altitude, *offset]);
+                    self.vec(&mut t, *scale);
+                    self.nums(&mut t, &[*chaoscale]);
+                    self.int(&mut t, *octaves);
+                    self.color(&mut t, *color);
+                    self.color(&mut t, *thinness);
+                }
+            }
+        }
+        t
+    }
+
+    /// `define NAME value`, noting the variable that stands for an
+    /// animated value.
+    fn define_line(&mut self, i: u32) -> String {
+        let s = self.scene;
+        let v = &s.variables[i as usize];
+        let mut t = String::from("define ");
+        t.push_str(&self.variable_names[i as usize].clone());
+        let value = self.anum(v.value);
+        t.push(' ');
+        t.push_str(&value);
+        if let ANum::Anim(id) = v.value {
+            self.expr_vars.entry(id).or_insert(i as usize);
+        }
+        t
     }
 
     fn scope(&mut self) -> &mut Scope {
