@@ -284,25 +284,40 @@ impl Tex {
         };
         let has_t = !matches!(self.xform, TexXform::None);
         let noise = env.noise;
-        match &self.kind {
-            TexKind::Checker(s2) => {
-                if crate::scene::texture::checker_is_odd(p) {
-                    *surf = *s2;
-                }
+        let kind = &self.kind;
+        match kind {
+            TexKind::Checker(_)
+            | TexKind::Blotch(..)
+            | TexKind::Marble(_)
+            | TexKind::Fbm { .. }
+            | TexKind::Wood
+            | TexKind::Mount { .. } => kind.tint(noise, p, *n, surf),
+            TexKind::Bump(_)
+            | TexKind::Fbmbump { .. }
+            | TexKind::Gloss(_)
+            | TexKind::Windy { .. } => kind.perturb_normal(env, input.sample, p, n, rng),
+            TexKind::Cloud { .. } | TexKind::Sky { .. } => kind.sky(noise, p, input, &m2t, surf),
+            TexKind::Stripe { .. } | TexKind::Image(_) => {
+                kind.mapped(p, input, &m2t, has_t, n, surf)
             }
+        }
+    }
+}
+
+/// Each texture kind, grouped by what it changes. `Tex::apply` sends each
+/// kind to its group; the kinds of the other groups do nothing here.
+impl TexKind {
+    /// The textures that change the surface's colours (`mount` by the
+    /// normal's slope).
+    fn tint(&self, noise: &Noise, p: DVec3, n: DVec3, surf: &mut Surf) {
+        match self {
+            TexKind::Checker(s2) if crate::scene::texture::checker_is_odd(p) => *surf = *s2,
             TexKind::Blotch(m, s2) => {
                 let v = noise.noise3(p);
                 if v > *m {
                     let w = (v - m) / (1.0 - m);
                     surf.blend(s2, 1.0 - w, w);
                 }
-            }
-            TexKind::Bump(a) => {
-                let d = noise.dnoise3(p);
-                n.x += d.x * a;
-                n.y += d.y * a;
-                n.z += d.z * a;
-                normalize(n);
             }
             TexKind::Marble(map) => {
                 let m = noise.marble(p);
@@ -345,18 +360,6 @@ impl Tex {
                     }
                 }
             }
-            TexKind::Fbmbump {
-                offset,
-                scale,
-                omega,
-                lambda,
-                octaves,
-            } => {
-                let d = noise.vfbm(p, *omega, *lambda, *octaves);
-                n.x += offset + d.x * scale;
-                n.y += offset + d.y * scale;
-                n.z += offset + d.z * scale;
-            }
             TexKind::Wood => {
                 let c = noise.chaos(p, 7);
                 let t = (8.0 * c + 7.0 * p.x + 3.0 * p.y).sin().sin();
@@ -375,10 +378,52 @@ impl Tex {
                 surf.diff = cmul(surf.diff, c);
                 surf.amb = cmul(surf.amb, c);
             }
+            TexKind::Mount { map, turb, slope } => {
+                let t = noise.chaos(p, 7);
+                let i = ((p.z + turb * t - slope * (1.0 - n.z)) * 256.0) as i32;
+                let c = map[i.clamp(0, 255) as usize];
+                surf.amb = cmul(surf.amb, c);
+                surf.diff = cmul(surf.diff, c);
+                surf.spec = cmul(surf.spec, c);
+            }
+            _ => {}
+        }
+    }
+
+    /// The textures that bend the normal.
+    fn perturb_normal(
+        &self,
+        env: &TexEnv,
+        sample: u32,
+        p: DVec3,
+        n: &mut DVec3,
+        rng: &mut Drand48,
+    ) {
+        let noise = env.noise;
+        match self {
+            TexKind::Bump(a) => {
+                let d = noise.dnoise3(p);
+                n.x += d.x * a;
+                n.y += d.y * a;
+                n.z += d.z * a;
+                normalize(n);
+            }
+            TexKind::Fbmbump {
+                offset,
+                scale,
+                omega,
+                lambda,
+                octaves,
+            } => {
+                let d = noise.vfbm(p, *omega, *lambda, *octaves);
+                n.x += offset + d.x * scale;
+                n.y += offset + d.y * scale;
+                n.z += offset + d.z * scale;
+            }
             TexKind::Gloss(gl) => {
                 let (u, v) = coordsys(*n);
                 let jit = 2.0 * env.spacing;
-                let s = input.sample as usize;
+                let s = sample as usize;
                 let px = rng.next() * jit - 1.0 + (s % env.n) as f64 * jit;
                 let py = rng.next() * jit - 1.0 + (s / env.n) as f64 * jit;
                 let gam = 1.0 - gl;
@@ -388,6 +433,46 @@ impl Tex {
                 n.z += a * u.z + b * v.z;
                 normalize(n);
             }
+            TexKind::Windy {
+                scale,
+                ws,
+                cs,
+                bs,
+                octaves,
+                ts,
+                hs,
+                offset,
+            } => {
+                let q = DVec3::new(ws * p.x, ws * p.y, ws * p.z);
+                let wf = if *cs != 0.0 {
+                    cs * noise.chaos(q, 7)
+                } else {
+                    1.0
+                };
+                let dn = noise.dnoise3(p);
+                let mut d = DVec3::new(bs * dn.x, bs * dn.y, bs * dn.z);
+                let (mut f, mut m) = (1.0, wf);
+                for _ in 0..*octaves {
+                    f *= ts;
+                    let q = DVec3::new(f * p.x, f * p.y, f * p.z);
+                    let dn = noise.dnoise3(q);
+                    d = DVec3::new(d.x + m * dn.x, d.y + m * dn.y, d.z + m * dn.z);
+                    m *= hs;
+                }
+                let k = wf + offset;
+                d = DVec3::new(d.x * k, d.y * k, d.z * k);
+                n.x += scale * d.x;
+                n.y += scale * d.y;
+                n.z += scale * d.z;
+                normalize(n);
+            }
+            _ => {}
+        }
+    }
+
+    /// `cloud` and `sky`: transparency and colour from fBm.
+    fn sky(&self, noise: &Noise, p: DVec3, input: &TexIn, m2t: &Xform, surf: &mut Surf) {
+        match self {
             TexKind::Cloud {
                 scale,
                 omega,
@@ -446,13 +531,29 @@ impl Tex {
                 surf.diff = cscale(i, surf.diff);
                 surf.amb = cscale(i, surf.amb);
             }
+            _ => {}
+        }
+    }
+
+    /// The textures read through a mapping of the surface: `stripe` and
+    /// `image`.
+    fn mapped(
+        &self,
+        p: DVec3,
+        input: &mut TexIn,
+        m2t: &Xform,
+        has_t: bool,
+        n: &mut DVec3,
+        surf: &mut Surf,
+    ) {
+        match self {
             TexKind::Stripe {
                 surf: s2,
                 width,
                 bump: bmp,
                 mapping,
             } => {
-                let uv = map_uv(mapping, p, input, &m2t, has_t, true);
+                let uv = map_uv(mapping, p, input, m2t, has_t, true);
                 let (mut u, mut v) = (uv.u - uv.u.floor(), uv.v - uv.v.floor());
                 let w = *width;
                 if u > 2.0 * w && v > 2.0 * w && u <= 1.0 - w && v <= 1.0 - w {
@@ -476,48 +577,8 @@ impl Tex {
                 };
                 bump(n, uv.pu, uv.pv, fu, fv);
             }
-            TexKind::Windy {
-                scale,
-                ws,
-                cs,
-                bs,
-                octaves,
-                ts,
-                hs,
-                offset,
-            } => {
-                let q = DVec3::new(ws * p.x, ws * p.y, ws * p.z);
-                let wf = if *cs != 0.0 {
-                    cs * noise.chaos(q, 7)
-                } else {
-                    1.0
-                };
-                let dn = noise.dnoise3(p);
-                let mut d = DVec3::new(bs * dn.x, bs * dn.y, bs * dn.z);
-                let (mut f, mut m) = (1.0, wf);
-                for _ in 0..*octaves {
-                    f *= ts;
-                    let q = DVec3::new(f * p.x, f * p.y, f * p.z);
-                    let dn = noise.dnoise3(q);
-                    d = DVec3::new(d.x + m * dn.x, d.y + m * dn.y, d.z + m * dn.z);
-                    m *= hs;
-                }
-                let k = wf + offset;
-                d = DVec3::new(d.x * k, d.y * k, d.z * k);
-                n.x += scale * d.x;
-                n.y += scale * d.y;
-                n.z += scale * d.z;
-                normalize(n);
-            }
-            TexKind::Mount { map, turb, slope } => {
-                let t = noise.chaos(p, 7);
-                let i = ((p.z + turb * t - slope * (1.0 - n.z)) * 256.0) as i32;
-                let c = map[i.clamp(0, 255) as usize];
-                surf.amb = cmul(surf.amb, c);
-                surf.diff = cmul(surf.diff, c);
-                surf.spec = cmul(surf.spec, c);
-            }
-            TexKind::Image(img) => image_apply(img, p, input, &m2t, has_t, n, surf),
+            TexKind::Image(img) => image_apply(img, p, input, m2t, has_t, n, surf),
+            _ => {}
         }
     }
 }
