@@ -51,33 +51,7 @@ impl Lowerer {
     /// Viewing, options, animation, lights, atmosphere.
     pub(super) fn option_item(&mut self, kind: ItemKind, span: Span) {
         match kind {
-            ItemKind::Eyep { point, transforms } => {
-                let p = self.vec3(&point);
-                // Parsed (so their numbers are checked) and ignored.
-                let _ = self.transforms(&transforms);
-                if let Some(p) = p {
-                    self.scene.camera.eye.set(p, span);
-                }
-                if let (Some(first), Some(last)) = (transforms.first(), transforms.last()) {
-                    self.scene
-                        .camera
-                        .eyep_transforms
-                        .extend(transforms.iter().map(|t| t.span));
-                    if !self.mute(codes::EYEP_TRANSFORMS_IGNORED, Severity::Warning) {
-                        let d = self
-                            .diag(
-                                codes::EYEP_TRANSFORMS_IGNORED,
-                                "transforms after `eyep` are ignored",
-                                first.span.to(last.span),
-                                "the reference parses these and does nothing with them",
-                            )
-                            .with_help(
-                                "compute the eye position yourself and write it after `eyep`",
-                            );
-                        self.emit(d);
-                    }
-                }
-            }
+            ItemKind::Eyep { point, transforms } => self.eyep(&point, &transforms, span),
             ItemKind::Lookp(v) => {
                 if let Some(v) = self.vec3(&v) {
                     self.scene.camera.look.set(v, span);
@@ -91,25 +65,7 @@ impl Lowerer {
             ItemKind::Fov {
                 horizontal,
                 vertical,
-            } => {
-                let h = self.num(&horizontal);
-                let v = vertical.as_ref().map(|e| self.num(e));
-                if let Some(h) = h {
-                    let vertical = match v {
-                        // −1 is the reference's "unset" marker (§6).
-                        Some(Some(v)) if v != -1.0 => Some(v),
-                        Some(None) => return,
-                        _ => None,
-                    };
-                    self.scene.camera.fov.set(
-                        Fov {
-                            horizontal: h,
-                            vertical,
-                        },
-                        span,
-                    );
-                }
-            }
+            } => self.fov(&horizontal, vertical.as_ref(), span),
             ItemKind::Aperture(e) => {
                 if let Some(v) = self.num(&e) {
                     self.scene.camera.aperture.set(v, span);
@@ -128,48 +84,8 @@ impl Lowerer {
                     self.scene.camera.eyesep.set(Some(v), span);
                 }
             }
-            ItemKind::Screen { x, y } => {
-                let xr = self.int(&x);
-                let yr = self.int(&y);
-                if let (Some(xr), Some(yr)) = (xr, yr) {
-                    for (v, e) in [(xr, &x), (yr, &y)] {
-                        if v < 1 && !self.mute(codes::INVALID_OPTION, Severity::Error) {
-                            let d = self.diag(
-                                codes::INVALID_OPTION,
-                                format!("image size {v} is less than 1"),
-                                e.span,
-                                "must be at least 1 pixel",
-                            );
-                            self.emit(d);
-                        }
-                    }
-                    if xr >= 1 && yr >= 1 {
-                        self.scene
-                            .options
-                            .screen
-                            .set(Resolution { x: xr, y: yr }, span);
-                    }
-                }
-            }
-            ItemKind::Window(v) => {
-                let w = [
-                    self.int(&v[0]),
-                    self.int(&v[1]),
-                    self.int(&v[2]),
-                    self.int(&v[3]),
-                ];
-                if let [Some(a), Some(b), Some(c), Some(d)] = w {
-                    let first = self.scene.options.window.span;
-                    if !self
-                        .scene
-                        .options
-                        .window
-                        .set_first(Some([a, b, c, d]), span)
-                    {
-                        self.first_wins(codes::FIRST_WINS, "`window`", span, first);
-                    }
-                }
-            }
+            ItemKind::Screen { x, y } => self.screen(&x, &y, span),
+            ItemKind::Window(v) => self.window(&v, span),
             ItemKind::Crop(v) => {
                 let c = [
                     self.num(&v[0]),
@@ -181,36 +97,8 @@ impl Lowerer {
                     self.scene.options.crop.set([a, b, c, d], span);
                 }
             }
-            ItemKind::Sample { count, jitter } => {
-                if let Some(n) = self.int(&count) {
-                    if (1..=8).contains(&n) {
-                        self.scene.options.samples.set(n, span);
-                    } else if !self.mute(codes::INVALID_OPTION, Severity::Error) {
-                        let d = self
-                            .diag(codes::INVALID_OPTION, format!("`sample {n}` is not supported"), count.span, "must be 1 to 8")
-                            .with_help("the reference supports 1 to 8 samples per pixel side and stops otherwise (the guide's limit of 5 is wrong)");
-                        self.emit(d);
-                    }
-                }
-                if let Some((on, at)) = jitter {
-                    self.scene.options.jitter.set(on, at);
-                }
-            }
-            ItemKind::Filter { gauss, width, .. } => {
-                let width = match &width {
-                    Some(e) => match self.num(e) {
-                        Some(w) => Some(w),
-                        None => return,
-                    },
-                    None => None,
-                };
-                let kind = if gauss {
-                    FilterKind::Gauss
-                } else {
-                    FilterKind::Box
-                };
-                self.scene.options.filter.set(Filter { kind, width }, span);
-            }
+            ItemKind::Sample { count, jitter } => self.sample(&count, jitter, span),
+            ItemKind::Filter { gauss, width, .. } => self.filter(gauss, width.as_ref(), span),
             ItemKind::Contrast(v) => {
                 if let Some(c) = self.color(&v) {
                     self.scene.options.contrast.set(c, span);
@@ -278,6 +166,134 @@ impl Lowerer {
             | ItemKind::Print(_)
             | ItemKind::Error { .. } => {}
         }
+    }
+
+    /// `eyep`, with the transforms the reference parses and ignores.
+    fn eyep(&mut self, point: &ast::Vec3, transforms: &[ast::Transform], span: Span) {
+        let p = self.vec3(point);
+        // Parsed (so their numbers are checked) and ignored.
+        let _ = self.transforms(transforms);
+        if let Some(p) = p {
+            self.scene.camera.eye.set(p, span);
+        }
+        if let (Some(first), Some(last)) = (transforms.first(), transforms.last()) {
+            self.scene
+                .camera
+                .eyep_transforms
+                .extend(transforms.iter().map(|t| t.span));
+            if !self.mute(codes::EYEP_TRANSFORMS_IGNORED, Severity::Warning) {
+                let d = self
+                    .diag(
+                        codes::EYEP_TRANSFORMS_IGNORED,
+                        "transforms after `eyep` are ignored",
+                        first.span.to(last.span),
+                        "the reference parses these and does nothing with them",
+                    )
+                    .with_help("compute the eye position yourself and write it after `eyep`");
+                self.emit(d);
+            }
+        }
+    }
+
+    /// `fov horizontal [vertical]`.
+    fn fov(&mut self, horizontal: &Expr, vertical: Option<&Expr>, span: Span) {
+        let h = self.num(horizontal);
+        let v = vertical.map(|e| self.num(e));
+        if let Some(h) = h {
+            let vertical = match v {
+                // −1 is the reference's "unset" marker (§6).
+                Some(Some(v)) if v != -1.0 => Some(v),
+                Some(None) => return,
+                _ => None,
+            };
+            self.scene.camera.fov.set(
+                Fov {
+                    horizontal: h,
+                    vertical,
+                },
+                span,
+            );
+        }
+    }
+
+    /// `screen x y`, each at least 1.
+    fn screen(&mut self, x: &Expr, y: &Expr, span: Span) {
+        let xr = self.int(x);
+        let yr = self.int(y);
+        if let (Some(xr), Some(yr)) = (xr, yr) {
+            for (v, e) in [(xr, x), (yr, y)] {
+                if v < 1 && !self.mute(codes::INVALID_OPTION, Severity::Error) {
+                    let d = self.diag(
+                        codes::INVALID_OPTION,
+                        format!("image size {v} is less than 1"),
+                        e.span,
+                        "must be at least 1 pixel",
+                    );
+                    self.emit(d);
+                }
+            }
+            if xr >= 1 && yr >= 1 {
+                self.scene
+                    .options
+                    .screen
+                    .set(Resolution { x: xr, y: yr }, span);
+            }
+        }
+    }
+
+    /// `window`: the first one wins, as in the reference.
+    fn window(&mut self, v: &[Expr; 4], span: Span) {
+        let w = [
+            self.int(&v[0]),
+            self.int(&v[1]),
+            self.int(&v[2]),
+            self.int(&v[3]),
+        ];
+        if let [Some(a), Some(b), Some(c), Some(d)] = w {
+            let first = self.scene.options.window.span;
+            if !self
+                .scene
+                .options
+                .window
+                .set_first(Some([a, b, c, d]), span)
+            {
+                self.first_wins(codes::FIRST_WINS, "`window`", span, first);
+            }
+        }
+    }
+
+    /// `sample n [jitter|nojitter]`.
+    fn sample(&mut self, count: &Expr, jitter: Option<(bool, Span)>, span: Span) {
+        if let Some(n) = self.int(count) {
+            if (1..=8).contains(&n) {
+                self.scene.options.samples.set(n, span);
+            } else if !self.mute(codes::INVALID_OPTION, Severity::Error) {
+                let d = self
+                    .diag(codes::INVALID_OPTION, format!("`sample {n}` is not supported"), count.span, "must be 1 to 8")
+                    .with_help("the reference supports 1 to 8 samples per pixel side and stops otherwise (the guide's limit of 5 is wrong)");
+                self.emit(d);
+            }
+        }
+        if let Some((on, at)) = jitter {
+            self.scene.options.jitter.set(on, at);
+        }
+    }
+
+    /// `filter box|gauss [width]`.
+    fn filter(&mut self, gauss: bool, width: Option<&Expr>, span: Span) {
+        let width = match width {
+            Some(e) => match self.num(e) {
+                Some(w) => Some(w),
+                None => return,
+            },
+            None => None,
+        };
+        let kind = if gauss {
+            FilterKind::Gauss
+        } else {
+            FilterKind::Box
+        };
+        self.scene.options.filter.set(Filter { kind, width }, span);
     }
 
     fn report(
