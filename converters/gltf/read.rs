@@ -558,6 +558,17 @@ fn base64_decode(s: &str) -> Option<Vec<u8>> {
     Some(out)
 }
 
+/// What [`GltfReader::read_primitive`] reads of a triangle primitive.
+struct PrimitiveData {
+    /// The primitive's place in the JSON (`meshes[i].primitives[j]`).
+    at: String,
+    triangles: Vec<[u32; 3]>,
+    positions: Vec<DVec3>,
+    normals: Option<Vec<DVec3>>,
+    uvs: Option<Vec<DVec2>>,
+    surface: SurfaceId,
+}
+
 struct GltfReader<'a> {
     doc: &'a gltf::Document,
     /// Every node, by index.
@@ -1079,173 +1090,10 @@ impl GltfReader<'_> {
         let mut members = Vec::new();
         let mut bounds = Aabb::default();
         for prim in mesh.primitives() {
-            let at = format!("meshes[{}].primitives[{}]", mesh.index(), prim.index());
-            let mode = prim.mode();
-            if matches!(
-                mode,
-                Mode::Points | Mode::Lines | Mode::LineLoop | Mode::LineStrip
-            ) {
-                if !self.dropped_modes.contains(&mode) {
-                    self.dropped_modes.push(mode);
-                    self.places.report(
-                        self.pending,
-                        Diagnostic::new(
-                            codes::MESH_ELEMENT_DROPPED,
-                            format!(
-                                "primitives of mode {mode:?} (first in mesh {}{}) are not carried over: rayshade has no points or lines",
-                                mesh.index(),
-                                mesh.name().map(|s| format!(" `{s}`")).unwrap_or_default()
-                            ),
-                        ),
-                        &format!("{at}.mode"),
-                        "points or lines",
-                    );
-                }
-                continue;
-            }
-            let Some(position_accessor) = prim.get(&gltf::Semantic::Positions) else {
-                self.places.report(
-                    self.pending,
-                    Diagnostic::new(
-                        codes::INVALID_MESH_FILE,
-                        format!(
-                            "primitive {} of mesh {} has no POSITION attribute; it is left out",
-                            prim.index(),
-                            mesh.index()
-                        ),
-                    ),
-                    &format!("{at}.attributes"),
-                    "no POSITION here",
-                );
+            let Some(data) = self.read_primitive(scene, buffers, mesh, &prim) else {
                 continue;
             };
-            if !self.readable(&position_accessor, buffers, &at, "POSITION") {
-                continue;
-            }
-            let index_accessor = prim.indices();
-            if let Some(acc) = &index_accessor {
-                if !self.readable(acc, buffers, &at, "indices") {
-                    continue;
-                }
-            }
-            let normal_accessor = prim
-                .get(&gltf::Semantic::Normals)
-                .filter(|acc| self.readable(acc, buffers, &at, "NORMAL"));
-            let uv_accessor = prim
-                .get(&gltf::Semantic::TexCoords(0))
-                .filter(|acc| self.readable(acc, buffers, &at, "TEXCOORD_0"));
-            let surface = self.material(scene, prim.material(), buffers);
-            let reader = prim.reader(|b| buffers.get(b.index()).and_then(|v| v.as_deref()));
-            let Some(positions) = reader.read_positions() else {
-                self.unreadable(&at, "POSITION");
-                continue;
-            };
-            let positions: Vec<DVec3> = positions.map(|p| DVec3::from(p.map(f64::from))).collect();
-            let normals: Option<Vec<DVec3>> = match normal_accessor {
-                None => None,
-                Some(_) => match reader.read_normals() {
-                    Some(n) => Some(n.map(|p| DVec3::from(p.map(f64::from))).collect()),
-                    None => {
-                        self.unreadable(&at, "NORMAL");
-                        None
-                    }
-                },
-            };
-            // glTF's v runs down the image; rayshade's up.
-            let uvs: Option<Vec<DVec2>> = match uv_accessor {
-                None => None,
-                Some(_) => match reader.read_tex_coords(0) {
-                    Some(t) => Some(
-                        t.into_f32()
-                            .map(|[u, v]| DVec2::new(f64::from(u), 1.0 - f64::from(v)))
-                            .collect(),
-                    ),
-                    None => {
-                        self.unreadable(&at, "TEXCOORD_0");
-                        None
-                    }
-                },
-            };
-            let indices: Vec<u32> = match (&index_accessor, reader.read_indices()) {
-                (_, Some(i)) => i.into_u32().collect(),
-                (None, None) => (0..positions.len() as u32).collect(),
-                (Some(_), None) => {
-                    self.unreadable(&at, "indices");
-                    continue;
-                }
-            };
-            let triangles = assemble(mode, &indices);
-            let mut bad_index = 0usize;
-            let mut degenerate = 0usize;
-            for t in triangles {
-                if t.iter().any(|&i| i as usize >= positions.len()) {
-                    bad_index += 1;
-                    continue;
-                }
-                let p = t.map(|i| positions[i as usize]);
-                let (n, len) = normalize_like_reference((p[1] - p[0]).cross(p[2] - p[1]));
-                if len == 0.0 {
-                    degenerate += 1;
-                    continue;
-                }
-                let normals = normals.as_ref().map(|ns| {
-                    t.map(|i| {
-                        let v = ns.get(i as usize).copied().unwrap_or(n);
-                        if v == DVec3::ZERO || !v.is_finite() {
-                            n
-                        } else {
-                            v
-                        }
-                    })
-                });
-                let uvs = uvs
-                    .as_ref()
-                    .map(|us| t.map(|i| us.get(i as usize).copied().unwrap_or(DVec2::ZERO)));
-                // rayshade's triangleuv needs normals: the face's own.
-                let normals = match (normals, uvs) {
-                    (None, Some(_)) => Some([n; 3]),
-                    (x, _) => x,
-                };
-                p.iter().for_each(|&q| bounds.add(q));
-                members.push(push_node(
-                    scene,
-                    NodeKind::Triangle(Triangle::new(p, normals, uvs)),
-                    Binding::Explicit(surface),
-                    Span::default(),
-                ));
-            }
-            if bad_index > 0 {
-                self.places.report(
-                    self.pending,
-                    Diagnostic::new(
-                        codes::MESH_INDEX,
-                        format!(
-                            "{bad_index} triangle(s) of primitive {} of mesh {} refer to vertices that do not exist (it has {}); they are left out",
-                            prim.index(),
-                            mesh.index(),
-                            positions.len()
-                        ),
-                    ),
-                    &format!("{at}.indices"),
-                    "indices past the last vertex",
-                );
-            }
-            if degenerate > 0 {
-                self.places.report(
-                    self.pending,
-                    Diagnostic::new(
-                        codes::DEGENERATE_FACE,
-                        format!(
-                            "{degenerate} triangle(s) of primitive {} of mesh {} have no area; they are left out",
-                            prim.index(),
-                            mesh.index()
-                        ),
-                    )
-                    .with_severity(crate::diagnostic::Severity::Info),
-                    &at,
-                    "in this primitive",
-                );
-            }
+            self.push_triangles(scene, mesh, &prim, &data, &mut members, &mut bounds);
         }
         let mut without_uv = HashMap::new();
         let members = apply_textures(
@@ -1255,6 +1103,232 @@ impl GltfReader<'_> {
             self.grid_threshold,
             &mut without_uv,
         );
+        self.report_untextured(scene, mesh, without_uv);
+        let object = if members.is_empty() {
+            None
+        } else {
+            Some(self.mesh_root(scene, mesh, members, &bounds))
+        };
+        self.mesh_objects.insert(mesh.index(), object);
+        object
+    }
+
+    /// The vertices, indices and material of a triangle primitive, or
+    /// `None` (reported) for points, lines and primitives whose data
+    /// cannot be read.
+    fn read_primitive(
+        &mut self,
+        scene: &mut Scene,
+        buffers: &[Option<Vec<u8>>],
+        mesh: &gltf::Mesh,
+        prim: &gltf::Primitive,
+    ) -> Option<PrimitiveData> {
+        let at = format!("meshes[{}].primitives[{}]", mesh.index(), prim.index());
+        let mode = prim.mode();
+        if matches!(
+            mode,
+            Mode::Points | Mode::Lines | Mode::LineLoop | Mode::LineStrip
+        ) {
+            if !self.dropped_modes.contains(&mode) {
+                self.dropped_modes.push(mode);
+                self.places.report(
+                    self.pending,
+                    Diagnostic::new(
+                        codes::MESH_ELEMENT_DROPPED,
+                        format!(
+                            "primitives of mode {mode:?} (first in mesh {}{}) are not carried over: rayshade has no points or lines",
+                            mesh.index(),
+                            mesh.name().map(|s| format!(" `{s}`")).unwrap_or_default()
+                        ),
+                    ),
+                    &format!("{at}.mode"),
+                    "points or lines",
+                );
+            }
+            return None;
+        }
+        let Some(position_accessor) = prim.get(&gltf::Semantic::Positions) else {
+            self.places.report(
+                self.pending,
+                Diagnostic::new(
+                    codes::INVALID_MESH_FILE,
+                    format!(
+                        "primitive {} of mesh {} has no POSITION attribute; it is left out",
+                        prim.index(),
+                        mesh.index()
+                    ),
+                ),
+                &format!("{at}.attributes"),
+                "no POSITION here",
+            );
+            return None;
+        };
+        if !self.readable(&position_accessor, buffers, &at, "POSITION") {
+            return None;
+        }
+        let index_accessor = prim.indices();
+        if let Some(acc) = &index_accessor {
+            if !self.readable(acc, buffers, &at, "indices") {
+                return None;
+            }
+        }
+        let normal_accessor = prim
+            .get(&gltf::Semantic::Normals)
+            .filter(|acc| self.readable(acc, buffers, &at, "NORMAL"));
+        let uv_accessor = prim
+            .get(&gltf::Semantic::TexCoords(0))
+            .filter(|acc| self.readable(acc, buffers, &at, "TEXCOORD_0"));
+        let surface = self.material(scene, prim.material(), buffers);
+        let reader = prim.reader(|b| buffers.get(b.index()).and_then(|v| v.as_deref()));
+        let Some(positions) = reader.read_positions() else {
+            self.unreadable(&at, "POSITION");
+            return None;
+        };
+        let positions: Vec<DVec3> = positions.map(|p| DVec3::from(p.map(f64::from))).collect();
+        let normals: Option<Vec<DVec3>> = match normal_accessor {
+            None => None,
+            Some(_) => match reader.read_normals() {
+                Some(n) => Some(n.map(|p| DVec3::from(p.map(f64::from))).collect()),
+                None => {
+                    self.unreadable(&at, "NORMAL");
+                    None
+                }
+            },
+        };
+        // glTF's v runs down the image; rayshade's up.
+        let uvs: Option<Vec<DVec2>> = match uv_accessor {
+            None => None,
+            Some(_) => match reader.read_tex_coords(0) {
+                Some(t) => Some(
+                    t.into_f32()
+                        .map(|[u, v]| DVec2::new(f64::from(u), 1.0 - f64::from(v)))
+                        .collect(),
+                ),
+                None => {
+                    self.unreadable(&at, "TEXCOORD_0");
+                    None
+                }
+            },
+        };
+        let indices: Vec<u32> = match (&index_accessor, reader.read_indices()) {
+            (_, Some(i)) => i.into_u32().collect(),
+            (None, None) => (0..positions.len() as u32).collect(),
+            (Some(_), None) => {
+                self.unreadable(&at, "indices");
+                return None;
+            }
+        };
+        Some(PrimitiveData {
+            at,
+            triangles: assemble(mode, &indices),
+            positions,
+            normals,
+            uvs,
+            surface,
+        })
+    }
+
+    /// The triangles of a primitive as nodes (in `members`, their points
+    /// in `bounds`), leaving out and reporting those with an index past
+    /// the last vertex and those of no area.
+    fn push_triangles(
+        &mut self,
+        scene: &mut Scene,
+        mesh: &gltf::Mesh,
+        prim: &gltf::Primitive,
+        data: &PrimitiveData,
+        members: &mut Vec<NodeId>,
+        bounds: &mut Aabb,
+    ) {
+        let PrimitiveData {
+            at,
+            triangles,
+            positions,
+            normals,
+            uvs,
+            surface,
+        } = data;
+        let mut bad_index = 0usize;
+        let mut degenerate = 0usize;
+        for &t in triangles {
+            if t.iter().any(|&i| i as usize >= positions.len()) {
+                bad_index += 1;
+                continue;
+            }
+            let p = t.map(|i| positions[i as usize]);
+            let (n, len) = normalize_like_reference((p[1] - p[0]).cross(p[2] - p[1]));
+            if len == 0.0 {
+                degenerate += 1;
+                continue;
+            }
+            let normals = normals.as_ref().map(|ns| {
+                t.map(|i| {
+                    let v = ns.get(i as usize).copied().unwrap_or(n);
+                    if v == DVec3::ZERO || !v.is_finite() {
+                        n
+                    } else {
+                        v
+                    }
+                })
+            });
+            let uvs = uvs
+                .as_ref()
+                .map(|us| t.map(|i| us.get(i as usize).copied().unwrap_or(DVec2::ZERO)));
+            // rayshade's triangleuv needs normals: the face's own.
+            let normals = match (normals, uvs) {
+                (None, Some(_)) => Some([n; 3]),
+                (x, _) => x,
+            };
+            p.iter().for_each(|&q| bounds.add(q));
+            members.push(push_node(
+                scene,
+                NodeKind::Triangle(Triangle::new(p, normals, uvs)),
+                Binding::Explicit(*surface),
+                Span::default(),
+            ));
+        }
+        if bad_index > 0 {
+            self.places.report(
+                self.pending,
+                Diagnostic::new(
+                    codes::MESH_INDEX,
+                    format!(
+                        "{bad_index} triangle(s) of primitive {} of mesh {} refer to vertices that do not exist (it has {}); they are left out",
+                        prim.index(),
+                        mesh.index(),
+                        positions.len()
+                    ),
+                ),
+                &format!("{at}.indices"),
+                "indices past the last vertex",
+            );
+        }
+        if degenerate > 0 {
+            self.places.report(
+                self.pending,
+                Diagnostic::new(
+                    codes::DEGENERATE_FACE,
+                    format!(
+                        "{degenerate} triangle(s) of primitive {} of mesh {} have no area; they are left out",
+                        prim.index(),
+                        mesh.index()
+                    ),
+                )
+                .with_severity(crate::diagnostic::Severity::Info),
+                at,
+                "in this primitive",
+            );
+        }
+    }
+
+    /// Names the surfaces whose texture could not be applied to some of
+    /// the mesh's triangles (they have no texture coordinates).
+    fn report_untextured(
+        &mut self,
+        scene: &Scene,
+        mesh: &gltf::Mesh,
+        without_uv: HashMap<SurfaceId, usize>,
+    ) {
         let mut without_uv: Vec<(SurfaceId, usize)> = without_uv.into_iter().collect();
         without_uv.sort();
         for (surface, count) in without_uv {
@@ -1273,40 +1347,44 @@ impl GltfReader<'_> {
                 "no texture coordinates",
             );
         }
-        let object = if members.is_empty() {
-            None
-        } else {
-            let root = aggregate(
+    }
+
+    /// The named object of a mesh's triangles.
+    fn mesh_root(
+        &mut self,
+        scene: &mut Scene,
+        mesh: &gltf::Mesh,
+        members: Vec<NodeId>,
+        bounds: &Aabb,
+    ) -> ObjectId {
+        let root = aggregate(
+            scene,
+            members,
+            bounds,
+            self.grid_threshold,
+            Binding::None,
+            Span::default(),
+        );
+        // An object must be an aggregate to be instanced with its own
+        // transform in some readers; a single triangle is wrapped.
+        let root = if scene.node(root).kind.as_aggregate().is_none() {
+            push_node(
                 scene,
-                members,
-                &bounds,
-                self.grid_threshold,
+                NodeKind::Aggregate(Box::new(Aggregate {
+                    kind: AggregateKind::List,
+                    children: vec![root],
+                    end_span: Span::default(),
+                })),
                 Binding::None,
                 Span::default(),
-            );
-            // An object must be an aggregate to be instanced with its own
-            // transform in some readers; a single triangle is wrapped.
-            let root = if scene.node(root).kind.as_aggregate().is_none() {
-                push_node(
-                    scene,
-                    NodeKind::Aggregate(Box::new(Aggregate {
-                        kind: AggregateKind::List,
-                        children: vec![root],
-                        end_span: Span::default(),
-                    })),
-                    Binding::None,
-                    Span::default(),
-                )
-            } else {
-                root
-            };
-            let name = self
-                .object_names
-                .name(mesh.name().unwrap_or(""), &format!("mesh{}", mesh.index()));
-            Some(define_object(scene, name, root, Span::default()))
+            )
+        } else {
+            root
         };
-        self.mesh_objects.insert(mesh.index(), object);
-        object
+        let name = self
+            .object_names
+            .name(mesh.name().unwrap_or(""), &format!("mesh{}", mesh.index()));
+        define_object(scene, name, root, Span::default())
     }
 
     /// Whether an accessor's data can be read: it has elements, and they
@@ -1558,35 +1636,38 @@ impl GltfReader<'_> {
         };
         let at = format!("materials[{i}]");
         let pbr = m.pbr_metallic_roughness();
-        let mut dropped: Vec<(&'static str, &'static str, String)> = Vec::new();
-        if pbr.metallic_roughness_texture().is_some() {
-            dropped.push((
+        // The textures rayshade has no place for: (present, what, why, where).
+        let unsupported = [
+            (
+                pbr.metallic_roughness_texture().is_some(),
                 "metallic-roughness textures",
                 "rayshade's reflect and specpow are one number per surface",
-                format!("{at}.pbrMetallicRoughness.metallicRoughnessTexture"),
-            ));
-        }
-        if m.normal_texture().is_some() {
-            dropped.push((
+                "pbrMetallicRoughness.metallicRoughnessTexture",
+            ),
+            (
+                m.normal_texture().is_some(),
                 "normal maps",
                 "rayshade has none",
-                format!("{at}.normalTexture"),
-            ));
-        }
-        if m.occlusion_texture().is_some() {
-            dropped.push((
+                "normalTexture",
+            ),
+            (
+                m.occlusion_texture().is_some(),
                 "occlusion maps",
                 "rayshade computes shadows itself",
-                format!("{at}.occlusionTexture"),
-            ));
-        }
-        if m.emissive_texture().is_some() {
-            dropped.push((
+                "occlusionTexture",
+            ),
+            (
+                m.emissive_texture().is_some(),
                 "emissive textures",
                 "the emissive factor becomes `ambient`, untextured",
-                format!("{at}.emissiveTexture"),
-            ));
-        }
+                "emissiveTexture",
+            ),
+        ];
+        let mut dropped: Vec<(&'static str, &'static str, String)> = unsupported
+            .into_iter()
+            .filter(|&(present, ..)| present)
+            .map(|(_, what, why, field)| (what, why, format!("{at}.{field}")))
+            .collect();
         if let Some(info) = pbr.base_color_texture() {
             let path = format!("{at}.pbrMetallicRoughness.baseColorTexture");
             if info.tex_coord() != 0 {
