@@ -184,25 +184,11 @@ impl<'a> Parser<'a> {
     /// The expression grammar inside parentheses (LANGUAGE.md §4.2):
     /// `+ -` < `* / %` < unary `- +` < `^` (right-associative).
     pub(super) fn expr(&mut self) -> PResult<Expr> {
-        let mut lhs = self.product()?;
-        loop {
-            let op = match self.peek().kind {
-                TokenKind::Punct(b'+') => BinaryOp::Add,
-                TokenKind::Punct(b'-') => BinaryOp::Sub,
-                _ => return Ok(lhs),
-            };
-            self.count_operator()?;
-            self.bump();
-            let rhs = self.product()?;
-            let span = lhs.span.to(rhs.span);
-            lhs = Expr {
-                kind: ExprKind::Binary {
-                    op,
-                    operands: Box::new([lhs, rhs]),
-                },
-                span,
-            };
-        }
+        self.left_associative(Self::product, |c| match c {
+            b'+' => Some(BinaryOp::Add),
+            b'-' => Some(BinaryOp::Sub),
+            _ => None,
+        })
     }
 
     /// Counts a binary operator against [`MAX_EXPR_OPERATORS`]; reports the
@@ -228,25 +214,34 @@ impl<'a> Parser<'a> {
     }
 
     pub(super) fn product(&mut self) -> PResult<Expr> {
-        let mut lhs = self.unary()?;
+        self.left_associative(Self::unary, |c| match c {
+            b'*' => Some(BinaryOp::Mul),
+            b'/' => Some(BinaryOp::Div),
+            b'%' => Some(BinaryOp::Rem),
+            _ => None,
+        })
+    }
+
+    /// Operands read by `operand`, joined from the left by the operators
+    /// that `operator` knows.
+    fn left_associative(
+        &mut self,
+        operand: fn(&mut Self) -> PResult<Expr>,
+        operator: fn(u8) -> Option<BinaryOp>,
+    ) -> PResult<Expr> {
+        let mut lhs = operand(self)?;
         loop {
             let op = match self.peek().kind {
-                TokenKind::Punct(b'*') => BinaryOp::Mul,
-                TokenKind::Punct(b'/') => BinaryOp::Div,
-                TokenKind::Punct(b'%') => BinaryOp::Rem,
-                _ => return Ok(lhs),
+                TokenKind::Punct(c) => operator(c),
+                _ => None,
+            };
+            let Some(op) = op else {
+                return Ok(lhs);
             };
             self.count_operator()?;
             self.bump();
-            let rhs = self.unary()?;
-            let span = lhs.span.to(rhs.span);
-            lhs = Expr {
-                kind: ExprKind::Binary {
-                    op,
-                    operands: Box::new([lhs, rhs]),
-                },
-                span,
-            };
+            let rhs = operand(self)?;
+            lhs = binary(op, lhs, rhs);
         }
     }
 
@@ -302,15 +297,7 @@ impl<'a> Parser<'a> {
         self.expr_depth += 1;
         let exponent = self.unary();
         self.expr_depth -= 1;
-        let exponent = exponent?;
-        let span = base.span.to(exponent.span);
-        Ok(Expr {
-            kind: ExprKind::Binary {
-                op: BinaryOp::Pow,
-                operands: Box::new([base, exponent]),
-            },
-            span,
-        })
+        Ok(binary(BinaryOp::Pow, base, exponent?))
     }
 
     /// The arguments of `name(`, up to its `)`.
@@ -398,5 +385,17 @@ impl<'a> Parser<'a> {
             }
             _ => Err(self.expected("a number, a name or `(`")),
         }
+    }
+}
+
+/// `lhs op rhs`, spanning both.
+fn binary(op: BinaryOp, lhs: Expr, rhs: Expr) -> Expr {
+    let span = lhs.span.to(rhs.span);
+    Expr {
+        kind: ExprKind::Binary {
+            op,
+            operands: Box::new([lhs, rhs]),
+        },
+        span,
     }
 }
