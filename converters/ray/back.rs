@@ -313,7 +313,7 @@ impl<'a> Writer<'a> {
             }
         };
         let c = &s.camera;
-        for (i, span) in [
+        let camera = [
             c.eye.span,
             c.look.span,
             c.up.span,
@@ -321,18 +321,13 @@ impl<'a> Writer<'a> {
             c.aperture.span,
             c.focaldist.span,
             c.eyesep.span,
-        ]
-        .into_iter()
-        .enumerate()
-        {
-            setting(span, Entry::Camera(i as u8));
-        }
+        ];
         let o = &s.options;
         let sample_span = match (o.samples.span, o.jitter.span) {
             (Some(a), Some(b)) => Some(if a.start <= b.start { a } else { b }),
             (a, b) => a.or(b),
         };
-        for (i, span) in [
+        let options = [
             o.screen.span,
             o.window.span,
             o.crop.span,
@@ -344,24 +339,23 @@ impl<'a> Writer<'a> {
             o.background.span,
             o.outfile.span,
             o.report.span,
-        ]
-        .into_iter()
-        .enumerate()
-        {
-            setting(span, Entry::Option(i as u8));
-        }
+        ];
         let a = &s.animation;
-        for (i, span) in [
+        let animation = [
             a.frames.span,
             a.starttime.span,
             a.shutter.span,
             a.framelength.span,
-        ]
-        .into_iter()
-        .enumerate()
-        {
-            setting(span, Entry::Animation(i as u8));
-        }
+        ];
+        // Each group's settings in the order of its entry's index.
+        let mut group = |spans: &[Option<Span>], entry: fn(u8) -> Entry| {
+            for (i, &span) in spans.iter().enumerate() {
+                setting(span, entry(i as u8));
+            }
+        };
+        group(&camera, Entry::Camera);
+        group(&options, Entry::Option);
+        group(&animation, Entry::Animation);
         setting(s.ambient.span, Entry::Ambient);
         if s.atmosphere.is_set() {
             v.push((s.atmosphere.span, Entry::Atmosphere));
