@@ -959,3 +959,113 @@ fn folder_runs_check_included_files_through_their_includers() {
         r.stderr
     );
 }
+
+/// The codes and fix edits (line, column, replacement) of a lint run on
+/// in-memory files, with the rules selected.
+fn lint_memory(
+    files: &[(&str, &str)],
+    preprocess: rayshade::syntax::preprocess::PreprocessOptions,
+    select: &[&str],
+) -> Vec<(String, Vec<(u64, u64, String)>)> {
+    let mut loader = MemoryLoader::new();
+    for (path, text) in files {
+        loader.insert(path, text.as_bytes());
+    }
+    let options = LoadOptions {
+        preprocess,
+        ..LoadOptions::default()
+    };
+    let loaded = load_scene_with(Path::new(files[0].0), &loader, &options).expect("in memory");
+    let select: Vec<String> = select.iter().map(|s| s.to_string()).collect();
+    let result = lint_loaded(loaded, &settings(&select));
+    let json = json_diagnostics(&result.unit.map, &result.diagnostics, Severity::Hint);
+    let found = serde_json::to_value(&json).expect("json");
+    let found = found.as_array().expect("an array").clone();
+    found
+        .iter()
+        .map(|d| {
+            let edits = d["fix"]["edits"]
+                .as_array()
+                .map(|edits| {
+                    edits
+                        .iter()
+                        .map(|e| {
+                            let line = e["line"].as_u64().unwrap_or(0);
+                            let column = e["column"].as_u64().unwrap_or(0);
+                            (line, column, e["replacement"].as_str().unwrap_or("").into())
+                        })
+                        .collect()
+                })
+                .unwrap_or_default();
+            (d["code"].as_str().unwrap_or("").to_string(), edits)
+        })
+        .collect()
+}
+
+/// The rules read the items `check` read, under the options it read them
+/// with (`-D`, `-u`, `-I`), not a parse of their own text: a grid `check`
+/// read as holding one sphere (its other member rejected, whichever option
+/// made it so) gets RS307 with its fix, as a clean grid of one does.
+#[test]
+fn rules_see_the_items_check_read_under_every_option() {
+    use rayshade::syntax::preprocess::{MacroOption, PreprocessOptions};
+    let grid = |member: &str| {
+        format!(
+            "eyep 0 -10 0\nlight 1 point 0 -10 10\ngrid 2 2 2\n  sphere 1 0 0 0\n  {member}\nend\n"
+        )
+    };
+    let fixed = vec![(3, 1, "list".to_string())];
+    let cpp = PreprocessOptions::default;
+    // A macro from `-D` makes the second member a sphere of three numbers.
+    let with_macro = PreprocessOptions {
+        macros: vec![MacroOption::parse_define("MEMBER=sphere 1 2 0")],
+        ..cpp()
+    };
+    let main = grid("MEMBER");
+    let found = lint_memory(&[("m.ray", &main)], with_macro, &["RS307", "RS012"]);
+    assert_eq!(
+        found,
+        vec![("RS307".into(), fixed.clone()), ("RS012".into(), vec![])],
+        "-D"
+    );
+    // Without cpp (`-u`) a `//` line is an error `check -u` reports, and
+    // the grid still holds the one sphere before it.
+    let no_cpp = PreprocessOptions {
+        enabled: false,
+        ..cpp()
+    };
+    let main = grid("sphere 1 2 0 0 // a second one");
+    let found = lint_memory(&[("m.ray", &main)], no_cpp, &["RS307", "RS005"]);
+    assert_eq!(found, vec![("RS005".into(), vec![])], "-u: two spheres");
+    let main = grid("// the second one is gone");
+    let no_cpp = PreprocessOptions {
+        enabled: false,
+        ..cpp()
+    };
+    let found = lint_memory(&[("m.ray", &main)], no_cpp, &["RS307", "RS005"]);
+    assert_eq!(
+        found,
+        vec![("RS307".into(), fixed.clone()), ("RS005".into(), vec![])],
+        "-u"
+    );
+    // A member from a file found through `-I`, which `check` rejects.
+    let with_dir = PreprocessOptions {
+        include_dirs: vec!["inc".into()],
+        ..cpp()
+    };
+    let main = grid("#include \"member.ray\"");
+    let found = lint_memory(
+        &[("m.ray", &main), ("inc/member.ray", "box 0 0 0 1 1\n")],
+        with_dir,
+        &["RS307", "RS012"],
+    );
+    assert_eq!(
+        found,
+        vec![("RS307".into(), fixed.clone()), ("RS012".into(), vec![])],
+        "-I"
+    );
+    // The control: the same grid with nothing rejected.
+    let main = grid("");
+    let found = lint_memory(&[("m.ray", &main)], cpp(), &["RS307"]);
+    assert_eq!(found, vec![("RS307".into(), fixed)], "clean");
+}

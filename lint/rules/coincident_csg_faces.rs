@@ -262,28 +262,8 @@ fn nudge(cx: &Checker, piece: &Piece, face: &Face, tol: f64) -> Option<crate::di
     // Which written number is the face: the larger (or smaller) coordinate.
     let first_is_face = if max_side { c1 >= c2 } else { c1 <= c2 };
     let index = if first_is_face { axis } else { 3 + axis };
-    let item = cx.reparse(node.span)?;
-    let crate::syntax::ast::ItemKind::Instance(inst) = &item.kind else {
-        return None;
-    };
-    let crate::syntax::ast::Object::Primitive(p) = &inst.object else {
-        return None;
-    };
-    let crate::syntax::ast::Shape::Box {
-        corner1: e1,
-        corner2: e2,
-    } = &p.shape
-    else {
-        return None;
-    };
-    let expr = if index < 3 {
-        &e1[index]
-    } else {
-        &e2[index - 3]
-    };
-    let crate::syntax::ast::ExprKind::Number(_) = expr.kind else {
-        return None;
-    };
+    let corners = cx.parts(node.span.start, crate::syntax::parts::PartsOf::BoxCorners)?;
+    let expr = corners.get(index).filter(|part| part.literal)?;
     let old = if index < 3 { c1 } else { c2 };
     // Outward in the box's own coordinates; a mirror flips it.
     let sign = if max_side { 1.0 } else { -1.0 };

@@ -50,7 +50,7 @@ use crate::lint::analysis::Local;
 use crate::lint::checker::Checker;
 use crate::lint::code;
 use crate::scene::{Node, NodeId, NodeKind};
-use crate::syntax::ast;
+use crate::syntax::parts::PartsOf;
 
 pub(crate) fn node(cx: &mut Checker, id: NodeId, node: &Node) {
     let tol = cx.an.tol;
@@ -246,20 +246,11 @@ fn segments_cross(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> bool {
 
 /// Deletes vertex `index` of a polygon with the blank before it.
 fn remove_vertex(cx: &Checker, node: &Node, index: usize) -> Option<crate::diagnostic::Fix> {
-    let item = cx.reparse(node.span)?;
-    let ast::ItemKind::Instance(inst) = &item.kind else {
-        return None;
-    };
-    let ast::Object::Primitive(p) = &inst.object else {
-        return None;
-    };
-    let ast::Shape::Poly { vertices } = &p.shape else {
-        return None;
-    };
-    if vertices.len() <= 3 {
+    let vertices = cx.parts(node.span.start, PartsOf::Vertices)?;
+    if vertices.len() <= 3 || index >= vertices.len() {
         return None;
     }
-    let group = |i: usize| vertices[i][0].span.to(vertices[i][2].span);
+    let group = |i: usize| vertices[i].span;
     let span = if index == 0 {
         crate::span::Span::new(group(0).start, group(1).start)
     } else {

@@ -43,7 +43,7 @@ use crate::lint::code;
 use crate::lint::rules::inside_out_mesh;
 use crate::scene::transform::Affine;
 use crate::scene::{Binding, NodeId, NodeKind};
-use crate::syntax::ast;
+use crate::syntax::parts::PartsOf;
 
 /// Faces analysed per aggregate.
 const BUDGET: usize = 500_000;
@@ -187,53 +187,30 @@ pub(crate) fn reverse_edits(cx: &Checker, id: NodeId) -> Vec<Option<Edit>> {
     if matches!(&node.kind, NodeKind::Triangle(t) if t.has_normals()) {
         return vec![None];
     }
-    let Some(item) = cx.reparse(node.span) else {
+    let Some(groups) = cx.parts(node.span.start, PartsOf::Vertices) else {
         return vec![None];
-    };
-    let ast::ItemKind::Instance(inst) = &item.kind else {
-        return vec![None];
-    };
-    let ast::Object::Primitive(p) = &inst.object else {
-        return vec![None];
-    };
-    let groups: Vec<crate::span::Span> = match &p.shape {
-        ast::Shape::Triangle(vs) => vs
-            .iter()
-            .map(|v| {
-                let last =
-                    v.uv.as_ref()
-                        .map(|uv| uv[1].span)
-                        .or(v.normal.as_ref().map(|n| n[2].span))
-                        .unwrap_or(v.point[2].span);
-                v.point[0].span.to(last)
-            })
-            .collect(),
-        ast::Shape::Poly { vertices } => vertices.iter().map(|v| v[0].span.to(v[2].span)).collect(),
-        _ => return vec![None],
     };
     let n = groups.len();
     (1..n)
         .filter(|&i| i != n - i)
-        .map(|i| cx.edit(groups[i], cx.text(groups[n - i])))
+        .map(|i| cx.edit(groups[i].span, cx.text(groups[n - i].span)))
         .collect()
 }
 
 fn negate_normal(cx: &Checker, disc: NodeId) -> Option<crate::diagnostic::Fix> {
-    let item = cx.reparse(cx.scene.node(disc).span)?;
-    let ast::ItemKind::Instance(inst) = &item.kind else {
+    let node = cx.scene.node(disc);
+    // The values are the node's: a literal's is what was written.
+    let NodeKind::Disc { normal, .. } = &node.kind else {
         return None;
     };
-    let ast::Object::Primitive(p) = &inst.object else {
-        return None;
-    };
-    let ast::Shape::Disc { normal, .. } = &p.shape else {
-        return None;
-    };
-    let edits = normal
+    let written = cx.parts(node.span.start, PartsOf::DiscNormal)?;
+    let edits = written
         .iter()
-        .map(|e| match e.kind {
-            ast::ExprKind::Number(v) => cx.edit(e.span, crate::lint::rules::number_text(-v)),
-            _ => None,
+        .zip(normal.to_array())
+        .map(|(part, v)| {
+            part.literal
+                .then(|| cx.edit(part.span, crate::lint::rules::number_text(-v)))
+                .flatten()
         })
         .collect();
     cx.fix("Negate the cap's normal", Applicability::Safe, edits)

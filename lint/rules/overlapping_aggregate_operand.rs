@@ -122,14 +122,9 @@ fn to_union(cx: &Checker, root: NodeId, inner: &Aggregate) -> Option<crate::diag
     let head = match inner.kind {
         AggregateKind::List => cx.keyword_span(root),
         AggregateKind::Grid { .. } => {
-            let item = cx.reparse(node.span)?;
-            let crate::syntax::ast::ItemKind::Instance(inst) = item.kind else {
-                return None;
-            };
-            let crate::syntax::ast::Object::Aggregate(a) = &inst.object else {
-                return None;
-            };
-            a.head.span
+            cx.parts(node.span.start, crate::syntax::parts::PartsOf::GridHead)?
+                .first()?
+                .span
         }
         _ => return None,
     };

@@ -22,7 +22,7 @@ use crate::diagnostic::Applicability;
 use crate::lint::checker::Checker;
 use crate::lint::code;
 use crate::scene::{Aggregate, Node, NodeId};
-use crate::syntax::ast;
+use crate::syntax::parts::PartsOf;
 
 pub(crate) fn grid(cx: &mut Checker, id: NodeId, node: &Node, agg: &Aggregate) {
     if agg.children.len() != 1 {
@@ -36,13 +36,10 @@ pub(crate) fn grid(cx: &mut Checker, id: NodeId, node: &Node, agg: &Aggregate) {
             "a grid of one",
         )
         .with_help("a grid only helps to choose among many members; a `list` renders the same");
-    let head = cx.reparse(node.span).and_then(|item| match item.kind {
-        ast::ItemKind::Instance(inst) => match inst.object {
-            ast::Object::Aggregate(a) => Some(a.head.span),
-            _ => None,
-        },
-        _ => None,
-    });
+    let head = cx
+        .parts(node.span.start, PartsOf::GridHead)
+        .and_then(|parts| parts.first())
+        .map(|part| part.span);
     if let Some(head) = head {
         if let Some(fix) = cx.fix(
             "Replace the grid with a `list`",

@@ -29,7 +29,7 @@ use crate::lint::checker::Checker;
 use crate::lint::code;
 use crate::scene::LightKind;
 use crate::span::Span;
-use crate::syntax::ast;
+use crate::syntax::parts::PartsOf;
 
 pub(crate) fn scene(cx: &mut Checker) {
     let spots: Vec<Span> = cx
@@ -51,13 +51,10 @@ pub(crate) fn scene(cx: &mut Checker) {
                 "the reference stores 0° for both angles and lights nothing; the guide means no cone \
                  limit: write the angles, e.g. `180 180` for no limit",
             );
-        let coef = cx.reparse(span).and_then(|item| match item.kind {
-            ast::ItemKind::Light(l) => match l.kind {
-                ast::LightKind::Spot { coef, .. } => Some(coef.span),
-                _ => None,
-            },
-            _ => None,
-        });
+        let coef = cx
+            .parts(span.start, PartsOf::SpotCoef)
+            .and_then(|parts| parts.first())
+            .map(|part| part.span);
         if let Some(coef) = coef {
             if let Some(fix) = cx.fix(
                 "Add the angles `180 180` (no cone limit)",

@@ -148,7 +148,7 @@ pub fn lower_unit_with(
             let prescan = unit.text.len() >= threads.prescan_min_bytes;
             pipeline::parse_and_lower(&unit, options, &mut lowerer, &mut parse_diags, prescan)
         } else {
-            parse_unit(&unit, options, &mut lowerer, &mut parse_diags)
+            parse_unit(&unit, options, &mut pipeline::NotingParts(&mut lowerer), &mut parse_diags)
         };
         (lowerer, parse_diags, parsed)
     };

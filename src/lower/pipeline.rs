@@ -122,6 +122,33 @@ impl Sink for Batcher {
     }
 }
 
+/// The lowerer as the parser's sink, noting the parts of items the lint
+/// rules edit ([`crate::syntax::parts`]) on the way: the sequential path's
+/// twin of what [`parse_and_lower`] does with each event.
+pub(super) struct NotingParts<'a>(pub &'a mut Lowerer);
+
+impl Sink for NotingParts<'_> {
+    fn item(&mut self, item: Item) {
+        self.0.scene.item_parts.note_item(&item);
+        self.0.item(item);
+    }
+    fn begin_aggregate(&mut self, head: AggregateHead) {
+        self.0.scene.item_parts.note_head(&head);
+        self.0.begin_aggregate(head);
+    }
+    fn end_aggregate(&mut self, tail: AggregateTail) {
+        self.0.end_aggregate(tail);
+    }
+    fn plain_primitive(&mut self, p: &PlainPrimitive<'_>) {
+        self.0.scene.item_parts.note_plain(p);
+        Sink::plain_primitive(self.0, p);
+    }
+    fn plain_run(&mut self, run: PlainRun) {
+        self.0.scene.item_parts.note_run(&run);
+        Sink::plain_run(self.0, run);
+    }
+}
+
 /// Parses `unit` on a second thread, lowering its events here; parser
 /// diagnostics go to `diags`. A repairing parse (`missing_ends`) reads no
 /// run ahead: it may close aggregates between any two items.
@@ -187,11 +214,19 @@ pub(super) fn parse_and_lower(
         });
         for mut batch in rx {
             for event in batch.events.drain(..) {
+                let parts = &mut lowerer.scene.item_parts;
                 match event {
-                    Event::Item(item) => lowerer.item(*item),
-                    Event::Begin(head) => lowerer.begin_aggregate(*head),
+                    Event::Item(item) => {
+                        parts.note_item(&item);
+                        lowerer.item(*item)
+                    }
+                    Event::Begin(head) => {
+                        parts.note_head(&head);
+                        lowerer.begin_aggregate(*head)
+                    }
                     Event::End(tail) => lowerer.end_aggregate(*tail),
                     Event::Run(run) => {
+                        parts.note_run(&run);
                         // The nodes of the run, reserved at once and faulted
                         // in by a helper ahead of this thread: from here on
                         // this thread often runs alone.
@@ -210,16 +245,17 @@ pub(super) fn parse_and_lower(
                         span,
                         start,
                         end,
-                    } => Sink::plain_primitive(
-                        lowerer,
-                        &PlainPrimitive {
+                    } => {
+                        let p = PlainPrimitive {
                             keyword,
                             keyword_span,
                             surface,
                             numbers: batch.numbers.get(start..end).unwrap_or(&[]),
                             span,
-                        },
-                    ),
+                        };
+                        parts.note_plain(&p);
+                        Sink::plain_primitive(lowerer, &p)
+                    }
                 }
             }
             batch.numbers.clear();

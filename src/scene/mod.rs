@@ -135,6 +135,10 @@ pub struct Scene {
     /// Comment spans of the unit text, in order (for tools that rewrite text).
     #[serde(skip)]
     pub comments: Vec<Span>,
+    /// The spans of the items' parts that lint rules point at and edit,
+    /// kept from the parse (see [`crate::syntax::parts`]).
+    #[serde(skip)]
+    pub item_parts: crate::syntax::parts::ItemParts,
     /// Names that the front end's errors involve: the words of the items
     /// it rejected, and the names its "did you mean" suggestions offered.
     /// A surface or object among them is not reported as unused: its use
@@ -188,6 +192,7 @@ impl Scene {
             prints: Vec::new(),
             dropped: Vec::new(),
             comments: Vec::new(),
+            item_parts: Default::default(),
             names_in_errors: HashSet::new(),
             embedded_files: EmbeddedFiles::default(),
         }

@@ -1,0 +1,237 @@
+//! The parts of parsed items that lint rules point at and edit, kept from
+//! the one parse the front end makes.
+//!
+//! Lowering turns items into nodes and drops the tree (a million spheres
+//! never exist as one). The rules that offer fixes need a few spans the
+//! scene does not keep: where each vertex of a polygon is written, which
+//! number of a box is a face, a grid's head, a spot light's last number. They
+//! are noted here as the parser hands the items on, under exactly the
+//! options (`-u`, `-D`, `-I`) it read them with, so a rule sees what
+//! `check` saw. Only those kinds are noted, as flat spans: a unit of
+//! spheres keeps nothing.
+
+use crate::span::Span;
+use crate::syntax::ast::{self, ExprKind, Item, ItemKind, Object, Shape};
+use crate::syntax::parser::{PlainPrimitive, PlainRun};
+use crate::syntax::token::Keyword;
+
+/// One noted part: its span in the unit text, and whether it was written
+/// as a number literal (not an expression or a variable).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Part {
+    pub span: Span,
+    pub literal: bool,
+}
+
+/// What is noted of an item, by the kind of item.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PartsOf {
+    /// A `poly`'s or a triangle's vertices (without vertex normals): one
+    /// part per vertex, from its first number to its last.
+    Vertices,
+    /// A `box`'s six numbers, in written order.
+    BoxCorners,
+    /// A `disc`'s normal: its three numbers.
+    DiscNormal,
+    /// A `grid`'s head: the keyword and its three sizes.
+    GridHead,
+    /// A spot light's exponent, the number before the optional angles.
+    SpotCoef,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Entry {
+    /// The start of the item's keyword: a node's (and a light's) span
+    /// starts there, so it is the key the rules look up.
+    at: u32,
+    what: PartsOf,
+    /// The item's parts are `parts[first..]` up to the next entry's.
+    first: u32,
+}
+
+/// The noted parts of a unit's items, in text order.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct ItemParts {
+    entries: Vec<Entry>,
+    parts: Vec<Part>,
+}
+
+impl ItemParts {
+    /// The parts noted for the item whose keyword starts at `at`, if it is
+    /// of the kind `what`.
+    pub fn get(&self, at: u32, what: PartsOf) -> Option<&[Part]> {
+        let i = self.entries.binary_search_by_key(&at, |e| e.at).ok()?;
+        let e = self.entries[i];
+        if e.what != what {
+            return None;
+        }
+        let end = self
+            .entries
+            .get(i + 1)
+            .map_or(self.parts.len(), |n| n.first as usize);
+        self.parts.get(e.first as usize..end)
+    }
+
+    /// Starts an entry; false (and nothing is noted) if it would break the
+    /// text order, which the parser's items always keep.
+    fn open(&mut self, at: u32, what: PartsOf) -> bool {
+        if self.entries.last().is_some_and(|e| e.at >= at) {
+            return false;
+        }
+        self.entries.push(Entry {
+            at,
+            what,
+            first: self.parts.len() as u32,
+        });
+        true
+    }
+
+    fn push(&mut self, e: &ast::Expr) {
+        self.parts.push(Part {
+            span: e.span,
+            literal: matches!(e.kind, ExprKind::Number(_)),
+        });
+    }
+
+    /// Notes a complete item, with the members of an aggregate assembled
+    /// as a tree (in text order, without recursion).
+    pub fn note_item(&mut self, item: &Item) {
+        let mut stack = vec![std::slice::from_ref(item).iter()];
+        while let Some(items) = stack.last_mut() {
+            let Some(item) = items.next() else {
+                stack.pop();
+                continue;
+            };
+            match &item.kind {
+                ItemKind::Instance(inst) => match &inst.object {
+                    Object::Primitive(p) => self.note_shape(p.keyword_span.start, &p.shape),
+                    Object::Aggregate(agg) => {
+                        self.note_head(&agg.head);
+                        stack.push(agg.items.iter());
+                    }
+                    Object::Reference { .. } => {}
+                },
+                ItemKind::Light(light) => self.note_light(item.span.start, light),
+                _ => {}
+            }
+        }
+    }
+
+    /// Notes an aggregate's head (announced before its members).
+    pub fn note_head(&mut self, head: &ast::AggregateHead) {
+        if let ast::AggregateKind::Grid(_) = head.kind {
+            // The head's span starts at a `name` before the keyword.
+            let span = Span::new(head.keyword_span.start, head.span.end);
+            if self.open(head.keyword_span.start, PartsOf::GridHead) {
+                self.parts.push(Part {
+                    span,
+                    literal: false,
+                });
+            }
+        }
+    }
+
+    /// A light's span (the key) starts at `light`, before its intensity.
+    fn note_light(&mut self, at: u32, light: &ast::Light) {
+        if let ast::LightKind::Spot { coef, .. } = &light.kind {
+            if self.open(at, PartsOf::SpotCoef) {
+                self.push(coef);
+            }
+        }
+    }
+
+    fn note_shape(&mut self, at: u32, shape: &Shape) {
+        match shape {
+            Shape::Poly { vertices } => {
+                if self.open(at, PartsOf::Vertices) {
+                    for v in vertices {
+                        self.vertex(v[0].span.to(v[2].span));
+                    }
+                }
+            }
+            Shape::Triangle(vs) if vs.iter().all(|v| v.normal.is_none()) => {
+                if self.open(at, PartsOf::Vertices) {
+                    for v in vs.iter() {
+                        let last = v.uv.as_ref().map_or(v.point[2].span, |uv| uv[1].span);
+                        self.vertex(v.point[0].span.to(last));
+                    }
+                }
+            }
+            Shape::Box { corner1, corner2 } => {
+                if self.open(at, PartsOf::BoxCorners) {
+                    corner1.iter().chain(corner2).for_each(|e| self.push(e));
+                }
+            }
+            Shape::Disc { normal, .. } => {
+                if self.open(at, PartsOf::DiscNormal) {
+                    normal.iter().for_each(|e| self.push(e));
+                }
+            }
+            _ => {}
+        }
+    }
+
+    fn vertex(&mut self, span: Span) {
+        self.parts.push(Part {
+            span,
+            literal: false,
+        });
+    }
+
+    /// Notes a primitive of the parser's fast lane: its numbers are
+    /// literals, in written order.
+    pub fn note_plain(&mut self, p: &PlainPrimitive<'_>) {
+        let numbers = p.numbers;
+        let at = p.keyword_span.start;
+        let literal = |&(_, span): &(f64, Span)| Part {
+            span,
+            literal: true,
+        };
+        match p.keyword {
+            Keyword::Box if numbers.len() == 6 => {
+                if self.open(at, PartsOf::BoxCorners) {
+                    self.parts.extend(numbers.iter().map(literal));
+                }
+            }
+            Keyword::Disc if numbers.len() == 7 => {
+                if self.open(at, PartsOf::DiscNormal) {
+                    self.parts.extend(numbers[4..].iter().map(literal));
+                }
+            }
+            // A plain `poly`, or a triangle without normals (9 numbers) or
+            // with uvs only: `triangleuv` always has normals.
+            Keyword::Poly | Keyword::Polygon | Keyword::Triangle
+                if numbers.len() >= 9 && numbers.len() % 3 == 0
+                    && (p.keyword != Keyword::Triangle || numbers.len() == 9) =>
+            {
+                if self.open(at, PartsOf::Vertices) {
+                    for v in numbers.chunks_exact(3) {
+                        self.vertex(v[0].1.to(v[2].1));
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+
+    /// Notes the primitives of a run read ahead.
+    pub fn note_run(&mut self, run: &PlainRun) {
+        run.replay(&mut Noting(self));
+    }
+}
+
+/// Replays a run into [`ItemParts::note_plain`].
+struct Noting<'a>(&'a mut ItemParts);
+
+impl crate::syntax::parser::Sink for Noting<'_> {
+    fn item(&mut self, item: Item) {
+        self.0.note_item(&item);
+    }
+    fn begin_aggregate(&mut self, head: ast::AggregateHead) {
+        self.0.note_head(&head);
+    }
+    fn end_aggregate(&mut self, _: ast::AggregateTail) {}
+    fn plain_primitive(&mut self, p: &PlainPrimitive<'_>) {
+        self.0.note_plain(p);
+    }
+}
