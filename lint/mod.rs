@@ -20,6 +20,7 @@
 pub mod analysis;
 pub(crate) mod checker;
 pub mod config;
+pub(crate) mod context;
 pub mod docs;
 pub mod fix;
 pub mod output;

@@ -14,7 +14,7 @@ use std::collections::BTreeMap;
 use glam::DVec3;
 use serde::Serialize;
 
-use crate::lint::checker::Uses;
+use crate::lint::context::Uses;
 use crate::proc::bounds::world_bounds;
 use crate::proc::count::TriangleCount;
 use crate::render::footprint::{self, Footprint};

@@ -501,3 +501,43 @@ fn exit_status_is_the_worst_of_all_files() {
     let v: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("dump");
     assert_eq!(v["format"], "rayshade-scene");
 }
+
+/// A missing `#include` is one error, in `check` and in `lint`: the
+/// surface, object and variable the file would have defined are not also
+/// reported as undefined (RS020-RS022); a note on the error counts them.
+/// With the file there (and defining nothing) they are reported.
+#[test]
+fn a_missing_include_is_one_error_not_a_cascade() {
+    let dir = crate::common::fresh_dir("missing-include");
+    let scene = "#include \"defs.ray\"\neyep 0 -10 0\nlight 1 point 0 -10 10\n\
+                 sphere red 1 0 0 0\nobject lamp\nsphere 1 (offset) 0 0\n";
+    std::fs::write(dir.join("main.ray"), scene).expect("write scene");
+    let main = "tests/tmp/missing-include/main.ray";
+    let front_end = |command: &str| {
+        let o = rayshade(&[command, "--format", "json", main]);
+        let found: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("json");
+        let found = found.as_array().expect("an array").clone();
+        let codes: Vec<String> = found
+            .iter()
+            .filter_map(|d| d["code"].as_str())
+            .filter(|c| c.starts_with("RS0"))
+            .map(str::to_string)
+            .collect();
+        (code(&o), codes, found)
+    };
+    for command in ["check", "lint"] {
+        let (status, codes, found) = front_end(command);
+        assert_eq!(status, 1, "{command}");
+        assert_eq!(codes, ["RS070"], "{command}: {found:?}");
+        let notes = found[0]["notes"].to_string();
+        assert!(
+            notes.contains("3 undefined names not reported"),
+            "{command}: {notes}"
+        );
+    }
+    std::fs::write(dir.join("defs.ray"), "/* nothing yet */\n").expect("write include");
+    for command in ["check", "lint"] {
+        let (_, codes, found) = front_end(command);
+        assert_eq!(codes, ["RS020", "RS021", "RS022"], "{command}: {found:?}");
+    }
+}

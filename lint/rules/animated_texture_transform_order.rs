@@ -25,8 +25,8 @@
 //! ## Fix safety
 //! No fix.
 
-use crate::lint::checker::Checker;
 use crate::lint::code;
+use crate::lint::context::Checker;
 use crate::scene::Node;
 
 pub(crate) fn node(cx: &mut Checker, node: &Node) {
@@ -50,20 +50,13 @@ pub(crate) fn node(cx: &mut Checker, node: &Node) {
         if groups < 2 {
             continue;
         }
-        let (Some(first), Some(last)) = (t.transforms.first(), t.transforms.last()) else {
-            continue;
-        };
-        let d = cx
-            .diag(
-                code::ANIMATED_TEXTURE_TRANSFORM_ORDER,
-                "the reference applies these texture transforms in reverse order",
-                first.span.to(last.span),
-                format!("{groups} groups, applied last to first"),
-            )
-            .with_help(
-                "with a time-varying step, the reference reverses a texture's transform groups; put \
-                 the animation on the object, or keep one step",
-            );
-        cx.push(d);
+        cx.push_on_transforms(
+            code::ANIMATED_TEXTURE_TRANSFORM_ORDER,
+            &t.transforms,
+            "the reference applies these texture transforms in reverse order",
+            format!("{groups} groups, applied last to first"),
+            "with a time-varying step, the reference reverses a texture's transform groups; put \
+             the animation on the object, or keep one step",
+        );
     }
 }

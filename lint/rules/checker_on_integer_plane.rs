@@ -24,8 +24,8 @@
 use glam::DVec3;
 
 use crate::lint::analysis::Local;
-use crate::lint::checker::Checker;
 use crate::lint::code;
+use crate::lint::context::Checker;
 use crate::scene::transform::{Affine, Xform};
 use crate::scene::{Node, NodeId, NodeKind, TextureKind};
 

@@ -39,8 +39,8 @@ use crate::diagnostic::{counted, Applicability};
 use crate::lint::analysis::faces::{self, Face, Which};
 use crate::lint::analysis::solid::axis_aligned;
 use crate::lint::analysis::{Local, Piece};
-use crate::lint::checker::Checker;
 use crate::lint::code;
+use crate::lint::context::Checker;
 use crate::lint::rules::{a_kind, number_text};
 use crate::scene::{Aggregate, AggregateKind, Binding, NodeId, NodeKind, SurfaceId};
 

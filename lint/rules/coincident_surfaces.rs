@@ -41,8 +41,8 @@ use crate::lint::analysis::faces::{self, Face, Which};
 
 use crate::lint::analysis::solid::axis_aligned;
 use crate::lint::analysis::{similarity_scale, Analysis, Transforms};
-use crate::lint::checker::Checker;
 use crate::lint::code;
+use crate::lint::context::Checker;
 use crate::lint::rules::a_kind;
 use crate::parallel::{self, worth_splitting, Work};
 use crate::scene::transform::Affine;

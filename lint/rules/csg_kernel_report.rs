@@ -30,8 +30,8 @@
 //! No fix: nothing is wrong.
 
 use crate::csg::deep::{BoolOp, CsgFinding, OperandFinding};
-use crate::lint::checker::Checker;
 use crate::lint::code;
+use crate::lint::context::Checker;
 use crate::lint::rules::side;
 
 fn operand(o: &OperandFinding) -> String {

@@ -27,8 +27,8 @@
 //! No fix: which face should move depends on the intent.
 
 use crate::csg::deep::CsgFinding;
-use crate::lint::checker::Checker;
 use crate::lint::code;
+use crate::lint::context::Checker;
 use crate::lint::rules::side;
 
 pub(crate) fn finding(cx: &mut Checker, f: &CsgFinding) {

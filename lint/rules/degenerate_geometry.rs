@@ -47,8 +47,8 @@ use glam::{DVec2, DVec3};
 use crate::diagnostic::Applicability;
 use crate::lint::analysis::faces::{dominant_axis, newell, project};
 use crate::lint::analysis::Local;
-use crate::lint::checker::Checker;
 use crate::lint::code;
+use crate::lint::context::Checker;
 use crate::scene::{Node, NodeId, NodeKind};
 use crate::syntax::parts::PartsOf;
 
@@ -281,19 +281,12 @@ pub(crate) fn transforms(cx: &mut Checker, id: NodeId, node: &Node) {
     if ratio >= 1e-6 {
         return;
     }
-    let (Some(first), Some(last)) = (node.transforms.first(), node.transforms.last()) else {
-        return;
-    };
-    let d = cx
-        .diag(
-            code::DEGENERATE_GEOMETRY,
-            "these transforms flatten the object to almost nothing",
-            first.span.to(last.span),
-            format!("the volume shrinks by a factor of {ratio:.1e} relative to the axes' lengths"),
-        )
-        .with_help(
-            "a nearly singular transform makes hits and normals numerically meaningless; flatten \
-             the object with its own dimensions, or scale by at least 1e-3 of the other axes",
-        );
-    cx.push(d);
+    cx.push_on_transforms(
+        code::DEGENERATE_GEOMETRY,
+        &node.transforms,
+        "these transforms flatten the object to almost nothing",
+        format!("the volume shrinks by a factor of {ratio:.1e} relative to the axes' lengths"),
+        "a nearly singular transform makes hits and normals numerically meaningless; flatten \
+         the object with its own dimensions, or scale by at least 1e-3 of the other axes",
+    );
 }

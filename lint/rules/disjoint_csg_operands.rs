@@ -27,8 +27,8 @@
 //! No fix.
 
 use crate::diagnostic::Severity;
-use crate::lint::checker::Checker;
 use crate::lint::code;
+use crate::lint::context::Checker;
 use crate::scene::{Aggregate, AggregateKind, NodeId};
 
 pub(crate) fn csg(cx: &mut Checker, id: NodeId, agg: &Aggregate) {

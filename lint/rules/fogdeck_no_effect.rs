@@ -21,8 +21,8 @@
 //! ## Fix safety
 //! No fix.
 
-use crate::lint::checker::Checker;
 use crate::lint::code;
+use crate::lint::context::Checker;
 use crate::scene::EffectKind;
 
 pub(crate) fn scene(cx: &mut Checker) {

@@ -19,8 +19,8 @@
 //! No fix is offered yet: writing the surface name in is safe only when the
 //! `applysurf` names a surface (not an inline one).
 
-use crate::lint::checker::Checker;
 use crate::lint::code;
+use crate::lint::context::Checker;
 use crate::span::Span;
 use crate::syntax::ast;
 use crate::syntax::lexer::LexOptions;

@@ -38,8 +38,8 @@
 use crate::diagnostic::{Applicability, Edit, Severity};
 use crate::lint::analysis::shell::{self, Component, Mesh, Tube};
 use crate::lint::analysis::{Local, Piece};
-use crate::lint::checker::Checker;
 use crate::lint::code;
+use crate::lint::context::Checker;
 use crate::lint::rules::inside_out_mesh;
 use crate::scene::transform::Affine;
 use crate::scene::{Binding, NodeId, NodeKind};

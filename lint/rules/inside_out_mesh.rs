@@ -33,8 +33,8 @@
 use crate::diagnostic::{Applicability, Edit};
 use crate::lint::analysis::shell::Mesh;
 use crate::lint::analysis::Piece;
-use crate::lint::checker::Checker;
 use crate::lint::code;
+use crate::lint::context::Checker;
 use crate::lint::rules::inconsistent_winding::{reverse_edits, severity_for};
 use crate::scene::NodeId;
 

@@ -25,8 +25,8 @@
 //! ## Fix safety
 //! No fix.
 
-use crate::lint::checker::Checker;
 use crate::lint::code;
+use crate::lint::context::Checker;
 use crate::span::Span;
 use crate::syntax::token::Keyword;
 

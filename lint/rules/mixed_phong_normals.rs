@@ -24,8 +24,8 @@
 //! ## Fix safety
 //! No fix: which normal is wrong cannot be told from one triangle.
 
-use crate::lint::checker::Checker;
 use crate::lint::code;
+use crate::lint::context::Checker;
 use crate::scene::{Node, NodeKind};
 
 pub(crate) fn node(cx: &mut Checker, node: &Node) {

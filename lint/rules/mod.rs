@@ -41,8 +41,8 @@ pub(crate) mod unused_suppression;
 pub(crate) mod unused_surface;
 pub(crate) mod unused_variable;
 
-use super::checker::Checker;
 use super::code as c;
+use super::context::Checker;
 use crate::scene::{AggregateKind, Node, NodeId, NodeKind};
 
 /// Hooks for one reachable node of the arena.
@@ -177,45 +177,33 @@ pub(crate) fn text_findings(scene: &crate::scene::Scene, on: [bool; 2]) -> TextF
 pub(crate) const TEXT_RULES: [crate::diagnostic::Code; 2] =
     [c::NUMBERS_RUN_TOGETHER, c::MACRO_SPLITS_IDENTIFIER];
 
+/// The rules with a scene hook, in the order they report.
+const SCENE_RULES: [(crate::diagnostic::Code, fn(&mut Checker)); 12] = [
+    (c::FOV_OUT_OF_RANGE, fov_out_of_range::scene),
+    (c::SPOT_WITHOUT_ANGLES, spot_without_angles::scene),
+    (c::REPEATED_SHADOWTRANSP, repeated_shadowtransp::scene),
+    (c::FOGDECK_NO_EFFECT, fogdeck_no_effect::scene),
+    (c::OVERRIDDEN_SETTING, overridden_setting::scene),
+    (c::UNUSED_OBJECT, unused_object::scene),
+    (c::UNUSED_SURFACE, unused_surface::scene),
+    (c::UNUSED_VARIABLE, unused_variable::scene),
+    (c::OBJECT_REDEFINED, object_redefined::scene),
+    (c::KEYWORD_LIKE_NAME, keyword_like_name::scene),
+    (
+        c::HEIGHTFIELD_IGNORES_APPLYSURF,
+        heightfield_ignores_applysurf::scene,
+    ),
+    (c::SLASH_COMMENT, slash_comment::scene),
+];
+
 /// Hooks for everything that is not an object: camera, options, lights,
 /// atmosphere, names, the text of the files (`text`: what
 /// [`text_findings`] found).
 pub(crate) fn scene_hooks(cx: &mut Checker, text: TextFound) {
-    if cx.enabled(&c::FOV_OUT_OF_RANGE) {
-        fov_out_of_range::scene(cx);
-    }
-    if cx.enabled(&c::SPOT_WITHOUT_ANGLES) {
-        spot_without_angles::scene(cx);
-    }
-    if cx.enabled(&c::REPEATED_SHADOWTRANSP) {
-        repeated_shadowtransp::scene(cx);
-    }
-    if cx.enabled(&c::FOGDECK_NO_EFFECT) {
-        fogdeck_no_effect::scene(cx);
-    }
-    if cx.enabled(&c::OVERRIDDEN_SETTING) {
-        overridden_setting::scene(cx);
-    }
-    if cx.enabled(&c::UNUSED_OBJECT) {
-        unused_object::scene(cx);
-    }
-    if cx.enabled(&c::UNUSED_SURFACE) {
-        unused_surface::scene(cx);
-    }
-    if cx.enabled(&c::UNUSED_VARIABLE) {
-        unused_variable::scene(cx);
-    }
-    if cx.enabled(&c::OBJECT_REDEFINED) {
-        object_redefined::scene(cx);
-    }
-    if cx.enabled(&c::KEYWORD_LIKE_NAME) {
-        keyword_like_name::scene(cx);
-    }
-    if cx.enabled(&c::HEIGHTFIELD_IGNORES_APPLYSURF) {
-        heightfield_ignores_applysurf::scene(cx);
-    }
-    if cx.enabled(&c::SLASH_COMMENT) {
-        slash_comment::scene(cx);
+    for (code, hook) in SCENE_RULES {
+        if cx.enabled(&code) {
+            hook(cx);
+        }
     }
     if let Some(found) = text.numbers_run_together {
         numbers_run_together::report(cx, &found);
@@ -225,27 +213,7 @@ pub(crate) fn scene_hooks(cx: &mut Checker, text: TextFound) {
     }
 }
 
-/// The kinds of primitive `RS202` and `RS203` build meshes and tubes of
-/// (`inconsistent_winding::members` skips the others).
-pub(crate) fn is_face_member(kind: &NodeKind) -> bool {
-    matches!(
-        kind,
-        NodeKind::Triangle(_)
-            | NodeKind::Poly(_)
-            | NodeKind::Disc { .. }
-            | NodeKind::Cylinder { .. }
-            | NodeKind::Cone { .. }
-    )
-}
-
-/// "left" / "right" for a CSG operand index.
-pub(crate) fn side(i: usize) -> &'static str {
-    if i == 0 {
-        "left"
-    } else {
-        "right"
-    }
-}
+pub(crate) use super::context::{is_face_member, side};
 
 /// `a sphere`, `an object`: the kind with its article.
 pub(crate) fn a_kind(kind: &str) -> String {

@@ -25,8 +25,8 @@
 //! No fix.
 
 use crate::lint::analysis::faces::newell;
-use crate::lint::checker::Checker;
 use crate::lint::code;
+use crate::lint::context::Checker;
 use crate::scene::{Node, NodeKind};
 
 pub(crate) fn node(cx: &mut Checker, node: &Node) {

@@ -21,8 +21,8 @@
 
 use crate::diagnostic::counted;
 use crate::diagnostic::Applicability;
-use crate::lint::checker::Checker;
 use crate::lint::code;
+use crate::lint::context::Checker;
 use crate::scene::Scene;
 use crate::span::Span;
 

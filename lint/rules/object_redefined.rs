@@ -23,8 +23,8 @@
 
 use std::collections::HashMap;
 
-use crate::lint::checker::Checker;
 use crate::lint::code;
+use crate::lint::context::Checker;
 
 const MAX_REPORTS: usize = 20;
 

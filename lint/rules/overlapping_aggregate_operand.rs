@@ -45,8 +45,8 @@
 use crate::diagnostic::Applicability;
 use crate::lint::analysis::resolve;
 use crate::lint::analysis::solid::{self, ListOverlap, OperandOverlap};
-use crate::lint::checker::Checker;
 use crate::lint::code;
+use crate::lint::context::Checker;
 use crate::lint::rules::{a_kind, side};
 use crate::scene::{Aggregate, AggregateKind, NodeId, NodeKind};
 

@@ -22,8 +22,8 @@
 //! ## Fix safety
 //! No fix: the right size depends on how the objects are spread.
 
-use crate::lint::checker::Checker;
 use crate::lint::code;
+use crate::lint::context::Checker;
 use crate::scene::{Aggregate, AggregateKind, Node, NodeId};
 
 pub(crate) fn grid(cx: &mut Checker, id: NodeId, _node: &Node, agg: &Aggregate) {

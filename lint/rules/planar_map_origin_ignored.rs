@@ -20,8 +20,8 @@
 //! ## Fix safety
 //! No fix.
 
-use crate::lint::checker::Checker;
 use crate::lint::code;
+use crate::lint::context::Checker;
 use crate::scene::texture::{MapKind, Mapping};
 use crate::scene::{Node, TextureKind};
 

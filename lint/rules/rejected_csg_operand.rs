@@ -41,8 +41,8 @@
 use std::collections::HashSet;
 
 use crate::csg::deep::{CsgFinding, Rejection};
-use crate::lint::checker::Checker;
 use crate::lint::code;
+use crate::lint::context::Checker;
 use crate::lint::rules::{a_kind, side};
 use crate::scene::{NodeId, NodeKind};
 

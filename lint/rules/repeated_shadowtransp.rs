@@ -24,8 +24,8 @@
 //! results is the same.
 
 use crate::diagnostic::Applicability;
-use crate::lint::checker::Checker;
 use crate::lint::code;
+use crate::lint::context::Checker;
 
 pub(crate) fn scene(cx: &mut Checker) {
     let spans = cx.scene.options.shadowtransp.clone();

@@ -19,8 +19,8 @@
 //! the union of their members.
 
 use crate::diagnostic::Applicability;
-use crate::lint::checker::Checker;
 use crate::lint::code;
+use crate::lint::context::Checker;
 use crate::scene::{Aggregate, Node, NodeId};
 use crate::syntax::parts::PartsOf;
 
@@ -38,8 +38,7 @@ pub(crate) fn grid(cx: &mut Checker, id: NodeId, node: &Node, agg: &Aggregate) {
         .with_help("a grid only helps to choose among many members; a `list` renders the same");
     let head = cx
         .parts(node.span.start, PartsOf::GridHead)
-        .and_then(|parts| parts.first())
-        .map(|part| part.span);
+        .and_then(|parts| parts.first().map(|part| part.span));
     if let Some(head) = head {
         if let Some(fix) = cx.fix(
             "Replace the grid with a `list`",

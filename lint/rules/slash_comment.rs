@@ -19,8 +19,8 @@
 
 use crate::diagnostic::counted;
 use crate::diagnostic::Applicability;
-use crate::lint::checker::Checker;
 use crate::lint::code;
+use crate::lint::context::Checker;
 
 const MAX_REPORTS: usize = 20;
 

@@ -25,8 +25,8 @@
 //! unsafe: the reference then renders light where it rendered none.
 
 use crate::diagnostic::Applicability;
-use crate::lint::checker::Checker;
 use crate::lint::code;
+use crate::lint::context::Checker;
 use crate::scene::LightKind;
 use crate::span::Span;
 use crate::syntax::parts::PartsOf;
@@ -53,8 +53,7 @@ pub(crate) fn scene(cx: &mut Checker) {
             );
         let coef = cx
             .parts(span.start, PartsOf::SpotCoef)
-            .and_then(|parts| parts.first())
-            .map(|part| part.span);
+            .and_then(|parts| parts.first().map(|part| part.span));
         if let Some(coef) = coef {
             if let Some(fix) = cx.fix(
                 "Add the angles `180 180` (no cone limit)",

@@ -43,8 +43,8 @@
 
 use crate::diagnostic::counted;
 use crate::lint::analysis::shell::{self, Component, OpenWhy};
-use crate::lint::checker::Checker;
 use crate::lint::code;
+use crate::lint::context::Checker;
 use crate::lint::rules::{a_kind, side};
 use crate::scene::{Aggregate, NodeId};
 

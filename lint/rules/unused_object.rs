@@ -26,8 +26,8 @@
 //! No fix.
 
 use crate::diagnostic::counted;
-use crate::lint::checker::Checker;
 use crate::lint::code;
+use crate::lint::context::Checker;
 use crate::scene::ObjectId;
 
 /// Findings per file before they are summed up.

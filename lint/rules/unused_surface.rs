@@ -28,8 +28,8 @@
 //! No fix.
 
 use crate::diagnostic::counted;
-use crate::lint::checker::Checker;
 use crate::lint::code;
+use crate::lint::context::Checker;
 use crate::scene::SurfaceOrigin;
 
 const MAX_REPORTS: usize = 20;

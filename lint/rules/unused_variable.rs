@@ -22,8 +22,8 @@
 
 use std::collections::HashSet;
 
-use crate::lint::checker::Checker;
 use crate::lint::code;
+use crate::lint::context::Checker;
 use crate::syntax::lexer::{LexOptions, Lexer};
 use crate::syntax::token::TokenKind;
 

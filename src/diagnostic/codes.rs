@@ -895,7 +895,10 @@ codes! {
     // ---- preprocessor: RS070-RS089
     /// ## What it means
     /// An `#include` file that cannot be found: neither beside the including
-    /// file nor in an `-I` directory.
+    /// file nor in an `-I` directory. The surfaces, objects and variables
+    /// the file would have defined are then not reported as undefined
+    /// (RS020-RS022) anywhere in the unit: one error for the one cause, with
+    /// a note that counts the names left unreported.
     ///
     /// ## Example
     /// ```ray

@@ -148,7 +148,12 @@ pub fn lower_unit_with(
             let prescan = unit.text.len() >= threads.prescan_min_bytes;
             pipeline::parse_and_lower(&unit, options, &mut lowerer, &mut parse_diags, prescan)
         } else {
-            parse_unit(&unit, options, &mut pipeline::NotingParts(&mut lowerer), &mut parse_diags)
+            parse_unit(
+                &unit,
+                options,
+                &mut pipeline::NotingParts(&mut lowerer),
+                &mut parse_diags,
+            )
         };
         (lowerer, parse_diags, parsed)
     };
@@ -170,6 +175,7 @@ pub fn lower_unit_with(
     diags.extend(parse_diags);
     // The parser holds its list while it feeds the lowerer, so the lowerer
     // collects its own findings and they are appended here.
+    let lowered = names::without_include_cascade(diags, lowered);
     diags.extend(lowered);
     scene
 }

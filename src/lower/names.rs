@@ -1,6 +1,7 @@
 //! Symbol tables of the three namespaces (LANGUAGE.md §4.6) and
 //! did-you-mean suggestions.
 
+use crate::diagnostic::{codes, counted, Code, Diagnostics};
 use crate::scene::{ExprId, ObjectId, SurfaceId};
 use crate::span::Span;
 
@@ -133,3 +134,74 @@ pub(super) use crate::names::{PREDEFINED_FUNCTIONS, PREDEFINED_VALUES};
 
 /// "Did you mean": the one policy of `src/names.rs`.
 pub(super) use crate::names::{suggest, suggest_name};
+
+/// The codes of a use of a name that no definition before it made.
+const UNDEFINED_NAMES: [&str; 3] = [
+    codes::UNDEFINED_SURFACE.code,
+    codes::UNDEFINED_OBJECT.code,
+    codes::UNDEFINED_VARIABLE.code,
+];
+
+/// The lowering's diagnostics, without the undefined names (RS020-RS022)
+/// when an `#include` of the unit could not be found (RS070, in `before`):
+/// the missing file may well define them, and one error for the one cause
+/// is what a user can act on (gcc and clang stop at a missing include;
+/// rustc does not report what an unresolved import would have named). A
+/// note on the include error says how many were left unreported.
+pub(super) fn without_include_cascade(
+    before: &mut Diagnostics,
+    lowered: Diagnostics,
+) -> Diagnostics {
+    let is_missing_include = |code: &Code| code.code == codes::INCLUDE_NOT_FOUND.code;
+    let failed = before.iter().any(|d| is_missing_include(&d.code))
+        || before
+            .unkept()
+            .iter()
+            .any(|u| u.code.as_ref().is_some_and(is_missing_include));
+    if !failed {
+        return lowered;
+    }
+    let is_undefined = |code: &Code| UNDEFINED_NAMES.contains(&code.code);
+    let mut kept = Diagnostics::with_cap(lowered.cap());
+    let mut left_out = 0;
+    let (list, unkept) = lowered.into_parts();
+    for d in list {
+        if is_undefined(&d.code) {
+            left_out += 1;
+        } else {
+            kept.push(d);
+        }
+    }
+    for u in unkept {
+        match u.code {
+            Some(code) if is_undefined(&code) => left_out += u.count,
+            code => kept.count_unkept(code, u.severity, u.count),
+        }
+    }
+    if left_out > 0 {
+        // The note goes on the first missing include: rebuilt in order,
+        // with the same counts.
+        let cap = before.cap();
+        let (list, unkept) = std::mem::take(before).into_parts();
+        let mut noted = false;
+        let mut rebuilt = Diagnostics::with_cap(cap);
+        for mut d in list {
+            if !noted && is_missing_include(&d.code) {
+                noted = true;
+                d = d.with_note(
+                    format!(
+                        "{} not reported: the missing file may define them",
+                        counted(left_out, "undefined name")
+                    ),
+                    None,
+                );
+            }
+            rebuilt.push(d);
+        }
+        for u in unkept {
+            rebuilt.count_unkept(u.code, u.severity, u.count);
+        }
+        *before = rebuilt;
+    }
+    kept
+}

@@ -16,7 +16,7 @@ use crate::syntax::parser::{PlainPrimitive, PlainRun};
 use crate::syntax::token::Keyword;
 
 /// One noted part: its span in the unit text, and whether it was written
-/// as a number literal (not an expression or a variable).
+/// as a number literal (not an expression or a variable; vertices: never).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Part {
     pub span: Span,
@@ -45,21 +45,24 @@ struct Entry {
     /// starts there, so it is the key the rules look up.
     at: u32,
     what: PartsOf,
-    /// The item's parts are `parts[first..]` up to the next entry's.
+    /// Bit `i` set: part `i` is a number literal (boxes and discs).
+    literal: u8,
+    /// The item's parts are `spans[first..]` up to the next entry's.
     first: u32,
 }
 
-/// The noted parts of a unit's items, in text order.
+/// The noted parts of a unit's items, in text order: 12 bytes an item
+/// and 8 a part (a million flat triangles: 36 MB).
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct ItemParts {
     entries: Vec<Entry>,
-    parts: Vec<Part>,
+    spans: Vec<Span>,
 }
 
 impl ItemParts {
     /// The parts noted for the item whose keyword starts at `at`, if it is
     /// of the kind `what`.
-    pub fn get(&self, at: u32, what: PartsOf) -> Option<&[Part]> {
+    pub fn get(&self, at: u32, what: PartsOf) -> Option<Vec<Part>> {
         let i = self.entries.binary_search_by_key(&at, |e| e.at).ok()?;
         let e = self.entries[i];
         if e.what != what {
@@ -68,8 +71,18 @@ impl ItemParts {
         let end = self
             .entries
             .get(i + 1)
-            .map_or(self.parts.len(), |n| n.first as usize);
-        self.parts.get(e.first as usize..end)
+            .map_or(self.spans.len(), |n| n.first as usize);
+        let spans = self.spans.get(e.first as usize..end)?;
+        Some(
+            spans
+                .iter()
+                .enumerate()
+                .map(|(k, &span)| Part {
+                    span,
+                    literal: k < 8 && e.literal & (1 << k) != 0,
+                })
+                .collect(),
+        )
     }
 
     /// Starts an entry; false (and nothing is noted) if it would break the
@@ -81,16 +94,25 @@ impl ItemParts {
         self.entries.push(Entry {
             at,
             what,
-            first: self.parts.len() as u32,
+            literal: 0,
+            first: self.spans.len() as u32,
         });
         true
     }
 
+    /// Adds a part to the last entry (one of its first eight).
+    fn push_part(&mut self, span: Span, literal: bool) {
+        if let Some(e) = self.entries.last_mut() {
+            let k = self.spans.len() - e.first as usize;
+            if literal && k < 8 {
+                e.literal |= 1 << k;
+            }
+        }
+        self.spans.push(span);
+    }
+
     fn push(&mut self, e: &ast::Expr) {
-        self.parts.push(Part {
-            span: e.span,
-            literal: matches!(e.kind, ExprKind::Number(_)),
-        });
+        self.push_part(e.span, matches!(e.kind, ExprKind::Number(_)));
     }
 
     /// Notes a complete item, with the members of an aggregate assembled
@@ -123,10 +145,7 @@ impl ItemParts {
             // The head's span starts at a `name` before the keyword.
             let span = Span::new(head.keyword_span.start, head.span.end);
             if self.open(head.keyword_span.start, PartsOf::GridHead) {
-                self.parts.push(Part {
-                    span,
-                    literal: false,
-                });
+                self.push_part(span, false);
             }
         }
     }
@@ -172,10 +191,7 @@ impl ItemParts {
     }
 
     fn vertex(&mut self, span: Span) {
-        self.parts.push(Part {
-            span,
-            literal: false,
-        });
+        self.push_part(span, false);
     }
 
     /// Notes a primitive of the parser's fast lane: its numbers are
@@ -183,25 +199,22 @@ impl ItemParts {
     pub fn note_plain(&mut self, p: &PlainPrimitive<'_>) {
         let numbers = p.numbers;
         let at = p.keyword_span.start;
-        let literal = |&(_, span): &(f64, Span)| Part {
-            span,
-            literal: true,
-        };
         match p.keyword {
             Keyword::Box if numbers.len() == 6 => {
                 if self.open(at, PartsOf::BoxCorners) {
-                    self.parts.extend(numbers.iter().map(literal));
+                    numbers.iter().for_each(|n| self.push_part(n.1, true));
                 }
             }
             Keyword::Disc if numbers.len() == 7 => {
                 if self.open(at, PartsOf::DiscNormal) {
-                    self.parts.extend(numbers[4..].iter().map(literal));
+                    numbers[4..].iter().for_each(|n| self.push_part(n.1, true));
                 }
             }
             // A plain `poly`, or a triangle without normals (9 numbers) or
             // with uvs only: `triangleuv` always has normals.
             Keyword::Poly | Keyword::Polygon | Keyword::Triangle
-                if numbers.len() >= 9 && numbers.len() % 3 == 0
+                if numbers.len() >= 9
+                    && numbers.len() % 3 == 0
                     && (p.keyword != Keyword::Triangle || numbers.len() == 9) =>
             {
                 if self.open(at, PartsOf::Vertices) {
