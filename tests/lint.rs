@@ -960,13 +960,16 @@ fn folder_runs_check_included_files_through_their_includers() {
     );
 }
 
+/// A finding's code and its fix's edits (line, column, replacement).
+type CodeAndEdits = (String, Vec<(u64, u64, String)>);
+
 /// The codes and fix edits (line, column, replacement) of a lint run on
 /// in-memory files, with the rules selected.
 fn lint_memory(
     files: &[(&str, &str)],
     preprocess: rayshade::syntax::preprocess::PreprocessOptions,
     select: &[&str],
-) -> Vec<(String, Vec<(u64, u64, String)>)> {
+) -> Vec<CodeAndEdits> {
     let mut loader = MemoryLoader::new();
     for (path, text) in files {
         loader.insert(path, text.as_bytes());

@@ -177,8 +177,11 @@ pub(crate) fn text_findings(scene: &crate::scene::Scene, on: [bool; 2]) -> TextF
 pub(crate) const TEXT_RULES: [crate::diagnostic::Code; 2] =
     [c::NUMBERS_RUN_TOGETHER, c::MACRO_SPLITS_IDENTIFIER];
 
+/// A rule's code and its scene hook.
+type SceneHook = (crate::diagnostic::Code, fn(&mut Checker));
+
 /// The rules with a scene hook, in the order they report.
-const SCENE_RULES: [(crate::diagnostic::Code, fn(&mut Checker)); 12] = [
+const SCENE_RULES: [SceneHook; 12] = [
     (c::FOV_OUT_OF_RANGE, fov_out_of_range::scene),
     (c::SPOT_WITHOUT_ANGLES, spot_without_angles::scene),
     (c::REPEATED_SHADOWTRANSP, repeated_shadowtransp::scene),

@@ -141,51 +141,52 @@ impl ItemParts {
 
     /// Notes an aggregate's head (announced before its members).
     pub fn note_head(&mut self, head: &ast::AggregateHead) {
-        if let ast::AggregateKind::Grid(_) = head.kind {
-            // The head's span starts at a `name` before the keyword.
-            let span = Span::new(head.keyword_span.start, head.span.end);
-            if self.open(head.keyword_span.start, PartsOf::GridHead) {
-                self.push_part(span, false);
-            }
+        let ast::AggregateKind::Grid(_) = head.kind else {
+            return;
+        };
+        // The head's span starts at a `name` before the keyword.
+        let span = Span::new(head.keyword_span.start, head.span.end);
+        if self.open(head.keyword_span.start, PartsOf::GridHead) {
+            self.push_part(span, false);
         }
     }
 
     /// A light's span (the key) starts at `light`, before its intensity.
     fn note_light(&mut self, at: u32, light: &ast::Light) {
-        if let ast::LightKind::Spot { coef, .. } = &light.kind {
-            if self.open(at, PartsOf::SpotCoef) {
-                self.push(coef);
-            }
+        let ast::LightKind::Spot { coef, .. } = &light.kind else {
+            return;
+        };
+        if self.open(at, PartsOf::SpotCoef) {
+            self.push(coef);
         }
     }
 
     fn note_shape(&mut self, at: u32, shape: &Shape) {
+        let what = match shape {
+            Shape::Poly { .. } => PartsOf::Vertices,
+            Shape::Triangle(vs) if vs.iter().all(|v| v.normal.is_none()) => PartsOf::Vertices,
+            Shape::Box { .. } => PartsOf::BoxCorners,
+            Shape::Disc { .. } => PartsOf::DiscNormal,
+            _ => return,
+        };
+        if !self.open(at, what) {
+            return;
+        }
         match shape {
             Shape::Poly { vertices } => {
-                if self.open(at, PartsOf::Vertices) {
-                    for v in vertices {
-                        self.vertex(v[0].span.to(v[2].span));
-                    }
+                for v in vertices {
+                    self.vertex(v[0].span.to(v[2].span));
                 }
             }
-            Shape::Triangle(vs) if vs.iter().all(|v| v.normal.is_none()) => {
-                if self.open(at, PartsOf::Vertices) {
-                    for v in vs.iter() {
-                        let last = v.uv.as_ref().map_or(v.point[2].span, |uv| uv[1].span);
-                        self.vertex(v.point[0].span.to(last));
-                    }
+            Shape::Triangle(vs) => {
+                for v in vs.iter() {
+                    self.vertex(v.point[0].span.to(v.point[2].span));
                 }
             }
             Shape::Box { corner1, corner2 } => {
-                if self.open(at, PartsOf::BoxCorners) {
-                    corner1.iter().chain(corner2).for_each(|e| self.push(e));
-                }
+                corner1.iter().chain(corner2).for_each(|e| self.push(e));
             }
-            Shape::Disc { normal, .. } => {
-                if self.open(at, PartsOf::DiscNormal) {
-                    normal.iter().for_each(|e| self.push(e));
-                }
-            }
+            Shape::Disc { normal, .. } => normal.iter().for_each(|e| self.push(e)),
             _ => {}
         }
     }
@@ -198,32 +199,29 @@ impl ItemParts {
     /// literals, in written order.
     pub fn note_plain(&mut self, p: &PlainPrimitive<'_>) {
         let numbers = p.numbers;
-        let at = p.keyword_span.start;
-        match p.keyword {
-            Keyword::Box if numbers.len() == 6 => {
-                if self.open(at, PartsOf::BoxCorners) {
-                    numbers.iter().for_each(|n| self.push_part(n.1, true));
-                }
+        let n = numbers.len();
+        let (what, noted) = match p.keyword {
+            Keyword::Box if n == 6 => (PartsOf::BoxCorners, numbers),
+            Keyword::Disc if n == 7 => (PartsOf::DiscNormal, &numbers[4..]),
+            // A plain `poly`, or a triangle without normals (9 numbers):
+            // `triangleuv` always has normals.
+            Keyword::Poly | Keyword::Polygon if n >= 9 && n % 3 == 0 => {
+                (PartsOf::Vertices, numbers)
             }
-            Keyword::Disc if numbers.len() == 7 => {
-                if self.open(at, PartsOf::DiscNormal) {
-                    numbers[4..].iter().for_each(|n| self.push_part(n.1, true));
-                }
+            Keyword::Triangle if n == 9 => (PartsOf::Vertices, numbers),
+            _ => return,
+        };
+        if !self.open(p.keyword_span.start, what) {
+            return;
+        }
+        if what == PartsOf::Vertices {
+            for v in noted.chunks_exact(3) {
+                self.vertex(v[0].1.to(v[2].1));
             }
-            // A plain `poly`, or a triangle without normals (9 numbers) or
-            // with uvs only: `triangleuv` always has normals.
-            Keyword::Poly | Keyword::Polygon | Keyword::Triangle
-                if numbers.len() >= 9
-                    && numbers.len() % 3 == 0
-                    && (p.keyword != Keyword::Triangle || numbers.len() == 9) =>
-            {
-                if self.open(at, PartsOf::Vertices) {
-                    for v in numbers.chunks_exact(3) {
-                        self.vertex(v[0].1.to(v[2].1));
-                    }
-                }
-            }
-            _ => {}
+        } else {
+            noted
+                .iter()
+                .for_each(|&(_, span)| self.push_part(span, true));
         }
     }
 
