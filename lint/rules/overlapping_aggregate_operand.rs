@@ -45,8 +45,8 @@
 use crate::diagnostic::Applicability;
 use crate::lint::analysis::resolve;
 use crate::lint::analysis::solid::{self, ListOverlap, OperandOverlap};
-use crate::lint::checker::Checker;
 use crate::lint::code;
+use crate::lint::context::Checker;
 use crate::lint::rules::{a_kind, side};
 use crate::scene::{Aggregate, AggregateKind, NodeId, NodeKind};
 
@@ -122,14 +122,9 @@ fn to_union(cx: &Checker, root: NodeId, inner: &Aggregate) -> Option<crate::diag
     let head = match inner.kind {
         AggregateKind::List => cx.keyword_span(root),
         AggregateKind::Grid { .. } => {
-            let item = cx.reparse(node.span)?;
-            let crate::syntax::ast::ItemKind::Instance(inst) = item.kind else {
-                return None;
-            };
-            let crate::syntax::ast::Object::Aggregate(a) = &inst.object else {
-                return None;
-            };
-            a.head.span
+            cx.parts(node.span.start, crate::syntax::parts::PartsOf::GridHead)?
+                .first()?
+                .span
         }
         _ => return None,
     };
