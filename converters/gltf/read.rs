@@ -17,6 +17,7 @@
 //!   extras (`native.rs`, docs/export.md "Extras").
 
 mod images;
+mod meshes;
 mod native;
 
 use native::Native;
@@ -25,25 +26,24 @@ use std::cell::OnceCell;
 use std::collections::HashMap;
 use std::path::Path;
 
-use glam::{DMat4, DVec2, DVec3};
+use glam::{DMat4, DVec3};
 use gltf::mesh::Mode;
 
 use crate::converters::gltf::back::SCENE_EXTRAS_SCHEMA;
 use crate::converters::gltf::spans::{offset_of, JsonSpans};
 use crate::converters::import::{
-    aggregate, apply_textures, define_object, frame_camera, image_texture, push_node, ImageFiles,
-    ImportOptions, Imported, Namer, Pending, SurfaceTextures, UnitBuilder,
+    frame_camera, image_texture, push_node, ImageFiles, ImportOptions, Imported, Namer, Pending,
+    SurfaceTextures, UnitBuilder,
 };
 use crate::converters::{TextureFormat, Up};
 use crate::diagnostic::{codes, Diagnostic, Diagnostics};
 use crate::limits::MAX_GLTF_NODE_DEPTH;
 use crate::proc::mesh::Aabb;
 use crate::scene::expr::{ANum, AVec3};
-use crate::scene::geometry::Triangle;
 use crate::scene::light::{Light, LightKind, SpotAngles};
 use crate::scene::options::{Fov, Resolution};
 use crate::scene::texture::ImageComponent;
-use crate::scene::transform::{normalize_like_reference, Affine};
+use crate::scene::transform::Affine;
 use crate::scene::{
     Aggregate, AggregateKind, Binding, Color, FileRef, NodeId, NodeKind, ObjectId, Scene, Surface,
     SurfaceId, Transform, TransformOp,
@@ -1066,249 +1066,6 @@ impl GltfReader<'_> {
         b
     }
 
-    /// The named object of a mesh, built on first use.
-    fn mesh_object(
-        &mut self,
-        scene: &mut Scene,
-        buffers: &[Option<Vec<u8>>],
-        mesh: &gltf::Mesh,
-    ) -> Option<ObjectId> {
-        if let Some(o) = self.mesh_objects.get(&mesh.index()) {
-            return *o;
-        }
-        let mut members = Vec::new();
-        let mut bounds = Aabb::default();
-        for prim in mesh.primitives() {
-            let at = format!("meshes[{}].primitives[{}]", mesh.index(), prim.index());
-            let mode = prim.mode();
-            if matches!(
-                mode,
-                Mode::Points | Mode::Lines | Mode::LineLoop | Mode::LineStrip
-            ) {
-                if !self.dropped_modes.contains(&mode) {
-                    self.dropped_modes.push(mode);
-                    self.places.report(
-                        self.pending,
-                        Diagnostic::new(
-                            codes::MESH_ELEMENT_DROPPED,
-                            format!(
-                                "primitives of mode {mode:?} (first in mesh {}{}) are not carried over: rayshade has no points or lines",
-                                mesh.index(),
-                                mesh.name().map(|s| format!(" `{s}`")).unwrap_or_default()
-                            ),
-                        ),
-                        &format!("{at}.mode"),
-                        "points or lines",
-                    );
-                }
-                continue;
-            }
-            let Some(position_accessor) = prim.get(&gltf::Semantic::Positions) else {
-                self.places.report(
-                    self.pending,
-                    Diagnostic::new(
-                        codes::INVALID_MESH_FILE,
-                        format!(
-                            "primitive {} of mesh {} has no POSITION attribute; it is left out",
-                            prim.index(),
-                            mesh.index()
-                        ),
-                    ),
-                    &format!("{at}.attributes"),
-                    "no POSITION here",
-                );
-                continue;
-            };
-            if !self.readable(&position_accessor, buffers, &at, "POSITION") {
-                continue;
-            }
-            let index_accessor = prim.indices();
-            if let Some(acc) = &index_accessor {
-                if !self.readable(acc, buffers, &at, "indices") {
-                    continue;
-                }
-            }
-            let normal_accessor = prim
-                .get(&gltf::Semantic::Normals)
-                .filter(|acc| self.readable(acc, buffers, &at, "NORMAL"));
-            let uv_accessor = prim
-                .get(&gltf::Semantic::TexCoords(0))
-                .filter(|acc| self.readable(acc, buffers, &at, "TEXCOORD_0"));
-            let surface = self.material(scene, prim.material(), buffers);
-            let reader = prim.reader(|b| buffers.get(b.index()).and_then(|v| v.as_deref()));
-            let Some(positions) = reader.read_positions() else {
-                self.unreadable(&at, "POSITION");
-                continue;
-            };
-            let positions: Vec<DVec3> = positions.map(|p| DVec3::from(p.map(f64::from))).collect();
-            let normals: Option<Vec<DVec3>> = match normal_accessor {
-                None => None,
-                Some(_) => match reader.read_normals() {
-                    Some(n) => Some(n.map(|p| DVec3::from(p.map(f64::from))).collect()),
-                    None => {
-                        self.unreadable(&at, "NORMAL");
-                        None
-                    }
-                },
-            };
-            // glTF's v runs down the image; rayshade's up.
-            let uvs: Option<Vec<DVec2>> = match uv_accessor {
-                None => None,
-                Some(_) => match reader.read_tex_coords(0) {
-                    Some(t) => Some(
-                        t.into_f32()
-                            .map(|[u, v]| DVec2::new(f64::from(u), 1.0 - f64::from(v)))
-                            .collect(),
-                    ),
-                    None => {
-                        self.unreadable(&at, "TEXCOORD_0");
-                        None
-                    }
-                },
-            };
-            let indices: Vec<u32> = match (&index_accessor, reader.read_indices()) {
-                (_, Some(i)) => i.into_u32().collect(),
-                (None, None) => (0..positions.len() as u32).collect(),
-                (Some(_), None) => {
-                    self.unreadable(&at, "indices");
-                    continue;
-                }
-            };
-            let triangles = assemble(mode, &indices);
-            let mut bad_index = 0usize;
-            let mut degenerate = 0usize;
-            for t in triangles {
-                if t.iter().any(|&i| i as usize >= positions.len()) {
-                    bad_index += 1;
-                    continue;
-                }
-                let p = t.map(|i| positions[i as usize]);
-                let (n, len) = normalize_like_reference((p[1] - p[0]).cross(p[2] - p[1]));
-                if len == 0.0 {
-                    degenerate += 1;
-                    continue;
-                }
-                let normals = normals.as_ref().map(|ns| {
-                    t.map(|i| {
-                        let v = ns.get(i as usize).copied().unwrap_or(n);
-                        if v == DVec3::ZERO || !v.is_finite() {
-                            n
-                        } else {
-                            v
-                        }
-                    })
-                });
-                let uvs = uvs
-                    .as_ref()
-                    .map(|us| t.map(|i| us.get(i as usize).copied().unwrap_or(DVec2::ZERO)));
-                // rayshade's triangleuv needs normals: the face's own.
-                let normals = match (normals, uvs) {
-                    (None, Some(_)) => Some([n; 3]),
-                    (x, _) => x,
-                };
-                p.iter().for_each(|&q| bounds.add(q));
-                members.push(push_node(
-                    scene,
-                    NodeKind::Triangle(Triangle::new(p, normals, uvs)),
-                    Binding::Explicit(surface),
-                    Span::default(),
-                ));
-            }
-            if bad_index > 0 {
-                self.places.report(
-                    self.pending,
-                    Diagnostic::new(
-                        codes::MESH_INDEX,
-                        format!(
-                            "{bad_index} triangle(s) of primitive {} of mesh {} refer to vertices that do not exist (it has {}); they are left out",
-                            prim.index(),
-                            mesh.index(),
-                            positions.len()
-                        ),
-                    ),
-                    &format!("{at}.indices"),
-                    "indices past the last vertex",
-                );
-            }
-            if degenerate > 0 {
-                self.places.report(
-                    self.pending,
-                    Diagnostic::new(
-                        codes::DEGENERATE_FACE,
-                        format!(
-                            "{degenerate} triangle(s) of primitive {} of mesh {} have no area; they are left out",
-                            prim.index(),
-                            mesh.index()
-                        ),
-                    )
-                    .with_severity(crate::diagnostic::Severity::Info),
-                    &at,
-                    "in this primitive",
-                );
-            }
-        }
-        let mut without_uv = HashMap::new();
-        let members = apply_textures(
-            scene,
-            members,
-            &self.textures,
-            self.grid_threshold,
-            &mut without_uv,
-        );
-        let mut without_uv: Vec<(SurfaceId, usize)> = without_uv.into_iter().collect();
-        without_uv.sort();
-        for (surface, count) in without_uv {
-            let name = scene.surfaces[surface.0 as usize].name.clone();
-            self.places.report(
-                self.pending,
-                Diagnostic::new(
-                    codes::MESH_ELEMENT_DROPPED,
-                    format!(
-                        "{count} triangle(s) of mesh {} have material `{}`, which has a texture, but no TEXCOORD_0: the texture is not applied to them",
-                        mesh.index(),
-                        name.as_deref().unwrap_or("?")
-                    ),
-                ),
-                &format!("meshes[{}]", mesh.index()),
-                "no texture coordinates",
-            );
-        }
-        let object = if members.is_empty() {
-            None
-        } else {
-            let root = aggregate(
-                scene,
-                members,
-                &bounds,
-                self.grid_threshold,
-                Binding::None,
-                Span::default(),
-            );
-            // An object must be an aggregate to be instanced with its own
-            // transform in some readers; a single triangle is wrapped.
-            let root = if scene.node(root).kind.as_aggregate().is_none() {
-                push_node(
-                    scene,
-                    NodeKind::Aggregate(Box::new(Aggregate {
-                        kind: AggregateKind::List,
-                        children: vec![root],
-                        end_span: Span::default(),
-                    })),
-                    Binding::None,
-                    Span::default(),
-                )
-            } else {
-                root
-            };
-            let name = self
-                .object_names
-                .name(mesh.name().unwrap_or(""), &format!("mesh{}", mesh.index()));
-            Some(define_object(scene, name, root, Span::default()))
-        };
-        self.mesh_objects.insert(mesh.index(), object);
-        object
-    }
-
     /// Whether an accessor's data can be read: it has elements, and they
     /// lie in its buffer view and the view in its buffer. Reports why not
     /// (at the accessor, with byte offsets; a buffer that could not be
@@ -1558,35 +1315,38 @@ impl GltfReader<'_> {
         };
         let at = format!("materials[{i}]");
         let pbr = m.pbr_metallic_roughness();
-        let mut dropped: Vec<(&'static str, &'static str, String)> = Vec::new();
-        if pbr.metallic_roughness_texture().is_some() {
-            dropped.push((
+        // The textures rayshade has no place for: (present, what, why, where).
+        let unsupported = [
+            (
+                pbr.metallic_roughness_texture().is_some(),
                 "metallic-roughness textures",
                 "rayshade's reflect and specpow are one number per surface",
-                format!("{at}.pbrMetallicRoughness.metallicRoughnessTexture"),
-            ));
-        }
-        if m.normal_texture().is_some() {
-            dropped.push((
+                "pbrMetallicRoughness.metallicRoughnessTexture",
+            ),
+            (
+                m.normal_texture().is_some(),
                 "normal maps",
                 "rayshade has none",
-                format!("{at}.normalTexture"),
-            ));
-        }
-        if m.occlusion_texture().is_some() {
-            dropped.push((
+                "normalTexture",
+            ),
+            (
+                m.occlusion_texture().is_some(),
                 "occlusion maps",
                 "rayshade computes shadows itself",
-                format!("{at}.occlusionTexture"),
-            ));
-        }
-        if m.emissive_texture().is_some() {
-            dropped.push((
+                "occlusionTexture",
+            ),
+            (
+                m.emissive_texture().is_some(),
                 "emissive textures",
                 "the emissive factor becomes `ambient`, untextured",
-                format!("{at}.emissiveTexture"),
-            ));
-        }
+                "emissiveTexture",
+            ),
+        ];
+        let mut dropped: Vec<(&'static str, &'static str, String)> = unsupported
+            .into_iter()
+            .filter(|&(present, ..)| present)
+            .map(|(_, what, why, field)| (what, why, format!("{at}.{field}")))
+            .collect();
         if let Some(info) = pbr.base_color_texture() {
             let path = format!("{at}.pbrMetallicRoughness.baseColorTexture");
             if info.tex_coord() != 0 {
@@ -1906,27 +1666,6 @@ fn restore_camera(scene: &mut Scene, c: native::Camera) {
     }
 }
 
-/// Triangles of a primitive by its mode; strips alternate their winding so
-/// every triangle keeps the strip's orientation.
-fn assemble(mode: Mode, idx: &[u32]) -> Vec<[u32; 3]> {
-    match mode {
-        Mode::Triangles => idx.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
-        Mode::TriangleStrip => (2..idx.len())
-            .map(|i| {
-                if i % 2 == 0 {
-                    [idx[i - 2], idx[i - 1], idx[i]]
-                } else {
-                    [idx[i - 1], idx[i - 2], idx[i]]
-                }
-            })
-            .collect(),
-        Mode::TriangleFan => (2..idx.len())
-            .map(|i| [idx[0], idx[i - 1], idx[i]])
-            .collect(),
-        _ => Vec::new(),
-    }
-}
-
 /// A surface from a glTF material's PBR values: the inverse of
 /// `converters/material.rs` (docs/import.md, "Materials"), with the
 /// emissive factor as `ambient` (a glowing surface shows its colour lit or
@@ -1969,13 +1708,5 @@ mod tests {
         let data: Vec<u8> = (0..=255u8).chain([1, 2]).collect();
         let enc = crate::converters::gltf::back::base64(&data);
         assert_eq!(base64_decode(&enc).as_deref(), Some(&data[..]));
-    }
-
-    #[test]
-    fn strips_keep_their_winding() {
-        let t = assemble(Mode::TriangleStrip, &[0, 1, 2, 3, 4]);
-        assert_eq!(t, vec![[0, 1, 2], [2, 1, 3], [2, 3, 4]]);
-        let f = assemble(Mode::TriangleFan, &[0, 1, 2, 3]);
-        assert_eq!(f, vec![[0, 1, 2], [0, 2, 3]]);
     }
 }
