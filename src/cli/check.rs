@@ -1,7 +1,7 @@
 //! `rayshade check`: read scenes, report every problem.
 
 use std::io::{self, Write};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use clap::{ArgMatches, Args};
 use rayshade::diagnostic::render::{
@@ -13,8 +13,10 @@ use rayshade::load::{load_scene, LoadOptions};
 use rayshade::scene::dump::write_dump;
 use rayshade::span::SourceMap;
 
-use super::input::{read_stdin, scene_path, InputArgs};
+use super::input::{read_stdin, scene_path, ErrorCapArgs, InputArgs};
+use super::paths::{expand_paths, io_help, Input, Schedule};
 use super::report::DiagnosticFormat as Format;
+use super::report::{eprint_safe, DiagnosticRunArgs};
 use super::{ColorChoice, EXIT_ERRORS, EXIT_FAILURE, EXIT_OK};
 
 /// The command's name in `--watch` status lines.
@@ -30,21 +32,8 @@ const NAME: &str = "check";
 /// that cannot be read.
 #[derive(Args, Debug)]
 pub struct CheckArgs {
-    /// Scene files, or folders to search for `*.ray` files; `-` reads a
-    /// scene from standard input.
-    #[arg(required_unless_present = "explain", value_name = "FILE_OR_DIR")]
-    pub paths: Vec<PathBuf>,
-
-    /// Print the page of a diagnostic code (RS012, or its name
-    /// `missing-arguments`; lint rules too) and exit.
-    #[arg(long, value_name = "CODE")]
-    pub explain: Option<String>,
-
-    /// How to write diagnostics: `human` to standard error; `json` (an
-    /// array of objects, see docs/diagnostics.md), `sarif` (2.1.0) or
-    /// `github` (workflow commands) to standard output.
-    #[arg(long, value_enum, default_value_t = Format::Human)]
-    pub format: Format,
+    #[command(flatten)]
+    pub run: DiagnosticRunArgs,
 
     /// Print the scene model as JSON (docs/dump-format.md) to standard output
     /// instead of the diagnostics, which still go to standard error. With
@@ -56,16 +45,8 @@ pub struct CheckArgs {
     #[arg(long, value_enum, value_name = "WHEN", default_value_t = ColorChoice::Auto)]
     pub color: ColorChoice,
 
-    /// Keep at most N errors per file; later ones are counted, not shown.
-    /// Warnings and notes are all kept; counts and the exit status cover
-    /// everything.
-    #[arg(
-        long,
-        value_name = "N",
-        default_value_t = Diagnostics::DEFAULT_CAP as u32,
-        value_parser = clap::value_parser!(u32).range(1..)
-    )]
-    pub max_errors: u32,
+    #[command(flatten)]
+    pub errors: ErrorCapArgs,
 
     /// Show only errors and warnings, and no summary line.
     #[arg(short, long)]
@@ -78,12 +59,6 @@ pub struct CheckArgs {
 
     #[command(flatten)]
     pub input: InputArgs,
-}
-
-/// One path to check, or why a command-line path gave none.
-pub(super) enum Input {
-    File(PathBuf),
-    Failed(Diagnostic),
 }
 
 /// Writes diagnostics and dumps as the options ask, and counts.
@@ -247,33 +222,30 @@ impl Reporter {
     }
 }
 
-/// Writes to standard error, ignoring failure (nowhere left to report it).
-pub(super) fn eprint_safe(text: &str) {
-    let _ = io::stderr().lock().write_all(text.as_bytes());
-}
-
 /// Runs `rayshade check`; returns the exit status.
 pub fn run(args: &CheckArgs, matches: &ArgMatches) -> u8 {
     if args.watch {
         let preprocess = args.input.to_options(matches).preprocess;
-        return super::watch::watch(NAME, &args.paths, &preprocess, || run_once(args, matches));
+        return super::watch::watch(NAME, &args.run.paths, &preprocess, || {
+            run_once(args, matches)
+        });
     }
     run_once(args, matches)
 }
 
 /// One run of the command (what `--watch` repeats).
 fn run_once(args: &CheckArgs, matches: &ArgMatches) -> u8 {
-    if let Some(key) = &args.explain {
-        return super::report::explain(key);
+    if let Some(status) = args.run.explain_page() {
+        return status;
     }
     let input = args.input.to_options(matches);
     let min_severity = super::shown_severity(args.quiet);
-    let color = args.format == Format::Human && args.color.for_stderr();
+    let color = args.run.format == Format::Human && args.color.for_stderr();
     let human = super::stderr_human(color, min_severity);
     let mut reporter = Reporter {
-        format: args.format,
+        format: args.run.format,
         dump: args.dump,
-        dump_array: args.paths.len() > 1 || args.paths.iter().any(|p| p.is_dir()),
+        dump_array: args.run.paths.len() > 1 || args.run.paths.iter().any(|p| p.is_dir()),
         human,
         min_severity,
         stdout: io::BufWriter::new(io::stdout()),
@@ -299,15 +271,18 @@ fn run_once(args: &CheckArgs, matches: &ArgMatches) -> u8 {
 
     let mut options = LoadOptions {
         preprocess: input.preprocess,
-        max_errors: Some(args.max_errors as usize),
+        max_errors: args.errors.cap(),
         ..LoadOptions::default()
     };
-    if let Err(diag) = read_stdin(args.paths.iter().map(PathBuf::as_path), &mut options) {
+    if let Err(diag) = read_stdin(args.run.paths.iter().map(PathBuf::as_path), &mut options) {
         reporter.report_one(*diag, None);
         reporter.finish();
         return EXIT_FAILURE;
     }
-    let mut schedule = Schedule::new(expand_paths(&args.paths), &options.preprocess.include_dirs);
+    let mut schedule = Schedule::new(
+        expand_paths(&args.run.paths),
+        &options.preprocess.include_dirs,
+    );
     while let Some(input) = schedule.next() {
         let path = match input {
             Input::File(path) => scene_path(&path),
@@ -343,7 +318,7 @@ fn run_once(args: &CheckArgs, matches: &ArgMatches) -> u8 {
     // Files checked through their includers were checked.
     reporter.files += schedule.through_includer;
     reporter.finish();
-    if args.format == Format::Human && !args.quiet {
+    if args.run.format == Format::Human && !args.quiet {
         reporter.summary();
     }
     if reporter.failed {
@@ -352,222 +327,5 @@ fn run_once(args: &CheckArgs, matches: &ArgMatches) -> u8 {
         EXIT_ERRORS
     } else {
         EXIT_OK
-    }
-}
-
-/// What to do about an I/O error.
-pub(super) fn io_help(e: &io::Error) -> &'static str {
-    match e.kind() {
-        io::ErrorKind::NotFound => "check the path; it is relative to the current directory",
-        io::ErrorKind::PermissionDenied => "check the file's permissions",
-        _ => "check that the path names a readable file",
-    }
-}
-
-/// The files of a run in the order they are read. A file that another
-/// file of the run `#include`s (the examples' `*.def.ray`, which only
-/// define objects) is checked through its includer, whose diagnostics
-/// cover it: it is put after the others, and left out if a unit read
-/// before it included it. Which files are included is first guessed from
-/// the `#include` lines (so that an includer sorted after its include file
-/// still comes first), then taken from what the units really included.
-pub(super) struct Schedule {
-    queue: std::collections::VecDeque<Input>,
-    /// Files some other file of the run names in an `#include` line, with
-    /// their canonical paths.
-    deferred: std::collections::VecDeque<(PathBuf, PathBuf)>,
-    /// Canonical paths of the files the units read so far included.
-    included: std::collections::HashSet<PathBuf>,
-    /// Files of the run left out because a unit included them.
-    pub(super) through_includer: usize,
-}
-
-impl Schedule {
-    pub(super) fn new(inputs: Vec<Input>, include_dirs: &[PathBuf]) -> Schedule {
-        let canonical = |p: &Path| std::fs::canonicalize(p).ok();
-        // Each file's canonical path, looked up once.
-        let inputs: Vec<(Input, Option<PathBuf>)> = inputs
-            .into_iter()
-            .map(|i| {
-                let c = match &i {
-                    Input::File(p) => canonical(p),
-                    Input::Failed(_) => None,
-                };
-                (i, c)
-            })
-            .collect();
-        let files: std::collections::HashSet<&PathBuf> =
-            inputs.iter().filter_map(|(_, c)| c.as_ref()).collect();
-        let mut named: std::collections::HashSet<PathBuf> = std::collections::HashSet::new();
-        if files.len() > 1 {
-            for (input, own) in &inputs {
-                let Input::File(p) = input else { continue };
-                let Ok(bytes) = std::fs::read(p) else {
-                    continue;
-                };
-                let dir = p.parent().unwrap_or(Path::new(""));
-                for name in include_names(&bytes) {
-                    let name = Path::new(&name);
-                    let found = std::iter::once(dir.join(name))
-                        .chain(include_dirs.iter().map(|d| d.join(name)))
-                        .filter_map(|c| canonical(&c))
-                        .find(|c| files.contains(c));
-                    if let Some(c) = found.filter(|c| Some(c) != own.as_ref()) {
-                        named.insert(c);
-                    }
-                }
-            }
-        }
-        let mut queue = std::collections::VecDeque::new();
-        let mut deferred = std::collections::VecDeque::new();
-        for (input, c) in inputs {
-            match input {
-                Input::File(p) => match c.filter(|c| named.contains(c)) {
-                    Some(c) => deferred.push_back((p, c)),
-                    None => queue.push_back(Input::File(p)),
-                },
-                other => queue.push_back(other),
-            }
-        }
-        Schedule {
-            queue,
-            deferred,
-            included: std::collections::HashSet::new(),
-            through_includer: 0,
-        }
-    }
-
-    /// The next file to read, or a path that gave none.
-    pub(super) fn next(&mut self) -> Option<Input> {
-        if let Some(i) = self.queue.pop_front() {
-            return Some(i);
-        }
-        while let Some((p, c)) = self.deferred.pop_front() {
-            if self.included.contains(&c) {
-                self.through_includer += 1;
-            } else {
-                return Some(Input::File(p));
-            }
-        }
-        None
-    }
-
-    /// Notes the files a unit that was read includes.
-    pub(super) fn read(&mut self, map: &SourceMap) {
-        for f in map.files.iter().skip(1) {
-            if let Ok(c) = std::fs::canonicalize(&f.path) {
-                self.included.insert(c);
-            }
-        }
-    }
-}
-
-/// The file names of a text's `#include "…"` and `#include <…>` lines.
-fn include_names(text: &[u8]) -> Vec<String> {
-    let is_blank = |b: &u8| matches!(b, b' ' | b'\t');
-    let skip_blanks = |s: &'_ [u8]| -> usize { s.iter().take_while(|b| is_blank(b)).count() };
-    let mut out = Vec::new();
-    for hash in memchr::memchr_iter(b'#', text) {
-        let line_start = memchr::memrchr(b'\n', &text[..hash]).map_or(0, |k| k + 1);
-        if !text[line_start..hash].iter().all(is_blank) {
-            continue;
-        }
-        let rest = &text[hash + 1..];
-        let Some(rest) = rest[skip_blanks(rest)..].strip_prefix(b"include") else {
-            continue;
-        };
-        let rest = &rest[skip_blanks(rest)..];
-        let close = match rest.first() {
-            Some(b'"') => b'"',
-            Some(b'<') => b'>',
-            _ => continue,
-        };
-        let name = &rest[1..];
-        if let Some(end) = name.iter().position(|&b| b == close || b == b'\n') {
-            if name[end] == close {
-                out.push(String::from_utf8_lossy(&name[..end]).into_owned());
-            }
-        }
-    }
-    out
-}
-
-/// The files to check, in command-line order; folders expand to their
-/// `*.ray` files, recursively, sorted by path.
-pub(super) fn expand_paths(paths: &[PathBuf]) -> Vec<Input> {
-    let mut inputs = Vec::new();
-    for path in paths {
-        match std::fs::metadata(path) {
-            Ok(m) if m.is_dir() => {
-                let mut found = Vec::new();
-                let mut failures = Vec::new();
-                collect_ray_files(path, &mut found, &mut failures, 0);
-                found.sort();
-                if found.is_empty() && failures.is_empty() {
-                    inputs.push(Input::Failed(
-                        Diagnostic::new(
-                            codes::IO_ERROR,
-                            format!("no `.ray` files in folder `{}`", path.display()),
-                        )
-                        .with_severity(Severity::Warning)
-                        .with_help("name the scene files, or a folder that holds some"),
-                    ));
-                }
-                inputs.extend(found.into_iter().map(Input::File));
-                inputs.extend(failures.into_iter().map(Input::Failed));
-            }
-            // A file, or a path that cannot be read: `load_scene` says why
-            // (RS090), and it counts as a file checked.
-            _ => inputs.push(Input::File(path.clone())),
-        }
-    }
-    inputs
-}
-
-/// Collects `*.ray` files under `dir`. Symbolic links to folders are not
-/// followed (no cycles); links to files are.
-fn collect_ray_files(
-    dir: &Path,
-    found: &mut Vec<PathBuf>,
-    failures: &mut Vec<Diagnostic>,
-    depth: usize,
-) {
-    let entries = match std::fs::read_dir(dir) {
-        Ok(e) => e,
-        Err(e) => {
-            failures.push(
-                Diagnostic::new(
-                    codes::IO_ERROR,
-                    format!("cannot read folder `{}`: {e}", dir.display()),
-                )
-                .with_help(io_help(&e)),
-            );
-            return;
-        }
-    };
-    for entry in entries {
-        let entry = match entry {
-            Ok(e) => e,
-            Err(e) => {
-                failures.push(Diagnostic::new(
-                    codes::IO_ERROR,
-                    format!("cannot read folder `{}`: {e}", dir.display()),
-                ));
-                continue;
-            }
-        };
-        let path = entry.path();
-        let Ok(kind) = entry.file_type() else {
-            continue;
-        };
-        if kind.is_dir() {
-            // Deep enough for any real tree, and a guard against odd mounts.
-            if depth < 64 {
-                collect_ray_files(&path, found, failures, depth + 1);
-            }
-        } else if path.extension().is_some_and(|e| e == "ray") && (kind.is_file() || path.is_file())
-        {
-            found.push(path);
-        }
     }
 }
