@@ -264,6 +264,12 @@ pub trait StreamingBackend: Sync {
     /// The format it writes.
     fn writes(&self) -> Format;
 
+    /// What it writes from (default: the meshes alone), as
+    /// [`Backend::input`].
+    fn input(&self) -> BackendInput {
+        BackendInput::Meshes
+    }
+
     /// Writes the target's contents to `out`; returns the other files.
     fn write_main(
         &self,
@@ -281,6 +287,10 @@ pub trait StreamingBackend: Sync {
 impl<T: StreamingBackend> Backend for T {
     fn format(&self) -> Format {
         self.writes()
+    }
+
+    fn input(&self) -> BackendInput {
+        StreamingBackend::input(self)
     }
 
     /// The whole main file in memory, first, then the others (what
