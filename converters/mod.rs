@@ -232,9 +232,15 @@ pub enum BackendInput {
 /// memory).
 pub trait Backend: Sync {
     fn format(&self) -> Format;
-    /// What it writes from (default: the meshes alone).
+    /// What it writes from. By default the meshes alone; a 3D-printing
+    /// format's also the object graph, which its diagnostics of the
+    /// solids left out point at (RS916).
     fn input(&self) -> BackendInput {
-        BackendInput::Meshes
+        if self.format().entry().is_print {
+            BackendInput::MeshesAndGraph
+        } else {
+            BackendInput::Meshes
+        }
     }
     /// The files to write for `target`: the first is the target itself.
     /// `meshes` is empty when [`Backend::input`] is [`BackendInput::Scene`].
@@ -264,12 +270,6 @@ pub trait StreamingBackend: Sync {
     /// The format it writes.
     fn writes(&self) -> Format;
 
-    /// What it writes from (default: the meshes alone), as
-    /// [`Backend::input`].
-    fn input(&self) -> BackendInput {
-        BackendInput::Meshes
-    }
-
     /// Writes the target's contents to `out`; returns the other files.
     fn write_main(
         &self,
@@ -287,10 +287,6 @@ pub trait StreamingBackend: Sync {
 impl<T: StreamingBackend> Backend for T {
     fn format(&self) -> Format {
         self.writes()
-    }
-
-    fn input(&self) -> BackendInput {
-        StreamingBackend::input(self)
     }
 
     /// The whole main file in memory, first, then the others (what

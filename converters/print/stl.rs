@@ -15,9 +15,7 @@ use glam::DVec3;
 
 use super::{facet_normal, world_triangles, Solids};
 use crate::converters::obj::back::{clean, written, Counting};
-use crate::converters::{
-    BackendInput, ConvertOptions, Expansion, Format, OutputFile, StreamingBackend,
-};
+use crate::converters::{ConvertOptions, Expansion, Format, OutputFile, StreamingBackend};
 use crate::diagnostic::Diagnostics;
 use crate::proc::scene_mesh::MeshScene;
 use crate::scene::Scene;
@@ -171,11 +169,6 @@ fn write_stl(
 impl StreamingBackend for StlWriter {
     fn writes(&self) -> Format {
         Format::Stl
-    }
-
-    /// The solids' diagnostics point at the scene's nodes (RS916).
-    fn input(&self) -> BackendInput {
-        BackendInput::MeshesAndGraph
     }
 
     fn write_main(

@@ -29,7 +29,7 @@ use quick_xml::Writer;
 
 use super::Solids;
 use crate::converters::obj::back::{distinct, key3};
-use crate::converters::{Backend, BackendInput, ConvertOptions, Format, OutputFile};
+use crate::converters::{Backend, ConvertOptions, Format, OutputFile};
 use crate::diagnostic::Diagnostics;
 use crate::proc::mesh::Mesh;
 use crate::proc::scene_mesh::MeshScene;
@@ -415,11 +415,6 @@ fn package(model: &[u8]) -> zip::result::ZipResult<Vec<u8>> {
 impl Backend for ThreeMfWriter {
     fn format(&self) -> Format {
         Format::ThreeMf
-    }
-
-    /// The solids' diagnostics point at the scene's nodes (RS916).
-    fn input(&self) -> BackendInput {
-        BackendInput::MeshesAndGraph
     }
 
     fn write(
