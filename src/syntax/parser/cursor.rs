@@ -7,8 +7,7 @@ use crate::syntax::ast::*;
 use crate::syntax::lexer::{LexOptions, Lexer};
 use crate::syntax::token::{Keyword, Token, TokenKind};
 
-use super::file::OpenAggregate;
-use super::plain::PlainRun;
+use super::plain_run::PlainRun;
 
 pub(super) struct Parser<'a> {
     pub(super) text: &'a str,
@@ -222,4 +221,17 @@ impl<'a> Parser<'a> {
     pub(super) fn spelled(&self, span: Span) -> &'a str {
         self.text.get(span.range()).unwrap_or("")
     }
+}
+
+/// An aggregate whose `end` the parser has not met yet.
+pub(super) struct OpenAggregate {
+    pub(super) head_start: u32,
+    pub(super) keyword: Keyword,
+    pub(super) keyword_span: Span,
+    /// The column of the head, if it starts its line (only looked at when
+    /// repairing, see [`ParseOptions::missing_ends`]).
+    pub(super) indent: Option<u32>,
+    /// Whether the members are indented deeper than the head: decided at
+    /// the first member that starts a line of its own.
+    pub(super) members_indented: Option<bool>,
 }

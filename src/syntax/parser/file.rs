@@ -6,21 +6,9 @@ use crate::span::Span;
 use crate::syntax::ast::*;
 use crate::syntax::token::{Keyword, Token, TokenKind};
 
-use super::cursor::Parser;
+use super::cursor::{OpenAggregate, Parser};
 use super::keywords::{starts_item, top_level_only};
 use super::{Abort, PResult, Sink};
-
-pub(super) struct OpenAggregate {
-    pub(super) head_start: u32,
-    pub(super) keyword: Keyword,
-    pub(super) keyword_span: Span,
-    /// The column of the head, if it starts its line (only looked at when
-    /// repairing, see [`ParseOptions::missing_ends`]).
-    pub(super) indent: Option<u32>,
-    /// Whether the members are indented deeper than the head: decided at
-    /// the first member that starts a line of its own.
-    pub(super) members_indented: Option<bool>,
-}
 
 impl<'a> Parser<'a> {
     /// Parses the whole text; returns the number of aggregates still open

@@ -29,6 +29,7 @@ mod numbers;
 mod objects;
 mod options;
 mod plain;
+mod plain_run;
 mod report;
 mod surfaces;
 #[cfg(test)]
@@ -37,7 +38,8 @@ mod textures;
 mod transforms;
 mod tree;
 
-pub use plain::{plain_split_point, read_plain_run, PlainPrimitive, PlainRecord, PlainRun};
+pub use plain::{plain_split_point, read_plain_run, PlainPrimitive};
+pub use plain_run::{PlainRecord, PlainRun};
 pub use tree::TreeBuilder;
 
 use cursor::Parser;

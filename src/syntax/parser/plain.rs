@@ -9,6 +9,7 @@ use crate::syntax::token::{Keyword, Token, TokenKind};
 
 use super::cursor::Parser;
 use super::keywords::{is_primitive, starts_item};
+use super::plain_run::{PlainRecord, PlainRun};
 use super::Sink;
 
 /// See [`Sink::plain_primitive`].
@@ -115,30 +116,6 @@ impl PlainPrimitive<'_> {
             span: self.span,
         }
     }
-}
-
-/// Consecutive plain primitives (see [`Sink::plain_primitive`]) read ahead
-/// from some position of a unit, typically by another thread while the
-/// parser is still busy with the text before it.
-#[derive(Debug, Default)]
-pub struct PlainRun {
-    /// Where the run starts: the first keyword's offset.
-    pub start: u32,
-    /// Where the parser goes on after the run: the first token not read.
-    pub end: u32,
-    pub records: Vec<PlainRecord>,
-    /// The numbers of all records; each record has a range of them.
-    pub numbers: Vec<(f64, Span)>,
-}
-
-/// One primitive of a [`PlainRun`].
-#[derive(Clone, Copy, Debug)]
-pub struct PlainRecord {
-    pub keyword: Keyword,
-    pub keyword_span: Span,
-    pub surface: Option<Name>,
-    pub span: Span,
-    pub numbers: (u32, u32),
 }
 
 impl PlainRun {
