@@ -274,6 +274,7 @@ fn run_once(args: &CheckArgs, matches: &ArgMatches) -> u8 {
         max_errors: args.errors.cap(),
         ..LoadOptions::default()
     };
+    options.lower.item_parts = false;
     if let Err(diag) = read_stdin(args.run.paths.iter().map(PathBuf::as_path), &mut options) {
         reporter.report_one(*diag, None);
         reporter.finish();

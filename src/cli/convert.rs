@@ -383,6 +383,7 @@ pub fn run(args: &ConvertArgs, matches: &ArgMatches) -> u8 {
         max_errors: args.errors.cap(),
         ..LoadOptions::default()
     };
+    load.lower.item_parts = false;
     if let Err(d) = read_stdin([args.input.as_path()], &mut load) {
         let mut failure = Diagnostics::new();
         failure.push(*d);

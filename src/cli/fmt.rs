@@ -246,6 +246,7 @@ pub fn run(args: &FmtArgs, matches: &ArgMatches) -> u8 {
         max_errors: args.errors.cap(),
         ..LoadOptions::default()
     };
+    load.lower.item_parts = false;
     if let Err(d) = read_stdin(args.paths.iter().map(PathBuf::as_path), &mut load) {
         diags.push(*d);
         let _ = io::stderr().write_all(render_human(&SourceMap::new(), &diags, &human).as_bytes());

@@ -128,6 +128,7 @@ pub fn run(args: &InfoArgs, matches: &ArgMatches) -> u8 {
         preprocess: input.preprocess,
         ..LoadOptions::default()
     };
+    load.lower.item_parts = false;
     if let Err(d) = read_stdin([args.scene.as_path()], &mut load) {
         let mut failure = Diagnostics::new();
         failure.push(*d);

@@ -486,6 +486,7 @@ pub(super) fn load_for_tracing(
         max_errors: Some(max_errors as usize),
         ..LoadOptions::default()
     };
+    options.lower.item_parts = false;
     options.lower.data_file_severity = Severity::Error;
     options.lower.image_files = image_files;
     if let Err(d) = read_stdin([scene], &mut options) {

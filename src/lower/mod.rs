@@ -63,6 +63,11 @@ pub struct LowerOptions {
     /// Directory of the scene file: data files not found in the working
     /// directory (where the reference looks) are looked for here.
     pub scene_dir: Option<PathBuf>,
+    /// Note the parts of items that lint's fixes edit
+    /// ([`crate::syntax::parts`]). On unless a command that never lints
+    /// says so (check, render, convert, info, fmt): a million flat
+    /// triangles' parts take 36 MB.
+    pub item_parts: bool,
 }
 
 impl Default for LowerOptions {
@@ -72,6 +77,7 @@ impl Default for LowerOptions {
             image_files: ImageFiles::Read,
             texture_file_severity: None,
             scene_dir: None,
+            item_parts: true,
         }
     }
 }
@@ -230,6 +236,7 @@ pub struct Lowerer {
 impl Lowerer {
     pub fn new(unit: Arc<SourceUnit>, options: &LowerOptions) -> Lowerer {
         let mut scene = Scene::new(unit.clone());
+        scene.item_parts.noting = options.item_parts;
         reserve_nodes(&mut scene.nodes, unit.text.len());
         Lowerer {
             scene,

@@ -57,6 +57,9 @@ struct Entry {
 pub struct ItemParts {
     entries: Vec<Entry>,
     spans: Vec<Span>,
+    /// Whether the `note_*` calls keep anything (a command that never
+    /// lints turns it off, [`crate::lower::LowerOptions::item_parts`]).
+    pub noting: bool,
 }
 
 impl ItemParts {
@@ -118,6 +121,9 @@ impl ItemParts {
     /// Notes a complete item, with the members of an aggregate assembled
     /// as a tree (in text order, without recursion).
     pub fn note_item(&mut self, item: &Item) {
+        if !self.noting {
+            return;
+        }
         let mut stack = vec![std::slice::from_ref(item).iter()];
         while let Some(items) = stack.last_mut() {
             let Some(item) = items.next() else {
@@ -141,6 +147,9 @@ impl ItemParts {
 
     /// Notes an aggregate's head (announced before its members).
     pub fn note_head(&mut self, head: &ast::AggregateHead) {
+        if !self.noting {
+            return;
+        }
         let ast::AggregateKind::Grid(_) = head.kind else {
             return;
         };
@@ -198,6 +207,9 @@ impl ItemParts {
     /// Notes a primitive of the parser's fast lane: its numbers are
     /// literals, in written order.
     pub fn note_plain(&mut self, p: &PlainPrimitive<'_>) {
+        if !self.noting {
+            return;
+        }
         let numbers = p.numbers;
         let n = numbers.len();
         let (what, noted) = match p.keyword {
@@ -227,6 +239,9 @@ impl ItemParts {
 
     /// Notes the primitives of a run read ahead.
     pub fn note_run(&mut self, run: &PlainRun) {
+        if !self.noting {
+            return;
+        }
         run.replay(&mut Noting(self));
     }
 }
