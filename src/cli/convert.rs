@@ -10,7 +10,7 @@ use clap::{ArgMatches, Args, ValueEnum};
 use rayshade::converters::print::Unit;
 use rayshade::converters::{
     convert, ConvertOptions, ConvertProgress, ConvertStats, Format, LightsFor, Progress,
-    TextureFormat, Up, DEFAULT_BAKE_SIZE,
+    TextureFormat, Up, DEFAULT_BAKE_SIZE, FORMATS,
 };
 use rayshade::diagnostic::{codes, counted, Diagnostic, Diagnostics, Severity};
 use rayshade::load::LoadOptions;
@@ -71,30 +71,32 @@ pub enum LightsForArg {
     Blender,
 }
 
-/// The format of the input, when its extension does not tell it.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum InputFormat {
-    /// rayshade's scene language.
-    Ray,
-    /// Wavefront OBJ (its MTL libraries are looked up beside it).
-    Obj,
-    /// glTF 2.0 JSON.
-    Gltf,
-    /// glTF 2.0 binary.
-    Glb,
-    /// Neutral File Format.
-    Nff,
-}
+/// The format of the input, when its extension does not tell it: one of
+/// the formats the table says are read (`--from ray`, `obj`, …, each by
+/// its first extension).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct InputFormat(Format);
 
 impl InputFormat {
     pub(super) fn format(self) -> Format {
-        match self {
-            InputFormat::Ray => Format::Ray,
-            InputFormat::Obj => Format::Obj,
-            InputFormat::Gltf => Format::Gltf,
-            InputFormat::Glb => Format::Glb,
-            InputFormat::Nff => Format::Nff,
-        }
+        self.0
+    }
+}
+
+impl ValueEnum for InputFormat {
+    fn value_variants<'a>() -> &'a [Self] {
+        static READ: std::sync::OnceLock<Vec<InputFormat>> = std::sync::OnceLock::new();
+        READ.get_or_init(|| {
+            FORMATS
+                .iter()
+                .filter(|e| e.format.can_read())
+                .map(|e| InputFormat(e.format))
+                .collect()
+        })
+    }
+
+    fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+        Some(clap::builder::PossibleValue::new(self.0.extension()).help(self.0.name()))
     }
 }
 
