@@ -349,6 +349,25 @@ pub fn render(
     let anim = &scene.animation;
     let shutter = anim.shutter.value;
     let frames = frame_count(scene, o);
+    let frame_times = |fi: i32| {
+        let frame = o.first_frame + fi;
+        build::FrameTimes {
+            framestart: anim.starttime.value + frame as f64 * anim.framelength.value,
+            shutter,
+            nsamples: st.n * st.n,
+            frame: frame as f64,
+        }
+    };
+    let mut prev_times = vec![0.0; world.anim_slots];
+    // The first frame's setup classifies every aggregate's members, which
+    // tells whether the shadow cache's contents show.
+    let mut first_anim = Some(build::setup_frame(
+        &mut world,
+        &frame_times(0),
+        &mut rng,
+        &prev_times,
+        true,
+    ));
     let cache_state_shows =
         st.cache && !st.no_shadows && world.cache_state_shows(shutter > 0.0, st.shadow_transp);
     let shade_opts = ShadeOptions {
@@ -375,18 +394,14 @@ pub fn render(
     progress.start(frames as u64 * rows.len() as u64);
     let mut out = Vec::new();
     let mut stats = Stats::default();
-    let mut prev_times = vec![0.0; world.anim_slots];
     let mut all_exact = true;
     for fi in 0..frames {
-        let frame = o.first_frame + fi;
-        let framestart = anim.starttime.value + frame as f64 * anim.framelength.value;
-        let times = build::FrameTimes {
-            framestart,
-            shutter,
-            nsamples: st.n * st.n,
-            frame: frame as f64,
+        let times = frame_times(fi);
+        let (frame, framestart) = (o.first_frame + fi, times.framestart);
+        let anim_state = match first_anim.take() {
+            Some(first) => first,
+            None => build::setup_frame(&mut world, &times, &mut rng, &prev_times, false),
         };
-        let anim_state = build::setup_frame(&mut world, &times, &mut rng, &prev_times, fi == 0);
         let w = &world;
         let setup = FrameSetup {
             shader: Shader { w, o: &shade_opts },

@@ -228,42 +228,15 @@ impl World {
         self.clips_a_plane() || (shadow_transp && self.caches_mixed_parts(motion))
     }
 
-    /// Whether a plane is clipped: an aggregate (not World) holds a plane
-    /// and a bounded member, so its box clips the plane in the full search
-    /// (EXACT.md §4.1), while a cached plane is tested whole and blocks
-    /// beyond that box.
+    /// Whether a plane is clipped: an aggregate (not World) has unbounded
+    /// members and a box, which clips them in the full search (EXACT.md
+    /// §4.1), while a cached plane is tested whole and blocks beyond that
+    /// box. Read from the members' classification of the frame's setup
+    /// ([`super::build::setup_frame`]); it does not change between frames.
     fn clips_a_plane(&self) -> bool {
-        // Whether a member is unbounded because of planes: a plane, or an
-        // aggregate or instance of nothing but planes.
-        fn plane_like(w: &World, id: u32, depth: u32) -> bool {
-            match &w.nodes[id as usize].kind {
-                Kind::Prim(p) => matches!(p, super::shapes::Prim::Plane(_)),
-                Kind::Instance(t) => depth < 64 && plane_like(w, *t, depth + 1),
-                Kind::Agg(_) => match &w.members[id as usize] {
-                    Some((_, members)) => {
-                        depth < 64
-                            && members.iter().all(|&m| {
-                                matches!(w.nodes[m as usize].kind, Kind::Empty)
-                                    || plane_like(w, m, depth + 1)
-                            })
-                    }
-                    None => false,
-                },
-                Kind::Csg(..) | Kind::Empty => false,
-            }
-        }
-        self.members.iter().enumerate().any(|(id, members)| {
-            let Some((_, members)) = members else {
-                return false;
-            };
-            let live = || {
-                members
-                    .iter()
-                    .filter(|&&m| !matches!(self.nodes[m as usize].kind, Kind::Empty))
-            };
+        self.nodes.iter().enumerate().any(|(id, node)| {
             id as u32 != self.root
-                && live().any(|&m| plane_like(self, m, 0))
-                && live().any(|&m| !plane_like(self, m, 0))
+                && matches!(&node.kind, Kind::Agg(a) if !a.unbounded.is_empty() && a.bounds.is_some())
         })
     }
 
