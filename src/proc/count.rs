@@ -163,17 +163,7 @@ struct Counter<'a> {
 
 impl Counter<'_> {
     fn xform(&self, id: NodeId) -> Xform {
-        let node = self.scene.node(id);
-        if node.transforms.is_empty() {
-            return Xform::IDENTITY;
-        }
-        Xform::compose(
-            &node.transforms,
-            &self.scene.exprs,
-            self.time,
-            self.opts.frame,
-        )
-        .unwrap_or(Xform::IDENTITY)
+        self.scene.node_xform(id, self.time, self.opts.frame)
     }
 
     /// The counts below node `id`, whose parent's local → world map is
