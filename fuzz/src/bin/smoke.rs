@@ -3,8 +3,8 @@
 //!
 //! * `rayshade-fuzz replay [TARGET]`: every seed under `fuzz/corpus/TARGET/`
 //!   once (all targets when none is named);
-//! * `rayshade-fuzz run TARGET SECONDS [SEED]`: mutants of the seeds
-//!   (`src/mutate.rs`) for that long;
+//! * `rayshade-fuzz run TARGET SECONDS [SEED [MAX_EXECS]]`: mutants of the
+//!   seeds (`src/mutate.rs`) for that long, or until that many execs;
 //! * `rayshade-fuzz one TARGET FILE...`: the files given;
 //! * `rayshade-fuzz list`: each target with its seeds and dictionary.
 //!
@@ -220,7 +220,7 @@ fn replay(targets: &[&'static Target]) -> bool {
     ok
 }
 
-fn campaign(target: &'static Target, seconds: f64, seed: u64) -> bool {
+fn campaign(target: &'static Target, seconds: f64, seed: u64, max_execs: u64) -> bool {
     let r = running(target);
     let seeds = seeds(target);
     let dict = std::fs::read_to_string(fuzz_dir().join("dict").join(target.dict))
@@ -231,7 +231,7 @@ fn campaign(target: &'static Target, seconds: f64, seed: u64) -> bool {
     let mut execs = 0u64;
     let mut failed = 0u64;
     let empty = (PathBuf::new(), Vec::new());
-    while started.elapsed().as_secs_f64() < seconds {
+    while execs < max_execs && started.elapsed().as_secs_f64() < seconds {
         let base = seeds.get(rng.below(seeds.len())).unwrap_or(&empty);
         let other = seeds.get(rng.below(seeds.len())).unwrap_or(&empty);
         let input = mutate(&mut rng, &base.1, &other.1, &dict, MAX_INPUT);
@@ -254,7 +254,7 @@ fn campaign(target: &'static Target, seconds: f64, seed: u64) -> bool {
 fn usage() -> ! {
     let names: Vec<&str> = TARGETS.iter().map(|t| t.name).collect();
     eprintln!(
-        "usage: rayshade-fuzz replay [TARGET] | run TARGET|all SECONDS [SEED] | one TARGET FILE... | list\n\
+        "usage: rayshade-fuzz replay [TARGET] | run TARGET|all SECONDS [SEED [MAX_EXECS]] | one TARGET FILE... | list\n\
          targets: {}",
         names.join(", ")
     );
@@ -287,10 +287,12 @@ fn main() {
                 .and_then(|s| s.parse().ok())
                 .unwrap_or_else(|| usage());
             let seed = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(1);
+            // The long campaign stops a target at its count of execs.
+            let max_execs = args.get(4).and_then(|s| s.parse().ok()).unwrap_or(u64::MAX);
             let targets = targets_named(args.get(1));
             let passed = targets
                 .iter()
-                .filter(|t| campaign(t, seconds, seed))
+                .filter(|t| campaign(t, seconds, seed, max_execs))
                 .count();
             // The plain closing line CI reads, one "test" per target.
             println!("fuzz: {passed} passed, {} failed", targets.len() - passed);
