@@ -45,6 +45,17 @@ pub fn advise_vec<T>(v: &Vec<T>) {
     }
 }
 
+/// A copy of `bytes` in a vector advised as [`advise_vec`] advises: an
+/// open document's text handed to the preprocessor, which reads a file's
+/// bytes into such a vector.
+pub fn copy_of(bytes: &[u8]) -> std::io::Result<Vec<u8>> {
+    let mut copy = Vec::new();
+    copy.try_reserve_exact(bytes.len())?;
+    advise_vec(&copy);
+    copy.extend_from_slice(bytes);
+    Ok(copy)
+}
+
 /// A stretch of a vector's spare capacity to fault in, possibly from
 /// another thread, before the vector's owner writes it. Made from the
 /// vector ([`Prefault::spare`]) and then run anywhere ([`Prefault::run`]):

@@ -51,6 +51,10 @@ limits! {
     /// claiming more is reported and ignored. With [`MAX_FILE_LEN`] it
     /// keeps every logical line in a `u32`.
     MAX_LINE_NUMBER: u32 = i32::MAX as u32, "line", codes::INVALID_DIRECTIVE;
+    /// The largest message `rayshade lsp` reads: a document of
+    /// [`MAX_FILE_LEN`] bytes, escaped as JSON, fits. A larger one ends
+    /// the server with this limit's message on its error output.
+    MAX_LSP_MESSAGE: usize = u32::MAX as usize, "bytes", codes::IO_ERROR;
     /// `#include` nesting (GCC's limit).
     MAX_INCLUDE_DEPTH: usize = 200, "levels", codes::INCLUDE_TOO_DEEP;
     /// The most `#include`s one unit may perform (against include bombs).

@@ -104,7 +104,7 @@ impl Snapshot {
 impl FileLoader for Snapshot {
     fn load(&self, path: &Path) -> std::io::Result<Vec<u8>> {
         match self.texts.get(&normal_path(path)) {
-            Some((text, _)) => Ok(text.as_bytes().to_vec()),
+            Some((text, _)) => crate::huge_pages::copy_of(text.as_bytes()),
             None => crate::huge_pages::read_file(path),
         }
     }

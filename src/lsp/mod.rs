@@ -23,5 +23,6 @@ pub mod hover;
 pub mod places;
 pub mod server;
 pub mod symbols;
+pub mod transport;
 
 pub use server::run;

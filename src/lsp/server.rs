@@ -35,7 +35,13 @@ pub const DEBOUNCE: Duration = Duration::from_millis(200);
 /// Runs the language server on standard input and output until the
 /// client says `exit`; returns the exit status.
 pub fn run() -> u8 {
-    let (connection, io_threads) = Connection::stdio();
+    let (connection, io_threads) = match super::transport::stdio() {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("rayshade lsp: cannot start its I/O threads: {e}");
+            return 2;
+        }
+    };
     let status = match serve(&connection) {
         Ok(()) => 0,
         Err(e) => {

@@ -19,10 +19,14 @@ mod frontend;
 
 const BIN: &str = env!("CARGO_BIN_EXE_rayshade");
 
-fn send(w: &mut impl Write, message: &serde_json::Value) {
+fn send(w: &mut impl Write, message: &impl serde::Serialize) {
     let body = serde_json::to_vec(message).expect("serialize");
+    send_body(w, &body);
+}
+
+fn send_body(w: &mut impl Write, body: &[u8]) {
     write!(w, "Content-Length: {}\r\n\r\n", body.len()).expect("write");
-    w.write_all(&body).expect("write");
+    w.write_all(body).expect("write");
     w.flush().expect("flush");
 }
 
@@ -46,10 +50,44 @@ fn read(r: &mut impl BufRead) -> serde_json::Value {
     serde_json::from_slice(&body).expect("json")
 }
 
-/// Seconds from didOpen to the first diagnostics of the file (the front
-/// end's) and to the complete ones (with lint's), and from a one-line
-/// edit to the complete diagnostics of the new version.
-fn lsp_times(file: &Path) -> (f64, f64, f64) {
+/// The didOpen notification, as a client encodes it: the text borrowed,
+/// not copied into a `Value` first.
+#[derive(serde::Serialize)]
+struct DidOpen<'a> {
+    jsonrpc: &'a str,
+    method: &'a str,
+    params: OpenParams<'a>,
+}
+
+#[derive(serde::Serialize)]
+#[serde(rename_all = "camelCase")]
+struct OpenParams<'a> {
+    text_document: OpenItem<'a>,
+}
+
+#[derive(serde::Serialize)]
+#[serde(rename_all = "camelCase")]
+struct OpenItem<'a> {
+    uri: &'a str,
+    language_id: &'a str,
+    version: i64,
+    text: &'a str,
+}
+
+/// What [`lsp_times`] measures, in seconds.
+struct LspTimes {
+    /// The client's JSON encoding of the didOpen notification.
+    encode: f64,
+    /// From the start of the encoding to the first diagnostics of the
+    /// file (the front end's).
+    first: f64,
+    /// The same to the complete ones (with lint's).
+    complete: f64,
+    /// From a one-line edit to the complete diagnostics of the new version.
+    edit: f64,
+}
+
+fn lsp_times(file: &Path) -> LspTimes {
     let text = std::fs::read_to_string(file).expect("read scene");
     let uri = format!("file://{}", file.display());
     let mut child = Command::new(BIN)
@@ -80,11 +118,22 @@ fn lsp_times(file: &Path) -> (f64, f64, f64) {
         }
     };
     let start = Instant::now();
-    send(
-        &mut stdin,
-        &json!({"jsonrpc": "2.0", "method": "textDocument/didOpen", "params": {"textDocument": {
-            "uri": uri, "languageId": "rayshade", "version": 1, "text": text}}}),
-    );
+    let open = DidOpen {
+        jsonrpc: "2.0",
+        method: "textDocument/didOpen",
+        params: OpenParams {
+            text_document: OpenItem {
+                uri: &uri,
+                language_id: "rayshade",
+                version: 1,
+                text: &text,
+            },
+        },
+    };
+    let body = serde_json::to_vec(&open).expect("serialize");
+    let encode = start.elapsed().as_secs_f64();
+    send_body(&mut stdin, &body);
+    drop(body);
     wait_for(&mut stdout, 1);
     let first = start.elapsed().as_secs_f64();
     // Then the complete set, with lint's findings.
@@ -111,7 +160,12 @@ fn lsp_times(file: &Path) -> (f64, f64, f64) {
     );
     drop(stdin);
     let _ = child.wait();
-    (first, complete, edit)
+    LspTimes {
+        encode,
+        first,
+        complete,
+        edit,
+    }
 }
 
 fn check_time(file: &Path) -> f64 {
@@ -131,22 +185,39 @@ fn main() {
     let spheres = target.join("spheres_1000000_v2.ray");
     frontend::generate(&spheres, 1_000_000).expect("generate bench scene");
     let spheres = std::fs::canonicalize(&spheres).expect("canonical path");
-    let best = |f: &dyn Fn() -> f64| (0..3).map(|_| f()).fold(f64::INFINITY, f64::min);
-    let check = best(&|| check_time(&spheres));
-    let mut first = f64::INFINITY;
-    let mut complete = f64::INFINITY;
-    let mut edit = f64::INFINITY;
-    for _ in 0..3 {
-        let (a, b, c) = lsp_times(&spheres);
-        first = first.min(a);
-        complete = complete.min(b);
-        edit = edit.min(c);
+    // Rounds of each, one after the other, the best of each: the machine's
+    // noise falls on both alike.
+    let mut check = f64::INFINITY;
+    let mut best = LspTimes {
+        encode: f64::INFINITY,
+        first: f64::INFINITY,
+        complete: f64::INFINITY,
+        edit: f64::INFINITY,
+    };
+    for _ in 0..5 {
+        check = check.min(check_time(&spheres));
+        let t = lsp_times(&spheres);
+        best.encode = best.encode.min(t.encode);
+        best.first = best.first.min(t.first);
+        best.complete = best.complete.min(t.complete);
+        best.edit = best.edit.min(t.edit);
     }
+    let LspTimes {
+        encode,
+        first,
+        complete,
+        edit,
+    } = best;
     println!("lsp benchmark: {}", spheres.display());
     println!("  check:                      {check:.3} s");
     println!(
         "  lsp, open to diagnostics:   {first:.3} s ({:.2}x check; target 2x)",
         first / check
+    );
+    println!(
+        "    of which the client's JSON encoding {encode:.3} s; the server's part {:.3} s ({:.2}x check)",
+        first - encode,
+        (first - encode) / check
     );
     println!(
         "  lsp, open to complete ones: {complete:.3} s ({:.2}x check)",
