@@ -6,24 +6,21 @@
 //! process (this binary re-invoked with `--child SCENE OUT`) so that its
 //! peak memory (VmHWM) is its own; the parent prints a table of wall time,
 //! peak memory, triangles (expanded and stored) and bytes written.
+//! `-- --write-docs` writes it into docs/benchmarks.md (section `export`,
+//! through `common/report.rs`).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
 
+#[path = "common/mod.rs"]
+mod common;
+
+use common::process::peak_rss_kib;
+use common::report::{Report, Row};
+
 use rayshade::converters::{convert, ConvertOptions};
 use rayshade::load::LoadOptions;
-
-fn peak_rss_kib() -> u64 {
-    std::fs::read_to_string("/proc/self/status")
-        .ok()
-        .and_then(|s| {
-            s.lines()
-                .find(|l| l.starts_with("VmHWM:"))
-                .and_then(|l| l.split_whitespace().nth(1)?.parse().ok())
-        })
-        .unwrap_or(0)
-}
 
 fn child(scene: &Path, out: &Path) {
     let t = Instant::now();
@@ -59,8 +56,14 @@ fn main() {
         std::process::exit(2);
     }
     let exe = std::env::current_exe().unwrap_or_else(|_| PathBuf::from(&args[0]));
-    println!("| scene | wall s | peak MiB | triangles drawn | triangles stored | .glb bytes |");
-    println!("|---|---:|---:|---:|---:|---:|");
+    let mut report = Report::start("export", "", "");
+    report
+        .mode("`spd/` balls, gears and lattice → `.glb` at the default tolerance")
+        .statistic(
+            "one child process per scene (wall from the parent's clock, peak memory its `VmHWM`)",
+        );
+    let header = "| scene | wall s | peak MiB | triangles drawn | triangles stored | .glb bytes |\n|---|---:|---:|---:|---:|---:|";
+    println!("{header}");
     for name in ["balls", "gears", "lattice"] {
         let scene = corpus.join(format!("{name}.ray"));
         let out = out_dir.join(format!("{name}.glb"));
@@ -85,12 +88,24 @@ fn main() {
             continue;
         }
         let kib: f64 = f[1].parse().unwrap_or(0.0);
-        println!(
+        let line = format!(
             "| {name} | {wall:.2} | {:.0} | {} | {} | {} |",
             kib / 1024.0,
             f[2],
             f[3],
             f[4]
         );
+        println!("{line}");
+        report.row(Row::new(
+            format!("`{name}.ray` → `.glb`"),
+            format!(
+                "{wall:.2} s, {:.0} MiB, {} triangles drawn ({} stored), {} bytes",
+                kib / 1024.0,
+                f[2],
+                f[3],
+                f[4]
+            ),
+        ));
     }
+    report.finish();
 }

@@ -8,11 +8,17 @@
 //! seconds, user + system CPU seconds, max RSS), best of three runs: the
 //! machine is shared and noisy, so the figures to compare are the ratios
 //! printed (of CPU time, which other processes disturb less than wall
-//! time), not the seconds.
+//! time), not the seconds. `-- --write-docs` writes the table into
+//! docs/benchmarks.md (section `import`, through `common/report.rs`).
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::Command;
+
+#[path = "common/mod.rs"]
+mod common;
+
+use common::report::{Report, Row};
 
 use rayshade::converters::import::{read_mesh, ImportOptions};
 use rayshade::converters::{convert, ConvertOptions, Format};
@@ -134,6 +140,10 @@ fn main() {
         child(mode, &input, output.as_deref());
         return;
     }
+    let mut report = Report::start("import", "assimp", "assimp / ours");
+    report
+        .mode("`spd/gears.obj` (1.7 MB) and a generated 1,000,000-triangle OBJ (32 MB); assimp is Debian's `assimp export X.obj X.glb -fglb2`")
+        .statistic(format!("best of 3 processes under `/usr/bin/time` (gears: {GEARS_RUNS} in a row divided by {GEARS_RUNS}); CPU = user + system"));
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let gears = root.join("../shared/corpus/spd/gears.obj");
     let tmp = root.join("tests/tmp/bench");
@@ -157,14 +167,28 @@ fn main() {
         }
         m.map(|(_, c, k)| (c, k))
     };
-    show(
-        "import gears.obj (mean of 30)",
-        measure_repeated(&[me, "--child", "import", gears_s], GEARS_RUNS),
-    );
-    show(
-        "import million.obj (1,000,000 triangles)",
-        measure(&[me, "--child", "import", big_s]),
-    );
+    let alone = |what: &str, m: Option<(f64, u64)>| {
+        m.map(|(c, k)| Row::new(what, format!("{c:.3} s CPU, {:.1} MiB", k as f64 / 1024.0)))
+    };
+    let rows = [
+        alone(
+            "import `gears.obj` into the scene model",
+            show(
+                "import gears.obj (mean of 30)",
+                measure_repeated(&[me, "--child", "import", gears_s], GEARS_RUNS),
+            ),
+        ),
+        alone(
+            "import `million.obj` into the scene model",
+            show(
+                "import million.obj (1,000,000 triangles)",
+                measure(&[me, "--child", "import", big_s]),
+            ),
+        ),
+    ];
+    for r in rows.into_iter().flatten() {
+        report.row(r);
+    }
     let ours = show(
         "rayshade: gears.obj → .glb (mean of 30)",
         measure_repeated(
@@ -197,6 +221,7 @@ fn main() {
             as_ / s.max(1e-9),
             ak as f64 / k.max(1) as f64
         );
+        compare(&mut report, "`gears.obj` → `.glb`", (s, k), (as_, ak), 3.0);
     } else {
         println!("assimp not available: install Debian's assimp-utils for the comparison");
     }
@@ -226,5 +251,55 @@ fn main() {
             as_ / s.max(1e-9),
             ak as f64 / k.max(1) as f64
         );
+        compare(
+            &mut report,
+            "`million.obj` → `.glb`",
+            (s, k),
+            (as_, ak),
+            1.0,
+        );
     }
+    report.finish();
+}
+
+/// The CPU and memory rows of one conversion against assimp's: (CPU
+/// seconds, peak KiB) each; the target is `time_target`× less CPU and less
+/// memory.
+fn compare(
+    report: &mut Report,
+    what: &str,
+    ours: (f64, u64),
+    assimp: (f64, u64),
+    time_target: f64,
+) {
+    let (time, memory) = (
+        assimp.0 / ours.0.max(1e-9),
+        assimp.1 as f64 / ours.1.max(1) as f64,
+    );
+    let time_goal = if time_target > 1.0 {
+        format!("≥ {time_target}×")
+    } else {
+        "> 1×".to_string()
+    };
+    let time_met = if time_target > 1.0 {
+        time >= time_target
+    } else {
+        time > 1.0
+    };
+    report
+        .row(
+            Row::new(format!("{what}, CPU s"), format!("{:.3}", ours.0))
+                .baseline(format!("{:.3}", assimp.0))
+                .ratio(time)
+                .target(time_goal, time_met),
+        )
+        .row(
+            Row::new(
+                format!("{what}, peak MiB"),
+                format!("{:.1}", ours.1 as f64 / 1024.0),
+            )
+            .baseline(format!("{:.1}", assimp.1 as f64 / 1024.0))
+            .ratio(memory)
+            .target("> 1×", memory > 1.0),
+        );
 }

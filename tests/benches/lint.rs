@@ -7,16 +7,20 @@
 //! and peak memory (VmHWM) are its own. The baseline is measured in the same
 //! run: loading the file (preprocess, parse, lower), which lint does first.
 //! Targets (issue 3): lint costs less than 2x the parse of the big file;
-//! gears under a second. The figures are recorded in `docs/lint.md`.
+//! gears under a second. `-- --write-docs` writes the table into
+//! docs/benchmarks.md (section `lint`, through `common/report.rs`).
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 // The scene generator and the child-process runner are the front-end
 // benchmark's, so that both measure the same file the same way.
-#[allow(dead_code)]
-#[path = "frontend.rs"]
-mod frontend;
+#[path = "common/mod.rs"]
+mod common;
+
+use common::process::{peak_rss_kib, run};
+use common::report::{Report, Row};
+use common::scene::generate;
 
 /// Child mode: `lint --child MODE FILE` prints `seconds peak_kib extra`.
 fn child(mode: &str, file: &Path) {
@@ -51,7 +55,7 @@ fn child(mode: &str, file: &Path) {
         }
     };
     let secs = start.elapsed().as_secs_f64();
-    println!("{secs} {} {extra}", frontend::peak_rss_kib());
+    println!("{secs} {} {extra}", peak_rss_kib());
 }
 
 fn verdict(ok: bool) -> &'static str {
@@ -68,17 +72,21 @@ fn main() {
         child(&args[2], Path::new(&args[3]));
         return;
     }
+    let mut report = Report::start("lint", "baseline: the load", "lint / load");
+    report
+        .mode("1,000,000 generated spheres (41 MB), `spd/gears.ray`, `tests/fixtures/lint/guide.ray` with `--deep`")
+        .statistic("best of 3 child processes (gears and guide: 5), each timing its own work (`Instant`) and its peak memory (`VmHWM`)");
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let spheres = root.join("target/bench-data/spheres_1000000_v2.ray");
-    frontend::generate(&spheres, 1_000_000).expect("generate bench scene");
+    generate(&spheres, 1_000_000).expect("generate bench scene");
     let mb = std::fs::metadata(&spheres).map(|m| m.len()).unwrap_or(0) as f64 / 1e6;
     println!("lint benchmark: {} ({mb:.1} MB)", spheres.display());
-    let (load_s, load_kib, load_extra) = frontend::run("load", &spheres, 3);
+    let (load_s, load_kib, load_extra) = run("load", &spheres, 3);
     println!(
         "  baseline load (parse)     {load_s:8.3} s  {:7.1} MiB  [{load_extra}]",
         load_kib as f64 / 1024.0
     );
-    let (lint_s, lint_kib, lint_extra) = frontend::run("lint", &spheres, 3);
+    let (lint_s, lint_kib, lint_extra) = run("lint", &spheres, 3);
     let ratio = lint_s / load_s;
     println!(
         "  lint                      {lint_s:8.3} s  {:7.1} MiB  {ratio:.2}x the parse  [{lint_extra}]",
@@ -89,10 +97,26 @@ fn main() {
         verdict(ratio < 2.0),
         lint_kib as f64 / load_kib.max(1) as f64
     );
+    let mib = |k: u64| k as f64 / 1024.0;
+    report
+        .row(
+            Row::new("1M spheres: lint, s", format!("{lint_s:.3}"))
+                .baseline(format!("{load_s:.3}"))
+                .ratio(ratio)
+                .target("< 2× the load (issue 3)", ratio < 2.0),
+        )
+        .row(
+            Row::new(
+                "1M spheres: lint, peak MiB",
+                format!("{:.1}", mib(lint_kib)),
+            )
+            .baseline(format!("{:.1}", mib(load_kib)))
+            .ratio(lint_kib as f64 / load_kib.max(1) as f64),
+        );
     let gears = root.join("../shared/corpus/spd/gears.ray");
     if gears.exists() {
-        let (gl, gl_kib, _) = frontend::run("load", &gears, 5);
-        let (g, g_kib, extra) = frontend::run("lint", &gears, 5);
+        let (gl, gl_kib, _) = run("load", &gears, 5);
+        let (g, g_kib, extra) = run("lint", &gears, 5);
         println!(
             "  spd/gears.ray load        {gl:8.4} s  {:7.1} MiB",
             gl_kib as f64 / 1024.0
@@ -103,16 +127,28 @@ fn main() {
             g / gl
         );
         println!("    target < 1 s: {}", verdict(g < 1.0));
+        report.row(
+            Row::new("`spd/gears.ray`: lint, s", format!("{g:.4}"))
+                .baseline(format!("{gl:.4}"))
+                .ratio(g / gl)
+                .target("< 1 s (issue 3)", g < 1.0),
+        );
     }
     // --deep on the guide's CSG examples: the price of the kernel.
     let guide = root.join("tests/fixtures/lint/guide.ray");
     if guide.exists() {
-        let (f, _, _) = frontend::run("lint", &guide, 5);
-        let (d, d_kib, extra) = frontend::run("lint-deep", &guide, 5);
+        let (f, _, _) = run("lint", &guide, 5);
+        let (d, d_kib, extra) = run("lint-deep", &guide, 5);
         println!(
             "  guide.ray lint --deep     {d:8.4} s  {:7.1} MiB  {:.1}x without --deep  [{extra}]",
             d_kib as f64 / 1024.0,
             d / f
         );
+        report.row(
+            Row::new("`guide.ray`: lint `--deep`, s", format!("{d:.4}"))
+                .baseline(format!("without `--deep` {f:.4}"))
+                .ratio(d / f),
+        );
     }
+    report.finish();
 }

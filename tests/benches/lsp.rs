@@ -5,17 +5,20 @@
 //!
 //! Run with `cargo bench --bench lsp`. Target (issue 17): the first
 //! diagnostics within 2x `check`'s time (the server is sent the whole
-//! text over its standard input, as an editor sends it). The figures are
-//! recorded in docs/editors.md.
+//! text over its standard input, as an editor sends it). `-- --write-docs`
+//! writes the table into docs/benchmarks.md (section `lsp`, through
+//! `common/report.rs`).
 
 use std::io::{BufRead, BufReader, Write};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::Instant;
 
-#[allow(dead_code)]
-#[path = "frontend.rs"]
-mod frontend;
+#[path = "common/mod.rs"]
+mod common;
+
+use common::report::{Report, Row};
+use common::scene::generate;
 
 const BIN: &str = env!("CARGO_BIN_EXE_rayshade");
 
@@ -127,9 +130,13 @@ fn check_time(file: &Path) -> f64 {
 }
 
 fn main() {
+    let mut report = Report::start("lsp", "`rayshade check`", "lsp / check");
+    report
+        .mode("the generated 1,000,000-sphere scene (41 MB), sent whole in `didOpen`, then a one-line `didChange`")
+        .statistic("best of 3 runs of each (`check` a whole process; the server's times from the message sent to the diagnostics read)");
     let target = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/bench-data");
     let spheres = target.join("spheres_1000000_v2.ray");
-    frontend::generate(&spheres, 1_000_000).expect("generate bench scene");
+    generate(&spheres, 1_000_000).expect("generate bench scene");
     let spheres = std::fs::canonicalize(&spheres).expect("canonical path");
     let best = |f: &dyn Fn() -> f64| (0..3).map(|_| f()).fold(f64::INFINITY, f64::min);
     let check = best(&|| check_time(&spheres));
@@ -156,4 +163,27 @@ fn main() {
         "  lsp, edit to diagnostics:   {edit:.3} s (with the {} ms debounce)",
         rayshade::lsp::server::DEBOUNCE.as_millis()
     );
+    let debounce = rayshade::lsp::server::DEBOUNCE.as_millis();
+    report
+        .row(
+            Row::new("open to the first diagnostics, s", format!("{first:.3}"))
+                .baseline(format!("{check:.3}"))
+                .ratio(first / check)
+                .target("≤ 2× `check` (issue 17)", first <= 2.0 * check),
+        )
+        .row(
+            Row::new(
+                "open to the complete ones (lint's too), s",
+                format!("{complete:.3}"),
+            )
+            .baseline(format!("{check:.3}"))
+            .ratio(complete / check),
+        )
+        .row(Row::new(
+            format!(
+                "a one-line edit to its complete diagnostics (with the {debounce} ms debounce), s"
+            ),
+            format!("{edit:.3}"),
+        ));
+    report.finish();
 }

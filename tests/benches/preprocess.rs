@@ -11,7 +11,8 @@
 //! * `no-cpp`: the `-u` mode.
 //!
 //! Run with `cargo bench --bench preprocess`. Times are the best of five
-//! runs in this process.
+//! runs in this process. `-- --write-docs` writes the table into
+//! docs/benchmarks.md (section `preprocess`, through `common/report.rs`).
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -20,9 +21,11 @@ use rayshade::diagnostic::Diagnostics;
 use rayshade::syntax::preprocess::{preprocess, FsLoader, MacroOption, PreprocessOptions};
 
 // The scene generator is the front-end benchmark's.
-#[allow(dead_code)]
-#[path = "frontend.rs"]
-mod frontend;
+#[path = "common/mod.rs"]
+mod common;
+
+use common::report::{Report, Row};
+use common::scene::generate_spheres;
 
 /// The bench scene, plain or with `S` for `sphere s` on every line: the
 /// front-end benchmark's generator, with 3 decimals.
@@ -33,7 +36,7 @@ fn generate(path: &Path, count: usize, with_macro: bool) -> std::io::Result<()> 
     } else {
         (None, "sphere s")
     };
-    frontend::generate_spheres(path, count, &header, define, head, 3)
+    generate_spheres(path, count, &header, define, head, 3)
 }
 
 /// CPU time of this thread so far (Linux `schedstat`), if available: a
@@ -82,6 +85,10 @@ fn read_time(path: &Path) -> f64 {
 }
 
 fn main() {
+    let mut report = Report::start("preprocess", "the read", "ours / the read");
+    report
+        .mode("the built-in cpp alone on 1,000,000 generated spheres (42 MB): plain, an unused `--define`, a `#define` at the top, a macro on every line, and `-u`")
+        .statistic("best of 5 runs in the bench's process (wall: `Instant`; CPU: the thread's `schedstat`)");
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/bench-data");
     let plain = dir.join("pp_spheres_1000000.ray");
     let with_macro = dir.join("pp_spheres_macro_1000000.ray");
@@ -133,5 +140,14 @@ fn main() {
             size / beyond_read,
             out as f64 / 1e6,
         );
+        report.row(
+            Row::new(
+                format!("`{name}`: s (CPU s), MB/s"),
+                format!("{s:.4} ({cpu:.4}), {:.0}", size / s),
+            )
+            .baseline(format!("{read:.4}"))
+            .ratio(s / read),
+        );
     }
+    report.finish();
 }

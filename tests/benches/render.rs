@@ -24,64 +24,20 @@
 //! in one `grid 100 100 100`) against the original's parse of it (`-u -R 1
 //! 1`: its parse, its grid and one pixel), the same way.
 //!
-//! The output is Markdown tables (the tracer section of
-//! docs/benchmarks.md is this output pasted), with the machine and its
-//! load average before and after.
+//! The output is Markdown tables; `-- --write-docs` writes them into
+//! docs/benchmarks.md (sections `render` and `render-front-end`, through
+//! `common/report.rs`), with the machine and its load average at the start
+//! and at the end.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
-use std::time::Instant;
+use std::process::Command;
 
-#[allow(dead_code)]
-#[path = "frontend.rs"]
-mod frontend;
+#[path = "common/mod.rs"]
+mod common;
 
-/// One child's figures.
-#[derive(Clone, Copy)]
-struct Measure {
-    wall: f64,
-    cpu: f64,
-    /// Peak resident memory, KiB.
-    maxrss: i64,
-}
-
-/// Runs `cmd` to the end with its output discarded (standard error kept
-/// when `keep_stderr`), and measures it. `None` if it did not exit 0.
-fn measure(mut cmd: Command, keep_stderr: bool) -> Option<(Measure, String)> {
-    cmd.stdout(Stdio::null()).stdin(Stdio::null());
-    cmd.stderr(if keep_stderr {
-        Stdio::piped()
-    } else {
-        Stdio::null()
-    });
-    let start = Instant::now();
-    let mut child = cmd.spawn().ok()?;
-    let mut err = String::new();
-    if let Some(mut e) = child.stderr.take() {
-        use std::io::Read;
-        let _ = e.read_to_string(&mut err);
-    }
-    let pid = child.id() as libc::pid_t;
-    let mut status: libc::c_int = 0;
-    // SAFETY: an all-zero `rusage` is a valid value of this plain C struct.
-    let mut ru: libc::rusage = unsafe { std::mem::zeroed() };
-    // SAFETY: `pid` is our own child, not yet waited for (`Child` is
-    // dropped without `wait`); `status` and `ru` are valid for writes.
-    let got = unsafe { libc::wait4(pid, &mut status, 0, &mut ru) };
-    let wall = start.elapsed().as_secs_f64();
-    if got != pid || !libc::WIFEXITED(status) || libc::WEXITSTATUS(status) != 0 {
-        return None;
-    }
-    let secs = |t: libc::timeval| t.tv_sec as f64 + t.tv_usec as f64 * 1e-6;
-    Some((
-        Measure {
-            wall,
-            cpu: secs(ru.ru_utime) + secs(ru.ru_stime),
-            maxrss: ru.ru_maxrss,
-        },
-        err,
-    ))
-}
+use common::process::{best_of, measure, original_parse, Measure};
+use common::report::{self as report, Report, Row};
+use common::scene::generate;
 
 /// The scene with everything from the first `surface` on in one grid: the
 /// original's best case (../shared/anchor/README.md).
@@ -105,24 +61,6 @@ fn phases(stderr: &str) -> Vec<(String, f64)> {
     f.chunks(2)
         .filter_map(|c| Some((c.first()?.to_string(), c.get(1)?.parse().ok()?)))
         .collect()
-}
-
-fn uptime() -> String {
-    std::fs::read_to_string("/proc/loadavg")
-        .map(|s| s.split_whitespace().take(3).collect::<Vec<_>>().join(" "))
-        .unwrap_or_default()
-}
-
-fn cpu_model() -> String {
-    std::fs::read_to_string("/proc/cpuinfo")
-        .ok()
-        .and_then(|s| {
-            s.lines()
-                .find(|l| l.starts_with("model name"))
-                .and_then(|l| l.split(':').nth(1))
-                .map(|m| m.trim().to_string())
-        })
-        .unwrap_or_else(|| "unknown CPU".into())
 }
 
 struct Config {
@@ -182,115 +120,157 @@ fn main() {
             samples: Some(3),
         });
     }
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let load_before = uptime();
+    let mut report = Report::start("render", "the original", "original / ours");
+    report
+        .mode(if quick {
+            "`--quick`: teapot, tetra and mount at 512²"
+        } else {
+            "full: balls, teapot, tetra, gears, mount and rings at 512² and at 1024² -S 3"
+        })
+        .statistic(format!(
+            "best of {runs} runs by wall time, ours and the original alternating, each a whole process (wall from the parent's clock, CPU = user + system from `wait4`)"
+        ));
+    let (cpu, cores) = report::cpu_model();
     println!(
-        "`cargo bench --bench render{}`: {} ({cores} cores), load average before {load_before}; best of {runs} runs by wall time, ours and the original alternating.",
+        "`cargo bench --bench render{}`: {cpu} ({cores} cores), load average before {}; best of {runs} runs by wall time, ours and the original alternating.",
         if quick { " -- --quick" } else { "" },
-        cpu_model(),
+        report::load_average(),
     );
     println!();
-    println!("| scene | size | original wall s | CPU s | MiB | ours wall s | CPU s | MiB | wall × | CPU × | ours: load | build | trace | encode | write | rest |");
-    println!("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    let header = "| scene | size | original wall s | CPU s | MiB | ours wall s | CPU s | MiB | wall × | CPU × | ours: load | build | trace | encode | write | rest |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|";
+    println!("{header}");
+    let mut detail = vec![header.to_string()];
     for cfg in &configs {
         for name in scenes {
-            let scene = spd.join(format!("{name}.ray"));
-            let grid = grid_copy(&scene, &data);
-            let size = cfg.size.to_string();
-            let mut best_orig: Option<Measure> = None;
-            let mut best_ours: Option<(Measure, String)> = None;
-            for _ in 0..runs {
-                let mut c = Command::new(&original);
-                c.args(["-u", "-q", "-R", &size, &size]);
-                if let Some(s) = cfg.samples {
-                    c.args(["-S", &s.to_string()]);
-                }
-                c.arg("-O").arg(data.join(format!("{name}.orig.mtv")));
-                c.arg(&grid).current_dir(&data);
-                if let Some((m, _)) = measure(c, false) {
-                    if best_orig.map_or(true, |b| m.wall < b.wall) {
-                        best_orig = Some(m);
-                    }
-                }
-                let mut c = Command::new(&ours);
-                c.args(["render", "-q", "--phase-times", "-R", &size, &size]);
-                if let Some(s) = cfg.samples {
-                    c.args(["-S", &s.to_string()]);
-                }
-                c.arg("-O").arg(data.join(format!("{name}.ours.png")));
-                c.arg(&scene);
-                if let Some((m, err)) = measure(c, true) {
-                    if best_ours.as_ref().map_or(true, |b| m.wall < b.0.wall) {
-                        best_ours = Some((m, err));
-                    }
-                }
-            }
-            let (Some(o), Some((u, err))) = (best_orig, best_ours) else {
-                println!(
-                    "| {name} | {} | failed | | | | | | | | | | | | | |",
-                    cfg.label()
-                );
-                continue;
-            };
-            let ph = phases(&err);
-            let get = |k: &str| ph.iter().find(|p| p.0 == k).map_or(f64::NAN, |p| p.1);
-            let inside: f64 = ph.iter().map(|p| p.1).sum();
-            println!(
-                "| {name} | {} | {:.3} | {:.3} | {:.1} | {:.3} | {:.3} | {:.1} | **{:.2}** | **{:.2}** | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |",
-                cfg.label(),
-                o.wall,
-                o.cpu,
-                o.maxrss as f64 / 1024.0,
-                u.wall,
-                u.cpu,
-                u.maxrss as f64 / 1024.0,
-                o.wall / u.wall,
-                o.cpu / u.cpu,
-                get("load"),
-                get("build"),
-                get("trace"),
-                get("encode"),
-                get("write"),
-                u.wall - inside,
+            let line = render_scene(
+                name,
+                cfg,
+                runs,
+                &Paths {
+                    original: &original,
+                    ours: &ours,
+                    spd: &spd,
+                    data: &data,
+                },
+                &mut report,
             );
+            println!("{line}");
+            detail.push(line);
         }
     }
     println!();
-    front_end(&original, &ours, &root, runs);
+    let legend = "× = original / ours (higher is better for us). Phases are our wall seconds in the best run (`--phase-times`); rest = wall − phases (exec, linking, thread start, exit).";
+    if !scenes.is_empty() {
+        detail.push(format!("\n{legend}"));
+        report.detail(detail.join("\n"));
+        report.finish();
+    }
+    let mut front = Report::start("render-front-end", "the original", "original / ours");
+    front.mode("`check` and `check -u` of the generated 1,000,000-sphere scene against the original's `-u -R 1 1`").statistic(format!(
+        "best of {runs} runs by wall time, alternating, each a whole process (CPU = user + system from `wait4`, memory = peak RSS)"
+    ));
+    front_end(&original, &ours, &root, runs, &mut front);
+    front.finish();
     println!();
-    println!(
-        "Load average after: {}. × = original / ours (higher is better for us). Phases are our wall seconds in the best run; rest = wall − phases (exec, linking, thread start, exit).",
-        uptime()
-    );
+    println!("Load average after: {}. {legend}", report::load_average());
 }
 
-/// The best of `runs` by wall time of each command, alternating them.
-fn best_of(runs: usize, commands: &[&dyn Fn() -> Command]) -> Vec<Option<Measure>> {
-    let mut best: Vec<Option<Measure>> = vec![None; commands.len()];
+struct Paths<'a> {
+    original: &'a Path,
+    ours: &'a Path,
+    spd: &'a Path,
+    data: &'a Path,
+}
+
+/// The issue's targets (issue 16): 5× the wall time and 2.5× less CPU
+/// time on balls, teapot, tetra, gears and mount at 512², and on teapot at
+/// 1024² -S 3.
+fn has_target(name: &str, cfg: &Config) -> bool {
+    match cfg.samples {
+        None => name != "rings",
+        Some(_) => name == "teapot",
+    }
+}
+
+/// Renders `name` at `cfg` with both programs, alternating, `runs` times;
+/// adds its rows to `report` and returns the detail table's line.
+fn render_scene(name: &str, cfg: &Config, runs: usize, p: &Paths, report: &mut Report) -> String {
+    let scene = p.spd.join(format!("{name}.ray"));
+    let grid = grid_copy(&scene, p.data);
+    let size = cfg.size.to_string();
+    let mut best_orig: Option<Measure> = None;
+    let mut best_ours: Option<(Measure, String)> = None;
     for _ in 0..runs {
-        for (slot, make) in best.iter_mut().zip(commands) {
-            if let Some((m, _)) = measure(make(), false) {
-                if slot.map_or(true, |b| m.wall < b.wall) {
-                    *slot = Some(m);
-                }
+        let mut c = Command::new(p.original);
+        c.args(["-u", "-q", "-R", &size, &size]);
+        if let Some(s) = cfg.samples {
+            c.args(["-S", &s.to_string()]);
+        }
+        c.arg("-O").arg(p.data.join(format!("{name}.orig.mtv")));
+        c.arg(&grid).current_dir(p.data);
+        if let Some((m, _)) = measure(c, false) {
+            if best_orig.map_or(true, |b| m.wall < b.wall) {
+                best_orig = Some(m);
+            }
+        }
+        let mut c = Command::new(p.ours);
+        c.args(["render", "-q", "--phase-times", "-R", &size, &size]);
+        if let Some(s) = cfg.samples {
+            c.args(["-S", &s.to_string()]);
+        }
+        c.arg("-O").arg(p.data.join(format!("{name}.ours.png")));
+        c.arg(&scene);
+        if let Some((m, err)) = measure(c, true) {
+            if best_ours.as_ref().map_or(true, |b| m.wall < b.0.wall) {
+                best_ours = Some((m, err));
             }
         }
     }
-    best
+    let label = cfg.label();
+    let (Some(o), Some((u, err))) = (best_orig, best_ours) else {
+        report.row(Row::new(format!("{name} {label}"), "failed"));
+        return format!("| {name} | {label} | failed | | | | | | | | | | | | | |");
+    };
+    let target = has_target(name, cfg);
+    let mut wall = Row::new(format!("{name} {label}, wall s"), format!("{:.3}", u.wall))
+        .baseline(format!("{:.3}", o.wall))
+        .ratio(o.wall / u.wall);
+    let mut cpu = Row::new(format!("{name} {label}, CPU s"), format!("{:.3}", u.cpu))
+        .baseline(format!("{:.3}", o.cpu))
+        .ratio(o.cpu / u.cpu);
+    if target {
+        wall = wall.target("≥ 5×", o.wall / u.wall >= 5.0);
+        cpu = cpu.target("≥ 2.5×", o.cpu / u.cpu >= 2.5);
+    }
+    report.row(wall).row(cpu);
+    let ph = phases(&err);
+    let get = |k: &str| ph.iter().find(|p| p.0 == k).map_or(f64::NAN, |p| p.1);
+    let inside: f64 = ph.iter().map(|p| p.1).sum();
+    format!(
+        "| {name} | {label} | {:.3} | {:.3} | {:.1} | {:.3} | {:.3} | {:.1} | **{:.2}** | **{:.2}** | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |",
+        o.wall,
+        o.cpu,
+        o.mib(),
+        u.wall,
+        u.cpu,
+        u.mib(),
+        o.wall / u.wall,
+        o.cpu / u.cpu,
+        get("load"),
+        get("build"),
+        get("trace"),
+        get("encode"),
+        get("write"),
+        u.wall - inside,
+    )
 }
 
 /// `check` of 1,000,000 spheres against the original's parse of them.
-fn front_end(original: &Path, ours: &Path, root: &Path, runs: usize) {
+fn front_end(original: &Path, ours: &Path, root: &Path, runs: usize, report: &mut Report) {
     let spheres = root.join("target/bench-data/spheres_1000000_v2.ray");
-    frontend::generate(&spheres, 1_000_000).expect("generate the 1M-sphere scene");
+    generate(&spheres, 1_000_000).expect("generate the 1M-sphere scene");
     let mb = std::fs::metadata(&spheres).map_or(0.0, |m| m.len() as f64 / 1e6);
-    let dir = spheres.parent().expect("bench data folder").to_path_buf();
-    let theirs = || {
-        let mut c = Command::new(original);
-        c.args(["-u", "-q", "-R", "1", "1", "-O", "front.orig.mtv"]);
-        c.arg(&spheres).current_dir(&dir);
-        c
-    };
+    let theirs = || original_parse(original, &spheres);
     let check = |extra: &'static [&'static str]| {
         let spheres = &spheres;
         move || {
@@ -305,30 +285,51 @@ fn front_end(original: &Path, ours: &Path, root: &Path, runs: usize) {
     println!("|---|---:|---:|---:|---:|---:|---:|");
     let Some(o) = best[0] else {
         println!("| the original `-u -R 1 1` | failed | | | | | |");
+        report.row(Row::new("the original `-u -R 1 1`", "failed"));
         return;
     };
     println!(
         "| the original `-u -R 1 1` | {:.3} | {:.3} | {:.1} | | | |",
         o.wall,
         o.cpu,
-        o.maxrss as f64 / 1024.0
+        o.mib()
     );
     for (label, m) in [
         ("`rayshade check`", best[1]),
         ("`rayshade check -u`", best[2]),
     ] {
-        match m {
-            Some(u) => println!(
-                "| {label} | {:.3} | {:.3} | {:.1} | **{:.2}** | **{:.2}** | {:.2} |",
-                u.wall,
-                u.cpu,
-                u.maxrss as f64 / 1024.0,
-                o.wall / u.wall,
-                o.cpu / u.cpu,
-                u.maxrss as f64 / o.maxrss as f64,
-            ),
-            None => println!("| {label} | failed | | | | | |"),
-        }
+        let Some(u) = m else {
+            println!("| {label} | failed | | | | | |");
+            report.row(Row::new(label, "failed"));
+            continue;
+        };
+        println!(
+            "| {label} | {:.3} | {:.3} | {:.1} | **{:.2}** | **{:.2}** | {:.2} |",
+            u.wall,
+            u.cpu,
+            u.mib(),
+            o.wall / u.wall,
+            o.cpu / u.cpu,
+            u.mib() / o.mib(),
+        );
+        report
+            .row(
+                Row::new(format!("{label}, wall s"), format!("{:.3}", u.wall))
+                    .baseline(format!("{:.3}", o.wall))
+                    .ratio(o.wall / u.wall)
+                    .target("≥ 10×", o.wall / u.wall >= 10.0),
+            )
+            .row(
+                Row::new(format!("{label}, CPU s"), format!("{:.3}", u.cpu))
+                    .baseline(format!("{:.3}", o.cpu))
+                    .ratio(o.cpu / u.cpu),
+            )
+            .row(
+                Row::new(format!("{label}, peak MiB"), format!("{:.1}", u.mib()))
+                    .baseline(format!("{:.1}", o.mib()))
+                    .ratio(o.mib() / u.mib())
+                    .target("≥ 1× (no more memory)", u.mib() <= o.mib()),
+            );
     }
     println!("\n× = original / ours; memory × = our peak / the original's (at most 1 asked).");
 }
