@@ -307,8 +307,9 @@ fn command_line(args: &[String]) -> String {
     }
 }
 
-/// `git rev-parse --short HEAD`, with `+dirty` when the tree differs from
-/// it (docs/benchmarks.md aside: the benches write it).
+/// `git rev-parse --short HEAD`, with `+dirty` when a tracked file other
+/// than Markdown differs from it (the benches write docs/benchmarks.md,
+/// and no doc changes what is measured).
 fn commit() -> String {
     let git = |args: &[&str]| {
         Command::new("git")
@@ -328,7 +329,7 @@ fn commit() -> String {
         "--untracked-files=no",
         "--",
         ".",
-        ":!docs/benchmarks.md",
+        ":(exclude,glob)**/*.md",
     ])
     .is_some_and(|s| !s.is_empty());
     if dirty {
