@@ -2,8 +2,9 @@
 //!
 //! Why: loading a million spheres touches about 250 MB of fresh memory (the
 //! file, the node arena, the read-ahead run), and the kernel maps it one
-//! 4 KiB page at a time: 63,500 page faults, 0.16 s of system time, 40% of
-//! the CPU time of the whole load (`docs/benchmarks.md`). Where transparent
+//! 4 KiB page at a time: tens of thousands of page faults, whose system
+//! time was a large share of the load's CPU time (the front end's section
+//! of `docs/benchmarks.md` has the figures). Where transparent
 //! huge pages are in `madvise` mode (the usual default, and these
 //! machines' setting) the kernel uses 2 MiB pages only for memory that asks
 //! for them, and then one fault maps 512 times as much.
@@ -104,11 +105,10 @@ pub fn read_file(path: &std::path::Path) -> std::io::Result<Vec<u8>> {
 /// block above 128 KiB afresh and unmapping it when freed (its default):
 /// the phases of a conversion free large buffers (the OBJ reader's
 /// arrays, the scene's nodes) just before the next phase allocates as
-/// much, and reusing those pages saves their page faults (550 of 3,500 for
-/// `spd/gears.obj` → `.glb`, about a tenth of the CPU time). Larger blocks
-/// (a big mesh's arrays) are still mapped and returned as before, and at
-/// most 32 MiB more stays with the process (a 1,000,000-triangle
-/// conversion peaks 14 MB higher, at 504 MB). Call it once, first thing in
+/// much, and reusing those pages saves their page faults (about a sixth
+/// of those of `spd/gears.obj` → `.glb`). Larger blocks (a big mesh's
+/// arrays) are still mapped and returned as before, and at most 32 MiB
+/// more stays with the process. Call it once, first thing in
 /// `main`; elsewhere than glibc it does nothing.
 pub fn reuse_freed_memory() {
     #[cfg(all(target_os = "linux", target_env = "gnu"))]

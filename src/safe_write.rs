@@ -688,8 +688,8 @@ fn stage(real: &Path, exists: bool, bytes: &[u8]) -> Result<PathBuf, Problem> {
         // When a file is replaced, its data is on disk before the name
         // points at it, so that a crash cannot leave the name on an empty
         // file where the old one was. A new name has nothing to lose, and
-        // the flush is most of the write (median 6.8 ms against 1.0 ms for
-        // 420 kB here, docs/benchmarks.md).
+        // the flush is most of the time of a small write (the render
+        // bench's notes in docs/benchmarks.md).
         if exists {
             file.sync_all()?;
         }
