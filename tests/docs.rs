@@ -169,7 +169,15 @@ fn benchmarks_md_is_generated_by_the_benches() {
     let mut outside = String::new();
     let mut sections = Vec::new();
     let mut rest = text.as_str();
-    while let Some(at) = rest.find("<!-- bench:") {
+    // Markers are whole lines (the introduction may name them in prose).
+    let at_line_start = |s: &str| {
+        if s.starts_with("<!-- bench:") {
+            Some(0)
+        } else {
+            s.find("\n<!-- bench:").map(|i| i + 1)
+        }
+    };
+    while let Some(at) = at_line_start(rest) {
         outside.push_str(&rest[..at]);
         let marker = &rest[at..];
         let name = marker["<!-- bench:".len()..]
