@@ -169,8 +169,13 @@ fn main() {
     front.mode("`check` and `check -u` of the generated 1,000,000-sphere scene against the original's `-u -R 1 1`").statistic(format!(
         "best of {runs} runs by wall time, alternating, each a whole process (CPU = user + system from `wait4`, memory = peak RSS)"
     ));
-    front_end(&original, &ours, &root, runs, &mut front);
+    let mut info = Report::start("info", "`rayshade check`", "info / check");
+    info.mode("`rayshade info` of the generated 1,000,000-sphere scene against `rayshade check` of it").statistic(format!(
+        "best of {runs} runs by wall time, alternating with the front-end table's commands, each a whole process (CPU = user + system from `wait4`)"
+    ));
+    front_end(&original, &ours, &root, runs, [&mut front, &mut info]);
     front.finish();
+    info.finish();
     println!();
     println!("Load average after: {}. {legend}", report::load_average());
 }
@@ -266,7 +271,15 @@ fn render_scene(name: &str, cfg: &Config, runs: usize, p: &Paths, report: &mut R
 }
 
 /// `check` of 1,000,000 spheres against the original's parse of them.
-fn front_end(original: &Path, ours: &Path, root: &Path, runs: usize, report: &mut Report) {
+/// And `info` of them against `check` (issue 17: at most 1.5× its time),
+/// into the second report.
+fn front_end(
+    original: &Path,
+    ours: &Path,
+    root: &Path,
+    runs: usize,
+    [report, info_report]: [&mut Report; 2],
+) {
     let spheres = root.join("target/bench-data/spheres_1000000_v2.ray");
     generate(&spheres, 1_000_000).expect("generate the 1M-sphere scene");
     let mb = std::fs::metadata(&spheres).map_or(0.0, |m| m.len() as f64 / 1e6);
@@ -280,7 +293,13 @@ fn front_end(original: &Path, ours: &Path, root: &Path, runs: usize, report: &mu
         }
     };
     let (check_cpp, check_u) = (check(&[]), check(&["-u"]));
-    let best = best_of(runs, &[&theirs, &check_cpp, &check_u]);
+    let info = || {
+        let mut c = Command::new(ours);
+        c.arg("info").arg(&spheres);
+        c
+    };
+    let best = best_of(runs, &[&theirs, &check_cpp, &check_u, &info]);
+    info_rows(best[1], best[3], info_report);
     println!("| front end, 1,000,000 spheres ({mb:.0} MB) | wall s | CPU s | MiB | wall × | CPU × | memory × |");
     println!("|---|---:|---:|---:|---:|---:|---:|");
     let Some(o) = best[0] else {
@@ -332,4 +351,38 @@ fn front_end(original: &Path, ours: &Path, root: &Path, runs: usize, report: &mu
             );
     }
     println!("\n× = original / ours; memory × = our peak / the original's (at most 1 asked).");
+}
+
+/// `info` against `check`, both measured in the same run.
+fn info_rows(check: Option<Measure>, info: Option<Measure>, report: &mut Report) {
+    let (Some(c), Some(i)) = (check, info) else {
+        println!("info or check failed");
+        report.row(Row::new("`rayshade info`", "failed"));
+        return;
+    };
+    println!(
+        "`rayshade info`: {:.3} s wall, {:.3} s CPU, {:.1} MiB ({:.2}× check's wall, {:.2}× its CPU)",
+        i.wall,
+        i.cpu,
+        i.mib(),
+        i.wall / c.wall,
+        i.cpu / c.cpu
+    );
+    report
+        .row(
+            Row::new("`rayshade info`, wall s", format!("{:.3}", i.wall))
+                .baseline(format!("{:.3}", c.wall))
+                .ratio(i.wall / c.wall)
+                .target("≤ 1.5× `check` (issue 17)", i.wall <= 1.5 * c.wall),
+        )
+        .row(
+            Row::new("`rayshade info`, CPU s", format!("{:.3}", i.cpu))
+                .baseline(format!("{:.3}", c.cpu))
+                .ratio(i.cpu / c.cpu),
+        )
+        .row(
+            Row::new("`rayshade info`, peak MiB", format!("{:.1}", i.mib()))
+                .baseline(format!("{:.1}", c.mib()))
+                .ratio(i.mib() / c.mib()),
+        );
 }
