@@ -157,7 +157,7 @@ fn main() {
     );
     report.row(
         Row::new(
-            "lex + parse only (items dropped), / the read",
+            "lex + parse only (items dropped); ratio: ours / the read",
             format!("{s:.3} s, {:.1} MiB", kib as f64 / 1024.0),
         )
         .baseline(format!("read {read_s:.3} s"))
@@ -178,7 +178,7 @@ fn main() {
         };
         report.row(
             Row::new(
-                format!("{what}, / the read"),
+                format!("{what}; ratio: ours / the read"),
                 format!("{s:.3} s, {mib:.1} MiB"),
             )
             .baseline(format!("read {read_s:.3} s"))
@@ -194,7 +194,7 @@ fn main() {
             );
             report.row(
                 Row::new(
-                    format!("{what}: the original's process / ours"),
+                    format!("{what}; ratio: the original's whole process / our load"),
                     format!("{s:.3} s, {mib:.1} MiB"),
                 )
                 .baseline(format!("{:.3} s, {:.1} MiB", o.wall, o.mib()))
