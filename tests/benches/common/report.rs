@@ -275,13 +275,46 @@ pub fn replace_section(text: &str, name: &str, body: &str) -> Result<String, Str
     ))
 }
 
-/// Replaces the section in the doc through `rayshade::safe_write`.
+/// Replaces the section in the doc through `rayshade::safe_write`, holding
+/// a lock beside the doc's build folder meanwhile, so that two benches
+/// finishing at once do not each write the doc they read (one section
+/// lost).
 fn write_section(doc: &Path, name: &str, body: &str) -> Result<(), String> {
     use rayshade::safe_write::{write, Output, Protection, SceneFiles};
+    let _lock = DocLock::take()?;
     let text = std::fs::read_to_string(doc).map_err(|e| format!("{}: {e}", doc.display()))?;
     let new = replace_section(&text, name, body)?;
     let protection = Protection::new(SceneFiles::Never).writing(Output::Report);
     write(doc, new.as_bytes(), &protection).map_err(|e| e.message())
+}
+
+/// An exclusive `flock` on `target/bench-data/benchmarks-md.lock`, held
+/// until dropped (the kernel releases it with the file).
+struct DocLock(std::fs::File);
+
+impl DocLock {
+    fn take() -> Result<DocLock, String> {
+        use std::os::fd::AsRawFd;
+        let dir = root().join("target/bench-data");
+        std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        let path = dir.join("benchmarks-md.lock");
+        let file = std::fs::OpenOptions::new()
+            .create(true)
+            .truncate(false)
+            .write(true)
+            .open(&path)
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+        // SAFETY: `flock` on a descriptor this function owns; no memory
+        // is passed.
+        if unsafe { libc::flock(file.as_raw_fd(), libc::LOCK_EX) } != 0 {
+            return Err(format!(
+                "{}: {}",
+                path.display(),
+                std::io::Error::last_os_error()
+            ));
+        }
+        Ok(DocLock(file))
+    }
 }
 
 /// The command as a user types it: `cargo bench --bench NAME -- ARGS`
