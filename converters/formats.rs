@@ -128,18 +128,12 @@ impl Format {
     }
 }
 
-/// The extensions of the formats that are read (`can_read`) or written,
-/// for messages: ".ray, .glb, .gltf, .obj or .nff".
-pub fn extensions_list(read: bool) -> String {
+/// The extensions of the formats `which` takes, for messages: with
+/// [`Format::can_read`], ".ray, .glb, .gltf, .obj or .nff".
+pub fn extensions_list(which: fn(Format) -> bool) -> String {
     let exts: Vec<String> = FORMATS
         .iter()
-        .filter(|e| {
-            if read {
-                e.frontend.is_some()
-            } else {
-                e.backend.is_some()
-            }
-        })
+        .filter(|e| which(e.format))
         .flat_map(|e| e.extensions.iter().map(|x| format!(".{x}")))
         .collect();
     match exts.split_last() {
@@ -176,9 +170,12 @@ mod tests {
         assert!(Format::Ray.can_read() && Format::Ray.can_write());
         assert!(Format::Nff.can_read() && !Format::Nff.can_write());
         assert!(!Format::Stl.can_read() && Format::Stl.can_write());
-        assert_eq!(extensions_list(true), ".ray, .glb, .gltf, .obj or .nff");
         assert_eq!(
-            extensions_list(false),
+            extensions_list(Format::can_read),
+            ".ray, .glb, .gltf, .obj or .nff"
+        );
+        assert_eq!(
+            extensions_list(Format::can_write),
             ".ray, .glb, .gltf, .obj, .stl or .3mf"
         );
     }

@@ -315,11 +315,6 @@ impl<T: StreamingBackend> Backend for T {
     }
 }
 
-/// The back end of a format, if there is one.
-pub fn backend(format: Format) -> Option<&'static dyn Backend> {
-    format.backend()
-}
-
 /// Reads a scene file of `format` through its front end, from the file
 /// system, or from memory for [`crate::load::STDIN_PATH`] when `options.load.stdin`
 /// holds it. `Err` when the file cannot be read, or nothing reads the
@@ -376,7 +371,7 @@ pub fn unknown_input_format(input: &Path) -> Diagnostic {
         format!(
             "cannot tell the format of `{}` from its extension (expected {})",
             input.display(),
-            formats::extensions_list(true)
+            formats::extensions_list(Format::can_read)
         ),
     )
     .with_help("name the input's format with --from")
@@ -426,7 +421,7 @@ pub fn check_pair(
             format!(
                 "cannot tell the format of `{}` from its extension (expected {})",
                 output.display(),
-                formats::extensions_list(false)
+                formats::extensions_list(Format::can_write)
             ),
         ))
     })?;
@@ -439,7 +434,10 @@ pub fn check_pair(
                     from.name()
                 ),
             )
-            .with_help(format!("convert from {}", formats::extensions_list(true))),
+            .with_help(format!(
+                "convert from {}",
+                formats::extensions_list(Format::can_read)
+            )),
         ));
     }
     if !to.can_write() {
@@ -448,7 +446,10 @@ pub fn check_pair(
                 codes::UNSUPPORTED_CONVERSION,
                 format!("writing {} is not supported: it is read only", to.name()),
             )
-            .with_help(format!("convert to {}", formats::extensions_list(false))),
+            .with_help(format!(
+                "convert to {}",
+                formats::extensions_list(Format::can_write)
+            )),
         ));
     }
     Ok((from, to))
@@ -686,7 +687,7 @@ fn write_scene(
     diags: &mut Diagnostics,
     extra: Vec<OutputFile>,
 ) -> Option<ConvertStats> {
-    let Some(back) = backend(to) else {
+    let Some(back) = to.backend() else {
         fail(
             diags,
             codes::UNSUPPORTED_CONVERSION,

@@ -716,6 +716,10 @@ fn every_limit_gives_its_code() {
         ("MAX_FILE_LEN", "a 2 GiB file"),
         ("MAX_UNIT_TEXT", "2 GiB of preprocessed text"),
         (
+            "MAX_LSP_MESSAGE",
+            "a language-server message: lsp::an_oversized_message_ends_the_server",
+        ),
+        (
             "DEEP_MAX_TRIANGLES",
             "an operand of 200 000 triangles; check_cap as MAX_TRIANGLES",
         ),

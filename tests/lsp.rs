@@ -308,6 +308,86 @@ fn diagnostics_are_lints_in_every_file() {
     server.finish();
 }
 
+/// The diagnostics of `file` in `lint --format json` run in `dir`, as
+/// [`lsp_keys`] gives them.
+fn cli_keys(dir: &Path, file: &str) -> BTreeSet<(String, String, String, u64, u64, u64, u64)> {
+    let out = Command::new(env!("CARGO_BIN_EXE_rayshade"))
+        .args(["lint", "--format", "json", file])
+        .current_dir(dir)
+        .output()
+        .unwrap();
+    let cli: Vec<Value> = serde_json::from_slice(&out.stdout).unwrap();
+    cli.iter()
+        .filter(|d| d["file"] == file)
+        .map(|d| {
+            let n = |k: &str| d[k].as_u64().unwrap() - 1;
+            (
+                file.to_string(),
+                d["code"].as_str().unwrap().to_string(),
+                d["severity"].as_str().unwrap().to_string(),
+                n("line"),
+                n("column"),
+                n("end_line"),
+                n("end_column"),
+            )
+        })
+        .collect()
+}
+
+/// A document too large for serde_json's way (the server decodes its
+/// text itself, src/lsp/transport.rs), with every escape JSON has in its
+/// comments, opened and then replaced whole: its diagnostics are lint's.
+#[test]
+fn large_documents_read_as_small_ones() {
+    let dir = fixture("lsp_large");
+    let scene = uri(&dir.join("scene.ray"));
+    let pad = "/* \t \"quoted\" back\\slash é ü → \u{1F600} \u{1} */\n".repeat(3000);
+    let text = format!("{pad}{SCENE}");
+    assert!(text.len() > 100_000);
+    std::fs::write(dir.join("scene.ray"), &text).unwrap();
+    let mut server = Server::start(&dir);
+    server.open(&scene, &text);
+    let opened = lsp_keys("scene.ray", &server.diagnostics(&scene, has_lint));
+    assert!(
+        opened.iter().any(|k| k.1 == "RS021" && k.3 >= 3000),
+        "{opened:?}"
+    );
+    assert_eq!(opened, cli_keys(&dir, "scene.ray"));
+
+    let text = format!("{pad}{SCENE}sphere 1 0 0 0 bogus\n");
+    std::fs::write(dir.join("scene.ray"), &text).unwrap();
+    server.notify(
+        "textDocument/didChange",
+        json!({"textDocument": {"uri": scene, "version": 2}, "contentChanges": [{"text": text}]}),
+    );
+    let changed = lsp_keys(
+        "scene.ray",
+        &server.diagnostics(&scene, |p| p["version"] == 2 && has_lint(p)),
+    );
+    assert_ne!(changed, opened);
+    assert_eq!(changed, cli_keys(&dir, "scene.ray"));
+    server.finish();
+}
+
+/// A message longer than `MAX_LSP_MESSAGE` ends the server, saying why.
+#[test]
+fn an_oversized_message_ends_the_server() {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_rayshade"))
+        .arg("lsp")
+        .stdin(Stdio::piped())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("start rayshade lsp");
+    let mut stdin = child.stdin.take().unwrap();
+    write!(stdin, "Content-Length: {}\r\n\r\n{{", u64::MAX / 2).unwrap();
+    drop(stdin);
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(stderr.contains("the limit is"), "{stderr}");
+}
+
 #[test]
 fn edits_and_rayshade_toml_are_followed() {
     let dir = fixture("lsp_changes");

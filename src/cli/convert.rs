@@ -143,21 +143,8 @@ pub struct ConvertArgs {
     #[arg(long)]
     pub force: bool,
 
-    /// Largest distance between mesh and surface: a length in scene units
-    /// (`0.01`) or a percentage of each object's size (`0.5%`).
-    #[arg(long, value_name = "T", default_value = "0.2%", value_parser = parse_chord)]
-    pub tolerance: Chord,
-
-    /// Largest angle in degrees between neighbouring facets of a curved
-    /// surface.
-    #[arg(long, value_name = "DEG", default_value_t = 15.0)]
-    pub angle: f64,
-
-    /// Most triangles one object may become; an object that would need
-    /// more is left out with an error.
-    #[arg(long, value_name = "N", default_value_t = rayshade::limits::MAX_TRIANGLES as u64,
-          value_parser = clap::value_parser!(u64).range(1..))]
-    pub max_triangles: u64,
+    #[command(flatten)]
+    pub tessellation: TessellationArgs,
 
     /// Up axis of the mesh side: of the output for .ray → mesh; of the
     /// input when reading a mesh (default: the format's convention, +Y for
@@ -302,6 +289,38 @@ impl ConvertProgress for Bar {
     }
 }
 
+/// The export tolerance, as `convert` and `info` take it.
+#[derive(Args, Debug)]
+pub struct TessellationArgs {
+    /// Largest distance between mesh and surface: a length in scene units
+    /// (`0.01`) or a percentage of each object's size (`0.5%`).
+    #[arg(long, value_name = "T", default_value = "0.2%", value_parser = parse_chord)]
+    pub tolerance: Chord,
+
+    /// Largest angle in degrees between neighbouring facets of a curved
+    /// surface.
+    #[arg(long, value_name = "DEG", default_value_t = 15.0)]
+    pub angle: f64,
+
+    /// Most triangles one object may become; an object that would need
+    /// more is left out with an error.
+    #[arg(long, value_name = "N", default_value_t = rayshade::limits::MAX_TRIANGLES as u64,
+          value_parser = clap::value_parser!(u64).range(1..))]
+    pub max_triangles: u64,
+}
+
+impl TessellationArgs {
+    /// The tolerance these options give, or why it is not one.
+    pub fn tolerance(&self) -> Result<Tolerance, String> {
+        let tolerance = Tolerance {
+            chord: self.tolerance,
+            angle_degrees: self.angle,
+            max_triangles: self.max_triangles.min(usize::MAX as u64) as usize,
+        };
+        tolerance.validate().map(|()| tolerance)
+    }
+}
+
 pub(super) fn parse_chord(s: &str) -> Result<Chord, String> {
     Tolerance::parse_chord(s)
         .ok_or_else(|| format!("`{s}` is not a positive length or percentage (e.g. 0.01 or 0.5%)"))
@@ -330,14 +349,10 @@ pub fn run(args: &ConvertArgs, matches: &ArgMatches) -> u8 {
     for d in print_usage(args, matches) {
         usage.push(d);
     }
-    let tolerance = Tolerance {
-        chord: args.tolerance,
-        angle_degrees: args.angle,
-        max_triangles: args.max_triangles.min(usize::MAX as u64) as usize,
-    };
-    if let Err(m) = tolerance.validate() {
+    let tolerance = args.tessellation.tolerance().unwrap_or_else(|m| {
         usage.push(Diagnostic::new(codes::UNSUPPORTED_CONVERSION, m));
-    }
+        Tolerance::default()
+    });
     out.diagnostics(&SourceMap::new(), &usage, None);
     if usage_error || usage.has_errors() {
         return out.finish::<JsonSummary>(EXIT_FAILURE, None);

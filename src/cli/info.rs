@@ -15,7 +15,7 @@ use rayshade::load::LoadOptions;
 use rayshade::proc::tessellate::{Chord, Tolerance};
 use rayshade::span::SourceMap;
 
-use super::convert::{parse_chord, InputFormat};
+use super::convert::{InputFormat, TessellationArgs};
 use super::input::{is_stdin, read_stdin, scene_path, InputArgs};
 use super::{ColorChoice, EXIT_ERRORS, EXIT_FAILURE, EXIT_OK};
 
@@ -52,22 +52,8 @@ pub struct InfoArgs {
     #[arg(long, value_enum, default_value_t = InfoFormat::Human)]
     pub format: InfoFormat,
 
-    /// Largest distance between mesh and surface for the triangle count:
-    /// a length in scene units (`0.01`) or a percentage of each object's
-    /// size (`0.5%`), as `convert --tolerance`.
-    #[arg(long, value_name = "T", default_value = "0.2%", value_parser = parse_chord)]
-    pub tolerance: Chord,
-
-    /// Largest angle in degrees between neighbouring facets of a curved
-    /// surface, as `convert --angle`.
-    #[arg(long, value_name = "DEG", default_value_t = 15.0)]
-    pub angle: f64,
-
-    /// Most triangles one object may become, as `convert --max-triangles`
-    /// (an object over it is counted as left out).
-    #[arg(long, value_name = "N", default_value_t = rayshade::limits::MAX_TRIANGLES as u64,
-          value_parser = clap::value_parser!(u64).range(1..))]
-    pub max_triangles: u64,
+    #[command(flatten)]
+    pub tessellation: TessellationArgs,
 
     /// The input's format, whatever its extension (default: by extension;
     /// `ray` for standard input).
@@ -100,14 +86,10 @@ pub fn run(args: &InfoArgs, matches: &ArgMatches) -> u8 {
     for d in input.diagnostics {
         usage.push(d);
     }
-    let tolerance = Tolerance {
-        chord: args.tolerance,
-        angle_degrees: args.angle,
-        max_triangles: args.max_triangles.min(usize::MAX as u64) as usize,
-    };
-    if let Err(m) = tolerance.validate() {
+    let tolerance = args.tessellation.tolerance().unwrap_or_else(|m| {
         usage.push(Diagnostic::new(codes::UNSUPPORTED_CONVERSION, m));
-    }
+        Tolerance::default()
+    });
     let from = args
         .from
         .map(InputFormat::format)
@@ -152,7 +134,7 @@ pub fn run(args: &InfoArgs, matches: &ArgMatches) -> u8 {
     if diags.has_errors() {
         return EXIT_ERRORS;
     }
-    let tolerance_text = match args.tolerance {
+    let tolerance_text = match args.tessellation.tolerance {
         Chord::Absolute(a) => format!("{a}"),
         Chord::Relative(r) => format!("{}%", r * 100.0),
     };
@@ -161,7 +143,14 @@ pub fn run(args: &InfoArgs, matches: &ArgMatches) -> u8 {
     // The triangles on one thread, the rest on another.
     let (triangles, mut info) = rayon::join(
         || count_triangles(&scene, &options),
-        || scene_info(&scene, &file, format_name, (&tolerance_text, args.angle)),
+        || {
+            scene_info(
+                &scene,
+                &file,
+                format_name,
+                (&tolerance_text, args.tessellation.angle),
+            )
+        },
     );
     info.set_triangles(triangles);
     let text = match args.format {

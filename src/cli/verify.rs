@@ -8,7 +8,6 @@ use clap::{ArgMatches, Args};
 use rayshade::converters::{mesh_scene, ConvertOptions};
 use rayshade::diagnostic::codes;
 use rayshade::lower::ImageFiles;
-use rayshade::proc::tessellate::{Chord, Tolerance};
 use rayshade::render::output::{encode, Format};
 use rayshade::render::verify::verify;
 use rayshade::render::{NoProgress, RenderOptions};
@@ -63,15 +62,8 @@ pub struct VerifyArgs {
     #[arg(long, value_name = "DB", default_value_t = 30.0)]
     pub min_psnr: f64,
 
-    /// Largest distance between mesh and surface: a length in scene units
-    /// (`0.01`) or a percentage of each object's size (`0.5%`).
-    #[arg(long, value_name = "T", default_value = "0.2%", value_parser = parse_chord)]
-    pub tolerance: Chord,
-
-    /// Largest angle in degrees between neighbouring facets of a curved
-    /// surface.
-    #[arg(long, value_name = "DEG", default_value_t = 15.0)]
-    pub angle: f64,
+    #[command(flatten)]
+    pub tessellation: super::convert::TessellationArgs,
 
     /// Render infinite planes as the squares export cuts them to (by
     /// default they stay infinite in both renders).
@@ -101,11 +93,6 @@ pub struct VerifyArgs {
 
     #[command(flatten)]
     pub input: InputArgs,
-}
-
-fn parse_chord(s: &str) -> Result<Chord, String> {
-    Tolerance::parse_chord(s)
-        .ok_or_else(|| format!("`{s}` is not a positive length or percentage (e.g. 0.01 or 0.5%)"))
 }
 
 /// The result of `--format json`.
@@ -157,15 +144,13 @@ pub fn run(args: &VerifyArgs, matches: &ArgMatches) -> u8 {
         out.error(codes::INVALID_OPTION, "--min-psnr must be a number of dB");
         return out.finish::<JsonSummary>(EXIT_FAILURE, None);
     }
-    let tolerance = Tolerance {
-        chord: args.tolerance,
-        angle_degrees: args.angle,
-        ..Tolerance::default()
+    let tolerance = match args.tessellation.tolerance() {
+        Ok(t) => t,
+        Err(e) => {
+            out.error(codes::INVALID_OPTION, e);
+            return out.finish::<JsonSummary>(EXIT_FAILURE, None);
+        }
     };
-    if let Err(e) = tolerance.validate() {
-        out.error(codes::INVALID_OPTION, e);
-        return out.finish::<JsonSummary>(EXIT_FAILURE, None);
-    }
     if args.output.is_none() && is_stdin(&args.scene) {
         out.error(
             codes::INVALID_OPTION,

@@ -91,22 +91,13 @@ impl<'a> Parser<'a> {
         if self.expr_depth == 0 {
             self.expr_ops = 0;
         }
-        if self.expr_depth >= MAX_EXPR_DEPTH {
-            self.error_at(
-                codes::UNBALANCED_PARENTHESES,
-                "expression nested too deeply".into(),
-                open.span,
-                "too many levels of parentheses",
-                Some(format!("at most {MAX_EXPR_DEPTH} levels are supported")),
-            );
+        if !self.nesting_fits(open.span, "too many levels of parentheses") {
             return self.skip_to_close(open);
         }
-        self.expr_depth += 1;
         let outer = self.paren_open;
         self.paren_open = outer.or(Some(open.span));
-        let inner = self.expr();
+        let inner = self.deeper(Self::expr);
         self.paren_open = outer;
-        self.expr_depth -= 1;
         match inner {
             Ok(e) => {
                 if self.peek().is_punct(b')') {
@@ -253,20 +244,10 @@ impl<'a> Parser<'a> {
             _ => return self.power(),
         };
         self.bump();
-        if self.expr_depth >= MAX_EXPR_DEPTH {
-            self.error_at(
-                codes::UNBALANCED_PARENTHESES,
-                "expression nested too deeply".into(),
-                t.span,
-                "too many nested signs",
-                None,
-            );
+        if !self.nesting_fits(t.span, "too many nested signs") {
             return Err(Abort);
         }
-        self.expr_depth += 1;
-        let operand = self.unary();
-        self.expr_depth -= 1;
-        let operand = operand?;
+        let operand = self.deeper(Self::unary)?;
         let span = t.span.to(operand.span);
         Ok(Expr {
             kind: ExprKind::Unary {
@@ -283,21 +264,36 @@ impl<'a> Parser<'a> {
             return Ok(base);
         }
         self.bump();
-        if self.expr_depth >= MAX_EXPR_DEPTH {
-            let span = self.peek().span;
-            self.error_at(
-                codes::UNBALANCED_PARENTHESES,
-                "expression nested too deeply".into(),
-                span,
-                "too many nested powers",
-                None,
-            );
+        let span = self.peek().span;
+        if !self.nesting_fits(span, "too many nested powers") {
             return Err(Abort);
         }
+        let exponent = self.deeper(Self::unary)?;
+        Ok(binary(BinaryOp::Pow, base, exponent))
+    }
+
+    /// Whether one more level of nesting (parentheses, a call, a sign, a
+    /// power) fits under [`MAX_EXPR_DEPTH`]; when not, the error, at `at`.
+    fn nesting_fits(&mut self, at: Span, label: &str) -> bool {
+        if self.expr_depth < MAX_EXPR_DEPTH {
+            return true;
+        }
+        self.error_at(
+            codes::UNBALANCED_PARENTHESES,
+            "expression nested too deeply".into(),
+            at,
+            label,
+            Some(format!("at most {MAX_EXPR_DEPTH} levels are supported")),
+        );
+        false
+    }
+
+    /// `inner`, one level of nesting deeper.
+    fn deeper<T>(&mut self, inner: impl FnOnce(&mut Self) -> T) -> T {
         self.expr_depth += 1;
-        let exponent = self.unary();
+        let result = inner(self);
         self.expr_depth -= 1;
-        Ok(binary(BinaryOp::Pow, base, exponent?))
+        result
     }
 
     /// The arguments of `name(`, up to its `)`.
@@ -344,20 +340,10 @@ impl<'a> Parser<'a> {
                 let open = self.bump();
                 // Calls nest like parentheses (`sin(sin(…))`): same limit,
                 // or the parser recursed until the stack overflowed.
-                if self.expr_depth >= MAX_EXPR_DEPTH {
-                    self.error_at(
-                        codes::UNBALANCED_PARENTHESES,
-                        "expression nested too deeply".into(),
-                        open.span,
-                        "too many nested calls",
-                        Some(format!("at most {MAX_EXPR_DEPTH} levels are supported")),
-                    );
+                if !self.nesting_fits(open.span, "too many nested calls") {
                     return self.skip_to_close(open);
                 }
-                self.expr_depth += 1;
-                let call = self.call_args(name, t.span);
-                self.expr_depth -= 1;
-                call
+                self.deeper(|p| p.call_args(name, t.span))
             }
             TokenKind::Punct(b'(') => self.paren_expr(),
             TokenKind::Path => {
