@@ -545,3 +545,57 @@ fn convert_shows_a_progress_bar_on_a_terminal_only() {
         piped.stderr
     );
 }
+
+/// The formats a command's help names are the format table's: its
+/// inputs' help names every extension that is read, `convert`'s output
+/// help every one that is written, and none the table lacks. The prose
+/// says more about each (a `.bin` beside a `.gltf`, solids only for
+/// printing) than a generated list could; this keeps it true.
+#[test]
+fn help_texts_name_the_formats_of_the_table() {
+    use rayshade::converters::formats::{Format, FORMATS};
+    let dir = fresh_dir("help_formats");
+    let help = |args: &[&str]| {
+        let run = run_in(&dir, args);
+        assert_eq!(run.status, 0, "{args:?}: {}", run.stderr);
+        run.stdout
+    };
+    // The paragraph of an argument's help, from its name to the next blank line.
+    let paragraph = |text: &str, name: &str| -> String {
+        let at = text
+            .find(&format!("\n  {name}"))
+            .unwrap_or_else(|| panic!("no argument {name} in {text}"));
+        let rest = &text[at..];
+        rest[..rest.find("\n\n").unwrap_or(rest.len())].to_string()
+    };
+    let extensions = |which: fn(Format) -> bool| -> Vec<String> {
+        FORMATS
+            .iter()
+            .filter(|e| which(e.format))
+            .flat_map(|e| e.extensions.iter().map(|x| format!(".{x}")))
+            .collect()
+    };
+    let all = extensions(|_| true);
+    let named = |text: &str| -> BTreeSet<String> {
+        all.iter()
+            .filter(|x| {
+                text.match_indices(x.as_str()).any(|(i, _)| {
+                    !text[i + x.len()..].starts_with(|c: char| c.is_ascii_alphanumeric())
+                })
+            })
+            .cloned()
+            .collect()
+    };
+    let read: BTreeSet<String> = extensions(Format::can_read).into_iter().collect();
+    let written: BTreeSet<String> = extensions(Format::can_write).into_iter().collect();
+    for (args, name) in [
+        (&["convert", "--help"][..], "<IN>"),
+        (&["info", "--help"][..], "<SCENE>"),
+        (&["render", "--help"][..], "<SCENE>"),
+    ] {
+        let text = help(args);
+        assert_eq!(named(&paragraph(&text, name)), read, "{args:?} {name}");
+    }
+    let text = help(&["convert", "--help"]);
+    assert_eq!(named(&paragraph(&text, "<OUT>")), written, "convert <OUT>");
+}
