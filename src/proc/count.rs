@@ -18,8 +18,8 @@ use glam::DVec3;
 
 use super::bounds::world_bounds;
 use super::mesh::Aabb;
-use super::scene_mesh::{affine_bits, bakes, build, BuildOptions, PLANE_REACH};
-use super::tessellate::{self, max_stretch, Chord, Context, PlaneCut, TessError};
+use super::scene_mesh::{affine_bits, bakes, build, plane_cut, plane_view_bounds, BuildOptions};
+use super::tessellate::{self, max_stretch, Chord, Context, TessError};
 use super::Provenance;
 use crate::csg::CsgKernel;
 use crate::diagnostic::Diagnostics;
@@ -86,15 +86,10 @@ pub fn scene_triangles<K: CsgKernel>(
         .iter()
         .any(|n| matches!(n.kind, NodeKind::Plane { .. }));
     let plane_bounds = if has_planes {
-        // As the builder cuts planes: the bounded geometry and the eye,
-        // with half its size around.
-        let mut view = world_bounds(scene, time, opts.frame, opts.max_nodes);
-        view.add(scene.camera.eye.value);
-        let margin = view.size() * 0.5;
-        Aabb {
-            min: view.min - margin,
-            max: view.max + margin,
-        }
+        plane_view_bounds(
+            world_bounds(scene, time, opts.frame, opts.max_nodes),
+            scene.camera.eye.value,
+        )
     } else {
         Aabb::EMPTY
     };
@@ -273,20 +268,15 @@ impl Counter<'_> {
                     let b = self.bake.get_or_insert_with(|| BakeTextures::new(scene));
                     bakes(b, scene, id, textured_by, &mut self.not_baked)
                 };
-                let mut bounds = self.plane_bounds.transformed(&world.inv);
-                let eye = world.inv.point(self.scene.camera.eye.value);
-                let height = (eye - *point).dot(normal.normalize_or_zero()).abs();
-                let reach = DVec3::splat(PLANE_REACH * height);
-                if reach.is_finite() {
-                    bounds.add(eye - reach);
-                    bounds.add(eye + reach);
-                }
                 let ctx = Context {
                     scale: stretch(),
-                    plane_cut: Some(PlaneCut {
-                        bounds,
-                        eye: baking.then_some(eye),
-                    }),
+                    plane_cut: Some(plane_cut(
+                        &self.plane_bounds,
+                        &world.inv,
+                        self.scene.camera.eye.value,
+                        (*point, *normal),
+                        baking,
+                    )),
                     source,
                 };
                 tessellate::triangle_count(kind, &self.opts.tolerance, &ctx)

@@ -60,6 +60,45 @@ pub fn bake_size(n: u32, extent: f64, scene: f64) -> u32 {
 /// it (the square's edge is then 1/20 rad below the horizon).
 pub const PLANE_REACH: f64 = 20.0;
 
+/// What planes are cut to, in world coordinates: the bounded geometry
+/// (`world`) and the eye, with half their size to spare around them, so
+/// that seen from the camera the planes reach well past the scene.
+pub fn plane_view_bounds(world: Aabb, eye: DVec3) -> Aabb {
+    let mut view = world;
+    view.add(eye);
+    let margin = view.size() * 0.5;
+    Aabb {
+        min: view.min - margin,
+        max: view.max + margin,
+    }
+}
+
+/// The square an infinite plane (`point`, `normal` in its own frame,
+/// which `inv` maps the world into) is tessellated as: the view bounds,
+/// grown to [`PLANE_REACH`] eye heights around the eye, so that seen from
+/// the eye the square's edge is near the horizon of rayshade's infinite
+/// plane. `baking`: a texture is baked over it (the grid around the eye).
+pub fn plane_cut(
+    view: &Aabb,
+    inv: &Affine,
+    eye: DVec3,
+    (point, normal): (DVec3, DVec3),
+    baking: bool,
+) -> PlaneCut {
+    let mut bounds = view.transformed(inv);
+    let eye = inv.point(eye);
+    let height = (eye - point).dot(normal.normalize_or_zero()).abs();
+    let reach = DVec3::splat(PLANE_REACH * height);
+    if reach.is_finite() {
+        bounds.add(eye - reach);
+        bounds.add(eye + reach);
+    }
+    PlaneCut {
+        bounds,
+        eye: baking.then_some(eye),
+    }
+}
+
 /// How to build the mesh scene.
 #[derive(Clone, Debug)]
 pub struct BuildOptions {
@@ -435,15 +474,7 @@ pub fn build<K: CsgKernel>(
         },
     };
     b.out.world_bounds = world_bounds(scene, time, opts.frame, opts.max_nodes);
-    // Planes are cut to the bounded geometry and the eye, with room to
-    // spare: seen from the camera they should reach well past the scene.
-    let mut view = b.out.world_bounds;
-    view.add(scene.camera.eye.value);
-    let margin = view.size() * 0.5;
-    b.plane_bounds = Aabb {
-        min: view.min - margin,
-        max: view.max + margin,
-    };
+    b.plane_bounds = plane_view_bounds(b.out.world_bounds, scene.camera.eye.value);
     let animated: Vec<Span> = scene
         .nodes
         .iter()
@@ -1020,23 +1051,13 @@ impl<K: CsgKernel> Builder<'_, K> {
         let baking = self.wants_bake(id, cctx);
         let node = self.scene.node(id);
         let plane_cut = match node.kind {
-            NodeKind::Plane { point, normal } => {
-                // Far enough that, seen from the eye, the square's edge is
-                // near the horizon of rayshade's infinite plane: PLANE_REACH
-                // eye heights away.
-                let mut bounds = self.plane_bounds.transformed(&cctx.world.inv);
-                let eye = cctx.world.inv.point(self.scene.camera.eye.value);
-                let height = (eye - point).dot(normal.normalize_or_zero()).abs();
-                let reach = DVec3::splat(PLANE_REACH * height);
-                if reach.is_finite() {
-                    bounds.add(eye - reach);
-                    bounds.add(eye + reach);
-                }
-                Some(PlaneCut {
-                    bounds,
-                    eye: baking.then_some(eye),
-                })
-            }
+            NodeKind::Plane { point, normal } => Some(plane_cut(
+                &self.plane_bounds,
+                &cctx.world.inv,
+                self.scene.camera.eye.value,
+                (point, normal),
+                baking,
+            )),
             _ => None,
         };
         let ctx = Context {
