@@ -87,10 +87,10 @@ pub fn write_scene_reporting(
 /// A top-level or in-aggregate item, with its place in the text.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 enum Entry {
-    Camera(u8),
-    Option(u8),
+    Camera(CameraSetting),
+    Option(OptionSetting),
     Shadowtransp(u32),
-    Animation(u8),
+    Animation(AnimationSetting),
     Ambient,
     Light(u32),
     Atmosphere,
@@ -100,6 +100,43 @@ enum Entry {
     Print(u32),
     Named(u32),
     World(u32),
+}
+
+/// A camera setting, in the order `--expand` writes them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+enum CameraSetting {
+    Eye,
+    Look,
+    Up,
+    Fov,
+    Aperture,
+    FocalDist,
+    EyeSep,
+}
+
+/// A rendering option, in the order `--expand` writes them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+enum OptionSetting {
+    Screen,
+    Window,
+    Crop,
+    Sample,
+    Filter,
+    Contrast,
+    Cutoff,
+    MaxDepth,
+    Background,
+    Outfile,
+    Report,
+}
+
+/// An animation setting, in the order `--expand` writes them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+enum AnimationSetting {
+    Frames,
+    StartTime,
+    Shutter,
+    FrameLength,
 }
 
 impl Entry {
@@ -314,48 +351,48 @@ impl<'a> Writer<'a> {
         };
         let c = &s.camera;
         let camera = [
-            c.eye.span,
-            c.look.span,
-            c.up.span,
-            c.fov.span,
-            c.aperture.span,
-            c.focaldist.span,
-            c.eyesep.span,
+            (c.eye.span, CameraSetting::Eye),
+            (c.look.span, CameraSetting::Look),
+            (c.up.span, CameraSetting::Up),
+            (c.fov.span, CameraSetting::Fov),
+            (c.aperture.span, CameraSetting::Aperture),
+            (c.focaldist.span, CameraSetting::FocalDist),
+            (c.eyesep.span, CameraSetting::EyeSep),
         ];
+        for (span, k) in camera {
+            setting(span, Entry::Camera(k));
+        }
         let o = &s.options;
         let sample_span = match (o.samples.span, o.jitter.span) {
             (Some(a), Some(b)) => Some(if a.start <= b.start { a } else { b }),
             (a, b) => a.or(b),
         };
         let options = [
-            o.screen.span,
-            o.window.span,
-            o.crop.span,
-            sample_span,
-            o.filter.span,
-            o.contrast.span,
-            o.cutoff.span,
-            o.maxdepth.span,
-            o.background.span,
-            o.outfile.span,
-            o.report.span,
+            (o.screen.span, OptionSetting::Screen),
+            (o.window.span, OptionSetting::Window),
+            (o.crop.span, OptionSetting::Crop),
+            (sample_span, OptionSetting::Sample),
+            (o.filter.span, OptionSetting::Filter),
+            (o.contrast.span, OptionSetting::Contrast),
+            (o.cutoff.span, OptionSetting::Cutoff),
+            (o.maxdepth.span, OptionSetting::MaxDepth),
+            (o.background.span, OptionSetting::Background),
+            (o.outfile.span, OptionSetting::Outfile),
+            (o.report.span, OptionSetting::Report),
         ];
+        for (span, k) in options {
+            setting(span, Entry::Option(k));
+        }
         let a = &s.animation;
         let animation = [
-            a.frames.span,
-            a.starttime.span,
-            a.shutter.span,
-            a.framelength.span,
+            (a.frames.span, AnimationSetting::Frames),
+            (a.starttime.span, AnimationSetting::StartTime),
+            (a.shutter.span, AnimationSetting::Shutter),
+            (a.framelength.span, AnimationSetting::FrameLength),
         ];
-        // Each group's settings in the order of its entry's index.
-        let mut group = |spans: &[Option<Span>], entry: fn(u8) -> Entry| {
-            for (i, &span) in spans.iter().enumerate() {
-                setting(span, entry(i as u8));
-            }
-        };
-        group(&camera, Entry::Camera);
-        group(&options, Entry::Option);
-        group(&animation, Entry::Animation);
+        for (span, k) in animation {
+            setting(span, Entry::Animation(k));
+        }
         setting(s.ambient.span, Entry::Ambient);
         if s.atmosphere.is_set() {
             v.push((s.atmosphere.span, Entry::Atmosphere));
@@ -503,54 +540,52 @@ impl<'a> Writer<'a> {
         t
     }
 
-    /// The camera's setting `i` (in [`Entry::Camera`]'s order); `None` when
-    /// it is not written.
-    fn camera_line(&mut self, i: u8) -> Option<String> {
+    /// The camera's setting `which`; `None` when it is not written.
+    fn camera_line(&mut self, which: CameraSetting) -> Option<String> {
         let s = self.scene;
         let c = &s.camera;
-        Some(match i {
-            0 => self.keyword_nums("eyep", &c.eye.value.to_array()),
-            1 => self.keyword_nums("lookp", &c.look.value.to_array()),
-            2 => self.keyword_nums("up", &c.up.value.to_array()),
-            3 => {
+        Some(match which {
+            CameraSetting::Eye => self.keyword_nums("eyep", &c.eye.value.to_array()),
+            CameraSetting::Look => self.keyword_nums("lookp", &c.look.value.to_array()),
+            CameraSetting::Up => self.keyword_nums("up", &c.up.value.to_array()),
+            CameraSetting::Fov => {
                 let mut t = self.keyword_nums("fov", &[c.fov.value.horizontal]);
                 if let Some(v) = c.fov.value.vertical {
                     self.nums(&mut t, &[v]);
                 }
                 t
             }
-            4 => self.keyword_nums("aperture", &[c.aperture.value]),
-            5 => match c.focaldist.value {
+            CameraSetting::Aperture => self.keyword_nums("aperture", &[c.aperture.value]),
+            CameraSetting::FocalDist => match c.focaldist.value {
                 Some(v) => self.keyword_nums("focaldist", &[v]),
                 // `focaldist -1` means "the look distance".
                 None if c.focaldist.is_set() => "focaldist -1".to_string(),
                 None => return None,
             },
-            _ => self.keyword_nums("eyesep", &[c.eyesep.value?]),
+            CameraSetting::EyeSep => self.keyword_nums("eyesep", &[c.eyesep.value?]),
         })
     }
 
-    /// The rendering option `i` (in [`Entry::Option`]'s order); `None` when
-    /// it is not written.
-    fn option_line(&mut self, i: u8) -> Option<String> {
+    /// The rendering option `which`; `None` when it is not written.
+    fn option_line(&mut self, which: OptionSetting) -> Option<String> {
         let s = self.scene;
         let o = &s.options;
         let mut t = String::new();
-        match i {
-            0 => {
+        match which {
+            OptionSetting::Screen => {
                 t.push_str("screen");
                 self.int(&mut t, o.screen.value.x);
                 self.int(&mut t, o.screen.value.y);
             }
-            1 => {
+            OptionSetting::Window => {
                 let w = o.window.value?;
                 t.push_str("window");
                 for v in w {
                     self.int(&mut t, v);
                 }
             }
-            2 => t = self.keyword_nums("crop", &o.crop.value),
-            3 => {
+            OptionSetting::Crop => t = self.keyword_nums("crop", &o.crop.value),
+            OptionSetting::Sample => {
                 t.push_str("sample");
                 self.int(&mut t, o.samples.value);
                 if o.jitter.is_set() || self.opts.expand {
@@ -561,7 +596,7 @@ impl<'a> Writer<'a> {
                     });
                 }
             }
-            4 => {
+            OptionSetting::Filter => {
                 let f = o.filter.value;
                 t.push_str(match f.kind {
                     FilterKind::Box => "filter box",
@@ -571,28 +606,28 @@ impl<'a> Writer<'a> {
                     self.nums(&mut t, &[w]);
                 }
             }
-            5 => {
+            OptionSetting::Contrast => {
                 t.push_str("contrast");
                 self.color(&mut t, o.contrast.value);
             }
-            6 => {
+            OptionSetting::Cutoff => {
                 t.push_str("cutoff");
                 self.intensity(&mut t, o.cutoff.value);
             }
-            7 => {
+            OptionSetting::MaxDepth => {
                 t.push_str("maxdepth");
                 self.int(&mut t, o.maxdepth.value);
             }
-            8 => {
+            OptionSetting::Background => {
                 t.push_str("background");
                 self.color(&mut t, o.background.value);
             }
-            9 => {
+            OptionSetting::Outfile => {
                 let f = o.outfile.value.as_ref()?;
                 t.push_str("outfile");
                 self.file(&mut t, f);
             }
-            _ => {
+            OptionSetting::Report => {
                 let r = &o.report.value;
                 t.push_str("report");
                 if r.verbose {
@@ -612,19 +647,21 @@ impl<'a> Writer<'a> {
         Some(t)
     }
 
-    /// The animation setting `i` (in [`Entry::Animation`]'s order).
-    fn animation_line(&mut self, i: u8) -> String {
+    /// The animation setting `which`.
+    fn animation_line(&mut self, which: AnimationSetting) -> String {
         let s = self.scene;
         let a = &s.animation;
-        match i {
-            0 => {
+        match which {
+            AnimationSetting::Frames => {
                 let mut t = String::from("frames");
                 self.int(&mut t, a.frames.value);
                 t
             }
-            1 => self.keyword_nums("starttime", &[a.starttime.value]),
-            2 => self.keyword_nums("shutter", &[a.shutter.value]),
-            _ => self.keyword_nums("framelength", &[a.framelength.value]),
+            AnimationSetting::StartTime => self.keyword_nums("starttime", &[a.starttime.value]),
+            AnimationSetting::Shutter => self.keyword_nums("shutter", &[a.shutter.value]),
+            AnimationSetting::FrameLength => {
+                self.keyword_nums("framelength", &[a.framelength.value])
+            }
         }
     }
 
