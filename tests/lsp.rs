@@ -369,6 +369,91 @@ fn large_documents_read_as_small_ones() {
     server.finish();
 }
 
+/// Waits a moment and says whether diagnostics of `uri` were published
+/// meanwhile (a guard for "nothing happened", with a request's round trip
+/// to be sure the server has read what was sent before).
+fn published_meanwhile(server: &mut Server, uri: &str) -> bool {
+    std::thread::sleep(Duration::from_millis(500));
+    server.request(
+        "textDocument/documentSymbol",
+        json!({"textDocument": {"uri": uri}}),
+    );
+    std::thread::sleep(Duration::from_millis(500));
+    while let Ok(m) = server.messages.try_recv() {
+        server.backlog.push(m);
+    }
+    let published = server
+        .backlog
+        .iter()
+        .any(|m| m["method"] == "textDocument/publishDiagnostics" && m["params"]["uri"] == uri);
+    server.backlog.clear();
+    published
+}
+
+/// A save reads the unit again only when something it read changed: an
+/// unopened include, a data file, not the saved text itself.
+#[test]
+fn a_save_reads_again_only_what_changed() {
+    let dir = fixture("lsp_saves");
+    let scene = uri(&dir.join("scene.ray"));
+    let parts = uri(&dir.join("parts.ray"));
+    let mut server = Server::start(&dir);
+    server.open(&scene, SCENE);
+    server.diagnostics(&scene, has_lint);
+    server.diagnostics(&parts, |_| true);
+    let save = |server: &mut Server, uri: &str| {
+        server.notify(
+            "textDocument/didSave",
+            json!({"textDocument": {"uri": uri}}),
+        );
+    };
+    published_meanwhile(&mut server, &scene);
+    save(&mut server, &scene);
+    assert!(
+        !published_meanwhile(&mut server, &scene),
+        "read again after a save"
+    );
+
+    // The unopened include changes on disk: the save reads it.
+    std::fs::write(dir.join("parts.ray"), format!("{PARTS}sphere blue 1 0 0\n")).unwrap();
+    save(&mut server, &scene);
+    let now = server.diagnostics(&parts, |p| {
+        p["diagnostics"]
+            .as_array()
+            .is_some_and(|l| l.iter().any(|d| d["severity"] == 1))
+    });
+    assert!(!now.is_empty());
+
+    // A data file that was missing appears.
+    let text = "heightfield field.hf\n";
+    std::fs::write(dir.join("hf.ray"), text).unwrap();
+    let hf = uri(&dir.join("hf.ray"));
+    server.open(&hf, text);
+    let missing = server.diagnostics(&hf, |p| {
+        p["diagnostics"]
+            .as_array()
+            .is_some_and(|l| l.iter().any(|d| d["code"] == "RS060"))
+    });
+    assert!(!missing.is_empty());
+    published_meanwhile(&mut server, &hf);
+    save(&mut server, &hf);
+    assert!(
+        !published_meanwhile(&mut server, &hf),
+        "read again after a save"
+    );
+    let mut field = 2i32.to_le_bytes().to_vec();
+    field.extend_from_slice(&[0; 16]);
+    std::fs::write(dir.join("field.hf"), field).unwrap();
+    save(&mut server, &hf);
+    let found = server.diagnostics(&hf, |p| {
+        p["diagnostics"]
+            .as_array()
+            .is_some_and(|l| !l.iter().any(|d| d["code"] == "RS060"))
+    });
+    assert!(found.iter().all(|d| d["code"] != "RS060"));
+    server.finish();
+}
+
 /// A message longer than `MAX_LSP_MESSAGE` ends the server, saying why.
 #[test]
 fn an_oversized_message_ends_the_server() {

@@ -44,14 +44,17 @@ fn is_file(p: &Path) -> bool {
 }
 
 impl Lowerer {
-    /// Where a data file is: the working directory, then the scene's folder.
-    fn resolve_data(&self, written: &str) -> Option<PathBuf> {
+    /// Where a data file is: the working directory, then the scene's
+    /// folder. Each place looked at is noted in `scene.data_paths`.
+    fn resolve_data(&mut self, written: &str) -> Option<PathBuf> {
         let p = Path::new(written);
+        self.scene.data_paths.push(p.to_path_buf());
         if is_file(p) {
             return Some(p.to_path_buf());
         }
         let dir = self.options.scene_dir.as_ref()?;
         let q = dir.join(p);
+        self.scene.data_paths.push(q.clone());
         is_file(&q).then_some(q)
     }
 

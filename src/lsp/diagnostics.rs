@@ -22,9 +22,8 @@ use crate::lint::{code as rule, lint_loaded_keeping_scene};
 use crate::load::{load_scene_with, LoadOptions};
 use crate::scene::Scene;
 use crate::span::{SourceMap, SourceUnit};
-use crate::syntax::preprocess::FileLoader;
 
-use super::documents::normal_path;
+use super::documents::{disk_state, normal_path, DiskState, Snapshot};
 pub use super::places::{location, place};
 use super::symbols::Index;
 
@@ -43,6 +42,9 @@ pub struct Analysis {
     pub config_problems: Option<(PathBuf, SourceMap, Diagnostics)>,
     /// The version of each open document the analysis read.
     pub versions: BTreeMap<PathBuf, i32>,
+    /// The files the unit read from disk, and the `rayshade.toml` its
+    /// settings came from, each with its state when it was read.
+    pub disk: BTreeMap<PathBuf, DiskState>,
     /// The normalised paths of the unit's files (main file first): asked
     /// for on every request and change, normalised once.
     files: Vec<PathBuf>,
@@ -59,6 +61,28 @@ impl Analysis {
     /// The normalised paths of the unit's files (main file first).
     pub fn files(&self) -> &[PathBuf] {
         &self.files
+    }
+
+    /// Whether reading the unit again would read what this analysis read:
+    /// each open file at the version it read (`open` gives the versions
+    /// now), each file from disk unchanged, the same `rayshade.toml`. A
+    /// save, or a change undone before the analysis starts, then needs no
+    /// new analysis.
+    pub fn up_to_date(&self, open: &dyn Fn(&Path) -> Option<i32>) -> bool {
+        let config = config::find_config(&self.root).map(|f| normal_path(&f));
+        let same_config = match &config {
+            Some(f) => self.disk.contains_key(f),
+            None => !self.disk.keys().any(|f| f.ends_with(config::CONFIG_FILE)),
+        };
+        same_config
+            && self.files.iter().all(|f| match open(f) {
+                Some(v) => self.versions.get(f) == Some(&v) && !self.disk.contains_key(f),
+                None => self.disk.get(f).is_some_and(|s| *s == disk_state(f)),
+            })
+            && self
+                .disk
+                .iter()
+                .all(|(f, s)| open(f).is_none() && *s == disk_state(f))
     }
 }
 
@@ -90,12 +114,15 @@ pub type ByFile = BTreeMap<PathBuf, Vec<lsp_types::Diagnostic>>;
 /// should not wait for it.
 pub fn analyze(
     root: &Path,
-    loader: &dyn FileLoader,
+    loader: &Snapshot,
     versions: BTreeMap<PathBuf, i32>,
     early: &mut dyn FnMut(ByFile),
 ) -> Analysis {
     let mut config_problems = None;
     let config_file = config::find_config(root);
+    let config_state = config_file
+        .as_ref()
+        .map(|f| (normal_path(f), disk_state(f)));
     let settings = match config::settings_from(config_file.as_deref(), &Overrides::default(), true)
     {
         Ok(s) => s,
@@ -134,8 +161,17 @@ pub fn analyze(
             (unit, files, None, diags)
         }
     };
+    let mut disk = loader.disk_read();
+    disk.extend(config_state);
+    // Data files are stated after the lowering read them: a change in
+    // that moment is seen at the next one.
+    for path in scene.iter().flat_map(|s| &s.data_paths) {
+        disk.entry(normal_path(path))
+            .or_insert_with(|| disk_state(path));
+    }
     Analysis {
         root: root.to_path_buf(),
+        disk,
         unit,
         scene,
         diagnostics,

@@ -5,9 +5,10 @@
 //! the same key the preprocessor's file paths are turned into, so that an
 //! `#include` of an open file reads the editor's text, not the disk's.
 
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 use std::path::{Component, Path, PathBuf};
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
+use std::time::SystemTime;
 
 use lsp_types::{Position, Range, TextDocumentContentChangeEvent, Url};
 
@@ -79,6 +80,7 @@ impl Documents {
     /// What an analysis reads: the open texts, shared (no copy).
     pub fn snapshot(&self) -> Snapshot {
         Snapshot {
+            disk: Mutex::default(),
             texts: self
                 .open
                 .iter()
@@ -89,15 +91,33 @@ impl Documents {
 }
 
 /// The open documents' texts at one moment, for a thread to read scenes
-/// from: open files from memory, every other file from disk.
-#[derive(Clone, Default)]
+/// from: open files from memory, every other file from disk, each of
+/// those noted with its [`DiskState`] as it was just before it was read.
+#[derive(Default)]
 pub struct Snapshot {
     pub texts: HashMap<PathBuf, (Arc<String>, i32)>,
+    disk: Mutex<BTreeMap<PathBuf, DiskState>>,
+}
+
+/// What tells a file on disk changed: its length and modification time
+/// (`None` when it cannot be read).
+pub type DiskState = Option<(u64, SystemTime)>;
+
+/// The [`DiskState`] of `path` now.
+pub fn disk_state(path: &Path) -> DiskState {
+    let meta = std::fs::metadata(path).ok()?;
+    Some((meta.len(), meta.modified().ok()?))
 }
 
 impl Snapshot {
     pub fn version(&self, path: &Path) -> Option<i32> {
         self.texts.get(path).map(|(_, v)| *v)
+    }
+
+    /// The files read from disk so far, each with its state before it was
+    /// read (a change after that is seen as a change).
+    pub fn disk_read(&self) -> BTreeMap<PathBuf, DiskState> {
+        self.disk.lock().map(|d| d.clone()).unwrap_or_default()
     }
 }
 
@@ -105,7 +125,13 @@ impl FileLoader for Snapshot {
     fn load(&self, path: &Path) -> std::io::Result<Vec<u8>> {
         match self.texts.get(&normal_path(path)) {
             Some((text, _)) => crate::huge_pages::copy_of(text.as_bytes()),
-            None => crate::huge_pages::read_file(path),
+            None => {
+                let state = disk_state(path);
+                if let Ok(mut disk) = self.disk.lock() {
+                    disk.insert(normal_path(path), state);
+                }
+                crate::huge_pages::read_file(path)
+            }
         }
     }
 }

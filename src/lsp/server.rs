@@ -280,7 +280,12 @@ impl Server<'_> {
     fn start_analysis(&mut self) {
         let changed = std::mem::take(&mut self.pending);
         self.deadline = None;
-        let roots = self.roots_for(&changed);
+        let mut roots = self.roots_for(&changed);
+        // A unit whose files are as its analysis read them (a save, an
+        // edit undone) keeps its analysis and diagnostics.
+        let docs = &self.docs;
+        let open = |p: &Path| docs.get(p).map(|d| d.version);
+        roots.retain(|r| !self.analyses.get(r).is_some_and(|a| a.up_to_date(&open)));
         if roots.is_empty() {
             return;
         }

@@ -139,6 +139,11 @@ pub struct Scene {
     /// kept from the parse (see [`crate::syntax::parts`]).
     #[serde(skip)]
     pub item_parts: crate::syntax::parts::ItemParts,
+    /// Every path the lowering looked at for a data file (height fields,
+    /// images, colormaps), found or not: what the language server checks
+    /// for changes before it reads a unit again.
+    #[serde(skip)]
+    pub data_paths: Vec<std::path::PathBuf>,
     /// Names that the front end's errors involve: the words of the items
     /// it rejected, and the names its "did you mean" suggestions offered.
     /// A surface or object among them is not reported as unused: its use
@@ -193,6 +198,7 @@ impl Scene {
             dropped: Vec::new(),
             comments: Vec::new(),
             item_parts: Default::default(),
+            data_paths: Vec::new(),
             names_in_errors: HashSet::new(),
             embedded_files: EmbeddedFiles::default(),
         }
