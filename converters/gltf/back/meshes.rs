@@ -16,7 +16,7 @@
 //!   JSON).
 
 use std::collections::{BTreeMap, HashMap};
-use std::hash::{Hash, Hasher};
+use std::hash::{BuildHasher, Hash, Hasher};
 
 use gltf_json as json;
 use json::accessor::{ComponentType, Type};
@@ -295,10 +295,16 @@ fn write_primitive(
     material: Option<json::Index<json::Material>>,
     uvs: bool,
 ) -> Option<json::mesh::Primitive> {
-    // The record of each mesh vertex, made when first used.
+    // The record of each mesh vertex, made when first used; the records
+    // found by their hash in a table of their numbers (4 bytes a slot,
+    // sized once: a large mesh's table of records themselves was most of
+    // the pass, in cache misses and regrowth).
     let mut record_of = vec![u32::MAX; m.positions.len()];
-    let mut records: Vec<[u32; 8]> = Vec::new();
-    let mut by_record: HashMap<[u32; 8], u32, rustc_hash::FxBuildHasher> = HashMap::default();
+    let most = m.positions.len().min(tris.len() * 3);
+    let mut records: Vec<[u32; 8]> = Vec::with_capacity(most);
+    let mut by_record: hashbrown::HashTable<u32> = hashbrown::HashTable::with_capacity(most);
+    let hasher = rustc_hash::FxBuildHasher;
+    let hash = |r: &[u32; 8]| hasher.hash_one(r);
     let mut indices: Vec<u32> = Vec::with_capacity(tris.len() * 3);
     for &ti in tris {
         let t = m.triangles[ti];
@@ -312,11 +318,17 @@ fn write_primitive(
             let v = v as usize;
             if record_of[v] == u32::MAX {
                 let r = vertex_record(m, v, uvs);
-                let next = records.len() as u32;
-                record_of[v] = *by_record.entry(r).or_insert(next);
-                if record_of[v] == next {
-                    records.push(r);
-                }
+                let h = hash(&r);
+                let same = by_record.find(h, |&k| records[k as usize] == r);
+                record_of[v] = match same {
+                    Some(&k) => k,
+                    None => {
+                        let next = records.len() as u32;
+                        records.push(r);
+                        by_record.insert_unique(h, next, |&k| hash(&records[k as usize]));
+                        next
+                    }
+                };
             }
             indices.push(record_of[v]);
         }
