@@ -164,11 +164,11 @@ impl Backend for GltfWriter {
     ) -> Result<Vec<OutputFile>, String> {
         let loc = Locator::new(&scene.source.map);
         let mut doc = Doc::new();
-        let samples = view::view_samples(scene, ms);
-        let (environment, _) = materials::environment(scene, ms, &samples);
-        let illuminants = lights::illuminants(scene, ms, &samples);
-        let (fitted, gain) =
-            materials::fitted_diffuse(scene, ms, &samples, &illuminants, environment);
+        let view = view::view_samples(scene, ms);
+        let (environment, _) = materials::environment(scene, ms, &view);
+        let light_fit = lights::Fit::new(scene, ms, &view);
+        let illuminants = lights::illuminants(&light_fit);
+        let (fitted, gain) = materials::fitted_diffuse(scene, ms, &view, &illuminants, environment);
         let material_index =
             materials::write_materials(&mut doc, scene, ms, options, &fitted, diags, &loc)?;
         let mesh_index = meshes::write_meshes(&mut doc, ms, &material_index);
@@ -177,8 +177,7 @@ impl Backend for GltfWriter {
         top.extend(lights::write_lights(
             &mut doc,
             scene,
-            ms,
-            &samples,
+            &light_fit,
             lights::Scale {
                 gain,
                 lights_for: options.lights_for,

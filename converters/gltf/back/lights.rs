@@ -17,9 +17,7 @@ use gltf_json as json;
 use json::extensions::scene::khr_lights_punctual as klp;
 use json::validation::Checked;
 
-use super::view::{
-    field_of_view, mean_inverse_square, FieldOfView, Illuminant, Toward, ViewSample,
-};
+use super::view::{field_of_view, mean_inverse_square, FieldOfView, Illuminant, Toward, View};
 use super::{f3, quat, raw, Doc};
 use crate::converters::LightsFor;
 use crate::diagnostic::{codes, Diagnostic, Diagnostics, Locator};
@@ -126,31 +124,62 @@ fn spot_outer_for(coef: f64) -> f64 {
     (2.0 * half - 1.0).clamp(0.0, 1.0).acos()
 }
 
-/// The context a light's intensity is chosen in.
-struct Fit<'a> {
-    samples: &'a [ViewSample],
-    eye: DVec3,
-    center: DVec3,
+/// What the lights' intensities are chosen by: the scene's lights (or the
+/// default one), each with the mean 1/d² over what the camera sees from
+/// its place (once, for the materials' fit and the lights pass).
+pub(super) struct Fit {
+    lights: Vec<SceneLight>,
+    /// For each light with a place, ⟨1/d²⟩ from it; 1 for a directional
+    /// one.
+    inv_d2: Vec<f64>,
 }
 
-impl Fit<'_> {
-    /// I = π C / ⟨1/d²⟩: the candela that give the surfaces in view the
-    /// mean irradiance π C of rayshade's light, without falloff. With
-    /// nothing in view, the distance to the centre of the scene.
-    fn point(&self, strength: f64, pos: DVec3) -> f64 {
-        let inv_d2 = mean_inverse_square(self.samples, pos, self.eye)
-            .unwrap_or_else(|| 1.0 / (pos - self.center).length_squared().max(1e-12));
-        std::f64::consts::PI * strength / inv_d2
+impl Fit {
+    pub fn new(scene: &Scene, ms: &MeshScene, view: &View) -> Fit {
+        let center = if ms.world_bounds.is_empty() {
+            DVec3::ZERO
+        } else {
+            ms.world_bounds.center()
+        };
+        let lights = scene_lights(scene);
+        // With nothing in view, the distance to the centre of the scene.
+        let inv_d2 = (lights.iter())
+            .map(|l| match light_position(&l.1) {
+                Some(pos) => mean_inverse_square(view, pos)
+                    .unwrap_or_else(|| 1.0 / (pos - center).length_squared().max(1e-12)),
+                None => 1.0,
+            })
+            .collect();
+        Fit { lights, inv_d2 }
     }
 }
 
-/// The punctual light standing for `kind` of brightness `strength`; what
-/// it cannot express is pushed onto `approximated` (when the light has a
-/// place in the source).
+/// Where a light that falls off in glTF is put: its position, an area
+/// light's centre; `None` for a directional light.
+fn light_position(kind: &LightKind) -> Option<DVec3> {
+    match kind {
+        LightKind::Point { position }
+        | LightKind::Extended { position, .. }
+        | LightKind::Spot { position, .. } => Some(*position),
+        LightKind::Directional { .. } => None,
+        LightKind::Area {
+            corner,
+            u_end,
+            v_end,
+            ..
+        } => Some(*corner + (*u_end - *corner) * 0.5 + (*v_end - *corner) * 0.5),
+    }
+}
+
+/// The punctual light standing for `kind` of brightness `strength`, a
+/// point light's candela I = π C / ⟨1/d²⟩ (`inv_d2`): those that give the
+/// surfaces in view the mean irradiance π C of rayshade's light, without
+/// falloff. What it cannot express is pushed onto `approximated` (when
+/// the light has a place in the source).
 fn punctual(
     kind: &LightKind,
     strength: f64,
-    fit: &Fit,
+    inv_d2: f64,
     span: Option<Span>,
     approximated: &mut Vec<(Span, String)>,
 ) -> Punctual {
@@ -163,7 +192,7 @@ fn punctual(
         ty: klp::Type::Point,
         position: Some(p),
         direction: None,
-        intensity: fit.point(strength, p),
+        intensity: std::f64::consts::PI * strength / inv_d2,
         spot: None,
     };
     match kind {
@@ -207,25 +236,23 @@ fn punctual(
                 ..point(*position)
             }
         }
-        LightKind::Area {
-            corner,
-            u_end,
-            v_end,
-            ..
-        } => {
-            let c = *corner + (*u_end - *corner) * 0.5 + (*v_end - *corner) * 0.5;
+        LightKind::Area { .. } => {
             note(
                 "an area light becomes a point light at its centre (glTF has no area lights)"
                     .into(),
             );
-            point(c)
+            point(light_position(kind).unwrap_or_default())
         }
     }
 }
 
+/// A light to write: colour, kind, noshadow and span (`None` for the
+/// default light).
+type SceneLight = (Color, LightKind, bool, Option<Span>);
+
 /// The scene's lights, or the reference's default light when there is
-/// none: colour, kind, noshadow and span (`None` for the default).
-fn scene_lights(scene: &Scene) -> Vec<(Color, LightKind, bool, Option<Span>)> {
+/// none.
+fn scene_lights(scene: &Scene) -> Vec<SceneLight> {
     if scene.lights.is_empty() {
         let default_light = LightKind::Directional {
             direction: DVec3::new(1.0, -1.0, 1.0),
@@ -239,32 +266,12 @@ fn scene_lights(scene: &Scene) -> Vec<(Color, LightKind, bool, Option<Span>)> {
         .collect()
 }
 
-impl<'a> Fit<'a> {
-    fn new(scene: &Scene, ms: &MeshScene, samples: &'a [ViewSample]) -> Fit<'a> {
-        Fit {
-            samples,
-            eye: scene.camera.eye.value,
-            center: if ms.world_bounds.is_empty() {
-                DVec3::ZERO
-            } else {
-                ms.world_bounds.center()
-            },
-        }
-    }
-}
-
 /// The lights as the export writes them, for the material fit.
-pub(super) fn illuminants(
-    scene: &Scene,
-    ms: &MeshScene,
-    samples: &[ViewSample],
-) -> Vec<Illuminant> {
-    let fit = Fit::new(scene, ms, samples);
-    scene_lights(scene)
-        .iter()
-        .filter_map(|(color, kind, _, _)| {
+pub(super) fn illuminants(fit: &Fit) -> Vec<Illuminant> {
+    (fit.lights.iter().zip(&fit.inv_d2))
+        .filter_map(|((color, kind, _, _), &inv_d2)| {
             let (_, strength) = color_intensity(*color);
-            let light = punctual(kind, strength, &fit, None, &mut Vec::new());
+            let light = punctual(kind, strength, inv_d2, None, &mut Vec::new());
             let toward = match (light.position, light.direction) {
                 (Some(p), _) => Toward::Position(p),
                 (None, Some(d)) => Toward::Direction(-d.normalize_or_zero()),
@@ -307,8 +314,7 @@ pub(super) struct Scale {
 pub(super) fn write_lights(
     doc: &mut Doc,
     scene: &Scene,
-    ms: &MeshScene,
-    samples: &[ViewSample],
+    fit: &Fit,
     scale: Scale,
     diags: &mut Diagnostics,
     loc: &Locator,
@@ -316,15 +322,17 @@ pub(super) fn write_lights(
     let Scale { gain, lights_for } = scale;
     let mut lights = Vec::new();
     let mut light_nodes = Vec::new();
-    let fit = Fit::new(scene, ms, samples);
     let units = match lights_for {
         LightsFor::Viewers => 1.0,
         LightsFor::Blender => BLENDER_LUMENS_PER_WATT,
     };
     let mut approximated: Vec<(Span, String)> = Vec::new();
-    for (i, (color, kind, noshadow, span)) in scene_lights(scene).into_iter().enumerate() {
+    for (i, ((color, kind, noshadow, span), &inv_d2)) in
+        fit.lights.iter().zip(&fit.inv_d2).enumerate()
+    {
+        let (color, noshadow, span) = (*color, *noshadow, *span);
         let (rgb, strength) = color_intensity(color);
-        let light = punctual(&kind, strength, &fit, span, &mut approximated);
+        let light = punctual(kind, strength, inv_d2, span, &mut approximated);
         if let Some(s) = span.filter(|_| noshadow) {
             approximated.push((
                 s,

@@ -8,7 +8,7 @@ use gltf_json as json;
 use json::extensions::material as ext;
 use json::validation::Checked;
 
-use super::view::{Illuminant, Toward, ViewSample};
+use super::view::{Illuminant, Toward, View};
 use super::{raw, Doc};
 use crate::converters::material::{luminance, out_of_range_note, pbr, Pbr};
 use crate::converters::ConvertOptions;
@@ -51,36 +51,22 @@ fn diffuse_share(p: &Pbr) -> f64 {
 /// A · Σ w·Y(ambient) / Σ w·Y(ρ_diffuse) over what the camera sees (w: the
 /// image share, Y: luminance): the ambient light of the image on average.
 /// Returns that colour and the ratio, for the per-surface notes.
-pub(super) fn environment(
-    scene: &Scene,
-    ms: &MeshScene,
-    samples: &[ViewSample],
-) -> ([f64; 3], f64) {
+pub(super) fn environment(scene: &Scene, ms: &MeshScene, view: &View) -> ([f64; 3], f64) {
     let a = scene.ambient.value;
-    let used = used_materials(ms);
-    let share: HashMap<u32, (f64, f64)> = used
-        .iter()
-        .map(|&mi| {
-            let surf = scene.surface(ms.materials[mi as usize].surface);
-            let p = pbr(surf);
-            let rho =
-                luminance([p.base_color[0], p.base_color[1], p.base_color[2]]) * diffuse_share(&p);
-            (mi, (luminance(surf.ambient.to_array()), rho))
-        })
-        .collect();
     let (mut amb, mut rho) = (0.0, 0.0);
-    if samples.is_empty() {
-        for (ya, yr) in share.values() {
-            amb += ya;
-            rho += yr;
-        }
-    } else {
-        for s in samples {
-            if let Some((ya, yr)) = share.get(&s.material) {
-                amb += s.weight * ya;
-                rho += s.weight * yr;
-            }
-        }
+    for mi in used_materials(ms) {
+        let surf = scene.surface(ms.materials[mi as usize].surface);
+        let p = pbr(surf);
+        let y_rho =
+            luminance([p.base_color[0], p.base_color[1], p.base_color[2]]) * diffuse_share(&p);
+        // Each material counts alike when the camera sees nothing.
+        let w = if view.is_empty() {
+            1.0
+        } else {
+            view.material_weight(mi)
+        };
+        amb += w * luminance(surf.ambient.to_array());
+        rho += w * y_rho;
     }
     let ratio = if rho > 0.0 && amb.is_finite() {
         amb / rho
@@ -109,32 +95,28 @@ pub(super) fn environment(
 pub(super) fn fitted_diffuse(
     scene: &Scene,
     ms: &MeshScene,
-    samples: &[ViewSample],
+    view: &View,
     lights: &[Illuminant],
     environment: [f64; 3],
 ) -> (HashMap<u32, [f64; 3]>, f64) {
-    let (first, shares) = fit(scene, ms, samples, lights, environment, 1.0);
-    let total: f64 = shares.values().sum();
+    let sums = fit_sums(scene, ms, view, lights, environment);
+    let total: f64 = sums.iter().flatten().map(|s| s.share).sum();
     let falloff = lights
         .iter()
         .any(|l| matches!(l.toward, Toward::Position(_)));
     let gain = if falloff {
-        first
-            .iter()
-            .filter(|(m, _)| shares.get(m).is_some_and(|&w| w >= GAIN_SHARE * total))
-            .map(|(_, r)| r[0].max(r[1]).max(r[2]))
+        sums.iter()
+            .flatten()
+            .filter(|s| s.share >= GAIN_SHARE * total)
+            .filter_map(|s| s.fit(1.0))
+            .map(|r| r[0].max(r[1]).max(r[2]))
             .fold(1.0, f64::max)
             .min(MAX_GAIN)
     } else {
         1.0
     };
-    let fitted = if gain > 1.0 {
-        fit(scene, ms, samples, lights, environment, gain).0
-    } else {
-        first
-    };
-    let clamped = fitted
-        .into_iter()
+    let clamped = (sums.iter().enumerate())
+        .filter_map(|(m, s)| Some((m as u32, s.as_ref()?.fit(gain)?)))
         .map(|(m, r)| (m, r.map(|c| c.clamp(0.0, 1.0))))
         .collect();
     (clamped, gain)
@@ -146,65 +128,91 @@ const GAIN_SHARE: f64 = 0.02;
 /// The most the point lights are raised by.
 const MAX_GAIN: f64 = 100.0;
 
-/// The unclamped least-squares fit with the point lights' intensities
-/// times `gain`, and each material's share of the view (summed sample
-/// weights).
-fn fit(
+/// An opaque material's share of the view and the sums of its
+/// least-squares fit, per channel, over its samples: with the target t
+/// (rayshade's shading) and the basis b + g·q (b: the environment and the
+/// directional lights, q: the point lights with their falloff, g: the
+/// gain on them), Σ w·b·t, Σ w·q·t, Σ w·b², Σ w·b·q and Σ w·q², so that
+/// the fit for any gain comes from one pass over the samples.
+#[derive(Default)]
+struct FitSums {
+    share: f64,
+    bt: [f64; 3],
+    qt: [f64; 3],
+    bb: [f64; 3],
+    bq: [f64; 3],
+    qq: [f64; 3],
+}
+
+impl FitSums {
+    /// The unclamped least-squares fit with the point lights' intensities
+    /// times `gain`; `None` when a channel has nothing to fit by.
+    fn fit(&self, gain: f64) -> Option<[f64; 3]> {
+        let den =
+            [0, 1, 2].map(|c| self.bb[c] + 2.0 * gain * self.bq[c] + gain * gain * self.qq[c]);
+        if !den.iter().all(|&d| d > 0.0 && d.is_finite()) {
+            return None;
+        }
+        Some([0, 1, 2].map(|c| ((self.bt[c] + gain * self.qt[c]) / den[c]).max(0.0)))
+    }
+}
+
+/// The [`FitSums`] of each material, by its number in the mesh scene
+/// (`None` for a transparent or unseen one).
+fn fit_sums(
     scene: &Scene,
     ms: &MeshScene,
-    samples: &[ViewSample],
+    view: &View,
     lights: &[Illuminant],
     environment: [f64; 3],
-    gain: f64,
-) -> (HashMap<u32, [f64; 3]>, HashMap<u32, f64>) {
+) -> Vec<Option<FitSums>> {
     let a = scene.ambient.value.to_array();
-    let eye = scene.camera.eye.value;
-    let mut shares: HashMap<u32, f64> = HashMap::new();
-    // Per material: Σ w·basis·target and Σ w·basis², per channel.
-    let mut sums: HashMap<u32, ([f64; 3], [f64; 3])> = HashMap::new();
+    let eye = view.eye;
     // Per opaque material: rayshade's ambient term ambient ⊙ A and its
     // diffuse colour (`None` for a transparent one).
-    type Terms = Option<([f64; 3], [f64; 3])>;
-    let mut surfaces: HashMap<u32, Terms> = HashMap::new();
-    for s in samples {
-        let Some((ka_a, kd)) = *surfaces.entry(s.material).or_insert_with(|| {
-            let surf = scene.surface(ms.materials[s.material as usize].surface);
+    let terms: Vec<Option<([f64; 3], [f64; 3])>> = (ms.materials.iter())
+        .map(|m| {
+            let surf = scene.surface(m.surface);
             let ka = surf.ambient.to_array();
             (surf.transp <= 0.0).then(|| {
                 let kd = surf.diffuse.to_array().map(|c| c.clamp(0.0, 1.0));
                 ([ka[0] * a[0], ka[1] * a[1], ka[2] * a[2]], kd)
             })
-        }) else {
+        })
+        .collect();
+    let mut sums: Vec<Option<FitSums>> = (0..ms.materials.len()).map(|_| None).collect();
+    for s in view.samples() {
+        let Some(Some((ka_a, kd))) = terms.get(s.material as usize) else {
             continue;
         };
-        *shares.entry(s.material).or_default() += s.weight;
-        let (mut g, mut gp) = ([0.0; 3], [0.0; 3]);
+        // Σ cos·C of all lights (rayshade's), of the directional ones and
+        // of the point ones with their falloff.
+        let (mut g, mut directional, mut point) = ([0.0; 3], [0.0; 3], [0.0; 3]);
         for l in lights {
-            if let Some((cos, falloff)) = l.at(s, eye) {
-                let falloff = match l.toward {
-                    Toward::Position(_) => falloff * gain,
-                    Toward::Direction(_) => falloff,
-                };
+            if let Some((cos, falloff)) = l.at(&s, eye) {
                 for c in 0..3 {
                     g[c] += cos * l.color[c];
-                    gp[c] += cos * l.color[c] * falloff;
+                    match l.toward {
+                        Toward::Position(_) => point[c] += cos * l.color[c] * falloff,
+                        Toward::Direction(_) => directional[c] += cos * l.color[c],
+                    }
                 }
             }
         }
-        let e = sums.entry(s.material).or_default();
+        let e = sums[s.material as usize].get_or_insert_with(FitSums::default);
+        e.share += s.weight;
+        let w = s.weight;
         for c in 0..3 {
-            let target = ka_a[c] + kd[c] * g[c];
-            let basis = environment[c] + gp[c];
-            e.0[c] += s.weight * basis * target;
-            e.1[c] += s.weight * basis * basis;
+            let t = ka_a[c] + kd[c] * g[c];
+            let (b, q) = (environment[c] + directional[c], point[c]);
+            e.bt[c] += w * b * t;
+            e.qt[c] += w * q * t;
+            e.bb[c] += w * b * b;
+            e.bq[c] += w * b * q;
+            e.qq[c] += w * q * q;
         }
     }
-    let fitted = sums
-        .into_iter()
-        .filter(|(_, (_, den))| den.iter().all(|&d| d > 0.0 && d.is_finite()))
-        .map(|(m, (num, den))| (m, [0, 1, 2].map(|c| (num[c] / den[c]).max(0.0))))
-        .collect();
-    (fitted, shares)
+    sums
 }
 
 /// What the fit changed, when it is more than a fifth.

@@ -1,18 +1,57 @@
-//! What the camera sees, roughly: surface samples of the mesh scene in
-//! world coordinates, each weighted by the share of the image it covers
-//! (occlusion aside). The lights pass picks point-light intensities from
-//! it, and the materials pass the environment that stands for ambient.
+//! What the camera sees, roughly: surface samples of the mesh scene, each
+//! weighted by the share of the image it covers (occlusion aside). The
+//! lights pass picks point-light intensities from it, and the materials
+//! pass the environment that stands for ambient and the fitted colours.
+//!
+//! The passes take means, so the samples are a fixed budget whatever the
+//! scene's size. A triangle that looks small (under [`SAMPLE_STEP`] of the
+//! view) is one sample at its centroid; beyond [`TRIANGLE_BUDGET`] of
+//! them, they are drawn with a chance in proportion to their share of the
+//! image (systematic sampling, each drawn one weighing the same), which
+//! takes a second walk over the scene for the total. A triangle that
+//! looks larger is always taken, and of its pieces the one that looks
+//! largest is split in two, along its longest edge, until every piece
+//! looks small or there are [`SAMPLE_BUDGET`] samples. A sample is stored
+//! in 32 bytes (f32, its place relative to the eye), and each material's
+//! share of the view is summed as the samples are made.
 
-use glam::DVec3;
+use std::collections::BinaryHeap;
+
+use glam::{DVec3, Vec3};
 
 use crate::proc::scene_mesh::MeshScene;
 use crate::scene::transform::Affine;
 use crate::scene::Scene;
 
-/// At most this many triangles are sampled (every k-th one beyond it).
-const SAMPLE_BUDGET: usize = 200_000;
+/// The most samples made.
+const SAMPLE_BUDGET: usize = 16_384;
 
-/// A piece of surface the camera sees.
+/// About this many samples of small triangles at most, so that the budget
+/// has room to split the large ones.
+const TRIANGLE_BUDGET: usize = SAMPLE_BUDGET / 2;
+
+/// Pieces are split until they look smaller than this share of the
+/// larger half field of view (tangent).
+const SAMPLE_STEP: f64 = 1.0 / 24.0;
+
+/// At most this many splits in two of one triangle.
+const MAX_DEPTH: u8 = 24;
+
+/// A piece of surface the camera sees, as stored: f32 is plenty for
+/// means over thousands of samples.
+struct StoredSample {
+    /// Its centre relative to the eye.
+    p: Vec3,
+    /// Unit normal.
+    n: Vec3,
+    /// Its image-plane area (at distance 1) times the sampling stride.
+    weight: f32,
+    /// The mesh scene's material.
+    material: u32,
+}
+
+/// A piece of surface the camera sees, in world coordinates.
+#[derive(Clone, Copy, Debug)]
 pub(super) struct ViewSample {
     pub p: DVec3,
     /// Unit normal.
@@ -21,6 +60,36 @@ pub(super) struct ViewSample {
     pub weight: f64,
     /// The mesh scene's material.
     pub material: u32,
+}
+
+/// The samples in view, from the camera's eye, and each material's share
+/// of the view (the sum of its samples' weights).
+pub(super) struct View {
+    pub eye: DVec3,
+    samples: Vec<StoredSample>,
+    /// By the mesh scene's material number.
+    material_weight: Vec<f64>,
+}
+
+impl View {
+    pub fn is_empty(&self) -> bool {
+        self.samples.is_empty()
+    }
+
+    pub fn samples(&self) -> impl Iterator<Item = ViewSample> + '_ {
+        let eye = self.eye;
+        self.samples.iter().map(move |s| ViewSample {
+            p: eye + s.p.as_dvec3(),
+            n: s.n.as_dvec3(),
+            weight: s.weight as f64,
+            material: s.material,
+        })
+    }
+
+    /// The summed weight of material `m`'s samples (0 when unseen).
+    pub fn material_weight(&self, m: u32) -> f64 {
+        self.material_weight.get(m as usize).copied().unwrap_or(0.0)
+    }
 }
 
 /// The camera's frame: eye, unit forward, right and up, and the tangents
@@ -105,13 +174,6 @@ fn frame(scene: &Scene) -> Option<Frame> {
     })
 }
 
-/// Sub-triangles are split until they look smaller than this share of the
-/// larger half field of view (tangent).
-const SAMPLE_STEP: f64 = 1.0 / 24.0;
-
-/// At most this many splits in four of one triangle.
-const MAX_SPLITS: u32 = 12;
-
 impl Frame {
     /// The corner's (x, y) on the image plane at distance 1 and its depth.
     fn project(&self, p: DVec3) -> (f64, f64, f64) {
@@ -134,96 +196,263 @@ impl Frame {
             || q.iter().all(|&(_, y, _)| y > self.tv)
             || q.iter().all(|&(_, y, _)| y < -self.tv)
     }
+}
 
-    /// Samples triangle `t` (normal `n`, its area counted `stride` times):
-    /// split in four until each piece looks small, pieces out of view
-    /// dropped, one sample at each piece's centroid.
-    fn sample(
-        &self,
-        t: [DVec3; 3],
-        n: DVec3,
-        stride: f64,
-        material: u32,
-        out: &mut Vec<ViewSample>,
-    ) {
-        let mut stack = vec![(t, 0u32)];
-        let step = self.th.max(self.tv) * SAMPLE_STEP;
-        while let Some((t @ [a, b, c], depth)) = stack.pop() {
-            if self.outside(&t) {
-                continue;
-            }
-            let longest = (b - a).length().max((c - b).length()).max((a - c).length());
-            let near = t
-                .iter()
-                .map(|&p| (p - self.eye).length())
-                .fold(f64::INFINITY, f64::min);
-            if depth < MAX_SPLITS && longest > step * near {
-                let (ab, bc, ca) = ((a + b) / 2.0, (b + c) / 2.0, (c + a) / 2.0);
-                stack.extend([([a, ab, ca], depth + 1), ([ab, b, bc], depth + 1)]);
-                stack.extend([([ca, bc, c], depth + 1), ([ab, bc, ca], depth + 1)]);
-                continue;
-            }
-            let area = (b - a).cross(c - a).length() / 2.0 * stride;
-            let p = (a + b + c) / 3.0;
-            if let Some(weight) = self.image_share(p, n, area) {
-                out.push(ViewSample {
-                    p,
-                    n,
-                    weight,
-                    material,
-                });
-            }
-        }
+/// A piece of a large triangle, ordered by how large it looks.
+struct Piece {
+    corners: [DVec3; 3],
+    /// Its longest edge over its nearest corner's distance from the eye.
+    looks: f64,
+    /// The index of its triangle in [`Sampler::large`].
+    triangle: u32,
+    depth: u8,
+}
+
+impl PartialEq for Piece {
+    fn eq(&self, other: &Self) -> bool {
+        self.looks.total_cmp(&other.looks).is_eq()
     }
 }
 
-/// The samples in view; empty when the camera is degenerate or sees
-/// nothing.
-pub(super) fn view_samples(scene: &Scene, ms: &MeshScene) -> Vec<ViewSample> {
-    let Some(cam) = frame(scene) else {
-        return Vec::new();
-    };
-    let stride = ms.expanded_triangles().div_ceil(SAMPLE_BUDGET).max(1);
-    let mut out = Vec::new();
+impl Eq for Piece {}
+
+impl PartialOrd for Piece {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Ord for Piece {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        self.looks.total_cmp(&other.looks)
+    }
+}
+
+/// A large triangle's unit normal and material.
+struct Large {
+    n: DVec3,
+    material: u32,
+}
+
+/// How the small triangles are drawn: all of them, or with a chance of
+/// their image share over `each` (each drawn one then weighs `each`),
+/// `carry` the systematic sampling's running sum of chances.
+#[derive(Clone, Copy)]
+enum Draw {
+    All,
+    Systematic { each: f64, carry: f64 },
+}
+
+/// The samples being made: the small triangles' at once, the large
+/// triangles' pieces still looking large in a heap, largest first, and
+/// the finished pieces.
+struct Sampler {
+    cam: Frame,
+    /// Pieces looking at most this large are not split.
+    step: f64,
+    draw: Draw,
+    view: View,
+    large: Vec<Large>,
+    heap: BinaryHeap<Piece>,
+    done: Vec<Piece>,
+}
+
+/// The longest edge of `t` over its nearest corner's distance from `eye`
+/// (infinite for a piece touching the eye).
+fn looks(t: &[DVec3; 3], eye: DVec3) -> f64 {
+    let [a, b, c] = *t;
+    let longest = (b - a).length().max((c - b).length()).max((a - c).length());
+    let near = t
+        .iter()
+        .map(|&p| (p - eye).length())
+        .fold(f64::INFINITY, f64::min);
+    longest / near
+}
+
+impl Sampler {
+    fn push(&mut self, p: DVec3, n: DVec3, weight: f64, material: u32) {
+        if let Some(w) = self.view.material_weight.get_mut(material as usize) {
+            *w += weight;
+        }
+        self.view.samples.push(StoredSample {
+            p: (p - self.cam.eye).as_vec3(),
+            n: n.as_vec3(),
+            weight: weight as f32,
+            material,
+        });
+    }
+
+    /// A triangle of the scene (unit normal `n`, `area`): a sample when it
+    /// looks small and is drawn, its pieces when it looks large.
+    fn add(&mut self, t: [DVec3; 3], n: DVec3, area: f64, material: u32) {
+        if self.cam.outside(&t) {
+            return;
+        }
+        if looks(&t, self.cam.eye) > self.step {
+            let triangle = self.large.len() as u32;
+            self.large.push(Large { n, material });
+            self.file(t, triangle, 0);
+            return;
+        }
+        let p = (t[0] + t[1] + t[2]) / 3.0;
+        let Some(share) = self.cam.image_share(p, n, area) else {
+            return;
+        };
+        let weight = match &mut self.draw {
+            Draw::All => Some(share),
+            Draw::Systematic { each, .. } if share >= *each => Some(share),
+            Draw::Systematic { each, carry } => {
+                *carry += share / *each;
+                (*carry >= 1.0).then(|| {
+                    *carry -= 1.0;
+                    *each
+                })
+            }
+        };
+        if let Some(w) = weight {
+            self.push(p, n, w, material);
+        }
+    }
+
+    /// The piece of large triangle `triangle` with `corners`, filed as
+    /// large or done; dropped when wholly out of view.
+    fn file(&mut self, corners: [DVec3; 3], triangle: u32, depth: u8) {
+        if self.cam.outside(&corners) {
+            return;
+        }
+        let piece = Piece {
+            corners,
+            looks: looks(&corners, self.cam.eye),
+            triangle,
+            depth,
+        };
+        if depth < MAX_DEPTH && piece.looks > self.step {
+            self.heap.push(piece);
+        } else {
+            self.done.push(piece);
+        }
+    }
+
+    /// Splits the largest-looking piece in two along its longest edge
+    /// until none looks large or the budget is reached; then one sample
+    /// at each piece's centroid.
+    fn split(mut self) -> View {
+        while let Some(p) = self.heap.pop() {
+            let made = self.view.samples.len() + self.done.len() + self.heap.len();
+            if made + 2 > SAMPLE_BUDGET {
+                self.done.push(p);
+                break;
+            }
+            let [a, b, c] = p.corners;
+            let edges = [(b - a).length(), (c - b).length(), (a - c).length()];
+            // Rotated so that the longest edge is the first one, a to b.
+            let [a, b, c] = if edges[0] >= edges[1] && edges[0] >= edges[2] {
+                [a, b, c]
+            } else if edges[1] >= edges[2] {
+                [b, c, a]
+            } else {
+                [c, a, b]
+            };
+            let mid = (a + b) / 2.0;
+            self.file([a, mid, c], p.triangle, p.depth + 1);
+            self.file([mid, b, c], p.triangle, p.depth + 1);
+        }
+        let (done, heap) = (
+            std::mem::take(&mut self.done),
+            std::mem::take(&mut self.heap),
+        );
+        for piece in done.iter().chain(heap.iter()) {
+            let [a, b, c] = piece.corners;
+            let Large { n, material } = self.large[piece.triangle as usize];
+            let area = (b - a).cross(c - a).length() / 2.0;
+            let p = (a + b + c) / 3.0;
+            if let Some(weight) = self.cam.image_share(p, n, area) {
+                self.push(p, n, weight, material);
+            }
+        }
+        self.view
+    }
+}
+
+/// Calls `each` with every triangle of the mesh scene that has an area,
+/// in world coordinates: corners, unit normal, area and material.
+fn for_each_triangle(ms: &MeshScene, mut each: impl FnMut([DVec3; 3], DVec3, f64, u32)) {
     let mut stack: Vec<(u32, Affine)> = ms.roots.iter().map(|&r| (r, Affine::IDENTITY)).collect();
-    let mut phase = 0usize;
     while let Some((ni, parent)) = stack.pop() {
         let node = &ms.nodes[ni as usize];
         let world = node.local.then(&parent);
         stack.extend(node.children.iter().map(|&c| (c, world)));
         let Some(mi) = node.mesh else { continue };
         let m = &ms.meshes[mi as usize].mesh;
-        // A phase that moves from node to node, so that a stride does not
-        // pick the same triangle of every instance.
-        phase = (phase + 1) % stride;
-        for ti in (phase..m.triangles.len()).step_by(stride) {
-            let t = m.triangles[ti].map(|i| world.point(m.positions[i as usize]));
+        for (ti, tri) in m.triangles.iter().enumerate() {
+            let t = tri.map(|i| world.point(m.positions[i as usize]));
             let cross = (t[1] - t[0]).cross(t[2] - t[0]);
             let area = cross.length() / 2.0;
             if !(area > 0.0 && area.is_finite()) {
                 continue;
             }
             let material = m.sources[m.tri_source[ti] as usize].material;
-            cam.sample(t, cross / (2.0 * area), stride as f64, material, &mut out);
+            each(t, cross / (2.0 * area), area, material);
         }
     }
-    out
+}
+
+/// The samples in view; none when the camera is degenerate or sees
+/// nothing.
+pub(super) fn view_samples(scene: &Scene, ms: &MeshScene) -> View {
+    let view = View {
+        eye: scene.camera.eye.value,
+        samples: Vec::new(),
+        material_weight: vec![0.0; ms.materials.len()],
+    };
+    let Some(cam) = frame(scene) else {
+        return view;
+    };
+    let step = cam.th.max(cam.tv) * SAMPLE_STEP;
+    let draw = if ms.expanded_triangles() <= TRIANGLE_BUDGET {
+        Draw::All
+    } else {
+        // The image share of the small triangles in view, for their
+        // chances.
+        let mut total = 0.0;
+        for_each_triangle(ms, |t, n, area, _| {
+            if !cam.outside(&t) && looks(&t, cam.eye) <= step {
+                let p = (t[0] + t[1] + t[2]) / 3.0;
+                total += cam.image_share(p, n, area).unwrap_or(0.0);
+            }
+        });
+        Draw::Systematic {
+            each: total / TRIANGLE_BUDGET as f64,
+            carry: 0.0,
+        }
+    };
+    let mut sampler = Sampler {
+        cam,
+        step,
+        draw,
+        view,
+        large: Vec::new(),
+        heap: BinaryHeap::new(),
+        done: Vec::new(),
+    };
+    for_each_triangle(ms, |t, n, area, material| sampler.add(t, n, area, material));
+    sampler.split()
 }
 
 /// The mean of 1/d² from a point light at `pos` over what the camera sees
 /// of the surfaces it lights (the side facing both it and the camera),
 /// each sample weighted by its image area and its cosine to the light;
 /// `None` when the light lights nothing in view.
-pub(super) fn mean_inverse_square(samples: &[ViewSample], pos: DVec3, eye: DVec3) -> Option<f64> {
+pub(super) fn mean_inverse_square(view: &View, pos: DVec3) -> Option<f64> {
     let (mut sum, mut total) = (0.0, 0.0);
-    for s in samples {
+    for s in view.samples() {
         let l = pos - s.p;
         let d2 = l.length_squared();
         if !(d2 > 0.0 && d2.is_finite()) {
             continue;
         }
         let cos_light = s.n.dot(l) / d2.sqrt();
-        let to_eye = s.n.dot(eye - s.p);
+        let to_eye = s.n.dot(view.eye - s.p);
         if cos_light * to_eye <= 0.0 {
             continue;
         }
