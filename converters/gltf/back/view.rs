@@ -106,21 +106,15 @@ struct Frame {
 impl Frame {
     /// The image-plane area (at distance 1) of `area` at `p` facing `n`,
     /// when in view: its solid angle A·|cos|/d² over cos³ of its angle
-    /// off the axis.
+    /// off the axis, which is A·|n·v|/z³ (v: from the eye to `p`, z: its
+    /// depth).
     fn image_share(&self, p: DVec3, n: DVec3, area: f64) -> Option<f64> {
         let v = p - self.eye;
         let z = v.dot(self.f);
-        if z <= 0.0 {
+        if z <= 0.0 || v.dot(self.r).abs() > self.th * z || v.dot(self.u).abs() > self.tv * z {
             return None;
         }
-        let (x, y) = (v.dot(self.r) / z, v.dot(self.u) / z);
-        if x.abs() > self.th || y.abs() > self.tv {
-            return None;
-        }
-        let dist = v.length();
-        let cos_view = n.dot(v).abs() / dist;
-        let off_axis = z / dist;
-        Some(area * cos_view / (dist * dist) / off_axis.powi(3))
+        Some(area * n.dot(v).abs() / (z * z * z))
     }
 }
 
@@ -175,14 +169,14 @@ fn frame(scene: &Scene) -> Option<Frame> {
 }
 
 impl Frame {
-    /// The corner's (x, y) on the image plane at distance 1 and its depth.
+    /// The corner's right and up coordinates and its depth, from the eye.
     fn project(&self, p: DVec3) -> (f64, f64, f64) {
         let v = p - self.eye;
-        let z = v.dot(self.f);
-        (v.dot(self.r) / z, v.dot(self.u) / z, z)
+        (v.dot(self.r), v.dot(self.u), v.dot(self.f))
     }
 
-    /// Whether a triangle is wholly outside one side of the view.
+    /// Whether a triangle is wholly outside one side of the view (the
+    /// sides compared at each corner's depth: no divisions).
     fn outside(&self, t: &[DVec3; 3]) -> bool {
         let q = t.map(|p| self.project(p));
         if q.iter().all(|&(_, _, z)| z <= 0.0) {
@@ -191,17 +185,18 @@ impl Frame {
         if q.iter().any(|&(_, _, z)| z <= 0.0) {
             return false;
         }
-        q.iter().all(|&(x, _, _)| x > self.th)
-            || q.iter().all(|&(x, _, _)| x < -self.th)
-            || q.iter().all(|&(_, y, _)| y > self.tv)
-            || q.iter().all(|&(_, y, _)| y < -self.tv)
+        q.iter().all(|&(x, _, z)| x > self.th * z)
+            || q.iter().all(|&(x, _, z)| x < -self.th * z)
+            || q.iter().all(|&(_, y, z)| y > self.tv * z)
+            || q.iter().all(|&(_, y, z)| y < -self.tv * z)
     }
 }
 
 /// A piece of a large triangle, ordered by how large it looks.
 struct Piece {
     corners: [DVec3; 3],
-    /// Its longest edge over its nearest corner's distance from the eye.
+    /// The square of its longest edge over its nearest corner's distance
+    /// from the eye.
     looks: f64,
     /// The index of its triangle in [`Sampler::large`].
     triangle: u32,
@@ -248,7 +243,8 @@ enum Draw {
 /// the finished pieces.
 struct Sampler {
     cam: Frame,
-    /// Pieces looking at most this large are not split.
+    /// Pieces looking at most this large (squared, as [`looks`]) are not
+    /// split.
     step: f64,
     draw: Draw,
     view: View,
@@ -257,14 +253,17 @@ struct Sampler {
     done: Vec<Piece>,
 }
 
-/// The longest edge of `t` over its nearest corner's distance from `eye`
-/// (infinite for a piece touching the eye).
+/// The square of how large `t` looks from `eye`: its longest edge over
+/// its nearest corner's distance (infinite for a piece touching the eye).
 fn looks(t: &[DVec3; 3], eye: DVec3) -> f64 {
     let [a, b, c] = *t;
-    let longest = (b - a).length().max((c - b).length()).max((a - c).length());
+    let longest = (b - a)
+        .length_squared()
+        .max((c - b).length_squared())
+        .max((a - c).length_squared());
     let near = t
         .iter()
-        .map(|&p| (p - eye).length())
+        .map(|&p| (p - eye).length_squared())
         .fold(f64::INFINITY, f64::min);
     longest / near
 }
@@ -285,15 +284,15 @@ impl Sampler {
     /// A triangle of the scene (unit normal `n`, `area`): a sample when it
     /// looks small and is drawn, its pieces when it looks large.
     fn add(&mut self, t: [DVec3; 3], n: DVec3, area: f64, material: u32) {
-        if self.cam.outside(&t) {
-            return;
-        }
         if looks(&t, self.cam.eye) > self.step {
             let triangle = self.large.len() as u32;
             self.large.push(Large { n, material });
-            self.file(t, triangle, 0);
+            if !self.file(t, triangle, 0) {
+                self.large.pop();
+            }
             return;
         }
+        // A small triangle is in view where its centroid is.
         let p = (t[0] + t[1] + t[2]) / 3.0;
         let Some(share) = self.cam.image_share(p, n, area) else {
             return;
@@ -315,10 +314,10 @@ impl Sampler {
     }
 
     /// The piece of large triangle `triangle` with `corners`, filed as
-    /// large or done; dropped when wholly out of view.
-    fn file(&mut self, corners: [DVec3; 3], triangle: u32, depth: u8) {
+    /// large or done; dropped (false) when wholly out of view.
+    fn file(&mut self, corners: [DVec3; 3], triangle: u32, depth: u8) -> bool {
         if self.cam.outside(&corners) {
-            return;
+            return false;
         }
         let piece = Piece {
             corners,
@@ -331,6 +330,7 @@ impl Sampler {
         } else {
             self.done.push(piece);
         }
+        true
     }
 
     /// Splits the largest-looking piece in two along its longest edge
@@ -408,7 +408,7 @@ pub(super) fn view_samples(scene: &Scene, ms: &MeshScene) -> View {
     let Some(cam) = frame(scene) else {
         return view;
     };
-    let step = cam.th.max(cam.tv) * SAMPLE_STEP;
+    let step = (cam.th.max(cam.tv) * SAMPLE_STEP).powi(2);
     let draw = if ms.expanded_triangles() <= TRIANGLE_BUDGET {
         Draw::All
     } else {
@@ -416,7 +416,7 @@ pub(super) fn view_samples(scene: &Scene, ms: &MeshScene) -> View {
         // chances.
         let mut total = 0.0;
         for_each_triangle(ms, |t, n, area, _| {
-            if !cam.outside(&t) && looks(&t, cam.eye) <= step {
+            if looks(&t, cam.eye) <= step {
                 let p = (t[0] + t[1] + t[2]) / 3.0;
                 total += cam.image_share(p, n, area).unwrap_or(0.0);
             }
