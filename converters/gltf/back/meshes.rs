@@ -295,16 +295,9 @@ fn write_primitive(
     material: Option<json::Index<json::Material>>,
     uvs: bool,
 ) -> Option<json::mesh::Primitive> {
-    // The record of each mesh vertex, made when first used; the records
-    // found by their hash in a table of their numbers (4 bytes a slot,
-    // sized once: a large mesh's table of records themselves was most of
-    // the pass, in cache misses and regrowth).
-    let mut record_of = vec![u32::MAX; m.positions.len()];
-    let most = m.positions.len().min(tris.len() * 3);
-    let mut records: Vec<[u32; 8]> = Vec::with_capacity(most);
-    let mut by_record: hashbrown::HashTable<u32> = hashbrown::HashTable::with_capacity(most);
-    let hasher = rustc_hash::FxBuildHasher;
-    let hash = |r: &[u32; 8]| hasher.hash_one(r);
+    // The mesh's vertices in the order first used (k), and their records.
+    let mut k_of = vec![u32::MAX; m.positions.len()];
+    let mut records: Vec<[u32; 8]> = Vec::new();
     let mut indices: Vec<u32> = Vec::with_capacity(tris.len() * 3);
     for &ti in tris {
         let t = m.triangles[ti];
@@ -316,22 +309,16 @@ fn write_primitive(
         }
         for v in t {
             let v = v as usize;
-            if record_of[v] == u32::MAX {
-                let r = vertex_record(m, v, uvs);
-                let h = hash(&r);
-                let same = by_record.find(h, |&k| records[k as usize] == r);
-                record_of[v] = match same {
-                    Some(&k) => k,
-                    None => {
-                        let next = records.len() as u32;
-                        records.push(r);
-                        by_record.insert_unique(h, next, |&k| hash(&records[k as usize]));
-                        next
-                    }
-                };
+            if k_of[v] == u32::MAX {
+                k_of[v] = records.len() as u32;
+                records.push(vertex_record(m, v, uvs));
             }
-            indices.push(record_of[v]);
+            indices.push(k_of[v]);
         }
+    }
+    let (records, number) = distinct_records(records);
+    for i in &mut indices {
+        *i = number[*i as usize];
     }
     if indices.is_empty() {
         return None;
@@ -413,6 +400,48 @@ fn write_primitive(
         mode: Checked::Valid(json::mesh::Mode::Triangles),
         targets: None,
     })
+}
+
+/// The distinct records of `records`, in the order first found, and the
+/// number of each record among them. Found by sorting (hash, place) pairs,
+/// not through a hash table: a large mesh's table lookups were most of
+/// the pass, in cache misses.
+fn distinct_records(mut records: Vec<[u32; 8]>) -> (Vec<[u32; 8]>, Vec<u32>) {
+    let hasher = rustc_hash::FxBuildHasher;
+    let mut keyed: Vec<(u64, u32)> = (records.iter().enumerate())
+        .map(|(k, r)| (hasher.hash_one(r), k as u32))
+        .collect();
+    keyed.sort_unstable();
+    // The first place of each record's equals (itself when first).
+    let mut first: Vec<u32> = (0..records.len() as u32).collect();
+    for group in keyed.chunk_by_mut(|a, b| a.0 == b.0) {
+        if group.len() == 1 {
+            continue;
+        }
+        // Equal hashes, most likely equal records: equal ones side by
+        // side, each run in place order.
+        group.sort_unstable_by_key(|&(_, k)| (records[k as usize], k));
+        for run in group.chunk_by(|a, b| records[a.1 as usize] == records[b.1 as usize]) {
+            for &(_, k) in run {
+                first[k as usize] = run[0].1;
+            }
+        }
+    }
+    // Kept in place: the distinct ones move down over the repeats.
+    let mut number = vec![0u32; records.len()];
+    let mut kept = 0;
+    for k in 0..records.len() {
+        let f = first[k] as usize;
+        number[k] = if f == k {
+            records[kept] = records[k];
+            kept += 1;
+            kept as u32 - 1
+        } else {
+            number[f]
+        };
+    }
+    records.truncate(kept);
+    (records, number)
 }
 
 /// A vertex as written: f32 position, unit normal (+Z where the mesh has
