@@ -229,7 +229,7 @@ fn position(uri: &str, line: u32, character: u32) -> Value {
 
 /// (file name, code, severity, start line, start column, end line, end
 /// column), 0-based, from the LSP diagnostics.
-fn lsp_keys(file: &str, list: &[Value]) -> BTreeSet<(String, String, String, u64, u64, u64, u64)> {
+fn lsp_keys(file: &str, list: &[Value]) -> BTreeSet<Key> {
     let severity = |n: u64| ["", "error", "warning", "info", "hint"][n as usize].to_string();
     list.iter()
         .map(|d| {
@@ -261,27 +261,7 @@ fn diagnostics_are_lints_in_every_file() {
     let in_scene = server.diagnostics(&scene, has_lint);
     let in_parts = server.diagnostics(&parts, |_| true);
 
-    let out = Command::new(env!("CARGO_BIN_EXE_rayshade"))
-        .args(["lint", "--format", "json", "scene.ray"])
-        .current_dir(&dir)
-        .output()
-        .unwrap();
-    let cli: Vec<Value> = serde_json::from_slice(&out.stdout).unwrap();
-    let from_cli: BTreeSet<_> = cli
-        .iter()
-        .map(|d| {
-            let n = |k: &str| d[k].as_u64().unwrap() - 1;
-            (
-                d["file"].as_str().unwrap().to_string(),
-                d["code"].as_str().unwrap().to_string(),
-                d["severity"].as_str().unwrap().to_string(),
-                n("line"),
-                n("column"),
-                n("end_line"),
-                n("end_column"),
-            )
-        })
-        .collect();
+    let from_cli = cli_keys(&dir, "scene.ray");
     let mut from_lsp = lsp_keys("scene.ray", &in_scene);
     from_lsp.extend(lsp_keys("parts.ray", &in_parts));
     assert_eq!(from_lsp, from_cli);
@@ -308,21 +288,20 @@ fn diagnostics_are_lints_in_every_file() {
     server.finish();
 }
 
-/// The diagnostics of `file` in `lint --format json` run in `dir`, as
-/// [`lsp_keys`] gives them.
-fn cli_keys(dir: &Path, file: &str) -> BTreeSet<(String, String, String, u64, u64, u64, u64)> {
+/// The diagnostics of `lint --format json MAIN` run in `dir`, in every
+/// file of the unit, as [`lsp_keys`] gives them.
+fn cli_keys(dir: &Path, main: &str) -> BTreeSet<Key> {
     let out = Command::new(env!("CARGO_BIN_EXE_rayshade"))
-        .args(["lint", "--format", "json", file])
+        .args(["lint", "--format", "json", main])
         .current_dir(dir)
         .output()
         .unwrap();
     let cli: Vec<Value> = serde_json::from_slice(&out.stdout).unwrap();
     cli.iter()
-        .filter(|d| d["file"] == file)
         .map(|d| {
             let n = |k: &str| d[k].as_u64().unwrap() - 1;
             (
-                file.to_string(),
+                d["file"].as_str().unwrap().to_string(),
                 d["code"].as_str().unwrap().to_string(),
                 d["severity"].as_str().unwrap().to_string(),
                 n("line"),
@@ -332,6 +311,13 @@ fn cli_keys(dir: &Path, file: &str) -> BTreeSet<(String, String, String, u64, u6
             )
         })
         .collect()
+}
+
+type Key = (String, String, String, u64, u64, u64, u64);
+
+/// The keys of one file.
+fn in_file(keys: BTreeSet<Key>, file: &str) -> BTreeSet<Key> {
+    keys.into_iter().filter(|k| k.0 == file).collect()
 }
 
 /// A document too large for serde_json's way (the server decodes its
@@ -352,7 +338,7 @@ fn large_documents_read_as_small_ones() {
         opened.iter().any(|k| k.1 == "RS021" && k.3 >= 3000),
         "{opened:?}"
     );
-    assert_eq!(opened, cli_keys(&dir, "scene.ray"));
+    assert_eq!(opened, in_file(cli_keys(&dir, "scene.ray"), "scene.ray"));
 
     let text = format!("{pad}{SCENE}sphere 1 0 0 0 bogus\n");
     std::fs::write(dir.join("scene.ray"), &text).unwrap();
@@ -365,7 +351,7 @@ fn large_documents_read_as_small_ones() {
         &server.diagnostics(&scene, |p| p["version"] == 2 && has_lint(p)),
     );
     assert_ne!(changed, opened);
-    assert_eq!(changed, cli_keys(&dir, "scene.ray"));
+    assert_eq!(changed, in_file(cli_keys(&dir, "scene.ray"), "scene.ray"));
     server.finish();
 }
 

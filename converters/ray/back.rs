@@ -349,49 +349,38 @@ impl<'a> Writer<'a> {
                 v.push((span, e));
             }
         };
-        let c = &s.camera;
-        let camera = [
-            (c.eye.span, CameraSetting::Eye),
-            (c.look.span, CameraSetting::Look),
-            (c.up.span, CameraSetting::Up),
-            (c.fov.span, CameraSetting::Fov),
-            (c.aperture.span, CameraSetting::Aperture),
-            (c.focaldist.span, CameraSetting::FocalDist),
-            (c.eyesep.span, CameraSetting::EyeSep),
-        ];
-        for (span, k) in camera {
-            setting(span, Entry::Camera(k));
-        }
-        let o = &s.options;
+        let (c, o, a) = (&s.camera, &s.options, &s.animation);
         let sample_span = match (o.samples.span, o.jitter.span) {
             (Some(a), Some(b)) => Some(if a.start <= b.start { a } else { b }),
             (a, b) => a.or(b),
         };
-        let options = [
-            (o.screen.span, OptionSetting::Screen),
-            (o.window.span, OptionSetting::Window),
-            (o.crop.span, OptionSetting::Crop),
-            (sample_span, OptionSetting::Sample),
-            (o.filter.span, OptionSetting::Filter),
-            (o.contrast.span, OptionSetting::Contrast),
-            (o.cutoff.span, OptionSetting::Cutoff),
-            (o.maxdepth.span, OptionSetting::MaxDepth),
-            (o.background.span, OptionSetting::Background),
-            (o.outfile.span, OptionSetting::Outfile),
-            (o.report.span, OptionSetting::Report),
+        use {AnimationSetting as A, CameraSetting as C, OptionSetting as O};
+        let settings = [
+            (c.eye.span, Entry::Camera(C::Eye)),
+            (c.look.span, Entry::Camera(C::Look)),
+            (c.up.span, Entry::Camera(C::Up)),
+            (c.fov.span, Entry::Camera(C::Fov)),
+            (c.aperture.span, Entry::Camera(C::Aperture)),
+            (c.focaldist.span, Entry::Camera(C::FocalDist)),
+            (c.eyesep.span, Entry::Camera(C::EyeSep)),
+            (o.screen.span, Entry::Option(O::Screen)),
+            (o.window.span, Entry::Option(O::Window)),
+            (o.crop.span, Entry::Option(O::Crop)),
+            (sample_span, Entry::Option(O::Sample)),
+            (o.filter.span, Entry::Option(O::Filter)),
+            (o.contrast.span, Entry::Option(O::Contrast)),
+            (o.cutoff.span, Entry::Option(O::Cutoff)),
+            (o.maxdepth.span, Entry::Option(O::MaxDepth)),
+            (o.background.span, Entry::Option(O::Background)),
+            (o.outfile.span, Entry::Option(O::Outfile)),
+            (o.report.span, Entry::Option(O::Report)),
+            (a.frames.span, Entry::Animation(A::Frames)),
+            (a.starttime.span, Entry::Animation(A::StartTime)),
+            (a.shutter.span, Entry::Animation(A::Shutter)),
+            (a.framelength.span, Entry::Animation(A::FrameLength)),
         ];
-        for (span, k) in options {
-            setting(span, Entry::Option(k));
-        }
-        let a = &s.animation;
-        let animation = [
-            (a.frames.span, AnimationSetting::Frames),
-            (a.starttime.span, AnimationSetting::StartTime),
-            (a.shutter.span, AnimationSetting::Shutter),
-            (a.framelength.span, AnimationSetting::FrameLength),
-        ];
-        for (span, k) in animation {
-            setting(span, Entry::Animation(k));
+        for (span, entry) in settings {
+            setting(span, entry);
         }
         setting(s.ambient.span, Entry::Ambient);
         if s.atmosphere.is_set() {

@@ -45,6 +45,8 @@ pub struct Analysis {
     /// The files the unit read from disk, and the `rayshade.toml` its
     /// settings came from, each with its state when it was read.
     pub disk: BTreeMap<PathBuf, DiskState>,
+    /// The `rayshade.toml` found for the unit (normalised), if any.
+    pub config_file: Option<PathBuf>,
     /// The normalised paths of the unit's files (main file first): asked
     /// for on every request and change, normalised once.
     files: Vec<PathBuf>,
@@ -69,15 +71,12 @@ impl Analysis {
     /// save, or a change undone before the analysis starts, then needs no
     /// new analysis.
     pub fn up_to_date(&self, open: &dyn Fn(&Path) -> Option<i32>) -> bool {
-        let config = config::find_config(&self.root).map(|f| normal_path(&f));
-        let same_config = match &config {
-            Some(f) => self.disk.contains_key(f),
-            None => !self.disk.keys().any(|f| f.ends_with(config::CONFIG_FILE)),
-        };
-        same_config
+        // What is on disk (the settings file among it) is compared once,
+        // in the last test; a unit file not open now was read from disk.
+        config::find_config(&self.root).map(|f| normal_path(&f)) == self.config_file
             && self.files.iter().all(|f| match open(f) {
                 Some(v) => self.versions.get(f) == Some(&v) && !self.disk.contains_key(f),
-                None => self.disk.get(f).is_some_and(|s| *s == disk_state(f)),
+                None => self.disk.contains_key(f),
             })
             && self
                 .disk
@@ -120,8 +119,9 @@ pub fn analyze(
 ) -> Analysis {
     let mut config_problems = None;
     let config_file = config::find_config(root);
+    // Stated before it is read: a change after that is seen.
     let config_state = config_file
-        .as_ref()
+        .as_deref()
         .map(|f| (normal_path(f), disk_state(f)));
     let settings = match config::settings_from(config_file.as_deref(), &Overrides::default(), true)
     {
@@ -162,6 +162,7 @@ pub fn analyze(
         }
     };
     let mut disk = loader.disk_read();
+    let config_key = config_state.as_ref().map(|(key, _)| key.clone());
     disk.extend(config_state);
     // Data files are stated after the lowering read them: a change in
     // that moment is seen at the next one.
@@ -172,6 +173,7 @@ pub fn analyze(
     Analysis {
         root: root.to_path_buf(),
         disk,
+        config_file: config_key,
         unit,
         scene,
         diagnostics,

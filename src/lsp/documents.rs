@@ -123,16 +123,15 @@ impl Snapshot {
 
 impl FileLoader for Snapshot {
     fn load(&self, path: &Path) -> std::io::Result<Vec<u8>> {
-        match self.texts.get(&normal_path(path)) {
-            Some((text, _)) => crate::huge_pages::copy_of(text.as_bytes()),
-            None => {
-                let state = disk_state(path);
-                if let Ok(mut disk) = self.disk.lock() {
-                    disk.insert(normal_path(path), state);
-                }
-                crate::huge_pages::read_file(path)
-            }
+        let key = normal_path(path);
+        if let Some((text, _)) = self.texts.get(&key) {
+            return crate::huge_pages::copy_of(text.as_bytes());
         }
+        let state = disk_state(path);
+        if let Ok(mut disk) = self.disk.lock() {
+            disk.insert(key, state);
+        }
+        crate::huge_pages::read_file(path)
     }
 }
 

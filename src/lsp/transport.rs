@@ -115,7 +115,7 @@ fn invalid(message: String) -> io::Error {
 /// The body of the next frame (`None` at the end of the input), framed as
 /// lsp-server frames: header lines ending in CRLF, `Content-Length`
 /// required, other headers ignored.
-pub fn read_frame(input: &mut impl BufRead) -> io::Result<Option<Vec<u8>>> {
+fn read_frame(input: &mut impl BufRead) -> io::Result<Option<Vec<u8>>> {
     let mut size = None;
     let mut line = String::new();
     loop {
@@ -161,7 +161,7 @@ pub fn read_frame(input: &mut impl BufRead) -> io::Result<Option<Vec<u8>>> {
 }
 
 /// The message of a frame's body.
-pub fn decode(body: &[u8]) -> serde_json::Result<Message> {
+fn decode(body: &[u8]) -> serde_json::Result<Message> {
     if body.len() >= LARGE_FRAME {
         if let Ok(frame) = serde_json::from_slice::<TextFrame>(body) {
             if let Some(message) = frame.into_message() {
@@ -227,15 +227,8 @@ impl TextFrame<'_> {
         let document = self.params.text_document;
         let mut item = serde_json::Map::new();
         item.insert("uri".into(), document.uri);
-        let fields = [
-            ("languageId", document.language_id),
-            ("version", document.version),
-        ];
-        for (key, value) in fields {
-            if let Some(v) = value {
-                item.insert(key.into(), v);
-            }
-        }
+        insert_some(&mut item, "languageId", document.language_id);
+        insert_some(&mut item, "version", document.version);
         if let Some(text) = document.text {
             item.insert("text".into(), string_of(text)?);
         }
@@ -245,15 +238,8 @@ impl TextFrame<'_> {
             let mut list = Vec::with_capacity(changes.len());
             for change in changes {
                 let mut c = serde_json::Map::new();
-                let fields = [
-                    ("range", change.range),
-                    ("rangeLength", change.range_length),
-                ];
-                for (key, value) in fields {
-                    if let Some(v) = value {
-                        c.insert(key.into(), v);
-                    }
-                }
+                insert_some(&mut c, "range", change.range);
+                insert_some(&mut c, "rangeLength", change.range_length);
                 c.insert("text".into(), string_of(change.text)?);
                 list.push(Value::Object(c));
             }
@@ -263,6 +249,13 @@ impl TextFrame<'_> {
             method: self.method,
             params: Value::Object(params),
         }))
+    }
+}
+
+/// `value` under `key`, when there is one (an absent field stays absent).
+fn insert_some(object: &mut serde_json::Map<String, Value>, key: &str, value: Option<Value>) {
+    if let Some(v) = value {
+        object.insert(key.into(), v);
     }
 }
 

@@ -2,8 +2,29 @@
 //! language server's, the render bench's front-end table and the
 //! preprocessor's all read the same 1,000,000 spheres.
 
-use std::io::Write;
+use std::fs::File;
+use std::io::{BufWriter, Write};
 use std::path::Path;
+
+/// Writes a generated input once: a file that exists is kept; otherwise
+/// `fill` writes it beside, and it is renamed into place when whole.
+pub fn write_once(
+    path: &Path,
+    fill: impl FnOnce(&mut BufWriter<File>) -> std::io::Result<()>,
+) -> std::io::Result<()> {
+    if path.exists() {
+        return Ok(());
+    }
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir)?;
+    }
+    let tmp = path.with_extension("tmp");
+    let mut w = BufWriter::new(File::create(&tmp)?);
+    fill(&mut w)?;
+    w.flush()?;
+    drop(w);
+    std::fs::rename(tmp, path)
+}
 
 /// Writes the bench scene of `count` spheres in one grid (once: a file
 /// that exists is kept), as this benchmark, lint's and the LSP's read it.
@@ -25,47 +46,38 @@ pub fn generate_spheres(
     head: &str,
     decimals: usize,
 ) -> std::io::Result<()> {
-    if path.exists() {
-        return Ok(());
-    }
-    if let Some(dir) = path.parent() {
-        std::fs::create_dir_all(dir)?;
-    }
-    let tmp = path.with_extension("tmp");
-    let mut w = std::io::BufWriter::new(std::fs::File::create(&tmp)?);
-    writeln!(w, "{header}")?;
-    if let Some(define) = define {
-        writeln!(w, "{define}")?;
-    }
-    writeln!(
-        w,
-        "eyep 0 -300 100\nlookp 0 0 0\nlight 1 directional 1 -1 1"
-    )?;
-    writeln!(
-        w,
-        "surface s ambient .1 .1 .1 diffuse .7 .2 .2 specular .2 .2 .2 specpow 20"
-    )?;
-    writeln!(w, "grid 100 100 100")?;
-    // A small deterministic LCG: coordinates with 4-5 significant digits.
-    let mut state: u64 = 0x2545_F491_4F6C_DD1D;
-    let mut next = || {
-        state = state
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (state >> 33) as f64 / (1u64 << 31) as f64
-    };
-    for _ in 0..count {
-        let r = 0.05 + next() * 0.2;
-        let x = next() * 200.0 - 100.0;
-        let y = next() * 200.0 - 100.0;
-        let z = next() * 200.0 - 100.0;
+    write_once(path, |w| {
+        writeln!(w, "{header}")?;
+        if let Some(define) = define {
+            writeln!(w, "{define}")?;
+        }
         writeln!(
             w,
-            "{head} {r:.4} {x:.decimals$} {y:.decimals$} {z:.decimals$}"
+            "eyep 0 -300 100\nlookp 0 0 0\nlight 1 directional 1 -1 1"
         )?;
-    }
-    writeln!(w, "end")?;
-    w.flush()?;
-    drop(w);
-    std::fs::rename(tmp, path)
+        writeln!(
+            w,
+            "surface s ambient .1 .1 .1 diffuse .7 .2 .2 specular .2 .2 .2 specpow 20"
+        )?;
+        writeln!(w, "grid 100 100 100")?;
+        // A small deterministic LCG: coordinates with 4-5 significant digits.
+        let mut state: u64 = 0x2545_F491_4F6C_DD1D;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 33) as f64 / (1u64 << 31) as f64
+        };
+        for _ in 0..count {
+            let r = 0.05 + next() * 0.2;
+            let x = next() * 200.0 - 100.0;
+            let y = next() * 200.0 - 100.0;
+            let z = next() * 200.0 - 100.0;
+            writeln!(
+                w,
+                "{head} {r:.4} {x:.decimals$} {y:.decimals$} {z:.decimals$}"
+            )?;
+        }
+        writeln!(w, "end")
+    })
 }
